@@ -1,0 +1,10 @@
+# scantwin_designer: data-based peak-filter design (paper section 3); `designer` executable.
+file(GLOB DESIGNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER DESIGNER_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(scantwin_designer STATIC ${DESIGNER_SOURCES})
+target_include_directories(scantwin_designer PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(scantwin_designer PUBLIC scantwin_twin scantwin_socp scantwin_io PkgConfig::FFTW3)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+  add_executable(designer main.cpp)
+  target_link_libraries(designer PRIVATE scantwin_designer CLI11::CLI11)
+endif()

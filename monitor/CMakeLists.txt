@@ -1,0 +1,1 @@
+# monitor: filled in by the distributed-twin issue

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# ScanTwin setup: installs the Debian 12 packages it needs (idempotent), builds
+# with CMake (Release, -j2), then runs the main job or the tests.
+#
+#   ./setup.sh run  [SCENARIO]  install, build, run the main job (default scenario)
+#   ./setup.sh test             install, build, run every test (ctest)
+#   ./setup.sh build            install and build only
+set -euo pipefail
+cd "$(dirname "$0")"
+
+BUILD_DIR=${SCANTWIN_BUILD_DIR:-build}
+JOBS=${SCANTWIN_JOBS:-2}
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libeigen3-dev libfftw3-dev libsuitesparse-dev liblapack-dev
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
+  iproute2 procps
+)
+
+log() { printf '[setup] %s\n' "$*"; }
+
+install_deps() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    log "all ${#PACKAGES[@]} Debian packages present"
+    return
+  fi
+  log "installing: ${missing[*]}"
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+build() {
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
+  cmake --build "$BUILD_DIR" -j"$JOBS"
+}
+
+cmd=${1:-run}
+case "$cmd" in
+  build) install_deps; build ;;
+  test)
+    install_deps; build
+    cd "$BUILD_DIR"
+    ctest --output-on-failure -j"$JOBS" --timeout 600
+    ;;
+  run)
+    install_deps; build
+    shift || true
+    exec ./scripts/main_job.sh "$BUILD_DIR" "${1:-scenarios/paper_x_axis.yaml}"
+    ;;
+  *) echo "usage: $0 {run [SCENARIO]|test|build}" >&2; exit 2 ;;
+esac

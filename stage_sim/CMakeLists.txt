@@ -1,0 +1,10 @@
+# `stage_sim`: the twin process (offline `export`; DDS `serve` in the distributed issue).
+file(GLOB STAGE_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER STAGE_SIM_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(scantwin_stage_sim STATIC ${STAGE_SIM_SOURCES})
+target_include_directories(scantwin_stage_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(scantwin_stage_sim PUBLIC scantwin_twin scantwin_io yaml-cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+  add_executable(stage_sim main.cpp)
+  target_link_libraries(stage_sim PRIVATE scantwin_stage_sim CLI11::CLI11)
+endif()
