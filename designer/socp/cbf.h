@@ -1,0 +1,31 @@
+// Conic Benchmark Format (CBF v3) reader/writer for socp::Problem, and the `designer solve-cbf` command.
+// Rows are `A x + b in K` with K in {L+, L-, L=, Q}; variables may carry cones {F, L+, L-, L=, Q}.
+// Mapping: L= rows -> A x = b; L+/L-/Q rows -> G x + s = h; variable cones -> extra G rows.
+// OBJSENSE MAX negates c; solve_cbf_command reports the objective in the file's sense.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+
+#include "designer/socp/problem.h"
+#include "designer/socp/settings.h"
+
+namespace scantwin::socp {
+
+struct CbfProblem {
+  Problem problem;           // minimization form
+  bool maximize = false;     // file said OBJSENSE MAX (problem.c holds -c of the file)
+  double objective_constant = 0.0;  // OBJBCOORD, in minimization form
+};
+
+// Throws std::runtime_error("FILE:LINE: problem") for a malformed or unreadable file.
+CbfProblem read_cbf_full(const std::string& path);
+Problem read_cbf(const std::string& path);
+// Writes a minimization problem (OBJSENSE MIN, free variables, L= / L+ / Q rows). Throws runtime_error on I/O failure.
+void write_cbf(const Problem& problem, const std::string& path);
+
+// `designer solve-cbf FILE [--json]`. Returns 0 solved, 2 bad file (one line on err), 3 not solved.
+int solve_cbf_command(const std::string& path, bool json, const Settings& settings, std::ostream& out,
+                      std::ostream& err);
+
+}  // namespace scantwin::socp

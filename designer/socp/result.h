@@ -1,0 +1,38 @@
+// Outcome of the interior-point SOCP solver. Numerical outcomes are statuses, never exceptions.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+
+namespace scantwin::socp {
+
+enum class Status {
+  Solved,            // optimal to feastol/abstol/reltol
+  PrimalInfeasible,  // y, z hold a certificate: A'y + G'z = 0, h'z + b'y = -1, z in K*
+  DualInfeasible,    // x, s hold a certificate: A x = 0, G x + s = 0, s in K, c'x = -1
+  MaxIterations,     // iteration limit reached before any stopping criterion
+  NumericalError,    // factorization / step failure before reduced accuracy was reached
+  Inaccurate         // reduced-accuracy stop (e.g. unattained infimum, stall); see *_inacc settings
+};
+const char* to_string(Status status);
+
+struct Result {
+  Status status = Status::NumericalError;
+  // Primal x (n), equality multipliers y (p), cone multipliers z (m), slacks s (m), in the user's scaling.
+  Eigen::VectorXd x, y, z, s;
+  double primal_objective = 0.0;  // c'x
+  double dual_objective = 0.0;    // -b'y - h'z
+  int iterations = 0;
+  double primal_residual = 0.0;   // max(||Ax-b||, ||Gx+s-h||) / max(1, ||b||, ||h||)
+  double dual_residual = 0.0;     // ||A'y + G'z + c|| / max(1, ||c||)
+  double gap = 0.0;               // s'z
+  double relative_gap = 0.0;      // gap / max(|primal|, |dual|) (inf if both ~0 is avoided: see solver.cpp)
+  double solve_time_s = 0.0;      // wall time of solve(), seconds
+
+  // One line: status, objective, iterations, time.
+  std::string brief_report() const;
+  // Multi-line: everything above.
+  std::string full_report() const;
+};
+
+}  // namespace scantwin::socp

@@ -1,0 +1,27 @@
+// Options of the interior-point SOCP solver (designer/socp/solver.h).
+// Tolerances are dimensionless: residuals are relative to max(1, ||b||, ||h||, ||c||) as in ECOS.
+#pragma once
+
+namespace scantwin::socp {
+
+struct Settings {
+  // Full-accuracy stop (ECOS-like): primal/dual residual <= feastol and (gap <= abstol or relative gap <= reltol).
+  double feastol = 1e-8, abstol = 1e-8, reltol = 1e-8;
+  // Reduced-accuracy stop (status Inaccurate) used when the iteration stalls or hits numerical trouble.
+  double feastol_inacc = 1e-4, abstol_inacc = 5e-5, reltol_inacc = 5e-5;
+  int max_iterations = 100;
+  // Iterative refinement steps against the unreduced KKT system per Newton solve.
+  int refinement_steps = 3;
+  // Ruiz equilibration of the data (one scale per cone, so cones stay cones).
+  bool equilibrate = true;
+  // Static regularization of the quasidefinite KKT system [H + dI, A'; A, -dI].
+  double static_regularization = 1e-10;
+  // Use the small dense reference backend (Eigen on the full KKT matrix) instead of CHOLMOD. Tests only.
+  bool dense_reference_backend = false;
+  bool verbose = false;
+
+  // Throws std::invalid_argument naming the first bad field.
+  void validate() const;
+};
+
+}  // namespace scantwin::socp
