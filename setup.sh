@@ -42,6 +42,24 @@ build() {
   cmake --build "$BUILD_DIR" -j"$JOBS"
 }
 
+# The main job: run the twin on a scenario (identification + one scan without a
+# peak filter, exported in the data formats), then design the x-axis peak filter
+# from the exported measured data, as a user would from a real stage's files.
+main_job() {
+  local scenario=$1
+  local out="runs/$(basename "$scenario" .yaml)-$(date -u +%Y%m%dT%H%M%SZ)"
+  mkdir -p runs
+  log "twin export of $scenario -> $out"
+  "$BUILD_DIR/stage_sim/stage_sim" export --scenario "$scenario" --out "$out"
+  log "designing the x-axis peak filter from $out/plant.csv, controller.csv, errors.csv"
+  local rc=0
+  "$BUILD_DIR/designer/designer" design --plant "$out/plant.csv" --controller "$out/controller.csv" \
+    --errors "$out/errors.csv" --axis x --out "$out/filter.json" || rc=$?
+  [ -f "$out/filter.json" ] && cat "$out/filter.json" && echo
+  log "results in $out (exit $rc)"
+  return $rc
+}
+
 cmd=${1:-run}
 case "$cmd" in
   build) install_deps; build ;;
@@ -53,7 +71,7 @@ case "$cmd" in
   run)
     install_deps; build
     shift || true
-    exec ./scripts/main_job.sh "$BUILD_DIR" "${1:-scenarios/paper_x_axis.yaml}"
+    main_job "${1:-scenarios/paper_x_axis.yaml}"
     ;;
   *) echo "usage: $0 {run [SCENARIO]|test|build}" >&2; exit 2 ;;
 esac
