@@ -1,0 +1,490 @@
+#include "twin/io/data_files.h"
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "twin/io/csv.h"
+
+namespace scantwin::io {
+
+using detail::CsvReader;
+using detail::format_metadata;
+using detail::format_number;
+
+DataError::DataError(const std::string& file, std::size_t line, const std::string& problem)
+    : std::runtime_error(file + ":" + std::to_string(line) + ": " + problem),
+      file_(file),
+      line_(line),
+      problem_(problem) {}
+
+namespace {
+
+std::ifstream open_or_throw(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DataError(path, 0, "cannot open file for reading");
+  return in;
+}
+
+// Strictly increasing, positive frequency; optional check against a reference grid.
+class FrequencyColumn {
+ public:
+  FrequencyColumn(const CsvReader& r, const GridCheck& grid) : r_(r), grid_(grid), col_(r.require("freq_hz")) {}
+  double read(std::size_t row) {
+    const double f = r_.number(col_);
+    if (!(f > 0.0)) r_.fail("freq_hz must be > 0, got " + format_number(f));
+    if (row > 0 && !(f > last_))
+      r_.fail("freq_hz not strictly increasing (" + format_number(f) + " after " + format_number(last_) + ")");
+    if (grid_.freq_hz) {
+      const auto& g = *grid_.freq_hz;
+      if (row >= g.size())
+        r_.fail("more frequency points than " + grid_.source + " (" + std::to_string(g.size()) + ")");
+      if (std::abs(f - g[row]) > kGridRelativeTolerance * std::abs(g[row]))
+        r_.fail("freq_hz " + format_number(f) + " differs from " + grid_.source + " point " +
+                std::to_string(row + 1) + " (" + format_number(g[row]) + ") by more than 1e-9 relative");
+    }
+    last_ = f;
+    return f;
+  }
+  void finish(std::size_t rows) const {
+    if (rows == 0) r_.fail("no data rows");
+    if (grid_.freq_hz && rows != grid_.freq_hz->size())
+      r_.fail("has " + std::to_string(rows) + " frequency points, " + grid_.source + " has " +
+              std::to_string(grid_.freq_hz->size()));
+  }
+
+ private:
+  const CsvReader& r_;
+  const GridCheck& grid_;
+  std::size_t col_;
+  double last_ = 0.0;
+};
+
+std::string axis_list() { return "x y tz z tx ty"; }
+
+std::string units_note() {
+  return "outputs in count (x y z: 1 count = 1 nm; tz tx ty: 1 count = 1 nrad); inputs in N (x y z) or N m "
+         "(tz tx ty)";
+}
+
+void check_grid_sizes(std::size_t nf, std::size_t nd, const char* what) {
+  if (nf == 0) throw std::invalid_argument(std::string(what) + ": no frequency points");
+  if (nf != nd)
+    throw std::invalid_argument(std::string(what) + ": " + std::to_string(nf) + " frequencies but " +
+                                std::to_string(nd) + " data points");
+}
+
+void check_writable_grid(const std::vector<double>& f, const char* what) {
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    if (!std::isfinite(f[k]) || !(f[k] > 0.0))
+      throw std::invalid_argument(std::string(what) + ": frequency " + std::to_string(k) + " not finite and > 0");
+    if (k > 0 && !(f[k] > f[k - 1]))
+      throw std::invalid_argument(std::string(what) + ": frequencies not strictly increasing at index " +
+                                  std::to_string(k));
+  }
+}
+
+void check_finite(double v, const char* what, std::size_t k) {
+  if (!std::isfinite(v))
+    throw std::invalid_argument(std::string(what) + ": non-finite value at index " + std::to_string(k));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- plant.csv
+PlantFrf parse_plant_csv(std::istream& in, const std::string& name, Metadata* metadata) {
+  CsvReader r(in, name, metadata);
+  FrequencyColumn freq(r, GridCheck{});
+  std::array<std::array<std::size_t, 2>, kNumAxes * kNumAxes> cols{};
+  for (int o = 0; o < kNumAxes; ++o)
+    for (int i = 0; i < kNumAxes; ++i) {
+      const std::string base = "P_" + axis_name(o) + "_" + axis_name(i) + "_";
+      cols[o * kNumAxes + i] = {r.require(base + "re"), r.require(base + "im")};
+    }
+  PlantFrf plant;
+  while (r.next()) {
+    plant.freq_hz.push_back(freq.read(plant.freq_hz.size()));
+    Mat6c P;
+    for (int o = 0; o < kNumAxes; ++o)
+      for (int i = 0; i < kNumAxes; ++i) {
+        const auto& c = cols[o * kNumAxes + i];
+        P(o, i) = cdouble(r.number(c[0]), r.number(c[1]));
+      }
+    plant.P.push_back(P);
+  }
+  freq.finish(plant.freq_hz.size());
+  return plant;
+}
+
+PlantFrf read_plant_csv(const std::string& path, Metadata* metadata) {
+  auto in = open_or_throw(path);
+  return parse_plant_csv(in, path, metadata);
+}
+
+// ---------------------------------------------------------------- controller.csv
+ControllerFrf parse_controller_csv(std::istream& in, const std::string& name, const GridCheck& grid,
+                                   Metadata* metadata) {
+  CsvReader r(in, name, metadata);
+  FrequencyColumn freq(r, grid);
+  std::array<std::array<std::size_t, 2>, kNumAxes> cols{};
+  for (int a = 0; a < kNumAxes; ++a)
+    cols[a] = {r.require("C_" + axis_name(a) + "_re"), r.require("C_" + axis_name(a) + "_im")};
+  ControllerFrf ctrl;
+  while (r.next()) {
+    ctrl.freq_hz.push_back(freq.read(ctrl.freq_hz.size()));
+    Vec6c C;
+    for (int a = 0; a < kNumAxes; ++a) C(a) = cdouble(r.number(cols[a][0]), r.number(cols[a][1]));
+    ctrl.C.push_back(C);
+  }
+  freq.finish(ctrl.freq_hz.size());
+  return ctrl;
+}
+
+ControllerFrf read_controller_csv(const std::string& path, const GridCheck& grid, Metadata* metadata) {
+  auto in = open_or_throw(path);
+  return parse_controller_csv(in, path, grid, metadata);
+}
+
+// ---------------------------------------------------------------- disturbance.csv
+DisturbanceSpectrum parse_disturbance_csv(std::istream& in, const std::string& name, const GridCheck& grid,
+                                          Metadata* metadata) {
+  CsvReader r(in, name, metadata);
+  FrequencyColumn freq(r, grid);
+  std::array<std::size_t, kNumAxes> cols{};
+  for (int a = 0; a < kNumAxes; ++a) cols[a] = r.require(axis_name(a));
+  DisturbanceSpectrum d;
+  while (r.next()) {
+    d.freq_hz.push_back(freq.read(d.freq_hz.size()));
+    Vec6 v;
+    for (int a = 0; a < kNumAxes; ++a) {
+      v(a) = r.number(cols[a]);
+      if (v(a) < 0.0) r.fail("amplitude in column '" + axis_name(a) + "' is negative (" + format_number(v(a)) + ")");
+    }
+    d.amplitude.push_back(v);
+  }
+  freq.finish(d.freq_hz.size());
+  return d;
+}
+
+DisturbanceSpectrum read_disturbance_csv(const std::string& path, const GridCheck& grid, Metadata* metadata) {
+  auto in = open_or_throw(path);
+  return parse_disturbance_csv(in, path, grid, metadata);
+}
+
+// ---------------------------------------------------------------- errors.csv
+ScanRecord parse_errors_csv(std::istream& in, const std::string& name, Metadata* metadata) {
+  CsvReader r(in, name, metadata);
+  const std::size_t ct = r.require("t_s"), cr = r.require("region");
+  std::array<std::size_t, kNumAxes> cols{};
+  for (int a = 0; a < kNumAxes; ++a) cols[a] = r.require(axis_name(a));
+
+  struct Building {
+    int region;
+    std::size_t first_line;
+    std::vector<double> t;
+    std::vector<std::size_t> lines;
+    std::vector<std::array<double, kNumAxes>> e;
+    int max_decimals = 0;  // -1 once any stamp used exponent notation
+  };
+  std::vector<Building> regions;
+  std::map<int, std::size_t> first_line_of;  // region id -> line where it began
+  while (r.next()) {
+    const long region = r.integer(cr);
+    if (region < 1) r.fail("region " + std::to_string(region) + " out of range (regions are numbered 1..R)");
+    const double t = r.number(ct);
+    if (regions.empty() || regions.back().region != region) {
+      auto it = first_line_of.find(static_cast<int>(region));
+      if (it != first_line_of.end())
+        r.fail("rows of region " + std::to_string(region) + " are not contiguous (region began at line " +
+               std::to_string(it->second) + ")");
+      first_line_of[static_cast<int>(region)] = r.line();
+      regions.push_back(Building{static_cast<int>(region), r.line(), {}, {}, {}, 0});
+    }
+    Building& b = regions.back();
+    if (!b.t.empty() && !(t > b.t.back()))
+      r.fail("t_s not strictly increasing within region " + std::to_string(region) + " (" + format_number(t) +
+             " after " + format_number(b.t.back()) + ")");
+    const int dec = r.decimals(ct);
+    if (dec < 0 || b.max_decimals < 0)
+      b.max_decimals = -1;
+    else
+      b.max_decimals = std::max(b.max_decimals, dec);
+    b.t.push_back(t);
+    b.lines.push_back(r.line());
+    std::array<double, kNumAxes> e{};
+    for (int a = 0; a < kNumAxes; ++a) e[a] = r.number(cols[a]);
+    b.e.push_back(e);
+  }
+  if (regions.empty()) r.fail("no data rows");
+  const int R = static_cast<int>(regions.size());
+  for (const auto& b : regions)
+    if (b.region > R)
+      r.fail_at(b.first_line, "region " + std::to_string(b.region) + " out of range: the file has " +
+                                  std::to_string(R) + " regions, numbered 1.." + std::to_string(R));
+
+  ScanRecord record;
+  for (auto& b : regions) {
+    const std::size_t n = b.t.size();
+    if (n < 2)
+      r.fail_at(b.first_line, "region " + std::to_string(b.region) + " has fewer than 2 samples");
+    const double T = (b.t.back() - b.t.front()) / static_cast<double>(n - 1);
+    // Printed stamps with d decimals carry a rounding of 0.5e-d each, so a step may deviate by 1e-d.
+    const double rounding = b.max_decimals >= 0 ? std::pow(10.0, -b.max_decimals) : 0.0;
+    const double tol = kSamplePeriodRelativeTolerance * T + 1.01 * rounding +
+                       4.0 * std::numeric_limits<double>::epsilon() * std::abs(b.t.back());
+    for (std::size_t k = 1; k < n; ++k) {
+      const double dt = b.t[k] - b.t[k - 1];
+      if (std::abs(dt - T) > tol)
+        r.fail_at(b.lines[k], "non-uniform sample period in region " + std::to_string(b.region) + ": step " +
+                                  format_number(dt) + " s, region mean " + format_number(T) + " s");
+    }
+    RegionRecord rr;
+    rr.region = b.region;
+    rr.sample_period_s = T;
+    rr.t_s = std::move(b.t);
+    rr.error.resize(kNumAxes, static_cast<Eigen::Index>(n));
+    for (std::size_t k = 0; k < n; ++k)
+      for (int a = 0; a < kNumAxes; ++a) rr.error(a, static_cast<Eigen::Index>(k)) = b.e[k][a];
+    record.regions.push_back(std::move(rr));
+  }
+  return record;
+}
+
+ScanRecord read_errors_csv(const std::string& path, Metadata* metadata) {
+  auto in = open_or_throw(path);
+  return parse_errors_csv(in, path, metadata);
+}
+
+// ---------------------------------------------------------------- writers
+void write_file_atomically(const std::string& path, const std::string& content) {
+  std::random_device rd;
+  const std::string tmp = path + ".tmp" + std::to_string(rd() % 1000000u);
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot open for writing");
+    out << content;
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error(path + ": write failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot rename temporary file into place");
+  }
+}
+
+namespace {
+Metadata with_builtin(Metadata builtin, const Metadata& extra) {
+  builtin.insert(builtin.end(), extra.begin(), extra.end());
+  return builtin;
+}
+}  // namespace
+
+void write_plant_csv(const std::string& path, const PlantFrf& plant, const Metadata& extra) {
+  check_grid_sizes(plant.freq_hz.size(), plant.P.size(), "write_plant_csv");
+  check_writable_grid(plant.freq_hz, "write_plant_csv");
+  std::string s = format_metadata(with_builtin(
+      {{"format", std::string("scantwin plant.csv ") + data_format_version()},
+       {"content", "plant FRF P (outputs x inputs), count per N or N m"},
+       {"units", "freq_hz in Hz; " + units_note()},
+       {"axes", axis_list()}},
+      extra));
+  s += "freq_hz";
+  for (int o = 0; o < kNumAxes; ++o)
+    for (int i = 0; i < kNumAxes; ++i) {
+      const std::string base = "P_" + axis_name(o) + "_" + axis_name(i);
+      s += "," + base + "_re," + base + "_im";
+    }
+  s += "\n";
+  for (std::size_t k = 0; k < plant.size(); ++k) {
+    s += format_number(plant.freq_hz[k]);
+    for (int o = 0; o < kNumAxes; ++o)
+      for (int i = 0; i < kNumAxes; ++i) {
+        const cdouble v = plant.P[k](o, i);
+        check_finite(v.real(), "write_plant_csv", k);
+        check_finite(v.imag(), "write_plant_csv", k);
+        s += "," + format_number(v.real()) + "," + format_number(v.imag());
+      }
+    s += "\n";
+  }
+  write_file_atomically(path, s);
+}
+
+void write_controller_csv(const std::string& path, const ControllerFrf& ctrl, const Metadata& extra) {
+  check_grid_sizes(ctrl.freq_hz.size(), ctrl.C.size(), "write_controller_csv");
+  check_writable_grid(ctrl.freq_hz, "write_controller_csv");
+  std::string s = format_metadata(with_builtin(
+      {{"format", std::string("scantwin controller.csv ") + data_format_version()},
+       {"content", "fixed diagonal feedback controller FRF C_a"},
+       {"units", "freq_hz in Hz; C_x C_y C_z in N/count, C_tz C_tx C_ty in N m/count"},
+       {"axes", axis_list()}},
+      extra));
+  s += "freq_hz";
+  for (int a = 0; a < kNumAxes; ++a) s += ",C_" + axis_name(a) + "_re,C_" + axis_name(a) + "_im";
+  s += "\n";
+  for (std::size_t k = 0; k < ctrl.size(); ++k) {
+    s += format_number(ctrl.freq_hz[k]);
+    for (int a = 0; a < kNumAxes; ++a) {
+      check_finite(ctrl.C[k](a).real(), "write_controller_csv", k);
+      check_finite(ctrl.C[k](a).imag(), "write_controller_csv", k);
+      s += "," + format_number(ctrl.C[k](a).real()) + "," + format_number(ctrl.C[k](a).imag());
+    }
+    s += "\n";
+  }
+  write_file_atomically(path, s);
+}
+
+void write_disturbance_csv(const std::string& path, const DisturbanceSpectrum& d, const Metadata& extra) {
+  check_grid_sizes(d.freq_hz.size(), d.amplitude.size(), "write_disturbance_csv");
+  check_writable_grid(d.freq_hz, "write_disturbance_csv");
+  std::string s = format_metadata(with_builtin(
+      {{"format", std::string("scantwin disturbance.csv ") + data_format_version()},
+       {"content", "output disturbance amplitude spectrum |d_l| on the FRF points"},
+       {"units", "freq_hz in Hz; amplitudes in count (x y z: nm; tz tx ty: nrad)"},
+       {"axes", axis_list()}},
+      extra));
+  s += "freq_hz";
+  for (int a = 0; a < kNumAxes; ++a) s += "," + axis_name(a);
+  s += "\n";
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    s += format_number(d.freq_hz[k]);
+    for (int a = 0; a < kNumAxes; ++a) {
+      const double v = d.amplitude[k](a);
+      check_finite(v, "write_disturbance_csv", k);
+      if (v < 0.0) throw std::invalid_argument("write_disturbance_csv: negative amplitude at index " + std::to_string(k));
+      s += "," + format_number(v);
+    }
+    s += "\n";
+  }
+  write_file_atomically(path, s);
+}
+
+void write_errors_csv(const std::string& path, const ScanRecord& record, const Metadata& extra) {
+  if (record.regions.empty()) throw std::invalid_argument("write_errors_csv: no regions");
+  const int R = static_cast<int>(record.regions.size());
+  std::set<int> ids;
+  for (const auto& rr : record.regions) {
+    if (rr.region < 1 || rr.region > R || !ids.insert(rr.region).second)
+      throw std::invalid_argument("write_errors_csv: region ids must be 1.." + std::to_string(R) +
+                                  ", each once (got " + std::to_string(rr.region) + ")");
+    if (rr.error.cols() != static_cast<Eigen::Index>(rr.t_s.size()) || rr.t_s.size() < 2)
+      throw std::invalid_argument("write_errors_csv: region " + std::to_string(rr.region) +
+                                  ": need >= 2 samples and one error column per time stamp");
+  }
+  std::string s = format_metadata(with_builtin(
+      {{"format", std::string("scantwin errors.csv ") + data_format_version()},
+       {"content", "scan tracking error per region, without the filter being designed"},
+       {"units", "t_s in s; errors in count (x y z: 1 count = 1 nm; tz tx ty: 1 count = 1 nrad)"},
+       {"regions", std::to_string(R)}},
+      extra));
+  s += "t_s,region";
+  for (int a = 0; a < kNumAxes; ++a) s += "," + axis_name(a);
+  s += "\n";
+  for (const auto& rr : record.regions) {
+    const std::string reg = std::to_string(rr.region);
+    for (std::size_t k = 0; k < rr.t_s.size(); ++k) {
+      check_finite(rr.t_s[k], "write_errors_csv", k);
+      if (k > 0 && !(rr.t_s[k] > rr.t_s[k - 1]))
+        throw std::invalid_argument("write_errors_csv: t_s not strictly increasing in region " + reg);
+      s += format_number(rr.t_s[k]) + "," + reg;
+      for (int a = 0; a < kNumAxes; ++a) {
+        const double v = rr.error(a, static_cast<Eigen::Index>(k));
+        check_finite(v, "write_errors_csv", k);
+        s += "," + format_number(v);
+      }
+      s += "\n";
+    }
+  }
+  write_file_atomically(path, s);
+}
+
+// ---------------------------------------------------------------- filter.json
+nlohmann::json to_json(const FilterResultFile& r) {
+  nlohmann::json j = nlohmann::json::object();
+  j["axis"] = r.axis;
+  j["omega_rad_s"] = r.omega_rad_s;
+  j["rho"] = r.rho;
+  j["eta"] = r.eta;
+  j["alpha"] = r.alpha;
+  j["feasible"] = r.feasible;
+  if (!r.predicted_rms.empty()) {
+    nlohmann::json p = nlohmann::json::object();
+    for (int a = 0; a < kNumAxes; ++a) {  // axis order of data-formats.md
+      auto it = r.predicted_rms.find(axis_name(a));
+      if (it != r.predicted_rms.end()) p[it->first] = {{"without", it->second.without}, {"with", it->second.with}};
+    }
+    j["predicted_rms"] = p;
+  }
+  if (!r.extra.is_null()) {
+    if (!r.extra.is_object()) throw std::invalid_argument("FilterResultFile::extra must be a JSON object");
+    for (auto it = r.extra.begin(); it != r.extra.end(); ++it) {
+      if (j.contains(it.key())) throw std::invalid_argument("FilterResultFile::extra repeats key '" + it.key() + "'");
+      j[it.key()] = it.value();
+    }
+  }
+  return j;
+}
+
+FilterResultFile filter_result_from_json(const nlohmann::json& j, const std::string& name) {
+  if (!j.is_object()) throw DataError(name, 0, "top level is not a JSON object");
+  FilterResultFile r;
+  auto num = [&](const char* key) {
+    if (!j.contains(key)) throw DataError(name, 0, std::string("missing key '") + key + "'");
+    if (!j[key].is_number()) throw DataError(name, 0, std::string("key '") + key + "' is not a number");
+    const double v = j[key].get<double>();
+    if (!std::isfinite(v)) throw DataError(name, 0, std::string("key '") + key + "' is not finite");
+    return v;
+  };
+  if (!j.contains("axis") || !j["axis"].is_string()) throw DataError(name, 0, "missing or non-string key 'axis'");
+  r.axis = j["axis"].get<std::string>();
+  if (!axis_index(r.axis)) throw DataError(name, 0, "unknown axis '" + r.axis + "'");
+  r.omega_rad_s = num("omega_rad_s");
+  r.rho = num("rho");
+  r.eta = num("eta");
+  r.alpha = num("alpha");
+  if (!j.contains("feasible") || !j["feasible"].is_boolean()) throw DataError(name, 0, "missing or non-boolean key 'feasible'");
+  r.feasible = j["feasible"].get<bool>();
+  if (j.contains("predicted_rms")) {
+    const auto& p = j["predicted_rms"];
+    if (!p.is_object()) throw DataError(name, 0, "'predicted_rms' is not an object");
+    for (auto it = p.begin(); it != p.end(); ++it) {
+      if (!axis_index(it.key())) throw DataError(name, 0, "predicted_rms: unknown axis '" + it.key() + "'");
+      const auto& v = it.value();
+      if (!v.is_object() || !v.contains("without") || !v.contains("with") || !v["without"].is_number() ||
+          !v["with"].is_number())
+        throw DataError(name, 0, "predicted_rms." + it.key() + " needs numbers 'without' and 'with'");
+      r.predicted_rms[it.key()] = {v["without"].get<double>(), v["with"].get<double>()};
+    }
+  }
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    static const std::set<std::string> known = {"axis", "omega_rad_s", "rho", "eta", "alpha", "feasible", "predicted_rms"};
+    if (!known.count(it.key())) r.extra[it.key()] = it.value();
+  }
+  return r;
+}
+
+void write_filter_json(const std::string& path, const FilterResultFile& result) {
+  write_file_atomically(path, to_json(result).dump(2) + "\n");
+}
+
+FilterResultFile read_filter_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw DataError(path, 0, "cannot open file for reading");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::parse_error& e) {
+    throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
+  }
+  return filter_result_from_json(j, path);
+}
+
+}  // namespace scantwin::io

@@ -1,0 +1,112 @@
+// Strict readers and writers of the offline data files of shared/spec/data-formats.md (v1):
+//   plant.csv (PlantFrf), controller.csv (ControllerFrf), errors.csv (ScanRecord),
+//   disturbance.csv (DisturbanceSpectrum), and the design result filter.json.
+//
+// Readers reject a bad file with io::DataError whose what() is ONE line "FILE:LINE: problem"
+// (LINE is 1-based; 0 when the problem concerns the whole file, e.g. it cannot be opened).
+// Writers emit `# key: value` metadata comments (with units), the header, and every number with
+// %.17g (round-trips exactly). Writers throw std::invalid_argument for inconsistent data and
+// std::runtime_error when the file cannot be written; they write to a temporary file in the same
+// directory and rename it, so a failed write never leaves a partial file at `path`.
+#pragma once
+
+#include <istream>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "twin/frequency_response.h"
+#include "twin/scan_record.h"
+
+namespace scantwin::io {
+
+const char* data_format_version();  // "v1"
+
+// The one exception type of the readers. what() == "FILE:LINE: problem".
+class DataError : public std::runtime_error {
+ public:
+  DataError(const std::string& file, std::size_t line, const std::string& problem);
+  const std::string& file() const { return file_; }
+  std::size_t line() const { return line_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string file_;
+  std::size_t line_;
+  std::string problem_;
+};
+
+// `# key: value` comments before the header, in file order.
+using Metadata = std::vector<std::pair<std::string, std::string>>;
+
+// Relative tolerance for "same frequency points" (controller / disturbance vs plant), data-formats.md.
+inline constexpr double kGridRelativeTolerance = 1e-9;
+// Relative tolerance on the sample period within a region of errors.csv (on top of the rounding of
+// the printed time stamps: a file with 6 decimals may deviate by 1e-6 s per step).
+inline constexpr double kSamplePeriodRelativeTolerance = 1e-6;
+
+// A reference frequency grid to check a file against (e.g. the plant's), with its file name for messages.
+struct GridCheck {
+  const std::vector<double>* freq_hz = nullptr;
+  std::string source = "plant.csv";
+};
+
+// ---- readers (from a file, or from a stream with a name used in messages) ----
+PlantFrf read_plant_csv(const std::string& path, Metadata* metadata = nullptr);
+PlantFrf parse_plant_csv(std::istream& in, const std::string& name, Metadata* metadata = nullptr);
+
+ControllerFrf read_controller_csv(const std::string& path, const GridCheck& grid = {},
+                                  Metadata* metadata = nullptr);
+ControllerFrf parse_controller_csv(std::istream& in, const std::string& name, const GridCheck& grid = {},
+                                   Metadata* metadata = nullptr);
+
+ScanRecord read_errors_csv(const std::string& path, Metadata* metadata = nullptr);
+ScanRecord parse_errors_csv(std::istream& in, const std::string& name, Metadata* metadata = nullptr);
+
+DisturbanceSpectrum read_disturbance_csv(const std::string& path, const GridCheck& grid = {},
+                                         Metadata* metadata = nullptr);
+DisturbanceSpectrum parse_disturbance_csv(std::istream& in, const std::string& name,
+                                          const GridCheck& grid = {}, Metadata* metadata = nullptr);
+
+// ---- writers ----
+// `extra` metadata is written after the built-in lines (format, content, units).
+void write_plant_csv(const std::string& path, const PlantFrf& plant, const Metadata& extra = {});
+void write_controller_csv(const std::string& path, const ControllerFrf& controller,
+                          const Metadata& extra = {});
+void write_errors_csv(const std::string& path, const ScanRecord& record, const Metadata& extra = {});
+void write_disturbance_csv(const std::string& path, const DisturbanceSpectrum& spectrum,
+                           const Metadata& extra = {});
+
+// ---- design result filter.json ----
+struct PredictedRms {
+  double without = 0.0;  // eq. 29 without the filter (error units, e.g. count)
+  double with = 0.0;     // with the designed filter
+};
+
+struct FilterResultFile {
+  std::string axis = "x";
+  double omega_rad_s = 0.0;
+  double rho = 0.0;
+  double eta = 0.0;
+  double alpha = 0.0;  // 1 / disturbance unit
+  bool feasible = false;
+  std::map<std::string, PredictedRms> predicted_rms;  // per axis name; written only if non-empty
+  nlohmann::json extra = nlohmann::json::object();    // further keys (iterations, margins, timings)
+};
+
+nlohmann::json to_json(const FilterResultFile& result);
+// Strict: required keys axis, omega_rad_s, rho, eta, alpha, feasible; throws DataError(name, 0, ...).
+FilterResultFile filter_result_from_json(const nlohmann::json& j, const std::string& name);
+void write_filter_json(const std::string& path, const FilterResultFile& result);
+FilterResultFile read_filter_json(const std::string& path);
+
+// Writes `content` to `path` atomically (temporary file in the same directory + rename).
+// Throws std::runtime_error naming the path on failure.
+void write_file_atomically(const std::string& path, const std::string& content);
+
+}  // namespace scantwin::io
