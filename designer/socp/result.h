@@ -23,10 +23,11 @@ struct Result {
   double primal_objective = 0.0;  // c'x
   double dual_objective = 0.0;    // -b'y - h'z
   int iterations = 0;
-  double primal_residual = 0.0;   // max(||Ax-b||, ||Gx+s-h||) / max(1, ||b||, ||h||)
-  double dual_residual = 0.0;     // ||A'y + G'z + c|| / max(1, ||c||)
+  // Relative residuals as in ECOS (see termination.h):
+  double primal_residual = 0.0;   // max(||Ax-b|| / max(1,||b||+||x||), ||Gx+s-h|| / max(1,||h||+||x||+||s||))
+  double dual_residual = 0.0;     // ||A'y + G'z + c|| / max(1, ||c|| + ||y|| + ||z||)
   double gap = 0.0;               // s'z
-  double relative_gap = 0.0;      // gap / max(|primal|, |dual|) (inf if both ~0 is avoided: see solver.cpp)
+  double relative_gap = 0.0;      // gap / -primal if primal < 0, gap / dual if dual > 0, else +inf
   double solve_time_s = 0.0;      // wall time of solve(), seconds
 
   // One line: status, objective, iterations, time.

@@ -15,7 +15,7 @@ struct Settings {
   // Ruiz equilibration of the data (one scale per cone, so cones stay cones).
   bool equilibrate = true;
   // Static regularization of the quasidefinite KKT system [H + dI, A'; A, -dI].
-  double static_regularization = 1e-10;
+  double static_regularization = 1e-9;
   // Use the small dense reference backend (Eigen on the full KKT matrix) instead of CHOLMOD. Tests only.
   bool dense_reference_backend = false;
   bool verbose = false;

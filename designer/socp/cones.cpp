@@ -1,0 +1,225 @@
+#include "designer/socp/cones.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace scantwin::socp {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// u0^2 - ||u1||^2 computed as (u0 - ||u1||)(u0 + ||u1||) to avoid cancellation near the boundary.
+inline double soc_residual(const double* u, int q) {
+  double n2 = 0.0;
+  for (int i = 1; i < q; ++i) n2 += u[i] * u[i];
+  const double nrm = std::sqrt(n2);
+  return (u[0] - nrm) * (u[0] + nrm);
+}
+
+// Arithmetic-form Wbar (sign = +1) or Wbar^{-1} = J Wbar J (sign = -1), times factor, on one block.
+inline void apply_wbar(const double* w, int q, double factor, double sign, const double* u, double* out) {
+  const double a = w[0];
+  double qu1 = 0.0;
+  for (int i = 1; i < q; ++i) qu1 += w[i] * u[i];
+  out[0] = factor * (a * u[0] + sign * qu1);
+  const double coef = sign * u[0] + qu1 / (1.0 + a);
+  for (int i = 1; i < q; ++i) out[i] = factor * (u[i] + coef * w[i]);
+}
+}  // namespace
+
+ConeLayout::ConeLayout(int l, std::vector<int> dims) : num_nonneg(l), soc_dims(std::move(dims)) {
+  if (l < 0) throw std::invalid_argument("ConeLayout: negative orthant dimension");
+  int row = l;
+  soc_offsets.reserve(soc_dims.size());
+  for (int q : soc_dims) {
+    if (q < 1) throw std::invalid_argument("ConeLayout: second-order cone of dimension < 1");
+    soc_offsets.push_back(row);
+    row += q;
+  }
+  num_rows = row;
+}
+
+void set_identity_scaling(const ConeLayout& K, NtScaling& W) {
+  W.orth_w = Eigen::VectorXd::Ones(K.num_nonneg);
+  W.eta.assign(K.soc_dims.size(), 1.0);
+  W.wbar = Eigen::VectorXd::Zero(K.num_rows - K.num_nonneg);
+  for (int j = 0; j < K.num_soc(); ++j) W.wbar[K.soc_offsets[j] - K.num_nonneg] = 1.0;
+  W.lambda = Eigen::VectorXd::Zero(K.num_rows);
+}
+
+bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eigen::VectorXd& z, NtScaling& W) {
+  const int l = K.num_nonneg;
+  W.orth_w.resize(l);
+  W.eta.resize(K.soc_dims.size());
+  W.wbar.resize(K.num_rows - l);
+  W.lambda.resize(K.num_rows);
+  for (int i = 0; i < l; ++i) {
+    if (!(s[i] > 0.0) || !(z[i] > 0.0)) return false;
+    W.orth_w[i] = std::sqrt(s[i] / z[i]);
+    W.lambda[i] = std::sqrt(s[i] * z[i]);
+  }
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int q = K.soc_dims[j], o = K.soc_offsets[j];
+    const double* sp = s.data() + o;
+    const double* zp = z.data() + o;
+    const double sres = soc_residual(sp, q), zres = soc_residual(zp, q);
+    if (!(sres > 0.0) || !(zres > 0.0) || !(sp[0] > 0.0) || !(zp[0] > 0.0)) return false;
+    const double snorm = std::sqrt(sres), znorm = std::sqrt(zres);
+    double sz = 0.0;  // sbar' zbar
+    for (int i = 0; i < q; ++i) sz += sp[i] * zp[i];
+    sz /= (snorm * znorm);
+    const double gamma = std::sqrt(0.5 * (1.0 + sz));
+    double* w = W.wbar.data() + (o - l);
+    // wbar = (sbar + J zbar) / (2 gamma)
+    w[0] = (sp[0] / snorm + zp[0] / znorm) / (2.0 * gamma);
+    for (int i = 1; i < q; ++i) w[i] = (sp[i] / snorm - zp[i] / znorm) / (2.0 * gamma);
+    // Renormalize a = sqrt(1 + ||q||^2) so that wbar' J wbar = 1 holds to rounding (a >= 1 always).
+    double qn2 = 0.0;
+    for (int i = 1; i < q; ++i) qn2 += w[i] * w[i];
+    w[0] = std::sqrt(1.0 + qn2);
+    W.eta[j] = std::sqrt(snorm / znorm);
+    apply_wbar(w, q, W.eta[j], +1.0, zp, W.lambda.data() + o);
+  }
+  return W.lambda.allFinite();
+}
+
+void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
+  out.resize(K.num_rows);
+  const int l = K.num_nonneg;
+  for (int i = 0; i < l; ++i) out[i] = W.orth_w[i] * u[i];
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int o = K.soc_offsets[j];
+    apply_wbar(W.wbar.data() + (o - l), K.soc_dims[j], W.eta[j], +1.0, u.data() + o, out.data() + o);
+  }
+}
+
+void apply_winv(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
+  out.resize(K.num_rows);
+  const int l = K.num_nonneg;
+  for (int i = 0; i < l; ++i) out[i] = u[i] / W.orth_w[i];
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int o = K.soc_offsets[j];
+    apply_wbar(W.wbar.data() + (o - l), K.soc_dims[j], 1.0 / W.eta[j], -1.0, u.data() + o, out.data() + o);
+  }
+}
+
+void apply_w2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
+  Eigen::VectorXd tmp;
+  apply_w(K, W, u, tmp);
+  apply_w(K, W, tmp, out);
+}
+
+void apply_winv2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
+  Eigen::VectorXd tmp;
+  apply_winv(K, W, u, tmp);
+  apply_winv(K, W, tmp, out);
+}
+
+void apply_winv_block(const ConeLayout& K, const NtScaling& W, int soc, int row, double* u) {
+  if (soc < 0) {
+    u[0] /= W.orth_w[row];
+    return;
+  }
+  const int q = K.soc_dims[soc], o = K.soc_offsets[soc];
+  double tmp[64];
+  std::vector<double> big;
+  double* out = tmp;
+  if (q > 64) {
+    big.resize(q);
+    out = big.data();
+  }
+  apply_wbar(W.wbar.data() + (o - K.num_nonneg), q, 1.0 / W.eta[soc], -1.0, u, out);
+  for (int i = 0; i < q; ++i) u[i] = out[i];
+}
+
+void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+  out.resize(K.num_rows);
+  for (int i = 0; i < K.num_nonneg; ++i) out[i] = u[i] * v[i];
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int q = K.soc_dims[j], o = K.soc_offsets[j];
+    double uv = 0.0;
+    for (int i = 0; i < q; ++i) uv += u[o + i] * v[o + i];
+    for (int i = 1; i < q; ++i) out[o + i] = u[o] * v[o + i] + v[o] * u[o + i];
+    out[o] = uv;
+  }
+}
+
+void jordan_division(const ConeLayout& K, const Eigen::VectorXd& lambda, const Eigen::VectorXd& r,
+                     Eigen::VectorXd& out) {
+  out.resize(K.num_rows);
+  for (int i = 0; i < K.num_nonneg; ++i) out[i] = r[i] / lambda[i];
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int q = K.soc_dims[j], o = K.soc_offsets[j];
+    const double* L = lambda.data() + o;
+    const double* R = r.data() + o;
+    const double rho = soc_residual(L, q);
+    double l1r1 = 0.0;
+    for (int i = 1; i < q; ++i) l1r1 += L[i] * R[i];
+    const double x0 = (L[0] * R[0] - l1r1) / rho;
+    out[o] = x0;
+    for (int i = 1; i < q; ++i) out[o + i] = (R[i] - x0 * L[i]) / L[0];
+  }
+}
+
+void add_identity(const ConeLayout& K, double alpha, Eigen::VectorXd& u) {
+  for (int i = 0; i < K.num_nonneg; ++i) u[i] += alpha;
+  for (int o : K.soc_offsets) u[o] += alpha;
+}
+
+double min_cone_margin(const ConeLayout& K, const Eigen::VectorXd& u) {
+  double m = kInf;
+  for (int i = 0; i < K.num_nonneg; ++i) m = std::min(m, u[i]);
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int q = K.soc_dims[j], o = K.soc_offsets[j];
+    double n2 = 0.0;
+    for (int i = 1; i < q; ++i) n2 += u[o + i] * u[o + i];
+    m = std::min(m, u[o] - std::sqrt(n2));
+  }
+  return m;
+}
+
+double soc_max_step(const double* u, const double* d, int q) {
+  // f(t) = (u0 + t d0)^2 - ||u1 + t d1||^2 = a t^2 + 2 b t + c, c > 0; first positive root, and also
+  // the linear condition u0 + t d0 >= 0 (covers q = 1 and the pass through the apex).
+  double a = d[0] * d[0], b = u[0] * d[0];
+  for (int i = 1; i < q; ++i) {
+    a -= d[i] * d[i];
+    b -= u[i] * d[i];
+  }
+  const double c = soc_residual(u, q);
+  double t = kInf;
+  if (d[0] < 0.0) t = -u[0] / d[0];
+  if (q == 1) return t;
+  if (!(c > 0.0)) return 0.0;
+  const double disc = b * b - a * c;
+  if (a == 0.0) {
+    if (b < 0.0) t = std::min(t, -c / (2.0 * b));
+    return t;
+  }
+  if (disc < 0.0) return t;  // no real root: f > 0 everywhere (a > 0)
+  const double sq = std::sqrt(disc);
+  // Stable roots of a t^2 + 2 b t + c: r1 = -(b + sign(b) sq)/a, r2 = c / (a r1).
+  const double qq = -(b + (b >= 0.0 ? sq : -sq));
+  double roots[2] = {qq / a, qq != 0.0 ? c / qq : kInf};
+  for (double r : roots)
+    if (r > 0.0) t = std::min(t, r);
+  return t;
+}
+
+double max_step(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& d) {
+  double t = kInf;
+  for (int i = 0; i < K.num_nonneg; ++i)
+    if (d[i] < 0.0) t = std::min(t, -u[i] / d[i]);
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int o = K.soc_offsets[j];
+    t = std::min(t, soc_max_step(u.data() + o, d.data() + o, K.soc_dims[j]));
+  }
+  return t;
+}
+
+bool in_cone(const ConeLayout& K, const Eigen::VectorXd& u, double tol) {
+  return min_cone_margin(K, u) >= -tol;
+}
+
+}  // namespace scantwin::socp

@@ -1,0 +1,66 @@
+// Cone arithmetic for K = R_+^l x Q^{q_1} x ... x Q^{q_J} (designer/socp/problem.h layout):
+// Nesterov-Todd scaling in arithmetic (O(cone dimension)) form, Jordan product/division, step to the
+// boundary, identity element. Formulas follow CVXOPT (coneprog.pdf, sec. 4) and ECOS (Domahidi et al. 2013).
+//
+// NT scaling of a SOC block with s, z in int Q:  W = eta * Wbar,
+//   Wbar = [ a   q'              ]      wbar = (a, q),  wbar' J wbar = 1,  J = diag(1, -I)
+//          [ q   I + q q'/(1 + a)]
+//   W z = W^{-1} s = lambda, Wbar^{-1} = J Wbar J, W^2 = eta^2 (2 wbar wbar' - J).
+// Orthant rows: W = diag(sqrt(s_i / z_i)).
+#pragma once
+
+#include <Eigen/Dense>
+#include <vector>
+
+namespace scantwin::socp {
+
+struct ConeLayout {
+  int num_nonneg = 0;             // l
+  std::vector<int> soc_dims;      // q_j
+  std::vector<int> soc_offsets;   // first row of cone j (>= l)
+  int num_rows = 0;               // m
+
+  ConeLayout() = default;
+  ConeLayout(int l, std::vector<int> dims);
+  int num_soc() const { return static_cast<int>(soc_dims.size()); }
+  // Barrier degree nu = l + J (the identity e has e'e = nu).
+  int degree() const { return num_nonneg + num_soc(); }
+};
+
+struct NtScaling {
+  Eigen::VectorXd orth_w;     // l: sqrt(s/z)
+  std::vector<double> eta;    // J
+  Eigen::VectorXd wbar;       // m - l: (a, q) per SOC block, stored at block rows - l
+  Eigen::VectorXd lambda;     // m: W z = W^{-1} s
+};
+
+// Sets the scaling to W = I (used for the initial point), lambda unspecified.
+void set_identity_scaling(const ConeLayout& K, NtScaling& W);
+// Computes W and lambda; returns false if s or z is not strictly inside K (no scaling exists).
+bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eigen::VectorXd& z, NtScaling& W);
+
+// out = W u, W^{-1} u, W^2 u, W^{-2} u (out may not alias u).
+void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out);
+void apply_winv(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out);
+void apply_w2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out);
+void apply_winv2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out);
+// W^{-1} applied to a single block's vector u (length q) in place; block = -1..: orthant row index i < l
+// is addressed with soc = -1 and row = i. Used by the normal-equation assembly.
+void apply_winv_block(const ConeLayout& K, const NtScaling& W, int soc, int row, double* u);
+
+// Jordan product u o v: orthant elementwise, SOC (u'v, u0 v1 + v0 u1).
+void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);
+// Jordan division: out solves lambda o out = r (lambda strictly inside K).
+void jordan_division(const ConeLayout& K, const Eigen::VectorXd& lambda, const Eigen::VectorXd& r, Eigen::VectorXd& out);
+// u += alpha * e.
+void add_identity(const ConeLayout& K, double alpha, Eigen::VectorXd& u);
+// min over blocks of (u_i) for orthant rows and (u0 - ||u1||) for SOC blocks ("smallest eigenvalue").
+double min_cone_margin(const ConeLayout& K, const Eigen::VectorXd& u);
+// Largest alpha in [0, inf) with u + alpha d in K, u strictly inside K (returns +inf if unbounded).
+double max_step(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& d);
+// Largest t >= 0 keeping (u0 + t d0, u1 + t d1) in Q; used by max_step (exposed for tests).
+double soc_max_step(const double* u, const double* d, int q);
+// Membership tests (closed cone, with tolerance tol on the margin).
+bool in_cone(const ConeLayout& K, const Eigen::VectorXd& u, double tol);
+
+}  // namespace scantwin::socp

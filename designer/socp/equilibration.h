@@ -1,0 +1,25 @@
+// Ruiz equilibration of [A; G] for the solver (scaled problem = what the iteration sees):
+//   A~ = E_A A D,  G~ = E_G G D,  b~ = E_A b,  h~ = E_G h,  c~ = D c,
+//   x = D x~,  y = E_A y~,  z = E_G z~,  s = E_G^{-1} s~.
+// E_G is constant on each second-order cone block so that s~ in K <=> s in K.
+#pragma once
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+
+#include "designer/socp/cones.h"
+#include "designer/socp/problem.h"
+
+namespace scantwin::socp {
+
+struct ScaledProblem {
+  Eigen::SparseMatrix<double> A, G;  // scaled, column-major
+  Eigen::VectorXd b, h, c;
+  Eigen::VectorXd D, EA, EG;         // scale vectors (all ones if not equilibrated)
+  ConeLayout cones;
+};
+
+// iterations = 0 gives the identity scaling. Scale factors are clamped to [1e-4, 1e4] per pass (ECOS).
+ScaledProblem equilibrate(const Problem& problem, int iterations);
+
+}  // namespace scantwin::socp

@@ -1,0 +1,69 @@
+// Newton (KKT) systems of the interior-point iteration. The unreduced system is
+//
+//   K [dx; dy; dz] = [rx; ry; rz],   K = [ 0  A'  G'  ]
+//                                        [ A  0   0   ]
+//                                        [ G  0  -W^2 ]
+//
+// Backends solve it approximately once (solve_once); KktSystem::solve adds iterative refinement against
+// the unreduced K with the exact W (no regularization), which is what makes the late, ill-conditioned
+// iterations accurate.
+//   * CHOLMOD backend (production): normal equations. dz = W^{-2}(G dx - rz) and
+//       [H + dI  A' ] [dx]   [rx + G' W^{-2} rz]      H = sum_k G_k' W_k^{-2} G_k
+//       [A      -dI ] [dy] = [ry               ],     (per-cone blocks, O(cone dim) each)
+//     factored by CHOLMOD simplicial LDL' (quasidefinite), symbolic analysis once, numeric per iteration.
+//   * Dense reference backend (tests only): Eigen LU of the full K with the same static regularization.
+#pragma once
+
+#include <Eigen/Dense>
+#include <memory>
+
+#include "designer/socp/cones.h"
+#include "designer/socp/equilibration.h"
+
+namespace scantwin::socp {
+
+class KktBackend {
+ public:
+  virtual ~KktBackend() = default;
+  // Factor the (regularized) system for scaling W. Returns false on numerical failure.
+  virtual bool factor(const NtScaling& W) = 0;
+  // One approximate solve with the current factorization. Returns false if the result is not finite.
+  virtual bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
+                          Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz) = 0;
+};
+
+std::unique_ptr<KktBackend> make_cholmod_backend(const ScaledProblem& P, double regularization);
+std::unique_ptr<KktBackend> make_dense_backend(const ScaledProblem& P, double regularization);
+
+// out = K [dx; dy; dz] with the exact scaling W.
+void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
+                  const Eigen::VectorXd& dz, Eigen::VectorXd& ox, Eigen::VectorXd& oy, Eigen::VectorXd& oz);
+
+class KktSystem {
+ public:
+  KktSystem(const ScaledProblem& P, KktBackend& backend, int refinement_steps)
+      : P_(P), backend_(backend), refinement_steps_(refinement_steps) {}
+  bool factor(const NtScaling& W) {
+    W_ = &W;
+    return backend_.factor(W);
+  }
+  // Solve with iterative refinement; returns false on non-finite output. last_residual() = inf-norm of
+  // the unreduced residual of the returned solution relative to 1 + ||rhs||_inf.
+  bool solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz, Eigen::VectorXd& dx,
+             Eigen::VectorXd& dy, Eigen::VectorXd& dz);
+  double last_residual() const { return last_residual_; }
+  int total_refinements() const { return total_refinements_; }
+
+ private:
+  double residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
+                  const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const Eigen::VectorXd& dz,
+                  Eigen::VectorXd& ex, Eigen::VectorXd& ey, Eigen::VectorXd& ez) const;
+  const ScaledProblem& P_;
+  KktBackend& backend_;
+  const NtScaling* W_ = nullptr;
+  int refinement_steps_;
+  double last_residual_ = 0.0;
+  int total_refinements_ = 0;
+};
+
+}  // namespace scantwin::socp

@@ -1,0 +1,259 @@
+// The interior-point iteration (homogeneous self-dual embedding, Nesterov-Todd scaling, Mehrotra
+// predictor-corrector), following ECOS (Domahidi, Chu, Boyd 2013) and CVXOPT conelp (Vandenberghe 2010).
+//
+// Embedding (scaled data, see equilibration.h):
+//   A'y + G'z + c tau = 0,  A x - b tau = 0,  G x + s - h tau = 0,  kappa + c'x + b'y + h'z = 0,
+//   (s, z) in K x K*, tau, kappa >= 0,  s o z = 0,  tau kappa = 0.
+// Each Newton step solves K d1 = [-c; b; h] (once per iteration) and K d2 = [qx; qy; qz] (affine and
+// combined), then d = d2 + dtau d1 with dtau from the (tau, kappa) row, ds = W (lambda \ r_c - W dz).
+#include "designer/socp/solver.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "designer/socp/cones.h"
+#include "designer/socp/equilibration.h"
+#include "designer/socp/kkt.h"
+#include "designer/socp/termination.h"
+
+namespace scantwin::socp {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kEquilibrationPasses = 10;
+constexpr double kStepFraction = 0.99;  // ECOS gamma
+constexpr double kMinStep = 1e-8;
+constexpr double kSigmaMin = 1e-4;
+
+struct Iterate {
+  Eigen::VectorXd x, y, z, s;
+  double tau = 1, kappa = 1;
+};
+
+// Shift u into the interior: if u is not comfortably inside K, u += (1 - min margin) e (CVXOPT conelp).
+void shift_into_cone(const ConeLayout& K, Eigen::VectorXd& u) {
+  if (u.size() == 0) return;
+  const double margin = min_cone_margin(K, u);
+  if (margin <= 1e-8 * std::max(1.0, u.norm())) add_identity(K, 1.0 - margin, u);
+}
+
+Result make_result(Status status, const ScaledProblem& P, const Iterate& it, const IterateMetrics& m, int iterations) {
+  Result r;
+  r.status = status;
+  r.iterations = iterations;
+  double fx = 1.0 / it.tau, fy = 1.0 / it.tau;  // divide primal and dual parts by tau ...
+  if (status == Status::PrimalInfeasible) {     // ... or normalize the certificate
+    fx = 0.0;
+    fy = 1.0 / (-m.hzby);
+  } else if (status == Status::DualInfeasible) {
+    fx = 1.0 / (-m.cx);
+    fy = 0.0;
+  }
+  r.x = fx * P.D.cwiseProduct(it.x);
+  r.s = fx * it.s.cwiseQuotient(P.EG);
+  r.y = fy * P.EA.cwiseProduct(it.y);
+  r.z = fy * P.EG.cwiseProduct(it.z);
+  if (status == Status::PrimalInfeasible) {
+    r.primal_objective = kInf;
+    r.dual_objective = kInf;
+  } else if (status == Status::DualInfeasible) {
+    r.primal_objective = -kInf;
+    r.dual_objective = -kInf;
+  } else {
+    r.primal_objective = m.pcost;
+    r.dual_objective = m.dcost;
+  }
+  r.primal_residual = m.pres;
+  r.dual_residual = m.dres;
+  r.gap = m.gap;
+  r.relative_gap = m.relgap;
+  return r;
+}
+
+double merit(const IterateMetrics& m) {
+  return std::max({m.pres, m.dres, std::min(m.gap, m.relgap)});
+}
+
+}  // namespace
+
+Result solve(const Problem& problem, const Settings& settings) {
+  const auto t0 = std::chrono::steady_clock::now();
+  problem.validate();
+  settings.validate();
+  const ScaledProblem P = equilibrate(problem, settings.equilibrate ? kEquilibrationPasses : 0);
+  const ConeLayout& K = P.cones;
+  const int n = problem.num_variables(), p = problem.num_equalities(), m = problem.num_cone_rows();
+  DataNorms norms{problem.b.norm(), problem.h.norm(), problem.c.norm()};
+
+  std::unique_ptr<KktBackend> backend = settings.dense_reference_backend
+                                            ? make_dense_backend(P, settings.static_regularization)
+                                            : make_cholmod_backend(P, settings.static_regularization);
+  KktSystem kkt(P, *backend, settings.refinement_steps);
+  auto finish = [&](Result r) {
+    r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  };
+
+  // ---- Initial point (ECOS / CVXOPT conelp): W = I.
+  NtScaling W;
+  set_identity_scaling(K, W);
+  Iterate cur;
+  Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n), zero_p = Eigen::VectorXd::Zero(p),
+                  zero_m = Eigen::VectorXd::Zero(m), tmp_x, tmp_y, tmp_z;
+  if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur.x, tmp_y, tmp_z)) {
+    IterateMetrics none;
+    Iterate empty{zero_n, zero_p, zero_m, zero_m, 1.0, 1.0};
+    return finish(make_result(Status::NumericalError, P, empty, none, 0));
+  }
+  cur.s = -tmp_z;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
+  shift_into_cone(K, cur.s);
+  if (!kkt.solve(-P.c, zero_p, zero_m, tmp_x, cur.y, cur.z)) {
+    IterateMetrics none;
+    Iterate empty{zero_n, zero_p, zero_m, zero_m, 1.0, 1.0};
+    return finish(make_result(Status::NumericalError, P, empty, none, 0));
+  }
+  shift_into_cone(K, cur.z);
+  cur.tau = 1.0;
+  cur.kappa = 1.0;
+
+  Iterate best = cur;
+  IterateMetrics best_m;
+  double best_merit = kInf;
+  int best_iter = 0;
+  HsdeResiduals r;
+  IterateMetrics met;
+  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u, rc, dzs, dss, ds, lam2, tmp;
+  const double nu = K.degree();
+
+  if (settings.verbose)
+    std::printf("%4s %14s %14s %9s %9s %9s %9s %9s %8s\n", "it", "pcost", "dcost", "gap", "pres", "dres", "kap/tau",
+                "mu", "step");
+
+  Status stop = Status::MaxIterations;
+  int iter = 0;
+  double last_step = 0.0;
+  for (;; ++iter) {
+    hsde_residuals(P, cur.x, cur.y, cur.z, cur.s, cur.tau, cur.kappa, r);
+    met = evaluate_iterate(P, norms, r, cur.x, cur.y, cur.z, cur.s, cur.tau, cur.kappa);
+    if (settings.verbose)
+      std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f\n", iter, met.pcost, met.dcost, met.gap,
+                  met.pres, met.dres, met.kappa / met.tau, met.mu, last_step);
+    const Verdict v = check_termination(met, settings.feastol, settings.abstol, settings.reltol);
+    if (v == Verdict::Optimal) return finish(make_result(Status::Solved, P, cur, met, iter));
+    if (v == Verdict::PrimalInfeasible) return finish(make_result(Status::PrimalInfeasible, P, cur, met, iter));
+    if (v == Verdict::DualInfeasible) return finish(make_result(Status::DualInfeasible, P, cur, met, iter));
+    if (std::isfinite(met.pres) && std::isfinite(met.dres)) {
+      const double mer = merit(met);
+      if (mer < best_merit) {
+        best_merit = mer;
+        best = cur;
+        best_m = met;
+        best_iter = iter;
+      }
+    }
+    if (iter >= settings.max_iterations) {
+      stop = Status::MaxIterations;
+      break;
+    }
+
+    // ---- Scaling and factorization.
+    if (!compute_nt_scaling(K, cur.s, cur.z, W) || !kkt.factor(W)) {
+      stop = Status::NumericalError;
+      break;
+    }
+    const Eigen::VectorXd& lam = W.lambda;
+    const double tau = cur.tau, kappa = cur.kappa;
+    if (!kkt.solve(-P.c, P.b, P.h, x1, y1, z1)) {
+      stop = Status::NumericalError;
+      break;
+    }
+    const double den = -kappa / tau + P.c.dot(x1) + P.b.dot(y1) + P.h.dot(z1);
+    jordan_product(K, lam, lam, lam2);
+
+    // One Newton direction for complementarity rhs (rc, rtk) and residual factor (1 - sigma).
+    struct Dir {
+      Eigen::VectorXd dx, dy, dz, ds, dzs, dss;  // dzs = W dz, dss = W^{-1} ds (lambda space)
+      double dtau = 0, dkappa = 0;
+    };
+    auto direction = [&](const Eigen::VectorXd& rcv, double rtk, double factor, Dir& d) -> bool {
+      jordan_division(K, lam, rcv, u);  // u = lambda \ rc
+      apply_w(K, W, u, tmp);
+      qx = -factor * r.rx;
+      qy = -factor * r.ry;
+      qz = -factor * r.rz - tmp;
+      if (!kkt.solve(qx, qy, qz, x2, y2, z2)) return false;
+      const double qt = -factor * r.rt;
+      d.dtau = (qt - rtk / tau - P.c.dot(x2) - P.b.dot(y2) - P.h.dot(z2)) / den;
+      d.dx = x2 + d.dtau * x1;
+      d.dy = y2 + d.dtau * y1;
+      d.dz = z2 + d.dtau * z1;
+      apply_w(K, W, d.dz, d.dzs);
+      d.dss = u - d.dzs;
+      apply_w(K, W, d.dss, d.ds);
+      d.dkappa = (rtk - kappa * d.dtau) / tau;
+      return std::isfinite(d.dtau) && std::isfinite(d.dkappa);
+    };
+    auto step_length = [&](const Dir& d) {
+      double a = std::min(max_step(K, lam, d.dss), max_step(K, lam, d.dzs));
+      if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);
+      if (d.dkappa < 0.0) a = std::min(a, -kappa / d.dkappa);
+      return a;
+    };
+
+    // ---- Predictor (affine scaling): rc = -lambda o lambda, rtk = -tau kappa, sigma = 0.
+    Dir aff;
+    if (!direction(-lam2, -tau * kappa, 1.0, aff)) {
+      stop = Status::NumericalError;
+      break;
+    }
+    const double alpha_aff = std::min(1.0, step_length(aff));
+    const double sigma = std::clamp(std::pow(1.0 - alpha_aff, 3), kSigmaMin, 1.0);
+    const double mu = met.mu;
+
+    // ---- Corrector: rc = -lambda o lambda - (W^{-1} ds_a) o (W dz_a) + sigma mu e.
+    jordan_product(K, aff.dss, aff.dzs, rc);
+    rc = -lam2 - rc;
+    add_identity(K, sigma * mu, rc);
+    const double rtk = -tau * kappa - aff.dtau * aff.dkappa + sigma * mu;
+    Dir cmb;
+    if (!direction(rc, rtk, 1.0 - sigma, cmb)) {
+      stop = Status::NumericalError;
+      break;
+    }
+    const double alpha_max = step_length(cmb);
+    const double alpha = std::min(kStepFraction * alpha_max, 1.0);
+    last_step = alpha;
+    if (!(alpha > kMinStep)) {
+      stop = Status::NumericalError;  // stalled
+      break;
+    }
+    cur.x += alpha * cmb.dx;
+    cur.y += alpha * cmb.dy;
+    cur.z += alpha * cmb.dz;
+    cur.s += alpha * cmb.ds;
+    cur.tau += alpha * cmb.dtau;
+    cur.kappa += alpha * cmb.dkappa;
+    if (!cur.x.allFinite() || !cur.y.allFinite() || !cur.z.allFinite() || !cur.s.allFinite() ||
+        !std::isfinite(cur.tau) || !std::isfinite(cur.kappa)) {
+      stop = Status::NumericalError;
+      break;
+    }
+  }
+  (void)nu;
+
+  // ---- No full-accuracy verdict: fall back to the best iterate at reduced accuracy, else report why.
+  if (best_merit < kInf &&
+      meets_optimality(best_m, settings.feastol_inacc, settings.abstol_inacc, settings.reltol_inacc))
+    return finish(make_result(Status::Inaccurate, P, best, best_m, iter));
+  if (stop == Status::NumericalError && best_merit < kInf)
+    return finish(make_result(Status::NumericalError, P, best, best_m, iter));
+  (void)best_iter;
+  return finish(make_result(stop, P, stop == Status::MaxIterations ? cur : best,
+                            stop == Status::MaxIterations ? met : best_m, iter));
+}
+
+}  // namespace scantwin::socp

@@ -1,0 +1,45 @@
+// Residuals, objectives and the ECOS-style stopping rules of the homogeneous self-dual iteration.
+// All quantities are measured in the USER's (unequilibrated) units; iterates are in the scaled space.
+//   pres = max(||A x^ - b|| / max(1, ||b|| + ||x^||), ||G x^ + s^ - h|| / max(1, ||h|| + ||x^|| + ||s^||)),
+//   dres = ||A'y^ + G'z^ + c|| / max(1, ||c|| + ||y^|| + ||z^||),  x^ = x/tau, ... (ECOS's normalization)
+//    gap = s^'z^,  relgap = gap/|pcost| (pcost<0) or gap/dcost (dcost>0)
+//   primal infeasibility: b'y + h'z < 0 and ||A'y + G'z|| <= tol * (-(b'y + h'z)), kappa > tau
+//   dual infeasibility:   c'x < 0 and max(||A x||, ||G x + s||) <= tol * (-c'x), kappa > tau
+#pragma once
+
+#include <Eigen/Dense>
+
+#include "designer/socp/equilibration.h"
+
+namespace scantwin::socp {
+
+struct IterateMetrics {
+  double pcost = 0, dcost = 0, pres = 0, dres = 0, gap = 0, relgap = 0;
+  double hzby = 0, cx = 0;                  // h'z + b'y and c'x (unnormalized, scale invariant)
+  double pinf_res = 0, dinf_res = 0;        // infeasibility certificate residuals (inf if not a candidate)
+  double tau = 1, kappa = 1, mu = 0;
+};
+
+struct HsdeResiduals {
+  Eigen::VectorXd rx, ry, rz;  // A'y + G'z + c tau, A x - b tau, G x + s - h tau (scaled space)
+  double rt = 0;               // kappa + c'x + b'y + h'z
+};
+
+struct DataNorms {
+  double b = 0, h = 0, c = 0;  // of the user's data (max(1, ||.||) applied by the rules)
+};
+
+void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                    const Eigen::VectorXd& z, const Eigen::VectorXd& s, double tau, double kappa, HsdeResiduals& r);
+
+IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,
+                                const Eigen::VectorXd& x, const Eigen::VectorXd& y, const Eigen::VectorXd& z,
+                                const Eigen::VectorXd& s, double tau, double kappa);
+
+enum class Verdict { Continue, Optimal, PrimalInfeasible, DualInfeasible };
+
+// Verdict under tolerances (feastol, abstol, reltol); the same rules serve the reduced-accuracy check.
+Verdict check_termination(const IterateMetrics& m, double feastol, double abstol, double reltol);
+bool meets_optimality(const IterateMetrics& m, double feastol, double abstol, double reltol);
+
+}  // namespace scantwin::socp

@@ -1,0 +1,62 @@
+// The CBF cases of tests/data/socp (copied from the shared socp-cases set) against their known optima.
+// Reference values: README of the case set (CCP cases from an exact 1-D bisection, not from a solver).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "designer/socp/cbf.h"
+#include "designer/socp/solver.h"
+
+using namespace scantwin::socp;
+
+namespace {
+std::string data(const std::string& f) { return std::string(SCANTWIN_TEST_DATA) + "/socp/" + f; }
+
+Result solve_file(const std::string& f, Settings st = {}) {
+  const Problem P = read_cbf(data(f));
+  return solve(P, st);
+}
+}  // namespace
+
+TEST(SocpCbfCases, CcpNotchN3ReachesExactOptimum) {
+  const Result r = solve_file("ccp_notch_N3.cbf");
+  ASSERT_EQ(r.status, Status::Solved) << r.full_report();
+  EXPECT_NEAR(r.primal_objective, -0.754477230, 1e-7 * 0.754477230);
+  EXPECT_NEAR(r.x[0], 0.7544772, 1e-6);
+  EXPECT_NEAR(r.x[1], 0.3772386, 1e-6);
+  EXPECT_LT(r.iterations, 30);
+}
+
+TEST(SocpCbfCases, CcpNotchN100ReachesExactOptimum) {
+  const Result r = solve_file("ccp_notch_N100.cbf");
+  ASSERT_EQ(r.status, Status::Solved) << r.full_report();
+  const double ref = -0.377042423342088;
+  EXPECT_LE(std::abs(r.primal_objective - ref), 1e-7 * std::abs(ref)) << r.full_report();
+  EXPECT_NEAR(r.x[0], 0.377042423, 1e-7);
+  EXPECT_NEAR(r.x[1], 0.188521212, 1e-7);
+  EXPECT_LT(r.iterations, 30);
+}
+
+TEST(SocpCbfCases, CvxoptUserGuideExample) {
+  const Result r = solve_file("cvxopt_socp_example.cbf");
+  ASSERT_EQ(r.status, Status::Solved) << r.full_report();
+  EXPECT_NEAR(r.primal_objective, -38.346368, 1e-5);
+  EXPECT_NEAR(r.x[0], -5.0143, 1e-3);
+  EXPECT_NEAR(r.x[1], -5.7668, 1e-3);
+  EXPECT_NEAR(r.x[2], -8.5216, 1e-3);
+}
+
+TEST(SocpCbfCases, EcosSmallProblemsHaveZeroOptimum) {
+  for (const char* f : {"ecos_norm.cbf", "ecos_quad_over_lin.cbf", "ecos_sq_norm.cbf", "ecos_sum_sq.cbf"}) {
+    const Result r = solve_file(f);
+    ASSERT_EQ(r.status, Status::Solved) << f << "\n" << r.full_report();
+    EXPECT_NEAR(r.primal_objective, 0.0, 1e-7) << f;
+    EXPECT_LT(r.iterations, 30) << f;
+  }
+}
+
+TEST(SocpCbfCases, EcosInvPosUnattainedInfimumIsNotClaimedSolved) {
+  const Result r = solve_file("ecos_inv_pos.cbf");
+  EXPECT_TRUE(r.status == Status::Inaccurate || r.status == Status::MaxIterations) << r.full_report();
+}
