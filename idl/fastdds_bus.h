@@ -1,0 +1,37 @@
+// Fast DDS implementation of idl/bus.h. This header has no Fast DDS include: only
+// idl/fastdds_bus.cpp (and the fastddsgen output) compile against Fast DDS.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "idl/bus.h"
+
+namespace scantwin::net {
+
+// A Fast DDS entity could not be created (bad profile file, domain id, QoS ...).
+// what() is one line that names the failing call.
+class DdsSetupError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The profiles file shipped in the repo (idl/scantwin_dds_profiles.xml), by absolute path.
+std::string default_dds_profiles_file();
+
+struct FastDdsBusOptions {
+  int domain_id = 0;                                    // DDS domain, 0..232
+  std::string profiles_file = default_dds_profiles_file();  // Fast DDS XML profiles
+  std::string participant_profile = "scantwin_participant";  // or "scantwin_participant_udp"
+  std::string participant_name = "scantwin";            // shown in discovery tools
+  // Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+// Creates the participant (after DomainParticipantFactory::load_profiles() and
+// load_XML_profiles_file(options.profiles_file)). Refuses to run with Fast DDS's built-in
+// transports. Throws DdsSetupError (setup failure) or std::invalid_argument (bad options).
+std::unique_ptr<Bus> make_fastdds_bus(const FastDdsBusOptions& options);
+
+}  // namespace scantwin::net

@@ -1,0 +1,221 @@
+// Plain C++ mirror of the DDS topic types of idl/scantwin_msgs.idl.
+//
+// Node logic (stage_sim serve, designer serve, monitor) works on these structs
+// only, so it compiles and is tested without Fast DDS (see idl/bus.h). The
+// Fast DDS adapter (idl/fastdds_bus.cpp) converts them to/from the generated types.
+// Units: errors in count, frequencies in Hz, omega in rad/s, time in s.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "twin/axes.h"
+#include "twin/frequency_response.h"
+#include "twin/peak_filter.h"
+
+namespace scantwin::net {
+
+// Largest number of samples in one error chunk (bounded IDL sequence of 6 * 1024 doubles).
+inline constexpr std::size_t kMaxChunkSamples = 1024;
+// Largest number of peak filters per axis in a filter set (bounded IDL sequence).
+inline constexpr std::size_t kMaxFiltersPerAxis = 16;
+
+// Topic names (shared by every process and by the tests).
+inline constexpr const char* kErrorsTopic = "scantwin/errors";
+inline constexpr const char* kFrfTopic = "scantwin/frf";
+inline constexpr const char* kFiltersTopic = "scantwin/filters";
+inline constexpr const char* kRmsTopic = "scantwin/rms";
+inline constexpr const char* kStatusTopic = "scantwin/status";
+
+struct ErrorChunkMsg {
+  std::uint64_t sequence_number = 0;  // per writer: 0, 1, 2, ...
+  std::uint32_t scan_id = 0;          // 1, 2, ...
+  std::uint32_t region = 0;           // 1..regions_in_scan
+  std::uint32_t regions_in_scan = 0;  // R
+  std::uint64_t first_sample = 0;     // index of the chunk's first sample within the region
+  std::uint32_t region_samples = 0;   // total samples of the region
+  double sample_period_s = 0.0;       // s
+  std::uint32_t design_id = 0;        // filter set active during the scan (0 = none)
+  std::vector<double> samples;        // samples[6 * i + axis], count
+  std::size_t num_samples() const { return samples.size() / kNumAxes; }
+  bool last_of_region() const { return first_sample + num_samples() == region_samples; }
+};
+
+struct FrequencyResponseMsg {
+  std::uint32_t frf_id = 0;
+  bool measured = false;
+  std::string source;
+  std::vector<double> freq_hz;
+  std::vector<double> plant_re, plant_im;  // 36 * k + 6 * out + in
+  std::vector<double> coherence;           // same layout, or empty
+  std::vector<double> controller_re, controller_im;  // 6 * k + l
+};
+
+struct AxisFiltersMsg {
+  std::vector<PeakFilterParams> filters;  // in series; empty = no filter on this axis
+  double alpha = 0.0;                     // eq. (12) scaling, 1 / count
+  double predicted_rms_without = 0.0;     // eq. (29), count
+  double predicted_rms_with = 0.0;
+};
+
+struct FilterSetMsg {
+  std::uint32_t design_id = 0;
+  std::string designer;
+  std::uint32_t frf_id = 0;
+  std::uint32_t based_on_scan = 0;
+  std::array<AxisFiltersMsg, kNumAxes> axes;
+};
+
+struct RmsReportMsg {
+  std::uint32_t scan_id = 0;
+  std::uint32_t region = 0;  // 0 = whole scan
+  std::uint32_t design_id = 0;
+  std::uint64_t samples = 0;
+  std::array<double, kNumAxes> rms{};  // count
+};
+
+enum class ProcessState : std::uint32_t { starting = 0, running = 1, stopping = 2, failed = 3 };
+enum class StatusEvent : std::uint32_t {
+  heartbeat = 0,
+  info = 1,
+  filter_accepted = 2,
+  filter_rejected = 3,
+  filter_applied = 4,
+  scan_done = 5,
+  design_published = 6,
+  design_failed = 7
+};
+
+inline const char* to_string(ProcessState s) {
+  switch (s) {
+    case ProcessState::starting: return "starting";
+    case ProcessState::running: return "running";
+    case ProcessState::stopping: return "stopping";
+    case ProcessState::failed: return "failed";
+  }
+  return "?";
+}
+inline const char* to_string(StatusEvent e) {
+  switch (e) {
+    case StatusEvent::heartbeat: return "heartbeat";
+    case StatusEvent::info: return "info";
+    case StatusEvent::filter_accepted: return "filter_accepted";
+    case StatusEvent::filter_rejected: return "filter_rejected";
+    case StatusEvent::filter_applied: return "filter_applied";
+    case StatusEvent::scan_done: return "scan_done";
+    case StatusEvent::design_published: return "design_published";
+    case StatusEvent::design_failed: return "design_failed";
+  }
+  return "?";
+}
+
+struct StatusMsg {
+  std::string process;
+  std::uint32_t pid = 0;
+  std::uint64_t sequence_number = 0;
+  ProcessState state = ProcessState::starting;
+  StatusEvent event = StatusEvent::heartbeat;
+  std::uint32_t scan_id = 0;
+  std::uint32_t design_id = 0;
+  std::string text;
+};
+
+// ---- conversions between messages and the shared FRF types ---------------------------
+
+inline FrequencyResponseMsg to_message(const PlantFrf& plant, const ControllerFrf& controller,
+                                       std::uint32_t frf_id, bool measured, std::string source) {
+  if (plant.size() != controller.size() || plant.P.size() != plant.size() ||
+      controller.C.size() != controller.size())
+    throw std::invalid_argument("to_message: plant and controller FRF sizes differ (" +
+                                std::to_string(plant.size()) + " vs " +
+                                std::to_string(controller.size()) + " points)");
+  const std::size_t K = plant.size();
+  FrequencyResponseMsg m;
+  m.frf_id = frf_id;
+  m.measured = measured;
+  m.source = std::move(source);
+  m.freq_hz = plant.freq_hz;
+  m.plant_re.resize(36 * K);
+  m.plant_im.resize(36 * K);
+  m.controller_re.resize(6 * K);
+  m.controller_im.resize(6 * K);
+  const bool coh = plant.coherence.size() == K;
+  if (coh) m.coherence.resize(36 * K);
+  for (std::size_t k = 0; k < K; ++k) {
+    for (int o = 0; o < kNumAxes; ++o) {
+      for (int i = 0; i < kNumAxes; ++i) {
+        const std::size_t j = 36 * k + 6 * o + i;
+        m.plant_re[j] = plant.P[k](o, i).real();
+        m.plant_im[j] = plant.P[k](o, i).imag();
+        if (coh) m.coherence[j] = plant.coherence[k](o, i);
+      }
+      m.controller_re[6 * k + o] = controller.C[k](o).real();
+      m.controller_im[6 * k + o] = controller.C[k](o).imag();
+    }
+  }
+  return m;
+}
+
+// Checks the layout and finiteness of a received FRF message; throws std::invalid_argument
+// naming the problem (a malformed message from another process is that process's mistake).
+inline void validate(const FrequencyResponseMsg& m) {
+  const std::size_t K = m.freq_hz.size();
+  if (K == 0) throw std::invalid_argument("FRF message: no frequency points");
+  if (m.plant_re.size() != 36 * K || m.plant_im.size() != 36 * K)
+    throw std::invalid_argument("FRF message: plant arrays must have 36 * K values");
+  if (m.controller_re.size() != 6 * K || m.controller_im.size() != 6 * K)
+    throw std::invalid_argument("FRF message: controller arrays must have 6 * K values");
+  if (!m.coherence.empty() && m.coherence.size() != 36 * K)
+    throw std::invalid_argument("FRF message: coherence must be empty or have 36 * K values");
+  for (std::size_t k = 0; k < K; ++k) {
+    if (!std::isfinite(m.freq_hz[k]) || m.freq_hz[k] <= 0.0 ||
+        (k > 0 && !(m.freq_hz[k] > m.freq_hz[k - 1])))
+      throw std::invalid_argument("FRF message: freq_hz must be finite, > 0, strictly increasing (point " +
+                                  std::to_string(k) + ")");
+  }
+  auto finite = [](const std::vector<double>& v, const char* what) {
+    for (double x : v)
+      if (!std::isfinite(x))
+        throw std::invalid_argument(std::string("FRF message: non-finite value in ") + what);
+  };
+  finite(m.plant_re, "plant_re");
+  finite(m.plant_im, "plant_im");
+  finite(m.controller_re, "controller_re");
+  finite(m.controller_im, "controller_im");
+  finite(m.coherence, "coherence");
+}
+
+inline PlantFrf plant_from_message(const FrequencyResponseMsg& m) {
+  validate(m);
+  const std::size_t K = m.freq_hz.size();
+  PlantFrf p;
+  p.freq_hz = m.freq_hz;
+  p.P.resize(K);
+  if (!m.coherence.empty()) p.coherence.resize(K);
+  for (std::size_t k = 0; k < K; ++k)
+    for (int o = 0; o < kNumAxes; ++o)
+      for (int i = 0; i < kNumAxes; ++i) {
+        const std::size_t j = 36 * k + 6 * o + i;
+        p.P[k](o, i) = cdouble(m.plant_re[j], m.plant_im[j]);
+        if (!m.coherence.empty()) p.coherence[k](o, i) = m.coherence[j];
+      }
+  return p;
+}
+
+inline ControllerFrf controller_from_message(const FrequencyResponseMsg& m) {
+  validate(m);
+  const std::size_t K = m.freq_hz.size();
+  ControllerFrf c;
+  c.freq_hz = m.freq_hz;
+  c.C.resize(K);
+  for (std::size_t k = 0; k < K; ++k)
+    for (int l = 0; l < kNumAxes; ++l)
+      c.C[k](l) = cdouble(m.controller_re[6 * k + l], m.controller_im[6 * k + l]);
+  return c;
+}
+
+}  // namespace scantwin::net

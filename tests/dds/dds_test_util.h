@@ -1,0 +1,167 @@
+// Helpers of the multi-process Fast DDS tests: private domain ids, child processes,
+// and the closed-form test payloads both sides compute independently.
+#pragma once
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "idl/messages.h"
+
+extern char** environ;
+
+namespace scantwin::net::testing {
+
+// A DDS domain id in 100..199 from the test name and the PID, so tests run in parallel by
+// ctest (one process per test) do not discover each other.
+inline int private_domain_id(const std::string& salt) {
+  std::size_t h = std::hash<std::string>{}(salt) ^ (static_cast<std::size_t>(getpid()) * 2654435761u);
+  return 100 + static_cast<int>(h % 100);
+}
+
+// Value of axis `a` of sample `i` of chunk `seq` in the error-stream tests (count).
+inline double chunk_value(std::uint64_t seq, std::size_t i, int a) {
+  return static_cast<double>(seq) * 1.0e4 + static_cast<double>(i) + 0.125 * a;
+}
+
+inline ErrorChunkMsg make_test_chunk(std::uint64_t seq, std::size_t samples) {
+  ErrorChunkMsg c;
+  c.sequence_number = seq;
+  c.scan_id = static_cast<std::uint32_t>(seq / 40 + 1);
+  c.region = static_cast<std::uint32_t>((seq / 10) % 4 + 1);
+  c.regions_in_scan = 4;
+  c.first_sample = (seq % 10) * samples;
+  c.region_samples = static_cast<std::uint32_t>(10 * samples);
+  c.sample_period_s = 1.0e-3;
+  c.samples.resize(kNumAxes * samples);
+  for (std::size_t i = 0; i < samples; ++i)
+    for (int a = 0; a < kNumAxes; ++a) c.samples[kNumAxes * i + a] = chunk_value(seq, i, a);
+  return c;
+}
+
+// A synthetic FRF of `points` points whose every entry encodes (id, k, o, i).
+inline FrequencyResponseMsg make_test_frf(std::uint32_t id, std::size_t points) {
+  FrequencyResponseMsg m;
+  m.frf_id = id;
+  m.measured = true;
+  m.source = "test-frf-" + std::to_string(id);
+  m.freq_hz.resize(points);
+  m.plant_re.resize(36 * points);
+  m.plant_im.resize(36 * points);
+  m.coherence.resize(36 * points);
+  m.controller_re.resize(6 * points);
+  m.controller_im.resize(6 * points);
+  for (std::size_t k = 0; k < points; ++k) {
+    m.freq_hz[k] = 1.0 + 0.5 * static_cast<double>(k);
+    for (std::size_t j = 0; j < 36; ++j) {
+      m.plant_re[36 * k + j] = id * 1.0e6 + k * 100.0 + j;
+      m.plant_im[36 * k + j] = -(id * 1.0e6 + k * 100.0 + j);
+      m.coherence[36 * k + j] = 1.0 / (1.0 + j);
+    }
+    for (std::size_t l = 0; l < 6; ++l) {
+      m.controller_re[6 * k + l] = id + 0.25 * l;
+      m.controller_im[6 * k + l] = k + 0.5;
+    }
+  }
+  return m;
+}
+
+inline FilterSetMsg make_test_filter_set(std::uint32_t design_id) {
+  FilterSetMsg f;
+  f.design_id = design_id;
+  f.designer = "dds_test_peer";
+  f.frf_id = design_id;
+  f.based_on_scan = 10 + design_id;
+  f.axes[0].filters.push_back(PeakFilterParams{41.1 * design_id, 0.02325, 0.011653});
+  f.axes[0].alpha = 1482520.0;
+  f.axes[0].predicted_rms_without = 98.57;
+  f.axes[0].predicted_rms_with = 25.49;
+  f.axes[2].filters.push_back(PeakFilterParams{100.0, 0.5, 0.1});
+  f.axes[2].filters.push_back(PeakFilterParams{200.0, 0.4, 0.2});
+  return f;
+}
+
+// ---- child processes ----------------------------------------------------------------------
+
+inline pid_t spawn(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  return pid;
+}
+
+// Exit status of the child, -1 on timeout (child still running), 128 + signal if killed.
+inline int wait_exit(pid_t pid, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    int st = 0;
+    const pid_t r = waitpid(pid, &st, WNOHANG);
+    if (r == pid) {
+      if (WIFEXITED(st)) return WEXITSTATUS(st);
+      if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
+      return -2;
+    }
+    if (std::chrono::steady_clock::now() > end) return -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+// Ends a child that is still running (SIGKILL) and reaps it; for test cleanup.
+inline void reap(pid_t pid) {
+  if (pid <= 0) return;
+  if (wait_exit(pid, std::chrono::milliseconds(0)) == -1) {
+    kill(pid, SIGKILL);
+    wait_exit(pid, std::chrono::milliseconds(5000));
+  }
+}
+
+// What `fastdds shm clean` does for data segments (the tool is not packaged in Debian):
+// removes /dev/shm/fastrtps_<id> segments whose "_el" lock file is no longer locked by a
+// live process (left behind by SIGKILL). Returns the number of segments removed.
+inline int remove_stale_fastdds_segments() {
+  int removed = 0;
+  DIR* d = opendir("/dev/shm");
+  if (d == nullptr) return 0;
+  std::vector<std::string> stale;
+  while (dirent* e = readdir(d)) {
+    const std::string n = e->d_name;
+    if (n.rfind("fastrtps_", 0) != 0 || n.rfind("fastrtps_port", 0) == 0) continue;
+    if (n.size() < 3 || n.compare(n.size() - 3, 3, "_el") != 0) continue;
+    const std::string el = "/dev/shm/" + n;
+    const int fd = open(el.c_str(), O_RDWR);
+    if (fd < 0) continue;
+    if (flock(fd, LOCK_EX | LOCK_NB) == 0) stale.push_back(el.substr(0, el.size() - 3));
+    close(fd);
+  }
+  closedir(d);
+  for (const auto& seg : stale) {
+    if (unlink(seg.c_str()) == 0) ++removed;
+    unlink((seg + "_el").c_str());
+  }
+  return removed;
+}
+
+// Polls `pred` until true or timeout.
+inline bool eventually(const std::function<bool()>& pred, std::chrono::milliseconds timeout,
+                       std::chrono::milliseconds step = std::chrono::milliseconds(10)) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(step);
+  }
+  return pred();
+}
+
+}  // namespace scantwin::net::testing
