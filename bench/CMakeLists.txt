@@ -1,7 +1,17 @@
 # Benchmarks: built with the project, run by hand (bench/README.md); never part of ctest.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+list(FILTER BENCH_SOURCES EXCLUDE REGEX ".*/bench_dds[^/]*\\.cpp$")
 foreach(src IN LISTS BENCH_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE scantwin_designer scantwin_stage_sim)
 endforeach()
+# Fast DDS benchmarks (bench_dds*.cpp): only with SCANTWIN_WITH_DDS=ON.
+if(SCANTWIN_WITH_DDS)
+  file(GLOB DDS_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_dds*.cpp)
+  foreach(src IN LISTS DDS_BENCH_SOURCES)
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE scantwin_idl fastrtps fastcdr CLI11::CLI11)
+  endforeach()
+endif()
