@@ -46,8 +46,14 @@ Eigen::MatrixXcd frequency_response(const StateSpace& sys, double w_rad_s);
 // C (z I - A)^-1 B + D at z = e^{j w Ts}.
 Eigen::MatrixXcd frequency_response(const DiscreteStateSpace& sys, double w_rad_s);
 
-// Largest eigenvalue modulus of A (discrete: < 1 means asymptotically stable).
+// Largest eigenvalue modulus of A (discrete: < 1 means asymptotically stable), computed on the
+// balanced matrix (balance_scaling), so mixed-unit closed loops (m, count, N) are accurate.
 double spectral_radius(const Eigen::MatrixXd& A);
+double spectral_radius_unbalanced(const Eigen::MatrixXd& A);  // plain Eigen::EigenSolver
+// Eigenvalues after diagonal power-of-2 balancing (LAPACK dgebal-style, exact similarity).
+Eigen::VectorXcd eigenvalues_balanced(const Eigen::MatrixXd& A);
+// The scaling d: D^-1 A D with D = diag(d) is balanced.
+Eigen::VectorXd balance_scaling(const Eigen::MatrixXd& A);
 
 // Polynomial helpers (descending powers).
 cdouble polyval(const std::vector<double>& p, cdouble s);  // Horner
@@ -82,7 +88,7 @@ struct SosCascade {
   double gain = 1.0;
   double Ts_s = 0.0;
   cdouble frf(double w_rad_s) const;
-  // Minimal state-space realization (2 states per section, chained); for assembling dense
+  // State-space realization (2 states per section, chained, TDF-II states); for assembling dense
   // benchmark/"floor" models and for eigenvalue checks.
   DiscreteStateSpace state_space() const;
 };

@@ -10,7 +10,8 @@
 //   a0 = c^2 + 2 eta omega c + omega^2,  sigma - 1 = -2 omega (omega + eta c) / a0,
 //   omega_d = 2 omega c sqrt(1 - eta^2) / a0   (poles sigma +- j omega_d),
 //   x[k+1] = x[k] + [[sigma-1, -omega_d], [omega_d, sigma-1]] x[k] + [1, 0]^T u[k],
-//   G: y = c1 x1 + c2 x2 + g u,  g = 2 (rho - eta) omega c / a0.
+//   G: y = c1 x1 + c2 x2 + g u,  g = 2 (rho - eta) omega c / a0,
+//   c1 = 2 sigma g,  c2 = g ((sigma-1)(sigma+1) - omega_d^2) / omega_d  (needs eta < 1).
 // rho < eta (a notch, as the paper notes) is accepted; rho == eta gives F = 1.
 //
 // Bumpless switching: a change (set on/retune, disable) takes effect at the next step(); there G's
@@ -28,7 +29,7 @@
 
 namespace scantwin::twin {
 
-// Throws std::invalid_argument: finite, 0 < omega < pi / Ts, 0 <= rho <= 1, 0 <= eta <= 1, Ts > 0.
+// Throws std::invalid_argument: finite, 0 < omega < pi / Ts, 0 <= rho <= 1, 0 <= eta < 1, Ts > 0.
 void validate_peak_filter(const PeakFilterParams& p, double Ts_s);
 
 // Coefficients of the realization above (exposed for tests and the dense benchmark model).
