@@ -61,7 +61,7 @@ class FrequencyColumn {
 
  private:
   const CsvReader& r_;
-  const GridCheck& grid_;
+  GridCheck grid_;
   std::size_t col_;
   double last_ = 0.0;
 };

@@ -1,0 +1,192 @@
+#include "designer/ccp.h"
+
+#include <Eigen/SparseCore>
+#include <cmath>
+#include <stdexcept>
+
+#include "designer/socp/solver.h"
+
+namespace scantwin::designer {
+
+const char* to_string(CcpOutcome outcome) {
+  switch (outcome) {
+    case CcpOutcome::Feasible: return "feasible";
+    case CcpOutcome::Infeasible: return "infeasible";
+    case CcpOutcome::SolverFailure: return "solver_failure";
+  }
+  return "?";
+}
+
+namespace {
+
+// One cone: t = t0 + tr rho + te eta  >=  || (u1, u2) ||, u1 = u1c (constant), u2 = u2r rho + u2e eta.
+struct Cone3 {
+  double t0, tr, te;
+  double u1c;
+  double u2r, u2e;
+};
+
+// Re(q * v) for v = v0 + rho vr + eta ve, q = conj(u0)/|u0|.
+void linearize(cdouble v0, cdouble vr, cdouble ve, cdouble u0, Cone3& c) {
+  const double mag = std::abs(u0);
+  if (!(mag > 0.0) || !std::isfinite(mag))
+    throw std::logic_error("CCP: linearization point gives |v| = 0 (cannot linearize eqs. 26-28)");
+  const cdouble q = std::conj(u0) / mag;
+  c.t0 = (q * v0).real();
+  c.tr = (q * vr).real();
+  c.te = (q * ve).real();
+}
+
+}  // namespace
+
+Subproblem build_ccp_subproblem(const DesignGrid& g, double alpha, double rho_prev, double eta_prev,
+                                const Options& options) {
+  if (!(alpha >= 0.0) || !std::isfinite(alpha)) throw std::invalid_argument("build_ccp_subproblem: alpha must be >= 0");
+  const double w0 = g.omega_rad_s;
+  const double m1 = 1.0 + options.constraint_margin;
+  std::vector<Cone3> cones;
+  Subproblem sp;
+  cones.reserve(3 * g.size());
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    const double w = g.w_rad_s[k];
+    const double a = w0 * w0 - w * w, b = 2.0 * w0 * w;
+    const cdouble L0 = g.L0[k];
+    const cdouble jb(0.0, b);
+    // v19 = L0 F_n(rho) + F_d(eta) = (1 + L0) a + rho (j b L0) + eta (j b)
+    const cdouble v19_0 = (1.0 + L0) * a, v19_r = jb * L0, v19_e = jb;
+    const cdouble u19 = v19_0 + rho_prev * v19_r + eta_prev * v19_e;
+    const double W = alpha * g.d[k];  // eq. 12
+    if (W > 0.0) {  // eq. 26 (eq. 19 is vacuous where |W_S| = 0)
+      Cone3 c{};
+      linearize(v19_0, v19_r, v19_e, u19, c);
+      c.u1c = m1 * W * a;
+      c.u2r = 0.0;
+      c.u2e = m1 * W * b;
+      cones.push_back(c);
+      sp.cones.push_back({19, k});
+    }
+    {  // eq. 27: r_m |F_d| <= Re(q (L0 F_n + sigma F_d))
+      const cdouble v0 = (L0 + g.sigma) * a, vr = jb * L0, ve = jb * g.sigma;
+      Cone3 c{};
+      linearize(v0, vr, ve, v0 + rho_prev * vr + eta_prev * ve, c);
+      c.u1c = m1 * g.r_m * a;
+      c.u2r = 0.0;
+      c.u2e = m1 * g.r_m * b;
+      cones.push_back(c);
+      sp.cones.push_back({20, k});
+    }
+    if (g.lambda[k] > 0.0) {  // eq. 28: lambda |L0| |F_n(rho)| <= Re(q v19)
+      const double lam = g.lambda[k] * std::abs(L0);
+      Cone3 c{};
+      linearize(v19_0, v19_r, v19_e, u19, c);
+      c.u1c = m1 * lam * a;
+      c.u2r = m1 * lam * b;
+      c.u2e = 0.0;
+      cones.push_back(c);
+      sp.cones.push_back({21, k});
+    }
+  }
+
+  socp::Problem& p = sp.problem;
+  const int n_lin = 3;
+  const int m = n_lin + 3 * static_cast<int>(cones.size());
+  p.c = Eigen::Vector2d(-1.0, 0.0);  // minimize -rho
+  p.A.resize(0, 2);
+  p.b.resize(0);
+  p.h = Eigen::VectorXd::Zero(m);
+  p.num_nonneg = n_lin;
+  p.soc_dims.assign(cones.size(), 3);
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(4 + 4 * cones.size());
+  // eq. 22 as G x <= h: -eta <= 0; -rho + beta eta <= 0; rho <= 1.
+  trip.emplace_back(0, 1, -1.0);
+  trip.emplace_back(1, 0, -1.0);
+  trip.emplace_back(1, 1, g.beta);
+  trip.emplace_back(2, 0, 1.0);
+  p.h(2) = 1.0;
+  int row = n_lin;
+  auto put = [&](int r, int col, double v) {
+    if (v != 0.0) trip.emplace_back(r, col, v);
+  };
+  for (const Cone3& c : cones) {
+    // s = h - G x in Q^3: s0 = t0 + tr rho + te eta, s1 = u1c, s2 = u2r rho + u2e eta.
+    const double big = std::max({std::abs(c.t0), std::abs(c.tr), std::abs(c.te), std::abs(c.u1c), std::abs(c.u2r),
+                                 std::abs(c.u2e)});
+    const double s = big > 0.0 ? 1.0 / big : 1.0;  // one positive factor per cone keeps it a cone
+    p.h(row) = s * c.t0;
+    put(row, 0, -s * c.tr);
+    put(row, 1, -s * c.te);
+    p.h(row + 1) = s * c.u1c;
+    p.h(row + 2) = 0.0;
+    put(row + 2, 0, -s * c.u2r);
+    put(row + 2, 1, -s * c.u2e);
+    row += 3;
+  }
+  p.G.resize(m, 2);
+  p.G.setFromTriplets(trip.begin(), trip.end());
+  return sp;
+}
+
+CcpResult run_ccp(const DesignGrid& g, double alpha, double rho0, double eta0, const Options& options,
+                  const SubproblemHook& hook) {
+  CcpResult r;
+  double rho_prev = rho0, eta_prev = eta0;
+  bool have_verified = false;
+  for (int it = 1; it <= options.ccp_max_iterations; ++it) {
+    const Subproblem sp = build_ccp_subproblem(g, alpha, rho_prev, eta_prev, options);
+    if (hook) hook(sp, it);
+    const socp::Result sol = socp::solve(sp.problem, options.solver);
+    CcpIterate iter;
+    iter.status = sol.status;
+    iter.solver_iterations = sol.iterations;
+    iter.solve_time_s = sol.solve_time_s;
+    r.solve_time_s += sol.solve_time_s;
+    if (sol.status == socp::Status::PrimalInfeasible && !have_verified) {
+      r.iterates.push_back(iter);
+      r.outcome = CcpOutcome::Infeasible;
+      return r;
+    }
+    if (sol.status != socp::Status::Solved) {
+      r.iterates.push_back(iter);
+      r.solver_trouble = true;
+      r.note = std::string("SOCP solver returned '") + socp::to_string(sol.status) + "' at CCP iteration " +
+               std::to_string(it);
+      if (sol.status == socp::Status::PrimalInfeasible)
+        r.note += " although the previous iterate is feasible for it (numerical trouble)";
+      r.outcome = have_verified ? CcpOutcome::Feasible : CcpOutcome::SolverFailure;
+      return r;
+    }
+    iter.rho = sol.x(0);
+    iter.eta = sol.x(1);
+    const ConstraintCheck chk = check_constraints(g, iter.rho, iter.eta, alpha, 1e-9, options.active_tol);
+    iter.verified = chk.holds();
+    r.iterates.push_back(iter);
+    if (!iter.verified) {
+      r.solver_trouble = true;
+      r.note = "CCP iteration " + std::to_string(it) + ": solver point fails the direct check (" +
+               chk.violation_summary() + ")";
+      r.outcome = have_verified ? CcpOutcome::Feasible : CcpOutcome::SolverFailure;
+      return r;
+    }
+    have_verified = true;
+    r.rho = iter.rho;
+    r.eta = iter.eta;
+    r.outcome = CcpOutcome::Feasible;
+    const double scale = std::max({iter.rho, iter.eta, 1e-12});
+    // Objective (rho) stopped improving (the CCP criterion of Lipp & Boyd); with require_eta_still also eta.
+    const bool rho_still = std::abs(iter.rho - rho_prev) <= options.ccp_tol * scale;
+    const bool eta_still = std::abs(iter.eta - eta_prev) <= options.ccp_tol * scale;
+    const bool still = rho_still && (eta_still || !options.ccp_require_eta_still);
+    rho_prev = iter.rho;
+    eta_prev = iter.eta;
+    if (still) {
+      r.converged = true;
+      return r;
+    }
+  }
+  r.note = "CCP reached ccp_max_iterations = " + std::to_string(options.ccp_max_iterations) +
+           " before rho/eta stopped moving";
+  return r;
+}
+
+}  // namespace scantwin::designer

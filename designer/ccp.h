@@ -1,0 +1,76 @@
+// Concave-convex procedure for fixed alpha (paper section 3.5, eqs. 23-28).
+//
+// Multiplying eqs. 19-21 by |F_d| (eqs. 23-25) gives, with v(rho, eta) affine in (rho, eta),
+//   eq. 23  |W_S| |F_d(eta)|       <= |v19|,  v19 = L0 F_n(rho) + F_d(eta)
+//   eq. 24  r_m |F_d(eta)|         <= |v20|,  v20 = L0 F_n(rho) + sigma F_d(eta)
+//   eq. 25  lambda |L0| |F_n(rho)| <= |v19|   (r_g |F_d| = lambda |L0 F_n|, eq. 17)
+// The right sides are convex in (rho, eta), so each constraint is a difference of convex functions. The
+// CCP replaces |v| by its linearization at the previous iterate u0 = v(rho_{i-1}, eta_{i-1}),
+// Re(conj(u0)/|u0| v) <= |v| (eqs. 26-28), an inner approximation: every solution of the linearized
+// problem satisfies eqs. 19-21. Each constraint is then one second-order cone of dimension 3:
+//   (1 + margin) || (c a_k, c b_k x) || <= Re(conj(u0)/|u0| v(rho, eta)),
+// with F_n = a_k + j b_k rho, F_d = a_k + j b_k eta, a_k = omega^2 - w_k^2, b_k = 2 omega w_k.
+// Each cone's rows are scaled by one positive factor (1 / largest absolute entry) so the data is O(1).
+// Linear rows: -eta <= 0, beta eta - rho <= 0, rho <= 1 (eq. 22). Objective: maximize rho (paper 4.2:
+// "searches the feasible set of the parameter with larger rho").
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "designer/constraints.h"
+#include "designer/options.h"
+#include "designer/socp/problem.h"
+#include "designer/socp/result.h"
+
+namespace scantwin::designer {
+
+// Which constraint each cone of a subproblem encodes (for tests and reports).
+struct ConeTag {
+  int family = 0;  // 19, 20 or 21
+  std::size_t k = 0;
+};
+
+struct Subproblem {
+  socp::Problem problem;     // variables x = (rho, eta)
+  std::vector<ConeTag> cones;
+};
+
+// Eqs. 26-28 (+22) linearized at (rho_prev, eta_prev), as an SOCP in our solver's standard form.
+Subproblem build_ccp_subproblem(const DesignGrid& g, double alpha, double rho_prev, double eta_prev,
+                                const Options& options);
+
+struct CcpIterate {
+  double rho = 0.0, eta = 0.0;
+  socp::Status status = socp::Status::NumericalError;
+  int solver_iterations = 0;
+  double solve_time_s = 0.0;
+  bool verified = false;  // eqs. 19-22 hold when evaluated directly (check_constraints)
+};
+
+enum class CcpOutcome {
+  Feasible,        // at least one verified iterate: alpha is achievable
+  Infeasible,      // the first subproblem is primal infeasible: no filter found for this alpha
+  SolverFailure    // the solver returned another status (or an unverifiable point) before any verified iterate
+};
+const char* to_string(CcpOutcome outcome);
+
+struct CcpResult {
+  CcpOutcome outcome = CcpOutcome::SolverFailure;
+  double rho = 0.0, eta = 0.0;   // last verified iterate (Feasible)
+  bool converged = false;         // rho/eta stopped moving within ccp_tol
+  std::vector<CcpIterate> iterates;
+  bool solver_trouble = false;    // a status other than Solved (or an unverifiable point) ended the CCP
+  std::string note;               // solver trouble or iteration cap, if any (one line)
+  double solve_time_s = 0.0;      // sum of solver wall times
+};
+
+// Called with each subproblem before it is solved (e.g. to export it as CBF); iteration is 1-based.
+using SubproblemHook = std::function<void(const Subproblem&, int iteration)>;
+
+// CCP at fixed alpha from (rho0, eta0).
+CcpResult run_ccp(const DesignGrid& g, double alpha, double rho0, double eta0, const Options& options,
+                  const SubproblemHook& hook = {});
+
+}  // namespace scantwin::designer

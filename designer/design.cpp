@@ -1,0 +1,379 @@
+#include "designer/design.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "designer/disturbance.h"
+#include "designer/prediction.h"
+#include "designer/spectra.h"
+#include "designer/version.h"
+#include "twin/io/data_files.h"
+
+namespace scantwin::designer {
+
+
+
+const char* to_string(DesignStatus status) {
+  switch (status) {
+    case DesignStatus::Feasible: return "feasible";
+    case DesignStatus::Infeasible: return "infeasible";
+    case DesignStatus::SolverFailure: return "solver_failure";
+  }
+  return "?";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string g6(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+// Runs one CCP, records the step, returns it.
+const CcpResult& run_step(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks,
+                          const std::string& phase, double alpha, double rho0, double eta0, CcpResult& storage) {
+  const int step_index = static_cast<int>(result.steps.size());
+  SubproblemHook hook;
+  if (hooks.on_subproblem)
+    hook = [&](const Subproblem& sp, int it) { hooks.on_subproblem(sp, step_index, it); };
+  storage = run_ccp(grid, alpha, rho0, eta0, options, hook);
+  AlphaStep s;
+  s.phase = phase;
+  s.alpha = alpha;
+  s.outcome = storage.outcome;
+  s.rho = storage.outcome == CcpOutcome::Feasible ? storage.rho : rho0;
+  s.eta = storage.outcome == CcpOutcome::Feasible ? storage.eta : eta0;
+  s.ccp_iterations = static_cast<int>(storage.iterates.size());
+  s.ccp_converged = storage.converged;
+  s.note = storage.note;
+  result.steps.push_back(s);
+  ++result.bisection_steps;
+  result.ccp_iterations_total += s.ccp_iterations;
+  result.timings.solver_s += storage.solve_time_s;
+  if (storage.solver_trouble) {
+    ++result.solver_failures;
+    result.warnings.push_back("alpha = " + g6(alpha) + ": " + storage.note);
+  }
+  return storage;
+}
+
+}  // namespace
+
+void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks) {
+  options.validate();
+  const auto t0 = Clock::now();
+  const double rho0 = options.rho_ini, eta0 = options.eta_ini;
+  result.axis = grid.axis;
+  result.omega_rad_s = grid.omega_rad_s;
+  result.f_c_hz = grid.f_c_hz;
+  result.gershgorin_lo_hz = grid.band_lo_hz;
+  result.gershgorin_hi_hz = grid.band_hi_hz;
+  if (!grid.f_c_hz)
+    result.warnings.push_back("|P_ll C_l| has no gain crossover on the FRF grid: the Gershgorin condition (eq. 21) is not applied");
+
+  result.alpha_plain = alpha_limit(grid, 1.0, 1.0);  // F = 1 when rho = eta
+  result.alpha_initial = alpha_limit(grid, rho0, eta0);
+  if (!std::isfinite(result.alpha_initial))
+    throw std::invalid_argument("the disturbance spectrum of the designed axis is zero at every FRF point");
+
+  // Lower end of the bracket and the initial point's feasibility (eqs. 20-22; eq. 19 at alpha_lo).
+  const double m = options.constraint_margin;
+  double alpha_lo = options.alpha_min ? *options.alpha_min : result.alpha_initial / (1.0 + 2.0 * m + 1e-9);
+  if (!options.alpha_min && options.alpha_max && alpha_lo >= *options.alpha_max) alpha_lo = *options.alpha_max / 2.0;
+  const ConstraintCheck init = check_constraints(grid, rho0, eta0, alpha_lo, 1e-9, options.active_tol);
+  result.initial_point_feasible = init.holds();
+  result.initial_point_report = "initial filter (rho_ini, eta_ini) = (" + g6(rho0) + ", " + g6(eta0) + ") at alpha = " +
+                                g6(alpha_lo) + ": " + init.violation_summary() + "; it supports alpha <= " +
+                                g6(result.alpha_initial) + " (eq. 19)";
+  if (!result.initial_point_feasible)
+    result.warnings.push_back("the initial point is NOT feasible: " + result.initial_point_report +
+                              "; the CCP is tried from it anyway (its solutions satisfy eqs. 19-22 by construction)");
+
+  CcpResult ccp;
+  result.alpha_lo = alpha_lo;
+  run_step(grid, options, result, hooks, "lower", alpha_lo, rho0, eta0, ccp);
+  if (ccp.outcome != CcpOutcome::Feasible) {
+    result.feasible = false;
+    result.status = ccp.outcome == CcpOutcome::Infeasible ? DesignStatus::Infeasible : DesignStatus::SolverFailure;
+    const ConstraintCheck plain = check_constraints(grid, 1.0, 1.0, alpha_lo, 1e-9, options.active_tol);
+    std::string why;
+    if (plain.circle_20.violations > 0 || plain.gershgorin_21.violations > 0) {
+      ConstraintCheck p2 = plain;
+      p2.ws_19.violations = 0;  // report the stability families of the plain loop
+      why = "the loop without filter already violates: " + p2.violation_summary();
+    } else if (!init.holds()) {
+      why = "at the initial filter: " + init.violation_summary();
+    } else {
+      why = "eq. 19 cannot be met (the initial filter supports alpha <= " + g6(result.alpha_initial) + ")";
+    }
+    if (result.status == DesignStatus::Infeasible)
+      result.reason = "no peak filter satisfies the constraints at alpha = " + g6(alpha_lo) + " (lower end): " + why;
+    else
+      result.reason = "SOCP solver failed at the lower end alpha = " + g6(alpha_lo) + ": " + ccp.note + " (" + why + ")";
+    result.alpha = 0.0;
+    result.rho = rho0;
+    result.eta = eta0;
+    result.check = check_constraints(grid, rho0, eta0, alpha_lo, 1e-9, options.active_tol);
+    result.margins = loop_margins(grid, rho0, eta0);
+    result.timings.optimization_s = seconds_since(t0);
+    return;
+  }
+  double ok = alpha_lo, rho = ccp.rho, eta = ccp.eta;
+  double ng = 0.0;
+  bool ng_tested = false;
+
+  auto accept = [&](const CcpResult& c, double alpha) {
+    ok = alpha;
+    rho = c.rho;
+    eta = c.eta;
+  };
+
+  if (options.alpha_max) {
+    ng = *options.alpha_max;
+  } else {
+    double a = ok;
+    for (int i = 0; i < options.max_bracket_doublings; ++i) {
+      a *= 2.0;
+      run_step(grid, options, result, hooks, "upper", a, rho, eta, ccp);
+      if (ccp.outcome == CcpOutcome::Feasible) {
+        accept(ccp, a);
+      } else {
+        ng = a;
+        ng_tested = true;
+        break;
+      }
+    }
+    if (!ng_tested) {
+      ng = a;
+      result.warnings.push_back("no infeasible alpha found after " + std::to_string(options.max_bracket_doublings) +
+                                " doublings; alpha is limited by the search");
+    }
+  }
+  result.alpha_hi = ng;
+
+  int steps = 0;
+  while (ng > ok && ng / ok > options.alpha_stop_ratio && steps < options.max_bisection_steps) {
+    ++steps;
+    const double mid = 0.5 * (ok + ng);  // arithmetic midpoint
+    run_step(grid, options, result, hooks, "bisection", mid, rho, eta, ccp);
+    if (ccp.outcome == CcpOutcome::Feasible) {
+      accept(ccp, mid);
+    } else {
+      ng = mid;
+      ng_tested = true;
+    }
+  }
+  if (options.alpha_max && !ng_tested) {
+    run_step(grid, options, result, hooks, "alpha_max", *options.alpha_max, rho, eta, ccp);
+    if (ccp.outcome == CcpOutcome::Feasible) {
+      accept(ccp, *options.alpha_max);
+      result.warnings.push_back("alpha_max = " + g6(*options.alpha_max) +
+                                " is feasible: the bracket limits alpha (raise alpha_max)");
+      ng = 0.0;
+    } else {
+      ng_tested = true;
+    }
+  }
+
+  result.status = DesignStatus::Feasible;
+  result.feasible = true;
+  result.alpha = ok;
+  result.alpha_ng = ng_tested ? ng : 0.0;
+  result.rho = rho;
+  result.eta = eta;
+  result.check = check_constraints(grid, rho, eta, ok, 1e-9, options.active_tol);
+  if (!result.check.holds())  // every accepted point was verified; this is an internal invariant
+    throw std::logic_error("design: accepted filter fails the direct constraint check: " +
+                           result.check.violation_summary());
+  for (const FamilyCheck* f : {&result.check.ws_19, &result.check.circle_20, &result.check.gershgorin_21})
+    for (const auto& [f_hz, v] : f->active) result.active.push_back({f->name, f_hz, v});
+  if (std::abs(grid.beta * eta - rho) <= options.active_tol * rho)
+    result.active.push_back({"params_22_rho_eq_beta_eta", 0.0, grid.beta * eta - rho});
+  if (rho >= 1.0 - options.active_tol) result.active.push_back({"params_22_rho_eq_1", 0.0, rho - 1.0});
+  result.margins = loop_margins(grid, rho, eta);
+  result.timings.optimization_s = seconds_since(t0);
+}
+
+DesignResult design_peak_filter(const DesignInput& in, const Options& options, const DesignHooks& hooks) {
+  options.validate();
+  const auto t0 = Clock::now();
+  if (in.axis < 0 || in.axis >= kNumAxes) throw std::invalid_argument("design: axis index out of range");
+  const std::size_t n = in.plant.size();
+  if (n < 3 || in.plant.P.size() != n) throw std::invalid_argument("design: the plant FRF needs >= 3 points");
+  if (in.controller.size() != n || in.controller.C.size() != n)
+    throw std::invalid_argument("design: controller and plant have different numbers of frequency points");
+  for (std::size_t k = 0; k < n; ++k)
+    if (std::abs(in.controller.freq_hz[k] - in.plant.freq_hz[k]) > io::kGridRelativeTolerance * in.plant.freq_hz[k])
+      throw std::invalid_argument("design: controller frequency point " + std::to_string(k + 1) + " differs from the plant's");
+  if (in.errors.regions.empty()) throw std::invalid_argument("design: the error record has no regions");
+
+  DesignResult result;
+  result.axis = in.axis;
+  auto t = Clock::now();
+  const RegionSpectra spectra = region_spectra_at(in.errors, in.plant.freq_hz);
+  const std::vector<Vec6> e_avg = average_amplitude(spectra);
+  DisturbanceSpectrum dist;
+  if (in.disturbance) {
+    dist = *in.disturbance;
+    if (dist.size() != n) throw std::invalid_argument("design: disturbance spectrum and plant have different grids");
+  } else {
+    dist = estimate_disturbance(in.plant, in.controller, spectra);  // eq. 10
+  }
+  result.timings.spectra_s = seconds_since(t);
+
+  double omega = 0.0;
+  if (in.omega_rad_s) {
+    omega = *in.omega_rad_s;
+    result.omega_given = true;
+    result.f_peak_hz = omega / (2.0 * M_PI);
+  } else {
+    const PeakEstimate peak = find_peak(in.plant.freq_hz, e_avg, in.axis, options.peak_band_hz);
+    omega = peak.omega_rad_s;
+    result.f_peak_hz = peak.f_hz;
+  }
+  t = Clock::now();
+  const DesignGrid grid = make_design_grid(in.plant, in.controller, dist, in.axis, omega, options);
+  result.timings.grid_s = seconds_since(t);
+
+  optimize_alpha(grid, options, result, hooks);
+  result.margins_plain = loop_margins(grid, 1.0, 1.0);
+
+  if (hooks.predict_rms) {
+    t = Clock::now();
+    result.rms_without = pooled_rms(in.errors);
+    if (result.feasible) {
+      Eq29Predictor predictor(in.plant, in.controller);
+      result.rms_with = pooled_rms(predictor.predict(in.errors, in.axis, {omega, result.rho, result.eta}));
+    }
+    result.timings.prediction_s = seconds_since(t);
+  }
+  result.timings.total_s = seconds_since(t0);
+  return result;
+}
+
+std::string DesignResult::brief_report() const {
+  std::ostringstream s;
+  s.precision(6);
+  s << to_string(status) << ": axis " << axis_name(axis) << ", omega " << omega_rad_s << " rad/s (" << f_peak_hz
+    << " Hz), ";
+  if (feasible)
+    s << "rho " << rho << ", eta " << eta << ", alpha " << alpha << " (infeasible at " << alpha_ng << ")";
+  else
+    s << reason;
+  s << "; " << bisection_steps << " alpha steps, " << ccp_iterations_total << " SOCPs, " << timings.total_s * 1e3
+    << " ms";
+  return s.str();
+}
+
+std::string DesignResult::full_report() const {
+  std::ostringstream s;
+  s.precision(6);
+  s << "status            " << to_string(status) << (reason.empty() ? "" : " - " + reason) << "\n";
+  s << "axis              " << axis_name(axis) << "\n";
+  s << "omega             " << omega_rad_s << " rad/s = " << f_peak_hz << " Hz" << (omega_given ? " (given)" : " (peak of averaged error spectrum)") << "\n";
+  s << "rho, eta          " << rho << ", " << eta << "  (peak gain rho/eta = " << (eta > 0 ? rho / eta : INFINITY) << ")\n";
+  s << "alpha             " << alpha << " 1/unit; smallest infeasible " << alpha_ng << "; bracket [" << alpha_lo << ", " << alpha_hi << "]\n";
+  s << "alpha plain/init  " << alpha_plain << " (no filter), " << alpha_initial << " (initial filter)\n";
+  s << "initial point     " << (initial_point_feasible ? "feasible" : "NOT feasible") << " - " << initial_point_report << "\n";
+  s << "gershgorin band   ";
+  if (f_c_hz) s << gershgorin_lo_hz << " .. " << gershgorin_hi_hz << " Hz (f_c = " << *f_c_hz << " Hz)\n";
+  else s << "not applied (no gain crossover)\n";
+  s << "iterations        " << bisection_steps << " alpha steps, " << ccp_iterations_total << " SOCPs, " << solver_failures << " solver failures\n";
+  for (const auto& st : steps)
+    s << "  " << st.phase << " alpha " << st.alpha << ": " << to_string(st.outcome) << ", rho " << st.rho << ", eta " << st.eta
+      << ", " << st.ccp_iterations << " CCP it" << (st.ccp_converged || st.outcome != CcpOutcome::Feasible ? "" : " (not converged)") << (st.note.empty() ? "" : " - " + st.note) << "\n";
+  s << "check (eqs 19-22) " << check.violation_summary() << "; worst g: eq19 " << check.ws_19.worst << " @ " << check.ws_19.worst_f_hz
+    << " Hz, eq20 " << check.circle_20.worst << " @ " << check.circle_20.worst_f_hz << " Hz, eq21 " << check.gershgorin_21.worst << " @ "
+    << check.gershgorin_21.worst_f_hz << " Hz, eq22 " << check.params_22 << "\n";
+  s << "active            ";
+  for (const auto& a : active) s << a.family << (a.f_hz > 0 ? " @ " + g6(a.f_hz) + " Hz" : "") << " (" << a.value << ")  ";
+  s << "\n";
+  auto margins_line = [&](const Margins& m) {
+    std::ostringstream o;
+    o.precision(5);
+    o << "GM " << (m.gain_margin_db ? g6(*m.gain_margin_db) + " dB" : "n/a") << ", PM "
+      << (m.phase_margin_deg ? g6(*m.phase_margin_deg) + " deg" : "n/a") << ", min circle distance " << m.min_circle_distance
+      << " @ " << m.min_circle_distance_f_hz << " Hz, min |1+L| " << m.modulus_margin;
+    return o.str();
+  };
+  s << "margins (filter)  " << margins_line(margins) << "\n";
+  s << "margins (plain)   " << margins_line(margins_plain) << "\n";
+  if (rms_without) {
+    s << "predicted RMS     ";
+    for (int a = 0; a < kNumAxes; ++a)
+      s << axis_name(a) << " " << (*rms_without)(a) << " -> " << (rms_with ? g6((*rms_with)(a)) : std::string("-")) << "  ";
+    s << "(eq. 29)\n";
+  }
+  for (const auto& w : warnings) s << "warning           " << w << "\n";
+  s << "timings           total " << timings.total_s * 1e3 << " ms (spectra " << timings.spectra_s * 1e3 << ", grid "
+    << timings.grid_s * 1e3 << ", optimization " << timings.optimization_s * 1e3 << " of which solver " << timings.solver_s * 1e3
+    << ", prediction " << timings.prediction_s * 1e3 << ")\n";
+  return s.str();
+}
+
+nlohmann::json result_to_json(const DesignResult& r) {
+  io::FilterResultFile f;
+  f.axis = axis_name(r.axis);
+  f.omega_rad_s = r.omega_rad_s;
+  f.rho = r.rho;
+  f.eta = r.eta;
+  f.alpha = r.alpha;
+  f.feasible = r.feasible;
+  if (r.rms_without && r.rms_with)
+    for (int a = 0; a < kNumAxes; ++a) f.predicted_rms[axis_name(a)] = {(*r.rms_without)(a), (*r.rms_with)(a)};
+  using nlohmann::json;
+  auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+  auto margins = [&](const Margins& m) {
+    return json{{"gain_margin_db", opt(m.gain_margin_db)},
+                {"phase_margin_deg", opt(m.phase_margin_deg)},
+                {"min_circle_distance", m.min_circle_distance},
+                {"min_circle_distance_f_hz", m.min_circle_distance_f_hz},
+                {"modulus_margin", m.modulus_margin}};
+  };
+  json& x = f.extra;
+  x["status"] = to_string(r.status);
+  if (!r.reason.empty()) x["reason"] = r.reason;
+  x["f_peak_hz"] = r.f_peak_hz;
+  x["omega_given"] = r.omega_given;
+  x["alpha_ng"] = r.alpha_ng;
+  x["alpha_plain"] = r.alpha_plain;
+  x["alpha_initial"] = r.alpha_initial;
+  x["alpha_bracket"] = {r.alpha_lo, r.alpha_hi};
+  x["initial_point_feasible"] = r.initial_point_feasible;
+  x["gershgorin"] = {{"f_c_hz", opt(r.f_c_hz)}, {"band_hz", {r.gershgorin_lo_hz, r.gershgorin_hi_hz}}};
+  x["iterations"] = {{"alpha_steps", r.bisection_steps}, {"socp_total", r.ccp_iterations_total},
+                     {"solver_failures", r.solver_failures}};
+  json steps = json::array();
+  for (const auto& s : r.steps)
+    steps.push_back({{"phase", s.phase}, {"alpha", s.alpha}, {"outcome", to_string(s.outcome)}, {"rho", s.rho},
+                     {"eta", s.eta}, {"ccp_iterations", s.ccp_iterations}, {"converged", s.ccp_converged}});
+  x["alpha_steps"] = steps;
+  json active = json::array();
+  for (const auto& a : r.active) active.push_back({{"constraint", a.family}, {"f_hz", a.f_hz}, {"value", a.value}});
+  x["active_constraints"] = active;
+  x["constraint_check"] = {{"holds", r.check.holds()},
+                           {"ws_19_worst", r.check.ws_19.worst}, {"ws_19_worst_f_hz", r.check.ws_19.worst_f_hz},
+                           {"circle_20_worst", r.check.circle_20.worst}, {"circle_20_worst_f_hz", r.check.circle_20.worst_f_hz},
+                           {"gershgorin_21_worst", r.check.gershgorin_21.worst},
+                           {"gershgorin_21_worst_f_hz", r.check.gershgorin_21.worst_f_hz},
+                           {"params_22", r.check.params_22}};
+  x["margins"] = margins(r.margins);
+  x["margins_without_filter"] = margins(r.margins_plain);
+  x["warnings"] = r.warnings;
+  x["timings_s"] = {{"total", r.timings.total_s}, {"spectra", r.timings.spectra_s}, {"grid", r.timings.grid_s},
+                    {"optimization", r.timings.optimization_s}, {"solver", r.timings.solver_s},
+                    {"prediction", r.timings.prediction_s}};
+  x["designer_version"] = version();
+  return io::to_json(f);
+}
+
+}  // namespace scantwin::designer

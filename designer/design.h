@@ -1,0 +1,114 @@
+// The data-based peak-filter design (paper section 3, flowchart Fig. 7): disturbance estimate (eq. 10),
+// peak frequency, bisection on alpha (eq. 18) with a CCP (eqs. 23-28) at each alpha, eq. 29 prediction.
+//
+// Bisection: arithmetic midpoint of [alpha_ok, alpha_ng] until alpha_ng / alpha_ok <= alpha_stop_ratio.
+// Each CCP starts from the last accepted (rho, eta) (warm start; a cold restart at every alpha gets
+// stuck far below the optimum). Bracket: alpha_min/alpha_max from Options, else
+//   lower end: the closed-form alpha the initial filter supports, min_k |1 + L_ini,k| / |d_k| (eq. 19
+//              with F fixed), slightly reduced for the constraint margin;
+//   upper end: doubling from the lower end (each step a warm-started CCP) until an alpha is infeasible.
+// A numerical outcome (infeasible, solver trouble) is a status, never an exception.
+#pragma once
+
+#include <functional>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "designer/ccp.h"
+#include "designer/constraints.h"
+#include "designer/options.h"
+#include "designer/peak.h"
+#include "twin/frequency_response.h"
+#include "twin/scan_record.h"
+
+namespace scantwin::designer {
+
+struct DesignInput {
+  PlantFrf plant;
+  ControllerFrf controller;
+  ScanRecord errors;
+  std::optional<DisturbanceSpectrum> disturbance;  // absent: estimated from errors (eq. 10)
+  int axis = 0;
+  std::optional<double> omega_rad_s;                // absent: peak of the averaged error spectrum
+};
+
+enum class DesignStatus {
+  Feasible,      // a filter satisfying eqs. 19-22 (checked directly) at alpha
+  Infeasible,    // no filter found even at the lower end of the bracket (see reason)
+  SolverFailure  // the SOCP solver failed at the lower end (see reason); nothing verified
+};
+const char* to_string(DesignStatus status);
+
+struct AlphaStep {
+  std::string phase;  // "lower", "upper", "bisection", "alpha_max"
+  double alpha = 0.0;
+  CcpOutcome outcome = CcpOutcome::SolverFailure;
+  double rho = 0.0, eta = 0.0;  // the CCP's result (Feasible) or the start point
+  int ccp_iterations = 0;
+  bool ccp_converged = false;
+  std::string note;
+};
+
+struct ActivePoint {
+  std::string family;  // ws_19, circle_20, gershgorin_21, params_22
+  double f_hz = 0.0;   // 0 for params_22
+  double value = 0.0;  // normalized g (0 = exactly active)
+};
+
+struct Timings {
+  double spectra_s = 0.0, grid_s = 0.0, optimization_s = 0.0, solver_s = 0.0, prediction_s = 0.0, total_s = 0.0;
+};
+
+struct DesignResult {
+  DesignStatus status = DesignStatus::Infeasible;
+  bool feasible = false;
+  std::string reason;  // one line when not feasible; empty otherwise
+  std::vector<std::string> warnings;
+  int axis = 0;
+  double omega_rad_s = 0.0;
+  double f_peak_hz = 0.0;
+  bool omega_given = false;
+  double rho = 0.0, eta = 0.0, alpha = 0.0;
+  double alpha_ng = 0.0;        // smallest alpha found infeasible (0 if none)
+  double alpha_plain = 0.0;     // alpha the loop without filter supports (closed form, eq. 19 with F = 1)
+  double alpha_initial = 0.0;   // alpha the initial filter supports (closed form)
+  double alpha_lo = 0.0, alpha_hi = 0.0;  // bracket used
+  bool initial_point_feasible = false;    // eqs. 20-22 at (rho_ini, eta_ini) and eq. 19 at alpha_lo
+  std::string initial_point_report;
+  std::optional<double> f_c_hz;
+  double gershgorin_lo_hz = 0.0, gershgorin_hi_hz = 0.0;
+  int bisection_steps = 0;       // CCP runs on alpha (lower end, bracket, bisection)
+  int ccp_iterations_total = 0;  // SOCPs solved
+  int solver_failures = 0;       // CCP runs that ended with a solver status other than Solved/PrimalInfeasible
+  std::vector<AlphaStep> steps;
+  ConstraintCheck check;         // direct evaluation at the result
+  std::vector<ActivePoint> active;
+  Margins margins;               // of the loop with the filter
+  Margins margins_plain;         // of the loop without filter
+  std::optional<Vec6> rms_without, rms_with;  // eq. 29, per axis
+  Timings timings;
+
+  std::string brief_report() const;
+  std::string full_report() const;
+};
+
+struct DesignHooks {
+  // Called with each SOCP subproblem (step = index into steps being run, iteration 1-based).
+  std::function<void(const Subproblem&, int step, int iteration)> on_subproblem;
+  bool predict_rms = true;
+};
+
+// Throws std::invalid_argument for inconsistent input (grids, axis, options); numerical outcomes are statuses.
+DesignResult design_peak_filter(const DesignInput& input, const Options& options, const DesignHooks& hooks = {});
+
+// The optimization part only (bisection + CCP) on a prepared grid; used by design_peak_filter and benchmarks.
+void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult& result,
+                    const DesignHooks& hooks = {});
+
+// filter.json content (data-formats.md) with iterations, active constraints, margins, timings.
+nlohmann::json result_to_json(const DesignResult& result);
+
+}  // namespace scantwin::designer

@@ -1,0 +1,168 @@
+// `designer`: data-based peak-filter design from FRF data and a scan-error record (paper section 3).
+//
+//   designer design --plant plant.csv --controller controller.csv --errors errors.csv
+//                   [--disturbance disturbance.csv] --axis x [--omega RAD_S] [--config design.yaml]
+//                   [--export-cbf DIR] [--report brief|full|none] --out filter.json
+//   designer solve-cbf FILE [--json]
+//
+// Exit status: 0 designed (or SOCP solved), 2 bad file or flag (one line on stderr naming the file, line
+// and problem; no output file), 3 no feasible filter (filter.json written with feasible=false, reason on
+// stderr in one line) or SOCP not solved, 1 internal error.
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "designer/design.h"
+#include "designer/options.h"
+#include "designer/socp/cbf.h"
+#include "designer/version.h"
+#include "twin/io/data_files.h"
+
+namespace sd = scantwin::designer;
+namespace io = scantwin::io;
+
+namespace {
+
+struct DesignArgs {
+  std::string plant, controller, errors, disturbance, axis, config, export_cbf, out, report = "brief";
+  double omega = 0.0;
+};
+
+// One line, no newlines inside.
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+
+int run_design(const DesignArgs& a, CLI::App& cmd) {
+  // Flags first (exit 2 before reading anything).
+  const auto axis = scantwin::axis_index(a.axis);
+  if (!axis) {
+    std::cerr << "designer: --axis: unknown axis '" << a.axis << "' (expected one of x y tz z tx ty)\n";
+    return 2;
+  }
+  const bool omega_given = cmd.count("--omega") > 0;
+  if (omega_given && !(std::isfinite(a.omega) && a.omega > 0.0)) {
+    std::cerr << "designer: --omega: must be a finite frequency > 0 rad/s (got " << a.omega << ")\n";
+    return 2;
+  }
+  if (a.report != "brief" && a.report != "full" && a.report != "none") {
+    std::cerr << "designer: --report: expected brief, full or none (got '" << a.report << "')\n";
+    return 2;
+  }
+
+  sd::Options options;
+  sd::DesignInput in;
+  try {
+    if (!a.config.empty()) options = sd::load_design_yaml(a.config);
+    in.plant = io::read_plant_csv(a.plant);
+    const io::GridCheck grid{&in.plant.freq_hz, a.plant};
+    in.controller = io::read_controller_csv(a.controller, grid);
+    in.errors = io::read_errors_csv(a.errors);
+    if (!a.disturbance.empty()) in.disturbance = io::read_disturbance_csv(a.disturbance, grid);
+  } catch (const io::DataError& e) {
+    std::cerr << one_line(e.what()) << "\n";
+    return 2;
+  }
+  in.axis = *axis;
+  if (omega_given) in.omega_rad_s = a.omega;
+
+  sd::DesignHooks hooks;
+  if (!a.export_cbf.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.export_cbf, ec);
+    if (ec || !std::filesystem::is_directory(a.export_cbf)) {
+      std::cerr << a.export_cbf << ":0: --export-cbf: cannot create directory (" << ec.message() << ")\n";
+      return 2;
+    }
+    hooks.on_subproblem = [dir = a.export_cbf](const sd::Subproblem& sp, int step, int it) {
+      char name[64];
+      std::snprintf(name, sizeof name, "step%03d_ccp%03d.cbf", step, it);
+      scantwin::socp::write_cbf(sp.problem, (std::filesystem::path(dir) / name).string());
+    };
+  }
+
+  sd::DesignResult result;
+  try {
+    result = sd::design_peak_filter(in, options, hooks);
+  } catch (const std::invalid_argument& e) {  // inconsistent input data (grids, zero spectrum, ...)
+    std::cerr << "designer: " << one_line(e.what()) << "\n";
+    return 2;
+  }
+  try {
+    io::write_file_atomically(a.out, sd::result_to_json(result).dump(2) + "\n");
+  } catch (const std::exception& e) {
+    std::cerr << a.out << ":0: cannot write the result: " << one_line(e.what()) << "\n";
+    return 2;
+  }
+  if (a.report == "brief") std::cout << result.brief_report() << "\n";
+  if (a.report == "full") std::cout << result.full_report();
+  if (!result.feasible) {
+    std::cerr << "designer: infeasible: " << one_line(result.reason) << "\n";
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    CLI::App app{"ScanTwin data-based peak-filter designer (FRF data + scan errors -> peak filter F(s) of eq. 1)"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("designer ") + sd::version());
+
+    DesignArgs d;
+    CLI::App* design = app.add_subcommand("design", "Design a peak filter for one axis (bisection on alpha + CCP)");
+    design->add_option("--plant", d.plant, "plant FRF P, plant.csv (data-formats.md)")->required();
+    design->add_option("--controller", d.controller, "controller FRF C, controller.csv, same frequency points")->required();
+    design->add_option("--errors", d.errors, "scan error record without the filter, errors.csv")->required();
+    design->add_option("--disturbance", d.disturbance,
+                       "disturbance spectrum |d| on the FRF points, disturbance.csv (default: estimated from "
+                       "--errors by eq. 10, Hann-windowed DTFT at the FRF points, averaged over regions)");
+    design->add_option("--axis", d.axis, "axis to design: x y tz z tx ty")->required();
+    design->add_option("--omega", d.omega,
+                       "peak frequency omega in rad/s (default: FRF point of the largest region-averaged error "
+                       "amplitude, refined by a parabola in log-log)");
+    design->add_option("--config", d.config,
+                       "design.yaml: gm_db (4), pm_deg (20), beta (2), rho_ini (0.01), eta_ini (0.001), alpha_min/"
+                       "alpha_max (automatic), alpha_stop_ratio (1.01), gershgorin_band ([0.5, 2]), peak_band_hz "
+                       "(whole grid), ccp_tol (1e-6), ccp_max_iterations (100), constraint_margin (1e-7)");
+    design->add_option("--export-cbf", d.export_cbf, "write every SOCP subproblem as CBF into this directory");
+    design->add_option("--report", d.report, "what to print on stdout: brief (default), full, none");
+    design->add_option("--out", d.out, "result filter.json (written atomically; feasible=false when infeasible)")->required();
+
+    std::string cbf_file;
+    bool cbf_json = false;
+    CLI::App* solve = app.add_subcommand("solve-cbf", "Solve one SOCP in CBF format with our interior-point solver");
+    solve->add_option("FILE", cbf_file, "problem in Conic Benchmark Format (CBF v3)")->required();
+    solve->add_flag("--json", cbf_json, "print the result as JSON");
+
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+      return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+      std::cerr << "designer: " << one_line(e.what()) << " (see designer --help)\n";
+      return 2;
+    }
+    if (*design) return run_design(d, *design);
+    if (*solve) return scantwin::socp::solve_cbf_command(cbf_file, cbf_json, scantwin::socp::Settings{}, std::cout, std::cerr);
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "designer: internal error: " << one_line(e.what()) << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << "designer: internal error (unknown exception)\n";
+    return 1;
+  }
+}

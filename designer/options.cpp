@@ -1,0 +1,142 @@
+#include "designer/options.h"
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+#include "twin/io/data_files.h"
+
+namespace scantwin::designer {
+
+namespace {
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("design options: " + what);
+}
+}  // namespace
+
+void Options::validate() const {
+  require(std::isfinite(gm_db) && gm_db > 0.0, "gm_db must be > 0 dB (got " + num(gm_db) + ")");
+  require(std::isfinite(pm_deg) && pm_deg > 0.0 && pm_deg < 90.0,
+          "pm_deg must be in (0, 90) degrees (got " + num(pm_deg) + ")");
+  // The circle of eqs. 14-15 is finite only if g_m cos(Phi_m) > 1.
+  const double gm = std::pow(10.0, gm_db / 20.0);
+  require(gm * std::cos(pm_deg * M_PI / 180.0) > 1.0,
+          "gm_db/pm_deg give no circle (eqs. 14-15 need g_m cos(Phi_m) > 1; got " +
+              num(gm * std::cos(pm_deg * M_PI / 180.0)) + ")");
+  require(std::isfinite(beta) && beta > 1.0, "beta must be > 1 (got " + num(beta) + ")");
+  require(std::isfinite(rho_ini) && rho_ini > 0.0 && rho_ini <= 1.0, "rho_ini must be in (0, 1] (got " + num(rho_ini) + ")");
+  require(std::isfinite(eta_ini) && eta_ini >= 0.0, "eta_ini must be >= 0 (got " + num(eta_ini) + ")");
+  require(beta * eta_ini <= rho_ini, "the initial point must satisfy eq. 22: beta eta_ini <= rho_ini (got " +
+                                         num(beta * eta_ini) + " > " + num(rho_ini) + ")");
+  if (alpha_min) require(std::isfinite(*alpha_min) && *alpha_min > 0.0, "alpha_min must be > 0 (got " + num(*alpha_min) + ")");
+  if (alpha_max) require(std::isfinite(*alpha_max) && *alpha_max > 0.0, "alpha_max must be > 0 (got " + num(*alpha_max) + ")");
+  if (alpha_min && alpha_max)
+    require(*alpha_max > *alpha_min, "alpha_max must be > alpha_min (got " + num(*alpha_max) + " <= " + num(*alpha_min) + ")");
+  require(std::isfinite(alpha_stop_ratio) && alpha_stop_ratio > 1.0,
+          "alpha_stop_ratio must be > 1 (got " + num(alpha_stop_ratio) + ")");
+  require(max_bisection_steps >= 1, "max_bisection_steps must be >= 1");
+  require(max_bracket_doublings >= 1, "max_bracket_doublings must be >= 1");
+  require(std::isfinite(gershgorin_band[0]) && std::isfinite(gershgorin_band[1]) && gershgorin_band[0] > 0.0 &&
+              gershgorin_band[1] > gershgorin_band[0],
+          "gershgorin_band must be [lo, hi] with 0 < lo < hi (got [" + num(gershgorin_band[0]) + ", " +
+              num(gershgorin_band[1]) + "])");
+  if (peak_band_hz)
+    require(std::isfinite((*peak_band_hz)[0]) && std::isfinite((*peak_band_hz)[1]) && (*peak_band_hz)[0] > 0.0 &&
+                (*peak_band_hz)[1] > (*peak_band_hz)[0],
+            "peak_band_hz must be [lo, hi] Hz with 0 < lo < hi");
+  require(std::isfinite(ccp_tol) && ccp_tol > 0.0 && ccp_tol < 1.0, "ccp_tol must be in (0, 1)");
+  require(ccp_max_iterations >= 1, "ccp_max_iterations must be >= 1");
+  require(std::isfinite(constraint_margin) && constraint_margin >= 0.0 && constraint_margin < 0.1,
+          "constraint_margin must be in [0, 0.1)");
+  require(std::isfinite(active_tol) && active_tol > 0.0 && active_tol < 1.0, "active_tol must be in (0, 1)");
+  solver.validate();
+}
+
+Options load_design_yaml(const std::string& path, const Options& base) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw io::DataError(path, 0, "cannot open file for reading");
+  } catch (const YAML::ParserException& e) {
+    throw io::DataError(path, static_cast<std::size_t>(e.mark.line + 1), "YAML syntax error: " + e.msg);
+  }
+  Options o = base;
+  if (root.IsNull()) return o;  // empty file: all defaults
+  if (!root.IsMap()) throw io::DataError(path, 1, "top level must be a mapping of settings");
+
+  auto line_of = [](const YAML::Node& n) { return static_cast<std::size_t>(n.Mark().line + 1); };
+  auto scalar = [&](const std::string& key, const YAML::Node& n) {
+    if (!n.IsScalar()) throw io::DataError(path, line_of(n), "key '" + key + "': expected a number");
+    try {
+      const double v = n.as<double>();
+      if (!std::isfinite(v)) throw io::DataError(path, line_of(n), "key '" + key + "': value is not finite");
+      return v;
+    } catch (const YAML::BadConversion&) {
+      throw io::DataError(path, line_of(n), "key '" + key + "': '" + n.Scalar() + "' is not a number");
+    }
+  };
+  auto integer = [&](const std::string& key, const YAML::Node& n) {
+    const double v = scalar(key, n);
+    if (v != std::floor(v) || std::abs(v) > 1e9)
+      throw io::DataError(path, line_of(n), "key '" + key + "': expected an integer");
+    return static_cast<int>(v);
+  };
+  auto pair = [&](const std::string& key, const YAML::Node& n) {
+    if (!n.IsSequence() || n.size() != 2)
+      throw io::DataError(path, line_of(n), "key '" + key + "': expected a list of two numbers [lo, hi]");
+    return std::array<double, 2>{scalar(key, n[0]), scalar(key, n[1])};
+  };
+
+  using Setter = std::function<void(const std::string&, const YAML::Node&)>;
+  const std::map<std::string, Setter> setters = {
+      {"gm_db", [&](auto& k, auto& n) { o.gm_db = scalar(k, n); }},
+      {"pm_deg", [&](auto& k, auto& n) { o.pm_deg = scalar(k, n); }},
+      {"beta", [&](auto& k, auto& n) { o.beta = scalar(k, n); }},
+      {"rho_ini", [&](auto& k, auto& n) { o.rho_ini = scalar(k, n); }},
+      {"eta_ini", [&](auto& k, auto& n) { o.eta_ini = scalar(k, n); }},
+      {"alpha_min", [&](auto& k, auto& n) { o.alpha_min = scalar(k, n); }},
+      {"alpha_max", [&](auto& k, auto& n) { o.alpha_max = scalar(k, n); }},
+      {"alpha_stop_ratio", [&](auto& k, auto& n) { o.alpha_stop_ratio = scalar(k, n); }},
+      {"gershgorin_band", [&](auto& k, auto& n) { o.gershgorin_band = pair(k, n); }},
+      {"peak_band_hz", [&](auto& k, auto& n) { o.peak_band_hz = pair(k, n); }},
+      {"ccp_tol", [&](auto& k, auto& n) { o.ccp_tol = scalar(k, n); }},
+      {"ccp_max_iterations", [&](auto& k, auto& n) { o.ccp_max_iterations = integer(k, n); }},
+      {"constraint_margin", [&](auto& k, auto& n) { o.constraint_margin = scalar(k, n); }},
+  };
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    const auto s = setters.find(key);
+    if (s == setters.end()) throw io::DataError(path, line_of(it->first), "unknown key '" + key + "'");
+    s->second(key, it->second);
+    // Range check key by key, so the message names the key's line.
+    try {
+      o.validate();
+    } catch (const std::invalid_argument& e) {
+      std::string msg = e.what();
+      const std::string prefix = "design options: ";
+      if (msg.rfind(prefix, 0) == 0) msg = msg.substr(prefix.size());
+      // Only blame this key if the message is about it; cross-key checks are re-run at the end.
+      if (msg.find(key) != std::string::npos)
+        throw io::DataError(path, line_of(it->second), "key '" + key + "': " + msg);
+    }
+  }
+  try {
+    o.validate();
+  } catch (const std::invalid_argument& e) {
+    throw io::DataError(path, 0, e.what());
+  }
+  return o;
+}
+
+}  // namespace scantwin::designer

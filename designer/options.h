@@ -1,0 +1,55 @@
+// Settings of one peak-filter design (paper section 4.2 defaults) and the strict design.yaml loader.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include "designer/socp/settings.h"
+
+namespace scantwin::designer {
+
+struct Options {
+  // Circle condition (paper eqs. 14-15).
+  double gm_db = 4.0;    // gain margin g_m, dB (> 0)
+  double pm_deg = 20.0;  // phase margin Phi_m, degrees (0 < Phi_m < 90)
+  // Parameter constraints (eq. 22): 0 <= beta eta <= rho <= 1.
+  double beta = 2.0;     // minimum peak gain rho/eta (> 1)
+  // CCP start (eqs. 26-28 are linearized at the previous iterate; the first at these).
+  double rho_ini = 1e-2;
+  double eta_ini = 1e-3;
+  // Bisection bracket on alpha (1 / disturbance unit); found automatically when absent.
+  std::optional<double> alpha_min;
+  std::optional<double> alpha_max;
+  double alpha_stop_ratio = 1.01;  // stop when alpha_ng / alpha_ok <= this (> 1)
+  int max_bisection_steps = 200;   // safety cap (the ratio test ends long before)
+  int max_bracket_doublings = 60;  // automatic upper end: doubling steps before giving up
+  // MIMO condition (eq. 21) applies for band[0] f_c <= f < band[1] f_c, f_c = first gain crossover
+  // of |P_ll C_l| (loop without filter); lambda = 0 elsewhere.
+  std::array<double, 2> gershgorin_band = {0.5, 2.0};
+  // Peak search band for omega (Hz); absent = the whole FRF grid.
+  std::optional<std::array<double, 2>> peak_band_hz;
+  // CCP: stop when |rho_i - rho_{i-1}| <= ccp_tol * max(rho_i, 1e-12) and the same for eta.
+  double ccp_tol = 1e-6;
+  int ccp_max_iterations = 100;
+  // Also require eta to stop moving. Off by default: where rho sits on a bound (e.g. rho = 1) the
+  // objective does not determine eta and the interior-point solution drifts along the flat direction.
+  bool ccp_require_eta_still = false;
+  // Each linearized constraint is tightened by this relative margin: (1 + m) ||.|| <= Re(...), so the
+  // solution satisfies eqs. 19-21 strictly despite the solver's finite accuracy.
+  double constraint_margin = 1e-7;
+  // A constraint family counts as active where its normalized slack is within this of zero.
+  double active_tol = 1e-3;
+  socp::Settings solver;
+
+  // Throws std::invalid_argument naming the first bad field.
+  void validate() const;
+};
+
+// Loads design.yaml (YAML or JSON object, data-formats.md). Keys: gm_db, pm_deg, beta, rho_ini, eta_ini,
+// alpha_min, alpha_max, alpha_stop_ratio, gershgorin_band, and (extensions) peak_band_hz, ccp_tol,
+// ccp_max_iterations, constraint_margin. Unknown key, wrong type or out-of-range value ->
+// io::DataError("FILE:LINE: key 'k': problem"). Unset keys keep the values of `base`.
+Options load_design_yaml(const std::string& path, const Options& base = {});
+
+}  // namespace scantwin::designer

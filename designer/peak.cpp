@@ -1,0 +1,50 @@
+#include "designer/peak.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace scantwin::designer {
+
+double parabola_vertex(double x0, double y0, double x1, double y1, double x2, double y2) {
+  // Lagrange form; vertex of y = a x^2 + b x + c at -b / (2 a).
+  const double d0 = (y1 - y0) / (x1 - x0), d1 = (y2 - y1) / (x2 - x1);
+  const double a = (d1 - d0) / (x2 - x0);
+  const double b = d0 - a * (x0 + x1);
+  return -b / (2.0 * a);
+}
+
+PeakEstimate find_peak(const std::vector<double>& freq_hz, const std::vector<Vec6>& amplitude, int axis,
+                       const std::optional<std::array<double, 2>>& band_hz) {
+  if (freq_hz.size() != amplitude.size()) throw std::invalid_argument("find_peak: grid and amplitude sizes differ");
+  if (axis < 0 || axis >= kNumAxes) throw std::invalid_argument("find_peak: axis index out of range");
+  const double lo = band_hz ? (*band_hz)[0] : -INFINITY, hi = band_hz ? (*band_hz)[1] : INFINITY;
+  std::size_t first = freq_hz.size(), last = 0;
+  for (std::size_t k = 0; k < freq_hz.size(); ++k)
+    if (freq_hz[k] >= lo && freq_hz[k] <= hi) {
+      first = std::min(first, k);
+      last = k;
+    }
+  if (first == freq_hz.size()) throw std::invalid_argument("find_peak: no FRF point inside the peak band");
+  PeakEstimate p;
+  p.index = first;
+  for (std::size_t k = first; k <= last; ++k)
+    if (amplitude[k](axis) > amplitude[p.index](axis)) p.index = k;
+  p.amplitude = amplitude[p.index](axis);
+  p.f_hz = freq_hz[p.index];
+  const std::size_t k = p.index;
+  if (k > first && k < last) {
+    const double y0 = amplitude[k - 1](axis), y1 = amplitude[k](axis), y2 = amplitude[k + 1](axis);
+    if (y0 > 0.0 && y2 > 0.0 && y1 > y0 && y1 > y2) {
+      const double x = parabola_vertex(std::log(freq_hz[k - 1]), std::log(y0), std::log(freq_hz[k]), std::log(y1),
+                                       std::log(freq_hz[k + 1]), std::log(y2));
+      if (std::isfinite(x) && x > std::log(freq_hz[k - 1]) && x < std::log(freq_hz[k + 1])) {
+        p.f_hz = std::exp(x);
+        p.refined = true;
+      }
+    }
+  }
+  p.omega_rad_s = 2.0 * M_PI * p.f_hz;
+  return p;
+}
+
+}  // namespace scantwin::designer

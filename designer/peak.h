@@ -1,0 +1,31 @@
+// Peak frequency omega of the filter (paper section 4.2: "the frequency in which the power spectra of
+// the scanning error is the maximum"): the FRF point with the largest region-averaged |e_axis| inside
+// the band, refined by the vertex of a parabola through (log f, log|e|) at that point and its two
+// neighbours (no refinement at a band edge or if the three points are not a strict local maximum).
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "twin/frequency_response.h"
+
+namespace scantwin::designer {
+
+struct PeakEstimate {
+  double f_hz = 0.0;        // refined peak frequency
+  double omega_rad_s = 0.0; // 2 pi f_hz
+  std::size_t index = 0;    // FRF point with the largest amplitude
+  double amplitude = 0.0;   // averaged |e| at that point
+  bool refined = false;
+};
+
+// freq_hz: FRF grid; amplitude[k](axis): averaged |e|. band_hz absent = the whole grid.
+// Throws std::invalid_argument if no grid point lies in the band.
+PeakEstimate find_peak(const std::vector<double>& freq_hz, const std::vector<Vec6>& amplitude, int axis,
+                       const std::optional<std::array<double, 2>>& band_hz = std::nullopt);
+
+// Vertex abscissa of the parabola through (x0,y0), (x1,y1), (x2,y2) (x0 < x1 < x2).
+double parabola_vertex(double x0, double y0, double x1, double y1, double x2, double y2);
+
+}  // namespace scantwin::designer

@@ -1,0 +1,52 @@
+// Scan-error prediction with the filter, paper eq. 29:
+//   e^w(j w) = (I + P C F)^-1 (I + P C) e(j w)
+// Per region: FFT (FFTW r2c) of the RAW errors (no window, mean kept), at every bin f_b = b / (N T)
+// T(f_b) = (I + P C F)^-1 (I + P C) applied to the 6-vector of bins, inverse FFT (c2r, / N).
+// P and C at a bin: linear interpolation in log f of the real and imaginary parts between the two
+// neighbouring FRF points; F (eq. 1, only on the designed axis) is evaluated exactly at the bin.
+// Bins outside the FRF grid [f_0, f_last] (including DC) use T = I: there is no FRF data there, and the
+// peak filter is ~1 far from omega, so the loop is left unchanged.
+// RMS: sqrt(mean of e^2) over all samples of all regions pooled, per axis.
+#pragma once
+
+#include <fftw3.h>
+
+#include <map>
+
+#include "twin/frequency_response.h"
+#include "twin/peak_filter.h"
+#include "twin/scan_record.h"
+
+namespace scantwin::designer {
+
+// P and C interpolated at f_hz (linear in log f, re and im separately). Returns false outside the grid.
+bool interpolate_loop(const PlantFrf& plant, const ControllerFrf& controller, double f_hz, Mat6c& P, Vec6c& C);
+
+// Holds the FFTW plans (r2c and c2r per region length, created once, reused). Not thread-safe.
+class Eq29Predictor {
+ public:
+  Eq29Predictor(const PlantFrf& plant, const ControllerFrf& controller);
+  ~Eq29Predictor();
+  Eq29Predictor(const Eq29Predictor&) = delete;
+  Eq29Predictor& operator=(const Eq29Predictor&) = delete;
+
+  // Errors with the filter `filter` on axis `axis` (the other axes' filters are 1).
+  ScanRecord predict(const ScanRecord& record, int axis, const PeakFilterParams& filter);
+
+ private:
+  struct Plans {
+    std::size_t n = 0;
+    double* real = nullptr;
+    fftw_complex* spec = nullptr;
+    fftw_plan forward = nullptr, backward = nullptr;
+  };
+  Plans& plans_for(std::size_t n);
+  const PlantFrf& plant_;
+  const ControllerFrf& controller_;
+  std::map<std::size_t, Plans> plans_;
+};
+
+// Per-axis RMS over all samples of all regions.
+Vec6 pooled_rms(const ScanRecord& record);
+
+}  // namespace scantwin::designer

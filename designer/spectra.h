@@ -1,0 +1,67 @@
+// Amplitude spectra of the scan error record (paper section 4.2: "the error spectrum and disturbance
+// spectrum are averaged in four scan regions").
+//
+// Two evaluations, used consistently:
+//  * region_spectra_at(): the DTFT evaluated EXACTLY at given frequencies (the FRF points), per region:
+//      E_r(f) = (2 / sum_n w_n) * sum_n w_n (x_n - mean(x)) exp(-j 2 pi f n T_r),
+//    w = symmetric Hann window w_n = 0.5 (1 - cos(2 pi n / (N - 1))), T_r the region's sample period,
+//    n counted from the region's first sample. A sine of amplitude A at f reads |E_r(f)| = A (up to the
+//    window's leakage). This is what the disturbance estimate (eq. 10) and the peak search use: no
+//    interpolation between FFT bins and FRF points is needed.
+//  * FftSpectrumAnalyzer: the same windowed, mean-removed, 2/sum(w)-scaled spectrum on the FFT bins
+//    f_k = k / (N T_r), k = 0..N/2, computed with FFTW (plans created once per length and reused);
+//    for plots and a cross-check of the peak on bins.
+#pragma once
+
+#include <fftw3.h>
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "twin/frequency_response.h"
+#include "twin/scan_record.h"
+
+namespace scantwin::designer {
+
+// Symmetric Hann window of length n (n >= 2).
+std::vector<double> hann_window(std::size_t n);
+
+// Complex spectra per region (outer index: region in record order), per frequency, 6 axes.
+using RegionSpectra = std::vector<std::vector<Vec6c>>;
+
+// Exact DTFT at freq_hz (Hz) for every region of the record, as described above.
+RegionSpectra region_spectra_at(const ScanRecord& record, const std::vector<double>& freq_hz);
+
+// Region-averaged amplitude, equal weight per region: mean_r |X_r(f_k)| per axis.
+std::vector<Vec6> average_amplitude(const RegionSpectra& spectra);
+
+// Amplitude spectrum of one region on its FFT bins (FFTW r2c).
+struct BinSpectrum {
+  std::vector<double> freq_hz;     // k / (N T), k = 0..N/2
+  std::vector<Vec6> amplitude;     // per bin, 6 axes, scaled as above
+};
+
+// Holds FFTW plans (one per signal length, created on first use with FFTW_ESTIMATE and reused).
+// Not thread-safe (FFTW planning is not); one analyzer per thread.
+class FftSpectrumAnalyzer {
+ public:
+  FftSpectrumAnalyzer() = default;
+  ~FftSpectrumAnalyzer();
+  FftSpectrumAnalyzer(const FftSpectrumAnalyzer&) = delete;
+  FftSpectrumAnalyzer& operator=(const FftSpectrumAnalyzer&) = delete;
+
+  BinSpectrum region_spectrum(const RegionRecord& region);
+
+ private:
+  struct Plan {
+    std::size_t n = 0;
+    double* in = nullptr;
+    fftw_complex* out = nullptr;
+    fftw_plan plan = nullptr;
+  };
+  Plan& plan_for(std::size_t n);
+  std::map<std::size_t, Plan> plans_;
+};
+
+}  // namespace scantwin::designer
