@@ -276,8 +276,15 @@ TransferFunction operator+(const TransferFunction& a, const TransferFunction& b)
 }
 
 cdouble Biquad::frf(double w_rad_s, double Ts_s) const {
-  const cdouble q = std::exp(cdouble(0.0, -w_rad_s * Ts_s));  // z^-1
-  return (b0 + q * (b1 + q * b2)) / (1.0 + q * (a1 + q * a2));
+  // Evaluated around q = 1 (q = z^-1 = 1 + d) so poles/zeros near z = 1 (integrators, low
+  // corners at a high sample rate) lose no accuracy to cancellation:
+  //   p0 + p1 q + p2 q^2 = (p0 + p1 + p2) + (p1 + 2 p2) d + p2 d^2,
+  //   d = e^{-j th} - 1 = -2 j sin(th/2) e^{-j th/2}.
+  const double th = w_rad_s * Ts_s;
+  const cdouble d = -2.0 * std::sin(0.5 * th) * cdouble(0.0, 1.0) * std::exp(cdouble(0.0, -0.5 * th));
+  const cdouble num = (b0 + b1 + b2) + d * ((b1 + 2.0 * b2) + d * b2);
+  const cdouble den = (1.0 + a1 + a2) + d * ((a1 + 2.0 * a2) + d * a2);
+  return num / den;
 }
 
 cdouble SosCascade::frf(double w_rad_s) const {

@@ -46,7 +46,11 @@ cdouble peak_filter_section_frf(const PeakFilterParams& p, double Ts_s, double w
 class PeakFilterSection {
  public:
   PeakFilterSection() = default;  // disabled: F = 1
-  PeakFilterSection(const PeakFilterParams& p, double Ts_s) { set(p, Ts_s); }
+  // Enabled, starting from rest (zero state, no bumpless matching): the plain LTI filter.
+  PeakFilterSection(const PeakFilterParams& p, double Ts_s) {
+    set(p, Ts_s);
+    reinit_pending_ = false;
+  }
 
   double step(double in);
   // Switch on or retune (bumpless at the next step). Validates.

@@ -1,0 +1,207 @@
+// Independent checks of the diagonal controller C (twin/controller) and of the MIMO loop.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <string>
+
+#include "twin/controller.h"
+#include "twin/margins.h"
+#include "twin/plant.h"
+
+using namespace scantwin;
+using namespace scantwin::twin;
+using cd = std::complex<double>;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// Least-squares fit of y[k] ~ a sin(w t) + b cos(w t) + c0 + c1 t + c2 t^2 over the samples
+// (the polynomial absorbs the integrators' start-up drift); returns the complex gain a + j b
+// relative to the input sin(w t), i.e. H = (a + j b) for input sin.
+cd fit_sine(const std::vector<double>& y, double w, double T, std::size_t from) {
+  const std::size_t n = y.size() - from;
+  Eigen::MatrixXd A(n, 5);
+  Eigen::VectorXd b(n);
+  const double tm = (from + y.size()) * T / 2, ts = n * T;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = (from + k) * T, tt = (t - tm) / ts;
+    A.row(k) << std::sin(w * t), std::cos(w * t), 1.0, tt, tt * tt;
+    b(k) = y[from + k];
+  }
+  const Eigen::VectorXd p = A.colPivHouseholderQr().solve(b);
+  return {p(0), p(1)};  // y = Re((a + j b) e^{j w t} / j) = a sin + b cos  -> H = a + j b
+}
+
+Eigen::MatrixXd closed_loop_matrix(const DiscreteStateSpace& P, const DiscreteStateSpace& C) {
+  // e = -y (regulation), u = C(e); P has D = 0.
+  const Eigen::Index np = P.states(), nc = C.states();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(np + nc, np + nc);
+  A.topLeftCorner(np, np) = P.A - P.B * C.D * P.C;
+  A.topRightCorner(np, nc) = P.B * C.C;
+  A.bottomLeftCorner(nc, np) = -C.B * P.C;
+  A.bottomRightCorner(nc, nc) = C.A;
+  return A;
+}
+}  // namespace
+
+TEST(Controller, NominalCrossoverIsAtBandwidth) {
+  const ControllerParams c = default_controller_for(PlantParams::defaults());
+  for (int l = 0; l < kNumAxes; ++l) {
+    const auto& a = c.axis[l];
+    const cd s(0, 2 * kPi * a.bandwidth_hz);
+    const cd Pn = a.sensor_gain / (a.nominal_mass * s * s);
+    EXPECT_NEAR(std::abs(Pn * axis_controller_frf(a, a.bandwidth_hz)), 1.0, 1e-9) << axis_name(l);
+  }
+}
+
+TEST(Controller, DobReducesToTheEquivalentErrorFeedback) {
+  // Evaluate the DOB structure directly with complex numbers: u = C_pid e + d_hat with
+  // d_hat = Q (P_n^-1 e + u)  (y = -e), i.e. u = (C_pid + Q/P_n) e / (1 - Q); then lead, notch.
+  const ControllerParams c = default_controller_for(PlantParams::defaults());
+  const AxisControllerParams& a = c.axis[0];
+  const double K = axis_controller_gain(a);
+  for (double f : {0.3, 2.0, 6.0, 30.0, 165.0, 700.0}) {
+    const cd s(0, 2 * kPi * f);
+    const double wc = 2 * kPi * a.bandwidth_hz, wi = a.integral_ratio * wc, wq = 2 * kPi * a.dob_cutoff_hz;
+    const cd Cpid = K * (1.0 + wi / s);
+    const cd Q = wq * wq / (s * s + 2 * a.dob_damping * wq * s + wq * wq);
+    const cd Pn = a.sensor_gain / (a.nominal_mass * s * s);
+    // solve u = Cpid e + Q (e / Pn + u) for u/e
+    const cd dob = (Cpid + Q / Pn) / (1.0 - Q);
+    const double wz = 2 * kPi * a.lead_zero_hz, wp = 2 * kPi * a.lead_pole_hz, wn = 2 * kPi * a.notch_hz;
+    const cd lead = (1.0 + s / wz) / (1.0 + s / wp);
+    const cd notch = (s * s + 2 * a.notch_depth * a.notch_width * wn * s + wn * wn) / (s * s + 2 * a.notch_width * wn * s + wn * wn);
+    const cd expect = dob * lead * notch;
+    EXPECT_LT(std::abs(axis_controller_frf(a, f) / expect - 1.0), 1e-10) << f;
+  }
+}
+
+TEST(Controller, DiscreteImplementationMatchesFrfBelowTenthNyquist) {
+  // A sine through DiagonalController::step, amplitude/phase fitted after the transient.
+  // (1) vs the realized cascade FRF (discrete_frf): must agree to the fit accuracy, 1e-6.
+  // (2) vs the continuous C(jw): Tustin maps s -> c (z-1)/(z+1); prewarped per factor the residual
+  // frequency warping is ~ ((w T)^2 - (w_p T)^2)/12 <= 0.8 % at f_N/10, times the factor's
+  // log-slope (<= 2 for the second-order factors): we assert 2 % up to 500 Hz.
+  const ControllerParams c = default_controller_for(PlantParams::defaults());
+  const double T = c.sample_period_s;
+  DiagonalController ctrl(c);
+  for (double f : {3.0, 12.0, 30.0, 90.0, 165.0, 260.0, 500.0}) {
+    ctrl.reset();
+    const double w = 2 * kPi * f;
+    const int n = static_cast<int>(std::max(2.0, 40.0 / f) / T);  // >= 2 s: DOB/PI transients settle
+    std::vector<std::vector<double>> y(6);
+    for (int k = 0; k < n; ++k) {
+      Vec6 e = Vec6::Constant(std::sin(w * k * T));
+      const Vec6 u = ctrl.step(e);
+      for (int l = 0; l < 6; ++l) y[l].push_back(u(l));
+    }
+    const Vec6c Cd = ctrl.discrete_frf(f), Cc = ctrl.frf(f);
+    for (int l = 0; l < 6; ++l) {
+      const cd h = fit_sine(y[l], w, T, static_cast<std::size_t>(n / 2));
+      EXPECT_LT(std::abs(h / Cd(l) - 1.0), 1e-6) << axis_name(l) << " " << f << " Hz";
+      EXPECT_LT(std::abs(h / Cc(l) - 1.0), 0.02) << axis_name(l) << " " << f << " Hz";
+    }
+  }
+}
+
+TEST(Controller, StateSpaceRealizationMatchesSos) {
+  const ControllerParams c = default_controller_for(PlantParams::defaults());
+  DiagonalController ctrl(c);
+  const DiscreteStateSpace ss = ctrl.state_space();
+  for (double f : {1.0, 30.0, 150.0}) {
+    const Eigen::MatrixXcd H = frequency_response(ss, 2 * kPi * f);
+    const Vec6c d = ctrl.discrete_frf(f);
+    for (int l = 0; l < 6; ++l)
+      for (int m = 0; m < 6; ++m)
+        EXPECT_LT(std::abs(H(l, m) - (l == m ? d(l) : cd(0, 0))), 1e-9 * std::abs(d(l)));
+  }
+}
+
+TEST(Controller, DefaultMarginsOnEveryAxis) {
+  // SISO loops P_ll C_l without a peak filter on a dense grid 0.1 Hz .. 5 kHz.
+  const StagePlant P(PlantParams::defaults());
+  const ControllerParams c = default_controller_for(P.params());
+  const auto f = log_frequency_grid_hz(0.1, 4999.0, 20000);
+  const CircleCondition circ = circle_condition_db(4.0, 20.0);  // paper section 4.2
+  for (int l = 0; l < kNumAxes; ++l) {
+    std::vector<cd> L;
+    for (double fk : f) L.push_back(P.frf(fk)(l, l) * axis_controller_frf(c.axis[l], fk));
+    const LoopMargins m = loop_margins(f, L);
+    EXPECT_EQ(m.gain_crossovers_hz.size(), 1u) << axis_name(l);
+    EXPECT_GE(m.gain_margin_db, 6.0) << axis_name(l);
+    EXPECT_GE(m.phase_margin_deg, 30.0) << axis_name(l);
+    EXPECT_GE(m.crossover_hz, 20.0) << axis_name(l);
+    EXPECT_LE(m.crossover_hz, 40.0) << axis_name(l);
+    EXPECT_GT(circle_distance(L, circ), 0.0) << axis_name(l);  // eq. (20) holds without filter
+  }
+}
+
+TEST(Controller, MimoDiscreteClosedLoopIsStable) {
+  // 6-DOF discrete plant with all couplings and the delay, diagonal discrete controller.
+  const StagePlant P(PlantParams::defaults());
+  const ControllerParams c = default_controller_for(P.params());
+  DiagonalController ctrl(c);
+  const DiscreteStateSpace Pd = P.discrete(c.sample_period_s);
+  const Eigen::MatrixXd A = closed_loop_matrix(Pd, ctrl.state_space());
+  const double r = spectral_radius(A);
+  EXPECT_LT(r, 1.0);
+  // Time-domain confirmation with the run-time controller (independent of the assembled matrix):
+  // an initial velocity on every axis must decay (radius r -> factor r^n over n samples).
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(Pd.states());
+  for (int l = 0; l < 6; ++l) x(2 * l + 1) = 1e-6;  // 1 um/s (1 urad/s)
+  ctrl.reset();
+  double early = 0.0, late = 0.0;
+  const int n = 40000;  // 4 s
+  for (int k = 0; k < n; ++k) {
+    const Eigen::VectorXd y = Pd.C * x;
+    const Vec6 u = ctrl.step(-Vec6(y));
+    x = Pd.A * x + Pd.B * u;
+    if (k < 2000) early = std::max(early, y.cwiseAbs().maxCoeff());
+    if (k >= n - 2000) late = std::max(late, y.cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(early, 1.0);             // count: the initial velocity moves the stage
+  EXPECT_LT(late, 1e-6 * early);     // and the loop brings it back
+}
+
+TEST(Controller, CouplingCanDestabilizeTheMimoLoop) {
+  // The eigenvalue check can fail: a large sensor cross-talk makes the same controller unstable.
+  PlantParams p = PlantParams::defaults();
+  p.sensor_crosstalk(0, 5) = 1.2;  // x reads 1.2 count per count of ty ...
+  p.sensor_crosstalk(5, 0) = 1.2;  // ... and ty 1.2 count per count of x
+  const StagePlant P(p);
+  const ControllerParams c = default_controller_for(PlantParams::defaults());
+  DiagonalController ctrl(c);
+  EXPECT_GT(spectral_radius(closed_loop_matrix(P.discrete(c.sample_period_s), ctrl.state_space())), 1.0);
+}
+
+TEST(Controller, ValidateNamesTheField) {
+  ControllerParams c = default_controller_for(PlantParams::defaults());
+  auto expect_field = [](ControllerParams cp, const std::string& field) {
+    try {
+      cp.validate();
+      ADD_FAILURE() << "no exception for " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  ControllerParams b = c;
+  b.axis[0].notch_depth = 1.5;
+  expect_field(b, "notch_depth");
+  b = c;
+  b.axis[3].dob_cutoff_hz = 40.0;  // above the 30 Hz bandwidth
+  expect_field(b, "dob_cutoff_hz");
+  b = c;
+  b.axis[2].bandwidth_hz = 6000.0;  // above Nyquist
+  expect_field(b, "bandwidth_hz");
+  b = c;
+  b.axis[1].lead_pole_hz = 1.0;  // below the lead zero
+  expect_field(b, "lead_pole_hz");
+  b = c;
+  b.axis[5].nominal_mass = std::nan("");
+  expect_field(b, "nominal_mass");
+  b = c;
+  b.sample_period_s = 0.0;
+  expect_field(b, "sample_period_s");
+  EXPECT_THROW(DiagonalController{b}, std::invalid_argument);
+}
