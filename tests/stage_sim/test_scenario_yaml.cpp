@@ -1,0 +1,105 @@
+// Strict scenario YAML (stage_sim/scenario_yaml.h): every kind of bad input gives its one-line
+// message; the resolved form round-trips; scenarios/paper_x_axis.yaml is the default scenario.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "stage_sim/scenario_yaml.h"
+
+using namespace scantwin;
+using namespace scantwin::stage_sim;
+
+namespace {
+std::string error_of(const std::string& yaml) {
+  try {
+    parse_scenario_yaml(yaml, "s.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+const char* kMinimal = "seed: 1\ncontrol_rate_hz: 10000\n";
+}  // namespace
+
+TEST(ScenarioYaml, MinimalFileGivesTheDefaults) {
+  const twin::Scenario s = parse_scenario_yaml(kMinimal, "s.yaml");
+  twin::Scenario d = twin::default_scenario();
+  d.seed = 1;
+  EXPECT_EQ(resolved_scenario_yaml(s), resolved_scenario_yaml(d));
+}
+
+TEST(ScenarioYaml, UnknownKey) {
+  EXPECT_EQ(error_of(std::string(kMinimal) + "plant:\n  mass_x_kgg: 700\n"),
+            "s.yaml:4: key 'plant.mass_x_kgg': unknown key");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "colour: red\n"), "s.yaml:3: key 'colour': unknown key");
+}
+
+TEST(ScenarioYaml, WrongType) {
+  EXPECT_EQ(error_of(std::string(kMinimal) + "scan:\n  velocity_m_s: fast\n"),
+            "s.yaml:4: key 'scan.velocity_m_s': expected a number, got 'fast'");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "scan:\n  regions: 2.5\n"),
+            "s.yaml:4: key 'scan.regions': expected an integer, got '2.5'");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "plant: 3\n"), "s.yaml:3: key 'plant': expected a map");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "disturbances:\n  cogging:\n    coupling: [1, 2]\n"),
+            "s.yaml:5: key 'disturbances.cogging.coupling': expected a list of 6 numbers");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "disturbances:\n  sensor:\n    quantize: maybe\n"),
+            "s.yaml:5: key 'disturbances.sensor.quantize': expected true or false, got 'maybe'");
+}
+
+TEST(ScenarioYaml, MissingRequired) {
+  EXPECT_EQ(error_of("control_rate_hz: 10000\n"), "s.yaml:1: key 'seed': required value missing");
+  EXPECT_EQ(error_of("seed: 3\n"), "s.yaml:1: key 'control_rate_hz': required value missing");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "ground_is_here: 1\n").find("unknown key") != std::string::npos, true);
+  EXPECT_EQ(error_of(std::string(kMinimal) + "disturbances:\n  ground:\n    floor_modes:\n      - {freq_hz: 12}\n"),
+            "s.yaml:6: key 'disturbances.ground.floor_modes[0].damping': required value missing");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "scan:\n  velocity_m_s:\n"),
+            "s.yaml:4: key 'scan.velocity_m_s': value missing");
+}
+
+TEST(ScenarioYaml, UnphysicalValues) {
+  EXPECT_EQ(error_of(std::string(kMinimal) + "plant:\n  mass_x_kg: -700\n"),
+            "s.yaml:4: key 'plant.mass_x_kg': must be > 0 (got -700)");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "plant:\n  modes:\n    - {freq_hz: 150, damping: 1.5, modal_gain: 0.001}\n"),
+            "s.yaml:5: key 'plant.modes[0].damping': must be in [0, 1] (got 1.5)");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "controller:\n  x:\n    notch_depth: 2\n"),
+            "s.yaml:5: key 'controller.x.notch_depth': must be in (0, 1] (got 2)");
+  EXPECT_EQ(error_of("seed: 1\ncontrol_rate_hz: 50\n"), "s.yaml:2: key 'control_rate_hz': must be in [100, 1000000] (got 50)");
+  EXPECT_EQ(error_of("seed: -1\ncontrol_rate_hz: 10000\n"), "s.yaml:1: key 'seed': expected a non-negative integer");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "scan:\n  regions: 0\n"), "s.yaml:4: key 'scan.regions': must be in 1..64 (got 0)");
+}
+
+TEST(ScenarioYaml, InconsistentCombinationIsOneLine) {
+  const std::string e = error_of(std::string(kMinimal) + "record_rate_hz: 3000\n");
+  EXPECT_EQ(e.rfind("s.yaml:0: inconsistent scenario: ", 0), 0u) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos);
+}
+
+TEST(ScenarioYaml, SyntaxErrorAndMissingFile) {
+  EXPECT_EQ(error_of("seed: [1,\n").rfind("s.yaml:", 0), 0u);
+  try {
+    load_scenario_file("/nonexistent/x.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_STREQ(e.what(), "/nonexistent/x.yaml:0: cannot open the scenario file");
+  }
+}
+
+TEST(ScenarioYaml, ResolvedFormRoundTrips) {
+  twin::Scenario s = twin::default_scenario();
+  s.seed = 77;
+  s.scan.region_duration_s = 3.25;
+  s.disturbances.cogging.coupling[1] = 0.123456789012345;
+  s.controller.axis[0].bandwidth_hz = 33.3;
+  const std::string y = resolved_scenario_yaml(s);
+  const twin::Scenario r = parse_scenario_yaml(y, "resolved.yaml");
+  EXPECT_EQ(resolved_scenario_yaml(r), y);
+  EXPECT_EQ(r.disturbances.cogging.coupling[1], 0.123456789012345);
+  EXPECT_EQ(r.controller.axis[0].bandwidth_hz, 33.3);
+  EXPECT_EQ(r.plant.modes.size(), s.plant.modes.size());
+}
+
+TEST(ScenarioYaml, PaperScenarioFileIsTheDefaultScenario) {
+  const twin::Scenario s = load_scenario_file(std::string(SCANTWIN_SOURCE_DIR) + "/scenarios/paper_x_axis.yaml");
+  EXPECT_EQ(resolved_scenario_yaml(s), resolved_scenario_yaml(twin::default_scenario()));
+}
