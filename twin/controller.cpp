@@ -1,5 +1,6 @@
 #include "twin/controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -141,8 +142,13 @@ ControllerParams default_controller_for(const PlantParams& plant) {
     a.bandwidth_hz = 30.0;
     a.nominal_mass = m(l);
     a.sensor_gain = k(l);
+    // PI(D): integral corner f_c/8, no separate D term by default (the phase lead is the
+    // filtered derivative action; derivative_ratio > 0 adds one); DOB Q cutoff f_c/5 (its
+    // integrator costs ~6 deg at f_c); lead f_c/4 .. 4 f_c (+62 deg max at f_c); notch at the
+    // dominant mode (-20 dB, zeta_p 0.15: ~4 deg lag at f_c for a mode at 4 f_c).
     a.integral_ratio = 0.125;
     a.derivative_ratio = 0.0;
+    a.derivative_filter_ratio = 8.0;
     a.dob_cutoff_hz = 0.2 * a.bandwidth_hz;
     a.dob_damping = 1.0;
     a.lead_zero_hz = a.bandwidth_hz / 4.0;
@@ -158,7 +164,8 @@ ControllerParams default_controller_for(const PlantParams& plant) {
     }
     a.notch_depth = 0.1;
     a.notch_width = 0.15;
-    a.lowpass_hz = 0.0;
+    a.lowpass_hz = 0.0;  // available; off by default (the lead pole and the notch roll C off)
+    a.lowpass_damping = 0.7;
   }
   c.validate();
   return c;

@@ -36,7 +36,7 @@ struct AxisControllerParams {
   double sensor_gain = 1e9;           // k_s, count per m (or per rad) of the nominal model
   double integral_ratio = 0.125;      // w_i / w_c (PID integral corner)
   double derivative_ratio = 0.0;      // w_c / w_d: D gain relative to P at w_c (0 = no D term)
-  double derivative_filter_ratio = 10.0;  // w_df / w_c (D-term roll-off)
+  double derivative_filter_ratio = 8.0;   // w_df / w_c (D-term roll-off)
   double dob_cutoff_hz = 6.0;         // Q cutoff f_q, Hz (0 = no DOB)
   double dob_damping = 1.0;           // zeta_q
   double lead_zero_hz = 7.5;          // f_z, Hz (0 = no lead)
@@ -56,8 +56,10 @@ struct ControllerParams {
 };
 
 // Defaults derived from the plant: nominal mass/inertia and sensor gain of each axis, crossover
-// 30 Hz on x (the paper/oracle's f_c), notch at the axis' dominant flexible mode, lead, DOB and
-// PID corners as fixed ratios of f_c.
+// 30 Hz on every axis (the paper/oracle's f_c on x), notch at the axis' dominant flexible mode,
+// PI with the lead as derivative action (f_i = f_c/8, derivative_ratio 0), DOB f_q = f_c/5, lead
+// f_c/4 .. 4 f_c, notch -20 dB, no LPF. On PlantParams::defaults(): GM >= 21 dB, PM >= 51 deg on
+// every axis (see tests/twin/test_controller.cpp).
 ControllerParams default_controller_for(const PlantParams& plant);
 
 // One factor of C_l with the frequency at which its Tustin transform is prewarped (rad/s).

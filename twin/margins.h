@@ -24,7 +24,8 @@ struct LoopMargins {
   double gain_margin_hz = 0.0;      // where it occurs (NaN if none)
   double lower_gain_margin_db = 0.0;  // max over crossovers with |L| > 1 of -20 log10|L| (<= 0,
                                       // -inf if none): gain reduction that destabilizes
-  double phase_margin_deg = 0.0;    // min over gain crossovers of 180 + arg L (deg, in (-180,180])
+  double phase_margin_deg = 0.0;    // min over gain crossovers of 180 + arg L (deg, in (-180,180];
+                                    // NaN if |L| never crosses 1 on the grid)
   double phase_margin_hz = 0.0;
   double min_distance_to_minus1 = 0.0;  // min_k |1 + L_k| (= 1 / max |S|)
 };

@@ -62,7 +62,9 @@ struct PlantParams {
   double sensor_count_per_rad = 1e9;     // 1 count = 1 nrad
   double control_sample_period_s = 1e-4; // servo period (10 kHz); modes must lie below its Nyquist
 
-  // Defaults: the values above, default_sensor_crosstalk() and default_flexible_modes().
+  // The full default stage: the values above, default_sensor_crosstalk() and
+  // default_flexible_modes(). NOTE: a plain PlantParams{} is the bare rigid body (identity
+  // cross-talk, no flexible modes); use defaults() for the twin's stage.
   static PlantParams defaults();
   // Throws std::invalid_argument naming the field (mass <= 0, damping < 0, mode frequency outside
   // (0, Nyquist of control_sample_period_s), delay < 0, sensor gain <= 0, non-finite ...).

@@ -57,23 +57,35 @@ TEST(Controller, NominalCrossoverIsAtBandwidth) {
 
 TEST(Controller, DobReducesToTheEquivalentErrorFeedback) {
   // Evaluate the DOB structure directly with complex numbers: u = C_pid e + d_hat with
-  // d_hat = Q (P_n^-1 e + u)  (y = -e), i.e. u = (C_pid + Q/P_n) e / (1 - Q); then lead, notch.
-  const ControllerParams c = default_controller_for(PlantParams::defaults());
-  const AxisControllerParams& a = c.axis[0];
-  const double K = axis_controller_gain(a);
-  for (double f : {0.3, 2.0, 6.0, 30.0, 165.0, 700.0}) {
-    const cd s(0, 2 * kPi * f);
-    const double wc = 2 * kPi * a.bandwidth_hz, wi = a.integral_ratio * wc, wq = 2 * kPi * a.dob_cutoff_hz;
-    const cd Cpid = K * (1.0 + wi / s);
-    const cd Q = wq * wq / (s * s + 2 * a.dob_damping * wq * s + wq * wq);
-    const cd Pn = a.sensor_gain / (a.nominal_mass * s * s);
-    // solve u = Cpid e + Q (e / Pn + u) for u/e
-    const cd dob = (Cpid + Q / Pn) / (1.0 - Q);
-    const double wz = 2 * kPi * a.lead_zero_hz, wp = 2 * kPi * a.lead_pole_hz, wn = 2 * kPi * a.notch_hz;
-    const cd lead = (1.0 + s / wz) / (1.0 + s / wp);
-    const cd notch = (s * s + 2 * a.notch_depth * a.notch_width * wn * s + wn * wn) / (s * s + 2 * a.notch_width * wn * s + wn * wn);
-    const cd expect = dob * lead * notch;
-    EXPECT_LT(std::abs(axis_controller_frf(a, f) / expect - 1.0), 1e-10) << f;
+  // d_hat = Q (P_n^-1 e + u)  (y = -e), i.e. u = (C_pid + Q/P_n) e / (1 - Q); then lead, notch,
+  // low-pass. C_pid = K (1 + w_i/s + (s/w_d)/(1 + s/w_df)) with w_c/w_d = derivative_ratio.
+  ControllerParams c = default_controller_for(PlantParams::defaults());
+  for (int variant = 0; variant < 2; ++variant) {
+    if (variant == 1) {  // with the D term and the low-pass enabled
+      c.axis[0].derivative_ratio = 0.3;
+      c.axis[0].lowpass_hz = 600.0;
+    }
+    const AxisControllerParams& a = c.axis[0];
+    const double K = axis_controller_gain(a);
+    for (double f : {0.3, 2.0, 6.0, 30.0, 165.0, 700.0}) {
+      const cd s(0, 2 * kPi * f);
+      const double wc = 2 * kPi * a.bandwidth_hz, wi = a.integral_ratio * wc, wq = 2 * kPi * a.dob_cutoff_hz;
+      const double wdf = a.derivative_filter_ratio * wc;
+      const cd Cpid = K * (1.0 + wi / s + (a.derivative_ratio * s / wc) / (1.0 + s / wdf));
+      const cd Q = wq * wq / (s * s + 2 * a.dob_damping * wq * s + wq * wq);
+      const cd Pn = a.sensor_gain / (a.nominal_mass * s * s);
+      // solve u = Cpid e + Q (e / Pn + u) for u/e
+      const cd dob = (Cpid + Q / Pn) / (1.0 - Q);
+      const double wz = 2 * kPi * a.lead_zero_hz, wp = 2 * kPi * a.lead_pole_hz, wn = 2 * kPi * a.notch_hz;
+      const cd lead = (1.0 + s / wz) / (1.0 + s / wp);
+      const cd notch = (s * s + 2 * a.notch_depth * a.notch_width * wn * s + wn * wn) /
+                       (s * s + 2 * a.notch_width * wn * s + wn * wn);
+      const double wl = 2 * kPi * a.lowpass_hz;
+      const cd lpf =
+          a.lowpass_hz > 0 ? wl * wl / (s * s + 2 * a.lowpass_damping * wl * s + wl * wl) : cd(1, 0);
+      const cd expect = dob * lead * notch * lpf;
+      EXPECT_LT(std::abs(axis_controller_frf(a, f) / expect - 1.0), 1e-10) << f << " variant " << variant;
+    }
   }
 }
 
@@ -83,24 +95,31 @@ TEST(Controller, DiscreteImplementationMatchesFrfBelowTenthNyquist) {
   // (2) vs the continuous C(jw): Tustin maps s -> c (z-1)/(z+1); prewarped per factor the residual
   // frequency warping is ~ ((w T)^2 - (w_p T)^2)/12 <= 0.8 % at f_N/10, times the factor's
   // log-slope (<= 2 for the second-order factors): we assert 2 % up to 500 Hz.
-  const ControllerParams c = default_controller_for(PlantParams::defaults());
-  const double T = c.sample_period_s;
-  DiagonalController ctrl(c);
-  for (double f : {3.0, 12.0, 30.0, 90.0, 165.0, 260.0, 500.0}) {
-    ctrl.reset();
-    const double w = 2 * kPi * f;
-    const int n = static_cast<int>(std::max(2.0, 40.0 / f) / T);  // >= 2 s: DOB/PI transients settle
-    std::vector<std::vector<double>> y(6);
-    for (int k = 0; k < n; ++k) {
-      Vec6 e = Vec6::Constant(std::sin(w * k * T));
-      const Vec6 u = ctrl.step(e);
-      for (int l = 0; l < 6; ++l) y[l].push_back(u(l));
-    }
-    const Vec6c Cd = ctrl.discrete_frf(f), Cc = ctrl.frf(f);
-    for (int l = 0; l < 6; ++l) {
-      const cd h = fit_sine(y[l], w, T, static_cast<std::size_t>(n / 2));
-      EXPECT_LT(std::abs(h / Cd(l) - 1.0), 1e-6) << axis_name(l) << " " << f << " Hz";
-      EXPECT_LT(std::abs(h / Cc(l) - 1.0), 0.02) << axis_name(l) << " " << f << " Hz";
+  ControllerParams c0 = default_controller_for(PlantParams::defaults());
+  ControllerParams c1 = c0;  // variant with the D term and the low-pass enabled on every axis
+  for (auto& a : c1.axis) {
+    a.derivative_ratio = 0.3;
+    a.lowpass_hz = 600.0;
+  }
+  for (const ControllerParams& c : {c0, c1}) {
+    const double T = c.sample_period_s;
+    DiagonalController ctrl(c);
+    for (double f : {3.0, 12.0, 30.0, 90.0, 165.0, 260.0, 500.0}) {
+      ctrl.reset();
+      const double w = 2 * kPi * f;
+      const int n = static_cast<int>(std::max(2.0, 40.0 / f) / T);  // >= 2 s: DOB/PI transients settle
+      std::vector<std::vector<double>> y(6);
+      for (int k = 0; k < n; ++k) {
+        Vec6 e = Vec6::Constant(std::sin(w * k * T));
+        const Vec6 u = ctrl.step(e);
+        for (int l = 0; l < 6; ++l) y[l].push_back(u(l));
+      }
+      const Vec6c Cd = ctrl.discrete_frf(f), Cc = ctrl.frf(f);
+      for (int l = 0; l < 6; ++l) {
+        const cd h = fit_sine(y[l], w, T, static_cast<std::size_t>(n / 2));
+        EXPECT_LT(std::abs(h / Cd(l) - 1.0), 1e-6) << axis_name(l) << " " << f << " Hz";
+        EXPECT_LT(std::abs(h / Cc(l) - 1.0), 0.02) << axis_name(l) << " " << f << " Hz";
+      }
     }
   }
 }
@@ -130,6 +149,7 @@ TEST(Controller, DefaultMarginsOnEveryAxis) {
     const LoopMargins m = loop_margins(f, L);
     EXPECT_EQ(m.gain_crossovers_hz.size(), 1u) << axis_name(l);
     EXPECT_GE(m.gain_margin_db, 6.0) << axis_name(l);
+    EXPECT_LE(m.lower_gain_margin_db, -6.0) << axis_name(l);  // conditionally stable (type 2 C)
     EXPECT_GE(m.phase_margin_deg, 30.0) << axis_name(l);
     EXPECT_GE(m.crossover_hz, 20.0) << axis_name(l);
     EXPECT_LE(m.crossover_hz, 40.0) << axis_name(l);
@@ -160,8 +180,8 @@ TEST(Controller, MimoDiscreteClosedLoopIsStable) {
     if (k < 2000) early = std::max(early, y.cwiseAbs().maxCoeff());
     if (k >= n - 2000) late = std::max(late, y.cwiseAbs().maxCoeff());
   }
-  EXPECT_GT(early, 1.0);             // count: the initial velocity moves the stage
-  EXPECT_LT(late, 1e-6 * early);     // and the loop brings it back
+  EXPECT_GT(early, 1.0);          // count: the initial velocity moves the stage
+  EXPECT_LT(late, 1e-6 * early);  // and the loop brings it back
 }
 
 TEST(Controller, CouplingCanDestabilizeTheMimoLoop) {
