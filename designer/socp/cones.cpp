@@ -18,14 +18,25 @@ inline double soc_residual(const double* u, int q) {
 }
 
 // Arithmetic-form Wbar (sign = +1) or Wbar^{-1} = J Wbar J (sign = -1), times factor, on one block.
+// out may alias u.
 inline void apply_wbar(const double* w, int q, double factor, double sign, const double* u, double* out) {
   const double a = w[0];
+  if (q == 3) {  // the CCP shape: unrolled
+    const double u0 = u[0], qu1 = w[1] * u[1] + w[2] * u[2];
+    const double coef = sign * u0 + qu1 / (1.0 + a);
+    out[0] = factor * (a * u0 + sign * qu1);
+    out[1] = factor * (u[1] + coef * w[1]);
+    out[2] = factor * (u[2] + coef * w[2]);
+    return;
+  }
+  const double u0 = u[0];
   double qu1 = 0.0;
   for (int i = 1; i < q; ++i) qu1 += w[i] * u[i];
-  out[0] = factor * (a * u[0] + sign * qu1);
-  const double coef = sign * u[0] + qu1 / (1.0 + a);
+  const double coef = sign * u0 + qu1 / (1.0 + a);
+  out[0] = factor * (a * u0 + sign * qu1);
   for (int i = 1; i < q; ++i) out[i] = factor * (u[i] + coef * w[i]);
 }
+
 }  // namespace
 
 ConeLayout::ConeLayout(int l, std::vector<int> dims) : num_nonneg(l), soc_dims(std::move(dims)) {
@@ -105,15 +116,29 @@ void apply_winv(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& 
 }
 
 void apply_w2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
-  Eigen::VectorXd tmp;
-  apply_w(K, W, u, tmp);
-  apply_w(K, W, tmp, out);
+  // Two passes of W (blockwise, in place): more accurate than the one-pass 2 wbar wbar' - J form for
+  // ill-conditioned blocks; this is the operator of the unreduced KKT system that refinement targets.
+  out.resize(K.num_rows);
+  const int l = K.num_nonneg;
+  for (int i = 0; i < l; ++i) out[i] = u[i] * W.orth_w[i] * W.orth_w[i];
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int o = K.soc_offsets[j], q = K.soc_dims[j];
+    const double* w = W.wbar.data() + (o - l);
+    apply_wbar(w, q, W.eta[j], 1.0, u.data() + o, out.data() + o);
+    apply_wbar(w, q, W.eta[j], 1.0, out.data() + o, out.data() + o);
+  }
 }
 
 void apply_winv2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
-  Eigen::VectorXd tmp;
-  apply_winv(K, W, u, tmp);
-  apply_winv(K, W, tmp, out);
+  out.resize(K.num_rows);
+  const int l = K.num_nonneg;
+  for (int i = 0; i < l; ++i) out[i] = u[i] / (W.orth_w[i] * W.orth_w[i]);
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int o = K.soc_offsets[j], q = K.soc_dims[j];
+    const double* w = W.wbar.data() + (o - l);
+    apply_wbar(w, q, 1.0 / W.eta[j], -1.0, u.data() + o, out.data() + o);
+    apply_wbar(w, q, 1.0 / W.eta[j], -1.0, out.data() + o, out.data() + o);
+  }
 }
 
 void apply_winv_block(const ConeLayout& K, const NtScaling& W, int soc, int row, double* u) {
@@ -122,15 +147,7 @@ void apply_winv_block(const ConeLayout& K, const NtScaling& W, int soc, int row,
     return;
   }
   const int q = K.soc_dims[soc], o = K.soc_offsets[soc];
-  double tmp[64];
-  std::vector<double> big;
-  double* out = tmp;
-  if (q > 64) {
-    big.resize(q);
-    out = big.data();
-  }
-  apply_wbar(W.wbar.data() + (o - K.num_nonneg), q, 1.0 / W.eta[soc], -1.0, u, out);
-  for (int i = 0; i < q; ++i) u[i] = out[i];
+  apply_wbar(W.wbar.data() + (o - K.num_nonneg), q, 1.0 / W.eta[soc], -1.0, u, u);
 }
 
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out) {

@@ -5,14 +5,19 @@
 
 namespace scantwin::socp {
 
+namespace {
+// Relative residual of the unreduced system below which no further refinement step is taken.
+constexpr double kRefinementTolerance = 1e-13;
+}  // namespace
+
 void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
                   const Eigen::VectorXd& dz, Eigen::VectorXd& ox, Eigen::VectorXd& oy, Eigen::VectorXd& oz) {
-  ox = P.G.transpose() * dz;
-  if (P.A.rows() > 0) ox += P.A.transpose() * dy;
-  oy = P.A * dx;
-  Eigen::VectorXd w2dz;
-  apply_w2(P.cones, W, dz, w2dz);
-  oz = P.G * dx - w2dz;
+  ox.noalias() = P.G.transpose() * dz;
+  if (P.A.rows() > 0) ox.noalias() += P.A.transpose() * dy;
+  oy.noalias() = P.A * dx;
+  apply_w2(P.cones, W, dz, oz);
+  oz = -oz;
+  oz.noalias() += P.G * dx;
 }
 
 double KktSystem::residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
@@ -21,7 +26,7 @@ double KktSystem::residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry,
   kkt_multiply(P_, *W_, dx, dy, dz, ex, ey, ez);
   ex = rx - ex;
   ey = ry - ey;
-  ez = rz - ez;
+  ez = rz - ez;  // elementwise, no temporaries
   double e = ex.lpNorm<Eigen::Infinity>();
   if (ey.size()) e = std::max(e, ey.lpNorm<Eigen::Infinity>());
   if (ez.size()) e = std::max(e, ez.lpNorm<Eigen::Infinity>());
@@ -32,24 +37,28 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
                       Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz) {
   if (W_ == nullptr) throw std::logic_error("KktSystem::solve called before factor");
   if (!backend_.solve_once(rx, ry, rz, dx, dy, dz)) return false;
+  ++total_solves_;
+  if (accurate_) return dx.allFinite() && dy.allFinite() && dz.allFinite();
   double rhs = rx.lpNorm<Eigen::Infinity>();
   if (ry.size()) rhs = std::max(rhs, ry.lpNorm<Eigen::Infinity>());
   if (rz.size()) rhs = std::max(rhs, rz.lpNorm<Eigen::Infinity>());
-  const double tol = 1e-14 * (1.0 + rhs);
-  Eigen::VectorXd ex, ey, ez, cx, cy, cz, fx, fy, fz;
-  double err = residual(rx, ry, rz, dx, dy, dz, ex, ey, ez);
+  const double tol = kRefinementTolerance * (1.0 + rhs);
+  double err = residual(rx, ry, rz, dx, dy, dz, ex_, ey_, ez_);
+  accurate_ = err <= tol;
   for (int k = 0; k < refinement_steps_ && err > tol; ++k) {
-    if (!backend_.solve_once(ex, ey, ez, cx, cy, cz)) break;
-    Eigen::VectorXd nx = dx + cx, ny = dy + cy, nz = dz + cz;
-    const double nerr = residual(rx, ry, rz, nx, ny, nz, fx, fy, fz);
+    if (!backend_.solve_once(ex_, ey_, ez_, cx_, cy_, cz_)) break;
+    nx_ = dx + cx_;
+    ny_ = dy + cy_;
+    nz_ = dz + cz_;
+    const double nerr = residual(rx, ry, rz, nx_, ny_, nz_, fx_, fy_, fz_);
     ++total_refinements_;
     if (!(nerr < err)) break;  // refinement stopped helping: keep the better solution
-    dx.swap(nx);
-    dy.swap(ny);
-    dz.swap(nz);
-    ex.swap(fx);
-    ey.swap(fy);
-    ez.swap(fz);
+    dx.swap(nx_);
+    dy.swap(ny_);
+    dz.swap(nz_);
+    ex_.swap(fx_);
+    ey_.swap(fy_);
+    ez_.swap(fz_);
     err = nerr;
   }
   last_residual_ = err / (1.0 + rhs);

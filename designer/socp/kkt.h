@@ -35,7 +35,7 @@ class KktBackend {
 std::unique_ptr<KktBackend> make_cholmod_backend(const ScaledProblem& P, double regularization);
 std::unique_ptr<KktBackend> make_dense_backend(const ScaledProblem& P, double regularization);
 
-// out = K [dx; dy; dz] with the exact scaling W.
+// out = K [dx; dy; dz] with the exact scaling W (outputs must not alias inputs).
 void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
                   const Eigen::VectorXd& dz, Eigen::VectorXd& ox, Eigen::VectorXd& oy, Eigen::VectorXd& oz);
 
@@ -45,14 +45,19 @@ class KktSystem {
       : P_(P), backend_(backend), refinement_steps_(refinement_steps) {}
   bool factor(const NtScaling& W) {
     W_ = &W;
+    accurate_ = false;
     return backend_.factor(W);
   }
   // Solve with iterative refinement; returns false on non-finite output. last_residual() = inf-norm of
   // the unreduced residual of the returned solution relative to 1 + ||rhs||_inf.
+  // The first solve after each factor() is always checked against the unreduced system; if its plain
+  // solve was already accurate (early, well-conditioned iterations), later solves with the same
+  // factorization skip the check. In the late, ill-conditioned iterations every solve is refined.
   bool solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz, Eigen::VectorXd& dx,
              Eigen::VectorXd& dy, Eigen::VectorXd& dz);
   double last_residual() const { return last_residual_; }
   int total_refinements() const { return total_refinements_; }
+  int total_solves() const { return total_solves_; }
 
  private:
   double residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
@@ -62,8 +67,11 @@ class KktSystem {
   KktBackend& backend_;
   const NtScaling* W_ = nullptr;
   int refinement_steps_;
+  Eigen::VectorXd ex_, ey_, ez_, cx_, cy_, cz_, fx_, fy_, fz_, nx_, ny_, nz_;  // reused buffers
+  bool accurate_ = false;
   double last_residual_ = 0.0;
   int total_refinements_ = 0;
+  int total_solves_ = 0;
 };
 
 }  // namespace scantwin::socp

@@ -43,15 +43,16 @@ class CholmodNormalBackend final : public KktBackend {
     for (int j = 0; j < n_; ++j) vals_[diag_pos_[j]] += reg_;
     for (int k = 0; k < p_; ++k) vals_[diag_pos_[n_ + k]] -= reg_;
     for (size_t t = 0; t < a_pos_.size(); ++t) vals_[a_pos_[t]] += a_val_[t];
-    std::vector<double> M;
     for (const Block& B : blocks_) {
-      M.assign(gvals_.begin() + B.gval_begin, gvals_.begin() + B.gval_begin + B.q * B.ncols);
-      for (int a = 0; a < B.ncols; ++a) apply_winv_block(P_.cones, W, B.soc, B.row, M.data() + a * B.q);
+      // M = W_k^{-1} G_k; its Gram matrix M'M = G_k' W_k^{-2} G_k is this cone's block of H.
+      double* M = work_.data();
+      std::copy(gvals_.begin() + B.gval_begin, gvals_.begin() + B.gval_begin + B.q * B.ncols, M);
+      for (int a = 0; a < B.ncols; ++a) apply_winv_block(P_.cones, W, B.soc, B.row, M + a * B.q);
       int t = B.pos_begin;
       for (int b = 0; b < B.ncols; ++b) {
-        const double* mb = M.data() + b * B.q;
+        const double* mb = M + b * B.q;
         for (int a = 0; a <= b; ++a) {
-          const double* ma = M.data() + a * B.q;
+          const double* ma = M + a * B.q;
           double d = 0.0;
           for (int i = 0; i < B.q; ++i) d += ma[i] * mb[i];
           vals_[pos_[t++]] += d;
@@ -89,7 +90,9 @@ class CholmodNormalBackend final : public KktBackend {
         cholmod_l_allocate_dense(n_ + p_, 1, n_ + p_, CHOLMOD_REAL, c), CholmodDenseDeleter{c});
     if (!B) return false;
     double* bx = static_cast<double*>(B->x);
-    Eigen::Map<Eigen::VectorXd>(bx, n_) = rx + P_.G.transpose() * tmp_;
+    Eigen::Map<Eigen::VectorXd> bmap(bx, n_);
+    bmap = rx;
+    bmap.noalias() += P_.G.transpose() * tmp_;
     if (p_ > 0) Eigen::Map<Eigen::VectorXd>(bx + n_, p_) = ry;
     std::unique_ptr<cholmod_dense, CholmodDenseDeleter> X(cholmod_l_solve(CHOLMOD_A, L_.get(), B.get(), c),
                                                           CholmodDenseDeleter{c});
@@ -97,7 +100,10 @@ class CholmodNormalBackend final : public KktBackend {
     const double* xx = static_cast<const double*>(X->x);
     dx = Eigen::Map<const Eigen::VectorXd>(xx, n_);
     dy = Eigen::Map<const Eigen::VectorXd>(xx + n_, p_);
-    apply_winv2(P_.cones, *W_, P_.G * dx - rz, dz);
+    // dz = W^{-2} (G dx - rz): subtract first (G dx ~ rz on active cones), then scale.
+    gdx_.noalias() = P_.G * dx;
+    gdx_ -= rz;
+    apply_winv2(P_.cones, *W_, gdx_, dz);
     return dx.allFinite() && dy.allFinite() && dz.allFinite();
   }
 
@@ -128,6 +134,9 @@ class CholmodNormalBackend final : public KktBackend {
     };
     for (int i = 0; i < K.num_nonneg; ++i) add_block(-1, i, 1);
     for (int j = 0; j < K.num_soc(); ++j) add_block(j, K.soc_offsets[j], K.soc_dims[j]);
+    size_t most = 0;
+    for (const Block& B : blocks_) most = std::max(most, static_cast<size_t>(B.q) * B.ncols);
+    work_.resize(most);
   }
 
   void build_pattern() {
@@ -186,7 +195,8 @@ class CholmodNormalBackend final : public KktBackend {
   size_t pos_count_ = 0;
   std::vector<int> pos_, diag_pos_, a_pos_;
   std::vector<double> a_val_, vals_;
-  Eigen::VectorXd tmp_;
+  Eigen::VectorXd tmp_, gdx_;
+  std::vector<double> work_;  // one block's W^{-1} G_k
   const NtScaling* W_ = nullptr;
   CholmodCommon common_;  // declared before the objects it frees (destroyed after them)
   std::unique_ptr<cholmod_sparse, CholmodSparseDeleter> K_{nullptr, CholmodSparseDeleter{nullptr}};

@@ -29,6 +29,8 @@ struct Result {
   double gap = 0.0;               // s'z
   double relative_gap = 0.0;      // gap / -primal if primal < 0, gap / dual if dual > 0, else +inf
   double solve_time_s = 0.0;      // wall time of solve(), seconds
+  int linear_solves = 0;          // KKT solves (3 per iteration + 2 for the initial point)
+  int refinement_steps = 0;       // iterative-refinement corrections applied in total
 
   // One line: status, objective, iterations, time.
   std::string brief_report() const;

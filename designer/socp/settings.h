@@ -10,8 +10,9 @@ struct Settings {
   // Reduced-accuracy stop (status Inaccurate) used when the iteration stalls or hits numerical trouble.
   double feastol_inacc = 1e-4, abstol_inacc = 5e-5, reltol_inacc = 5e-5;
   int max_iterations = 100;
-  // Iterative refinement steps against the unreduced KKT system per Newton solve.
-  int refinement_steps = 3;
+  // Maximum iterative-refinement steps against the unreduced KKT system per Newton solve (refinement
+  // stops early once the residual is below 1e-13 relative or stops decreasing).
+  int refinement_steps = 10;
   // Ruiz equilibration of the data (one scale per cone, so cones stay cones).
   bool equilibrate = true;
   // Static regularization of the quasidefinite KKT system [H + dI, A'; A, -dI].

@@ -29,6 +29,11 @@ constexpr double kStepFraction = 0.99;  // ECOS gamma
 constexpr double kMinStep = 1e-8;
 constexpr double kSigmaMin = 1e-4;
 
+struct Dir {
+  Eigen::VectorXd dx, dy, dz, ds, dzs, dss;  // dzs = W dz, dss = W^{-1} ds (lambda space)
+  double dtau = 0, dkappa = 0;
+};
+
 struct Iterate {
   Eigen::VectorXd x, y, z, s;
   double tau = 1, kappa = 1;
@@ -95,6 +100,8 @@ Result solve(const Problem& problem, const Settings& settings) {
   KktSystem kkt(P, *backend, settings.refinement_steps);
   auto finish = [&](Result r) {
     r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.linear_solves = kkt.total_solves();
+    r.refinement_steps = kkt.total_refinements();
     return r;
   };
 
@@ -126,7 +133,8 @@ Result solve(const Problem& problem, const Settings& settings) {
   int best_iter = 0;
   HsdeResiduals r;
   IterateMetrics met;
-  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u, rc, dzs, dss, ds, lam2, tmp;
+  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u, rc, lam2, tmp;
+  Dir aff, cmb;  // predictor and corrector directions (buffers reused across iterations)
   const double nu = K.degree();
 
   if (settings.verbose)
@@ -175,10 +183,6 @@ Result solve(const Problem& problem, const Settings& settings) {
     jordan_product(K, lam, lam, lam2);
 
     // One Newton direction for complementarity rhs (rc, rtk) and residual factor (1 - sigma).
-    struct Dir {
-      Eigen::VectorXd dx, dy, dz, ds, dzs, dss;  // dzs = W dz, dss = W^{-1} ds (lambda space)
-      double dtau = 0, dkappa = 0;
-    };
     auto direction = [&](const Eigen::VectorXd& rcv, double rtk, double factor, Dir& d) -> bool {
       jordan_division(K, lam, rcv, u);  // u = lambda \ rc
       apply_w(K, W, u, tmp);
@@ -190,7 +194,7 @@ Result solve(const Problem& problem, const Settings& settings) {
       d.dtau = (qt - rtk / tau - P.c.dot(x2) - P.b.dot(y2) - P.h.dot(z2)) / den;
       d.dx = x2 + d.dtau * x1;
       d.dy = y2 + d.dtau * y1;
-      d.dz = z2 + d.dtau * z1;
+      d.dz = z2 + d.dtau * z1;  // (same-size assignments: no reallocation)
       apply_w(K, W, d.dz, d.dzs);
       d.dss = u - d.dzs;
       apply_w(K, W, d.dss, d.ds);
@@ -205,7 +209,6 @@ Result solve(const Problem& problem, const Settings& settings) {
     };
 
     // ---- Predictor (affine scaling): rc = -lambda o lambda, rtk = -tau kappa, sigma = 0.
-    Dir aff;
     if (!direction(-lam2, -tau * kappa, 1.0, aff)) {
       stop = Status::NumericalError;
       break;
@@ -219,7 +222,6 @@ Result solve(const Problem& problem, const Settings& settings) {
     rc = -lam2 - rc;
     add_identity(K, sigma * mu, rc);
     const double rtk = -tau * kappa - aff.dtau * aff.dkappa + sigma * mu;
-    Dir cmb;
     if (!direction(rc, rtk, 1.0 - sigma, cmb)) {
       stop = Status::NumericalError;
       break;
