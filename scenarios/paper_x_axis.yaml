@@ -80,7 +80,7 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     sensor_gain: 1000000000.0  # k_s, count per m (or rad)
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
-    derivative_filter_ratio: 10.0  # w_df / w_c
+    derivative_filter_ratio: 8.0  # w_df / w_c
     dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
     lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
@@ -96,7 +96,7 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     sensor_gain: 1000000000.0  # k_s, count per m (or rad)
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
-    derivative_filter_ratio: 10.0  # w_df / w_c
+    derivative_filter_ratio: 8.0  # w_df / w_c
     dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
     lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
@@ -112,7 +112,7 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     sensor_gain: 1000000000.0  # k_s, count per m (or rad)
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
-    derivative_filter_ratio: 10.0  # w_df / w_c
+    derivative_filter_ratio: 8.0  # w_df / w_c
     dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
     lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
@@ -128,7 +128,7 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     sensor_gain: 1000000000.0  # k_s, count per m (or rad)
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
-    derivative_filter_ratio: 10.0  # w_df / w_c
+    derivative_filter_ratio: 8.0  # w_df / w_c
     dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
     lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
@@ -144,7 +144,7 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     sensor_gain: 1000000000.0  # k_s, count per m (or rad)
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
-    derivative_filter_ratio: 10.0  # w_df / w_c
+    derivative_filter_ratio: 8.0  # w_df / w_c
     dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
     lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
@@ -160,7 +160,7 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     sensor_gain: 1000000000.0  # k_s, count per m (or rad)
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
-    derivative_filter_ratio: 10.0  # w_df / w_c
+    derivative_filter_ratio: 8.0  # w_df / w_c
     dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
     lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
@@ -222,4 +222,5 @@ identification:  # closed-loop multisine FRF experiment (twin/identification.h)
   period_s: 5.0  # multisine period, s
   skip_periods: 1  # transient periods discarded
   measure_periods: 4  # averaged periods
-  excitation_rms: [60.0, 40.0, 30.0, 40.0, 15.0, 20.0]  # N or N m per input
+  excitation_rms: [60.0, 40.0, 30.0, 40.0, 15.0, 20.0]  # N or N m per input (flat multisine)
+  boost_corner_hz: 10.0  # line amplitude x (corner / f)^2 below it, Hz (0 = flat)

@@ -201,7 +201,8 @@ void describe(Visitor& v, Scenario& s) {
     c.number("period_s", ip.period_s, open_closed(0.0, 600.0), "multisine period, s");
     c.integer("skip_periods", ip.skip_periods, 0, 100, "transient periods discarded");
     c.integer("measure_periods", ip.measure_periods, 2, 1000, "averaged periods");
-    c.vec("excitation_rms", ip.excitation_rms.data(), 6, kPositive, "N or N m per input");
+    c.vec("excitation_rms", ip.excitation_rms.data(), 6, kPositive, "N or N m per input (flat multisine)");
+    c.number("boost_corner_hz", ip.boost_corner_hz, kNonNeg, "line amplitude x (corner / f)^2 below it, Hz (0 = flat)");
   });
 }
 

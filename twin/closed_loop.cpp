@@ -257,7 +257,7 @@ ScanResult simulate_scan(const Scenario& s, const ScanSimOptions& opt) {
     if (opt.record_control) U.col(k) = out.u;
     label[static_cast<std::size_t>(k)] = static_cast<signed char>(p.region);
     if (opt.progress && k == next_progress) {
-      std::fprintf(stderr, "stage_sim: scan %3ld %% (%.1f of %.1f s simulated)\n", 100 * k / N, t,
+      std::fprintf(stderr, "stage_sim: scan %3ld %% (%.1f of %.1f s simulated)\n", 100 * (k + 1) / N, t,
                    traj.duration_s());
       next_progress += N / 10;
     }

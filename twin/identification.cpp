@@ -126,6 +126,8 @@ void IdentificationParams::validate() const {
   if (measure_periods < 2 || measure_periods > 1000) fail("measure_periods", "must be in 2..1000");
   if (!(excitation_rms.allFinite() && (excitation_rms.array() > 0.0).all()))
     fail("excitation_rms", "must be finite and > 0 for every input");
+  if (!(std::isfinite(boost_corner_hz) && boost_corner_hz >= 0.0 && boost_corner_hz <= f_hi_hz))
+    fail("boost_corner_hz", "must be in [0, f_hi_hz]");
 }
 
 std::vector<int> multisine_bins(const std::vector<double>& f_hz, double period_s) {
@@ -137,7 +139,8 @@ std::vector<int> multisine_bins(const std::vector<double>& f_hz, double period_s
   return {s.begin(), s.end()};
 }
 
-std::vector<double> multisine_period(const std::vector<int>& bins, int n, double rms, std::mt19937_64& rng) {
+std::vector<double> multisine_period(const std::vector<int>& bins, int n, double rms, std::mt19937_64& rng,
+                                     double period_s, double boost_corner_hz) {
   if (bins.empty() || n < 4) throw std::invalid_argument("multisine_period: no bins or n < 4");
   std::uniform_real_distribution<double> phase(0.0, 2.0 * kPi);
   const double amp = rms * std::sqrt(2.0 / static_cast<double>(bins.size()));  // equal line amplitudes
@@ -145,10 +148,12 @@ std::vector<double> multisine_period(const std::vector<int>& bins, int n, double
   for (int k : bins) {
     if (k < 1 || k >= n / 2) throw std::invalid_argument("multisine_period: bin outside (0, n/2)");
     const double ph = phase(rng);
+    const double f = k / period_s;
+    const double a = amp * (boost_corner_hz > f ? (boost_corner_hz / f) * (boost_corner_hz / f) : 1.0);
     // argument 2 pi (k i mod n) / n: exactly periodic, small arguments
     for (int i = 0; i < n; ++i)
       x[static_cast<std::size_t>(i)] +=
-          amp * std::cos(2.0 * kPi * static_cast<double>((static_cast<long>(k) * i) % n) / n + ph);
+          a * std::cos(2.0 * kPi * static_cast<double>((static_cast<long>(k) * i) % n) / n + ph);
   }
   return x;
 }
@@ -230,7 +235,7 @@ IdentificationResult identify_plant(const Scenario& s) {
   const Vec6 zero = Vec6::Zero();
   long k = 0;
   for (int j = 0; j < kNumAxes; ++j) {
-    const std::vector<double> exc = multisine_period(bins, n, ip.excitation_rms[j], rng);
+    const std::vector<double> exc = multisine_period(bins, n, ip.excitation_rms[j], rng, ip.period_s, ip.boost_corner_hz);
     Vec6 fe = Vec6::Zero();
     for (int p = 0; p < ip.skip_periods + ip.measure_periods; ++p) {
       const bool keep = p >= ip.skip_periods;

@@ -42,17 +42,24 @@ struct IdentificationParams {
   double period_s = 5.0;     // multisine period T_p: line spacing 1 / T_p = 0.2 Hz
   int skip_periods = 1;      // transient periods discarded
   int measure_periods = 4;   // averaged periods (>= 2: the noise estimate needs the spread)
-  // Excitation RMS per input (N for x, y, z; N m for tz, tx, ty).
+  // Excitation RMS per input of the flat multisine (N for x, y, z; N m for tz, tx, ty).
   Vec6 excitation_rms = (Vec6() << 60.0, 40.0, 30.0, 40.0, 15.0, 20.0).finished();
+  // Low-frequency boost: line amplitude x max(1, (boost_corner_hz / f)^2). In closed loop the
+  // measured input u = S_i r - T_i d is dominated by the controller's answer to the disturbance
+  // where |S_i| is small (below the crossover); boosting the lines there restores the SNR of u
+  // (the net plant input S_i r stays small). 0 = flat.
+  double boost_corner_hz = 10.0;
   void validate() const;
 };
 
 // Excited FFT bins (indices k, line k / period_s) for the grid f_hz, as described above.
 std::vector<int> multisine_bins(const std::vector<double>& f_hz, double period_s);
 
-// One period of a random-phase multisine on `bins` with RMS `rms`, n samples (period n Ts).
-// Phases uniform in [0, 2 pi) from `rng`.
-std::vector<double> multisine_period(const std::vector<int>& bins, int n, double rms, std::mt19937_64& rng);
+// One period of a random-phase multisine on `bins` with RMS `rms` (before the boost), n samples
+// (period n Ts = period_s). Line k has amplitude rms sqrt(2 / L) max(1, (boost_corner_hz / f_k)^2),
+// f_k = k / period_s. Phases uniform in [0, 2 pi) from `rng`.
+std::vector<double> multisine_period(const std::vector<int>& bins, int n, double rms, std::mt19937_64& rng,
+                                     double period_s = 1.0, double boost_corner_hz = 0.0);
 
 // Raw estimate on the excited lines.
 struct LineFrf {

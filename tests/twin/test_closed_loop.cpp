@@ -105,6 +105,62 @@ TEST(ClosedLoop, StructuredLoopEqualsDenseClosedLoop) {
   EXPECT_LT(spectral_radius(cl.A), 1.0);
 }
 
+TEST(ClosedLoop, WithPeakFilterEqualsDenseClosedLoop) {
+  const Scenario s = quiet_scenario();
+  const std::vector<PeakFilterSetting> pf = {{0, 0, {41.1, 0.3, 0.03}}};
+  const DenseClosedLoop cl = dense_closed_loop(s, pf);
+  ClosedLoop loop(s, pf);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(cl.A.rows());
+  ClosedLoop::Sample out;
+  double max_err = 0, max_e = 0;
+  for (int k = 0; k < 20000; ++k) {
+    Vec6 r = Vec6::Zero(), f = Vec6::Zero();
+    f[0] = std::sin(2 * kPi * 6.54 * k * 1e-4);
+    Eigen::Matrix<double, 12, 1> w;
+    w << r, f;
+    const Eigen::VectorXd e_ref = cl.Ce * x + cl.De * w;
+    loop.step(r, Vec6::Zero(), f, out);
+    max_err = std::max(max_err, (out.error_count - e_ref).cwiseAbs().maxCoeff());
+    max_e = std::max(max_e, e_ref.cwiseAbs().maxCoeff());
+    x = cl.A * x + cl.B * w;
+  }
+  EXPECT_GT(max_e, 1.0);
+  EXPECT_LT(max_err, 1e-7 * max_e);
+  EXPECT_LT(spectral_radius(cl.A), 1.0);
+}
+
+// A peak filter at the cogging line reduces it by the factor the frequency responses predict:
+// |S_with / S_without| = |1 + L| / |1 + L F| at 6.54 Hz (x loop, SISO approximation of the
+// nearly decoupled plant; the 6x6 version with the discrete FRFs is used here).
+TEST(ClosedLoop, PeakFilterReducesCoggingLineAsPredicted) {
+  Scenario s = quiet_scenario();
+  s.disturbances.cogging.amplitude_N = 0.5;
+  s.scan.regions = 1;
+  s.scan.region_duration_s = 6.0;
+  const double f0 = s.scan.velocity_m_s / s.disturbances.cogging.pitch_m;
+  const PeakFilterParams p{2 * kPi * f0, 0.3, 0.03};
+  ScanSimOptions with;
+  with.peak_filters = {{0, 0, p}};
+  const ScanResult a = simulate_scan(s), b = simulate_scan(s, with);
+  const double fs = s.record_rate_hz;
+  const double amp_a = hann_amplitude(a.errors.regions[0].error.row(0).transpose(), fs, f0);
+  const double amp_b = hann_amplitude(b.errors.regions[0].error.row(0).transpose(), fs, f0);
+  // prediction: e = (I + P C F)^-1 P d with d along the cogging coupling
+  const DiscreteStateSpace Pd = StagePlant(s.plant).discrete(s.control_period_s());
+  const Mat6c P = frequency_response(Pd, 2 * kPi * f0);
+  const Vec6c C = DiagonalController(s.controller).discrete_frf(f0);
+  Vec6c F = Vec6c::Ones();
+  F[0] = peak_filter_section_frf(p, s.control_period_s(), 2 * kPi * f0);
+  const Vec6c d = s.disturbances.cogging.coupling.cast<cdouble>();
+  const Mat6c I = Mat6c::Identity();
+  const Vec6c e_without = (I + P * C.asDiagonal()).fullPivLu().solve(P * d);
+  const Vec6c e_with = (I + P * C.asDiagonal() * F.asDiagonal()).fullPivLu().solve(P * d);
+  const double predicted = std::abs(e_with[0]) / std::abs(e_without[0]);
+  EXPECT_LT(predicted, 0.3);
+  EXPECT_NEAR(amp_b / amp_a, predicted, 0.1 * predicted);
+  EXPECT_NEAR(amp_a, 0.5 * std::abs(e_without[0]), 0.05 * amp_a);  // absolute level of the line
+}
+
 TEST(DecimationFilter, UnityDcFlatPassbandDeepStopband) {
   const std::vector<double> h = decimation_filter(5);
   auto mag = [&](double f_over_fs) {

@@ -89,7 +89,7 @@ TEST(Identification, ClosedLoopExperimentMatchesAnalyticFrf) {
       worst_db = std::max(worst_db, db);
       worst_deg = std::max(worst_deg, deg);
     }
-  // high coherence over most of the grid, and there the estimate is within 1 dB / 5 deg
-  EXPECT_GT(high, static_cast<int>(0.9 * 6 * 1000));
-  EXPECT_GE(within, static_cast<int>(0.99 * checked)) << "worst " << worst_db << " dB, " << worst_deg << " deg";
+  // high coherence over (almost) all of the grid, and there the estimate is within 1 dB / 5 deg
+  EXPECT_GE(high, static_cast<int>(0.95 * 6 * 1000));
+  EXPECT_EQ(within, checked) << "worst " << worst_db << " dB, " << worst_deg << " deg";
 }
