@@ -94,7 +94,7 @@ TEST(Controller, DiscreteImplementationMatchesFrfBelowTenthNyquist) {
   // (1) vs the realized cascade FRF (discrete_frf): must agree to the fit accuracy, 1e-6.
   // (2) vs the continuous C(jw): Tustin maps s -> c (z-1)/(z+1); prewarped per factor the residual
   // frequency warping is ~ ((w T)^2 - (w_p T)^2)/12 <= 0.8 % at f_N/10, times the factor's
-  // log-slope (<= 2 for the second-order factors): we assert 2 % up to 500 Hz.
+  // log-slope; measured worst case 0.40 % (1 - 500 Hz, all axes). Asserted: 1 % up to 500 Hz.
   ControllerParams c0 = default_controller_for(PlantParams::defaults());
   ControllerParams c1 = c0;  // variant with the D term and the low-pass enabled on every axis
   for (auto& a : c1.axis) {
@@ -118,7 +118,7 @@ TEST(Controller, DiscreteImplementationMatchesFrfBelowTenthNyquist) {
       for (int l = 0; l < 6; ++l) {
         const cd h = fit_sine(y[l], w, T, static_cast<std::size_t>(n / 2));
         EXPECT_LT(std::abs(h / Cd(l) - 1.0), 1e-6) << axis_name(l) << " " << f << " Hz";
-        EXPECT_LT(std::abs(h / Cc(l) - 1.0), 0.02) << axis_name(l) << " " << f << " Hz";
+        EXPECT_LT(std::abs(h / Cc(l) - 1.0), 0.01) << axis_name(l) << " " << f << " Hz";
       }
     }
   }

@@ -53,13 +53,16 @@ const PeakFilterParams kSharp{41.1, 0.01, 0.001};         // paper's initial fil
 }  // namespace
 
 TEST(PeakFilter, GainIsRhoOverEtaAtOmegaAndOneFarAway) {
-  for (const PeakFilterParams& p : {kPaper, kSharp, PeakFilterParams{2 * kPi * 300, 0.4, 0.05}}) {
+  const PeakFilterParams notch{41.1, 0.005, 0.05};  // rho < eta: a notch (paper, after eq. 1)
+  for (const PeakFilterParams& p : {kPaper, kSharp, PeakFilterParams{2 * kPi * 300, 0.4, 0.05}, notch}) {
     const cd F = peak_filter_section_frf(p, kTs, p.omega_rad_s);
     EXPECT_NEAR(std::abs(F), p.rho / p.eta, 1e-9 * p.rho / p.eta);
     EXPECT_NEAR(std::arg(F), 0.0, 1e-9);
     EXPECT_NEAR(std::abs(peak_filter_section_frf(p, kTs, 0.0) - 1.0), 0.0, 1e-12);            // DC
     EXPECT_NEAR(std::abs(peak_filter_section_frf(p, kTs, kPi / kTs) - 1.0), 0.0, 1e-9);       // Nyquist
-    EXPECT_LT(std::abs(peak_filter_section_frf(p, kTs, p.omega_rad_s / 100) - 1.0), 2.1 * p.rho / 100);
+    // |F - 1| = |G| ~ 2 |rho - eta| (w / omega) well below omega
+    EXPECT_LT(std::abs(peak_filter_section_frf(p, kTs, p.omega_rad_s / 100) - 1.0), 2.1 * std::abs(p.rho - p.eta) / 100);
+    EXPECT_GT(std::abs(peak_filter_section_frf(p, kTs, p.omega_rad_s / 100) - 1.0), 1.9 * std::abs(p.rho - p.eta) / 100);
   }
 }
 
@@ -70,12 +73,13 @@ TEST(PeakFilter, RealizedFrfMatchesTustinClosedFormAndContinuousEq1) {
       const cd Fr = peak_filter_section_frf(p, kTs, w);
       const cd Ft = tustin_closed_form(p, w);
       EXPECT_LT(std::abs(Fr - Ft), 1e-10 * std::abs(Ft)) << f;
-      // continuous eq. 1: the prewarped warp error is (w T)^2/12 relative in frequency, i.e. a
-      // frequency shift (w^3 - w omega^2) T^2 / 12 that matters only relative to the peak's width
-      // eta omega. Below 100 Hz it is < 1e-3 relative.
+      // continuous eq. 1: prewarped at omega, the bilinear map is exact at omega and shifts a
+      // nearby frequency w by about w ((w T)^2 - (omega T)^2) / 12, which matters relative to the
+      // peak's width eta omega: ~1e-6 relative near the peak (measured 9.5e-7 for the paper's
+      // filter), and F -> 1 far from it. Asserted: 1e-5 below 100 Hz.
       if (f <= 100.0) {
         const cd Fc = peak_filter_frf(w, p);
-        EXPECT_LT(std::abs(Fr - Fc), 1e-3 * std::abs(Fc)) << f;
+        EXPECT_LT(std::abs(Fr - Fc), 1e-5 * std::abs(Fc)) << f;
       }
     }
   }
