@@ -19,11 +19,12 @@ inline double soc_residual(const double* u, int q) {
 
 // Arithmetic-form Wbar (sign = +1) or Wbar^{-1} = J Wbar J (sign = -1), times factor, on one block.
 // out may alias u.
-inline void apply_wbar(const double* w, int q, double factor, double sign, const double* u, double* out) {
+inline void apply_wbar(const double* w, int q, double factor, double sign, double inv_1pa, const double* u,
+                       double* out) {
   const double a = w[0];
   if (q == 3) {  // the CCP shape: unrolled
     const double u0 = u[0], qu1 = w[1] * u[1] + w[2] * u[2];
-    const double coef = sign * u0 + qu1 / (1.0 + a);
+    const double coef = sign * u0 + qu1 * inv_1pa;
     out[0] = factor * (a * u0 + sign * qu1);
     out[1] = factor * (u[1] + coef * w[1]);
     out[2] = factor * (u[2] + coef * w[2]);
@@ -32,7 +33,7 @@ inline void apply_wbar(const double* w, int q, double factor, double sign, const
   const double u0 = u[0];
   double qu1 = 0.0;
   for (int i = 1; i < q; ++i) qu1 += w[i] * u[i];
-  const double coef = sign * u0 + qu1 / (1.0 + a);
+  const double coef = sign * u0 + qu1 * inv_1pa;
   out[0] = factor * (a * u0 + sign * qu1);
   for (int i = 1; i < q; ++i) out[i] = factor * (u[i] + coef * w[i]);
 }
@@ -54,6 +55,8 @@ ConeLayout::ConeLayout(int l, std::vector<int> dims) : num_nonneg(l), soc_dims(s
 void set_identity_scaling(const ConeLayout& K, NtScaling& W) {
   W.orth_w = Eigen::VectorXd::Ones(K.num_nonneg);
   W.eta.assign(K.soc_dims.size(), 1.0);
+  W.inv_eta.assign(K.soc_dims.size(), 1.0);
+  W.inv_1pa.assign(K.soc_dims.size(), 0.5);
   W.wbar = Eigen::VectorXd::Zero(K.num_rows - K.num_nonneg);
   for (int j = 0; j < K.num_soc(); ++j) W.wbar[K.soc_offsets[j] - K.num_nonneg] = 1.0;
   W.lambda = Eigen::VectorXd::Zero(K.num_rows);
@@ -63,6 +66,8 @@ bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eig
   const int l = K.num_nonneg;
   W.orth_w.resize(l);
   W.eta.resize(K.soc_dims.size());
+  W.inv_eta.resize(K.soc_dims.size());
+  W.inv_1pa.resize(K.soc_dims.size());
   W.wbar.resize(K.num_rows - l);
   W.lambda.resize(K.num_rows);
   for (int i = 0; i < l; ++i) {
@@ -90,7 +95,9 @@ bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eig
     for (int i = 1; i < q; ++i) qn2 += w[i] * w[i];
     w[0] = std::sqrt(1.0 + qn2);
     W.eta[j] = std::sqrt(snorm / znorm);
-    apply_wbar(w, q, W.eta[j], +1.0, zp, W.lambda.data() + o);
+    W.inv_eta[j] = 1.0 / W.eta[j];
+    W.inv_1pa[j] = 1.0 / (1.0 + w[0]);
+    apply_wbar(w, q, W.eta[j], +1.0, W.inv_1pa[j], zp, W.lambda.data() + o);
   }
   return W.lambda.allFinite();
 }
@@ -101,7 +108,7 @@ void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, 
   for (int i = 0; i < l; ++i) out[i] = W.orth_w[i] * u[i];
   for (int j = 0; j < K.num_soc(); ++j) {
     const int o = K.soc_offsets[j];
-    apply_wbar(W.wbar.data() + (o - l), K.soc_dims[j], W.eta[j], +1.0, u.data() + o, out.data() + o);
+    apply_wbar(W.wbar.data() + (o - l), K.soc_dims[j], W.eta[j], +1.0, W.inv_1pa[j], u.data() + o, out.data() + o);
   }
 }
 
@@ -111,7 +118,8 @@ void apply_winv(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& 
   for (int i = 0; i < l; ++i) out[i] = u[i] / W.orth_w[i];
   for (int j = 0; j < K.num_soc(); ++j) {
     const int o = K.soc_offsets[j];
-    apply_wbar(W.wbar.data() + (o - l), K.soc_dims[j], 1.0 / W.eta[j], -1.0, u.data() + o, out.data() + o);
+    apply_wbar(W.wbar.data() + (o - l), K.soc_dims[j], W.inv_eta[j], -1.0, W.inv_1pa[j], u.data() + o,
+               out.data() + o);
   }
 }
 
@@ -124,20 +132,20 @@ void apply_w2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u,
   for (int j = 0; j < K.num_soc(); ++j) {
     const int o = K.soc_offsets[j], q = K.soc_dims[j];
     const double* w = W.wbar.data() + (o - l);
-    apply_wbar(w, q, W.eta[j], 1.0, u.data() + o, out.data() + o);
-    apply_wbar(w, q, W.eta[j], 1.0, out.data() + o, out.data() + o);
+    apply_wbar(w, q, W.eta[j], 1.0, W.inv_1pa[j], u.data() + o, out.data() + o);
+    apply_wbar(w, q, W.eta[j], 1.0, W.inv_1pa[j], out.data() + o, out.data() + o);
   }
 }
 
 void apply_winv2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
   out.resize(K.num_rows);
   const int l = K.num_nonneg;
-  for (int i = 0; i < l; ++i) out[i] = u[i] / (W.orth_w[i] * W.orth_w[i]);
+  for (int i = 0; i < l; ++i) out[i] = u[i] / (W.orth_w[i] * W.orth_w[i]);  // l is small (linear rows)
   for (int j = 0; j < K.num_soc(); ++j) {
     const int o = K.soc_offsets[j], q = K.soc_dims[j];
     const double* w = W.wbar.data() + (o - l);
-    apply_wbar(w, q, 1.0 / W.eta[j], -1.0, u.data() + o, out.data() + o);
-    apply_wbar(w, q, 1.0 / W.eta[j], -1.0, out.data() + o, out.data() + o);
+    apply_wbar(w, q, W.inv_eta[j], -1.0, W.inv_1pa[j], u.data() + o, out.data() + o);
+    apply_wbar(w, q, W.inv_eta[j], -1.0, W.inv_1pa[j], out.data() + o, out.data() + o);
   }
 }
 
@@ -147,7 +155,7 @@ void apply_winv_block(const ConeLayout& K, const NtScaling& W, int soc, int row,
     return;
   }
   const int q = K.soc_dims[soc], o = K.soc_offsets[soc];
-  apply_wbar(W.wbar.data() + (o - K.num_nonneg), q, 1.0 / W.eta[soc], -1.0, u, u);
+  apply_wbar(W.wbar.data() + (o - K.num_nonneg), q, W.inv_eta[soc], -1.0, W.inv_1pa[soc], u, u);
 }
 
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out) {

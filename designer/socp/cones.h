@@ -30,6 +30,8 @@ struct ConeLayout {
 struct NtScaling {
   Eigen::VectorXd orth_w;     // l: sqrt(s/z)
   std::vector<double> eta;    // J
+  std::vector<double> inv_eta;   // 1 / eta (precomputed: the apply functions are the hot loop)
+  std::vector<double> inv_1pa;   // 1 / (1 + a)
   Eigen::VectorXd wbar;       // m - l: (a, q) per SOC block, stored at block rows - l
   Eigen::VectorXd lambda;     // m: W z = W^{-1} s
 };
