@@ -26,27 +26,30 @@ cd tustin_closed_form(const PeakFilterParams& p, double w) {
   return (s * s + 2 * p.rho * W * s + W * W) / (s * s + 2 * p.eta * W * s + W * W);
 }
 
-// Reference realization in long double: direct form II transposed of the Tustin biquad with
-// coefficients computed in long double from eq. 1 (an independent structure and precision).
-struct LongDoubleReference {
-  long double b0, b1, b2, a1, a2, s1 = 0, s2 = 0;
-  explicit LongDoubleReference(const PeakFilterParams& p) {
-    const long double W = p.omega_rad_s, T = kTs;
-    const long double c = W / std::tan(W * T / 2);
-    const long double a0 = c * c + 2 * p.eta * W * c + W * W;
+// Reference realization: direct form II transposed of the Tustin biquad with coefficients
+// computed from eq. 1 in the same precision R (long double: the independent reference; double:
+// the naive realization the section must beat).
+template <class R>
+struct DirectFormBiquad {
+  R b0, b1, b2, a1, a2, s1 = 0, s2 = 0;
+  explicit DirectFormBiquad(const PeakFilterParams& p) {
+    const R W = p.omega_rad_s, T = kTs;
+    const R c = W / std::tan(W * T / 2);
+    const R a0 = c * c + 2 * p.eta * W * c + W * W;
     b0 = (c * c + 2 * p.rho * W * c + W * W) / a0;
     b1 = 2 * (W * W - c * c) / a0;
     b2 = (c * c - 2 * p.rho * W * c + W * W) / a0;
     a1 = 2 * (W * W - c * c) / a0;
     a2 = (c * c - 2 * p.eta * W * c + W * W) / a0;
   }
-  long double step(long double x) {
-    const long double y = b0 * x + s1;
+  R step(R x) {
+    const R y = b0 * x + s1;
     s1 = b1 * x - a1 * y + s2;
     s2 = b2 * x - a2 * y;
     return y;
   }
 };
+using LongDoubleReference = DirectFormBiquad<long double>;
 
 const PeakFilterParams kPaper{41.1, 0.02325, 0.011653};  // paper section 4.3
 const PeakFilterParams kSharp{41.1, 0.01, 0.001};         // paper's initial filter: 20 dB
@@ -197,4 +200,23 @@ TEST(PeakFilter, ValidateRejectsNonPhysicalParameters) {
   EXPECT_THROW(s.set({41.1, 0.1, INFINITY}, kTs), std::invalid_argument);
   EXPECT_FALSE(s.enabled());
   EXPECT_NO_THROW(validate_peak_filter({41.1, 0.01, 0.05}, kTs));  // notch (rho < eta) accepted
+}
+
+TEST(PeakFilter, DeltaCoupledFormBeatsNaiveDirectFormByOrdersOfMagnitude) {
+  // 100 s of offset + 6.5 Hz sine through the sharp filter: the naive double-precision DF-II
+  // (coefficients 1 + a1 + a2 ~ 1e-7 lost to rounding) deviates from the long-double reference
+  // by ~3e-9; the cancellation-free delta/coupled section must be >= 1000 x closer.
+  PeakFilterSection sec(kSharp, kTs);
+  DirectFormBiquad<double> naive(kSharp);
+  LongDoubleReference ref(kSharp);
+  const double w = 2 * kPi * 6.5;
+  double e_sec = 0.0, e_naive = 0.0;
+  for (int k = 0; k < 1000000; ++k) {
+    const double u = 0.5 + std::sin(w * k * kTs);
+    const long double r = ref.step(u);
+    e_sec = std::max(e_sec, static_cast<double>(std::fabs(sec.step(u) - r)));
+    e_naive = std::max(e_naive, static_cast<double>(std::fabs(naive.step(u) - r)));
+  }
+  EXPECT_LT(e_sec, 1e-11);
+  EXPECT_LT(1000.0 * e_sec, e_naive);
 }
