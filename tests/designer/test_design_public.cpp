@@ -1,0 +1,147 @@
+// Acceptance on the public paper-like case (oracle README), and the bisection's invariants.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "designer/design.h"
+#include "test_support.h"
+
+using namespace scantwin;
+using namespace scantwin::designer;
+namespace ts = scantwin::testing_support;
+
+namespace {
+
+DesignInput public_input(bool with_disturbance_file) {
+  const auto& c = ts::public_case();
+  DesignInput in;
+  in.plant = c.plant;
+  in.controller = c.controller;
+  in.errors = c.errors;
+  if (with_disturbance_file) in.disturbance = c.disturbance;
+  in.axis = 0;
+  return in;
+}
+
+Options public_options() { return load_design_yaml(ts::kCaseDir + "design.yaml"); }
+
+void expect_acceptance(const DesignResult& r, const Options& o) {
+  ASSERT_TRUE(r.feasible) << r.reason;
+  EXPECT_EQ(r.status, DesignStatus::Feasible);
+  EXPECT_NEAR(r.omega_rad_s, ts::kOmegaExpected, 1e-4 * ts::kOmegaExpected);
+  EXPECT_GE(r.alpha, 0.97 * ts::kAlphaStar);
+  EXPECT_LE(r.alpha, ts::kAlphaStar * (1.0 + 1e-6));  // alpha* is the global optimum on this grid
+  // Every constraint, evaluated directly and independently of the solver and of the designer's checker.
+  const auto& c = ts::public_case();
+  const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, 0, r.omega_rad_s, r.rho, r.eta, r.alpha,
+                                         o.gm_db, o.pm_deg, o.beta, o.gershgorin_band[0], o.gershgorin_band[1]);
+  EXPECT_TRUE(chk.holds(1e-9)) << chk.worst19 << " " << chk.worst20 << " " << chk.worst21 << " " << chk.worst22;
+  ASSERT_TRUE(r.rms_without && r.rms_with);
+  EXPECT_NEAR((*r.rms_without)(0), ts::kRmsWithout, 0.05 * ts::kRmsWithout);
+  EXPECT_NEAR((*r.rms_with)(0), ts::kRmsWithAlphaStar, 0.05 * ts::kRmsWithAlphaStar);
+  // Active constraints of the oracle: eq. 19 near 7.6 Hz and eq. 20 near 34 Hz.
+  bool ws = false, circle = false;
+  for (const auto& a : r.active) {
+    ws |= a.family == "ws_19" && std::abs(a.f_hz - 7.6) < 0.5;
+    circle |= a.family == "circle_20" && std::abs(a.f_hz - 34.0) < 2.0;
+  }
+  EXPECT_TRUE(ws && circle) << r.full_report();
+}
+
+void expect_monotone_bisection(const DesignResult& r, double stop_ratio) {
+  double max_ok = 0.0, min_ng = INFINITY, last_ok = 0.0;
+  for (const auto& s : r.steps) {
+    if (s.outcome == CcpOutcome::Feasible) {
+      EXPECT_GT(s.alpha, last_ok) << "accepted alphas must increase";
+      last_ok = s.alpha;
+      max_ok = std::max(max_ok, s.alpha);
+    } else {
+      EXPECT_LT(s.alpha, min_ng) << "rejected alphas must decrease";
+      min_ng = std::min(min_ng, s.alpha);
+    }
+    EXPECT_LT(max_ok, min_ng);
+  }
+  EXPECT_EQ(r.alpha, max_ok);
+  EXPECT_EQ(r.alpha_ng, min_ng);
+  EXPECT_LE(r.alpha_ng / r.alpha, stop_ratio);
+  EXPECT_GT(r.alpha_ng / r.alpha, 1.0);
+}
+
+}  // namespace
+
+TEST(DesignPublic, WithItsDesignYamlEstimatingTheDisturbance) {
+  const Options o = public_options();
+  const DesignResult r = design_peak_filter(public_input(false), o);
+  expect_acceptance(r, o);
+  expect_monotone_bisection(r, o.alpha_stop_ratio);
+  EXPECT_TRUE(r.initial_point_feasible);
+  EXPECT_NEAR(r.alpha_plain, 0.010749573025482857, 1e-9);
+  EXPECT_EQ(r.solver_failures, 0);
+  std::ofstream(std::string(SCANTWIN_BINARY_DIR) + "/design_public_report.txt") << r.full_report();
+}
+
+TEST(DesignPublic, WithItsDisturbanceFile) {
+  const Options o = public_options();
+  const DesignResult r = design_peak_filter(public_input(true), o);
+  expect_acceptance(r, o);
+  expect_monotone_bisection(r, o.alpha_stop_ratio);
+}
+
+TEST(DesignPublic, AutomaticBracket) {
+  Options o = public_options();
+  o.alpha_min.reset();
+  o.alpha_max.reset();
+  const DesignResult r = design_peak_filter(public_input(true), o);
+  expect_acceptance(r, o);
+  EXPECT_NEAR(r.alpha_lo, r.alpha_initial, 1e-6 * r.alpha_initial);  // closed form of the initial filter
+  bool doubled = false;
+  for (const auto& s : r.steps) doubled |= s.phase == "upper";
+  EXPECT_TRUE(doubled);
+}
+
+TEST(DesignPublic, GivenOmegaIsUsed) {
+  DesignInput in = public_input(true);
+  in.omega_rad_s = 41.1;  // the paper's value
+  const DesignResult r = design_peak_filter(in, public_options());
+  ASSERT_TRUE(r.feasible);
+  EXPECT_EQ(r.omega_rad_s, 41.1);
+  EXPECT_TRUE(r.omega_given);
+}
+
+TEST(DesignInfeasible, AbsurdMarginsAreAResultNotAnException) {
+  Options o = public_options();
+  o.gm_db = 20.0;  // |L + sigma| >= r_m with a huge circle: the loop without filter violates it
+  o.pm_deg = 80.0;
+  const DesignResult r = design_peak_filter(public_input(true), o);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_EQ(r.status, DesignStatus::Infeasible);
+  EXPECT_NE(r.reason.find("eq. 20"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("without filter"), std::string::npos) << r.reason;
+  EXPECT_FALSE(r.initial_point_feasible);
+  EXPECT_EQ(r.reason.find('\n'), std::string::npos);
+  EXPECT_FALSE(r.rms_with.has_value());
+  const auto j = result_to_json(r);
+  EXPECT_FALSE(j.at("feasible").get<bool>());
+}
+
+TEST(DesignInfeasible, UnreachableAlphaBracket) {
+  Options o = public_options();
+  o.alpha_min = 5.0;  // far above alpha*: eq. 19 cannot hold at the lower end
+  o.alpha_max = 50.0;
+  const DesignResult r = design_peak_filter(public_input(true), o);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_EQ(r.status, DesignStatus::Infeasible);
+  EXPECT_NE(r.reason.find("eq. 19"), std::string::npos) << r.reason;
+}
+
+TEST(DesignResultJson, HasTheDataFormatKeys) {
+  const DesignResult r = design_peak_filter(public_input(true), public_options());
+  const auto j = result_to_json(r);
+  for (const char* k : {"axis", "omega_rad_s", "rho", "eta", "alpha", "feasible", "predicted_rms", "iterations",
+                        "active_constraints", "margins", "timings_s"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j.at("axis"), "x");
+  EXPECT_EQ(j.at("predicted_rms").at("x").at("without").get<double>(), (*r.rms_without)(0));
+  const auto f = io::filter_result_from_json(j, "mem.json");
+  EXPECT_EQ(f.rho, r.rho);
+}

@@ -1,0 +1,164 @@
+// Spectra, disturbance estimate (eq. 10), peak search and the eq. 29 prediction.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "designer/disturbance.h"
+#include "designer/peak.h"
+#include "designer/prediction.h"
+#include "designer/spectra.h"
+#include "test_support.h"
+
+using namespace scantwin;
+using namespace scantwin::designer;
+namespace ts = scantwin::testing_support;
+
+namespace {
+RegionRecord sine_region(int id, std::size_t n, double fs, double f0, double A, double phase, int axis, double offset) {
+  RegionRecord r;
+  r.region = id;
+  r.sample_period_s = 1.0 / fs;
+  r.error = Eigen::Matrix<double, kNumAxes, Eigen::Dynamic>::Zero(kNumAxes, static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / fs;
+    r.t_s.push_back(3.0 + t);
+    r.error(axis, static_cast<Eigen::Index>(i)) = offset + A * std::sin(2.0 * M_PI * f0 * t + phase);
+  }
+  return r;
+}
+}  // namespace
+
+TEST(Spectra, SineOfAmplitudeAReadsA) {
+  ScanRecord rec;
+  rec.regions.push_back(sine_region(1, 5000, 2000.0, 6.54, 37.0, 0.4, 0, 12.0));
+  rec.regions.push_back(sine_region(2, 4200, 2000.0, 6.54, 37.0, 2.1, 0, -3.0));
+  const auto s = region_spectra_at(rec, {6.54, 20.0});
+  for (const auto& reg : s) {
+    EXPECT_NEAR(std::abs(reg[0](0)), 37.0, 37.0 * 2e-3);  // leakage of the -6.54 Hz image only
+    EXPECT_LT(std::abs(reg[1](0)), 37.0 * 1e-3);          // far from the line: Hann sidelobes
+    EXPECT_LT(std::abs(reg[0](1)), 1e-12);                // the other axes are zero
+  }
+  const auto avg = average_amplitude(s);
+  EXPECT_NEAR(avg[0](0), 0.5 * (std::abs(s[0][0](0)) + std::abs(s[1][0](0))), 1e-12);
+}
+
+TEST(Spectra, FftwBinsMatchTheDirectDtft) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  RegionRecord r = sine_region(1, 1500, 2000.0, 7.5, 3.0, 0.0, 2, 0.0);
+  for (Eigen::Index i = 0; i < r.error.cols(); ++i)
+    for (int a = 0; a < kNumAxes; ++a) r.error(a, i) += n(rng);
+  FftSpectrumAnalyzer fa;
+  const BinSpectrum b = fa.region_spectrum(r);
+  const BinSpectrum b2 = fa.region_spectrum(r);  // plan reuse gives the same numbers
+  ASSERT_EQ(b.freq_hz.size(), 751u);
+  ScanRecord rec;
+  rec.regions.push_back(r);
+  const std::vector<double> bins = {b.freq_hz[1], b.freq_hz[5], b.freq_hz[100], b.freq_hz[750]};
+  const auto d = region_spectra_at(rec, bins);
+  for (std::size_t j = 0; j < bins.size(); ++j) {
+    const std::size_t k = j == 0 ? 1 : j == 1 ? 5 : j == 2 ? 100 : 750;
+    for (int a = 0; a < kNumAxes; ++a) {
+      EXPECT_NEAR(b.amplitude[k](a), std::abs(d[0][j](a)), 1e-9 * (1.0 + b.amplitude[k](a)));
+      EXPECT_EQ(b.amplitude[k](a), b2.amplitude[k](a));
+    }
+  }
+}
+
+TEST(Disturbance, MatchesTheOracleDisturbanceFile) {
+  const auto& c = ts::public_case();
+  const DisturbanceSpectrum d = estimate_disturbance(c.plant, c.controller, c.errors);
+  ASSERT_EQ(d.size(), c.disturbance.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < d.size(); ++k)
+    for (int a = 0; a < kNumAxes; ++a) {
+      const double ref = c.disturbance.amplitude[k](a);
+      worst = std::max(worst, std::abs(d.amplitude[k](a) - ref) / std::max(ref, 1e-300));
+    }
+  EXPECT_LT(worst, 1e-6);  // the oracle's estimator is the one described in spectra.h / disturbance.h
+}
+
+TEST(Peak, ParabolaVertexAndPublicCase) {
+  // y = -(x - 0.3)^2 + 2 through x = 0, 0.5, 1.
+  auto y = [](double x) { return -(x - 0.3) * (x - 0.3) + 2.0; };
+  EXPECT_NEAR(parabola_vertex(0.0, y(0.0), 0.5, y(0.5), 1.0, y(1.0)), 0.3, 1e-14);
+  const auto& c = ts::public_case();
+  const auto avg = average_amplitude(region_spectra_at(c.errors, c.plant.freq_hz));
+  const PeakEstimate p = find_peak(c.plant.freq_hz, avg, 0);
+  EXPECT_TRUE(p.refined);
+  EXPECT_NEAR(p.omega_rad_s, ts::kOmegaExpected, 1e-6 * ts::kOmegaExpected);
+  // A band excluding the peak finds another point inside the band.
+  const PeakEstimate q = find_peak(c.plant.freq_hz, avg, 0, std::array<double, 2>{20.0, 100.0});
+  EXPECT_GE(q.f_hz, 20.0);
+  EXPECT_LE(q.f_hz, 100.0);
+  EXPECT_THROW(find_peak(c.plant.freq_hz, avg, 0, std::array<double, 2>{600.0, 700.0}), std::invalid_argument);
+}
+
+TEST(Eq29, FilterOneGivesBackTheErrors) {
+  const auto& c = ts::public_case();
+  Eq29Predictor pred(c.plant, c.controller);
+  const ScanRecord out = pred.predict(c.errors, 0, {ts::kOmegaExpected, 0.3, 0.3});  // rho = eta: F = 1
+  for (std::size_t r = 0; r < out.regions.size(); ++r) {
+    const double scale = c.errors.regions[r].error.cwiseAbs().maxCoeff();
+    EXPECT_LT((out.regions[r].error - c.errors.regions[r].error).cwiseAbs().maxCoeff(), 1e-10 * scale);
+  }
+  const Vec6 rms = pooled_rms(c.errors);
+  EXPECT_NEAR(rms(0), ts::kRmsWithout, 1e-9 * ts::kRmsWithout);
+}
+
+TEST(Eq29, MatchesANaiveDftImplementation) {
+  // Constant P and C on a grid covering bins 1..N/2 (N odd: no Nyquist bin), DC outside the grid.
+  const std::size_t N = 63;
+  const double fs = 1000.0, omega = 2.0 * M_PI * 60.0, rho = 0.4, eta = 0.05;
+  PlantFrf P;
+  ControllerFrf C;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  Mat6c P0;
+  Vec6c C0;
+  for (int i = 0; i < 6; ++i) {
+    C0(i) = cdouble(1.0 + 0.1 * n(rng), 0.1 * n(rng));
+    for (int j = 0; j < 6; ++j) P0(i, j) = (i == j ? 2.0 : 0.1) * cdouble(n(rng), n(rng));
+  }
+  for (double f : log_frequency_grid_hz(10.0, 600.0, 40)) {
+    P.freq_hz.push_back(f);
+    C.freq_hz.push_back(f);
+    P.P.push_back(P0);
+    C.C.push_back(C0);
+  }
+  ScanRecord rec;
+  RegionRecord r;
+  r.region = 1;
+  r.sample_period_s = 1.0 / fs;
+  r.error.resize(6, N);
+  for (std::size_t i = 0; i < N; ++i) {
+    r.t_s.push_back(i / fs);
+    for (int a = 0; a < 6; ++a) r.error(a, static_cast<Eigen::Index>(i)) = n(rng);
+  }
+  rec.regions.push_back(r);
+  Eq29Predictor pred(P, C);
+  const ScanRecord out = pred.predict(rec, 2, {omega, rho, eta});
+
+  using cd = std::complex<double>;
+  std::vector<Vec6c> X(N);
+  for (std::size_t b = 0; b < N; ++b) {
+    X[b].setZero();
+    for (std::size_t i = 0; i < N; ++i)
+      X[b] += std::polar(1.0, -2.0 * M_PI * double(b * i) / double(N)) * r.error.col(static_cast<Eigen::Index>(i)).cast<cd>();
+  }
+  for (std::size_t b = 1; b <= N / 2; ++b) {
+    const double w = 2.0 * M_PI * b * fs / N;
+    const cd s(0.0, w);
+    Mat6c F = Mat6c::Identity();
+    F(2, 2) = (s * s + 2.0 * rho * omega * s + omega * omega) / (s * s + 2.0 * eta * omega * s + omega * omega);
+    const Mat6c PC = P0 * C0.asDiagonal();
+    X[b] = (Mat6c::Identity() + PC * F).inverse() * (Mat6c::Identity() + PC) * X[b];
+    X[N - b] = X[b].conjugate();  // the real-signal convention of the c2r transform
+  }
+  for (std::size_t i = 0; i < N; ++i) {
+    Vec6c x = Vec6c::Zero();
+    for (std::size_t b = 0; b < N; ++b) x += std::polar(1.0, 2.0 * M_PI * double(b * i) / double(N)) * X[b];
+    x /= double(N);
+    for (int a = 0; a < 6; ++a) EXPECT_NEAR(out.regions[0].error(a, static_cast<Eigen::Index>(i)), x(a).real(), 1e-10);
+  }
+}
