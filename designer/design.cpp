@@ -74,6 +74,7 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
   const double rho0 = options.rho_ini, eta0 = options.eta_ini;
   result.axis = grid.axis;
   result.omega_rad_s = grid.omega_rad_s;
+  if (result.f_peak_hz == 0.0) result.f_peak_hz = grid.omega_rad_s / (2.0 * M_PI);
   result.f_c_hz = grid.f_c_hz;
   result.gershgorin_lo_hz = grid.band_lo_hz;
   result.gershgorin_hi_hz = grid.band_hi_hz;
@@ -240,6 +241,10 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
     omega = peak.omega_rad_s;
     result.f_peak_hz = peak.f_hz;
   }
+  // FFT-bin cross-check, limited to the FRF grid (where the exact search looks).
+  std::array<double, 2> band = {in.plant.freq_hz.front(), in.plant.freq_hz.back()};
+  if (options.peak_band_hz) band = {std::max(band[0], (*options.peak_band_hz)[0]), std::min(band[1], (*options.peak_band_hz)[1])};
+  result.bin_peaks_hz = region_bin_peaks_hz(in.errors, in.axis, band);
   t = Clock::now();
   const DesignGrid grid = make_design_grid(in.plant, in.controller, dist, in.axis, omega, options);
   result.timings.grid_s = seconds_since(t);
@@ -280,6 +285,9 @@ std::string DesignResult::full_report() const {
   s << "status            " << to_string(status) << (reason.empty() ? "" : " - " + reason) << "\n";
   s << "axis              " << axis_name(axis) << "\n";
   s << "omega             " << omega_rad_s << " rad/s = " << f_peak_hz << " Hz" << (omega_given ? " (given)" : " (peak of averaged error spectrum)") << "\n";
+  s << "FFT-bin peaks     ";
+  for (double f : bin_peaks_hz) s << f << " Hz  ";
+  s << "(per region, bin spacing 1/(N T))\n";
   s << "rho, eta          " << rho << ", " << eta << "  (peak gain rho/eta = " << (eta > 0 ? rho / eta : INFINITY) << ")\n";
   s << "alpha             " << alpha << " 1/unit; smallest infeasible " << alpha_ng << "; bracket [" << alpha_lo << ", " << alpha_hi << "]\n";
   s << "alpha plain/init  " << alpha_plain << " (no filter), " << alpha_initial << " (initial filter)\n";
@@ -344,6 +352,7 @@ nlohmann::json result_to_json(const DesignResult& r) {
   if (!r.reason.empty()) x["reason"] = r.reason;
   x["f_peak_hz"] = r.f_peak_hz;
   x["omega_given"] = r.omega_given;
+  x["fft_bin_peaks_hz"] = r.bin_peaks_hz;
   x["alpha_ng"] = r.alpha_ng;
   x["alpha_plain"] = r.alpha_plain;
   x["alpha_initial"] = r.alpha_initial;

@@ -71,6 +71,7 @@ struct DesignResult {
   double omega_rad_s = 0.0;
   double f_peak_hz = 0.0;
   bool omega_given = false;
+  std::vector<double> bin_peaks_hz;  // FFT-bin cross-check of the peak, per region (region_bin_peaks_hz)
   double rho = 0.0, eta = 0.0, alpha = 0.0;
   double alpha_ng = 0.0;        // smallest alpha found infeasible (0 if none)
   double alpha_plain = 0.0;     // alpha the loop without filter supports (closed form, eq. 19 with F = 1)

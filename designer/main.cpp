@@ -116,6 +116,10 @@ int main(int argc, char** argv) {
     CLI::App app{"ScanTwin data-based peak-filter designer (FRF data + scan errors -> peak filter F(s) of eq. 1)"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("designer ") + sd::version());
+    app.footer(
+        "Exit status: 0 designed / SOCP solved; 2 bad file or flag (one line on stderr: FILE:LINE: problem; no output "
+        "file); 3 no feasible filter (filter.json with feasible=false, reason on stderr) or SOCP not solved; 1 internal "
+        "error.");
 
     DesignArgs d;
     CLI::App* design = app.add_subcommand("design", "Design a peak filter for one axis (bisection on alpha + CCP)");

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "designer/spectra.h"
+
 namespace scantwin::designer {
 
 double parabola_vertex(double x0, double y0, double x1, double y1, double x2, double y2) {
@@ -45,6 +47,26 @@ PeakEstimate find_peak(const std::vector<double>& freq_hz, const std::vector<Vec
   }
   p.omega_rad_s = 2.0 * M_PI * p.f_hz;
   return p;
+}
+
+std::vector<double> region_bin_peaks_hz(const ScanRecord& record, int axis,
+                                        const std::optional<std::array<double, 2>>& band_hz) {
+  if (axis < 0 || axis >= kNumAxes) throw std::invalid_argument("region_bin_peaks_hz: axis index out of range");
+  FftSpectrumAnalyzer analyzer;
+  std::vector<double> peaks;
+  for (const auto& region : record.regions) {
+    const BinSpectrum s = analyzer.region_spectrum(region);
+    double best = -1.0, f_best = 0.0;
+    for (std::size_t b = 1; b < s.freq_hz.size(); ++b) {  // skip DC (mean removed)
+      if (band_hz && (s.freq_hz[b] < (*band_hz)[0] || s.freq_hz[b] > (*band_hz)[1])) continue;
+      if (s.amplitude[b](axis) > best) {
+        best = s.amplitude[b](axis);
+        f_best = s.freq_hz[b];
+      }
+    }
+    peaks.push_back(f_best);
+  }
+  return peaks;
 }
 
 }  // namespace scantwin::designer

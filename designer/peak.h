@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "twin/frequency_response.h"
+#include "twin/scan_record.h"
 
 namespace scantwin::designer {
 
@@ -24,6 +25,12 @@ struct PeakEstimate {
 // Throws std::invalid_argument if no grid point lies in the band.
 PeakEstimate find_peak(const std::vector<double>& freq_hz, const std::vector<Vec6>& amplitude, int axis,
                        const std::optional<std::array<double, 2>>& band_hz = std::nullopt);
+
+// Cross-check on FFT bins (FFTW, spectra.h): per region, the bin f_b = b / (N T) inside the band (and inside
+// [f_lo, f_hi] of the FRF grid when given) with the largest Hann-windowed amplitude of `axis`. The bin
+// spacing is 1 / (N T) (0.3-0.5 Hz for 2-3 s regions), so this is coarser than find_peak.
+std::vector<double> region_bin_peaks_hz(const ScanRecord& record, int axis,
+                                        const std::optional<std::array<double, 2>>& band_hz);
 
 // Vertex abscissa of the parabola through (x0,y0), (x1,y1), (x2,y2) (x0 < x1 < x2).
 double parabola_vertex(double x0, double y0, double x1, double y1, double x2, double y2);

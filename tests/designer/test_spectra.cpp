@@ -162,3 +162,15 @@ TEST(Eq29, MatchesANaiveDftImplementation) {
     for (int a = 0; a < 6; ++a) EXPECT_NEAR(out.regions[0].error(a, static_cast<Eigen::Index>(i)), x(a).real(), 1e-10);
   }
 }
+
+TEST(Peak, FftBinCrossCheckFindsTheLineBin) {
+  ScanRecord rec;
+  // 4000 samples at 2 kHz: bins every 0.5 Hz; a line at 7.5 Hz (a bin) and a weaker one at 20 Hz.
+  RegionRecord r = sine_region(1, 4000, 2000.0, 7.5, 10.0, 0.2, 1, 5.0);
+  for (Eigen::Index i = 0; i < r.error.cols(); ++i) r.error(1, i) += 4.0 * std::sin(2.0 * M_PI * 20.0 * i / 2000.0);
+  rec.regions.push_back(r);
+  const auto peaks = region_bin_peaks_hz(rec, 1, std::nullopt);
+  ASSERT_EQ(peaks.size(), 1u);
+  EXPECT_DOUBLE_EQ(peaks[0], 7.5);
+  EXPECT_DOUBLE_EQ(region_bin_peaks_hz(rec, 1, std::array<double, 2>{15.0, 30.0})[0], 20.0);
+}
