@@ -145,3 +145,20 @@ TEST(DesignResultJson, HasTheDataFormatKeys) {
   const auto f = io::filter_result_from_json(j, "mem.json");
   EXPECT_EQ(f.rho, r.rho);
 }
+
+TEST(DesignPublic, EveryAxisDesignIsVerifiedIndependently) {
+  // Not tuned to x: each axis has its own loop, disturbance, peak and binding constraints.
+  Options o;  // paper defaults, automatic bracket
+  const auto& c = ts::public_case();
+  for (int axis = 1; axis < kNumAxes; ++axis) {
+    DesignInput in = public_input(true);
+    in.axis = axis;
+    const DesignResult r = design_peak_filter(in, o);
+    ASSERT_TRUE(r.feasible) << axis_name(axis) << ": " << r.reason;
+    const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, axis, r.omega_rad_s, r.rho, r.eta,
+                                           r.alpha, o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
+    EXPECT_TRUE(chk.holds(1e-9)) << axis_name(axis) << " " << chk.worst19 << " " << chk.worst20 << " " << chk.worst21;
+    EXPECT_GE(r.alpha, r.alpha_initial * (1.0 - 1e-6)) << "never worse than the initial filter";
+    expect_monotone_bisection(r, o.alpha_stop_ratio);
+  }
+}
