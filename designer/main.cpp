@@ -4,6 +4,7 @@
 //                   [--disturbance disturbance.csv] --axis x [--omega RAD_S] [--config design.yaml]
 //                   [--export-cbf DIR] [--report brief|full|none] --out filter.json
 //   designer solve-cbf FILE [--json]
+//   designer serve ...            (DDS process; designer/serve_command.h, when present)
 //
 // Exit status: 0 designed (or SOCP solved), 2 bad file or flag (one line on stderr naming the file, line
 // and problem; no output file), 3 no feasible filter (filter.json written with feasible=false, reason on
@@ -20,6 +21,10 @@
 #include "designer/options.h"
 #include "designer/socp/cbf.h"
 #include "designer/version.h"
+#if __has_include("designer/serve_command.h")
+#include "designer/serve_command.h"  // `designer serve` (DDS process, issue 4), owned by the DDS helper
+#define SCANTWIN_DESIGNER_HAS_SERVE 1
+#endif
 #include "twin/io/data_files.h"
 
 namespace sd = scantwin::designer;
@@ -113,6 +118,10 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
 
 int main(int argc, char** argv) {
   try {
+#ifdef SCANTWIN_DESIGNER_HAS_SERVE
+    // `designer serve ...` has its own flags (serve_command.h); argv[0] becomes "serve".
+    if (argc >= 2 && std::string(argv[1]) == "serve") return sd::run_designer_serve(argc - 1, argv + 1);
+#endif
     CLI::App app{"ScanTwin data-based peak-filter designer (FRF data + scan errors -> peak filter F(s) of eq. 1)"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("designer ") + sd::version());

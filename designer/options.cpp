@@ -114,27 +114,34 @@ Options load_design_yaml(const std::string& path, const Options& base) {
       {"ccp_max_iterations", [&](auto& k, auto& n) { o.ccp_max_iterations = integer(k, n); }},
       {"constraint_margin", [&](auto& k, auto& n) { o.constraint_margin = scalar(k, n); }},
   };
+  std::map<std::string, std::size_t> key_lines;
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.as<std::string>();
     const auto s = setters.find(key);
     if (s == setters.end()) throw io::DataError(path, line_of(it->first), "unknown key '" + key + "'");
+    if (!key_lines.emplace(key, line_of(it->second)).second)
+      throw io::DataError(path, line_of(it->first), "key '" + key + "' given twice");
     s->second(key, it->second);
-    // Range check key by key, so the message names the key's line.
-    try {
-      o.validate();
-    } catch (const std::invalid_argument& e) {
-      std::string msg = e.what();
-      const std::string prefix = "design options: ";
-      if (msg.rfind(prefix, 0) == 0) msg = msg.substr(prefix.size());
-      // Only blame this key if the message is about it; cross-key checks are re-run at the end.
-      if (msg.find(key) != std::string::npos)
-        throw io::DataError(path, line_of(it->second), "key '" + key + "': " + msg);
-    }
   }
+  // Range checks on the combined settings; the message is attributed to the key it names first.
   try {
     o.validate();
   } catch (const std::invalid_argument& e) {
-    throw io::DataError(path, 0, e.what());
+    std::string msg = e.what();
+    const std::string prefix = "design options: ";
+    if (msg.rfind(prefix, 0) == 0) msg = msg.substr(prefix.size());
+    std::size_t best_pos = std::string::npos, line = 0;
+    std::string best_key;
+    for (const auto& [key, l] : key_lines) {
+      const auto pos = msg.find(key);
+      if (pos != std::string::npos && (best_pos == std::string::npos || pos < best_pos)) {
+        best_pos = pos;
+        best_key = key;
+        line = l;
+      }
+    }
+    if (best_key.empty()) throw io::DataError(path, 0, msg);
+    throw io::DataError(path, line, "key '" + best_key + "': " + msg);
   }
   return o;
 }

@@ -76,3 +76,11 @@ TEST(Options, StrictErrorsNameFileLineAndKey) {
     EXPECT_EQ(e.line(), 0u);
   }
 }
+
+TEST(Options, CrossKeyChecksUseTheCombinedSettings) {
+  // rho_ini first, then eta_ini: valid together although rho_ini alone violates eq. 22 with the default eta_ini.
+  const Options o = load_design_yaml(write_yaml("order", "rho_ini: 0.001\neta_ini: 0.0001\n"));
+  EXPECT_EQ(o.rho_ini, 0.001);
+  expect_yaml_error("alpha_min: 2\nalpha_max: 1\n", 2, "key 'alpha_max'");
+  expect_yaml_error("beta: 3\nbeta: 4\n", 2, "given twice");
+}
