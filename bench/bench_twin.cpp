@@ -96,6 +96,37 @@ int main(int argc, char** argv) {
               "(%ld x %ld) mat-vec) %.1f ns; dense / structured = %.2f\n",
               ns_s, 1e9 / (ns_s * s.control_rate_hz), s.control_rate_hz, static_cast<long>(n), static_cast<long>(n),
               static_cast<long>(n + 12), ns_d, ns_d / ns_s);
+  // 3. components of the structured step (best of `repeats`), ns per call
+  double t_plant = 1e30, t_ctrl = 1e30, t_sens = 1e30, t_dist = 1e30;
+  double sink = 0;
+  for (int r = 0; r < repeats; ++r) {
+    StructuredPlant plant(StagePlant(s.plant), s.control_period_s());
+    DiagonalController ctrl(s.controller);
+    SensorModel sensor(s.disturbances.sensor, s.seed);
+    DisturbanceInterpolator dist(s.disturbances, s.control_rate_hz, s.seed);
+    auto pos = [](double t, double& x, double& y) {
+      x = 0.1 * t;
+      y = 0.15;
+    };
+    auto t0 = Clock::now();
+    for (long k = 0; k < N; ++k) {
+      plant.step(fext[static_cast<std::size_t>(k)]);
+      sink += plant.output()[0];
+    }
+    t_plant = std::min(t_plant, seconds_since(t0));
+    t0 = Clock::now();
+    for (long k = 0; k < N; ++k) sink += ctrl.step(fext[static_cast<std::size_t>(k)])[0];
+    t_ctrl = std::min(t_ctrl, seconds_since(t0));
+    t0 = Clock::now();
+    for (long k = 0; k < N; ++k) sink += sensor.measure(eext[static_cast<std::size_t>(k)])[0];
+    t_sens = std::min(t_sens, seconds_since(t0));
+    t0 = Clock::now();
+    for (long k = 0; k < N; ++k) sink += dist.at(k, pos)[0];
+    t_dist = std::min(t_dist, seconds_since(t0));
+  }
+  std::printf("components per step: plant (StructuredPlant step+output) %.1f ns, controller (6 SOS cascades) %.1f ns, "
+              "sensor (noise+quantization) %.1f ns, disturbances (sub-rate + interpolation) %.1f ns  [%g]\n",
+              1e9 * t_plant / N, 1e9 * t_ctrl / N, 1e9 * t_sens / N, 1e9 * t_dist / N, sink > 0 ? 1.0 : 0.0);
   std::printf("(checksums %.6g %.6g: mean error structured vs dense, must agree to quantization)\n", chk_s / N,
               chk_d / N);
   return 0;

@@ -66,11 +66,13 @@ StructuredPlant::StructuredPlant(const StagePlant& plant, double Ts) {
     if (ss.B.row(2 * b).cwiseAbs().maxCoeff() != 0.0 || C_.col(2 * b + 1).cwiseAbs().maxCoeff() != 0.0) rank1_ = false;
   if (rank1_) {
     Bs_.resize(nb, 6);
+    Bt_.resize(6, nb);
     Cs_.resize(6, nb);
     for (auto* a : {&p00_, &p01_, &p10_, &p11_, &g00_, &g01_, &g10_, &g11_, &x0_, &x1_, &x0n_, &x1n_}) a->resize(nb);
     for (Eigen::Index b = 0; b < nb; ++b) {
       const Block& blk = blocks_[static_cast<std::size_t>(b)];
       Bs_.row(b) = ss.B.row(2 * b + 1);
+      Bt_.col(b) = ss.B.row(2 * b + 1).transpose();
       Cs_.col(b) = C_.col(2 * b);
       p00_[b] = blk.Phi(0, 0);
       p01_[b] = blk.Phi(0, 1);
@@ -100,12 +102,20 @@ void StructuredPlant::reset() {
 Vec6 StructuredPlant::output() const {
   if (rank1_) {
     const Eigen::Index nb = x0_.size();
-    const double* x0 = x0_.data();
-    const double* C = Cs_.data();  // column major 6 x nb
-    double y[6] = {0, 0, 0, 0, 0, 0};
-    for (Eigen::Index b = 0; b < nb; ++b)
-      for (int i = 0; i < 6; ++i) y[i] += C[6 * b + i] * x0[b];
-    return Vec6(y);
+    const double* __restrict x0 = x0_.data();
+    const double* __restrict C = Cs_.data();  // column major 6 x nb
+    double y0 = 0, y1 = 0, y2 = 0, y3 = 0, y4 = 0, y5 = 0;
+    for (Eigen::Index b = 0; b < nb; ++b) {
+      const double* c = C + 6 * b;
+      const double xb = x0[b];
+      y0 += c[0] * xb;
+      y1 += c[1] * xb;
+      y2 += c[2] * xb;
+      y3 += c[3] * xb;
+      y4 += c[4] * xb;
+      y5 += c[5] * xb;
+    }
+    return (Vec6() << y0, y1, y2, y3, y4, y5).finished();
   }
   Vec6 y = Vec6::Zero();
   for (std::size_t b = 0; b < blocks_.size(); ++b)
@@ -120,20 +130,21 @@ void StructuredPlant::step(const Vec6& u) {
   const int s1 = ((head_ - l_ - 1) % slots + slots) % slots;  // v[k-l-1]
   if (rank1_) {
     const Eigen::Index nb = x0_.size();
-    double* wn = wbuf_.col(head_).data();
-    const double* w0 = wbuf_.col(s0).data();
-    const double* w1 = wbuf_.col(s1).data();
-    const double* B = Bs_.data();  // column major nb x 6
-    for (Eigen::Index b = 0; b < nb; ++b) wn[b] = B[b] * u[0];
-    for (int j = 1; j < 6; ++j) {
-      const double uj = u[j];
-      const double* Bj = B + j * nb;
-      for (Eigen::Index b = 0; b < nb; ++b) wn[b] += Bj[b] * uj;
+    double* __restrict wn = wbuf_.col(head_).data();
+    const double* __restrict w0 = wbuf_.col(s0).data();
+    const double* __restrict w1 = wbuf_.col(s1).data();
+    const double* __restrict B = Bt_.data();  // 6 x nb column major: block b's input row contiguous
+    const double u0 = u[0], u1 = u[1], u2 = u[2], u3 = u[3], u4 = u[4], u5 = u[5];
+    for (Eigen::Index b = 0; b < nb; ++b) {
+      const double* r = B + 6 * b;
+      wn[b] = r[0] * u0 + r[1] * u1 + r[2] * u2 + r[3] * u3 + r[4] * u4 + r[5] * u5;
     }
-    double* x0 = x0_.data();
-    double* x1 = x1_.data();
-    const double *a00 = p00_.data(), *a01 = p01_.data(), *a10 = p10_.data(), *a11 = p11_.data();
-    const double *h00 = g00_.data(), *h01 = g01_.data(), *h10 = g10_.data(), *h11 = g11_.data();
+    double* __restrict x0 = x0_.data();
+    double* __restrict x1 = x1_.data();
+    const double *__restrict a00 = p00_.data(), *__restrict a01 = p01_.data(), *__restrict a10 = p10_.data(),
+                 *__restrict a11 = p11_.data();
+    const double *__restrict h00 = g00_.data(), *__restrict h01 = g01_.data(), *__restrict h10 = g10_.data(),
+                 *__restrict h11 = g11_.data();
     for (Eigen::Index b = 0; b < nb; ++b) {
       const double x0b = x0[b], x1b = x1[b];
       x0[b] = a00[b] * x0b + a01[b] * x1b + h00[b] * w0[b] + h10[b] * w1[b];

@@ -61,6 +61,7 @@ class StructuredPlant {
   // the output reads only the first): scalar block inputs w = Bs u, structure-of-arrays update.
   bool rank1_ = false;
   Eigen::Matrix<double, Eigen::Dynamic, 6> Bs_;    // nb x 6
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Bt_;    // Bs^T (block rows contiguous)
   Eigen::Matrix<double, 6, Eigen::Dynamic> Cs_;    // 6 x nb
   Eigen::ArrayXd p00_, p01_, p10_, p11_, g00_, g01_, g10_, g11_;  // Phi, G0 e2, G1 e2 per block
   Eigen::ArrayXd x0_, x1_, x0n_, x1n_;
