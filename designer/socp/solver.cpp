@@ -130,12 +130,10 @@ Result solve(const Problem& problem, const Settings& settings) {
   Iterate best = cur;
   IterateMetrics best_m;
   double best_merit = kInf;
-  int best_iter = 0;
   HsdeResiduals r;
   IterateMetrics met;
   Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u, rc, lam2, tmp;
   Dir aff, cmb;  // predictor and corrector directions (buffers reused across iterations)
-  const double nu = K.degree();
 
   if (settings.verbose)
     std::printf("%4s %14s %14s %9s %9s %9s %9s %9s %8s\n", "it", "pcost", "dcost", "gap", "pres", "dres", "kap/tau",
@@ -160,7 +158,6 @@ Result solve(const Problem& problem, const Settings& settings) {
         best_merit = mer;
         best = cur;
         best_m = met;
-        best_iter = iter;
       }
     }
     if (iter >= settings.max_iterations) {
@@ -245,7 +242,6 @@ Result solve(const Problem& problem, const Settings& settings) {
       break;
     }
   }
-  (void)nu;
 
   // ---- No full-accuracy verdict: fall back to the best iterate at reduced accuracy, else report why.
   if (best_merit < kInf &&
@@ -253,7 +249,6 @@ Result solve(const Problem& problem, const Settings& settings) {
     return finish(make_result(Status::Inaccurate, P, best, best_m, iter));
   if (stop == Status::NumericalError && best_merit < kInf)
     return finish(make_result(Status::NumericalError, P, best, best_m, iter));
-  (void)best_iter;
   return finish(make_result(stop, P, stop == Status::MaxIterations ? cur : best,
                             stop == Status::MaxIterations ? met : best_m, iter));
 }

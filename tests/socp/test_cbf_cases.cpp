@@ -22,20 +22,23 @@ Result solve_file(const std::string& f, Settings st = {}) {
 TEST(SocpCbfCases, CcpNotchN3ReachesExactOptimum) {
   const Result r = solve_file("ccp_notch_N3.cbf");
   ASSERT_EQ(r.status, Status::Solved) << r.full_report();
-  EXPECT_NEAR(r.primal_objective, -0.754477230, 1e-7 * 0.754477230);
-  EXPECT_NEAR(r.x[0], 0.7544772, 1e-6);
-  EXPECT_NEAR(r.x[1], 0.3772386, 1e-6);
-  EXPECT_LT(r.iterations, 30);
+  // README: a good interior-point solver reaches the reference to 1e-9 in under 25 iterations.
+  EXPECT_LE(std::abs(r.primal_objective - (-0.754477230)), 1e-9 * 0.754477230) << r.full_report();
+  EXPECT_NEAR(r.x[0], 0.7544772, 1e-7);
+  EXPECT_NEAR(r.x[1], 0.3772386, 1e-7);
+  EXPECT_NEAR(r.x[0], 2.0 * r.x[1], 1e-8);  // the active linear row 2 eta = rho
+  EXPECT_LT(r.iterations, 25);
 }
 
 TEST(SocpCbfCases, CcpNotchN100ReachesExactOptimum) {
   const Result r = solve_file("ccp_notch_N100.cbf");
   ASSERT_EQ(r.status, Status::Solved) << r.full_report();
   const double ref = -0.377042423342088;
-  EXPECT_LE(std::abs(r.primal_objective - ref), 1e-7 * std::abs(ref)) << r.full_report();
-  EXPECT_NEAR(r.x[0], 0.377042423, 1e-7);
-  EXPECT_NEAR(r.x[1], 0.188521212, 1e-7);
-  EXPECT_LT(r.iterations, 30);
+  EXPECT_LE(std::abs(r.primal_objective - ref), 1e-9 * std::abs(ref)) << r.full_report();
+  EXPECT_NEAR(r.x[0], 0.377042423, 1e-9);
+  EXPECT_NEAR(r.x[1], 0.188521212, 1e-9);
+  EXPECT_NEAR(r.x[0], 2.0 * r.x[1], 1e-9);
+  EXPECT_LT(r.iterations, 25);
 }
 
 TEST(SocpCbfCases, CvxoptUserGuideExample) {

@@ -1,0 +1,104 @@
+// SOCP benchmark: our interior-point solver on CCP-shaped problems (bench/socp/ccp_generator.h: 2 variables
+// per filter, three 3-dim cones per frequency point, 3 linear rows per filter), N = 100 .. 100,000 and a
+// 25-filter (50-variable) stack. Prints one line per case.
+//   bench_socp [--tol T] [--case NAME] [--reps R]   solve (all cases, or one), min time over R repetitions
+//   bench_socp --export DIR                          only write the problems as triplet text files
+//     (G.txt 1-based "i j v", h.txt, c.txt, dims.txt) for the ECOS / CVXOPT scripts, and as CBF.
+// Run by hand (bench/socp/run_bench.sh interleaves ours and ECOS per case), never part of ctest.
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "bench/socp/ccp_generator.h"
+#include "designer/socp/cbf.h"
+#include "designer/socp/solver.h"
+
+using namespace scantwin;
+
+namespace {
+
+void export_triplets(const socp::Problem& P, const std::string& base) {
+  auto open = [](const std::string& p) {
+    FILE* f = std::fopen(p.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write " + p);
+    return f;
+  };
+  FILE* f = open(base + ".G.txt");
+  for (int j = 0; j < P.G.outerSize(); ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator e(P.G, j); e; ++e)
+      std::fprintf(f, "%ld %d %.17g\n", static_cast<long>(e.row()) + 1, j + 1, e.value());
+  std::fclose(f);
+  f = open(base + ".h.txt");
+  for (int i = 0; i < P.h.size(); ++i) std::fprintf(f, "%.17g\n", P.h[i]);
+  std::fclose(f);
+  f = open(base + ".c.txt");
+  for (int i = 0; i < P.c.size(); ++i) std::fprintf(f, "%.17g\n", P.c[i]);
+  std::fclose(f);
+  f = open(base + ".dims.txt");
+  std::fprintf(f, "%d %zu %ld %ld\n", P.num_nonneg, P.soc_dims.size(), static_cast<long>(P.G.rows()),
+               static_cast<long>(P.G.cols()));
+  for (int q : P.soc_dims) std::fprintf(f, "%d\n", q);
+  std::fclose(f);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string export_dir, only;
+  double tol = 1e-8;
+  int reps_override = 0;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--export") && i + 1 < argc) {
+      export_dir = argv[++i];
+    } else if (!std::strcmp(argv[i], "--tol") && i + 1 < argc) {
+      tol = std::stod(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--case") && i + 1 < argc) {
+      only = argv[++i];
+    } else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) {
+      reps_override = std::stoi(argv[++i]);
+    } else {
+      std::fprintf(stderr, "usage: bench_socp [--export DIR] [--tol T] [--case NAME] [--reps R]\n");
+      return 2;
+    }
+  }
+  struct Case {
+    int N, filters, reps;
+  };
+  const std::vector<Case> cases = {{100, 1, 20}, {1000, 1, 10}, {10000, 1, 5}, {100000, 1, 3}, {1000, 25, 5}};
+  if (export_dir.empty()) {
+    std::printf("# solver=scantwin tol=%g; times = min over reps of Result::solve_time_s (s)\n", tol);
+    std::printf("%-8s %7s %5s %9s %10s %5s %18s %10s %10s %10s\n", "case", "N", "vars", "cones", "status", "iter",
+                "objective", "time_s", "pres", "gap");
+  }
+  for (const Case& c : cases) {
+    const std::string name = "ccp_N" + std::to_string(c.N) + "_F" + std::to_string(c.filters);
+    if (!only.empty() && only != name) continue;
+    const socp::Problem P = bench::make_ccp_problem({c.N, c.filters});
+    if (!export_dir.empty()) {
+      export_triplets(P, export_dir + "/" + name);
+      socp::write_cbf(P, export_dir + "/" + name + ".cbf");
+      std::printf("%s\n", name.c_str());
+      continue;
+    }
+    socp::Settings st;
+    st.feastol = st.abstol = st.reltol = tol;
+    socp::Result best;
+    double tmin = 1e300;
+    const int reps = reps_override > 0 ? reps_override : c.reps;
+    for (int r = 0; r < reps; ++r) {
+      socp::Result res = socp::solve(P, st);
+      if (res.solve_time_s < tmin) {
+        tmin = res.solve_time_s;
+        best = std::move(res);
+      }
+    }
+    std::printf("%-8s %7d %5d %9zu %10s %5d %18.12f %10.5f %10.2e %10.2e\n", name.c_str(), c.N, P.num_variables(),
+                P.soc_dims.size(), socp::to_string(best.status), best.iterations, best.primal_objective, tmin,
+                best.primal_residual, best.gap);
+    std::fflush(stdout);
+  }
+  return 0;
+}

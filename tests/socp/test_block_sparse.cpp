@@ -1,0 +1,66 @@
+// Several independent problems stacked into one (block-diagonal G, variables of each block disjoint): the
+// normal matrix is block sparse (a cone touches only its own block's variables), the CHOLMOD pattern has
+// several cliques, and the optimum is the sum of the known optima of the parts (case README values).
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "designer/socp/cbf.h"
+#include "designer/socp/solver.h"
+
+using namespace scantwin::socp;
+
+namespace {
+Problem stack(const std::vector<Problem>& parts) {
+  int n = 0, l = 0, mq = 0;
+  for (const Problem& p : parts) {
+    n += p.num_variables();
+    l += p.num_nonneg;
+    mq += p.num_cone_rows() - p.num_nonneg;
+  }
+  Problem S;
+  S.c = Eigen::VectorXd::Zero(n);
+  S.h = Eigen::VectorXd::Zero(l + mq);
+  S.A.resize(0, n);
+  S.b.resize(0);
+  S.num_nonneg = l;
+  std::vector<Eigen::Triplet<double>> T;
+  int col = 0, orow = 0, qrow = l;
+  for (const Problem& p : parts) {
+    S.c.segment(col, p.num_variables()) = p.c;
+    for (int j = 0; j < p.G.outerSize(); ++j)
+      for (Eigen::SparseMatrix<double>::InnerIterator e(p.G, j); e; ++e) {
+        const int r = static_cast<int>(e.row());
+        const int row = r < p.num_nonneg ? orow + r : qrow + (r - p.num_nonneg);
+        T.emplace_back(row, col + j, e.value());
+      }
+    S.h.segment(orow, p.num_nonneg) = p.h.head(p.num_nonneg);
+    S.h.segment(qrow, p.num_cone_rows() - p.num_nonneg) = p.h.tail(p.num_cone_rows() - p.num_nonneg);
+    S.soc_dims.insert(S.soc_dims.end(), p.soc_dims.begin(), p.soc_dims.end());
+    col += p.num_variables();
+    orow += p.num_nonneg;
+    qrow += p.num_cone_rows() - p.num_nonneg;
+  }
+  S.G.resize(l + mq, n);
+  S.G.setFromTriplets(T.begin(), T.end());
+  return S;
+}
+std::string data(const std::string& f) { return std::string(SCANTWIN_TEST_DATA) + "/socp/" + f; }
+}  // namespace
+
+TEST(SocpBlockSparse, StackedCcpAndCvxoptCasesSumOfOptima) {
+  const Problem n100 = read_cbf(data("ccp_notch_N100.cbf")), n3 = read_cbf(data("ccp_notch_N3.cbf"));
+  const Problem cvx = read_cbf(data("cvxopt_socp_example.cbf"));
+  const Problem S = stack({n100, n3, n100, cvx, n3});
+  ASSERT_EQ(S.num_variables(), 2 + 2 + 2 + 3 + 2);
+  const Result r = solve(S);
+  ASSERT_EQ(r.status, Status::Solved) << r.full_report();
+  const double opt = 2 * -0.377042423342088 + 2 * -0.754477230 + -38.346368;
+  EXPECT_NEAR(r.primal_objective, opt, 2e-6);  // cvxopt reference given to 1e-6
+  // Each CCP block individually at its optimum.
+  EXPECT_NEAR(r.x[0], 0.377042423, 1e-8);
+  EXPECT_NEAR(r.x[2], 0.7544772, 1e-7);
+  EXPECT_NEAR(r.x[4], 0.377042423, 1e-8);
+  EXPECT_NEAR(r.x[9], 0.7544772, 1e-7);
+  EXPECT_NEAR(r.x[10], 0.3772386, 1e-7);
+}
