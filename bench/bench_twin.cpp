@@ -4,7 +4,7 @@
 //  2. per step, same run: the structured loop step (ClosedLoop::step with sensor noise and
 //     quantization) vs the dense floor (the same linear closed loop as ONE dense discrete state
 //     space, x = A x + B w and e = Ce x + De w per step), identical exogenous input.
-// Single thread. Usage: bench_twin [region_duration_s (default 12)] [repeats (default 3)]
+// Single thread. Usage: bench_twin [region_duration_s (default 12)] [repeats (default 3)] [steps (default 500000)]
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
               steps, sim_s, s.control_rate_hz, best_wall, sim_s / best_wall);
 
   // 2. per-step cost, structured vs dense, same exogenous signals
-  const long N = 500000;
+  const long N = argc > 3 ? std::atol(argv[3]) : 500000;
   std::vector<Vec6> eext(static_cast<std::size_t>(N)), fext(static_cast<std::size_t>(N));
   {
     DisturbanceInterpolator dist(s.disturbances, s.control_rate_hz, s.seed);
