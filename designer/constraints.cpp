@@ -114,6 +114,11 @@ class FamilyAccumulator {
     if (v > tol_) {
       ++out_.violations;
       if (out_.violated_f_hz.size() < 8) out_.violated_f_hz.push_back(g_.freq_hz[k]);
+      if (k > 0 && last_violated_ == k - 1 && !out_.violated_ranges_hz.empty())
+        out_.violated_ranges_hz.back().second = g_.freq_hz[k];
+      else
+        out_.violated_ranges_hz.emplace_back(g_.freq_hz[k], g_.freq_hz[k]);
+      last_violated_ = k;
     }
   }
   void finish() {
@@ -131,6 +136,7 @@ class FamilyAccumulator {
   const DesignGrid& g_;
   double tol_, active_tol_;
   std::vector<double> values_;
+  std::size_t last_violated_ = static_cast<std::size_t>(-2);
 };
 
 std::string fmt(double v) {
@@ -176,8 +182,13 @@ std::string ConstraintCheck::violation_summary() const {
   auto add = [&](const FamilyCheck& f, const char* label) {
     if (f.violations == 0) return;
     if (!s.empty()) s += "; ";
-    s += std::string(label) + " violated at " + std::to_string(f.violations) + " FRF point(s), worst " +
-         fmt(f.worst) + " at " + fmt(f.worst_f_hz) + " Hz";
+    s += std::string(label) + " violated at " + std::to_string(f.violations) + " FRF point(s) (";
+    for (std::size_t i = 0; i < f.violated_ranges_hz.size() && i < 4; ++i) {
+      const auto& [a, b] = f.violated_ranges_hz[i];
+      s += (i ? ", " : "") + (a == b ? fmt(a) : fmt(a) + "-" + fmt(b)) + " Hz";
+    }
+    if (f.violated_ranges_hz.size() > 4) s += ", ...";
+    s += "), worst " + fmt(f.worst) + " at " + fmt(f.worst_f_hz) + " Hz";
   };
   add(ws_19, "eq. 19 |S W_S| <= 1");
   add(circle_20, "eq. 20 circle condition");

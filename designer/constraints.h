@@ -69,6 +69,7 @@ struct FamilyCheck {
   double worst_f_hz = 0.0;
   int violations = 0;        // points with g > tol
   std::vector<double> violated_f_hz;  // up to 8 of them (first ones)
+  std::vector<std::pair<double, double>> violated_ranges_hz;  // contiguous runs of violated FRF points [f_first, f_last]
   std::vector<std::pair<double, double>> active;  // (f_hz, g) at local maxima of g with g >= -active_tol
   bool applies = true;       // false for eq. 21 if lambda == 0 everywhere
 };

@@ -109,7 +109,8 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
     std::string why;
     if (plain.circle_20.violations > 0 || plain.gershgorin_21.violations > 0) {
       ConstraintCheck p2 = plain;
-      p2.ws_19.violations = 0;  // report the stability families of the plain loop
+      p2.ws_19.violations = 0;  // report the stability families of the plain loop (F = 1: eq. 22 does not apply)
+      p2.params_22 = -1.0;
       why = "the loop without filter already violates: " + p2.violation_summary();
     } else if (!init.holds()) {
       why = "at the initial filter: " + init.violation_summary();
@@ -374,7 +375,13 @@ nlohmann::json result_to_json(const DesignResult& r) {
                            {"circle_20_worst", r.check.circle_20.worst}, {"circle_20_worst_f_hz", r.check.circle_20.worst_f_hz},
                            {"gershgorin_21_worst", r.check.gershgorin_21.worst},
                            {"gershgorin_21_worst_f_hz", r.check.gershgorin_21.worst_f_hz},
-                           {"params_22", r.check.params_22}};
+                           {"params_22", r.check.params_22},
+                           {"ws_19_violated_f_hz", r.check.ws_19.violated_f_hz},
+                           {"circle_20_violated_f_hz", r.check.circle_20.violated_f_hz},
+                           {"gershgorin_21_violated_f_hz", r.check.gershgorin_21.violated_f_hz},
+                           {"ws_19_violated_ranges_hz", r.check.ws_19.violated_ranges_hz},
+                           {"circle_20_violated_ranges_hz", r.check.circle_20.violated_ranges_hz},
+                           {"gershgorin_21_violated_ranges_hz", r.check.gershgorin_21.violated_ranges_hz}};
   x["margins"] = margins(r.margins);
   x["margins_without_filter"] = margins(r.margins_plain);
   x["warnings"] = r.warnings;
