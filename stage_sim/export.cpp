@@ -22,6 +22,11 @@ void ExportOptions::validate() const {
 ExportSummary export_scenario(const twin::Scenario& s, const std::string& out_dir, bool progress,
                               const std::string& source) {
   s.validate();
+  {  // a bad --out is the caller's mistake: say so before the long computation
+    std::error_code ec;
+    if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
+      throw std::invalid_argument("--out " + out_dir + ": exists and is not a directory");
+  }
   ExportSummary sum;
   sum.out_dir = out_dir;
   if (progress) std::fprintf(stderr, "stage_sim: identification experiment (6 x %d periods of %.1f s)\n",

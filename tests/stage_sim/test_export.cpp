@@ -70,6 +70,16 @@ TEST(Export, BadScenarioWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(Export, OutputPathThatIsAFileIsRejectedUpFront) {
+  const fs::path out = fresh_dir("export_file");
+  std::ofstream(out) << "not a directory\n";
+  EXPECT_THROW(stage_sim::export_scenario(small_scenario(), out.string(), false), std::invalid_argument);
+  std::ifstream in(out);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "not a directory");
+}
+
 TEST(ExportCli, BadFlagAndBadFileExitTwoWithOneLine) {
   const fs::path exe = fs::path(SCANTWIN_BINARY_DIR) / "stage_sim" / "stage_sim";
   if (!fs::exists(exe)) GTEST_SKIP() << "stage_sim executable not built";

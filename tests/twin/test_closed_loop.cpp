@@ -7,6 +7,7 @@
 #include <complex>
 #include <random>
 
+#include "tests/twin/hann_dtft.h"
 #include "twin/closed_loop.h"
 #include "twin/scenario.h"
 
@@ -19,16 +20,7 @@ constexpr double kPi = 3.14159265358979323846;
 // Hann-windowed DTFT amplitude of a record, mean removed (a sine of amplitude A reads A).
 double hann_amplitude(const Eigen::VectorXd& x_in, double fs, double f) {
   const Eigen::VectorXd x = x_in.array() - x_in.mean();
-  const Eigen::Index n = x.size();
-  std::complex<double> acc = 0, z = 1.0;
-  const std::complex<double> step = std::exp(std::complex<double>(0, -2 * kPi * f / fs));
-  double sw = 0;
-  for (Eigen::Index i = 0; i < n; ++i, z *= step) {
-    const double w = 0.5 - 0.5 * std::cos(2 * kPi * i / (n - 1));
-    sw += w;
-    acc += w * x[i] * z;
-  }
-  return 2 * std::abs(acc) / sw;
+  return scantwin::test::hann_dtft_amplitude(x, static_cast<std::size_t>(x.size()), fs, f);
 }
 double peak_frequency(const Eigen::VectorXd& x, double fs, double lo, double hi, double df) {
   double best = -1, bf = 0;

@@ -5,6 +5,7 @@
 #include <complex>
 #include <vector>
 
+#include "tests/twin/hann_dtft.h"
 #include "twin/disturbances.h"
 
 using namespace scantwin;
@@ -25,16 +26,7 @@ DisturbanceParams silent() {
 
 // Hann-windowed DTFT amplitude (a sine of amplitude A reads A), maximum over [f_lo, f_hi].
 double hann_amp(const std::vector<double>& x, double fs, double f) {
-  const std::size_t n = x.size();
-  std::complex<double> acc = 0, z = 1.0;
-  const std::complex<double> step = std::exp(std::complex<double>(0, -2 * kPi * f / fs));
-  double sw = 0;
-  for (std::size_t i = 0; i < n; ++i, z *= step) {
-    const double w = 0.5 - 0.5 * std::cos(2 * kPi * i / (n - 1));
-    sw += w;
-    acc += w * x[i] * z;
-  }
-  return 2 * std::abs(acc) / sw;
+  return scantwin::test::hann_dtft_amplitude(x, x.size(), fs, f);
 }
 std::pair<double, double> peak(const std::vector<double>& x, double fs, double f_lo, double f_hi, double df) {
   double best = 0, bf = 0;
