@@ -211,6 +211,11 @@ class Reader final : public Visitor {
  public:
   Reader(const YAML::Node& node, std::string path, const std::string& file) : node_(node), path_(std::move(path)), file_(file) {
     if (node_ && !node_.IsNull() && !node_.IsMap()) fail(node_, path_.empty() ? "(top level)" : path_, "expected a map");
+    if (node_ && node_.IsMap()) {  // duplicates first: yaml-cpp would silently use the first one
+      std::set<std::string> seen;
+      for (auto it = node_.begin(); it != node_.end(); ++it)
+        if (!seen.insert(it->first.Scalar()).second) fail(it->first, full(it->first.Scalar().c_str()), "duplicate key");
+    }
   }
   bool reading() const override { return true; }
 
@@ -340,8 +345,10 @@ class Reader final : public Visitor {
   }
   void finish() const {
     if (!node_ || !node_.IsMap()) return;
+    std::set<std::string> seen;
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       const std::string k = it->first.Scalar();
+      if (!seen.insert(k).second) fail(it->first, full(k.c_str()), "duplicate key");
       if (!used_.count(k)) fail(it->first, full(k.c_str()), "unknown key");
     }
   }

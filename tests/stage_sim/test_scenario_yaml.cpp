@@ -35,6 +35,11 @@ TEST(ScenarioYaml, UnknownKey) {
   EXPECT_EQ(error_of(std::string(kMinimal) + "colour: red\n"), "s.yaml:3: key 'colour': unknown key");
 }
 
+TEST(ScenarioYaml, DuplicateKey) {
+  EXPECT_EQ(error_of(std::string(kMinimal) + "scan:\n  regions: 2\n  regions: 3\n"),
+            "s.yaml:5: key 'scan.regions': duplicate key");
+}
+
 TEST(ScenarioYaml, WrongType) {
   EXPECT_EQ(error_of(std::string(kMinimal) + "scan:\n  velocity_m_s: fast\n"),
             "s.yaml:4: key 'scan.velocity_m_s': expected a number, got 'fast'");
