@@ -10,6 +10,15 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 double unscaled_norm(const Eigen::VectorXd& v, const Eigen::VectorXd& scale) {
   return v.size() ? v.cwiseQuotient(scale).norm() : 0.0;
 }
+// || (v + t w) ./ scale || without an m-sized temporary.
+double unscaled_norm(const Eigen::VectorXd& v, double t, const Eigen::VectorXd& w, const Eigen::VectorXd& scale) {
+  double acc = 0.0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    const double e = (v[i] + t * w[i]) / scale[i];
+    acc += e * e;
+  }
+  return std::sqrt(acc);
+}
 }  // namespace
 
 void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
@@ -17,7 +26,9 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
   r.rx = P.G.transpose() * z + tau * P.c;
   if (P.A.rows() > 0) r.rx += P.A.transpose() * y;
   r.ry = P.A * x - tau * P.b;
-  r.rz = P.G * x + s - tau * P.h;
+  r.rz.resize(s.size());
+  r.rz.noalias() = P.G * x;
+  r.rz += s - tau * P.h;
   r.rt = kappa + P.c.dot(x) + P.b.dot(y) + P.h.dot(z);
 }
 
@@ -50,11 +61,11 @@ IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, 
   m.dres = unscaled_norm(r.rx, P.D) / tau / std::max(1.0, norms.c + ny + nz);
   // Certificates: A'y + G'z = rx - c tau, A x = ry + b tau, G x + s = rz + h tau.
   m.pinf_res = kInf;
-  if (m.hzby < 0.0) m.pinf_res = unscaled_norm(r.rx - tau * P.c, P.D) / (-m.hzby);
+  if (m.hzby < 0.0) m.pinf_res = unscaled_norm(r.rx, -tau, P.c, P.D) / (-m.hzby);
   m.dinf_res = kInf;
   if (m.cx < 0.0) {
-    const double ax = unscaled_norm(r.ry + tau * P.b, P.EA);
-    const double gs = unscaled_norm(r.rz + tau * P.h, P.EG);
+    const double ax = unscaled_norm(r.ry, tau, P.b, P.EA);
+    const double gs = unscaled_norm(r.rz, tau, P.h, P.EG);
     m.dinf_res = std::max(ax, gs) / (-m.cx);
   }
   return m;
