@@ -7,6 +7,7 @@
 #include <string>
 
 #include "idl/bus.h"
+#include "idl/node_app.h"
 
 namespace scantwin::net {
 
@@ -33,5 +34,22 @@ struct FastDdsBusOptions {
 // load_XML_profiles_file(options.profiles_file)). Refuses to run with Fast DDS's built-in
 // transports. Throws DdsSetupError (setup failure) or std::invalid_argument (bad options).
 std::unique_ptr<Bus> make_fastdds_bus(const FastDdsBusOptions& options);
+
+// A process = one Fast DDS bus + one node (any class constructed as Node(Bus&, args...) with
+// int run() and void stop()), as an Application for run_application() (idl/node_app.h).
+template <class Node>
+class NodeApplication final : public Application {
+ public:
+  template <class... Args>
+  explicit NodeApplication(const FastDdsBusOptions& bus_options, Args&&... args)
+      : bus_(make_fastdds_bus(bus_options)), node_(std::make_unique<Node>(*bus_, std::forward<Args>(args)...)) {}
+  int run() override { return node_->run(); }
+  void stop() override { node_->stop(); }
+  Node& node() { return *node_; }
+
+ private:
+  std::unique_ptr<Bus> bus_;  // declared first: destroyed after the node
+  std::unique_ptr<Node> node_;
+};
 
 }  // namespace scantwin::net

@@ -12,4 +12,34 @@ target_compile_definitions(test_dds PRIVATE
   SCANTWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SCANTWIN_BINARY_DIR="${PROJECT_BINARY_DIR}"
   SCANTWIN_DDS_PEER="$<TARGET_FILE:dds_test_peer>")
-gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds" TIMEOUT 120)
+gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds" TIMEOUT 300)
+
+# ---- the distributed twin's processes (stage 2 of issue 4) ---------------------------------
+# The real `stage_sim` / `designer` programs once their main.cpp dispatch `serve`; until then
+# the shims with exactly that dispatch line.
+set(_dds_exes "")
+foreach(_p stage_sim designer)
+  set(_main ${PROJECT_SOURCE_DIR}/${_p}/main.cpp)
+  set(_has_serve FALSE)
+  if(TARGET ${_p} AND EXISTS ${_main})
+    file(READ ${_main} _txt)
+    string(FIND "${_txt}" "run_${_p}_serve" _pos)
+    if(NOT _pos EQUAL -1)
+      set(_has_serve TRUE)
+    endif()
+  endif()
+  string(TOUPPER ${_p} _P)
+  if(_has_serve)
+    list(APPEND _dds_exes SCANTWIN_DDS_${_P}="$<TARGET_FILE:${_p}>")
+    add_dependencies(test_dds ${_p})
+  else()
+    add_executable(dds_${_p}_shim shim/${_p}_serve_shim.cpp)
+    target_link_libraries(dds_${_p}_shim PRIVATE scantwin_${_p})
+    list(APPEND _dds_exes SCANTWIN_DDS_${_P}="$<TARGET_FILE:dds_${_p}_shim>")
+    add_dependencies(test_dds dds_${_p}_shim)
+  endif()
+endforeach()
+target_link_libraries(test_dds PRIVATE scantwin_stage_sim scantwin_designer scantwin_monitor)
+target_compile_definitions(test_dds PRIVATE ${_dds_exes}
+  SCANTWIN_DDS_MONITOR="$<TARGET_FILE:monitor>" SCANTWIN_DDS_TWIN="$<TARGET_FILE:twin>")
+add_dependencies(test_dds monitor twin)

@@ -1,0 +1,61 @@
+// `twin run SCENARIO` (issue 4): launches the distributed twin on a private DDS domain.
+//
+// Starts `monitor` (first: the error stream is VOLATILE), `designer serve` and `stage_sim serve`
+// as separate processes (stdout/stderr to RUN/logs/*.log), waits until the monitor has seen the
+// scans asked for (N scans, M of them with a designed filter active), stops the processes with
+// SIGTERM (SIGKILL after a grace period), then prints the per-axis RMS table before/after the
+// filter change and the filter that was designed, checks the expectations and writes
+// RUN/summary.txt next to the monitor's report (RUN/report/).
+//
+// Expectations (issue 4 acceptance, defaults): the designed x filter lies within 10 % of the
+// dominant x error frequency; x RMS after <= (1 - 0.15) x before; x RMS after within 10 % of the
+// designer's eq. 29 prediction; no lost error chunk; every process alive until stopped.
+// Exit status: 0 all good, 2 bad flag, 3 the scans did not arrive in time, 4 an expectation
+// failed, 5 a process died or failed to start, 1 internal error.
+#pragma once
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace scantwin::monitor {
+
+struct Expectations {
+  bool enabled = true;
+  double min_x_improvement = 0.15;     // relative reduction of the x RMS
+  double prediction_tolerance = 0.10;  // |after - predicted| / predicted
+  double omega_tolerance = 0.10;       // |f_filter - f_dominant| / f_dominant
+};
+
+struct LauncherOptions {
+  std::string scenario_file;
+  int scans = 3;            // complete scans the monitor must see
+  int after_filter = 1;     // ... with a filter set active
+  double timeout_s = 1800;  // for the monitor
+  double grace_s = 60;      // SIGTERM -> SIGKILL
+  std::string run_dir;      // default runs/<scenario stem>-<UTC time>
+  int domain = -1;          // default 100 + pid % 100
+  std::string speed = "max";
+  bool repeat_disturbance = false;
+  std::string design_config;  // designer --config
+  std::string stage_sim_exe, designer_exe, monitor_exe;
+  Expectations expect;
+  void validate() const;  // throws std::invalid_argument
+};
+
+struct ExpectationResult {
+  std::string text;
+  bool passed = false;
+};
+
+// Evaluates the expectations on a monitor report (monitor/monitor_node.h report()).
+std::vector<ExpectationResult> evaluate_expectations(const nlohmann::json& report, const Expectations& e);
+// The before/after table and the designed filter, as printed by `twin run`.
+std::string format_summary(const nlohmann::json& report);
+
+// Runs everything; returns the exit status above. `stop` (from a signal) ends the run early.
+int run_twin(const LauncherOptions& options, const std::atomic<bool>* stop = nullptr);
+
+}  // namespace scantwin::monitor

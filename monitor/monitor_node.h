@@ -1,0 +1,114 @@
+// Node logic of `monitor` (issue 4): watches every topic, accounts the RMS tracking error per
+// axis, per region and per scan, before and after each filter change, prints a live table and
+// writes a report folder (JSON + CSV). Pure C++ on idl/bus.h.
+//
+// RMS: sqrt(mean of e^2) over the samples (mean not removed), in count; "whole scan" pools all
+// regions' samples; before/after a change pools all scans recorded with the old / new design.
+// Dominant x error frequency (unfiltered scans): maximum of the Hann-windowed DTFT amplitude
+// of x, averaged over the regions, on a log grid of 1..100 Hz (800 points).
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "idl/bus.h"
+#include "idl/scan_assembler.h"
+#include "idl/status_publisher.h"
+
+namespace scantwin::monitor {
+
+struct MonitorOptions {
+  int scans = 0;              // done after this many complete scans (0: run until stopped)
+  int scans_with_filter = 0;  // ... and at least this many of them with a filter set active
+  double timeout_s = 0.0;     // give up after this (0: never); report still written
+  std::string out_dir;        // report folder (empty: no report)
+  bool live_table = true;     // one line per scan on stdout
+  bool publish_rms = true;    // RmsReport on scantwin/rms
+  std::string process_name = "monitor";
+  void validate() const;
+};
+
+struct RmsRow {
+  std::uint32_t region = 0;  // 0 = whole scan
+  std::uint64_t samples = 0;
+  std::array<double, kNumAxes> rms{};
+};
+
+struct ScanStats {
+  std::uint32_t scan_id = 0;
+  std::uint32_t design_id = 0;
+  RmsRow whole;
+  std::vector<RmsRow> regions;
+  double dominant_x_hz = 0.0;  // only for design 0 scans (0 otherwise)
+  double wall_s = 0.0;         // time since the monitor started when the scan completed
+};
+
+struct EventRow {
+  double wall_s = 0.0;
+  net::StatusMsg status;
+};
+
+struct Change {
+  std::uint32_t from_design = 0, to_design = 0;
+  int scans_before = 0, scans_after = 0;
+  std::array<double, kNumAxes> before{}, after{};
+};
+
+class MonitorNode {
+ public:
+  MonitorNode(net::Bus& bus, MonitorOptions options);
+  // Runs until done (0), timeout (3) or stop() (0); writes the report if out_dir is set.
+  int run();
+  void stop();
+  bool step(std::chrono::milliseconds wait);  // one pass; false once done or stopped
+  bool done() const;
+
+  const std::vector<ScanStats>& scans() const { return scans_; }
+  const std::map<std::uint32_t, net::FilterSetMsg>& filters() const { return filters_; }
+  const std::vector<EventRow>& events() const { return events_; }
+  const net::ScanAssembler& assembler() const { return assembler_; }
+  // Before/after comparisons, one per design change seen in scan order.
+  std::vector<Change> changes() const;
+
+  nlohmann::json report() const;
+  // report.json, rms_scans.csv, rms_before_after.csv, filters.csv, events.csv, rejected.csv
+  void write_report(const std::string& dir) const;
+
+ private:
+  void on_scan(const net::CompletedScan& scan);
+  void status(net::StatusEvent event, const std::string& text, net::ProcessState state = net::ProcessState::running) {
+    status_.publish(event, text, 0, 0, state);
+  }
+
+  net::Bus& bus_;
+  MonitorOptions o_;
+  std::unique_ptr<net::Reader<net::ErrorChunkMsg>> errors_;
+  std::unique_ptr<net::Reader<net::FrequencyResponseMsg>> frf_;
+  std::unique_ptr<net::Reader<net::FilterSetMsg>> filters_in_;
+  std::unique_ptr<net::Reader<net::StatusMsg>> status_in_;
+  std::unique_ptr<net::Writer<net::RmsReportMsg>> rms_out_;
+  net::StatusPublisher status_;
+  net::ScanAssembler assembler_;
+  std::vector<ScanStats> scans_;
+  std::map<std::uint32_t, net::FilterSetMsg> filters_;
+  std::vector<EventRow> events_;
+  std::vector<std::pair<std::uint32_t, std::string>> frfs_;  // (frf_id, source)
+  std::chrono::steady_clock::time_point t0_;
+  std::atomic<bool> stop_{false};
+  bool timed_out_ = false;
+  bool header_printed_ = false;
+};
+
+// Dominant frequency (Hz) of one axis of a scan record, see the header comment.
+double dominant_frequency_hz(const ScanRecord& record, int axis, double f_lo_hz = 1.0, double f_hi_hz = 100.0,
+                             int points = 800);
+
+}  // namespace scantwin::monitor

@@ -1,0 +1,61 @@
+// The twin's own safety check of a received filter set (issue 4, `stage_sim serve`), made on
+// the twin's own identified FRF before anything is applied. Independent of the designer's
+// implementation of the same conditions (designer/constraints.h).
+//
+// A set is accepted only if, for every axis that carries peak filters:
+//   1. the coefficients are finite and the filter is stable and a peak: 0 < eta < rho <= 1
+//      (eq. 1; eta = 0 would put the poles on the imaginary axis), at most 16 filters;
+//   2. omega lies inside the identified FRF band [2 pi f_0, 2 pi f_K-1] (where the check
+//      below has data) and below the Nyquist frequency pi / Ts of the servo;
+//   3. the loop L_l = P_ll C_l prod_i F_i (F realized as the twin's discrete section,
+//      twin/peak_filter_section.h) stays outside the gain/phase-margin circle (eqs. 14, 15,
+//      20): |L_l + sigma| >= r_m at every FRF point (tolerance circle_tolerance r_m);
+//   4. the generalized Gershgorin bands exclude -1 (eqs. 16, 17, 21): lambda_k |L_l,k| <
+//      |1 + L_l,k| for f_c band[0] <= f_k < f_c band[1], f_c the first gain crossover of
+//      |P_ll C_l| without filters, lambda_k the Perron root of M(P_k) (eq. 16).
+// The result carries one line saying why a set was rejected.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "idl/messages.h"
+#include "twin/frequency_response.h"
+
+namespace scantwin::stage_sim {
+
+struct FilterSafetyOptions {
+  double gm_db = 4.0;    // g_m of the circle condition, dB (paper 4.2)
+  double pm_deg = 20.0;  // Phi_m, degrees
+  std::array<double, 2> gershgorin_band = {0.5, 2.0};  // x f_c (paper 4.2)
+  double control_period_s = 1e-4;  // Ts of the servo (the twin's control rate)
+  // Accepted shortfall of |L + sigma| below r_m, relative to r_m: the design uses the
+  // continuous F of eq. 1, the twin runs its Tustin realization (differs ~ (w Ts)^2).
+  double circle_tolerance = 1e-3;
+  void validate() const;  // throws std::invalid_argument
+};
+
+struct AxisCheck {
+  bool filtered = false;
+  double min_circle_distance = 0.0;  // min_k |L + sigma| - r_m (>= 0 holds)
+  double min_circle_distance_f_hz = 0.0;
+  double min_gershgorin_slack = 0.0;  // min_k |1 + L| - lambda |L| over the band (> 0 holds)
+  double min_gershgorin_slack_f_hz = 0.0;
+  double crossover_hz = 0.0;          // f_c without filter (0 if none)
+};
+
+struct FilterCheckResult {
+  bool accepted = false;
+  std::string reason;  // one line when rejected
+  std::array<AxisCheck, kNumAxes> axes;
+};
+
+// plant / controller: the twin's own FRF (same grid). Throws std::invalid_argument only for
+// inconsistent FRF data (the twin's mistake); a bad filter set is a rejection, not a throw.
+FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf& plant,
+                                   const ControllerFrf& controller, const FilterSafetyOptions& options);
+
+// Perron root (spectral radius) of eq. 16's M(P) for one FRF point.
+double interaction_index(const Mat6c& P);
+
+}  // namespace scantwin::stage_sim
