@@ -23,7 +23,8 @@ file(GLOB IDL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(scantwin_idl STATIC ${IDL_SOURCES} ${_gen_sources} ${_gen_headers})
 # The generated headers are public for the raw Fast DDS benchmark (bench/bench_dds_*.cpp).
 target_include_directories(scantwin_idl PUBLIC ${PROJECT_SOURCE_DIR} ${_gen_dir})
-target_link_libraries(scantwin_idl PUBLIC scantwin_twin Threads::Threads PRIVATE fastrtps fastcdr)
+# messages.h uses only header-only twin types (axes, FRF structs, eq. 1): no link to scantwin_twin.
+target_link_libraries(scantwin_idl PUBLIC Eigen3::Eigen Threads::Threads PRIVATE fastrtps fastcdr)
 target_compile_definitions(scantwin_idl
   PRIVATE SCANTWIN_DDS_PROFILES_FILE="${CMAKE_CURRENT_SOURCE_DIR}/scantwin_dds_profiles.xml"
   INTERFACE SCANTWIN_HAVE_DDS=1)

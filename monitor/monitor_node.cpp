@@ -26,19 +26,26 @@ double dominant_frequency_hz(const ScanRecord& record, int axis, double f_lo_hz,
   std::vector<double> f(static_cast<std::size_t>(points));
   for (int k = 0; k < points; ++k) f[k] = f_lo_hz * std::pow(f_hi_hz / f_lo_hz, static_cast<double>(k) / (points - 1));
   for (const RegionRecord& r : record.regions) {
-    const Eigen::Index n = r.error.cols();
+    // Block averages of D samples (D: the largest with a sample rate >= 4 f_hi): a low-pass with
+    // its first null at 1 / (D T) >= 4 f_hi, so content below f_hi is kept; D times less work.
+    const int D = std::max(1, static_cast<int>(std::floor(1.0 / (4.0 * f_hi_hz * r.sample_period_s))));
+    const Eigen::Index n = r.error.cols() / D;
     if (n < 8) continue;
-    const double mean = r.error.row(axis).mean();
+    const double T = D * r.sample_period_s;
+    std::vector<double> x(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = r.error.row(axis).segment(i * D, D).mean();
+    double mean = 0.0;
+    for (double v : x) mean += v / static_cast<double>(n);
     std::vector<double> xw(static_cast<std::size_t>(n));
     double wsum = 0.0;
     for (Eigen::Index i = 0; i < n; ++i) {
       const double w = 0.5 - 0.5 * std::cos(2.0 * M_PI * static_cast<double>(i) / static_cast<double>(n - 1));
-      xw[static_cast<std::size_t>(i)] = w * (r.error(axis, i) - mean);
+      xw[static_cast<std::size_t>(i)] = w * (x[static_cast<std::size_t>(i)] - mean);
       wsum += w;
     }
     for (int k = 0; k < points; ++k) {
       // X(f) = sum_i xw_i e^{-j 2 pi f i T}, phasor by recurrence (renormalized).
-      const std::complex<double> step = std::polar(1.0, -2.0 * M_PI * f[k] * r.sample_period_s);
+      const std::complex<double> step = std::polar(1.0, -2.0 * M_PI * f[k] * T);
       std::complex<double> ph = 1.0, acc = 0.0;
       for (Eigen::Index i = 0; i < n; ++i) {
         acc += xw[static_cast<std::size_t>(i)] * ph;
@@ -191,10 +198,15 @@ bool MonitorNode::step(std::chrono::milliseconds wait) {
       std::fflush(stdout);
     }
   }
+  // At most one completed scan per pass, so statuses and filter sets are handled between
+  // scans and done() is checked after each one, even when the twin runs ahead of us.
   net::ErrorChunkMsg c;
   while (errors_->take(c)) {
     any = true;
-    if (auto scan = assembler_.add(c)) on_scan(*scan);
+    if (auto scan = assembler_.add(c)) {
+      on_scan(*scan);
+      break;
+    }
   }
   status_.heartbeat_if_due(std::to_string(scans_.size()) + " scans");
   if (o_.timeout_s > 0.0 && std::chrono::duration<double>(Clock::now() - t0_).count() > o_.timeout_s) {

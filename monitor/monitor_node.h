@@ -5,7 +5,8 @@
 // RMS: sqrt(mean of e^2) over the samples (mean not removed), in count; "whole scan" pools all
 // regions' samples; before/after a change pools all scans recorded with the old / new design.
 // Dominant x error frequency (unfiltered scans): maximum of the Hann-windowed DTFT amplitude
-// of x, averaged over the regions, on a log grid of 1..100 Hz (800 points).
+// of x (block-averaged to a rate >= 400 Hz first), averaged over the regions, on a log grid
+// of 1..100 Hz (800 points, 0.6 % apart).
 #pragma once
 
 #include <array>

@@ -11,7 +11,6 @@
 
 #include "idl/fastdds_bus.h"
 #include "idl/scan_assembler.h"
-#include "stage_sim/scenario_yaml.h"
 #include "tests/dds/dds_test_util.h"
 #include "twin/scenario.h"
 
@@ -147,8 +146,11 @@ TEST(DistributedTwin, FullLoopEndToEndOnAShortScenario) {
 // near the dominant x error frequency, x RMS >= 15 % lower, within 10 % of eq. 29.
 TEST(DistributedTwin, DefaultScenarioMeetsTheAcceptanceOfIssue4) {
   const fs::path run = work_dir();
+  // Only the required keys: everything else is twin::default_scenario() (stage_sim/scenario_yaml.h).
   const fs::path scenario = run / "default_scenario.yaml";
-  stage_sim::write_resolved_scenario(scenario.string(), twin::default_scenario());
+  const twin::Scenario def = twin::default_scenario();
+  std::ofstream(scenario) << "name: " << def.name << "\nseed: " << def.seed << "\ncontrol_rate_hz: " << def.control_rate_hz
+                          << "\n";
   const int domain = private_domain_id(test_name());
   const pid_t p = spawn_logged({SCANTWIN_DDS_TWIN, "run", scenario.string(), "--scans", "3", "--after-filter", "1",
                                 "--run-dir", (run / "run").string(), "--domain", std::to_string(domain), "--stage-sim",
