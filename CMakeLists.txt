@@ -25,6 +25,7 @@ add_subdirectory(designer/socp) # scantwin_socp: our interior-point SOCP solver 
 add_subdirectory(designer)      # scantwin_designer library + `designer` executable
 add_subdirectory(stage_sim)     # `stage_sim` executable
 add_subdirectory(monitor)
+add_subdirectory(monitor/report)  # scantwin_report: HTML design report (inline SVG)
 if(SCANTWIN_WITH_DDS)
   add_subdirectory(idl)
 endif()
