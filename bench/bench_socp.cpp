@@ -6,6 +6,7 @@
 //     (G.txt 1-based "i j v", h.txt, c.txt, dims.txt) for the ECOS / CVXOPT scripts, and as CBF.
 // Run by hand (bench/socp/run_bench.sh interleaves ours and ECOS per case), never part of ctest.
 #include <algorithm>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -69,9 +70,10 @@ int main(int argc, char** argv) {
   };
   const std::vector<Case> cases = {{100, 1, 20}, {1000, 1, 10}, {10000, 1, 5}, {100000, 1, 3}, {1000, 25, 5}};
   if (export_dir.empty()) {
-    std::printf("# solver=scantwin tol=%g; times = min over reps of Result::solve_time_s (s)\n", tol);
-    std::printf("%-8s %7s %5s %9s %10s %5s %18s %10s %10s %10s\n", "case", "N", "vars", "cones", "status", "iter",
-                "objective", "time_s", "pres", "gap");
+    std::printf("# solver=scantwin tol=%g; time_s = min over reps of Result::solve_time_s (wall, s), cpu_s = min\n"
+                "# process CPU time (std::clock) of one solve() call\n", tol);
+    std::printf("%-8s %7s %5s %9s %10s %5s %18s %10s %10s %10s %10s\n", "case", "N", "vars", "cones", "status",
+                "iter", "objective", "time_s", "pres", "gap", "cpu_s");
   }
   for (const Case& c : cases) {
     const std::string name = "ccp_N" + std::to_string(c.N) + "_F" + std::to_string(c.filters);
@@ -86,18 +88,20 @@ int main(int argc, char** argv) {
     socp::Settings st;
     st.feastol = st.abstol = st.reltol = tol;
     socp::Result best;
-    double tmin = 1e300;
+    double tmin = 1e300, cpumin = 1e300;
     const int reps = reps_override > 0 ? reps_override : c.reps;
     for (int r = 0; r < reps; ++r) {
+      const std::clock_t c0 = std::clock();
       socp::Result res = socp::solve(P, st);
+      cpumin = std::min(cpumin, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
       if (res.solve_time_s < tmin) {
         tmin = res.solve_time_s;
         best = std::move(res);
       }
     }
-    std::printf("%-8s %7d %5d %9zu %10s %5d %18.12f %10.5f %10.2e %10.2e\n", name.c_str(), c.N, P.num_variables(),
-                P.soc_dims.size(), socp::to_string(best.status), best.iterations, best.primal_objective, tmin,
-                best.primal_residual, best.gap);
+    std::printf("%-8s %7d %5d %9zu %10s %5d %18.12f %10.5f %10.2e %10.2e %10.5f\n", name.c_str(), c.N,
+                P.num_variables(), P.soc_dims.size(), socp::to_string(best.status), best.iterations,
+                best.primal_objective, tmin, best.primal_residual, best.gap, cpumin);
     std::fflush(stdout);
   }
   return 0;

@@ -2,7 +2,7 @@
 """CVXOPT (solvers.conelp) on the problems exported by `bench_socp --export DIR`.
 
 Usage: /usr/bin/python3 cvxopt_bench.py DIR TOL REPS MAX_CONES OUT.tsv
-Time = wall time of the conelp call (time.perf_counter), min over REPS; problems with more than MAX_CONES
+Time = wall time of the conelp call (time.perf_counter), cpu = time.process_time of the call, min over REPS; problems with more than MAX_CONES
 second-order cones are skipped (CVXOPT loops over cones in Python). Same tolerances as ours/ECOS.
 """
 import glob
@@ -36,24 +36,25 @@ def main():
     d, tol, reps, max_cones, out = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
     solvers.options.update({"show_progress": False, "abstol": tol, "reltol": tol, "feastol": tol, "maxiters": 100})
     with open(out, "w") as o:
-        o.write("case\ttol\tstatus\titerations\tobjective\ttime_s\n")
+        o.write("case\ttol\tstatus\titerations\tobjective\ttime_s\tcpu_s\n")
         for dims in sorted(glob.glob(os.path.join(d, "*.dims.txt"))):
             base = dims[: -len(".dims.txt")]
             name = os.path.basename(base)
             c, G, h, cones = load(base)
             if len(cones["q"]) > max_cones:
-                o.write(f"{name}\t{tol:g}\tskipped\t0\tnan\tnan\n")
+                o.write(f"{name}\t{tol:g}\tskipped\t0\tnan\tnan\tnan\n")
                 print(f"CVXOPT {name}: skipped ({len(cones['q'])} cones > {max_cones})")
                 continue
-            best, res = float("inf"), None
+            best, bestcpu, res = float("inf"), float("inf"), None
             for _ in range(reps):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 sol = solvers.conelp(c, G, h, cones)
-                t = time.perf_counter() - t0
+                t, cpu = time.perf_counter() - t0, time.process_time() - c0
+                bestcpu = min(bestcpu, cpu)
                 if t < best:
                     best, res = t, sol
             obj = res["primal objective"] if res["x"] is not None else float("nan")
-            o.write(f"{name}\t{tol:g}\t{res['status']}\t{res['iterations']}\t{obj:.12f}\t{best:.6f}\n")
+            o.write(f"{name}\t{tol:g}\t{res['status']}\t{res['iterations']}\t{obj:.12f}\t{best:.6f}\t{bestcpu:.6f}\n")
             print(f"CVXOPT {name}: {res['status']}, {res['iterations']} it, {best:.4f} s")
             o.flush()
 

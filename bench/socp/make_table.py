@@ -14,10 +14,10 @@ def read_ours(path):
         if line.startswith("#") or line.startswith("case"):
             continue
         f = line.split()
-        if len(f) < 10:
+        if len(f) < 11:
             continue
         row = dict(N=int(f[1]), vars=int(f[2]), cones=int(f[3]), status=f[4], it=int(f[5]),
-                   obj=float(f[6]), time=float(f[7]), pres=float(f[8]), gap=float(f[9]))
+                   obj=float(f[6]), time=float(f[7]), pres=float(f[8]), gap=float(f[9]), cpu=float(f[10]))
         if f[0] not in rows or row["time"] < rows[f[0]]["time"]:
             rows[f[0]] = row
     return rows
@@ -53,40 +53,44 @@ def main():
     out.append("(paper eqs. 26-28 linearized at (rho0, eta0) = (0.02, 0.005): three 3-dim cones per frequency point")
     out.append("and filter, 3 linear rows per filter; `F25` = 25 filters stacked, 50 variables).\n")
     out.append("Ours and ECOS ran interleaved per case (several rounds); CVXOPT once afterwards.")
-    out.append("Times in seconds, minimum over repetitions; ours = `Result::solve_time_s` (wall), ECOS = its own")
-    out.append("`info$timing[\"runtime\"]` (setup + solve, R start-up excluded), CVXOPT = wall time of `solvers.conelp`.")
-    out.append("Ratio = our time / other time (smaller is better for us). |dobj| = |objective - ours|.")
+    out.append("Times in seconds, minimum over repetitions. Wall: ours = `Result::solve_time_s`, ECOS = its own")
+    out.append("`info$timing[\"runtime\"]` (setup + solve; R start-up and data loading excluded). CPU: process CPU time")
+    out.append("of the solve call (ours std::clock, ECOS R system.time user+sys, CVXOPT time.process_time). The machine")
+    out.append("was shared with other jobs (see load average), so wall times are inflated and noisy; CPU ratios are the")
+    out.append("fairer comparison. Ratio = our time / other time (smaller is better for us). abs dobj = |objective - ours|.")
     out.append("Tolerances feastol = abstol = reltol as given. ECOS status 'Close to optimal' = its reduced-accuracy exit.\n")
     out.append("Machine: " + machine + "\n")
-    out.append("| case | N | vars | cones | ours status | it | ours time | ECOS 1e-8 status | it | time | ratio | |dobj| "
-               "| ECOS 1e-6 status | time | ratio | CVXOPT 1e-8 status | it | time | ratio | |dobj| |")
-    out.append("|---" * 20 + "|")
+    out.append("| case | N | vars | cones | ours status | it | ours wall | ours CPU "
+               "| ECOS 1e-8 status | it | wall | CPU | ratio wall | ratio CPU | abs dobj "
+               "| ECOS 1e-6 status | it | CPU | ratio CPU "
+               "| CVXOPT 1e-8 status | it | CPU | ratio CPU | abs dobj |")
+    out.append("|---" * 25 + "|")
+
+    def ratio(a, b):
+        try:
+            b = float(b)
+            return "{:.3f}".format(a / b) if b > 0 and not math.isnan(b) else "-"
+        except (TypeError, ValueError):
+            return "-"
+
+    def dobj(r, o):
+        try:
+            v = abs(float(r["objective"]) - o["obj"])
+            return "-" if math.isnan(v) else "{:.1e}".format(v)
+        except (TypeError, ValueError, KeyError):
+            return "-"
+
     for name, o in ours.items():
-        cells = [name, str(o["N"]), str(o["vars"]), str(o["cones"]), o["status"], str(o["it"]), fnum(o["time"], "{:.5f}")]
-        for tab, with_it in ((e8, True), (e6, False), (cv, True)):
-            r = tab.get(name)
-            if r is None:
-                cells += ["-"] * (5 if with_it else 3)
-                continue
-            status = r["status"]
-            t = fnum(r["time_s"], "{:.5f}")
-            ratio = "-"
-            try:
-                if float(r["time_s"]) > 0:
-                    ratio = "{:.3f}".format(o["time"] / float(r["time_s"]))
-            except ValueError:
-                pass
-            if with_it:
-                dobj = "-"
-                try:
-                    dobj = "{:.1e}".format(abs(float(r["objective"]) - o["obj"]))
-                except ValueError:
-                    pass
-                if dobj == "nan":
-                    dobj = "-"
-                cells += [status, r["iterations"], t, ratio, dobj]
-            else:
-                cells += [status, t, ratio]
+        cells = [name, str(o["N"]), str(o["vars"]), str(o["cones"]), o["status"], str(o["it"]),
+                 fnum(o["time"], "{:.4f}"), fnum(o["cpu"], "{:.4f}")]
+        r = e8.get(name)
+        cells += ([r["status"], r["iterations"], fnum(r["time_s"]), fnum(r["cpu_s"]), ratio(o["time"], r["time_s"]),
+                   ratio(o["cpu"], r["cpu_s"]), dobj(r, o)] if r else ["-"] * 7)
+        r = e6.get(name)
+        cells += [r["status"], r["iterations"], fnum(r["cpu_s"]), ratio(o["cpu"], r["cpu_s"])] if r else ["-"] * 4
+        r = cv.get(name)
+        cells += ([r["status"], r["iterations"], fnum(r["cpu_s"]), ratio(o["cpu"], r["cpu_s"]), dobj(r, o)]
+                  if r else ["-"] * 5)
         out.append("| " + " | ".join(cells) + " |")
     out.append("")
     out.append("Our objective (to 12 digits) per case: " + ", ".join(f"{k} {v['obj']:.12f}" for k, v in ours.items()))

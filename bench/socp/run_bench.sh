@@ -24,7 +24,7 @@ while [ "$r" -le "$ROUNDS" ]; do
   done
   r=$((r + 1))
 done
-/usr/bin/python3 "$ROOT/bench/socp/cvxopt_bench.py" "$WORK" 1e-8 1 80000 "$WORK/cvxopt.tsv"
+/usr/bin/python3 "$ROOT/bench/socp/cvxopt_bench.py" "$WORK" 1e-8 1 30000 "$WORK/cvxopt.tsv"
 python3 "$ROOT/bench/socp/make_table.py" "$WORK/ours.txt" "$WORK/ecos8.tsv" "$WORK/ecos6.tsv" "$WORK/cvxopt.tsv" \
   "$WORK/machine.txt" "$ROOT/bench/socp/RESULTS_socp.md"
 printf 'Load average at end: %s\n' "$(cut -d' ' -f1-3 /proc/loadavg)" >> "$ROOT/bench/socp/RESULTS_socp.md"
