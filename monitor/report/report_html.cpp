@@ -80,6 +80,11 @@ std::string figure(const std::string& id, const std::string& svg, const std::str
 std::string after_name(const ReportInput& in) { return std::string("after, ") + after_label(in.after_kind); }
 bool has_after(const ReportInput& in) { return in.rms_after.has_value(); }
 
+// " and after, predicted (eq. 29) (orange)" or a note that there is no "after".
+std::string and_after(const ReportInput& in) {
+  return has_after(in) ? " and " + esc(after_name(in)) + " (orange)" : std::string(" (no filter: no \"after\" data)");
+}
+
 // Relative change in percent with an explicit sign ("−74.0 %", "+1.2 %", "0.0 %").
 std::string percent_change(double before, double after) {
   if (!(before > 0)) return "n/a";
@@ -127,7 +132,7 @@ std::string fig_sensitivity(const ReportInput& in) {
   p.vline(filter_hz(in), {kMarker, 1.2, "4 3"}, "filter f = " + num(filter_hz(in), 3) + " Hz");
   return figure("fig-sensitivity", p.svg("Sensitivity magnitude with and without the peak filter"),
                 "<b>Sensitivity</b> (paper Figs. 10, 13): |S<sub>ll</sub>| = 1/|1 + P<sub>ll</sub>C<sub>l</sub>F| "
-                "without (blue) and with (orange) the peak filter, against the bound 1/|W<sub>S</sub>| = 1/(α|d<sub>l</sub>|) "
+                "without (blue)" + std::string(s1.empty() ? "" : " and with (orange)") + " the peak filter, against the bound 1/|W<sub>S</sub>| = 1/(α|d<sub>l</sub>|) "
                 "of eq. 13 (green). The design condition |S W<sub>S</sub>| ≤ 1 holds where |S| stays below the green curve; "
                 "a larger α pushes the bound down. Dashed grey: filter frequency.");
 }
@@ -161,7 +166,7 @@ s::Plot nyquist_panel(const ReportInput& in, const std::string& id, const std::v
   for (std::size_t k = 0; k < L.size(); ++k) re[k] = L[k].real(), im[k] = L[k].imag();
   p.curve(re, im, {with ? kAfter : kBefore, 2.0}, with ? "L = P_ll C_l F (with filter)" : "L = P_ll C_l (without filter)");
   // Frequency dots along the curve (where inside the view).
-  for (double f : {10.0, 20.0, 50.0, 100.0, 200.0}) {
+  for (double f : {10.0, 20.0, 50.0, 100.0}) {
     auto it = std::lower_bound(fd.freq_hz.begin(), fd.freq_hz.end(), f);
     if (it == fd.freq_hz.begin() || it == fd.freq_hz.end()) continue;
     const std::size_t k = static_cast<std::size_t>(it - fd.freq_hz.begin());
@@ -186,8 +191,8 @@ std::string fig_nyquist(const ReportInput& in) {
   }
   return figure("fig-nyquist", svg,
                 "<b>Nyquist diagram</b> of the loop of axis " + esc(axis_name(in.axis)) +
-                    " (paper Figs. 11, 12, 14), zoomed to the critical point: positive frequencies, dots mark 10, 20, 50, "
-                    "100, 200 Hz. Purple: circle condition of eqs. 14-15 (centre −σ = " + num(-in.sigma) +
+                    " (paper Figs. 11, 12, 14), zoomed to the critical point: positive frequencies, dots mark 10, 20, 50 and "
+                    "100 Hz. Purple: circle condition of eqs. 14-15 (centre −σ = " + num(-in.sigma) +
                     ", radius r<sub>m</sub> = " + num(in.r_m) + "); the loop must stay outside it. Orange: generalized "
                     "Gershgorin bands (eq. 17), discs of radius λ|L| around L in the band " + num(in.band_lo_hz, 3) + "–" +
                     num(in.band_hi_hz, 3) + " Hz; they must not cover −1.");
@@ -252,8 +257,8 @@ std::string fig_error_time(const ReportInput& in) {
                 compose_panels("svg-error-time", plots, cols, rows, W, H, top, "Scan error per region",
                                before_after_legend(in, 1.1, {})),
                 "<b>Scan error per region</b> (paper Fig. 16), axis " + esc(axis_name(in.axis)) +
-                    ": before (blue, the recorded scan without filter) and " + esc(after_name(in)) +
-                    " (orange). Same vertical scale in every panel.");
+                    ": before (blue, the recorded scan without filter)" + and_after(in) +
+                    ". Same vertical scale in every panel.");
 }
 
 std::string fig_spectrum(const ReportInput& in) {
@@ -315,8 +320,8 @@ std::string fig_rms(const ReportInput& in) {
                                                "axis (x y z: 1 count = 1 nm; tz tx ty: 1 count = 1 nrad)", ann);
   return figure("fig-rms", svg,
                 "<b>RMS error per axis</b> (paper Fig. 18), all samples of all " + std::to_string(in.regions.size()) +
-                    " regions pooled: before (blue) and " + esc(after_name(in)) +
-                    " (orange); the relative change is printed above each pair.");
+                    " regions pooled: before (blue)" + and_after(in) +
+                    (has_after(in) ? "; the relative change is printed above each pair." : "."));
 }
 
 // ---------------------------------------------------------------- tables
@@ -473,8 +478,8 @@ std::string render_html_report(const ReportInput& in) {
     << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>" << esc(in.title) << " — axis "
     << esc(axis_name(in.axis)) << "</title>\n<style>\n" << kCss << "</style>\n</head>\n<body>\n";
   o << "<h1>" << esc(in.title) << " — axis " << esc(axis_name(in.axis)) << "</h1>\n";
-  o << "<p class=\"sub\">Data-based peak filter F(s) = (s² + 2ρωs + ω²)/(s² + 2ηωs + ω²) (eq. 1); \"after\" = "
-    << esc(after_label(in.after_kind)) << (in.generated_utc.empty() ? "" : "; generated " + esc(in.generated_utc)) << "</p>\n";
+  o << "<p class=\"sub\">Data-based peak filter F(s) = (s² + 2ρωs + ω²)/(s² + 2ηωs + ω²) (eq. 1); "
+    << (has_after(in) ? "\"after\" = " + esc(after_label(in.after_kind)) : std::string("no \"after\" data (no filter)")) << (in.generated_utc.empty() ? "" : "; generated " + esc(in.generated_utc)) << "</p>\n";
   // headline figures
   o << "<div class=\"headline\">\n";
   if (in.rms_before && in.rms_after) {
@@ -487,16 +492,20 @@ std::string render_html_report(const ReportInput& in) {
   if (in.has_filter)
     o << "<div class=\"kpi\">ρ, η, peak gain<b>" << num(in.rho, 4) << ", " << num(in.eta, 4) << ", " << fixed(db(in.rho / in.eta), 1)
       << " dB</b></div>\n";
-  o << "<div class=\"kpi\">α / α_plain<b>" << (in.alpha_plain > 0 && in.alpha > 0 ? num(in.alpha / in.alpha_plain, 3) : "n/a")
-    << "</b></div>\n";
+  if (in.alpha_plain > 0 && in.alpha > 0)
+    o << "<div class=\"kpi\">α / α_plain<b>" << num(in.alpha / in.alpha_plain, 3) << "</b></div>\n";
+  else
+    o << "<div class=\"kpi\">α_plain (no filter)<b>" << num(in.alpha_plain, 4) << " 1/" << esc(in.error_unit) << "</b></div>\n";
   o << "</div>\n";
   if (!in.feasible)
     o << "<p class=\"kpi bad\"><b>No feasible peak filter.</b> " << esc(in.reason)
+      << (in.reason.empty() || in.reason.back() == '.' ? "" : ".")
       << " The loop is left unchanged; the figures show the loop without filter.</p>\n";
   o << "<nav><a href=\"#fig-sensitivity\">sensitivity</a><a href=\"#fig-nyquist\">Nyquist</a><a href=\"#fig-error-time\">error "
        "time series</a><a href=\"#fig-spectrum\">spectra</a><a href=\"#fig-rms\">RMS</a><a href=\"#tables\">tables</a></nav>\n";
   o << "<h2>Loop shape</h2>\n" << fig_sensitivity(in) << fig_nyquist(in);
-  o << "<h2>Scan error, before and " << esc(after_label(in.after_kind)) << "</h2>\n"
+  o << "<h2>Scan error" << (has_after(in) ? ", before and " + esc(after_label(in.after_kind)) : std::string(" (no filter)"))
+    << "</h2>\n"
     << fig_error_time(in) << fig_spectrum(in) << fig_rms(in);
   o << "<h2>Design data</h2>\n" << tables(in);
   o << "</body>\n</html>\n";

@@ -62,6 +62,13 @@ std::string figure_body(const std::string& html, const std::string& id) {
   return html.substr(a, b - a);
 }
 
+// Pages of the variants are kept in <build>/report_artifacts/ for a look in a browser.
+void keep_artifact(const std::string& name, const std::string& html) {
+  const fs::path dir = fs::path(SCANTWIN_BINARY_DIR) / "report_artifacts";
+  fs::create_directories(dir);
+  std::ofstream(dir / name) << html;
+}
+
 fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("scantwin_report_" + name + "_" + std::to_string(getpid()));
   fs::create_directories(d);
@@ -230,6 +237,7 @@ TEST(ReportInputData, MeasuredAfterIsLabelledMeasuredAndUsed) {
   for (std::size_t b = 0; b < in.regions[0].spectrum_before.size(); b += 11)
     EXPECT_NEAR(in.regions[0].spectrum_after[b], 0.5 * in.regions[0].spectrum_before[b], 1e-9);
   const std::string html = sr::render_html_report(in);
+  keep_artifact("report_measured.html", html);
   EXPECT_NE(html.find("after, measured"), std::string::npos);
   EXPECT_EQ(html.find("predicted (eq. 29)"), std::string::npos);
   EXPECT_NE(html.find("−50.0 %"), std::string::npos);
@@ -275,6 +283,7 @@ TEST(ReportInputData, NoFeasibleFilterShowsTheUnchangedLoop) {
   EXPECT_TRUE(r.frequency.loop_with.empty());
   EXPECT_FALSE(r.rms_after);
   const std::string html = sr::render_html_report(r);
+  keep_artifact("report_infeasible.html", html);
   EXPECT_NE(html.find("No feasible peak filter."), std::string::npos);
   EXPECT_EQ(html.find("|S| with filter"), std::string::npos);
   const auto census = sr::figure_census(html);
