@@ -112,7 +112,8 @@ void fill_common(ReportInput& r, const designer::DesignInput& in, const designer
       rd.t_after_s = ar.t_s;
       rd.after.resize(ar.samples());
       for (std::size_t n = 0; n < ar.samples(); ++n) rd.after[n] = ar.error(in.axis, static_cast<Eigen::Index>(n));
-      if (ar.samples() == reg.samples() && ar.sample_period_s == reg.sample_period_s) {
+      if (ar.samples() == reg.samples() && std::abs(ar.sample_period_s - reg.sample_period_s) <=
+                                               io::kSamplePeriodRelativeTolerance * reg.sample_period_s) {
         axis_spectrum(ar, nullptr, rd.spectrum_after);
       } else {  // a measured region of another length: its own bins are not those of "before"
         throw std::invalid_argument("report: measured region " + std::to_string(ar.region) +
