@@ -33,7 +33,7 @@ int run_report_command(int argc, char** argv, std::ostream& out, std::ostream& e
   try {
     CLI::App app{"HTML report (inline SVG, self-contained) of a peak-filter design: sensitivity, Nyquist with circle "
                  "condition and Gershgorin bands, error per region before/after, spectra, RMS per axis",
-                 "report"};
+                 "designer report"};
     std::string plant, controller, errors, disturbance, config, filter, axis, measured, title, path;
     app.add_option("--plant", plant, "plant FRF P, plant.csv")->required();
     app.add_option("--controller", controller, "controller FRF C, controller.csv (same frequency points)")->required();
