@@ -17,6 +17,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   iproute2 procps
+  chromium fonts-dejavu-core
 )
 
 log() { printf '[setup] %s\n' "$*"; }
