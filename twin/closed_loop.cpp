@@ -65,25 +65,30 @@ StructuredPlant::StructuredPlant(const StagePlant& plant, double Ts) {
   for (Eigen::Index b = 0; b < nb; ++b)
     if (ss.B.row(2 * b).cwiseAbs().maxCoeff() != 0.0 || C_.col(2 * b + 1).cwiseAbs().maxCoeff() != 0.0) rank1_ = false;
   if (rank1_) {
-    Bs_.resize(nb, 6);
-    Bt_.resize(6, nb);
-    Cs_.resize(6, nb);
-    for (auto* a : {&p00_, &p01_, &p10_, &p11_, &g00_, &g01_, &g10_, &g11_, &x0_, &x1_, &x0n_, &x1n_}) a->resize(nb);
+    const Eigen::Index npairs = (nb + 1) / 2;
+    BlockPair zero;
+    for (auto& v : zero.bs) v.setZero();
+    for (auto* v : {&zero.p00, &zero.p01, &zero.p10, &zero.p11, &zero.h00, &zero.h01, &zero.h10, &zero.h11, &zero.x0,
+                    &zero.x1})
+      v->setZero();
+    pairs_.assign(static_cast<std::size_t>(npairs), zero);
+    wring_.assign(static_cast<std::size_t>((l_ + 2) * npairs), Eigen::Array2d::Zero());
+    Cs_ = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2 * npairs);
     for (Eigen::Index b = 0; b < nb; ++b) {
       const Block& blk = blocks_[static_cast<std::size_t>(b)];
-      Bs_.row(b) = ss.B.row(2 * b + 1);
-      Bt_.col(b) = ss.B.row(2 * b + 1).transpose();
+      BlockPair& pr = pairs_[static_cast<std::size_t>(b / 2)];
+      const Eigen::Index i = b % 2;
+      for (int j = 0; j < 6; ++j) pr.bs[j][i] = ss.B(2 * b + 1, j);
       Cs_.col(b) = C_.col(2 * b);
-      p00_[b] = blk.Phi(0, 0);
-      p01_[b] = blk.Phi(0, 1);
-      p10_[b] = blk.Phi(1, 0);
-      p11_[b] = blk.Phi(1, 1);
-      g00_[b] = blk.G0(0, 1);
-      g01_[b] = blk.G0(1, 1);
-      g10_[b] = blk.G1(0, 1);
-      g11_[b] = blk.G1(1, 1);
+      pr.p00[i] = blk.Phi(0, 0);
+      pr.p01[i] = blk.Phi(0, 1);
+      pr.p10[i] = blk.Phi(1, 0);
+      pr.p11[i] = blk.Phi(1, 1);
+      pr.h00[i] = blk.G0(0, 1);
+      pr.h01[i] = blk.G0(1, 1);
+      pr.h10[i] = blk.G1(0, 1);
+      pr.h11[i] = blk.G1(1, 1);
     }
-    wbuf_ = Eigen::MatrixXd::Zero(nb, l_ + 2);
   }
   reset();
 }
@@ -93,29 +98,22 @@ void StructuredPlant::reset() {
   vbuf_.setZero();
   head_ = 0;
   if (rank1_) {
-    x0_.setZero();
-    x1_.setZero();
-    wbuf_.setZero();
+    for (auto& p : pairs_) {
+      p.x0.setZero();
+      p.x1.setZero();
+    }
+    for (auto& w : wring_) w.setZero();
+    y_.setZero();
+    const int slots = l_ + 2;
+    s0_ = ((1 - l_) % slots + slots) % slots;  // after the first step() head_ = 1
+    s1_ = ((-l_) % slots + slots) % slots;
   }
 }
 
 Vec6 StructuredPlant::output() const {
   if (rank1_) {
-    const Eigen::Index nb = x0_.size();
-    const double* __restrict x0 = x0_.data();
-    const double* __restrict C = Cs_.data();  // column major 6 x nb
-    double y0 = 0, y1 = 0, y2 = 0, y3 = 0, y4 = 0, y5 = 0;
-    for (Eigen::Index b = 0; b < nb; ++b) {
-      const double* c = C + 6 * b;
-      const double xb = x0[b];
-      y0 += c[0] * xb;
-      y1 += c[1] * xb;
-      y2 += c[2] * xb;
-      y3 += c[3] * xb;
-      y4 += c[4] * xb;
-      y5 += c[5] * xb;
-    }
-    return (Vec6() << y0, y1, y2, y3, y4, y5).finished();
+    // y = sum_b Cs(:, b) x0_b, accumulated in block order (SIMD over the six outputs).
+    return y_;  // computed by step() / reset()
   }
   Vec6 y = Vec6::Zero();
   for (std::size_t b = 0; b < blocks_.size(); ++b)
@@ -125,33 +123,40 @@ Vec6 StructuredPlant::output() const {
 
 void StructuredPlant::step(const Vec6& u) {
   const int slots = l_ + 2;
+  if (rank1_) {
+    // Ring slots advance by one per step without modulo: head_ (w[k]), s0_ (w[k-l]), s1_ (w[k-l-1]).
+    head_ = head_ + 1 == slots ? 0 : head_ + 1;
+    const std::size_t np = pairs_.size();
+    Eigen::Array2d* wn = wring_.data() + static_cast<std::size_t>(head_) * np;
+    const Eigen::Array2d* w0 = wring_.data() + static_cast<std::size_t>(s0_) * np;
+    const Eigen::Array2d* w1 = wring_.data() + static_cast<std::size_t>(s1_) * np;
+    s0_ = s0_ + 1 == slots ? 0 : s0_ + 1;
+    s1_ = s1_ + 1 == slots ? 0 : s1_ + 1;
+    const double u0 = u[0], u1 = u[1], u2 = u[2], u3 = u[3], u4 = u[4], u5 = u[5];
+    // w_b = sum_j Bs(b, j) u_j, summed in j order. Written before it is read: w0 may be wn (l = 0).
+    for (std::size_t p = 0; p < np; ++p) {
+      const BlockPair& q = pairs_[p];
+      wn[p] = q.bs[0] * u0 + q.bs[1] * u1 + q.bs[2] * u2 + q.bs[3] * u3 + q.bs[4] * u4 + q.bs[5] * u5;
+    }
+    // State update, and y[k+1] = sum_b Cs(:, b) x0_b accumulated in block order (SIMD over the
+    // six outputs; a padding block's column of Cs is zero).
+    const double* C = Cs_.data();
+    Vec6 y = Vec6::Zero();
+    for (std::size_t p = 0; p < np; ++p, C += 12) {
+      BlockPair& q = pairs_[p];
+      const Eigen::Array2d x0 = q.x0, x1 = q.x1, a = w0[p], c = w1[p];
+      const Eigen::Array2d x0n = q.p00 * x0 + q.p01 * x1 + q.h00 * a + q.h10 * c;
+      q.x0 = x0n;
+      q.x1 = q.p10 * x0 + q.p11 * x1 + q.h01 * a + q.h11 * c;
+      y += Eigen::Map<const Vec6>(C) * x0n[0];
+      y += Eigen::Map<const Vec6>(C + 6) * x0n[1];
+    }
+    y_ = y;
+    return;
+  }
   head_ = (head_ + 1) % slots;  // slot of v[k]
   const int s0 = ((head_ - l_) % slots + slots) % slots;      // v[k-l]
   const int s1 = ((head_ - l_ - 1) % slots + slots) % slots;  // v[k-l-1]
-  if (rank1_) {
-    const Eigen::Index nb = x0_.size();
-    double* __restrict wn = wbuf_.col(head_).data();
-    const double* __restrict w0 = wbuf_.col(s0).data();
-    const double* __restrict w1 = wbuf_.col(s1).data();
-    const double* __restrict B = Bt_.data();  // 6 x nb column major: block b's input row contiguous
-    const double u0 = u[0], u1 = u[1], u2 = u[2], u3 = u[3], u4 = u[4], u5 = u[5];
-    for (Eigen::Index b = 0; b < nb; ++b) {
-      const double* r = B + 6 * b;
-      wn[b] = r[0] * u0 + r[1] * u1 + r[2] * u2 + r[3] * u3 + r[4] * u4 + r[5] * u5;
-    }
-    double* __restrict x0 = x0_.data();
-    double* __restrict x1 = x1_.data();
-    const double *__restrict a00 = p00_.data(), *__restrict a01 = p01_.data(), *__restrict a10 = p10_.data(),
-                 *__restrict a11 = p11_.data();
-    const double *__restrict h00 = g00_.data(), *__restrict h01 = g01_.data(), *__restrict h10 = g10_.data(),
-                 *__restrict h11 = g11_.data();
-    for (Eigen::Index b = 0; b < nb; ++b) {
-      const double x0b = x0[b], x1b = x1[b];
-      x0[b] = a00[b] * x0b + a01[b] * x1b + h00[b] * w0[b] + h10[b] * w1[b];
-      x1[b] = a10[b] * x0b + a11[b] * x1b + h01[b] * w0[b] + h11[b] * w1[b];
-    }
-    return;
-  }
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     Block& blk = blocks_[b];
     const Eigen::Index r = 2 * static_cast<Eigen::Index>(b);
@@ -164,9 +169,10 @@ void StructuredPlant::step(const Vec6& u) {
 
 Eigen::VectorXd StructuredPlant::state() const {
   if (rank1_) {
-    for (Eigen::Index b = 0; b < x0_.size(); ++b) {
-      xs_[2 * b] = x0_[b];
-      xs_[2 * b + 1] = x1_[b];
+    for (Eigen::Index b = 0; b < xs_.size() / 2; ++b) {
+      const BlockPair& q = pairs_[static_cast<std::size_t>(b / 2)];
+      xs_[2 * b] = q.x0[b % 2];
+      xs_[2 * b + 1] = q.x1[b % 2];
     }
     return xs_;
   }
@@ -212,17 +218,27 @@ std::vector<double> decimation_filter(int factor) {
 }
 
 namespace {
-// Centred FIR of row-major 6 x N data at column k (indices clamped to the record).
+// Centred FIR of the 6 x N record (column major: sample j at X.data() + 6 j) at column k, indices
+// clamped to the record. Taps summed in order i = 0, 1, ...; the clamp is only evaluated at the
+// record's ends.
 Vec6 filtered_at(const Eigen::Matrix<double, 6, Eigen::Dynamic>& X, long k, const std::vector<double>& h) {
   if (h.size() == 1) return X.col(k);
-  const long half = static_cast<long>(h.size() / 2), N = X.cols();
-  Vec6 acc = Vec6::Zero();
-  for (long i = 0; i < static_cast<long>(h.size()); ++i) {
-    long j = k + i - half;
-    j = j < 0 ? 0 : (j >= N ? N - 1 : j);
-    acc.noalias() += h[static_cast<std::size_t>(i)] * X.col(j);
+  const long taps = static_cast<long>(h.size()), half = taps / 2, N = X.cols();
+  const double* __restrict hp = h.data();
+  double acc[6] = {0, 0, 0, 0, 0, 0};
+  if (k - half >= 0 && k + half < N) {
+    const double* __restrict x = X.data() + 6 * (k - half);
+    for (long i = 0; i < taps; ++i, x += 6)
+      for (int r = 0; r < 6; ++r) acc[r] += hp[i] * x[r];
+  } else {
+    for (long i = 0; i < taps; ++i) {
+      long j = k + i - half;
+      j = j < 0 ? 0 : (j >= N ? N - 1 : j);
+      const double* x = X.data() + 6 * j;
+      for (int r = 0; r < 6; ++r) acc[r] += hp[i] * x[r];
+    }
   }
-  return acc;
+  return Vec6(acc);
 }
 }  // namespace
 
@@ -281,13 +297,16 @@ ScanResult simulate_scan(const Scenario& s, const ScanSimOptions& opt) {
   const std::vector<double> h = decimation_filter(D);
   double sumsq[6] = {0, 0, 0, 0, 0, 0};
   long pooled = 0;
+  // First and last sample of each region (one pass over the labels).
+  std::vector<long> first(static_cast<std::size_t>(traj.regions() + 1), -1), last(first);
+  for (long k = 0; k < N; ++k) {
+    const int r = label[static_cast<std::size_t>(k)];
+    if (r <= 0 || r > traj.regions()) continue;
+    if (first[static_cast<std::size_t>(r)] < 0) first[static_cast<std::size_t>(r)] = k;
+    last[static_cast<std::size_t>(r)] = k;
+  }
   for (int r = 1; r <= traj.regions(); ++r) {
-    long k0 = -1, k1 = -1;
-    for (long k = 0; k < N; ++k)
-      if (label[static_cast<std::size_t>(k)] == r) {
-        if (k0 < 0) k0 = k;
-        k1 = k;
-      }
+    const long k0 = first[static_cast<std::size_t>(r)], k1 = last[static_cast<std::size_t>(r)];
     if (k0 < 0) throw std::logic_error("simulate_scan: region " + std::to_string(r) + " has no samples");
     for (long k = k0; k <= k1; ++k)
       if (label[static_cast<std::size_t>(k)] != r)

@@ -58,14 +58,21 @@ class StructuredPlant {
   int head_ = 0;  // slot of v[k] after step() wrote it
   mutable Eigen::VectorXd xs_;
   // Fast path (the structure of twin/plant.h: the input drives only the second state of a block,
-  // the output reads only the first): scalar block inputs w = Bs u, structure-of-arrays update.
+  // the output reads only the first): scalar block inputs w = Bs u, structure-of-arrays update on
+  // pairs of blocks (one SIMD packet per pair; an odd last block is paired with an all-zero one).
+  // Per block: w_b = sum_j Bs(b, j) u_j; x0 <- p00 x0 + p01 x1 + h00 w[k-l] + h10 w[k-l-1];
+  // x1 <- p10 x0 + p11 x1 + h01 w[k-l] + h11 w[k-l-1] (Phi, G0 e2, G1 e2 of the block).
+  struct BlockPair {
+    Eigen::Array2d bs[6];
+    Eigen::Array2d p00, p01, p10, p11, h00, h01, h10, h11;
+    Eigen::Array2d x0, x1;
+  };
   bool rank1_ = false;
-  Eigen::Matrix<double, Eigen::Dynamic, 6> Bs_;    // nb x 6
-  Eigen::Matrix<double, 6, Eigen::Dynamic> Bt_;    // Bs^T (block rows contiguous)
-  Eigen::Matrix<double, 6, Eigen::Dynamic> Cs_;    // 6 x nb
-  Eigen::ArrayXd p00_, p01_, p10_, p11_, g00_, g01_, g10_, g11_;  // Phi, G0 e2, G1 e2 per block
-  Eigen::ArrayXd x0_, x1_, x0n_, x1n_;
-  Eigen::MatrixXd wbuf_;  // nb x (l + 2)
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Cs_;  // 6 x 2 pairs: column b = C's column of block b's first state
+  std::vector<BlockPair> pairs_;
+  std::vector<Eigen::Array2d> wring_;  // (l + 2) slots x pairs: w per slot
+  int s0_ = 0, s1_ = 0;  // ring slots of w[k-l] and w[k-l-1] used by the next step()
+  Vec6 y_ = Vec6::Zero();  // C x of the current state (updated with the state in step())
 };
 
 // A peak filter on one axis (paper eq. 1) in the loop; slot = position in that axis' series.
@@ -83,7 +90,8 @@ class DisturbanceInterpolator {
   // call with k = 0, 1, 2, ... in order.
   template <class PositionAt>
   const Vec6& at(long k, PositionAt&& pos) {
-    if (k % dec_ == 0) {
+    if (k == 0 || k == next_k_) {  // k % dec_ == 0 for k = 0, 1, 2, ... in order (no division per step)
+      next_k_ = k + dec_;
       double x, y;
       if (k == 0) {
         pos(0.0, x, y);
@@ -106,6 +114,7 @@ class DisturbanceInterpolator {
   ForceDisturbance gen_;
   int dec_;
   double Ts_;
+  long next_k_ = 0;  // next sub-rate sample index k
   Vec6 f0_ = Vec6::Zero(), f1_ = Vec6::Zero(), df_ = Vec6::Zero(), f_ = Vec6::Zero();
 };
 

@@ -194,16 +194,41 @@ ControllerFrf controller_frf(const ControllerParams& c, const std::vector<double
 DiagonalController::DiagonalController(const ControllerParams& c) : c_(c) {
   c_.validate();
   for (int l = 0; l < kNumAxes; ++l) filters_[l] = SosFilter(axis_controller_sos(c_.axis[l], c_.sample_period_s));
+  std::size_t nsec = 0;
+  for (int l = 0; l < kNumAxes; ++l) nsec = std::max(nsec, filters_[l].cascade().sections.size());
+  sec_.resize(nsec);
+  for (int l = 0; l < kNumAxes; ++l) {
+    const SosCascade& c = filters_[l].cascade();
+    gain_(l) = c.gain;
+    for (std::size_t k = 0; k < nsec; ++k) {
+      const Biquad b = k < c.sections.size() ? c.sections[k] : Biquad{};  // Biquad{} = identity
+      sec_[k].b0(l) = b.b0;
+      sec_[k].b1(l) = b.b1;
+      sec_[k].b2(l) = b.b2;
+      sec_[k].a1(l) = b.a1;
+      sec_[k].a2(l) = b.a2;
+    }
+  }
+  reset();
 }
 
 Vec6 DiagonalController::step(const Vec6& e) {
-  Vec6 u;
-  for (int l = 0; l < kNumAxes; ++l) u(l) = filters_[l].step(e(l));
-  return u;
+  // Transposed direct form II per section (as SosFilter::step), six axes per section at once.
+  Axes x = gain_ * e.array();
+  for (std::size_t k = 0; k < sec_.size(); ++k) {
+    const Section& c = sec_[k];
+    SectionState& s = state_[k];
+    const Axes y = c.b0 * x + s.s1;
+    s.s1 = c.b1 * x - c.a1 * y + s.s2;
+    s.s2 = c.b2 * x - c.a2 * y;
+    x = y;
+  }
+  return x.matrix();
 }
 
 void DiagonalController::reset() {
   for (auto& f : filters_) f.reset();
+  state_.assign(sec_.size(), SectionState{Axes::Zero(), Axes::Zero()});
 }
 
 Vec6c DiagonalController::frf(double f_hz) const {

@@ -99,7 +99,21 @@ class DiagonalController {
 
  private:
   ControllerParams c_;
-  std::array<SosFilter, kNumAxes> filters_;
+  std::array<SosFilter, kNumAxes> filters_;  // coefficients (cascade()); step() runs the copy below
+  // The six cascades interleaved for step(): section k of all axes side by side (axis-minor), so
+  // the six TDF-II updates of one section are independent (SIMD over the axes). Axes with fewer
+  // sections are padded with identity sections (b0 = 1). Per section 5 x 6 coefficients
+  // (b0, b1, b2, a1, a2) and 2 x 6 states (s1, s2). Same arithmetic per axis as SosFilter::step.
+  using Axes = Eigen::Array<double, kNumAxes, 1>;
+  struct Section {
+    Axes b0, b1, b2, a1, a2;
+  };
+  struct SectionState {
+    Axes s1, s2;
+  };
+  Axes gain_ = Axes::Ones();
+  std::vector<Section> sec_;
+  std::vector<SectionState> state_;
 };
 
 }  // namespace scantwin::twin
