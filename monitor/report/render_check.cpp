@@ -1,7 +1,9 @@
 // Render checks of the report page (see render_check.h).
 #include "monitor/report/render_check.h"
 
+#ifdef SCANTWIN_REPORT_HAVE_PNG
 #include <png.h>
+#endif
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -94,6 +96,11 @@ std::vector<LayoutProbe> parse_layout_probe(const std::string& dom) {
 
 PngStats png_stats(const std::string& path, int bands) {
   PngStats s;
+#ifndef SCANTWIN_REPORT_HAVE_PNG
+  (void)bands;
+  s.error = path + ": scantwin_report was built without libpng (apt-get install -y libpng-dev, reconfigure)";
+  return s;
+#else
   png_image img;
   std::memset(&img, 0, sizeof img);
   img.version = PNG_IMAGE_VERSION;
@@ -131,6 +138,7 @@ PngStats png_stats(const std::string& path, int bands) {
   for (int b = 0; b < bands; ++b) s.band_nonwhite.push_back(band_n[b] ? static_cast<double>(band_nw[b]) / band_n[b] : 0.0);
   s.ok = true;
   return s;
+#endif
 }
 
 std::optional<std::string> find_chromium() {
