@@ -4,6 +4,7 @@
 //                     [--speed X|max] [--repeat-disturbance] [--design-config design.yaml]
 //                     [--no-expectations] [--expect-improvement R] [--expect-prediction R]
 //                     [--expect-omega R] [--grace S] [--stage-sim EXE] [--designer EXE] [--monitor EXE]
+//   twin regress [DIR or FILES] [--jobs 2] [--junit FILE]   (scenario suite, monitor/regress.h)
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
@@ -13,6 +14,7 @@
 
 #include "idl/node_app.h"
 #include "monitor/launcher.h"
+#include "monitor/regress.h"
 
 namespace {
 
@@ -38,7 +40,9 @@ int main(int argc, char** argv) {
   o.stage_sim_exe = default_exe(SCANTWIN_STAGE_SIM_EXE, "stage_sim");
   o.designer_exe = default_exe(SCANTWIN_DESIGNER_EXE, "designer");
   o.monitor_exe = default_exe(SCANTWIN_MONITOR_EXE, "monitor");
+  if (argc >= 2 && std::string(argv[1]) == "regress") return regress_main(argc - 1, argv + 1, o);  // own options
   CLI::App app{"ScanTwin launcher: the distributed twin (stage_sim serve, designer serve, monitor) on Fast DDS"};
+  app.footer("Also: twin regress [DIR or FILES] [--jobs 2] [--junit FILE]: the scenario suite (twin regress --help)");
   app.require_subcommand(1);
   CLI::App* run = app.add_subcommand("run", "Run a scenario end to end on a private DDS domain and check the result");
   run->add_option("SCENARIO", o.scenario_file, "scenario YAML (e.g. scenarios/paper_x_axis.yaml)")->required();

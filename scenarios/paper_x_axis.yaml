@@ -224,3 +224,20 @@ identification:  # closed-loop multisine FRF experiment (twin/identification.h)
   measure_periods: 4  # averaged periods
   excitation_rms: [60.0, 40.0, 30.0, 40.0, 15.0, 20.0]  # N or N m per input (flat multisine)
   boost_corner_hz: 10.0  # line amplitude x (corner / f)^2 below it, Hz (0 = flat)
+# Physical expectations of `twin regress` (monitor/expectations.h; the twin ignores this block):
+# the designer finds the 6.54 Hz cogging line (v / pitch = 0.1 / 0.01529 m) as the dominant x
+# error frequency and puts the filter there; x RMS drops by far more than the issue's 15 % and
+# agrees with the eq. 29 prediction within 10 %; the loop with the filter keeps eqs. 20-21.
+expect:
+  run: {scans: 3, after_filter: 1, timeout_s: 240}
+  feasible: true
+  filter_applied: true
+  dominant_hz: {value: 6.54, tolerance: 0.03}
+  filter_hz: {value: 6.54, tolerance: 0.03}
+  filter_near_dominant: 0.10
+  rms:
+    x: {max_ratio: 0.85, min_before: 50}
+  prediction_tolerance: 0.10
+  margins_held: true
+  rejected: {max: 0}
+  samples_lost: 0

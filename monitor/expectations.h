@@ -1,0 +1,150 @@
+// The `expect:` block of a scenario file and its evaluation (`twin regress`, issue 5).
+//
+// A scenario YAML (stage_sim/scenario_yaml.h) may carry two top-level keys the twin passes
+// through unvalidated: `design:` (design.yaml settings for `designer serve`, data-formats.md,
+// validated by the designer's own strict loader) and `expect:`, parsed STRICTLY here:
+//
+//   expect:
+//     run:                        # how the run is made (all optional)
+//       scans: 3                  # complete scans the monitor must see (>= 1)
+//       after_filter: 1           # ... of which with a designed filter set active (0..scans)
+//       timeout_s: 240            # for the monitor, s
+//       speed: max                # twin speed (simulated s per wall s, or "max")
+//       repeat_disturbance: false # every scan with the same disturbance realization
+//       inject: none              # none | designer_sigkill | rogue_filter
+//     feasible: true              # the designer published a filter set (false: it reported the
+//                                 # design infeasible and published none)
+//     filter_applied: true        # the twin applied a designed set (false: every scan design 0)
+//     filter_hz: {value: 6.54, tolerance: 0.03}  # x filter frequency, Hz, relative tolerance
+//     filter_near_dominant: 0.10  # x filter within this (relative) of the dominant x frequency
+//     dominant_hz: {value: 6.54, tolerance: 0.03}  # dominant x error frequency of the unfiltered scans
+//     region_peaks_hz: {values: [6.54, 7.5, 7.5, 6.54], tolerance: 0.03}  # per region (unfiltered scan)
+//     rms:                        # per axis (x y tz z tx ty), RMS in count, first filter change
+//       x: {max_ratio: 0.85, max_after: 30, min_before: 50, max_before: 90}
+//     prediction_tolerance: 0.10  # |x after - eq. 29 prediction| / prediction
+//     binding: gershgorin         # circle | gershgorin: the constraint (eqs. 20 / 21) closest to
+//                                 # active at the applied filter, evaluated on the twin's FRF,
+//                                 # and active within 1 % (normalized g >= -0.01)
+//     margins_held: true          # eqs. 20 and 21 hold at the applied filter on the twin's FRF
+//     rejected: {min: 1, max: 1, reason: "circle"}  # filter sets the twin rejected (reason: substring)
+//     samples_lost: 0             # max sequence gaps + samples lost by Fast DDS
+//     single_design: true         # once a filter is applied, every later scan runs with it
+//     designer_restarts: 1        # restarts of a SIGKILLed designer (inject: designer_sigkill)
+//
+// Unknown key, wrong type or out-of-range value -> ExpectError with ONE line "FILE:LINE: key
+// 'expect.a.b': problem". Units: Hz, count, s.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "twin/axes.h"
+
+namespace scantwin::monitor {
+
+class ExpectError : public std::invalid_argument {
+ public:
+  explicit ExpectError(const std::string& one_line) : std::invalid_argument(one_line) {}
+};
+
+enum class Injection { none, designer_sigkill, rogue_filter };
+const char* to_string(Injection i);
+
+struct RunSettings {
+  int scans = 3;
+  int after_filter = 1;
+  double timeout_s = 240.0;
+  std::string speed = "max";
+  bool repeat_disturbance = false;
+  Injection inject = Injection::none;
+};
+
+struct Tolerance {
+  double value = 0.0;      // Hz
+  double tolerance = 0.0;  // relative
+};
+
+struct AxisRmsBounds {
+  std::optional<double> max_ratio;  // after / before
+  std::optional<double> max_after, min_before, max_before;  // count
+};
+
+struct RejectedBounds {
+  int min = 0;
+  std::optional<int> max;
+  std::string reason;  // substring of every rejection reason (empty: any)
+};
+
+struct ScenarioExpectations {
+  RunSettings run;
+  std::optional<bool> feasible, filter_applied, margins_held, single_design;
+  std::optional<Tolerance> filter_hz, dominant_hz;
+  std::optional<double> filter_near_dominant;
+  std::optional<std::vector<double>> region_peaks_hz;
+  double region_peaks_tolerance = 0.03;
+  std::array<AxisRmsBounds, kNumAxes> rms;
+  std::optional<double> prediction_tolerance;
+  std::optional<std::string> binding;  // "circle" | "gershgorin"
+  std::optional<RejectedBounds> rejected;
+  std::optional<long long> samples_lost;
+  std::optional<int> designer_restarts;
+};
+
+// The parts of a scenario file `twin regress` reads: expectations and the design block as YAML
+// text ("" when absent), plus the scenario name.
+struct ScenarioSpec {
+  std::string file, name;
+  ScenarioExpectations expect;
+  std::string design_yaml;
+};
+
+// Parses the `expect:` node of the YAML text of a scenario (absent: defaults, nothing checked
+// except samples_lost = 0 and that the run completes). Throws ExpectError (one line).
+ScenarioSpec parse_scenario_spec(const std::string& yaml_text, const std::string& file);
+ScenarioSpec load_scenario_spec(const std::string& path);
+
+// What one run produced, gathered from the monitor's report.json, the processes' logs and the
+// regress observer (FRF-based constraint check, per-region peaks). Plain data: unit tests build it.
+struct RunFacts {
+  int launcher_status = -1;  // run_twin() exit status (0 = scans complete, processes clean)
+  bool have_report = false;
+  int scans = 0;
+  std::vector<unsigned> scan_designs;  // design id per completed scan, in order
+  bool changed = false;                // a change from design 0 to a filter set was seen
+  unsigned applied_design = 0;
+  std::array<double, kNumAxes> rms_before{}, rms_after{};  // count
+  double dominant_x_hz = 0.0;
+  std::vector<double> region_peaks_hz;  // x, per region, first unfiltered scan
+  int designs_published = 0, designs_failed = 0;
+  std::vector<std::string> design_failures;  // designer's reasons
+  std::optional<double> filter_hz;           // x filter of the first published set, Hz
+  std::optional<double> predicted_x_with;    // eq. 29, count
+  int rejected = 0;
+  std::vector<std::string> rejections;       // twin's reasons
+  long long sequence_gaps = 0, lost_samples = 0;
+  // Constraint slack at the applied x filter on the twin's FRF (normalized g, <= 0 holds).
+  std::optional<double> circle_worst, gershgorin_worst;
+  int designer_restarts = 0;
+  double wall_s = 0.0;
+};
+
+struct CheckResult {
+  std::string text;
+  bool passed = false;
+};
+
+std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts& f);
+bool all_passed(const std::vector<CheckResult>& checks);
+
+// Facts from a monitor report (monitor/monitor_node.h report()); the log-derived facts
+// (designs, rejections) are filled by facts_from_logs.
+void facts_from_report(const nlohmann::json& report, RunFacts& f);
+// designer.log / stage_sim.log lines ("published filter set N", "failed:", "rejected ...").
+void facts_from_logs(const std::string& designer_log, const std::string& stage_sim_log, RunFacts& f);
+
+}  // namespace scantwin::monitor

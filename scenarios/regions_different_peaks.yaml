@@ -1,0 +1,28 @@
+# scenarios/regions_different_peaks.yaml — regions 2-3 dominated by the coarse-stage beam mode at 7.5 Hz.
+#
+# The paper-like stage of paper_x_axis.yaml with the coarse-stage cross beam's 7.5 Hz bending mode
+# 2.5x stronger (1.5 N at the antinode instead of 0.6 N; mode shape cos(pi y / 1 m)). Regions 2 and 3
+# (|y| = 0.15 m, transmission 0.89: 1.34 N) are dominated by the 7.5 Hz mode, regions 1 and 4
+# (|y| = 0.45 m, transmission 0.16: 0.24 N, below the 0.35 N cogging force) still by the cogging line
+# at v / pitch = 6.54 Hz. The region-averaged spectrum peaks at 7.5 Hz, so the designer puts the
+# filter at 7.5 Hz (as in the paper, section 4) rather than on the cogging line.
+# Everything not listed keeps the default of twin::default_scenario() (= paper_x_axis.yaml).
+name: "regions_different_peaks"
+seed: 20240613
+control_rate_hz: 10000.0
+disturbances:
+  gravity_canceller:
+    mode_force_amplitude_N: 1.5  # at the antinode, N (paper_x_axis: 0.6)
+expect:
+  run: {scans: 3, after_filter: 1, timeout_s: 240}
+  feasible: true
+  filter_applied: true
+  region_peaks_hz: {values: [6.54, 7.5, 7.5, 6.54], tolerance: 0.03}
+  dominant_hz: {value: 7.5, tolerance: 0.03}
+  filter_hz: {value: 7.5, tolerance: 0.03}
+  rms:
+    x: {max_ratio: 0.85}
+  prediction_tolerance: 0.10
+  margins_held: true
+  rejected: {max: 0}
+  samples_lost: 0

@@ -1,0 +1,26 @@
+# scenarios/tight_margins.yaml — larger stability margins: the circle condition (eq. 20) binds.
+#
+# The physics of paper_x_axis.yaml (defaults); the design asks for g_m = 6 dB and Phi_m = 35 deg
+# instead of the paper's 4 dB / 20 deg (section 4.2). The gain/phase-margin circle (eqs. 14-15) then
+# grows until the loop with the filter touches it near 25 Hz (below the 30 Hz crossover, where the
+# filter's phase lag is felt): the optimum has rho < 1 (offline: rho 0.70, eta 0.052, a 17 dB peak
+# instead of the paper's rho = 1 on its bound) and a smaller x improvement (eq. 29: 69 -> 15 count
+# instead of 69 -> 11). The twin checks with its own (default 4 dB / 20 deg) margins and accepts it.
+name: "tight_margins"
+seed: 20240613
+control_rate_hz: 10000.0
+design:  # design.yaml settings for `designer serve` (data-formats.md)
+  gm_db: 6.0    # g_m, dB (paper: 4)
+  pm_deg: 35.0  # Phi_m, degrees (paper: 20)
+expect:
+  run: {scans: 3, after_filter: 1, timeout_s: 240}
+  feasible: true
+  filter_applied: true
+  filter_hz: {value: 6.54, tolerance: 0.03}
+  binding: circle
+  margins_held: true
+  rms:
+    x: {max_ratio: 0.35}
+  prediction_tolerance: 0.10
+  rejected: {max: 0}
+  samples_lost: 0
