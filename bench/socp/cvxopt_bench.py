@@ -43,7 +43,8 @@ def main():
             c, G, h, cones = load(base)
             if len(cones["q"]) > max_cones:
                 o.write(f"{name}\t{tol:g}\tskipped\t0\tnan\tnan\tnan\n")
-                print(f"CVXOPT {name}: skipped ({len(cones['q'])} cones > {max_cones})")
+                print(f"CVXOPT {name}: skipped ({len(cones['q'])} cones > {max_cones})", flush=True)
+                o.flush()
                 continue
             best, bestcpu, res = float("inf"), float("inf"), None
             for _ in range(reps):
@@ -55,7 +56,7 @@ def main():
                     best, res = t, sol
             obj = res["primal objective"] if res["x"] is not None else float("nan")
             o.write(f"{name}\t{tol:g}\t{res['status']}\t{res['iterations']}\t{obj:.12f}\t{best:.6f}\t{bestcpu:.6f}\n")
-            print(f"CVXOPT {name}: {res['status']}, {res['iterations']} it, {best:.4f} s")
+            print(f"CVXOPT {name}: {res['status']}, {res['iterations']} it, {best:.4f} s", flush=True)
             o.flush()
 
 
