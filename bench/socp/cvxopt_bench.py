@@ -49,7 +49,10 @@ def main():
             best, bestcpu, res = float("inf"), float("inf"), None
             for _ in range(reps):
                 t0, c0 = time.perf_counter(), time.process_time()
-                sol = solvers.conelp(c, G, h, cones)
+                try:
+                    sol = solvers.conelp(c, G, h, cones)
+                except (ValueError, ArithmeticError) as e:  # CVXOPT's own numerical failure
+                    sol = {"status": f"exception ({e})", "iterations": 0, "x": None}
                 t, cpu = time.perf_counter() - t0, time.process_time() - c0
                 bestcpu = min(bestcpu, cpu)
                 if t < best:
