@@ -17,7 +17,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   iproute2 procps
-  chromium fonts-dejavu-core
+  chromium fonts-dejavu-core libpng-dev
 )
 
 log() { printf '[setup] %s\n' "$*"; }
@@ -55,7 +55,7 @@ main_job() {
   log "designing the x-axis peak filter from $out/plant.csv, controller.csv, errors.csv"
   local rc=0
   "$BUILD_DIR/designer/designer" design --plant "$out/plant.csv" --controller "$out/controller.csv" \
-    --errors "$out/errors.csv" --axis x --out "$out/filter.json" || rc=$?
+    --errors "$out/errors.csv" --axis x --out "$out/filter.json" --html "$out/report.html" || rc=$?
   [ -f "$out/filter.json" ] && cat "$out/filter.json" && echo
   log "results in $out (exit $rc)"
   return $rc

@@ -26,6 +26,7 @@
 #define SCANTWIN_DESIGNER_HAS_SERVE 1
 #endif
 #include "twin/io/data_files.h"
+#include "monitor/report/report.h"  // `designer report` and `design --html`
 
 namespace sd = scantwin::designer;
 namespace io = scantwin::io;
@@ -33,7 +34,7 @@ namespace io = scantwin::io;
 namespace {
 
 struct DesignArgs {
-  std::string plant, controller, errors, disturbance, axis, config, export_cbf, out, report = "brief";
+  std::string plant, controller, errors, disturbance, axis, config, export_cbf, out, html, report = "brief";
   double omega = 0.0;
 };
 
@@ -105,6 +106,17 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
     std::cerr << a.out << ":0: cannot write the result: " << one_line(e.what()) << "\n";
     return 2;
   }
+  if (!a.html.empty()) {
+    try {
+      namespace rp = scantwin::report;
+      rp::write_html_report(
+          rp::make_report_input(in, options, result, {a.plant, a.controller, a.errors, a.disturbance, a.out, a.config, ""}),
+          a.html);
+    } catch (const std::exception& e) {
+      std::cerr << a.html << ":0: cannot write the report: " << one_line(e.what()) << "\n";
+      return 2;
+    }
+  }
   if (a.report == "brief") std::cout << result.brief_report() << "\n";
   if (a.report == "full") std::cout << result.full_report();
   if (!result.feasible) {
@@ -122,6 +134,8 @@ int main(int argc, char** argv) {
     // `designer serve ...` has its own flags (serve_command.h); argv[0] becomes "serve".
     if (argc >= 2 && std::string(argv[1]) == "serve") return sd::run_designer_serve(argc - 1, argv + 1);
 #endif
+    // `designer report ...` has its own flags (monitor/report/report.h).
+    if (argc >= 2 && std::string(argv[1]) == "report") return scantwin::report::run_report_command(argc - 1, argv + 1);
     CLI::App app{"ScanTwin data-based peak-filter designer (FRF data + scan errors -> peak filter F(s) of eq. 1)"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("designer ") + sd::version());
@@ -148,6 +162,7 @@ int main(int argc, char** argv) {
                        "(whole grid), ccp_tol (1e-6), ccp_max_iterations (100), constraint_margin (1e-7)");
     design->add_option("--export-cbf", d.export_cbf, "write every SOCP subproblem as CBF into this directory");
     design->add_option("--report", d.report, "what to print on stdout: brief (default), full, none");
+    design->add_option("--html", d.html, "also write the self-contained HTML design report (inline SVG) here");
     design->add_option("--out", d.out, "result filter.json (written atomically; feasible=false when infeasible)")->required();
 
     std::string cbf_file;
@@ -155,6 +170,8 @@ int main(int argc, char** argv) {
     CLI::App* solve = app.add_subcommand("solve-cbf", "Solve one SOCP in CBF format with our interior-point solver");
     solve->add_option("FILE", cbf_file, "problem in Conic Benchmark Format (CBF v3)")->required();
     solve->add_flag("--json", cbf_json, "print the result as JSON");
+
+    app.add_subcommand("report", "HTML report of a design: sensitivity, Nyquist, errors, spectra, RMS (designer report --help)");
 
     try {
       app.parse(argc, argv);
