@@ -143,6 +143,8 @@ ScenarioSpec parse_scenario_spec(const std::string& text, const std::string& fil
   s.name = root["name"] && root["name"].IsScalar() ? root["name"].Scalar() : "";
   if (const YAML::Node d = root["design"]) {
     if (!d.IsMap()) throw ExpectError(file + ":" + std::to_string(d.Mark().line + 1) + ": key 'design': expected a map");
+    s.design_line = d.Mark().line + 1;
+    for (auto it = d.begin(); it != d.end(); ++it) s.design_key_lines.emplace_back(it->first.Scalar(), it->first.Mark().line + 1);
     YAML::Emitter em;
     em << d;
     s.design_yaml = std::string(em.c_str()) + "\n";
@@ -246,8 +248,10 @@ void facts_from_report(const json& r, RunFacts& f) {
     }
     break;
   }
+  // The x filter and its eq. 29 prediction: of the applied set (another participant's set may be
+  // on the topic too); without an applied set the designer's log gives them (facts_from_logs).
   for (const auto& fs : r.value("filters", json::array())) {
-    if (f.filter_hz || !fs.contains("axes")) continue;
+    if (!f.changed || fs.value("design_id", 0u) != f.applied_design || !fs.contains("axes")) continue;
     const auto& ax = fs["axes"]["x"];
     if (!ax.contains("filters") || ax["filters"].empty()) continue;
     f.filter_hz = ax["filters"][0]["omega_rad_s"].get<double>() / (2 * M_PI);

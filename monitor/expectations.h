@@ -101,6 +101,8 @@ struct ScenarioSpec {
   std::string file, name;
   ScenarioExpectations expect;
   std::string design_yaml;
+  int design_line = 0;                          // line of the design: key (1-based)
+  std::vector<std::pair<std::string, int>> design_key_lines;  // each design key and its line
 };
 
 // Parses the `expect:` node of the YAML text of a scenario (absent: defaults, nothing checked
@@ -122,7 +124,7 @@ struct RunFacts {
   std::vector<double> region_peaks_hz;  // x, per region, first unfiltered scan
   int designs_published = 0, designs_failed = 0;
   std::vector<std::string> design_failures;  // designer's reasons
-  std::optional<double> filter_hz;           // x filter of the first published set, Hz
+  std::optional<double> filter_hz;           // x filter of the applied set (else the first published), Hz
   std::optional<double> predicted_x_with;    // eq. 29, count
   int rejected = 0;
   std::vector<std::string> rejections;       // twin's reasons

@@ -100,8 +100,13 @@ std::string key_figures(const RunFacts& f) {
     s += "no filter applied";
   if (f.filter_hz) s += (s.empty() ? "" : ", ") + std::string("filter ") + fmt("%.3f", *f.filter_hz) + " Hz";
   if (f.predicted_x_with) s += ", eq.29 " + fmt("%.2f", *f.predicted_x_with);
-  if (f.circle_worst && f.gershgorin_worst)
-    s += std::string(", binds ") + (*f.circle_worst >= *f.gershgorin_worst ? "circle" : "gershgorin");
+  if (f.circle_worst && f.gershgorin_worst) {
+    const bool c = *f.circle_worst >= *f.gershgorin_worst;
+    if (std::max(*f.circle_worst, *f.gershgorin_worst) >= -0.01)
+      s += std::string(", binds ") + (c ? "eq.20 circle" : "eq.21 Gershgorin");
+    else
+      s += ", eq.20/21 slack " + fmt("%.2f", -std::max(*f.circle_worst, *f.gershgorin_worst));
+  }
   if (f.designs_failed > 0) s += ", infeasible x" + std::to_string(f.designs_failed);
   if (f.rejected > 0) s += ", rejected " + std::to_string(f.rejected);
   if (f.designer_restarts > 0) s += ", designer restarts " + std::to_string(f.designer_restarts);
@@ -479,7 +484,16 @@ int regress_main(int argc, char** argv, const LauncherOptions& exes) {
           designer::load_design_yaml(tmp.string());
         } catch (const std::exception& e) {
           fs::remove(tmp);
-          throw std::invalid_argument(f + ": design: " + std::string(e.what()).substr(tmp.string().size() + 1));
+          // "TMP:LINE: ... 'key' ..." -> this file's line of that design key.
+          std::string msg = e.what();
+          if (msg.rfind(tmp.string(), 0) == 0) msg = msg.substr(msg.find(':', tmp.string().size() + 1) + 1);
+          while (!msg.empty() && msg.front() == ' ') msg.erase(0, 1);
+          int line = s.design_line;
+          const auto q1 = msg.find('\''), q2 = q1 == std::string::npos ? q1 : msg.find('\'', q1 + 1);
+          if (q2 != std::string::npos)
+            for (const auto& kl : s.design_key_lines)
+              if (kl.first == msg.substr(q1 + 1, q2 - q1 - 1)) line = kl.second;
+          throw std::invalid_argument(f + ":" + std::to_string(line) + ": design: " + msg);
         }
         fs::remove(tmp);
       }
