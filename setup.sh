@@ -43,22 +43,30 @@ build() {
   cmake --build "$BUILD_DIR" -j"$JOBS"
 }
 
-# The main job: run the twin on a scenario (identification + one scan without a
-# peak filter, exported in the data formats), then design the x-axis peak filter
-# from the exported measured data, as a user would from a real stage's files.
+# The main job, on a scenario:
+#  1. the distributed twin over Fast DDS (`twin run`): stage_sim serve identifies the
+#     plant and scans, designer serve designs the peak filter from what it receives,
+#     the twin checks and applies it, the monitor reports the RMS before/after;
+#  2. the same design offline from exported files, as a user does with a real stage's
+#     data, with the HTML design report (sensitivity, Nyquist, errors, spectra, RMS).
 main_job() {
   local scenario=$1
   local out="runs/$(basename "$scenario" .yaml)-$(date -u +%Y%m%dT%H%M%SZ)"
-  mkdir -p runs
-  log "twin export of $scenario -> $out"
-  "$BUILD_DIR/stage_sim/stage_sim" export --scenario "$scenario" --out "$out"
-  log "designing the x-axis peak filter from $out/plant.csv, controller.csv, errors.csv"
+  mkdir -p "$out"
   local rc=0
-  "$BUILD_DIR/designer/designer" design --plant "$out/plant.csv" --controller "$out/controller.csv" \
-    --errors "$out/errors.csv" --axis x --out "$out/filter.json" --html "$out/report.html" || rc=$?
-  [ -f "$out/filter.json" ] && cat "$out/filter.json" && echo
-  log "results in $out (exit $rc)"
-  return $rc
+  if [ -x "$BUILD_DIR/monitor/twin" ]; then
+    log "distributed twin: twin run $scenario (run folder $out/twin)"
+    "$BUILD_DIR/monitor/twin" run "$scenario" --run-dir "$out/twin" || rc=$?
+  fi
+  log "offline: stage_sim export of $scenario -> $out/export"
+  "$BUILD_DIR/stage_sim/stage_sim" export --scenario "$scenario" --out "$out/export"
+  log "offline: designing the x-axis peak filter from $out/export/{plant,controller,errors}.csv"
+  local drc=0
+  "$BUILD_DIR/designer/designer" design --plant "$out/export/plant.csv" --controller "$out/export/controller.csv" \
+    --errors "$out/export/errors.csv" --axis x --out "$out/export/filter.json" --html "$out/report.html" || drc=$?
+  log "results in $out: twin/summary.txt, twin/report/, export/filter.json, report.html (twin exit $rc, design exit $drc)"
+  [ $rc -ne 0 ] && return $rc
+  return $drc
 }
 
 cmd=${1:-run}
