@@ -275,6 +275,8 @@ void facts_from_logs(const std::string& designer_log, const std::string& stage_s
   f.designs_published = 0;
   f.designs_failed = 0;
   f.design_failures.clear();
+  f.designer_frf_receptions = 0;
+  f.designer_restarts = 0;
   while (std::getline(d, line)) {
     std::smatch m;
     if (std::regex_search(line, m, pub)) {
@@ -284,6 +286,8 @@ void facts_from_logs(const std::string& designer_log, const std::string& stage_s
     } else if (std::regex_search(line, m, failed)) {
       ++f.designs_failed;
       f.design_failures.push_back(m[1]);
+    } else if (line.rfind("designer: received FRF", 0) == 0) {
+      ++f.designer_frf_receptions;
     } else if (line.rfind("regress supervisor: designer restarted", 0) == 0) {
       ++f.designer_restarts;
     }
@@ -435,9 +439,10 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
     add(ok && first != 0, "every scan after the first filter ran with design " + std::to_string(first));
   }
   if (e.designer_restarts)
-    add(f.designer_restarts == *e.designer_restarts, "designer restarted " + std::to_string(f.designer_restarts) +
-                                                         " time(s) after SIGKILL (expected " +
-                                                         std::to_string(*e.designer_restarts) + ")");
+    add(f.designer_restarts == *e.designer_restarts && f.designer_frf_receptions >= f.designer_restarts + 1,
+        "designer restarted " + std::to_string(f.designer_restarts) + " time(s) after SIGKILL (expected " +
+            std::to_string(*e.designer_restarts) + "), FRF received " + std::to_string(f.designer_frf_receptions) +
+            " time(s) (>= restarts + 1)");
   return out;
 }
 

@@ -29,7 +29,8 @@
 //     rejected: {min: 1, max: 1, reason: "circle"}  # filter sets the twin rejected (reason: substring)
 //     samples_lost: 0             # max sequence gaps + samples lost by Fast DDS
 //     single_design: true         # once a filter is applied, every later scan runs with it
-//     designer_restarts: 1        # restarts of a SIGKILLed designer (inject: designer_sigkill)
+//     designer_restarts: 1        # restarts of a SIGKILLed designer (inject: designer_sigkill),
+//                                 # each of which got the FRF again (TRANSIENT_LOCAL)
 //
 // Unknown key, wrong type or out-of-range value -> ExpectError with ONE line "FILE:LINE: key
 // 'expect.a.b': problem". Units: Hz, count, s.
@@ -132,6 +133,7 @@ struct RunFacts {
   // Constraint slack at the applied x filter on the twin's FRF (normalized g, <= 0 holds).
   std::optional<double> circle_worst, gershgorin_worst;
   int designer_restarts = 0;
+  int designer_frf_receptions = 0;  // "received FRF" lines of all designer instances
   double wall_s = 0.0;
 };
 

@@ -76,6 +76,7 @@ RunFacts good_facts() {
   f.circle_worst = -0.3;
   f.gershgorin_worst = -1e-4;
   f.designer_restarts = 1;
+  f.designer_frf_receptions = 2;
   return f;
 }
 
@@ -202,6 +203,7 @@ TEST(ExpectationEvaluation, EachDeviationFailsItsOwnCheck) {
       {"design changed", [](RunFacts& f) { f.scan_designs = {0, 1, 2, 2}; }, "every scan after", 1},
       {"filter dropped", [](RunFacts& f) { f.scan_designs = {0, 1, 0, 1}; }, "every scan after", 1},
       {"no restart", [](RunFacts& f) { f.designer_restarts = 0; }, "designer restarted", 1},
+      {"restarted designer without FRF", [](RunFacts& f) { f.designer_frf_receptions = 1; }, "designer restarted", 1},
   };
   for (const auto& c : cases) {
     RunFacts f = good_facts();
@@ -276,6 +278,7 @@ TEST(RunFactsFromFiles, ReportAndLogs) {
   RunFacts g;
   facts_from_logs(
       "designer: starting\n"
+      "designer: received FRF 1 ('paper_x_axis', 1000 points, measured)\n"
       "designer: published filter set 1 from scan 1 (designed in 4.54 s): x: omega 41.09 rad/s (6.5396 Hz), rho 1, eta "
       "0.0035197, alpha 0.18054, predicted RMS 69.335 -> 10.979 count; \n"
       "regress supervisor: designer pid 12 killed with SIGKILL after its first filter set\n"
@@ -289,6 +292,7 @@ TEST(RunFactsFromFiles, ReportAndLogs) {
   EXPECT_EQ(g.designs_failed, 1);
   EXPECT_EQ(g.design_failures.front(), "x: infeasible: no filter");
   EXPECT_EQ(g.designer_restarts, 1);
+  EXPECT_EQ(g.designer_frf_receptions, 1);
   EXPECT_EQ(g.rejected, 2);
   EXPECT_EQ(g.rejections.front(), "filter set 900 from 'regress_rogue': circle");
 }
