@@ -218,56 +218,28 @@ std::vector<double> decimation_filter(int factor) {
 }
 
 namespace {
-// Streaming form of the record decimation: the last `taps` full-rate samples of a 6-row signal in
-// a ring, and the centred FIR at a past sample kr once kr + half has been pushed (indices clamped
-// to the record [0, N - 1]; taps summed in order i = 0, 1, ..., as an offline FIR over the whole
-// record would).
-class FirRing {
- public:
-  explicit FirRing(const std::vector<double>& h) : h_(h), taps_(static_cast<long>(h.size())), buf_(6 * h.size()) {}
-  // Sample k goes to slot k mod taps; call with k = 0, 1, 2, ...
-  void push(const Vec6& x) {
-    double* d = buf_.data() + 6 * slot_;
-    for (int r = 0; r < 6; ++r) d[r] = x[r];
-    slot_ = slot_ + 1 == taps_ ? 0 : slot_ + 1;
-  }
-  // Requires that samples max(0, kr - half) .. min(last, kr + half) are still in the ring.
-  Vec6 filtered_at(long kr, long last) const {
-    const long half = taps_ / 2;
-    const double* __restrict hp = h_.data();
-    double acc[6] = {0, 0, 0, 0, 0, 0};
-    if (kr - half >= 0 && kr + half <= last) {  // no clamping: consecutive slots
-      long slot = (kr - half) % taps_;
-      for (long i = 0; i < taps_; ++i) {
-        const double* x = buf_.data() + 6 * slot;
-        for (int r = 0; r < 6; ++r) acc[r] += hp[i] * x[r];
-        slot = slot + 1 == taps_ ? 0 : slot + 1;
-      }
-    } else {
-      for (long i = 0; i < taps_; ++i) {
-        long j = kr + i - half;
-        j = j < 0 ? 0 : (j > last ? last : j);
-        const double* x = buf_.data() + 6 * (j % taps_);
-        for (int r = 0; r < 6; ++r) acc[r] += hp[i] * x[r];
-      }
+// Centred FIR of the 6 x N record (column major: sample j at X.data() + 6 j) at column k, indices
+// clamped to the record. Taps summed in order i = 0, 1, ...; the clamp is only evaluated at the
+// record's ends.
+Vec6 filtered_at(const Eigen::Matrix<double, 6, Eigen::Dynamic>& X, long k, const std::vector<double>& h) {
+  if (h.size() == 1) return X.col(k);
+  const long taps = static_cast<long>(h.size()), half = taps / 2, N = X.cols();
+  const double* __restrict hp = h.data();
+  double acc[6] = {0, 0, 0, 0, 0, 0};
+  if (k - half >= 0 && k + half < N) {
+    const double* __restrict x = X.data() + 6 * (k - half);
+    for (long i = 0; i < taps; ++i, x += 6)
+      for (int r = 0; r < 6; ++r) acc[r] += hp[i] * x[r];
+  } else {
+    for (long i = 0; i < taps; ++i) {
+      long j = k + i - half;
+      j = j < 0 ? 0 : (j >= N ? N - 1 : j);
+      const double* x = X.data() + 6 * j;
+      for (int r = 0; r < 6; ++r) acc[r] += hp[i] * x[r];
     }
-    return Vec6(acc);
   }
-
- private:
-  const std::vector<double>& h_;
-  long taps_;
-  std::vector<double> buf_;
-  long slot_ = 0;
-};
-
-// Samples of one region under construction (columns appended).
-struct RegionSamples {
-  long k0 = -1;           // first control sample of the region
-  long next = -1;         // next control sample to record (k0 + i D)
-  bool closed = false;    // the region's label has ended
-  std::vector<double> t, e, u;  // e, u: 6 per sample
-};
+  return Vec6(acc);
+}
 }  // namespace
 
 ScanResult simulate_scan(const Scenario& s, const ScanSimOptions& opt) {
@@ -279,33 +251,12 @@ ScanResult simulate_scan(const Scenario& s, const ScanSimOptions& opt) {
   const double cpm = s.plant.sensor_count_per_m;
   const double x0 = traj.at(0.0).position_m[0], y0 = traj.at(0.0).position_m[1];
   const Vec6 mass = s.plant.rigid_body_mass();
-  const int D = s.record_decimation();
-  const std::vector<double> h = decimation_filter(D);
-  const long half = static_cast<long>(h.size() / 2);
 
   ClosedLoop loop(s, opt.peak_filters);
   DisturbanceInterpolator dist(s.disturbances, s.control_rate_hz, s.seed);
-  // Record decimation on line: the full-rate error (and u) only in a ring of the filter's length;
-  // record sample kr (a region sample) is filtered once sample kr + half is in the ring.
-  FirRing ring_e(h), ring_u(h);
-  const int R = traj.regions();
-  std::vector<RegionSamples> reg(static_cast<std::size_t>(R + 1));
-  struct Pending {
-    long k;
-    int region;
-  };
-  std::vector<Pending> pending;  // FIFO of record samples waiting for their last tap
-  std::size_t pending_head = 0;
-  auto emit = [&](const Pending& p, long last) {
-    RegionSamples& rs = reg[static_cast<std::size_t>(p.region)];
-    rs.t.push_back(static_cast<double>(p.k) * Ts);
-    const Vec6 e = ring_e.filtered_at(p.k, last);
-    rs.e.insert(rs.e.end(), e.data(), e.data() + 6);
-    if (opt.record_control) {
-      const Vec6 u = ring_u.filtered_at(p.k, last);
-      rs.u.insert(rs.u.end(), u.data(), u.data() + 6);
-    }
-  };
+  Eigen::Matrix<double, 6, Eigen::Dynamic> E(6, N), U;
+  if (opt.record_control) U.resize(6, N);
+  std::vector<signed char> label(static_cast<std::size_t>(N));
 
   std::size_t cur = 0, cur_ahead = 0;
   auto position_at = [&](double t, double& x, double& y) {
@@ -316,7 +267,6 @@ ScanResult simulate_scan(const Scenario& s, const ScanSimOptions& opt) {
   ClosedLoop::Sample out;
   Vec6 ref = Vec6::Zero(), ff = Vec6::Zero();
   long next_progress = N / 10;
-  int prev_label = 0;
   for (long k = 0; k < N; ++k) {
     const double t = static_cast<double>(k) * Ts;
     const TrajectoryPoint p = traj.at(t, cur);
@@ -330,54 +280,55 @@ ScanResult simulate_scan(const Scenario& s, const ScanSimOptions& opt) {
     }
     const Vec6& d = dist.at(k, position_at);
     loop.step(ref, ff, d, out);
-    ring_e.push(out.error_count);
-    if (opt.record_control) ring_u.push(out.u);
-    const int label = p.region >= 1 && p.region <= R ? p.region : 0;  // other labels: not a region
-    if (label != prev_label) {
-      if (prev_label > 0) reg[static_cast<std::size_t>(prev_label)].closed = true;
-      if (label > 0) {
-        RegionSamples& rs = reg[static_cast<std::size_t>(label)];
-        if (rs.closed) throw std::logic_error("simulate_scan: region samples not contiguous");
-        rs.k0 = rs.next = k;
-      }
-      prev_label = label;
-    }
-    if (label > 0) {
-      RegionSamples& rs = reg[static_cast<std::size_t>(label)];
-      if (k == rs.next) {
-        pending.push_back({k, label});
-        rs.next += D;
-      }
-    }
-    while (pending_head < pending.size() && pending[pending_head].k + half == k) emit(pending[pending_head++], N - 1);
+    E.col(k) = out.error_count;
+    if (opt.record_control) U.col(k) = out.u;
+    label[static_cast<std::size_t>(k)] = static_cast<signed char>(p.region);
     if (opt.progress && k == next_progress) {
       std::fprintf(stderr, "stage_sim: scan %3ld %% (%.1f of %.1f s simulated)\n", 100 * (k + 1) / N, t,
                    traj.duration_s());
       next_progress += N / 10;
     }
   }
-  while (pending_head < pending.size()) emit(pending[pending_head++], N - 1);  // taps past the end: clamped
 
   ScanResult res;
   res.steps = N;
   res.simulated_s = static_cast<double>(N) * Ts;
+  const int D = s.record_decimation();
+  const std::vector<double> h = decimation_filter(D);
   double sumsq[6] = {0, 0, 0, 0, 0, 0};
   long pooled = 0;
-  for (int r = 1; r <= R; ++r) {
-    RegionSamples& rs = reg[static_cast<std::size_t>(r)];
-    if (rs.k0 < 0) throw std::logic_error("simulate_scan: region " + std::to_string(r) + " has no samples");
-    const long n = static_cast<long>(rs.t.size());
+  // First and last sample of each region (one pass over the labels).
+  std::vector<long> first(static_cast<std::size_t>(traj.regions() + 1), -1), last(first);
+  for (long k = 0; k < N; ++k) {
+    const int r = label[static_cast<std::size_t>(k)];
+    if (r <= 0 || r > traj.regions()) continue;
+    if (first[static_cast<std::size_t>(r)] < 0) first[static_cast<std::size_t>(r)] = k;
+    last[static_cast<std::size_t>(r)] = k;
+  }
+  for (int r = 1; r <= traj.regions(); ++r) {
+    const long k0 = first[static_cast<std::size_t>(r)], k1 = last[static_cast<std::size_t>(r)];
+    if (k0 < 0) throw std::logic_error("simulate_scan: region " + std::to_string(r) + " has no samples");
+    for (long k = k0; k <= k1; ++k)
+      if (label[static_cast<std::size_t>(k)] != r)
+        throw std::logic_error("simulate_scan: region samples not contiguous");
+    const long n = (k1 - k0) / D + 1;
     RegionRecord rr;
     rr.region = r;
     rr.sample_period_s = D * Ts;
-    rr.t_s = std::move(rs.t);
-    rr.error = Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic>>(rs.e.data(), 6, n);
-    for (long i = 0; i < n; ++i)
+    rr.t_s.resize(static_cast<std::size_t>(n));
+    rr.error.resize(6, n);
+    Eigen::Matrix<double, 6, Eigen::Dynamic> uc;
+    if (opt.record_control) uc.resize(6, n);
+    for (long i = 0; i < n; ++i) {
+      const long k = k0 + i * D;
+      rr.t_s[static_cast<std::size_t>(i)] = static_cast<double>(k) * Ts;
+      rr.error.col(i) = filtered_at(E, k, h);
+      if (opt.record_control) uc.col(i) = filtered_at(U, k, h);
       for (int a = 0; a < 6; ++a) sumsq[a] += rr.error(a, i) * rr.error(a, i);
+    }
     pooled += n;
     res.errors.regions.push_back(std::move(rr));
-    if (opt.record_control)
-      res.control.push_back(Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic>>(rs.u.data(), 6, n));
+    if (opt.record_control) res.control.push_back(std::move(uc));
   }
   for (int a = 0; a < 6; ++a) res.rms_count[a] = std::sqrt(sumsq[a] / static_cast<double>(pooled));
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_wall0).count();
