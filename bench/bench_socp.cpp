@@ -72,8 +72,8 @@ int main(int argc, char** argv) {
   if (export_dir.empty()) {
     std::printf("# solver=scantwin tol=%g; time_s = min over reps of Result::solve_time_s (wall, s), cpu_s = min\n"
                 "# process CPU time (std::clock) of one solve() call\n", tol);
-    std::printf("%-8s %7s %5s %9s %10s %5s %18s %10s %10s %10s %10s\n", "case", "N", "vars", "cones", "status",
-                "iter", "objective", "time_s", "pres", "gap", "cpu_s");
+    std::printf("%-8s %7s %5s %9s %10s %5s %18s %10s %10s %10s %10s %7s %7s\n", "case", "N", "vars", "cones",
+                "status", "iter", "objective", "time_s", "pres", "gap", "cpu_s", "solves", "refine");
   }
   for (const Case& c : cases) {
     const std::string name = "ccp_N" + std::to_string(c.N) + "_F" + std::to_string(c.filters);
@@ -99,9 +99,10 @@ int main(int argc, char** argv) {
         best = std::move(res);
       }
     }
-    std::printf("%-8s %7d %5d %9zu %10s %5d %18.12f %10.5f %10.2e %10.2e %10.5f\n", name.c_str(), c.N,
+    std::printf("%-8s %7d %5d %9zu %10s %5d %18.12f %10.5f %10.2e %10.2e %10.5f %7d %7d\n", name.c_str(), c.N,
                 P.num_variables(), P.soc_dims.size(), socp::to_string(best.status), best.iterations,
-                best.primal_objective, tmin, best.primal_residual, best.gap, cpumin);
+                best.primal_objective, tmin, best.primal_residual, best.gap, cpumin, best.linear_solves,
+                best.refinement_steps);
     std::fflush(stdout);
   }
   return 0;

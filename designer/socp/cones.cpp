@@ -1,5 +1,6 @@
 #include "designer/socp/cones.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -158,6 +159,153 @@ void apply_winv_block(const ConeLayout& K, const NtScaling& W, int soc, int row,
   apply_wbar(W.wbar.data() + (o - K.num_nonneg), q, W.inv_eta[soc], -1.0, W.inv_1pa[soc], u, u);
 }
 
+namespace {
+// Per-cone bodies of the fused kernels below, compiled for Q = 3 (the CCP shape, fully unrolled) and
+// for a run-time dimension (Q = 0). Max cone dimension handled on the stack: kStackDim, else scratch.
+constexpr int kStackDim = 8;
+
+template <int Q>
+inline void w2_block(const double* w, int qr, double eta, double inv_1pa, const double* dz, const double* rz,
+                     double* g, double* scratch, double& e) {
+  const int q = Q > 0 ? Q : qr;
+  double b[Q > 0 ? Q : kStackDim];
+  double* bp = (Q > 0 || q <= kStackDim) ? b : scratch;
+  apply_wbar(w, q, eta, 1.0, inv_1pa, dz, bp);
+  apply_wbar(w, q, eta, 1.0, inv_1pa, bp, bp);
+  for (int i = 0; i < q; ++i) {
+    g[i] = rz[i] - (-bp[i] + g[i]);
+    e = std::max(e, std::abs(g[i]));
+  }
+}
+
+template <int Q>
+inline void winv2_diff_block(const double* w, int qr, double inv_eta, double inv_1pa, const double* a,
+                             const double* b, double* out) {
+  const int q = Q > 0 ? Q : qr;
+  for (int i = 0; i < q; ++i) out[i] = a[i] - b[i];
+  apply_wbar(w, q, inv_eta, -1.0, inv_1pa, out, out);
+  apply_wbar(w, q, inv_eta, -1.0, inv_1pa, out, out);
+}
+
+template <int Q>
+inline void rhs_block(const double* w, int qr, double eta, double inv_1pa, const double* L, const double* R,
+                      const double* rz, double factor, double* U, double* qz, double* scratch) {
+  const int q = Q > 0 ? Q : qr;
+  const double rho = soc_residual(L, q);
+  double l1r1 = 0.0;
+  for (int i = 1; i < q; ++i) l1r1 += L[i] * R[i];
+  const double x0 = (L[0] * R[0] - l1r1) / rho;
+  U[0] = x0;
+  for (int i = 1; i < q; ++i) U[i] = (R[i] - x0 * L[i]) / L[0];
+  double b[Q > 0 ? Q : kStackDim];
+  double* bp = (Q > 0 || q <= kStackDim) ? b : scratch;
+  apply_wbar(w, q, eta, +1.0, inv_1pa, U, bp);
+  for (int i = 0; i < q; ++i) qz[i] = -factor * rz[i] - bp[i];
+}
+
+template <int Q>
+inline void dirs_block(const double* w, int qr, double eta, double inv_1pa, const double* u, const double* dz,
+                       double* dzs, double* dss, double* ds) {
+  const int q = Q > 0 ? Q : qr;
+  apply_wbar(w, q, eta, +1.0, inv_1pa, dz, dzs);
+  for (int i = 0; i < q; ++i) dss[i] = u[i] - dzs[i];
+  apply_wbar(w, q, eta, +1.0, inv_1pa, dss, ds);
+}
+
+int max_soc_dim(const ConeLayout& K) {
+  int most = 0;
+  for (int q : K.soc_dims) most = std::max(most, q);
+  return most;
+}
+}  // namespace
+
+double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& dz, const Eigen::VectorXd& rz,
+                      Eigen::VectorXd& gdx_res) {
+  const int l = K.num_nonneg;
+  double e = 0.0;
+  double* g = gdx_res.data();
+  for (int i = 0; i < l; ++i) {
+    const double w2 = dz[i] * W.orth_w[i] * W.orth_w[i];
+    g[i] = rz[i] - (-w2 + g[i]);
+    e = std::max(e, std::abs(g[i]));
+  }
+  std::vector<double> scratch;
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int o = K.soc_offsets[j], q = K.soc_dims[j];
+    const double* w = W.wbar.data() + (o - l);
+    if (q == 3) {
+      w2_block<3>(w, 3, W.eta[j], W.inv_1pa[j], dz.data() + o, rz.data() + o, g + o, nullptr, e);
+    } else {
+      if (q > kStackDim && scratch.empty()) scratch.resize(max_soc_dim(K));
+      w2_block<0>(w, q, W.eta[j], W.inv_1pa[j], dz.data() + o, rz.data() + o, g + o, scratch.data(), e);
+    }
+  }
+  return std::isfinite(e) ? e : kInf;
+}
+
+void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                      Eigen::VectorXd& out) {
+  out.resize(K.num_rows);
+  const int l = K.num_nonneg;
+  for (int i = 0; i < l; ++i) out[i] = (a[i] - b[i]) / (W.orth_w[i] * W.orth_w[i]);
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int o = K.soc_offsets[j], q = K.soc_dims[j];
+    const double* w = W.wbar.data() + (o - l);
+    if (q == 3)
+      winv2_diff_block<3>(w, 3, W.inv_eta[j], W.inv_1pa[j], a.data() + o, b.data() + o, out.data() + o);
+    else
+      winv2_diff_block<0>(w, q, W.inv_eta[j], W.inv_1pa[j], a.data() + o, b.data() + o, out.data() + o);
+  }
+}
+
+void newton_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rc, const Eigen::VectorXd& rz,
+                  double factor, Eigen::VectorXd& u, Eigen::VectorXd& qz) {
+  u.resize(K.num_rows);
+  qz.resize(K.num_rows);
+  const int l = K.num_nonneg;
+  const Eigen::VectorXd& lam = W.lambda;
+  for (int i = 0; i < l; ++i) {
+    u[i] = rc[i] / lam[i];
+    qz[i] = -factor * rz[i] - W.orth_w[i] * u[i];
+  }
+  std::vector<double> scratch;
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int q = K.soc_dims[j], o = K.soc_offsets[j];
+    const double* w = W.wbar.data() + (o - l);
+    if (q == 3) {
+      rhs_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, rc.data() + o, rz.data() + o, factor,
+                   u.data() + o, qz.data() + o, nullptr);
+    } else {
+      if (q > kStackDim && scratch.empty()) scratch.resize(max_soc_dim(K));
+      rhs_block<0>(w, q, W.eta[j], W.inv_1pa[j], lam.data() + o, rc.data() + o, rz.data() + o, factor,
+                   u.data() + o, qz.data() + o, scratch.data());
+    }
+  }
+}
+
+void scaled_directions(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, const Eigen::VectorXd& dz,
+                       Eigen::VectorXd& dzs, Eigen::VectorXd& dss, Eigen::VectorXd& ds) {
+  dzs.resize(K.num_rows);
+  dss.resize(K.num_rows);
+  ds.resize(K.num_rows);
+  const int l = K.num_nonneg;
+  for (int i = 0; i < l; ++i) {
+    dzs[i] = W.orth_w[i] * dz[i];
+    dss[i] = u[i] - dzs[i];
+    ds[i] = W.orth_w[i] * dss[i];
+  }
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int o = K.soc_offsets[j], q = K.soc_dims[j];
+    const double* w = W.wbar.data() + (o - l);
+    if (q == 3)
+      dirs_block<3>(w, 3, W.eta[j], W.inv_1pa[j], u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o,
+                    ds.data() + o);
+    else
+      dirs_block<0>(w, q, W.eta[j], W.inv_1pa[j], u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o,
+                    ds.data() + o);
+  }
+}
+
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
   out.resize(K.num_rows);
   for (int i = 0; i < K.num_nonneg; ++i) out[i] = u[i] * v[i];
@@ -204,7 +352,9 @@ double min_cone_margin(const ConeLayout& K, const Eigen::VectorXd& u) {
   return m;
 }
 
-double soc_max_step(const double* u, const double* d, int q) {
+namespace {
+// soc_max_step with c = soc_residual(u, q) given (shared when several directions are tested from u).
+inline double soc_max_step_c(const double* u, const double* d, int q, double c) {
   // f(t) = (u0 + t d0)^2 - ||u1 + t d1||^2 = a t^2 + 2 b t + c, c > 0; first positive root, and also
   // the linear condition u0 + t d0 >= 0 (covers q = 1 and the pass through the apex).
   double a = d[0] * d[0], b = u[0] * d[0];
@@ -212,7 +362,6 @@ double soc_max_step(const double* u, const double* d, int q) {
     a -= d[i] * d[i];
     b -= u[i] * d[i];
   }
-  const double c = soc_residual(u, q);
   double t = kInf;
   if (d[0] < 0.0) t = -u[0] / d[0];
   if (q == 1) return t;
@@ -231,6 +380,11 @@ double soc_max_step(const double* u, const double* d, int q) {
     if (r > 0.0) t = std::min(t, r);
   return t;
 }
+}  // namespace
+
+double soc_max_step(const double* u, const double* d, int q) {
+  return soc_max_step_c(u, d, q, soc_residual(u, q));
+}
 
 double max_step(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& d) {
   double t = kInf;
@@ -245,6 +399,29 @@ double max_step(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::Vect
 
 bool in_cone(const ConeLayout& K, const Eigen::VectorXd& u, double tol) {
   return min_cone_margin(K, u) >= -tol;
+}
+
+double max_step_pair(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& d1,
+                     const Eigen::VectorXd& d2) {
+  double t1 = kInf, t2 = kInf;
+  for (int i = 0; i < K.num_nonneg; ++i) {
+    if (d1[i] < 0.0) t1 = std::min(t1, -u[i] / d1[i]);
+    if (d2[i] < 0.0) t2 = std::min(t2, -u[i] / d2[i]);
+  }
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int o = K.soc_offsets[j], q = K.soc_dims[j];
+    const double* up = u.data() + o;
+    if (q == 3) {
+      const double cu = soc_residual(up, 3);
+      t1 = std::min(t1, soc_max_step_c(up, d1.data() + o, 3, cu));
+      t2 = std::min(t2, soc_max_step_c(up, d2.data() + o, 3, cu));
+    } else {
+      const double cu = soc_residual(up, q);
+      t1 = std::min(t1, soc_max_step_c(up, d1.data() + o, q, cu));
+      t2 = std::min(t2, soc_max_step_c(up, d2.data() + o, q, cu));
+    }
+  }
+  return std::min(t1, t2);
 }
 
 }  // namespace scantwin::socp

@@ -50,6 +50,25 @@ void apply_winv2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd&
 // is addressed with soc = -1 and row = i. Used by the normal-equation assembly.
 void apply_winv_block(const ConeLayout& K, const NtScaling& W, int soc, int row, double* u);
 
+// Fused per-cone kernels of the iteration (one pass over the cone data instead of several; the
+// arithmetic per element is the same as the composition of the functions above).
+// gdx_res holds G dx on entry and rz - (G dx - W^2 dz) on exit (the z block of the unreduced KKT
+// residual, kkt.h); returns its inf-norm (+inf if not finite).
+double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& dz, const Eigen::VectorXd& rz,
+                      Eigen::VectorXd& gdx_res);
+// out = W^{-2} (a - b) (out may not alias a or b).
+void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                      Eigen::VectorXd& out);
+// u = lambda \ rc, qz = -factor * rz - W u (Newton right-hand side, z block).
+void newton_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rc, const Eigen::VectorXd& rz,
+                  double factor, Eigen::VectorXd& u, Eigen::VectorXd& qz);
+// dzs = W dz, dss = u - dzs, ds = W dss.
+void scaled_directions(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, const Eigen::VectorXd& dz,
+                       Eigen::VectorXd& dzs, Eigen::VectorXd& dss, Eigen::VectorXd& ds);
+// min(max_step(K, u, d1), max_step(K, u, d2)) in one pass.
+double max_step_pair(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& d1,
+                     const Eigen::VectorXd& d2);
+
 // Jordan product u o v: orthant elementwise, SOC (u'v, u0 v1 + v0 u1).
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);
 // Jordan division: out solves lambda o out = r (lambda strictly inside K).

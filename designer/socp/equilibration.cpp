@@ -59,6 +59,8 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
   S.b = S.EA.cwiseProduct(P.b);
   S.h = S.EG.cwiseProduct(P.h);
   S.c = S.D.cwiseProduct(P.c);
+  S.Gr = S.G;
+  S.Gr.makeCompressed();
   return S;
 }
 

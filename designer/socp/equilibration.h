@@ -14,10 +14,28 @@ namespace scantwin::socp {
 
 struct ScaledProblem {
   Eigen::SparseMatrix<double> A, G;  // scaled, column-major
+  // Row-major copy of the scaled G: G x is a per-row gather (no zero fill + scatter over m rows).
+  Eigen::SparseMatrix<double, Eigen::RowMajor> Gr;
   Eigen::VectorXd b, h, c;
   Eigen::VectorXd D, EA, EG;         // scale vectors (all ones if not equilibrated)
   ConeLayout cones;
 };
+
+// out = G x through the row-major copy (one write per row, no zero fill + scatter).
+inline void multiply_g(const ScaledProblem& P, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+  const auto& Gr = P.Gr;
+  out.resize(Gr.rows());
+  const auto* op = Gr.outerIndexPtr();
+  const auto* ip = Gr.innerIndexPtr();
+  const double* vp = Gr.valuePtr();
+  const double* xp = x.data();
+  double* o = out.data();
+  for (Eigen::Index i = 0; i < Gr.rows(); ++i) {
+    double acc = 0.0;
+    for (auto k = op[i]; k < op[i + 1]; ++k) acc += vp[k] * xp[ip[k]];
+    o[i] = acc;
+  }
+}
 
 // iterations = 0 gives the identity scaling. Scale factors are clamped to [1e-4, 1e4] per pass (ECOS).
 ScaledProblem equilibrate(const Problem& problem, int iterations);

@@ -1,6 +1,8 @@
 #include "designer/socp/kkt.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace scantwin::socp {
@@ -17,19 +19,22 @@ void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::Vecto
   oy.noalias() = P.A * dx;
   apply_w2(P.cones, W, dz, oz);
   oz = -oz;
-  oz.noalias() += P.G * dx;
+  oz.noalias() += P.Gr * dx;
 }
 
 double KktSystem::residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
                            const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const Eigen::VectorXd& dz,
                            Eigen::VectorXd& ex, Eigen::VectorXd& ey, Eigen::VectorXd& ez) const {
-  kkt_multiply(P_, *W_, dx, dy, dz, ex, ey, ez);
+  // [rx; ry; rz] - K [dx; dy; dz] (kkt_multiply), the z block fused with W^2 and its norm in one pass.
+  ex.noalias() = P_.G.transpose() * dz;
+  if (P_.A.rows() > 0) ex.noalias() += P_.A.transpose() * dy;
+  ey.noalias() = P_.A * dx;
+  multiply_g(P_, dx, ez);
+  double e = ez.size() ? kkt_z_residual(P_.cones, *W_, dz, rz, ez) : 0.0;
   ex = rx - ex;
-  ey = ry - ey;
-  ez = rz - ez;  // elementwise, no temporaries
-  double e = ex.lpNorm<Eigen::Infinity>();
+  ey = ry - ey;  // elementwise, no temporaries
+  e = std::max(e, ex.lpNorm<Eigen::Infinity>());
   if (ey.size()) e = std::max(e, ey.lpNorm<Eigen::Infinity>());
-  if (ez.size()) e = std::max(e, ez.lpNorm<Eigen::Infinity>());
   return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
 }
 

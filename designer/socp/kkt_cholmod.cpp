@@ -86,24 +86,24 @@ class CholmodNormalBackend final : public KktBackend {
     if (W_ == nullptr) throw std::logic_error("CholmodNormalBackend::solve_once before factor");
     cholmod_common* c = common_.get();
     apply_winv2(P_.cones, *W_, rz, tmp_);
-    std::unique_ptr<cholmod_dense, CholmodDenseDeleter> B(
-        cholmod_l_allocate_dense(n_ + p_, 1, n_ + p_, CHOLMOD_REAL, c), CholmodDenseDeleter{c});
-    if (!B) return false;
-    double* bx = static_cast<double*>(B->x);
+    if (!B_) {  // right-hand side buffer, allocated once
+      B_.reset(cholmod_l_allocate_dense(n_ + p_, 1, n_ + p_, CHOLMOD_REAL, c));
+      if (!B_) return false;
+    }
+    double* bx = static_cast<double*>(B_->x);
     Eigen::Map<Eigen::VectorXd> bmap(bx, n_);
     bmap = rx;
     bmap.noalias() += P_.G.transpose() * tmp_;
     if (p_ > 0) Eigen::Map<Eigen::VectorXd>(bx + n_, p_) = ry;
-    std::unique_ptr<cholmod_dense, CholmodDenseDeleter> X(cholmod_l_solve(CHOLMOD_A, L_.get(), B.get(), c),
+    std::unique_ptr<cholmod_dense, CholmodDenseDeleter> X(cholmod_l_solve(CHOLMOD_A, L_.get(), B_.get(), c),
                                                           CholmodDenseDeleter{c});
     if (!X) return false;
     const double* xx = static_cast<const double*>(X->x);
     dx = Eigen::Map<const Eigen::VectorXd>(xx, n_);
     dy = Eigen::Map<const Eigen::VectorXd>(xx + n_, p_);
     // dz = W^{-2} (G dx - rz): subtract first (G dx ~ rz on active cones), then scale.
-    gdx_.noalias() = P_.G * dx;
-    gdx_ -= rz;
-    apply_winv2(P_.cones, *W_, gdx_, dz);
+    multiply_g(P_, dx, gdx_);
+    apply_winv2_diff(P_.cones, *W_, gdx_, rz, dz);  // one fused pass
     return dx.allFinite() && dy.allFinite() && dz.allFinite();
   }
 
@@ -201,6 +201,7 @@ class CholmodNormalBackend final : public KktBackend {
   CholmodCommon common_;  // declared before the objects it frees (destroyed after them)
   std::unique_ptr<cholmod_sparse, CholmodSparseDeleter> K_{nullptr, CholmodSparseDeleter{nullptr}};
   std::unique_ptr<cholmod_factor, CholmodFactorDeleter> L_{nullptr, CholmodFactorDeleter{common_.get()}};
+  std::unique_ptr<cholmod_dense, CholmodDenseDeleter> B_{nullptr, CholmodDenseDeleter{common_.get()}};
 };
 
 }  // namespace

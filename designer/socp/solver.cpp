@@ -132,7 +132,7 @@ Result solve(const Problem& problem, const Settings& settings) {
   double best_merit = kInf;
   HsdeResiduals r;
   IterateMetrics met;
-  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u, rc, lam2, tmp;
+  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u, rc, lam2;
   Dir aff, cmb;  // predictor and corrector directions (buffers reused across iterations)
 
   if (settings.verbose)
@@ -181,25 +181,21 @@ Result solve(const Problem& problem, const Settings& settings) {
 
     // One Newton direction for complementarity rhs (rc, rtk) and residual factor (1 - sigma).
     auto direction = [&](const Eigen::VectorXd& rcv, double rtk, double factor, Dir& d) -> bool {
-      jordan_division(K, lam, rcv, u);  // u = lambda \ rc
-      apply_w(K, W, u, tmp);
+      newton_rhs_z(K, W, rcv, r.rz, factor, u, qz);  // u = lambda \ rc, qz = -factor rz - W u
       qx = -factor * r.rx;
       qy = -factor * r.ry;
-      qz = -factor * r.rz - tmp;
       if (!kkt.solve(qx, qy, qz, x2, y2, z2)) return false;
       const double qt = -factor * r.rt;
       d.dtau = (qt - rtk / tau - P.c.dot(x2) - P.b.dot(y2) - P.h.dot(z2)) / den;
       d.dx = x2 + d.dtau * x1;
       d.dy = y2 + d.dtau * y1;
       d.dz = z2 + d.dtau * z1;  // (same-size assignments: no reallocation)
-      apply_w(K, W, d.dz, d.dzs);
-      d.dss = u - d.dzs;
-      apply_w(K, W, d.dss, d.ds);
+      scaled_directions(K, W, u, d.dz, d.dzs, d.dss, d.ds);  // dzs = W dz, dss = u - dzs, ds = W dss
       d.dkappa = (rtk - kappa * d.dtau) / tau;
       return std::isfinite(d.dtau) && std::isfinite(d.dkappa);
     };
     auto step_length = [&](const Dir& d) {
-      double a = std::min(max_step(K, lam, d.dss), max_step(K, lam, d.dzs));
+      double a = max_step_pair(K, lam, d.dss, d.dzs);
       if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);
       if (d.dkappa < 0.0) a = std::min(a, -kappa / d.dkappa);
       return a;

@@ -27,7 +27,7 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
   if (P.A.rows() > 0) r.rx += P.A.transpose() * y;
   r.ry = P.A * x - tau * P.b;
   r.rz.resize(s.size());
-  r.rz.noalias() = P.G * x;
+  multiply_g(P, x, r.rz);
   r.rz += s - tau * P.h;
   r.rt = kappa + P.c.dot(x) + P.b.dot(y) + P.h.dot(z);
 }
