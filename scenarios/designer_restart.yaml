@@ -10,7 +10,9 @@ name: "designer_restart"
 seed: 20240613
 control_rate_hz: 10000.0
 expect:
-  run: {scans: 6, after_filter: 4, timeout_s: 240, inject: designer_sigkill}
+  # speed 10 (5.7 s per scan): the restarted designer must rejoin (DDS discovery, late-joining FRF)
+  # while the twin is still scanning; at max speed the run could end first on a loaded machine.
+  run: {scans: 6, after_filter: 4, timeout_s: 240, speed: "10", inject: designer_sigkill}
   feasible: true
   filter_applied: true
   filter_hz: {value: 6.54, tolerance: 0.03}
