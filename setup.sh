@@ -17,7 +17,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   iproute2 procps
-  chromium fonts-dejavu-core libpng-dev
+  chromium fonts-dejavu-core libpng-dev libtinyxml2-dev
 )
 
 log() { printf '[setup] %s\n' "$*"; }
