@@ -1,4 +1,5 @@
 #include "monitor/regress.h"
+#include "monitor/process.h"
 
 #include <CLI/CLI.hpp>
 #include <fcntl.h>
@@ -50,15 +51,6 @@ std::string read_text(const fs::path& p) {
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
-}
-
-std::string utc_stamp() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
-  return buf;
 }
 
 std::string scenario_stem(const std::string& file) { return fs::path(file).stem().string(); }
@@ -394,28 +386,6 @@ ScenarioOutcome run_child(const std::string& file, int domain, const fs::path& r
 
 // ---- the parent ---------------------------------------------------------------------------
 
-pid_t spawn_child(const std::vector<std::string>& args, const fs::path& log) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  posix_spawnattr_t at;
-  posix_spawnattr_init(&at);
-  sigset_t none;
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&at, &none);
-  posix_spawnattr_setflags(&at, POSIX_SPAWN_SETSIGMASK);
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0].c_str(), &fa, &at, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  posix_spawnattr_destroy(&at);
-  if (rc != 0) throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(rc));
-  return pid;
-}
-
 std::string self_exe() {
   std::error_code ec;
   const auto p = fs::read_symlink("/proc/self/exe", ec);
@@ -543,7 +513,7 @@ int regress_main(int argc, char** argv, const LauncherOptions& exes) {
       outcomes[i].file = files[i];
       outcomes[i].run_dir = run.string();
       try {
-        running.push_back({i, spawn_child(args, run / "regress.log"), Clock::now()});
+        running.push_back({i, spawn_logged(args, run / "regress.log"), Clock::now()});
         std::printf("  started %s (domain %d)\n", outcomes[i].name.c_str(), base + static_cast<int>(i));
       } catch (const std::exception& e) {
         outcomes[i].error = e.what();
