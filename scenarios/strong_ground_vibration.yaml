@@ -23,7 +23,9 @@ disturbances:
         damping: 0.03  # zeta
         force_rms_N: 0.1  # N (paper_x_axis: 0.03)
 expect:
-  run: {scans: 3, after_filter: 1, timeout_s: 240}
+  # Same disturbance realization in every scan: before/after then differ only by the filter. With a new
+  # realization per scan, y (ratio bound 1.05) scattered by +-7 % with which scans fell before/after.
+  run: {scans: 3, after_filter: 1, timeout_s: 240, repeat_disturbance: true}
   feasible: true
   filter_applied: true
   filter_hz: {value: 6.54, tolerance: 0.03}
