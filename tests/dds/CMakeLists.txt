@@ -12,7 +12,11 @@ target_compile_definitions(test_dds PRIVATE
   SCANTWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SCANTWIN_BINARY_DIR="${PROJECT_BINARY_DIR}"
   SCANTWIN_DDS_PEER="$<TARGET_FILE:dds_test_peer>")
-gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds" TIMEOUT 300)
+# RESOURCE_LOCK: tests that open DDS participants never run at the same time as each other or the
+# scenario suite. Their domain ids are hashed (100..199) and the suite picks its own; two runs that
+# met on one domain saw each other's samples (a late-joiner test got a scenario's filter set, and a
+# scenario's twin rejected a test peer's set).
+gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds" TIMEOUT 300 RESOURCE_LOCK scantwin_dds_domains)
 
 # ---- the distributed twin's processes (stage 2 of issue 4) ---------------------------------
 # The real `stage_sim` / `designer` programs once their main.cpp dispatch `serve`; until then

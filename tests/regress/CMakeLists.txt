@@ -16,4 +16,4 @@ gtest_discover_tests(test_regress DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "regres
 add_test(NAME scenario_suite
          COMMAND twin regress ${PROJECT_SOURCE_DIR}/scenarios --jobs 2
                  --junit ${CMAKE_CURRENT_BINARY_DIR}/scenarios.junit.xml --out ${CMAKE_CURRENT_BINARY_DIR}/runs)
-set_tests_properties(scenario_suite PROPERTIES LABELS "scenario" TIMEOUT 900)
+set_tests_properties(scenario_suite PROPERTIES LABELS "scenario" TIMEOUT 900 RESOURCE_LOCK scantwin_dds_domains)
