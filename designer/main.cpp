@@ -5,6 +5,7 @@
 //                   [--export-cbf DIR] [--report brief|full|none] --out filter.json
 //   designer solve-cbf FILE [--json]
 //   designer serve ...            (DDS process; designer/serve_command.h, when present)
+//   designer request ...          (ask a running `designer serve` to design again; request_command.h)
 //
 // Exit status: 0 designed (or SOCP solved), 2 bad file or flag (one line on stderr naming the file, line
 // and problem; no output file), 3 no feasible filter (filter.json written with feasible=false, reason on
@@ -23,6 +24,7 @@
 #include "designer/version.h"
 #if __has_include("designer/serve_command.h")
 #include "designer/serve_command.h"  // `designer serve` (DDS process, issue 4), owned by the DDS helper
+#include "designer/request_command.h"  // `designer request`
 #define SCANTWIN_DESIGNER_HAS_SERVE 1
 #endif
 #include "twin/io/data_files.h"
@@ -133,6 +135,7 @@ int main(int argc, char** argv) {
 #ifdef SCANTWIN_DESIGNER_HAS_SERVE
     // `designer serve ...` has its own flags (serve_command.h); argv[0] becomes "serve".
     if (argc >= 2 && std::string(argv[1]) == "serve") return sd::run_designer_serve(argc - 1, argv + 1);
+    if (argc >= 2 && std::string(argv[1]) == "request") return sd::run_designer_request(argc - 1, argv + 1);
 #endif
     // `designer report ...` has its own flags (monitor/report/report.h).
     if (argc >= 2 && std::string(argv[1]) == "report") return scantwin::report::run_report_command(argc - 1, argv + 1);
@@ -171,6 +174,10 @@ int main(int argc, char** argv) {
     solve->add_option("FILE", cbf_file, "problem in Conic Benchmark Format (CBF v3)")->required();
     solve->add_flag("--json", cbf_json, "print the result as JSON");
 
+#ifdef SCANTWIN_DESIGNER_HAS_SERVE
+    app.add_subcommand("serve", "the designer as a DDS process (designer serve --help)");
+    app.add_subcommand("request", "ask a running `designer serve` to design again now (designer request --help)");
+#endif
     app.add_subcommand("report", "HTML report of a design: sensitivity, Nyquist, errors, spectra, RMS (designer report --help)");
 
     try {

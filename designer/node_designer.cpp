@@ -1,21 +1,33 @@
 #include "designer/node_designer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
+#include "designer/peak.h"
 #include "designer/prediction.h"
+#include "designer/spectra.h"
 
 namespace scantwin::designer {
 
 using Clock = std::chrono::steady_clock;
+
+namespace {
+// Cap of the filter-removal map (Eq29Predictor::transform), 10 = 20 dB: a broad running filter
+// (rho = 1 lifts the loop gain by ~13 dB at 0.8 omega) is still undone where a new line may sit,
+// while its narrow core (up to rho / eta, 50-70 dB) keeps the measured error.
+constexpr double kRemovalMaxGain = 10.0;
+}  // namespace
 
 void DesignerNodeOptions::validate() const {
   if (axes.empty()) throw std::invalid_argument("--axis: at least one axis to design");
   for (int a : axes)
     if (a < 0 || a >= kNumAxes) throw std::invalid_argument("--axis: axis index out of range");
   if (!(redesign_threshold > 0.0)) throw std::invalid_argument("--redesign-threshold must be > 0");
+  if (!(redesign_peak_shift > 0.0)) throw std::invalid_argument("--redesign-peak-shift must be > 0");
+  if (!(redesign_line_factor > 1.0)) throw std::invalid_argument("--redesign-line-factor must be > 1");
   if (max_designs < 0) throw std::invalid_argument("--max-designs must be >= 0");
   design.validate();
 }
@@ -26,6 +38,7 @@ DesignerNode::DesignerNode(net::Bus& bus, DesignerNodeOptions options)
   frf_reader_ = bus_.create_frf_reader();
   errors_ = bus_.create_error_reader();
   filters_in_ = bus_.create_filter_reader();
+  requests_ = bus_.create_design_request_reader();
   filters_out_ = bus_.create_filter_writer();
 }
 
@@ -45,6 +58,12 @@ bool DesignerNode::step(std::chrono::milliseconds wait) {
       controller_ = net::controller_from_message(f);
       frf_id_ = f.frf_id;
       have_frf_ = true;
+      detect_hz_.clear();
+      for (double fk : plant_.freq_hz) {
+        const bool in = o_.design.peak_band_hz ? (fk >= (*o_.design.peak_band_hz)[0] && fk <= (*o_.design.peak_band_hz)[1])
+                                               : fk <= 100.0;
+        if (in) detect_hz_.push_back(fk);
+      }
       status(net::StatusEvent::info, "received FRF " + std::to_string(f.frf_id) + " ('" + f.source + "', " +
                                          std::to_string(f.freq_hz.size()) + " points, " +
                                          (f.measured ? "measured" : "analytic") + ")");
@@ -53,9 +72,15 @@ bool DesignerNode::step(std::chrono::milliseconds wait) {
     }
   }
   net::FilterSetMsg fs;
-  while (filters_in_->take(fs)) {  // our own (or a predecessor's) sets: continue the numbering
+  while (filters_in_->take(fs)) {  // ours, a predecessor's (continue the numbering) or another's
     any = true;
     if (fs.design_id > last_design_id_) last_design_id_ = fs.design_id;
+    sets_[fs.design_id] = fs;
+  }
+  net::DesignRequestMsg rq;
+  while (requests_->take(rq) && !stop_.load()) {
+    any = true;
+    on_request(rq);
   }
   net::ErrorChunkMsg c;
   while (errors_->take(c) && !stop_.load()) {
@@ -75,18 +100,170 @@ int DesignerNode::run() {
   return 0;
 }
 
+std::optional<ScanRecord> DesignerNode::unfiltered_equivalent(const net::CompletedScan& scan) {
+  if (scan.design_id == 0) return scan.record;
+  const auto it = sets_.find(scan.design_id);
+  if (it == sets_.end()) {
+    status(net::StatusEvent::info,
+           "scan " + std::to_string(scan.scan_id) + " ran with filter set " + std::to_string(scan.design_id) +
+               ", which this designer has not received: not used",
+           scan.scan_id, scan.design_id);
+    return std::nullopt;
+  }
+  Eq29Predictor::FilterBank active;
+  for (int a = 0; a < kNumAxes; ++a) active[static_cast<std::size_t>(a)] = it->second.axes[a].filters;
+  try {
+    Eq29Predictor map(plant_, controller_);
+    return map.transform(scan.record, active, Eq29Predictor::FilterBank{}, kRemovalMaxGain);
+  } catch (const std::invalid_argument& e) {
+    status(net::StatusEvent::info,
+           "scan " + std::to_string(scan.scan_id) + ": cannot remove filter set " + std::to_string(scan.design_id) +
+               " from its errors: " + e.what(),
+           scan.scan_id, scan.design_id);
+    return std::nullopt;
+  }
+}
+
+DesignerNode::Reference DesignerNode::reference_of(const ScanRecord& record) const {
+  const int axis = o_.axes.front();
+  Reference r;
+  r.rms = pooled_rms(record)[axis];
+  const std::vector<Vec6> amp = average_amplitude(region_spectra_at(record, plant_.freq_hz));
+  const PeakEstimate p = find_peak(plant_.freq_hz, amp, axis, o_.design.peak_band_hz);
+  r.peak_hz = p.f_hz;
+  r.peak_index = p.index;
+  for (const auto& a : amp) r.amp.push_back(a(axis));
+  return r;
+}
+
+std::vector<double> DesignerNode::axis_amplitude(const ScanRecord& record) const {
+  std::vector<double> out;
+  if (detect_hz_.empty()) return out;
+  const std::vector<Vec6> amp = average_amplitude(region_spectra_at(record, detect_hz_));
+  out.reserve(amp.size());
+  for (const auto& a : amp) out.push_back(a(o_.axes.front()));
+  return out;
+}
+
+void DesignerNode::on_request(const net::DesignRequestMsg& rq) {
+  const std::string id = "request " + std::to_string(rq.request_id) + " from '" + rq.requester + "'";
+  if (rq.axis < -1 || rq.axis >= kNumAxes || !std::isfinite(rq.omega_rad_s) || rq.omega_rad_s < 0.0) {
+    status(net::StatusEvent::design_failed,
+           id + " ignored: axis must be -1..5 and omega_rad_s >= 0 (got axis " + std::to_string(rq.axis) + ")");
+    return;
+  }
+  if (have_frf_ && last_scan_) {
+    if (auto e0 = unfiltered_equivalent(*last_scan_)) {
+      design_from(*last_scan_, *e0, id + (rq.reason.empty() ? "" : " (" + rq.reason + ")"), &rq);
+      return;
+    }
+  }
+  pending_requests_.push_back(rq);
+  status(net::StatusEvent::info, id + " queued: designing from the next complete scan");
+}
+
 void DesignerNode::on_scan(const net::CompletedScan& scan) {
-  if (scan.design_id != 0) return;  // filtered data: not the design condition of errors.csv
+  last_scan_ = scan;
   if (!have_frf_) {
     status(net::StatusEvent::info, "scan " + std::to_string(scan.scan_id) + " complete but no FRF yet", scan.scan_id);
     return;
   }
-  if (o_.max_designs > 0 && static_cast<int>(designs_.size()) >= o_.max_designs) return;
-  const Vec6 rms = pooled_rms(scan.record);
-  const double r = rms[o_.axes.front()];
-  if (designed_rms_ && std::abs(r - *designed_rms_) <= o_.redesign_threshold * *designed_rms_) return;
+  if (!pending_requests_.empty()) {
+    const std::optional<ScanRecord> e0 = unfiltered_equivalent(scan);
+    if (!e0) return;
+    const std::vector<net::DesignRequestMsg> todo = std::move(pending_requests_);
+    pending_requests_.clear();
+    for (const auto& rq : todo)
+      design_from(scan, *e0,
+                  "request " + std::to_string(rq.request_id) + " from '" + rq.requester + "'" +
+                      (rq.reason.empty() ? "" : " (" + rq.reason + ")"),
+                  &rq);
+    return;
+  }
+  if (o_.max_designs > 0 && automatic_designs_ >= o_.max_designs) return;
+  if (last_published_ && scan.design_id != *last_published_) return;  // the twin has not applied our newest set yet
+  const int axis = o_.axes.front();
+  char why[320];
+  if (scan.design_id == 0) {
+    Reference now;
+    try {
+      now = reference_of(scan.record);
+    } catch (const std::invalid_argument& e) {
+      status(net::StatusEvent::info, "scan " + std::to_string(scan.scan_id) + " not usable: " + e.what(), scan.scan_id);
+      return;
+    }
+    if (!reference_) {
+      std::snprintf(why, sizeof why, "first complete scan without a filter");
+    } else if (std::abs(now.rms - reference_->rms) > o_.redesign_threshold * reference_->rms) {
+      std::snprintf(why, sizeof why, "RMS %s changed %.4g -> %.4g count (> %.0f %%)", axis_name(axis).c_str(),
+                    reference_->rms, now.rms, 100.0 * o_.redesign_threshold);
+    } else if (std::abs(now.peak_hz - reference_->peak_hz) > o_.redesign_peak_shift * reference_->peak_hz &&
+               reference_->peak_index < now.amp.size() &&
+               now.amp[reference_->peak_index] < 0.5 * reference_->amp[reference_->peak_index]) {
+      std::snprintf(why, sizeof why, "error peak %s moved %.4g -> %.4g Hz (> %.0f %%; the old one fell %.4g -> %.4g count)",
+                    axis_name(axis).c_str(), reference_->peak_hz, now.peak_hz, 100.0 * o_.redesign_peak_shift,
+                    reference_->amp[reference_->peak_index], now.amp[reference_->peak_index]);
+    } else {
+      return;
+    }
+    ++automatic_designs_;
+    design_from(scan, scan.record, why, nullptr);
+    return;
+  }
+  const double measured = pooled_rms(scan.record)[axis];
+  const std::vector<double> amp = axis_amplitude(scan.record);
+  const auto it = expected_.find(scan.design_id);
+  if (it == expected_.end()) {  // not ours (e.g. a predecessor's): keep it, watch from here
+    expected_[scan.design_id] = Expected{measured, amp};
+    std::snprintf(why, sizeof why, "adopted the running filter set %u: expecting RMS %s %.4g count (scan %u)",
+                  scan.design_id, axis_name(axis).c_str(), measured, scan.scan_id);
+    status(net::StatusEvent::info, why, scan.scan_id, scan.design_id);
+    return;
+  }
+  const Expected& ex = it->second;
+  // A line: measured amplitude well above the prediction's local envelope (max over +-5 % in
+  // frequency: the prediction comes from another scan, and a random spectrum fluctuates point by
+  // point), among the dominant ones, and significant: a sine of that amplitude carries at least
+  // 25 % of the measured RMS.
+  std::size_t line = amp.size();
+  double worst = 0.0, amax = 0.0;
+  for (double a : amp) amax = std::max(amax, a);
+  if (ex.amp.size() == amp.size())
+    for (std::size_t k = 0, lo = 0, hi = 0; k < amp.size(); ++k) {
+      while (detect_hz_[lo] < detect_hz_[k] / 1.05) ++lo;
+      while (hi + 1 < amp.size() && detect_hz_[hi + 1] <= detect_hz_[k] * 1.05) ++hi;
+      if (!(amp[k] >= 0.5 * amax) || !(amp[k] / std::sqrt(2.0) >= 0.25 * measured)) continue;
+      const double envelope = *std::max_element(ex.amp.begin() + static_cast<std::ptrdiff_t>(lo),
+                                                ex.amp.begin() + static_cast<std::ptrdiff_t>(hi) + 1);
+      if (!(envelope > 0.0)) continue;
+      const double ratio = amp[k] / envelope;
+      if (ratio > o_.redesign_line_factor && ratio > worst) {
+        worst = ratio;
+        line = k;
+      }
+    }
+  if (measured > (1.0 + o_.redesign_threshold) * ex.rms) {
+    std::snprintf(why, sizeof why, "RMS %s with filter set %u is %.4g count, expected %.4g: more than %.0f %% above",
+                  axis_name(axis).c_str(), scan.design_id, measured, ex.rms, 100.0 * o_.redesign_threshold);
+  } else if (line < amp.size()) {
+    std::snprintf(why, sizeof why,
+                  "a line at %.4g Hz in %s with filter set %u: amplitude %.4g count, %.1f x (%.1f dB) the eq. 29 "
+                  "expected envelope",
+                  detect_hz_[line], axis_name(axis).c_str(), scan.design_id, amp[line], worst, 20.0 * std::log10(worst));
+  } else {
+    return;
+  }
+  const std::optional<ScanRecord> e0 = unfiltered_equivalent(scan);
+  if (!e0) return;
+  ++automatic_designs_;
+  design_from(scan, *e0, why, nullptr);
+}
 
+void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
+                               const net::DesignRequestMsg* request) {
   const auto t0 = Clock::now();
+  std::vector<int> axes = o_.axes;
+  if (request != nullptr && request->axis >= 0) axes = {request->axis};
   net::FilterSetMsg out;
   out.designer = o_.process_name;
   out.frf_id = frf_id_;
@@ -94,12 +271,13 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
   std::ostringstream summary;
   summary.precision(5);
   bool ok = true;
-  for (int axis : o_.axes) {
+  for (int axis : axes) {
     DesignInput in;
     in.plant = plant_;
     in.controller = controller_;
-    in.errors = scan.record;
+    in.errors = unfiltered;
     in.axis = axis;
+    if (request != nullptr && request->omega_rad_s > 0.0) in.omega_rad_s = request->omega_rad_s;
     DesignResult res;
     try {
       res = design_peak_filter(in, o_.design);
@@ -120,7 +298,7 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
       // eq. 29 predicts every axis for this axis' filter; with one designed axis that is the
       // prediction of the whole set.
       for (int l = 0; l < kNumAxes; ++l) {
-        if (l != axis && o_.axes.size() > 1) continue;
+        if (l != axis && axes.size() > 1) continue;
         out.axes[l].predicted_rms_without = (*res.rms_without)[l];
         out.axes[l].predicted_rms_with = (*res.rms_with)[l];
       }
@@ -133,26 +311,50 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
   }
   DesignRecord rec;
   rec.based_on_scan = scan.scan_id;
+  rec.request_id = request != nullptr ? request->request_id : 0;
+  rec.reason = reason;
   rec.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  rec.summary = summary.str();
+  // The reference is this scan's, designed or not (an infeasible disturbance is not retried
+  // until it changes again; a failed redesign under a running set accepts that set as it runs).
+  try {
+    reference_ = reference_of(unfiltered);
+  } catch (const std::invalid_argument&) {
+  }
+  if (scan.design_id != 0) expected_[scan.design_id] = Expected{pooled_rms(scan.record)[o_.axes.front()],
+                                                                axis_amplitude(scan.record)};
+  const std::string why = "why: " + reason +
+                          (scan.design_id != 0
+                               ? "; errors measured with filter set " + std::to_string(scan.design_id) + ", removed by eq. 29"
+                               : "");
   if (!ok) {
-    rec.summary = summary.str();
     designs_.push_back(rec);
-    designed_rms_ = r;  // do not retry on the same disturbance
-    status(net::StatusEvent::design_failed, "design from scan " + std::to_string(scan.scan_id) + " failed: " + rec.summary,
+    status(net::StatusEvent::design_failed,
+           "design from scan " + std::to_string(scan.scan_id) + " failed: " + rec.summary + " (" + why + ")",
            scan.scan_id);
     return;
   }
   out.design_id = ++last_design_id_;
   filters_out_->write(out);
+  sets_[out.design_id] = out;
+  last_published_ = out.design_id;
+  if (axes.front() == o_.axes.front()) {  // what the twin should show with this set (eq. 29)
+    const int a0 = axes.front();
+    try {
+      Eq29Predictor fwd(plant_, controller_);
+      const ScanRecord predicted = fwd.predict(unfiltered, a0, out.axes[a0].filters.front());
+      expected_[out.design_id] = Expected{pooled_rms(predicted)[a0], axis_amplitude(predicted)};
+    } catch (const std::invalid_argument&) {
+      // adopted from its first scan instead
+    }
+  }
   rec.design_id = out.design_id;
   rec.published = true;
-  rec.summary = summary.str();
   designs_.push_back(rec);
-  designed_rms_ = r;
   char head[128];
-  std::snprintf(head, sizeof head, "published filter set %u from scan %u (designed in %.2f s): ", out.design_id,
+  std::snprintf(head, sizeof head, "published filter set %u from scan %u (designed in %.2f s; ", out.design_id,
                 scan.scan_id, rec.wall_s);
-  status(net::StatusEvent::design_published, head + rec.summary, scan.scan_id, out.design_id);
+  status(net::StatusEvent::design_published, head + why + "): " + rec.summary, scan.scan_id, out.design_id);
 }
 
 }  // namespace scantwin::designer

@@ -59,6 +59,29 @@ Eq29Predictor::Plans& Eq29Predictor::plans_for(std::size_t n) {
 
 ScanRecord Eq29Predictor::predict(const ScanRecord& record, int axis, const PeakFilterParams& filter) {
   if (axis < 0 || axis >= kNumAxes) throw std::invalid_argument("Eq29Predictor: axis index out of range");
+  FilterBank to;
+  to[static_cast<std::size_t>(axis)].push_back(filter);
+  return transform(record, FilterBank{}, to);
+}
+
+namespace {
+Vec6c bank_frf(const Eq29Predictor::FilterBank& bank, double omega_rad_s) {
+  Vec6c F = Vec6c::Ones();
+  for (int a = 0; a < kNumAxes; ++a)
+    for (const auto& p : bank[static_cast<std::size_t>(a)]) F(a) *= peak_filter_frf(omega_rad_s, p);
+  return F;
+}
+}  // namespace
+
+ScanRecord Eq29Predictor::transform(const ScanRecord& record, const FilterBank& from, const FilterBank& to,
+                                    double max_gain) {
+  if (!(max_gain > 0.0)) throw std::invalid_argument("Eq29Predictor: max_gain must be > 0");
+  for (const FilterBank* b : {&from, &to})
+    for (const auto& list : *b)
+      for (const auto& p : list)
+        if (!(std::isfinite(p.omega_rad_s) && std::isfinite(p.rho) && std::isfinite(p.eta) && p.omega_rad_s > 0.0 &&
+              p.eta > 0.0 && p.rho > 0.0))
+          throw std::invalid_argument("Eq29Predictor: a peak filter needs finite omega, rho, eta > 0");
   ScanRecord out = record;
   for (std::size_t r = 0; r < record.regions.size(); ++r) {
     const RegionRecord& reg = record.regions[r];
@@ -78,12 +101,17 @@ ScanRecord Eq29Predictor::predict(const ScanRecord& record, int axis, const Peak
     for (std::size_t b = 0; b < nb; ++b) {
       const double f_hz = static_cast<double>(b) / (static_cast<double>(n) * reg.sample_period_s);
       if (!interpolate_loop(plant_, controller_, f_hz, P, C)) continue;  // T = I outside the grid
-      Vec6c F = Vec6c::Ones();
-      F(axis) = peak_filter_frf(2.0 * M_PI * f_hz, filter);
+      const Vec6c F_to = bank_frf(to, 2.0 * M_PI * f_hz), F_from = bank_frf(from, 2.0 * M_PI * f_hz);
       const Mat6c PC = P * C.asDiagonal();
-      const Mat6c A = Mat6c::Identity() + PC * F.asDiagonal();  // I + P C F
-      const Vec6c rhs = bins.col(static_cast<Eigen::Index>(b)) + PC * bins.col(static_cast<Eigen::Index>(b));  // (I + P C) e
-      bins.col(static_cast<Eigen::Index>(b)) = A.partialPivLu().solve(rhs);  // eq. 29
+      const Mat6c A = Mat6c::Identity() + PC * F_to.asDiagonal();  // I + P C F_to
+      const Vec6c e = bins.col(static_cast<Eigen::Index>(b));
+      if (std::isinf(max_gain)) {
+        const Vec6c rhs = e + PC * F_from.asDiagonal() * e;  // (I + P C F_from) e
+        bins.col(static_cast<Eigen::Index>(b)) = A.partialPivLu().solve(rhs);  // eq. 29
+      } else {
+        const Mat6c T = A.partialPivLu().solve(Mat6c::Identity() + PC * F_from.asDiagonal());
+        if (T.cwiseAbs().rowwise().sum().maxCoeff() <= max_gain) bins.col(static_cast<Eigen::Index>(b)) = T * e;
+      }
     }
     for (int a = 0; a < kNumAxes; ++a) {
       for (std::size_t b = 0; b < nb; ++b) {

@@ -11,7 +11,10 @@
 
 #include <fftw3.h>
 
+#include <array>
+#include <limits>
 #include <map>
+#include <vector>
 
 #include "twin/frequency_response.h"
 #include "twin/peak_filter.h"
@@ -32,6 +35,21 @@ class Eq29Predictor {
 
   // Errors with the filter `filter` on axis `axis` (the other axes' filters are 1).
   ScanRecord predict(const ScanRecord& record, int axis, const PeakFilterParams& filter);
+
+  // Peak filters per axis, in series (F_l = product of eq. 1 over the list; empty: F_l = 1).
+  using FilterBank = std::array<std::vector<PeakFilterParams>, kNumAxes>;
+  // The general form of eq. 29 for a record measured with the filters `from` active:
+  //   e_to = (I + P C F_to)^-1 (I + P C F_from) e
+  // to = {} gives the errors as they would have been without any peak filter (the designer's
+  // input condition), e.g. to design again while a filter is running.
+  // max_gain: bins where the map T = (I + P C F_to)^-1 (I + P C F_from) has an infinity norm
+  // above it are left as measured (T = I). Removing a running peak filter multiplies the
+  // residual inside its band by up to |1 + L F| / |1 + L| (its peak gain rho / eta, 50-60 dB),
+  // and that residual is mostly the filter's start transient and noise: the data hold too little
+  // information there, so the reconstruction would be noise amplified ~1000x. With a cap, e_to
+  // inside the running filter's band is the measured (filtered) error, a lower bound.
+  ScanRecord transform(const ScanRecord& record, const FilterBank& from, const FilterBank& to,
+                       double max_gain = std::numeric_limits<double>::infinity());
 
  private:
   struct Plans {

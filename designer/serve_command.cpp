@@ -33,7 +33,13 @@ int run_designer_serve(int argc, char** argv) {
   app.add_option("--axis", c.axes, "axis to design (repeatable; default x)");
   app.add_option("--config", c.config, "design.yaml (data-formats.md; default: the paper's settings)");
   app.add_option("--redesign-threshold", c.node.redesign_threshold,
-                 "redesign from an unfiltered scan when the designed axis' RMS changed by more than this (default 0.2)");
+                 "redesign when the designed axis' RMS (with any running filter removed by eq. 29) changed by more "
+                 "than this, relative (default 0.2)");
+  app.add_option("--redesign-peak-shift", c.node.redesign_peak_shift,
+                 "redesign when its error-spectrum peak moved by more than this, relative (default 0.03)");
+  app.add_option("--redesign-line-factor", c.node.redesign_line_factor,
+                 "with a filter running: redesign when a dominant line is more than this times its eq. 29 predicted "
+                 "amplitude (default 3)");
   app.add_option("--max-designs", c.node.max_designs, "designs before going idle (default 0: no limit)");
   bool quiet = false;
   app.add_flag("--quiet", quiet, "no event lines on stderr");

@@ -52,12 +52,14 @@ class Bus {
   virtual std::unique_ptr<Writer<FilterSetMsg>> create_filter_writer() = 0;
   virtual std::unique_ptr<Writer<RmsReportMsg>> create_rms_writer() = 0;
   virtual std::unique_ptr<Writer<StatusMsg>> create_status_writer() = 0;
+  virtual std::unique_ptr<Writer<DesignRequestMsg>> create_design_request_writer() = 0;
 
   virtual std::unique_ptr<Reader<ErrorChunkMsg>> create_error_reader() = 0;
   virtual std::unique_ptr<Reader<FrequencyResponseMsg>> create_frf_reader() = 0;
   virtual std::unique_ptr<Reader<FilterSetMsg>> create_filter_reader() = 0;
   virtual std::unique_ptr<Reader<RmsReportMsg>> create_rms_reader() = 0;
   virtual std::unique_ptr<Reader<StatusMsg>> create_status_reader() = 0;
+  virtual std::unique_ptr<Reader<DesignRequestMsg>> create_design_request_reader() = 0;
 
   // Sleeps until a reader of this bus received data since the last wait(), wake() was
   // called, or `timeout` passed. Returns true when woken by data or wake().

@@ -169,6 +169,21 @@ void from_idl(const msg::Status& d, StatusMsg& m) {
   m.text = d.text();
 }
 
+void to_idl(const DesignRequestMsg& m, msg::DesignRequest& d) {
+  d.request_id(m.request_id);
+  d.requester(m.requester);
+  d.axis(m.axis);
+  d.omega_rad_s(m.omega_rad_s);
+  d.reason(m.reason);
+}
+void from_idl(const msg::DesignRequest& d, DesignRequestMsg& m) {
+  m.request_id = d.request_id();
+  m.requester = d.requester();
+  m.axis = d.axis();
+  m.omega_rad_s = d.omega_rad_s();
+  m.reason = d.reason();
+}
+
 // ---- participant-wide state ------------------------------------------------------------
 
 // Owns the participant and everything in it; writers/readers hold a shared_ptr, so the
@@ -371,6 +386,10 @@ class FastDdsBus final : public Bus {
   std::unique_ptr<Writer<StatusMsg>> create_status_writer() override {
     return writer<StatusMsg, msg::Status, msg::StatusPubSubType>(kStatusTopic, "scantwin_status");
   }
+  std::unique_ptr<Writer<DesignRequestMsg>> create_design_request_writer() override {
+    return writer<DesignRequestMsg, msg::DesignRequest, msg::DesignRequestPubSubType>(kDesignRequestTopic,
+                                                                                      "scantwin_requests");
+  }
 
   std::unique_ptr<Reader<ErrorChunkMsg>> create_error_reader() override {
     return reader<ErrorChunkMsg, msg::ErrorChunk, msg::ErrorChunkPubSubType>(kErrorsTopic, "scantwin_errors");
@@ -387,6 +406,10 @@ class FastDdsBus final : public Bus {
   }
   std::unique_ptr<Reader<StatusMsg>> create_status_reader() override {
     return reader<StatusMsg, msg::Status, msg::StatusPubSubType>(kStatusTopic, "scantwin_status");
+  }
+  std::unique_ptr<Reader<DesignRequestMsg>> create_design_request_reader() override {
+    return reader<DesignRequestMsg, msg::DesignRequest, msg::DesignRequestPubSubType>(kDesignRequestTopic,
+                                                                                      "scantwin_requests");
   }
 
   bool wait(std::chrono::milliseconds timeout) override { return core_->notifier.wait(timeout); }

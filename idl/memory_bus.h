@@ -95,7 +95,7 @@ class MemoryDomain {
  private:
   std::mutex m_;
   std::tuple<Topic<ErrorChunkMsg>, Topic<FrequencyResponseMsg>, Topic<FilterSetMsg>,
-             Topic<RmsReportMsg>, Topic<StatusMsg>>
+             Topic<RmsReportMsg>, Topic<StatusMsg>, Topic<DesignRequestMsg>>
       topics_;
 };
 
@@ -109,12 +109,14 @@ class MemoryBus final : public Bus {
   std::unique_ptr<Writer<FilterSetMsg>> create_filter_writer() override { return writer<FilterSetMsg>(); }
   std::unique_ptr<Writer<RmsReportMsg>> create_rms_writer() override { return writer<RmsReportMsg>(); }
   std::unique_ptr<Writer<StatusMsg>> create_status_writer() override { return writer<StatusMsg>(); }
+  std::unique_ptr<Writer<DesignRequestMsg>> create_design_request_writer() override { return writer<DesignRequestMsg>(); }
 
   std::unique_ptr<Reader<ErrorChunkMsg>> create_error_reader() override { return reader<ErrorChunkMsg>(); }
   std::unique_ptr<Reader<FrequencyResponseMsg>> create_frf_reader() override { return reader<FrequencyResponseMsg>(); }
   std::unique_ptr<Reader<FilterSetMsg>> create_filter_reader() override { return reader<FilterSetMsg>(); }
   std::unique_ptr<Reader<RmsReportMsg>> create_rms_reader() override { return reader<RmsReportMsg>(); }
   std::unique_ptr<Reader<StatusMsg>> create_status_reader() override { return reader<StatusMsg>(); }
+  std::unique_ptr<Reader<DesignRequestMsg>> create_design_request_reader() override { return reader<DesignRequestMsg>(); }
 
   bool wait(std::chrono::milliseconds timeout) override { return notifier_->wait(timeout); }
   void wake() override { notifier_->notify(); }

@@ -30,6 +30,7 @@ inline constexpr const char* kFrfTopic = "scantwin/frf";
 inline constexpr const char* kFiltersTopic = "scantwin/filters";
 inline constexpr const char* kRmsTopic = "scantwin/rms";
 inline constexpr const char* kStatusTopic = "scantwin/status";
+inline constexpr const char* kDesignRequestTopic = "scantwin/design_requests";
 
 struct ErrorChunkMsg {
   std::uint64_t sequence_number = 0;  // per writer: 0, 1, 2, ...
@@ -112,6 +113,14 @@ inline const char* to_string(StatusEvent e) {
   }
   return "?";
 }
+
+struct DesignRequestMsg {
+  std::uint32_t request_id = 0;
+  std::string requester;
+  std::int32_t axis = -1;    // 0..5, or -1: the designer's configured axes
+  double omega_rad_s = 0.0;  // > 0: given filter frequency, rad/s; 0: peak of the error spectrum
+  std::string reason;
+};
 
 struct StatusMsg {
   std::string process;

@@ -32,3 +32,5 @@ target_compile_definitions(twin PRIVATE ${_exe_defs})
 # `twin regress` (issue 5: monitor/regress.*, monitor/expectations.*): the scenario loader, the
 # designer's constraint check and design.yaml loader, yaml-cpp for the expect: blocks.
 target_link_libraries(scantwin_monitor PUBLIC scantwin_stage_sim scantwin_designer yaml-cpp)
+# run_report.*: the HTML page of every run (monitor/report).
+target_link_libraries(scantwin_monitor PUBLIC scantwin_report)

@@ -214,6 +214,27 @@ ScenarioSpec parse_scenario_spec(const std::string& text, const std::string& fil
   }
   x.samples_lost = e.integer("samples_lost", 0, 1000000000);
   if (auto d = e.integer("designer_restarts", 0, 100)) x.designer_restarts = static_cast<int>(*d);
+  if (auto m = e.map("redesign")) {
+    ScenarioExpectations::Redesign r;
+    if (auto a = m->map("applied_designs")) {
+      const auto mn = a->integer("min", 1, 1000);
+      if (!mn) a->fail(a->node(), a->key("min"), "required value missing");
+      r.min_applied_designs = static_cast<int>(*mn);
+      a->finish();
+    }
+    if (auto t = m->map("last_filter_hz")) r.last_filter_hz = tolerance_map(*t);
+    if (auto v = m->map("x_vs_scan")) {
+      const auto sc = v->integer("scan", 1, 1000000);
+      const auto mr = v->number("max_ratio", 0.0, 100.0);
+      if (!sc) v->fail(v->node(), v->key("scan"), "required value missing");
+      if (!mr) v->fail(v->node(), v->key("max_ratio"), "required value missing");
+      r.reference_scan = static_cast<int>(*sc);
+      r.max_ratio_vs_scan = *mr;
+      v->finish();
+    }
+    m->finish();
+    x.redesign = r;
+  }
   e.finish();
   return s;
 }
@@ -232,9 +253,15 @@ void facts_from_report(const json& r, RunFacts& f) {
   f.have_report = true;
   f.scans = 0;
   f.scan_designs.clear();
+  f.scan_ids.clear();
+  f.scan_rms_x.clear();
+  f.scan_samples.clear();
   for (const auto& s : r.value("scans", json::array())) {
     ++f.scans;
     f.scan_designs.push_back(s.value("design_id", 0u));
+    f.scan_ids.push_back(s.value("scan_id", 0u));
+    f.scan_rms_x.push_back(s.contains("rms") ? s["rms"].value("x", 0.0) : 0.0);
+    f.scan_samples.push_back(s.value("samples", 0.0));
     if (f.dominant_x_hz == 0.0 && s.value("design_id", 1u) == 0u && s.contains("dominant_x_hz"))
       f.dominant_x_hz = s["dominant_x_hz"].get<double>();
   }
@@ -258,6 +285,13 @@ void facts_from_report(const json& r, RunFacts& f) {
     const double p = ax["predicted_rms"].value("with", 0.0);
     if (p > 0.0) f.predicted_x_with = p;
   }
+  unsigned last = 0;
+  for (unsigned d : f.scan_designs)
+    if (d != 0) last = d;
+  for (const auto& fs : r.value("filters", json::array()))
+    if (last != 0 && fs.value("design_id", 0u) == last && fs.contains("axes") && fs["axes"]["x"].contains("filters") &&
+        !fs["axes"]["x"]["filters"].empty())
+      f.last_filter_hz = fs["axes"]["x"]["filters"][0]["omega_rad_s"].get<double>() / (2 * M_PI);
   if (r.contains("stream")) {
     f.sequence_gaps = r["stream"].value("sequence_gaps", 0ll);
     f.lost_samples = r["stream"].value("reader_lost_samples", 0ll);
@@ -443,6 +477,45 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
         "designer restarted " + std::to_string(f.designer_restarts) + " time(s) after SIGKILL (expected " +
             std::to_string(*e.designer_restarts) + "), FRF received " + std::to_string(f.designer_frf_receptions) +
             " time(s) (>= restarts + 1)");
+  if (e.redesign) {
+    const auto& rd = *e.redesign;
+    std::set<unsigned> applied;
+    for (unsigned d : f.scan_designs)
+      if (d != 0) applied.insert(d);
+    unsigned last = 0;
+    for (unsigned d : f.scan_designs)
+      if (d != 0) last = d;
+    if (rd.min_applied_designs)
+      add(static_cast<int>(applied.size()) >= *rd.min_applied_designs,
+          std::to_string(applied.size()) + " filter set(s) applied during the run (>= " +
+              std::to_string(*rd.min_applied_designs) + ")");
+    if (rd.last_filter_hz) {
+      if (!f.last_filter_hz)
+        add(false, "x filter of the last applied set: none");
+      else
+        add(within(*f.last_filter_hz, *rd.last_filter_hz),
+            "x filter of the last applied set (" + std::to_string(last) + ") at " + hz(*f.last_filter_hz) + ", expected " +
+                hz(rd.last_filter_hz->value) + " +- " + fmt("%.1f", 100 * rd.last_filter_hz->tolerance) + " %");
+    }
+    if (rd.reference_scan > 0) {
+      double ref = -1.0, ss = 0.0, n = 0.0;
+      int with_last = 0;
+      for (std::size_t i = 0; i < f.scan_ids.size() && i < f.scan_rms_x.size() && i < f.scan_samples.size(); ++i) {
+        if (f.scan_ids[i] == static_cast<unsigned>(rd.reference_scan)) ref = f.scan_rms_x[i];
+        if (last != 0 && f.scan_designs[i] == last && f.scan_ids[i] > static_cast<unsigned>(rd.reference_scan)) {
+          ss += f.scan_rms_x[i] * f.scan_rms_x[i] * f.scan_samples[i];
+          n += f.scan_samples[i];
+          ++with_last;
+        }
+      }
+      const double after = n > 0 ? std::sqrt(ss / n) : NAN;
+      add(ref > 0 && n > 0 && after / ref <= rd.max_ratio_vs_scan,
+          "x RMS with the last set " + std::to_string(last) + " (" + std::to_string(with_last) + " scan(s)) " +
+              fmt("%.3f", after) + " vs scan " + std::to_string(rd.reference_scan) + " " + fmt("%.3f", ref) +
+              " count (ratio " + fmt("%.3f", ref > 0 ? after / ref : NAN) + " <= " + fmt("%.3f", rd.max_ratio_vs_scan) +
+              ")");
+    }
+  }
   return out;
 }
 

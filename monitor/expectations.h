@@ -31,6 +31,11 @@
 //     single_design: true         # once a filter is applied, every later scan runs with it
 //     designer_restarts: 1        # restarts of a SIGKILLed designer (inject: designer_sigkill),
 //                                 # each of which got the FRF again (TRANSIENT_LOCAL)
+//     redesign:                   # the disturbance changes during the run (operation.velocity_schedule)
+//       applied_designs: {min: 2} # distinct filter sets the twin ran scans with
+//       last_filter_hz: {value: 5.232, tolerance: 0.03}  # x filter of the last applied set, Hz
+//       x_vs_scan: {scan: 4, max_ratio: 0.5}  # x RMS pooled over the scans with the last set / x RMS
+//                                             # of scan `scan` (e.g. the first at the new velocity)
 //
 // Unknown key, wrong type or out-of-range value -> ExpectError with ONE line "FILE:LINE: key
 // 'expect.a.b': problem". Units: Hz, count, s.
@@ -94,6 +99,13 @@ struct ScenarioExpectations {
   std::optional<RejectedBounds> rejected;
   std::optional<long long> samples_lost;
   std::optional<int> designer_restarts;
+  struct Redesign {
+    std::optional<int> min_applied_designs;
+    std::optional<Tolerance> last_filter_hz;
+    int reference_scan = 0;               // 0: no x_vs_scan check
+    double max_ratio_vs_scan = 0.0;
+  };
+  std::optional<Redesign> redesign;
 };
 
 // The parts of a scenario file `twin regress` reads: expectations and the design block as YAML
@@ -118,6 +130,10 @@ struct RunFacts {
   bool have_report = false;
   int scans = 0;
   std::vector<unsigned> scan_designs;  // design id per completed scan, in order
+  std::vector<unsigned> scan_ids;      // ... its scan id
+  std::vector<double> scan_rms_x;      // ... its x RMS, count
+  std::vector<double> scan_samples;    // ... its samples (pooling weights)
+  std::optional<double> last_filter_hz;  // x filter of the last set the twin ran a scan with, Hz
   bool changed = false;                // a change from design 0 to a filter set was seen
   unsigned applied_design = 0;
   std::array<double, kNumAxes> rms_before{}, rms_after{};  // count

@@ -1,5 +1,6 @@
 #include "monitor/launcher.h"
 #include "monitor/process.h"
+#include "monitor/run_report.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -330,8 +331,18 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
     }
     if (!all) rc = 4;
   }
+  if (have_report) {
+    const RunReportResult html = write_run_report(report_dir.string(), o.design_config, (run / "report.html").string(),
+                                                  "ScanTwin run: " + fs::path(o.scenario_file).stem().string());
+    sum << (html.written ? "HTML report: " : "") << html.message << "\n";
+    if (!html.written && rc == 0) {
+      sum << "FAILED: the run's HTML report could not be made\n";
+      rc = 1;
+    }
+  }
   sum << "Report: " << report_dir.string() << " (report.json, rms_scans.csv, rms_before_after.csv, filters.csv, "
-      << "events.csv, rejected.csv); logs: " << (run / "logs").string() << "\n";
+      << "events.csv, rejected.csv; as recorded: plant.csv, controller.csv, errors_before.csv, errors_after.csv, "
+      << "filter.json for an offline re-design); logs: " << (run / "logs").string() << "\n";
   std::fputs(sum.str().c_str(), stdout);
   std::fflush(stdout);
   std::ofstream(run / "summary.txt") << sum.str();

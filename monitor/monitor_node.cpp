@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "twin/io/data_files.h"
+
 namespace scantwin::monitor {
 
 using Clock = std::chrono::steady_clock;
@@ -144,6 +146,8 @@ void MonitorNode::on_scan(const net::CompletedScan& scan) {
   if (scan.design_id == 0) st.dominant_x_hz = dominant_frequency_hz(scan.record, 0);
   st.wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
   scans_.push_back(st);
+  if (scan.design_id == 0 && !after_scan_) before_scan_ = scan;
+  if (scan.design_id != 0 && !after_scan_) after_scan_ = scan;
   if (rms_out_) {
     auto publish = [&](const RmsRow& r) {
       net::RmsReportMsg m;
@@ -178,6 +182,7 @@ bool MonitorNode::step(std::chrono::milliseconds wait) {
   while (frf_->take(f)) {
     any = true;
     frfs_.emplace_back(f.frf_id, f.source);
+    last_frf_ = f;
   }
   net::FilterSetMsg fs;
   while (filters_in_->take(fs)) {
@@ -391,6 +396,95 @@ void MonitorNode::write_report(const std::string& dir) const {
   }
   write_text(d / "events.csv", e.str());
   write_text(d / "rejected.csv", r.str());
+  write_design_data(dir);
+}
+
+std::vector<std::string> MonitorNode::write_design_data(const std::string& dir) const {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  const fs::path d(dir);
+  std::vector<std::string> written;
+  const io::Metadata meta = {{"source", "received by the monitor over DDS"}};
+  if (last_frf_) {
+    try {
+      io::Metadata m = meta;
+      m.emplace_back("frf_id", std::to_string(last_frf_->frf_id));
+      m.emplace_back("frf_source", last_frf_->source);
+      m.emplace_back("measured", last_frf_->measured ? "true" : "false");
+      io::write_plant_csv((d / "plant.csv").string(), net::plant_from_message(*last_frf_), m);
+      io::write_controller_csv((d / "controller.csv").string(), net::controller_from_message(*last_frf_), m);
+      written.insert(written.end(), {"plant.csv", "controller.csv"});
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "%s: the FRF %u was not written: %s\n", o_.process_name.c_str(), last_frf_->frf_id, e.what());
+    }
+  }
+  auto scan_meta = [&](const net::CompletedScan& s) {
+    io::Metadata m = meta;
+    m.emplace_back("scan_id", std::to_string(s.scan_id));
+    m.emplace_back("design_id", std::to_string(s.design_id));
+    return m;
+  };
+  if (before_scan_) {
+    io::write_errors_csv((d / "errors_before.csv").string(), before_scan_->record, scan_meta(*before_scan_));
+    written.push_back("errors_before.csv");
+  }
+  if (after_scan_) {
+    io::write_errors_csv((d / "errors_after.csv").string(), after_scan_->record, scan_meta(*after_scan_));
+    written.push_back("errors_after.csv");
+  }
+  io::FilterResultFile out;
+  const auto applied = after_scan_ ? filters_.find(after_scan_->design_id) : filters_.end();
+  if (applied != filters_.end()) {
+    const net::FilterSetMsg& fs = applied->second;
+    int axis = -1;
+    for (int a = 0; a < kNumAxes && axis < 0; ++a)
+      if (!fs.axes[a].filters.empty()) axis = a;
+    if (axis < 0) return written;  // a set without filters ("remove all"): nothing designed to show
+    const auto& p = fs.axes[axis].filters.front();
+    out.axis = axis_name(axis);
+    out.omega_rad_s = p.omega_rad_s;
+    out.rho = p.rho;
+    out.eta = p.eta;
+    out.alpha = fs.axes[axis].alpha;
+    out.feasible = true;
+    for (int a = 0; a < kNumAxes; ++a)
+      if (fs.axes[a].predicted_rms_with > 0.0)
+        out.predicted_rms[axis_name(a)] = {fs.axes[a].predicted_rms_without, fs.axes[a].predicted_rms_with};
+    out.extra["status"] = "Feasible";
+    out.extra["design_id"] = fs.design_id;
+    out.extra["designer"] = fs.designer;
+    out.extra["based_on_scan"] = fs.based_on_scan;
+    out.extra["filters_on_axis"] = fs.axes[axis].filters.size();
+  } else {
+    // No applied filter: the loop stayed as it was. Say why (the report shows the loop without filter).
+    out.feasible = false;
+    std::string failed, rejected;
+    int n_rejected = 0;
+    for (const auto& ev : events_) {
+      if (ev.status.event == net::StatusEvent::design_failed) failed = ev.status.text;
+      if (ev.status.event == net::StatusEvent::filter_rejected) {
+        ++n_rejected;
+        rejected = ev.status.text;
+      }
+    }
+    if (!failed.empty()) {
+      out.extra["status"] = "Infeasible";
+      out.extra["reason"] = failed;
+    } else if (n_rejected > 0) {
+      out.extra["status"] = "Rejected";
+      out.extra["reason"] = "the twin rejected " + std::to_string(n_rejected) + " filter set(s), the last: " + rejected;
+    } else if (!filters_.empty()) {
+      out.extra["status"] = "NotApplied";
+      out.extra["reason"] = "filter set " + std::to_string(filters_.rbegin()->first) +
+                            " was published but no scan with it completed before the run ended";
+    } else {
+      out.extra["status"] = "NoDesign";
+      out.extra["reason"] = "no filter set was published during the run";
+    }
+  }
+  io::write_filter_json((d / "filter.json").string(), out);
+  written.push_back("filter.json");
+  return written;
 }
 
 }  // namespace scantwin::monitor

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -80,8 +81,17 @@ class MonitorNode {
   std::vector<Change> changes() const;
 
   nlohmann::json report() const;
-  // report.json, rms_scans.csv, rms_before_after.csv, filters.csv, events.csv, rejected.csv
+  // report.json, rms_scans.csv, rms_before_after.csv, filters.csv, events.csv, rejected.csv, and the
+  // data of the first filter change in the data-formats.md files (write_design_data).
   void write_report(const std::string& dir) const;
+  // The data an engineer needs to re-run or re-plot the first design offline, as received over DDS:
+  //   plant.csv, controller.csv   the last FRF received (P 6x6, C diagonal)
+  //   errors_before.csv           the last complete scan without a filter before the first change
+  //   errors_after.csv            the first complete scan with the first applied filter set
+  //   filter.json                 that filter set's designed axis (data-formats.md filter.json), or,
+  //                               with no filter set, feasible=false and the designer's reason
+  // Files whose data never arrived are not written. Returns the names written.
+  std::vector<std::string> write_design_data(const std::string& dir) const;
 
  private:
   void on_scan(const net::CompletedScan& scan);
@@ -102,6 +112,9 @@ class MonitorNode {
   std::map<std::uint32_t, net::FilterSetMsg> filters_;
   std::vector<EventRow> events_;
   std::vector<std::pair<std::uint32_t, std::string>> frfs_;  // (frf_id, source)
+  std::optional<net::FrequencyResponseMsg> last_frf_;
+  std::optional<net::CompletedScan> before_scan_;  // last design-0 scan before the first filtered one
+  std::optional<net::CompletedScan> after_scan_;   // first scan with a filter set active
   std::chrono::steady_clock::time_point t0_;
   std::atomic<bool> stop_{false};
   bool timed_out_ = false;

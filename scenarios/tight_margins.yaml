@@ -5,10 +5,13 @@
 # grows until the loop with the filter touches it near 25 Hz (below the 30 Hz crossover, where the
 # filter's phase lag is felt): the optimum has rho < 1 (offline: rho 0.70, eta 0.052, a 17 dB peak
 # instead of the paper's rho = 1 on its bound) and a smaller x improvement (eq. 29: 69 -> 15 count
-# instead of 69 -> 11). The twin checks with its own (default 4 dB / 20 deg) margins and accepts it.
+# instead of 69 -> 11). The twin checks every received set at the same 6 dB / 35 deg (operation.safety):
+# the design sits on the circle, so this is the check at its tightest.
 name: "tight_margins"
 seed: 20240613
 control_rate_hz: 10000.0
+operation:
+  safety: {gm_db: 6.0, pm_deg: 35.0}  # the twin applies a filter set only if it keeps these margins too
 design:  # design.yaml settings for `designer serve` (data-formats.md)
   gm_db: 6.0    # g_m, dB (paper: 4)
   pm_deg: 35.0  # Phi_m, degrees (paper: 20)

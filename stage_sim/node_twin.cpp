@@ -145,6 +145,17 @@ int TwinNode::run() {
     }
     twin::Scenario sc = scenario_;
     if (!o_.repeat_disturbance) sc.seed = scenario_.seed + scan_id - 1;
+    sc.scan.velocity_m_s = scenario_.operation.velocity_for_scan(static_cast<int>(scan_id), scenario_.scan.velocity_m_s);
+    if (sc.scan.velocity_m_s != velocity_m_s_) {
+      if (velocity_m_s_ > 0.0) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "scan %u: scan velocity %.4g -> %.4g m/s (operation.velocity_schedule): cogging line at %.4g Hz",
+                      scan_id, velocity_m_s_, sc.scan.velocity_m_s, sc.scan.velocity_m_s / sc.disturbances.cogging.pitch_m);
+        status(net::StatusEvent::info, buf, scan_id, active_id_);
+      }
+      velocity_m_s_ = sc.scan.velocity_m_s;
+    }
     twin::ScanSimOptions so;
     so.peak_filters = active_filters_;
     so.record_control = false;

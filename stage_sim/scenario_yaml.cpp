@@ -204,6 +204,20 @@ void describe(Visitor& v, Scenario& s) {
     c.vec("excitation_rms", ip.excitation_rms.data(), 6, kPositive, "N or N m per input (flat multisine)");
     c.number("boost_corner_hz", ip.boost_corner_hz, kNonNeg, "line amplitude x (corner / f)^2 below it, Hz (0 = flat)");
   });
+  v.map("operation", "how stage_sim serve runs the machine (twin/scenario.h OperationParams)", [&](Visitor& c) {
+    auto& op = s.operation;
+    c.map("safety", "margins a received filter set must keep on the twin's FRF (eqs. 14-15, 21)", [&](Visitor& m) {
+      m.number("gm_db", op.safety_gm_db, open_closed(0.0, 40.0), "g_m, dB");
+      m.number("pm_deg", op.safety_pm_deg, open_open(0.0, 90.0), "Phi_m, deg");
+    });
+    std::size_t n = op.velocity_schedule.size();
+    c.list("velocity_schedule", "scan-velocity changes during a run (scans >= from_scan)", n,
+           [&](std::size_t k) { op.velocity_schedule.assign(k, twin::OperationParams::VelocityStep{}); },
+           [&](Visitor& m, std::size_t i) {
+             m.integer("from_scan", op.velocity_schedule[i].from_scan, 2, 1000000, "first scan id at this velocity");
+             m.number("velocity_m_s", op.velocity_schedule[i].velocity_m_s, open_closed(0.0, 5.0), "m/s", true);
+           });
+  });
 }
 
 // ---- reading ----

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "twin/controller.h"
 #include "twin/disturbances.h"
@@ -13,6 +14,28 @@
 #include "twin/scan.h"
 
 namespace scantwin::twin {
+
+// How the twin runs as a machine (stage_sim serve), not its physics.
+struct OperationParams {
+  // A received filter set is applied only if the closed loop on the twin's own FRF keeps these
+  // margins: circle condition of eqs. 14-15 (and the Gershgorin condition, eq. 21, with them).
+  double safety_gm_db = 4.0;    // g_m, dB
+  double safety_pm_deg = 20.0;  // Phi_m, deg
+  // Scan-velocity changes during a run: scans with id >= from_scan run at velocity_m_s (the
+  // cogging line moves to v / pitch). Sorted by from_scan, from_scan >= 2.
+  struct VelocityStep {
+    int from_scan = 2;
+    double velocity_m_s = 0.1;
+  };
+  std::vector<VelocityStep> velocity_schedule;
+  // Scan velocity of scan `scan_id` (1-based) given the scenario's base velocity.
+  double velocity_for_scan(int scan_id, double base_velocity_m_s) const {
+    double v = base_velocity_m_s;
+    for (const auto& s : velocity_schedule)
+      if (scan_id >= s.from_scan) v = s.velocity_m_s;
+    return v;
+  }
+};
 
 struct Scenario {
   std::string name = "paper_x_axis";
@@ -24,6 +47,7 @@ struct Scenario {
   DisturbanceParams disturbances = default_disturbances();
   ScanParams scan;
   IdentificationParams identification;
+  OperationParams operation;
 
   // The paper-like disturbance defaults (documented in disturbances.h and scenarios/paper_x_axis.yaml).
   static DisturbanceParams default_disturbances();

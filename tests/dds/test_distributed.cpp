@@ -12,6 +12,8 @@
 #include "idl/fastdds_bus.h"
 #include "idl/scan_assembler.h"
 #include "tests/dds/dds_test_util.h"
+#include "monitor/report/render_check.h"
+#include "twin/io/data_files.h"
 #include "twin/scenario.h"
 
 using namespace scantwin;
@@ -135,6 +137,38 @@ TEST(DistributedTwin, FullLoopEndToEndOnAShortScenario) {
     EXPECT_EQ(std::get<1>(lines[id - 1]), s["design_id"].get<unsigned>()) << "scan " << id;
     EXPECT_NEAR(std::get<2>(lines[id - 1]), s["rms"]["x"].get<double>(), 6e-4) << "scan " << id;
   }
+  // The data behind the run's report, as received over DDS: errors_before/after.csv are the last
+  // unfiltered scan and the first scan with the filter; their x RMS (recomputed here from the CSV)
+  // is the twin's own figure for those scans.
+  for (const char* name : {"errors_before.csv", "errors_after.csv"}) {
+    io::Metadata meta;
+    const ScanRecord rec = io::read_errors_csv((run / "report" / name).string(), &meta);
+    unsigned scan_id = 0, design_id = 99;
+    for (const auto& [k, v] : meta) {
+      if (k == "scan_id") scan_id = std::stoul(v);
+      if (k == "design_id") design_id = std::stoul(v);
+    }
+    ASSERT_GE(scan_id, 1u) << name;
+    ASSERT_LE(scan_id, lines.size()) << name;
+    EXPECT_EQ(design_id, std::get<1>(lines[scan_id - 1])) << name;
+    EXPECT_EQ(design_id == 0, std::string(name) == "errors_before.csv") << name;
+    double ss = 0.0, n = 0.0;
+    for (const auto& r : rec.regions) {
+      ss += r.error.row(0).squaredNorm();
+      n += static_cast<double>(r.error.cols());
+    }
+    EXPECT_NEAR(std::sqrt(ss / n), std::get<2>(lines[scan_id - 1]), 6e-4) << name;
+  }
+  const io::FilterResultFile applied = io::read_filter_json((run / "report" / "filter.json").string());
+  EXPECT_TRUE(applied.feasible);
+  EXPECT_EQ(applied.axis, "x");
+  EXPECT_DOUBLE_EQ(applied.omega_rad_s, f["axes"]["x"]["filters"][0]["omega_rad_s"].get<double>());
+  // The run's HTML page (issue 5): all five figures, each drawn, "after" measured.
+  const std::string html = read_file(run / "report.html");
+  const auto census = scantwin::report::figure_census(html);
+  ASSERT_EQ(census.size(), 5u) << "figures in report.html";
+  for (const auto& c : census) EXPECT_GT(c.paths + c.bars, 0) << c.id;
+  EXPECT_NE(html.find("after, measured"), std::string::npos);
   // Every process stopped cleanly on SIGTERM.
   const std::string summary = read_file(run / "summary.txt");
   EXPECT_NE(summary.find("stage_sim: exited with status 0"), std::string::npos) << summary;
