@@ -403,3 +403,23 @@ TEST(DistributedTwin, NoLostErrorChunksOverALongRunAtFullSpeed) {
   std::printf("[ info ] %llu chunks, %llu samples, 0 gaps\n", static_cast<unsigned long long>(next),
               static_cast<unsigned long long>(samples));
 }
+
+// `designer request` over Fast DDS with nobody listening: one clear line, exit 4, no hang.
+TEST(DistributedTwin, DesignRequestWithoutADesignerExitsWithStatus4) {
+  const fs::path run = work_dir();
+  const int domain = private_domain_id(test_name());
+  const pid_t p = spawn_logged({SCANTWIN_DDS_DESIGNER, "request", "--domain", std::to_string(domain), "--timeout", "2",
+                                "--reason", "test"},
+                               (run / "request.log").string());
+  ASSERT_GT(p, 0);
+  const int rc = wait_exit(p, 60s);
+  reap(p);
+  const std::string out = read_file(run / "request.log");
+  EXPECT_EQ(rc, 4) << out;
+  EXPECT_NE(out.find("no designer subscribed to the design requests"), std::string::npos) << out;
+  const pid_t q = spawn_logged({SCANTWIN_DDS_DESIGNER, "request", "--domain", std::to_string(domain), "--axis", "w"},
+                               (run / "request_bad.log").string());
+  ASSERT_GT(q, 0);
+  EXPECT_EQ(wait_exit(q, 30s), 2) << read_file(run / "request_bad.log");
+  reap(q);
+}

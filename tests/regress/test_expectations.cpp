@@ -236,6 +236,49 @@ TEST(ExpectationEvaluation, InfeasibleAndUnchangedLoop) {
   EXPECT_FALSE(check_passed(evaluate(e, h), "loop unchanged"));
 }
 
+// redesign: the velocity_change scenario's block, on facts shaped like its run (set 1 applied at
+// scan 3, the velocity changes at scan 4, set 2 runs from scan 6).
+TEST(ExpectationEvaluation, RedesignBlock) {
+  const ScenarioExpectations e = parse_scenario_spec(
+                                     "expect:\n  redesign:\n    applied_designs: {min: 2}\n"
+                                     "    last_filter_hz: {value: 8.502, tolerance: 0.03}\n"
+                                     "    x_vs_scan: {scan: 4, max_ratio: 0.8}\n",
+                                     "s.yaml")
+                                     .expect;
+  ASSERT_TRUE(e.redesign);
+  EXPECT_EQ(e.redesign->min_applied_designs, 2);
+  EXPECT_EQ(e.redesign->reference_scan, 4);
+  EXPECT_DOUBLE_EQ(e.redesign->max_ratio_vs_scan, 0.8);
+  RunFacts f;
+  f.launcher_status = 0;
+  f.have_report = true;
+  f.scans = 8;
+  f.scan_ids = {1, 2, 3, 4, 5, 6, 7, 8};
+  f.scan_designs = {0, 0, 1, 1, 1, 2, 2, 2};
+  f.scan_rms_x = {69, 68, 10, 13.6, 13.7, 9.0, 10.0, 9.5};
+  f.scan_samples = {96000, 96000, 96000, 96000, 96000, 96000, 96000, 96000};
+  f.last_filter_hz = 8.499;
+  EXPECT_TRUE(all_passed(evaluate(e, f)));
+  // x with set 2: sqrt(mean(81, 100, 90.25)) = 9.51; / 13.6 = 0.699.
+  EXPECT_TRUE(check_passed(evaluate(e, f), "(ratio 0.699 <= 0.800)"));
+  RunFacts g = f;
+  g.scan_designs = {0, 0, 1, 1, 1, 1, 1, 1};  // the designer never followed
+  g.last_filter_hz = 6.54;
+  EXPECT_FALSE(check_passed(evaluate(e, g), "filter set(s) applied during the run"));
+  EXPECT_FALSE(check_passed(evaluate(e, g), "x filter of the last applied set"));
+  RunFacts h = f;
+  h.scan_rms_x[6] = 14.0;  // set 2 does not help: sqrt((81 + 196 + 90.25) / 3) / 13.6 = 0.814
+  EXPECT_FALSE(check_passed(evaluate(e, h), "x RMS with the last set"));
+  RunFacts k = f;
+  k.scan_ids = {1, 2, 3, 5, 6, 7, 8, 9};  // scan 4 never completed: no reference
+  EXPECT_FALSE(check_passed(evaluate(e, k), "x RMS with the last set"));
+  EXPECT_EQ(error_of("expect:\n  redesign:\n    applied_designs: {}\n"),
+            "s.yaml:3: key 'expect.redesign.applied_designs.min': required value missing");
+  EXPECT_EQ(error_of("expect:\n  redesign:\n    x_vs_scan: {scan: 4}\n"),
+            "s.yaml:3: key 'expect.redesign.x_vs_scan.max_ratio': required value missing");
+  EXPECT_EQ(error_of("expect:\n  redesign:\n    designs: 2\n"), "s.yaml:3: key 'expect.redesign.designs': unknown key");
+}
+
 TEST(ExpectationEvaluation, TooFewScansFails) {
   const ScenarioExpectations e = parse_scenario_spec("expect:\n  run: {scans: 5}\n", "s.yaml").expect;
   RunFacts f;

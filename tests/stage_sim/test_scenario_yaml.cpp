@@ -108,3 +108,48 @@ TEST(ScenarioYaml, PaperScenarioFileIsTheDefaultScenario) {
   const twin::Scenario s = load_scenario_file(std::string(SCANTWIN_SOURCE_DIR) + "/scenarios/paper_x_axis.yaml");
   EXPECT_EQ(resolved_scenario_yaml(s), resolved_scenario_yaml(twin::default_scenario()));
 }
+
+// operation: (twin/scenario.h OperationParams): the margins stage_sim enforces and the
+// scan-velocity schedule of a run.
+TEST(ScenarioYaml, OperationSafetyAndVelocitySchedule) {
+  const twin::Scenario d = parse_scenario_yaml(kMinimal, "s.yaml");
+  EXPECT_EQ(d.operation.safety_gm_db, 4.0);
+  EXPECT_EQ(d.operation.safety_pm_deg, 20.0);
+  EXPECT_TRUE(d.operation.velocity_schedule.empty());
+  EXPECT_EQ(d.operation.velocity_for_scan(7, 0.1), 0.1);
+
+  const twin::Scenario s = parse_scenario_yaml(
+      std::string(kMinimal) +
+          "operation:\n  safety: {gm_db: 6, pm_deg: 35}\n  velocity_schedule:\n"
+          "    - {from_scan: 4, velocity_m_s: 0.13}\n    - {from_scan: 9, velocity_m_s: 0.05}\n",
+      "s.yaml");
+  EXPECT_EQ(s.operation.safety_gm_db, 6.0);
+  EXPECT_EQ(s.operation.safety_pm_deg, 35.0);
+  ASSERT_EQ(s.operation.velocity_schedule.size(), 2u);
+  const double base = s.scan.velocity_m_s;
+  EXPECT_EQ(s.operation.velocity_for_scan(1, base), base);
+  EXPECT_EQ(s.operation.velocity_for_scan(3, base), base);
+  EXPECT_EQ(s.operation.velocity_for_scan(4, base), 0.13);
+  EXPECT_EQ(s.operation.velocity_for_scan(8, base), 0.13);
+  EXPECT_EQ(s.operation.velocity_for_scan(9, base), 0.05);
+  EXPECT_EQ(s.operation.velocity_for_scan(100, base), 0.05);
+  // The resolved form keeps them.
+  const twin::Scenario back = parse_scenario_yaml(resolved_scenario_yaml(s), "r.yaml");
+  EXPECT_EQ(resolved_scenario_yaml(back), resolved_scenario_yaml(s));
+  EXPECT_EQ(back.operation.velocity_schedule.size(), 2u);
+
+  EXPECT_EQ(error_of(std::string(kMinimal) + "operation:\n  safety: {gm_db: 0}\n"),
+            "s.yaml:4: key 'operation.safety.gm_db': must be in (0, 40] (got 0)");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "operation:\n  safety: {pm_deg: 90}\n"),
+            "s.yaml:4: key 'operation.safety.pm_deg': must be in (0, 90) (got 90)");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "operation:\n  velocity_schedule:\n    - {from_scan: 1, velocity_m_s: 0.1}\n"),
+            "s.yaml:5: key 'operation.velocity_schedule[0].from_scan': must be in 2..1000000 (got 1)");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "operation:\n  velocity_schedule:\n    - {from_scan: 3}\n"),
+            "s.yaml:5: key 'operation.velocity_schedule[0].velocity_m_s': required value missing");
+  const std::string order = error_of(std::string(kMinimal) +
+                                     "operation:\n  velocity_schedule:\n    - {from_scan: 5, velocity_m_s: 0.1}\n"
+                                     "    - {from_scan: 5, velocity_m_s: 0.2}\n");
+  EXPECT_EQ(order.rfind("s.yaml:0: inconsistent scenario: ", 0), 0u) << order;
+  EXPECT_NE(order.find("operation.velocity_schedule[1].from_scan"), std::string::npos) << order;
+  EXPECT_EQ(error_of(std::string(kMinimal) + "operation:\n  speed: 3\n"), "s.yaml:4: key 'operation.speed': unknown key");
+}
