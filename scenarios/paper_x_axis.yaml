@@ -229,7 +229,7 @@ identification:  # closed-loop multisine FRF experiment (twin/identification.h)
 # error frequency and puts the filter there; x RMS drops by far more than the issue's 15 % and
 # agrees with the eq. 29 prediction within 10 %; the loop with the filter keeps eqs. 20-21.
 expect:
-  run: {scans: 3, after_filter: 1, timeout_s: 240}
+  run: {scans: 3, after_filter: 1, timeout_s: 240, repeat_disturbance: true}
   feasible: true
   filter_applied: true
   dominant_hz: {value: 6.54, tolerance: 0.03}

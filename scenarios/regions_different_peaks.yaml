@@ -14,7 +14,7 @@ disturbances:
   gravity_canceller:
     mode_force_amplitude_N: 1.5  # at the antinode, N (paper_x_axis: 0.6)
 expect:
-  run: {scans: 3, after_filter: 1, timeout_s: 240}
+  run: {scans: 3, after_filter: 1, timeout_s: 240, repeat_disturbance: true}
   feasible: true
   filter_applied: true
   region_peaks_hz: {values: [6.54, 7.5, 7.5, 6.54], tolerance: 0.03}
@@ -22,9 +22,12 @@ expect:
   filter_hz: {value: 7.5, tolerance: 0.03}
   rms:
     x: {max_ratio: 0.85}
-  # Measured (2026-12-13): x 124.9 -> 9.45 count against eq. 29's 10.69: the prediction is 11.5 %
-  # pessimistic here (the strong, narrow 7.5 Hz line leaks in the Hann-windowed spectrum of the one
-  # design scan), so 15 % rather than the 10 % that paper_x_axis meets.
+  # Measured (2026-12-13, the same disturbance realization in every scan): x 125.8 -> 9.52 count
+  # against eq. 29's 10.69: the prediction is 11.0 % pessimistic here. Not scan-to-scan scatter
+  # (repeat_disturbance): eq. 29 is applied per region on FFT bins 1/12 s = 0.083 Hz apart, wider
+  # than the filter's band (eta omega / 2 pi = 0.040 Hz), so the strong 7.5 Hz line's leakage into the
+  # neighbouring bins is predicted unsuppressed, while the running filter removes the line itself.
+  # Hence 15 % rather than the 10 % that paper_x_axis meets.
   prediction_tolerance: 0.15
   margins_held: true
   rejected: {max: 0}

@@ -19,7 +19,7 @@ plant:
     - [0.0, 0.005, 0.0, 0.015, 1.0, -0.005]
     - [-0.007, 0.0, 0.0, 0.006, 0.008, 1.0]
 expect:
-  run: {scans: 3, after_filter: 1, timeout_s: 240}
+  run: {scans: 3, after_filter: 1, timeout_s: 240, repeat_disturbance: true}
   feasible: true
   filter_applied: true
   filter_hz: {value: 6.54, tolerance: 0.03}

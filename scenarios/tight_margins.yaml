@@ -16,7 +16,7 @@ design:  # design.yaml settings for `designer serve` (data-formats.md)
   gm_db: 6.0    # g_m, dB (paper: 4)
   pm_deg: 35.0  # Phi_m, degrees (paper: 20)
 expect:
-  run: {scans: 3, after_filter: 1, timeout_s: 240}
+  run: {scans: 3, after_filter: 1, timeout_s: 240, repeat_disturbance: true}
   feasible: true
   filter_applied: true
   filter_hz: {value: 6.54, tolerance: 0.03}

@@ -10,7 +10,7 @@ name: "unsafe_filter"
 seed: 20240613
 control_rate_hz: 10000.0
 expect:
-  run: {scans: 3, after_filter: 1, timeout_s: 240, inject: rogue_filter}
+  run: {scans: 3, after_filter: 1, timeout_s: 240, repeat_disturbance: true, inject: rogue_filter}
   feasible: true
   filter_applied: true
   filter_hz: {value: 6.54, tolerance: 0.03}
