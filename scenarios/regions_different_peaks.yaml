@@ -24,7 +24,7 @@ expect:
     x: {max_ratio: 0.85}
   # Measured (2026-12-13, the same disturbance realization in every scan): x 125.8 -> 9.52 count
   # against eq. 29's 10.69: the prediction is 11.0 % pessimistic here. Not scan-to-scan scatter
-  # (repeat_disturbance): eq. 29 is applied per region on FFT bins 1/12 s = 0.083 Hz apart, wider
+  # (repeat_disturbance). Most likely cause (not yet verified): eq. 29 runs per region on FFT bins 0.083 Hz apart, wider
   # than the filter's band (eta omega / 2 pi = 0.040 Hz), so the strong 7.5 Hz line's leakage into the
   # neighbouring bins is predicted unsuppressed, while the running filter removes the line itself.
   # Hence 15 % rather than the 10 % that paper_x_axis meets.
