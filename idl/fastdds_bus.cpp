@@ -58,7 +58,7 @@ void to_idl(const ErrorChunkMsg& m, msg::ErrorChunk& d) {
   d.design_id(m.design_id);
   d.samples() = m.samples;
 }
-void from_idl(const msg::ErrorChunk& d, ErrorChunkMsg& m) {
+void from_idl_header(const msg::ErrorChunk& d, ErrorChunkMsg& m) {
   m.sequence_number = d.sequence_number();
   m.scan_id = d.scan_id();
   m.region = d.region();
@@ -67,7 +67,18 @@ void from_idl(const msg::ErrorChunk& d, ErrorChunkMsg& m) {
   m.region_samples = d.region_samples();
   m.sample_period_s = d.sample_period_s();
   m.design_id = d.design_id();
+}
+void from_idl(const msg::ErrorChunk& d, ErrorChunkMsg& m) {
+  from_idl_header(d, m);
   m.samples = d.samples();
+}
+// The reader's own scratch sample: its 48 KB payload is moved out, not copied (the next
+// take_next_sample() deserializes into a fresh buffer anyway).
+void from_idl(msg::ErrorChunk&& d, ErrorChunkMsg& m) {
+  const msg::ErrorChunk& c = d;
+  std::vector<double> samples = std::move(d.samples());
+  from_idl_header(c, m);
+  m.samples = std::move(samples);
 }
 
 void to_idl(const FrequencyResponseMsg& m, msg::FrequencyResponse& d) {
@@ -295,7 +306,7 @@ class DdsReader final : public Reader<Msg>, private fdds::DataReaderListener {
     while (reader->take_next_sample(&scratch_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       Msg m;
-      from_idl(scratch_, m);
+      from_idl(std::move(scratch_), m);  // the ErrorChunk overload moves its payload; others copy
       std::lock_guard<std::mutex> lk(m_);
       queue_.push_back(std::move(m));
       any = true;
