@@ -519,6 +519,52 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
   return out;
 }
 
+namespace {
+std::optional<double> golden_value(const RunFacts& f, const std::string& key) {
+  if (key == "x_before" && f.changed) return f.rms_before[0];
+  if (key == "x_after" && f.changed) return f.rms_after[0];
+  if (key == "filter_hz") return f.filter_hz;
+  if (key == "predicted_x_with") return f.predicted_x_with;
+  return std::nullopt;
+}
+const std::vector<std::pair<std::string, double>>& golden_keys() {
+  static const std::vector<std::pair<std::string, double>> k = {
+      {"x_before", 0.02}, {"x_after", 0.02}, {"filter_hz", 0.005}, {"predicted_x_with", 0.01}};
+  return k;
+}
+}  // namespace
+
+json golden_from_facts(const RunFacts& f, const std::string& scenario) {
+  json g = {{"scenario", scenario},
+            {"units", "RMS in count, frequency in Hz; tolerance relative"},
+            {"written_by", "twin regress --update-golden"}};
+  for (const auto& [key, tol] : golden_keys())
+    if (const auto v = golden_value(f, key)) g[key] = {{"value", *v}, {"tolerance", tol}};
+  return g;
+}
+
+std::vector<CheckResult> compare_golden(const json& golden, const RunFacts& f, const std::string& golden_file) {
+  std::vector<CheckResult> out;
+  if (!golden.is_object()) return {{golden_file + ": golden figures: expected a JSON object", false}};
+  for (const auto& [key, tol] : golden_keys()) {
+    (void)tol;
+    if (!golden.contains(key)) continue;
+    const json& e = golden[key];
+    if (!e.is_object() || !e.contains("value") || !e["value"].is_number() || !e.contains("tolerance") ||
+        !e["tolerance"].is_number() || !(e["tolerance"].get<double>() >= 0.0)) {
+      out.push_back({golden_file + ": golden '" + key + "': expected {value: number, tolerance: number >= 0}", false});
+      continue;
+    }
+    const double want = e["value"].get<double>(), t = e["tolerance"].get<double>();
+    const auto got = golden_value(f, key);
+    const bool ok = got && std::abs(*got - want) <= t * std::abs(want);
+    out.push_back({"golden " + key + " " + (got ? fmt("%.4f", *got) : std::string("(none)")) + " vs " + fmt("%.4f", want) +
+                       " +- " + fmt("%.1f", 100 * t) + " %" + (got && want != 0.0 ? " (" + fmt("%+.2f", 100 * (*got - want) / want) + " %)" : ""),
+                   ok});
+  }
+  return out;
+}
+
 bool all_passed(const std::vector<CheckResult>& checks) {
   for (const auto& c : checks)
     if (!c.passed) return false;

@@ -161,6 +161,19 @@ struct CheckResult {
 std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts& f);
 bool all_passed(const std::vector<CheckResult>& checks);
 
+// Golden figures (issue 5): the key figures of a scenario's run, frozen in
+// scenarios/golden/<stem>.json by `twin regress --update-golden` (only for scenarios whose every
+// scan has the same disturbance realization, run.repeat_disturbance: their figures repeat from
+// run to run) and compared on every later run when the file exists, each with the relative
+// tolerance stored next to it:
+//   {"scenario": "...", "x_before": {"value": 69.335, "tolerance": 0.02}, "x_after": ...,
+//    "filter_hz": {... 0.005}, "predicted_x_with": {... 0.01}}
+// A figure the run does not have (no filter change) is left out.
+nlohmann::json golden_from_facts(const RunFacts& f, const std::string& scenario);
+// One check per figure in `golden`; a golden file that is not an object of such entries is one
+// failed check naming `golden_file`.
+std::vector<CheckResult> compare_golden(const nlohmann::json& golden, const RunFacts& f, const std::string& golden_file);
+
 // Facts from a monitor report (monitor/monitor_node.h report()); the log-derived facts
 // (designs, rejections) are filled by facts_from_logs.
 void facts_from_report(const nlohmann::json& report, RunFacts& f);

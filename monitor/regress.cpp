@@ -29,6 +29,7 @@
 #include "idl/scan_assembler.h"
 #include "monitor/monitor_node.h"
 #include "stage_sim/scenario_yaml.h"
+#include "twin/io/data_files.h"
 
 extern char** environ;
 
@@ -321,8 +322,12 @@ void constraint_facts(const Observer& ob, const designer::Options& opt, unsigned
   f.gershgorin_worst = c.gershgorin_21.applies ? c.gershgorin_21.worst : -INFINITY;
 }
 
+fs::path golden_path(const std::string& scenario_file) {
+  return fs::path(scenario_file).parent_path() / "golden" / (scenario_stem(scenario_file) + ".json");
+}
+
 ScenarioOutcome run_child(const std::string& file, int domain, const fs::path& run, LauncherOptions lo,
-                          const std::atomic<bool>& stop) {
+                          const std::atomic<bool>& stop, bool update_golden) {
   const auto t0 = Clock::now();
   ScenarioOutcome out;
   out.file = file;
@@ -378,8 +383,29 @@ ScenarioOutcome run_child(const std::string& file, int domain, const fs::path& r
   f.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   out.checks = evaluate(e, f);
   if (!ob.rogue_note.empty()) out.checks.push_back({ob.rogue_note, ob.rogue_note.rfind("rogue filter set", 0) == 0});
+  const fs::path gp = golden_path(file);
+  if (!update_golden && fs::exists(gp)) {
+    try {
+      for (auto& c : compare_golden(json::parse(read_text(gp)), f, gp.string())) out.checks.push_back(c);
+    } catch (const std::exception& ex) {
+      out.checks.push_back({gp.string() + ": cannot read the golden figures: " + ex.what(), false});
+    }
+  }
   out.figures = key_figures(f);
   out.passed = out.error.empty() && all_passed(out.checks);
+  if (update_golden) {
+    if (!e.run.repeat_disturbance) {
+      out.checks.push_back({"golden figures not written: the scenario's scans have different disturbance realizations "
+                            "(run.repeat_disturbance: false), its figures do not repeat",
+                            true});
+    } else if (!out.passed) {
+      out.checks.push_back({"golden figures not written: the run failed", false});
+    } else {
+      fs::create_directories(gp.parent_path());
+      io::write_file_atomically(gp.string(), golden_from_facts(f, out.name).dump(2) + "\n");
+      out.checks.push_back({"golden figures written to " + gp.string(), true});
+    }
+  }
   out.wall_s = f.wall_s;
   return out;
 }
@@ -411,6 +437,10 @@ int regress_main(int argc, char** argv, const LauncherOptions& exes) {
   app.add_option("--stage-sim", lo.stage_sim_exe, "stage_sim executable");
   app.add_option("--designer", lo.designer_exe, "designer executable");
   app.add_option("--monitor", lo.monitor_exe, "monitor executable");
+  bool update_golden = false;
+  app.add_flag("--update-golden", update_golden,
+               "write each passing scenario's key figures to scenarios/golden/<name>.json (only scenarios with "
+               "run.repeat_disturbance); without it, existing golden files are compared");
   app.add_option("--child", child_file, "(internal) run one scenario")->group("");
   app.add_option("--child-domain", child_domain, "(internal)")->group("");
   try {
@@ -428,7 +458,7 @@ int regress_main(int argc, char** argv, const LauncherOptions& exes) {
     signals.on_stop([&] { stop.store(true); });
     int rc = 1;
     try {
-      const ScenarioOutcome o = run_child(child_file, child_domain, out_dir, lo, stop);
+      const ScenarioOutcome o = run_child(child_file, child_domain, out_dir, lo, stop, update_golden);
       std::ofstream(fs::path(out_dir) / "result.json") << outcome_to_json(o).dump(2) << "\n";
       for (const auto& c : o.checks) std::printf("[%s] %s\n", c.passed ? "PASS" : "FAIL", c.text.c_str());
       if (!o.error.empty()) std::printf("ERROR: %s\n", o.error.c_str());
@@ -509,6 +539,7 @@ int regress_main(int argc, char** argv, const LauncherOptions& exes) {
                                        std::to_string(base + static_cast<int>(i)), "--out", run.string(),
                                        "--stage-sim", lo.stage_sim_exe, "--designer", lo.designer_exe, "--monitor",
                                        lo.monitor_exe};
+      if (update_golden) args.push_back("--update-golden");
       outcomes[i].name = scenario_stem(files[i]);
       outcomes[i].file = files[i];
       outcomes[i].run_dir = run.string();

@@ -339,3 +339,38 @@ TEST(RunFactsFromFiles, ReportAndLogs) {
   EXPECT_EQ(g.rejected, 2);
   EXPECT_EQ(g.rejections.front(), "filter set 900 from 'regress_rogue': circle");
 }
+
+// Golden figures: written from the facts, compared with their own tolerances; a malformed golden
+// file is a failed check naming it, never a crash.
+TEST(GoldenFigures, RoundTripAndTolerances) {
+  RunFacts f = good_facts();  // x 70 -> 10, filter 6.54 Hz, eq. 29 10.5
+  const nlohmann::json g = golden_from_facts(f, "t");
+  EXPECT_EQ(g["scenario"], "t");
+  EXPECT_DOUBLE_EQ(g["x_before"]["value"].get<double>(), 70.0);
+  EXPECT_DOUBLE_EQ(g["x_after"]["tolerance"].get<double>(), 0.02);
+  const auto same = compare_golden(g, f, "g.json");
+  ASSERT_EQ(same.size(), 4u);
+  EXPECT_TRUE(all_passed(same));
+  RunFacts drift = f;
+  drift.rms_after[0] = 10.25;  // +2.5 % > 2 %
+  EXPECT_FALSE(check_passed(compare_golden(g, drift, "g.json"), "golden x_after"));
+  EXPECT_TRUE(check_passed(compare_golden(g, drift, "g.json"), "golden x_before"));
+  drift = f;
+  drift.filter_hz = 6.54 * 1.006;  // 0.6 % > 0.5 %
+  EXPECT_FALSE(check_passed(compare_golden(g, drift, "g.json"), "golden filter_hz"));
+  drift = f;
+  drift.changed = false;  // the run no longer applies a filter: the RMS figures are missing
+  EXPECT_FALSE(check_passed(compare_golden(g, drift, "g.json"), "golden x_after"));
+  RunFacts none = f;
+  none.changed = false;
+  none.filter_hz.reset();
+  none.predicted_x_with.reset();
+  EXPECT_FALSE(golden_from_facts(none, "t").contains("x_after"));
+  const auto bad = compare_golden(nlohmann::json::array(), f, "g.json");
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_FALSE(bad[0].passed);
+  EXPECT_NE(bad[0].text.find("g.json"), std::string::npos);
+  nlohmann::json broken = g;
+  broken["x_after"] = {{"value", "ten"}};
+  EXPECT_FALSE(check_passed(compare_golden(broken, f, "g.json"), "golden 'x_after'"));
+}
