@@ -182,8 +182,15 @@ Vec6 ForceDisturbance::sample(double t, double x, double y) {
   return parts_.cogging + parts_.gc_band + parts_.gc_mode + parts_.ground;
 }
 
+namespace {
+Xoshiro256ss sensor_generator(std::uint64_t seed) {
+  std::mt19937_64 stream = make_stream(seed, RandomSource::sensor_noise);
+  return Xoshiro256ss(stream);
+}
+}  // namespace
+
 SensorModel::SensorModel(const SensorParams& params, std::uint64_t seed)
-    : rng_(make_stream(seed, RandomSource::sensor_noise)), sigma_(params.noise_rms_count), quantize_(params.quantize) {
+    : rng_(sensor_generator(seed)), sigma_(params.noise_rms_count), quantize_(params.quantize) {
   params.validate();
 }
 

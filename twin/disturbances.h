@@ -38,6 +38,7 @@
 
 #include "twin/frequency_response.h"
 #include "twin/lti.h"
+#include "twin/random.h"
 
 namespace scantwin::twin {
 
@@ -159,7 +160,8 @@ class ForceDisturbance {
 
 // Sensor noise and quantization: measured = round(true + noise) (count).
 // Noise: approximately Gaussian, Irwin-Hall sum of four 16-bit uniforms from ONE 64-bit draw
-// (unit variance, bounded at +-2 sqrt(3) sigma) — cheap enough for every control sample.
+// (unit variance, bounded at +-2 sqrt(3) sigma) — cheap enough for every control sample. The draws
+// come from xoshiro256** (twin/random.h) seeded from this source's mt19937_64 stream.
 class SensorModel {
  public:
   SensorModel(const SensorParams& params, std::uint64_t seed);
@@ -182,7 +184,7 @@ class SensorModel {
 
  private:
   static constexpr double kScale = 1.0 / 37837.227237206;  // 1 / sqrt(4 (65536^2 - 1) / 12)
-  std::mt19937_64 rng_;
+  Xoshiro256ss rng_;
   Vec6 sigma_;
   bool quantize_;
 };

@@ -160,3 +160,26 @@ TEST(DisturbanceParams, RejectsUnphysicalValues) {
   d.sensor.noise_rms_count[2] = -1;
   EXPECT_THROW(d.validate(), std::invalid_argument);
 }
+
+// xoshiro256** against its definition, by hand from the state {1, 2, 3, 4}:
+//   1st: rotl(2 * 5, 7) * 9 = 1280 * 9 = 11520; state -> {7, 0, 262146, rotl(6, 45)}
+//   2nd: rotl(0, 7) * 9 = 0;                    state -> {7 ^ 6 * 2^45, 262149, 262149, ...}
+//   3rd: rotl(262149 * 5, 7) * 9 = 1310745 * 128 * 9 = 1509978240
+TEST(Xoshiro256ss, MatchesTheReferenceRecurrenceAndIsUniform) {
+  Xoshiro256ss g(1, 2, 3, 4);
+  EXPECT_EQ(g(), 11520u);
+  EXPECT_EQ(g(), 0u);
+  EXPECT_EQ(g(), 1509978240u);
+  // Seeded from a stream: same seed, same sequence; bits balanced (each of the 64 bits set in
+  // 50 % +- 1 % of 100000 draws: 5 sigma is 0.8 %).
+  std::mt19937_64 a(42), b(42);
+  Xoshiro256ss x(a), y(b);
+  std::array<int, 64> ones{};
+  const int n = 100000;
+  for (int k = 0; k < n; ++k) {
+    const std::uint64_t v = x();
+    ASSERT_EQ(v, y());
+    for (int bit = 0; bit < 64; ++bit) ones[bit] += static_cast<int>((v >> bit) & 1u);
+  }
+  for (int bit = 0; bit < 64; ++bit) EXPECT_NEAR(ones[bit] / double(n), 0.5, 0.01) << "bit " << bit;
+}
