@@ -64,7 +64,7 @@ main_job() {
   local drc=0
   "$BUILD_DIR/designer/designer" design --plant "$out/export/plant.csv" --controller "$out/export/controller.csv" \
     --errors "$out/export/errors.csv" --axis x --out "$out/export/filter.json" --html "$out/report.html" || drc=$?
-  log "results in $out: twin/summary.txt, twin/report/, export/filter.json, report.html (twin exit $rc, design exit $drc)"
+  log "results in $out: twin/summary.txt, twin/report.html (the run: after = measured), twin/report/, export/filter.json, report.html (offline design: after = eq. 29 prediction) (twin exit $rc, design exit $drc)"
   [ $rc -ne 0 ] && return $rc
   return $drc
 }
