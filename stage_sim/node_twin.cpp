@@ -89,7 +89,13 @@ void TwinNode::poll_filter_sets() {
 }
 
 int TwinNode::run() {
-  status(net::StatusEvent::info, "starting: scenario '" + scenario_.name + "'", 0, 0, net::ProcessState::starting);
+  {
+    char margins[160];
+    std::snprintf(margins, sizeof margins, "; a filter set is applied only if it keeps g_m %.3g dB and Phi_m %.3g deg",
+                  o_.safety.gm_db, o_.safety.pm_deg);
+    status(net::StatusEvent::info, "starting: scenario '" + scenario_.name + "'" + margins, 0, 0,
+           net::ProcessState::starting);
+  }
   if (!have_frf_) {
     status(net::StatusEvent::info, "identification experiment running", 0, 0, net::ProcessState::starting);
     const twin::IdentificationResult id = twin::identify_plant(scenario_);
