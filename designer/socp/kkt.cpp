@@ -22,15 +22,15 @@ void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::Vecto
   oz.noalias() += P.Gr * dx;
 }
 
-double KktSystem::residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                           const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const Eigen::VectorXd& dz,
-                           Eigen::VectorXd& ex, Eigen::VectorXd& ey, Eigen::VectorXd& ez) const {
+double kkt_residual(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& rx, const Eigen::VectorXd& ry,
+                    const Eigen::VectorXd& rz, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
+                    const Eigen::VectorXd& dz, Eigen::VectorXd& ex, Eigen::VectorXd& ey, Eigen::VectorXd& ez) {
   // [rx; ry; rz] - K [dx; dy; dz] (kkt_multiply), the z block fused with W^2 and its norm in one pass.
-  ex.noalias() = P_.G.transpose() * dz;
-  if (P_.A.rows() > 0) ex.noalias() += P_.A.transpose() * dy;
-  ey.noalias() = P_.A * dx;
-  multiply_g(P_, dx, ez);
-  double e = ez.size() ? kkt_z_residual(P_.cones, *W_, dz, rz, ez) : 0.0;
+  ex.noalias() = P.G.transpose() * dz;
+  if (P.A.rows() > 0) ex.noalias() += P.A.transpose() * dy;
+  ey.noalias() = P.A * dx;
+  multiply_g(P, dx, ez);
+  double e = ez.size() ? kkt_z_residual(P.cones, W, dz, rz, ez) : 0.0;
   ex = rx - ex;
   ey = ry - ey;  // elementwise, no temporaries
   e = std::max(e, ex.lpNorm<Eigen::Infinity>());
@@ -38,24 +38,42 @@ double KktSystem::residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry,
   return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
 }
 
+bool KktBackend::solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
+                                Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz, Eigen::VectorXd& ex,
+                                Eigen::VectorXd& ey, Eigen::VectorXd& ez, double& err) {
+  if (!solve_once(rx, ry, rz, dx, dy, dz)) return false;
+  err = kkt_residual(P_, *W_, rx, ry, rz, dx, dy, dz, ex, ey, ez);
+  return true;
+}
+
+bool KktBackend::correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
+                         const Eigen::VectorXd& ex, const Eigen::VectorXd& ey, const Eigen::VectorXd& ez,
+                         const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const Eigen::VectorXd& dz,
+                         Eigen::VectorXd& nx, Eigen::VectorXd& ny, Eigen::VectorXd& nz, Eigen::VectorXd& fx,
+                         Eigen::VectorXd& fy, Eigen::VectorXd& fz, double& nerr) {
+  if (!solve_once(ex, ey, ez, cx_, cy_, cz_)) return false;
+  nx = dx + cx_;
+  ny = dy + cy_;
+  nz = dz + cz_;
+  nerr = kkt_residual(P_, *W_, rx, ry, rz, nx, ny, nz, fx, fy, fz);
+  return true;
+}
+
 bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
                       Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz) {
-  if (W_ == nullptr) throw std::logic_error("KktSystem::solve called before factor");
-  if (!backend_.solve_once(rx, ry, rz, dx, dy, dz)) return false;
+  if (!factored_) throw std::logic_error("KktSystem::solve called before factor");
   ++total_solves_;
-  if (accurate_) return dx.allFinite() && dy.allFinite() && dz.allFinite();
+  if (accurate_) return backend_.solve_once(rx, ry, rz, dx, dy, dz);
   double rhs = rx.lpNorm<Eigen::Infinity>();
   if (ry.size()) rhs = std::max(rhs, ry.lpNorm<Eigen::Infinity>());
   if (rz.size()) rhs = std::max(rhs, rz.lpNorm<Eigen::Infinity>());
   const double tol = kRefinementTolerance * (1.0 + rhs);
-  double err = residual(rx, ry, rz, dx, dy, dz, ex_, ey_, ez_);
+  double err = 0.0;
+  if (!backend_.solve_residual(rx, ry, rz, dx, dy, dz, ex_, ey_, ez_, err)) return false;
   accurate_ = err <= tol;
   for (int k = 0; k < refinement_steps_ && err > tol; ++k) {
-    if (!backend_.solve_once(ex_, ey_, ez_, cx_, cy_, cz_)) break;
-    nx_ = dx + cx_;
-    ny_ = dy + cy_;
-    nz_ = dz + cz_;
-    const double nerr = residual(rx, ry, rz, nx_, ny_, nz_, fx_, fy_, fz_);
+    double nerr = 0.0;
+    if (!backend_.correct(rx, ry, rz, ex_, ey_, ez_, dx, dy, dz, nx_, ny_, nz_, fx_, fy_, fz_, nerr)) break;
     ++total_refinements_;
     if (!(nerr < err)) break;  // refinement stopped helping: keep the better solution
     dx.swap(nx_);

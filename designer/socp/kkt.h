@@ -25,11 +25,36 @@ namespace scantwin::socp {
 class KktBackend {
  public:
   virtual ~KktBackend() = default;
-  // Factor the (regularized) system for scaling W. Returns false on numerical failure.
-  virtual bool factor(const NtScaling& W) = 0;
+  // Factor the (regularized) system for scaling W. Returns false on numerical failure. W must outlive
+  // the solves that follow.
+  bool factor(const NtScaling& W) {
+    W_ = &W;
+    return do_factor(W);
+  }
   // One approximate solve with the current factorization. Returns false if the result is not finite.
   virtual bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
                           Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz) = 0;
+  // solve_once and the unreduced residual e = r - K d (exact W, no regularization); err = its inf-norm
+  // (+inf if not finite). Backends may fuse the two (default: solve_once, then kkt_residual).
+  virtual bool solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
+                              Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz, Eigen::VectorXd& ex,
+                              Eigen::VectorXd& ey, Eigen::VectorXd& ez, double& err);
+  // One refinement step: c = solve_once(e), n = d + c, f = r - K n, nerr = ||f||_inf. Returns false if
+  // the correction solve failed (n, f, nerr unspecified then).
+  virtual bool correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
+                       const Eigen::VectorXd& ex, const Eigen::VectorXd& ey, const Eigen::VectorXd& ez,
+                       const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const Eigen::VectorXd& dz,
+                       Eigen::VectorXd& nx, Eigen::VectorXd& ny, Eigen::VectorXd& nz, Eigen::VectorXd& fx,
+                       Eigen::VectorXd& fy, Eigen::VectorXd& fz, double& nerr);
+
+ protected:
+  explicit KktBackend(const ScaledProblem& P) : P_(P) {}
+  virtual bool do_factor(const NtScaling& W) = 0;
+  const ScaledProblem& P_;
+  const NtScaling* W_ = nullptr;
+
+ private:
+  Eigen::VectorXd cx_, cy_, cz_;  // correction buffers of the default correct()
 };
 
 std::unique_ptr<KktBackend> make_cholmod_backend(const ScaledProblem& P, double regularization);
@@ -38,13 +63,17 @@ std::unique_ptr<KktBackend> make_dense_backend(const ScaledProblem& P, double re
 // out = K [dx; dy; dz] with the exact scaling W (outputs must not alias inputs).
 void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
                   const Eigen::VectorXd& dz, Eigen::VectorXd& ox, Eigen::VectorXd& oy, Eigen::VectorXd& oz);
+// e = [rx; ry; rz] - K [dx; dy; dz] (exact W); returns ||e||_inf (+inf if not finite).
+double kkt_residual(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& rx, const Eigen::VectorXd& ry,
+                    const Eigen::VectorXd& rz, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
+                    const Eigen::VectorXd& dz, Eigen::VectorXd& ex, Eigen::VectorXd& ey, Eigen::VectorXd& ez);
 
 class KktSystem {
  public:
   KktSystem(const ScaledProblem& P, KktBackend& backend, int refinement_steps)
       : P_(P), backend_(backend), refinement_steps_(refinement_steps) {}
   bool factor(const NtScaling& W) {
-    W_ = &W;
+    factored_ = true;
     accurate_ = false;
     return backend_.factor(W);
   }
@@ -60,14 +89,11 @@ class KktSystem {
   int total_solves() const { return total_solves_; }
 
  private:
-  double residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                  const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const Eigen::VectorXd& dz,
-                  Eigen::VectorXd& ex, Eigen::VectorXd& ey, Eigen::VectorXd& ez) const;
   const ScaledProblem& P_;
   KktBackend& backend_;
-  const NtScaling* W_ = nullptr;
+  bool factored_ = false;
   int refinement_steps_;
-  Eigen::VectorXd ex_, ey_, ez_, cx_, cy_, cz_, fx_, fy_, fz_, nx_, ny_, nz_;  // reused buffers
+  Eigen::VectorXd ex_, ey_, ez_, fx_, fy_, fz_, nx_, ny_, nz_;  // reused buffers
   bool accurate_ = false;
   double last_residual_ = 0.0;
   int total_refinements_ = 0;

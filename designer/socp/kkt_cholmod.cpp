@@ -1,13 +1,19 @@
 // Normal-equation KKT backend on CHOLMOD (see kkt.h). Per iteration: O(sum_k q_k |S_k|^2) assembly of
 // H = sum_k (W_k^{-1} G_k)'(W_k^{-1} G_k) from small per-cone dense blocks (S_k = columns cone k touches),
-// then one numeric LDL' factorization of the (n + p) x (n + p) quasidefinite matrix.
+// then one numeric LDL' factorization of the (n + p) x (n + p) quasidefinite matrix. M_k = W_k^{-1} G_k
+// is kept from the factorization, so a right-hand side G' W^{-2} rz = sum_k M_k' (W_k^{-1} rz_k) costs one
+// W^{-1} per cone. Solves are two passes over the cone blocks (right-hand side; back-substitution
+// dz = W^{-2}(G dx - rz)), and the unreduced residual used by refinement (kkt.h) is computed inside the
+// back-substitution pass (G dz, W^2 dz per block, no extra pass over m).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <vector>
 
 #include "designer/socp/cholmod_handle.h"
+#include "designer/socp/cone_kernels.h"
 #include "designer/socp/kkt.h"
 
 namespace scantwin::socp {
@@ -22,11 +28,12 @@ struct Block {
   int ncols;
   int gval_begin;  // into gvals, q x ncols column-major
   int pos_begin;   // into pos, ncols (ncols + 1) / 2 entries, pairs (a <= b) ordered by b then a
+  bool fast;       // a 3-dim second-order cone touching exactly 2 columns (the CCP shape)
 };
 
 class CholmodNormalBackend final : public KktBackend {
  public:
-  CholmodNormalBackend(const ScaledProblem& P, double reg) : P_(P), reg_(reg) {
+  CholmodNormalBackend(const ScaledProblem& P, double reg) : KktBackend(P), reg_(reg) {
     n_ = static_cast<int>(P.c.size());
     p_ = static_cast<int>(P.b.size());
     build_blocks();
@@ -36,32 +43,20 @@ class CholmodNormalBackend final : public KktBackend {
     c->final_ll = 0;  // LDL' (quasidefinite: +d on the x block, -d on the y block)
     c->print = 0;
     c->error_handler = nullptr;
+    acc_.resize(n_);
   }
 
-  bool factor(const NtScaling& W) override {
+  bool do_factor(const NtScaling& W) override {
     std::fill(vals_.begin(), vals_.end(), 0.0);
     for (int j = 0; j < n_; ++j) vals_[diag_pos_[j]] += reg_;
     for (int k = 0; k < p_; ++k) vals_[diag_pos_[n_ + k]] -= reg_;
     for (size_t t = 0; t < a_pos_.size(); ++t) vals_[a_pos_[t]] += a_val_[t];
     for (const Block& B : blocks_) {
-      // M = W_k^{-1} G_k; its Gram matrix M'M = G_k' W_k^{-2} G_k is this cone's block of H.
-      double* M = work_.data();
-      std::copy(gvals_.begin() + B.gval_begin, gvals_.begin() + B.gval_begin + B.q * B.ncols, M);
-      for (int a = 0; a < B.ncols; ++a) apply_winv_block(P_.cones, W, B.soc, B.row, M + a * B.q);
-      int t = B.pos_begin;
-      for (int b = 0; b < B.ncols; ++b) {
-        const double* mb = M + b * B.q;
-        for (int a = 0; a <= b; ++a) {
-          const double* ma = M + a * B.q;
-          double d = 0.0;
-          for (int i = 0; i < B.q; ++i) d += ma[i] * mb[i];
-          vals_[pos_[t++]] += d;
-        }
-      }
+      if (B.fast) factor_block<3, 2>(W, B);
+      else factor_block<0, 0>(W, B);
     }
     for (double v : vals_)
       if (!std::isfinite(v)) return false;
-    W_ = &W;
     cholmod_common* c = common_.get();
     std::copy(vals_.begin(), vals_.end(), static_cast<double*>(K_->x));
     if (!L_) {
@@ -83,38 +78,211 @@ class CholmodNormalBackend final : public KktBackend {
 
   bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
                   Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz) override {
+    if (!reduced_solve(rx, ry, rz, dx, dy)) return false;
+    back_substitute(dx, rz, nullptr, dz, nullptr);
+    return dz.allFinite();
+  }
+
+  bool solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
+                      Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz, Eigen::VectorXd& ex,
+                      Eigen::VectorXd& ey, Eigen::VectorXd& ez, double& err) override {
+    if (!reduced_solve(rx, ry, rz, dx, dy)) return false;
+    const Target t{rx, ry, rz, dx, dy, ex, ey, ez};
+    err = back_substitute(dx, rz, nullptr, dz, &t);
+    return dz.allFinite();
+  }
+
+  bool correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
+               const Eigen::VectorXd& ex, const Eigen::VectorXd& ey, const Eigen::VectorXd& ez,
+               const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const Eigen::VectorXd& dz, Eigen::VectorXd& nx,
+               Eigen::VectorXd& ny, Eigen::VectorXd& nz, Eigen::VectorXd& fx, Eigen::VectorXd& fy,
+               Eigen::VectorXd& fz, double& nerr) override {
+    if (!reduced_solve(ex, ey, ez, cx_, cy_)) return false;
+    nx = dx + cx_;
+    ny = dy + cy_;
+    // nz = dz + W^{-2}(G cx - ez) and the residual of (nx, ny, nz) in the same pass.
+    const Target t{rx, ry, rz, nx, ny, fx, fy, fz};
+    nerr = back_substitute(cx_, ez, &dz, nz, &t);
+    return true;
+  }
+
+ private:
+  // Residual target of a back-substitution pass: e = r - K (x, y, dz) for the dz being computed.
+  struct Target {
+    const Eigen::VectorXd &rx, &ry, &rz, &x, &y;
+    Eigen::VectorXd &ex, &ey, &ez;
+  };
+
+  // Per-block kernels, compiled for (Q, NC) = (3, 2) (B.fast: a 3-dim cone touching 2 columns, the CCP
+  // shape) and for run-time sizes (0, 0: any block, orthant rows included).
+  // out = W_k^{-1} u (inverse) or W_k u on block B (out may alias u).
+  template <int Q>
+  void scale(const NtScaling& W, const Block& B, bool inverse, const double* u, double* out) const {
+    if (Q == 0 && B.soc < 0) {
+      const double w = W.orth_w[B.row];
+      out[0] = inverse ? u[0] / w : u[0] * w;
+      return;
+    }
+    kernels::apply_wbar(W.wbar.data() + (B.row - P_.cones.num_nonneg), Q ? Q : B.q,
+                        inverse ? W.inv_eta[B.soc] : W.eta[B.soc], inverse ? -1.0 : 1.0, W.inv_1pa[B.soc], u, out);
+  }
+  // out = G_k x (q entries) from the block's dense columns.
+  template <int Q, int NC>
+  void gather(const Block& B, const Eigen::VectorXd& x, double* out) const {
+    const int q = Q ? Q : B.q, nc = NC ? NC : B.ncols;
+    const double* Gk = gvals_.data() + B.gval_begin;
+    const int* cols = cols_.data() + B.col_begin;
+    for (int i = 0; i < q; ++i) out[i] = 0.0;
+    for (int a = 0; a < nc; ++a) {
+      const double xa = x[cols[a]];
+      for (int i = 0; i < q; ++i) out[i] += Gk[a * q + i] * xa;
+    }
+  }
+  // acc[cols] += X_k' v for the block's dense columns X_k (G_k or M_k).
+  template <int Q, int NC>
+  void scatter_t(const Block& B, const double* Xk, const double* v) {
+    const int q = Q ? Q : B.q, nc = NC ? NC : B.ncols;
+    const int* cols = cols_.data() + B.col_begin;
+    for (int a = 0; a < nc; ++a) {
+      double d = 0.0;
+      for (int i = 0; i < q; ++i) d += Xk[a * q + i] * v[i];
+      acc_[cols[a]] += d;
+    }
+  }
+
+  template <int Q, int NC>
+  void factor_block(const NtScaling& W, const Block& B) {
+    // M = W_k^{-1} G_k (kept for the right-hand sides); its Gram matrix M'M = G_k' W_k^{-2} G_k is this
+    // cone's block of H.
+    const int q = Q ? Q : B.q, nc = NC ? NC : B.ncols;
+    double* M = mvals_.data() + B.gval_begin;
+    const double* Gk = gvals_.data() + B.gval_begin;
+    for (int a = 0; a < nc; ++a) scale<Q>(W, B, true, Gk + a * q, M + a * q);
+    int t = B.pos_begin;
+    for (int b = 0; b < nc; ++b) {
+      const double* mb = M + b * q;
+      for (int a = 0; a <= b; ++a) {
+        const double* ma = M + a * q;
+        double d = 0.0;
+        for (int i = 0; i < q; ++i) d += ma[i] * mb[i];
+        vals_[pos_[t++]] += d;
+      }
+    }
+  }
+
+  // [dx; dy] of the reduced system for right-hand side (rx, ry, rz): rhs rx + sum_k M_k' W_k^{-1} rz_k.
+  bool reduced_solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
+                     Eigen::VectorXd& dx, Eigen::VectorXd& dy) {
     if (W_ == nullptr) throw std::logic_error("CholmodNormalBackend::solve_once before factor");
+    const NtScaling& W = *W_;
     cholmod_common* c = common_.get();
-    apply_winv2(P_.cones, *W_, rz, tmp_);
     if (!B_) {  // right-hand side buffer, allocated once
       B_.reset(cholmod_l_allocate_dense(n_ + p_, 1, n_ + p_, CHOLMOD_REAL, c));
       if (!B_) return false;
     }
+    acc_.setZero();
+    double* v = buf_.data();
+    for (const Block& B : blocks_) {
+      if (B.fast) {
+        scale<3>(W, B, true, rz.data() + B.row, v);
+        scatter_t<3, 2>(B, mvals_.data() + B.gval_begin, v);
+      } else if (B.ncols > 0) {
+        scale<0>(W, B, true, rz.data() + B.row, v);
+        scatter_t<0, 0>(B, mvals_.data() + B.gval_begin, v);
+      }
+    }
     double* bx = static_cast<double*>(B_->x);
-    Eigen::Map<Eigen::VectorXd> bmap(bx, n_);
-    bmap = rx;
-    bmap.noalias() += P_.G.transpose() * tmp_;
-    if (p_ > 0) Eigen::Map<Eigen::VectorXd>(bx + n_, p_) = ry;
-    std::unique_ptr<cholmod_dense, CholmodDenseDeleter> X(cholmod_l_solve(CHOLMOD_A, L_.get(), B_.get(), c),
-                                                          CholmodDenseDeleter{c});
-    if (!X) return false;
+    for (int j = 0; j < n_; ++j) bx[j] = rx[j] + acc_[j];
+    for (int k = 0; k < p_; ++k) bx[n_ + k] = ry[k];
+    cholmod_dense* X = X_.release();
+    cholmod_dense* Y = Y_.release();
+    cholmod_dense* E = E_.release();
+    const int ok = cholmod_l_solve2(CHOLMOD_A, L_.get(), B_.get(), nullptr, &X, nullptr, &Y, &E, c);
+    X_.reset(X);
+    Y_.reset(Y);
+    E_.reset(E);
+    if (!ok || !X) return false;
     const double* xx = static_cast<const double*>(X->x);
     dx = Eigen::Map<const Eigen::VectorXd>(xx, n_);
     dy = Eigen::Map<const Eigen::VectorXd>(xx + n_, p_);
-    // dz = W^{-2} (G dx - rz): subtract first (G dx ~ rz on active cones), then scale.
-    multiply_g(P_, dx, gdx_);
-    apply_winv2_diff(P_.cones, *W_, gdx_, rz, dz);  // one fused pass
-    return dx.allFinite() && dy.allFinite() && dz.allFinite();
+    return dx.allFinite() && dy.allFinite();
   }
 
- private:
+  // One block of back_substitute; returns the block's residual inf-norm (0 without a target).
+  template <int Q, int NC>
+  double back_block(const NtScaling& W, const Block& B, const Eigen::VectorXd& xc, const Eigen::VectorXd& rc,
+                    const Eigen::VectorXd* base, double* z, const Target* t, double* g, double* w2) {
+    const int q = Q ? Q : B.q, o = B.row;
+    gather<Q, NC>(B, xc, g);
+    // Subtract first (G dx ~ rz on active cones), then scale.
+    if (Q == 0 && B.soc < 0) {
+      const double w = W.orth_w[o];
+      z[0] = (g[0] - rc[o]) / (w * w);
+    } else {
+      for (int i = 0; i < q; ++i) z[i] = g[i] - rc[o + i];
+      scale<Q>(W, B, true, z, z);
+      scale<Q>(W, B, true, z, z);
+    }
+    if (base)
+      for (int i = 0; i < q; ++i) z[i] += (*base)[o + i];
+    if (!t) return 0.0;
+    // z block of the residual: rz - (G x - W^2 dz); x block: accumulate G_k' dz_k.
+    if (&t->x != &xc || base) gather<Q, NC>(B, t->x, g);
+    if (Q == 0 && B.soc < 0) {
+      const double w = W.orth_w[o];
+      w2[0] = z[0] * w * w;
+    } else {
+      scale<Q>(W, B, false, z, w2);
+      scale<Q>(W, B, false, w2, w2);
+    }
+    double* ez = t->ez.data() + o;
+    double e = 0.0;
+    for (int i = 0; i < q; ++i) {
+      ez[i] = t->rz[o + i] - (-w2[i] + g[i]);
+      e = std::max(e, std::abs(ez[i]));
+    }
+    scatter_t<Q, NC>(B, gvals_.data() + B.gval_begin, z);
+    return e;
+  }
+
+  // dz = base + W^{-2}(G xc - rc) block by block (base may be null: 0). With a target, also its residual
+  // e = r - K (x, y, dz) (same arithmetic as kkt_residual) and returns ||e||_inf; else returns 0.
+  double back_substitute(const Eigen::VectorXd& xc, const Eigen::VectorXd& rc, const Eigen::VectorXd* base,
+                         Eigen::VectorXd& dz, const Target* t) {
+    const NtScaling& W = *W_;
+    const int m = P_.cones.num_rows;
+    dz.resize(m);
+    if (t) {
+      t->ez.resize(m);
+      acc_.setZero();
+    }
+    double* g = buf_.data();
+    double* w2 = buf_.data() + qmax_;
+    double e = 0.0;
+    for (const Block& B : blocks_) {
+      double* z = dz.data() + B.row;
+      const double eb = B.fast ? back_block<3, 2>(W, B, xc, rc, base, z, t, g, w2)
+                               : back_block<0, 0>(W, B, xc, rc, base, z, t, g, w2);
+      e = std::max(e, eb);
+    }
+    if (!t) return 0.0;
+    t->ex = acc_;
+    if (p_ > 0) t->ex.noalias() += P_.A.transpose() * t->y;
+    t->ex = t->rx - t->ex;
+    t->ey.noalias() = P_.A * t->x;
+    t->ey = t->ry - t->ey;
+    e = std::max(e, t->ex.lpNorm<Eigen::Infinity>());
+    if (t->ey.size()) e = std::max(e, t->ey.lpNorm<Eigen::Infinity>());
+    return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
+  }
+
   void build_blocks() {
     const ConeLayout& K = P_.cones;
     Eigen::SparseMatrix<double, Eigen::RowMajor> Gr(P_.G);
     Gr.makeCompressed();
     auto add_block = [&](int soc, int row, int q) {
       Block B{soc, row, q, static_cast<int>(cols_.size()), 0, static_cast<int>(gvals_.size()),
-              static_cast<int>(pos_count_)};
+              static_cast<int>(pos_count_), false};
       std::vector<int> cs;
       for (int i = row; i < row + q; ++i)
         for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator e(Gr, i); e; ++e)
@@ -122,6 +290,7 @@ class CholmodNormalBackend final : public KktBackend {
       std::sort(cs.begin(), cs.end());
       cs.erase(std::unique(cs.begin(), cs.end()), cs.end());
       B.ncols = static_cast<int>(cs.size());
+      B.fast = soc >= 0 && q == 3 && B.ncols == 2;
       cols_.insert(cols_.end(), cs.begin(), cs.end());
       gvals_.resize(gvals_.size() + static_cast<size_t>(q) * cs.size(), 0.0);
       for (int i = row; i < row + q; ++i)
@@ -130,13 +299,13 @@ class CholmodNormalBackend final : public KktBackend {
           gvals_[B.gval_begin + a * q + (i - row)] += e.value();
         }
       pos_count_ += static_cast<size_t>(B.ncols) * (B.ncols + 1) / 2;
-      if (B.ncols > 0) blocks_.push_back(B);
+      blocks_.push_back(B);  // also blocks with no columns (dz_k = -W_k^{-2} rz_k)
     };
     for (int i = 0; i < K.num_nonneg; ++i) add_block(-1, i, 1);
     for (int j = 0; j < K.num_soc(); ++j) add_block(j, K.soc_offsets[j], K.soc_dims[j]);
-    size_t most = 0;
-    for (const Block& B : blocks_) most = std::max(most, static_cast<size_t>(B.q) * B.ncols);
-    work_.resize(most);
+    mvals_.assign(gvals_.size(), 0.0);
+    for (const Block& B : blocks_) qmax_ = std::max(qmax_, B.q);
+    buf_.resize(2 * static_cast<size_t>(qmax_));
   }
 
   void build_pattern() {
@@ -186,7 +355,6 @@ class CholmodNormalBackend final : public KktBackend {
       }
   }
 
-  const ScaledProblem& P_;
   double reg_;
   int n_ = 0, p_ = 0;
   std::vector<Block> blocks_;
@@ -195,13 +363,18 @@ class CholmodNormalBackend final : public KktBackend {
   size_t pos_count_ = 0;
   std::vector<int> pos_, diag_pos_, a_pos_;
   std::vector<double> a_val_, vals_;
-  Eigen::VectorXd tmp_, gdx_;
-  std::vector<double> work_;  // one block's W^{-1} G_k
-  const NtScaling* W_ = nullptr;
+  std::vector<double> mvals_;  // M_k = W_k^{-1} G_k, layout of gvals_
+  int qmax_ = 1;
+  std::vector<double> buf_;    // two block-sized scratch vectors
+  Eigen::VectorXd acc_, cx_, cy_;
   CholmodCommon common_;  // declared before the objects it frees (destroyed after them)
   std::unique_ptr<cholmod_sparse, CholmodSparseDeleter> K_{nullptr, CholmodSparseDeleter{nullptr}};
   std::unique_ptr<cholmod_factor, CholmodFactorDeleter> L_{nullptr, CholmodFactorDeleter{common_.get()}};
   std::unique_ptr<cholmod_dense, CholmodDenseDeleter> B_{nullptr, CholmodDenseDeleter{common_.get()}};
+  // Solution and workspace of cholmod_l_solve2, allocated on the first solve and reused.
+  std::unique_ptr<cholmod_dense, CholmodDenseDeleter> X_{nullptr, CholmodDenseDeleter{common_.get()}};
+  std::unique_ptr<cholmod_dense, CholmodDenseDeleter> Y_{nullptr, CholmodDenseDeleter{common_.get()}};
+  std::unique_ptr<cholmod_dense, CholmodDenseDeleter> E_{nullptr, CholmodDenseDeleter{common_.get()}};
 };
 
 }  // namespace

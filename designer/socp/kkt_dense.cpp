@@ -17,7 +17,7 @@ namespace {
 
 class DenseKktBackend final : public KktBackend {
  public:
-  DenseKktBackend(const ScaledProblem& P, double reg) : P_(P), reg_(reg) {
+  DenseKktBackend(const ScaledProblem& P, double reg) : KktBackend(P), reg_(reg) {
     n_ = static_cast<int>(P.c.size());
     p_ = static_cast<int>(P.b.size());
     m_ = P.cones.num_rows;
@@ -25,7 +25,7 @@ class DenseKktBackend final : public KktBackend {
       throw std::invalid_argument("dense reference KKT backend: problem too large (n + p + m > 6000)");
   }
 
-  bool factor(const NtScaling& W) override {
+  bool do_factor(const NtScaling& W) override {
     const int N = n_ + p_ + m_;
     Eigen::MatrixXd K = Eigen::MatrixXd::Zero(N, N);
     K.topLeftCorner(n_, n_).diagonal().setConstant(reg_);
@@ -65,7 +65,6 @@ class DenseKktBackend final : public KktBackend {
   }
 
  private:
-  const ScaledProblem& P_;
   double reg_;
   int n_ = 0, p_ = 0, m_ = 0;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
