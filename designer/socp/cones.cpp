@@ -162,31 +162,6 @@ inline void winv2_diff_block(const double* w, int qr, double inv_eta, double inv
   apply_wbar(w, q, inv_eta, -1.0, inv_1pa, out, out);
 }
 
-template <int Q>
-inline void rhs_block(const double* w, int qr, double eta, double inv_1pa, const double* L, const double* R,
-                      const double* rz, double factor, double* U, double* qz, double* scratch) {
-  const int q = Q > 0 ? Q : qr;
-  const double rho = soc_residual(L, q);
-  double l1r1 = 0.0;
-  for (int i = 1; i < q; ++i) l1r1 += L[i] * R[i];
-  const double x0 = (L[0] * R[0] - l1r1) / rho;
-  U[0] = x0;
-  for (int i = 1; i < q; ++i) U[i] = (R[i] - x0 * L[i]) / L[0];
-  double b[Q > 0 ? Q : kStackDim];
-  double* bp = (Q > 0 || q <= kStackDim) ? b : scratch;
-  apply_wbar(w, q, eta, +1.0, inv_1pa, U, bp);
-  for (int i = 0; i < q; ++i) qz[i] = -factor * rz[i] - bp[i];
-}
-
-template <int Q>
-inline void dirs_block(const double* w, int qr, double eta, double inv_1pa, const double* u, const double* dz,
-                       double* dzs, double* dss, double* ds) {
-  const int q = Q > 0 ? Q : qr;
-  apply_wbar(w, q, eta, +1.0, inv_1pa, dz, dzs);
-  for (int i = 0; i < q; ++i) dss[i] = u[i] - dzs[i];
-  apply_wbar(w, q, eta, +1.0, inv_1pa, dss, ds);
-}
-
 int max_soc_dim(const ConeLayout& K) {
   int most = 0;
   for (int q : K.soc_dims) most = std::max(most, q);
@@ -230,54 +205,6 @@ void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::Vect
       winv2_diff_block<3>(w, 3, W.inv_eta[j], W.inv_1pa[j], a.data() + o, b.data() + o, out.data() + o);
     else
       winv2_diff_block<0>(w, q, W.inv_eta[j], W.inv_1pa[j], a.data() + o, b.data() + o, out.data() + o);
-  }
-}
-
-void newton_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rc, const Eigen::VectorXd& rz,
-                  double factor, Eigen::VectorXd& u, Eigen::VectorXd& qz) {
-  u.resize(K.num_rows);
-  qz.resize(K.num_rows);
-  const int l = K.num_nonneg;
-  const Eigen::VectorXd& lam = W.lambda;
-  for (int i = 0; i < l; ++i) {
-    u[i] = rc[i] / lam[i];
-    qz[i] = -factor * rz[i] - W.orth_w[i] * u[i];
-  }
-  std::vector<double> scratch;
-  for (int j = 0; j < K.num_soc(); ++j) {
-    const int q = K.soc_dims[j], o = K.soc_offsets[j];
-    const double* w = W.wbar.data() + (o - l);
-    if (q == 3) {
-      rhs_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, rc.data() + o, rz.data() + o, factor,
-                   u.data() + o, qz.data() + o, nullptr);
-    } else {
-      if (q > kStackDim && scratch.empty()) scratch.resize(max_soc_dim(K));
-      rhs_block<0>(w, q, W.eta[j], W.inv_1pa[j], lam.data() + o, rc.data() + o, rz.data() + o, factor,
-                   u.data() + o, qz.data() + o, scratch.data());
-    }
-  }
-}
-
-void scaled_directions(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, const Eigen::VectorXd& dz,
-                       Eigen::VectorXd& dzs, Eigen::VectorXd& dss, Eigen::VectorXd& ds) {
-  dzs.resize(K.num_rows);
-  dss.resize(K.num_rows);
-  ds.resize(K.num_rows);
-  const int l = K.num_nonneg;
-  for (int i = 0; i < l; ++i) {
-    dzs[i] = W.orth_w[i] * dz[i];
-    dss[i] = u[i] - dzs[i];
-    ds[i] = W.orth_w[i] * dss[i];
-  }
-  for (int j = 0; j < K.num_soc(); ++j) {
-    const int o = K.soc_offsets[j], q = K.soc_dims[j];
-    const double* w = W.wbar.data() + (o - l);
-    if (q == 3)
-      dirs_block<3>(w, 3, W.eta[j], W.inv_1pa[j], u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o,
-                    ds.data() + o);
-    else
-      dirs_block<0>(w, q, W.eta[j], W.inv_1pa[j], u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o,
-                    ds.data() + o);
   }
 }
 
@@ -376,27 +303,118 @@ bool in_cone(const ConeLayout& K, const Eigen::VectorXd& u, double tol) {
   return min_cone_margin(K, u) >= -tol;
 }
 
-double max_step_pair(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& d1,
-                     const Eigen::VectorXd& d2) {
-  double t1 = kInf, t2 = kInf;
-  for (int i = 0; i < K.num_nonneg; ++i) {
-    if (d1[i] < 0.0) t1 = std::min(t1, -u[i] / d1[i]);
-    if (d2[i] < 0.0) t2 = std::min(t2, -u[i] / d2[i]);
+namespace {
+// Per-cone bodies of affine_rhs_z / corrector_rhs_z / finish_direction, compiled for Q = 3 (unrolled) and
+// a run-time dimension (Q = 0, q <= kStackDim on the stack, else scratch).
+template <int Q>
+inline void jordan_solve_block(const double* L, const double* R, int q, double* U) {
+  const double rho = soc_residual(L, q);
+  double l1r1 = 0.0;
+  for (int i = 1; i < q; ++i) l1r1 += L[i] * R[i];
+  const double x0 = (L[0] * R[0] - l1r1) / rho;
+  U[0] = x0;
+  for (int i = 1; i < q; ++i) U[i] = (R[i] - x0 * L[i]) / L[0];
+}
+
+template <int Q>
+inline void corrector_block(const double* w, int qr, double eta, double inv_1pa, const double* L, const double* A,
+                            const double* B, double sm, const double* rz, double factor, double* U, double* qz,
+                            double* scratch) {
+  const int q = Q > 0 ? Q : qr;
+  double rcb[Q > 0 ? Q : kStackDim], wb[Q > 0 ? Q : kStackDim];
+  double* rc = (Q > 0 || q <= kStackDim) ? rcb : scratch;
+  double* bp = (Q > 0 || q <= kStackDim) ? wb : scratch + q;
+  double ll = 0.0, ab = 0.0;
+  for (int i = 0; i < q; ++i) {
+    ll += L[i] * L[i];
+    ab += A[i] * B[i];
   }
+  rc[0] = -ll - ab + sm;
+  for (int i = 1; i < q; ++i) rc[i] = -(L[0] * L[i] + L[0] * L[i]) - (A[0] * B[i] + B[0] * A[i]);
+  jordan_solve_block<Q>(L, rc, q, U);
+  apply_wbar(w, q, eta, +1.0, inv_1pa, U, bp);
+  for (int i = 0; i < q; ++i) qz[i] = -factor * rz[i] - bp[i];
+}
+
+template <int Q>
+inline double direction_block(const double* w, int qr, double eta, double inv_1pa, const double* L, const double* z2,
+                              const double* z1, double dtau, const double* u, double* dz, double* dzs, double* dss,
+                              double* ds) {
+  const int q = Q > 0 ? Q : qr;
+  for (int i = 0; i < q; ++i) dz[i] = z2[i] + dtau * z1[i];
+  apply_wbar(w, q, eta, +1.0, inv_1pa, dz, dzs);
+  for (int i = 0; i < q; ++i) dss[i] = u[i] - dzs[i];
+  if (ds) apply_wbar(w, q, eta, +1.0, inv_1pa, dss, ds);
+  const double c = soc_residual(L, q);
+  return std::min(soc_max_step_c(L, dss, q, c), soc_max_step_c(L, dzs, q, c));
+}
+}  // namespace
+
+void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rz, Eigen::VectorXd& u,
+                  Eigen::VectorXd& qz) {
+  const Eigen::VectorXd& lam = W.lambda;
+  u = -lam;
+  apply_w(K, W, lam, qz);
+  qz -= rz;
+}
+
+void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                     double sm, const Eigen::VectorXd& rz, double factor, Eigen::VectorXd& u, Eigen::VectorXd& qz) {
+  u.resize(K.num_rows);
+  qz.resize(K.num_rows);
+  const int l = K.num_nonneg;
+  const Eigen::VectorXd& lam = W.lambda;
+  for (int i = 0; i < l; ++i) {
+    const double rc = -(lam[i] * lam[i]) - a[i] * b[i] + sm;
+    u[i] = rc / lam[i];
+    qz[i] = -factor * rz[i] - W.orth_w[i] * u[i];
+  }
+  std::vector<double> scratch;
   for (int j = 0; j < K.num_soc(); ++j) {
-    const int o = K.soc_offsets[j], q = K.soc_dims[j];
-    const double* up = u.data() + o;
+    const int q = K.soc_dims[j], o = K.soc_offsets[j];
+    const double* w = W.wbar.data() + (o - l);
     if (q == 3) {
-      const double cu = soc_residual(up, 3);
-      t1 = std::min(t1, soc_max_step_c(up, d1.data() + o, 3, cu));
-      t2 = std::min(t2, soc_max_step_c(up, d2.data() + o, 3, cu));
+      corrector_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, a.data() + o, b.data() + o, sm, rz.data() + o,
+                         factor, u.data() + o, qz.data() + o, nullptr);
     } else {
-      const double cu = soc_residual(up, q);
-      t1 = std::min(t1, soc_max_step_c(up, d1.data() + o, q, cu));
-      t2 = std::min(t2, soc_max_step_c(up, d2.data() + o, q, cu));
+      if (q > kStackDim && scratch.empty()) scratch.resize(2 * static_cast<size_t>(max_soc_dim(K)));
+      corrector_block<0>(w, q, W.eta[j], W.inv_1pa[j], lam.data() + o, a.data() + o, b.data() + o, sm, rz.data() + o,
+                         factor, u.data() + o, qz.data() + o, scratch.data());
     }
   }
-  return std::min(t1, t2);
+}
+
+double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& z2, const Eigen::VectorXd& z1,
+                        double dtau, const Eigen::VectorXd& u, Eigen::VectorXd& dz, Eigen::VectorXd& dzs,
+                        Eigen::VectorXd& dss, Eigen::VectorXd* ds) {
+  const int m = K.num_rows, l = K.num_nonneg;
+  dz.resize(m);
+  dzs.resize(m);
+  dss.resize(m);
+  if (ds) ds->resize(m);
+  const Eigen::VectorXd& lam = W.lambda;
+  double t = kInf;
+  for (int i = 0; i < l; ++i) {
+    dz[i] = z2[i] + dtau * z1[i];
+    dzs[i] = W.orth_w[i] * dz[i];
+    dss[i] = u[i] - dzs[i];
+    if (ds) (*ds)[i] = W.orth_w[i] * dss[i];
+    if (dss[i] < 0.0) t = std::min(t, -lam[i] / dss[i]);
+    if (dzs[i] < 0.0) t = std::min(t, -lam[i] / dzs[i]);
+  }
+  double* dsp = ds ? ds->data() : nullptr;
+  for (int j = 0; j < K.num_soc(); ++j) {
+    const int o = K.soc_offsets[j], q = K.soc_dims[j];
+    const double* w = W.wbar.data() + (o - l);
+    double* dso = dsp ? dsp + o : nullptr;
+    const double tj =
+        q == 3 ? direction_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
+                                    u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o, dso)
+               : direction_block<0>(w, q, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
+                                    u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o, dso);
+    t = std::min(t, tj);
+  }
+  return t;
 }
 
 }  // namespace scantwin::socp

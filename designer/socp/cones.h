@@ -59,15 +59,20 @@ double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const Eigen::Vect
 // out = W^{-2} (a - b) (out may not alias a or b).
 void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                       Eigen::VectorXd& out);
-// u = lambda \ rc, qz = -factor * rz - W u (Newton right-hand side, z block).
-void newton_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rc, const Eigen::VectorXd& rz,
-                  double factor, Eigen::VectorXd& u, Eigen::VectorXd& qz);
-// dzs = W dz, dss = u - dzs, ds = W dss.
-void scaled_directions(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, const Eigen::VectorXd& dz,
-                       Eigen::VectorXd& dzs, Eigen::VectorXd& dss, Eigen::VectorXd& ds);
-// min(max_step(K, u, d1), max_step(K, u, d2)) in one pass.
-double max_step_pair(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& d1,
-                     const Eigen::VectorXd& d2);
+// Newton right-hand side, z block, of the predictor: rc = -lambda o lambda, so u = lambda \ rc = -lambda
+// exactly; qz = -rz - W u = -rz + W lambda.
+void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rz, Eigen::VectorXd& u,
+                  Eigen::VectorXd& qz);
+// ... of the corrector: rc = -lambda o lambda - a o b + sm e (a = W^{-1} ds_aff, b = W dz_aff, sm = sigma mu),
+// u = lambda \ rc, qz = -factor * rz - W u (one pass; same arithmetic as jordan_product/jordan_division).
+void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                     double sm, const Eigen::VectorXd& rz, double factor, Eigen::VectorXd& u, Eigen::VectorXd& qz);
+// A search direction from the two Newton solves, in one pass: dz = z2 + dtau z1, dzs = W dz,
+// dss = u - dzs, ds = W dss (not formed if ds is null). Returns the largest t >= 0 with lambda + t dss and
+// lambda + t dzs both in K (min(max_step(lambda, dss), max_step(lambda, dzs)), +inf if unbounded).
+double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& z2, const Eigen::VectorXd& z1,
+                        double dtau, const Eigen::VectorXd& u, Eigen::VectorXd& dz, Eigen::VectorXd& dzs,
+                        Eigen::VectorXd& dss, Eigen::VectorXd* ds);
 
 // Jordan product u o v: orthant elementwise, SOC (u'v, u0 v1 + v0 u1).
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);

@@ -132,7 +132,7 @@ Result solve(const Problem& problem, const Settings& settings) {
   double best_merit = kInf;
   HsdeResiduals r;
   IterateMetrics met;
-  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u, rc, lam2;
+  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u;
   Dir aff, cmb;  // predictor and corrector directions (buffers reused across iterations)
 
   if (settings.verbose)
@@ -170,56 +170,53 @@ Result solve(const Problem& problem, const Settings& settings) {
       stop = Status::NumericalError;
       break;
     }
-    const Eigen::VectorXd& lam = W.lambda;
     const double tau = cur.tau, kappa = cur.kappa;
     if (!kkt.solve(-P.c, P.b, P.h, x1, y1, z1)) {
       stop = Status::NumericalError;
       break;
     }
     const double den = -kappa / tau + P.c.dot(x1) + P.b.dot(y1) + P.h.dot(z1);
-    jordan_product(K, lam, lam, lam2);
 
-    // One Newton direction for complementarity rhs (rc, rtk) and residual factor (1 - sigma).
-    auto direction = [&](const Eigen::VectorXd& rcv, double rtk, double factor, Dir& d) -> bool {
-      newton_rhs_z(K, W, rcv, r.rz, factor, u, qz);  // u = lambda \ rc, qz = -factor rz - W u
+    // One Newton direction from its z right-hand side qz (u = lambda \ rc, built by the caller), rtk and
+    // the residual factor (1 - sigma); returns the largest step keeping lambda + t dss, lambda + t dzs,
+    // tau and kappa feasible (-1 on failure).
+    auto direction = [&](double rtk, double factor, Dir& d, bool form_ds) -> double {
       qx = -factor * r.rx;
       qy = -factor * r.ry;
-      if (!kkt.solve(qx, qy, qz, x2, y2, z2)) return false;
+      if (!kkt.solve(qx, qy, qz, x2, y2, z2)) return -1.0;
       const double qt = -factor * r.rt;
       d.dtau = (qt - rtk / tau - P.c.dot(x2) - P.b.dot(y2) - P.h.dot(z2)) / den;
       d.dx = x2 + d.dtau * x1;
       d.dy = y2 + d.dtau * y1;
-      d.dz = z2 + d.dtau * z1;  // (same-size assignments: no reallocation)
-      scaled_directions(K, W, u, d.dz, d.dzs, d.dss, d.ds);  // dzs = W dz, dss = u - dzs, ds = W dss
+      // dz = z2 + dtau z1, dzs = W dz, dss = u - dzs, ds = W dss, and the cone step bound, in one pass.
+      double a = finish_direction(K, W, z2, z1, d.dtau, u, d.dz, d.dzs, d.dss, form_ds ? &d.ds : nullptr);
       d.dkappa = (rtk - kappa * d.dtau) / tau;
-      return std::isfinite(d.dtau) && std::isfinite(d.dkappa);
-    };
-    auto step_length = [&](const Dir& d) {
-      double a = max_step_pair(K, lam, d.dss, d.dzs);
+      if (!std::isfinite(d.dtau) || !std::isfinite(d.dkappa)) return -1.0;
       if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);
       if (d.dkappa < 0.0) a = std::min(a, -kappa / d.dkappa);
       return a;
     };
 
-    // ---- Predictor (affine scaling): rc = -lambda o lambda, rtk = -tau kappa, sigma = 0.
-    if (!direction(-lam2, -tau * kappa, 1.0, aff)) {
+    // ---- Predictor (affine scaling): rc = -lambda o lambda (u = -lambda), rtk = -tau kappa, sigma = 0.
+    // Its ds is not needed (only dss, dzs, dtau, dkappa enter the corrector).
+    affine_rhs_z(K, W, r.rz, u, qz);
+    const double step_aff = direction(-tau * kappa, 1.0, aff, false);
+    if (!(step_aff >= 0.0)) {
       stop = Status::NumericalError;
       break;
     }
-    const double alpha_aff = std::min(1.0, step_length(aff));
+    const double alpha_aff = std::min(1.0, step_aff);
     const double sigma = std::clamp(std::pow(1.0 - alpha_aff, 3), kSigmaMin, 1.0);
     const double mu = met.mu;
 
     // ---- Corrector: rc = -lambda o lambda - (W^{-1} ds_a) o (W dz_a) + sigma mu e.
-    jordan_product(K, aff.dss, aff.dzs, rc);
-    rc = -lam2 - rc;
-    add_identity(K, sigma * mu, rc);
+    corrector_rhs_z(K, W, aff.dss, aff.dzs, sigma * mu, r.rz, 1.0 - sigma, u, qz);
     const double rtk = -tau * kappa - aff.dtau * aff.dkappa + sigma * mu;
-    if (!direction(rc, rtk, 1.0 - sigma, cmb)) {
+    const double alpha_max = direction(rtk, 1.0 - sigma, cmb, true);
+    if (!(alpha_max >= 0.0)) {
       stop = Status::NumericalError;
       break;
     }
-    const double alpha_max = step_length(cmb);
     const double alpha = std::min(kStepFraction * alpha_max, 1.0);
     last_step = alpha;
     if (!(alpha > kMinStep)) {
