@@ -38,6 +38,38 @@ void set_identity_scaling(const ConeLayout& K, NtScaling& W) {
   W.lambda = Eigen::VectorXd::Zero(K.num_rows);
 }
 
+namespace {
+// NT scaling of SOC block j (rows at s, z; wbar at offset wo): false if s or z is not strictly inside.
+template <int Q>
+inline bool nt_block(const double* sp, const double* zp, int qr, NtScaling& W, int j, int wo, double* lam) {
+  const int q = Q > 0 ? Q : qr;
+  const double sres = soc_residual(sp, q), zres = soc_residual(zp, q);
+  if (!(sres > 0.0) || !(zres > 0.0) || !(sp[0] > 0.0) || !(zp[0] > 0.0)) return false;
+  const double snorm = std::sqrt(sres), znorm = std::sqrt(zres);
+  double sz = 0.0;  // sbar' zbar
+  for (int i = 0; i < q; ++i) sz += sp[i] * zp[i];
+  sz /= (snorm * znorm);
+  const double gamma = std::sqrt(0.5 * (1.0 + sz));
+  double* w = W.wbar.data() + wo;
+  // wbar = (sbar + J zbar) / (2 gamma); its first entry is then set to a = sqrt(1 + ||q||^2) so that
+  // wbar' J wbar = 1 holds to rounding (a >= 1 always).
+  double qn2 = 0.0;
+  for (int i = 1; i < q; ++i) {
+    const double wi = (sp[i] / snorm - zp[i] / znorm) / (2.0 * gamma);
+    w[i] = wi;
+    qn2 += wi * wi;
+  }
+  const double a = std::sqrt(1.0 + qn2);
+  w[0] = a;
+  const double eta = std::sqrt(snorm / znorm), inv_1pa = 1.0 / (1.0 + a);
+  W.eta[j] = eta;
+  W.inv_eta[j] = 1.0 / eta;
+  W.inv_1pa[j] = inv_1pa;
+  apply_wbar(w, q, eta, +1.0, inv_1pa, zp, lam);
+  return true;
+}
+}  // namespace
+
 bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eigen::VectorXd& z, NtScaling& W) {
   const int l = K.num_nonneg;
   W.orth_w.resize(l);
@@ -53,27 +85,9 @@ bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eig
   }
   for (int j = 0; j < K.num_soc(); ++j) {
     const int q = K.soc_dims[j], o = K.soc_offsets[j];
-    const double* sp = s.data() + o;
-    const double* zp = z.data() + o;
-    const double sres = soc_residual(sp, q), zres = soc_residual(zp, q);
-    if (!(sres > 0.0) || !(zres > 0.0) || !(sp[0] > 0.0) || !(zp[0] > 0.0)) return false;
-    const double snorm = std::sqrt(sres), znorm = std::sqrt(zres);
-    double sz = 0.0;  // sbar' zbar
-    for (int i = 0; i < q; ++i) sz += sp[i] * zp[i];
-    sz /= (snorm * znorm);
-    const double gamma = std::sqrt(0.5 * (1.0 + sz));
-    double* w = W.wbar.data() + (o - l);
-    // wbar = (sbar + J zbar) / (2 gamma)
-    w[0] = (sp[0] / snorm + zp[0] / znorm) / (2.0 * gamma);
-    for (int i = 1; i < q; ++i) w[i] = (sp[i] / snorm - zp[i] / znorm) / (2.0 * gamma);
-    // Renormalize a = sqrt(1 + ||q||^2) so that wbar' J wbar = 1 holds to rounding (a >= 1 always).
-    double qn2 = 0.0;
-    for (int i = 1; i < q; ++i) qn2 += w[i] * w[i];
-    w[0] = std::sqrt(1.0 + qn2);
-    W.eta[j] = std::sqrt(snorm / znorm);
-    W.inv_eta[j] = 1.0 / W.eta[j];
-    W.inv_1pa[j] = 1.0 / (1.0 + w[0]);
-    apply_wbar(w, q, W.eta[j], +1.0, W.inv_1pa[j], zp, W.lambda.data() + o);
+    const bool ok = q == 3 ? nt_block<3>(s.data() + o, z.data() + o, 3, W, j, o - l, W.lambda.data() + o)
+                           : nt_block<0>(s.data() + o, z.data() + o, q, W, j, o - l, W.lambda.data() + o);
+    if (!ok) return false;
   }
   return W.lambda.allFinite();
 }
@@ -318,12 +332,13 @@ inline void jordan_solve_block(const double* L, const double* R, int q, double* 
 
 template <int Q>
 inline void corrector_block(const double* w, int qr, double eta, double inv_1pa, const double* L, const double* A,
-                            const double* B, double sm, const double* rz, double factor, double* U, double* qz,
+                            const double* B, double sm, const double* rz, double factor, double* U_out, double* qz,
                             double* scratch) {
   const int q = Q > 0 ? Q : qr;
-  double rcb[Q > 0 ? Q : kStackDim], wb[Q > 0 ? Q : kStackDim];
+  double rcb[Q > 0 ? Q : kStackDim], wb[Q > 0 ? Q : kStackDim], ub[Q > 0 ? Q : 1];
   double* rc = (Q > 0 || q <= kStackDim) ? rcb : scratch;
   double* bp = (Q > 0 || q <= kStackDim) ? wb : scratch + q;
+  double* U = Q > 0 ? ub : U_out;
   double ll = 0.0, ab = 0.0;
   for (int i = 0; i < q; ++i) {
     ll += L[i] * L[i];
@@ -333,18 +348,33 @@ inline void corrector_block(const double* w, int qr, double eta, double inv_1pa,
   for (int i = 1; i < q; ++i) rc[i] = -(L[0] * L[i] + L[0] * L[i]) - (A[0] * B[i] + B[0] * A[i]);
   jordan_solve_block<Q>(L, rc, q, U);
   apply_wbar(w, q, eta, +1.0, inv_1pa, U, bp);
-  for (int i = 0; i < q; ++i) qz[i] = -factor * rz[i] - bp[i];
+  for (int i = 0; i < q; ++i) {
+    if (Q > 0) U_out[i] = U[i];
+    qz[i] = -factor * rz[i] - bp[i];
+  }
 }
 
 template <int Q>
 inline double direction_block(const double* w, int qr, double eta, double inv_1pa, const double* L, const double* z2,
-                              const double* z1, double dtau, const double* u, double* dz, double* dzs, double* dss,
-                              double* ds) {
+                              const double* z1, double dtau, const double* u, double* dz_out, double* dzs_out,
+                              double* dss_out, double* ds_out) {
+  // Fixed-size blocks work on local arrays (registers) and store once; run-time sized ones in place.
   const int q = Q > 0 ? Q : qr;
+  constexpr int QS = Q > 0 ? Q : 1;
+  double zl[QS], zsl[QS], ssl[QS];
+  double* dz = Q > 0 ? zl : dz_out;
+  double* dzs = Q > 0 ? zsl : dzs_out;
+  double* dss = Q > 0 ? ssl : dss_out;
   for (int i = 0; i < q; ++i) dz[i] = z2[i] + dtau * z1[i];
   apply_wbar(w, q, eta, +1.0, inv_1pa, dz, dzs);
   for (int i = 0; i < q; ++i) dss[i] = u[i] - dzs[i];
-  if (ds) apply_wbar(w, q, eta, +1.0, inv_1pa, dss, ds);
+  if (ds_out) apply_wbar(w, q, eta, +1.0, inv_1pa, dss, ds_out);
+  if (Q > 0)
+    for (int i = 0; i < q; ++i) {
+      dz_out[i] = dz[i];
+      dzs_out[i] = dzs[i];
+      dss_out[i] = dss[i];
+    }
   const double c = soc_residual(L, q);
   return std::min(soc_max_step_c(L, dss, q, c), soc_max_step_c(L, dzs, q, c));
 }

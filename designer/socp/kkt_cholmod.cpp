@@ -208,11 +208,17 @@ class CholmodNormalBackend final : public KktBackend {
     return dx.allFinite() && dy.allFinite();
   }
 
-  // One block of back_substitute; returns the block's residual inf-norm (0 without a target).
-  template <int Q, int NC>
+  // One block of back_substitute; returns the block's residual inf-norm (0 without a target). Fixed-size
+  // blocks work on local arrays (kept in registers), run-time sized ones on the scratch buffer.
+  template <int Q, int NC, bool BASE, bool RES>
   double back_block(const NtScaling& W, const Block& B, const Eigen::VectorXd& xc, const Eigen::VectorXd& rc,
-                    const Eigen::VectorXd* base, double* z, const Target* t, double* g, double* w2) {
+                    const Eigen::VectorXd* base, double* z_out, const Target* t) {
     const int q = Q ? Q : B.q, o = B.row;
+    constexpr int QS = Q > 0 ? Q : 1;
+    double gl[QS], zl[QS], wl[QS];
+    double* g = Q > 0 ? gl : buf_.data();
+    double* w2 = Q > 0 ? wl : buf_.data() + qmax_;
+    double* z = Q > 0 ? zl : z_out;
     gather<Q, NC>(B, xc, g);
     // Subtract first (G dx ~ rz on active cones), then scale.
     if (Q == 0 && B.soc < 0) {
@@ -223,11 +229,13 @@ class CholmodNormalBackend final : public KktBackend {
       scale<Q>(W, B, true, z, z);
       scale<Q>(W, B, true, z, z);
     }
-    if (base)
+    if (BASE)
       for (int i = 0; i < q; ++i) z[i] += (*base)[o + i];
-    if (!t) return 0.0;
+    if (Q > 0)
+      for (int i = 0; i < q; ++i) z_out[i] = z[i];
+    if (!RES) return 0.0;
     // z block of the residual: rz - (G x - W^2 dz); x block: accumulate G_k' dz_k.
-    if (&t->x != &xc || base) gather<Q, NC>(B, t->x, g);
+    if (BASE || &t->x != &xc) gather<Q, NC>(B, t->x, g);
     if (Q == 0 && B.soc < 0) {
       const double w = W.orth_w[o];
       w2[0] = z[0] * w * w;
@@ -238,10 +246,25 @@ class CholmodNormalBackend final : public KktBackend {
     double* ez = t->ez.data() + o;
     double e = 0.0;
     for (int i = 0; i < q; ++i) {
-      ez[i] = t->rz[o + i] - (-w2[i] + g[i]);
-      e = std::max(e, std::abs(ez[i]));
+      const double v = t->rz[o + i] - (-w2[i] + g[i]);
+      ez[i] = v;
+      e = std::max(e, std::abs(v));
     }
     scatter_t<Q, NC>(B, gvals_.data() + B.gval_begin, z);
+    return e;
+  }
+
+  template <bool BASE, bool RES>
+  double back_loop(const Eigen::VectorXd& xc, const Eigen::VectorXd& rc, const Eigen::VectorXd* base,
+                   Eigen::VectorXd& dz, const Target* t) {
+    const NtScaling& W = *W_;
+    double e = 0.0;
+    for (const Block& B : blocks_) {
+      double* z = dz.data() + B.row;
+      const double eb = B.fast ? back_block<3, 2, BASE, RES>(W, B, xc, rc, base, z, t)
+                               : back_block<0, 0, BASE, RES>(W, B, xc, rc, base, z, t);
+      e = std::max(e, eb);
+    }
     return e;
   }
 
@@ -249,23 +272,14 @@ class CholmodNormalBackend final : public KktBackend {
   // e = r - K (x, y, dz) (same arithmetic as kkt_residual) and returns ||e||_inf; else returns 0.
   double back_substitute(const Eigen::VectorXd& xc, const Eigen::VectorXd& rc, const Eigen::VectorXd* base,
                          Eigen::VectorXd& dz, const Target* t) {
-    const NtScaling& W = *W_;
-    const int m = P_.cones.num_rows;
-    dz.resize(m);
-    if (t) {
-      t->ez.resize(m);
-      acc_.setZero();
+    dz.resize(P_.cones.num_rows);
+    if (!t) {
+      if (base) return back_loop<true, false>(xc, rc, base, dz, t);
+      return back_loop<false, false>(xc, rc, base, dz, t);
     }
-    double* g = buf_.data();
-    double* w2 = buf_.data() + qmax_;
-    double e = 0.0;
-    for (const Block& B : blocks_) {
-      double* z = dz.data() + B.row;
-      const double eb = B.fast ? back_block<3, 2>(W, B, xc, rc, base, z, t, g, w2)
-                               : back_block<0, 0>(W, B, xc, rc, base, z, t, g, w2);
-      e = std::max(e, eb);
-    }
-    if (!t) return 0.0;
+    t->ez.resize(P_.cones.num_rows);
+    acc_.setZero();
+    double e = base ? back_loop<true, true>(xc, rc, base, dz, t) : back_loop<false, true>(xc, rc, base, dz, t);
     t->ex = acc_;
     if (p_ > 0) t->ex.noalias() += P_.A.transpose() * t->y;
     t->ex = t->rx - t->ex;
