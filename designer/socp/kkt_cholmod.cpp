@@ -294,10 +294,11 @@ class CholmodNormalBackend final : public KktBackend {
     const ConeLayout& K = P_.cones;
     Eigen::SparseMatrix<double, Eigen::RowMajor> Gr(P_.G);
     Gr.makeCompressed();
+    std::vector<int> cs;  // one block's columns (buffer reused)
     auto add_block = [&](int soc, int row, int q) {
       Block B{soc, row, q, static_cast<int>(cols_.size()), 0, static_cast<int>(gvals_.size()),
               static_cast<int>(pos_count_), false};
-      std::vector<int> cs;
+      cs.clear();
       for (int i = row; i < row + q; ++i)
         for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator e(Gr, i); e; ++e)
           cs.push_back(static_cast<int>(e.col()));
@@ -315,6 +316,8 @@ class CholmodNormalBackend final : public KktBackend {
       pos_count_ += static_cast<size_t>(B.ncols) * (B.ncols + 1) / 2;
       blocks_.push_back(B);  // also blocks with no columns (dz_k = -W_k^{-2} rz_k)
     };
+    blocks_.reserve(static_cast<size_t>(K.num_nonneg) + K.num_soc());
+    cols_.reserve(2 * (static_cast<size_t>(K.num_nonneg) + K.num_soc()));
     for (int i = 0; i < K.num_nonneg; ++i) add_block(-1, i, 1);
     for (int j = 0; j < K.num_soc(); ++j) add_block(j, K.soc_offsets[j], K.soc_dims[j]);
     mvals_.assign(gvals_.size(), 0.0);
@@ -326,9 +329,16 @@ class CholmodNormalBackend final : public KktBackend {
     const int N = n_ + p_;
     std::vector<std::pair<int, int>> entries;  // (col, row), row <= col
     for (int j = 0; j < N; ++j) entries.emplace_back(j, j);
-    for (const Block& B : blocks_)
+    const Block* prev = nullptr;  // consecutive blocks often touch the same columns: add those once
+    for (const Block& B : blocks_) {
+      if (prev && prev->ncols == B.ncols &&
+          std::equal(cols_.begin() + B.col_begin, cols_.begin() + B.col_begin + B.ncols,
+                     cols_.begin() + prev->col_begin))
+        continue;
+      prev = &B;
       for (int b = 0; b < B.ncols; ++b)
         for (int a = 0; a <= b; ++a) entries.emplace_back(cols_[B.col_begin + b], cols_[B.col_begin + a]);
+    }
     // A' block: column n + k, rows = columns of A in row k.
     for (int i = 0; i < n_; ++i)
       for (Eigen::SparseMatrix<double>::InnerIterator e(P_.A, i); e; ++e)
