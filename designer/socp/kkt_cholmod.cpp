@@ -138,15 +138,45 @@ class CholmodNormalBackend final : public KktBackend {
       for (int i = 0; i < q; ++i) out[i] += Gk[a * q + i] * xa;
     }
   }
-  // acc[cols] += X_k' v for the block's dense columns X_k (G_k or M_k).
+  // Sums X_k' v over blocks into acc_. Runs of consecutive fast blocks on the same two columns add into
+  // two registers, flushed into acc_ when the columns change (no store/reload of acc_ per block, which
+  // would chain every block to the previous one through memory).
+  struct Accumulator {
+    Eigen::VectorXd& acc;
+    int c0 = -1, c1 = -1;
+    double s0 = 0.0, s1 = 0.0;
+    void flush() {
+      if (c0 >= 0) {
+        acc[c0] += s0;
+        acc[c1] += s1;
+      }
+      c0 = c1 = -1;
+      s0 = s1 = 0.0;
+    }
+  };
   template <int Q, int NC>
-  void scatter_t(const Block& B, const double* Xk, const double* v) {
+  void scatter_t(const Block& B, const double* Xk, const double* v, Accumulator& A) const {
     const int q = Q ? Q : B.q, nc = NC ? NC : B.ncols;
     const int* cols = cols_.data() + B.col_begin;
+    if (NC == 2) {
+      double d0 = 0.0, d1 = 0.0;
+      for (int i = 0; i < q; ++i) {
+        d0 += Xk[i] * v[i];
+        d1 += Xk[q + i] * v[i];
+      }
+      if (cols[0] != A.c0 || cols[1] != A.c1) {
+        A.flush();
+        A.c0 = cols[0];
+        A.c1 = cols[1];
+      }
+      A.s0 += d0;
+      A.s1 += d1;
+      return;
+    }
     for (int a = 0; a < nc; ++a) {
       double d = 0.0;
       for (int i = 0; i < q; ++i) d += Xk[a * q + i] * v[i];
-      acc_[cols[a]] += d;
+      A.acc[cols[a]] += d;
     }
   }
 
@@ -181,16 +211,18 @@ class CholmodNormalBackend final : public KktBackend {
       if (!B_) return false;
     }
     acc_.setZero();
-    double* v = buf_.data();
+    Accumulator A{acc_};
     for (const Block& B : blocks_) {
       if (B.fast) {
+        double v[3];  // local: no store/reload through memory the accumulator might alias
         scale<3>(W, B, true, rz.data() + B.row, v);
-        scatter_t<3, 2>(B, mvals_.data() + B.gval_begin, v);
+        scatter_t<3, 2>(B, mvals_.data() + B.gval_begin, v, A);
       } else if (B.ncols > 0) {
-        scale<0>(W, B, true, rz.data() + B.row, v);
-        scatter_t<0, 0>(B, mvals_.data() + B.gval_begin, v);
+        scale<0>(W, B, true, rz.data() + B.row, buf_.data());
+        scatter_t<0, 0>(B, mvals_.data() + B.gval_begin, buf_.data(), A);
       }
     }
+    A.flush();
     double* bx = static_cast<double*>(B_->x);
     for (int j = 0; j < n_; ++j) bx[j] = rx[j] + acc_[j];
     for (int k = 0; k < p_; ++k) bx[n_ + k] = ry[k];
@@ -212,7 +244,7 @@ class CholmodNormalBackend final : public KktBackend {
   // blocks work on local arrays (kept in registers), run-time sized ones on the scratch buffer.
   template <int Q, int NC, bool BASE, bool RES>
   double back_block(const NtScaling& W, const Block& B, const Eigen::VectorXd& xc, const Eigen::VectorXd& rc,
-                    const Eigen::VectorXd* base, double* z_out, const Target* t) {
+                    const Eigen::VectorXd* base, double* z_out, const Target* t, Accumulator& A) {
     const int q = Q ? Q : B.q, o = B.row;
     constexpr int QS = Q > 0 ? Q : 1;
     double gl[QS], zl[QS], wl[QS];
@@ -250,21 +282,75 @@ class CholmodNormalBackend final : public KktBackend {
       ez[i] = v;
       e = std::max(e, std::abs(v));
     }
-    scatter_t<Q, NC>(B, gvals_.data() + B.gval_begin, z);
+    scatter_t<Q, NC>(B, gvals_.data() + B.gval_begin, z, A);
+    return e;
+  }
+
+  // back_block for NB consecutive fast blocks, step by step over the NB blocks: the per-block work is
+  // one long chain of dependent operations (gather, W^{-1} twice, W twice), so interleaving independent
+  // blocks is what lets the processor overlap them. Same arithmetic per block as back_block<3, 2>.
+  template <int NB, bool BASE, bool RES>
+  double back_fast(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& xc, const Eigen::VectorXd& rc,
+                   const Eigen::VectorXd* base, Eigen::VectorXd& dz, const Target* t, Accumulator& A) {
+    const int l = P_.cones.num_nonneg;
+    const double* wv[NB];
+    double ie[NB], et[NB], i1[NB], g[NB][3], z[NB][3], w2[NB][3];
+    for (int c = 0; c < NB; ++c) {
+      const Block& B = Bs[c];
+      wv[c] = W.wbar.data() + (B.row - l);
+      ie[c] = W.inv_eta[B.soc];
+      et[c] = W.eta[B.soc];
+      i1[c] = W.inv_1pa[B.soc];
+      gather<3, 2>(B, xc, g[c]);
+    }
+    // Subtract first (G dx ~ rz on active cones), then scale.
+    for (int c = 0; c < NB; ++c)
+      for (int i = 0; i < 3; ++i) z[c][i] = g[c][i] - rc[Bs[c].row + i];
+    for (int c = 0; c < NB; ++c) kernels::apply_wbar(wv[c], 3, ie[c], -1.0, i1[c], z[c], z[c]);
+    for (int c = 0; c < NB; ++c) kernels::apply_wbar(wv[c], 3, ie[c], -1.0, i1[c], z[c], z[c]);
+    for (int c = 0; c < NB; ++c)
+      for (int i = 0; i < 3; ++i) {
+        if (BASE) z[c][i] += (*base)[Bs[c].row + i];
+        dz[Bs[c].row + i] = z[c][i];
+      }
+    if (!RES) return 0.0;
+    if (BASE || &t->x != &xc)
+      for (int c = 0; c < NB; ++c) gather<3, 2>(Bs[c], t->x, g[c]);
+    for (int c = 0; c < NB; ++c) kernels::apply_wbar(wv[c], 3, et[c], 1.0, i1[c], z[c], w2[c]);
+    for (int c = 0; c < NB; ++c) kernels::apply_wbar(wv[c], 3, et[c], 1.0, i1[c], w2[c], w2[c]);
+    double e = 0.0;
+    for (int c = 0; c < NB; ++c)
+      for (int i = 0; i < 3; ++i) {
+        const int r = Bs[c].row + i;
+        const double v = t->rz[r] - (-w2[c][i] + g[c][i]);
+        t->ez[r] = v;
+        e = std::max(e, std::abs(v));
+      }
+    for (int c = 0; c < NB; ++c) scatter_t<3, 2>(Bs[c], gvals_.data() + Bs[c].gval_begin, z[c], A);
     return e;
   }
 
   template <bool BASE, bool RES>
   double back_loop(const Eigen::VectorXd& xc, const Eigen::VectorXd& rc, const Eigen::VectorXd* base,
                    Eigen::VectorXd& dz, const Target* t) {
+    constexpr int NB = 4;
     const NtScaling& W = *W_;
     double e = 0.0;
-    for (const Block& B : blocks_) {
+    Accumulator A{acc_};
+    const size_t nb = blocks_.size();
+    for (size_t k = 0; k < nb;) {
+      if (k + NB <= nb && fast_run_[k] >= NB) {
+        e = std::max(e, back_fast<NB, BASE, RES>(W, blocks_.data() + k, xc, rc, base, dz, t, A));
+        k += NB;
+        continue;
+      }
+      const Block& B = blocks_[k++];
       double* z = dz.data() + B.row;
-      const double eb = B.fast ? back_block<3, 2, BASE, RES>(W, B, xc, rc, base, z, t)
-                               : back_block<0, 0, BASE, RES>(W, B, xc, rc, base, z, t);
+      const double eb = B.fast ? back_block<3, 2, BASE, RES>(W, B, xc, rc, base, z, t, A)
+                               : back_block<0, 0, BASE, RES>(W, B, xc, rc, base, z, t, A);
       e = std::max(e, eb);
     }
+    A.flush();
     return e;
   }
 
@@ -320,6 +406,8 @@ class CholmodNormalBackend final : public KktBackend {
     cols_.reserve(2 * (static_cast<size_t>(K.num_nonneg) + K.num_soc()));
     for (int i = 0; i < K.num_nonneg; ++i) add_block(-1, i, 1);
     for (int j = 0; j < K.num_soc(); ++j) add_block(j, K.soc_offsets[j], K.soc_dims[j]);
+    fast_run_.assign(blocks_.size() + 1, 0);
+    for (size_t k = blocks_.size(); k-- > 0;) fast_run_[k] = blocks_[k].fast ? fast_run_[k + 1] + 1 : 0;
     mvals_.assign(gvals_.size(), 0.0);
     for (const Block& B : blocks_) qmax_ = std::max(qmax_, B.q);
     buf_.resize(2 * static_cast<size_t>(qmax_));
@@ -388,6 +476,7 @@ class CholmodNormalBackend final : public KktBackend {
   std::vector<int> pos_, diag_pos_, a_pos_;
   std::vector<double> a_val_, vals_;
   std::vector<double> mvals_;  // M_k = W_k^{-1} G_k, layout of gvals_
+  std::vector<int> fast_run_;  // number of consecutive fast blocks from block k on
   int qmax_ = 1;
   std::vector<double> buf_;    // two block-sized scratch vectors
   Eigen::VectorXd acc_, cx_, cy_;
