@@ -354,10 +354,25 @@ inline void corrector_block(const double* w, int qr, double eta, double inv_1pa,
   }
 }
 
+// min(T, max step from L along d) for one SOC block, T > 0: when L + T d is strictly inside the cone the
+// whole segment is (convexity), so the step is >= T and the roots (sqrt, divisions) are not needed.
+inline double bounded_step(const double* L, const double* d, int q, double c, double T) {
+  const double v0 = L[0] + T * d[0];
+  if (v0 > 0.0) {
+    double n2 = 0.0;
+    for (int i = 1; i < q; ++i) {
+      const double vi = L[i] + T * d[i];
+      n2 += vi * vi;
+    }
+    if (v0 * v0 > n2) return T;
+  }
+  return std::min(T, soc_max_step_c(L, d, q, c));
+}
+
 template <int Q>
 inline double direction_block(const double* w, int qr, double eta, double inv_1pa, const double* L, const double* z2,
                               const double* z1, double dtau, const double* u, double* dz_out, double* dzs_out,
-                              double* dss_out, double* ds_out) {
+                              double* dss_out, double* ds_out, double T) {
   // Fixed-size blocks work on local arrays (registers) and store once; run-time sized ones in place.
   const int q = Q > 0 ? Q : qr;
   constexpr int QS = Q > 0 ? Q : 1;
@@ -376,7 +391,38 @@ inline double direction_block(const double* w, int qr, double eta, double inv_1p
       dss_out[i] = dss[i];
     }
   const double c = soc_residual(L, q);
-  return std::min(soc_max_step_c(L, dss, q, c), soc_max_step_c(L, dzs, q, c));
+  return bounded_step(L, dzs, q, c, bounded_step(L, dss, q, c, T));
+}
+// direction_block<3> for the 4 consecutive 3-dim cones j .. j + 3 (rows o .. o + 11, pointers at row o),
+// step by step over the 4 cones: each cone's work is a chain of dependent operations, and interleaving
+// independent cones lets the processor overlap them. Same arithmetic per cone.
+inline double direction_block4(const NtScaling& W, int j, const double* w, const double* L, const double* z2,
+                               const double* z1, double dtau, const double* u, double* dz, double* dzs, double* dss,
+                               double* ds, double T) {
+  double zl[4][3], zs[4][3], ss[4][3];
+  for (int c = 0; c < 4; ++c)
+    for (int i = 0; i < 3; ++i) zl[c][i] = z2[3 * c + i] + dtau * z1[3 * c + i];
+  for (int c = 0; c < 4; ++c) apply_wbar(w + 3 * c, 3, W.eta[j + c], +1.0, W.inv_1pa[j + c], zl[c], zs[c]);
+  for (int c = 0; c < 4; ++c)
+    for (int i = 0; i < 3; ++i) ss[c][i] = u[3 * c + i] - zs[c][i];
+  if (ds)
+    for (int c = 0; c < 4; ++c) apply_wbar(w + 3 * c, 3, W.eta[j + c], +1.0, W.inv_1pa[j + c], ss[c], ds + 3 * c);
+  for (int c = 0; c < 4; ++c) {
+    for (int i = 0; i < 3; ++i) {
+      dz[3 * c + i] = zl[c][i];
+      dzs[3 * c + i] = zs[c][i];
+      dss[3 * c + i] = ss[c][i];
+    }
+    const double cu = soc_residual(L + 3 * c, 3);
+    T = bounded_step(L + 3 * c, zs[c], 3, cu, bounded_step(L + 3 * c, ss[c], 3, cu, T));
+  }
+  return T;
+}
+
+// True if cones j .. j + 3 all have dimension 3 (then their rows are contiguous).
+inline bool four_3dim(const ConeLayout& K, int j) {
+  return j + 4 <= K.num_soc() && K.soc_dims[j] == 3 && K.soc_dims[j + 1] == 3 && K.soc_dims[j + 2] == 3 &&
+         K.soc_dims[j + 3] == 3;
 }
 }  // namespace
 
@@ -416,14 +462,14 @@ void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::Vecto
 
 double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& z2, const Eigen::VectorXd& z1,
                         double dtau, const Eigen::VectorXd& u, Eigen::VectorXd& dz, Eigen::VectorXd& dzs,
-                        Eigen::VectorXd& dss, Eigen::VectorXd* ds) {
+                        Eigen::VectorXd& dss, Eigen::VectorXd* ds, double cap) {
   const int m = K.num_rows, l = K.num_nonneg;
   dz.resize(m);
   dzs.resize(m);
   dss.resize(m);
   if (ds) ds->resize(m);
   const Eigen::VectorXd& lam = W.lambda;
-  double t = kInf;
+  double t = cap;
   for (int i = 0; i < l; ++i) {
     dz[i] = z2[i] + dtau * z1[i];
     dzs[i] = W.orth_w[i] * dz[i];
@@ -435,14 +481,18 @@ double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::Ve
   double* dsp = ds ? ds->data() : nullptr;
   for (int j = 0; j < K.num_soc(); ++j) {
     const int o = K.soc_offsets[j], q = K.soc_dims[j];
+    if (four_3dim(K, j)) {
+      t = direction_block4(W, j, W.wbar.data() + (o - l), lam.data() + o, z2.data() + o, z1.data() + o, dtau,
+                           u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o, dsp ? dsp + o : nullptr, t);
+      j += 3;
+      continue;
+    }
     const double* w = W.wbar.data() + (o - l);
     double* dso = dsp ? dsp + o : nullptr;
-    const double tj =
-        q == 3 ? direction_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
-                                    u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o, dso)
+    t = q == 3 ? direction_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
+                                    u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t)
                : direction_block<0>(w, q, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
-                                    u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o, dso);
-    t = std::min(t, tj);
+                                    u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t);
   }
   return t;
 }

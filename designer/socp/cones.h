@@ -68,11 +68,12 @@ void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd
 void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                      double sm, const Eigen::VectorXd& rz, double factor, Eigen::VectorXd& u, Eigen::VectorXd& qz);
 // A search direction from the two Newton solves, in one pass: dz = z2 + dtau z1, dzs = W dz,
-// dss = u - dzs, ds = W dss (not formed if ds is null). Returns the largest t >= 0 with lambda + t dss and
-// lambda + t dzs both in K (min(max_step(lambda, dss), max_step(lambda, dzs)), +inf if unbounded).
+// dss = u - dzs, ds = W dss (not formed if ds is null). Returns min(cap, the largest t >= 0 with
+// lambda + t dss and lambda + t dzs both in K), cap > 0; cones for which lambda + cap d is strictly
+// inside are not searched for boundary crossings (convexity), so a small cap saves most of the work.
 double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& z2, const Eigen::VectorXd& z1,
                         double dtau, const Eigen::VectorXd& u, Eigen::VectorXd& dz, Eigen::VectorXd& dzs,
-                        Eigen::VectorXd& dss, Eigen::VectorXd* ds);
+                        Eigen::VectorXd& dss, Eigen::VectorXd* ds, double cap);
 
 // Jordan product u o v: orthant elementwise, SOC (u'v, u0 v1 + v0 u1).
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);

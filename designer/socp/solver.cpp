@@ -180,7 +180,9 @@ Result solve(const Problem& problem, const Settings& settings) {
     // One Newton direction from its z right-hand side qz (u = lambda \ rc, built by the caller), rtk and
     // the residual factor (1 - sigma); returns the largest step keeping lambda + t dss, lambda + t dzs,
     // tau and kappa feasible (-1 on failure).
-    auto direction = [&](double rtk, double factor, Dir& d, bool form_ds) -> double {
+    // Steps beyond cap do not matter (the predictor uses min(1, step), the corrector min(0.99 step, 1)),
+    // so the step search is capped there.
+    auto direction = [&](double rtk, double factor, Dir& d, bool form_ds, double cap) -> double {
       qx = -factor * r.rx;
       qy = -factor * r.ry;
       if (!kkt.solve(qx, qy, qz, x2, y2, z2)) return -1.0;
@@ -189,7 +191,7 @@ Result solve(const Problem& problem, const Settings& settings) {
       d.dx = x2 + d.dtau * x1;
       d.dy = y2 + d.dtau * y1;
       // dz = z2 + dtau z1, dzs = W dz, dss = u - dzs, ds = W dss, and the cone step bound, in one pass.
-      double a = finish_direction(K, W, z2, z1, d.dtau, u, d.dz, d.dzs, d.dss, form_ds ? &d.ds : nullptr);
+      double a = finish_direction(K, W, z2, z1, d.dtau, u, d.dz, d.dzs, d.dss, form_ds ? &d.ds : nullptr, cap);
       d.dkappa = (rtk - kappa * d.dtau) / tau;
       if (!std::isfinite(d.dtau) || !std::isfinite(d.dkappa)) return -1.0;
       if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);
@@ -200,7 +202,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     // ---- Predictor (affine scaling): rc = -lambda o lambda (u = -lambda), rtk = -tau kappa, sigma = 0.
     // Its ds is not needed (only dss, dzs, dtau, dkappa enter the corrector).
     affine_rhs_z(K, W, r.rz, u, qz);
-    const double step_aff = direction(-tau * kappa, 1.0, aff, false);
+    const double step_aff = direction(-tau * kappa, 1.0, aff, false, 1.0);
     if (!(step_aff >= 0.0)) {
       stop = Status::NumericalError;
       break;
@@ -212,7 +214,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     // ---- Corrector: rc = -lambda o lambda - (W^{-1} ds_a) o (W dz_a) + sigma mu e.
     corrector_rhs_z(K, W, aff.dss, aff.dzs, sigma * mu, r.rz, 1.0 - sigma, u, qz);
     const double rtk = -tau * kappa - aff.dtau * aff.dkappa + sigma * mu;
-    const double alpha_max = direction(rtk, 1.0 - sigma, cmb, true);
+    const double alpha_max = direction(rtk, 1.0 - sigma, cmb, true, 2.0 / kStepFraction);
     if (!(alpha_max >= 0.0)) {
       stop = Status::NumericalError;
       break;
