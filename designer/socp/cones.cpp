@@ -68,6 +68,58 @@ inline bool nt_block(const double* sp, const double* zp, int qr, NtScaling& W, i
   apply_wbar(w, q, eta, +1.0, inv_1pa, zp, lam);
   return true;
 }
+// nt_block<3> for the 4 consecutive 3-dim cones j .. j + 3 (rows at s, z; wbar at wo), step by step over
+// the 4 cones so that their square roots and divisions overlap. Same arithmetic per cone.
+inline bool nt_block4(const double* sp, const double* zp, NtScaling& W, int j, int wo, double* lam) {
+  double sres[4], zres[4];
+  bool ok = true;
+  for (int c = 0; c < 4; ++c) {
+    const double* sc = sp + 3 * c;
+    const double* zc = zp + 3 * c;
+    sres[c] = soc_residual(sc, 3);
+    zres[c] = soc_residual(zc, 3);
+    ok = ok && sres[c] > 0.0 && zres[c] > 0.0 && sc[0] > 0.0 && zc[0] > 0.0;
+  }
+  if (!ok) return false;
+  double snorm[4], znorm[4], gamma[4];
+  for (int c = 0; c < 4; ++c) {
+    snorm[c] = std::sqrt(sres[c]);
+    znorm[c] = std::sqrt(zres[c]);
+  }
+  for (int c = 0; c < 4; ++c) {
+    const double* sc = sp + 3 * c;
+    const double* zc = zp + 3 * c;
+    double sz = sc[0] * zc[0] + sc[1] * zc[1] + sc[2] * zc[2];
+    sz /= (snorm[c] * znorm[c]);
+    gamma[c] = std::sqrt(0.5 * (1.0 + sz));
+  }
+  double* w = W.wbar.data() + wo;
+  for (int c = 0; c < 4; ++c) {
+    const double* sc = sp + 3 * c;
+    const double* zc = zp + 3 * c;
+    double* wc = w + 3 * c;
+    const double w1 = (sc[1] / snorm[c] - zc[1] / znorm[c]) / (2.0 * gamma[c]);
+    const double w2 = (sc[2] / snorm[c] - zc[2] / znorm[c]) / (2.0 * gamma[c]);
+    wc[1] = w1;
+    wc[2] = w2;
+    wc[0] = std::sqrt(1.0 + (w1 * w1 + w2 * w2));
+  }
+  for (int c = 0; c < 4; ++c) {
+    const double eta = std::sqrt(snorm[c] / znorm[c]), inv_1pa = 1.0 / (1.0 + w[3 * c]);
+    W.eta[j + c] = eta;
+    W.inv_eta[j + c] = 1.0 / eta;
+    W.inv_1pa[j + c] = inv_1pa;
+  }
+  for (int c = 0; c < 4; ++c)
+    apply_wbar(w + 3 * c, 3, W.eta[j + c], +1.0, W.inv_1pa[j + c], zp + 3 * c, lam + 3 * c);
+  return true;
+}
+
+// True if cones j .. j + 3 all have dimension 3 (then their rows are contiguous).
+inline bool four_3dim(const ConeLayout& K, int j) {
+  return j + 4 <= K.num_soc() && K.soc_dims[j] == 3 && K.soc_dims[j + 1] == 3 && K.soc_dims[j + 2] == 3 &&
+         K.soc_dims[j + 3] == 3;
+}
 }  // namespace
 
 bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eigen::VectorXd& z, NtScaling& W) {
@@ -85,6 +137,11 @@ bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eig
   }
   for (int j = 0; j < K.num_soc(); ++j) {
     const int q = K.soc_dims[j], o = K.soc_offsets[j];
+    if (four_3dim(K, j)) {
+      if (!nt_block4(s.data() + o, z.data() + o, W, j, o - l, W.lambda.data() + o)) return false;
+      j += 3;
+      continue;
+    }
     const bool ok = q == 3 ? nt_block<3>(s.data() + o, z.data() + o, 3, W, j, o - l, W.lambda.data() + o)
                            : nt_block<0>(s.data() + o, z.data() + o, q, W, j, o - l, W.lambda.data() + o);
     if (!ok) return false;
@@ -419,11 +476,6 @@ inline double direction_block4(const NtScaling& W, int j, const double* w, const
   return T;
 }
 
-// True if cones j .. j + 3 all have dimension 3 (then their rows are contiguous).
-inline bool four_3dim(const ConeLayout& K, int j) {
-  return j + 4 <= K.num_soc() && K.soc_dims[j] == 3 && K.soc_dims[j + 1] == 3 && K.soc_dims[j + 2] == 3 &&
-         K.soc_dims[j + 3] == 3;
-}
 }  // namespace
 
 void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rz, Eigen::VectorXd& u,
@@ -449,7 +501,14 @@ void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::Vecto
   for (int j = 0; j < K.num_soc(); ++j) {
     const int q = K.soc_dims[j], o = K.soc_offsets[j];
     const double* w = W.wbar.data() + (o - l);
-    if (q == 3) {
+    if (four_3dim(K, j)) {  // 4 independent cones per step: their division chains overlap
+      for (int c = 0; c < 4; ++c) {
+        const int oc = o + 3 * c;
+        corrector_block<3>(w + 3 * c, 3, W.eta[j + c], W.inv_1pa[j + c], lam.data() + oc, a.data() + oc,
+                           b.data() + oc, sm, rz.data() + oc, factor, u.data() + oc, qz.data() + oc, nullptr);
+      }
+      j += 3;
+    } else if (q == 3) {
       corrector_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, a.data() + o, b.data() + o, sm, rz.data() + o,
                          factor, u.data() + o, qz.data() + o, nullptr);
     } else {

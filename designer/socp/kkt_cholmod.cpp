@@ -51,10 +51,57 @@ class CholmodNormalBackend final : public KktBackend {
     for (int j = 0; j < n_; ++j) vals_[diag_pos_[j]] += reg_;
     for (int k = 0; k < p_; ++k) vals_[diag_pos_[n_ + k]] -= reg_;
     for (size_t t = 0; t < a_pos_.size(); ++t) vals_[a_pos_[t]] += a_val_[t];
-    for (const Block& B : blocks_) {
-      if (B.fast) factor_block<3, 2>(W, B);
-      else factor_block<0, 0>(W, B);
+    // Fast blocks: the three entries of their 2 x 2 block are summed in registers over runs of blocks on
+    // the same columns (no store/reload of vals_ per block), 4 independent blocks per step.
+    int r0 = -1, r1 = -1, r2 = -1;
+    double h0 = 0.0, h1 = 0.0, h2 = 0.0;
+    auto flush = [&]() {
+      if (r0 >= 0) {
+        vals_[r0] += h0;
+        vals_[r1] += h1;
+        vals_[r2] += h2;
+      }
+      r0 = -1;
+      h0 = h1 = h2 = 0.0;
+    };
+    auto add_fast = [&](const Block& B, const double* M) {
+      const int* p = pos_.data() + B.pos_begin;  // (0,0), (0,1), (1,1)
+      if (p[0] != r0 || p[1] != r1 || p[2] != r2) {
+        flush();
+        r0 = p[0];
+        r1 = p[1];
+        r2 = p[2];
+      }
+      h0 += M[0] * M[0] + M[1] * M[1] + M[2] * M[2];
+      h1 += M[0] * M[3] + M[1] * M[4] + M[2] * M[5];
+      h2 += M[3] * M[3] + M[4] * M[4] + M[5] * M[5];
+    };
+    const size_t nb = blocks_.size();
+    for (size_t k = 0; k < nb;) {
+      if (k + 4 <= nb && fast_run_[k] >= 4) {
+        const Block* Bs = blocks_.data() + k;
+        for (int c = 0; c < 4; ++c) {
+          double* M = mvals_.data() + Bs[c].gval_begin;
+          const double* Gk = gvals_.data() + Bs[c].gval_begin;
+          scale<3>(W, Bs[c], true, Gk, M);
+          scale<3>(W, Bs[c], true, Gk + 3, M + 3);
+        }
+        for (int c = 0; c < 4; ++c) add_fast(Bs[c], mvals_.data() + Bs[c].gval_begin);
+        k += 4;
+        continue;
+      }
+      const Block& B = blocks_[k++];
+      if (B.fast) {
+        double* M = mvals_.data() + B.gval_begin;
+        const double* Gk = gvals_.data() + B.gval_begin;
+        scale<3>(W, B, true, Gk, M);
+        scale<3>(W, B, true, Gk + 3, M + 3);
+        add_fast(B, M);
+      } else {
+        factor_block<0, 0>(W, B);
+      }
     }
+    flush();
     for (double v : vals_)
       if (!std::isfinite(v)) return false;
     cholmod_common* c = common_.get();
@@ -212,7 +259,17 @@ class CholmodNormalBackend final : public KktBackend {
     }
     acc_.setZero();
     Accumulator A{acc_};
-    for (const Block& B : blocks_) {
+    const size_t nb = blocks_.size();
+    for (size_t k = 0; k < nb;) {
+      if (k + 4 <= nb && fast_run_[k] >= 4) {  // 4 independent blocks per step (see back_fast)
+        const Block* Bs = blocks_.data() + k;
+        double v[4][3];
+        for (int c = 0; c < 4; ++c) scale<3>(W, Bs[c], true, rz.data() + Bs[c].row, v[c]);
+        for (int c = 0; c < 4; ++c) scatter_t<3, 2>(Bs[c], mvals_.data() + Bs[c].gval_begin, v[c], A);
+        k += 4;
+        continue;
+      }
+      const Block& B = blocks_[k++];
       if (B.fast) {
         double v[3];  // local: no store/reload through memory the accumulator might alias
         scale<3>(W, B, true, rz.data() + B.row, v);
