@@ -8,8 +8,14 @@
 namespace scantwin::socp {
 
 namespace {
-// Relative residual of the unreduced system below which no further refinement step is taken.
+// Relative residual of the unreduced system below which no further refinement step is taken, for
+// up to 100 cone rows. The residual itself is computed with sums over the m cone rows (G' dz), whose
+// rounding grows like sqrt(m) eps; demanding 1e-13 of a 9,000-row system made most refinement steps
+// fight that noise. So the tolerance grows with sqrt(m / 100), capped at 10x (1e-12).
 constexpr double kRefinementTolerance = 1e-13;
+double refinement_tolerance(int m) {
+  return kRefinementTolerance * std::clamp(std::sqrt(m / 100.0), 1.0, 10.0);
+}
 }  // namespace
 
 void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
@@ -67,7 +73,7 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
   double rhs = rx.lpNorm<Eigen::Infinity>();
   if (ry.size()) rhs = std::max(rhs, ry.lpNorm<Eigen::Infinity>());
   if (rz.size()) rhs = std::max(rhs, rz.lpNorm<Eigen::Infinity>());
-  const double tol = kRefinementTolerance * (1.0 + rhs);
+  const double tol = refinement_tolerance(P_.cones.num_rows) * (1.0 + rhs);
   double err = 0.0;
   if (!backend_.solve_residual(rx, ry, rz, dx, dy, dz, ex_, ey_, ez_, err)) return false;
   accurate_ = err <= tol;
