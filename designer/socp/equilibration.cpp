@@ -56,6 +56,7 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
     S.EA.array() *= ea.array();
     S.EG.array() *= eg.array();
   }
+  S.EG_inv = S.EG.cwiseInverse();
   S.b = S.EA.cwiseProduct(P.b);
   S.h = S.EG.cwiseProduct(P.h);
   S.c = S.D.cwiseProduct(P.c);

@@ -18,6 +18,7 @@ struct ScaledProblem {
   Eigen::SparseMatrix<double, Eigen::RowMajor> Gr;
   Eigen::VectorXd b, h, c;
   Eigen::VectorXd D, EA, EG;         // scale vectors (all ones if not equilibrated)
+  Eigen::VectorXd EG_inv;            // 1 ./ EG (the residual norms divide by it every iteration)
   ConeLayout cones;
 };
 

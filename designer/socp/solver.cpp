@@ -144,7 +144,7 @@ Result solve(const Problem& problem, const Settings& settings) {
   double last_step = 0.0;
   for (;; ++iter) {
     hsde_residuals(P, cur.x, cur.y, cur.z, cur.s, cur.tau, cur.kappa, r);
-    met = evaluate_iterate(P, norms, r, cur.x, cur.y, cur.z, cur.s, cur.tau, cur.kappa);
+    met = evaluate_iterate(P, norms, r, cur.x, cur.y, cur.tau, cur.kappa);
     if (settings.verbose)
       std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f\n", iter, met.pcost, met.dcost, met.gap,
                   met.pres, met.dres, met.kappa / met.tau, met.mu, last_step);

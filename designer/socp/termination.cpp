@@ -26,24 +26,47 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
   r.rx = P.G.transpose() * z + tau * P.c;
   if (P.A.rows() > 0) r.rx += P.A.transpose() * y;
   r.ry = P.A * x - tau * P.b;
-  r.rz.resize(s.size());
-  multiply_g(P, x, r.rz);
-  r.rz += s - tau * P.h;
-  r.rt = kappa + P.c.dot(x) + P.b.dot(y) + P.h.dot(z);
+  // rz = G x + s - tau h and the cone-row sums in one pass over the rows (G x as a per-row gather).
+  const auto& Gr = P.Gr;
+  const auto* op = Gr.outerIndexPtr();
+  const auto* ip = Gr.innerIndexPtr();
+  const double* vp = Gr.valuePtr();
+  const Eigen::Index m = s.size();
+  r.rz.resize(m);
+  double sz = 0, hz = 0, s2 = 0, z2 = 0, rz2 = 0, gs2 = 0;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    double g = 0.0;
+    for (auto k = op[i]; k < op[i + 1]; ++k) g += vp[k] * x[ip[k]];
+    const double rzi = g + (s[i] - tau * P.h[i]);
+    r.rz[i] = rzi;
+    const double ie = P.EG_inv[i], se = s[i] * ie, ze = z[i] * P.EG[i], re = rzi * ie, ge = (rzi + tau * P.h[i]) * ie;
+    sz += s[i] * z[i];
+    hz += P.h[i] * z[i];
+    s2 += se * se;
+    z2 += ze * ze;
+    rz2 += re * re;
+    gs2 += ge * ge;
+  }
+  r.sz = sz;
+  r.hz = hz;
+  r.s2 = s2;
+  r.z2 = z2;
+  r.rz2 = rz2;
+  r.gs2 = gs2;
+  r.rt = kappa + P.c.dot(x) + P.b.dot(y) + hz;
 }
 
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,
-                                const Eigen::VectorXd& x, const Eigen::VectorXd& y, const Eigen::VectorXd& z,
-                                const Eigen::VectorXd& s, double tau, double kappa) {
+                                const Eigen::VectorXd& x, const Eigen::VectorXd& y, double tau, double kappa) {
   IterateMetrics m;
   m.tau = tau;
   m.kappa = kappa;
-  m.mu = (s.dot(z) + tau * kappa) / (P.cones.degree() + 1);
+  m.mu = (r.sz + tau * kappa) / (P.cones.degree() + 1);
   m.cx = P.c.dot(x);
-  m.hzby = P.h.dot(z) + P.b.dot(y);
+  m.hzby = r.hz + P.b.dot(y);
   m.pcost = m.cx / tau;
   m.dcost = -m.hzby / tau;
-  m.gap = s.dot(z) / (tau * tau);
+  m.gap = r.sz / (tau * tau);
   if (m.pcost < 0.0)
     m.relgap = m.gap / (-m.pcost);
   else if (m.dcost > 0.0)
@@ -52,11 +75,11 @@ IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, 
     m.relgap = kInf;
   // Norms of the user-space iterate x^ = D x/tau, s^ = s/(E_G tau), y^ = E_A y/tau, z^ = E_G z/tau.
   const double nx = x.cwiseProduct(P.D).norm() / tau;
-  const double ns = s.size() ? s.cwiseQuotient(P.EG).norm() / tau : 0.0;
+  const double ns = std::sqrt(r.s2) / tau;
   const double ny = y.size() ? y.cwiseProduct(P.EA).norm() / tau : 0.0;
-  const double nz = z.size() ? z.cwiseProduct(P.EG).norm() / tau : 0.0;
+  const double nz = std::sqrt(r.z2) / tau;
   const double py = unscaled_norm(r.ry, P.EA) / tau / std::max(1.0, norms.b + nx);
-  const double pz = unscaled_norm(r.rz, P.EG) / tau / std::max(1.0, norms.h + nx + ns);
+  const double pz = std::sqrt(r.rz2) / tau / std::max(1.0, norms.h + nx + ns);
   m.pres = std::max(py, pz);
   m.dres = unscaled_norm(r.rx, P.D) / tau / std::max(1.0, norms.c + ny + nz);
   // Certificates: A'y + G'z = rx - c tau, A x = ry + b tau, G x + s = rz + h tau.
@@ -65,7 +88,7 @@ IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, 
   m.dinf_res = kInf;
   if (m.cx < 0.0) {
     const double ax = unscaled_norm(r.ry, tau, P.b, P.EA);
-    const double gs = unscaled_norm(r.rz, tau, P.h, P.EG);
+    const double gs = std::sqrt(r.gs2);
     m.dinf_res = std::max(ax, gs) / (-m.cx);
   }
   return m;

@@ -23,6 +23,9 @@ struct IterateMetrics {
 struct HsdeResiduals {
   Eigen::VectorXd rx, ry, rz;  // A'y + G'z + c tau, A x - b tau, G x + s - h tau (scaled space)
   double rt = 0;               // kappa + c'x + b'y + h'z
+  // Sums over the m cone rows, taken in the same pass as rz (used by evaluate_iterate):
+  // s'z, h'z, ||s ./ E_G||^2, ||z .* E_G||^2, ||rz ./ E_G||^2, ||(rz + tau h) ./ E_G||^2.
+  double sz = 0, hz = 0, s2 = 0, z2 = 0, rz2 = 0, gs2 = 0;
 };
 
 struct DataNorms {
@@ -32,9 +35,9 @@ struct DataNorms {
 void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                     const Eigen::VectorXd& z, const Eigen::VectorXd& s, double tau, double kappa, HsdeResiduals& r);
 
+// Uses the cone-row sums of r (hsde_residuals of the same iterate: s and z enter through them).
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,
-                                const Eigen::VectorXd& x, const Eigen::VectorXd& y, const Eigen::VectorXd& z,
-                                const Eigen::VectorXd& s, double tau, double kappa);
+                                const Eigen::VectorXd& x, const Eigen::VectorXd& y, double tau, double kappa);
 
 enum class Verdict { Continue, Optimal, PrimalInfeasible, DualInfeasible };
 
