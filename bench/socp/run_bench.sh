@@ -1,6 +1,6 @@
 #!/bin/sh
 # SOCP benchmark: ours vs ECOS (R package ECOSolveR) vs CVXOPT on CCP-shaped problems.
-# Usage: bench/socp/run_bench.sh [BUILD_DIR] [ROUNDS]   (default build-socp, 2 rounds)
+# Usage: [CVXOPT_MAX_CONES=N] bench/socp/run_bench.sh [BUILD_DIR] [ROUNDS]   (default build-socp, 2 rounds)
 # Ours and ECOS run interleaved per case (ROUNDS times, min time kept) so that a shared, loaded machine
 # affects both alike. Writes bench/socp/RESULTS_socp.md.
 set -eu
@@ -24,7 +24,8 @@ while [ "$r" -le "$ROUNDS" ]; do
   done
   r=$((r + 1))
 done
-/usr/bin/python3 "$ROOT/bench/socp/cvxopt_bench.py" "$WORK" 1e-8 1 30000 "$WORK/cvxopt.tsv"
+# CVXOPT only on cases with at most CVXOPT_MAX_CONES cones (default 30000; N = 10,000 takes minutes).
+/usr/bin/python3 "$ROOT/bench/socp/cvxopt_bench.py" "$WORK" 1e-8 1 "${CVXOPT_MAX_CONES:-30000}" "$WORK/cvxopt.tsv"
 python3 "$ROOT/bench/socp/make_table.py" "$WORK/ours.txt" "$WORK/ecos8.tsv" "$WORK/ecos6.tsv" "$WORK/cvxopt.tsv" \
   "$WORK/machine.txt" "$ROOT/bench/socp/RESULTS_socp.md"
 printf 'Load average at end: %s\n' "$(cut -d' ' -f1-3 /proc/loadavg)" >> "$ROOT/bench/socp/RESULTS_socp.md"

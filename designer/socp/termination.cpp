@@ -26,18 +26,13 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
   r.rx = P.G.transpose() * z + tau * P.c;
   if (P.A.rows() > 0) r.rx += P.A.transpose() * y;
   r.ry = P.A * x - tau * P.b;
-  // rz = G x + s - tau h and the cone-row sums in one pass over the rows (G x as a per-row gather).
-  const auto& Gr = P.Gr;
-  const auto* op = Gr.outerIndexPtr();
-  const auto* ip = Gr.innerIndexPtr();
-  const double* vp = Gr.valuePtr();
+  // rz = G x + s - tau h and the cone-row sums in one pass over the rows (G x first, column by column:
+  // a few long branch-free streams instead of one short, unpredictable inner loop per row).
   const Eigen::Index m = s.size();
-  r.rz.resize(m);
+  r.rz.noalias() = P.G * x;
   double sz = 0, hz = 0, s2 = 0, z2 = 0, rz2 = 0, gs2 = 0;
   for (Eigen::Index i = 0; i < m; ++i) {
-    double g = 0.0;
-    for (auto k = op[i]; k < op[i + 1]; ++k) g += vp[k] * x[ip[k]];
-    const double rzi = g + (s[i] - tau * P.h[i]);
+    const double rzi = r.rz[i] + (s[i] - tau * P.h[i]);
     r.rz[i] = rzi;
     const double ie = P.EG_inv[i], se = s[i] * ie, ze = z[i] * P.EG[i], re = rzi * ie, ge = (rzi + tau * P.h[i]) * ie;
     sz += s[i] * z[i];
