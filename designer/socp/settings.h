@@ -11,7 +11,8 @@ struct Settings {
   double feastol_inacc = 1e-4, abstol_inacc = 5e-5, reltol_inacc = 5e-5;
   int max_iterations = 100;
   // Maximum iterative-refinement steps against the unreduced KKT system per Newton solve (refinement
-  // stops early once the residual is below 1e-13 relative or stops decreasing).
+  // stops early once the residual is below 1e-13 relative, growing as sqrt(m / 100) for m > 100 cone
+  // rows up to 1e-12 (kkt.cpp), or stops decreasing).
   int refinement_steps = 10;
   // Ruiz equilibration of the data (one scale per cone, so cones stay cones).
   bool equilibrate = true;
