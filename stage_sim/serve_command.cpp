@@ -65,6 +65,8 @@ int run_stage_sim_serve(int argc, char** argv) {
     }
   }
 #ifndef SCANTWIN_HAVE_DDS
+  (void)gm;
+  (void)pm;
   std::fprintf(stderr, "stage_sim serve: this build has no DDS (configure with -DSCANTWIN_WITH_DDS=ON)\n");
   return 2;
 #else
