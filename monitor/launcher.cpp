@@ -167,6 +167,29 @@ std::string format_summary(const json& report) {
     }
     o << "\n";
   }
+  // Later changes (a redesign while a filter ran, e.g. after a scan-velocity change): one line each.
+  bool later = false;
+  for (const auto& c : report.at("changes")) {
+    if (&c == ch || c.value("to_design", 0u) == 0u) continue;
+    if (!later) o << "Later filter changes (x RMS, count, scans with the old set vs with the new one):\n";
+    later = true;
+    const unsigned to = c["to_design"].get<unsigned>();
+    const double b = c["rms_before"]["x"].get<double>(), af = c["rms_after"]["x"].get<double>();
+    o << "  set " << c["from_design"].get<unsigned>() << " -> " << to;
+    const json* f2 = filter_set(report, to);
+    if (f2 != nullptr) {
+      o << " (from scan " << (*f2)["based_on_scan"];
+      for (const auto& p : (*f2)["axes"]["x"]["filters"])
+        o << "; x " << fmt("%.4g", p["omega_rad_s"].get<double>() / (2 * M_PI)) << " Hz, rho "
+          << fmt("%.4g", p["rho"].get<double>()) << ", eta " << fmt("%.4g", p["eta"].get<double>());
+      o << ")";
+    }
+    o << ": x " << fmt("%.4f", b) << " -> " << fmt("%.4f", af) << " (" << fmt("%+.1f", b > 0 ? 100.0 * (af - b) / b : 0.0)
+      << " %, " << c["scans_before"] << " vs " << c["scans_after"] << " scans)";
+    if (f2 != nullptr && (*f2)["axes"]["x"]["predicted_rms"]["with"].get<double>() > 0.0)
+      o << ", eq. 29 " << fmt("%.4f", (*f2)["axes"]["x"]["predicted_rms"]["with"].get<double>());
+    o << "\n";
+  }
   return o.str();
 }
 
