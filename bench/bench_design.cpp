@@ -38,9 +38,11 @@ void report(const char* what, std::vector<double> t) {
 int main(int argc, char** argv) {
   std::string dir = "tests/data/public_paperlike", export_dir;
   int repeat = 5;
+  bool full_subproblems = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--full-subproblems") full_subproblems = true;  // Options::ccp_constraint_generation = false
     else if (a == "--export-cbf" && i + 1 < argc) export_dir = argv[++i];
     else dir = a;
   }
@@ -52,6 +54,7 @@ int main(int argc, char** argv) {
     in.axis = 0;
     Options o;
     if (std::filesystem::exists(dir + "/design.yaml")) o = load_design_yaml(dir + "/design.yaml");
+    o.ccp_constraint_generation = !full_subproblems;
 
     std::vector<double> t_spec, t_grid, t_opt, t_solver, t_pred;
     DisturbanceSpectrum d;

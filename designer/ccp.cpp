@@ -1,6 +1,7 @@
 #include "designer/ccp.h"
 
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -127,6 +128,100 @@ Subproblem build_ccp_subproblem(const DesignGrid& g, double alpha, double rho_pr
   return sp;
 }
 
+namespace {
+
+// Slack s0 - ||(s1, s2)|| of every 3-dim cone of a CCP subproblem at x (s = h - G x).
+std::vector<double> cone_slacks(const socp::Problem& p, const Eigen::Vector2d& x) {
+  const Eigen::VectorXd s = p.h - p.G * x;
+  const std::size_t J = p.soc_dims.size();
+  std::vector<double> out(J);
+  for (std::size_t j = 0; j < J; ++j) {
+    const Eigen::Index r = p.num_nonneg + 3 * static_cast<Eigen::Index>(j);
+    out[j] = s(r) - std::hypot(s(r + 1), s(r + 2));
+  }
+  return out;
+}
+
+// The linear rows and the cones `keep` (sorted) of a CCP subproblem.
+socp::Problem restrict_to(const socp::Problem& full, const std::vector<std::size_t>& keep) {
+  socp::Problem p;
+  p.c = full.c;
+  p.A = full.A;
+  p.b = full.b;
+  p.num_nonneg = full.num_nonneg;
+  p.soc_dims.assign(keep.size(), 3);
+  const Eigen::Index m = full.num_nonneg + 3 * static_cast<Eigen::Index>(keep.size());
+  p.h.resize(m);
+  std::vector<Eigen::Index> rows;
+  rows.reserve(static_cast<std::size_t>(m));
+  for (Eigen::Index r = 0; r < full.num_nonneg; ++r) rows.push_back(r);
+  for (std::size_t j : keep)
+    for (int q = 0; q < 3; ++q) rows.push_back(full.num_nonneg + 3 * static_cast<Eigen::Index>(j) + q);
+  std::vector<Eigen::Index> new_row(static_cast<std::size_t>(full.h.size()), -1);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    new_row[static_cast<std::size_t>(rows[i])] = static_cast<Eigen::Index>(i);
+    p.h(static_cast<Eigen::Index>(i)) = full.h(rows[i]);
+  }
+  std::vector<Eigen::Triplet<double>> trip;
+  for (int col = 0; col < full.G.outerSize(); ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(full.G, col); it; ++it)
+      if (new_row[static_cast<std::size_t>(it.row())] >= 0)
+        trip.emplace_back(static_cast<int>(new_row[static_cast<std::size_t>(it.row())]), col, it.value());
+  p.G.resize(m, full.G.cols());
+  p.G.setFromTriplets(trip.begin(), trip.end());
+  return p;
+}
+
+// Solves a CCP subproblem by constraint generation (see ccp.h); iterations and time are summed.
+socp::Result solve_by_constraint_generation(const socp::Problem& full, const Eigen::Vector2d& x_prev,
+                                            const socp::Settings& settings) {
+  constexpr double kAddBelow = 1e-7;  // slack on unit-scaled cones that counts as touching
+  const std::size_t J = full.soc_dims.size();
+  const std::size_t start = std::max<std::size_t>(32, J / 20);
+  if (J <= 2 * start) return socp::solve(full, settings);
+  std::vector<double> slack = cone_slacks(full, x_prev);
+  std::vector<std::size_t> order(J);
+  for (std::size_t j = 0; j < J; ++j) order[j] = j;
+  std::nth_element(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(start), order.end(),
+                   [&](std::size_t a, std::size_t b) { return slack[a] < slack[b]; });
+  std::vector<char> in(J, 0);
+  for (std::size_t i = 0; i < start; ++i) in[order[i]] = 1;
+  int iterations = 0;
+  double time_s = 0.0;
+  for (int round = 0; round < 20; ++round) {
+    std::vector<std::size_t> keep;
+    for (std::size_t j = 0; j < J; ++j)
+      if (in[j]) keep.push_back(j);
+    socp::Result r = socp::solve(restrict_to(full, keep), settings);
+    iterations += r.iterations;
+    time_s += r.solve_time_s;
+    if (r.status == socp::Status::PrimalInfeasible) {  // a relaxation is infeasible: so is the full problem
+      r.iterations = iterations;
+      r.solve_time_s = time_s;
+      return r;
+    }
+    if (r.status != socp::Status::Solved) break;  // fall back to the full subproblem
+    slack = cone_slacks(full, Eigen::Vector2d(r.x(0), r.x(1)));
+    std::size_t added = 0;
+    for (std::size_t j = 0; j < J; ++j)
+      if (!in[j] && slack[j] < kAddBelow) {
+        in[j] = 1;
+        ++added;
+      }
+    if (added == 0) {
+      r.iterations = iterations;
+      r.solve_time_s = time_s;
+      return r;
+    }
+  }
+  socp::Result r = socp::solve(full, settings);
+  r.iterations += iterations;
+  r.solve_time_s += time_s;
+  return r;
+}
+
+}  // namespace
+
 CcpResult run_ccp(const DesignGrid& g, double alpha, double rho0, double eta0, const Options& options,
                   const SubproblemHook& hook) {
   CcpResult r;
@@ -135,7 +230,10 @@ CcpResult run_ccp(const DesignGrid& g, double alpha, double rho0, double eta0, c
   for (int it = 1; it <= options.ccp_max_iterations; ++it) {
     const Subproblem sp = build_ccp_subproblem(g, alpha, rho_prev, eta_prev, options);
     if (hook) hook(sp, it);
-    const socp::Result sol = socp::solve(sp.problem, options.solver);
+    const socp::Result sol = options.ccp_constraint_generation
+                                 ? solve_by_constraint_generation(sp.problem, Eigen::Vector2d(rho_prev, eta_prev),
+                                                                  options.solver)
+                                 : socp::solve(sp.problem, options.solver);
     CcpIterate iter;
     iter.status = sol.status;
     iter.solver_iterations = sol.iterations;
@@ -156,8 +254,11 @@ CcpResult run_ccp(const DesignGrid& g, double alpha, double rho0, double eta0, c
       r.outcome = have_verified ? CcpOutcome::Feasible : CcpOutcome::SolverFailure;
       return r;
     }
-    iter.rho = sol.x(0);
-    iter.eta = sol.x(1);
+    // The solver meets the linear rows of eq. 22 only to its tolerance (rho may come back as
+    // 1 + 1e-10, which a twin rightly rejects): project onto 0 <= beta eta <= rho <= 1 exactly. The
+    // direct check below runs on the projected values (the move is ~1e-10, the cones' margin 1e-7).
+    iter.rho = std::min(sol.x(0), 1.0);
+    iter.eta = std::min(std::max(sol.x(1), 0.0), iter.rho / g.beta);
     const ConstraintCheck chk = check_constraints(g, iter.rho, iter.eta, alpha, 1e-9, options.active_tol);
     iter.verified = chk.holds();
     r.iterates.push_back(iter);

@@ -13,6 +13,17 @@
 // Each cone's rows are scaled by one positive factor (1 / largest absolute entry) so the data is O(1).
 // Linear rows: -eta <= 0, beta eta - rho <= 0, rho <= 1 (eq. 22). Objective: maximize rho (paper 4.2:
 // "searches the feasible set of the parameter with larger rho").
+//
+// Constraint generation (Options::ccp_constraint_generation, on by default): of the ~3 N cones only a
+// handful bind, so each subproblem is first solved on a working set (the cones with the least slack
+// at the linearization point), then every omitted cone is evaluated at the solution; the violated or
+// nearly touching ones (slack < 1e-7 on the unit-scaled data) join the set and it is solved again.
+// The reduced problem is a relaxation of the full one, so a solution satisfying every cone is
+// optimal for the full subproblem, and infeasibility of the reduced one proves the full one
+// infeasible. Any other solver outcome on a reduced problem falls back to the full subproblem.
+// Where the optimum is not unique (rho on its bound 1: eta is then not fixed by the objective) the
+// interior-point answer is a point of the optimal face that depends on the cones present, so eta may
+// differ from the full solve; every such point satisfies eqs. 19-22 (checked directly as before).
 #pragma once
 
 #include <functional>

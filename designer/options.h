@@ -38,6 +38,10 @@ struct Options {
   // Each linearized constraint is tightened by this relative margin: (1 + m) ||.|| <= Re(...), so the
   // solution satisfies eqs. 19-21 strictly despite the solver's finite accuracy.
   double constraint_margin = 1e-7;
+  // Constraint generation in each CCP subproblem (exact; designer/ccp.h): solve on a working set of
+  // the least-slack cones, add every omitted cone that the solution violates or nearly touches, and
+  // solve again until none does. false: always the full subproblem (e.g. to compare).
+  bool ccp_constraint_generation = true;
   // A constraint family counts as active where its normalized slack is within this of zero.
   double active_tol = 1e-3;
   socp::Settings solver;

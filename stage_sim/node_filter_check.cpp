@@ -61,7 +61,12 @@ std::string filter_problem(const PeakFilterParams& p, double w_lo, double w_hi, 
   if (!(p.eta > 0.0))
     return "eta = " + fmt(p.eta) + " <= 0: poles not in the open left half-plane (unstable filter)";
   if (!(p.eta < p.rho)) return "eta = " + fmt(p.eta) + " >= rho = " + fmt(p.rho) + ": not a peak filter (eq. 22)";
-  if (!(p.rho <= 1.0)) return "rho = " + fmt(p.rho) + " > 1 (eq. 22)";
+  if (!(p.rho <= 1.0)) {
+    std::ostringstream s;
+    s.precision(17);
+    s << "rho = " << p.rho << " > 1 (eq. 22)";  // all digits: it may be 1 + 1e-10
+    return s.str();
+  }
   if (!(p.omega_rad_s < w_nyq))
     return "omega = " + fmt(p.omega_rad_s) + " rad/s at or above the servo's Nyquist frequency " + fmt(w_nyq) + " rad/s";
   if (!(p.omega_rad_s >= w_lo && p.omega_rad_s <= w_hi))

@@ -128,6 +128,11 @@ TEST(Ccp, EveryIterateIsFeasibleAndRhoIsNondecreasing) {
       EXPECT_TRUE(chk.holds(1e-9)) << "alpha " << alpha << " rho " << it.rho << " eta " << it.eta << " worst19 "
                                    << chk.worst19 << " worst20 " << chk.worst20 << " worst21 " << chk.worst21;
       EXPECT_GE(it.rho, prev_rho - 1e-7);  // the previous iterate is feasible for the next subproblem
+      // eq. 22 exactly, not to the solver's tolerance (a twin rejects rho = 1 + 1e-10): alpha 0.012
+      // has rho on its bound 1.
+      EXPECT_LE(it.rho, 1.0);
+      EXPECT_GE(it.eta, 0.0);
+      EXPECT_LE(g.beta * it.eta, it.rho);
       prev_rho = it.rho;
     }
     rho0 = r.rho;
@@ -141,4 +146,37 @@ TEST(Ccp, FarTooLargeAlphaIsPrimalInfeasible) {
   EXPECT_EQ(r.outcome, CcpOutcome::Infeasible);
   ASSERT_EQ(r.iterates.size(), 1u);
   EXPECT_EQ(r.iterates[0].status, socp::Status::PrimalInfeasible);
+}
+
+// Constraint generation (Options::ccp_constraint_generation) against the full subproblems solved
+// directly on the public case: the same rho at every CCP step; the same eta wherever rho < 1 (there
+// the subproblem's optimum is unique); where rho = 1 eta is not fixed by the objective (a face of
+// optima, the interior-point answer depends on the cones present), both answers verified feasible.
+// The same infeasibility far above alpha*.
+TEST(Ccp, ConstraintGenerationGivesTheFullSubproblemsOptimum) {
+  const DesignGrid& g = public_grid();
+  Options full, gen;
+  full.ccp_constraint_generation = false;
+  gen.ccp_constraint_generation = true;
+  double rho0 = 0.01, eta0 = 0.001;
+  for (double alpha : {0.012, 0.03, 0.05, 0.064}) {
+    const CcpResult a = run_ccp(g, alpha, rho0, eta0, full);
+    const CcpResult b = run_ccp(g, alpha, rho0, eta0, gen);
+    ASSERT_EQ(a.outcome, CcpOutcome::Feasible) << a.note;
+    ASSERT_EQ(b.outcome, CcpOutcome::Feasible) << b.note;
+    ASSERT_EQ(a.iterates.size(), b.iterates.size()) << "alpha " << alpha;
+    for (std::size_t i = 0; i < a.iterates.size(); ++i) {
+      EXPECT_NEAR(b.iterates[i].rho, a.iterates[i].rho, 1e-7 * std::max(1.0, a.iterates[i].rho)) << alpha << " " << i;
+      if (a.iterates[i].rho < 1.0 - 1e-6)
+        EXPECT_NEAR(b.iterates[i].eta, a.iterates[i].eta, 1e-6 * std::max(1e-3, a.iterates[i].eta)) << alpha << " " << i;
+      EXPECT_TRUE(a.iterates[i].verified);
+      EXPECT_TRUE(b.iterates[i].verified);
+    }
+    std::printf("alpha %.3f: %zu CCP steps, solver %.2f ms full vs %.2f ms with constraint generation\n", alpha,
+                a.iterates.size(), 1e3 * a.solve_time_s, 1e3 * b.solve_time_s);
+    rho0 = a.rho;
+    eta0 = a.eta;
+  }
+  const CcpResult inf = run_ccp(g, 10.0, 0.01, 0.001, gen);
+  EXPECT_EQ(inf.outcome, CcpOutcome::Infeasible);
 }
