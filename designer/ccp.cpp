@@ -209,12 +209,16 @@ socp::Result solve_by_constraint_generation(const socp::Problem& full, const Eig
         ++added;
       }
     if (added == 0) {
+      // rho on its bound 1: eta is not fixed by the objective (a face of optima) and the interior-
+      // point answer is the face's centre with respect to the cones present. Solve the full
+      // subproblem so eta does not depend on the working set.
+      if (r.x(0) >= 1.0 - 1e-7) break;
       r.iterations = iterations;
       r.solve_time_s = time_s;
       return r;
     }
   }
-  socp::Result r = socp::solve(full, settings);
+  socp::Result r = socp::solve(full, settings);  // fallback, or the rho = 1 face
   r.iterations += iterations;
   r.solve_time_s += time_s;
   return r;

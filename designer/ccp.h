@@ -20,10 +20,12 @@
 // nearly touching ones (slack < 1e-7 on the unit-scaled data) join the set and it is solved again.
 // The reduced problem is a relaxation of the full one, so a solution satisfying every cone is
 // optimal for the full subproblem, and infeasibility of the reduced one proves the full one
-// infeasible. Any other solver outcome on a reduced problem falls back to the full subproblem.
-// Where the optimum is not unique (rho on its bound 1: eta is then not fixed by the objective) the
-// interior-point answer is a point of the optimal face that depends on the cones present, so eta may
-// differ from the full solve; every such point satisfies eqs. 19-22 (checked directly as before).
+// infeasible. Any other solver outcome on a reduced problem falls back to the full subproblem, and
+// so does an optimum with rho on its bound 1: there eta is not fixed by the objective (a face of
+// optima) and the interior-point answer is the face's centre with respect to the cones present, so
+// only the full subproblem gives an eta independent of the working set. Constraint generation thus
+// speeds up the subproblems with rho < 1 (e.g. the public case: all of them); the result is the
+// full solve's in every case.
 #pragma once
 
 #include <functional>

@@ -149,10 +149,9 @@ TEST(Ccp, FarTooLargeAlphaIsPrimalInfeasible) {
 }
 
 // Constraint generation (Options::ccp_constraint_generation) against the full subproblems solved
-// directly on the public case: the same rho at every CCP step; the same eta wherever rho < 1 (there
-// the subproblem's optimum is unique); where rho = 1 eta is not fixed by the objective (a face of
-// optima, the interior-point answer depends on the cones present), both answers verified feasible.
-// The same infeasibility far above alpha*.
+// directly on the public case: the same (rho, eta) at every CCP step, also where rho = 1 (alpha
+// 0.012: a face of optima, for which the full subproblem is solved), and the same infeasibility far
+// above alpha*.
 TEST(Ccp, ConstraintGenerationGivesTheFullSubproblemsOptimum) {
   const DesignGrid& g = public_grid();
   Options full, gen;
@@ -167,8 +166,7 @@ TEST(Ccp, ConstraintGenerationGivesTheFullSubproblemsOptimum) {
     ASSERT_EQ(a.iterates.size(), b.iterates.size()) << "alpha " << alpha;
     for (std::size_t i = 0; i < a.iterates.size(); ++i) {
       EXPECT_NEAR(b.iterates[i].rho, a.iterates[i].rho, 1e-7 * std::max(1.0, a.iterates[i].rho)) << alpha << " " << i;
-      if (a.iterates[i].rho < 1.0 - 1e-6)
-        EXPECT_NEAR(b.iterates[i].eta, a.iterates[i].eta, 1e-6 * std::max(1e-3, a.iterates[i].eta)) << alpha << " " << i;
+      EXPECT_NEAR(b.iterates[i].eta, a.iterates[i].eta, 1e-6 * std::max(1e-3, a.iterates[i].eta)) << alpha << " " << i;
       EXPECT_TRUE(a.iterates[i].verified);
       EXPECT_TRUE(b.iterates[i].verified);
     }
