@@ -46,7 +46,7 @@ struct Opts {
   std::string role = "writer";
   std::string mode = "all";       // raw-free | raw-ack | bus | all
   std::string transport = "all";  // shm | udp | all
-  std::uint64_t chunks = 5000;
+  std::uint64_t chunks = 20000;  // 5000 lasts under 1 s per mode: ratios then scatter 0.6-1.9 (bench/RESULTS.md)
   std::size_t samples = 1000;
   std::uint64_t window = 128;
   int domain = 150;
@@ -254,7 +254,7 @@ int main(int argc, char** argv) {
   app.add_option("--role", o.role)->check(CLI::IsMember({"writer", "reader"}));
   app.add_option("--mode", o.mode)->check(CLI::IsMember({"raw-free", "raw-ack", "bus", "all"}));
   app.add_option("--transport", o.transport)->check(CLI::IsMember({"shm", "udp", "all"}));
-  app.add_option("--chunks", o.chunks)->check(CLI::PositiveNumber);
+  app.add_option("--chunks", o.chunks, "chunks per mode (default 20000)")->check(CLI::PositiveNumber);
   app.add_option("--samples", o.samples)->check(CLI::Range(1, 1024));
   app.add_option("--window", o.window, "chunks between acknowledgment waits")->check(CLI::PositiveNumber);
   app.add_option("--domain", o.domain)->check(CLI::Range(0, 232));
