@@ -21,6 +21,16 @@ namespace {
 constexpr double kRemovalMaxGain = 10.0;
 }  // namespace
 
+std::string design_request_tag(const net::DesignRequestMsg& rq) {
+  return "request " + std::to_string(rq.request_id) + " from '" + rq.requester + "'";
+}
+
+namespace {
+std::string request_reason(const net::DesignRequestMsg& rq) {
+  return design_request_tag(rq) + (rq.reason.empty() ? "" : " (" + rq.reason + ")");
+}
+}  // namespace
+
 void DesignerNodeOptions::validate() const {
   if (axes.empty()) throw std::invalid_argument("--axis: at least one axis to design");
   for (int a : axes)
@@ -42,6 +52,8 @@ DesignerNode::DesignerNode(net::Bus& bus, DesignerNodeOptions options)
   filters_out_ = bus_.create_filter_writer();
 }
 
+DesignerNode::~DesignerNode() = default;
+
 void DesignerNode::stop() {
   stop_.store(true);
   bus_.wake();
@@ -58,6 +70,7 @@ bool DesignerNode::step(std::chrono::milliseconds wait) {
       controller_ = net::controller_from_message(f);
       frf_id_ = f.frf_id;
       have_frf_ = true;
+      eq29_ = std::make_unique<Eq29Predictor>(plant_, controller_);
       detect_hz_.clear();
       for (double fk : plant_.freq_hz) {
         const bool in = o_.design.peak_band_hz ? (fk >= (*o_.design.peak_band_hz)[0] && fk <= (*o_.design.peak_band_hz)[1])
@@ -113,8 +126,7 @@ std::optional<ScanRecord> DesignerNode::unfiltered_equivalent(const net::Complet
   Eq29Predictor::FilterBank active;
   for (int a = 0; a < kNumAxes; ++a) active[static_cast<std::size_t>(a)] = it->second.axes[a].filters;
   try {
-    Eq29Predictor map(plant_, controller_);
-    return map.transform(scan.record, active, Eq29Predictor::FilterBank{}, kRemovalMaxGain);
+    return eq29_->transform(scan.record, active, Eq29Predictor::FilterBank{}, kRemovalMaxGain);
   } catch (const std::invalid_argument& e) {
     status(net::StatusEvent::info,
            "scan " + std::to_string(scan.scan_id) + ": cannot remove filter set " + std::to_string(scan.design_id) +
@@ -146,7 +158,7 @@ std::vector<double> DesignerNode::axis_amplitude(const ScanRecord& record) const
 }
 
 void DesignerNode::on_request(const net::DesignRequestMsg& rq) {
-  const std::string id = "request " + std::to_string(rq.request_id) + " from '" + rq.requester + "'";
+  const std::string id = design_request_tag(rq);
   if (rq.axis < -1 || rq.axis >= kNumAxes || !std::isfinite(rq.omega_rad_s) || rq.omega_rad_s < 0.0) {
     status(net::StatusEvent::design_failed,
            id + " ignored: axis must be -1..5 and omega_rad_s >= 0 (got axis " + std::to_string(rq.axis) + ")");
@@ -154,7 +166,7 @@ void DesignerNode::on_request(const net::DesignRequestMsg& rq) {
   }
   if (have_frf_ && last_scan_) {
     if (auto e0 = unfiltered_equivalent(*last_scan_)) {
-      design_from(*last_scan_, *e0, id + (rq.reason.empty() ? "" : " (" + rq.reason + ")"), &rq);
+      design_from(*last_scan_, *e0, request_reason(rq), &rq);
       return;
     }
   }
@@ -173,11 +185,7 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
     if (!e0) return;
     const std::vector<net::DesignRequestMsg> todo = std::move(pending_requests_);
     pending_requests_.clear();
-    for (const auto& rq : todo)
-      design_from(scan, *e0,
-                  "request " + std::to_string(rq.request_id) + " from '" + rq.requester + "'" +
-                      (rq.reason.empty() ? "" : " (" + rq.reason + ")"),
-                  &rq);
+    for (const auto& rq : todo) design_from(scan, *e0, request_reason(rq), &rq);
     return;
   }
   if (o_.max_designs > 0 && automatic_designs_ >= o_.max_designs) return;
@@ -341,8 +349,7 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
   if (axes.front() == o_.axes.front()) {  // what the twin should show with this set (eq. 29)
     const int a0 = axes.front();
     try {
-      Eq29Predictor fwd(plant_, controller_);
-      const ScanRecord predicted = fwd.predict(unfiltered, a0, out.axes[a0].filters.front());
+      const ScanRecord predicted = eq29_->predict(unfiltered, a0, out.axes[a0].filters.front());
       expected_[out.design_id] = Expected{pooled_rms(predicted)[a0], axis_amplitude(predicted)};
     } catch (const std::invalid_argument&) {
       // adopted from its first scan instead

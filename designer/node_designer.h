@@ -54,6 +54,12 @@
 
 namespace scantwin::designer {
 
+class Eq29Predictor;  // designer/prediction.h
+
+// "request N from 'REQUESTER'": how the designer's status texts name a request (what
+// `designer request` waits for).
+std::string design_request_tag(const net::DesignRequestMsg& request);
+
 struct DesignerNodeOptions {
   std::vector<int> axes = {0};        // axes to design a peak filter for (paper: x only)
   Options design;                     // design settings (defaults: paper section 4.2)
@@ -79,6 +85,7 @@ struct DesignRecord {
 class DesignerNode {
  public:
   DesignerNode(net::Bus& bus, DesignerNodeOptions options);
+  ~DesignerNode();
   // Runs until stop(); returns 0.
   int run();
   void stop();
@@ -120,6 +127,7 @@ class DesignerNode {
   net::ScanAssembler assembler_;
   PlantFrf plant_;
   ControllerFrf controller_;
+  std::unique_ptr<Eq29Predictor> eq29_;  // on plant_/controller_, FFTW plans kept across scans
   std::uint32_t frf_id_ = 0;
   bool have_frf_ = false;
   std::uint32_t last_design_id_ = 0;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <ctime>
 
+#include "designer/node_designer.h"
 #include "twin/axes.h"
 #ifdef SCANTWIN_HAVE_DDS
 #include "idl/fastdds_bus.h"
@@ -31,7 +32,7 @@ RequestOutcome request_design(net::Bus& bus, const net::DesignRequestMsg& reques
     bus.wait(std::chrono::milliseconds(50));
   }
   out->write(request);
-  const std::string tag = "request " + std::to_string(request.request_id) + " from '" + request.requester + "'";
+  const std::string tag = design_request_tag(request);
   net::StatusMsg s;
   for (;;) {
     while (status_in->take(s)) {
