@@ -3,6 +3,7 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "designer/socp/solver.h"
@@ -37,6 +38,30 @@ void linearize(cdouble v0, cdouble vr, cdouble ve, cdouble u0, Cone3& c) {
   c.tr = (q * vr).real();
   c.te = (q * ve).real();
 }
+
+// G of a CCP subproblem (m x 2) assembled column by column in row order, straight into compressed
+// storage (no triplet sort: this runs for every CCP step and every constraint-generation round).
+struct TwoColumnBuilder {
+  std::vector<int> rows[2];
+  std::vector<double> vals[2];
+  void reserve(std::size_t n) {
+    for (int c = 0; c < 2; ++c) { rows[c].reserve(n); vals[c].reserve(n); }
+  }
+  void put(int row, int col, double v) {  // rows must come in increasing order per column
+    if (v == 0.0) return;
+    rows[col].push_back(row);
+    vals[col].push_back(v);
+  }
+  void assemble(Eigen::SparseMatrix<double>& G, Eigen::Index m) const {
+    G.resize(m, 2);
+    G.reserve(static_cast<Eigen::Index>(rows[0].size() + rows[1].size()));
+    for (int c = 0; c < 2; ++c) {
+      G.startVec(c);
+      for (std::size_t i = 0; i < rows[c].size(); ++i) G.insertBack(rows[c][i], c) = vals[c][i];
+    }
+    G.finalize();
+  }
+};
 
 }  // namespace
 
@@ -97,34 +122,30 @@ Subproblem build_ccp_subproblem(const DesignGrid& g, double alpha, double rho_pr
   p.h = Eigen::VectorXd::Zero(m);
   p.num_nonneg = n_lin;
   p.soc_dims.assign(cones.size(), 3);
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(4 + 4 * cones.size());
+  TwoColumnBuilder G;
+  G.reserve(2 + 2 * cones.size());
   // eq. 22 as G x <= h: -eta <= 0; -rho + beta eta <= 0; rho <= 1.
-  trip.emplace_back(0, 1, -1.0);
-  trip.emplace_back(1, 0, -1.0);
-  trip.emplace_back(1, 1, g.beta);
-  trip.emplace_back(2, 0, 1.0);
+  G.put(0, 1, -1.0);
+  G.put(1, 0, -1.0);
+  G.put(1, 1, g.beta);
+  G.put(2, 0, 1.0);
   p.h(2) = 1.0;
   int row = n_lin;
-  auto put = [&](int r, int col, double v) {
-    if (v != 0.0) trip.emplace_back(r, col, v);
-  };
   for (const Cone3& c : cones) {
     // s = h - G x in Q^3: s0 = t0 + tr rho + te eta, s1 = u1c, s2 = u2r rho + u2e eta.
     const double big = std::max({std::abs(c.t0), std::abs(c.tr), std::abs(c.te), std::abs(c.u1c), std::abs(c.u2r),
                                  std::abs(c.u2e)});
     const double s = big > 0.0 ? 1.0 / big : 1.0;  // one positive factor per cone keeps it a cone
     p.h(row) = s * c.t0;
-    put(row, 0, -s * c.tr);
-    put(row, 1, -s * c.te);
+    G.put(row, 0, -s * c.tr);
+    G.put(row, 1, -s * c.te);
     p.h(row + 1) = s * c.u1c;
     p.h(row + 2) = 0.0;
-    put(row + 2, 0, -s * c.u2r);
-    put(row + 2, 1, -s * c.u2e);
+    G.put(row + 2, 0, -s * c.u2r);
+    G.put(row + 2, 1, -s * c.u2e);
     row += 3;
   }
-  p.G.resize(m, 2);
-  p.G.setFromTriplets(trip.begin(), trip.end());
+  G.assemble(p.G, m);
   return sp;
 }
 
@@ -162,15 +183,68 @@ socp::Problem restrict_to(const socp::Problem& full, const std::vector<std::size
     new_row[static_cast<std::size_t>(rows[i])] = static_cast<Eigen::Index>(i);
     p.h(static_cast<Eigen::Index>(i)) = full.h(rows[i]);
   }
-  std::vector<Eigen::Triplet<double>> trip;
+  TwoColumnBuilder G;
+  G.reserve(rows.size());
   for (int col = 0; col < full.G.outerSize(); ++col)
     for (Eigen::SparseMatrix<double>::InnerIterator it(full.G, col); it; ++it)
       if (new_row[static_cast<std::size_t>(it.row())] >= 0)
-        trip.emplace_back(static_cast<int>(new_row[static_cast<std::size_t>(it.row())]), col, it.value());
-  p.G.resize(m, full.G.cols());
-  p.G.setFromTriplets(trip.begin(), trip.end());
+        G.put(static_cast<int>(new_row[static_cast<std::size_t>(it.row())]), col, it.value());
+  G.assemble(p.G, m);
   return p;
 }
+
+}  // namespace
+
+bool rho_one_face(const socp::Problem& p, double eta_start, double& eta_lo, double& eta_hi) {
+  if (p.G.cols() != 2 || p.A.rows() != 0)
+    throw std::invalid_argument("rho_one_face: not a CCP subproblem (variables (rho, eta), no equality rows)");
+  const Eigen::Index m = p.h.size();
+  Eigen::VectorXd s0 = p.h, s1 = Eigen::VectorXd::Zero(m);  // s(1, eta) = s0 + eta s1
+  for (int col = 0; col < p.G.outerSize(); ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(p.G, col); it; ++it)
+      (col == 0 ? s0 : s1)(it.row()) -= it.value();
+  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  const double e0 = eta_start;
+  auto cut_linear = [&](double pp, double qq) {  // pp + qq eta >= 0, with pp + qq e0 > 0
+    if (qq > 0.0) lo = std::max(lo, -pp / qq);
+    else if (qq < 0.0) hi = std::min(hi, -pp / qq);
+  };
+  for (Eigen::Index r = 0; r < p.num_nonneg; ++r) {
+    const double pp = s0(r), qq = s1(r);
+    if (qq == 0.0 && std::abs(pp) <= 1e-12) continue;  // the row rho <= 1: zero on the whole face
+    if (!(pp + qq * e0 > 0.0)) return false;
+    cut_linear(pp, qq);
+  }
+  for (std::size_t j = 0; j < p.soc_dims.size(); ++j) {
+    if (p.soc_dims[j] != 3) throw std::invalid_argument("rho_one_face: CCP subproblems have 3-dim cones only");
+    const Eigen::Index r = p.num_nonneg + 3 * static_cast<Eigen::Index>(j);
+    const double p0 = s0(r), q0 = s1(r), p1 = s0(r + 1), q1 = s1(r + 1), p2 = s0(r + 2), q2 = s1(r + 2);
+    // s in Q^3  <=>  s_0 >= 0 and f(eta) = s_0^2 - s_1^2 - s_2^2 = fa eta^2 + fb eta + fc >= 0.
+    const double fa = q0 * q0 - q1 * q1 - q2 * q2, fb = 2.0 * (p0 * q0 - p1 * q1 - p2 * q2),
+                 fc = p0 * p0 - p1 * p1 - p2 * p2;
+    if (!((fa * e0 + fb) * e0 + fc > 0.0) || !(p0 + q0 * e0 > 0.0)) return false;
+    // Along the line s_0 cannot change sign without passing f <= 0, so this cone's part of the face is
+    // the interval around e0 between the roots of f nearest to it.
+    if (fa == 0.0) {
+      cut_linear(fc, fb);
+      continue;
+    }
+    const double disc = fb * fb - 4.0 * fa * fc;
+    if (disc < 0.0) continue;  // f > 0 everywhere (fa > 0)
+    const double qr = -0.5 * (fb + std::copysign(std::sqrt(disc), fb));  // stable roots qr / fa, fc / qr
+    double r1 = qr / fa, r2 = qr != 0.0 ? fc / qr : r1;
+    if (r1 > r2) std::swap(r1, r2);
+    if (r2 <= e0) lo = std::max(lo, r2);
+    else if (r1 >= e0) hi = std::min(hi, r1);
+    else { lo = std::max(lo, r1); hi = std::min(hi, r2); }
+  }
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < e0 && e0 < hi)) return false;
+  eta_lo = lo;
+  eta_hi = hi;
+  return true;
+}
+
+namespace {
 
 // Solves a CCP subproblem by constraint generation (see ccp.h); iterations and time are summed.
 socp::Result solve_by_constraint_generation(const socp::Problem& full, const Eigen::Vector2d& x_prev,
@@ -209,10 +283,15 @@ socp::Result solve_by_constraint_generation(const socp::Problem& full, const Eig
         ++added;
       }
     if (added == 0) {
-      // rho on its bound 1: eta is not fixed by the objective (a face of optima) and the interior-
-      // point answer is the face's centre with respect to the cones present. Solve the full
-      // subproblem so eta does not depend on the working set.
-      if (r.x(0) >= 1.0 - 1e-7) break;
+      // rho on its bound 1: eta is not fixed by the objective (a face of optima, see ccp.h); take the
+      // midpoint of the face, computed over ALL cones. If that fails, solve the full subproblem.
+      if (r.x(0) >= 1.0 - 1e-7) {
+        double lo = 0.0, hi = 0.0;
+        if (!rho_one_face(full, r.x(1), lo, hi)) break;  // fall back to the full subproblem
+        r.x(0) = 1.0;
+        r.x(1) = 0.5 * (lo + hi);
+        r.primal_objective = full.c(0);
+      }
       r.iterations = iterations;
       r.solve_time_s = time_s;
       return r;
@@ -263,6 +342,16 @@ CcpResult run_ccp(const DesignGrid& g, double alpha, double rho0, double eta0, c
     // direct check below runs on the projected values (the move is ~1e-10, the cones' margin 1e-7).
     iter.rho = std::min(sol.x(0), 1.0);
     iter.eta = std::min(std::max(sol.x(1), 0.0), iter.rho / g.beta);
+    // On the face rho = 1 every eta of an interval is optimal: take its midpoint (see ccp.h), whichever
+    // way the subproblem was solved (the solver's own eta there depends on its path and on the cones
+    // present, not on the design).
+    if (sol.x(0) >= 1.0 - 1e-7) {
+      double lo = 0.0, hi = 0.0;
+      if (rho_one_face(sp.problem, sol.x(1), lo, hi)) {
+        iter.rho = 1.0;
+        iter.eta = std::min(std::max(0.5 * (lo + hi), 0.0), 1.0 / g.beta);
+      }
+    }
     const ConstraintCheck chk = check_constraints(g, iter.rho, iter.eta, alpha, 1e-9, options.active_tol);
     iter.verified = chk.holds();
     r.iterates.push_back(iter);

@@ -20,12 +20,17 @@
 // nearly touching ones (slack < 1e-7 on the unit-scaled data) join the set and it is solved again.
 // The reduced problem is a relaxation of the full one, so a solution satisfying every cone is
 // optimal for the full subproblem, and infeasibility of the reduced one proves the full one
-// infeasible. Any other solver outcome on a reduced problem falls back to the full subproblem, and
-// so does an optimum with rho on its bound 1: there eta is not fixed by the objective (a face of
-// optima) and the interior-point answer is the face's centre with respect to the cones present, so
-// only the full subproblem gives an eta independent of the working set. Constraint generation thus
-// speeds up the subproblems with rho < 1 (e.g. the public case: all of them); the result is the
-// full solve's in every case.
+// infeasible. Any other solver outcome on a reduced problem falls back to the full subproblem.
+//
+// The face rho = 1 (small alpha, or a design whose best filter is the widest one): when the optimum
+// has rho on its bound 1, eta is not fixed by the objective; every eta of an interval [eta_lo, eta_hi]
+// is optimal (eta_lo often 0 from eq. 22, eta_hi where a larger eta, i.e. a lower peak gain rho/eta,
+// would break eq. 26 or 27). An interior-point solver returns some interior point of that interval
+// that depends on its path and on the cones present (full vs reduced problem: 0.0036 vs 0.0087 on the
+// default scenario, interval (0, 0.0123]). The CCP therefore fixes the choice itself: eta = the
+// midpoint of the interval, computed over all cones of the subproblem (rho_one_face), i.e. equal room
+// towards the larger peak gain and towards the constraint that bounds eta. The result is the same
+// with and without constraint generation.
 #pragma once
 
 #include <functional>
@@ -53,6 +58,13 @@ struct Subproblem {
 // Eqs. 26-28 (+22) linearized at (rho_prev, eta_prev), as an SOCP in our solver's standard form.
 Subproblem build_ccp_subproblem(const DesignGrid& g, double alpha, double rho_prev, double eta_prev,
                                 const Options& options);
+
+// The face rho = 1 of a CCP subproblem: the interval (eta_lo, eta_hi) of eta with (1, eta) feasible for
+// every row and cone, found in closed form (each cone gives a quadratic in eta) from a point eta_start
+// strictly inside it. Returns false (and leaves eta_lo, eta_hi alone) when eta_start is not strictly
+// feasible at rho = 1 or the interval is unbounded. Throws std::invalid_argument for a problem that is
+// not CCP-shaped (2 variables, 3-dim cones, no equality rows).
+bool rho_one_face(const socp::Problem& p, double eta_start, double& eta_lo, double& eta_hi);
 
 struct CcpIterate {
   double rho = 0.0, eta = 0.0;

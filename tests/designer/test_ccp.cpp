@@ -178,3 +178,87 @@ TEST(Ccp, ConstraintGenerationGivesTheFullSubproblemsOptimum) {
   const CcpResult inf = run_ccp(g, 10.0, 0.01, 0.001, gen);
   EXPECT_EQ(inf.outcome, CcpOutcome::Infeasible);
 }
+
+namespace {
+// Every row and cone of a CCP subproblem holds at (1, eta) (tolerance 0: exact feasibility).
+bool feasible_at_rho_one(const Subproblem& sp, double eta) {
+  const Eigen::VectorXd s = sp.problem.h - sp.problem.G * Eigen::Vector2d(1.0, eta);
+  for (int r = 0; r < sp.problem.num_nonneg; ++r)
+    if (s(r) < -1e-15) return false;
+  for (double slack : cone_slacks(sp, 1.0, eta))
+    if (slack < 0.0) return false;
+  return true;
+}
+// One end of the face by bisection between a feasible and an infeasible eta (independent of the closed form).
+double bisect_face_end(const Subproblem& sp, double inside, double outside) {
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (inside + outside);
+    (feasible_at_rho_one(sp, mid) ? inside : outside) = mid;
+  }
+  return inside;
+}
+}  // namespace
+
+TEST(Ccp, RhoOneFaceOfAHandMadeProblemIsItsClosedForm) {
+  // Variables (rho, eta); rows -eta <= 0, 2 eta - rho <= 0, rho <= 1; cones at rho = 1:
+  //   (0.2, 0, eta - 0.1):          |eta - 0.1| <= 0.2          -> [-0.1, 0.3]
+  //   (1 - eta, 0.6, 0.5 eta):      (1 - eta)^2 >= 0.36 + eta^2 / 4 and 1 - eta >= 0
+  // The second cone's upper end e solves 0.75 e^2 - 2 e + 0.64 = 0: e = (2 - sqrt(4 - 1.92)) / 1.5 = 0.372.
+  socp::Problem p;
+  p.c = Eigen::Vector2d(-1.0, 0.0);
+  p.A.resize(0, 2);
+  p.b.resize(0);
+  p.num_nonneg = 3;
+  p.soc_dims = {3, 3};
+  p.h = Eigen::VectorXd::Zero(9);
+  p.h << 0.0, 0.0, 1.0, /*cone 1*/ 0.2, 0.0, -0.1, /*cone 2*/ 1.0, 0.6, 0.0;
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(9, 2);
+  G(0, 1) = -1.0;
+  G(1, 0) = -1.0;
+  G(1, 1) = 2.0;
+  G(2, 0) = 1.0;
+  G(5, 1) = -1.0;   // s2 = -0.1 + eta
+  G(6, 1) = 1.0;    // s0 = 1 - eta
+  G(8, 1) = -0.5;   // s2 = 0.5 eta
+  p.G = G.sparseView();
+  double lo = -1.0, hi = -1.0;
+  ASSERT_TRUE(rho_one_face(p, 0.1, lo, hi));
+  EXPECT_DOUBLE_EQ(lo, 0.0);  // eta >= 0
+  EXPECT_NEAR(hi, 0.3, 1e-15);
+  // Without the first cone the second one bounds eta (below 1 / beta = 0.5).
+  p.h(3) = 10.0;
+  ASSERT_TRUE(rho_one_face(p, 0.1, lo, hi));
+  EXPECT_NEAR(hi, (2.0 - std::sqrt(4.0 - 1.92)) / 1.5, 1e-14);
+  // A start outside the face is refused, not silently used.
+  EXPECT_FALSE(rho_one_face(p, 0.6, lo, hi));
+  EXPECT_FALSE(rho_one_face(p, -0.01, lo, hi));
+}
+
+TEST(Ccp, RhoOneFaceOfThePublicCaseMatchesBisectionAndTheCcpTakesItsMidpoint) {
+  // At alpha = 0.012 the public case's CCP steps end on rho = 1 (see ConstraintGeneration above).
+  const DesignGrid& g = public_grid();
+  Options full;
+  full.ccp_constraint_generation = false;
+  const CcpResult r = run_ccp(g, 0.012, 0.01, 0.001, full);
+  ASSERT_EQ(r.outcome, CcpOutcome::Feasible) << r.note;
+  double rho_prev = 0.01, eta_prev = 0.001;
+  int faces = 0;
+  for (const CcpIterate& it : r.iterates) {
+    const Subproblem sp = build_ccp_subproblem(g, 0.012, rho_prev, eta_prev, full);
+    if (it.rho == 1.0) {
+      ++faces;
+      double lo = 0.0, hi = 0.0;
+      ASSERT_TRUE(rho_one_face(sp.problem, it.eta, lo, hi));
+      ASSERT_TRUE(feasible_at_rho_one(sp, it.eta));
+      // Independent: bisection on the direct cone evaluation from the chosen eta outwards.
+      const double lo_b = bisect_face_end(sp, it.eta, -1.0), hi_b = bisect_face_end(sp, it.eta, 1.0);
+      EXPECT_NEAR(lo, lo_b, 1e-12);
+      EXPECT_NEAR(hi, hi_b, 1e-12);
+      EXPECT_NEAR(it.eta, 0.5 * (lo_b + hi_b), 1e-12);
+      EXPECT_GT(hi - lo, 1e-3);  // a real interval, not a point
+    }
+    rho_prev = it.rho;
+    eta_prev = it.eta;
+  }
+  EXPECT_GE(faces, 1);
+}
