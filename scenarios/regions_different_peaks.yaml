@@ -24,9 +24,12 @@ expect:
     x: {max_ratio: 0.85}
   # Measured (2026-12-13, the same disturbance realization in every scan): x 125.8 -> 9.52 count
   # against eq. 29's 10.69: the prediction is 11.0 % pessimistic here. Not scan-to-scan scatter
-  # (repeat_disturbance). Most likely cause (not yet verified): eq. 29 runs per region on FFT bins 0.083 Hz apart, wider
-  # than the filter's band (eta omega / 2 pi = 0.040 Hz), so the strong 7.5 Hz line's leakage into the
-  # neighbouring bins is predicted unsuppressed, while the running filter removes the line itself.
+  # (repeat_disturbance). Cause (verified 2026-12-13 on this scenario's twin; the default scenario's
+  # case is frozen in tests/designer/test_prediction_vs_twin.cpp): over the second half of every
+  # region eq. 29 matches the twin to 0.01 %; the whole deviation sits at the region starts (region 3: -21 %). Eq. 29 maps each region's FFT, i.e. its periodic extension, so the
+  # prediction's first seconds carry the transient of the wrap from the region's end to its start,
+  # while the twin's filter runs on through the turn-around before the region (not in the record).
+  # The strong 7.5 Hz lines of regions 2-3 make that transient larger than in paper_x_axis (4-6 %).
   # Hence 15 % rather than the 10 % that paper_x_axis meets.
   prediction_tolerance: 0.15
   margins_held: true
