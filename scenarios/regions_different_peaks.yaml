@@ -24,9 +24,10 @@ expect:
     x: {max_ratio: 0.85}
   # Measured (2026-12-13, the same disturbance realization in every scan): x 125.8 -> 9.52 count
   # against eq. 29's 10.69: the prediction is 11.0 % pessimistic here. Not scan-to-scan scatter
-  # (repeat_disturbance). Cause (verified 2026-12-13 on this scenario's twin; the default scenario's
-  # case is frozen in tests/designer/test_prediction_vs_twin.cpp): over the second half of every
-  # region eq. 29 matches the twin to 0.01 %; the whole deviation sits at the region starts (region 3: -21 %). Eq. 29 maps each region's FFT, i.e. its periodic extension, so the
+  # (repeat_disturbance). Cause (verified 2026-12-13 on this scenario's twin; the default
+  # scenario's case is frozen in tests/designer/test_prediction_vs_twin.cpp): over the second half
+  # of every region eq. 29 matches the twin to 0.01 %; the whole deviation sits at the region
+  # starts (region 3: -21 %). Eq. 29 maps each region's FFT, i.e. its periodic extension, so the
   # prediction's first seconds carry the transient of the wrap from the region's end to its start,
   # while the twin's filter runs on through the turn-around before the region (not in the record).
   # The strong 7.5 Hz lines of regions 2-3 make that transient larger than in paper_x_axis (4-6 %).
