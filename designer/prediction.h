@@ -7,6 +7,11 @@
 // Bins outside the FRF grid [f_0, f_last] (including DC) use T = I: there is no FRF data there, and the
 // peak filter is ~1 far from omega, so the loop is left unchanged.
 // RMS: sqrt(mean of e^2) over all samples of all regions pooled, per axis.
+// Accuracy (tests/designer/test_prediction_vs_twin.cpp): in steady state exact (second half of every
+// region within 0.03 % of the twin). The FFT treats each region as periodic, so the first seconds of a
+// predicted region carry the transient of the wrap from its end to its start, while on the stage the
+// filter runs on through the turn-around before the region (not in the record): whole-region RMS
+// predictions come out 4-21 % pessimistic, the more the stronger the suppressed line.
 #pragma once
 
 #include <fftw3.h>
