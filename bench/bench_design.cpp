@@ -1,6 +1,6 @@
 // Benchmark of the peak-filter design on a case directory (default: tests/data/public_paperlike).
 //
-//   bench_design [CASE_DIR] [--repeat N] [--export-cbf DIR]
+//   bench_design [CASE_DIR] [--repeat N] [--full-subproblems] [--export-cbf DIR]
 //
 // Times (wall clock, min and median over N repeats):
 //   optimization  the whole bisection + CCP (all SOCP subproblems) on the prepared DesignGrid (N = 1000 points)
@@ -44,7 +44,13 @@ int main(int argc, char** argv) {
     if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
     else if (a == "--full-subproblems") full_subproblems = true;  // Options::ccp_constraint_generation = false
     else if (a == "--export-cbf" && i + 1 < argc) export_dir = argv[++i];
-    else dir = a;
+    else if (!a.empty() && a[0] != '-') dir = a;
+    else {
+      std::fprintf(stderr, "usage: bench_design [CASE_DIR] [--repeat N] [--full-subproblems] [--export-cbf DIR]\n"
+                           "  CASE_DIR holds plant.csv, controller.csv, errors.csv [, design.yaml]"
+                           " (default tests/data/public_paperlike)\n");
+      return a == "--help" ? 0 : 2;
+    }
   }
   try {
     DesignInput in;
