@@ -1,6 +1,8 @@
 #include "designer/spectra.h"
 
+#include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <stdexcept>
 
 namespace scantwin::designer {
@@ -30,31 +32,123 @@ Eigen::Matrix<double, kNumAxes, Eigen::Dynamic> windowed(const RegionRecord& reg
 }
 }  // namespace
 
+namespace {
+
+// Direct sum: E(f_k) = sum_n y_n exp(-j theta_k n), theta_k = 2 pi f_k T, for every k. The phasor
+// advances by one complex multiplication per sample, resynchronized exactly every kResync samples
+// (bounds the recurrence's drift to ~kResync ulp). O(n * frequencies): used for few frequencies.
+void dtft_direct(const Eigen::Matrix<double, kNumAxes, Eigen::Dynamic>& y, double period_s,
+                 const std::vector<double>& freq_hz, double scale, std::vector<Vec6c>& out) {
+  constexpr Eigen::Index kResync = 64;
+  const Eigen::Index n = y.cols();
+  for (std::size_t k = 0; k < freq_hz.size(); ++k) {
+    const double theta = -2.0 * M_PI * freq_hz[k] * period_s;  // rad per sample
+    const cdouble step = std::polar(1.0, theta);
+    Eigen::Matrix<double, kNumAxes, 1> re = Eigen::Matrix<double, kNumAxes, 1>::Zero(), im = re;
+    cdouble p(1.0, 0.0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (i % kResync == 0) p = std::polar(1.0, theta * static_cast<double>(i));
+      re += p.real() * y.col(i);
+      im += p.imag() * y.col(i);
+      p *= step;
+    }
+    for (int a = 0; a < kNumAxes; ++a) out[k](a) = scale * cdouble(re(a), im(a));
+  }
+}
+
+std::mutex& fftw_planner_mutex() {  // FFTW's planner is not thread-safe; plan execution is
+  static std::mutex m;
+  return m;
+}
+
+// The same sums by a non-uniform FFT with Gaussian gridding (Greengard & Lee, SIAM Review 46 (2004),
+// "Accelerating the nonuniform fast Fourier transform", type 2 with oversampling R = 2 and M_sp = 12
+// grid points on each side: error ~ exp(-9 pi) = 5e-13 relative to the sum of |y|, i.e. exact for
+// every use here). With theta = -2 pi f T (rad per sample), c = floor(n / 2), the modes q = i - c and
+// F(q) = y_{q + c}:
+//   E = sum_i y_i exp(j theta i) = exp(j theta c) f(theta),  f(x) = sum_q F(q) exp(j q x).
+// Gaussian g(x) = sum_l exp(-(x - 2 pi l)^2 / (4 tau)) has Fourier coefficients G(q) = sqrt(tau / pi)
+// exp(-q^2 tau); with H(q) = F(q) / G(q) and h(y) = sum_q H(q) exp(j q y) (one FFT of size M = 2 n),
+//   f(x) = (1 / M) sum_m h(2 pi m / M) g(x - 2 pi m / M)   (trapezoid rule, exact up to the error above),
+// of which only the 2 M_sp grid points nearest to x matter. tau = pi M_sp / (n^2 R (R - 1/2)).
+// Cost O(6 M log M + 24 frequencies) per region instead of O(6 n frequencies).
+void dtft_nufft(const Eigen::Matrix<double, kNumAxes, Eigen::Dynamic>& y, double period_s,
+                const std::vector<double>& freq_hz, double scale, std::vector<Vec6c>& out) {
+  constexpr int kSpread = 12;       // M_sp
+  constexpr double kOversample = 2.0;  // R
+  const Eigen::Index n = y.cols();
+  const Eigen::Index c = n / 2;
+  const Eigen::Index M = 2 * n;
+  const double tau = M_PI * kSpread / (static_cast<double>(n) * static_cast<double>(n) * kOversample * (kOversample - 0.5));
+  fftw_complex* grid = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * static_cast<std::size_t>(M * kNumAxes)));
+  if (!grid) throw std::runtime_error("FFTW: out of memory");
+  fftw_plan plan = nullptr;
+  {
+    const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
+    const int len = static_cast<int>(M);
+    // 6 transforms of length M, axis a at grid[a * M ...].
+    plan = fftw_plan_many_dft(1, &len, kNumAxes, grid, nullptr, 1, len, grid, nullptr, 1, len, FFTW_BACKWARD,
+                              FFTW_ESTIMATE);
+  }
+  if (!plan) {
+    fftw_free(grid);
+    throw std::runtime_error("FFTW: cannot create the NUFFT plan");
+  }
+  // H(q) = F(q) / G(q) at index q mod M, zero elsewhere.
+  std::fill(&grid[0][0], &grid[0][0] + 2 * M * kNumAxes, 0.0);
+  const double inv_g0 = std::sqrt(M_PI / tau);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index q = i - c;
+    const double w = inv_g0 * std::exp(static_cast<double>(q) * static_cast<double>(q) * tau);
+    const Eigen::Index idx = q >= 0 ? q : q + M;
+    for (int a = 0; a < kNumAxes; ++a) grid[a * M + idx][0] = w * y(a, i);
+  }
+  fftw_execute(plan);  // grid[a M + m] = h_a(2 pi m / M)
+  const double h = 2.0 * M_PI / static_cast<double>(M);
+  for (std::size_t k = 0; k < freq_hz.size(); ++k) {
+    const double theta = -2.0 * M_PI * freq_hz[k] * period_s;
+    double x = std::fmod(theta, 2.0 * M_PI);  // E = exp(j theta c) f(theta), theta = -2 pi f T
+    if (x < 0.0) x += 2.0 * M_PI;
+    const Eigen::Index m0 = static_cast<Eigen::Index>(std::floor(x / h));
+    Eigen::Matrix<double, kNumAxes, 1> re = Eigen::Matrix<double, kNumAxes, 1>::Zero(), im = re;
+    for (Eigen::Index m = m0 - kSpread + 1; m <= m0 + kSpread; ++m) {
+      const double d = x - static_cast<double>(m) * h;
+      const double g = std::exp(-d * d / (4.0 * tau));
+      Eigen::Index idx = m % M;
+      if (idx < 0) idx += M;
+      for (int a = 0; a < kNumAxes; ++a) {
+        re(a) += g * grid[a * M + idx][0];
+        im(a) += g * grid[a * M + idx][1];
+      }
+    }
+    const cdouble shift = std::polar(1.0 / static_cast<double>(M), theta * static_cast<double>(c));  // exp(j theta c) / M
+    for (int a = 0; a < kNumAxes; ++a) out[k](a) = scale * shift * cdouble(re(a), im(a));
+  }
+  {
+    const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
+    fftw_destroy_plan(plan);
+  }
+  fftw_free(grid);
+}
+
+}  // namespace
+
 RegionSpectra region_spectra_at(const ScanRecord& record, const std::vector<double>& freq_hz) {
   if (record.regions.empty()) throw std::invalid_argument("region_spectra_at: the record has no regions");
+  for (double f : freq_hz)
+    if (!std::isfinite(f)) throw std::invalid_argument("region_spectra_at: frequency is not finite");
   RegionSpectra out(record.regions.size(), std::vector<Vec6c>(freq_hz.size()));
-  constexpr Eigen::Index kResync = 64;  // exact phasor every 64 samples bounds the recurrence's drift
   for (std::size_t r = 0; r < record.regions.size(); ++r) {
     const RegionRecord& region = record.regions[r];
     if (!(region.sample_period_s > 0.0))
       throw std::invalid_argument("region " + std::to_string(region.region) + ": sample period must be > 0");
     double wsum = 0.0;
     const auto y = windowed(region, wsum);
-    const Eigen::Index n = y.cols();
-    const double scale = 2.0 / wsum;
-    for (std::size_t k = 0; k < freq_hz.size(); ++k) {
-      const double theta = -2.0 * M_PI * freq_hz[k] * region.sample_period_s;  // rad per sample
-      const cdouble step = std::polar(1.0, theta);
-      Eigen::Matrix<double, kNumAxes, 1> re = Eigen::Matrix<double, kNumAxes, 1>::Zero(), im = re;
-      cdouble p(1.0, 0.0);
-      for (Eigen::Index i = 0; i < n; ++i) {
-        if (i % kResync == 0) p = std::polar(1.0, theta * static_cast<double>(i));
-        re += p.real() * y.col(i);
-        im += p.imag() * y.col(i);
-        p *= step;
-      }
-      for (int a = 0; a < kNumAxes; ++a) out[r][k](a) = scale * cdouble(re(a), im(a));
-    }
+    // The NUFFT costs about as much as 64 directly summed frequencies (6 FFTs of 2 n points).
+    if (freq_hz.size() >= 64 && y.cols() >= 256)
+      dtft_nufft(y, region.sample_period_s, freq_hz, 2.0 / wsum, out[r]);
+    else
+      dtft_direct(y, region.sample_period_s, freq_hz, 2.0 / wsum, out[r]);
   }
   return out;
 }

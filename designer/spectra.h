@@ -7,7 +7,11 @@
 //    w = symmetric Hann window w_n = 0.5 (1 - cos(2 pi n / (N - 1))), T_r the region's sample period,
 //    n counted from the region's first sample. A sine of amplitude A at f reads |E_r(f)| = A (up to the
 //    window's leakage). This is what the disturbance estimate (eq. 10) and the peak search use: no
-//    interpolation between FFT bins and FRF points is needed.
+//    interpolation between FFT bins and FRF points is needed. Evaluated term by term for fewer than 64
+//    frequencies, else by a non-uniform FFT (FFTW; Gaussian gridding, Greengard & Lee 2004) whose
+//    error is ~1e-13 of the largest amplitude (tests/designer/test_spectra.cpp, against brute force):
+//    O(n log n) per region instead of O(n x frequencies), 311 -> 13 ms on a twin scan (bench_design).
+//    Thread-safe (FFTW planning is serialized).
 //  * FftSpectrumAnalyzer: the same windowed, mean-removed, 2/sum(w)-scaled spectrum on the FFT bins
 //    f_k = k / (N T_r), k = 0..N/2, computed with FFTW (plans created once per length and reused);
 //    for plots and a cross-check of the peak on bins.

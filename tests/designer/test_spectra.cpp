@@ -174,3 +174,41 @@ TEST(Peak, FftBinCrossCheckFindsTheLineBin) {
   EXPECT_DOUBLE_EQ(peaks[0], 7.5);
   EXPECT_DOUBLE_EQ(region_bin_peaks_hz(rec, 1, std::array<double, 2>{15.0, 30.0})[0], 20.0);
 }
+
+// region_spectra_at at many frequencies (its fast path, a non-uniform FFT) against the defining sum
+// evaluated term by term with std::polar (brute force), on noise plus lines, odd and even lengths,
+// frequencies from near 0 to beyond Nyquist.
+TEST(Spectra, ManyFrequenciesMatchTheBruteForceDtft) {
+  for (const Eigen::Index n : {Eigen::Index{3001}, Eigen::Index{4096}}) {
+    std::mt19937_64 rng(11 + n);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    RegionRecord r = sine_region(1, static_cast<std::size_t>(n), 2000.0, 7.5, 3.0, 0.0, 2, 0.0);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int a = 0; a < kNumAxes; ++a) r.error(a, i) += 0.5 * noise(rng) + 0.01 * a * static_cast<double>(i % 17);
+    ScanRecord rec;
+    rec.regions.push_back(r);
+    std::vector<double> f;
+    for (int k = 0; k < 300; ++k) f.push_back(0.05 * std::pow(10.0, 4.7 * k / 299.0));  // 0.05 Hz .. 2.5 kHz
+    const auto fast = region_spectra_at(rec, f);
+    // Brute force: mean-removed, Hann-windowed, 2 / sum(w) scaled (spectra.h).
+    const auto w = hann_window(static_cast<std::size_t>(n));
+    double wsum = 0.0;
+    for (double v : w) wsum += v;
+    const Vec6 mean = r.error.rowwise().mean();
+    double worst = 0.0, largest = 0.0;
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      Vec6c acc = Vec6c::Zero();
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const cdouble p = std::polar(1.0, -2.0 * M_PI * f[k] * r.sample_period_s * static_cast<double>(i));
+        for (int a = 0; a < kNumAxes; ++a) acc(a) += p * (w[static_cast<std::size_t>(i)] * (r.error(a, i) - mean(a)));
+      }
+      for (int a = 0; a < kNumAxes; ++a) {
+        const cdouble ref = 2.0 / wsum * acc(a);
+        worst = std::max(worst, std::abs(fast[0][k](a) - ref));
+        largest = std::max(largest, std::abs(ref));
+      }
+    }
+    std::printf("n = %ld: largest |E| %.3f, worst |fast - brute force| %.2e\n", static_cast<long>(n), largest, worst);
+    EXPECT_LT(worst, 1e-9 * largest) << "n = " << n;
+  }
+}
