@@ -224,6 +224,24 @@ TEST(DataFilesMalformed, NonFiniteAndNonNumeric) {
   expect_error([&] { parse_ctrl(h + row.replace(row.find(",1"), 2, ",") + "\n"); }, 2, "empty value");
 }
 
+TEST(DataFiles, NumberSyntaxOfOtherTools) {
+  // Leading '+' (mantissa and exponent) and upper-case exponents, as FRF analysers write them.
+  const std::string h = controller_header() + "\n";
+  std::string row = "+2.5E+00";
+  for (int i = 0; i < 2 * kNumAxes; ++i) row += i % 2 ? ",-1.25e-3" : ",+7.5E+01";
+  const ControllerFrf c = parse_ctrl(h + row + "\n");
+  ASSERT_EQ(c.freq_hz.size(), 1u);
+  EXPECT_EQ(c.freq_hz[0], 2.5);
+  EXPECT_EQ(c.C[0](0), cdouble(75.0, -1.25e-3));
+  // Out of the range of a double, a doubled sign and a hex float are errors that name the value.
+  row = controller_row(2.0);
+  expect_error([&] { parse_ctrl(h + row.replace(row.find(",1"), 2, ",1e999") + "\n"); }, 2, "out of the range");
+  row = controller_row(2.0);
+  expect_error([&] { parse_ctrl(h + row.replace(row.find(",1"), 2, ",++1") + "\n"); }, 2, "'++1'");
+  row = controller_row(2.0);
+  expect_error([&] { parse_ctrl(h + row.replace(row.find(",1"), 2, ",0x1p3") + "\n"); }, 2, "not a number");
+}
+
 TEST(DataFilesMalformed, FrequenciesNotStrictlyIncreasingOrNotPositive) {
   const std::string h = controller_header() + "\n";
   expect_error([&] { parse_ctrl(h + controller_row(1.0) + "\n" + controller_row(1.0) + "\n"); }, 3, "strictly increasing");

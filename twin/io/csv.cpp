@@ -1,6 +1,7 @@
 #include "twin/io/csv.h"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -108,14 +109,19 @@ bool CsvReader::next() {
 }
 
 double CsvReader::number(std::size_t index) const {
-  const std::string text(trim(fields_[index]));
+  const std::string_view text = trim(fields_[index]);
   if (text.empty()) fail("empty value in column '" + header_[index] + "'");
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size())
-    fail("value '" + text + "' in column '" + header_[index] + "' is not a number");
-  if (!std::isfinite(v)) fail("non-finite value '" + text + "' in column '" + header_[index] + "'");
+  // std::from_chars: correctly rounded like strtod, locale-independent, no allocation (the error
+  // files have ~600,000 values). It does not take a leading '+', which some analysers write.
+  std::string_view digits = text;
+  if (digits.size() > 1 && digits[0] == '+' && digits[1] != '-' && digits[1] != '+') digits.remove_prefix(1);
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+  if (ec == std::errc::result_out_of_range)
+    fail("value '" + std::string(text) + "' in column '" + header_[index] + "' is out of the range of a double");
+  if (ec != std::errc() || end != digits.data() + digits.size())
+    fail("value '" + std::string(text) + "' in column '" + header_[index] + "' is not a number");
+  if (!std::isfinite(v)) fail("non-finite value '" + std::string(text) + "' in column '" + header_[index] + "'");
   return v;
 }
 
