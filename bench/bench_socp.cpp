@@ -1,7 +1,8 @@
 // SOCP benchmark: our interior-point solver on CCP-shaped problems (bench/socp/ccp_generator.h: 2 variables
 // per filter, three 3-dim cones per frequency point, 3 linear rows per filter), N = 100 .. 100,000 and a
 // 25-filter (50-variable) stack. Prints one line per case.
-//   bench_socp [--tol T] [--case NAME] [--reps R]   solve (all cases, or one), min time over R repetitions
+//   bench_socp [--tol T] [--case NAME] [--reps R] [--verbose]   solve (all cases, or one), min time over R
+//     repetitions (--verbose: the solver's per-iteration log)
 //   bench_socp --export DIR                          only write the problems as triplet text files
 //     (G.txt 1-based "i j v", h.txt, c.txt, dims.txt) for the ECOS / CVXOPT scripts, and as CBF.
 // Run by hand (bench/socp/run_bench.sh interleaves ours and ECOS per case), never part of ctest.
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
   std::string export_dir, only;
   double tol = 1e-8;
   int reps_override = 0;
+  bool verbose = false, equilibrate = true;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--export") && i + 1 < argc) {
       export_dir = argv[++i];
@@ -58,10 +60,14 @@ int main(int argc, char** argv) {
       tol = std::stod(argv[++i]);
     } else if (!std::strcmp(argv[i], "--case") && i + 1 < argc) {
       only = argv[++i];
+    } else if (!std::strcmp(argv[i], "--no-equilibrate")) {
+      equilibrate = false;
+    } else if (!std::strcmp(argv[i], "--verbose")) {
+      verbose = true;
     } else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) {
       reps_override = std::stoi(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: bench_socp [--export DIR] [--tol T] [--case NAME] [--reps R]\n");
+      std::fprintf(stderr, "usage: bench_socp [--export DIR] [--tol T] [--case NAME] [--reps R] [--verbose]\n");
       return 2;
     }
   }
@@ -87,6 +93,8 @@ int main(int argc, char** argv) {
     }
     socp::Settings st;
     st.feastol = st.abstol = st.reltol = tol;
+    st.verbose = verbose;
+    st.equilibrate = equilibrate;
     socp::Result best;
     double tmin = 1e300, cpumin = 1e300;
     const int reps = reps_override > 0 ? reps_override : c.reps;
