@@ -16,6 +16,12 @@ constexpr double kRefinementTolerance = 1e-13;
 double refinement_tolerance(int m) {
   return kRefinementTolerance * std::clamp(std::sqrt(m / 100.0), 1.0, 10.0);
 }
+// Refinement continues only while a step cuts the residual by at least this factor (ECOS: IRERRFACT = 6).
+// In the late, ill-conditioned iterations the residual of a step is often only 1.5-3x smaller than the
+// last one and the step after that makes it larger again (the residual's own rounding in W^2 W^-2 of
+// badly conditioned cones is the floor): those steps cost a solve each and changed nothing (N = 10,000:
+// 37 -> 25 refinement steps, same iterations, final residuals as small).
+constexpr double kMinRefinementGain = 6.0;
 }  // namespace
 
 void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
@@ -88,7 +94,9 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
     ex_.swap(fx_);
     ey_.swap(fy_);
     ez_.swap(fz_);
+    const bool slow = nerr > err / kMinRefinementGain;
     err = nerr;
+    if (slow) break;  // kept the better solution; further steps would gain little (see kMinRefinementGain)
   }
   last_residual_ = err / (1.0 + rhs);
   return dx.allFinite() && dy.allFinite() && dz.allFinite();

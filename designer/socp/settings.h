@@ -12,7 +12,7 @@ struct Settings {
   int max_iterations = 100;
   // Maximum iterative-refinement steps against the unreduced KKT system per Newton solve (refinement
   // stops early once the residual is below 1e-13 relative, growing as sqrt(m / 100) for m > 100 cone
-  // rows up to 1e-12 (kkt.cpp), or stops decreasing).
+  // rows up to 1e-12 (kkt.cpp), or after a step that did not cut it by a factor 6, as in ECOS).
   int refinement_steps = 10;
   // Ruiz equilibration of the data (one scale per cone, so cones stay cones).
   bool equilibrate = true;
