@@ -4,6 +4,11 @@
 
 #include <cmath>
 
+#include "designer/socp/target.h"
+#if defined(SCANTWIN_SOCP_AVX2)
+#include <immintrin.h>
+#endif
+
 namespace scantwin::socp::kernels {
 
 // u0^2 - ||u1||^2 computed as (u0 - ||u1||)(u0 + ||u1||) to avoid cancellation near the boundary.
@@ -33,6 +38,41 @@ inline void apply_wbar(const double* w, int q, double factor, double sign, doubl
   const double coef = sign * u0 + qu1 * inv_1pa;
   out[0] = factor * (a * u0 + sign * qu1);
   for (int i = 1; i < q; ++i) out[i] = factor * (u[i] + coef * w[i]);
+}
+
+// ---- Four 3-dim cones side by side (one vector lane per cone, component-major), for the 4-cone groups
+// of the square-root and division heavy passes. Each lane does exactly the operations of the scalar code,
+// in the same order (no fused multiply-adds: target.h; sqrt and division are correctly rounded either
+// way), so results are bit-identical; one instruction serves 4 cones with AVX2 (2 x 2 with SSE2).
+// GCC/Clang vector extension; passed by reference so that the 32-byte type never crosses a function
+// boundary in registers (that ABI differs with and without AVX).
+typedef double Lane4 __attribute__((vector_size(32)));
+struct Cones4 {
+  Lane4 v[3];  // v[i][c] = component i of cone c
+};
+// Writes the 4 cones' 3-vectors to p, p + 3, p + 6, p + 9 (rows of 4 consecutive 3-dim cones).
+inline void store_cones4(const Cones4& u, double* p) {
+  for (int c = 0; c < 4; ++c)
+    for (int i = 0; i < 3; ++i) p[3 * c + i] = u.v[i][c];
+}
+inline void store_lanes4(const Lane4& u, double* p) {
+  for (int c = 0; c < 4; ++c) p[c] = u[c];
+}
+SCANTWIN_SOCP_HOT inline void sqrt4(const Lane4& x, Lane4& out) {
+#if defined(SCANTWIN_SOCP_AVX2)
+  out = reinterpret_cast<Lane4>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x)));
+#else
+  for (int c = 0; c < 4; ++c) out[c] = std::sqrt(x[c]);
+#endif
+}
+// apply_wbar for q = 3 on 4 cones (same operations per lane); out may alias u.
+inline void apply_wbar4(const Cones4& w, const Lane4& factor, double sign, const Lane4& inv_1pa, const Cones4& u,
+                        Cones4& out) {
+  const Lane4 u0 = u.v[0], qu1 = w.v[1] * u.v[1] + w.v[2] * u.v[2];
+  const Lane4 coef = sign * u0 + qu1 * inv_1pa;
+  out.v[0] = factor * (w.v[0] * u0 + sign * qu1);
+  out.v[1] = factor * (u.v[1] + coef * w.v[1]);
+  out.v[2] = factor * (u.v[2] + coef * w.v[2]);
 }
 
 }  // namespace scantwin::socp::kernels

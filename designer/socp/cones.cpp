@@ -69,50 +69,44 @@ inline bool nt_block(const double* sp, const double* zp, int qr, NtScaling& W, i
   apply_wbar(w, q, eta, +1.0, inv_1pa, zp, lam);
   return true;
 }
-// nt_block<3> for the 4 consecutive 3-dim cones j .. j + 3 (rows at s, z; wbar at wo), step by step over
-// the 4 cones so that their square roots and divisions overlap. Same arithmetic per cone.
-inline bool nt_block4(const double* sp, const double* zp, NtScaling& W, int j, int wo, double* lam) {
-  double sres[4], zres[4];
-  bool ok = true;
-  for (int c = 0; c < 4; ++c) {
-    const double* sc = sp + 3 * c;
-    const double* zc = zp + 3 * c;
-    sres[c] = soc_residual(sc, 3);
-    zres[c] = soc_residual(zc, 3);
-    ok = ok && sres[c] > 0.0 && zres[c] > 0.0 && sc[0] > 0.0 && zc[0] > 0.0;
-  }
-  if (!ok) return false;
-  double snorm[4], znorm[4], gamma[4];
-  for (int c = 0; c < 4; ++c) {
-    snorm[c] = std::sqrt(sres[c]);
-    znorm[c] = std::sqrt(zres[c]);
-  }
-  for (int c = 0; c < 4; ++c) {
-    const double* sc = sp + 3 * c;
-    const double* zc = zp + 3 * c;
-    double sz = sc[0] * zc[0] + sc[1] * zc[1] + sc[2] * zc[2];
-    sz /= (snorm[c] * znorm[c]);
-    gamma[c] = std::sqrt(0.5 * (1.0 + sz));
-  }
-  double* w = W.wbar.data() + wo;
-  for (int c = 0; c < 4; ++c) {
-    const double* sc = sp + 3 * c;
-    const double* zc = zp + 3 * c;
-    double* wc = w + 3 * c;
-    const double w1 = (sc[1] / snorm[c] - zc[1] / znorm[c]) / (2.0 * gamma[c]);
-    const double w2 = (sc[2] / snorm[c] - zc[2] / znorm[c]) / (2.0 * gamma[c]);
-    wc[1] = w1;
-    wc[2] = w2;
-    wc[0] = std::sqrt(1.0 + (w1 * w1 + w2 * w2));
-  }
-  for (int c = 0; c < 4; ++c) {
-    const double eta = std::sqrt(snorm[c] / znorm[c]), inv_1pa = 1.0 / (1.0 + w[3 * c]);
-    W.eta[j + c] = eta;
-    W.inv_eta[j + c] = 1.0 / eta;
-    W.inv_1pa[j + c] = inv_1pa;
-  }
+// nt_block<3> for the 4 consecutive 3-dim cones j .. j + 3 (rows at s, z; wbar at wo), one vector lane per
+// cone (kernels::Cones4): 7 square roots and 9 divisions per cone, 4 cones per instruction. Same
+// arithmetic per cone as nt_block<3> (bit-identical).
+SCANTWIN_SOCP_HOT inline bool nt_block4(const double* sp, const double* zp, NtScaling& W, int j, int wo, double* lam) {
+  using kernels::Cones4;
+  using kernels::Lane4;
+  // Component i of the 4 cones (rows p + i, p + 3 + i, ...).
+  const Cones4 s{{Lane4{sp[0], sp[3], sp[6], sp[9]}, Lane4{sp[1], sp[4], sp[7], sp[10]},
+                  Lane4{sp[2], sp[5], sp[8], sp[11]}}};
+  const Cones4 z{{Lane4{zp[0], zp[3], zp[6], zp[9]}, Lane4{zp[1], zp[4], zp[7], zp[10]},
+                  Lane4{zp[2], zp[5], zp[8], zp[11]}}};
+  // soc_residual: (u0 - ||u1||)(u0 + ||u1||).
+  Lane4 sn1, zn1;
+  kernels::sqrt4(s.v[1] * s.v[1] + s.v[2] * s.v[2], sn1);
+  kernels::sqrt4(z.v[1] * z.v[1] + z.v[2] * z.v[2], zn1);
+  const Lane4 sres = (s.v[0] - sn1) * (s.v[0] + sn1), zres = (z.v[0] - zn1) * (z.v[0] + zn1);
   for (int c = 0; c < 4; ++c)
-    apply_wbar(w + 3 * c, 3, W.eta[j + c], +1.0, W.inv_1pa[j + c], zp + 3 * c, lam + 3 * c);
+    if (!(sres[c] > 0.0) || !(zres[c] > 0.0) || !(s.v[0][c] > 0.0) || !(z.v[0][c] > 0.0)) return false;
+  Lane4 snorm, znorm, gamma;
+  kernels::sqrt4(sres, snorm);
+  kernels::sqrt4(zres, znorm);
+  Lane4 sz = s.v[0] * z.v[0] + s.v[1] * z.v[1] + s.v[2] * z.v[2];
+  sz /= (snorm * znorm);
+  kernels::sqrt4(0.5 * (1.0 + sz), gamma);
+  Cones4 w;
+  w.v[1] = (s.v[1] / snorm - z.v[1] / znorm) / (2.0 * gamma);
+  w.v[2] = (s.v[2] / snorm - z.v[2] / znorm) / (2.0 * gamma);
+  kernels::sqrt4(1.0 + (w.v[1] * w.v[1] + w.v[2] * w.v[2]), w.v[0]);
+  kernels::store_cones4(w, W.wbar.data() + wo);
+  Lane4 eta;
+  kernels::sqrt4(snorm / znorm, eta);
+  const Lane4 inv_1pa = 1.0 / (1.0 + w.v[0]);
+  kernels::store_lanes4(eta, W.eta.data() + j);
+  kernels::store_lanes4(1.0 / eta, W.inv_eta.data() + j);
+  kernels::store_lanes4(inv_1pa, W.inv_1pa.data() + j);
+  Cones4 l4;
+  kernels::apply_wbar4(w, eta, +1.0, inv_1pa, z, l4);
+  kernels::store_cones4(l4, lam);
   return true;
 }
 
