@@ -9,7 +9,7 @@ BUILD=${1:-$ROOT/build-socp}
 ROUNDS=${2:-2}
 WORK=$(mktemp -d /tmp/bench_socp.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
-cmake --build "$BUILD" --target bench_socp -j2 >/dev/null
+cmake --build "$BUILD" --target bench_socp -j1 >/dev/null  # -j1: the machine is shared
 printf 'nproc %s, %s, load average at start: %s' "$(nproc)" \
   "$(lscpu | sed -n 's/^Model name: *//p' | head -1)" "$(cut -d' ' -f1-3 /proc/loadavg)" > "$WORK/machine.txt"
 CASES=$("$BUILD/bench/bench_socp" --export "$WORK")

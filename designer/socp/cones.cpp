@@ -408,7 +408,8 @@ inline void corrector_block(const double* w, int qr, double eta, double inv_1pa,
 
 // min(T, max step from L along d) for one SOC block, T > 0: when L + T d is strictly inside the cone the
 // whole segment is (convexity), so the step is >= T and the roots (sqrt, divisions) are not needed.
-inline double bounded_step(const double* L, const double* d, int q, double c, double T) {
+// soc_residual(L) (a square root) is computed only in that case: most cones never need it.
+inline double bounded_step(const double* L, const double* d, int q, double T) {
   const double v0 = L[0] + T * d[0];
   if (v0 > 0.0) {
     double n2 = 0.0;
@@ -418,7 +419,7 @@ inline double bounded_step(const double* L, const double* d, int q, double c, do
     }
     if (v0 * v0 > n2) return T;
   }
-  return std::min(T, soc_max_step_c(L, d, q, c));
+  return std::min(T, soc_max_step_c(L, d, q, soc_residual(L, q)));
 }
 
 template <int Q>
@@ -442,8 +443,7 @@ inline double direction_block(const double* w, int qr, double eta, double inv_1p
       dzs_out[i] = dzs[i];
       dss_out[i] = dss[i];
     }
-  const double c = soc_residual(L, q);
-  return bounded_step(L, dzs, q, c, bounded_step(L, dss, q, c, T));
+  return bounded_step(L, dzs, q, bounded_step(L, dss, q, T));
 }
 // direction_block<3> for the 4 consecutive 3-dim cones j .. j + 3 (rows o .. o + 11, pointers at row o),
 // step by step over the 4 cones: each cone's work is a chain of dependent operations, and interleaving
@@ -465,8 +465,7 @@ inline double direction_block4(const NtScaling& W, int j, const double* w, const
       dzs[3 * c + i] = zs[c][i];
       dss[3 * c + i] = ss[c][i];
     }
-    const double cu = soc_residual(L + 3 * c, 3);
-    T = bounded_step(L + 3 * c, zs[c], 3, cu, bounded_step(L + 3 * c, ss[c], 3, cu, T));
+    T = bounded_step(L + 3 * c, zs[c], 3, bounded_step(L + 3 * c, ss[c], 3, T));
   }
   return T;
 }
