@@ -117,7 +117,8 @@ inline bool four_3dim(const ConeLayout& K, int j) {
 }
 }  // namespace
 
-SCANTWIN_SOCP_HOT bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eigen::VectorXd& z, NtScaling& W) {
+SCANTWIN_SOCP_HOT
+bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eigen::VectorXd& z, NtScaling& W) {
   const int l = K.num_nonneg;
   W.orth_w.resize(l);
   W.eta.resize(K.soc_dims.size());
@@ -144,7 +145,8 @@ SCANTWIN_SOCP_HOT bool compute_nt_scaling(const ConeLayout& K, const Eigen::Vect
   return W.lambda.allFinite();
 }
 
-SCANTWIN_SOCP_HOT void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
+SCANTWIN_SOCP_HOT
+void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
   out.resize(K.num_rows);
   const int l = K.num_nonneg;
   for (int i = 0; i < l; ++i) out[i] = W.orth_w[i] * u[i];
@@ -235,7 +237,8 @@ int max_soc_dim(const ConeLayout& K) {
 }
 }  // namespace
 
-SCANTWIN_SOCP_HOT double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& dz, const Eigen::VectorXd& rz,
+SCANTWIN_SOCP_HOT
+double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& dz, const Eigen::VectorXd& rz,
                       Eigen::VectorXd& gdx_res) {
   const int l = K.num_nonneg;
   double e = 0.0;
@@ -480,7 +483,8 @@ void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd
   qz -= rz;
 }
 
-SCANTWIN_SOCP_HOT void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+SCANTWIN_SOCP_HOT
+void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                      double sm, const Eigen::VectorXd& rz, double factor, Eigen::VectorXd& u, Eigen::VectorXd& qz) {
   u.resize(K.num_rows);
   qz.resize(K.num_rows);
@@ -513,7 +517,8 @@ SCANTWIN_SOCP_HOT void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, 
   }
 }
 
-SCANTWIN_SOCP_HOT double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& z2, const Eigen::VectorXd& z1,
+SCANTWIN_SOCP_HOT
+double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& z2, const Eigen::VectorXd& z1,
                         double dtau, const Eigen::VectorXd& u, Eigen::VectorXd& dz, Eigen::VectorXd& dzs,
                         Eigen::VectorXd& dss, Eigen::VectorXd* ds, double cap) {
   const int m = K.num_rows, l = K.num_nonneg;

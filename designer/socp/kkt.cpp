@@ -19,8 +19,8 @@ double refinement_tolerance(int m) {
 // Refinement continues only while a step cuts the residual by at least this factor (ECOS: IRERRFACT = 6).
 // In the late, ill-conditioned iterations the residual of a step is often only 1.5-3x smaller than the
 // last one and the step after that makes it larger again (the residual's own rounding in W^2 W^-2 of
-// badly conditioned cones is the floor): those steps cost a solve each and changed nothing (N = 10,000:
-// 37 -> 25 refinement steps, same iterations, final residuals as small).
+// badly conditioned cones is the floor): those steps cost a solve each and gained nothing (N = 10,000:
+// 52 -> 24 refinement steps, 20 -> 19 iterations, final residuals smaller).
 constexpr double kMinRefinementGain = 6.0;
 }  // namespace
 

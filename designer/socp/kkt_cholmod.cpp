@@ -47,7 +47,8 @@ class CholmodNormalBackend final : public KktBackend {
     acc_.resize(n_);
   }
 
-  SCANTWIN_SOCP_HOT bool do_factor(const NtScaling& W) override {
+  SCANTWIN_SOCP_HOT
+  bool do_factor(const NtScaling& W) override {
     std::fill(vals_.begin(), vals_.end(), 0.0);
     for (int j = 0; j < n_; ++j) vals_[diag_pos_[j]] += reg_;
     for (int k = 0; k < p_; ++k) vals_[diag_pos_[n_ + k]] -= reg_;
@@ -249,7 +250,8 @@ class CholmodNormalBackend final : public KktBackend {
   }
 
   // [dx; dy] of the reduced system for right-hand side (rx, ry, rz): rhs rx + sum_k M_k' W_k^{-1} rz_k.
-  SCANTWIN_SOCP_HOT bool reduced_solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
+  SCANTWIN_SOCP_HOT
+  bool reduced_solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
                      Eigen::VectorXd& dx, Eigen::VectorXd& dy) {
     if (W_ == nullptr) throw std::logic_error("CholmodNormalBackend::solve_once before factor");
     const NtScaling& W = *W_;
@@ -389,7 +391,8 @@ class CholmodNormalBackend final : public KktBackend {
   }
 
   template <bool BASE, bool RES>
-  SCANTWIN_SOCP_HOT double back_loop(const Eigen::VectorXd& xc, const Eigen::VectorXd& rc, const Eigen::VectorXd* base,
+  SCANTWIN_SOCP_HOT
+  double back_loop(const Eigen::VectorXd& xc, const Eigen::VectorXd& rc, const Eigen::VectorXd* base,
                    Eigen::VectorXd& dz, const Target* t) {
     constexpr int NB = 4;
     const NtScaling& W = *W_;

@@ -26,7 +26,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Ruiz passes as in ECOS (EQUIL_ITERS = 3). Ten passes (before 2026-12) drove the per-pass scales into
 // their clamp on the CCP rows and left a badly balanced start (h'z ~ 1e7): iterations 17/20/24/24 on the
-// benchmark cases (N = 100, 1,000, 10,000, F25) vs 13/16/19/23 with three.
+// benchmark cases (N = 100, 1,000, 10,000, F25) vs 13/16/20/23 with three (bench/socp/RESULTS_socp.md).
 constexpr int kEquilibrationPasses = 3;
 constexpr double kStepFraction = 0.99;  // ECOS gamma
 constexpr double kMinStep = 1e-8;
