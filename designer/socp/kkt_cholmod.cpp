@@ -15,6 +15,7 @@
 #include "designer/socp/cholmod_handle.h"
 #include "designer/socp/cone_kernels.h"
 #include "designer/socp/kkt.h"
+#include "designer/socp/target.h"
 
 namespace scantwin::socp {
 
@@ -46,6 +47,7 @@ class CholmodNormalBackend final : public KktBackend {
     acc_.resize(n_);
   }
 
+  SCANTWIN_SOCP_HOT
   bool do_factor(const NtScaling& W) override {
     std::fill(vals_.begin(), vals_.end(), 0.0);
     for (int j = 0; j < n_; ++j) vals_[diag_pos_[j]] += reg_;
@@ -248,6 +250,7 @@ class CholmodNormalBackend final : public KktBackend {
   }
 
   // [dx; dy] of the reduced system for right-hand side (rx, ry, rz): rhs rx + sum_k M_k' W_k^{-1} rz_k.
+  SCANTWIN_SOCP_HOT
   bool reduced_solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
                      Eigen::VectorXd& dx, Eigen::VectorXd& dy) {
     if (W_ == nullptr) throw std::logic_error("CholmodNormalBackend::solve_once before factor");
@@ -388,6 +391,7 @@ class CholmodNormalBackend final : public KktBackend {
   }
 
   template <bool BASE, bool RES>
+  SCANTWIN_SOCP_HOT
   double back_loop(const Eigen::VectorXd& xc, const Eigen::VectorXd& rc, const Eigen::VectorXd* base,
                    Eigen::VectorXd& dz, const Target* t) {
     constexpr int NB = 4;

@@ -24,7 +24,10 @@ namespace scantwin::socp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kEquilibrationPasses = 10;
+// Ruiz passes as in ECOS (EQUIL_ITERS = 3). Ten passes (before 2026-12) drove the per-pass scales into
+// their clamp on the CCP rows and left a badly balanced start (h'z ~ 1e7): iterations 17/20/24/24 on the
+// benchmark cases (N = 100, 1,000, 10,000, F25) vs 13/16/20/23 with three (bench/socp/RESULTS_socp.md).
+constexpr int kEquilibrationPasses = 3;
 constexpr double kStepFraction = 0.99;  // ECOS gamma
 constexpr double kMinStep = 1e-8;
 constexpr double kSigmaMin = 1e-4;
@@ -136,8 +139,8 @@ Result solve(const Problem& problem, const Settings& settings) {
   Dir aff, cmb;  // predictor and corrector directions (buffers reused across iterations)
 
   if (settings.verbose)
-    std::printf("%4s %14s %14s %9s %9s %9s %9s %9s %8s\n", "it", "pcost", "dcost", "gap", "pres", "dres", "kap/tau",
-                "mu", "step");
+    std::printf("%4s %14s %14s %9s %9s %9s %9s %9s %8s %4s\n", "it", "pcost", "dcost", "gap", "pres", "dres",
+                "kap/tau", "mu", "step", "ref");
 
   Status stop = Status::MaxIterations;
   int iter = 0;
@@ -146,8 +149,8 @@ Result solve(const Problem& problem, const Settings& settings) {
     hsde_residuals(P, cur.x, cur.y, cur.z, cur.s, cur.tau, cur.kappa, r);
     met = evaluate_iterate(P, norms, r, cur.x, cur.y, cur.tau, cur.kappa);
     if (settings.verbose)
-      std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f\n", iter, met.pcost, met.dcost, met.gap,
-                  met.pres, met.dres, met.kappa / met.tau, met.mu, last_step);
+      std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter, met.pcost, met.dcost,
+                  met.gap, met.pres, met.dres, met.kappa / met.tau, met.mu, last_step, kkt.total_refinements());
     const Verdict v = check_termination(met, settings.feastol, settings.abstol, settings.reltol);
     if (v == Verdict::Optimal) return finish(make_result(Status::Solved, P, cur, met, iter));
     if (v == Verdict::PrimalInfeasible) return finish(make_result(Status::PrimalInfeasible, P, cur, met, iter));
