@@ -15,38 +15,12 @@
 #include <vector>
 
 #include "bench/socp/ccp_generator.h"
+#include "bench/socp/triplet_export.h"
 #include "designer/socp/cbf.h"
 #include "designer/socp/solver.h"
 
 using namespace scantwin;
 
-namespace {
-
-void export_triplets(const socp::Problem& P, const std::string& base) {
-  auto open = [](const std::string& p) {
-    FILE* f = std::fopen(p.c_str(), "w");
-    if (!f) throw std::runtime_error("cannot write " + p);
-    return f;
-  };
-  FILE* f = open(base + ".G.txt");
-  for (int j = 0; j < P.G.outerSize(); ++j)
-    for (Eigen::SparseMatrix<double>::InnerIterator e(P.G, j); e; ++e)
-      std::fprintf(f, "%ld %d %.17g\n", static_cast<long>(e.row()) + 1, j + 1, e.value());
-  std::fclose(f);
-  f = open(base + ".h.txt");
-  for (int i = 0; i < P.h.size(); ++i) std::fprintf(f, "%.17g\n", P.h[i]);
-  std::fclose(f);
-  f = open(base + ".c.txt");
-  for (int i = 0; i < P.c.size(); ++i) std::fprintf(f, "%.17g\n", P.c[i]);
-  std::fclose(f);
-  f = open(base + ".dims.txt");
-  std::fprintf(f, "%d %zu %ld %ld\n", P.num_nonneg, P.soc_dims.size(), static_cast<long>(P.G.rows()),
-               static_cast<long>(P.G.cols()));
-  for (int q : P.soc_dims) std::fprintf(f, "%d\n", q);
-  std::fclose(f);
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string export_dir, only;
@@ -86,7 +60,7 @@ int main(int argc, char** argv) {
     if (!only.empty() && only != name) continue;
     const socp::Problem P = bench::make_ccp_problem({c.N, c.filters});
     if (!export_dir.empty()) {
-      export_triplets(P, export_dir + "/" + name);
+      bench::export_triplets(P, export_dir + "/" + name);
       socp::write_cbf(P, export_dir + "/" + name + ".cbf");
       std::printf("%s\n", name.c_str());
       continue;
