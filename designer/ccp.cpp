@@ -347,7 +347,8 @@ CcpResult run_ccp(const DesignGrid& g, double alpha, double rho0, double eta0, c
     // present, not on the design).
     if (sol.x(0) >= 1.0 - 1e-7) {
       double lo = 0.0, hi = 0.0;
-      if (rho_one_face(sp.problem, sol.x(1), lo, hi)) {
+      // (The solver's eta may sit a rounding error below the bound eta >= 0; start from just inside.)
+      if (rho_one_face(sp.problem, std::max(sol.x(1), std::numeric_limits<double>::min()), lo, hi)) {
         iter.rho = 1.0;
         iter.eta = std::min(std::max(0.5 * (lo + hi), 0.0), 1.0 / g.beta);
       }
