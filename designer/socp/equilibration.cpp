@@ -23,11 +23,13 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
   S.D = Eigen::VectorXd::Ones(n);
   S.EA = Eigen::VectorXd::Ones(p);
   S.EG = Eigen::VectorXd::Ones(m);
-  Eigen::VectorXd dcol(n), ea(p), eg(m);
+  // Work vectors allocated once for all passes (a fresh m-vector per pass is fresh, unfaulted memory).
+  Eigen::VectorXd dcol(n), ea(p), eg(m), cmax(n), ramax(p), rgmax(m);
   for (int it = 0; it < iterations; ++it) {
     // Column and row maxima of the current scaled [A; G].
-    Eigen::VectorXd cmax = Eigen::VectorXd::Zero(n), ramax = Eigen::VectorXd::Zero(p),
-                    rgmax = Eigen::VectorXd::Zero(m);
+    cmax.setZero();
+    ramax.setZero();
+    rgmax.setZero();
     for (int j = 0; j < n; ++j) {
       for (Eigen::SparseMatrix<double>::InnerIterator e(S.A, j); e; ++e) {
         const double v = std::abs(e.value());

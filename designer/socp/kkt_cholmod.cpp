@@ -14,6 +14,7 @@
 
 #include "designer/socp/cholmod_handle.h"
 #include "designer/socp/cone_kernels.h"
+#include "designer/socp/huge_alloc.h"
 #include "designer/socp/kkt.h"
 #include "designer/socp/target.h"
 
@@ -439,8 +440,7 @@ class CholmodNormalBackend final : public KktBackend {
 
   void build_blocks() {
     const ConeLayout& K = P_.cones;
-    Eigen::SparseMatrix<double, Eigen::RowMajor> Gr(P_.G);
-    Gr.makeCompressed();
+    const auto& Gr = P_.Gr;  // the scaled G, row-major (equilibration.h)
     std::vector<int> cs;  // one block's columns (buffer reused)
     auto add_block = [&](int soc, int row, int q) {
       Block B{soc, row, q, static_cast<int>(cols_.size()), 0, static_cast<int>(gvals_.size()),
@@ -464,6 +464,7 @@ class CholmodNormalBackend final : public KktBackend {
       blocks_.push_back(B);  // also blocks with no columns (dz_k = -W_k^{-2} rz_k)
     };
     blocks_.reserve(static_cast<size_t>(K.num_nonneg) + K.num_soc());
+    gvals_.reserve(static_cast<size_t>(Gr.nonZeros()));  // exact if no two entries of a block share a row
     cols_.reserve(2 * (static_cast<size_t>(K.num_nonneg) + K.num_soc()));
     for (int i = 0; i < K.num_nonneg; ++i) add_block(-1, i, 1);
     for (int j = 0; j < K.num_soc(); ++j) add_block(j, K.soc_offsets[j], K.soc_dims[j]);
@@ -532,11 +533,11 @@ class CholmodNormalBackend final : public KktBackend {
   int n_ = 0, p_ = 0;
   std::vector<Block> blocks_;
   std::vector<int> cols_;
-  std::vector<double> gvals_;
+  std::vector<double, HugePageAllocator<double>> gvals_;
   size_t pos_count_ = 0;
   std::vector<int> pos_, diag_pos_, a_pos_;
   std::vector<double> a_val_, vals_;
-  std::vector<double> mvals_;  // M_k = W_k^{-1} G_k, layout of gvals_
+  std::vector<double, HugePageAllocator<double>> mvals_;  // M_k = W_k^{-1} G_k, layout of gvals_
   std::vector<int> fast_run_;  // number of consecutive fast blocks from block k on
   int qmax_ = 1;
   std::vector<double> buf_;    // two block-sized scratch vectors

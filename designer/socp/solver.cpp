@@ -32,9 +32,15 @@ constexpr double kStepFraction = 0.99;  // ECOS gamma
 constexpr double kMinStep = 1e-8;
 constexpr double kSigmaMin = 1e-4;
 
+// A search direction's n-, p-sized parts and scalars. Its m-sized parts live in buffers shared by the
+// predictor and the corrector (DirBuffers): the predictor's dz is never used, and its dzs, dss are dead
+// once the corrector's right-hand side is built, so the corrector overwrites them.
 struct Dir {
-  Eigen::VectorXd dx, dy, dz, ds, dzs, dss;  // dzs = W dz, dss = W^{-1} ds (lambda space)
+  Eigen::VectorXd dx, dy;
   double dtau = 0, dkappa = 0;
+};
+struct DirBuffers {
+  Eigen::VectorXd dz, ds, dzs, dss;  // dzs = W dz, dss = W^{-1} ds (lambda space)
 };
 
 struct Iterate {
@@ -112,20 +118,20 @@ Result solve(const Problem& problem, const Settings& settings) {
   NtScaling W;
   set_identity_scaling(K, W);
   Iterate cur;
-  Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n), zero_p = Eigen::VectorXd::Zero(p),
-                  zero_m = Eigen::VectorXd::Zero(m), tmp_x, tmp_y, tmp_z;
-  if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur.x, tmp_y, tmp_z)) {
+  // m-sized work vectors are few and reused across phases (their first touch is a page fault each 4 KiB:
+  // half of a cold solve's time at N >= 10,000 before 2026-12, bench/socp/RESULTS_socp.md).
+  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u;
+  Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n), zero_p = Eigen::VectorXd::Zero(p), tmp_x, tmp_y;
+  auto start_failed = [&]() {
     IterateMetrics none;
-    Iterate empty{zero_n, zero_p, zero_m, zero_m, 1.0, 1.0};
+    Iterate empty{zero_n, zero_p, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), 1.0, 1.0};
     return finish(make_result(Status::NumericalError, P, empty, none, 0));
-  }
-  cur.s = -tmp_z;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
+  };
+  if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur.x, tmp_y, cur.s)) return start_failed();
+  cur.s = -cur.s;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
   shift_into_cone(K, cur.s);
-  if (!kkt.solve(-P.c, zero_p, zero_m, tmp_x, cur.y, cur.z)) {
-    IterateMetrics none;
-    Iterate empty{zero_n, zero_p, zero_m, zero_m, 1.0, 1.0};
-    return finish(make_result(Status::NumericalError, P, empty, none, 0));
-  }
+  qz.setZero(m);  // the zero right-hand side (qz is overwritten by the first predictor)
+  if (!kkt.solve(-P.c, zero_p, qz, tmp_x, cur.y, cur.z)) return start_failed();
   shift_into_cone(K, cur.z);
   cur.tau = 1.0;
   cur.kappa = 1.0;
@@ -135,8 +141,8 @@ Result solve(const Problem& problem, const Settings& settings) {
   double best_merit = kInf;
   HsdeResiduals r;
   IterateMetrics met;
-  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u;
-  Dir aff, cmb;  // predictor and corrector directions (buffers reused across iterations)
+  Dir aff, cmb;   // predictor and corrector directions (buffers reused across iterations)
+  DirBuffers db;  // their m-sized parts (see DirBuffers)
 
   if (settings.verbose)
     std::printf("%4s %14s %14s %9s %9s %9s %9s %9s %8s %4s\n", "it", "pcost", "dcost", "gap", "pres", "dres",
@@ -194,7 +200,7 @@ Result solve(const Problem& problem, const Settings& settings) {
       d.dx = x2 + d.dtau * x1;
       d.dy = y2 + d.dtau * y1;
       // dz = z2 + dtau z1, dzs = W dz, dss = u - dzs, ds = W dss, and the cone step bound, in one pass.
-      double a = finish_direction(K, W, z2, z1, d.dtau, u, d.dz, d.dzs, d.dss, form_ds ? &d.ds : nullptr, cap);
+      double a = finish_direction(K, W, z2, z1, d.dtau, u, db.dz, db.dzs, db.dss, form_ds ? &db.ds : nullptr, cap);
       d.dkappa = (rtk - kappa * d.dtau) / tau;
       if (!std::isfinite(d.dtau) || !std::isfinite(d.dkappa)) return -1.0;
       if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);
@@ -215,7 +221,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     const double mu = met.mu;
 
     // ---- Corrector: rc = -lambda o lambda - (W^{-1} ds_a) o (W dz_a) + sigma mu e.
-    corrector_rhs_z(K, W, aff.dss, aff.dzs, sigma * mu, r.rz, 1.0 - sigma, u, qz);
+    corrector_rhs_z(K, W, db.dss, db.dzs, sigma * mu, r.rz, 1.0 - sigma, u, qz);  // the predictor's dss, dzs
     const double rtk = -tau * kappa - aff.dtau * aff.dkappa + sigma * mu;
     const double alpha_max = direction(rtk, 1.0 - sigma, cmb, true, 2.0 / kStepFraction);
     if (!(alpha_max >= 0.0)) {
@@ -230,8 +236,8 @@ Result solve(const Problem& problem, const Settings& settings) {
     }
     cur.x += alpha * cmb.dx;
     cur.y += alpha * cmb.dy;
-    cur.z += alpha * cmb.dz;
-    cur.s += alpha * cmb.ds;
+    cur.z += alpha * db.dz;
+    cur.s += alpha * db.ds;
     cur.tau += alpha * cmb.dtau;
     cur.kappa += alpha * cmb.dkappa;
     if (!cur.x.allFinite() || !cur.y.allFinite() || !cur.z.allFinite() || !cur.s.allFinite() ||

@@ -1,0 +1,70 @@
+// Allocator for the solver's large internal arrays: blocks of >= 512 KiB are mapped 2 MiB-aligned and
+// advised for transparent huge pages (madvise(MADV_HUGEPAGE); the kernel's THP mode here is `madvise`),
+// so their first touch costs one fault per 2 MiB instead of one per 4 KiB page. In this VM a 4 KiB
+// first-touch fault costs ~6-30 us, which made a cold solve at N >= 10,000 ~2x slower than a warm one
+// (bench/socp/RESULTS_socp.md). Elsewhere (no mmap / MADV_HUGEPAGE, or the advice is refused) it is a
+// plain allocation. Memory from mmap is zero-filled by the kernel; no extra fill is done here.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <new>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace scantwin::socp {
+
+template <class T>
+struct HugePageAllocator {
+  using value_type = T;
+  HugePageAllocator() = default;
+  template <class U>
+  HugePageAllocator(const HugePageAllocator<U>&) noexcept {}
+
+  static constexpr std::size_t kHuge = std::size_t{2} << 20;     // PMD size on x86-64 / arm64 (4 KiB base)
+  static constexpr std::size_t kMinBytes = std::size_t{512} << 10;  // smaller blocks: plain malloc
+
+  static std::size_t mapped_bytes(std::size_t bytes) { return (bytes + kHuge - 1) / kHuge * kHuge; }
+
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (bytes >= kMinBytes) {
+      // Over-map by 2 MiB, trim to a 2 MiB-aligned range of whole huge pages.
+      const std::size_t len = mapped_bytes(bytes);
+      void* raw = mmap(nullptr, len + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (raw != MAP_FAILED) {
+        const auto base = reinterpret_cast<std::uintptr_t>(raw);
+        const std::uintptr_t aligned = (base + kHuge - 1) & ~(std::uintptr_t{kHuge} - 1);
+        if (aligned > base) munmap(raw, aligned - base);
+        const std::uintptr_t end = base + len + kHuge, aligned_end = aligned + len;
+        if (end > aligned_end) munmap(reinterpret_cast<void*>(aligned_end), end - aligned_end);
+        madvise(reinterpret_cast<void*>(aligned), len, MADV_HUGEPAGE);  // advice only: failure is harmless
+        return reinterpret_cast<T*>(aligned);
+      }
+    }
+#endif
+    void* p = std::malloc(bytes ? bytes : 1);
+    if (!p) throw std::bad_alloc();
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes >= kMinBytes) {
+      munmap(p, mapped_bytes(bytes));
+      return;
+    }
+#endif
+    std::free(p);
+  }
+  template <class U>
+  bool operator==(const HugePageAllocator<U>&) const noexcept { return true; }
+  template <class U>
+  bool operator!=(const HugePageAllocator<U>&) const noexcept { return false; }
+};
+
+}  // namespace scantwin::socp
