@@ -117,7 +117,10 @@ Result solve(const Problem& problem, const Settings& settings) {
   // ---- Initial point (ECOS / CVXOPT conelp): W = I.
   NtScaling W;
   set_identity_scaling(K, W);
-  Iterate cur;
+  // Two iterate buffers: cur points to one, best (the fallback iterate) to either. The step is taken in
+  // place unless cur is best, then into the other buffer (no copy of the best iterate per iteration).
+  Iterate bufs[2];
+  Iterate* cur = &bufs[0];
   // m-sized work vectors are few and reused across phases (their first touch is a page fault each 4 KiB:
   // half of a cold solve's time at N >= 10,000 before 2026-12, bench/socp/RESULTS_socp.md).
   Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u;
@@ -127,16 +130,16 @@ Result solve(const Problem& problem, const Settings& settings) {
     Iterate empty{zero_n, zero_p, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), 1.0, 1.0};
     return finish(make_result(Status::NumericalError, P, empty, none, 0));
   };
-  if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur.x, tmp_y, cur.s)) return start_failed();
-  cur.s = -cur.s;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
-  shift_into_cone(K, cur.s);
+  if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur->x, tmp_y, cur->s)) return start_failed();
+  cur->s = -cur->s;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
+  shift_into_cone(K, cur->s);
   qz.setZero(m);  // the zero right-hand side (qz is overwritten by the first predictor)
-  if (!kkt.solve(-P.c, zero_p, qz, tmp_x, cur.y, cur.z)) return start_failed();
-  shift_into_cone(K, cur.z);
-  cur.tau = 1.0;
-  cur.kappa = 1.0;
+  if (!kkt.solve(-P.c, zero_p, qz, tmp_x, cur->y, cur->z)) return start_failed();
+  shift_into_cone(K, cur->z);
+  cur->tau = 1.0;
+  cur->kappa = 1.0;
 
-  Iterate best = cur;
+  const Iterate* best = cur;  // the start point until an iterate with finite residuals is seen
   IterateMetrics best_m;
   double best_merit = kInf;
   HsdeResiduals r;
@@ -152,20 +155,20 @@ Result solve(const Problem& problem, const Settings& settings) {
   int iter = 0;
   double last_step = 0.0;
   for (;; ++iter) {
-    hsde_residuals(P, cur.x, cur.y, cur.z, cur.s, cur.tau, cur.kappa, r);
-    met = evaluate_iterate(P, norms, r, cur.x, cur.y, cur.tau, cur.kappa);
+    hsde_residuals(P, cur->x, cur->y, cur->z, cur->s, cur->tau, cur->kappa, r);
+    met = evaluate_iterate(P, norms, r, cur->x, cur->y, cur->tau, cur->kappa);
     if (settings.verbose)
       std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter, met.pcost, met.dcost,
                   met.gap, met.pres, met.dres, met.kappa / met.tau, met.mu, last_step, kkt.total_refinements());
     const Verdict v = check_termination(met, settings.feastol, settings.abstol, settings.reltol);
-    if (v == Verdict::Optimal) return finish(make_result(Status::Solved, P, cur, met, iter));
-    if (v == Verdict::PrimalInfeasible) return finish(make_result(Status::PrimalInfeasible, P, cur, met, iter));
-    if (v == Verdict::DualInfeasible) return finish(make_result(Status::DualInfeasible, P, cur, met, iter));
+    if (v == Verdict::Optimal) return finish(make_result(Status::Solved, P, *cur, met, iter));
+    if (v == Verdict::PrimalInfeasible) return finish(make_result(Status::PrimalInfeasible, P, *cur, met, iter));
+    if (v == Verdict::DualInfeasible) return finish(make_result(Status::DualInfeasible, P, *cur, met, iter));
     if (std::isfinite(met.pres) && std::isfinite(met.dres)) {
       const double mer = merit(met);
       if (mer < best_merit) {
         best_merit = mer;
-        best = cur;
+        best = cur;  // now protected from in-place steps
         best_m = met;
       }
     }
@@ -175,11 +178,11 @@ Result solve(const Problem& problem, const Settings& settings) {
     }
 
     // ---- Scaling and factorization.
-    if (!compute_nt_scaling(K, cur.s, cur.z, W) || !kkt.factor(W)) {
+    if (!compute_nt_scaling(K, cur->s, cur->z, W) || !kkt.factor(W)) {
       stop = Status::NumericalError;
       break;
     }
-    const double tau = cur.tau, kappa = cur.kappa;
+    const double tau = cur->tau, kappa = cur->kappa;
     if (!kkt.solve(-P.c, P.b, P.h, x1, y1, z1)) {
       stop = Status::NumericalError;
       break;
@@ -234,14 +237,25 @@ Result solve(const Problem& problem, const Settings& settings) {
       stop = Status::NumericalError;  // stalled
       break;
     }
-    cur.x += alpha * cmb.dx;
-    cur.y += alpha * cmb.dy;
-    cur.z += alpha * db.dz;
-    cur.s += alpha * db.ds;
-    cur.tau += alpha * cmb.dtau;
-    cur.kappa += alpha * cmb.dkappa;
-    if (!cur.x.allFinite() || !cur.y.allFinite() || !cur.z.allFinite() || !cur.s.allFinite() ||
-        !std::isfinite(cur.tau) || !std::isfinite(cur.kappa)) {
+    if (cur == best) {  // same arithmetic as the in-place update below, into the other buffer
+      Iterate& nxt = bufs[cur == &bufs[0] ? 1 : 0];
+      nxt.x = cur->x + alpha * cmb.dx;
+      nxt.y = cur->y + alpha * cmb.dy;
+      nxt.z = cur->z + alpha * db.dz;
+      nxt.s = cur->s + alpha * db.ds;
+      nxt.tau = cur->tau + alpha * cmb.dtau;
+      nxt.kappa = cur->kappa + alpha * cmb.dkappa;
+      cur = &nxt;
+    } else {
+      cur->x += alpha * cmb.dx;
+      cur->y += alpha * cmb.dy;
+      cur->z += alpha * db.dz;
+      cur->s += alpha * db.ds;
+      cur->tau += alpha * cmb.dtau;
+      cur->kappa += alpha * cmb.dkappa;
+    }
+    if (!cur->x.allFinite() || !cur->y.allFinite() || !cur->z.allFinite() || !cur->s.allFinite() ||
+        !std::isfinite(cur->tau) || !std::isfinite(cur->kappa)) {
       stop = Status::NumericalError;
       break;
     }
@@ -250,10 +264,10 @@ Result solve(const Problem& problem, const Settings& settings) {
   // ---- No full-accuracy verdict: fall back to the best iterate at reduced accuracy, else report why.
   if (best_merit < kInf &&
       meets_optimality(best_m, settings.feastol_inacc, settings.abstol_inacc, settings.reltol_inacc))
-    return finish(make_result(Status::Inaccurate, P, best, best_m, iter));
+    return finish(make_result(Status::Inaccurate, P, *best, best_m, iter));
   if (stop == Status::NumericalError && best_merit < kInf)
-    return finish(make_result(Status::NumericalError, P, best, best_m, iter));
-  return finish(make_result(stop, P, stop == Status::MaxIterations ? cur : best,
+    return finish(make_result(Status::NumericalError, P, *best, best_m, iter));
+  return finish(make_result(stop, P, stop == Status::MaxIterations ? *cur : *best,
                             stop == Status::MaxIterations ? met : best_m, iter));
 }
 
