@@ -118,7 +118,7 @@ inline bool four_3dim(const ConeLayout& K, int j) {
 }  // namespace
 
 SCANTWIN_SOCP_HOT
-bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eigen::VectorXd& z, NtScaling& W) {
+bool compute_nt_scaling(const ConeLayout& K, const VecIn& s, const VecIn& z, NtScaling& W) {
   const int l = K.num_nonneg;
   W.orth_w.resize(l);
   W.eta.resize(K.soc_dims.size());
@@ -306,12 +306,12 @@ void jordan_division(const ConeLayout& K, const Eigen::VectorXd& lambda, const E
   }
 }
 
-void add_identity(const ConeLayout& K, double alpha, Eigen::VectorXd& u) {
+void add_identity(const ConeLayout& K, double alpha, VecOut u) {
   for (int i = 0; i < K.num_nonneg; ++i) u[i] += alpha;
   for (int o : K.soc_offsets) u[o] += alpha;
 }
 
-double min_cone_margin(const ConeLayout& K, const Eigen::VectorXd& u) {
+double min_cone_margin(const ConeLayout& K, const VecIn& u) {
   double m = kInf;
   for (int i = 0; i < K.num_nonneg; ++i) m = std::min(m, u[i]);
   for (int j = 0; j < K.num_soc(); ++j) {
@@ -475,8 +475,7 @@ inline double direction_block4(const NtScaling& W, int j, const double* w, const
 
 }  // namespace
 
-void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rz, Eigen::VectorXd& u,
-                  Eigen::VectorXd& qz) {
+void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rz, VecOut u, Eigen::VectorXd& qz) {
   const Eigen::VectorXd& lam = W.lambda;
   u = -lam;
   apply_w(K, W, lam, qz);
@@ -484,9 +483,9 @@ void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd
 }
 
 SCANTWIN_SOCP_HOT
-void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
-                     double sm, const Eigen::VectorXd& rz, double factor, Eigen::VectorXd& u, Eigen::VectorXd& qz) {
-  u.resize(K.num_rows);
+void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, const VecIn& b, double sm,
+                     const Eigen::VectorXd& rz, double factor, VecOut u, Eigen::VectorXd& qz) {
+  if (u.size() != K.num_rows) throw std::logic_error("corrector_rhs_z: u must have m entries");
   qz.resize(K.num_rows);
   const int l = K.num_nonneg;
   const Eigen::VectorXd& lam = W.lambda;
@@ -519,24 +518,21 @@ void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::Vecto
 
 SCANTWIN_SOCP_HOT
 double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& z2, const Eigen::VectorXd& z1,
-                        double dtau, const Eigen::VectorXd& u, Eigen::VectorXd& dz, Eigen::VectorXd& dzs,
-                        Eigen::VectorXd& dss, Eigen::VectorXd* ds, double cap) {
+                        double dtau, const VecIn& u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap) {
   const int m = K.num_rows, l = K.num_nonneg;
-  dz.resize(m);
-  dzs.resize(m);
-  dss.resize(m);
-  if (ds) ds->resize(m);
+  if (dz.size() != m || dzs.size() != m || dss.size() != m)
+    throw std::logic_error("finish_direction: dz, dzs, dss must have m entries");
   const Eigen::VectorXd& lam = W.lambda;
   double t = cap;
   for (int i = 0; i < l; ++i) {
     dz[i] = z2[i] + dtau * z1[i];
     dzs[i] = W.orth_w[i] * dz[i];
     dss[i] = u[i] - dzs[i];
-    if (ds) (*ds)[i] = W.orth_w[i] * dss[i];
+    if (ds) ds[i] = W.orth_w[i] * dss[i];
     if (dss[i] < 0.0) t = std::min(t, -lam[i] / dss[i]);
     if (dzs[i] < 0.0) t = std::min(t, -lam[i] / dzs[i]);
   }
-  double* dsp = ds ? ds->data() : nullptr;
+  double* dsp = ds;
   for (int j = 0; j < K.num_soc(); ++j) {
     const int o = K.soc_offsets[j], q = K.soc_dims[j];
     if (four_3dim(K, j)) {

@@ -27,6 +27,11 @@ struct ConeLayout {
   int degree() const { return num_nonneg + num_soc(); }
 };
 
+// Work vectors owned by the solver may live in its huge-page arena (Eigen::Map): the functions the
+// iteration calls on them take Eigen::Ref (a const VectorXd& would silently copy a Map into a temporary).
+using VecIn = Eigen::Ref<const Eigen::VectorXd>;
+using VecOut = Eigen::Ref<Eigen::VectorXd>;
+
 struct NtScaling {
   Eigen::VectorXd orth_w;     // l: sqrt(s/z)
   std::vector<double> eta;    // J
@@ -39,7 +44,7 @@ struct NtScaling {
 // Sets the scaling to W = I (used for the initial point), lambda unspecified.
 void set_identity_scaling(const ConeLayout& K, NtScaling& W);
 // Computes W and lambda; returns false if s or z is not strictly inside K (no scaling exists).
-bool compute_nt_scaling(const ConeLayout& K, const Eigen::VectorXd& s, const Eigen::VectorXd& z, NtScaling& W);
+bool compute_nt_scaling(const ConeLayout& K, const VecIn& s, const VecIn& z, NtScaling& W);
 
 // out = W u, W^{-1} u, W^2 u, W^{-2} u (out may not alias u).
 void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out);
@@ -61,28 +66,26 @@ void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::Vect
                       Eigen::VectorXd& out);
 // Newton right-hand side, z block, of the predictor: rc = -lambda o lambda, so u = lambda \ rc = -lambda
 // exactly; qz = -rz - W u = -rz + W lambda.
-void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rz, Eigen::VectorXd& u,
-                  Eigen::VectorXd& qz);
+void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rz, VecOut u, Eigen::VectorXd& qz);
 // ... of the corrector: rc = -lambda o lambda - a o b + sm e (a = W^{-1} ds_aff, b = W dz_aff, sm = sigma mu),
 // u = lambda \ rc, qz = -factor * rz - W u (one pass; same arithmetic as jordan_product/jordan_division).
-void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
-                     double sm, const Eigen::VectorXd& rz, double factor, Eigen::VectorXd& u, Eigen::VectorXd& qz);
+void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, const VecIn& b, double sm,
+                     const Eigen::VectorXd& rz, double factor, VecOut u, Eigen::VectorXd& qz);
 // A search direction from the two Newton solves, in one pass: dz = z2 + dtau z1, dzs = W dz,
-// dss = u - dzs, ds = W dss (not formed if ds is null). Returns min(cap, the largest t >= 0 with
+// dss = u - dzs, ds = W dss (not formed if ds is null); dz, dzs, dss (and ds) must have m entries. Returns min(cap, the largest t >= 0 with
 // lambda + t dss and lambda + t dzs both in K), cap > 0; cones for which lambda + cap d is strictly
 // inside are not searched for boundary crossings (convexity), so a small cap saves most of the work.
 double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& z2, const Eigen::VectorXd& z1,
-                        double dtau, const Eigen::VectorXd& u, Eigen::VectorXd& dz, Eigen::VectorXd& dzs,
-                        Eigen::VectorXd& dss, Eigen::VectorXd* ds, double cap);
+                        double dtau, const VecIn& u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap);
 
 // Jordan product u o v: orthant elementwise, SOC (u'v, u0 v1 + v0 u1).
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);
 // Jordan division: out solves lambda o out = r (lambda strictly inside K).
 void jordan_division(const ConeLayout& K, const Eigen::VectorXd& lambda, const Eigen::VectorXd& r, Eigen::VectorXd& out);
 // u += alpha * e.
-void add_identity(const ConeLayout& K, double alpha, Eigen::VectorXd& u);
+void add_identity(const ConeLayout& K, double alpha, VecOut u);
 // min over blocks of (u_i) for orthant rows and (u0 - ||u1||) for SOC blocks ("smallest eigenvalue").
-double min_cone_margin(const ConeLayout& K, const Eigen::VectorXd& u);
+double min_cone_margin(const ConeLayout& K, const VecIn& u);
 // Largest alpha in [0, inf) with u + alpha d in K, u strictly inside K (returns +inf if unbounded).
 double max_step(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& d);
 // Largest t >= 0 keeping (u0 + t d0, u1 + t d1) in Q; used by max_step (exposed for tests).

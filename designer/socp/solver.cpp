@@ -8,6 +8,7 @@
 // combined), then d = d2 + dtau d1 with dtau from the (tau, kappa) row, ds = W (lambda \ r_c - W dz).
 #include "designer/socp/solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 
 #include "designer/socp/cones.h"
 #include "designer/socp/equilibration.h"
+#include "designer/socp/huge_alloc.h"
 #include "designer/socp/kkt.h"
 #include "designer/socp/termination.h"
 
@@ -40,16 +42,39 @@ struct Dir {
   double dtau = 0, dkappa = 0;
 };
 struct DirBuffers {
-  Eigen::VectorXd dz, ds, dzs, dss;  // dzs = W dz, dss = W^{-1} ds (lambda space)
+  Eigen::Map<Eigen::VectorXd> dz, ds, dzs, dss;  // dzs = W dz, dss = W^{-1} ds (lambda space)
 };
 
 struct Iterate {
-  Eigen::VectorXd x, y, z, s;
+  Eigen::VectorXd x, y;
+  Eigen::Map<Eigen::VectorXd> z, s;  // in the work arena
   double tau = 1, kappa = 1;
+  Iterate(double* zp, double* sp, Eigen::Index m) : z(zp, m), s(sp, m) {}
+};
+
+// One block for the m-sized vectors that every iteration touches (iterates, direction buffers, u), from
+// HugePageAllocator: a cold solve's first touch of them costs a fault per 2 MiB instead of per 4 KiB.
+// Not zero-filled: each vector is written before it is read. Slots start on 64-byte boundaries.
+class WorkArena {
+ public:
+  WorkArena(Eigen::Index m, int slots)
+      : m_(m), stride_((static_cast<size_t>(m) + 7) / 8 * 8), n_(std::max<size_t>(1, stride_ * slots)),
+        p_(alloc_.allocate(n_)) {}
+  ~WorkArena() { alloc_.deallocate(p_, n_); }
+  WorkArena(const WorkArena&) = delete;
+  WorkArena& operator=(const WorkArena&) = delete;
+  double* slot(int k) const { return p_ + stride_ * static_cast<size_t>(k); }
+  Eigen::Map<Eigen::VectorXd> map(int k) const { return Eigen::Map<Eigen::VectorXd>(slot(k), m_); }
+
+ private:
+  HugePageAllocator<double> alloc_;
+  Eigen::Index m_;
+  size_t stride_, n_;
+  double* p_;
 };
 
 // Shift u into the interior: if u is not comfortably inside K, u += (1 - min margin) e (CVXOPT conelp).
-void shift_into_cone(const ConeLayout& K, Eigen::VectorXd& u) {
+void shift_into_cone(const ConeLayout& K, VecOut u) {
   if (u.size() == 0) return;
   const double margin = min_cone_margin(K, u);
   if (margin <= 1e-8 * std::max(1.0, u.norm())) add_identity(K, 1.0 - margin, u);
@@ -119,22 +144,30 @@ Result solve(const Problem& problem, const Settings& settings) {
   set_identity_scaling(K, W);
   // Two iterate buffers: cur points to one, best (the fallback iterate) to either. The step is taken in
   // place unless cur is best, then into the other buffer (no copy of the best iterate per iteration).
-  Iterate bufs[2];
+  WorkArena arena(m, 9);
+  Iterate bufs[2] = {Iterate(arena.slot(0), arena.slot(1), m), Iterate(arena.slot(2), arena.slot(3), m)};
   Iterate* cur = &bufs[0];
   // m-sized work vectors are few and reused across phases (their first touch is a page fault each 4 KiB:
   // half of a cold solve's time at N >= 10,000 before 2026-12, bench/socp/RESULTS_socp.md).
-  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u;
+  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz;
+  Eigen::Map<Eigen::VectorXd> u = arena.map(4);
   Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n), zero_p = Eigen::VectorXd::Zero(p), tmp_x, tmp_y;
   auto start_failed = [&]() {
     IterateMetrics none;
-    Iterate empty{zero_n, zero_p, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), 1.0, 1.0};
+    Iterate& empty = bufs[0];
+    empty.x = zero_n;
+    empty.y = zero_p;
+    empty.z.setZero();
+    empty.s.setZero();
+    empty.tau = empty.kappa = 1.0;
     return finish(make_result(Status::NumericalError, P, empty, none, 0));
   };
-  if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur->x, tmp_y, cur->s)) return start_failed();
-  cur->s = -cur->s;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
+  if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur->x, tmp_y, z1)) return start_failed();
+  cur->s = -z1;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
   shift_into_cone(K, cur->s);
   qz.setZero(m);  // the zero right-hand side (qz is overwritten by the first predictor)
-  if (!kkt.solve(-P.c, zero_p, qz, tmp_x, cur->y, cur->z)) return start_failed();
+  if (!kkt.solve(-P.c, zero_p, qz, tmp_x, cur->y, z1)) return start_failed();
+  cur->z = z1;
   shift_into_cone(K, cur->z);
   cur->tau = 1.0;
   cur->kappa = 1.0;
@@ -145,7 +178,7 @@ Result solve(const Problem& problem, const Settings& settings) {
   HsdeResiduals r;
   IterateMetrics met;
   Dir aff, cmb;   // predictor and corrector directions (buffers reused across iterations)
-  DirBuffers db;  // their m-sized parts (see DirBuffers)
+  DirBuffers db{arena.map(5), arena.map(6), arena.map(7), arena.map(8)};  // their m-sized parts
 
   if (settings.verbose)
     std::printf("%4s %14s %14s %9s %9s %9s %9s %9s %8s %4s\n", "it", "pcost", "dcost", "gap", "pres", "dres",
@@ -203,7 +236,7 @@ Result solve(const Problem& problem, const Settings& settings) {
       d.dx = x2 + d.dtau * x1;
       d.dy = y2 + d.dtau * y1;
       // dz = z2 + dtau z1, dzs = W dz, dss = u - dzs, ds = W dss, and the cone step bound, in one pass.
-      double a = finish_direction(K, W, z2, z1, d.dtau, u, db.dz, db.dzs, db.dss, form_ds ? &db.ds : nullptr, cap);
+      double a = finish_direction(K, W, z2, z1, d.dtau, u, db.dz, db.dzs, db.dss, form_ds ? db.ds.data() : nullptr, cap);
       d.dkappa = (rtk - kappa * d.dtau) / tau;
       if (!std::isfinite(d.dtau) || !std::isfinite(d.dkappa)) return -1.0;
       if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);

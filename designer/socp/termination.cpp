@@ -21,8 +21,8 @@ double unscaled_norm(const Eigen::VectorXd& v, double t, const Eigen::VectorXd& 
 }
 }  // namespace
 
-void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
-                    const Eigen::VectorXd& z, const Eigen::VectorXd& s, double tau, double kappa, HsdeResiduals& r) {
+void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y, const VecIn& z,
+                    const VecIn& s, double tau, double kappa, HsdeResiduals& r) {
   r.rx = P.G.transpose() * z + tau * P.c;
   if (P.A.rows() > 0) r.rx += P.A.transpose() * y;
   r.ry = P.A * x - tau * P.b;

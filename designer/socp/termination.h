@@ -32,8 +32,8 @@ struct DataNorms {
   double b = 0, h = 0, c = 0;  // of the user's data (max(1, ||.||) applied by the rules)
 };
 
-void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
-                    const Eigen::VectorXd& z, const Eigen::VectorXd& s, double tau, double kappa, HsdeResiduals& r);
+void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y, const VecIn& z,
+                    const VecIn& s, double tau, double kappa, HsdeResiduals& r);
 
 // Uses the cone-row sums of r (hsde_residuals of the same iterate: s and z enter through them).
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,
