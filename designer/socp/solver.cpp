@@ -8,6 +8,7 @@
 // combined), then d = d2 + dtau d1 with dtau from the (tau, kappa) row, ds = W (lambda \ r_c - W dz).
 #include "designer/socp/solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 
 #include "designer/socp/cones.h"
 #include "designer/socp/equilibration.h"
+#include "designer/socp/huge_alloc.h"
 #include "designer/socp/kkt.h"
 #include "designer/socp/termination.h"
 
@@ -32,18 +34,47 @@ constexpr double kStepFraction = 0.99;  // ECOS gamma
 constexpr double kMinStep = 1e-8;
 constexpr double kSigmaMin = 1e-4;
 
+// A search direction's n-, p-sized parts and scalars. Its m-sized parts live in buffers shared by the
+// predictor and the corrector (DirBuffers): the predictor's dz is never used, and its dzs, dss are dead
+// once the corrector's right-hand side is built, so the corrector overwrites them.
 struct Dir {
-  Eigen::VectorXd dx, dy, dz, ds, dzs, dss;  // dzs = W dz, dss = W^{-1} ds (lambda space)
+  Eigen::VectorXd dx, dy;
   double dtau = 0, dkappa = 0;
+};
+struct DirBuffers {
+  Eigen::Map<Eigen::VectorXd> dz, ds, dzs, dss;  // dzs = W dz, dss = W^{-1} ds (lambda space)
 };
 
 struct Iterate {
-  Eigen::VectorXd x, y, z, s;
+  Eigen::VectorXd x, y;
+  Eigen::Map<Eigen::VectorXd> z, s;  // in the work arena
   double tau = 1, kappa = 1;
+  Iterate(double* zp, double* sp, Eigen::Index m) : z(zp, m), s(sp, m) {}
+};
+
+// One block for the m-sized vectors that every iteration touches (iterates, direction buffers, u), from
+// HugePageAllocator: a cold solve's first touch of them costs a fault per 2 MiB instead of per 4 KiB.
+// Not zero-filled: each vector is written before it is read. Slots start on 64-byte boundaries.
+class WorkArena {
+ public:
+  WorkArena(Eigen::Index m, int slots)
+      : m_(m), stride_((static_cast<size_t>(m) + 7) / 8 * 8), n_(std::max<size_t>(1, stride_ * slots)),
+        p_(alloc_.allocate(n_)) {}
+  ~WorkArena() { alloc_.deallocate(p_, n_); }
+  WorkArena(const WorkArena&) = delete;
+  WorkArena& operator=(const WorkArena&) = delete;
+  double* slot(int k) const { return p_ + stride_ * static_cast<size_t>(k); }
+  Eigen::Map<Eigen::VectorXd> map(int k) const { return Eigen::Map<Eigen::VectorXd>(slot(k), m_); }
+
+ private:
+  HugePageAllocator<double> alloc_;
+  Eigen::Index m_;
+  size_t stride_, n_;
+  double* p_;
 };
 
 // Shift u into the interior: if u is not comfortably inside K, u += (1 - min margin) e (CVXOPT conelp).
-void shift_into_cone(const ConeLayout& K, Eigen::VectorXd& u) {
+void shift_into_cone(const ConeLayout& K, VecOut u) {
   if (u.size() == 0) return;
   const double margin = min_cone_margin(K, u);
   if (margin <= 1e-8 * std::max(1.0, u.norm())) add_identity(K, 1.0 - margin, u);
@@ -111,32 +142,43 @@ Result solve(const Problem& problem, const Settings& settings) {
   // ---- Initial point (ECOS / CVXOPT conelp): W = I.
   NtScaling W;
   set_identity_scaling(K, W);
-  Iterate cur;
-  Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n), zero_p = Eigen::VectorXd::Zero(p),
-                  zero_m = Eigen::VectorXd::Zero(m), tmp_x, tmp_y, tmp_z;
-  if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur.x, tmp_y, tmp_z)) {
+  // Two iterate buffers: cur points to one, best (the fallback iterate) to either. The step is taken in
+  // place unless cur is best, then into the other buffer (no copy of the best iterate per iteration).
+  WorkArena arena(m, 9);
+  Iterate bufs[2] = {Iterate(arena.slot(0), arena.slot(1), m), Iterate(arena.slot(2), arena.slot(3), m)};
+  Iterate* cur = &bufs[0];
+  // m-sized work vectors are few and reused across phases (their first touch is a page fault each 4 KiB:
+  // half of a cold solve's time at N >= 10,000 before 2026-12, bench/socp/RESULTS_socp.md).
+  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz;
+  Eigen::Map<Eigen::VectorXd> u = arena.map(4);
+  Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n), zero_p = Eigen::VectorXd::Zero(p), tmp_x, tmp_y;
+  auto start_failed = [&]() {
     IterateMetrics none;
-    Iterate empty{zero_n, zero_p, zero_m, zero_m, 1.0, 1.0};
+    Iterate& empty = bufs[0];
+    empty.x = zero_n;
+    empty.y = zero_p;
+    empty.z.setZero();
+    empty.s.setZero();
+    empty.tau = empty.kappa = 1.0;
     return finish(make_result(Status::NumericalError, P, empty, none, 0));
-  }
-  cur.s = -tmp_z;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
-  shift_into_cone(K, cur.s);
-  if (!kkt.solve(-P.c, zero_p, zero_m, tmp_x, cur.y, cur.z)) {
-    IterateMetrics none;
-    Iterate empty{zero_n, zero_p, zero_m, zero_m, 1.0, 1.0};
-    return finish(make_result(Status::NumericalError, P, empty, none, 0));
-  }
-  shift_into_cone(K, cur.z);
-  cur.tau = 1.0;
-  cur.kappa = 1.0;
+  };
+  if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur->x, tmp_y, z1)) return start_failed();
+  cur->s = -z1;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
+  shift_into_cone(K, cur->s);
+  qz.setZero(m);  // the zero right-hand side (qz is overwritten by the first predictor)
+  if (!kkt.solve(-P.c, zero_p, qz, tmp_x, cur->y, z1)) return start_failed();
+  cur->z = z1;
+  shift_into_cone(K, cur->z);
+  cur->tau = 1.0;
+  cur->kappa = 1.0;
 
-  Iterate best = cur;
+  const Iterate* best = cur;  // the start point until an iterate with finite residuals is seen
   IterateMetrics best_m;
   double best_merit = kInf;
   HsdeResiduals r;
   IterateMetrics met;
-  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz, u;
-  Dir aff, cmb;  // predictor and corrector directions (buffers reused across iterations)
+  Dir aff, cmb;   // predictor and corrector directions (buffers reused across iterations)
+  DirBuffers db{arena.map(5), arena.map(6), arena.map(7), arena.map(8)};  // their m-sized parts
 
   if (settings.verbose)
     std::printf("%4s %14s %14s %9s %9s %9s %9s %9s %8s %4s\n", "it", "pcost", "dcost", "gap", "pres", "dres",
@@ -146,20 +188,20 @@ Result solve(const Problem& problem, const Settings& settings) {
   int iter = 0;
   double last_step = 0.0;
   for (;; ++iter) {
-    hsde_residuals(P, cur.x, cur.y, cur.z, cur.s, cur.tau, cur.kappa, r);
-    met = evaluate_iterate(P, norms, r, cur.x, cur.y, cur.tau, cur.kappa);
+    hsde_residuals(P, cur->x, cur->y, cur->z, cur->s, cur->tau, cur->kappa, r);
+    met = evaluate_iterate(P, norms, r, cur->x, cur->y, cur->tau, cur->kappa);
     if (settings.verbose)
       std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter, met.pcost, met.dcost,
                   met.gap, met.pres, met.dres, met.kappa / met.tau, met.mu, last_step, kkt.total_refinements());
     const Verdict v = check_termination(met, settings.feastol, settings.abstol, settings.reltol);
-    if (v == Verdict::Optimal) return finish(make_result(Status::Solved, P, cur, met, iter));
-    if (v == Verdict::PrimalInfeasible) return finish(make_result(Status::PrimalInfeasible, P, cur, met, iter));
-    if (v == Verdict::DualInfeasible) return finish(make_result(Status::DualInfeasible, P, cur, met, iter));
+    if (v == Verdict::Optimal) return finish(make_result(Status::Solved, P, *cur, met, iter));
+    if (v == Verdict::PrimalInfeasible) return finish(make_result(Status::PrimalInfeasible, P, *cur, met, iter));
+    if (v == Verdict::DualInfeasible) return finish(make_result(Status::DualInfeasible, P, *cur, met, iter));
     if (std::isfinite(met.pres) && std::isfinite(met.dres)) {
       const double mer = merit(met);
       if (mer < best_merit) {
         best_merit = mer;
-        best = cur;
+        best = cur;  // now protected from in-place steps
         best_m = met;
       }
     }
@@ -169,11 +211,11 @@ Result solve(const Problem& problem, const Settings& settings) {
     }
 
     // ---- Scaling and factorization.
-    if (!compute_nt_scaling(K, cur.s, cur.z, W) || !kkt.factor(W)) {
+    if (!compute_nt_scaling(K, cur->s, cur->z, W) || !kkt.factor(W)) {
       stop = Status::NumericalError;
       break;
     }
-    const double tau = cur.tau, kappa = cur.kappa;
+    const double tau = cur->tau, kappa = cur->kappa;
     if (!kkt.solve(-P.c, P.b, P.h, x1, y1, z1)) {
       stop = Status::NumericalError;
       break;
@@ -194,7 +236,7 @@ Result solve(const Problem& problem, const Settings& settings) {
       d.dx = x2 + d.dtau * x1;
       d.dy = y2 + d.dtau * y1;
       // dz = z2 + dtau z1, dzs = W dz, dss = u - dzs, ds = W dss, and the cone step bound, in one pass.
-      double a = finish_direction(K, W, z2, z1, d.dtau, u, d.dz, d.dzs, d.dss, form_ds ? &d.ds : nullptr, cap);
+      double a = finish_direction(K, W, z2, z1, d.dtau, u, db.dz, db.dzs, db.dss, form_ds ? db.ds.data() : nullptr, cap);
       d.dkappa = (rtk - kappa * d.dtau) / tau;
       if (!std::isfinite(d.dtau) || !std::isfinite(d.dkappa)) return -1.0;
       if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);
@@ -215,7 +257,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     const double mu = met.mu;
 
     // ---- Corrector: rc = -lambda o lambda - (W^{-1} ds_a) o (W dz_a) + sigma mu e.
-    corrector_rhs_z(K, W, aff.dss, aff.dzs, sigma * mu, r.rz, 1.0 - sigma, u, qz);
+    corrector_rhs_z(K, W, db.dss, db.dzs, sigma * mu, r.rz, 1.0 - sigma, u, qz);  // the predictor's dss, dzs
     const double rtk = -tau * kappa - aff.dtau * aff.dkappa + sigma * mu;
     const double alpha_max = direction(rtk, 1.0 - sigma, cmb, true, 2.0 / kStepFraction);
     if (!(alpha_max >= 0.0)) {
@@ -228,14 +270,25 @@ Result solve(const Problem& problem, const Settings& settings) {
       stop = Status::NumericalError;  // stalled
       break;
     }
-    cur.x += alpha * cmb.dx;
-    cur.y += alpha * cmb.dy;
-    cur.z += alpha * cmb.dz;
-    cur.s += alpha * cmb.ds;
-    cur.tau += alpha * cmb.dtau;
-    cur.kappa += alpha * cmb.dkappa;
-    if (!cur.x.allFinite() || !cur.y.allFinite() || !cur.z.allFinite() || !cur.s.allFinite() ||
-        !std::isfinite(cur.tau) || !std::isfinite(cur.kappa)) {
+    if (cur == best) {  // same arithmetic as the in-place update below, into the other buffer
+      Iterate& nxt = bufs[cur == &bufs[0] ? 1 : 0];
+      nxt.x = cur->x + alpha * cmb.dx;
+      nxt.y = cur->y + alpha * cmb.dy;
+      nxt.z = cur->z + alpha * db.dz;
+      nxt.s = cur->s + alpha * db.ds;
+      nxt.tau = cur->tau + alpha * cmb.dtau;
+      nxt.kappa = cur->kappa + alpha * cmb.dkappa;
+      cur = &nxt;
+    } else {
+      cur->x += alpha * cmb.dx;
+      cur->y += alpha * cmb.dy;
+      cur->z += alpha * db.dz;
+      cur->s += alpha * db.ds;
+      cur->tau += alpha * cmb.dtau;
+      cur->kappa += alpha * cmb.dkappa;
+    }
+    if (!cur->x.allFinite() || !cur->y.allFinite() || !cur->z.allFinite() || !cur->s.allFinite() ||
+        !std::isfinite(cur->tau) || !std::isfinite(cur->kappa)) {
       stop = Status::NumericalError;
       break;
     }
@@ -244,10 +297,10 @@ Result solve(const Problem& problem, const Settings& settings) {
   // ---- No full-accuracy verdict: fall back to the best iterate at reduced accuracy, else report why.
   if (best_merit < kInf &&
       meets_optimality(best_m, settings.feastol_inacc, settings.abstol_inacc, settings.reltol_inacc))
-    return finish(make_result(Status::Inaccurate, P, best, best_m, iter));
+    return finish(make_result(Status::Inaccurate, P, *best, best_m, iter));
   if (stop == Status::NumericalError && best_merit < kInf)
-    return finish(make_result(Status::NumericalError, P, best, best_m, iter));
-  return finish(make_result(stop, P, stop == Status::MaxIterations ? cur : best,
+    return finish(make_result(Status::NumericalError, P, *best, best_m, iter));
+  return finish(make_result(stop, P, stop == Status::MaxIterations ? *cur : *best,
                             stop == Status::MaxIterations ? met : best_m, iter));
 }
 
