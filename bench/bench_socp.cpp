@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "bench/socp/ccp_generator.h"
-#include "bench/socp/triplet_export.h"
+#include "bench/socp/bench_common.h"
 #include "designer/socp/cbf.h"
 #include "designer/socp/solver.h"
 
@@ -69,23 +69,8 @@ int main(int argc, char** argv) {
     st.feastol = st.abstol = st.reltol = tol;
     st.verbose = verbose;
     st.equilibrate = equilibrate;
-    socp::Result best;
-    double tmin = 1e300, cpumin = 1e300;
     const int reps = reps_override > 0 ? reps_override : c.reps;
-    for (int r = 0; r < reps; ++r) {
-      const std::clock_t c0 = std::clock();
-      socp::Result res = socp::solve(P, st);
-      cpumin = std::min(cpumin, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
-      if (res.solve_time_s < tmin) {
-        tmin = res.solve_time_s;
-        best = std::move(res);
-      }
-    }
-    std::printf("%-8s %7d %5d %9zu %10s %5d %18.12f %10.5f %10.2e %10.2e %10.5f %7d %7d\n", name.c_str(), c.N,
-                P.num_variables(), P.soc_dims.size(), socp::to_string(best.status), best.iterations,
-                best.primal_objective, tmin, best.primal_residual, best.gap, cpumin, best.linear_solves,
-                best.refinement_steps);
-    std::fflush(stdout);
+    bench::print_row(name, c.N, P, bench::timed_solve(P, st, reps));
   }
   return 0;
 }

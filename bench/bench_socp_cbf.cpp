@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/socp/triplet_export.h"
+#include "bench/socp/bench_common.h"
 #include "designer/socp/cbf.h"
 #include "designer/socp/solver.h"
 
@@ -65,21 +65,7 @@ int main(int argc, char** argv) {
     const socp::Problem P = socp::read_cbf(file);
     socp::Settings st;
     st.feastol = st.abstol = st.reltol = tol;
-    socp::Result best;
-    double tmin = 1e300, cpumin = 1e300;
-    for (int r = 0; r < reps; ++r) {
-      const std::clock_t c0 = std::clock();
-      socp::Result res = socp::solve(P, st);
-      cpumin = std::min(cpumin, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
-      if (res.solve_time_s < tmin) {
-        tmin = res.solve_time_s;
-        best = std::move(res);
-      }
-    }
-    std::printf("%-8s %7d %5d %9zu %10s %5d %18.12f %10.5f %10.2e %10.2e %10.5f %7d %7d\n",
-                fs::path(file).stem().c_str(), points, P.num_variables(), P.soc_dims.size(),
-                socp::to_string(best.status), best.iterations, best.primal_objective, tmin, best.primal_residual,
-                best.gap, cpumin, best.linear_solves, best.refinement_steps);
+    bench::print_row(fs::path(file).stem().string(), points, P, bench::timed_solve(P, st, reps));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_socp_cbf: %s\n", e.what());
     return 2;

@@ -1,0 +1,74 @@
+// Shared by the SOCP benchmarks (bench_socp, bench_socp_cbf): the triplet export for the ECOS / CVXOPT
+// scripts, the timed solve and the one-line result row that bench/socp/make_table.py reads.
+#pragma once
+
+#include <algorithm>
+#include <cstdio>
+#include <ctime>
+#include <stdexcept>
+#include <string>
+
+#include "designer/socp/problem.h"
+#include "designer/socp/solver.h"
+
+namespace scantwin::bench {
+
+// Writes a socp::Problem as the triplet text files the ECOS (R) and CVXOPT (Python) benchmark scripts
+// read: BASE.G.txt (1-based "i j v"), BASE.h.txt, BASE.c.txt, BASE.dims.txt ("l nq m n", then the cone
+// sizes). Only inequality-form problems (no A x = b rows): the CCP subproblems have none.
+inline void export_triplets(const socp::Problem& P, const std::string& base) {
+  if (P.A.rows() != 0) throw std::invalid_argument("export_triplets: equality rows are not supported");
+  auto open = [](const std::string& p) {
+    FILE* f = std::fopen(p.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write " + p);
+    return f;
+  };
+  FILE* f = open(base + ".G.txt");
+  for (int j = 0; j < P.G.outerSize(); ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator e(P.G, j); e; ++e)
+      std::fprintf(f, "%ld %d %.17g\n", static_cast<long>(e.row()) + 1, j + 1, e.value());
+  std::fclose(f);
+  f = open(base + ".h.txt");
+  for (int i = 0; i < P.h.size(); ++i) std::fprintf(f, "%.17g\n", P.h[i]);
+  std::fclose(f);
+  f = open(base + ".c.txt");
+  for (int i = 0; i < P.c.size(); ++i) std::fprintf(f, "%.17g\n", P.c[i]);
+  std::fclose(f);
+  f = open(base + ".dims.txt");
+  std::fprintf(f, "%d %zu %ld %ld\n", P.num_nonneg, P.soc_dims.size(), static_cast<long>(P.G.rows()),
+               static_cast<long>(P.G.cols()));
+  for (int q : P.soc_dims) std::fprintf(f, "%d\n", q);
+  std::fclose(f);
+}
+
+struct TimedSolve {
+  socp::Result best;           // the repetition with the smallest Result::solve_time_s
+  double wall_s = 1e300;       // min over repetitions of Result::solve_time_s
+  double cpu_s = 1e300;        // min over repetitions of the process CPU time (std::clock) of solve()
+};
+
+// Solves P `reps` times (each a full solve from scratch) and keeps the minima.
+inline TimedSolve timed_solve(const socp::Problem& P, const socp::Settings& settings, int reps) {
+  TimedSolve t;
+  for (int r = 0; r < reps; ++r) {
+    const std::clock_t c0 = std::clock();
+    socp::Result res = socp::solve(P, settings);
+    t.cpu_s = std::min(t.cpu_s, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+    if (res.solve_time_s < t.wall_s) {
+      t.wall_s = res.solve_time_s;
+      t.best = std::move(res);
+    }
+  }
+  return t;
+}
+
+// One result row: case N vars cones status iter objective time_s pres gap cpu_s solves refine.
+inline void print_row(const std::string& name, int points, const socp::Problem& P, const TimedSolve& t) {
+  std::printf("%-8s %7d %5d %9zu %10s %5d %18.12f %10.5f %10.2e %10.2e %10.5f %7d %7d\n", name.c_str(), points,
+              P.num_variables(), P.soc_dims.size(), socp::to_string(t.best.status), t.best.iterations,
+              t.best.primal_objective, t.wall_s, t.best.primal_residual, t.best.gap, t.cpu_s, t.best.linear_solves,
+              t.best.refinement_steps);
+  std::fflush(stdout);
+}
+
+}  // namespace scantwin::bench
