@@ -54,7 +54,9 @@ struct Iterate {
 
 // One block for the m-sized vectors that every iteration touches (iterates, direction buffers, u), from
 // HugePageAllocator: a cold solve's first touch of them costs a fault per 2 MiB instead of per 4 KiB.
-// Not zero-filled: each vector is written before it is read. Slots start on 64-byte boundaries.
+// Not zero-filled: each vector is written before it is read. Slots are 64 bytes apart in multiples
+// from the block's start; the block is 2 MiB-aligned when mapped (>= 512 KiB), else only malloc's 16
+// bytes (the maps are declared unaligned, so either is correct).
 class WorkArena {
  public:
   WorkArena(Eigen::Index m, int slots)
