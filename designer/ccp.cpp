@@ -283,15 +283,12 @@ socp::Result solve_by_constraint_generation(const socp::Problem& full, const Eig
         ++added;
       }
     if (added == 0) {
-      // rho on its bound 1: eta is not fixed by the objective (a face of optima, see ccp.h); take the
-      // midpoint of the face, computed over ALL cones. If that fails, solve the full subproblem.
-      if (r.x(0) >= 1.0 - 1e-7) {
-        double lo = 0.0, hi = 0.0;
-        if (!rho_one_face(full, r.x(1), lo, hi)) break;  // fall back to the full subproblem
-        r.x(0) = 1.0;
-        r.x(1) = 0.5 * (lo + hi);
-        r.primal_objective = full.c(0);
-      }
+      // rho on its bound 1: eta is not fixed by the objective (a face of optima, see ccp.h). run_ccp
+      // takes the face's midpoint over ALL cones from this point; if the face cannot be found from it,
+      // solve the full subproblem instead.
+      double lo = 0.0, hi = 0.0;
+      if (r.x(0) >= 1.0 - 1e-7 && !rho_one_face(full, std::max(r.x(1), std::numeric_limits<double>::min()), lo, hi))
+        break;
       r.iterations = iterations;
       r.solve_time_s = time_s;
       return r;

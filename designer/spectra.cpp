@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 
@@ -56,9 +57,20 @@ void dtft_direct(const Eigen::Matrix<double, kNumAxes, Eigen::Dynamic>& y, doubl
   }
 }
 
-std::mutex& fftw_planner_mutex() {  // FFTW's planner is not thread-safe; plan execution is
+// The NUFFT's plans (6 in-place backward transforms of length M), one per M, created once with
+// FFTW_ESTIMATE and kept for the process (executed on each call's own fftw_malloc'd grid with
+// fftw_execute_dft, which is thread-safe; FFTW's planner is not, hence the mutex).
+fftw_plan nufft_plan(int M, fftw_complex* grid) {
   static std::mutex m;
-  return m;
+  static std::map<int, fftw_plan> plans;
+  const std::lock_guard<std::mutex> lock(m);
+  auto it = plans.find(M);
+  if (it != plans.end()) return it->second;
+  // 6 transforms of length M, axis a at grid[a * M ...]. FFTW_ESTIMATE does not touch the arrays.
+  const fftw_plan plan =
+      fftw_plan_many_dft(1, &M, kNumAxes, grid, nullptr, 1, M, grid, nullptr, 1, M, FFTW_BACKWARD, FFTW_ESTIMATE);
+  if (plan) plans.emplace(M, plan);
+  return plan;
 }
 
 // The same sums by a non-uniform FFT with Gaussian gridding (Greengard & Lee, SIAM Review 46 (2004),
@@ -82,14 +94,7 @@ void dtft_nufft(const Eigen::Matrix<double, kNumAxes, Eigen::Dynamic>& y, double
   const double tau = M_PI * kSpread / (static_cast<double>(n) * static_cast<double>(n) * kOversample * (kOversample - 0.5));
   fftw_complex* grid = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * static_cast<std::size_t>(M * kNumAxes)));
   if (!grid) throw std::runtime_error("FFTW: out of memory");
-  fftw_plan plan = nullptr;
-  {
-    const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    const int len = static_cast<int>(M);
-    // 6 transforms of length M, axis a at grid[a * M ...].
-    plan = fftw_plan_many_dft(1, &len, kNumAxes, grid, nullptr, 1, len, grid, nullptr, 1, len, FFTW_BACKWARD,
-                              FFTW_ESTIMATE);
-  }
+  const fftw_plan plan = nufft_plan(static_cast<int>(M), grid);
   if (!plan) {
     fftw_free(grid);
     throw std::runtime_error("FFTW: cannot create the NUFFT plan");
@@ -103,7 +108,7 @@ void dtft_nufft(const Eigen::Matrix<double, kNumAxes, Eigen::Dynamic>& y, double
     const Eigen::Index idx = q >= 0 ? q : q + M;
     for (int a = 0; a < kNumAxes; ++a) grid[a * M + idx][0] = w * y(a, i);
   }
-  fftw_execute(plan);  // grid[a M + m] = h_a(2 pi m / M)
+  fftw_execute_dft(plan, grid, grid);  // grid[a M + m] = h_a(2 pi m / M)
   const double h = 2.0 * M_PI / static_cast<double>(M);
   for (std::size_t k = 0; k < freq_hz.size(); ++k) {
     const double theta = -2.0 * M_PI * freq_hz[k] * period_s;
@@ -123,10 +128,6 @@ void dtft_nufft(const Eigen::Matrix<double, kNumAxes, Eigen::Dynamic>& y, double
     }
     const cdouble shift = std::polar(1.0 / static_cast<double>(M), theta * static_cast<double>(c));  // exp(j theta c) / M
     for (int a = 0; a < kNumAxes; ++a) out[k](a) = scale * shift * cdouble(re(a), im(a));
-  }
-  {
-    const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    fftw_destroy_plan(plan);
   }
   fftw_free(grid);
 }

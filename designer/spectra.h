@@ -11,7 +11,7 @@
 //    frequencies, else by a non-uniform FFT (FFTW; Gaussian gridding, Greengard & Lee 2004) whose
 //    error is ~1e-13 of the largest amplitude (tests/designer/test_spectra.cpp, against brute force):
 //    O(n log n) per region instead of O(n x frequencies), 311 -> 13 ms on a twin scan (bench_design).
-//    Thread-safe (FFTW planning is serialized).
+//    Its FFTW plans are made once per length and kept; thread-safe (planning is serialized).
 //  * FftSpectrumAnalyzer: the same windowed, mean-removed, 2/sum(w)-scaled spectrum on the FFT bins
 //    f_k = k / (N T_r), k = 0..N/2, computed with FFTW (plans created once per length and reused);
 //    for plots and a cross-check of the peak on bins.
