@@ -58,6 +58,16 @@ inline void store_cones4(const Cones4& u, double* p) {
 inline void store_lanes4(const Lane4& u, double* p) {
   for (int c = 0; c < 4; ++c) p[c] = u[c];
 }
+// The inverses: 4 consecutive 3-dim cones' rows at p (component-major lanes), 4 consecutive scalars.
+inline void load_cones4(const double* p, Cones4& u) {
+  u = Cones4{{Lane4{p[0], p[3], p[6], p[9]}, Lane4{p[1], p[4], p[7], p[10]}, Lane4{p[2], p[5], p[8], p[11]}}};
+}
+inline void load_lanes4(const double* p, Lane4& u) { u = Lane4{p[0], p[1], p[2], p[3]}; }
+// u'v per lane, summed as ((u0 v0 + u1 v1) + u2 v2) like the scalar loops that start from 0.
+inline void dot3_4(const Cones4& u, const Cones4& v, Lane4& out) {
+  const Lane4 zero = {0.0, 0.0, 0.0, 0.0};
+  out = ((zero + u.v[0] * v.v[0]) + u.v[1] * v.v[1]) + u.v[2] * v.v[2];
+}
 SCANTWIN_SOCP_HOT inline void sqrt4(const Lane4& x, Lane4& out) {
 #if defined(SCANTWIN_SOCP_AVX2)
   out = reinterpret_cast<Lane4>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x)));

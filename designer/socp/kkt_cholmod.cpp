@@ -81,6 +81,24 @@ class CholmodNormalBackend final : public KktBackend {
     };
     const size_t nb = blocks_.size();
     for (size_t k = 0; k < nb;) {
+      if (group4_[k]) {  // 4 contiguous fast blocks, one vector lane each
+        double hb[3][4];
+        factor_group4(W, blocks_.data() + k, hb);
+        for (int c = 0; c < 4; ++c) {
+          const int* p = pos_.data() + blocks_[k + c].pos_begin;
+          if (p[0] != r0 || p[1] != r1 || p[2] != r2) {
+            flush();
+            r0 = p[0];
+            r1 = p[1];
+            r2 = p[2];
+          }
+          h0 += hb[0][c];
+          h1 += hb[1][c];
+          h2 += hb[2][c];
+        }
+        k += 4;
+        continue;
+      }
       if (k + 4 <= nb && fast_run_[k] >= 4) {
         const Block* Bs = blocks_.data() + k;
         for (int c = 0; c < 4; ++c) {
@@ -250,6 +268,141 @@ class CholmodNormalBackend final : public KktBackend {
     }
   }
 
+  // ---- Vector groups: 4 contiguous fast blocks (3-dim cones on 2 columns), one AVX2 lane per block
+  // (kernels::Cones4). Each lane does exactly the operations of the scalar per-block code above, in the
+  // same order (no fused multiply-adds, target.h), and the sums into H, acc_ are taken lane by lane in
+  // block order, so the results are bit-identical to the scalar path.
+  // Block c's column a, component i is at G[6 c + 3 a + i] (gvals_ / mvals_ layout).
+  // GCC 12 reports every Cones4 here as "may be used uninitialized" once the loaders are inlined into
+  // the AVX2 functions, although each is value-initialized and then fully assigned: silenced for these
+  // kernels only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  static void load_cols4(const double* G, kernels::Cones4& c0, kernels::Cones4& c1) {
+    using kernels::Lane4;
+    c0 = kernels::Cones4{{Lane4{G[0], G[6], G[12], G[18]}, Lane4{G[1], G[7], G[13], G[19]},
+                          Lane4{G[2], G[8], G[14], G[20]}}};
+    c1 = kernels::Cones4{{Lane4{G[3], G[9], G[15], G[21]}, Lane4{G[4], G[10], G[16], G[22]},
+                          Lane4{G[5], G[11], G[17], G[23]}}};
+  }
+  static void store_cols4(const kernels::Cones4& c0, const kernels::Cones4& c1, double* G) {
+    for (int c = 0; c < 4; ++c)
+      for (int i = 0; i < 3; ++i) {
+        G[6 * c + i] = c0.v[i][c];
+        G[6 * c + 3 + i] = c1.v[i][c];
+      }
+  }
+  // The group's scaling: wbar, 1/eta (inverse) or eta, 1/(1 + a).
+  void group_scaling(const NtScaling& W, const Block* Bs, bool inverse, kernels::Cones4& w, kernels::Lane4& f,
+                     kernels::Lane4& i1) const {
+    const int j = Bs[0].soc;
+    kernels::load_cones4(W.wbar.data() + (Bs[0].row - P_.cones.num_nonneg), w);
+    kernels::load_lanes4((inverse ? W.inv_eta : W.eta).data() + j, f);
+    kernels::load_lanes4(W.inv_1pa.data() + j, i1);
+  }
+  // G_k x for the 4 blocks (gather<3, 2>: (0 + G0 x0) + G1 x1).
+  void gather4(const Block* Bs, const kernels::Cones4& G0, const kernels::Cones4& G1, const Eigen::VectorXd& x,
+               kernels::Cones4& g) const {
+    kernels::Lane4 x0{}, x1{};
+    for (int c = 0; c < 4; ++c) {
+      const int* cols = cols_.data() + Bs[c].col_begin;
+      x0[c] = x[cols[0]];
+      x1[c] = x[cols[1]];
+    }
+    const kernels::Lane4 zero = {0.0, 0.0, 0.0, 0.0};
+    for (int i = 0; i < 3; ++i) g.v[i] = (zero + G0.v[i] * x0) + G1.v[i] * x1;
+  }
+  // Adds the 4 blocks' d0, d1 (X_k' v) to the accumulator in block order (scatter_t<3, 2>).
+  void accumulate4(const Block* Bs, const kernels::Lane4& d0, const kernels::Lane4& d1, Accumulator& A) const {
+    for (int c = 0; c < 4; ++c) {
+      const int* cols = cols_.data() + Bs[c].col_begin;
+      if (cols[0] != A.c0 || cols[1] != A.c1) {
+        A.flush();
+        A.c0 = cols[0];
+        A.c1 = cols[1];
+      }
+      A.s0 += d0[c];
+      A.s1 += d1[c];
+    }
+  }
+  // factor_block<3, 2> / the fast path of do_factor: M = W^{-1} G (stored), the entries (0,0), (0,1),
+  // (1,1) of M'M per block into hb[entry][block].
+  SCANTWIN_SOCP_HOT
+  void factor_group4(const NtScaling& W, const Block* Bs, double hb[3][4]) {
+    using kernels::Cones4;
+    using kernels::Lane4;
+    Cones4 w{}, G0{}, G1{}, M0{}, M1{};
+    Lane4 ie{}, i1{};
+    group_scaling(W, Bs, true, w, ie, i1);
+    load_cols4(gvals_.data() + Bs[0].gval_begin, G0, G1);
+    kernels::apply_wbar4(w, ie, -1.0, i1, G0, M0);
+    kernels::apply_wbar4(w, ie, -1.0, i1, G1, M1);
+    store_cols4(M0, M1, mvals_.data() + Bs[0].gval_begin);
+    const Lane4 h0 = (M0.v[0] * M0.v[0] + M0.v[1] * M0.v[1]) + M0.v[2] * M0.v[2];
+    const Lane4 h1 = (M0.v[0] * M1.v[0] + M0.v[1] * M1.v[1]) + M0.v[2] * M1.v[2];
+    const Lane4 h2 = (M1.v[0] * M1.v[0] + M1.v[1] * M1.v[1]) + M1.v[2] * M1.v[2];
+    kernels::store_lanes4(h0, hb[0]);
+    kernels::store_lanes4(h1, hb[1]);
+    kernels::store_lanes4(h2, hb[2]);
+  }
+  // The fast path of reduced_solve: d0, d1 = M_k' (W_k^{-1} rz_k) per block.
+  SCANTWIN_SOCP_HOT
+  void rhs_group4(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& rz, kernels::Lane4& d0,
+                  kernels::Lane4& d1) const {
+    using kernels::Cones4;
+    Cones4 w{}, M0{}, M1{}, v{};
+    kernels::Lane4 ie{}, i1{};
+    group_scaling(W, Bs, true, w, ie, i1);
+    kernels::load_cones4(rz.data() + Bs[0].row, v);
+    kernels::apply_wbar4(w, ie, -1.0, i1, v, v);
+    load_cols4(mvals_.data() + Bs[0].gval_begin, M0, M1);
+    kernels::dot3_4(M0, v, d0);
+    kernels::dot3_4(M1, v, d1);
+  }
+  // back_fast<4, BASE, RES> on a vector group.
+  template <bool BASE, bool RES>
+  SCANTWIN_SOCP_HOT double back_group4(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& xc,
+                                       const Eigen::VectorXd& rc, const Eigen::VectorXd* base, Eigen::VectorXd& dz,
+                                       const Target* t, Accumulator& A) {
+    using kernels::Cones4;
+    using kernels::Lane4;
+    const int o = Bs[0].row;
+    Cones4 w{}, G0{}, G1{}, g{}, z{}, r{};
+    Lane4 ie{}, i1{};
+    group_scaling(W, Bs, true, w, ie, i1);
+    load_cols4(gvals_.data() + Bs[0].gval_begin, G0, G1);
+    gather4(Bs, G0, G1, xc, g);
+    kernels::load_cones4(rc.data() + o, r);
+    for (int i = 0; i < 3; ++i) z.v[i] = g.v[i] - r.v[i];  // subtract first, then scale
+    kernels::apply_wbar4(w, ie, -1.0, i1, z, z);
+    kernels::apply_wbar4(w, ie, -1.0, i1, z, z);
+    if (BASE) {
+      Cones4 b{};
+      kernels::load_cones4(base->data() + o, b);
+      for (int i = 0; i < 3; ++i) z.v[i] += b.v[i];
+    }
+    kernels::store_cones4(z, dz.data() + o);
+    if (!RES) return 0.0;
+    if (BASE || &t->x != &xc) gather4(Bs, G0, G1, t->x, g);
+    Lane4 et{};
+    kernels::load_lanes4(W.eta.data() + Bs[0].soc, et);
+    Cones4 w2{}, v{};
+    kernels::apply_wbar4(w, et, 1.0, i1, z, w2);
+    kernels::apply_wbar4(w, et, 1.0, i1, w2, w2);
+    kernels::load_cones4(t->rz.data() + o, r);
+    for (int i = 0; i < 3; ++i) v.v[i] = r.v[i] - (-w2.v[i] + g.v[i]);
+    kernels::store_cones4(v, t->ez.data() + o);
+    double e = 0.0;
+    for (int c = 0; c < 4; ++c)
+      for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(v.v[i][c]));
+    Lane4 d0{}, d1{};
+    kernels::dot3_4(G0, z, d0);
+    kernels::dot3_4(G1, z, d1);
+    accumulate4(Bs, d0, d1, A);
+    return e;
+  }
+#pragma GCC diagnostic pop
+
   // [dx; dy] of the reduced system for right-hand side (rx, ry, rz): rhs rx + sum_k M_k' W_k^{-1} rz_k.
   SCANTWIN_SOCP_HOT
   bool reduced_solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
@@ -265,6 +418,13 @@ class CholmodNormalBackend final : public KktBackend {
     Accumulator A{acc_};
     const size_t nb = blocks_.size();
     for (size_t k = 0; k < nb;) {
+      if (group4_[k]) {
+        kernels::Lane4 d0{}, d1{};
+        rhs_group4(W, blocks_.data() + k, rz, d0, d1);
+        accumulate4(blocks_.data() + k, d0, d1, A);
+        k += 4;
+        continue;
+      }
       if (k + 4 <= nb && fast_run_[k] >= 4) {  // 4 independent blocks per step (see back_fast)
         const Block* Bs = blocks_.data() + k;
         double v[4][3];
@@ -401,6 +561,11 @@ class CholmodNormalBackend final : public KktBackend {
     Accumulator A{acc_};
     const size_t nb = blocks_.size();
     for (size_t k = 0; k < nb;) {
+      if (group4_[k]) {
+        e = std::max(e, back_group4<BASE, RES>(W, blocks_.data() + k, xc, rc, base, dz, t, A));
+        k += 4;
+        continue;
+      }
       if (k + NB <= nb && fast_run_[k] >= NB) {
         e = std::max(e, back_fast<NB, BASE, RES>(W, blocks_.data() + k, xc, rc, base, dz, t, A));
         k += NB;
@@ -470,6 +635,21 @@ class CholmodNormalBackend final : public KktBackend {
     for (int j = 0; j < K.num_soc(); ++j) add_block(j, K.soc_offsets[j], K.soc_dims[j]);
     fast_run_.assign(blocks_.size() + 1, 0);
     for (size_t k = blocks_.size(); k-- > 0;) fast_run_[k] = blocks_[k].fast ? fast_run_[k + 1] + 1 : 0;
+    // Vector groups: 4 fast blocks whose rows, cones and G values are consecutive (always the case for
+    // consecutive 3-dim cones; checked, not assumed), so that their data load as 4 vector lanes.
+    group4_.assign(blocks_.size() + 1, 0);
+    for (size_t k = 0; k + 4 <= blocks_.size();) {
+      const Block* Bs = blocks_.data() + k;
+      bool ok = fast_run_[k] >= 4;
+      for (int c = 1; ok && c < 4; ++c)
+        ok = Bs[c].row == Bs[0].row + 3 * c && Bs[c].soc == Bs[0].soc + c && Bs[c].gval_begin == Bs[0].gval_begin + 6 * c;
+      if (ok) {
+        group4_[k] = 1;
+        k += 4;
+      } else {
+        ++k;
+      }
+    }
     mvals_.assign(gvals_.size(), 0.0);
     for (const Block& B : blocks_) qmax_ = std::max(qmax_, B.q);
     buf_.resize(2 * static_cast<size_t>(qmax_));
@@ -539,6 +719,7 @@ class CholmodNormalBackend final : public KktBackend {
   std::vector<double> a_val_, vals_;
   std::vector<double, HugePageAllocator<double>> mvals_;  // M_k = W_k^{-1} G_k, layout of gvals_
   std::vector<int> fast_run_;  // number of consecutive fast blocks from block k on
+  std::vector<char> group4_;   // 1 if blocks k .. k + 3 form a vector group (see build_blocks)
   int qmax_ = 1;
   std::vector<double> buf_;    // two block-sized scratch vectors
   Eigen::VectorXd acc_, cx_, cy_;
