@@ -47,24 +47,52 @@ inline void apply_wbar(const double* w, int q, double factor, double sign, doubl
 // GCC/Clang vector extension; passed by reference so that the 32-byte type never crosses a function
 // boundary in registers (that ABI differs with and without AVX).
 typedef double Lane4 __attribute__((vector_size(32)));
+// The same vector at any 8-byte aligned address (unaligned vector load / store, no memcpy: GCC expands a
+// memcpy through the stack in 16-byte pieces, and reading those back as one 32-byte vector stalls).
+typedef double Lane4u __attribute__((vector_size(32), aligned(8), may_alias));
 struct Cones4 {
   Lane4 v[3];  // v[i][c] = component i of cone c
 };
-// Writes the 4 cones' 3-vectors to p, p + 3, p + 6, p + 9 (rows of 4 consecutive 3-dim cones).
-inline void store_cones4(const Cones4& u, double* p) {
-  for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < 3; ++i) p[3 * c + i] = u.v[i][c];
+// Two-vector shuffle of Lane4s, result lane k = element i_k of the concatenation (a, b).
+#if defined(__clang__)
+#define SCANTWIN_SHUFFLE4(a, b, i0, i1, i2, i3) __builtin_shufflevector(a, b, i0, i1, i2, i3)
+#else
+typedef long long Mask4 __attribute__((vector_size(32)));
+#define SCANTWIN_SHUFFLE4(a, b, i0, i1, i2, i3) __builtin_shuffle(a, b, Mask4{i0, i1, i2, i3})
+#endif
+// Writes the 4 cones' 3-vectors to p, p + 3, p + 6, p + 9 (rows of 4 consecutive 3-dim cones): a 3 x 4
+// transpose by 6 two-vector shuffles (vperm2f128 / vshufpd with AVX2) and 3 unaligned vector stores.
+SCANTWIN_SOCP_HOT inline void store_cones4(const Cones4& u, double* p) {
+  const Lane4 x = SCANTWIN_SHUFFLE4(u.v[0], u.v[1], 0, 4, 2, 6);  // c0.0 c0.1 c2.0 c2.1
+  const Lane4 y = SCANTWIN_SHUFFLE4(u.v[2], u.v[0], 0, 5, 2, 7);  // c0.2 c1.0 c2.2 c3.0
+  const Lane4 z = SCANTWIN_SHUFFLE4(u.v[1], u.v[2], 1, 5, 3, 7);  // c1.1 c1.2 c3.1 c3.2
+  const Lane4 a = SCANTWIN_SHUFFLE4(x, y, 0, 1, 4, 5);
+  const Lane4 b = SCANTWIN_SHUFFLE4(z, x, 0, 1, 6, 7);
+  const Lane4 c = SCANTWIN_SHUFFLE4(y, z, 2, 3, 6, 7);
+  *reinterpret_cast<Lane4u*>(p) = a;
+  *reinterpret_cast<Lane4u*>(p + 4) = b;
+  *reinterpret_cast<Lane4u*>(p + 8) = c;
 }
-inline void store_lanes4(const Lane4& u, double* p) {
+SCANTWIN_SOCP_HOT inline void store_lanes4(const Lane4& u, double* p) {
   for (int c = 0; c < 4; ++c) p[c] = u[c];
 }
 // The inverses: 4 consecutive 3-dim cones' rows at p (component-major lanes), 4 consecutive scalars.
-inline void load_cones4(const double* p, Cones4& u) {
-  u = Cones4{{Lane4{p[0], p[3], p[6], p[9]}, Lane4{p[1], p[4], p[7], p[10]}, Lane4{p[2], p[5], p[8], p[11]}}};
+SCANTWIN_SOCP_HOT inline void load_cones4(const double* p, Cones4& u) {
+  // c0.0 c0.1 c0.2 c1.0 | c1.1 c1.2 c2.0 c2.1 | c2.2 c3.0 c3.1 c3.2
+  const Lane4 a = *reinterpret_cast<const Lane4u*>(p), b = *reinterpret_cast<const Lane4u*>(p + 4),
+              c = *reinterpret_cast<const Lane4u*>(p + 8);
+  const Lane4 x = SCANTWIN_SHUFFLE4(a, b, 0, 1, 6, 7);  // c0.0 c0.1 c2.0 c2.1
+  const Lane4 y = SCANTWIN_SHUFFLE4(a, c, 2, 3, 4, 5);  // c0.2 c1.0 c2.2 c3.0
+  const Lane4 z = SCANTWIN_SHUFFLE4(b, c, 0, 1, 6, 7);  // c1.1 c1.2 c3.1 c3.2
+  u.v[0] = SCANTWIN_SHUFFLE4(x, y, 0, 5, 2, 7);
+  u.v[1] = SCANTWIN_SHUFFLE4(x, z, 1, 4, 3, 6);
+  u.v[2] = SCANTWIN_SHUFFLE4(y, z, 0, 5, 2, 7);
 }
-inline void load_lanes4(const double* p, Lane4& u) { u = Lane4{p[0], p[1], p[2], p[3]}; }
+SCANTWIN_SOCP_HOT inline void load4(const double* p, Lane4& u) { u = *reinterpret_cast<const Lane4u*>(p); }
+SCANTWIN_SOCP_HOT inline void store4(const Lane4& u, double* p) { *reinterpret_cast<Lane4u*>(p) = u; }
+SCANTWIN_SOCP_HOT inline void load_lanes4(const double* p, Lane4& u) { load4(p, u); }
 // u'v per lane, summed as ((u0 v0 + u1 v1) + u2 v2) like the scalar loops that start from 0.
-inline void dot3_4(const Cones4& u, const Cones4& v, Lane4& out) {
+SCANTWIN_SOCP_HOT inline void dot3_4(const Cones4& u, const Cones4& v, Lane4& out) {
   const Lane4 zero = {0.0, 0.0, 0.0, 0.0};
   out = ((zero + u.v[0] * v.v[0]) + u.v[1] * v.v[1]) + u.v[2] * v.v[2];
 }
@@ -76,7 +104,7 @@ SCANTWIN_SOCP_HOT inline void sqrt4(const Lane4& x, Lane4& out) {
 #endif
 }
 // apply_wbar for q = 3 on 4 cones (same operations per lane); out may alias u.
-inline void apply_wbar4(const Cones4& w, const Lane4& factor, double sign, const Lane4& inv_1pa, const Cones4& u,
+SCANTWIN_SOCP_HOT inline void apply_wbar4(const Cones4& w, const Lane4& factor, double sign, const Lane4& inv_1pa, const Cones4& u,
                         Cones4& out) {
   const Lane4 u0 = u.v[0], qu1 = w.v[1] * u.v[1] + w.v[2] * u.v[2];
   const Lane4 coef = sign * u0 + qu1 * inv_1pa;

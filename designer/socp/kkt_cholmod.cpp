@@ -272,28 +272,27 @@ class CholmodNormalBackend final : public KktBackend {
   // (kernels::Cones4). Each lane does exactly the operations of the scalar per-block code above, in the
   // same order (no fused multiply-adds, target.h), and the sums into H, acc_ are taken lane by lane in
   // block order, so the results are bit-identical to the scalar path.
-  // Block c's column a, component i is at G[6 c + 3 a + i] (gvals_ / mvals_ layout).
+  // A group's values of G (gvals_) and of M = W^{-1} G (mvals_) are stored in lane order (build_blocks):
+  // column a, component i of block c at G[4 (3 a + i) + c].
   // GCC 12 reports every Cones4 here as "may be used uninitialized" once the loaders are inlined into
   // the AVX2 functions, although each is value-initialized and then fully assigned: silenced for these
   // kernels only.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-  static void load_cols4(const double* G, kernels::Cones4& c0, kernels::Cones4& c1) {
-    using kernels::Lane4;
-    c0 = kernels::Cones4{{Lane4{G[0], G[6], G[12], G[18]}, Lane4{G[1], G[7], G[13], G[19]},
-                          Lane4{G[2], G[8], G[14], G[20]}}};
-    c1 = kernels::Cones4{{Lane4{G[3], G[9], G[15], G[21]}, Lane4{G[4], G[10], G[16], G[22]},
-                          Lane4{G[5], G[11], G[17], G[23]}}};
+  SCANTWIN_SOCP_HOT static void load_cols4(const double* G, kernels::Cones4& c0, kernels::Cones4& c1) {
+    for (int i = 0; i < 3; ++i) {
+      kernels::load4(G + 4 * i, c0.v[i]);
+      kernels::load4(G + 12 + 4 * i, c1.v[i]);
+    }
   }
-  static void store_cols4(const kernels::Cones4& c0, const kernels::Cones4& c1, double* G) {
-    for (int c = 0; c < 4; ++c)
-      for (int i = 0; i < 3; ++i) {
-        G[6 * c + i] = c0.v[i][c];
-        G[6 * c + 3 + i] = c1.v[i][c];
-      }
+  SCANTWIN_SOCP_HOT static void store_cols4(const kernels::Cones4& c0, const kernels::Cones4& c1, double* G) {
+    for (int i = 0; i < 3; ++i) {
+      kernels::store4(c0.v[i], G + 4 * i);
+      kernels::store4(c1.v[i], G + 12 + 4 * i);
+    }
   }
   // The group's scaling: wbar, 1/eta (inverse) or eta, 1/(1 + a).
-  void group_scaling(const NtScaling& W, const Block* Bs, bool inverse, kernels::Cones4& w, kernels::Lane4& f,
+  SCANTWIN_SOCP_HOT void group_scaling(const NtScaling& W, const Block* Bs, bool inverse, kernels::Cones4& w, kernels::Lane4& f,
                      kernels::Lane4& i1) const {
     const int j = Bs[0].soc;
     kernels::load_cones4(W.wbar.data() + (Bs[0].row - P_.cones.num_nonneg), w);
@@ -301,7 +300,7 @@ class CholmodNormalBackend final : public KktBackend {
     kernels::load_lanes4(W.inv_1pa.data() + j, i1);
   }
   // G_k x for the 4 blocks (gather<3, 2>: (0 + G0 x0) + G1 x1).
-  void gather4(const Block* Bs, const kernels::Cones4& G0, const kernels::Cones4& G1, const Eigen::VectorXd& x,
+  SCANTWIN_SOCP_HOT void gather4(const Block* Bs, const kernels::Cones4& G0, const kernels::Cones4& G1, const Eigen::VectorXd& x,
                kernels::Cones4& g) const {
     kernels::Lane4 x0{}, x1{};
     for (int c = 0; c < 4; ++c) {
@@ -313,7 +312,7 @@ class CholmodNormalBackend final : public KktBackend {
     for (int i = 0; i < 3; ++i) g.v[i] = (zero + G0.v[i] * x0) + G1.v[i] * x1;
   }
   // Adds the 4 blocks' d0, d1 (X_k' v) to the accumulator in block order (scatter_t<3, 2>).
-  void accumulate4(const Block* Bs, const kernels::Lane4& d0, const kernels::Lane4& d1, Accumulator& A) const {
+  SCANTWIN_SOCP_HOT void accumulate4(const Block* Bs, const kernels::Lane4& d0, const kernels::Lane4& d1, Accumulator& A) const {
     for (int c = 0; c < 4; ++c) {
       const int* cols = cols_.data() + Bs[c].col_begin;
       if (cols[0] != A.c0 || cols[1] != A.c1) {
@@ -645,6 +644,14 @@ class CholmodNormalBackend final : public KktBackend {
         ok = Bs[c].row == Bs[0].row + 3 * c && Bs[c].soc == Bs[0].soc + c && Bs[c].gval_begin == Bs[0].gval_begin + 6 * c;
       if (ok) {
         group4_[k] = 1;
+        // The group's G values in lane order: G[4 (3 a + i) + c] = column a, component i of block c
+        // (was G[6 c + 3 a + i]), so that they load as 6 whole vectors; mvals_ follows (factor_group4).
+        double* G = gvals_.data() + Bs[0].gval_begin;
+        double lanes[24];
+        for (int c = 0; c < 4; ++c)
+          for (int a = 0; a < 2; ++a)
+            for (int i = 0; i < 3; ++i) lanes[4 * (3 * a + i) + c] = G[6 * c + 3 * a + i];
+        std::copy(lanes, lanes + 24, G);
         k += 4;
       } else {
         ++k;
