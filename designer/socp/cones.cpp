@@ -152,6 +152,18 @@ void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, 
   for (int i = 0; i < l; ++i) out[i] = W.orth_w[i] * u[i];
   for (int j = 0; j < K.num_soc(); ++j) {
     const int o = K.soc_offsets[j];
+    if (four_3dim(K, j)) {  // 4 cones in vector lanes, same operations
+      kernels::Cones4 w{}, v{};
+      kernels::Lane4 eta{}, i1{};
+      kernels::load_cones4(W.wbar.data() + (o - l), w);
+      kernels::load_lanes4(W.eta.data() + j, eta);
+      kernels::load_lanes4(W.inv_1pa.data() + j, i1);
+      kernels::load_cones4(u.data() + o, v);
+      kernels::apply_wbar4(w, eta, +1.0, i1, v, v);
+      kernels::store_cones4(v, out.data() + o);
+      j += 3;
+      continue;
+    }
     apply_wbar(W.wbar.data() + (o - l), K.soc_dims[j], W.eta[j], +1.0, W.inv_1pa[j], u.data() + o, out.data() + o);
   }
 }
@@ -449,28 +461,81 @@ inline double direction_block(const double* w, int qr, double eta, double inv_1p
   return bounded_step(L, dzs, q, bounded_step(L, dss, q, T));
 }
 // direction_block<3> for the 4 consecutive 3-dim cones j .. j + 3 (rows o .. o + 11, pointers at row o),
-// step by step over the 4 cones: each cone's work is a chain of dependent operations, and interleaving
-// independent cones lets the processor overlap them. Same arithmetic per cone.
-inline double direction_block4(const NtScaling& W, int j, const double* w, const double* L, const double* z2,
-                               const double* z1, double dtau, const double* u, double* dz, double* dzs, double* dss,
-                               double* ds, double T) {
-  double zl[4][3], zs[4][3], ss[4][3];
+// one vector lane per cone (kernels::Cones4), same operations per lane as the scalar code. The step
+// bound: when all 8 segments (lambda + T dss, lambda + T dzs of the 4 cones) end strictly inside their
+// cones at the group's incoming T, every bounded_step returns T (the common case); otherwise the group
+// is bounded cone by cone in the scalar order. Bit-identical to direction_block<3> cone by cone.
+SCANTWIN_SOCP_HOT inline bool inside4(const kernels::Cones4& L, const kernels::Cones4& d, double T) {
+  using kernels::Lane4;
+  const Lane4 zero = {0.0, 0.0, 0.0, 0.0};
+  const Lane4 v0 = L.v[0] + T * d.v[0], v1 = L.v[1] + T * d.v[1], v2 = L.v[2] + T * d.v[2];
+  const Lane4 n2 = (zero + v1 * v1) + v2 * v2;
   for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < 3; ++i) zl[c][i] = z2[3 * c + i] + dtau * z1[3 * c + i];
-  for (int c = 0; c < 4; ++c) apply_wbar(w + 3 * c, 3, W.eta[j + c], +1.0, W.inv_1pa[j + c], zl[c], zs[c]);
-  for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < 3; ++i) ss[c][i] = u[3 * c + i] - zs[c][i];
-  if (ds)
-    for (int c = 0; c < 4; ++c) apply_wbar(w + 3 * c, 3, W.eta[j + c], +1.0, W.inv_1pa[j + c], ss[c], ds + 3 * c);
-  for (int c = 0; c < 4; ++c) {
-    for (int i = 0; i < 3; ++i) {
-      dz[3 * c + i] = zl[c][i];
-      dzs[3 * c + i] = zs[c][i];
-      dss[3 * c + i] = ss[c][i];
-    }
-    T = bounded_step(L + 3 * c, zs[c], 3, bounded_step(L + 3 * c, ss[c], 3, T));
+    if (!(v0[c] > 0.0) || !(v0[c] * v0[c] > n2[c])) return false;
+  return true;
+}
+SCANTWIN_SOCP_HOT inline double direction_block4(const NtScaling& W, int j, const double* w, const double* L,
+                                                 const double* z2, const double* z1, double dtau, const double* u,
+                                                 double* dz, double* dzs, double* dss, double* ds, double T) {
+  using kernels::Cones4;
+  using kernels::Lane4;
+  Cones4 wb{}, a{}, b{}, zl{}, zs{}, ss{}, lam{};
+  Lane4 eta{}, i1{};
+  kernels::load_cones4(w, wb);
+  kernels::load_lanes4(W.eta.data() + j, eta);
+  kernels::load_lanes4(W.inv_1pa.data() + j, i1);
+  kernels::load_cones4(z2, a);
+  kernels::load_cones4(z1, b);
+  for (int i = 0; i < 3; ++i) zl.v[i] = a.v[i] + dtau * b.v[i];
+  kernels::apply_wbar4(wb, eta, +1.0, i1, zl, zs);
+  kernels::load_cones4(u, a);
+  for (int i = 0; i < 3; ++i) ss.v[i] = a.v[i] - zs.v[i];
+  if (ds) {
+    kernels::apply_wbar4(wb, eta, +1.0, i1, ss, b);
+    kernels::store_cones4(b, ds);
   }
+  kernels::store_cones4(zl, dz);
+  kernels::store_cones4(zs, dzs);
+  kernels::store_cones4(ss, dss);
+  kernels::load_cones4(L, lam);
+  if (inside4(lam, ss, T) && inside4(lam, zs, T)) return T;
+  for (int c = 0; c < 4; ++c) T = bounded_step(L + 3 * c, dzs + 3 * c, 3, bounded_step(L + 3 * c, dss + 3 * c, 3, T));
   return T;
+}
+
+// corrector_block<3> for the 4 consecutive 3-dim cones j .. j + 3 (pointers at their first row), one
+// lane per cone, the same operations per lane (bit-identical).
+SCANTWIN_SOCP_HOT inline void corrector_block4(const NtScaling& W, int j, const double* w, const double* Lp,
+                                               const double* Ap, const double* Bp, double sm, const double* rzp,
+                                               double factor, double* Up, double* qzp) {
+  using kernels::Cones4;
+  using kernels::Lane4;
+  const Lane4 zero = {0.0, 0.0, 0.0, 0.0};
+  Cones4 L{}, A{}, B{}, rc{}, U{}, bp{}, wb{}, rz{};
+  Lane4 eta{}, i1{};
+  kernels::load_cones4(Lp, L);
+  kernels::load_cones4(Ap, A);
+  kernels::load_cones4(Bp, B);
+  const Lane4 ll = ((zero + L.v[0] * L.v[0]) + L.v[1] * L.v[1]) + L.v[2] * L.v[2];
+  const Lane4 ab = ((zero + A.v[0] * B.v[0]) + A.v[1] * B.v[1]) + A.v[2] * B.v[2];
+  rc.v[0] = -ll - ab + sm;
+  for (int i = 1; i < 3; ++i) rc.v[i] = -(L.v[0] * L.v[i] + L.v[0] * L.v[i]) - (A.v[0] * B.v[i] + B.v[0] * A.v[i]);
+  // jordan_solve_block<3>
+  Lane4 nrm{};
+  kernels::sqrt4((zero + L.v[1] * L.v[1]) + L.v[2] * L.v[2], nrm);
+  const Lane4 rho = (L.v[0] - nrm) * (L.v[0] + nrm);
+  const Lane4 l1r1 = (zero + L.v[1] * rc.v[1]) + L.v[2] * rc.v[2];
+  const Lane4 x0 = (L.v[0] * rc.v[0] - l1r1) / rho;
+  U.v[0] = x0;
+  for (int i = 1; i < 3; ++i) U.v[i] = (rc.v[i] - x0 * L.v[i]) / L.v[0];
+  kernels::load_cones4(w, wb);
+  kernels::load_lanes4(W.eta.data() + j, eta);
+  kernels::load_lanes4(W.inv_1pa.data() + j, i1);
+  kernels::apply_wbar4(wb, eta, +1.0, i1, U, bp);
+  kernels::store_cones4(U, Up);
+  kernels::load_cones4(rzp, rz);
+  for (int i = 0; i < 3; ++i) rz.v[i] = -factor * rz.v[i] - bp.v[i];
+  kernels::store_cones4(rz, qzp);
 }
 
 }  // namespace
@@ -498,12 +563,9 @@ void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, co
   for (int j = 0; j < K.num_soc(); ++j) {
     const int q = K.soc_dims[j], o = K.soc_offsets[j];
     const double* w = W.wbar.data() + (o - l);
-    if (four_3dim(K, j)) {  // 4 independent cones per step: their division chains overlap
-      for (int c = 0; c < 4; ++c) {
-        const int oc = o + 3 * c;
-        corrector_block<3>(w + 3 * c, 3, W.eta[j + c], W.inv_1pa[j + c], lam.data() + oc, a.data() + oc,
-                           b.data() + oc, sm, rz.data() + oc, factor, u.data() + oc, qz.data() + oc, nullptr);
-      }
+    if (four_3dim(K, j)) {  // 4 cones in vector lanes
+      corrector_block4(W, j, w, lam.data() + o, a.data() + o, b.data() + o, sm, rz.data() + o, factor, u.data() + o,
+                       qz.data() + o);
       j += 3;
     } else if (q == 3) {
       corrector_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, a.data() + o, b.data() + o, sm, rz.data() + o,
