@@ -51,9 +51,10 @@ int main(int argc, char** argv) {
   const std::vector<Case> cases = {{100, 1, 20}, {1000, 1, 10}, {10000, 1, 5}, {100000, 1, 3}, {1000, 25, 5}};
   if (export_dir.empty()) {
     std::printf("# solver=scantwin tol=%g; time_s = min over reps of Result::solve_time_s (wall, s), cpu_s = min\n"
-                "# process CPU time (std::clock) of one solve() call\n", tol);
-    std::printf("%-8s %7s %5s %9s %10s %5s %18s %10s %10s %10s %10s %7s %7s\n", "case", "N", "vars", "cones",
-                "status", "iter", "objective", "time_s", "pres", "gap", "cpu_s", "solves", "refine");
+                "# process CPU time (std::clock) of one solve() call; faults = minor page faults of the first solve\n",
+                tol);
+    std::printf("%-8s %7s %5s %9s %10s %5s %18s %10s %10s %10s %10s %7s %7s %7s\n", "case", "N", "vars", "cones",
+                "status", "iter", "objective", "time_s", "pres", "gap", "cpu_s", "solves", "refine", "faults");
   }
   for (const Case& c : cases) {
     const std::string name = "ccp_N" + std::to_string(c.N) + "_F" + std::to_string(c.filters);

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <sys/resource.h>
+
 #include "designer/socp/problem.h"
 #include "designer/socp/solver.h"
 
@@ -45,15 +47,24 @@ struct TimedSolve {
   socp::Result best;           // the repetition with the smallest Result::solve_time_s
   double wall_s = 1e300;       // min over repetitions of Result::solve_time_s
   double cpu_s = 1e300;        // min over repetitions of the process CPU time (std::clock) of solve()
+  long first_faults = 0;       // minor page faults of the first solve() (fresh memory; getrusage)
 };
+
+inline long minor_faults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
 
 // Solves P `reps` times (each a full solve from scratch) and keeps the minima.
 inline TimedSolve timed_solve(const socp::Problem& P, const socp::Settings& settings, int reps) {
   TimedSolve t;
   for (int r = 0; r < reps; ++r) {
+    const long f0 = minor_faults();
     const std::clock_t c0 = std::clock();
     socp::Result res = socp::solve(P, settings);
     t.cpu_s = std::min(t.cpu_s, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+    if (r == 0) t.first_faults = minor_faults() - f0;
     if (res.solve_time_s < t.wall_s) {
       t.wall_s = res.solve_time_s;
       t.best = std::move(res);
@@ -62,12 +73,12 @@ inline TimedSolve timed_solve(const socp::Problem& P, const socp::Settings& sett
   return t;
 }
 
-// One result row: case N vars cones status iter objective time_s pres gap cpu_s solves refine.
+// One result row: case N vars cones status iter objective time_s pres gap cpu_s solves refine faults.
 inline void print_row(const std::string& name, int points, const socp::Problem& P, const TimedSolve& t) {
-  std::printf("%-8s %7d %5d %9zu %10s %5d %18.12f %10.5f %10.2e %10.2e %10.5f %7d %7d\n", name.c_str(), points,
+  std::printf("%-8s %7d %5d %9zu %10s %5d %18.12f %10.5f %10.2e %10.2e %10.5f %7d %7d %7ld\n", name.c_str(), points,
               P.num_variables(), P.soc_dims.size(), socp::to_string(t.best.status), t.best.iterations,
               t.best.primal_objective, t.wall_s, t.best.primal_residual, t.best.gap, t.cpu_s, t.best.linear_solves,
-              t.best.refinement_steps);
+              t.best.refinement_steps, t.first_faults);
   std::fflush(stdout);
 }
 

@@ -76,10 +76,9 @@ SCANTWIN_SOCP_HOT inline bool nt_block4(const double* sp, const double* zp, NtSc
   using kernels::Cones4;
   using kernels::Lane4;
   // Component i of the 4 cones (rows p + i, p + 3 + i, ...).
-  const Cones4 s{{Lane4{sp[0], sp[3], sp[6], sp[9]}, Lane4{sp[1], sp[4], sp[7], sp[10]},
-                  Lane4{sp[2], sp[5], sp[8], sp[11]}}};
-  const Cones4 z{{Lane4{zp[0], zp[3], zp[6], zp[9]}, Lane4{zp[1], zp[4], zp[7], zp[10]},
-                  Lane4{zp[2], zp[5], zp[8], zp[11]}}};
+  Cones4 s{}, z{};
+  kernels::load_cones4(sp, s);
+  kernels::load_cones4(zp, z);
   // soc_residual: (u0 - ||u1||)(u0 + ||u1||).
   Lane4 sn1, zn1;
   kernels::sqrt4(s.v[1] * s.v[1] + s.v[2] * s.v[2], sn1);

@@ -6,6 +6,7 @@
 namespace scantwin::socp {
 
 namespace {
+using RowIter = Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator;
 double clamp_scale(double maxabs) {
   if (!(maxabs > 0.0)) return 1.0;
   return std::clamp(1.0 / std::sqrt(maxabs), 1e-4, 1e4);
@@ -17,9 +18,9 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
   S.cones = ConeLayout(P.num_nonneg, P.soc_dims);
   const int n = P.num_variables(), p = P.num_equalities(), m = P.num_cone_rows();
   S.A = P.A;
-  S.G = P.G;
+  S.Gr = P.G;  // row-major copy of the caller's column-major G
   S.A.makeCompressed();
-  S.G.makeCompressed();
+  S.Gr.makeCompressed();
   S.D = Eigen::VectorXd::Ones(n);
   S.EA = Eigen::VectorXd::Ones(p);
   S.EG = Eigen::VectorXd::Ones(m);
@@ -29,18 +30,21 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
     // Column and row maxima of the current scaled [A; G].
     cmax.setZero();
     ramax.setZero();
-    rgmax.setZero();
     for (int j = 0; j < n; ++j) {
       for (Eigen::SparseMatrix<double>::InnerIterator e(S.A, j); e; ++e) {
         const double v = std::abs(e.value());
         cmax[j] = std::max(cmax[j], v);
         ramax[e.row()] = std::max(ramax[e.row()], v);
       }
-      for (Eigen::SparseMatrix<double>::InnerIterator e(S.G, j); e; ++e) {
+    }
+    for (int i = 0; i < m; ++i) {
+      double rmax = 0.0;
+      for (RowIter e(S.Gr, i); e; ++e) {
         const double v = std::abs(e.value());
-        cmax[j] = std::max(cmax[j], v);
-        rgmax[e.row()] = std::max(rgmax[e.row()], v);
+        cmax[e.col()] = std::max(cmax[e.col()], v);
+        rmax = std::max(rmax, v);
       }
+      rgmax[i] = rmax;
     }
     for (int j = 0; j < n; ++j) dcol[j] = clamp_scale(cmax[j]);
     for (int i = 0; i < p; ++i) ea[i] = clamp_scale(ramax[i]);
@@ -50,10 +54,10 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
       const double mx = rgmax.segment(o, q).maxCoeff();
       eg.segment(o, q).setConstant(clamp_scale(mx));
     }
-    for (int j = 0; j < n; ++j) {
+    for (int j = 0; j < n; ++j)
       for (Eigen::SparseMatrix<double>::InnerIterator e(S.A, j); e; ++e) e.valueRef() *= ea[e.row()] * dcol[j];
-      for (Eigen::SparseMatrix<double>::InnerIterator e(S.G, j); e; ++e) e.valueRef() *= eg[e.row()] * dcol[j];
-    }
+    for (int i = 0; i < m; ++i)
+      for (RowIter e(S.Gr, i); e; ++e) e.valueRef() *= eg[i] * dcol[e.col()];
     S.D.array() *= dcol.array();
     S.EA.array() *= ea.array();
     S.EG.array() *= eg.array();
@@ -62,8 +66,6 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
   S.b = S.EA.cwiseProduct(P.b);
   S.h = S.EG.cwiseProduct(P.h);
   S.c = S.D.cwiseProduct(P.c);
-  S.Gr = S.G;
-  S.Gr.makeCompressed();
   return S;
 }
 

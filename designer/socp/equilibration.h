@@ -13,8 +13,11 @@
 namespace scantwin::socp {
 
 struct ScaledProblem {
-  Eigen::SparseMatrix<double> A, G;  // scaled, column-major
-  // Row-major copy of the scaled G: G x is a per-row gather (no zero fill + scatter over m rows).
+  Eigen::SparseMatrix<double> A;  // scaled, column-major
+  // The scaled G, row-major only (one copy of the largest data: a cold solve's first touch of each
+  // page is expensive): G x is a per-row gather, G' z a per-row scatter into the n sums, and one pass
+  // over the rows does both (hsde_residuals). Each sum is taken in the same order as Eigen's
+  // column-major products (rows ascending, columns ascending), so the results are the same.
   Eigen::SparseMatrix<double, Eigen::RowMajor> Gr;
   Eigen::VectorXd b, h, c;
   Eigen::VectorXd D, EA, EG;         // scale vectors (all ones if not equilibrated)

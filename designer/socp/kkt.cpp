@@ -26,7 +26,7 @@ constexpr double kMinRefinementGain = 6.0;
 
 void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
                   const Eigen::VectorXd& dz, Eigen::VectorXd& ox, Eigen::VectorXd& oy, Eigen::VectorXd& oz) {
-  ox.noalias() = P.G.transpose() * dz;
+  ox.noalias() = P.Gr.transpose() * dz;
   if (P.A.rows() > 0) ox.noalias() += P.A.transpose() * dy;
   oy.noalias() = P.A * dx;
   apply_w2(P.cones, W, dz, oz);
@@ -38,7 +38,7 @@ double kkt_residual(const ScaledProblem& P, const NtScaling& W, const Eigen::Vec
                     const Eigen::VectorXd& rz, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
                     const Eigen::VectorXd& dz, Eigen::VectorXd& ex, Eigen::VectorXd& ey, Eigen::VectorXd& ez) {
   // [rx; ry; rz] - K [dx; dy; dz] (kkt_multiply), the z block fused with W^2 and its norm in one pass.
-  ex.noalias() = P.G.transpose() * dz;
+  ex.noalias() = P.Gr.transpose() * dz;
   if (P.A.rows() > 0) ex.noalias() += P.A.transpose() * dy;
   ey.noalias() = P.A * dx;
   multiply_g(P, dx, ez);

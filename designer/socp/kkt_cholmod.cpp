@@ -718,15 +718,19 @@ class CholmodNormalBackend final : public KktBackend {
 
   double reg_;
   int n_ = 0, p_ = 0;
-  std::vector<Block> blocks_;
-  std::vector<int> cols_;
+  // Per-block arrays of O(m) size on huge pages too (huge_alloc.h: a cold solve's first touch).
+  template <class T>
+  using HugeVector = std::vector<T, HugePageAllocator<T>>;
+  HugeVector<Block> blocks_;
+  HugeVector<int> cols_;
   std::vector<double, HugePageAllocator<double>> gvals_;
   size_t pos_count_ = 0;
-  std::vector<int> pos_, diag_pos_, a_pos_;
+  HugeVector<int> pos_;
+  std::vector<int> diag_pos_, a_pos_;
   std::vector<double> a_val_, vals_;
   std::vector<double, HugePageAllocator<double>> mvals_;  // M_k = W_k^{-1} G_k, layout of gvals_
-  std::vector<int> fast_run_;  // number of consecutive fast blocks from block k on
-  std::vector<char> group4_;   // 1 if blocks k .. k + 3 form a vector group (see build_blocks)
+  HugeVector<int> fast_run_;  // number of consecutive fast blocks from block k on
+  HugeVector<char> group4_;   // 1 if blocks k .. k + 3 form a vector group (see build_blocks)
   int qmax_ = 1;
   std::vector<double> buf_;    // two block-sized scratch vectors
   Eigen::VectorXd acc_, cx_, cy_;

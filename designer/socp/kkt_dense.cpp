@@ -29,7 +29,7 @@ class DenseKktBackend final : public KktBackend {
     const int N = n_ + p_ + m_;
     Eigen::MatrixXd K = Eigen::MatrixXd::Zero(N, N);
     K.topLeftCorner(n_, n_).diagonal().setConstant(reg_);
-    const Eigen::MatrixXd A = Eigen::MatrixXd(P_.A), G = Eigen::MatrixXd(P_.G);
+    const Eigen::MatrixXd A = Eigen::MatrixXd(P_.A), G = Eigen::MatrixXd(P_.Gr);
     K.block(0, n_, n_, p_) = A.transpose();
     K.block(n_, 0, p_, n_) = A;
     K.block(n_, n_, p_, p_).diagonal().setConstant(-reg_);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "designer/socp/target.h"
+
 namespace scantwin::socp {
 
 namespace {
@@ -21,18 +23,30 @@ double unscaled_norm(const Eigen::VectorXd& v, double t, const Eigen::VectorXd& 
 }
 }  // namespace
 
+SCANTWIN_SOCP_HOT
 void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y, const VecIn& z,
                     const VecIn& s, double tau, double kappa, HsdeResiduals& r) {
-  r.rx = P.G.transpose() * z + tau * P.c;
-  if (P.A.rows() > 0) r.rx += P.A.transpose() * y;
-  r.ry = P.A * x - tau * P.b;
-  // rz = G x + s - tau h and the cone-row sums in one pass over the rows (G x first, column by column:
-  // a few long branch-free streams instead of one short, unpredictable inner loop per row).
-  const Eigen::Index m = s.size();
-  r.rz.noalias() = P.G * x;
+  // One pass over the rows of G: rz = G x + s - tau h (each row's sum over its columns ascending), G'z
+  // (each column's sum over the rows ascending) and the cone-row sums. Same order of operations as
+  // G x and G'z by Eigen's column-major sparse products, so the same results.
+  const Eigen::Index m = s.size(), n = x.size();
+  const auto& Gr = P.Gr;
+  const auto* op = Gr.outerIndexPtr();
+  const auto* ip = Gr.innerIndexPtr();
+  const double* vp = Gr.valuePtr();
+  const double* xp = x.data();
+  r.rx.setZero(n);
+  double* gz = r.rx.data();
+  r.rz.resize(m);
   double sz = 0, hz = 0, s2 = 0, z2 = 0, rz2 = 0, gs2 = 0;
   for (Eigen::Index i = 0; i < m; ++i) {
-    const double rzi = r.rz[i] + (s[i] - tau * P.h[i]);
+    double gx = 0.0;
+    const double zi = z[i];
+    for (auto k = op[i]; k < op[i + 1]; ++k) {
+      gx += vp[k] * xp[ip[k]];
+      gz[ip[k]] += vp[k] * zi;
+    }
+    const double rzi = gx + (s[i] - tau * P.h[i]);
     r.rz[i] = rzi;
     const double ie = P.EG_inv[i], se = s[i] * ie, ze = z[i] * P.EG[i], re = rzi * ie, ge = (rzi + tau * P.h[i]) * ie;
     sz += s[i] * z[i];
@@ -42,6 +56,9 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
     rz2 += re * re;
     gs2 += ge * ge;
   }
+  r.rx += tau * P.c;
+  if (P.A.rows() > 0) r.rx += P.A.transpose() * y;
+  r.ry = P.A * x - tau * P.b;
   r.sz = sz;
   r.hz = hz;
   r.s2 = s2;

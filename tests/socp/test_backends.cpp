@@ -60,7 +60,7 @@ TEST(SocpBackends, NewtonSolvesAgreeWithDenseReferenceAndUnreducedSystem) {
     // Unreduced residual, with the dense W^2 built here from W applied twice.
     Eigen::VectorXd w2;
     apply_w2(P.cones, W, sz, w2);
-    const Eigen::MatrixXd Ad(P.A), Gd(P.G);
+    const Eigen::MatrixXd Ad(P.A), Gd(P.Gr);
     EXPECT_LE((Ad.transpose() * sy + Gd.transpose() * sz - rx).norm(), 1e-9 * (1.0 + rx.norm()));
     EXPECT_LE((Ad * sx - ry).norm(), 1e-9);
     EXPECT_LE((Gd * sx - w2 - rz).norm(), 1e-9 * (1.0 + rz.norm()));
