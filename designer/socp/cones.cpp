@@ -144,9 +144,10 @@ bool compute_nt_scaling(const ConeLayout& K, const VecIn& s, const VecIn& z, NtS
   return W.lambda.allFinite();
 }
 
+namespace {
+// out = W u into m entries at out (apply_w and affine_rhs_z).
 SCANTWIN_SOCP_HOT
-void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
-  out.resize(K.num_rows);
+void apply_w_into(const ConeLayout& K, const NtScaling& W, const double* u, double* out) {
   const int l = K.num_nonneg;
   for (int i = 0; i < l; ++i) out[i] = W.orth_w[i] * u[i];
   for (int j = 0; j < K.num_soc(); ++j) {
@@ -157,14 +158,20 @@ void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, 
       kernels::load_cones4(W.wbar.data() + (o - l), w);
       kernels::load_lanes4(W.eta.data() + j, eta);
       kernels::load_lanes4(W.inv_1pa.data() + j, i1);
-      kernels::load_cones4(u.data() + o, v);
+      kernels::load_cones4(u + o, v);
       kernels::apply_wbar4(w, eta, +1.0, i1, v, v);
-      kernels::store_cones4(v, out.data() + o);
+      kernels::store_cones4(v, out + o);
       j += 3;
       continue;
     }
-    apply_wbar(W.wbar.data() + (o - l), K.soc_dims[j], W.eta[j], +1.0, W.inv_1pa[j], u.data() + o, out.data() + o);
+    apply_wbar(W.wbar.data() + (o - l), K.soc_dims[j], W.eta[j], +1.0, W.inv_1pa[j], u + o, out + o);
   }
+}
+}  // namespace
+
+void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
+  out.resize(K.num_rows);
+  apply_w_into(K, W, u.data(), out.data());
 }
 
 void apply_winv(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out) {
@@ -249,8 +256,7 @@ int max_soc_dim(const ConeLayout& K) {
 }  // namespace
 
 SCANTWIN_SOCP_HOT
-double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& dz, const Eigen::VectorXd& rz,
-                      Eigen::VectorXd& gdx_res) {
+double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const VecIn& dz, const VecIn& rz, VecOut gdx_res) {
   const int l = K.num_nonneg;
   double e = 0.0;
   double* g = gdx_res.data();
@@ -539,18 +545,20 @@ SCANTWIN_SOCP_HOT inline void corrector_block4(const NtScaling& W, int j, const 
 
 }  // namespace
 
-void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rz, VecOut u, Eigen::VectorXd& qz) {
+void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& rz, VecOut u, VecOut qz) {
+  if (u.size() != K.num_rows || qz.size() != K.num_rows)
+    throw std::logic_error("affine_rhs_z: u and qz must have m entries");
   const Eigen::VectorXd& lam = W.lambda;
   u = -lam;
-  apply_w(K, W, lam, qz);
+  apply_w_into(K, W, lam.data(), qz.data());
   qz -= rz;
 }
 
 SCANTWIN_SOCP_HOT
 void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, const VecIn& b, double sm,
-                     const Eigen::VectorXd& rz, double factor, VecOut u, Eigen::VectorXd& qz) {
-  if (u.size() != K.num_rows) throw std::logic_error("corrector_rhs_z: u must have m entries");
-  qz.resize(K.num_rows);
+                     const VecIn& rz, double factor, VecOut u, VecOut qz) {
+  if (u.size() != K.num_rows || qz.size() != K.num_rows)
+    throw std::logic_error("corrector_rhs_z: u and qz must have m entries");
   const int l = K.num_nonneg;
   const Eigen::VectorXd& lam = W.lambda;
   for (int i = 0; i < l; ++i) {
@@ -578,8 +586,8 @@ void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, co
 }
 
 SCANTWIN_SOCP_HOT
-double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& z2, const Eigen::VectorXd& z1,
-                        double dtau, const VecIn& u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap) {
+double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2, const VecIn& z1, double dtau,
+                        const VecIn& u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap) {
   const int m = K.num_rows, l = K.num_nonneg;
   if (dz.size() != m || dzs.size() != m || dss.size() != m)
     throw std::logic_error("finish_direction: dz, dzs, dss must have m entries");

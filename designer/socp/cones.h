@@ -59,24 +59,23 @@ void apply_winv_block(const ConeLayout& K, const NtScaling& W, int soc, int row,
 // arithmetic per element is the same as the composition of the functions above).
 // gdx_res holds G dx on entry and rz - (G dx - W^2 dz) on exit (the z block of the unreduced KKT
 // residual, kkt.h); returns its inf-norm (+inf if not finite).
-double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& dz, const Eigen::VectorXd& rz,
-                      Eigen::VectorXd& gdx_res);
+double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const VecIn& dz, const VecIn& rz, VecOut gdx_res);
 // out = W^{-2} (a - b) (out may not alias a or b).
 void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                       Eigen::VectorXd& out);
 // Newton right-hand side, z block, of the predictor: rc = -lambda o lambda, so u = lambda \ rc = -lambda
 // exactly; qz = -rz - W u = -rz + W lambda.
-void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& rz, VecOut u, Eigen::VectorXd& qz);
+void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& rz, VecOut u, VecOut qz);
 // ... of the corrector: rc = -lambda o lambda - a o b + sm e (a = W^{-1} ds_aff, b = W dz_aff, sm = sigma mu),
 // u = lambda \ rc, qz = -factor * rz - W u (one pass; same arithmetic as jordan_product/jordan_division).
 void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, const VecIn& b, double sm,
-                     const Eigen::VectorXd& rz, double factor, VecOut u, Eigen::VectorXd& qz);
+                     const VecIn& rz, double factor, VecOut u, VecOut qz);
 // A search direction from the two Newton solves, in one pass: dz = z2 + dtau z1, dzs = W dz,
 // dss = u - dzs, ds = W dss (not formed if ds is null); dz, dzs, dss (and ds) must have m entries. Returns min(cap, the largest t >= 0 with
 // lambda + t dss and lambda + t dzs both in K), cap > 0; cones for which lambda + cap d is strictly
 // inside are not searched for boundary crossings (convexity), so a small cap saves most of the work.
-double finish_direction(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& z2, const Eigen::VectorXd& z1,
-                        double dtau, const VecIn& u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap);
+double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2, const VecIn& z1, double dtau,
+                        const VecIn& u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap);
 
 // Jordan product u o v: orthant elementwise, SOC (u'v, u0 v1 + v0 u1).
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);

@@ -26,19 +26,22 @@ struct ScaledProblem {
 };
 
 // out = G x through the row-major copy (one write per row, no zero fill + scatter).
-inline void multiply_g(const ScaledProblem& P, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+// multiply_g_into writes the m entries at o.
+inline void multiply_g_into(const ScaledProblem& P, const Eigen::VectorXd& x, double* o) {
   const auto& Gr = P.Gr;
-  out.resize(Gr.rows());
   const auto* op = Gr.outerIndexPtr();
   const auto* ip = Gr.innerIndexPtr();
   const double* vp = Gr.valuePtr();
   const double* xp = x.data();
-  double* o = out.data();
   for (Eigen::Index i = 0; i < Gr.rows(); ++i) {
     double acc = 0.0;
     for (auto k = op[i]; k < op[i + 1]; ++k) acc += vp[k] * xp[ip[k]];
     o[i] = acc;
   }
+}
+inline void multiply_g(const ScaledProblem& P, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+  out.resize(P.Gr.rows());
+  multiply_g_into(P, x, out.data());
 }
 
 // iterations = 0 gives the identity scaling. Scale factors are clamped to [1e-4, 1e4] per pass (ECOS).

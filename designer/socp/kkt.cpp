@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
+
+#include "designer/socp/huge_alloc.h"
 
 namespace scantwin::socp {
 
@@ -35,13 +38,14 @@ void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::Vecto
 }
 
 double kkt_residual(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& rx, const Eigen::VectorXd& ry,
-                    const Eigen::VectorXd& rz, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
-                    const Eigen::VectorXd& dz, Eigen::VectorXd& ex, Eigen::VectorXd& ey, Eigen::VectorXd& ez) {
+                    const VecIn& rz, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const VecIn& dz,
+                    Eigen::VectorXd& ex, Eigen::VectorXd& ey, VecOut ez) {
   // [rx; ry; rz] - K [dx; dy; dz] (kkt_multiply), the z block fused with W^2 and its norm in one pass.
   ex.noalias() = P.Gr.transpose() * dz;
   if (P.A.rows() > 0) ex.noalias() += P.A.transpose() * dy;
   ey.noalias() = P.A * dx;
-  multiply_g(P, dx, ez);
+  if (ez.size() != P.Gr.rows()) throw std::logic_error("kkt_residual: ez must have m entries");
+  multiply_g_into(P, dx, ez.data());
   double e = ez.size() ? kkt_z_residual(P.cones, W, dz, rz, ez) : 0.0;
   ex = rx - ex;
   ey = ry - ey;  // elementwise, no temporaries
@@ -50,19 +54,20 @@ double kkt_residual(const ScaledProblem& P, const NtScaling& W, const Eigen::Vec
   return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
 }
 
-bool KktBackend::solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                                Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz, Eigen::VectorXd& ex,
-                                Eigen::VectorXd& ey, Eigen::VectorXd& ez, double& err) {
+bool KktBackend::solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz,
+                                Eigen::VectorXd& dx, Eigen::VectorXd& dy, VecOut dz, Eigen::VectorXd& ex,
+                                Eigen::VectorXd& ey, VecOut ez, double& err) {
   if (!solve_once(rx, ry, rz, dx, dy, dz)) return false;
   err = kkt_residual(P_, *W_, rx, ry, rz, dx, dy, dz, ex, ey, ez);
   return true;
 }
 
-bool KktBackend::correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                         const Eigen::VectorXd& ex, const Eigen::VectorXd& ey, const Eigen::VectorXd& ez,
-                         const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const Eigen::VectorXd& dz,
-                         Eigen::VectorXd& nx, Eigen::VectorXd& ny, Eigen::VectorXd& nz, Eigen::VectorXd& fx,
-                         Eigen::VectorXd& fy, Eigen::VectorXd& fz, double& nerr) {
+bool KktBackend::correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz,
+                         const Eigen::VectorXd& ex, const Eigen::VectorXd& ey, const VecIn& ez,
+                         const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const VecIn& dz, Eigen::VectorXd& nx,
+                         Eigen::VectorXd& ny, VecOut nz, Eigen::VectorXd& fx, Eigen::VectorXd& fy, VecOut fz,
+                         double& nerr) {
+  cz_.resize(P_.cones.num_rows);
   if (!solve_once(ex, ey, ez, cx_, cy_, cz_)) return false;
   nx = dx + cx_;
   ny = dy + cy_;
@@ -71,9 +76,20 @@ bool KktBackend::correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, c
   return true;
 }
 
-bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                      Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz) {
+KktSystem::KktSystem(const ScaledProblem& P, KktBackend& backend, int refinement_steps)
+    : P_(P), backend_(backend), refinement_steps_(refinement_steps) {
+  stride_ = (static_cast<size_t>(P.cones.num_rows) + 7) / 8 * 8;
+  block_ = std::max<size_t>(1, stride_ * 3);
+  block_p_ = HugePageAllocator<double>().allocate(block_);
+}
+
+KktSystem::~KktSystem() { HugePageAllocator<double>().deallocate(block_p_, block_); }
+
+bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
+                      Eigen::VectorXd& dy, VecOut dz) {
   if (!factored_) throw std::logic_error("KktSystem::solve called before factor");
+  const Eigen::Index m = P_.cones.num_rows;
+  if (rz.size() != m || dz.size() != m) throw std::logic_error("KktSystem::solve: rz and dz must have m entries");
   ++total_solves_;
   if (accurate_) return backend_.solve_once(rx, ry, rz, dx, dy, dz);
   double rhs = rx.lpNorm<Eigen::Infinity>();
@@ -81,19 +97,20 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
   if (rz.size()) rhs = std::max(rhs, rz.lpNorm<Eigen::Infinity>());
   const double tol = refinement_tolerance(P_.cones.num_rows) * (1.0 + rhs);
   double err = 0.0;
-  if (!backend_.solve_residual(rx, ry, rz, dx, dy, dz, ex_, ey_, ez_, err)) return false;
+  if (!backend_.solve_residual(rx, ry, rz, dx, dy, dz, ex_, ey_, slot(ez_), err)) return false;
   accurate_ = err <= tol;
   for (int k = 0; k < refinement_steps_ && err > tol; ++k) {
     double nerr = 0.0;
-    if (!backend_.correct(rx, ry, rz, ex_, ey_, ez_, dx, dy, dz, nx_, ny_, nz_, fx_, fy_, fz_, nerr)) break;
+    if (!backend_.correct(rx, ry, rz, ex_, ey_, slot(ez_), dx, dy, dz, nx_, ny_, slot(kNz), fx_, fy_, slot(fz_), nerr))
+      break;
     ++total_refinements_;
     if (!(nerr < err)) break;  // refinement stopped helping: keep the better solution
     dx.swap(nx_);
     dy.swap(ny_);
-    dz.swap(nz_);
+    dz = slot(kNz);  // a copy: dz is the caller's (an arena Map), no buffer to swap with
     ex_.swap(fx_);
     ey_.swap(fy_);
-    ez_.swap(fz_);
+    std::swap(ez_, fz_);
     const bool slow = nerr > err / kMinRefinementGain;
     err = nerr;
     if (slow) break;  // kept the better solution; further steps would gain little (see kMinRefinementGain)

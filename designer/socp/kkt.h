@@ -32,20 +32,21 @@ class KktBackend {
     return do_factor(W);
   }
   // One approximate solve with the current factorization. Returns false if the result is not finite.
-  virtual bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                          Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz) = 0;
+  // The m-sized arguments (rz, dz, ez, nz, fz) are Eigen::Ref (they may live in a work arena) and
+  // must already have m entries; the n- and p-sized ones are resized as needed.
+  virtual bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
+                          Eigen::VectorXd& dy, VecOut dz) = 0;
   // solve_once and the unreduced residual e = r - K d (exact W, no regularization); err = its inf-norm
   // (+inf if not finite). Backends may fuse the two (default: solve_once, then kkt_residual).
-  virtual bool solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                              Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz, Eigen::VectorXd& ex,
-                              Eigen::VectorXd& ey, Eigen::VectorXd& ez, double& err);
+  virtual bool solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz,
+                              Eigen::VectorXd& dx, Eigen::VectorXd& dy, VecOut dz, Eigen::VectorXd& ex,
+                              Eigen::VectorXd& ey, VecOut ez, double& err);
   // One refinement step: c = solve_once(e), n = d + c, f = r - K n, nerr = ||f||_inf. Returns false if
   // the correction solve failed (n, f, nerr unspecified then).
-  virtual bool correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                       const Eigen::VectorXd& ex, const Eigen::VectorXd& ey, const Eigen::VectorXd& ez,
-                       const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const Eigen::VectorXd& dz,
-                       Eigen::VectorXd& nx, Eigen::VectorXd& ny, Eigen::VectorXd& nz, Eigen::VectorXd& fx,
-                       Eigen::VectorXd& fy, Eigen::VectorXd& fz, double& nerr);
+  virtual bool correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, const Eigen::VectorXd& ex,
+                       const Eigen::VectorXd& ey, const VecIn& ez, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
+                       const VecIn& dz, Eigen::VectorXd& nx, Eigen::VectorXd& ny, VecOut nz, Eigen::VectorXd& fx,
+                       Eigen::VectorXd& fy, VecOut fz, double& nerr);
 
  protected:
   explicit KktBackend(const ScaledProblem& P) : P_(P) {}
@@ -64,14 +65,17 @@ std::unique_ptr<KktBackend> make_dense_backend(const ScaledProblem& P, double re
 void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
                   const Eigen::VectorXd& dz, Eigen::VectorXd& ox, Eigen::VectorXd& oy, Eigen::VectorXd& oz);
 // e = [rx; ry; rz] - K [dx; dy; dz] (exact W); returns ||e||_inf (+inf if not finite).
+// ez must have m entries.
 double kkt_residual(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& rx, const Eigen::VectorXd& ry,
-                    const Eigen::VectorXd& rz, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
-                    const Eigen::VectorXd& dz, Eigen::VectorXd& ex, Eigen::VectorXd& ey, Eigen::VectorXd& ez);
+                    const VecIn& rz, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const VecIn& dz,
+                    Eigen::VectorXd& ex, Eigen::VectorXd& ey, VecOut ez);
 
 class KktSystem {
  public:
-  KktSystem(const ScaledProblem& P, KktBackend& backend, int refinement_steps)
-      : P_(P), backend_(backend), refinement_steps_(refinement_steps) {}
+  KktSystem(const ScaledProblem& P, KktBackend& backend, int refinement_steps);
+  ~KktSystem();
+  KktSystem(const KktSystem&) = delete;
+  KktSystem& operator=(const KktSystem&) = delete;
   bool factor(const NtScaling& W) {
     factored_ = true;
     accurate_ = false;
@@ -82,8 +86,15 @@ class KktSystem {
   // The first solve after each factor() is always checked against the unreduced system; if its plain
   // solve was already accurate (early, well-conditioned iterations), later solves with the same
   // factorization skip the check. In the late, ill-conditioned iterations every solve is refined.
-  bool solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz, Eigen::VectorXd& dx,
-             Eigen::VectorXd& dy, Eigen::VectorXd& dz);
+  // rz and dz have m entries (dz may be a Map into the solver's work arena).
+  bool solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
+             Eigen::VectorXd& dy, VecOut dz);
+  // Same, dz a plain vector (resized to m entries).
+  bool solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
+             Eigen::VectorXd& dy, Eigen::VectorXd& dz) {
+    dz.resize(P_.cones.num_rows);
+    return solve(rx, ry, rz, dx, dy, VecOut(dz));
+  }
   double last_residual() const { return last_residual_; }
   int total_refinements() const { return total_refinements_; }
   int total_solves() const { return total_solves_; }
@@ -93,7 +104,17 @@ class KktSystem {
   KktBackend& backend_;
   bool factored_ = false;
   int refinement_steps_;
-  Eigen::VectorXd ex_, ey_, ez_, fx_, fy_, fz_, nx_, ny_, nz_;  // reused buffers
+  Eigen::VectorXd ex_, ey_, fx_, fy_, nx_, ny_;  // reused buffers (n- and p-sized)
+  // The m-sized ones (ez, fz, nz) in one block from HugePageAllocator (huge_alloc.h: a cold solve's
+  // first touch costs a fault per 2 MiB, not per 4 KiB), slots a multiple of 8 doubles apart; ez_ / fz_
+  // are the slot indices of the current and the trial residual (swapped by index, not by buffer).
+  size_t stride_ = 0, block_ = 0;
+  double* block_p_ = nullptr;
+  int ez_ = 0, fz_ = 1;
+  static constexpr int kNz = 2;
+  Eigen::Map<Eigen::VectorXd> slot(int k) const {
+    return Eigen::Map<Eigen::VectorXd>(block_p_ + stride_ * static_cast<size_t>(k), P_.cones.num_rows);
+  }
   bool accurate_ = false;
   double last_residual_ = 0.0;
   int total_refinements_ = 0;

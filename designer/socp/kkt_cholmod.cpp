@@ -144,27 +144,26 @@ class CholmodNormalBackend final : public KktBackend {
     return true;
   }
 
-  bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                  Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz) override {
+  bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
+                  Eigen::VectorXd& dy, VecOut dz) override {
     if (!reduced_solve(rx, ry, rz, dx, dy)) return false;
     back_substitute(dx, rz, nullptr, dz, nullptr);
     return dz.allFinite();
   }
 
-  bool solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                      Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz, Eigen::VectorXd& ex,
-                      Eigen::VectorXd& ey, Eigen::VectorXd& ez, double& err) override {
+  bool solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
+                      Eigen::VectorXd& dy, VecOut dz, Eigen::VectorXd& ex, Eigen::VectorXd& ey, VecOut ez,
+                      double& err) override {
     if (!reduced_solve(rx, ry, rz, dx, dy)) return false;
     const Target t{rx, ry, rz, dx, dy, ex, ey, ez};
     err = back_substitute(dx, rz, nullptr, dz, &t);
     return dz.allFinite();
   }
 
-  bool correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-               const Eigen::VectorXd& ex, const Eigen::VectorXd& ey, const Eigen::VectorXd& ez,
-               const Eigen::VectorXd& dx, const Eigen::VectorXd& dy, const Eigen::VectorXd& dz, Eigen::VectorXd& nx,
-               Eigen::VectorXd& ny, Eigen::VectorXd& nz, Eigen::VectorXd& fx, Eigen::VectorXd& fy,
-               Eigen::VectorXd& fz, double& nerr) override {
+  bool correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, const Eigen::VectorXd& ex,
+               const Eigen::VectorXd& ey, const VecIn& ez, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
+               const VecIn& dz, Eigen::VectorXd& nx, Eigen::VectorXd& ny, VecOut nz, Eigen::VectorXd& fx,
+               Eigen::VectorXd& fy, VecOut fz, double& nerr) override {
     if (!reduced_solve(ex, ey, ez, cx_, cy_)) return false;
     nx = dx + cx_;
     ny = dy + cy_;
@@ -177,8 +176,12 @@ class CholmodNormalBackend final : public KktBackend {
  private:
   // Residual target of a back-substitution pass: e = r - K (x, y, dz) for the dz being computed.
   struct Target {
-    const Eigen::VectorXd &rx, &ry, &rz, &x, &y;
-    Eigen::VectorXd &ex, &ey, &ez;
+    const Eigen::VectorXd& rx;
+    const Eigen::VectorXd& ry;
+    const VecIn& rz;
+    const Eigen::VectorXd &x, &y;
+    Eigen::VectorXd &ex, &ey;
+    VecOut& ez;
   };
 
   // Per-block kernels, compiled for (Q, NC) = (3, 2) (B.fast: a 3-dim cone touching 2 columns, the CCP
@@ -346,7 +349,7 @@ class CholmodNormalBackend final : public KktBackend {
   }
   // The fast path of reduced_solve: d0, d1 = M_k' (W_k^{-1} rz_k) per block.
   SCANTWIN_SOCP_HOT
-  void rhs_group4(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& rz, kernels::Lane4& d0,
+  void rhs_group4(const NtScaling& W, const Block* Bs, const VecIn& rz, kernels::Lane4& d0,
                   kernels::Lane4& d1) const {
     using kernels::Cones4;
     Cones4 w{}, M0{}, M1{}, v{};
@@ -360,9 +363,8 @@ class CholmodNormalBackend final : public KktBackend {
   }
   // back_fast<4, BASE, RES> on a vector group.
   template <bool BASE, bool RES>
-  SCANTWIN_SOCP_HOT double back_group4(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& xc,
-                                       const Eigen::VectorXd& rc, const Eigen::VectorXd* base, Eigen::VectorXd& dz,
-                                       const Target* t, Accumulator& A) {
+  SCANTWIN_SOCP_HOT double back_group4(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& xc, const VecIn& rc,
+                                       const VecIn* base, VecOut& dz, const Target* t, Accumulator& A) {
     using kernels::Cones4;
     using kernels::Lane4;
     const int o = Bs[0].row;
@@ -404,8 +406,8 @@ class CholmodNormalBackend final : public KktBackend {
 
   // [dx; dy] of the reduced system for right-hand side (rx, ry, rz): rhs rx + sum_k M_k' W_k^{-1} rz_k.
   SCANTWIN_SOCP_HOT
-  bool reduced_solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                     Eigen::VectorXd& dx, Eigen::VectorXd& dy) {
+  bool reduced_solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
+                     Eigen::VectorXd& dy) {
     if (W_ == nullptr) throw std::logic_error("CholmodNormalBackend::solve_once before factor");
     const NtScaling& W = *W_;
     cholmod_common* c = common_.get();
@@ -463,8 +465,8 @@ class CholmodNormalBackend final : public KktBackend {
   // One block of back_substitute; returns the block's residual inf-norm (0 without a target). Fixed-size
   // blocks work on local arrays (kept in registers), run-time sized ones on the scratch buffer.
   template <int Q, int NC, bool BASE, bool RES>
-  double back_block(const NtScaling& W, const Block& B, const Eigen::VectorXd& xc, const Eigen::VectorXd& rc,
-                    const Eigen::VectorXd* base, double* z_out, const Target* t, Accumulator& A) {
+  double back_block(const NtScaling& W, const Block& B, const Eigen::VectorXd& xc, const VecIn& rc, const VecIn* base,
+                    double* z_out, const Target* t, Accumulator& A) {
     const int q = Q ? Q : B.q, o = B.row;
     constexpr int QS = Q > 0 ? Q : 1;
     double gl[QS], zl[QS], wl[QS];
@@ -510,8 +512,8 @@ class CholmodNormalBackend final : public KktBackend {
   // one long chain of dependent operations (gather, W^{-1} twice, W twice), so interleaving independent
   // blocks is what lets the processor overlap them. Same arithmetic per block as back_block<3, 2>.
   template <int NB, bool BASE, bool RES>
-  double back_fast(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& xc, const Eigen::VectorXd& rc,
-                   const Eigen::VectorXd* base, Eigen::VectorXd& dz, const Target* t, Accumulator& A) {
+  double back_fast(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& xc, const VecIn& rc, const VecIn* base,
+                   VecOut& dz, const Target* t, Accumulator& A) {
     const int l = P_.cones.num_nonneg;
     const double* wv[NB];
     double ie[NB], et[NB], i1[NB], g[NB][3], z[NB][3], w2[NB][3];
@@ -552,8 +554,7 @@ class CholmodNormalBackend final : public KktBackend {
 
   template <bool BASE, bool RES>
   SCANTWIN_SOCP_HOT
-  double back_loop(const Eigen::VectorXd& xc, const Eigen::VectorXd& rc, const Eigen::VectorXd* base,
-                   Eigen::VectorXd& dz, const Target* t) {
+  double back_loop(const Eigen::VectorXd& xc, const VecIn& rc, const VecIn* base, VecOut& dz, const Target* t) {
     constexpr int NB = 4;
     const NtScaling& W = *W_;
     double e = 0.0;
@@ -582,14 +583,13 @@ class CholmodNormalBackend final : public KktBackend {
 
   // dz = base + W^{-2}(G xc - rc) block by block (base may be null: 0). With a target, also its residual
   // e = r - K (x, y, dz) (same arithmetic as kkt_residual) and returns ||e||_inf; else returns 0.
-  double back_substitute(const Eigen::VectorXd& xc, const Eigen::VectorXd& rc, const Eigen::VectorXd* base,
-                         Eigen::VectorXd& dz, const Target* t) {
-    dz.resize(P_.cones.num_rows);
+  double back_substitute(const Eigen::VectorXd& xc, const VecIn& rc, const VecIn* base, VecOut& dz, const Target* t) {
+    const Eigen::Index m = P_.cones.num_rows;
+    if (dz.size() != m || (t && t->ez.size() != m)) throw std::logic_error("back_substitute: dz, ez must have m entries");
     if (!t) {
       if (base) return back_loop<true, false>(xc, rc, base, dz, t);
       return back_loop<false, false>(xc, rc, base, dz, t);
     }
-    t->ez.resize(P_.cones.num_rows);
     acc_.setZero();
     double e = base ? back_loop<true, true>(xc, rc, base, dz, t) : back_loop<false, true>(xc, rc, base, dz, t);
     t->ex = acc_;

@@ -53,8 +53,8 @@ class DenseKktBackend final : public KktBackend {
     return true;
   }
 
-  bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const Eigen::VectorXd& rz,
-                  Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz) override {
+  bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
+                  Eigen::VectorXd& dy, VecOut dz) override {
     Eigen::VectorXd r(n_ + p_ + m_);
     r << rx, ry, rz;
     const Eigen::VectorXd d = lu_.solve(r);

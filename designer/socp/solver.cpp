@@ -146,12 +146,15 @@ Result solve(const Problem& problem, const Settings& settings) {
   set_identity_scaling(K, W);
   // Two iterate buffers: cur points to one, best (the fallback iterate) to either. The step is taken in
   // place unless cur is best, then into the other buffer (no copy of the best iterate per iteration).
-  WorkArena arena(m, 9);
+  WorkArena arena(m, 12);
   Iterate bufs[2] = {Iterate(arena.slot(0), arena.slot(1), m), Iterate(arena.slot(2), arena.slot(3), m)};
   Iterate* cur = &bufs[0];
   // m-sized work vectors are few and reused across phases (their first touch is a page fault each 4 KiB:
   // half of a cold solve's time at N >= 10,000 before 2026-12, bench/socp/RESULTS_socp.md).
-  Eigen::VectorXd x1, y1, z1, x2, y2, z2, qx, qy, qz;
+  // The Newton solves' z parts (z1 of K d1 = [-c; b; h], z2 of the direction's solve) and the z
+  // right-hand side qz are arena slots too (the KKT layer takes them as Eigen::Ref).
+  Eigen::VectorXd x1, y1, x2, y2, qx, qy;
+  Eigen::Map<Eigen::VectorXd> z1 = arena.map(9), z2 = arena.map(10), qz = arena.map(11);
   Eigen::Map<Eigen::VectorXd> u = arena.map(4);
   Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n), zero_p = Eigen::VectorXd::Zero(p), tmp_x, tmp_y;
   auto start_failed = [&]() {
@@ -167,7 +170,7 @@ Result solve(const Problem& problem, const Settings& settings) {
   if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur->x, tmp_y, z1)) return start_failed();
   cur->s = -z1;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
   shift_into_cone(K, cur->s);
-  qz.setZero(m);  // the zero right-hand side (qz is overwritten by the first predictor)
+  qz.setZero();  // the zero right-hand side (qz is overwritten by the first predictor)
   if (!kkt.solve(-P.c, zero_p, qz, tmp_x, cur->y, z1)) return start_failed();
   cur->z = z1;
   shift_into_cone(K, cur->z);
