@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
+#include <vector>
 
 namespace scantwin::socp {
 
@@ -23,9 +25,16 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
   S.Gr.makeCompressed();
   S.D = Eigen::VectorXd::Ones(n);
   S.EA = Eigen::VectorXd::Ones(p);
-  S.EG = Eigen::VectorXd::Ones(m);
-  // Work vectors allocated once for all passes (a fresh m-vector per pass is fresh, unfaulted memory).
-  Eigen::VectorXd dcol(n), ea(p), eg(m), cmax(n), ramax(p), rgmax(m);
+  // Scales of G's rows per block (an orthant row or a whole second-order cone: one scale per cone, so
+  // cones stay cones), l + J entries; expanded to the m rows at the end.
+  const ConeLayout& K = S.cones;
+  const int l = K.num_nonneg, nb = l + K.num_soc();
+  auto block_rows = [&](int b, int& r0, int& r1) {
+    r0 = b < l ? b : K.soc_offsets[b - l];
+    r1 = b < l ? b + 1 : r0 + K.soc_dims[b - l];
+  };
+  std::vector<double> egb(nb, 1.0), eb(nb), rbmax(nb);
+  Eigen::VectorXd dcol(n), ea(p), cmax(n), ramax(p);
   for (int it = 0; it < iterations; ++it) {
     // Column and row maxima of the current scaled [A; G].
     cmax.setZero();
@@ -37,30 +46,42 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
         ramax[e.row()] = std::max(ramax[e.row()], v);
       }
     }
-    for (int i = 0; i < m; ++i) {
+    for (int b = 0; b < nb; ++b) {
+      int r0 = 0, r1 = 0;
+      block_rows(b, r0, r1);
       double rmax = 0.0;
-      for (RowIter e(S.Gr, i); e; ++e) {
-        const double v = std::abs(e.value());
-        cmax[e.col()] = std::max(cmax[e.col()], v);
-        rmax = std::max(rmax, v);
-      }
-      rgmax[i] = rmax;
+      for (int i = r0; i < r1; ++i)
+        for (RowIter e(S.Gr, i); e; ++e) {
+          const double v = std::abs(e.value());
+          cmax[e.col()] = std::max(cmax[e.col()], v);
+          rmax = std::max(rmax, v);
+        }
+      rbmax[b] = rmax;
     }
     for (int j = 0; j < n; ++j) dcol[j] = clamp_scale(cmax[j]);
     for (int i = 0; i < p; ++i) ea[i] = clamp_scale(ramax[i]);
-    for (int i = 0; i < S.cones.num_nonneg; ++i) eg[i] = clamp_scale(rgmax[i]);
-    for (int k = 0; k < S.cones.num_soc(); ++k) {
-      const int o = S.cones.soc_offsets[k], q = S.cones.soc_dims[k];
-      const double mx = rgmax.segment(o, q).maxCoeff();
-      eg.segment(o, q).setConstant(clamp_scale(mx));
-    }
+    for (int b = 0; b < nb; ++b) eb[b] = clamp_scale(rbmax[b]);
     for (int j = 0; j < n; ++j)
       for (Eigen::SparseMatrix<double>::InnerIterator e(S.A, j); e; ++e) e.valueRef() *= ea[e.row()] * dcol[j];
-    for (int i = 0; i < m; ++i)
-      for (RowIter e(S.Gr, i); e; ++e) e.valueRef() *= eg[i] * dcol[e.col()];
+    for (int b = 0; b < nb; ++b) {
+      int r0 = 0, r1 = 0;
+      block_rows(b, r0, r1);
+      for (int i = r0; i < r1; ++i)
+        for (RowIter e(S.Gr, i); e; ++e) e.valueRef() *= eb[b] * dcol[e.col()];
+    }
     S.D.array() *= dcol.array();
     S.EA.array() *= ea.array();
-    S.EG.array() *= eg.array();
+    for (int b = 0; b < nb; ++b) egb[b] *= eb[b];
+  }
+  S.row_store.resize(3 * static_cast<size_t>(m));
+  double* rs = S.row_store.data();
+  new (&S.h) Eigen::Map<Eigen::VectorXd>(rs, m);
+  new (&S.EG) Eigen::Map<Eigen::VectorXd>(rs + m, m);
+  new (&S.EG_inv) Eigen::Map<Eigen::VectorXd>(rs + 2 * static_cast<size_t>(m), m);
+  for (int b = 0; b < nb; ++b) {
+    int r0 = 0, r1 = 0;
+    block_rows(b, r0, r1);
+    for (int i = r0; i < r1; ++i) S.EG[i] = egb[b];
   }
   S.EG_inv = S.EG.cwiseInverse();
   S.b = S.EA.cwiseProduct(P.b);

@@ -7,7 +7,10 @@
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 
+#include <vector>
+
 #include "designer/socp/cones.h"
+#include "designer/socp/huge_alloc.h"
 #include "designer/socp/problem.h"
 
 namespace scantwin::socp {
@@ -19,9 +22,20 @@ struct ScaledProblem {
   // over the rows does both (hsde_residuals). Each sum is taken in the same order as Eigen's
   // column-major products (rows ascending, columns ascending), so the results are the same.
   Eigen::SparseMatrix<double, Eigen::RowMajor> Gr;
-  Eigen::VectorXd b, h, c;
-  Eigen::VectorXd D, EA, EG;         // scale vectors (all ones if not equilibrated)
-  Eigen::VectorXd EG_inv;            // 1 ./ EG (the residual norms divide by it every iteration)
+  Eigen::VectorXd b, c;
+  Eigen::VectorXd D, EA;             // scale vectors (all ones if not equilibrated)
+  // The m-sized vectors h, E_G and 1 ./ E_G (the residual norms divide by it every iteration) live in
+  // one huge-page block (huge_alloc.h: a cold solve's first touch of each 4 KiB page is expensive).
+  Eigen::Map<Eigen::VectorXd> h{nullptr, 0}, EG{nullptr, 0}, EG_inv{nullptr, 0};
+  std::vector<double, HugePageAllocator<double>> row_store;  // 3 m entries: h, EG, EG_inv
+
+  ScaledProblem() = default;
+  // Move-constructible only: the maps point into row_store, whose buffer a move keeps (a copy or an
+  // assignment would alias or copy values into the wrong storage).
+  ScaledProblem(ScaledProblem&&) = default;
+  ScaledProblem(const ScaledProblem&) = delete;
+  ScaledProblem& operator=(const ScaledProblem&) = delete;
+  ScaledProblem& operator=(ScaledProblem&&) = delete;
   ConeLayout cones;
 };
 
