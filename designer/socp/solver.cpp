@@ -146,7 +146,7 @@ Result solve(const Problem& problem, const Settings& settings) {
   set_identity_scaling(K, W);
   // Two iterate buffers: cur points to one, best (the fallback iterate) to either. The step is taken in
   // place unless cur is best, then into the other buffer (no copy of the best iterate per iteration).
-  WorkArena arena(m, 12);
+  WorkArena arena(m, 13);
   Iterate bufs[2] = {Iterate(arena.slot(0), arena.slot(1), m), Iterate(arena.slot(2), arena.slot(3), m)};
   Iterate* cur = &bufs[0];
   // m-sized work vectors are few and reused across phases (their first touch is a page fault each 4 KiB:
@@ -180,7 +180,7 @@ Result solve(const Problem& problem, const Settings& settings) {
   const Iterate* best = cur;  // the start point until an iterate with finite residuals is seen
   IterateMetrics best_m;
   double best_merit = kInf;
-  HsdeResiduals r;
+  HsdeResiduals r(arena.slot(12), m);
   IterateMetrics met;
   Dir aff, cmb;   // predictor and corrector directions (buffers reused across iterations)
   DirBuffers db{arena.map(5), arena.map(6), arena.map(7), arena.map(8)};  // their m-sized parts

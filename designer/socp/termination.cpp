@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "designer/socp/target.h"
 
@@ -37,7 +38,7 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
   const double* xp = x.data();
   r.rx.setZero(n);
   double* gz = r.rx.data();
-  r.rz.resize(m);
+  if (r.rz.size() != m) throw std::logic_error("hsde_residuals: r.rz must have m entries");
   double sz = 0, hz = 0, s2 = 0, z2 = 0, rz2 = 0, gs2 = 0;
   for (Eigen::Index i = 0; i < m; ++i) {
     double gx = 0.0;

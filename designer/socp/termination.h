@@ -21,7 +21,10 @@ struct IterateMetrics {
 };
 
 struct HsdeResiduals {
-  Eigen::VectorXd rx, ry, rz;  // A'y + G'z + c tau, A x - b tau, G x + s - h tau (scaled space)
+  // rz lives in storage of m entries given by the owner (the solver's huge-page work arena).
+  HsdeResiduals(double* rz_storage, Eigen::Index m) : rz(rz_storage, m) {}
+  Eigen::VectorXd rx, ry;  // A'y + G'z + c tau, A x - b tau (scaled space)
+  Eigen::Map<Eigen::VectorXd> rz;  // G x + s - h tau
   double rt = 0;               // kappa + c'x + b'y + h'z
   // Sums over the m cone rows, taken in the same pass as rz (used by evaluate_iterate):
   // s'z, h'z, ||s ./ E_G||^2, ||z .* E_G||^2, ||rz ./ E_G||^2, ||(rz + tau h) ./ E_G||^2.
