@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <new>
 #include <stdexcept>
 
 #include "designer/socp/cone_kernels.h"
@@ -29,14 +30,30 @@ ConeLayout::ConeLayout(int l, std::vector<int> dims) : num_nonneg(l), soc_dims(s
   num_rows = row;
 }
 
+void NtScaling::resize(const ConeLayout& K) {
+  if (K.num_nonneg == l_ && K.num_rows == m_ && K.num_soc() == soc_) return;
+  l_ = K.num_nonneg;
+  m_ = K.num_rows;
+  soc_ = K.num_soc();
+  const size_t J = static_cast<size_t>(soc_), mq = static_cast<size_t>(m_ - l_), m = static_cast<size_t>(m_);
+  store_.assign(3 * J + mq + m, 0.0);
+  double* p = store_.data();
+  new (&eta) Vec(p, soc_);
+  new (&inv_eta) Vec(p + J, soc_);
+  new (&inv_1pa) Vec(p + 2 * J, soc_);
+  new (&wbar) Vec(p + 3 * J, m_ - l_);
+  new (&lambda) Vec(p + 3 * J + mq, m_);
+}
+
 void set_identity_scaling(const ConeLayout& K, NtScaling& W) {
+  W.resize(K);
   W.orth_w = Eigen::VectorXd::Ones(K.num_nonneg);
-  W.eta.assign(K.soc_dims.size(), 1.0);
-  W.inv_eta.assign(K.soc_dims.size(), 1.0);
-  W.inv_1pa.assign(K.soc_dims.size(), 0.5);
-  W.wbar = Eigen::VectorXd::Zero(K.num_rows - K.num_nonneg);
+  W.eta.setConstant(1.0);
+  W.inv_eta.setConstant(1.0);
+  W.inv_1pa.setConstant(0.5);
+  W.wbar.setZero();
   for (int j = 0; j < K.num_soc(); ++j) W.wbar[K.soc_offsets[j] - K.num_nonneg] = 1.0;
-  W.lambda = Eigen::VectorXd::Zero(K.num_rows);
+  W.lambda.setZero();
 }
 
 namespace {
@@ -120,11 +137,7 @@ SCANTWIN_SOCP_HOT
 bool compute_nt_scaling(const ConeLayout& K, const VecIn& s, const VecIn& z, NtScaling& W) {
   const int l = K.num_nonneg;
   W.orth_w.resize(l);
-  W.eta.resize(K.soc_dims.size());
-  W.inv_eta.resize(K.soc_dims.size());
-  W.inv_1pa.resize(K.soc_dims.size());
-  W.wbar.resize(K.num_rows - l);
-  W.lambda.resize(K.num_rows);
+  W.resize(K);
   for (int i = 0; i < l; ++i) {
     if (!(s[i] > 0.0) || !(z[i] > 0.0)) return false;
     W.orth_w[i] = std::sqrt(s[i] / z[i]);
@@ -548,7 +561,7 @@ SCANTWIN_SOCP_HOT inline void corrector_block4(const NtScaling& W, int j, const 
 void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& rz, VecOut u, VecOut qz) {
   if (u.size() != K.num_rows || qz.size() != K.num_rows)
     throw std::logic_error("affine_rhs_z: u and qz must have m entries");
-  const Eigen::VectorXd& lam = W.lambda;
+  const NtScaling::Vec& lam = W.lambda;
   u = -lam;
   apply_w_into(K, W, lam.data(), qz.data());
   qz -= rz;
@@ -560,7 +573,7 @@ void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, co
   if (u.size() != K.num_rows || qz.size() != K.num_rows)
     throw std::logic_error("corrector_rhs_z: u and qz must have m entries");
   const int l = K.num_nonneg;
-  const Eigen::VectorXd& lam = W.lambda;
+  const NtScaling::Vec& lam = W.lambda;
   for (int i = 0; i < l; ++i) {
     const double rc = -(lam[i] * lam[i]) - a[i] * b[i] + sm;
     u[i] = rc / lam[i];
@@ -591,7 +604,7 @@ double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2
   const int m = K.num_rows, l = K.num_nonneg;
   if (dz.size() != m || dzs.size() != m || dss.size() != m)
     throw std::logic_error("finish_direction: dz, dzs, dss must have m entries");
-  const Eigen::VectorXd& lam = W.lambda;
+  const NtScaling::Vec& lam = W.lambda;
   double t = cap;
   for (int i = 0; i < l; ++i) {
     dz[i] = z2[i] + dtau * z1[i];

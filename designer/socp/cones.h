@@ -12,6 +12,8 @@
 #include <Eigen/Dense>
 #include <vector>
 
+#include "designer/socp/huge_alloc.h"
+
 namespace scantwin::socp {
 
 struct ConeLayout {
@@ -33,12 +35,25 @@ using VecIn = Eigen::Ref<const Eigen::VectorXd>;
 using VecOut = Eigen::Ref<Eigen::VectorXd>;
 
 struct NtScaling {
+  using Vec = Eigen::Map<Eigen::VectorXd>;
   Eigen::VectorXd orth_w;     // l: sqrt(s/z)
-  std::vector<double> eta;    // J
-  std::vector<double> inv_eta;   // 1 / eta (precomputed: the apply functions are the hot loop)
-  std::vector<double> inv_1pa;   // 1 / (1 + a)
-  Eigen::VectorXd wbar;       // m - l: (a, q) per SOC block, stored at block rows - l
-  Eigen::VectorXd lambda;     // m: W z = W^{-1} s
+  // The O(m) parts live in one huge-page block (huge_alloc.h), sized by resize() (set_identity_scaling
+  // and compute_nt_scaling call it); they are maps into it, so NtScaling is neither copied nor moved.
+  Vec eta{nullptr, 0};        // J
+  Vec inv_eta{nullptr, 0};    // 1 / eta (precomputed: the apply functions are the hot loop)
+  Vec inv_1pa{nullptr, 0};    // 1 / (1 + a)
+  Vec wbar{nullptr, 0};       // m - l: (a, q) per SOC block, stored at block rows - l
+  Vec lambda{nullptr, 0};     // m: W z = W^{-1} s
+
+  NtScaling() = default;
+  NtScaling(const NtScaling&) = delete;
+  NtScaling& operator=(const NtScaling&) = delete;
+  // Sizes the parts for K (no-op if already sized for K's shape); contents unspecified after a change.
+  void resize(const ConeLayout& K);
+
+ private:
+  std::vector<double, HugePageAllocator<double>> store_;
+  int l_ = -1, m_ = -1, soc_ = -1;
 };
 
 // Sets the scaling to W = I (used for the initial point), lambda unspecified.
