@@ -33,6 +33,15 @@ struct Block {
   bool fast;       // a 3-dim second-order cone touching exactly 2 columns (the CCP shape)
 };
 
+// A run of vector groups (4 contiguous fast blocks each, all on the same two columns c0, c1): group g
+// covers blocks k0 + 4 g .. k0 + 4 g + 3, rows row0 + 12 g .., cones soc0 + 4 g .., G values gval0 + 24 g
+// .., and its entries of H are at positions p0, p1, p2 of (c0,c0), (c0,c1), (c1,c1). The passes read
+// nothing per block in a run (no Block, columns or positions): ngroups = 0 marks the blocks [k0, k1)
+// between runs, handled one by one.
+struct Segment {
+  int k0, k1, ngroups, row0, soc0, gval0, c0, c1, p0, p1, p2;
+};
+
 class CholmodNormalBackend final : public KktBackend {
  public:
   CholmodNormalBackend(const ScaledProblem& P, double reg) : KktBackend(P), reg_(reg) {
@@ -79,47 +88,49 @@ class CholmodNormalBackend final : public KktBackend {
       h1 += M[0] * M[3] + M[1] * M[4] + M[2] * M[5];
       h2 += M[3] * M[3] + M[4] * M[4] + M[5] * M[5];
     };
-    const size_t nb = blocks_.size();
-    for (size_t k = 0; k < nb;) {
-      if (group4_[k]) {  // 4 contiguous fast blocks, one vector lane each
-        double hb[3][4];
-        factor_group4(W, blocks_.data() + k, hb);
-        for (int c = 0; c < 4; ++c) {
-          const int* p = pos_.data() + blocks_[k + c].pos_begin;
-          if (p[0] != r0 || p[1] != r1 || p[2] != r2) {
-            flush();
-            r0 = p[0];
-            r1 = p[1];
-            r2 = p[2];
+    for (const Segment& sg : segments_) {
+      if (sg.ngroups > 0) {  // runs of 4 contiguous fast blocks on the same columns, one vector lane each
+        if (sg.p0 != r0 || sg.p1 != r1 || sg.p2 != r2) {
+          flush();
+          r0 = sg.p0;
+          r1 = sg.p1;
+          r2 = sg.p2;
+        }
+        for (int g = 0; g < sg.ngroups; ++g) {
+          double hb[3][4];
+          factor_group4(W, sg, g, hb);
+          for (int c = 0; c < 4; ++c) {
+            h0 += hb[0][c];
+            h1 += hb[1][c];
+            h2 += hb[2][c];
           }
-          h0 += hb[0][c];
-          h1 += hb[1][c];
-          h2 += hb[2][c];
         }
-        k += 4;
         continue;
       }
-      if (k + 4 <= nb && fast_run_[k] >= 4) {
-        const Block* Bs = blocks_.data() + k;
-        for (int c = 0; c < 4; ++c) {
-          double* M = mvals_.data() + Bs[c].gval_begin;
-          const double* Gk = gvals_.data() + Bs[c].gval_begin;
-          scale<3>(W, Bs[c], true, Gk, M);
-          scale<3>(W, Bs[c], true, Gk + 3, M + 3);
+      const size_t nb = static_cast<size_t>(sg.k1);
+      for (size_t k = static_cast<size_t>(sg.k0); k < nb;) {
+        if (k + 4 <= nb && fast_run_[k] >= 4) {
+          const Block* Bs = blocks_.data() + k;
+          for (int c = 0; c < 4; ++c) {
+            double* M = mvals_.data() + Bs[c].gval_begin;
+            const double* Gk = gvals_.data() + Bs[c].gval_begin;
+            scale<3>(W, Bs[c], true, Gk, M);
+            scale<3>(W, Bs[c], true, Gk + 3, M + 3);
+          }
+          for (int c = 0; c < 4; ++c) add_fast(Bs[c], mvals_.data() + Bs[c].gval_begin);
+          k += 4;
+          continue;
         }
-        for (int c = 0; c < 4; ++c) add_fast(Bs[c], mvals_.data() + Bs[c].gval_begin);
-        k += 4;
-        continue;
-      }
-      const Block& B = blocks_[k++];
-      if (B.fast) {
-        double* M = mvals_.data() + B.gval_begin;
-        const double* Gk = gvals_.data() + B.gval_begin;
-        scale<3>(W, B, true, Gk, M);
-        scale<3>(W, B, true, Gk + 3, M + 3);
-        add_fast(B, M);
-      } else {
-        factor_block<0, 0>(W, B);
+        const Block& B = blocks_[k++];
+        if (B.fast) {
+          double* M = mvals_.data() + B.gval_begin;
+          const double* Gk = gvals_.data() + B.gval_begin;
+          scale<3>(W, B, true, Gk, M);
+          scale<3>(W, B, true, Gk + 3, M + 3);
+          add_fast(B, M);
+        } else {
+          factor_block<0, 0>(W, B);
+        }
       }
     }
     flush();
@@ -294,52 +305,53 @@ class CholmodNormalBackend final : public KktBackend {
       kernels::store4(c1.v[i], G + 12 + 4 * i);
     }
   }
+  // Group g of run sg: its first row, cone and G value (see Segment).
+  static int group_row(const Segment& sg, int g) { return sg.row0 + 12 * g; }
+  static int group_soc(const Segment& sg, int g) { return sg.soc0 + 4 * g; }
+  static int group_gval(const Segment& sg, int g) { return sg.gval0 + 24 * g; }
   // The group's scaling: wbar, 1/eta (inverse) or eta, 1/(1 + a).
-  SCANTWIN_SOCP_HOT void group_scaling(const NtScaling& W, const Block* Bs, bool inverse, kernels::Cones4& w, kernels::Lane4& f,
-                     kernels::Lane4& i1) const {
-    const int j = Bs[0].soc;
-    kernels::load_cones4(W.wbar.data() + (Bs[0].row - P_.cones.num_nonneg), w);
+  SCANTWIN_SOCP_HOT void group_scaling(const NtScaling& W, const Segment& sg, int g, bool inverse, kernels::Cones4& w,
+                                       kernels::Lane4& f, kernels::Lane4& i1) const {
+    const int j = group_soc(sg, g);
+    kernels::load_cones4(W.wbar.data() + (group_row(sg, g) - P_.cones.num_nonneg), w);
     kernels::load_lanes4((inverse ? W.inv_eta : W.eta).data() + j, f);
     kernels::load_lanes4(W.inv_1pa.data() + j, i1);
   }
-  // G_k x for the 4 blocks (gather<3, 2>: (0 + G0 x0) + G1 x1).
-  SCANTWIN_SOCP_HOT void gather4(const Block* Bs, const kernels::Cones4& G0, const kernels::Cones4& G1, const Eigen::VectorXd& x,
-               kernels::Cones4& g) const {
-    kernels::Lane4 x0{}, x1{};
-    for (int c = 0; c < 4; ++c) {
-      const int* cols = cols_.data() + Bs[c].col_begin;
-      x0[c] = x[cols[0]];
-      x1[c] = x[cols[1]];
-    }
-    const kernels::Lane4 zero = {0.0, 0.0, 0.0, 0.0};
+  // G_k x for the 4 blocks (gather<3, 2>: (0 + G0 x0) + G1 x1; the run's blocks share columns c0, c1).
+  SCANTWIN_SOCP_HOT static void gather4(const Segment& sg, const kernels::Cones4& G0, const kernels::Cones4& G1,
+                                        const Eigen::VectorXd& x, kernels::Cones4& g) {
+    const double a = x[sg.c0], b = x[sg.c1];
+    const kernels::Lane4 x0 = {a, a, a, a}, x1 = {b, b, b, b}, zero = {0.0, 0.0, 0.0, 0.0};
     for (int i = 0; i < 3; ++i) g.v[i] = (zero + G0.v[i] * x0) + G1.v[i] * x1;
   }
-  // Adds the 4 blocks' d0, d1 (X_k' v) to the accumulator in block order (scatter_t<3, 2>).
-  SCANTWIN_SOCP_HOT void accumulate4(const Block* Bs, const kernels::Lane4& d0, const kernels::Lane4& d1, Accumulator& A) const {
+  // Adds the 4 blocks' d0, d1 (X_k' v) to the run's two sums in block order (scatter_t<3, 2>; the
+  // accumulator is switched to the run's columns once per run, see the loops).
+  SCANTWIN_SOCP_HOT static void accumulate4(const kernels::Lane4& d0, const kernels::Lane4& d1, Accumulator& A) {
     for (int c = 0; c < 4; ++c) {
-      const int* cols = cols_.data() + Bs[c].col_begin;
-      if (cols[0] != A.c0 || cols[1] != A.c1) {
-        A.flush();
-        A.c0 = cols[0];
-        A.c1 = cols[1];
-      }
       A.s0 += d0[c];
       A.s1 += d1[c];
+    }
+  }
+  static void switch_columns(const Segment& sg, Accumulator& A) {
+    if (sg.c0 != A.c0 || sg.c1 != A.c1) {
+      A.flush();
+      A.c0 = sg.c0;
+      A.c1 = sg.c1;
     }
   }
   // factor_block<3, 2> / the fast path of do_factor: M = W^{-1} G (stored), the entries (0,0), (0,1),
   // (1,1) of M'M per block into hb[entry][block].
   SCANTWIN_SOCP_HOT
-  void factor_group4(const NtScaling& W, const Block* Bs, double hb[3][4]) {
+  void factor_group4(const NtScaling& W, const Segment& sg, int g, double hb[3][4]) {
     using kernels::Cones4;
     using kernels::Lane4;
     Cones4 w{}, G0{}, G1{}, M0{}, M1{};
     Lane4 ie{}, i1{};
-    group_scaling(W, Bs, true, w, ie, i1);
-    load_cols4(gvals_.data() + Bs[0].gval_begin, G0, G1);
+    group_scaling(W, sg, g, true, w, ie, i1);
+    load_cols4(gvals_.data() + group_gval(sg, g), G0, G1);
     kernels::apply_wbar4(w, ie, -1.0, i1, G0, M0);
     kernels::apply_wbar4(w, ie, -1.0, i1, G1, M1);
-    store_cols4(M0, M1, mvals_.data() + Bs[0].gval_begin);
+    store_cols4(M0, M1, mvals_.data() + group_gval(sg, g));
     const Lane4 h0 = (M0.v[0] * M0.v[0] + M0.v[1] * M0.v[1]) + M0.v[2] * M0.v[2];
     const Lane4 h1 = (M0.v[0] * M1.v[0] + M0.v[1] * M1.v[1]) + M0.v[2] * M1.v[2];
     const Lane4 h2 = (M1.v[0] * M1.v[0] + M1.v[1] * M1.v[1]) + M1.v[2] * M1.v[2];
@@ -349,30 +361,30 @@ class CholmodNormalBackend final : public KktBackend {
   }
   // The fast path of reduced_solve: d0, d1 = M_k' (W_k^{-1} rz_k) per block.
   SCANTWIN_SOCP_HOT
-  void rhs_group4(const NtScaling& W, const Block* Bs, const VecIn& rz, kernels::Lane4& d0,
+  void rhs_group4(const NtScaling& W, const Segment& sg, int g, const VecIn& rz, kernels::Lane4& d0,
                   kernels::Lane4& d1) const {
     using kernels::Cones4;
     Cones4 w{}, M0{}, M1{}, v{};
     kernels::Lane4 ie{}, i1{};
-    group_scaling(W, Bs, true, w, ie, i1);
-    kernels::load_cones4(rz.data() + Bs[0].row, v);
+    group_scaling(W, sg, g, true, w, ie, i1);
+    kernels::load_cones4(rz.data() + group_row(sg, g), v);
     kernels::apply_wbar4(w, ie, -1.0, i1, v, v);
-    load_cols4(mvals_.data() + Bs[0].gval_begin, M0, M1);
+    load_cols4(mvals_.data() + group_gval(sg, g), M0, M1);
     kernels::dot3_4(M0, v, d0);
     kernels::dot3_4(M1, v, d1);
   }
   // back_fast<4, BASE, RES> on a vector group.
   template <bool BASE, bool RES>
-  SCANTWIN_SOCP_HOT double back_group4(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& xc, const VecIn& rc,
-                                       const VecIn* base, VecOut& dz, const Target* t, Accumulator& A) {
+  SCANTWIN_SOCP_HOT double back_group4(const NtScaling& W, const Segment& sg, int gi, const Eigen::VectorXd& xc,
+                                       const VecIn& rc, const VecIn* base, VecOut& dz, const Target* t, Accumulator& A) {
     using kernels::Cones4;
     using kernels::Lane4;
-    const int o = Bs[0].row;
+    const int o = group_row(sg, gi);
     Cones4 w{}, G0{}, G1{}, g{}, z{}, r{};
     Lane4 ie{}, i1{};
-    group_scaling(W, Bs, true, w, ie, i1);
-    load_cols4(gvals_.data() + Bs[0].gval_begin, G0, G1);
-    gather4(Bs, G0, G1, xc, g);
+    group_scaling(W, sg, gi, true, w, ie, i1);
+    load_cols4(gvals_.data() + group_gval(sg, gi), G0, G1);
+    gather4(sg, G0, G1, xc, g);
     kernels::load_cones4(rc.data() + o, r);
     for (int i = 0; i < 3; ++i) z.v[i] = g.v[i] - r.v[i];  // subtract first, then scale
     kernels::apply_wbar4(w, ie, -1.0, i1, z, z);
@@ -384,9 +396,9 @@ class CholmodNormalBackend final : public KktBackend {
     }
     kernels::store_cones4(z, dz.data() + o);
     if (!RES) return 0.0;
-    if (BASE || &t->x != &xc) gather4(Bs, G0, G1, t->x, g);
+    if (BASE || &t->x != &xc) gather4(sg, G0, G1, t->x, g);
     Lane4 et{};
-    kernels::load_lanes4(W.eta.data() + Bs[0].soc, et);
+    kernels::load_lanes4(W.eta.data() + group_soc(sg, gi), et);
     Cones4 w2{}, v{};
     kernels::apply_wbar4(w, et, 1.0, i1, z, w2);
     kernels::apply_wbar4(w, et, 1.0, i1, w2, w2);
@@ -399,7 +411,7 @@ class CholmodNormalBackend final : public KktBackend {
     Lane4 d0{}, d1{};
     kernels::dot3_4(G0, z, d0);
     kernels::dot3_4(G1, z, d1);
-    accumulate4(Bs, d0, d1, A);
+    accumulate4(d0, d1, A);
     return e;
   }
 #pragma GCC diagnostic pop
@@ -417,31 +429,35 @@ class CholmodNormalBackend final : public KktBackend {
     }
     acc_.setZero();
     Accumulator A{acc_};
-    const size_t nb = blocks_.size();
-    for (size_t k = 0; k < nb;) {
-      if (group4_[k]) {
-        kernels::Lane4 d0{}, d1{};
-        rhs_group4(W, blocks_.data() + k, rz, d0, d1);
-        accumulate4(blocks_.data() + k, d0, d1, A);
-        k += 4;
+    for (const Segment& sg : segments_) {
+      if (sg.ngroups > 0) {
+        switch_columns(sg, A);
+        for (int g = 0; g < sg.ngroups; ++g) {
+          kernels::Lane4 d0{}, d1{};
+          rhs_group4(W, sg, g, rz, d0, d1);
+          accumulate4(d0, d1, A);
+        }
         continue;
       }
-      if (k + 4 <= nb && fast_run_[k] >= 4) {  // 4 independent blocks per step (see back_fast)
-        const Block* Bs = blocks_.data() + k;
-        double v[4][3];
-        for (int c = 0; c < 4; ++c) scale<3>(W, Bs[c], true, rz.data() + Bs[c].row, v[c]);
-        for (int c = 0; c < 4; ++c) scatter_t<3, 2>(Bs[c], mvals_.data() + Bs[c].gval_begin, v[c], A);
-        k += 4;
-        continue;
-      }
-      const Block& B = blocks_[k++];
-      if (B.fast) {
-        double v[3];  // local: no store/reload through memory the accumulator might alias
-        scale<3>(W, B, true, rz.data() + B.row, v);
-        scatter_t<3, 2>(B, mvals_.data() + B.gval_begin, v, A);
-      } else if (B.ncols > 0) {
-        scale<0>(W, B, true, rz.data() + B.row, buf_.data());
-        scatter_t<0, 0>(B, mvals_.data() + B.gval_begin, buf_.data(), A);
+      const size_t nb = static_cast<size_t>(sg.k1);
+      for (size_t k = static_cast<size_t>(sg.k0); k < nb;) {
+        if (k + 4 <= nb && fast_run_[k] >= 4) {  // 4 independent blocks per step (see back_fast)
+          const Block* Bs = blocks_.data() + k;
+          double v[4][3];
+          for (int c = 0; c < 4; ++c) scale<3>(W, Bs[c], true, rz.data() + Bs[c].row, v[c]);
+          for (int c = 0; c < 4; ++c) scatter_t<3, 2>(Bs[c], mvals_.data() + Bs[c].gval_begin, v[c], A);
+          k += 4;
+          continue;
+        }
+        const Block& B = blocks_[k++];
+        if (B.fast) {
+          double v[3];  // local: no store/reload through memory the accumulator might alias
+          scale<3>(W, B, true, rz.data() + B.row, v);
+          scatter_t<3, 2>(B, mvals_.data() + B.gval_begin, v, A);
+        } else if (B.ncols > 0) {
+          scale<0>(W, B, true, rz.data() + B.row, buf_.data());
+          scatter_t<0, 0>(B, mvals_.data() + B.gval_begin, buf_.data(), A);
+        }
       }
     }
     A.flush();
@@ -559,23 +575,25 @@ class CholmodNormalBackend final : public KktBackend {
     const NtScaling& W = *W_;
     double e = 0.0;
     Accumulator A{acc_};
-    const size_t nb = blocks_.size();
-    for (size_t k = 0; k < nb;) {
-      if (group4_[k]) {
-        e = std::max(e, back_group4<BASE, RES>(W, blocks_.data() + k, xc, rc, base, dz, t, A));
-        k += 4;
+    for (const Segment& sg : segments_) {
+      if (sg.ngroups > 0) {
+        if (RES) switch_columns(sg, A);
+        for (int g = 0; g < sg.ngroups; ++g) e = std::max(e, back_group4<BASE, RES>(W, sg, g, xc, rc, base, dz, t, A));
         continue;
       }
-      if (k + NB <= nb && fast_run_[k] >= NB) {
-        e = std::max(e, back_fast<NB, BASE, RES>(W, blocks_.data() + k, xc, rc, base, dz, t, A));
-        k += NB;
-        continue;
+      const size_t nb = static_cast<size_t>(sg.k1);
+      for (size_t k = static_cast<size_t>(sg.k0); k < nb;) {
+        if (k + NB <= nb && fast_run_[k] >= NB) {
+          e = std::max(e, back_fast<NB, BASE, RES>(W, blocks_.data() + k, xc, rc, base, dz, t, A));
+          k += NB;
+          continue;
+        }
+        const Block& B = blocks_[k++];
+        double* z = dz.data() + B.row;
+        const double eb = B.fast ? back_block<3, 2, BASE, RES>(W, B, xc, rc, base, z, t, A)
+                                 : back_block<0, 0, BASE, RES>(W, B, xc, rc, base, z, t, A);
+        e = std::max(e, eb);
       }
-      const Block& B = blocks_[k++];
-      double* z = dz.data() + B.row;
-      const double eb = B.fast ? back_block<3, 2, BASE, RES>(W, B, xc, rc, base, z, t, A)
-                               : back_block<0, 0, BASE, RES>(W, B, xc, rc, base, z, t, A);
-      e = std::max(e, eb);
     }
     A.flush();
     return e;
@@ -640,8 +658,12 @@ class CholmodNormalBackend final : public KktBackend {
     for (size_t k = 0; k + 4 <= blocks_.size();) {
       const Block* Bs = blocks_.data() + k;
       bool ok = fast_run_[k] >= 4;
-      for (int c = 1; ok && c < 4; ++c)
-        ok = Bs[c].row == Bs[0].row + 3 * c && Bs[c].soc == Bs[0].soc + c && Bs[c].gval_begin == Bs[0].gval_begin + 6 * c;
+      const int* c0 = cols_.data() + Bs[0].col_begin;
+      for (int c = 1; ok && c < 4; ++c) {
+        const int* cc = cols_.data() + Bs[c].col_begin;
+        ok = Bs[c].row == Bs[0].row + 3 * c && Bs[c].soc == Bs[0].soc + c &&
+             Bs[c].gval_begin == Bs[0].gval_begin + 6 * c && cc[0] == c0[0] && cc[1] == c0[1];
+      }
       if (ok) {
         group4_[k] = 1;
         // The group's G values in lane order: G[4 (3 a + i) + c] = column a, component i of block c
@@ -654,6 +676,31 @@ class CholmodNormalBackend final : public KktBackend {
         std::copy(lanes, lanes + 24, G);
         k += 4;
       } else {
+        ++k;
+      }
+    }
+    // Segments: runs of vector groups (contiguous, on the same columns), and the blocks between them.
+    segments_.clear();
+    for (size_t k = 0; k < blocks_.size();) {
+      const Block& B = blocks_[k];
+      const int kk = static_cast<int>(k);
+      Segment* last = segments_.empty() ? nullptr : &segments_.back();
+      if (group4_[k]) {
+        const int* cs = cols_.data() + B.col_begin;
+        if (last && last->ngroups > 0 && last->k1 == kk && last->c0 == cs[0] && last->c1 == cs[1] &&
+            B.row == group_row(*last, last->ngroups) && B.soc == group_soc(*last, last->ngroups) &&
+            B.gval_begin == group_gval(*last, last->ngroups)) {
+          ++last->ngroups;
+          last->k1 += 4;
+        } else {
+          segments_.push_back(Segment{kk, kk + 4, 1, B.row, B.soc, B.gval_begin, cs[0], cs[1], -1, -1, -1});
+        }
+        k += 4;
+      } else {
+        if (last && last->ngroups == 0 && last->k1 == kk)
+          ++last->k1;
+        else
+          segments_.push_back(Segment{kk, kk + 1, 0, 0, 0, 0, -1, -1, -1, -1, -1});
         ++k;
       }
     }
@@ -709,6 +756,13 @@ class CholmodNormalBackend final : public KktBackend {
       for (int b = 0; b < B.ncols; ++b)
         for (int a = 0; a <= b; ++a) pos_[t++] = find(cols_[B.col_begin + a], cols_[B.col_begin + b]);
     }
+    for (Segment& sg : segments_)
+      if (sg.ngroups > 0) {  // the run's blocks share columns, hence positions (0,0), (0,1), (1,1)
+        const int* p = pos_.data() + blocks_[sg.k0].pos_begin;
+        sg.p0 = p[0];
+        sg.p1 = p[1];
+        sg.p2 = p[2];
+      }
     for (int i = 0; i < n_; ++i)
       for (Eigen::SparseMatrix<double>::InnerIterator e(P_.A, i); e; ++e) {
         a_pos_.push_back(find(i, n_ + static_cast<int>(e.row())));
@@ -731,6 +785,7 @@ class CholmodNormalBackend final : public KktBackend {
   std::vector<double, HugePageAllocator<double>> mvals_;  // M_k = W_k^{-1} G_k, layout of gvals_
   HugeVector<int> fast_run_;  // number of consecutive fast blocks from block k on
   HugeVector<char> group4_;   // 1 if blocks k .. k + 3 form a vector group (see build_blocks)
+  std::vector<Segment> segments_;
   int qmax_ = 1;
   std::vector<double> buf_;    // two block-sized scratch vectors
   Eigen::VectorXd acc_, cx_, cy_;
