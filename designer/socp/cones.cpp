@@ -468,7 +468,7 @@ inline double direction_block(const double* w, int qr, double eta, double inv_1p
   double* dss = Q > 0 ? ssl : dss_out;
   for (int i = 0; i < q; ++i) dz[i] = z2[i] + dtau * z1[i];
   apply_wbar(w, q, eta, +1.0, inv_1pa, dz, dzs);
-  for (int i = 0; i < q; ++i) dss[i] = u[i] - dzs[i];
+  for (int i = 0; i < q; ++i) dss[i] = (u ? u[i] : -L[i]) - dzs[i];  // u null: u = -lambda
   if (ds_out) apply_wbar(w, q, eta, +1.0, inv_1pa, dss, ds_out);
   if (Q > 0)
     for (int i = 0; i < q; ++i) {
@@ -506,7 +506,12 @@ SCANTWIN_SOCP_HOT inline double direction_block4(const NtScaling& W, int j, cons
   kernels::load_cones4(z1, b);
   for (int i = 0; i < 3; ++i) zl.v[i] = a.v[i] + dtau * b.v[i];
   kernels::apply_wbar4(wb, eta, +1.0, i1, zl, zs);
-  kernels::load_cones4(u, a);
+  kernels::load_cones4(L, lam);
+  if (u) {
+    kernels::load_cones4(u, a);
+  } else {  // u = -lambda (the predictor)
+    for (int i = 0; i < 3; ++i) a.v[i] = -lam.v[i];
+  }
   for (int i = 0; i < 3; ++i) ss.v[i] = a.v[i] - zs.v[i];
   if (ds) {
     kernels::apply_wbar4(wb, eta, +1.0, i1, ss, b);
@@ -515,7 +520,6 @@ SCANTWIN_SOCP_HOT inline double direction_block4(const NtScaling& W, int j, cons
   kernels::store_cones4(zl, dz);
   kernels::store_cones4(zs, dzs);
   kernels::store_cones4(ss, dss);
-  kernels::load_cones4(L, lam);
   if (inside4(lam, ss, T) && inside4(lam, zs, T)) return T;
   for (int c = 0; c < 4; ++c) T = bounded_step(L + 3 * c, dzs + 3 * c, 3, bounded_step(L + 3 * c, dss + 3 * c, 3, T));
   return T;
@@ -558,12 +562,9 @@ SCANTWIN_SOCP_HOT inline void corrector_block4(const NtScaling& W, int j, const 
 
 }  // namespace
 
-void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& rz, VecOut u, VecOut qz) {
-  if (u.size() != K.num_rows || qz.size() != K.num_rows)
-    throw std::logic_error("affine_rhs_z: u and qz must have m entries");
-  const NtScaling::Vec& lam = W.lambda;
-  u = -lam;
-  apply_w_into(K, W, lam.data(), qz.data());
+void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& rz, VecOut qz) {
+  if (qz.size() != K.num_rows) throw std::logic_error("affine_rhs_z: qz must have m entries");
+  apply_w_into(K, W, W.lambda.data(), qz.data());
   qz -= rz;
 }
 
@@ -600,7 +601,7 @@ void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, co
 
 SCANTWIN_SOCP_HOT
 double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2, const VecIn& z1, double dtau,
-                        const VecIn& u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap) {
+                        const double* u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap) {
   const int m = K.num_rows, l = K.num_nonneg;
   if (dz.size() != m || dzs.size() != m || dss.size() != m)
     throw std::logic_error("finish_direction: dz, dzs, dss must have m entries");
@@ -609,7 +610,7 @@ double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2
   for (int i = 0; i < l; ++i) {
     dz[i] = z2[i] + dtau * z1[i];
     dzs[i] = W.orth_w[i] * dz[i];
-    dss[i] = u[i] - dzs[i];
+    dss[i] = (u ? u[i] : -lam[i]) - dzs[i];
     if (ds) ds[i] = W.orth_w[i] * dss[i];
     if (dss[i] < 0.0) t = std::min(t, -lam[i] / dss[i]);
     if (dzs[i] < 0.0) t = std::min(t, -lam[i] / dzs[i]);
@@ -619,16 +620,18 @@ double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2
     const int o = K.soc_offsets[j], q = K.soc_dims[j];
     if (four_3dim(K, j)) {
       t = direction_block4(W, j, W.wbar.data() + (o - l), lam.data() + o, z2.data() + o, z1.data() + o, dtau,
-                           u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o, dsp ? dsp + o : nullptr, t);
+                           u ? u + o : nullptr, dz.data() + o, dzs.data() + o, dss.data() + o, dsp ? dsp + o : nullptr,
+                           t);
       j += 3;
       continue;
     }
     const double* w = W.wbar.data() + (o - l);
     double* dso = dsp ? dsp + o : nullptr;
+    const double* uo = u ? u + o : nullptr;
     t = q == 3 ? direction_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
-                                    u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t)
+                                    uo, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t)
                : direction_block<0>(w, q, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
-                                    u.data() + o, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t);
+                                    uo, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t);
   }
   return t;
 }

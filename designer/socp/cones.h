@@ -79,8 +79,8 @@ double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const VecIn& dz, 
 void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                       Eigen::VectorXd& out);
 // Newton right-hand side, z block, of the predictor: rc = -lambda o lambda, so u = lambda \ rc = -lambda
-// exactly; qz = -rz - W u = -rz + W lambda.
-void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& rz, VecOut u, VecOut qz);
+// exactly (finish_direction takes it as u = null); qz = -rz - W u = -rz + W lambda.
+void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& rz, VecOut qz);
 // ... of the corrector: rc = -lambda o lambda - a o b + sm e (a = W^{-1} ds_aff, b = W dz_aff, sm = sigma mu),
 // u = lambda \ rc, qz = -factor * rz - W u (one pass; same arithmetic as jordan_product/jordan_division).
 void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, const VecIn& b, double sm,
@@ -89,8 +89,10 @@ void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, co
 // dss = u - dzs, ds = W dss (not formed if ds is null); dz, dzs, dss (and ds) must have m entries. Returns min(cap, the largest t >= 0 with
 // lambda + t dss and lambda + t dzs both in K), cap > 0; cones for which lambda + cap d is strictly
 // inside are not searched for boundary crossings (convexity), so a small cap saves most of the work.
+// u = null stands for u = -lambda (the predictor; bit-identical to passing -lambda).
+// u = null stands for u = -lambda (the predictor's; the same arithmetic as passing -lambda).
 double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2, const VecIn& z1, double dtau,
-                        const VecIn& u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap);
+                        const double* u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap);
 
 // Jordan product u o v: orthant elementwise, SOC (u'v, u0 v1 + v0 u1).
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);

@@ -19,6 +19,7 @@
 #include "designer/socp/equilibration.h"
 #include "designer/socp/huge_alloc.h"
 #include "designer/socp/kkt.h"
+#include "designer/socp/target.h"
 #include "designer/socp/termination.h"
 
 namespace scantwin::socp {
@@ -113,6 +114,23 @@ Result make_result(Status status, const ScaledProblem& P, const Iterate& it, con
   r.gap = m.gap;
   r.relative_gap = m.relgap;
   return r;
+}
+
+// zo = z + alpha dz, so = s + alpha ds (zo, so may be z, s); returns whether every entry is finite.
+SCANTWIN_SOCP_HOT
+bool step_cone_part(const VecIn& z, const VecIn& s, double alpha, const VecIn& dz, const VecIn& ds, VecOut zo,
+                    VecOut so) {
+  const Eigen::Index m = z.size();
+  const double *zp = z.data(), *sp = s.data(), *dzp = dz.data(), *dsp = ds.data();
+  double *zop = zo.data(), *sop = so.data();
+  bool bad = false;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double a = zp[i] + alpha * dzp[i], b = sp[i] + alpha * dsp[i];
+    zop[i] = a;
+    sop[i] = b;
+    bad |= (a - a != 0.0) | (b - b != 0.0);  // x - x is NaN exactly for infinite or NaN x
+  }
+  return !bad;
 }
 
 double merit(const IterateMetrics& m) {
@@ -232,7 +250,8 @@ Result solve(const Problem& problem, const Settings& settings) {
     // tau and kappa feasible (-1 on failure).
     // Steps beyond cap do not matter (the predictor uses min(1, step), the corrector min(0.99 step, 1)),
     // so the step search is capped there.
-    auto direction = [&](double rtk, double factor, Dir& d, bool form_ds, double cap) -> double {
+    auto direction = [&](double rtk, double factor, Dir& d, const double* u_or_minus_lambda, bool form_ds,
+                         double cap) -> double {
       qx = -factor * r.rx;
       qy = -factor * r.ry;
       if (!kkt.solve(qx, qy, qz, x2, y2, z2)) return -1.0;
@@ -241,7 +260,8 @@ Result solve(const Problem& problem, const Settings& settings) {
       d.dx = x2 + d.dtau * x1;
       d.dy = y2 + d.dtau * y1;
       // dz = z2 + dtau z1, dzs = W dz, dss = u - dzs, ds = W dss, and the cone step bound, in one pass.
-      double a = finish_direction(K, W, z2, z1, d.dtau, u, db.dz, db.dzs, db.dss, form_ds ? db.ds.data() : nullptr, cap);
+      double a = finish_direction(K, W, z2, z1, d.dtau, u_or_minus_lambda, db.dz, db.dzs, db.dss,
+                                  form_ds ? db.ds.data() : nullptr, cap);
       d.dkappa = (rtk - kappa * d.dtau) / tau;
       if (!std::isfinite(d.dtau) || !std::isfinite(d.dkappa)) return -1.0;
       if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);
@@ -251,8 +271,8 @@ Result solve(const Problem& problem, const Settings& settings) {
 
     // ---- Predictor (affine scaling): rc = -lambda o lambda (u = -lambda), rtk = -tau kappa, sigma = 0.
     // Its ds is not needed (only dss, dzs, dtau, dkappa enter the corrector).
-    affine_rhs_z(K, W, r.rz, u, qz);
-    const double step_aff = direction(-tau * kappa, 1.0, aff, false, 1.0);
+    affine_rhs_z(K, W, r.rz, qz);
+    const double step_aff = direction(-tau * kappa, 1.0, aff, nullptr, false, 1.0);  // u = -lambda
     if (!(step_aff >= 0.0)) {
       stop = Status::NumericalError;
       break;
@@ -264,7 +284,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     // ---- Corrector: rc = -lambda o lambda - (W^{-1} ds_a) o (W dz_a) + sigma mu e.
     corrector_rhs_z(K, W, db.dss, db.dzs, sigma * mu, r.rz, 1.0 - sigma, u, qz);  // the predictor's dss, dzs
     const double rtk = -tau * kappa - aff.dtau * aff.dkappa + sigma * mu;
-    const double alpha_max = direction(rtk, 1.0 - sigma, cmb, true, 2.0 / kStepFraction);
+    const double alpha_max = direction(rtk, 1.0 - sigma, cmb, u.data(), true, 2.0 / kStepFraction);
     if (!(alpha_max >= 0.0)) {
       stop = Status::NumericalError;
       break;
@@ -275,25 +295,17 @@ Result solve(const Problem& problem, const Settings& settings) {
       stop = Status::NumericalError;  // stalled
       break;
     }
-    if (cur == best) {  // same arithmetic as the in-place update below, into the other buffer
-      Iterate& nxt = bufs[cur == &bufs[0] ? 1 : 0];
-      nxt.x = cur->x + alpha * cmb.dx;
-      nxt.y = cur->y + alpha * cmb.dy;
-      nxt.z = cur->z + alpha * db.dz;
-      nxt.s = cur->s + alpha * db.ds;
-      nxt.tau = cur->tau + alpha * cmb.dtau;
-      nxt.kappa = cur->kappa + alpha * cmb.dkappa;
-      cur = &nxt;
-    } else {
-      cur->x += alpha * cmb.dx;
-      cur->y += alpha * cmb.dy;
-      cur->z += alpha * db.dz;
-      cur->s += alpha * db.ds;
-      cur->tau += alpha * cmb.dtau;
-      cur->kappa += alpha * cmb.dkappa;
-    }
-    if (!cur->x.allFinite() || !cur->y.allFinite() || !cur->z.allFinite() || !cur->s.allFinite() ||
-        !std::isfinite(cur->tau) || !std::isfinite(cur->kappa)) {
+    // The step in place, or into the other buffer when cur is the protected best iterate (same arithmetic);
+    // z and s in one pass with their finiteness check.
+    Iterate& nxt = cur == best ? bufs[cur == &bufs[0] ? 1 : 0] : *cur;
+    nxt.x = cur->x + alpha * cmb.dx;
+    nxt.y = cur->y + alpha * cmb.dy;
+    const bool zs_finite = step_cone_part(cur->z, cur->s, alpha, db.dz, db.ds, nxt.z, nxt.s);
+    nxt.tau = cur->tau + alpha * cmb.dtau;
+    nxt.kappa = cur->kappa + alpha * cmb.dkappa;
+    cur = &nxt;
+    if (!cur->x.allFinite() || !cur->y.allFinite() || !zs_finite || !std::isfinite(cur->tau) ||
+        !std::isfinite(cur->kappa)) {
       stop = Status::NumericalError;
       break;
     }
