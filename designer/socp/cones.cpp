@@ -59,7 +59,8 @@ void set_identity_scaling(const ConeLayout& K, NtScaling& W) {
 namespace {
 // NT scaling of SOC block j (rows at s, z; wbar at offset wo): false if s or z is not strictly inside.
 template <int Q>
-inline bool nt_block(const double* sp, const double* zp, int qr, NtScaling& W, int j, int wo, double* lam) {
+inline bool nt_block(const double* sp, const double* zp, int qr, NtScaling& W, int j, int wo, double* lam,
+                     const double* rz, double* qz) {
   const int q = Q > 0 ? Q : qr;
   const double sres = soc_residual(sp, q), zres = soc_residual(zp, q);
   if (!(sres > 0.0) || !(zres > 0.0) || !(sp[0] > 0.0) || !(zp[0] > 0.0)) return false;
@@ -84,12 +85,17 @@ inline bool nt_block(const double* sp, const double* zp, int qr, NtScaling& W, i
   W.inv_eta[j] = 1.0 / eta;
   W.inv_1pa[j] = inv_1pa;
   apply_wbar(w, q, eta, +1.0, inv_1pa, zp, lam);
+  if (qz) {  // the predictor's qz = W lambda - rz
+    apply_wbar(w, q, eta, +1.0, inv_1pa, lam, qz);
+    for (int i = 0; i < q; ++i) qz[i] = qz[i] - rz[i];
+  }
   return true;
 }
 // nt_block<3> for the 4 consecutive 3-dim cones j .. j + 3 (rows at s, z; wbar at wo), one vector lane per
 // cone (kernels::Cones4): 7 square roots and 9 divisions per cone, 4 cones per instruction. Same
 // arithmetic per cone as nt_block<3> (bit-identical).
-SCANTWIN_SOCP_HOT inline bool nt_block4(const double* sp, const double* zp, NtScaling& W, int j, int wo, double* lam) {
+SCANTWIN_SOCP_HOT inline bool nt_block4(const double* sp, const double* zp, NtScaling& W, int j, int wo, double* lam,
+                                        const double* rz, double* qz) {
   using kernels::Cones4;
   using kernels::Lane4;
   // Component i of the 4 cones (rows p + i, p + 3 + i, ...).
@@ -123,6 +129,13 @@ SCANTWIN_SOCP_HOT inline bool nt_block4(const double* sp, const double* zp, NtSc
   Cones4 l4;
   kernels::apply_wbar4(w, eta, +1.0, inv_1pa, z, l4);
   kernels::store_cones4(l4, lam);
+  if (qz) {  // the predictor's qz = W lambda - rz
+    Cones4 wl{}, r{};
+    kernels::apply_wbar4(w, eta, +1.0, inv_1pa, l4, wl);
+    kernels::load_cones4(rz, r);
+    for (int i = 0; i < 3; ++i) wl.v[i] = wl.v[i] - r.v[i];
+    kernels::store_cones4(wl, qz);
+  }
   return true;
 }
 
@@ -133,8 +146,11 @@ inline bool four_3dim(const ConeLayout& K, int j) {
 }
 }  // namespace
 
+namespace {
+// compute_nt_scaling, and with qz the predictor's right-hand side qz = W lambda - rz in the same pass
+// (rc = -lambda o lambda, so u = lambda \\ rc = -lambda exactly and qz = -rz - W u).
 SCANTWIN_SOCP_HOT
-bool compute_nt_scaling(const ConeLayout& K, const VecIn& s, const VecIn& z, NtScaling& W) {
+bool nt_scaling_pass(const ConeLayout& K, const VecIn& s, const VecIn& z, NtScaling& W, const double* rz, double* qz) {
   const int l = K.num_nonneg;
   W.orth_w.resize(l);
   W.resize(K);
@@ -142,23 +158,38 @@ bool compute_nt_scaling(const ConeLayout& K, const VecIn& s, const VecIn& z, NtS
     if (!(s[i] > 0.0) || !(z[i] > 0.0)) return false;
     W.orth_w[i] = std::sqrt(s[i] / z[i]);
     W.lambda[i] = std::sqrt(s[i] * z[i]);
+    if (qz) qz[i] = W.orth_w[i] * W.lambda[i] - rz[i];
   }
   for (int j = 0; j < K.num_soc(); ++j) {
     const int q = K.soc_dims[j], o = K.soc_offsets[j];
+    const double* rzo = qz ? rz + o : nullptr;
+    double* qzo = qz ? qz + o : nullptr;
     if (four_3dim(K, j)) {
-      if (!nt_block4(s.data() + o, z.data() + o, W, j, o - l, W.lambda.data() + o)) return false;
+      if (!nt_block4(s.data() + o, z.data() + o, W, j, o - l, W.lambda.data() + o, rzo, qzo)) return false;
       j += 3;
       continue;
     }
-    const bool ok = q == 3 ? nt_block<3>(s.data() + o, z.data() + o, 3, W, j, o - l, W.lambda.data() + o)
-                           : nt_block<0>(s.data() + o, z.data() + o, q, W, j, o - l, W.lambda.data() + o);
+    const bool ok = q == 3 ? nt_block<3>(s.data() + o, z.data() + o, 3, W, j, o - l, W.lambda.data() + o, rzo, qzo)
+                           : nt_block<0>(s.data() + o, z.data() + o, q, W, j, o - l, W.lambda.data() + o, rzo, qzo);
     if (!ok) return false;
   }
   return W.lambda.allFinite();
 }
+}  // namespace
+
+bool compute_nt_scaling(const ConeLayout& K, const VecIn& s, const VecIn& z, NtScaling& W) {
+  return nt_scaling_pass(K, s, z, W, nullptr, nullptr);
+}
+
+bool compute_nt_scaling_and_affine_rhs(const ConeLayout& K, const VecIn& s, const VecIn& z, const VecIn& rz,
+                                       NtScaling& W, VecOut qz) {
+  if (rz.size() != K.num_rows || qz.size() != K.num_rows)
+    throw std::logic_error("compute_nt_scaling_and_affine_rhs: rz and qz must have m entries");
+  return nt_scaling_pass(K, s, z, W, rz.data(), qz.data());
+}
 
 namespace {
-// out = W u into m entries at out (apply_w and affine_rhs_z).
+// out = W u into m entries at out (apply_w).
 SCANTWIN_SOCP_HOT
 void apply_w_into(const ConeLayout& K, const NtScaling& W, const double* u, double* out) {
   const int l = K.num_nonneg;
@@ -403,7 +434,7 @@ bool in_cone(const ConeLayout& K, const Eigen::VectorXd& u, double tol) {
 }
 
 namespace {
-// Per-cone bodies of affine_rhs_z / corrector_rhs_z / finish_direction, compiled for Q = 3 (unrolled) and
+// Per-cone bodies of corrector_rhs_z / finish_direction, compiled for Q = 3 (unrolled) and
 // a run-time dimension (Q = 0, q <= kStackDim on the stack, else scratch).
 template <int Q>
 inline void jordan_solve_block(const double* L, const double* R, int q, double* U) {
@@ -561,12 +592,6 @@ SCANTWIN_SOCP_HOT inline void corrector_block4(const NtScaling& W, int j, const 
 }
 
 }  // namespace
-
-void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& rz, VecOut qz) {
-  if (qz.size() != K.num_rows) throw std::logic_error("affine_rhs_z: qz must have m entries");
-  apply_w_into(K, W, W.lambda.data(), qz.data());
-  qz -= rz;
-}
 
 SCANTWIN_SOCP_HOT
 void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, const VecIn& b, double sm,

@@ -60,6 +60,11 @@ struct NtScaling {
 void set_identity_scaling(const ConeLayout& K, NtScaling& W);
 // Computes W and lambda; returns false if s or z is not strictly inside K (no scaling exists).
 bool compute_nt_scaling(const ConeLayout& K, const VecIn& s, const VecIn& z, NtScaling& W);
+// The same, and the predictor's Newton right-hand side, z block, in the same pass: rc = -lambda o lambda,
+// so u = lambda \ rc = -lambda exactly (finish_direction takes it as u = null) and qz = -rz - W u =
+// W lambda - rz (qz unspecified when it returns false).
+bool compute_nt_scaling_and_affine_rhs(const ConeLayout& K, const VecIn& s, const VecIn& z, const VecIn& rz,
+                                       NtScaling& W, VecOut qz);
 
 // out = W u, W^{-1} u, W^2 u, W^{-2} u (out may not alias u).
 void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out);
@@ -78,10 +83,7 @@ double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const VecIn& dz, 
 // out = W^{-2} (a - b) (out may not alias a or b).
 void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                       Eigen::VectorXd& out);
-// Newton right-hand side, z block, of the predictor: rc = -lambda o lambda, so u = lambda \ rc = -lambda
-// exactly (finish_direction takes it as u = null); qz = -rz - W u = -rz + W lambda.
-void affine_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& rz, VecOut qz);
-// ... of the corrector: rc = -lambda o lambda - a o b + sm e (a = W^{-1} ds_aff, b = W dz_aff, sm = sigma mu),
+// Newton right-hand side, z block, of the corrector: rc = -lambda o lambda - a o b + sm e (a = W^{-1} ds_aff, b = W dz_aff, sm = sigma mu),
 // u = lambda \ rc, qz = -factor * rz - W u (one pass; same arithmetic as jordan_product/jordan_division).
 void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, const VecIn& b, double sm,
                      const VecIn& rz, double factor, VecOut u, VecOut qz);

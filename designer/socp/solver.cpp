@@ -234,7 +234,8 @@ Result solve(const Problem& problem, const Settings& settings) {
     }
 
     // ---- Scaling and factorization.
-    if (!compute_nt_scaling(K, cur->s, cur->z, W) || !kkt.factor(W)) {
+    // qz: the predictor's right-hand side, formed in the scaling pass (nothing else uses qz until then).
+    if (!compute_nt_scaling_and_affine_rhs(K, cur->s, cur->z, r.rz, W, qz) || !kkt.factor(W)) {
       stop = Status::NumericalError;
       break;
     }
@@ -271,7 +272,6 @@ Result solve(const Problem& problem, const Settings& settings) {
 
     // ---- Predictor (affine scaling): rc = -lambda o lambda (u = -lambda), rtk = -tau kappa, sigma = 0.
     // Its ds is not needed (only dss, dzs, dtau, dkappa enter the corrector).
-    affine_rhs_z(K, W, r.rz, qz);
     const double step_aff = direction(-tau * kappa, 1.0, aff, nullptr, false, 1.0);  // u = -lambda
     if (!(step_aff >= 0.0)) {
       stop = Status::NumericalError;
