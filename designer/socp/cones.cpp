@@ -489,7 +489,7 @@ inline double bounded_step(const double* L, const double* d, int q, double T) {
 template <int Q>
 inline double direction_block(const double* w, int qr, double eta, double inv_1pa, const double* L, const double* z2,
                               const double* z1, double dtau, const double* u, double* dz_out, double* dzs_out,
-                              double* dss_out, double* ds_out, double T) {
+                              double* dss_out, double* ds_out, double T, bool store_dz, bool store_lambda_space) {
   // Fixed-size blocks work on local arrays (registers) and store once; run-time sized ones in place.
   const int q = Q > 0 ? Q : qr;
   constexpr int QS = Q > 0 ? Q : 1;
@@ -503,9 +503,11 @@ inline double direction_block(const double* w, int qr, double eta, double inv_1p
   if (ds_out) apply_wbar(w, q, eta, +1.0, inv_1pa, dss, ds_out);
   if (Q > 0)
     for (int i = 0; i < q; ++i) {
-      dz_out[i] = dz[i];
-      dzs_out[i] = dzs[i];
-      dss_out[i] = dss[i];
+      if (store_dz) dz_out[i] = dz[i];
+      if (store_lambda_space) {
+        dzs_out[i] = dzs[i];
+        dss_out[i] = dss[i];
+      }
     }
   return bounded_step(L, dzs, q, bounded_step(L, dss, q, T));
 }
@@ -525,7 +527,8 @@ SCANTWIN_SOCP_HOT inline bool inside4(const kernels::Cones4& L, const kernels::C
 }
 SCANTWIN_SOCP_HOT inline double direction_block4(const NtScaling& W, int j, const double* w, const double* L,
                                                  const double* z2, const double* z1, double dtau, const double* u,
-                                                 double* dz, double* dzs, double* dss, double* ds, double T) {
+                                                 double* dz, double* dzs, double* dss, double* ds, double T,
+                                                 bool store_dz, bool store_lambda_space) {
   using kernels::Cones4;
   using kernels::Lane4;
   Cones4 wb{}, a{}, b{}, zl{}, zs{}, ss{}, lam{};
@@ -548,11 +551,16 @@ SCANTWIN_SOCP_HOT inline double direction_block4(const NtScaling& W, int j, cons
     kernels::apply_wbar4(wb, eta, +1.0, i1, ss, b);
     kernels::store_cones4(b, ds);
   }
-  kernels::store_cones4(zl, dz);
-  kernels::store_cones4(zs, dzs);
-  kernels::store_cones4(ss, dss);
+  if (store_dz) kernels::store_cones4(zl, dz);
+  if (store_lambda_space) {
+    kernels::store_cones4(zs, dzs);
+    kernels::store_cones4(ss, dss);
+  }
   if (inside4(lam, ss, T) && inside4(lam, zs, T)) return T;
-  for (int c = 0; c < 4; ++c) T = bounded_step(L + 3 * c, dzs + 3 * c, 3, bounded_step(L + 3 * c, dss + 3 * c, 3, T));
+  double zsl[12], ssl[12];
+  kernels::store_cones4(zs, zsl);
+  kernels::store_cones4(ss, ssl);
+  for (int c = 0; c < 4; ++c) T = bounded_step(L + 3 * c, zsl + 3 * c, 3, bounded_step(L + 3 * c, ssl + 3 * c, 3, T));
   return T;
 }
 
@@ -626,19 +634,25 @@ void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, co
 
 SCANTWIN_SOCP_HOT
 double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2, const VecIn& z1, double dtau,
-                        const double* u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap) {
+                        const double* u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap, bool store_dz,
+                        bool store_lambda_space) {
   const int m = K.num_rows, l = K.num_nonneg;
   if (dz.size() != m || dzs.size() != m || dss.size() != m)
     throw std::logic_error("finish_direction: dz, dzs, dss must have m entries");
   const NtScaling::Vec& lam = W.lambda;
   double t = cap;
   for (int i = 0; i < l; ++i) {
-    dz[i] = z2[i] + dtau * z1[i];
-    dzs[i] = W.orth_w[i] * dz[i];
-    dss[i] = (u ? u[i] : -lam[i]) - dzs[i];
-    if (ds) ds[i] = W.orth_w[i] * dss[i];
-    if (dss[i] < 0.0) t = std::min(t, -lam[i] / dss[i]);
-    if (dzs[i] < 0.0) t = std::min(t, -lam[i] / dzs[i]);
+    const double dzi = z2[i] + dtau * z1[i];
+    const double dzsi = W.orth_w[i] * dzi;
+    const double dssi = (u ? u[i] : -lam[i]) - dzsi;
+    if (store_dz) dz[i] = dzi;
+    if (store_lambda_space) {
+      dzs[i] = dzsi;
+      dss[i] = dssi;
+    }
+    if (ds) ds[i] = W.orth_w[i] * dssi;
+    if (dssi < 0.0) t = std::min(t, -lam[i] / dssi);
+    if (dzsi < 0.0) t = std::min(t, -lam[i] / dzsi);
   }
   double* dsp = ds;
   for (int j = 0; j < K.num_soc(); ++j) {
@@ -646,7 +660,7 @@ double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2
     if (four_3dim(K, j)) {
       t = direction_block4(W, j, W.wbar.data() + (o - l), lam.data() + o, z2.data() + o, z1.data() + o, dtau,
                            u ? u + o : nullptr, dz.data() + o, dzs.data() + o, dss.data() + o, dsp ? dsp + o : nullptr,
-                           t);
+                           t, store_dz, store_lambda_space);
       j += 3;
       continue;
     }
@@ -654,9 +668,10 @@ double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2
     double* dso = dsp ? dsp + o : nullptr;
     const double* uo = u ? u + o : nullptr;
     t = q == 3 ? direction_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
-                                    uo, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t)
+                                    uo, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t, store_dz,
+                                    store_lambda_space)
                : direction_block<0>(w, q, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
-                                    uo, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t);
+                                    uo, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t, true, true);
   }
   return t;
 }

@@ -92,9 +92,12 @@ void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, co
 // lambda + t dss and lambda + t dzs both in K), cap > 0; cones for which lambda + cap d is strictly
 // inside are not searched for boundary crossings (convexity), so a small cap saves most of the work.
 // u = null stands for u = -lambda (the predictor; bit-identical to passing -lambda).
-// u = null stands for u = -lambda (the predictor's; the same arithmetic as passing -lambda).
+// u = null stands for u = -lambda (the predictor's; the same arithmetic as passing -lambda). dz is stored
+// only if store_dz, dzs and dss only if store_lambda_space (their contents are unspecified otherwise): the
+// predictor needs only dzs, dss (for the corrector), the corrector only dz and ds (for the step).
 double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2, const VecIn& z1, double dtau,
-                        const double* u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap);
+                        const double* u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap,
+                        bool store_dz = true, bool store_lambda_space = true);
 
 // Jordan product u o v: orthant elementwise, SOC (u'v, u0 v1 + v0 u1).
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);

@@ -261,8 +261,9 @@ Result solve(const Problem& problem, const Settings& settings) {
       d.dx = x2 + d.dtau * x1;
       d.dy = y2 + d.dtau * y1;
       // dz = z2 + dtau z1, dzs = W dz, dss = u - dzs, ds = W dss, and the cone step bound, in one pass.
+      // The predictor (form_ds false) keeps dzs, dss for the corrector; the corrector keeps dz, ds.
       double a = finish_direction(K, W, z2, z1, d.dtau, u_or_minus_lambda, db.dz, db.dzs, db.dss,
-                                  form_ds ? db.ds.data() : nullptr, cap);
+                                  form_ds ? db.ds.data() : nullptr, cap, form_ds, !form_ds);
       d.dkappa = (rtk - kappa * d.dtau) / tau;
       if (!std::isfinite(d.dtau) || !std::isfinite(d.dkappa)) return -1.0;
       if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);
