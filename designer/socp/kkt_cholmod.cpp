@@ -88,6 +88,10 @@ class CholmodNormalBackend final : public KktBackend {
       h1 += M[0] * M[3] + M[1] * M[4] + M[2] * M[5];
       h2 += M[3] * M[3] + M[4] * M[4] + M[5] * M[5];
     };
+    // sum_k M_k' W_k^{-1} h_k, the right-hand side part of the first solve after each factorization
+    // (reduced_solve), taken here while M is in registers; segments in order as in reduced_solve.
+    h_sum_.setZero(n_);
+    Accumulator Ah{h_sum_};
     for (const Segment& sg : segments_) {
       if (sg.ngroups > 0) {  // runs of 4 contiguous fast blocks on the same columns, one vector lane each
         if (sg.p0 != r0 || sg.p1 != r1 || sg.p2 != r2) {
@@ -96,14 +100,17 @@ class CholmodNormalBackend final : public KktBackend {
           r1 = sg.p1;
           r2 = sg.p2;
         }
+        switch_columns(sg, Ah);
         for (int g = 0; g < sg.ngroups; ++g) {
           double hb[3][4];
-          factor_group4(W, sg, g, hb);
+          kernels::Lane4 d0{}, d1{};
+          factor_group4(W, sg, g, hb, d0, d1);
           for (int c = 0; c < 4; ++c) {
             h0 += hb[0][c];
             h1 += hb[1][c];
             h2 += hb[2][c];
           }
+          accumulate4(d0, d1, Ah);
         }
         continue;
       }
@@ -132,7 +139,9 @@ class CholmodNormalBackend final : public KktBackend {
           factor_block<0, 0>(W, B);
         }
       }
+      rhs_scalar_segment(W, sg, P_.h, Ah);  // this segment's M is complete
     }
+    Ah.flush();
     flush();
     for (double v : vals_)
       if (!std::isfinite(v)) return false;
@@ -342,16 +351,22 @@ class CholmodNormalBackend final : public KktBackend {
   // factor_block<3, 2> / the fast path of do_factor: M = W^{-1} G (stored), the entries (0,0), (0,1),
   // (1,1) of M'M per block into hb[entry][block].
   SCANTWIN_SOCP_HOT
-  void factor_group4(const NtScaling& W, const Segment& sg, int g, double hb[3][4]) {
+  // Also rhs_group4 for rz = h (d0, d1), from the M in registers.
+  void factor_group4(const NtScaling& W, const Segment& sg, int g, double hb[3][4], kernels::Lane4& d0,
+                     kernels::Lane4& d1) {
     using kernels::Cones4;
     using kernels::Lane4;
-    Cones4 w{}, G0{}, G1{}, M0{}, M1{};
+    Cones4 w{}, G0{}, G1{}, M0{}, M1{}, v{};
     Lane4 ie{}, i1{};
     group_scaling(W, sg, g, true, w, ie, i1);
     load_cols4(gvals_.data() + group_gval(sg, g), G0, G1);
     kernels::apply_wbar4(w, ie, -1.0, i1, G0, M0);
     kernels::apply_wbar4(w, ie, -1.0, i1, G1, M1);
     store_cols4(M0, M1, mvals_.data() + group_gval(sg, g));
+    kernels::load_cones4(P_.h.data() + group_row(sg, g), v);
+    kernels::apply_wbar4(w, ie, -1.0, i1, v, v);
+    kernels::dot3_4(M0, v, d0);
+    kernels::dot3_4(M1, v, d1);
     const Lane4 h0 = (M0.v[0] * M0.v[0] + M0.v[1] * M0.v[1]) + M0.v[2] * M0.v[2];
     const Lane4 h1 = (M0.v[0] * M1.v[0] + M0.v[1] * M1.v[1]) + M0.v[2] * M1.v[2];
     const Lane4 h2 = (M1.v[0] * M1.v[0] + M1.v[1] * M1.v[1]) + M1.v[2] * M1.v[2];
@@ -416,7 +431,35 @@ class CholmodNormalBackend final : public KktBackend {
   }
 #pragma GCC diagnostic pop
 
+  // sum_k M_k' W_k^{-1} rz_k over the blocks of a segment between vector runs, into A.
+  void rhs_scalar_segment(const NtScaling& W, const Segment& sg, const VecIn& rz, Accumulator& A) {
+    const size_t nb = static_cast<size_t>(sg.k1);
+    for (size_t k = static_cast<size_t>(sg.k0); k < nb;) {
+      if (k + 4 <= nb && fast_run_[k] >= 4) {  // 4 independent blocks per step (see back_fast)
+        const Block* Bs = blocks_.data() + k;
+        double v[4][3];
+        for (int c = 0; c < 4; ++c) scale<3>(W, Bs[c], true, rz.data() + Bs[c].row, v[c]);
+        for (int c = 0; c < 4; ++c) scatter_t<3, 2>(Bs[c], mvals_.data() + Bs[c].gval_begin, v[c], A);
+        k += 4;
+        continue;
+      }
+      const Block& B = blocks_[k++];
+      if (B.fast) {
+        double v[3];  // local: no store/reload through memory the accumulator might alias
+        scale<3>(W, B, true, rz.data() + B.row, v);
+        scatter_t<3, 2>(B, mvals_.data() + B.gval_begin, v, A);
+      } else if (B.ncols > 0) {
+        scale<0>(W, B, true, rz.data() + B.row, buf_.data());
+        scatter_t<0, 0>(B, mvals_.data() + B.gval_begin, buf_.data(), A);
+      }
+    }
+  }
+
   // [dx; dy] of the reduced system for right-hand side (rx, ry, rz): rhs rx + sum_k M_k' W_k^{-1} rz_k.
+  // For rz = the problem's h (the same storage: the first solve after each factorization, and the
+  // initial point's), that sum was taken in the factorization pass while M was in registers (h_sum_,
+  // the same operations in the same order).
+
   SCANTWIN_SOCP_HOT
   bool reduced_solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
                      Eigen::VectorXd& dy) {
@@ -427,42 +470,27 @@ class CholmodNormalBackend final : public KktBackend {
       B_.reset(cholmod_l_allocate_dense(n_ + p_, 1, n_ + p_, CHOLMOD_REAL, c));
       if (!B_) return false;
     }
-    acc_.setZero();
-    Accumulator A{acc_};
-    for (const Segment& sg : segments_) {
-      if (sg.ngroups > 0) {
-        switch_columns(sg, A);
-        for (int g = 0; g < sg.ngroups; ++g) {
-          kernels::Lane4 d0{}, d1{};
-          rhs_group4(W, sg, g, rz, d0, d1);
-          accumulate4(d0, d1, A);
-        }
-        continue;
-      }
-      const size_t nb = static_cast<size_t>(sg.k1);
-      for (size_t k = static_cast<size_t>(sg.k0); k < nb;) {
-        if (k + 4 <= nb && fast_run_[k] >= 4) {  // 4 independent blocks per step (see back_fast)
-          const Block* Bs = blocks_.data() + k;
-          double v[4][3];
-          for (int c = 0; c < 4; ++c) scale<3>(W, Bs[c], true, rz.data() + Bs[c].row, v[c]);
-          for (int c = 0; c < 4; ++c) scatter_t<3, 2>(Bs[c], mvals_.data() + Bs[c].gval_begin, v[c], A);
-          k += 4;
+    const bool rz_is_h = rz.data() == P_.h.data() && rz.size() == P_.h.size();
+    if (!rz_is_h) {  // else: the sum for rz = h was taken in the factorization pass (h_sum_)
+      acc_.setZero();
+      Accumulator A{acc_};
+      for (const Segment& sg : segments_) {
+        if (sg.ngroups > 0) {
+          switch_columns(sg, A);
+          for (int g = 0; g < sg.ngroups; ++g) {
+            kernels::Lane4 d0{}, d1{};
+            rhs_group4(W, sg, g, rz, d0, d1);
+            accumulate4(d0, d1, A);
+          }
           continue;
         }
-        const Block& B = blocks_[k++];
-        if (B.fast) {
-          double v[3];  // local: no store/reload through memory the accumulator might alias
-          scale<3>(W, B, true, rz.data() + B.row, v);
-          scatter_t<3, 2>(B, mvals_.data() + B.gval_begin, v, A);
-        } else if (B.ncols > 0) {
-          scale<0>(W, B, true, rz.data() + B.row, buf_.data());
-          scatter_t<0, 0>(B, mvals_.data() + B.gval_begin, buf_.data(), A);
-        }
+        rhs_scalar_segment(W, sg, rz, A);
       }
+      A.flush();
     }
-    A.flush();
+    const Eigen::VectorXd& sum = rz_is_h ? h_sum_ : acc_;
     double* bx = static_cast<double*>(B_->x);
-    for (int j = 0; j < n_; ++j) bx[j] = rx[j] + acc_[j];
+    for (int j = 0; j < n_; ++j) bx[j] = rx[j] + sum[j];
     for (int k = 0; k < p_; ++k) bx[n_ + k] = ry[k];
     cholmod_dense* X = X_.release();
     cholmod_dense* Y = Y_.release();
@@ -789,6 +817,7 @@ class CholmodNormalBackend final : public KktBackend {
   int qmax_ = 1;
   std::vector<double> buf_;    // two block-sized scratch vectors
   Eigen::VectorXd acc_, cx_, cy_;
+  Eigen::VectorXd h_sum_;  // sum_k M_k' W_k^{-1} h_k of the current factorization (do_factor)
   CholmodCommon common_;  // declared before the objects it frees (destroyed after them)
   std::unique_ptr<cholmod_sparse, CholmodSparseDeleter> K_{nullptr, CholmodSparseDeleter{nullptr}};
   std::unique_ptr<cholmod_factor, CholmodFactorDeleter> L_{nullptr, CholmodFactorDeleter{common_.get()}};
