@@ -73,19 +73,16 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
     S.EA.array() *= ea.array();
     for (int b = 0; b < nb; ++b) egb[b] *= eb[b];
   }
-  S.row_store.resize(3 * static_cast<size_t>(m));
-  double* rs = S.row_store.data();
-  new (&S.h) Eigen::Map<Eigen::VectorXd>(rs, m);
-  new (&S.EG) Eigen::Map<Eigen::VectorXd>(rs + m, m);
-  new (&S.EG_inv) Eigen::Map<Eigen::VectorXd>(rs + 2 * static_cast<size_t>(m), m);
+  S.EGb = Eigen::Map<const Eigen::VectorXd>(egb.data(), nb);
+  S.EGb_inv = S.EGb.cwiseInverse();
+  S.row_store.resize(static_cast<size_t>(m));
+  new (&S.h) Eigen::Map<Eigen::VectorXd>(S.row_store.data(), m);
   for (int b = 0; b < nb; ++b) {
     int r0 = 0, r1 = 0;
     block_rows(b, r0, r1);
-    for (int i = r0; i < r1; ++i) S.EG[i] = egb[b];
+    for (int i = r0; i < r1; ++i) S.h[i] = egb[b] * P.h[i];
   }
-  S.EG_inv = S.EG.cwiseInverse();
   S.b = S.EA.cwiseProduct(P.b);
-  S.h = S.EG.cwiseProduct(P.h);
   S.c = S.D.cwiseProduct(P.c);
   return S;
 }

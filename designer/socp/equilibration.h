@@ -24,10 +24,13 @@ struct ScaledProblem {
   Eigen::SparseMatrix<double, Eigen::RowMajor> Gr;
   Eigen::VectorXd b, c;
   Eigen::VectorXd D, EA;             // scale vectors (all ones if not equilibrated)
-  // The m-sized vectors h, E_G and 1 ./ E_G (the residual norms divide by it every iteration) live in
-  // one huge-page block (huge_alloc.h: a cold solve's first touch of each 4 KiB page is expensive).
-  Eigen::Map<Eigen::VectorXd> h{nullptr, 0}, EG{nullptr, 0}, EG_inv{nullptr, 0};
-  std::vector<double, HugePageAllocator<double>> row_store;  // 3 m entries: h, EG, EG_inv
+  // E_G is constant on each block (an orthant row or a whole cone): kept per block, l + J entries, with
+  // its inverse (the residual norms divide by it every iteration).
+  Eigen::VectorXd EGb, EGb_inv;
+  // The scaled h (m entries) on huge pages (huge_alloc.h: a cold solve's first touch of each 4 KiB page
+  // is expensive).
+  Eigen::Map<Eigen::VectorXd> h{nullptr, 0};
+  std::vector<double, HugePageAllocator<double>> row_store;  // h's storage
 
   ScaledProblem() = default;
   // Move-constructible only: the maps point into row_store, whose buffer a move keeps (a copy or an

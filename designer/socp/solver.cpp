@@ -96,9 +96,20 @@ Result make_result(Status status, const ScaledProblem& P, const Iterate& it, con
     fy = 0.0;
   }
   r.x = fx * P.D.cwiseProduct(it.x);
-  r.s = fx * it.s.cwiseQuotient(P.EG);
+  // s = fx s~ ./ E_G, z = fy E_G .* z~ with E_G per block (equilibration.h).
+  const ConeLayout& K = P.cones;
+  r.s.resize(K.num_rows);
+  r.z.resize(K.num_rows);
+  auto unscale = [&](int i0, int i1, double eg) {
+    for (int i = i0; i < i1; ++i) {
+      r.s[i] = fx * (it.s[i] / eg);
+      r.z[i] = fy * (eg * it.z[i]);
+    }
+  };
+  for (int i = 0; i < K.num_nonneg; ++i) unscale(i, i + 1, P.EGb[i]);
+  for (int j = 0; j < K.num_soc(); ++j)
+    unscale(K.soc_offsets[j], K.soc_offsets[j] + K.soc_dims[j], P.EGb[K.num_nonneg + j]);
   r.y = fy * P.EA.cwiseProduct(it.y);
-  r.z = fy * P.EG.cwiseProduct(it.z);
   if (status == Status::PrimalInfeasible) {
     r.primal_objective = kInf;
     r.dual_objective = kInf;

@@ -40,23 +40,31 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
   double* gz = r.rx.data();
   if (r.rz.size() != m) throw std::logic_error("hsde_residuals: r.rz must have m entries");
   double sz = 0, hz = 0, s2 = 0, z2 = 0, rz2 = 0, gs2 = 0;
-  for (Eigen::Index i = 0; i < m; ++i) {
-    double gx = 0.0;
-    const double zi = z[i];
-    for (auto k = op[i]; k < op[i + 1]; ++k) {
-      gx += vp[k] * xp[ip[k]];
-      gz[ip[k]] += vp[k] * zi;
+  // Rows i0 .. i1 - 1 of one block (an orthant row or a cone), whose rows share the scale E_G = eg.
+  auto rows = [&](Eigen::Index i0, Eigen::Index i1, double eg, double ie) {
+    for (Eigen::Index i = i0; i < i1; ++i) {
+      double gx = 0.0;
+      const double zi = z[i];
+      for (auto k = op[i]; k < op[i + 1]; ++k) {
+        gx += vp[k] * xp[ip[k]];
+        gz[ip[k]] += vp[k] * zi;
+      }
+      const double rzi = gx + (s[i] - tau * P.h[i]);
+      r.rz[i] = rzi;
+      const double se = s[i] * ie, ze = z[i] * eg, re = rzi * ie, ge = (rzi + tau * P.h[i]) * ie;
+      sz += s[i] * z[i];
+      hz += P.h[i] * z[i];
+      s2 += se * se;
+      z2 += ze * ze;
+      rz2 += re * re;
+      gs2 += ge * ge;
     }
-    const double rzi = gx + (s[i] - tau * P.h[i]);
-    r.rz[i] = rzi;
-    const double ie = P.EG_inv[i], se = s[i] * ie, ze = z[i] * P.EG[i], re = rzi * ie, ge = (rzi + tau * P.h[i]) * ie;
-    sz += s[i] * z[i];
-    hz += P.h[i] * z[i];
-    s2 += se * se;
-    z2 += ze * ze;
-    rz2 += re * re;
-    gs2 += ge * ge;
-  }
+  };
+  const ConeLayout& K = P.cones;
+  const int l = K.num_nonneg;
+  for (int i = 0; i < l; ++i) rows(i, i + 1, P.EGb[i], P.EGb_inv[i]);
+  for (int j = 0; j < K.num_soc(); ++j)
+    rows(K.soc_offsets[j], K.soc_offsets[j] + K.soc_dims[j], P.EGb[l + j], P.EGb_inv[l + j]);
   r.rx += tau * P.c;
   if (P.A.rows() > 0) r.rx += P.A.transpose() * y;
   r.ry = P.A * x - tau * P.b;
