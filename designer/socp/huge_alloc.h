@@ -3,7 +3,8 @@
 // so their first touch costs one fault per 2 MiB instead of one per 4 KiB page. In this VM a 4 KiB
 // first-touch fault costs ~6-30 us, which made a cold solve at N >= 10,000 ~2x slower than a warm one
 // (bench/socp/RESULTS_socp.md). Elsewhere (no mmap / MADV_HUGEPAGE, or the advice is refused) it is a
-// plain allocation. Memory from mmap is zero-filled by the kernel; no extra fill is done here.
+// plain allocation. Memory is not zero-filled (a fresh mapping is, by the kernel; a reused one, see
+// detail::HugeBlockCache, holds its previous contents): users write before they read.
 #pragma once
 
 #include <cstddef>
@@ -16,6 +17,53 @@
 #endif
 
 namespace scantwin::socp {
+
+namespace detail {
+// Mappings freed by HugePageAllocator, kept per thread for reuse by the next allocation of the same
+// mapped size (the designer solves hundreds of subproblems of one shape: without it every solve would
+// map, zero-fill and fault in fresh 2 MiB pages and unmap them again). At most kEntries mappings and
+// kMaxBytes in all; larger or further ones are unmapped at once. Freed with the thread.
+class HugeBlockCache {
+ public:
+  static constexpr int kEntries = 8;
+  static constexpr std::size_t kMaxBytes = std::size_t{64} << 20;
+  ~HugeBlockCache() {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    for (int i = 0; i < n_; ++i) munmap(p_[i], len_[i]);
+#endif
+  }
+  void* take(std::size_t len) {
+    for (int i = 0; i < n_; ++i)
+      if (len_[i] == len) {
+        void* p = p_[i];
+        bytes_ -= len;
+        --n_;
+        p_[i] = p_[n_];
+        len_[i] = len_[n_];
+        return p;
+      }
+    return nullptr;
+  }
+  bool put(void* p, std::size_t len) {
+    if (n_ == kEntries || bytes_ + len > kMaxBytes) return false;
+    p_[n_] = p;
+    len_[n_] = len;
+    ++n_;
+    bytes_ += len;
+    return true;
+  }
+  static HugeBlockCache& instance() {
+    thread_local HugeBlockCache cache;
+    return cache;
+  }
+
+ private:
+  void* p_[kEntries] = {};
+  std::size_t len_[kEntries] = {};
+  int n_ = 0;
+  std::size_t bytes_ = 0;
+};
+}  // namespace detail
 
 template <class T>
 struct HugePageAllocator {
@@ -33,8 +81,9 @@ struct HugePageAllocator {
     const std::size_t bytes = n * sizeof(T);
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     if (bytes >= kMinBytes) {
-      // Over-map by 2 MiB, trim to a 2 MiB-aligned range of whole huge pages.
       const std::size_t len = mapped_bytes(bytes);
+      if (void* cached = detail::HugeBlockCache::instance().take(len)) return static_cast<T*>(cached);
+      // Over-map by 2 MiB, trim to a 2 MiB-aligned range of whole huge pages.
       void* raw = mmap(nullptr, len + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
       if (raw != MAP_FAILED) {
         const auto base = reinterpret_cast<std::uintptr_t>(raw);
@@ -55,7 +104,8 @@ struct HugePageAllocator {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     const std::size_t bytes = n * sizeof(T);
     if (bytes >= kMinBytes) {
-      munmap(p, mapped_bytes(bytes));
+      const std::size_t len = mapped_bytes(bytes);
+      if (!detail::HugeBlockCache::instance().put(p, len)) munmap(p, len);
       return;
     }
 #endif
