@@ -64,3 +64,31 @@ TEST(SocpBlockSparse, StackedCcpAndCvxoptCasesSumOfOptima) {
   EXPECT_NEAR(r.x[9], 0.7544772, 1e-7);
   EXPECT_NEAR(r.x[10], 0.3772386, 1e-7);
 }
+
+// The solver's large work blocks (huge_alloc.h) are reused across solves in one thread with their old
+// contents (not zeroed): a solve must write every entry before it reads it. A problem large enough for
+// those blocks (>= 512 KiB), solved fresh, then after another problem, then again: the three results
+// must be bit for bit the same (a read of stale memory would make them differ from the fresh solve).
+TEST(SocpBlockSparse, ReusedWorkMemoryGivesBitIdenticalResults) {
+  const Problem n100 = read_cbf(data("ccp_notch_N100.cbf")), n3 = read_cbf(data("ccp_notch_N3.cbf"));
+  const Problem cvx = read_cbf(data("cvxopt_socp_example.cbf"));
+  const Problem big = stack(std::vector<Problem>(24, n100));  // 7,200 cones, 21,600 rows
+  ASSERT_GE(big.num_cone_rows() * 8 * 9, 512 << 10);     // the work arena alone (>= 9 m-vectors)
+  const Result first = solve(big);
+  ASSERT_EQ(first.status, Status::Solved) << first.full_report();
+  const Result other = solve(stack({n3, cvx, n100}));
+  ASSERT_EQ(other.status, Status::Solved) << other.full_report();
+  const Result again = solve(big);
+  const Result third = solve(big);
+  for (const Result* r : {&again, &third}) {
+    EXPECT_EQ(r->status, first.status);
+    EXPECT_EQ(r->iterations, first.iterations);
+    EXPECT_EQ(r->refinement_steps, first.refinement_steps);
+    EXPECT_EQ(r->primal_objective, first.primal_objective);
+    EXPECT_TRUE(r->x == first.x);
+    EXPECT_TRUE(r->s == first.s);
+    EXPECT_TRUE(r->z == first.z);
+  }
+  // And each block at the known optimum of its part.
+  for (int b = 0; b < 24; ++b) EXPECT_NEAR(first.x[2 * b], 0.377042423, 1e-8) << "block " << b;
+}
