@@ -73,7 +73,7 @@ bool KktBackend::correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, c
   ny = dy + cy_;
   nz = dz + cz_;
   nerr = kkt_residual(P_, *W_, rx, ry, rz, nx, ny, nz, fx, fy, fz);
-  return true;
+  return nz.allFinite();
 }
 
 KktSystem::KktSystem(const ScaledProblem& P, KktBackend& backend, int refinement_steps)
@@ -116,7 +116,8 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
     if (slow) break;  // kept the better solution; further steps would gain little (see kMinRefinementGain)
   }
   last_residual_ = err / (1.0 + rhs);
-  return dx.allFinite() && dy.allFinite() && dz.allFinite();
+  // dz is finite: the backend's solve returned true, and a correction is only taken if correct() did.
+  return dx.allFinite() && dy.allFinite();
 }
 
 }  // namespace scantwin::socp

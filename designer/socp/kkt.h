@@ -42,7 +42,7 @@ class KktBackend {
                               Eigen::VectorXd& dx, Eigen::VectorXd& dy, VecOut dz, Eigen::VectorXd& ex,
                               Eigen::VectorXd& ey, VecOut ez, double& err);
   // One refinement step: c = solve_once(e), n = d + c, f = r - K n, nerr = ||f||_inf. Returns false if
-  // the correction solve failed (n, f, nerr unspecified then).
+  // the correction solve failed or n is not finite (n, f, nerr unspecified then).
   virtual bool correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, const Eigen::VectorXd& ex,
                        const Eigen::VectorXd& ey, const VecIn& ez, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
                        const VecIn& dz, Eigen::VectorXd& nx, Eigen::VectorXd& ny, VecOut nz, Eigen::VectorXd& fx,

@@ -168,7 +168,7 @@ class CholmodNormalBackend final : public KktBackend {
                   Eigen::VectorXd& dy, VecOut dz) override {
     if (!reduced_solve(rx, ry, rz, dx, dy)) return false;
     back_substitute(dx, rz, nullptr, dz, nullptr);
-    return dz.allFinite();
+    return dz_finite_;
   }
 
   bool solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
@@ -177,7 +177,7 @@ class CholmodNormalBackend final : public KktBackend {
     if (!reduced_solve(rx, ry, rz, dx, dy)) return false;
     const Target t{rx, ry, rz, dx, dy, ex, ey, ez};
     err = back_substitute(dx, rz, nullptr, dz, &t);
-    return dz.allFinite();
+    return dz_finite_;
   }
 
   bool correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, const Eigen::VectorXd& ex,
@@ -190,7 +190,7 @@ class CholmodNormalBackend final : public KktBackend {
     // nz = dz + W^{-2}(G cx - ez) and the residual of (nx, ny, nz) in the same pass.
     const Target t{rx, ry, rz, nx, ny, fx, fy, fz};
     nerr = back_substitute(cx_, ez, &dz, nz, &t);
-    return true;
+    return dz_finite_;  // nz finite (KktBackend::correct)
   }
 
  private:
@@ -391,7 +391,8 @@ class CholmodNormalBackend final : public KktBackend {
   // back_fast<4, BASE, RES> on a vector group.
   template <bool BASE, bool RES>
   SCANTWIN_SOCP_HOT double back_group4(const NtScaling& W, const Segment& sg, int gi, const Eigen::VectorXd& xc,
-                                       const VecIn& rc, const VecIn* base, VecOut& dz, const Target* t, Accumulator& A) {
+                                       const VecIn& rc, const VecIn* base, VecOut& dz, const Target* t, Accumulator& A,
+                                       kernels::Lane4& fin) {
     using kernels::Cones4;
     using kernels::Lane4;
     const int o = group_row(sg, gi);
@@ -410,6 +411,7 @@ class CholmodNormalBackend final : public KktBackend {
       for (int i = 0; i < 3; ++i) z.v[i] += b.v[i];
     }
     kernels::store_cones4(z, dz.data() + o);
+    for (int i = 0; i < 3; ++i) fin += z.v[i] - z.v[i];  // stays 0 exactly while every entry is finite
     if (!RES) return 0.0;
     if (BASE || &t->x != &xc) gather4(sg, G0, G1, t->x, g);
     Lane4 et{};
@@ -510,7 +512,7 @@ class CholmodNormalBackend final : public KktBackend {
   // blocks work on local arrays (kept in registers), run-time sized ones on the scratch buffer.
   template <int Q, int NC, bool BASE, bool RES>
   double back_block(const NtScaling& W, const Block& B, const Eigen::VectorXd& xc, const VecIn& rc, const VecIn* base,
-                    double* z_out, const Target* t, Accumulator& A) {
+                    double* z_out, const Target* t, Accumulator& A, double& fin) {
     const int q = Q ? Q : B.q, o = B.row;
     constexpr int QS = Q > 0 ? Q : 1;
     double gl[QS], zl[QS], wl[QS];
@@ -531,6 +533,7 @@ class CholmodNormalBackend final : public KktBackend {
       for (int i = 0; i < q; ++i) z[i] += (*base)[o + i];
     if (Q > 0)
       for (int i = 0; i < q; ++i) z_out[i] = z[i];
+    for (int i = 0; i < q; ++i) fin += z[i] - z[i];
     if (!RES) return 0.0;
     // z block of the residual: rz - (G x - W^2 dz); x block: accumulate G_k' dz_k.
     if (BASE || &t->x != &xc) gather<Q, NC>(B, t->x, g);
@@ -557,7 +560,7 @@ class CholmodNormalBackend final : public KktBackend {
   // blocks is what lets the processor overlap them. Same arithmetic per block as back_block<3, 2>.
   template <int NB, bool BASE, bool RES>
   double back_fast(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& xc, const VecIn& rc, const VecIn* base,
-                   VecOut& dz, const Target* t, Accumulator& A) {
+                   VecOut& dz, const Target* t, Accumulator& A, double& fin) {
     const int l = P_.cones.num_nonneg;
     const double* wv[NB];
     double ie[NB], et[NB], i1[NB], g[NB][3], z[NB][3], w2[NB][3];
@@ -578,6 +581,7 @@ class CholmodNormalBackend final : public KktBackend {
       for (int i = 0; i < 3; ++i) {
         if (BASE) z[c][i] += (*base)[Bs[c].row + i];
         dz[Bs[c].row + i] = z[c][i];
+        fin += z[c][i] - z[c][i];
       }
     if (!RES) return 0.0;
     if (BASE || &t->x != &xc)
@@ -603,26 +607,30 @@ class CholmodNormalBackend final : public KktBackend {
     const NtScaling& W = *W_;
     double e = 0.0;
     Accumulator A{acc_};
+    // Finiteness of dz, in the same pass: x - x is 0 for finite x, NaN otherwise (sums stay 0 exactly).
+    double fin = 0.0;
+    kernels::Lane4 fin4 = {0.0, 0.0, 0.0, 0.0};
     for (const Segment& sg : segments_) {
       if (sg.ngroups > 0) {
         if (RES) switch_columns(sg, A);
-        for (int g = 0; g < sg.ngroups; ++g) e = std::max(e, back_group4<BASE, RES>(W, sg, g, xc, rc, base, dz, t, A));
+        for (int g = 0; g < sg.ngroups; ++g) e = std::max(e, back_group4<BASE, RES>(W, sg, g, xc, rc, base, dz, t, A, fin4));
         continue;
       }
       const size_t nb = static_cast<size_t>(sg.k1);
       for (size_t k = static_cast<size_t>(sg.k0); k < nb;) {
         if (k + NB <= nb && fast_run_[k] >= NB) {
-          e = std::max(e, back_fast<NB, BASE, RES>(W, blocks_.data() + k, xc, rc, base, dz, t, A));
+          e = std::max(e, back_fast<NB, BASE, RES>(W, blocks_.data() + k, xc, rc, base, dz, t, A, fin));
           k += NB;
           continue;
         }
         const Block& B = blocks_[k++];
         double* z = dz.data() + B.row;
-        const double eb = B.fast ? back_block<3, 2, BASE, RES>(W, B, xc, rc, base, z, t, A)
-                                 : back_block<0, 0, BASE, RES>(W, B, xc, rc, base, z, t, A);
+        const double eb = B.fast ? back_block<3, 2, BASE, RES>(W, B, xc, rc, base, z, t, A, fin)
+                                 : back_block<0, 0, BASE, RES>(W, B, xc, rc, base, z, t, A, fin);
         e = std::max(e, eb);
       }
     }
+    dz_finite_ = fin == 0.0 && fin4[0] == 0.0 && fin4[1] == 0.0 && fin4[2] == 0.0 && fin4[3] == 0.0;
     A.flush();
     return e;
   }
@@ -817,6 +825,7 @@ class CholmodNormalBackend final : public KktBackend {
   int qmax_ = 1;
   std::vector<double> buf_;    // two block-sized scratch vectors
   Eigen::VectorXd acc_, cx_, cy_;
+  bool dz_finite_ = false;  // every entry of the last back-substitution's dz is finite (back_loop)
   Eigen::VectorXd h_sum_;  // sum_k M_k' W_k^{-1} h_k of the current factorization (do_factor)
   CholmodCommon common_;  // declared before the objects it frees (destroyed after them)
   std::unique_ptr<cholmod_sparse, CholmodSparseDeleter> K_{nullptr, CholmodSparseDeleter{nullptr}};
