@@ -690,7 +690,7 @@ class CholmodNormalBackend final : public KktBackend {
     for (size_t k = blocks_.size(); k-- > 0;) fast_run_[k] = blocks_[k].fast ? fast_run_[k + 1] + 1 : 0;
     // Vector groups: 4 fast blocks whose rows, cones and G values are consecutive (always the case for
     // consecutive 3-dim cones; checked, not assumed), so that their data load as 4 vector lanes.
-    group4_.assign(blocks_.size() + 1, 0);
+    std::vector<char> group4(blocks_.size() + 1, 0);  // 1 if blocks k .. k + 3 form a vector group
     for (size_t k = 0; k + 4 <= blocks_.size();) {
       const Block* Bs = blocks_.data() + k;
       bool ok = fast_run_[k] >= 4;
@@ -701,7 +701,7 @@ class CholmodNormalBackend final : public KktBackend {
              Bs[c].gval_begin == Bs[0].gval_begin + 6 * c && cc[0] == c0[0] && cc[1] == c0[1];
       }
       if (ok) {
-        group4_[k] = 1;
+        group4[k] = 1;
         // The group's G values in lane order: G[4 (3 a + i) + c] = column a, component i of block c
         // (was G[6 c + 3 a + i]), so that they load as 6 whole vectors; mvals_ follows (factor_group4).
         double* G = gvals_.data() + Bs[0].gval_begin;
@@ -721,7 +721,7 @@ class CholmodNormalBackend final : public KktBackend {
       const Block& B = blocks_[k];
       const int kk = static_cast<int>(k);
       Segment* last = segments_.empty() ? nullptr : &segments_.back();
-      if (group4_[k]) {
+      if (group4[k]) {
         const int* cs = cols_.data() + B.col_begin;
         if (last && last->ngroups > 0 && last->k1 == kk && last->c0 == cs[0] && last->c1 == cs[1] &&
             B.row == group_row(*last, last->ngroups) && B.soc == group_soc(*last, last->ngroups) &&
@@ -820,7 +820,6 @@ class CholmodNormalBackend final : public KktBackend {
   std::vector<double> a_val_, vals_;
   std::vector<double, HugePageAllocator<double>> mvals_;  // M_k = W_k^{-1} G_k, layout of gvals_
   HugeVector<int> fast_run_;  // number of consecutive fast blocks from block k on
-  HugeVector<char> group4_;   // 1 if blocks k .. k + 3 form a vector group (see build_blocks)
   std::vector<Segment> segments_;
   int qmax_ = 1;
   std::vector<double> buf_;    // two block-sized scratch vectors
