@@ -73,9 +73,6 @@ SCANTWIN_SOCP_HOT inline void store_cones4(const Cones4& u, double* p) {
   *reinterpret_cast<Lane4u*>(p + 4) = b;
   *reinterpret_cast<Lane4u*>(p + 8) = c;
 }
-SCANTWIN_SOCP_HOT inline void store_lanes4(const Lane4& u, double* p) {
-  for (int c = 0; c < 4; ++c) p[c] = u[c];
-}
 // The inverses: 4 consecutive 3-dim cones' rows at p (component-major lanes), 4 consecutive scalars.
 SCANTWIN_SOCP_HOT inline void load_cones4(const double* p, Cones4& u) {
   // c0.0 c0.1 c0.2 c1.0 | c1.1 c1.2 c2.0 c2.1 | c2.2 c3.0 c3.1 c3.2
@@ -90,7 +87,6 @@ SCANTWIN_SOCP_HOT inline void load_cones4(const double* p, Cones4& u) {
 }
 SCANTWIN_SOCP_HOT inline void load4(const double* p, Lane4& u) { u = *reinterpret_cast<const Lane4u*>(p); }
 SCANTWIN_SOCP_HOT inline void store4(const Lane4& u, double* p) { *reinterpret_cast<Lane4u*>(p) = u; }
-SCANTWIN_SOCP_HOT inline void load_lanes4(const double* p, Lane4& u) { load4(p, u); }
 // u'v per lane, summed as ((u0 v0 + u1 v1) + u2 v2) like the scalar loops that start from 0.
 SCANTWIN_SOCP_HOT inline void dot3_4(const Cones4& u, const Cones4& v, Lane4& out) {
   const Lane4 zero = {0.0, 0.0, 0.0, 0.0};

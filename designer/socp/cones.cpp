@@ -123,9 +123,9 @@ SCANTWIN_SOCP_HOT inline bool nt_block4(const double* sp, const double* zp, NtSc
   Lane4 eta;
   kernels::sqrt4(snorm / znorm, eta);
   const Lane4 inv_1pa = 1.0 / (1.0 + w.v[0]);
-  kernels::store_lanes4(eta, W.eta.data() + j);
-  kernels::store_lanes4(1.0 / eta, W.inv_eta.data() + j);
-  kernels::store_lanes4(inv_1pa, W.inv_1pa.data() + j);
+  kernels::store4(eta, W.eta.data() + j);
+  kernels::store4(1.0 / eta, W.inv_eta.data() + j);
+  kernels::store4(inv_1pa, W.inv_1pa.data() + j);
   Cones4 l4;
   kernels::apply_wbar4(w, eta, +1.0, inv_1pa, z, l4);
   kernels::store_cones4(l4, lam);
@@ -200,8 +200,8 @@ void apply_w_into(const ConeLayout& K, const NtScaling& W, const double* u, doub
       kernels::Cones4 w{}, v{};
       kernels::Lane4 eta{}, i1{};
       kernels::load_cones4(W.wbar.data() + (o - l), w);
-      kernels::load_lanes4(W.eta.data() + j, eta);
-      kernels::load_lanes4(W.inv_1pa.data() + j, i1);
+      kernels::load4(W.eta.data() + j, eta);
+      kernels::load4(W.inv_1pa.data() + j, i1);
       kernels::load_cones4(u + o, v);
       kernels::apply_wbar4(w, eta, +1.0, i1, v, v);
       kernels::store_cones4(v, out + o);
@@ -534,8 +534,8 @@ SCANTWIN_SOCP_HOT inline double direction_block4(const NtScaling& W, int j, cons
   Cones4 wb{}, a{}, b{}, zl{}, zs{}, ss{}, lam{};
   Lane4 eta{}, i1{};
   kernels::load_cones4(w, wb);
-  kernels::load_lanes4(W.eta.data() + j, eta);
-  kernels::load_lanes4(W.inv_1pa.data() + j, i1);
+  kernels::load4(W.eta.data() + j, eta);
+  kernels::load4(W.inv_1pa.data() + j, i1);
   kernels::load_cones4(z2, a);
   kernels::load_cones4(z1, b);
   for (int i = 0; i < 3; ++i) zl.v[i] = a.v[i] + dtau * b.v[i];
@@ -590,8 +590,8 @@ SCANTWIN_SOCP_HOT inline void corrector_block4(const NtScaling& W, int j, const 
   U.v[0] = x0;
   for (int i = 1; i < 3; ++i) U.v[i] = (rc.v[i] - x0 * L.v[i]) / L.v[0];
   kernels::load_cones4(w, wb);
-  kernels::load_lanes4(W.eta.data() + j, eta);
-  kernels::load_lanes4(W.inv_1pa.data() + j, i1);
+  kernels::load4(W.eta.data() + j, eta);
+  kernels::load4(W.inv_1pa.data() + j, i1);
   kernels::apply_wbar4(wb, eta, +1.0, i1, U, bp);
   kernels::store_cones4(U, Up);
   kernels::load_cones4(rzp, rz);

@@ -42,8 +42,7 @@ struct ScaledProblem {
   ConeLayout cones;
 };
 
-// out = G x through the row-major copy (one write per row, no zero fill + scatter).
-// multiply_g_into writes the m entries at o.
+// o[0 .. m) = G x through the row-major copy (one write per row, no zero fill + scatter).
 inline void multiply_g_into(const ScaledProblem& P, const Eigen::VectorXd& x, double* o) {
   const auto& Gr = P.Gr;
   const auto* op = Gr.outerIndexPtr();
@@ -55,10 +54,6 @@ inline void multiply_g_into(const ScaledProblem& P, const Eigen::VectorXd& x, do
     for (auto k = op[i]; k < op[i + 1]; ++k) acc += vp[k] * xp[ip[k]];
     o[i] = acc;
   }
-}
-inline void multiply_g(const ScaledProblem& P, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
-  out.resize(P.Gr.rows());
-  multiply_g_into(P, x, out.data());
 }
 
 // iterations = 0 gives the identity scaling. Scale factors are clamped to [1e-4, 1e4] per pass (ECOS).

@@ -323,8 +323,8 @@ class CholmodNormalBackend final : public KktBackend {
                                        kernels::Lane4& f, kernels::Lane4& i1) const {
     const int j = group_soc(sg, g);
     kernels::load_cones4(W.wbar.data() + (group_row(sg, g) - P_.cones.num_nonneg), w);
-    kernels::load_lanes4((inverse ? W.inv_eta : W.eta).data() + j, f);
-    kernels::load_lanes4(W.inv_1pa.data() + j, i1);
+    kernels::load4((inverse ? W.inv_eta : W.eta).data() + j, f);
+    kernels::load4(W.inv_1pa.data() + j, i1);
   }
   // G_k x for the 4 blocks (gather<3, 2>: (0 + G0 x0) + G1 x1; the run's blocks share columns c0, c1).
   SCANTWIN_SOCP_HOT static void gather4(const Segment& sg, const kernels::Cones4& G0, const kernels::Cones4& G1,
@@ -370,9 +370,9 @@ class CholmodNormalBackend final : public KktBackend {
     const Lane4 h0 = (M0.v[0] * M0.v[0] + M0.v[1] * M0.v[1]) + M0.v[2] * M0.v[2];
     const Lane4 h1 = (M0.v[0] * M1.v[0] + M0.v[1] * M1.v[1]) + M0.v[2] * M1.v[2];
     const Lane4 h2 = (M1.v[0] * M1.v[0] + M1.v[1] * M1.v[1]) + M1.v[2] * M1.v[2];
-    kernels::store_lanes4(h0, hb[0]);
-    kernels::store_lanes4(h1, hb[1]);
-    kernels::store_lanes4(h2, hb[2]);
+    kernels::store4(h0, hb[0]);
+    kernels::store4(h1, hb[1]);
+    kernels::store4(h2, hb[2]);
   }
   // The fast path of reduced_solve: d0, d1 = M_k' (W_k^{-1} rz_k) per block.
   SCANTWIN_SOCP_HOT
@@ -415,7 +415,7 @@ class CholmodNormalBackend final : public KktBackend {
     if (!RES) return 0.0;
     if (BASE || &t->x != &xc) gather4(sg, G0, G1, t->x, g);
     Lane4 et{};
-    kernels::load_lanes4(W.eta.data() + group_soc(sg, gi), et);
+    kernels::load4(W.eta.data() + group_soc(sg, gi), et);
     Cones4 w2{}, v{};
     kernels::apply_wbar4(w, et, 1.0, i1, z, w2);
     kernels::apply_wbar4(w, et, 1.0, i1, w2, w2);
