@@ -65,6 +65,22 @@ class HugeBlockCache {
 };
 }  // namespace detail
 
+// Advises the whole 2 MiB pages inside [p, p + bytes) for transparent huge pages, for large buffers
+// allocated elsewhere (e.g. an Eigen vector handed to the caller) before their first touch: a fresh
+// mapping then faults in per 2 MiB, not per 4 KiB. Advice only (no effect on contents; a failure, or
+// memory already touched, is harmless). No-op for buffers below 2 MiB or without MADV_HUGEPAGE.
+inline void advise_huge_pages(void* p, std::size_t bytes) noexcept {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto b = reinterpret_cast<std::uintptr_t>(p);
+  const std::uintptr_t lo = (b + kHuge - 1) & ~(kHuge - 1), hi = (b + bytes) & ~(kHuge - 1);
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
 template <class T>
 struct HugePageAllocator {
   using value_type = T;

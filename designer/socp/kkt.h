@@ -26,10 +26,12 @@ class KktBackend {
  public:
   virtual ~KktBackend() = default;
   // Factor the (regularized) system for scaling W. Returns false on numerical failure. W must outlive
-  // the solves that follow.
-  bool factor(const NtScaling& W) {
+  // the solves that follow. rz_next (optional): the z right-hand side of the next solve; a backend may
+  // take its reduction in the factorization pass (the CHOLMOD backend does), used by the first solve
+  // after factor() whose rz has rz_next's storage. Its contents must not change until that solve.
+  bool factor(const NtScaling& W, const VecIn* rz_next = nullptr) {
     W_ = &W;
-    return do_factor(W);
+    return do_factor(W, rz_next);
   }
   // One approximate solve with the current factorization. Returns false if the result is not finite.
   // The m-sized arguments (rz, dz, ez, nz, fz) are Eigen::Ref (they may live in a work arena) and
@@ -50,7 +52,7 @@ class KktBackend {
 
  protected:
   explicit KktBackend(const ScaledProblem& P) : P_(P) {}
-  virtual bool do_factor(const NtScaling& W) = 0;
+  virtual bool do_factor(const NtScaling& W, const VecIn* rz_next) = 0;
   const ScaledProblem& P_;
   const NtScaling* W_ = nullptr;
 
@@ -76,10 +78,11 @@ class KktSystem {
   ~KktSystem();
   KktSystem(const KktSystem&) = delete;
   KktSystem& operator=(const KktSystem&) = delete;
-  bool factor(const NtScaling& W) {
+  // rz_next: see KktBackend::factor.
+  bool factor(const NtScaling& W, const VecIn* rz_next = nullptr) {
     factored_ = true;
     accurate_ = false;
-    return backend_.factor(W);
+    return backend_.factor(W, rz_next);
   }
   // Solve with iterative refinement; returns false on non-finite output. last_residual() = inf-norm of
   // the unreduced residual of the returned solution relative to 1 + ||rhs||_inf.

@@ -1,8 +1,8 @@
 // Normal-equation KKT backend on CHOLMOD (see kkt.h). Per iteration: O(sum_k q_k |S_k|^2) assembly of
 // H = sum_k (W_k^{-1} G_k)'(W_k^{-1} G_k) from small per-cone dense blocks (S_k = columns cone k touches),
-// then one numeric LDL' factorization of the (n + p) x (n + p) quasidefinite matrix. M_k = W_k^{-1} G_k
-// is kept from the factorization, so a right-hand side G' W^{-2} rz = sum_k M_k' (W_k^{-1} rz_k) costs one
-// W^{-1} per cone. Solves are two passes over the cone blocks (right-hand side; back-substitution
+// then one numeric LDL' factorization of the (n + p) x (n + p) quasidefinite matrix. A right-hand side
+// G' W^{-2} rz = sum_k M_k' (W_k^{-1} rz_k), M_k = W_k^{-1} G_k recomputed from G and W per pass (not
+// stored: at N = 100,000 it was 14 MB written per factorization and read per solve). Solves are two passes over the cone blocks (right-hand side; back-substitution
 // dz = W^{-2}(G dx - rz)), and the unreduced residual used by refinement (kkt.h) is computed inside the
 // back-substitution pass (G dz, W^2 dz per block, no extra pass over m).
 #include <algorithm>
@@ -58,7 +58,7 @@ class CholmodNormalBackend final : public KktBackend {
   }
 
   SCANTWIN_SOCP_HOT
-  bool do_factor(const NtScaling& W) override {
+  bool do_factor(const NtScaling& W, const VecIn* rz_next) override {
     std::fill(vals_.begin(), vals_.end(), 0.0);
     for (int j = 0; j < n_; ++j) vals_[diag_pos_[j]] += reg_;
     for (int k = 0; k < p_; ++k) vals_[diag_pos_[n_ + k]] -= reg_;
@@ -92,6 +92,13 @@ class CholmodNormalBackend final : public KktBackend {
     // (reduced_solve), taken here while M is in registers; segments in order as in reduced_solve.
     h_sum_.setZero(n_);
     Accumulator Ah{h_sum_};
+    // The same for the next solve's rz (the predictor's right-hand side): that solve's reduction pass
+    // (reduced_solve) is not needed then. Same operations and order as there (rhs_group4 computes M
+    // the same way), so the sum has the same bits.
+    next_rz_ = nullptr;
+    const double* qz = rz_next && rz_next->size() == P_.h.size() ? rz_next->data() : nullptr;
+    next_sum_.setZero(n_);
+    Accumulator Aq{next_sum_};
     for (const Segment& sg : segments_) {
       if (sg.ngroups > 0) {  // runs of 4 contiguous fast blocks on the same columns, one vector lane each
         if (sg.p0 != r0 || sg.p1 != r1 || sg.p2 != r2) {
@@ -101,16 +108,18 @@ class CholmodNormalBackend final : public KktBackend {
           r2 = sg.p2;
         }
         switch_columns(sg, Ah);
+        if (qz) switch_columns(sg, Aq);
         for (int g = 0; g < sg.ngroups; ++g) {
           double hb[3][4];
-          kernels::Lane4 d0{}, d1{};
-          factor_group4(W, sg, g, hb, d0, d1);
+          kernels::Lane4 d0{}, d1{}, q0{}, q1{};
+          factor_group4(W, sg, g, qz, hb, d0, d1, q0, q1);
           for (int c = 0; c < 4; ++c) {
             h0 += hb[0][c];
             h1 += hb[1][c];
             h2 += hb[2][c];
           }
           accumulate4(d0, d1, Ah);
+          if (qz) accumulate4(q0, q1, Aq);
         }
         continue;
       }
@@ -118,30 +127,29 @@ class CholmodNormalBackend final : public KktBackend {
       for (size_t k = static_cast<size_t>(sg.k0); k < nb;) {
         if (k + 4 <= nb && fast_run_[k] >= 4) {
           const Block* Bs = blocks_.data() + k;
-          for (int c = 0; c < 4; ++c) {
-            double* M = mvals_.data() + Bs[c].gval_begin;
-            const double* Gk = gvals_.data() + Bs[c].gval_begin;
-            scale<3>(W, Bs[c], true, Gk, M);
-            scale<3>(W, Bs[c], true, Gk + 3, M + 3);
-          }
-          for (int c = 0; c < 4; ++c) add_fast(Bs[c], mvals_.data() + Bs[c].gval_begin);
+          double M[4][6];
+          for (int c = 0; c < 4; ++c) fast_m(W, Bs[c], M[c]);
+          for (int c = 0; c < 4; ++c) add_fast(Bs[c], M[c]);
           k += 4;
           continue;
         }
         const Block& B = blocks_[k++];
         if (B.fast) {
-          double* M = mvals_.data() + B.gval_begin;
-          const double* Gk = gvals_.data() + B.gval_begin;
-          scale<3>(W, B, true, Gk, M);
-          scale<3>(W, B, true, Gk + 3, M + 3);
+          double M[6];
+          fast_m(W, B, M);
           add_fast(B, M);
         } else {
           factor_block<0, 0>(W, B);
         }
       }
-      rhs_scalar_segment(W, sg, P_.h, Ah);  // this segment's M is complete
+      rhs_scalar_segment(W, sg, P_.h, Ah);
+      if (qz) rhs_scalar_segment(W, sg, *rz_next, Aq);
     }
     Ah.flush();
+    if (qz) {
+      Aq.flush();
+      next_rz_ = qz;
+    }
     flush();
     for (double v : vals_)
       if (!std::isfinite(v)) return false;
@@ -271,14 +279,29 @@ class CholmodNormalBackend final : public KktBackend {
     }
   }
 
+  // M = W_k^{-1} G_k of a fast block (2 columns of 3), the same operations wherever it is needed: M is
+  // not stored (it would be one more m-sized array written per factorization and read per right-hand
+  // side; recomputing it from G and W costs arithmetic only), so every pass gets the same bits.
+  void fast_m(const NtScaling& W, const Block& B, double* M) const {
+    const double* Gk = gvals_.data() + B.gval_begin;
+    scale<3>(W, B, true, Gk, M);
+    scale<3>(W, B, true, Gk + 3, M + 3);
+  }
+  // M of any block into the scratch mbuf_ (q x ncols, column-major); returns it.
   template <int Q, int NC>
-  void factor_block(const NtScaling& W, const Block& B) {
-    // M = W_k^{-1} G_k (kept for the right-hand sides); its Gram matrix M'M = G_k' W_k^{-2} G_k is this
-    // cone's block of H.
+  const double* block_m(const NtScaling& W, const Block& B) {
     const int q = Q ? Q : B.q, nc = NC ? NC : B.ncols;
-    double* M = mvals_.data() + B.gval_begin;
+    double* M = mbuf_.data();
     const double* Gk = gvals_.data() + B.gval_begin;
     for (int a = 0; a < nc; ++a) scale<Q>(W, B, true, Gk + a * q, M + a * q);
+    return M;
+  }
+
+  template <int Q, int NC>
+  void factor_block(const NtScaling& W, const Block& B) {
+    // M = W_k^{-1} G_k; its Gram matrix M'M = G_k' W_k^{-2} G_k is this cone's block of H.
+    const int nc = NC ? NC : B.ncols, q = Q ? Q : B.q;
+    const double* M = block_m<Q, NC>(W, B);
     int t = B.pos_begin;
     for (int b = 0; b < nc; ++b) {
       const double* mb = M + b * q;
@@ -295,8 +318,8 @@ class CholmodNormalBackend final : public KktBackend {
   // (kernels::Cones4). Each lane does exactly the operations of the scalar per-block code above, in the
   // same order (no fused multiply-adds, target.h), and the sums into H, acc_ are taken lane by lane in
   // block order, so the results are bit-identical to the scalar path.
-  // A group's values of G (gvals_) and of M = W^{-1} G (mvals_) are stored in lane order (build_blocks):
-  // column a, component i of block c at G[4 (3 a + i) + c].
+  // A group's values of G (gvals_) are stored in lane order (build_blocks): column a, component i of
+  // block c at G[4 (3 a + i) + c]; M = W^{-1} G is computed from them in registers where needed.
   // GCC 12 reports every Cones4 here as "may be used uninitialized" once the loaders are inlined into
   // the AVX2 functions, although each is value-initialized and then fully assigned: silenced for these
   // kernels only.
@@ -348,12 +371,13 @@ class CholmodNormalBackend final : public KktBackend {
       A.c1 = sg.c1;
     }
   }
-  // factor_block<3, 2> / the fast path of do_factor: M = W^{-1} G (stored), the entries (0,0), (0,1),
-  // (1,1) of M'M per block into hb[entry][block].
+  // factor_block<3, 2> / the fast path of do_factor: M = W^{-1} G, the entries (0,0), (0,1), (1,1) of
+  // M'M per block into hb[entry][block].
   SCANTWIN_SOCP_HOT
-  // Also rhs_group4 for rz = h (d0, d1), from the M in registers.
-  void factor_group4(const NtScaling& W, const Segment& sg, int g, double hb[3][4], kernels::Lane4& d0,
-                     kernels::Lane4& d1) {
+  // Also rhs_group4 for rz = h (d0, d1) and, if qz is not null, for rz = qz (q0, q1), from the M in
+  // registers.
+  void factor_group4(const NtScaling& W, const Segment& sg, int g, const double* qz, double hb[3][4],
+                     kernels::Lane4& d0, kernels::Lane4& d1, kernels::Lane4& q0, kernels::Lane4& q1) const {
     using kernels::Cones4;
     using kernels::Lane4;
     Cones4 w{}, G0{}, G1{}, M0{}, M1{}, v{};
@@ -362,11 +386,16 @@ class CholmodNormalBackend final : public KktBackend {
     load_cols4(gvals_.data() + group_gval(sg, g), G0, G1);
     kernels::apply_wbar4(w, ie, -1.0, i1, G0, M0);
     kernels::apply_wbar4(w, ie, -1.0, i1, G1, M1);
-    store_cols4(M0, M1, mvals_.data() + group_gval(sg, g));
     kernels::load_cones4(P_.h.data() + group_row(sg, g), v);
     kernels::apply_wbar4(w, ie, -1.0, i1, v, v);
     kernels::dot3_4(M0, v, d0);
     kernels::dot3_4(M1, v, d1);
+    if (qz) {
+      kernels::load_cones4(qz + group_row(sg, g), v);
+      kernels::apply_wbar4(w, ie, -1.0, i1, v, v);
+      kernels::dot3_4(M0, v, q0);
+      kernels::dot3_4(M1, v, q1);
+    }
     const Lane4 h0 = (M0.v[0] * M0.v[0] + M0.v[1] * M0.v[1]) + M0.v[2] * M0.v[2];
     const Lane4 h1 = (M0.v[0] * M1.v[0] + M0.v[1] * M1.v[1]) + M0.v[2] * M1.v[2];
     const Lane4 h2 = (M1.v[0] * M1.v[0] + M1.v[1] * M1.v[1]) + M1.v[2] * M1.v[2];
@@ -374,17 +403,19 @@ class CholmodNormalBackend final : public KktBackend {
     kernels::store4(h1, hb[1]);
     kernels::store4(h2, hb[2]);
   }
-  // The fast path of reduced_solve: d0, d1 = M_k' (W_k^{-1} rz_k) per block.
+  // The fast path of reduced_solve: d0, d1 = M_k' (W_k^{-1} rz_k) per block (M as in factor_group4).
   SCANTWIN_SOCP_HOT
   void rhs_group4(const NtScaling& W, const Segment& sg, int g, const VecIn& rz, kernels::Lane4& d0,
                   kernels::Lane4& d1) const {
     using kernels::Cones4;
-    Cones4 w{}, M0{}, M1{}, v{};
+    Cones4 w{}, G0{}, G1{}, M0{}, M1{}, v{};
     kernels::Lane4 ie{}, i1{};
     group_scaling(W, sg, g, true, w, ie, i1);
     kernels::load_cones4(rz.data() + group_row(sg, g), v);
     kernels::apply_wbar4(w, ie, -1.0, i1, v, v);
-    load_cols4(mvals_.data() + group_gval(sg, g), M0, M1);
+    load_cols4(gvals_.data() + group_gval(sg, g), G0, G1);
+    kernels::apply_wbar4(w, ie, -1.0, i1, G0, M0);
+    kernels::apply_wbar4(w, ie, -1.0, i1, G1, M1);
     kernels::dot3_4(M0, v, d0);
     kernels::dot3_4(M1, v, d1);
   }
@@ -439,20 +470,22 @@ class CholmodNormalBackend final : public KktBackend {
     for (size_t k = static_cast<size_t>(sg.k0); k < nb;) {
       if (k + 4 <= nb && fast_run_[k] >= 4) {  // 4 independent blocks per step (see back_fast)
         const Block* Bs = blocks_.data() + k;
-        double v[4][3];
+        double v[4][3], M[4][6];
         for (int c = 0; c < 4; ++c) scale<3>(W, Bs[c], true, rz.data() + Bs[c].row, v[c]);
-        for (int c = 0; c < 4; ++c) scatter_t<3, 2>(Bs[c], mvals_.data() + Bs[c].gval_begin, v[c], A);
+        for (int c = 0; c < 4; ++c) fast_m(W, Bs[c], M[c]);
+        for (int c = 0; c < 4; ++c) scatter_t<3, 2>(Bs[c], M[c], v[c], A);
         k += 4;
         continue;
       }
       const Block& B = blocks_[k++];
       if (B.fast) {
-        double v[3];  // local: no store/reload through memory the accumulator might alias
+        double v[3], M[6];  // local: no store/reload through memory the accumulator might alias
         scale<3>(W, B, true, rz.data() + B.row, v);
-        scatter_t<3, 2>(B, mvals_.data() + B.gval_begin, v, A);
+        fast_m(W, B, M);
+        scatter_t<3, 2>(B, M, v, A);
       } else if (B.ncols > 0) {
         scale<0>(W, B, true, rz.data() + B.row, buf_.data());
-        scatter_t<0, 0>(B, mvals_.data() + B.gval_begin, buf_.data(), A);
+        scatter_t<0, 0>(B, block_m<0, 0>(W, B), buf_.data(), A);
       }
     }
   }
@@ -473,7 +506,10 @@ class CholmodNormalBackend final : public KktBackend {
       if (!B_) return false;
     }
     const bool rz_is_h = rz.data() == P_.h.data() && rz.size() == P_.h.size();
-    if (!rz_is_h) {  // else: the sum for rz = h was taken in the factorization pass (h_sum_)
+    // The sum for rz_next of factor() was taken in the factorization pass: used once, by this solve.
+    const bool rz_is_next = !rz_is_h && next_rz_ != nullptr && rz.data() == next_rz_ && rz.size() == P_.h.size();
+    if (rz_is_next) next_rz_ = nullptr;
+    if (!rz_is_h && !rz_is_next) {  // else: the sum was taken in the factorization pass (h_sum_, next_sum_)
       acc_.setZero();
       Accumulator A{acc_};
       for (const Segment& sg : segments_) {
@@ -490,7 +526,7 @@ class CholmodNormalBackend final : public KktBackend {
       }
       A.flush();
     }
-    const Eigen::VectorXd& sum = rz_is_h ? h_sum_ : acc_;
+    const Eigen::VectorXd& sum = rz_is_h ? h_sum_ : rz_is_next ? next_sum_ : acc_;
     double* bx = static_cast<double*>(B_->x);
     for (int j = 0; j < n_; ++j) bx[j] = rx[j] + sum[j];
     for (int k = 0; k < p_; ++k) bx[n_ + k] = ry[k];
@@ -703,7 +739,7 @@ class CholmodNormalBackend final : public KktBackend {
       if (ok) {
         group4[k] = 1;
         // The group's G values in lane order: G[4 (3 a + i) + c] = column a, component i of block c
-        // (was G[6 c + 3 a + i]), so that they load as 6 whole vectors; mvals_ follows (factor_group4).
+        // (was G[6 c + 3 a + i]), so that they load as 6 whole vectors.
         double* G = gvals_.data() + Bs[0].gval_begin;
         double lanes[24];
         for (int c = 0; c < 4; ++c)
@@ -740,9 +776,13 @@ class CholmodNormalBackend final : public KktBackend {
         ++k;
       }
     }
-    mvals_.assign(gvals_.size(), 0.0);
-    for (const Block& B : blocks_) qmax_ = std::max(qmax_, B.q);
+    size_t mmax = 1;
+    for (const Block& B : blocks_) {
+      qmax_ = std::max(qmax_, B.q);
+      mmax = std::max(mmax, static_cast<size_t>(B.q) * static_cast<size_t>(B.ncols));
+    }
     buf_.resize(2 * static_cast<size_t>(qmax_));
+    mbuf_.resize(mmax);
   }
 
   void build_pattern() {
@@ -818,14 +858,16 @@ class CholmodNormalBackend final : public KktBackend {
   HugeVector<int> pos_;
   std::vector<int> diag_pos_, a_pos_;
   std::vector<double> a_val_, vals_;
-  std::vector<double, HugePageAllocator<double>> mvals_;  // M_k = W_k^{-1} G_k, layout of gvals_
   HugeVector<int> fast_run_;  // number of consecutive fast blocks from block k on
   std::vector<Segment> segments_;
   int qmax_ = 1;
   std::vector<double> buf_;    // two block-sized scratch vectors
+  std::vector<double> mbuf_;   // one block's M = W_k^{-1} G_k (q x ncols), block_m
   Eigen::VectorXd acc_, cx_, cy_;
   bool dz_finite_ = false;  // every entry of the last back-substitution's dz is finite (back_loop)
   Eigen::VectorXd h_sum_;  // sum_k M_k' W_k^{-1} h_k of the current factorization (do_factor)
+  Eigen::VectorXd next_sum_;  // the same for factor()'s rz_next, valid while next_rz_ is not null
+  const double* next_rz_ = nullptr;
   CholmodCommon common_;  // declared before the objects it frees (destroyed after them)
   std::unique_ptr<cholmod_sparse, CholmodSparseDeleter> K_{nullptr, CholmodSparseDeleter{nullptr}};
   std::unique_ptr<cholmod_factor, CholmodFactorDeleter> L_{nullptr, CholmodFactorDeleter{common_.get()}};

@@ -25,7 +25,7 @@ class DenseKktBackend final : public KktBackend {
       throw std::invalid_argument("dense reference KKT backend: problem too large (n + p + m > 6000)");
   }
 
-  bool do_factor(const NtScaling& W) override {
+  bool do_factor(const NtScaling& W, const VecIn* /*rz_next: no reduction to take*/) override {
     const int N = n_ + p_ + m_;
     Eigen::MatrixXd K = Eigen::MatrixXd::Zero(N, N);
     K.topLeftCorner(n_, n_).diagonal().setConstant(reg_);

@@ -100,6 +100,10 @@ Result make_result(Status status, const ScaledProblem& P, const Iterate& it, con
   const ConeLayout& K = P.cones;
   r.s.resize(K.num_rows);
   r.z.resize(K.num_rows);
+  // The caller's vectors are plain Eigen (malloc) storage; at N = 100,000 their first touch as 4 KiB
+  // pages took ~40 ms of a 0.7 s solve in this VM (huge_alloc.h).
+  advise_huge_pages(r.s.data(), sizeof(double) * static_cast<size_t>(K.num_rows));
+  advise_huge_pages(r.z.data(), sizeof(double) * static_cast<size_t>(K.num_rows));
   auto unscale = [&](int i0, int i1, double eg) {
     for (int i = i0; i < i1; ++i) {
       r.s[i] = fx * (it.s[i] / eg);
@@ -246,7 +250,10 @@ Result solve(const Problem& problem, const Settings& settings) {
 
     // ---- Scaling and factorization.
     // qz: the predictor's right-hand side, formed in the scaling pass (nothing else uses qz until then).
-    if (!compute_nt_scaling_and_affine_rhs(K, cur->s, cur->z, r.rz, W, qz) || !kkt.factor(W)) {
+    // qz is the predictor's: its reduction is taken in the factorization pass (kkt.h); qz is not
+    // written again until the predictor's solve.
+    const VecIn qz_in(qz);
+    if (!compute_nt_scaling_and_affine_rhs(K, cur->s, cur->z, r.rz, W, qz) || !kkt.factor(W, &qz_in)) {
       stop = Status::NumericalError;
       break;
     }
