@@ -486,29 +486,32 @@ inline double bounded_step(const double* L, const double* d, int q, double T) {
   return std::min(T, soc_max_step_c(L, d, q, soc_residual(L, q)));
 }
 
+// Works on local arrays (registers for Q = 3; the stack for q <= kStackDim, else scratch of 3 q) and
+// stores once at the end, so the outputs may share storage with the inputs: the solver keeps z2, dzs
+// and dz in one buffer and u, dss and ds in another (solver.cpp, WorkArena).
 template <int Q>
 inline double direction_block(const double* w, int qr, double eta, double inv_1pa, const double* L, const double* z2,
                               const double* z1, double dtau, const double* u, double* dz_out, double* dzs_out,
-                              double* dss_out, double* ds_out, double T, bool store_dz, bool store_lambda_space) {
-  // Fixed-size blocks work on local arrays (registers) and store once; run-time sized ones in place.
+                              double* dss_out, double* ds_out, double T, bool store_dz, bool store_lambda_space,
+                              double* scratch) {
   const int q = Q > 0 ? Q : qr;
-  constexpr int QS = Q > 0 ? Q : 1;
-  double zl[QS], zsl[QS], ssl[QS];
-  double* dz = Q > 0 ? zl : dz_out;
-  double* dzs = Q > 0 ? zsl : dzs_out;
-  double* dss = Q > 0 ? ssl : dss_out;
+  constexpr int QS = Q > 0 ? Q : kStackDim;
+  double zl[QS]{}, zsl[QS]{}, ssl[QS]{};  // initialized: GCC cannot see that q entries are set before use
+  const bool stack = Q > 0 || q <= kStackDim;
+  double* dz = stack ? zl : scratch;
+  double* dzs = stack ? zsl : scratch + q;
+  double* dss = stack ? ssl : scratch + 2 * q;
   for (int i = 0; i < q; ++i) dz[i] = z2[i] + dtau * z1[i];
   apply_wbar(w, q, eta, +1.0, inv_1pa, dz, dzs);
   for (int i = 0; i < q; ++i) dss[i] = (u ? u[i] : -L[i]) - dzs[i];  // u null: u = -lambda
   if (ds_out) apply_wbar(w, q, eta, +1.0, inv_1pa, dss, ds_out);
-  if (Q > 0)
-    for (int i = 0; i < q; ++i) {
-      if (store_dz) dz_out[i] = dz[i];
-      if (store_lambda_space) {
-        dzs_out[i] = dzs[i];
-        dss_out[i] = dss[i];
-      }
+  for (int i = 0; i < q; ++i) {
+    if (store_dz) dz_out[i] = dz[i];
+    if (store_lambda_space) {
+      dzs_out[i] = dzs[i];
+      dss_out[i] = dss[i];
     }
+  }
   return bounded_step(L, dzs, q, bounded_step(L, dss, q, T));
 }
 // direction_block<3> for the 4 consecutive 3-dim cones j .. j + 3 (rows o .. o + 11, pointers at row o),
@@ -655,6 +658,7 @@ double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2
     if (dzsi < 0.0) t = std::min(t, -lam[i] / dzsi);
   }
   double* dsp = ds;
+  std::vector<double> scratch;  // cones above kStackDim only
   for (int j = 0; j < K.num_soc(); ++j) {
     const int o = K.soc_offsets[j], q = K.soc_dims[j];
     if (four_3dim(K, j)) {
@@ -667,11 +671,13 @@ double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2
     const double* w = W.wbar.data() + (o - l);
     double* dso = dsp ? dsp + o : nullptr;
     const double* uo = u ? u + o : nullptr;
+    if (q > kStackDim && scratch.empty()) scratch.resize(3 * static_cast<size_t>(max_soc_dim(K)));
     t = q == 3 ? direction_block<3>(w, 3, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
                                     uo, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t, store_dz,
-                                    store_lambda_space)
+                                    store_lambda_space, nullptr)
                : direction_block<0>(w, q, W.eta[j], W.inv_1pa[j], lam.data() + o, z2.data() + o, z1.data() + o, dtau,
-                                    uo, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t, true, true);
+                                    uo, dz.data() + o, dzs.data() + o, dss.data() + o, dso, t, store_dz,
+                                    store_lambda_space, scratch.data());
   }
   return t;
 }

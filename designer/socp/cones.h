@@ -85,16 +85,18 @@ void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::Vect
                       Eigen::VectorXd& out);
 // Newton right-hand side, z block, of the corrector: rc = -lambda o lambda - a o b + sm e (a = W^{-1} ds_aff, b = W dz_aff, sm = sigma mu),
 // u = lambda \ rc, qz = -factor * rz - W u (one pass; same arithmetic as jordan_product/jordan_division).
+// Each cone's a and b are read before its u is written: u may share storage with a or b.
 void corrector_rhs_z(const ConeLayout& K, const NtScaling& W, const VecIn& a, const VecIn& b, double sm,
                      const VecIn& rz, double factor, VecOut u, VecOut qz);
 // A search direction from the two Newton solves, in one pass: dz = z2 + dtau z1, dzs = W dz,
 // dss = u - dzs, ds = W dss (not formed if ds is null); dz, dzs, dss (and ds) must have m entries. Returns min(cap, the largest t >= 0 with
 // lambda + t dss and lambda + t dzs both in K), cap > 0; cones for which lambda + cap d is strictly
 // inside are not searched for boundary crossings (convexity), so a small cap saves most of the work.
-// u = null stands for u = -lambda (the predictor; bit-identical to passing -lambda).
 // u = null stands for u = -lambda (the predictor's; the same arithmetic as passing -lambda). dz is stored
 // only if store_dz, dzs and dss only if store_lambda_space (their contents are unspecified otherwise): the
 // predictor needs only dzs, dss (for the corrector), the corrector only dz and ds (for the step).
+// Each cone's inputs are read before its outputs are written, so z2, dz and dzs may share storage, and
+// so may u, dss and ds.
 double finish_direction(const ConeLayout& K, const NtScaling& W, const VecIn& z2, const VecIn& z1, double dtau,
                         const double* u, VecOut dz, VecOut dzs, VecOut dss, double* ds, double cap,
                         bool store_dz = true, bool store_lambda_space = true);

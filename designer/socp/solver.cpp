@@ -35,15 +35,18 @@ constexpr double kStepFraction = 0.99;  // ECOS gamma
 constexpr double kMinStep = 1e-8;
 constexpr double kSigmaMin = 1e-4;
 
-// A search direction's n-, p-sized parts and scalars. Its m-sized parts live in buffers shared by the
-// predictor and the corrector (DirBuffers): the predictor's dz is never used, and its dzs, dss are dead
-// once the corrector's right-hand side is built, so the corrector overwrites them.
+// A search direction's n-, p-sized parts and scalars. Its m-sized parts live in two buffers shared by
+// the predictor and the corrector (DirBuffers, WorkArena): the predictor's dz and ds are never used,
+// and its dzs, dss are dead once the corrector's right-hand side is built, so the corrector overwrites
+// them.
 struct Dir {
   Eigen::VectorXd dx, dy;
   double dtau = 0, dkappa = 0;
 };
 struct DirBuffers {
-  Eigen::Map<Eigen::VectorXd> dz, ds, dzs, dss;  // dzs = W dz, dss = W^{-1} ds (lambda space)
+  // dzs = W dz, dss = W^{-1} ds (lambda space). dz and dzs are one buffer, ds and dss the other: the
+  // predictor stores dzs, dss only, the corrector dz, ds only (finish_direction).
+  Eigen::Map<Eigen::VectorXd> dz, ds, dzs, dss;
 };
 
 struct Iterate {
@@ -179,7 +182,13 @@ Result solve(const Problem& problem, const Settings& settings) {
   set_identity_scaling(K, W);
   // Two iterate buffers: cur points to one, best (the fallback iterate) to either. The step is taken in
   // place unless cur is best, then into the other buffer (no copy of the best iterate per iteration).
-  WorkArena arena(m, 13);
+  // Slots: 0-3 the two iterate buffers (z, s each); 4 and 5 the directions' buffers, each holding in
+  // turn what one pass reads and the next writes (finish_direction and corrector_rhs_z read a cone's
+  // inputs before writing its outputs): 4 = the Newton solve's z2 -> the predictor's dzs -> the
+  // corrector's z2 -> its dz; 5 = the predictor's dss -> the corrector's u -> its ds. 6 = z1 of
+  // K d1 = [-c; b; h], 7 = the z right-hand side qz, 8 = the residual rz. (13 slots before 2026-12-13:
+  // 29 MB less fresh memory per solve at N = 100,000.)
+  WorkArena arena(m, 9);
   Iterate bufs[2] = {Iterate(arena.slot(0), arena.slot(1), m), Iterate(arena.slot(2), arena.slot(3), m)};
   Iterate* cur = &bufs[0];
   // m-sized work vectors are few and reused across phases (their first touch is a page fault each 4 KiB:
@@ -187,8 +196,8 @@ Result solve(const Problem& problem, const Settings& settings) {
   // The Newton solves' z parts (z1 of K d1 = [-c; b; h], z2 of the direction's solve) and the z
   // right-hand side qz are arena slots too (the KKT layer takes them as Eigen::Ref).
   Eigen::VectorXd x1, y1, x2, y2, qx, qy;
-  Eigen::Map<Eigen::VectorXd> z1 = arena.map(9), z2 = arena.map(10), qz = arena.map(11);
-  Eigen::Map<Eigen::VectorXd> u = arena.map(4);
+  Eigen::Map<Eigen::VectorXd> z1 = arena.map(6), z2 = arena.map(4), qz = arena.map(7);
+  Eigen::Map<Eigen::VectorXd> u = arena.map(5);
   Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n), zero_p = Eigen::VectorXd::Zero(p), tmp_x, tmp_y;
   auto start_failed = [&]() {
     IterateMetrics none;
@@ -213,10 +222,10 @@ Result solve(const Problem& problem, const Settings& settings) {
   const Iterate* best = cur;  // the start point until an iterate with finite residuals is seen
   IterateMetrics best_m;
   double best_merit = kInf;
-  HsdeResiduals r(arena.slot(12), m);
+  HsdeResiduals r(arena.slot(8), m);
   IterateMetrics met;
   Dir aff, cmb;   // predictor and corrector directions (buffers reused across iterations)
-  DirBuffers db{arena.map(5), arena.map(6), arena.map(7), arena.map(8)};  // their m-sized parts
+  DirBuffers db{arena.map(4), arena.map(5), arena.map(4), arena.map(5)};  // their m-sized parts (see slots)
 
   if (settings.verbose)
     std::printf("%4s %14s %14s %9s %9s %9s %9s %9s %8s %4s\n", "it", "pcost", "dcost", "gap", "pres", "dres",
