@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "designer/socp/cones.h"
 #include "designer/socp/equilibration.h"
@@ -86,8 +87,10 @@ void shift_into_cone(const ConeLayout& K, VecOut u) {
   if (margin <= 1e-8 * std::max(1.0, u.norm())) add_identity(K, 1.0 - margin, u);
 }
 
-Result make_result(Status status, const ScaledProblem& P, const Iterate& it, const IterateMetrics& m, int iterations) {
-  Result r;
+// Fills r (whose s and z are sized m and may be its own storage: each entry is read before it is
+// written) and returns it.
+Result make_result(Result& r, Status status, const ScaledProblem& P, const Iterate& it, const IterateMetrics& m,
+                   int iterations) {
   r.status = status;
   r.iterations = iterations;
   double fx = 1.0 / it.tau, fy = 1.0 / it.tau;  // divide primal and dual parts by tau ...
@@ -101,12 +104,7 @@ Result make_result(Status status, const ScaledProblem& P, const Iterate& it, con
   r.x = fx * P.D.cwiseProduct(it.x);
   // s = fx s~ ./ E_G, z = fy E_G .* z~ with E_G per block (equilibration.h).
   const ConeLayout& K = P.cones;
-  r.s.resize(K.num_rows);
-  r.z.resize(K.num_rows);
-  // The caller's vectors are plain Eigen (malloc) storage; at N = 100,000 their first touch as 4 KiB
-  // pages took ~40 ms of a 0.7 s solve in this VM (huge_alloc.h).
-  advise_huge_pages(r.s.data(), sizeof(double) * static_cast<size_t>(K.num_rows));
-  advise_huge_pages(r.z.data(), sizeof(double) * static_cast<size_t>(K.num_rows));
+  if (r.s.size() != K.num_rows || r.z.size() != K.num_rows) throw std::logic_error("make_result: s, z not sized m");
   auto unscale = [&](int i0, int i1, double eg) {
     for (int i = i0; i < i1; ++i) {
       r.s[i] = fx * (it.s[i] / eg);
@@ -131,7 +129,7 @@ Result make_result(Status status, const ScaledProblem& P, const Iterate& it, con
   r.dual_residual = m.dres;
   r.gap = m.gap;
   r.relative_gap = m.relgap;
-  return r;
+  return std::move(r);
 }
 
 // zo = z + alpha dz, so = s + alpha ds (zo, so may be z, s); returns whether every entry is finite.
@@ -182,22 +180,30 @@ Result solve(const Problem& problem, const Settings& settings) {
   set_identity_scaling(K, W);
   // Two iterate buffers: cur points to one, best (the fallback iterate) to either. The step is taken in
   // place unless cur is best, then into the other buffer (no copy of the best iterate per iteration).
-  // Slots: 0-3 the two iterate buffers (z, s each); 4 and 5 the directions' buffers, each holding in
-  // turn what one pass reads and the next writes (finish_direction and corrector_rhs_z read a cone's
-  // inputs before writing its outputs): 4 = the Newton solve's z2 -> the predictor's dzs -> the
-  // corrector's z2 -> its dz; 5 = the predictor's dss -> the corrector's u -> its ds. 6 = z1 of
-  // K d1 = [-c; b; h], 7 = the z right-hand side qz, 8 = the residual rz. (13 slots before 2026-12-13:
-  // 29 MB less fresh memory per solve at N = 100,000.)
-  WorkArena arena(m, 9);
-  Iterate bufs[2] = {Iterate(arena.slot(0), arena.slot(1), m), Iterate(arena.slot(2), arena.slot(3), m)};
+  // The first iterate buffer (z, s) is the result's own z and s: that storage is handed to the caller
+  // anyway, so a solve touches two m-vectors less of fresh memory (in this VM first touches cost ~2 ms
+  // per MB, huge_alloc.h); make_result unscales in place. Advised for huge pages like the arena.
+  Result out;
+  out.z.resize(m);
+  out.s.resize(m);
+  advise_huge_pages(out.z.data(), sizeof(double) * static_cast<size_t>(m));
+  advise_huge_pages(out.s.data(), sizeof(double) * static_cast<size_t>(m));
+  // Arena slots: 0-1 the second iterate buffer (z, s); 2 and 3 the directions' buffers, each holding
+  // in turn what one pass reads and the next writes (finish_direction and corrector_rhs_z read a
+  // cone's inputs before writing its outputs): 2 = the Newton solve's z2 -> the predictor's dzs -> the
+  // corrector's z2 -> its dz; 3 = the predictor's dss -> the corrector's u -> its ds. 4 = z1 of
+  // K d1 = [-c; b; h], 5 = the z right-hand side qz, 6 = the residual rz. (13 slots and a separate
+  // result before 2026-12-13: 43 MB less fresh memory per solve at N = 100,000.)
+  WorkArena arena(m, 7);
+  Iterate bufs[2] = {Iterate(out.z.data(), out.s.data(), m), Iterate(arena.slot(0), arena.slot(1), m)};
   Iterate* cur = &bufs[0];
   // m-sized work vectors are few and reused across phases (their first touch is a page fault each 4 KiB:
   // half of a cold solve's time at N >= 10,000 before 2026-12, bench/socp/RESULTS_socp.md).
   // The Newton solves' z parts (z1 of K d1 = [-c; b; h], z2 of the direction's solve) and the z
   // right-hand side qz are arena slots too (the KKT layer takes them as Eigen::Ref).
   Eigen::VectorXd x1, y1, x2, y2, qx, qy;
-  Eigen::Map<Eigen::VectorXd> z1 = arena.map(6), z2 = arena.map(4), qz = arena.map(7);
-  Eigen::Map<Eigen::VectorXd> u = arena.map(5);
+  Eigen::Map<Eigen::VectorXd> z1 = arena.map(4), z2 = arena.map(2), qz = arena.map(5);
+  Eigen::Map<Eigen::VectorXd> u = arena.map(3);
   Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n), zero_p = Eigen::VectorXd::Zero(p), tmp_x, tmp_y;
   auto start_failed = [&]() {
     IterateMetrics none;
@@ -207,7 +213,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     empty.z.setZero();
     empty.s.setZero();
     empty.tau = empty.kappa = 1.0;
-    return finish(make_result(Status::NumericalError, P, empty, none, 0));
+    return finish(make_result(out, Status::NumericalError, P, empty, none, 0));
   };
   if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur->x, tmp_y, z1)) return start_failed();
   cur->s = -z1;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
@@ -222,10 +228,10 @@ Result solve(const Problem& problem, const Settings& settings) {
   const Iterate* best = cur;  // the start point until an iterate with finite residuals is seen
   IterateMetrics best_m;
   double best_merit = kInf;
-  HsdeResiduals r(arena.slot(8), m);
+  HsdeResiduals r(arena.slot(6), m);
   IterateMetrics met;
   Dir aff, cmb;   // predictor and corrector directions (buffers reused across iterations)
-  DirBuffers db{arena.map(4), arena.map(5), arena.map(4), arena.map(5)};  // their m-sized parts (see slots)
+  DirBuffers db{arena.map(2), arena.map(3), arena.map(2), arena.map(3)};  // their m-sized parts (see slots)
 
   if (settings.verbose)
     std::printf("%4s %14s %14s %9s %9s %9s %9s %9s %8s %4s\n", "it", "pcost", "dcost", "gap", "pres", "dres",
@@ -241,9 +247,9 @@ Result solve(const Problem& problem, const Settings& settings) {
       std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter, met.pcost, met.dcost,
                   met.gap, met.pres, met.dres, met.kappa / met.tau, met.mu, last_step, kkt.total_refinements());
     const Verdict v = check_termination(met, settings.feastol, settings.abstol, settings.reltol);
-    if (v == Verdict::Optimal) return finish(make_result(Status::Solved, P, *cur, met, iter));
-    if (v == Verdict::PrimalInfeasible) return finish(make_result(Status::PrimalInfeasible, P, *cur, met, iter));
-    if (v == Verdict::DualInfeasible) return finish(make_result(Status::DualInfeasible, P, *cur, met, iter));
+    if (v == Verdict::Optimal) return finish(make_result(out, Status::Solved, P, *cur, met, iter));
+    if (v == Verdict::PrimalInfeasible) return finish(make_result(out, Status::PrimalInfeasible, P, *cur, met, iter));
+    if (v == Verdict::DualInfeasible) return finish(make_result(out, Status::DualInfeasible, P, *cur, met, iter));
     if (std::isfinite(met.pres) && std::isfinite(met.dres)) {
       const double mer = merit(met);
       if (mer < best_merit) {
@@ -342,10 +348,10 @@ Result solve(const Problem& problem, const Settings& settings) {
   // ---- No full-accuracy verdict: fall back to the best iterate at reduced accuracy, else report why.
   if (best_merit < kInf &&
       meets_optimality(best_m, settings.feastol_inacc, settings.abstol_inacc, settings.reltol_inacc))
-    return finish(make_result(Status::Inaccurate, P, *best, best_m, iter));
+    return finish(make_result(out, Status::Inaccurate, P, *best, best_m, iter));
   if (stop == Status::NumericalError && best_merit < kInf)
-    return finish(make_result(Status::NumericalError, P, *best, best_m, iter));
-  return finish(make_result(stop, P, stop == Status::MaxIterations ? *cur : *best,
+    return finish(make_result(out, Status::NumericalError, P, *best, best_m, iter));
+  return finish(make_result(out, stop, P, stop == Status::MaxIterations ? *cur : *best,
                             stop == Status::MaxIterations ? met : best_m, iter));
 }
 

@@ -40,6 +40,26 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
   double* gz = r.rx.data();
   if (r.rz.size() != m) throw std::logic_error("hsde_residuals: r.rz must have m entries");
   double sz = 0, hz = 0, s2 = 0, z2 = 0, rz2 = 0, gs2 = 0;
+  // The G'z sums of the two most recently used columns are held in registers (c0, c1: their running
+  // values, loaded when a column is taken in and stored back when it is put out), not updated in
+  // memory per row: through memory every row's update waited for the previous row's store (~8 cycles
+  // per row, most of this pass). Each sum still takes its terms one by one in row order, so the results
+  // are the same bits. CCP rows touch the same two columns row after row.
+  int c0 = -1, c1 = -1;
+  double g0 = 0.0, g1 = 0.0;
+  auto add_gz = [&](int c, double v) {
+    if (c == c0) {
+      g0 += v;
+    } else if (c == c1) {
+      g1 += v;
+    } else {  // put out the older column (c1), take c in as the newest
+      if (c1 >= 0) gz[c1] = g1;
+      c1 = c0;
+      g1 = g0;
+      c0 = c;
+      g0 = gz[c] + v;
+    }
+  };
   // Rows i0 .. i1 - 1 of one block (an orthant row or a cone), whose rows share the scale E_G = eg.
   auto rows = [&](Eigen::Index i0, Eigen::Index i1, double eg, double ie) {
     for (Eigen::Index i = i0; i < i1; ++i) {
@@ -47,7 +67,7 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
       const double zi = z[i];
       for (auto k = op[i]; k < op[i + 1]; ++k) {
         gx += vp[k] * xp[ip[k]];
-        gz[ip[k]] += vp[k] * zi;
+        add_gz(ip[k], vp[k] * zi);
       }
       const double rzi = gx + (s[i] - tau * P.h[i]);
       r.rz[i] = rzi;
@@ -65,6 +85,8 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
   for (int i = 0; i < l; ++i) rows(i, i + 1, P.EGb[i], P.EGb_inv[i]);
   for (int j = 0; j < K.num_soc(); ++j)
     rows(K.soc_offsets[j], K.soc_offsets[j] + K.soc_dims[j], P.EGb[l + j], P.EGb_inv[l + j]);
+  if (c1 >= 0) gz[c1] = g1;
+  if (c0 >= 0) gz[c0] = g0;
   r.rx += tau * P.c;
   if (P.A.rows() > 0) r.rx += P.A.transpose() * y;
   r.ry = P.A * x - tau * P.b;
