@@ -419,11 +419,13 @@ class CholmodNormalBackend final : public KktBackend {
     kernels::dot3_4(M0, v, d0);
     kernels::dot3_4(M1, v, d1);
   }
-  // back_fast<4, BASE, RES> on a vector group.
+  // back_fast<4, BASE, RES> on a vector group. The residual's inf-norm goes into emax lane by lane
+  // (max(e, |v|) keeping e when v is NaN, as std::max(e, std::abs(v)) does; a max does not depend on
+  // the order, so the 4 lanes reduced at the end of the pass give the scalar code's value).
   template <bool BASE, bool RES>
-  SCANTWIN_SOCP_HOT double back_group4(const NtScaling& W, const Segment& sg, int gi, const Eigen::VectorXd& xc,
-                                       const VecIn& rc, const VecIn* base, VecOut& dz, const Target* t, Accumulator& A,
-                                       kernels::Lane4& fin) {
+  SCANTWIN_SOCP_HOT void back_group4(const NtScaling& W, const Segment& sg, int gi, const Eigen::VectorXd& xc,
+                                     const VecIn& rc, const VecIn* base, VecOut& dz, const Target* t, Accumulator& A,
+                                     kernels::Lane4& fin, kernels::Lane4& emax) {
     using kernels::Cones4;
     using kernels::Lane4;
     const int o = group_row(sg, gi);
@@ -443,7 +445,7 @@ class CholmodNormalBackend final : public KktBackend {
     }
     kernels::store_cones4(z, dz.data() + o);
     for (int i = 0; i < 3; ++i) fin += z.v[i] - z.v[i];  // stays 0 exactly while every entry is finite
-    if (!RES) return 0.0;
+    if (!RES) return;
     if (BASE || &t->x != &xc) gather4(sg, G0, G1, t->x, g);
     Lane4 et{};
     kernels::load4(W.eta.data() + group_soc(sg, gi), et);
@@ -453,14 +455,14 @@ class CholmodNormalBackend final : public KktBackend {
     kernels::load_cones4(t->rz.data() + o, r);
     for (int i = 0; i < 3; ++i) v.v[i] = r.v[i] - (-w2.v[i] + g.v[i]);
     kernels::store_cones4(v, t->ez.data() + o);
-    double e = 0.0;
-    for (int c = 0; c < 4; ++c)
-      for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(v.v[i][c]));
+    for (int i = 0; i < 3; ++i) {
+      const Lane4 a = v.v[i] < 0.0 ? -v.v[i] : v.v[i];
+      emax = emax < a ? a : emax;
+    }
     Lane4 d0{}, d1{};
     kernels::dot3_4(G0, z, d0);
     kernels::dot3_4(G1, z, d1);
     accumulate4(d0, d1, A);
-    return e;
   }
 #pragma GCC diagnostic pop
 
@@ -645,11 +647,11 @@ class CholmodNormalBackend final : public KktBackend {
     Accumulator A{acc_};
     // Finiteness of dz, in the same pass: x - x is 0 for finite x, NaN otherwise (sums stay 0 exactly).
     double fin = 0.0;
-    kernels::Lane4 fin4 = {0.0, 0.0, 0.0, 0.0};
+    kernels::Lane4 fin4 = {0.0, 0.0, 0.0, 0.0}, emax4 = {0.0, 0.0, 0.0, 0.0};
     for (const Segment& sg : segments_) {
       if (sg.ngroups > 0) {
         if (RES) switch_columns(sg, A);
-        for (int g = 0; g < sg.ngroups; ++g) e = std::max(e, back_group4<BASE, RES>(W, sg, g, xc, rc, base, dz, t, A, fin4));
+        for (int g = 0; g < sg.ngroups; ++g) back_group4<BASE, RES>(W, sg, g, xc, rc, base, dz, t, A, fin4, emax4);
         continue;
       }
       const size_t nb = static_cast<size_t>(sg.k1);
@@ -667,6 +669,7 @@ class CholmodNormalBackend final : public KktBackend {
       }
     }
     dz_finite_ = fin == 0.0 && fin4[0] == 0.0 && fin4[1] == 0.0 && fin4[2] == 0.0 && fin4[3] == 0.0;
+    for (int c = 0; c < 4; ++c) e = std::max(e, emax4[c]);
     A.flush();
     return e;
   }
