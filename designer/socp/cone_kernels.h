@@ -92,6 +92,16 @@ SCANTWIN_SOCP_HOT inline void dot3_4(const Cones4& u, const Cones4& v, Lane4& ou
   const Lane4 zero = {0.0, 0.0, 0.0, 0.0};
   out = ((zero + u.v[0] * v.v[0]) + u.v[1] * v.v[1]) + u.v[2] * v.v[2];
 }
+// True if every lane of a comparison result (Lane4 op Lane4: all bits set per true lane) is true: one
+// sign-bit mask instead of four extractions and branches.
+template <class Mask>
+SCANTWIN_SOCP_HOT inline bool all4(const Mask& m) {
+#if defined(SCANTWIN_SOCP_AVX2)
+  return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) == 0xF;
+#else
+  return m[0] && m[1] && m[2] && m[3];
+#endif
+}
 SCANTWIN_SOCP_HOT inline void sqrt4(const Lane4& x, Lane4& out) {
 #if defined(SCANTWIN_SOCP_AVX2)
   out = reinterpret_cast<Lane4>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x)));

@@ -107,8 +107,7 @@ SCANTWIN_SOCP_HOT inline bool nt_block4(const double* sp, const double* zp, NtSc
   kernels::sqrt4(s.v[1] * s.v[1] + s.v[2] * s.v[2], sn1);
   kernels::sqrt4(z.v[1] * z.v[1] + z.v[2] * z.v[2], zn1);
   const Lane4 sres = (s.v[0] - sn1) * (s.v[0] + sn1), zres = (z.v[0] - zn1) * (z.v[0] + zn1);
-  for (int c = 0; c < 4; ++c)
-    if (!(sres[c] > 0.0) || !(zres[c] > 0.0) || !(s.v[0][c] > 0.0) || !(z.v[0][c] > 0.0)) return false;
+  if (!kernels::all4((sres > 0.0) & (zres > 0.0) & (s.v[0] > 0.0) & (z.v[0] > 0.0))) return false;
   Lane4 snorm, znorm, gamma;
   kernels::sqrt4(sres, snorm);
   kernels::sqrt4(zres, znorm);
@@ -524,9 +523,7 @@ SCANTWIN_SOCP_HOT inline bool inside4(const kernels::Cones4& L, const kernels::C
   const Lane4 zero = {0.0, 0.0, 0.0, 0.0};
   const Lane4 v0 = L.v[0] + T * d.v[0], v1 = L.v[1] + T * d.v[1], v2 = L.v[2] + T * d.v[2];
   const Lane4 n2 = (zero + v1 * v1) + v2 * v2;
-  for (int c = 0; c < 4; ++c)
-    if (!(v0[c] > 0.0) || !(v0[c] * v0[c] > n2[c])) return false;
-  return true;
+  return kernels::all4((v0 > 0.0) & (v0 * v0 > n2));
 }
 SCANTWIN_SOCP_HOT inline double direction_block4(const NtScaling& W, int j, const double* w, const double* L,
                                                  const double* z2, const double* z1, double dtau, const double* u,
