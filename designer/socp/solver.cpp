@@ -132,23 +132,6 @@ Result make_result(Result& r, Status status, const ScaledProblem& P, const Itera
   return std::move(r);
 }
 
-// zo = z + alpha dz, so = s + alpha ds (zo, so may be z, s); returns whether every entry is finite.
-SCANTWIN_SOCP_HOT
-bool step_cone_part(const VecIn& z, const VecIn& s, double alpha, const VecIn& dz, const VecIn& ds, VecOut zo,
-                    VecOut so) {
-  const Eigen::Index m = z.size();
-  const double *zp = z.data(), *sp = s.data(), *dzp = dz.data(), *dsp = ds.data();
-  double *zop = zo.data(), *sop = so.data();
-  bool bad = false;
-  for (Eigen::Index i = 0; i < m; ++i) {
-    const double a = zp[i] + alpha * dzp[i], b = sp[i] + alpha * dsp[i];
-    zop[i] = a;
-    sop[i] = b;
-    bad |= (a - a != 0.0) | (b - b != 0.0);  // x - x is NaN exactly for infinite or NaN x
-  }
-  return !bad;
-}
-
 double merit(const IterateMetrics& m) {
   return std::max({m.pres, m.dres, std::min(m.gap, m.relgap)});
 }
@@ -240,8 +223,10 @@ Result solve(const Problem& problem, const Settings& settings) {
   Status stop = Status::MaxIterations;
   int iter = 0;
   double last_step = 0.0;
+  bool have_residuals = false;  // r already holds cur's residuals (taken in the step's pass)
   for (;; ++iter) {
-    hsde_residuals(P, cur->x, cur->y, cur->z, cur->s, cur->tau, cur->kappa, r);
+    if (!have_residuals) hsde_residuals(P, cur->x, cur->y, cur->z, cur->s, cur->tau, cur->kappa, r);
+    have_residuals = false;
     met = evaluate_iterate(P, norms, r, cur->x, cur->y, cur->tau, cur->kappa);
     if (settings.verbose)
       std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter, met.pcost, met.dcost,
@@ -330,13 +315,16 @@ Result solve(const Problem& problem, const Settings& settings) {
       break;
     }
     // The step in place, or into the other buffer when cur is the protected best iterate (same arithmetic);
-    // z and s in one pass with their finiteness check.
+    // z and s in one pass with their finiteness check and the new iterate's residuals (the next
+    // iteration's; discarded if the step is not finite).
     Iterate& nxt = cur == best ? bufs[cur == &bufs[0] ? 1 : 0] : *cur;
     nxt.x = cur->x + alpha * cmb.dx;
     nxt.y = cur->y + alpha * cmb.dy;
-    const bool zs_finite = step_cone_part(cur->z, cur->s, alpha, db.dz, db.ds, nxt.z, nxt.s);
     nxt.tau = cur->tau + alpha * cmb.dtau;
     nxt.kappa = cur->kappa + alpha * cmb.dkappa;
+    const ConeStep step{cur->z.data(), cur->s.data(), db.dz.data(), db.ds.data(), alpha};
+    const bool zs_finite = step_and_hsde_residuals(P, nxt.x, nxt.y, step, nxt.z, nxt.s, nxt.tau, nxt.kappa, r);
+    have_residuals = true;
     cur = &nxt;
     if (!cur->x.allFinite() || !cur->y.allFinite() || !zs_finite || !std::isfinite(cur->tau) ||
         !std::isfinite(cur->kappa)) {

@@ -24,13 +24,17 @@ double unscaled_norm(const Eigen::VectorXd& v, double t, const Eigen::VectorXd& 
 }
 }  // namespace
 
-SCANTWIN_SOCP_HOT
-void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y, const VecIn& z,
-                    const VecIn& s, double tau, double kappa, HsdeResiduals& r) {
-  // One pass over the rows of G: rz = G x + s - tau h (each row's sum over its columns ascending), G'z
-  // (each column's sum over the rows ascending) and the cone-row sums. Same order of operations as
-  // G x and G'z by Eigen's column-major sparse products, so the same results.
-  const Eigen::Index m = s.size(), n = x.size();
+namespace {
+// One pass over the rows of G: rz = G x + s - tau h (each row's sum over its columns ascending), G'z
+// (each column's sum over the rows ascending) and the cone-row sums. Same order of operations as
+// G x and G'z by Eigen's column-major sparse products, so the same results. With STEP, each row's z
+// and s are first stepped (zo = z0 + alpha dz, so = s0 + alpha ds, written out) and the residuals are
+// those of the stepped values; returns whether every stepped entry is finite (true without STEP).
+template <bool STEP>
+SCANTWIN_SOCP_HOT bool residual_pass(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                                     const double* zp, const double* sp, const ConeStep* st, double* zo, double* so,
+                                     Eigen::Index m, double tau, double kappa, HsdeResiduals& r) {
+  const Eigen::Index n = x.size();
   const auto& Gr = P.Gr;
   const auto* op = Gr.outerIndexPtr();
   const auto* ip = Gr.innerIndexPtr();
@@ -61,19 +65,29 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
     }
   };
   // Rows i0 .. i1 - 1 of one block (an orthant row or a cone), whose rows share the scale E_G = eg.
+  bool bad = false;
   auto rows = [&](Eigen::Index i0, Eigen::Index i1, double eg, double ie) {
     for (Eigen::Index i = i0; i < i1; ++i) {
-      double gx = 0.0;
-      const double zi = z[i];
+      double gx = 0.0, zi, si;
+      if (STEP) {  // the arithmetic of the step pass it replaces (z + alpha dz, s + alpha ds)
+        zi = st->z0[i] + st->alpha * st->dz[i];
+        si = st->s0[i] + st->alpha * st->ds[i];
+        zo[i] = zi;
+        so[i] = si;
+        bad |= (zi - zi != 0.0) | (si - si != 0.0);  // x - x is NaN exactly for infinite or NaN x
+      } else {
+        zi = zp[i];
+        si = sp[i];
+      }
       for (auto k = op[i]; k < op[i + 1]; ++k) {
         gx += vp[k] * xp[ip[k]];
         add_gz(ip[k], vp[k] * zi);
       }
-      const double rzi = gx + (s[i] - tau * P.h[i]);
+      const double rzi = gx + (si - tau * P.h[i]);
       r.rz[i] = rzi;
-      const double se = s[i] * ie, ze = z[i] * eg, re = rzi * ie, ge = (rzi + tau * P.h[i]) * ie;
-      sz += s[i] * z[i];
-      hz += P.h[i] * z[i];
+      const double se = si * ie, ze = zi * eg, re = rzi * ie, ge = (rzi + tau * P.h[i]) * ie;
+      sz += si * zi;
+      hz += P.h[i] * zi;
       s2 += se * se;
       z2 += ze * ze;
       rz2 += re * re;
@@ -97,6 +111,20 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
   r.rz2 = rz2;
   r.gs2 = gs2;
   r.rt = kappa + P.c.dot(x) + P.b.dot(y) + hz;
+  return !bad;
+}
+}  // namespace
+
+void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y, const VecIn& z,
+                    const VecIn& s, double tau, double kappa, HsdeResiduals& r) {
+  if (z.size() != s.size()) throw std::logic_error("hsde_residuals: z and s must have m entries");
+  residual_pass<false>(P, x, y, z.data(), s.data(), nullptr, nullptr, nullptr, s.size(), tau, kappa, r);
+}
+
+bool step_and_hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                             const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r) {
+  if (z.size() != s.size()) throw std::logic_error("step_and_hsde_residuals: z and s must have m entries");
+  return residual_pass<true>(P, x, y, nullptr, nullptr, &step, z.data(), s.data(), s.size(), tau, kappa, r);
 }
 
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,

@@ -38,6 +38,18 @@ struct DataNorms {
 void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y, const VecIn& z,
                     const VecIn& s, double tau, double kappa, HsdeResiduals& r);
 
+// A step of the cone variables: z = z0 + alpha dz, s = s0 + alpha ds (m entries each).
+struct ConeStep {
+  const double *z0, *s0, *dz, *ds;
+  double alpha;
+};
+// Takes the step into z, s (which may be step.z0, step.s0: each entry is read before it is written) and
+// computes hsde_residuals of (x, y, z, s, tau, kappa) in the same pass (the same values as the two
+// passes one after the other). Returns whether every entry of the new z and s is finite; if not, r is
+// unspecified.
+bool step_and_hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                             const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r);
+
 // Uses the cone-row sums of r (hsde_residuals of the same iterate: s and z enter through them).
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,
                                 const Eigen::VectorXd& x, const Eigen::VectorXd& y, double tau, double kappa);
