@@ -3,6 +3,7 @@
 // whole solves.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
 
 #include "designer/socp/cbf.h"
@@ -77,5 +78,39 @@ TEST(SocpBackends, WholeSolvesAgree) {
     ASSERT_EQ(b.status, Status::Solved) << f;
     EXPECT_NEAR(a.primal_objective, b.primal_objective, 1e-8 * (1.0 + std::abs(a.primal_objective))) << f;
     EXPECT_LE((a.x - b.x).norm(), 1e-5 * (1.0 + a.x.norm())) << f;
+  }
+}
+
+// factor(W, &rz) takes the reduction of rz in the factorization pass for the next solve with rz's
+// storage (the predictor's right-hand side, solver.cpp): that solve must give the same bits as one
+// after a plain factor(W); a later solve with the same storage but new contents must not reuse it.
+TEST(SocpBackends, RightHandSideTakenInTheFactorizationGivesTheSameSolve) {
+  const Problem Pin = read_cbf(std::string(SCANTWIN_TEST_DATA) + "/socp/ccp_notch_N100.cbf");  // CCP-shaped
+  const ScaledProblem P = equilibrate(Pin, 3);
+  const int n = static_cast<int>(P.c.size()), p = static_cast<int>(P.b.size());
+  auto a = make_cholmod_backend(P, 1e-13);
+  auto b = make_cholmod_backend(P, 1e-13);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (int trial = 0; trial < 5; ++trial) {
+    NtScaling W;
+    ASSERT_TRUE(compute_nt_scaling(P.cones, random_interior(P.cones, rng), random_interior(P.cones, rng), W));
+    Eigen::VectorXd rx(n), ry(p), rz(P.cones.num_rows);
+    for (auto* v : {&rx, &ry, &rz})
+      for (Eigen::Index i = 0; i < v->size(); ++i) (*v)[i] = N(rng);
+    const VecIn rz_in(rz);
+    ASSERT_TRUE(a->factor(W));
+    ASSERT_TRUE(b->factor(W, &rz_in));
+    Eigen::VectorXd ax, ay, az(rz.size()), bx, by, bz(rz.size());
+    ASSERT_TRUE(a->solve_once(rx, ry, rz, ax, ay, az));
+    ASSERT_TRUE(b->solve_once(rx, ry, rz, bx, by, bz));
+    EXPECT_EQ(0, std::memcmp(ax.data(), bx.data(), sizeof(double) * n));
+    EXPECT_EQ(0, std::memcmp(az.data(), bz.data(), sizeof(double) * az.size()));
+    // New contents in the same storage: b must take the reduction again (a did not reuse anything).
+    for (Eigen::Index i = 0; i < rz.size(); ++i) rz[i] = N(rng);
+    ASSERT_TRUE(a->solve_once(rx, ry, rz, ax, ay, az));
+    ASSERT_TRUE(b->solve_once(rx, ry, rz, bx, by, bz));
+    EXPECT_EQ(0, std::memcmp(ax.data(), bx.data(), sizeof(double) * n));
+    EXPECT_EQ(0, std::memcmp(az.data(), bz.data(), sizeof(double) * az.size()));
   }
 }

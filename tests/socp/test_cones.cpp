@@ -2,6 +2,7 @@
 // brute force (dense matrices built from unit vectors, bisection on membership).
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
 
 #include "designer/socp/cones.h"
@@ -154,4 +155,61 @@ TEST(SocpCones, MarginAndIdentity) {
   EXPECT_DOUBLE_EQ(u[3], 3.0);
   EXPECT_DOUBLE_EQ(min_cone_margin(K, u), 1.0);
   EXPECT_EQ(K.degree(), 3);
+}
+
+// The solver keeps z2, dzs and dz in one buffer and u, dss and ds in another (solver.cpp, WorkArena):
+// finish_direction and corrector_rhs_z must give, with their outputs on their inputs' storage, the same
+// bits as with separate buffers. The layout mixes orthant rows, runs of four 3-dim cones (the 4-lane
+// path), single 3-dim cones, and cones above the stack size of the general path (dims 9 and 12).
+TEST(SocpCones, DirectionPassesAllowOutputsOnTheirInputs) {
+  const ConeLayout K(3, {3, 3, 3, 3, 3, 3, 3, 3, 5, 3, 12, 3, 3, 3, 3, 9, 3, 2, 3, 3, 3, 3});
+  std::mt19937_64 rng(20261213);
+  std::normal_distribution<double> N(0.0, 1.0);
+  const Eigen::VectorXd s = random_interior(K, rng, 2.0), z = random_interior(K, rng, 2.0);
+  NtScaling W;
+  ASSERT_TRUE(compute_nt_scaling(K, s, z, W));
+  const Eigen::Index m = K.num_rows;
+  auto randn = [&]() {
+    Eigen::VectorXd v(m);
+    for (Eigen::Index i = 0; i < m; ++i) v[i] = N(rng);
+    return v;
+  };
+  const Eigen::VectorXd z2 = randn(), z1 = randn(), u = randn(), rz = randn();
+  const double dtau = 0.37, cap = 2.0;
+  auto bits_equal = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+  };
+
+  // Predictor: u = -lambda (null), stores dzs and dss only.
+  Eigen::VectorXd dz(m), dzs(m), dss(m);
+  const double t_ref = finish_direction(K, W, z2, z1, dtau, nullptr, dz, dzs, dss, nullptr, cap, false, true);
+  Eigen::VectorXd A = z2, B(m);
+  const double t_alias = finish_direction(K, W, A, z1, dtau, nullptr, A, A, B, nullptr, cap, false, true);
+  EXPECT_EQ(t_ref, t_alias);
+  EXPECT_TRUE(bits_equal(A, dzs));
+  EXPECT_TRUE(bits_equal(B, dss));
+  EXPECT_GT(t_ref, 0.0);
+
+  // Corrector right-hand side: u written over a (the predictor's dss).
+  Eigen::VectorXd uc(m), qz(m), qz2(m);
+  corrector_rhs_z(K, W, dss, dzs, 0.01, rz, 0.8, uc, qz);
+  Eigen::VectorXd Ua = dss;
+  corrector_rhs_z(K, W, Ua, dzs, 0.01, rz, 0.8, Ua, qz2);
+  EXPECT_TRUE(bits_equal(Ua, uc));
+  EXPECT_TRUE(bits_equal(qz2, qz));
+
+  // Corrector direction: dz over z2, ds over u; stores dz and ds only.
+  Eigen::VectorXd ds(m);
+  const double c_ref = finish_direction(K, W, z2, z1, dtau, u.data(), dz, dzs, dss, ds.data(), cap, true, false);
+  Eigen::VectorXd Z = z2, Uc = u;
+  const double c_alias = finish_direction(K, W, Z, z1, dtau, Uc.data(), Z, Z, Uc, Uc.data(), cap, true, false);
+  EXPECT_EQ(c_ref, c_alias);
+  EXPECT_TRUE(bits_equal(Z, dz));
+  EXPECT_TRUE(bits_equal(Uc, ds));
+  // And the direction is what its definition says: dz = z2 + dtau z1, ds = W (u - W dz).
+  Eigen::VectorXd Wdz, Wss;
+  apply_w(K, W, dz, Wdz);
+  apply_w(K, W, Eigen::VectorXd(u - Wdz), Wss);
+  EXPECT_LT((dz - (z2 + dtau * z1)).lpNorm<Eigen::Infinity>(), 1e-14 * (1.0 + z2.lpNorm<Eigen::Infinity>()));
+  EXPECT_LT((ds - Wss).lpNorm<Eigen::Infinity>(), 1e-12 * (1.0 + Wss.lpNorm<Eigen::Infinity>()));
 }
