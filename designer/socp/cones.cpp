@@ -145,34 +145,54 @@ inline bool four_3dim(const ConeLayout& K, int j) {
 }
 }  // namespace
 
-namespace {
-// compute_nt_scaling, and with qz the predictor's right-hand side qz = W lambda - rz in the same pass
-// (rc = -lambda o lambda, so u = lambda \\ rc = -lambda exactly and qz = -rz - W u).
-SCANTWIN_SOCP_HOT
-bool nt_scaling_pass(const ConeLayout& K, const VecIn& s, const VecIn& z, NtScaling& W, const double* rz, double* qz) {
-  const int l = K.num_nonneg;
-  W.orth_w.resize(l);
+void prepare_nt_scaling(const ConeLayout& K, NtScaling& W) {
+  W.orth_w.resize(K.num_nonneg);
   W.resize(K);
-  for (int i = 0; i < l; ++i) {
-    if (!(s[i] > 0.0) || !(z[i] > 0.0)) return false;
-    W.orth_w[i] = std::sqrt(s[i] / z[i]);
-    W.lambda[i] = std::sqrt(s[i] * z[i]);
-    if (qz) qz[i] = W.orth_w[i] * W.lambda[i] - rz[i];
+}
+
+// The orthant rows (if orthant) and cones [j0, j1) of compute_nt_scaling(_and_affine_rhs); with qz the
+// predictor's right-hand side qz = W lambda - rz (rc = -lambda o lambda, so u = lambda \\ rc = -lambda
+// exactly and qz = -rz - W u). Every cone's values are the same whatever the chunks (nt_block4 does
+// nt_block<3>'s arithmetic per lane).
+SCANTWIN_SOCP_HOT
+bool nt_scaling_chunk(const ConeLayout& K, const double* s, const double* z, NtScaling& W, const double* rz,
+                      double* qz, int j0, int j1, bool orthant) {
+  const int l = K.num_nonneg;
+  bool finite = true;
+  if (orthant) {
+    for (int i = 0; i < l; ++i) {
+      if (!(s[i] > 0.0) || !(z[i] > 0.0)) return false;
+      W.orth_w[i] = std::sqrt(s[i] / z[i]);
+      W.lambda[i] = std::sqrt(s[i] * z[i]);
+      if (qz) qz[i] = W.orth_w[i] * W.lambda[i] - rz[i];
+    }
+    finite = W.lambda.head(l).allFinite();
   }
-  for (int j = 0; j < K.num_soc(); ++j) {
+  for (int j = j0; j < j1; ++j) {
     const int q = K.soc_dims[j], o = K.soc_offsets[j];
     const double* rzo = qz ? rz + o : nullptr;
     double* qzo = qz ? qz + o : nullptr;
-    if (four_3dim(K, j)) {
-      if (!nt_block4(s.data() + o, z.data() + o, W, j, o - l, W.lambda.data() + o, rzo, qzo)) return false;
+    if (j + 4 <= j1 && four_3dim(K, j)) {
+      if (!nt_block4(s + o, z + o, W, j, o - l, W.lambda.data() + o, rzo, qzo)) return false;
       j += 3;
       continue;
     }
-    const bool ok = q == 3 ? nt_block<3>(s.data() + o, z.data() + o, 3, W, j, o - l, W.lambda.data() + o, rzo, qzo)
-                           : nt_block<0>(s.data() + o, z.data() + o, q, W, j, o - l, W.lambda.data() + o, rzo, qzo);
+    const bool ok = q == 3 ? nt_block<3>(s + o, z + o, 3, W, j, o - l, W.lambda.data() + o, rzo, qzo)
+                           : nt_block<0>(s + o, z + o, q, W, j, o - l, W.lambda.data() + o, rzo, qzo);
     if (!ok) return false;
   }
-  return W.lambda.allFinite();
+  if (j1 > j0) {
+    const int r0 = K.soc_offsets[j0], r1 = K.soc_offsets[j1 - 1] + K.soc_dims[j1 - 1];
+    finite = finite && W.lambda.segment(r0, r1 - r0).allFinite();
+  }
+  return finite;
+}
+
+namespace {
+SCANTWIN_SOCP_HOT
+bool nt_scaling_pass(const ConeLayout& K, const VecIn& s, const VecIn& z, NtScaling& W, const double* rz, double* qz) {
+  prepare_nt_scaling(K, W);
+  return nt_scaling_chunk(K, s.data(), z.data(), W, rz, qz, 0, K.num_soc(), true);
 }
 }  // namespace
 

@@ -223,10 +223,11 @@ Result solve(const Problem& problem, const Settings& settings) {
   Status stop = Status::MaxIterations;
   int iter = 0;
   double last_step = 0.0;
-  bool have_residuals = false;  // r already holds cur's residuals (taken in the step's pass)
+  // After a step, r, W and qz already hold cur's residuals, NT scaling and predictor right-hand side
+  // (taken in the step's pass; scaling_ok: whether the scaling exists).
+  bool after_step = false, scaling_ok = false;
   for (;; ++iter) {
-    if (!have_residuals) hsde_residuals(P, cur->x, cur->y, cur->z, cur->s, cur->tau, cur->kappa, r);
-    have_residuals = false;
+    if (!after_step) hsde_residuals(P, cur->x, cur->y, cur->z, cur->s, cur->tau, cur->kappa, r);
     met = evaluate_iterate(P, norms, r, cur->x, cur->y, cur->tau, cur->kappa);
     if (settings.verbose)
       std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter, met.pcost, met.dcost,
@@ -249,11 +250,13 @@ Result solve(const Problem& problem, const Settings& settings) {
     }
 
     // ---- Scaling and factorization.
-    // qz: the predictor's right-hand side, formed in the scaling pass (nothing else uses qz until then).
-    // qz is the predictor's: its reduction is taken in the factorization pass (kkt.h); qz is not
-    // written again until the predictor's solve.
+    // qz: the predictor's right-hand side, formed with the scaling (here, or in the step's pass).
+    // Its reduction is taken in the factorization pass (kkt.h); qz is not written again until the
+    // predictor's solve.
     const VecIn qz_in(qz);
-    if (!compute_nt_scaling_and_affine_rhs(K, cur->s, cur->z, r.rz, W, qz) || !kkt.factor(W, &qz_in)) {
+    if (!after_step) scaling_ok = compute_nt_scaling_and_affine_rhs(K, cur->s, cur->z, r.rz, W, qz);
+    after_step = false;
+    if (!scaling_ok || !kkt.factor(W, &qz_in)) {
       stop = Status::NumericalError;
       break;
     }
@@ -315,16 +318,18 @@ Result solve(const Problem& problem, const Settings& settings) {
       break;
     }
     // The step in place, or into the other buffer when cur is the protected best iterate (same arithmetic);
-    // z and s in one pass with their finiteness check and the new iterate's residuals (the next
-    // iteration's; discarded if the step is not finite).
+    // z and s in one pass with their finiteness check, the new iterate's residuals, NT scaling and
+    // predictor right-hand side (the next iteration's; discarded if the step is not finite). The
+    // current W and qz are dead here (the corrector's solve and direction are done).
     Iterate& nxt = cur == best ? bufs[cur == &bufs[0] ? 1 : 0] : *cur;
     nxt.x = cur->x + alpha * cmb.dx;
     nxt.y = cur->y + alpha * cmb.dy;
     nxt.tau = cur->tau + alpha * cmb.dtau;
     nxt.kappa = cur->kappa + alpha * cmb.dkappa;
     const ConeStep step{cur->z.data(), cur->s.data(), db.dz.data(), db.ds.data(), alpha};
-    const bool zs_finite = step_and_hsde_residuals(P, nxt.x, nxt.y, step, nxt.z, nxt.s, nxt.tau, nxt.kappa, r);
-    have_residuals = true;
+    const bool zs_finite =
+        step_residuals_and_scaling(P, nxt.x, nxt.y, step, nxt.z, nxt.s, nxt.tau, nxt.kappa, r, W, qz, scaling_ok);
+    after_step = true;
     cur = &nxt;
     if (!cur->x.allFinite() || !cur->y.allFinite() || !zs_finite || !std::isfinite(cur->tau) ||
         !std::isfinite(cur->kappa)) {

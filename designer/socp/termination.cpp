@@ -1,5 +1,6 @@
 #include "designer/socp/termination.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -30,10 +31,14 @@ namespace {
 // G x and G'z by Eigen's column-major sparse products, so the same results. With STEP, each row's z
 // and s are first stepped (zo = z0 + alpha dz, so = s0 + alpha ds, written out) and the residuals are
 // those of the stepped values; returns whether every stepped entry is finite (true without STEP).
-template <bool STEP>
+// With NT (and STEP), also the NT scaling of the stepped point and the predictor's qz, chunk by chunk
+// right after the chunk's rows (nt_scaling_chunk: the same values as the whole pass); scaling_ok false
+// if it does not exist.
+template <bool STEP, bool NT = false>
 SCANTWIN_SOCP_HOT bool residual_pass(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                                      const double* zp, const double* sp, const ConeStep* st, double* zo, double* so,
-                                     Eigen::Index m, double tau, double kappa, HsdeResiduals& r) {
+                                     Eigen::Index m, double tau, double kappa, HsdeResiduals& r,
+                                     NtScaling* W = nullptr, double* qz = nullptr, bool* scaling_ok = nullptr) {
   const Eigen::Index n = x.size();
   const auto& Gr = P.Gr;
   const auto* op = Gr.outerIndexPtr();
@@ -97,8 +102,22 @@ SCANTWIN_SOCP_HOT bool residual_pass(const ScaledProblem& P, const Eigen::Vector
   const ConeLayout& K = P.cones;
   const int l = K.num_nonneg;
   for (int i = 0; i < l; ++i) rows(i, i + 1, P.EGb[i], P.EGb_inv[i]);
-  for (int j = 0; j < K.num_soc(); ++j)
-    rows(K.soc_offsets[j], K.soc_offsets[j] + K.soc_dims[j], P.EGb[l + j], P.EGb_inv[l + j]);
+  if (!NT) {
+    for (int j = 0; j < K.num_soc(); ++j)
+      rows(K.soc_offsets[j], K.soc_offsets[j] + K.soc_dims[j], P.EGb[l + j], P.EGb_inv[l + j]);
+  } else {
+    // Chunks of cones small enough that their s, z, rz are still in cache for the scaling.
+    constexpr int kChunk = 1024;
+    prepare_nt_scaling(K, *W);
+    bool ok = nt_scaling_chunk(K, so, zo, *W, r.rz.data(), qz, 0, 0, true);
+    for (int j0 = 0; j0 < K.num_soc(); j0 += kChunk) {
+      const int j1 = std::min(K.num_soc(), j0 + kChunk);
+      for (int j = j0; j < j1; ++j)
+        rows(K.soc_offsets[j], K.soc_offsets[j] + K.soc_dims[j], P.EGb[l + j], P.EGb_inv[l + j]);
+      if (ok) ok = nt_scaling_chunk(K, so, zo, *W, r.rz.data(), qz, j0, j1, false);
+    }
+    *scaling_ok = ok;
+  }
   if (c1 >= 0) gz[c1] = g1;
   if (c0 >= 0) gz[c0] = g0;
   r.rx += tau * P.c;
@@ -125,6 +144,15 @@ bool step_and_hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, c
                              const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r) {
   if (z.size() != s.size()) throw std::logic_error("step_and_hsde_residuals: z and s must have m entries");
   return residual_pass<true>(P, x, y, nullptr, nullptr, &step, z.data(), s.data(), s.size(), tau, kappa, r);
+}
+
+bool step_residuals_and_scaling(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                                const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r,
+                                NtScaling& W, VecOut qz, bool& scaling_ok) {
+  if (z.size() != s.size() || qz.size() != s.size())
+    throw std::logic_error("step_residuals_and_scaling: z, s and qz must have m entries");
+  return residual_pass<true, true>(P, x, y, nullptr, nullptr, &step, z.data(), s.data(), s.size(), tau, kappa, r,
+                                   &W, qz.data(), &scaling_ok);
 }
 
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,

@@ -49,6 +49,12 @@ struct ConeStep {
 // unspecified.
 bool step_and_hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                              const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r);
+// The same, and in the same pass the NT scaling of the new (s, z) with the predictor's right-hand side
+// qz from the new rz (compute_nt_scaling_and_affine_rhs's values, cones.h); scaling_ok false if the new
+// point is not strictly inside K (W and qz unspecified then). Returns the step's finiteness.
+bool step_residuals_and_scaling(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                                const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r,
+                                NtScaling& W, VecOut qz, bool& scaling_ok);
 
 // Uses the cone-row sums of r (hsde_residuals of the same iterate: s and z enter through them).
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,

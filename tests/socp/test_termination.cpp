@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "designer/socp/cbf.h"
 #include "designer/socp/equilibration.h"
@@ -83,4 +84,84 @@ TEST(SocpTermination, StepInTheResidualPassEqualsStepThenResiduals) {
   HsdeResiduals r(rz.data(), m);
   EXPECT_FALSE(step_and_hsde_residuals(P, q.x, q.y, ConeStep{z.data(), s.data(), q.dz.data(), q.ds.data(), 0.5}, z, s,
                                        1.0, 1.0, r));
+}
+
+// The step's pass also takes the NT scaling and the predictor's right-hand side of the new point, in
+// chunks of cones (step_residuals_and_scaling): the same bits as step_and_hsde_residuals followed by
+// compute_nt_scaling_and_affine_rhs. A layout of 1,300 cones (several chunks; dims 3 in runs broken by
+// dims 2, 5 and 9, so that chunks and 4-cone runs do not line up) and two orthant rows.
+TEST(SocpTermination, ScalingInTheStepPassEqualsTheScalingPass) {
+  std::mt19937_64 rng(13);
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<int> dims;
+  for (int j = 0; j < 1300; ++j) dims.push_back(j % 97 == 5 ? 5 : j % 89 == 7 ? 2 : j % 211 == 3 ? 9 : 3);
+  Problem Q;
+  Q.num_nonneg = 2;
+  Q.soc_dims = dims;
+  int m = 2;
+  for (int q : dims) m += q;
+  const int n = 3;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 0; i < m; ++i) {
+    const int skip = i % n;  // two entries per row
+    for (int c = 0; c < n; ++c)
+      if (c != skip) t.emplace_back(i, c, N(rng));
+  }
+  Q.G.resize(m, n);
+  Q.G.setFromTriplets(t.begin(), t.end());
+  Q.h = Eigen::VectorXd::NullaryExpr(m, [&]() { return N(rng); });
+  Q.c = Eigen::VectorXd::NullaryExpr(n, [&]() { return N(rng); });
+  Q.A.resize(0, n);
+  Q.b.resize(0);
+  const ScaledProblem P = equilibrate(Q, 3);
+  const ConeLayout& K = P.cones;
+  // A point strictly inside K after the step (z0, s0 inside, small steps).
+  auto interior = [&]() {
+    Eigen::VectorXd u(m);
+    for (int i = 0; i < K.num_nonneg; ++i) u[i] = 1.0 + std::abs(N(rng));
+    for (int j = 0; j < K.num_soc(); ++j) {
+      const int o = K.soc_offsets[j], q = K.soc_dims[j];
+      for (int i = 1; i < q; ++i) u[o + i] = N(rng);
+      u[o] = u.segment(o + 1, q - 1).norm() + 0.5 + std::abs(N(rng));
+    }
+    return u;
+  };
+  const Eigen::VectorXd z0 = interior(), s0 = interior();
+  const Eigen::VectorXd dz = 0.01 * Eigen::VectorXd::NullaryExpr(m, [&]() { return N(rng); });
+  const Eigen::VectorXd ds = 0.01 * Eigen::VectorXd::NullaryExpr(m, [&]() { return N(rng); });
+  const Eigen::VectorXd x = Eigen::VectorXd::NullaryExpr(n, [&]() { return N(rng); }), y(0);
+  const double alpha = 0.8, tau = 1.1, kappa = 0.3;
+
+  Eigen::VectorXd za = z0, sa = s0, rza(m), qza(m);
+  HsdeResiduals ra(rza.data(), m);
+  ASSERT_TRUE(step_and_hsde_residuals(P, x, y, ConeStep{za.data(), sa.data(), dz.data(), ds.data(), alpha}, za, sa, tau,
+                                      kappa, ra));
+  NtScaling Wa;
+  ASSERT_TRUE(compute_nt_scaling_and_affine_rhs(K, sa, za, ra.rz, Wa, qza));
+
+  Eigen::VectorXd zb = z0, sb = s0, rzb(m), qzb(m);
+  HsdeResiduals rb(rzb.data(), m);
+  NtScaling Wb;
+  bool ok = false;
+  ASSERT_TRUE(step_residuals_and_scaling(P, x, y, ConeStep{zb.data(), sb.data(), dz.data(), ds.data(), alpha}, zb, sb,
+                                         tau, kappa, rb, Wb, qzb, ok));
+  ASSERT_TRUE(ok);
+  EXPECT_TRUE(bits_equal(za, zb));
+  EXPECT_TRUE(bits_equal(sa, sb));
+  EXPECT_TRUE(bits_equal(rza, rzb));
+  EXPECT_TRUE(bits_equal(qza, qzb));
+  EXPECT_TRUE(bits_equal(Wa.orth_w, Wb.orth_w));
+  for (auto f : {&NtScaling::eta, &NtScaling::inv_eta, &NtScaling::inv_1pa, &NtScaling::wbar, &NtScaling::lambda})
+    EXPECT_TRUE(bits_equal(Eigen::VectorXd(Wa.*f), Eigen::VectorXd(Wb.*f)));
+  EXPECT_EQ(ra.sz, rb.sz);
+  EXPECT_EQ(ra.gs2, rb.gs2);
+
+  // A step that leaves the cone: no scaling.
+  Eigen::VectorXd zc = z0, sc = s0, rzc(m), qzc(m), far = ds;
+  far[K.soc_offsets[700]] = -1e3;  // the bound of cone 700 far below zero after the step
+  HsdeResiduals rc(rzc.data(), m);
+  NtScaling Wc;
+  ASSERT_TRUE(step_residuals_and_scaling(P, x, y, ConeStep{zc.data(), sc.data(), dz.data(), far.data(), alpha}, zc, sc,
+                                         tau, kappa, rc, Wc, qzc, ok));
+  EXPECT_FALSE(ok);
 }
