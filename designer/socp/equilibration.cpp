@@ -8,7 +8,6 @@
 namespace scantwin::socp {
 
 namespace {
-using RowIter = Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator;
 double clamp_scale(double maxabs) {
   if (!(maxabs > 0.0)) return 1.0;
   return std::clamp(1.0 / std::sqrt(maxabs), 1e-4, 1e4);
@@ -20,9 +19,28 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
   S.cones = ConeLayout(P.num_nonneg, P.soc_dims);
   const int n = P.num_variables(), p = P.num_equalities(), m = P.num_cone_rows();
   S.A = P.A;
-  S.Gr = P.G;  // row-major copy of the caller's column-major G
   S.A.makeCompressed();
-  S.Gr.makeCompressed();
+  // Row-major copy of the caller's column-major G (the layout Eigen's conversion gives: each row's
+  // entries in ascending columns, explicit zeros kept), into huge-page storage.
+  const Eigen::Index nnz = P.G.nonZeros();
+  S.gr_outer.assign(static_cast<size_t>(m) + 1, 0);
+  S.gr_inner.resize(static_cast<size_t>(nnz));
+  S.gr_values.resize(static_cast<size_t>(nnz));
+  int* outer = S.gr_outer.data();
+  for (int j = 0; j < P.G.outerSize(); ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator e(P.G, j); e; ++e) ++outer[e.row() + 1];
+  for (int i = 0; i < m; ++i) outer[i + 1] += outer[i];
+  for (int j = 0; j < P.G.outerSize(); ++j)  // outer[i] is row i's cursor here ...
+    for (Eigen::SparseMatrix<double>::InnerIterator e(P.G, j); e; ++e) {
+      const int k = outer[e.row()]++;
+      S.gr_inner[static_cast<size_t>(k)] = j;
+      S.gr_values[static_cast<size_t>(k)] = e.value();
+    }
+  for (int i = m; i > 0; --i) outer[i] = outer[i - 1];  // ... and back to its start
+  outer[0] = 0;
+  new (&S.Gr) ScaledProblem::RowMajorMap(m, n, nnz, outer, S.gr_inner.data(), S.gr_values.data());
+  const int* gi = S.gr_inner.data();
+  double* gv = S.gr_values.data();
   S.D = Eigen::VectorXd::Ones(n);
   S.EA = Eigen::VectorXd::Ones(p);
   // Scales of G's rows per block (an orthant row or a whole second-order cone: one scale per cone, so
@@ -33,7 +51,8 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
     r0 = b < l ? b : K.soc_offsets[b - l];
     r1 = b < l ? b + 1 : r0 + K.soc_dims[b - l];
   };
-  std::vector<double> egb(nb, 1.0), eb(nb), rbmax(nb);
+  // Per-block scratch on huge pages too (reused by the next solve of the same shape).
+  std::vector<double, HugePageAllocator<double>> egb(nb, 1.0), eb(nb), rbmax(nb);
   Eigen::VectorXd dcol(n), ea(p), cmax(n), ramax(p);
   for (int it = 0; it < iterations; ++it) {
     // Column and row maxima of the current scaled [A; G].
@@ -50,12 +69,11 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
       int r0 = 0, r1 = 0;
       block_rows(b, r0, r1);
       double rmax = 0.0;
-      for (int i = r0; i < r1; ++i)
-        for (RowIter e(S.Gr, i); e; ++e) {
-          const double v = std::abs(e.value());
-          cmax[e.col()] = std::max(cmax[e.col()], v);
-          rmax = std::max(rmax, v);
-        }
+      for (int k = outer[r0]; k < outer[r1]; ++k) {  // rows r0 .. r1 - 1, columns ascending in each
+        const double v = std::abs(gv[k]);
+        cmax[gi[k]] = std::max(cmax[gi[k]], v);
+        rmax = std::max(rmax, v);
+      }
       rbmax[b] = rmax;
     }
     for (int j = 0; j < n; ++j) dcol[j] = clamp_scale(cmax[j]);
@@ -66,13 +84,15 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
     for (int b = 0; b < nb; ++b) {
       int r0 = 0, r1 = 0;
       block_rows(b, r0, r1);
-      for (int i = r0; i < r1; ++i)
-        for (RowIter e(S.Gr, i); e; ++e) e.valueRef() *= eb[b] * dcol[e.col()];
+      for (int k = outer[r0]; k < outer[r1]; ++k) gv[k] *= eb[b] * dcol[gi[k]];
     }
     S.D.array() *= dcol.array();
     S.EA.array() *= ea.array();
     for (int b = 0; b < nb; ++b) egb[b] *= eb[b];
   }
+  S.block_store.resize(2 * static_cast<size_t>(nb));
+  new (&S.EGb) Eigen::Map<Eigen::VectorXd>(S.block_store.data(), nb);
+  new (&S.EGb_inv) Eigen::Map<Eigen::VectorXd>(S.block_store.data() + nb, nb);
   S.EGb = Eigen::Map<const Eigen::VectorXd>(egb.data(), nb);
   S.EGb_inv = S.EGb.cwiseInverse();
   S.row_store.resize(static_cast<size_t>(m));

@@ -21,25 +21,37 @@ struct ScaledProblem {
   // page is expensive): G x is a per-row gather, G' z a per-row scatter into the n sums, and one pass
   // over the rows does both (hsde_residuals). Each sum is taken in the same order as Eigen's
   // column-major products (rows ascending, columns ascending), so the results are the same.
-  Eigen::SparseMatrix<double, Eigen::RowMajor> Gr;
+  // Compressed storage in the arrays below (huge pages, reused by the next solve of the same shape:
+  // an Eigen matrix of its own was 25 MB of fresh 4 KiB pages per solve at N = 100,000).
+  using RowMajorMap = Eigen::Map<Eigen::SparseMatrix<double, Eigen::RowMajor>>;
+  RowMajorMap Gr{0, 0, 0, empty_outer(), nullptr, nullptr};
   Eigen::VectorXd b, c;
   Eigen::VectorXd D, EA;             // scale vectors (all ones if not equilibrated)
   // E_G is constant on each block (an orthant row or a whole cone): kept per block, l + J entries, with
   // its inverse (the residual norms divide by it every iteration).
-  Eigen::VectorXd EGb, EGb_inv;
-  // The scaled h (m entries) on huge pages (huge_alloc.h: a cold solve's first touch of each 4 KiB page
-  // is expensive).
+  Eigen::Map<Eigen::VectorXd> EGb{nullptr, 0}, EGb_inv{nullptr, 0};
+  // The scaled h (m entries). All of the m- and block-sized data on huge pages (huge_alloc.h: a cold
+  // solve's first touch of each 4 KiB page is expensive).
   Eigen::Map<Eigen::VectorXd> h{nullptr, 0};
-  std::vector<double, HugePageAllocator<double>> row_store;  // h's storage
+  std::vector<double, HugePageAllocator<double>> row_store;    // h
+  std::vector<double, HugePageAllocator<double>> block_store;  // EGb, EGb_inv
+  std::vector<int, HugePageAllocator<int>> gr_outer, gr_inner;  // Gr's compressed storage
+  std::vector<double, HugePageAllocator<double>> gr_values;
 
   ScaledProblem() = default;
-  // Move-constructible only: the maps point into row_store, whose buffer a move keeps (a copy or an
-  // assignment would alias or copy values into the wrong storage).
+  // Move-constructible only: the maps point into the storage vectors, whose buffers a move keeps (a
+  // copy or an assignment would alias or copy values into the wrong storage).
   ScaledProblem(ScaledProblem&&) = default;
   ScaledProblem(const ScaledProblem&) = delete;
   ScaledProblem& operator=(const ScaledProblem&) = delete;
   ScaledProblem& operator=(ScaledProblem&&) = delete;
   ConeLayout cones;
+
+ private:
+  static int* empty_outer() {  // the outer index of a 0 x 0 matrix (never written)
+    static int zero[1] = {0};
+    return zero;
+  }
 };
 
 // o[0 .. m) = G x through the row-major copy (one write per row, no zero fill + scatter).

@@ -698,14 +698,15 @@ class CholmodNormalBackend final : public KktBackend {
   void build_blocks() {
     const ConeLayout& K = P_.cones;
     const auto& Gr = P_.Gr;  // the scaled G, row-major (equilibration.h)
+    const int* gout = Gr.outerIndexPtr();
+    const int* gin = Gr.innerIndexPtr();
+    const double* gval = Gr.valuePtr();
     std::vector<int> cs;  // one block's columns (buffer reused)
     auto add_block = [&](int soc, int row, int q) {
       Block B{soc, row, q, static_cast<int>(cols_.size()), 0, static_cast<int>(gvals_.size()),
               static_cast<int>(pos_count_), false};
       cs.clear();
-      for (int i = row; i < row + q; ++i)
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator e(Gr, i); e; ++e)
-          cs.push_back(static_cast<int>(e.col()));
+      for (int k = gout[row]; k < gout[row + q]; ++k) cs.push_back(gin[k]);
       std::sort(cs.begin(), cs.end());
       cs.erase(std::unique(cs.begin(), cs.end()), cs.end());
       B.ncols = static_cast<int>(cs.size());
@@ -713,9 +714,9 @@ class CholmodNormalBackend final : public KktBackend {
       cols_.insert(cols_.end(), cs.begin(), cs.end());
       gvals_.resize(gvals_.size() + static_cast<size_t>(q) * cs.size(), 0.0);
       for (int i = row; i < row + q; ++i)
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator e(Gr, i); e; ++e) {
-          const int a = static_cast<int>(std::lower_bound(cs.begin(), cs.end(), e.col()) - cs.begin());
-          gvals_[B.gval_begin + a * q + (i - row)] += e.value();
+        for (int k = gout[i]; k < gout[i + 1]; ++k) {
+          const int a = static_cast<int>(std::lower_bound(cs.begin(), cs.end(), gin[k]) - cs.begin());
+          gvals_[B.gval_begin + a * q + (i - row)] += gval[k];
         }
       pos_count_ += static_cast<size_t>(B.ncols) * (B.ncols + 1) / 2;
       blocks_.push_back(B);  // also blocks with no columns (dz_k = -W_k^{-2} rz_k)
