@@ -8,7 +8,7 @@ import math
 import sys
 
 
-def read_ours(path):
+def read_ours(path, rounds=None):
     rows = {}
     for line in open(path):
         if line.startswith("#") or line.startswith("case"):
@@ -18,16 +18,20 @@ def read_ours(path):
             continue
         row = dict(N=int(f[1]), vars=int(f[2]), cones=int(f[3]), status=f[4], it=int(f[5]),
                    obj=float(f[6]), time=float(f[7]), pres=float(f[8]), gap=float(f[9]), cpu=float(f[10]))
+        if rounds is not None:
+            rounds.setdefault(f[0], []).append(row["cpu"])
         if f[0] not in rows or row["time"] < rows[f[0]]["time"]:
             rows[f[0]] = row
     return rows
 
 
-def read_tsv(path):
+def read_tsv(path, rounds=None):
     rows = {}
     try:
         with open(path) as f:
             for r in csv.DictReader(f, delimiter="\t"):
+                if rounds is not None:
+                    rounds.setdefault(r["case"], []).append(float(r["cpu_s"]))
                 old = rows.get(r["case"])
                 if old is None or float(r["time_s"]) < float(old["time_s"]):
                     rows[r["case"]] = r
@@ -45,7 +49,9 @@ def fnum(v, fmt="{:.4f}"):
 
 
 def main():
-    ours, e8, e6, cv = read_ours(sys.argv[1]), read_tsv(sys.argv[2]), read_tsv(sys.argv[3]), read_tsv(sys.argv[4])
+    ours_rounds, e6_rounds = {}, {}
+    ours, e8, e6, cv = (read_ours(sys.argv[1], ours_rounds), read_tsv(sys.argv[2]), read_tsv(sys.argv[3], e6_rounds),
+                        read_tsv(sys.argv[4]))
     machine = open(sys.argv[5]).read().strip()
     out = []
     out.append("# SOCP benchmark: scantwin::socp vs ECOS vs CVXOPT on CCP-shaped problems\n")
@@ -94,6 +100,24 @@ def main():
         out.append("| " + " | ".join(cells) + " |")
     out.append("")
     out.append("Our objective (to 12 digits) per case: " + ", ".join(f"{k} {v['obj']:.12f}" for k, v in ours.items()))
+    # Round by round: each round runs ours, then ECOS 1e-8, then ECOS 1e-6 on a case, so a round's two
+    # figures were taken within seconds of each other; the spread shows how much the machine moved.
+    out.append("")
+    out.append("Round by round, CPU s (ours and ECOS 1e-6 of the same round, and their ratio; min and median of the")
+    out.append("per-round ratios):")
+    out.append("")
+    out.append("| case | ours per round | ECOS 1e-6 per round | ratio per round | min | median |")
+    out.append("|---|---|---|---|---|---|")
+    for name in ours:
+        a, b = ours_rounds.get(name, []), e6_rounds.get(name, [])
+        k = min(len(a), len(b))
+        if k == 0:
+            continue
+        rr = [a[i] / b[i] if b[i] > 0 else float("nan") for i in range(k)]
+        srt = sorted(rr)
+        med = srt[k // 2] if k % 2 else 0.5 * (srt[k // 2 - 1] + srt[k // 2])
+        out.append("| " + " | ".join([name, " / ".join(f"{x:.4f}" for x in a[:k]), " / ".join(f"{x:.4f}" for x in b[:k]),
+                                       " / ".join(f"{x:.3f}" for x in rr), f"{srt[0]:.3f}", f"{med:.3f}"]) + " |")
     with open(sys.argv[6], "w") as f:
         f.write("\n".join(out) + "\n")
 

@@ -63,6 +63,25 @@ class HugeBlockCache {
   int n_ = 0;
   std::size_t bytes_ = 0;
 };
+
+// The mapping of the current HugeArenaScope of this thread (see below), and the last one's, kept for
+// the next scope.
+struct ArenaState {
+  char* base = nullptr;   // active arena (null: none)
+  std::size_t len = 0;
+  std::size_t used = 0;
+  char* kept = nullptr;   // the last scope's mapping, for reuse
+  std::size_t kept_len = 0;
+  ~ArenaState() {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (kept) munmap(kept, kept_len);
+#endif
+  }
+  static ArenaState& instance() {
+    thread_local ArenaState state;
+    return state;
+  }
+};
 }  // namespace detail
 
 // Advises the whole 2 MiB pages inside [p, p + bytes) for transparent huge pages, for large buffers
@@ -90,12 +109,22 @@ struct HugePageAllocator {
 
   static constexpr std::size_t kHuge = std::size_t{2} << 20;     // PMD size on x86-64 / arm64 (4 KiB base)
   static constexpr std::size_t kMinBytes = std::size_t{512} << 10;  // smaller blocks: plain malloc
+  static constexpr std::size_t kArenaMinBytes = std::size_t{4} << 10;  // in a HugeArenaScope
 
   static std::size_t mapped_bytes(std::size_t bytes) { return (bytes + kHuge - 1) / kHuge * kHuge; }
 
   T* allocate(std::size_t n) {
     const std::size_t bytes = n * sizeof(T);
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
+    detail::ArenaState& a = detail::ArenaState::instance();
+    if (a.base && bytes >= kArenaMinBytes) {  // bump allocation in the scope's arena, 64-byte aligned
+      const std::size_t step = (bytes + 63) / 64 * 64;
+      if (a.used + step <= a.len) {
+        T* p = reinterpret_cast<T*>(a.base + a.used);
+        a.used += step;
+        return p;
+      }
+    }
     if (bytes >= kMinBytes) {
       const std::size_t len = mapped_bytes(bytes);
       if (void* cached = detail::HugeBlockCache::instance().take(len)) return static_cast<T*>(cached);
@@ -118,6 +147,9 @@ struct HugePageAllocator {
   }
   void deallocate(T* p, std::size_t n) noexcept {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const detail::ArenaState& a = detail::ArenaState::instance();
+    const char* c = reinterpret_cast<const char*>(p);
+    if (a.base && c >= a.base && c < a.base + a.len) return;  // freed with the arena
     const std::size_t bytes = n * sizeof(T);
     if (bytes >= kMinBytes) {
       const std::size_t len = mapped_bytes(bytes);
@@ -131,6 +163,68 @@ struct HugePageAllocator {
   bool operator==(const HugePageAllocator<U>&) const noexcept { return true; }
   template <class U>
   bool operator!=(const HugePageAllocator<U>&) const noexcept { return false; }
+};
+
+// While alive, HugePageAllocator's blocks of >= 4 KiB on this thread are carved one after the other
+// from one huge-page mapping of reserve_bytes (virtual: only the pages touched are backed), so that the
+// many arrays of one solve share whole 2 MiB pages instead of each rounding up to its own (at N = 10,000
+// the arrays are 0.7-1.5 MB each: per-array mappings touched ~2.5x the memory used, and in this VM a
+// first touch costs ~2 ms per MB). Freeing a block inside the arena is a no-op; the memory is released
+// with the scope, so every block allocated in the scope must be freed before it ends (solve(): the
+// scope is its first local). Blocks that do not fit take the usual path. The mapping is kept for the
+// next scope on the thread (reused if large enough: the designer's subproblems have one shape), and
+// its contents are not cleared (users write before they read). Scopes do not nest (an inner one is
+// inert).
+class HugeArenaScope {
+ public:
+  explicit HugeArenaScope(std::size_t reserve_bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    detail::ArenaState& a = detail::ArenaState::instance();
+    if (a.base) return;  // nested: inert
+    constexpr std::size_t kHuge = std::size_t{2} << 20;
+    const std::size_t len = (reserve_bytes + kHuge - 1) / kHuge * kHuge;
+    if (len == 0) return;
+    if (a.kept && a.kept_len >= len) {
+      a.base = a.kept;
+      a.len = a.kept_len;
+      a.kept = nullptr;
+      a.kept_len = 0;
+    } else {
+      if (a.kept) munmap(a.kept, a.kept_len);
+      a.kept = nullptr;
+      a.kept_len = 0;
+      void* raw = mmap(nullptr, len + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (raw == MAP_FAILED) return;  // no arena: the usual path
+      const auto b = reinterpret_cast<std::uintptr_t>(raw);
+      const std::uintptr_t aligned = (b + kHuge - 1) & ~(std::uintptr_t{kHuge} - 1);
+      if (aligned > b) munmap(raw, aligned - b);
+      const std::uintptr_t end = b + len + kHuge, aligned_end = aligned + len;
+      if (end > aligned_end) munmap(reinterpret_cast<void*>(aligned_end), end - aligned_end);
+      madvise(reinterpret_cast<void*>(aligned), len, MADV_HUGEPAGE);  // advice only
+      a.base = reinterpret_cast<char*>(aligned);
+      a.len = len;
+    }
+    a.used = 0;
+    owner_ = true;
+#else
+    (void)reserve_bytes;
+#endif
+  }
+  ~HugeArenaScope() {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (!owner_) return;
+    detail::ArenaState& a = detail::ArenaState::instance();
+    a.kept = a.base;
+    a.kept_len = a.len;
+    a.base = nullptr;
+    a.len = a.used = 0;
+#endif
+  }
+  HugeArenaScope(const HugeArenaScope&) = delete;
+  HugeArenaScope& operator=(const HugeArenaScope&) = delete;
+
+ private:
+  bool owner_ = false;
 };
 
 }  // namespace scantwin::socp

@@ -142,6 +142,17 @@ Result solve(const Problem& problem, const Settings& settings) {
   const auto t0 = std::chrono::steady_clock::now();
   problem.validate();
   settings.validate();
+  // One huge-page arena for the solve's O(m) arrays (huge_alloc.h), declared first so that it outlives
+  // every array it holds. Its size bounds what this solve allocates (virtual: only what is used is
+  // touched): per cone row ~14 doubles (h, NT scaling, iterates, directions, Newton and KKT work
+  // vectors), per nonzero of G 28 bytes (row-major copy and the backend's copy with its columns), per
+  // block (orthant row or cone) ~120 bytes of scales and backend metadata.
+  const size_t rows = static_cast<size_t>(problem.num_cone_rows()), nnz = static_cast<size_t>(problem.G.nonZeros());
+  const size_t blocks = static_cast<size_t>(problem.num_nonneg) + problem.soc_dims.size();
+  // Only where an m-vector would take huge pages of its own anyway (>= 512 KiB: N >= ~22,000 cones);
+  // smaller solves keep malloc's (reused) memory.
+  const bool large = 8 * rows >= HugePageAllocator<double>::kMinBytes;
+  const HugeArenaScope arena_scope(large ? 2 * (8 * 16 * rows + 28 * nnz + 128 * blocks) + (std::size_t{4} << 20) : 0);
   const ScaledProblem P = equilibrate(problem, settings.equilibrate ? kEquilibrationPasses : 0);
   const ConeLayout& K = P.cones;
   const int n = problem.num_variables(), p = problem.num_equalities(), m = problem.num_cone_rows();

@@ -3,6 +3,7 @@
 // several cliques, and the optimum is the sum of the known optima of the parts (case README values).
 #include <gtest/gtest.h>
 
+#include <thread>
 #include <vector>
 
 #include "designer/socp/cbf.h"
@@ -73,7 +74,7 @@ TEST(SocpBlockSparse, ReusedWorkMemoryGivesBitIdenticalResults) {
   const Problem n100 = read_cbf(data("ccp_notch_N100.cbf")), n3 = read_cbf(data("ccp_notch_N3.cbf"));
   const Problem cvx = read_cbf(data("cvxopt_socp_example.cbf"));
   const Problem big = stack(std::vector<Problem>(24, n100));  // 7,200 cones, 21,600 rows
-  ASSERT_GE(big.num_cone_rows() * 8 * 9, 512 << 10);     // the work arena alone (>= 9 m-vectors)
+  ASSERT_GE(big.num_cone_rows() * 8 * 7, 512 << 10);     // the work arena alone (>= 7 m-vectors)
   const Result first = solve(big);
   ASSERT_EQ(first.status, Status::Solved) << first.full_report();
   const Result other = solve(stack({n3, cvx, n100}));
@@ -91,4 +92,32 @@ TEST(SocpBlockSparse, ReusedWorkMemoryGivesBitIdenticalResults) {
   }
   // And each block at the known optimum of its part.
   for (int b = 0; b < 24; ++b) EXPECT_NEAR(first.x[2 * b], 0.377042423, 1e-8) << "block " << b;
+}
+
+// Solves with m-vectors of >= 512 KiB carve their arrays from one huge-page arena per solve
+// (HugeArenaScope, huge_alloc.h), kept per thread and reused, old contents and all, by the next solve
+// that fits in it. A smaller problem solved in the arena of a larger one, and the larger one again,
+// must give the bits of solves in fresh memory (a fresh thread has no arena yet).
+TEST(SocpBlockSparse, SolveArenaReusedAcrossShapesGivesBitIdenticalResults) {
+  const Problem n100 = read_cbf(data("ccp_notch_N100.cbf"));
+  const Problem big = stack(std::vector<Problem>(80, n100));  // 24,000 cones, 72,000 rows
+  const Problem mid = stack(std::vector<Problem>(74, n100));  // 66,600 rows
+  ASSERT_GE(mid.num_cone_rows() * 8, 512 << 10);              // both solves use the arena
+  Result mid_fresh, big_fresh;
+  std::thread([&]() { mid_fresh = solve(mid); }).join();
+  std::thread([&]() { big_fresh = solve(big); }).join();
+  ASSERT_EQ(big_fresh.status, Status::Solved) << big_fresh.full_report();
+  ASSERT_EQ(mid_fresh.status, Status::Solved) << mid_fresh.full_report();
+  const Result big1 = solve(big);
+  const Result mid1 = solve(mid);  // in big1's arena
+  const Result big2 = solve(big);  // in the same arena again
+  for (const auto& [r, ref] : {std::pair{&big1, &big_fresh}, std::pair{&mid1, &mid_fresh}, std::pair{&big2, &big_fresh}}) {
+    EXPECT_EQ(r->status, ref->status);
+    EXPECT_EQ(r->iterations, ref->iterations);
+    EXPECT_EQ(r->primal_objective, ref->primal_objective);
+    EXPECT_TRUE(r->x == ref->x);
+    EXPECT_TRUE(r->s == ref->s);
+    EXPECT_TRUE(r->z == ref->z);
+  }
+  for (int b = 0; b < 74; ++b) EXPECT_NEAR(mid1.x[2 * b], 0.377042423, 1e-8) << "block " << b;
 }
