@@ -65,7 +65,7 @@ bool compute_nt_scaling(const ConeLayout& K, const VecIn& s, const VecIn& z, NtS
 // W lambda - rz (qz unspecified when it returns false).
 bool compute_nt_scaling_and_affine_rhs(const ConeLayout& K, const VecIn& s, const VecIn& z, const VecIn& rz,
                                        NtScaling& W, VecOut qz);
-// The same in pieces, for a pass that produces s, z and rz chunk by chunk (step_and_hsde_residuals):
+// The same in pieces, for a pass that produces s, z and rz chunk by chunk (step_residuals_and_scaling):
 // prepare_nt_scaling once, then nt_scaling_chunk for the orthant rows (orthant = true) and for cones
 // [j0, j1), covering every row once, in any order; each row gets the whole pass's values. qz (and rz)
 // may be null (compute_nt_scaling). Returns false if a row is not strictly inside K or lambda is not

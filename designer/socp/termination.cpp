@@ -29,12 +29,12 @@ namespace {
 // One pass over the rows of G: rz = G x + s - tau h (each row's sum over its columns ascending), G'z
 // (each column's sum over the rows ascending) and the cone-row sums. Same order of operations as
 // G x and G'z by Eigen's column-major sparse products, so the same results. With STEP, each row's z
-// and s are first stepped (zo = z0 + alpha dz, so = s0 + alpha ds, written out) and the residuals are
-// those of the stepped values; returns whether every stepped entry is finite (true without STEP).
-// With NT (and STEP), also the NT scaling of the stepped point and the predictor's qz, chunk by chunk
-// right after the chunk's rows (nt_scaling_chunk: the same values as the whole pass); scaling_ok false
-// if it does not exist.
-template <bool STEP, bool NT = false>
+// and s are first stepped (zo = z0 + alpha dz, so = s0 + alpha ds, written out), the residuals are
+// those of the stepped values, and the NT scaling of the stepped point and the predictor's qz are
+// taken chunk by chunk right after the chunk's rows (nt_scaling_chunk: the same values as the whole
+// pass; scaling_ok false if it does not exist). Returns whether every stepped entry is finite (true
+// without STEP).
+template <bool STEP>
 SCANTWIN_SOCP_HOT bool residual_pass(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                                      const double* zp, const double* sp, const ConeStep* st, double* zo, double* so,
                                      Eigen::Index m, double tau, double kappa, HsdeResiduals& r,
@@ -102,7 +102,7 @@ SCANTWIN_SOCP_HOT bool residual_pass(const ScaledProblem& P, const Eigen::Vector
   const ConeLayout& K = P.cones;
   const int l = K.num_nonneg;
   for (int i = 0; i < l; ++i) rows(i, i + 1, P.EGb[i], P.EGb_inv[i]);
-  if (!NT) {
+  if (!STEP) {
     for (int j = 0; j < K.num_soc(); ++j)
       rows(K.soc_offsets[j], K.soc_offsets[j] + K.soc_dims[j], P.EGb[l + j], P.EGb_inv[l + j]);
   } else {
@@ -140,19 +140,13 @@ void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eige
   residual_pass<false>(P, x, y, z.data(), s.data(), nullptr, nullptr, nullptr, s.size(), tau, kappa, r);
 }
 
-bool step_and_hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
-                             const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r) {
-  if (z.size() != s.size()) throw std::logic_error("step_and_hsde_residuals: z and s must have m entries");
-  return residual_pass<true>(P, x, y, nullptr, nullptr, &step, z.data(), s.data(), s.size(), tau, kappa, r);
-}
-
 bool step_residuals_and_scaling(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                                 const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r,
                                 NtScaling& W, VecOut qz, bool& scaling_ok) {
   if (z.size() != s.size() || qz.size() != s.size())
     throw std::logic_error("step_residuals_and_scaling: z, s and qz must have m entries");
-  return residual_pass<true, true>(P, x, y, nullptr, nullptr, &step, z.data(), s.data(), s.size(), tau, kappa, r,
-                                   &W, qz.data(), &scaling_ok);
+  return residual_pass<true>(P, x, y, nullptr, nullptr, &step, z.data(), s.data(), s.size(), tau, kappa, r, &W,
+                             qz.data(), &scaling_ok);
 }
 
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,

@@ -43,15 +43,12 @@ struct ConeStep {
   const double *z0, *s0, *dz, *ds;
   double alpha;
 };
-// Takes the step into z, s (which may be step.z0, step.s0: each entry is read before it is written) and
-// computes hsde_residuals of (x, y, z, s, tau, kappa) in the same pass (the same values as the two
-// passes one after the other). Returns whether every entry of the new z and s is finite; if not, r is
-// unspecified.
-bool step_and_hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
-                             const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r);
-// The same, and in the same pass the NT scaling of the new (s, z) with the predictor's right-hand side
-// qz from the new rz (compute_nt_scaling_and_affine_rhs's values, cones.h); scaling_ok false if the new
-// point is not strictly inside K (W and qz unspecified then). Returns the step's finiteness.
+// Takes the step into z, s (which may be step.z0, step.s0: each entry is read before it is written),
+// and in the same pass computes hsde_residuals of (x, y, z, s, tau, kappa) and the NT scaling of the
+// new (s, z) with the predictor's right-hand side qz from the new rz (compute_nt_scaling_and_affine_rhs's
+// values, cones.h): the same values as the step and the two passes one after the other. scaling_ok is
+// false if the new point is not strictly inside K (W and qz unspecified then). Returns whether every
+// entry of the new z and s is finite; if not, r, W and qz are unspecified.
 bool step_residuals_and_scaling(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                                 const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r,
                                 NtScaling& W, VecOut qz, bool& scaling_ok);

@@ -1,6 +1,6 @@
 // The residual pass of the iteration (termination.h): hsde_residuals against a plain evaluation of its
-// definitions, and step_and_hsde_residuals (the step of z and s taken in the residual pass of the new
-// iterate) against the step followed by hsde_residuals, bit for bit.
+// definitions, and step_residuals_and_scaling (the step of z and s, the new iterate's residuals and its
+// NT scaling in one pass) against the step followed by hsde_residuals and the scaling pass, bit for bit.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -64,10 +64,14 @@ TEST(SocpTermination, StepInTheResidualPassEqualsStepThenResiduals) {
     Eigen::VectorXd rz_a(m), rz_b(m);
     HsdeResiduals ra(rz_a.data(), m), rb(rz_b.data(), m);
     hsde_residuals(P, q.x, q.y, z1, s1, tau, kappa, ra);
-    // Fused, in place (z, s overwritten as in the solver).
-    Eigen::VectorXd z = q.z, s = q.s;
+    // Fused, in place (z, s overwritten as in the solver). The random point is not inside K: no
+    // scaling, but every residual is still taken.
+    Eigen::VectorXd z = q.z, s = q.s, qz(m);
     const ConeStep step{z.data(), s.data(), q.dz.data(), q.ds.data(), alpha};
-    ASSERT_TRUE(step_and_hsde_residuals(P, q.x, q.y, step, z, s, tau, kappa, rb));
+    NtScaling W;
+    bool scaling_ok = true;
+    ASSERT_TRUE(step_residuals_and_scaling(P, q.x, q.y, step, z, s, tau, kappa, rb, W, qz, scaling_ok));
+    EXPECT_FALSE(scaling_ok);
     EXPECT_TRUE(bits_equal(z, z1));
     EXPECT_TRUE(bits_equal(s, s1));
     EXPECT_TRUE(bits_equal(ra.rx, rb.rx));
@@ -80,15 +84,17 @@ TEST(SocpTermination, StepInTheResidualPassEqualsStepThenResiduals) {
   // A step to a non-finite value is reported.
   Point q = random_point(P, rng);
   q.dz[5] = std::numeric_limits<double>::infinity();
-  Eigen::VectorXd z = q.z, s = q.s, rz(m);
+  Eigen::VectorXd z = q.z, s = q.s, rz(m), qz(m);
   HsdeResiduals r(rz.data(), m);
-  EXPECT_FALSE(step_and_hsde_residuals(P, q.x, q.y, ConeStep{z.data(), s.data(), q.dz.data(), q.ds.data(), 0.5}, z, s,
-                                       1.0, 1.0, r));
+  NtScaling W;
+  bool scaling_ok = true;
+  EXPECT_FALSE(step_residuals_and_scaling(P, q.x, q.y, ConeStep{z.data(), s.data(), q.dz.data(), q.ds.data(), 0.5}, z,
+                                          s, 1.0, 1.0, r, W, qz, scaling_ok));
 }
 
 // The step's pass also takes the NT scaling and the predictor's right-hand side of the new point, in
-// chunks of cones (step_residuals_and_scaling): the same bits as step_and_hsde_residuals followed by
-// compute_nt_scaling_and_affine_rhs. A layout of 1,300 cones (several chunks; dims 3 in runs broken by
+// chunks of cones (step_residuals_and_scaling): the same bits as the step, hsde_residuals and
+// compute_nt_scaling_and_affine_rhs one after the other. A layout of 1,300 cones (several chunks; dims 3 in runs broken by
 // dims 2, 5 and 9, so that chunks and 4-cone runs do not line up) and two orthant rows.
 TEST(SocpTermination, ScalingInTheStepPassEqualsTheScalingPass) {
   std::mt19937_64 rng(13);
@@ -132,10 +138,10 @@ TEST(SocpTermination, ScalingInTheStepPassEqualsTheScalingPass) {
   const Eigen::VectorXd x = Eigen::VectorXd::NullaryExpr(n, [&]() { return N(rng); }), y(0);
   const double alpha = 0.8, tau = 1.1, kappa = 0.3;
 
-  Eigen::VectorXd za = z0, sa = s0, rza(m), qza(m);
+  const Eigen::VectorXd za = z0 + alpha * dz, sa = s0 + alpha * ds;
+  Eigen::VectorXd rza(m), qza(m);
   HsdeResiduals ra(rza.data(), m);
-  ASSERT_TRUE(step_and_hsde_residuals(P, x, y, ConeStep{za.data(), sa.data(), dz.data(), ds.data(), alpha}, za, sa, tau,
-                                      kappa, ra));
+  hsde_residuals(P, x, y, za, sa, tau, kappa, ra);
   NtScaling Wa;
   ASSERT_TRUE(compute_nt_scaling_and_affine_rhs(K, sa, za, ra.rz, Wa, qza));
 
