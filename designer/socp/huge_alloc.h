@@ -172,11 +172,13 @@ struct HugePageAllocator {
 // first touch costs ~2 ms per MB). Freeing a block inside the arena is a no-op; the memory is released
 // with the scope, so every block allocated in the scope must be freed before it ends (solve(): the
 // scope is its first local). Blocks that do not fit take the usual path. The mapping is kept for the
-// next scope on the thread (reused if large enough: the designer's subproblems have one shape), and
-// its contents are not cleared (users write before they read). Scopes do not nest (an inner one is
-// inert).
+// next scope on the thread (reused if large enough: the designer's subproblems have one shape) when at
+// most kKeepBytes of it were touched (like HugeBlockCache: a thread does not hold on to the memory of
+// one large solve), and its contents are not cleared (users write before they read). Scopes do not
+// nest (an inner one is inert).
 class HugeArenaScope {
  public:
+  static constexpr std::size_t kKeepBytes = std::size_t{64} << 20;
   explicit HugeArenaScope(std::size_t reserve_bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     detail::ArenaState& a = detail::ArenaState::instance();
@@ -214,8 +216,12 @@ class HugeArenaScope {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     if (!owner_) return;
     detail::ArenaState& a = detail::ArenaState::instance();
-    a.kept = a.base;
-    a.kept_len = a.len;
+    if (a.used <= kKeepBytes) {
+      a.kept = a.base;
+      a.kept_len = a.len;
+    } else {
+      munmap(a.base, a.len);
+    }
     a.base = nullptr;
     a.len = a.used = 0;
 #endif
