@@ -54,6 +54,19 @@ struct ScaledProblem {
   }
 };
 
+// Runs of 4-cone groups of the CCP shape (4 consecutive 3-dim cones whose rows have entries in the same
+// two columns c0 < c1 only) with the scaled G's values in vector-lane order, dense (zeros stored):
+// group g of a run covers cones soc0 + 4 g .. + 3, its 24 values at values + gval0 + 24 g, G[4 (3 a + i)
+// + c] = column a, component i of cone c. Built by the CHOLMOD backend (its layout, kkt_cholmod.cpp);
+// the residual pass takes these rows 4 cones at a time (termination.cpp). Runs in increasing soc0.
+struct DenseGroups {
+  struct Run {
+    int soc0, ngroups, gval0, c0, c1;
+  };
+  std::vector<Run> runs;
+  const double* values = nullptr;
+};
+
 // o[0 .. m) = G x through the row-major copy (one write per row, no zero fill + scatter).
 inline void multiply_g_into(const ScaledProblem& P, const Eigen::VectorXd& x, double* o) {
   const auto& Gr = P.Gr;

@@ -38,6 +38,9 @@ class KktBackend {
   // must already have m entries; the n- and p-sized ones are resized as needed.
   virtual bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
                           Eigen::VectorXd& dy, VecOut dz) = 0;
+  // The 4-cone groups of G in the backend's dense vector-lane layout (equilibration.h), or null. Valid
+  // while the backend lives.
+  virtual const DenseGroups* dense_groups() const { return nullptr; }
   // solve_once and the unreduced residual e = r - K d (exact W, no regularization); err = its inf-norm
   // (+inf if not finite). Backends may fuse the two (default: solve_once, then kkt_residual).
   virtual bool solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz,

@@ -49,6 +49,9 @@ class CholmodNormalBackend final : public KktBackend {
     p_ = static_cast<int>(P.b.size());
     build_blocks();
     build_pattern();
+    for (const Segment& sg : segments_)
+      if (sg.ngroups > 0) groups_.runs.push_back(DenseGroups::Run{sg.soc0, sg.ngroups, sg.gval0, sg.c0, sg.c1});
+    groups_.values = gvals_.data();
     cholmod_common* c = common_.get();
     c->supernodal = CHOLMOD_SIMPLICIAL;
     c->final_ll = 0;  // LDL' (quasidefinite: +d on the x block, -d on the y block)
@@ -171,6 +174,8 @@ class CholmodNormalBackend final : public KktBackend {
     }
     return true;
   }
+
+  const DenseGroups* dense_groups() const override { return &groups_; }
 
   bool solve_once(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
                   Eigen::VectorXd& dy, VecOut dz) override {
@@ -864,6 +869,7 @@ class CholmodNormalBackend final : public KktBackend {
   std::vector<double> a_val_, vals_;
   HugeVector<int> fast_run_;  // number of consecutive fast blocks from block k on
   std::vector<Segment> segments_;
+  DenseGroups groups_;  // the segments' vector runs, for the residual pass (dense_groups)
   int qmax_ = 1;
   std::vector<double> buf_;    // two block-sized scratch vectors
   std::vector<double> mbuf_;   // one block's M = W_k^{-1} G_k (q x ncols), block_m

@@ -162,6 +162,7 @@ Result solve(const Problem& problem, const Settings& settings) {
                                             ? make_dense_backend(P, settings.static_regularization)
                                             : make_cholmod_backend(P, settings.static_regularization);
   KktSystem kkt(P, *backend, settings.refinement_steps);
+  const DenseGroups* groups = backend->dense_groups();  // the residual pass's 4-cone groups (termination.h)
   auto finish = [&](Result r) {
     r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.linear_solves = kkt.total_solves();
@@ -238,7 +239,7 @@ Result solve(const Problem& problem, const Settings& settings) {
   // (taken in the step's pass; scaling_ok: whether the scaling exists).
   bool after_step = false, scaling_ok = false;
   for (;; ++iter) {
-    if (!after_step) hsde_residuals(P, cur->x, cur->y, cur->z, cur->s, cur->tau, cur->kappa, r);
+    if (!after_step) hsde_residuals(P, cur->x, cur->y, cur->z, cur->s, cur->tau, cur->kappa, r, groups);
     met = evaluate_iterate(P, norms, r, cur->x, cur->y, cur->tau, cur->kappa);
     if (settings.verbose)
       std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter, met.pcost, met.dcost,
@@ -339,7 +340,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     nxt.kappa = cur->kappa + alpha * cmb.dkappa;
     const ConeStep step{cur->z.data(), cur->s.data(), db.dz.data(), db.ds.data(), alpha};
     const bool zs_finite =
-        step_residuals_and_scaling(P, nxt.x, nxt.y, step, nxt.z, nxt.s, nxt.tau, nxt.kappa, r, W, qz, scaling_ok);
+        step_residuals_and_scaling(P, nxt.x, nxt.y, step, nxt.z, nxt.s, nxt.tau, nxt.kappa, r, W, qz, scaling_ok, groups);
     after_step = true;
     cur = &nxt;
     if (!cur->x.allFinite() || !cur->y.allFinite() || !zs_finite || !std::isfinite(cur->tau) ||

@@ -35,8 +35,11 @@ struct DataNorms {
   double b = 0, h = 0, c = 0;  // of the user's data (max(1, ||.||) applied by the rules)
 };
 
+// groups (optional, KktBackend::dense_groups): rows of these cones are taken 4 cones at a time; their
+// sums over rows (G'z and the cone-row sums) are then taken in another order (partial sums per vector
+// lane), so pass the same groups wherever results are compared bit for bit.
 void hsde_residuals(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y, const VecIn& z,
-                    const VecIn& s, double tau, double kappa, HsdeResiduals& r);
+                    const VecIn& s, double tau, double kappa, HsdeResiduals& r, const DenseGroups* groups = nullptr);
 
 // A step of the cone variables: z = z0 + alpha dz, s = s0 + alpha ds (m entries each).
 struct ConeStep {
@@ -51,7 +54,7 @@ struct ConeStep {
 // entry of the new z and s is finite; if not, r, W and qz are unspecified.
 bool step_residuals_and_scaling(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                                 const ConeStep& step, VecOut z, VecOut s, double tau, double kappa, HsdeResiduals& r,
-                                NtScaling& W, VecOut qz, bool& scaling_ok);
+                                NtScaling& W, VecOut qz, bool& scaling_ok, const DenseGroups* groups = nullptr);
 
 // Uses the cone-row sums of r (hsde_residuals of the same iterate: s and z enter through them).
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,
