@@ -99,15 +99,21 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
   double err = 0.0;
   if (!backend_.solve_residual(rx, ry, rz, dx, dy, dz, ex_, ey_, slot(ez_), err)) return false;
   accurate_ = err <= tol;
+  // The current solution's z part lives in the caller's dz or in the spare slot, the trial's in the
+  // other (swapped by pointer): one copy into dz at the end at most, not one per kept step.
+  double* cur = dz.data();
+  double* spare = slot(kNz).data();
   for (int k = 0; k < refinement_steps_ && err > tol; ++k) {
     double nerr = 0.0;
-    if (!backend_.correct(rx, ry, rz, ex_, ey_, slot(ez_), dx, dy, dz, nx_, ny_, slot(kNz), fx_, fy_, slot(fz_), nerr))
+    const Eigen::Map<const Eigen::VectorXd> cur_z(cur, m);
+    if (!backend_.correct(rx, ry, rz, ex_, ey_, slot(ez_), dx, dy, cur_z, nx_, ny_,
+                          Eigen::Map<Eigen::VectorXd>(spare, m), fx_, fy_, slot(fz_), nerr))
       break;
     ++total_refinements_;
     if (!(nerr < err)) break;  // refinement stopped helping: keep the better solution
     dx.swap(nx_);
     dy.swap(ny_);
-    dz = slot(kNz);  // a copy: dz is the caller's (an arena Map), no buffer to swap with
+    std::swap(cur, spare);
     ex_.swap(fx_);
     ey_.swap(fy_);
     std::swap(ez_, fz_);
@@ -115,6 +121,7 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
     err = nerr;
     if (slow) break;  // kept the better solution; further steps would gain little (see kMinRefinementGain)
   }
+  if (cur != dz.data()) dz = Eigen::Map<const Eigen::VectorXd>(cur, m);
   last_residual_ = err / (1.0 + rhs);
   // dz is finite: the backend's solve returned true, and a correction is only taken if correct() did.
   return dx.allFinite() && dy.allFinite();
