@@ -34,10 +34,10 @@ struct Block {
 };
 
 // A run of vector groups (4 contiguous fast blocks each, all on the same two columns c0, c1): group g
-// covers blocks k0 + 4 g .. k0 + 4 g + 3, rows row0 + 12 g .., cones soc0 + 4 g .., G values gval0 + 24 g
-// .., and its entries of H are at positions p0, p1, p2 of (c0,c0), (c0,c1), (c1,c1). The passes read
-// nothing per block in a run (no Block, columns or positions): ngroups = 0 marks the blocks [k0, k1)
-// between runs, handled one by one.
+// covers rows row0 + 12 g .., cones soc0 + 4 g .., G values gval0 + 24 g .., and its entries of H are at
+// positions p0, p1, p2 of (c0,c0), (c0,c1), (c1,c1). A run's blocks are not stored (no Block, columns
+// or positions: the passes read nothing per block in a run; k0 = k1 there). ngroups = 0 marks the
+// stored blocks [k0, k1) of blocks_ between runs, handled one by one.
 struct Segment {
   int k0, k1, ngroups, row0, soc0, gval0, c0, c1, p0, p1, p2;
 };
@@ -700,92 +700,130 @@ class CholmodNormalBackend final : public KktBackend {
     return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
   }
 
+  // Blocks in order, each an orthant row or a cone with its dense columns. 4 consecutive fast blocks on
+  // the same two columns whose rows, cones and G values are consecutive (always the case for
+  // consecutive 3-dim cones; checked, not assumed) form a vector group, taken greedily from the left:
+  // a group's G values are stored in lane order and its blocks get no Block, columns, positions or
+  // run entry (the passes read nothing per block in a run; at N = 100,000 those were 16.8 MB written
+  // and never read); the other blocks are stored one by one. Groups are found as the blocks stream by
+  // (at most 4 pending fast blocks), so the layout is that of building every block and grouping after.
   void build_blocks() {
     const ConeLayout& K = P_.cones;
     const auto& Gr = P_.Gr;  // the scaled G, row-major (equilibration.h)
     const int* gout = Gr.outerIndexPtr();
     const int* gin = Gr.innerIndexPtr();
     const double* gval = Gr.valuePtr();
-    std::vector<int> cs;  // one block's columns (buffer reused)
+    struct Pending {
+      Block B;
+      int c[2];
+      double g[6];  // column-major 3 x 2
+    };
+    Pending pend[4];
+    int npend = 0;
+    std::vector<int> cs;      // one block's columns (buffer reused)
+    std::vector<double> gb;   // one block's values, column-major q x ncols (buffer reused)
+    size_t groups = 0;
+    segments_.clear();
+    auto store_single = [&](Block B, const int* c, const double* g) {
+      B.col_begin = static_cast<int>(cols_.size());
+      B.gval_begin = static_cast<int>(gvals_.size());
+      B.pos_begin = static_cast<int>(pos_count_);
+      cols_.insert(cols_.end(), c, c + B.ncols);
+      gvals_.insert(gvals_.end(), g, g + static_cast<size_t>(B.q) * B.ncols);
+      pos_count_ += static_cast<size_t>(B.ncols) * (B.ncols + 1) / 2;
+      const int kk = static_cast<int>(blocks_.size());
+      blocks_.push_back(B);  // also blocks with no columns (dz_k = -W_k^{-2} rz_k)
+      Segment* last = segments_.empty() ? nullptr : &segments_.back();
+      if (last && last->ngroups == 0)
+        ++last->k1;
+      else
+        segments_.push_back(Segment{kk, kk + 1, 0, 0, 0, 0, -1, -1, -1, -1, -1});
+    };
+    auto store_group = [&](const Pending* Pg) {
+      const int gval0 = static_cast<int>(gvals_.size());
+      // G[4 (3 a + i) + c] = column a, component i of block c, so that they load as 6 whole vectors.
+      double lanes[24];
+      for (int c = 0; c < 4; ++c)
+        for (int a = 0; a < 2; ++a)
+          for (int i = 0; i < 3; ++i) lanes[4 * (3 * a + i) + c] = Pg[c].g[3 * a + i];
+      gvals_.insert(gvals_.end(), lanes, lanes + 24);
+      ++groups;
+      const Block& B = Pg[0].B;
+      const int kk = static_cast<int>(blocks_.size());
+      Segment* last = segments_.empty() ? nullptr : &segments_.back();
+      if (last && last->ngroups > 0 && last->c0 == Pg[0].c[0] && last->c1 == Pg[0].c[1] &&
+          B.row == group_row(*last, last->ngroups) && B.soc == group_soc(*last, last->ngroups) &&
+          gval0 == group_gval(*last, last->ngroups))
+        ++last->ngroups;
+      else
+        segments_.push_back(Segment{kk, kk, 1, B.row, B.soc, gval0, Pg[0].c[0], Pg[0].c[1], -1, -1, -1});
+    };
+    auto is_group = [&]() {
+      bool ok = true;
+      for (int c = 1; ok && c < 4; ++c)
+        ok = pend[c].B.row == pend[0].B.row + 3 * c && pend[c].B.soc == pend[0].B.soc + c &&
+             pend[c].c[0] == pend[0].c[0] && pend[c].c[1] == pend[0].c[1];
+      return ok;  // G values consecutive: pending blocks are consecutive blocks, 6 values each
+    };
+    auto flush_pending = [&]() {
+      for (int c = 0; c < npend; ++c) store_single(pend[c].B, pend[c].c, pend[c].g);
+      npend = 0;
+    };
     auto add_block = [&](int soc, int row, int q) {
-      Block B{soc, row, q, static_cast<int>(cols_.size()), 0, static_cast<int>(gvals_.size()),
-              static_cast<int>(pos_count_), false};
+      Block B{soc, row, q, 0, 0, 0, 0, false};
       cs.clear();
       for (int k = gout[row]; k < gout[row + q]; ++k) cs.push_back(gin[k]);
       std::sort(cs.begin(), cs.end());
       cs.erase(std::unique(cs.begin(), cs.end()), cs.end());
       B.ncols = static_cast<int>(cs.size());
       B.fast = soc >= 0 && q == 3 && B.ncols == 2;
-      cols_.insert(cols_.end(), cs.begin(), cs.end());
-      gvals_.resize(gvals_.size() + static_cast<size_t>(q) * cs.size(), 0.0);
+      gb.assign(static_cast<size_t>(q) * cs.size(), 0.0);
       for (int i = row; i < row + q; ++i)
         for (int k = gout[i]; k < gout[i + 1]; ++k) {
           const int a = static_cast<int>(std::lower_bound(cs.begin(), cs.end(), gin[k]) - cs.begin());
-          gvals_[B.gval_begin + a * q + (i - row)] += gval[k];
+          gb[static_cast<size_t>(a) * q + (i - row)] += gval[k];
         }
-      pos_count_ += static_cast<size_t>(B.ncols) * (B.ncols + 1) / 2;
-      blocks_.push_back(B);  // also blocks with no columns (dz_k = -W_k^{-2} rz_k)
+      if (!B.fast) {
+        flush_pending();
+        store_single(B, cs.data(), gb.data());
+        return;
+      }
+      Pending& pb = pend[npend++];
+      pb.B = B;
+      pb.c[0] = cs[0];
+      pb.c[1] = cs[1];
+      std::copy(gb.begin(), gb.end(), pb.g);
+      if (npend < 4) return;
+      if (is_group()) {
+        store_group(pend);
+        npend = 0;
+      } else {  // the first pending block is a single one; the other three may start a group
+        store_single(pend[0].B, pend[0].c, pend[0].g);
+        for (int c = 0; c < 3; ++c) pend[c] = pend[c + 1];
+        npend = 3;
+      }
     };
+    // Capacities from upper bounds, so that no array grows (in a solve's arena a grown-out buffer is
+    // memory touched for nothing; reserved but unused capacity is never touched): a block of q rows
+    // holding e entries has at most min(n, e) columns and q min(n, e) values.
+    size_t gcap = 0, ccap = 0;
+    auto bound = [&](int row, int q) {
+      const size_t nc = std::min<size_t>(static_cast<size_t>(n_), static_cast<size_t>(gout[row + q] - gout[row]));
+      gcap += static_cast<size_t>(q) * nc;
+      ccap += nc;
+    };
+    for (int i = 0; i < K.num_nonneg; ++i) bound(i, 1);
+    for (int j = 0; j < K.num_soc(); ++j) bound(K.soc_offsets[j], K.soc_dims[j]);
+    gvals_.reserve(gcap);
+    cols_.reserve(ccap);
     blocks_.reserve(static_cast<size_t>(K.num_nonneg) + K.num_soc());
-    gvals_.reserve(static_cast<size_t>(Gr.nonZeros()));  // exact if no two entries of a block share a row
-    cols_.reserve(2 * (static_cast<size_t>(K.num_nonneg) + K.num_soc()));
     for (int i = 0; i < K.num_nonneg; ++i) add_block(-1, i, 1);
     for (int j = 0; j < K.num_soc(); ++j) add_block(j, K.soc_offsets[j], K.soc_dims[j]);
+    flush_pending();
     fast_run_.assign(blocks_.size() + 1, 0);
     for (size_t k = blocks_.size(); k-- > 0;) fast_run_[k] = blocks_[k].fast ? fast_run_[k + 1] + 1 : 0;
-    // Vector groups: 4 fast blocks whose rows, cones and G values are consecutive (always the case for
-    // consecutive 3-dim cones; checked, not assumed), so that their data load as 4 vector lanes.
-    std::vector<char> group4(blocks_.size() + 1, 0);  // 1 if blocks k .. k + 3 form a vector group
-    for (size_t k = 0; k + 4 <= blocks_.size();) {
-      const Block* Bs = blocks_.data() + k;
-      bool ok = fast_run_[k] >= 4;
-      const int* c0 = cols_.data() + Bs[0].col_begin;
-      for (int c = 1; ok && c < 4; ++c) {
-        const int* cc = cols_.data() + Bs[c].col_begin;
-        ok = Bs[c].row == Bs[0].row + 3 * c && Bs[c].soc == Bs[0].soc + c &&
-             Bs[c].gval_begin == Bs[0].gval_begin + 6 * c && cc[0] == c0[0] && cc[1] == c0[1];
-      }
-      if (ok) {
-        group4[k] = 1;
-        // The group's G values in lane order: G[4 (3 a + i) + c] = column a, component i of block c
-        // (was G[6 c + 3 a + i]), so that they load as 6 whole vectors.
-        double* G = gvals_.data() + Bs[0].gval_begin;
-        double lanes[24];
-        for (int c = 0; c < 4; ++c)
-          for (int a = 0; a < 2; ++a)
-            for (int i = 0; i < 3; ++i) lanes[4 * (3 * a + i) + c] = G[6 * c + 3 * a + i];
-        std::copy(lanes, lanes + 24, G);
-        k += 4;
-      } else {
-        ++k;
-      }
-    }
-    // Segments: runs of vector groups (contiguous, on the same columns), and the blocks between them.
-    segments_.clear();
-    for (size_t k = 0; k < blocks_.size();) {
-      const Block& B = blocks_[k];
-      const int kk = static_cast<int>(k);
-      Segment* last = segments_.empty() ? nullptr : &segments_.back();
-      if (group4[k]) {
-        const int* cs = cols_.data() + B.col_begin;
-        if (last && last->ngroups > 0 && last->k1 == kk && last->c0 == cs[0] && last->c1 == cs[1] &&
-            B.row == group_row(*last, last->ngroups) && B.soc == group_soc(*last, last->ngroups) &&
-            B.gval_begin == group_gval(*last, last->ngroups)) {
-          ++last->ngroups;
-          last->k1 += 4;
-        } else {
-          segments_.push_back(Segment{kk, kk + 4, 1, B.row, B.soc, B.gval_begin, cs[0], cs[1], -1, -1, -1});
-        }
-        k += 4;
-      } else {
-        if (last && last->ngroups == 0 && last->k1 == kk)
-          ++last->k1;
-        else
-          segments_.push_back(Segment{kk, kk + 1, 0, 0, 0, 0, -1, -1, -1, -1, -1});
-        ++k;
-      }
-    }
-    size_t mmax = 1;
+    size_t mmax = groups ? 6 : 1;
+    if (groups) qmax_ = std::max(qmax_, 3);
     for (const Block& B : blocks_) {
       qmax_ = std::max(qmax_, B.q);
       mmax = std::max(mmax, static_cast<size_t>(B.q) * static_cast<size_t>(B.ncols));
@@ -808,6 +846,12 @@ class CholmodNormalBackend final : public KktBackend {
       for (int b = 0; b < B.ncols; ++b)
         for (int a = 0; a <= b; ++a) entries.emplace_back(cols_[B.col_begin + b], cols_[B.col_begin + a]);
     }
+    for (const Segment& sg : segments_)  // the runs' blocks (no Block entries) share columns c0 < c1
+      if (sg.ngroups > 0) {
+        entries.emplace_back(sg.c0, sg.c0);
+        entries.emplace_back(sg.c1, sg.c0);
+        entries.emplace_back(sg.c1, sg.c1);
+      }
     // A' block: column n + k, rows = columns of A in row k.
     for (int i = 0; i < n_; ++i)
       for (Eigen::SparseMatrix<double>::InnerIterator e(P_.A, i); e; ++e)
@@ -843,10 +887,9 @@ class CholmodNormalBackend final : public KktBackend {
     }
     for (Segment& sg : segments_)
       if (sg.ngroups > 0) {  // the run's blocks share columns, hence positions (0,0), (0,1), (1,1)
-        const int* p = pos_.data() + blocks_[sg.k0].pos_begin;
-        sg.p0 = p[0];
-        sg.p1 = p[1];
-        sg.p2 = p[2];
+        sg.p0 = find(sg.c0, sg.c0);
+        sg.p1 = find(sg.c0, sg.c1);
+        sg.p2 = find(sg.c1, sg.c1);
       }
     for (int i = 0; i < n_; ++i)
       for (Eigen::SparseMatrix<double>::InnerIterator e(P_.A, i); e; ++e) {
