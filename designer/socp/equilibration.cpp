@@ -51,7 +51,10 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
     r0 = b < l ? b : K.soc_offsets[b - l];
     r1 = b < l ? b + 1 : r0 + K.soc_dims[b - l];
   };
-  // Per-block scratch on huge pages too (reused by the next solve of the same shape).
+  // The kept per-row and per-block arrays first, then the per-block scratch on huge pages too (in a
+  // solve's arena the scratch is then the last block carved when freed, and its memory is reused).
+  S.block_store.resize(2 * static_cast<size_t>(nb));
+  S.row_store.resize(static_cast<size_t>(m));
   std::vector<double, HugePageAllocator<double>> egb(nb, 1.0), eb(nb), rbmax(nb);
   Eigen::VectorXd dcol(n), ea(p), cmax(n), ramax(p);
   for (int it = 0; it < iterations; ++it) {
@@ -90,12 +93,10 @@ ScaledProblem equilibrate(const Problem& P, int iterations) {
     S.EA.array() *= ea.array();
     for (int b = 0; b < nb; ++b) egb[b] *= eb[b];
   }
-  S.block_store.resize(2 * static_cast<size_t>(nb));
   new (&S.EGb) Eigen::Map<Eigen::VectorXd>(S.block_store.data(), nb);
   new (&S.EGb_inv) Eigen::Map<Eigen::VectorXd>(S.block_store.data() + nb, nb);
   S.EGb = Eigen::Map<const Eigen::VectorXd>(egb.data(), nb);
   S.EGb_inv = S.EGb.cwiseInverse();
-  S.row_store.resize(static_cast<size_t>(m));
   new (&S.h) Eigen::Map<Eigen::VectorXd>(S.row_store.data(), m);
   for (int b = 0; b < nb; ++b) {
     int r0 = 0, r1 = 0;

@@ -147,9 +147,13 @@ struct HugePageAllocator {
   }
   void deallocate(T* p, std::size_t n) noexcept {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-    const detail::ArenaState& a = detail::ArenaState::instance();
+    detail::ArenaState& a = detail::ArenaState::instance();
     const char* c = reinterpret_cast<const char*>(p);
-    if (a.base && c >= a.base && c < a.base + a.len) return;  // freed with the arena
+    if (a.base && c >= a.base && c < a.base + a.len) {  // freed with the arena, or now if on top
+      const std::size_t step = (n * sizeof(T) + 63) / 64 * 64;
+      if (c + step == a.base + a.used) a.used -= step;  // the last block carved: its memory is reused
+      return;
+    }
     const std::size_t bytes = n * sizeof(T);
     if (bytes >= kMinBytes) {
       const std::size_t len = mapped_bytes(bytes);
@@ -169,9 +173,11 @@ struct HugePageAllocator {
 // from one huge-page mapping of reserve_bytes (virtual: only the pages touched are backed), so that the
 // many arrays of one solve share whole 2 MiB pages instead of each rounding up to its own (at N = 10,000
 // the arrays are 0.7-1.5 MB each: per-array mappings touched ~2.5x the memory used, and in this VM a
-// first touch costs ~2 ms per MB). Freeing a block inside the arena is a no-op; the memory is released
-// with the scope, so every block allocated in the scope must be freed before it ends (solve(): the
-// scope is its first local). Blocks that do not fit take the usual path. The mapping is kept for the
+// first touch costs ~2 ms per MB). Freeing a block inside the arena releases it only if it is the last
+// one carved (stack order: a scratch array freed before anything else was allocated after it, e.g.
+// equilibrate's, is reused by the next allocation); otherwise its memory is released with the scope,
+// so every block allocated in the scope must be freed before it ends (solve(): the scope is its first
+// local). Blocks that do not fit take the usual path. The mapping is kept for the
 // next scope on the thread (reused if large enough: the designer's subproblems have one shape) when at
 // most kKeepBytes of it were touched (like HugeBlockCache: a thread does not hold on to the memory of
 // one large solve), and its contents are not cleared (users write before they read). Scopes do not
