@@ -79,7 +79,7 @@ bool KktBackend::correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, c
 KktSystem::KktSystem(const ScaledProblem& P, KktBackend& backend, int refinement_steps)
     : P_(P), backend_(backend), refinement_steps_(refinement_steps) {
   stride_ = (static_cast<size_t>(P.cones.num_rows) + 7) / 8 * 8;
-  block_ = std::max<size_t>(1, stride_ * 3);
+  block_ = std::max<size_t>(1, stride_ * 2);
   block_p_ = HugePageAllocator<double>().allocate(block_);
 }
 
@@ -97,7 +97,7 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
   if (rz.size()) rhs = std::max(rhs, rz.lpNorm<Eigen::Infinity>());
   const double tol = refinement_tolerance(P_.cones.num_rows) * (1.0 + rhs);
   double err = 0.0;
-  if (!backend_.solve_residual(rx, ry, rz, dx, dy, dz, ex_, ey_, slot(ez_), err)) return false;
+  if (!backend_.solve_residual(rx, ry, rz, dx, dy, dz, ex_, ey_, slot(kEz), err)) return false;
   accurate_ = err <= tol;
   // The current solution's z part lives in the caller's dz or in the spare slot, the trial's in the
   // other (swapped by pointer): one copy into dz at the end at most, not one per kept step.
@@ -106,8 +106,10 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
   for (int k = 0; k < refinement_steps_ && err > tol; ++k) {
     double nerr = 0.0;
     const Eigen::Map<const Eigen::VectorXd> cur_z(cur, m);
-    if (!backend_.correct(rx, ry, rz, ex_, ey_, slot(ez_), dx, dy, cur_z, nx_, ny_,
-                          Eigen::Map<Eigen::VectorXd>(spare, m), fx_, fy_, slot(fz_), nerr))
+    // The trial's residual overwrites the current one in place (correct() reads e before writing f):
+    // once a trial is computed the current residual is not needed again, kept or not.
+    if (!backend_.correct(rx, ry, rz, ex_, ey_, slot(kEz), dx, dy, cur_z, nx_, ny_,
+                          Eigen::Map<Eigen::VectorXd>(spare, m), fx_, fy_, slot(kEz), nerr))
       break;
     ++total_refinements_;
     if (!(nerr < err)) break;  // refinement stopped helping: keep the better solution
@@ -116,7 +118,6 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
     std::swap(cur, spare);
     ex_.swap(fx_);
     ey_.swap(fy_);
-    std::swap(ez_, fz_);
     const bool slow = nerr > err / kMinRefinementGain;
     err = nerr;
     if (slow) break;  // kept the better solution; further steps would gain little (see kMinRefinementGain)

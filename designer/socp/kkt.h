@@ -47,7 +47,8 @@ class KktBackend {
                               Eigen::VectorXd& dx, Eigen::VectorXd& dy, VecOut dz, Eigen::VectorXd& ex,
                               Eigen::VectorXd& ey, VecOut ez, double& err);
   // One refinement step: c = solve_once(e), n = d + c, f = r - K n, nerr = ||f||_inf. Returns false if
-  // the correction solve failed or n is not finite (n, f, nerr unspecified then).
+  // the correction solve failed or n is not finite (n, f, nerr unspecified then). fz may be ez's
+  // storage (every entry of ez is read before f's entry there is written; e is unspecified after).
   virtual bool correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, const Eigen::VectorXd& ex,
                        const Eigen::VectorXd& ey, const VecIn& ez, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,
                        const VecIn& dz, Eigen::VectorXd& nx, Eigen::VectorXd& ny, VecOut nz, Eigen::VectorXd& fx,
@@ -111,13 +112,12 @@ class KktSystem {
   bool factored_ = false;
   int refinement_steps_;
   Eigen::VectorXd ex_, ey_, fx_, fy_, nx_, ny_;  // reused buffers (n- and p-sized)
-  // The m-sized ones (ez, fz, nz) in one block from HugePageAllocator (huge_alloc.h: a cold solve's
-  // first touch costs a fault per 2 MiB, not per 4 KiB), slots a multiple of 8 doubles apart; ez_ / fz_
-  // are the slot indices of the current and the trial residual (swapped by index, not by buffer).
+  // The m-sized ones (ez: the residual, the trial's written over it; nz: the spare z part) in one block
+  // from HugePageAllocator (huge_alloc.h: a cold solve's first touch costs a fault per 2 MiB, not per
+  // 4 KiB), slots a multiple of 8 doubles apart.
   size_t stride_ = 0, block_ = 0;
   double* block_p_ = nullptr;
-  int ez_ = 0, fz_ = 1;
-  static constexpr int kNz = 2;
+  static constexpr int kEz = 0, kNz = 1;
   Eigen::Map<Eigen::VectorXd> slot(int k) const {
     return Eigen::Map<Eigen::VectorXd>(block_p_ + stride_ * static_cast<size_t>(k), P_.cones.num_rows);
   }
