@@ -56,9 +56,10 @@ double kkt_residual(const ScaledProblem& P, const NtScaling& W, const Eigen::Vec
 
 bool KktBackend::solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz,
                                 Eigen::VectorXd& dx, Eigen::VectorXd& dy, VecOut dz, Eigen::VectorXd& ex,
-                                Eigen::VectorXd& ey, VecOut ez, double& err) {
+                                Eigen::VectorXd& ey, VecOut ez, double& err, bool /*store_ez*/, double* rz_max) {
   if (!solve_once(rx, ry, rz, dx, dy, dz)) return false;
   err = kkt_residual(P_, *W_, rx, ry, rz, dx, dy, dz, ex, ey, ez);
+  if (rz_max) *rz_max = rz.size() ? rz.lpNorm<Eigen::Infinity>() : 0.0;
   return true;
 }
 
@@ -92,13 +93,20 @@ bool KktSystem::solve(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, cons
   if (rz.size() != m || dz.size() != m) throw std::logic_error("KktSystem::solve: rz and dz must have m entries");
   ++total_solves_;
   if (accurate_) return backend_.solve_once(rx, ry, rz, dx, dy, dz);
-  double rhs = rx.lpNorm<Eigen::Infinity>();
+  // ||rz||_inf from the solve's pass (no pass of its own).
+  double err = 0.0, rz_max = 0.0;
+  const bool store = refining_ && refinement_steps_ > 0;
+  if (!backend_.solve_residual(rx, ry, rz, dx, dy, dz, ex_, ey_, slot(kEz), err, store, &rz_max)) return false;
+  double rhs = std::max(rx.lpNorm<Eigen::Infinity>(), rz_max);
   if (ry.size()) rhs = std::max(rhs, ry.lpNorm<Eigen::Infinity>());
-  if (rz.size()) rhs = std::max(rhs, rz.lpNorm<Eigen::Infinity>());
   const double tol = refinement_tolerance(P_.cones.num_rows) * (1.0 + rhs);
-  double err = 0.0;
-  if (!backend_.solve_residual(rx, ry, rz, dx, dy, dz, ex_, ey_, slot(kEz), err)) return false;
   accurate_ = err <= tol;
+  refining_ = err > tol;
+  // A correction is due but the residual was not kept: the same solve again, keeping it (the same
+  // operations, so the same dx, dy, dz and err).
+  if (refining_ && refinement_steps_ > 0 && !store &&
+      !backend_.solve_residual(rx, ry, rz, dx, dy, dz, ex_, ey_, slot(kEz), err, true, nullptr))
+    return false;
   // The current solution's z part lives in the caller's dz or in the spare slot, the trial's in the
   // other (swapped by pointer): one copy into dz at the end at most, not one per kept step.
   double* cur = dz.data();

@@ -42,10 +42,13 @@ class KktBackend {
   // while the backend lives.
   virtual const DenseGroups* dense_groups() const { return nullptr; }
   // solve_once and the unreduced residual e = r - K d (exact W, no regularization); err = its inf-norm
-  // (+inf if not finite). Backends may fuse the two (default: solve_once, then kkt_residual).
+  // (+inf if not finite). Backends may fuse the two (default: solve_once, then kkt_residual). A backend
+  // may leave ez unwritten when store_ez is false (the CHOLMOD backend does: the caller then needs only
+  // err); rz_max (optional) receives ||rz||_inf.
   virtual bool solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz,
                               Eigen::VectorXd& dx, Eigen::VectorXd& dy, VecOut dz, Eigen::VectorXd& ex,
-                              Eigen::VectorXd& ey, VecOut ez, double& err);
+                              Eigen::VectorXd& ey, VecOut ez, double& err, bool store_ez = true,
+                              double* rz_max = nullptr);
   // One refinement step: c = solve_once(e), n = d + c, f = r - K n, nerr = ||f||_inf. Returns false if
   // the correction solve failed or n is not finite (n, f, nerr unspecified then). fz may be ez's
   // storage (every entry of ez is read before f's entry there is written; e is unspecified after).
@@ -122,6 +125,9 @@ class KktSystem {
     return Eigen::Map<Eigen::VectorXd>(block_p_ + stride_ * static_cast<size_t>(k), P_.cones.num_rows);
   }
   bool accurate_ = false;
+  // Whether the last checked solve needed a correction: then the next one keeps its residual (ez) for
+  // the correction; otherwise it is not written, and written by solving again if it is needed.
+  bool refining_ = false;
   double last_residual_ = 0.0;
   int total_refinements_ = 0;
   int total_solves_ = 0;

@@ -186,9 +186,9 @@ class CholmodNormalBackend final : public KktBackend {
 
   bool solve_residual(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, const VecIn& rz, Eigen::VectorXd& dx,
                       Eigen::VectorXd& dy, VecOut dz, Eigen::VectorXd& ex, Eigen::VectorXd& ey, VecOut ez,
-                      double& err) override {
+                      double& err, bool store_ez, double* rz_max) override {
     if (!reduced_solve(rx, ry, rz, dx, dy)) return false;
-    const Target t{rx, ry, rz, dx, dy, ex, ey, ez};
+    const Target t{rx, ry, rz, dx, dy, ex, ey, ez, store_ez, rz_max};
     err = back_substitute(dx, rz, nullptr, dz, &t);
     return dz_finite_;
   }
@@ -201,7 +201,7 @@ class CholmodNormalBackend final : public KktBackend {
     nx = dx + cx_;
     ny = dy + cy_;
     // nz = dz + W^{-2}(G cx - ez) and the residual of (nx, ny, nz) in the same pass.
-    const Target t{rx, ry, rz, nx, ny, fx, fy, fz};
+    const Target t{rx, ry, rz, nx, ny, fx, fy, fz, true, nullptr};
     nerr = back_substitute(cx_, ez, &dz, nz, &t);
     return dz_finite_;  // nz finite (KktBackend::correct)
   }
@@ -215,6 +215,8 @@ class CholmodNormalBackend final : public KktBackend {
     const Eigen::VectorXd &x, &y;
     Eigen::VectorXd &ex, &ey;
     VecOut& ez;
+    bool store_ez;   // write ez (else only its norm is taken)
+    double* rz_max;  // if not null: receives ||rz||_inf (the pass reads every entry of rz)
   };
 
   // Per-block kernels, compiled for (Q, NC) = (3, 2) (B.fast: a 3-dim cone touching 2 columns, the CCP
@@ -430,7 +432,7 @@ class CholmodNormalBackend final : public KktBackend {
   template <bool BASE, bool RES>
   SCANTWIN_SOCP_HOT void back_group4(const NtScaling& W, const Segment& sg, int gi, const Eigen::VectorXd& xc,
                                      const VecIn& rc, const VecIn* base, VecOut& dz, const Target* t, Accumulator& A,
-                                     kernels::Lane4& fin, kernels::Lane4& emax) {
+                                     kernels::Lane4& fin, kernels::Lane4& emax, kernels::Lane4& rmax) {
     using kernels::Cones4;
     using kernels::Lane4;
     const int o = group_row(sg, gi);
@@ -459,10 +461,12 @@ class CholmodNormalBackend final : public KktBackend {
     kernels::apply_wbar4(w, et, 1.0, i1, w2, w2);
     kernels::load_cones4(t->rz.data() + o, r);
     for (int i = 0; i < 3; ++i) v.v[i] = r.v[i] - (-w2.v[i] + g.v[i]);
-    kernels::store_cones4(v, t->ez.data() + o);
+    if (t->store_ez) kernels::store_cones4(v, t->ez.data() + o);
     for (int i = 0; i < 3; ++i) {
       const Lane4 a = v.v[i] < 0.0 ? -v.v[i] : v.v[i];
       emax = emax < a ? a : emax;
+      const Lane4 b = r.v[i] < 0.0 ? -r.v[i] : r.v[i];
+      rmax = rmax < b ? b : rmax;
     }
     Lane4 d0{}, d1{};
     kernels::dot3_4(G0, z, d0);
@@ -555,7 +559,7 @@ class CholmodNormalBackend final : public KktBackend {
   // blocks work on local arrays (kept in registers), run-time sized ones on the scratch buffer.
   template <int Q, int NC, bool BASE, bool RES>
   double back_block(const NtScaling& W, const Block& B, const Eigen::VectorXd& xc, const VecIn& rc, const VecIn* base,
-                    double* z_out, const Target* t, Accumulator& A, double& fin) {
+                    double* z_out, const Target* t, Accumulator& A, double& fin, double& rmax) {
     const int q = Q ? Q : B.q, o = B.row;
     constexpr int QS = Q > 0 ? Q : 1;
     double gl[QS], zl[QS], wl[QS];
@@ -591,8 +595,9 @@ class CholmodNormalBackend final : public KktBackend {
     double e = 0.0;
     for (int i = 0; i < q; ++i) {
       const double v = t->rz[o + i] - (-w2[i] + g[i]);
-      ez[i] = v;
+      if (t->store_ez) ez[i] = v;
       e = std::max(e, std::abs(v));
+      rmax = std::max(rmax, std::abs(t->rz[o + i]));
     }
     scatter_t<Q, NC>(B, gvals_.data() + B.gval_begin, z, A);
     return e;
@@ -603,7 +608,7 @@ class CholmodNormalBackend final : public KktBackend {
   // blocks is what lets the processor overlap them. Same arithmetic per block as back_block<3, 2>.
   template <int NB, bool BASE, bool RES>
   double back_fast(const NtScaling& W, const Block* Bs, const Eigen::VectorXd& xc, const VecIn& rc, const VecIn* base,
-                   VecOut& dz, const Target* t, Accumulator& A, double& fin) {
+                   VecOut& dz, const Target* t, Accumulator& A, double& fin, double& rmax) {
     const int l = P_.cones.num_nonneg;
     const double* wv[NB];
     double ie[NB], et[NB], i1[NB], g[NB][3], z[NB][3], w2[NB][3];
@@ -636,8 +641,9 @@ class CholmodNormalBackend final : public KktBackend {
       for (int i = 0; i < 3; ++i) {
         const int r = Bs[c].row + i;
         const double v = t->rz[r] - (-w2[c][i] + g[c][i]);
-        t->ez[r] = v;
+        if (t->store_ez) t->ez[r] = v;
         e = std::max(e, std::abs(v));
+        rmax = std::max(rmax, std::abs(t->rz[r]));
       }
     for (int c = 0; c < NB; ++c) scatter_t<3, 2>(Bs[c], gvals_.data() + Bs[c].gval_begin, z[c], A);
     return e;
@@ -651,30 +657,34 @@ class CholmodNormalBackend final : public KktBackend {
     double e = 0.0;
     Accumulator A{acc_};
     // Finiteness of dz, in the same pass: x - x is 0 for finite x, NaN otherwise (sums stay 0 exactly).
-    double fin = 0.0;
-    kernels::Lane4 fin4 = {0.0, 0.0, 0.0, 0.0}, emax4 = {0.0, 0.0, 0.0, 0.0};
+    double fin = 0.0, rmax = 0.0;
+    kernels::Lane4 fin4 = {0.0, 0.0, 0.0, 0.0}, emax4 = {0.0, 0.0, 0.0, 0.0}, rmax4 = {0.0, 0.0, 0.0, 0.0};
     for (const Segment& sg : segments_) {
       if (sg.ngroups > 0) {
         if (RES) switch_columns(sg, A);
-        for (int g = 0; g < sg.ngroups; ++g) back_group4<BASE, RES>(W, sg, g, xc, rc, base, dz, t, A, fin4, emax4);
+        for (int g = 0; g < sg.ngroups; ++g) back_group4<BASE, RES>(W, sg, g, xc, rc, base, dz, t, A, fin4, emax4, rmax4);
         continue;
       }
       const size_t nb = static_cast<size_t>(sg.k1);
       for (size_t k = static_cast<size_t>(sg.k0); k < nb;) {
         if (k + NB <= nb && fast_run_[k] >= NB) {
-          e = std::max(e, back_fast<NB, BASE, RES>(W, blocks_.data() + k, xc, rc, base, dz, t, A, fin));
+          e = std::max(e, back_fast<NB, BASE, RES>(W, blocks_.data() + k, xc, rc, base, dz, t, A, fin, rmax));
           k += NB;
           continue;
         }
         const Block& B = blocks_[k++];
         double* z = dz.data() + B.row;
-        const double eb = B.fast ? back_block<3, 2, BASE, RES>(W, B, xc, rc, base, z, t, A, fin)
-                                 : back_block<0, 0, BASE, RES>(W, B, xc, rc, base, z, t, A, fin);
+        const double eb = B.fast ? back_block<3, 2, BASE, RES>(W, B, xc, rc, base, z, t, A, fin, rmax)
+                                 : back_block<0, 0, BASE, RES>(W, B, xc, rc, base, z, t, A, fin, rmax);
         e = std::max(e, eb);
       }
     }
     dz_finite_ = fin == 0.0 && fin4[0] == 0.0 && fin4[1] == 0.0 && fin4[2] == 0.0 && fin4[3] == 0.0;
     for (int c = 0; c < 4; ++c) e = std::max(e, emax4[c]);
+    if (RES && t->rz_max) {
+      for (int c = 0; c < 4; ++c) rmax = std::max(rmax, rmax4[c]);
+      *t->rz_max = rmax;
+    }
     A.flush();
     return e;
   }
