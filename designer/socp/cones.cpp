@@ -274,15 +274,6 @@ void apply_winv2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd&
   }
 }
 
-void apply_winv_block(const ConeLayout& K, const NtScaling& W, int soc, int row, double* u) {
-  if (soc < 0) {
-    u[0] /= W.orth_w[row];
-    return;
-  }
-  const int q = K.soc_dims[soc], o = K.soc_offsets[soc];
-  apply_wbar(W.wbar.data() + (o - K.num_nonneg), q, W.inv_eta[soc], -1.0, W.inv_1pa[soc], u, u);
-}
-
 namespace {
 // Per-cone bodies of the fused kernels below, compiled for Q = 3 (the CCP shape, fully unrolled) and
 // for a run-time dimension (Q = 0). Max cone dimension handled on the stack: kStackDim, else scratch.
@@ -300,15 +291,6 @@ inline void w2_block(const double* w, int qr, double eta, double inv_1pa, const 
     g[i] = rz[i] - (-bp[i] + g[i]);
     e = std::max(e, std::abs(g[i]));
   }
-}
-
-template <int Q>
-inline void winv2_diff_block(const double* w, int qr, double inv_eta, double inv_1pa, const double* a,
-                             const double* b, double* out) {
-  const int q = Q > 0 ? Q : qr;
-  for (int i = 0; i < q; ++i) out[i] = a[i] - b[i];
-  apply_wbar(w, q, inv_eta, -1.0, inv_1pa, out, out);
-  apply_wbar(w, q, inv_eta, -1.0, inv_1pa, out, out);
 }
 
 int max_soc_dim(const ConeLayout& K) {
@@ -340,21 +322,6 @@ double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const VecIn& dz, 
     }
   }
   return std::isfinite(e) ? e : kInf;
-}
-
-void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
-                      Eigen::VectorXd& out) {
-  out.resize(K.num_rows);
-  const int l = K.num_nonneg;
-  for (int i = 0; i < l; ++i) out[i] = (a[i] - b[i]) / (W.orth_w[i] * W.orth_w[i]);
-  for (int j = 0; j < K.num_soc(); ++j) {
-    const int o = K.soc_offsets[j], q = K.soc_dims[j];
-    const double* w = W.wbar.data() + (o - l);
-    if (q == 3)
-      winv2_diff_block<3>(w, 3, W.inv_eta[j], W.inv_1pa[j], a.data() + o, b.data() + o, out.data() + o);
-    else
-      winv2_diff_block<0>(w, q, W.inv_eta[j], W.inv_1pa[j], a.data() + o, b.data() + o, out.data() + o);
-  }
 }
 
 void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out) {

@@ -79,18 +79,12 @@ void apply_w(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, 
 void apply_winv(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out);
 void apply_w2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out);
 void apply_winv2(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& u, Eigen::VectorXd& out);
-// W^{-1} applied to a single block's vector u (length q) in place; block = -1..: orthant row index i < l
-// is addressed with soc = -1 and row = i. Used by the normal-equation assembly.
-void apply_winv_block(const ConeLayout& K, const NtScaling& W, int soc, int row, double* u);
 
 // Fused per-cone kernels of the iteration (one pass over the cone data instead of several; the
 // arithmetic per element is the same as the composition of the functions above).
 // gdx_res holds G dx on entry and rz - (G dx - W^2 dz) on exit (the z block of the unreduced KKT
 // residual, kkt.h); returns its inf-norm (+inf if not finite).
 double kkt_z_residual(const ConeLayout& K, const NtScaling& W, const VecIn& dz, const VecIn& rz, VecOut gdx_res);
-// out = W^{-2} (a - b) (out may not alias a or b).
-void apply_winv2_diff(const ConeLayout& K, const NtScaling& W, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
-                      Eigen::VectorXd& out);
 // Newton right-hand side, z block, of the corrector: rc = -lambda o lambda - a o b + sm e (a = W^{-1} ds_aff, b = W dz_aff, sm = sigma mu),
 // u = lambda \ rc, qz = -factor * rz - W u (one pass; same arithmetic as jordan_product/jordan_division).
 // Each cone's a and b are read before its u is written: u may share storage with a or b.
