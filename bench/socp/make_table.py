@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Compose bench/socp/RESULTS_socp.md from the outputs of run_bench.sh.
 
-Usage: make_table.py OURS.txt ECOS_1e-8.tsv ECOS_1e-6.tsv CVXOPT.tsv MACHINE.txt OUT.md
+Usage: make_table.py OURS.txt ECOS_1e-8.tsv ECOS_1e-6.tsv CVXOPT.tsv MACHINE.txt OUT.md [OURS_WARM.txt ECOS_1e-6_WARM.tsv]
 """
 import csv
 import math
@@ -106,9 +106,27 @@ def main():
     out.append("Round by round, CPU s (ours and ECOS 1e-6 of the same round, and their ratio; min and median of the")
     out.append("per-round ratios):")
     out.append("")
+    round_table(out, ours, ours_rounds, e6_rounds)
+    if len(sys.argv) > 8:
+        warm_rounds, e6w_rounds = {}, {}
+        read_ours(sys.argv[7], warm_rounds)
+        read_tsv(sys.argv[8], e6w_rounds)
+        if warm_rounds:
+            out.append("")
+            out.append("Warm, the single-solve cases: each round also ran ours and ECOS 1e-6 once more, 3 solves in one")
+            out.append("process each (min of the 3), right after that round's cold figures above; CPU s. A fresh process's")
+            out.append("first solve also pays for first touching its memory (N = 100,000: ~135 MB for ours), which in this")
+            out.append("VM costs from ~0.4 to ~2 ms per MB depending on what ran before.")
+            out.append("")
+            round_table(out, warm_rounds, warm_rounds, e6w_rounds)
+    with open(sys.argv[6], "w") as f:
+        f.write("\n".join(out) + "\n")
+
+
+def round_table(out, names, ours_rounds, e6_rounds):
     out.append("| case | ours per round | ECOS 1e-6 per round | ratio per round | min | median |")
     out.append("|---|---|---|---|---|---|")
-    for name in ours:
+    for name in names:
         a, b = ours_rounds.get(name, []), e6_rounds.get(name, [])
         k = min(len(a), len(b))
         if k == 0:
@@ -118,8 +136,6 @@ def main():
         med = srt[k // 2] if k % 2 else 0.5 * (srt[k // 2 - 1] + srt[k // 2])
         out.append("| " + " | ".join([name, " / ".join(f"{x:.4f}" for x in a[:k]), " / ".join(f"{x:.4f}" for x in b[:k]),
                                        " / ".join(f"{x:.3f}" for x in rr), f"{srt[0]:.3f}", f"{med:.3f}"]) + " |")
-    with open(sys.argv[6], "w") as f:
-        f.write("\n".join(out) + "\n")
 
 
 if __name__ == "__main__":
