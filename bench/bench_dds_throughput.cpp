@@ -53,7 +53,7 @@ struct Opts {
 };
 
 std::string profile_of(const std::string& transport) {
-  return transport == "udp" ? "scantwin_participant_udp" : "scantwin_participant";
+  return transport == "udp" ? "scantwin_participant" : "scantwin_participant_shm";  // UDP is the default
 }
 
 [[noreturn]] void die(const std::string& what) {

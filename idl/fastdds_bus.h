@@ -24,7 +24,7 @@ std::string default_dds_profiles_file();
 struct FastDdsBusOptions {
   int domain_id = 0;                                    // DDS domain, 0..232
   std::string profiles_file = default_dds_profiles_file();  // Fast DDS XML profiles
-  std::string participant_profile = "scantwin_participant";  // or "scantwin_participant_udp"
+  std::string participant_profile = "scantwin_participant";  // UDPv4 127.0.0.1; or "scantwin_participant_shm"
   std::string participant_name = "scantwin";            // shown in discovery tools
   // Throws std::invalid_argument naming the bad field.
   void validate() const;

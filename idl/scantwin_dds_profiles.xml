@@ -4,14 +4,22 @@
   itself (DomainParticipantFactory::load_XML_profiles_file, see idl/fastdds_bus.cpp); no
   environment variable is involved. Edit this file to tune transports.
 
-  Default: traffic stays on this machine. Shared memory (16 MiB segment) for user data
-  between local processes, UDPv4 bound to 127.0.0.1 only (interface whitelist) for
-  discovery and as fallback; no multicast (metatraffic unicast + initial peers on
-  127.0.0.1); Fast DDS's built-in transports (which multicast discovery onto every
+  Default: traffic stays on this machine. UDPv4 bound to 127.0.0.1 only (interface
+  whitelist) for discovery and user data; no multicast (metatraffic unicast + initial peers
+  on 127.0.0.1); Fast DDS's built-in transports (which multicast discovery onto every
   interface) are switched off. Going across hosts needs an explicit profile.
 
-  Participant profiles:   scantwin_participant       SHM + UDPv4 127.0.0.1 (the default)
-                          scantwin_participant_udp   UDPv4 127.0.0.1 only (benchmarks/tests)
+  Shared memory is opt-in (scantwin_participant_shm), not the default: with Fast DDS 2.9 a
+  process that restarts on the same participant id (a supervisor restarting a killed
+  designer gets the id, hence the SHM port, of the dead one) can be left receiving nothing
+  from a long-lived writer, for good: the writer keeps its mapping of the port while the
+  new process re-creates it (measured: 1 restart in ~30 after kill -9 under traffic, every
+  later restart on that id then deaf; tests/dds/test_dds_transport.cpp
+  DdsRestart.*; cf. eProsima/Fast-DDS issues 5053, 5469). UDP on loopback has the same
+  throughput for our 48 KB chunks (bench/RESULTS.md) and no such state.
+
+  Participant profiles:   scantwin_participant       UDPv4 127.0.0.1 only (the default)
+                          scantwin_participant_shm   SHM + UDPv4 127.0.0.1 (opt-in, see above)
   Writer/reader profiles: scantwin_errors   error chunks: RELIABLE, VOLATILE, KEEP_LAST 512
                           scantwin_latched  FRF, filter sets: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1
                           scantwin_status   status/heartbeats: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 64
@@ -58,14 +66,13 @@
           </initialPeersList>
         </builtin>
         <userTransports>
-          <transport_id>scantwin_shm</transport_id>
           <transport_id>scantwin_udp_localhost</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 
-    <participant profile_name="scantwin_participant_udp">
+    <participant profile_name="scantwin_participant_shm">
       <rtps>
         <builtin>
           <discovery_config>
@@ -80,6 +87,7 @@
           </initialPeersList>
         </builtin>
         <userTransports>
+          <transport_id>scantwin_shm</transport_id>
           <transport_id>scantwin_udp_localhost</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <spawn.h>
+#include <cerrno>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -117,7 +118,8 @@ inline pid_t spawn_logged(const std::vector<std::string>& args, const std::strin
   return rc == 0 ? pid : -1;
 }
 
-// Exit status of the child, -1 on timeout (child still running), 128 + signal if killed.
+// Exit status of the child, -1 on timeout (child still running), 128 + signal if killed, -3 if it
+// is not (or no longer) a child of this process (already reaped).
 inline int wait_exit(pid_t pid, std::chrono::milliseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   for (;;) {
@@ -128,12 +130,15 @@ inline int wait_exit(pid_t pid, std::chrono::milliseconds timeout) {
       if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
       return -2;
     }
+    if (r < 0 && errno == ECHILD) return -3;
     if (std::chrono::steady_clock::now() > end) return -1;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }
 
-// Ends a child that is still running (SIGKILL) and reaps it; for test cleanup.
+// Ends a child that is still running (SIGKILL) and reaps it; for test cleanup. A child already
+// reaped (by wait_exit) is left alone: before 2026-12-13 that case waited 5 s and sent SIGKILL to a
+// pid that was no longer ours.
 inline void reap(pid_t pid) {
   if (pid <= 0) return;
   if (wait_exit(pid, std::chrono::milliseconds(0)) == -1) {

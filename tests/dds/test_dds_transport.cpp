@@ -5,6 +5,7 @@
 #include <dirent.h>
 
 #include <fstream>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -37,7 +38,7 @@ void expect_lossless_stream(const std::string& profile, std::uint64_t count, std
   auto reader = bus->create_error_reader();
   std::vector<std::string> args = {SCANTWIN_DDS_PEER, "errors", "--domain", std::to_string(domain),
                                    "--count", std::to_string(count), "--samples", std::to_string(samples)};
-  if (profile == "scantwin_participant_udp") args.push_back("--udp");
+  if (profile == "scantwin_participant_shm") args.push_back("--shm");
   const pid_t peer = spawn(args);
   ASSERT_GT(peer, 0);
 
@@ -74,12 +75,12 @@ void expect_lossless_stream(const std::string& profile, std::uint64_t count, std
 
 }  // namespace
 
-TEST(DdsErrorStream, TwoProcessesSharedMemoryNoGapsAtFullSpeed) {
+TEST(DdsErrorStream, TwoProcessesUdpLoopbackNoGapsAtFullSpeed) {  // the default profile
   expect_lossless_stream("scantwin_participant", 4000, 1000);
 }
 
-TEST(DdsErrorStream, TwoProcessesUdpLoopbackNoGapsAtFullSpeed) {
-  expect_lossless_stream("scantwin_participant_udp", 2000, 1000);
+TEST(DdsErrorStream, TwoProcessesSharedMemoryNoGapsAtFullSpeed) {  // the opt-in profile
+  expect_lossless_stream("scantwin_participant_shm", 2000, 1000);
 }
 
 TEST(DdsLatched, LateJoinerGetsOnlyTheLastFrfAndFilterSet) {
@@ -154,7 +155,8 @@ TEST(DdsLiveliness, KilledWriterIsNoticedWithinTheLease) {
   const int domain = private_domain_id(test_name());
   auto bus = make_bus(domain);
   auto status = bus->create_status_reader();
-  const pid_t peer = spawn({SCANTWIN_DDS_PEER, "hold", "--domain", std::to_string(domain)});
+  // The peer on the shared-memory profile, so that its SIGKILL leaves a segment to clean (below).
+  const pid_t peer = spawn({SCANTWIN_DDS_PEER, "hold", "--domain", std::to_string(domain), "--shm"});
   ASSERT_GT(peer, 0);
   ASSERT_TRUE(eventually([&] { return status->alive_writers() == 1; }, 30s)) << "peer never became alive";
   StatusMsg s;
@@ -174,6 +176,72 @@ TEST(DdsLiveliness, KilledWriterIsNoticedWithinTheLease) {
   EXPECT_EQ(wait_exit(peer, 5s), 128 + SIGKILL);
   // SIGKILL leaves the peer's shared-memory segment behind: exactly that one is stale.
   EXPECT_GE(remove_stale_fastdds_segments(), 1);
+}
+
+namespace {
+
+// A long-lived writer (this process: latched FRF, error chunks streaming) and a reader process killed
+// with SIGKILL under traffic and restarted, `cycles` times: every restart must get the latched FRF.
+// A restarted process gets the participant id of the dead one (the lowest free), so this is the
+// designer_restart scenario's situation repeated. Returns the cycles whose reader got no FRF in 10 s.
+int restart_cycles_without_frf(const std::string& profile, int cycles) {
+  const int domain = private_domain_id(test_name());
+  auto bus = make_bus(domain, profile);
+  auto frf = bus->create_frf_writer();
+  auto errors = bus->create_error_writer();
+  auto status = bus->create_status_reader();
+  frf->write(make_test_frf(7, 1000));
+  std::mt19937 rng(20261213);  // kill 0-400 ms after the FRF arrived: mid-stream
+  std::uniform_int_distribution<int> kill_delay_ms(0, 400);
+  std::uint64_t seq = 0;
+  int failures = 0;
+  auto pump = [&](std::chrono::milliseconds d) {  // stream chunks for d (1 per ~2 ms)
+    const auto end = std::chrono::steady_clock::now() + d;
+    while (std::chrono::steady_clock::now() < end) {
+      errors->write(make_test_chunk(seq++, 1000));
+      std::this_thread::sleep_for(2ms);
+    }
+  };
+  for (int k = 0; k < cycles; ++k) {
+    std::vector<std::string> args = {SCANTWIN_DDS_PEER, "reader", "--domain", std::to_string(domain)};
+    if (profile == "scantwin_participant_shm") args.push_back("--shm");
+    const pid_t peer = spawn(args);
+    if (peer <= 0) return cycles;  // cannot spawn: counted as all failed
+    bool got = false;
+    StatusMsg s;
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (!got && std::chrono::steady_clock::now() < deadline) {
+      while (status->take(s)) got = got || (s.pid == static_cast<std::uint32_t>(peer) && s.text == "got FRF 7");
+      if (!got) pump(20ms);
+    }
+    if (!got) {
+      ++failures;
+      std::printf("[ info ] cycle %d: the restarted reader got no FRF within 10 s\n", k);
+    }
+    pump(std::chrono::milliseconds(kill_delay_ms(rng)));
+    kill(peer, SIGKILL);
+    wait_exit(peer, 5s);
+    reap(peer);
+  }
+  remove_stale_fastdds_segments();
+  return failures;
+}
+
+}  // namespace
+
+// The bug behind a rare designer_restart failure (session 6): on the shared-memory profile a reader
+// restarted after SIGKILL could stay deaf to a long-lived writer for good (the SHM variant below, run
+// by hand on 2026-12-13: every restart deaf from the 6th cycle on; the twin and designer by hand: a
+// deaf restart after 23 and 35 cycles). The default profile (UDPv4 on 127.0.0.1) must get every
+// restart its FRF (150 of 150 cycles by hand, ~0.4 s each).
+TEST(DdsRestart, ReaderKilledAndRestartedFortyTimesGetsTheLatchedFrfEveryTime) {
+  EXPECT_EQ(restart_cycles_without_frf("scantwin_participant", 40), 0);
+}
+
+// The same on the opt-in shared-memory profile: fails with Fast DDS 2.9 (upstream issues 5053, 5469),
+// hence disabled; run by hand with --gtest_also_run_disabled_tests to see whether an upgrade fixed it.
+TEST(DdsRestart, DISABLED_SharedMemoryReaderKilledAndRestartedFortyTimesGetsTheLatchedFrfEveryTime) {
+  EXPECT_EQ(restart_cycles_without_frf("scantwin_participant_shm", 40), 0);
 }
 
 namespace {

@@ -1,8 +1,13 @@
 // Second process of the multi-process Fast DDS tests (tests/dds/test_dds_transport.cpp).
-//   dds_test_peer errors  --domain D [--udp] --count N --samples S   publish N error chunks, then exit 0
+//   dds_test_peer errors  --domain D [--shm] --count N --samples S   publish N error chunks, then exit 0
 //   dds_test_peer latched --domain D                                 publish FRF 1, 2 and filter sets 1, 2,
 //                                                                    a "ready" status, then wait for SIGTERM
 //   dds_test_peer hold    --domain D                                 publish a status, wait for a signal
+//   dds_test_peer reader  --domain D [--shm]                         read the FRF and error topics (like the
+//                                                                    designer): status "got FRF <id>" once
+//                                                                    the latched FRF arrived, then keep
+//                                                                    draining until a signal
+// --shm: the opt-in shared-memory participant profile instead of the default (UDPv4 127.0.0.1).
 // Built on the process skeleton of idl/node_app.h (SIGINT/SIGTERM -> stop -> exit 0).
 #include <CLI/CLI.hpp>
 #include <atomic>
@@ -20,7 +25,7 @@ namespace {
 struct PeerOptions {
   std::string mode;
   int domain = 0;
-  bool udp = false;
+  bool shm = false;  // the opt-in shared-memory profile instead of the default (UDPv4 127.0.0.1)
   std::uint64_t count = 1000;
   std::size_t samples = 1000;
   std::uint64_t ack_window = 128;  // wait for acknowledgments every this many chunks
@@ -31,7 +36,7 @@ class Peer final : public Application {
   explicit Peer(PeerOptions o) : o_(std::move(o)) {
     FastDdsBusOptions bo;
     bo.domain_id = o_.domain;
-    bo.participant_profile = o_.udp ? "scantwin_participant_udp" : "scantwin_participant";
+    bo.participant_profile = o_.shm ? "scantwin_participant_shm" : "scantwin_participant";
     bo.participant_name = "dds_test_peer";
     bus_ = make_fastdds_bus(bo);
     status_ = bus_->create_status_writer();
@@ -43,6 +48,7 @@ class Peer final : public Application {
   int run() override {
     if (o_.mode == "errors") return run_errors();
     if (o_.mode == "latched") return run_latched();
+    if (o_.mode == "reader") return run_reader();
     return run_hold();
   }
 
@@ -95,6 +101,24 @@ class Peer final : public Application {
     wait_for_stop();
     return 0;
   }
+  int run_reader() {
+    auto frf = bus_->create_frf_reader();
+    auto errors = bus_->create_error_reader();
+    FrequencyResponseMsg f;
+    ErrorChunkMsg c;
+    bool reported = false;
+    while (!stop_.load()) {
+      while (frf->take(f))
+        if (!reported) {
+          status("got FRF " + std::to_string(f.frf_id));
+          reported = true;
+        }
+      while (errors->take(c)) {
+      }
+      bus_->wait(std::chrono::milliseconds(50));
+    }
+    return 0;
+  }
   int run_hold() {
     status("holding");
     wait_for_stop();
@@ -113,9 +137,11 @@ class Peer final : public Application {
 int main(int argc, char** argv) {
   PeerOptions o;
   CLI::App app{"ScanTwin DDS test peer"};
-  app.add_option("mode", o.mode, "errors | latched | hold")->required()->check(CLI::IsMember({"errors", "latched", "hold"}));
+  app.add_option("mode", o.mode, "errors | latched | hold | reader")
+      ->required()
+      ->check(CLI::IsMember({"errors", "latched", "hold", "reader"}));
   app.add_option("--domain", o.domain, "DDS domain id")->required();
-  app.add_flag("--udp", o.udp, "UDPv4-only participant profile");
+  app.add_flag("--shm", o.shm, "the shared-memory participant profile (scantwin_participant_shm)");
   app.add_option("--count", o.count, "error chunks to publish");
   app.add_option("--samples", o.samples, "samples per chunk");
   app.add_option("--ack-window", o.ack_window, "chunks between acknowledgment waits")->check(CLI::PositiveNumber);
