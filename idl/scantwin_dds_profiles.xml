@@ -15,8 +15,9 @@
   from a long-lived writer, for good: the writer keeps its mapping of the port while the
   new process re-creates it (measured: 1 restart in ~30 after kill -9 under traffic, every
   later restart on that id then deaf; tests/dds/test_dds_transport.cpp
-  DdsRestart.*; cf. eProsima/Fast-DDS issues 5053, 5469). UDP on loopback has the same
-  throughput for our 48 KB chunks (bench/RESULTS.md) and no such state.
+  DdsRestart.*; cf. eProsima/Fast-DDS issues 5053, 5469). UDP on loopback has no such
+  state; it carries ~8,000-9,000 of our 48 KB chunks/s through the bus (SHM ~11,000-12,000,
+  bench/RESULTS.md), 6x what the twin produces at full speed (~1,400/s).
 
   Participant profiles:   scantwin_participant       UDPv4 127.0.0.1 only (the default)
                           scantwin_participant_shm   SHM + UDPv4 127.0.0.1 (opt-in, see above)
