@@ -3,7 +3,7 @@
 //   designer design --plant plant.csv --controller controller.csv --errors errors.csv
 //                   [--disturbance disturbance.csv] --axis x [--omega RAD_S] [--config design.yaml]
 //                   [--export-cbf DIR] [--report brief|full|none] --out filter.json
-//   designer solve-cbf FILE [--json]
+//   designer solve-cbf FILE [--json] [--tol T] [--max-iterations N] [--verbose]
 //   designer serve ...            (DDS process; designer/serve_command.h, when present)
 //   designer request ...          (ask a running `designer serve` to design again; request_command.h)
 //
@@ -12,6 +12,7 @@
 // stderr in one line) or SOCP not solved, 1 internal error.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -169,10 +170,22 @@ int main(int argc, char** argv) {
     design->add_option("--out", d.out, "result filter.json (written atomically; feasible=false when infeasible)")->required();
 
     std::string cbf_file;
-    bool cbf_json = false;
+    bool cbf_json = false, cbf_verbose = false;
+    double cbf_tol = 0.0;  // 0: the solver's defaults
+    scantwin::socp::Settings cbf_settings;
     CLI::App* solve = app.add_subcommand("solve-cbf", "Solve one SOCP in CBF format with our interior-point solver");
     solve->add_option("FILE", cbf_file, "problem in Conic Benchmark Format (CBF v3)")->required();
-    solve->add_flag("--json", cbf_json, "print the result as JSON");
+    solve->add_flag("--json", cbf_json,
+                    "print the result as one JSON object: status, objective, dual_objective, iterations, solve_time_s, "
+                    "primal_residual, dual_residual, gap, relative_gap, feastol, abstol, reltol, linear_solves, "
+                    "refinement_steps, x");
+    solve->add_option("--tol", cbf_tol,
+                      "feastol = abstol = reltol of the full-accuracy stop (default 1e-8, as ECOS's defaults; e.g. 1e-6 "
+                      "to compare with ECOS at 1e-6)");
+    solve->add_option("--max-iterations", cbf_settings.max_iterations, "iteration limit (default 100)");
+    solve->add_flag("--verbose", cbf_verbose,
+                    "per-iteration log of the scaled problem (pcost, dcost, gap, pres, dres, kappa/tau, mu, step, "
+                    "refinement steps so far); on stderr with --json, else on stdout before the summary");
 
 #ifdef SCANTWIN_DESIGNER_HAS_SERVE
     app.add_subcommand("serve", "the designer as a DDS process (designer serve --help)");
@@ -193,7 +206,26 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (*design) return run_design(d, *design);
-    if (*solve) return scantwin::socp::solve_cbf_command(cbf_file, cbf_json, scantwin::socp::Settings{}, std::cout, std::cerr);
+    if (*solve) {
+      if (solve->count("--tol")) {
+        cbf_settings.feastol = cbf_settings.abstol = cbf_settings.reltol = cbf_tol;
+        // The reduced-accuracy stop is never tighter than the full one.
+        cbf_settings.feastol_inacc = std::max(cbf_settings.feastol_inacc, cbf_tol);
+        cbf_settings.abstol_inacc = std::max(cbf_settings.abstol_inacc, cbf_tol);
+        cbf_settings.reltol_inacc = std::max(cbf_settings.reltol_inacc, cbf_tol);
+        if (!(cbf_tol > 0.0) || !(cbf_tol < 1.0)) {
+          std::cerr << "designer solve-cbf: --tol " << cbf_tol << ": must be in (0, 1)\n";
+          return 2;
+        }
+      }
+      if (cbf_settings.max_iterations < 0) {
+        std::cerr << "designer solve-cbf: --max-iterations " << cbf_settings.max_iterations << ": must be >= 0\n";
+        return 2;
+      }
+      cbf_settings.verbose = cbf_verbose;
+      cbf_settings.validate();  // every field set above is in range: a throw here is an internal error
+      return scantwin::socp::solve_cbf_command(cbf_file, cbf_json, cbf_settings, std::cout, std::cerr);
+    }
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "designer: internal error: " << one_line(e.what()) << "\n";

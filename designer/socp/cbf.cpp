@@ -11,6 +11,8 @@
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "designer/socp/solver.h"
@@ -347,14 +349,36 @@ int solve_cbf_command(const std::string& path, bool json, const Settings& settin
     err << e.what() << "\n";
     return 2;
   }
-  const Result r = solve(cp.problem, settings);
-  double objective = r.primal_objective + cp.objective_constant;
-  if (cp.maximize) objective = -objective;
+  // With --json the iteration log goes to stderr, so that stdout stays one JSON object.
+  Settings st = settings;
+  if (json && st.verbose && st.log_file == nullptr) st.log_file = stderr;
+  std::fflush(nullptr);
+  const Result r = solve(cp.problem, st);
+  std::fflush(nullptr);
+  // Objectives in the file's sense, with its constant (the solver minimizes c'x, OBJSENSE MAX negated c).
+  const double sign = cp.maximize ? -1.0 : 1.0;
+  const double objective = sign * (r.primal_objective + cp.objective_constant);
+  const double dual_objective = sign * (r.dual_objective + cp.objective_constant);
+  const int soc = static_cast<int>(cp.problem.soc_dims.size());
   if (json) {
     out << "{\"status\": \"" << to_string(r.status) << "\", \"objective\": ";
     json_number(out, objective);
+    out << ", \"dual_objective\": ";
+    json_number(out, dual_objective);
     out << ", \"iterations\": " << r.iterations << ", \"solve_time_s\": ";
     json_number(out, r.solve_time_s);
+    const std::pair<const char*, double> nums[] = {{"primal_residual", r.primal_residual},
+                                                   {"dual_residual", r.dual_residual},
+                                                   {"gap", r.gap},
+                                                   {"relative_gap", r.relative_gap},
+                                                   {"feastol", st.feastol},
+                                                   {"abstol", st.abstol},
+                                                   {"reltol", st.reltol}};
+    for (const auto& [key, v] : nums) {
+      out << ", \"" << key << "\": ";
+      json_number(out, v);
+    }
+    out << ", \"linear_solves\": " << r.linear_solves << ", \"refinement_steps\": " << r.refinement_steps;
     out << ", \"x\": [";
     for (int i = 0; i < r.x.size(); ++i) {
       if (i) out << ", ";
@@ -362,9 +386,23 @@ int solve_cbf_command(const std::string& path, bool json, const Settings& settin
     }
     out << "]}\n";
   } else {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "status      %s\nobjective   %.12g (%s)\niterations  %d\nsolve time  %.4g s\n",
-                  to_string(r.status), objective, cp.maximize ? "MAX" : "MIN", r.iterations, r.solve_time_s);
+    char buf[1024];
+    std::snprintf(buf, sizeof buf,
+                  "status           %s\n"
+                  "objective        %.12g (%s)\n"
+                  "dual objective   %.12g\n"
+                  "iterations       %d\n"
+                  "primal residual  %.3e   (relative, as ECOS; stop at feastol %.3g)\n"
+                  "dual residual    %.3e\n"
+                  "gap s'z          %.3e   (abstol %.3g)\n"
+                  "relative gap     %.3e   (reltol %.3g)\n"
+                  "linear solves    %d (+ %d refinement steps)\n"
+                  "solve time       %.4g s\n"
+                  "size             %d variables, %d equalities, %d cone rows (%d orthant, %d second-order cones)\n",
+                  to_string(r.status), objective, cp.maximize ? "MAX" : "MIN", dual_objective, r.iterations,
+                  r.primal_residual, st.feastol, r.dual_residual, r.gap, st.abstol, r.relative_gap, st.reltol,
+                  r.linear_solves, r.refinement_steps, r.solve_time_s, cp.problem.num_variables(),
+                  cp.problem.num_equalities(), cp.problem.num_cone_rows(), cp.problem.num_nonneg, soc);
     out << buf;
   }
   return r.status == Status::Solved ? 0 : 3;

@@ -24,7 +24,8 @@ Problem read_cbf(const std::string& path);
 // Writes a minimization problem (OBJSENSE MIN, free variables, L= / L+ / Q rows). Throws runtime_error on I/O failure.
 void write_cbf(const Problem& problem, const std::string& path);
 
-// `designer solve-cbf FILE [--json]`. Returns 0 solved, 2 bad file (one line on err), 3 not solved.
+// `designer solve-cbf FILE [--json] [--tol T] [--max-iterations N] [--verbose]` with the given settings
+// (validated by the caller). Returns 0 solved, 2 bad file (one line on err), 3 not solved.
 int solve_cbf_command(const std::string& path, bool json, const Settings& settings, std::ostream& out,
                       std::ostream& err);
 

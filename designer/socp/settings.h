@@ -2,6 +2,8 @@
 // Tolerances are dimensionless: residuals are relative to max(1, ||b||, ||h||, ||c||) as in ECOS.
 #pragma once
 
+#include <cstdio>
+
 namespace scantwin::socp {
 
 struct Settings {
@@ -20,7 +22,10 @@ struct Settings {
   double static_regularization = 1e-9;
   // Use the small dense reference backend (Eigen on the full KKT matrix) instead of CHOLMOD. Tests only.
   bool dense_reference_backend = false;
+  // Per-iteration log (it, pcost, dcost, gap, pres, dres, kappa/tau, mu, step, refinement steps so far)
+  // to log_file (null: stdout).
   bool verbose = false;
+  std::FILE* log_file = nullptr;
 
   // Throws std::invalid_argument naming the first bad field.
   void validate() const;

@@ -228,8 +228,9 @@ Result solve(const Problem& problem, const Settings& settings) {
   Dir aff, cmb;   // predictor and corrector directions (buffers reused across iterations)
   DirBuffers db{arena.map(2), arena.map(3), arena.map(2), arena.map(3)};  // their m-sized parts (see slots)
 
+  std::FILE* log = settings.log_file ? settings.log_file : stdout;
   if (settings.verbose)
-    std::printf("%4s %14s %14s %9s %9s %9s %9s %9s %8s %4s\n", "it", "pcost", "dcost", "gap", "pres", "dres",
+    std::fprintf(log, "%4s %14s %14s %9s %9s %9s %9s %9s %8s %4s\n", "it", "pcost", "dcost", "gap", "pres", "dres",
                 "kap/tau", "mu", "step", "ref");
 
   Status stop = Status::MaxIterations;
@@ -242,7 +243,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     if (!after_step) hsde_residuals(P, cur->x, cur->y, cur->z, cur->s, cur->tau, cur->kappa, r, groups);
     met = evaluate_iterate(P, norms, r, cur->x, cur->y, cur->tau, cur->kappa);
     if (settings.verbose)
-      std::printf("%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter, met.pcost, met.dcost,
+      std::fprintf(log, "%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter, met.pcost, met.dcost,
                   met.gap, met.pres, met.dres, met.kappa / met.tau, met.mu, last_step, kkt.total_refinements());
     const Verdict v = check_termination(met, settings.feastol, settings.abstol, settings.reltol);
     if (v == Verdict::Optimal) return finish(make_result(out, Status::Solved, P, *cur, met, iter));

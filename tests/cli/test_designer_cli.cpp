@@ -1,14 +1,16 @@
 // `designer` command line: exit codes, one-line errors naming file and line, no output file on bad input,
-// feasible=false + exit 3 when infeasible, the solve-cbf subcommand.
+// feasible=false + exit 3 when infeasible, the solve-cbf subcommand (summary, --json, --tol, --verbose, limit).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "twin/io/data_files.h"
 
@@ -24,10 +26,11 @@ struct CliRun {
   std::string out, err;
 };
 
+// One directory per test process: ctest runs each test as its own process, several at once (-j), and
+// run() numbers its output files from 0 in every process (a shared directory mixed up their outputs).
 fs::path work_dir() {
   static const fs::path d = [] {
-    std::mt19937_64 rng(777);
-    fs::path p = fs::temp_directory_path() / ("scantwin_cli_" + std::to_string(rng() % 1000000));
+    fs::path p = fs::temp_directory_path() / ("scantwin_cli_" + std::to_string(::getpid()));
     fs::create_directories(p);
     return p;
   }();
@@ -176,4 +179,80 @@ TEST(DesignerCli, ExportsCbfAndSolvesIt) {
   EXPECT_NE(s.out.find("{"), std::string::npos);
   const CliRun bad = run("solve-cbf /nonexistent.cbf");
   EXPECT_EQ(bad.status, 2);
+}
+
+// solve-cbf's settings flags on the CVXOPT user guide's SOCP example (optimum -38.346368, x = (-5.0143,
+// -5.7668, -8.5216), CVXOPT's own printout): the summary, a looser tolerance, the iteration log, the limit.
+namespace {
+const std::string kCvxopt = std::string(SCANTWIN_TEST_DATA) + "/socp/cvxopt_socp_example.cbf";
+nlohmann::json parse_one_object(const std::string& out) {
+  // The whole of stdout is one JSON object (nothing else on stdout).
+  return nlohmann::json::parse(out);
+}
+}  // namespace
+
+TEST(DesignerCli, SolveCbfReportsResidualsAndTheKnownOptimum) {
+  const CliRun t = run("solve-cbf " + kCvxopt);
+  ASSERT_EQ(t.status, 0) << t.err;
+  for (const char* key : {"status           solved", "dual objective", "primal residual", "dual residual", "relative gap",
+                          "linear solves", "3 variables, 0 equalities, 7 cone rows"})
+    EXPECT_NE(t.out.find(key), std::string::npos) << key << "\n" << t.out;
+  const CliRun j = run("solve-cbf " + kCvxopt + " --json");
+  ASSERT_EQ(j.status, 0) << j.err;
+  const nlohmann::json r = parse_one_object(j.out);
+  EXPECT_EQ(r.at("status"), "solved");
+  EXPECT_NEAR(r.at("objective").get<double>(), -38.346368, 1e-5);
+  EXPECT_NEAR(r.at("dual_objective").get<double>(), -38.346368, 1e-5);
+  const std::vector<double> x = r.at("x").get<std::vector<double>>();
+  ASSERT_EQ(x.size(), 3u);
+  EXPECT_NEAR(x[0], -5.0143, 1e-3);
+  EXPECT_NEAR(x[1], -5.7668, 1e-3);
+  EXPECT_NEAR(x[2], -8.5216, 1e-3);
+  EXPECT_LE(r.at("primal_residual").get<double>(), 1e-8);
+  EXPECT_LE(r.at("dual_residual").get<double>(), 1e-8);
+  EXPECT_EQ(r.at("feastol").get<double>(), 1e-8);
+}
+
+TEST(DesignerCli, SolveCbfLooserToleranceStopsNoLaterOnTheSameIterates) {
+  const CliRun tight = run("solve-cbf " + kCvxopt + " --json");
+  const CliRun loose = run("solve-cbf " + kCvxopt + " --json --tol 1e-6");
+  ASSERT_EQ(tight.status, 0) << tight.err;
+  ASSERT_EQ(loose.status, 0) << loose.err;
+  const nlohmann::json a = parse_one_object(tight.out), b = parse_one_object(loose.out);
+  // The tolerance enters only the stop test: the same iterates, so never more iterations.
+  EXPECT_LE(b.at("iterations").get<int>(), a.at("iterations").get<int>());
+  EXPECT_EQ(b.at("feastol").get<double>(), 1e-6);
+  EXPECT_LE(b.at("primal_residual").get<double>(), 1e-6);
+  EXPECT_LE(b.at("dual_residual").get<double>(), 1e-6);
+  EXPECT_NEAR(b.at("objective").get<double>(), -38.346368, 1e-3);
+}
+
+TEST(DesignerCli, SolveCbfVerboseLogGoesToStderrWithJson) {
+  const CliRun v = run("solve-cbf " + kCvxopt + " --json --verbose");
+  ASSERT_EQ(v.status, 0) << v.err;
+  const nlohmann::json r = parse_one_object(v.out);  // stdout is still exactly one JSON object
+  // Header + one line per iterate 0 .. iterations on stderr.
+  EXPECT_NE(v.err.find("pcost"), std::string::npos) << v.err;
+  EXPECT_EQ(lines(v.err), r.at("iterations").get<int>() + 2) << v.err;
+  const CliRun t = run("solve-cbf " + kCvxopt + " --verbose");
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_LT(t.out.find("pcost"), t.out.find("status           solved")) << t.out;  // log before the summary
+  EXPECT_TRUE(t.err.empty()) << t.err;
+}
+
+TEST(DesignerCli, SolveCbfIterationLimitIsAStatusAndBadSettingsAreOneLine) {
+  const CliRun lim = run("solve-cbf " + kCvxopt + " --json --max-iterations 3");
+  EXPECT_EQ(lim.status, 3) << lim.err;
+  const nlohmann::json r = parse_one_object(lim.out);
+  EXPECT_EQ(r.at("status"), "max_iterations");
+  EXPECT_EQ(r.at("iterations").get<int>(), 3);
+  for (const char* bad : {"--tol 0", "--tol -1e-6", "--tol 1", "--tol nan", "--tol abc", "--max-iterations -1",
+                          "--max-iterations 2.5"}) {
+    const CliRun b = run("solve-cbf " + kCvxopt + " " + bad);
+    EXPECT_EQ(b.status, 2) << bad << ": " << b.err;
+    EXPECT_EQ(lines(b.err), 1) << bad << ": " << b.err;
+    EXPECT_TRUE(b.out.empty()) << bad << ": " << b.out;
+    const std::string flag = std::string(bad).substr(0, std::string(bad).find(' '));
+    EXPECT_NE(b.err.find(flag), std::string::npos) << bad << ": " << b.err;
+  }
 }
