@@ -1,5 +1,6 @@
 // Options::validate and the strict design.yaml loader.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -12,7 +13,7 @@ using namespace scantwin::designer;
 
 namespace {
 std::string write_yaml(const std::string& name, const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / ("scantwin_opt_" + name + ".yaml");
+  const auto p = std::filesystem::temp_directory_path() / ("scantwin_opt_" + std::to_string(::getpid()) + "_" + name + ".yaml");
   std::ofstream(p) << text;
   return p.string();
 }

@@ -1,5 +1,6 @@
 // Readers/writers of data-formats.md: round trips, the public case files, and one test per error case.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -17,9 +18,8 @@ namespace {
 const std::string kCase = std::string(SCANTWIN_TEST_DATA) + "/public_paperlike/";
 
 fs::path temp_dir() {
-  static const fs::path dir = [] {
-    std::mt19937_64 rng(12345);
-    fs::path p = fs::temp_directory_path() / ("scantwin_io_test_" + std::to_string(rng() % 1000000));
+  static const fs::path dir = [] {  // one per process: ctest -j runs tests as concurrent processes
+    fs::path p = fs::temp_directory_path() / ("scantwin_io_test_" + std::to_string(::getpid()));
     fs::create_directories(p);
     return p;
   }();
