@@ -1,9 +1,11 @@
 #include "designer/design.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "designer/disturbance.h"
 #include "designer/prediction.h"
@@ -68,8 +70,10 @@ const CcpResult& run_step(const DesignGrid& grid, const Options& options, Design
 
 }  // namespace
 
-void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks) {
-  options.validate();
+namespace {
+// The paper's procedure: bisection on alpha from (options.rho_ini, options.eta_ini), each CCP started from
+// the last accepted (rho, eta) (optimize_alpha adds the plane scan's second start).
+void bisect_alpha(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks) {
   const auto t0 = Clock::now();
   const double rho0 = options.rho_ini, eta0 = options.eta_ini;
   result.axis = grid.axis;
@@ -204,6 +208,127 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
   result.margins = loop_margins(grid, rho, eta);
   result.timings.optimization_s = seconds_since(t0);
 }
+}  // namespace
+
+SeedScan scan_filter_plane(const DesignGrid& grid, const Options& options, double alpha_floor) {
+  constexpr int kRho = 20, kGain = 20;
+  constexpr double kGainSpan = 1e4;  // rho / eta from beta to 1e4 beta
+  const auto t0 = Clock::now();
+  SeedScan out;
+  const double m1 = 1.0 + kSeedMargin;
+  // Frequency points in the order of the plain loop's eq. 19 bound |1 + L0| / |d| (points with d = 0
+  // last): a point that cannot beat alpha_floor is usually abandoned after a few of them (the binding
+  // ones sit near the disturbance peaks): 1.25 ms instead of 6.4 ms in grid order on the public case.
+  std::vector<std::size_t> order(grid.size());
+  std::vector<double> plain(grid.size());
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    order[k] = k;
+    plain[k] = grid.d[k] > 0.0 ? std::abs(1.0 + grid.L0[k]) / grid.d[k] : INFINITY;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return plain[a] < plain[b]; });
+  for (int i = 1; i <= kRho; ++i) {
+    const double rho = static_cast<double>(i) / kRho;
+    for (int j = 0; j < kGain; ++j) {
+      const double gain = options.beta * m1 * std::pow(kGainSpan, static_cast<double>(j) / (kGain - 1));
+      const double eta = rho / gain;
+      ++out.points;
+      double a = INFINITY;
+      bool ok = true;
+      for (std::size_t i = 0; i < order.size() && ok; ++i) {
+        const std::size_t k = order[i];
+        const cdouble L = loop_with_filter(grid, k, rho, eta);
+        const double one_plus = std::abs(1.0 + L);
+        ok = std::abs(L + grid.sigma) >= m1 * grid.r_m &&                      // eq. 20
+             !(grid.lambda[k] > 0.0 && m1 * grid.lambda[k] * std::abs(L) > one_plus);  // eq. 21
+        if (grid.d[k] > 0.0) a = std::min(a, one_plus / grid.d[k]);              // eq. 19's bound
+        ok = ok && a > alpha_floor;  // cannot beat the floor any more: abandon the point
+      }
+      if (!ok || !std::isfinite(a)) continue;
+      ++out.feasible_points;
+      if (a > out.alpha_limit) {
+        out.found = true;
+        out.rho = rho;
+        out.eta = eta;
+        out.alpha_limit = a;
+      }
+    }
+  }
+  out.time_s = seconds_since(t0);
+  return out;
+}
+
+void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks) {
+  options.validate();
+  const auto t0 = Clock::now();
+  bisect_alpha(grid, options, result, hooks);
+  result.alpha_from_start = result.alpha;
+  if (!options.global_seed) return;
+  // A second start only where the first bisection found a filter, or found none because of its start
+  // point: when the loop without filter already violates eq. 20 or 21, the design is infeasible as the
+  // paper states it (a peak filter acts near omega only), and the verdict stands.
+  if (!result.feasible) {
+    const ConstraintCheck plain = check_constraints(grid, 1.0, 1.0, 0.0, 1e-9, options.active_tol);
+    if (plain.circle_20.violations > 0 || plain.gershgorin_21.violations > 0) return;
+  }
+  // The seed must beat the first result and respect the user's bracket: a given alpha_min stays the
+  // lower end (the seed supports more than it, with the margin its linearization needs).
+  double floor = result.feasible ? result.alpha * options.alpha_stop_ratio : 0.0;
+  if (options.alpha_min) floor = std::max(floor, *options.alpha_min * (1.0 + 2.0 * options.constraint_margin + 1e-9));
+  result.seed_scan = scan_filter_plane(grid, options, floor);
+  result.seed_scanned = true;
+  if (!result.seed_scan.found) {
+    result.timings.optimization_s = seconds_since(t0);
+    return;
+  }
+  Options seeded = options;
+  seeded.rho_ini = result.seed_scan.rho;
+  seeded.eta_ini = result.seed_scan.eta;
+  // The bracket starts at what the seed supports, or at the user's alpha_min (an alpha_max still caps it).
+  if (!options.alpha_min) seeded.alpha_min.reset();
+  DesignResult second;
+  second.f_peak_hz = result.f_peak_hz;
+  bisect_alpha(grid, seeded, second, hooks);
+  result.seed_run = true;
+  // Every step of both runs is listed (the second run's phases prefixed "seed "), and counted.
+  for (AlphaStep st : second.steps) {
+    st.phase = "seed " + st.phase;
+    result.steps.push_back(st);
+  }
+  result.bisection_steps += second.bisection_steps;
+  result.ccp_iterations_total += second.ccp_iterations_total;
+  result.solver_failures += second.solver_failures;
+  result.timings.solver_s += second.timings.solver_s;
+  const std::string seed_txt = "(rho, eta) = (" + g6(seeded.rho_ini) + ", " + g6(seeded.eta_ini) + ")";
+  if (second.feasible && (!result.feasible || second.alpha > result.alpha)) {
+    result.seed_used = true;
+    const std::string from_start =
+        result.feasible ? "stopped at alpha " + g6(result.alpha) + " (a local optimum of the CCP)"
+                        : "found no filter (" + result.reason + ")";
+    result.warnings.push_back("the bisection from (rho_ini, eta_ini) " + from_start +
+                              "; the plane scan's best point " + seed_txt + " supports alpha " +
+                              g6(result.seed_scan.alpha_limit) + ", and the bisection from it reached alpha " +
+                              g6(second.alpha));
+    for (const std::string& w : second.warnings) result.warnings.push_back("seed run: " + w);
+    result.status = second.status;
+    result.feasible = true;
+    result.reason.clear();
+    result.alpha = second.alpha;
+    result.alpha_ng = second.alpha_ng;
+    result.alpha_lo = second.alpha_lo;
+    result.alpha_hi = second.alpha_hi;
+    result.rho = second.rho;
+    result.eta = second.eta;
+    result.check = second.check;
+    result.active = second.active;
+    result.margins = second.margins;
+  } else {
+    result.warnings.push_back("the plane scan's best point " + seed_txt + " supports alpha " +
+                              g6(result.seed_scan.alpha_limit) + ", but the bisection from it ended at " +
+                              (second.feasible ? "alpha " + g6(second.alpha) : std::string("no filter")) +
+                              ": the result from (rho_ini, eta_ini) is kept");
+  }
+  result.timings.optimization_s = seconds_since(t0);
+}
 
 DesignResult design_peak_filter(const DesignInput& in, const Options& options, const DesignHooks& hooks) {
   options.validate();
@@ -300,6 +425,16 @@ std::string DesignResult::full_report() const {
   for (const auto& st : steps)
     s << "  " << st.phase << " alpha " << st.alpha << ": " << to_string(st.outcome) << ", rho " << st.rho << ", eta " << st.eta
       << ", " << st.ccp_iterations << " CCP it" << (st.ccp_converged || st.outcome != CcpOutcome::Feasible ? "" : " (not converged)") << (st.note.empty() ? "" : " - " + st.note) << "\n";
+  s << "plane scan        ";
+  if (!seed_scanned) s << "not run";
+  else {
+    s << seed_scan.points << " points in " << seed_scan.time_s * 1e3 << " ms, " << seed_scan.feasible_points << " feasible beyond alpha "
+      << alpha_from_start << " x stop ratio";
+    if (seed_scan.found)
+      s << "; best (rho, eta) = (" << seed_scan.rho << ", " << seed_scan.eta << ") supports alpha " << seed_scan.alpha_limit
+        << "; second bisection " << (seed_used ? "used" : "not better");
+  }
+  s << " (alpha from (rho_ini, eta_ini): " << alpha_from_start << ")\n";
   s << "check (eqs 19-22) " << check.violation_summary() << "; worst g: eq19 " << check.ws_19.worst << " @ " << check.ws_19.worst_f_hz
     << " Hz, eq20 " << check.circle_20.worst << " @ " << check.circle_20.worst_f_hz << " Hz, eq21 " << check.gershgorin_21.worst << " @ "
     << check.gershgorin_21.worst_f_hz << " Hz, eq22 " << check.params_22 << "\n";
@@ -367,6 +502,17 @@ nlohmann::json result_to_json(const DesignResult& r) {
     steps.push_back({{"phase", s.phase}, {"alpha", s.alpha}, {"outcome", to_string(s.outcome)}, {"rho", s.rho},
                      {"eta", s.eta}, {"ccp_iterations", s.ccp_iterations}, {"converged", s.ccp_converged}});
   x["alpha_steps"] = steps;
+  x["global_seed"] = {{"scanned", r.seed_scanned},
+                      {"points", r.seed_scan.points},
+                      {"feasible_points", r.seed_scan.feasible_points},
+                      {"found", r.seed_scan.found},
+                      {"rho", r.seed_scan.rho},
+                      {"eta", r.seed_scan.eta},
+                      {"alpha_limit", r.seed_scan.alpha_limit},
+                      {"time_s", r.seed_scan.time_s},
+                      {"run", r.seed_run},
+                      {"used", r.seed_used},
+                      {"alpha_from_start", r.alpha_from_start}};
   json active = json::array();
   for (const auto& a : r.active) active.push_back({{"constraint", a.family}, {"f_hz", a.f_hz}, {"value", a.value}});
   x["active_constraints"] = active;

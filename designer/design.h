@@ -62,6 +62,25 @@ struct Timings {
   double spectra_s = 0.0, grid_s = 0.0, optimization_s = 0.0, solver_s = 0.0, prediction_s = 0.0, total_s = 0.0;
 };
 
+// The coarse scan of the filter plane that seeds a second bisection (optimize_alpha): the CCP is a local
+// method, and its path from (rho_ini, eta_ini) can end at a local optimum (strong_cross_coupling: 0.89 of
+// the global optimum, the other family of eqs. 19 and 21 binding elsewhere in the plane).
+struct SeedScan {
+  int points = 0;           // (rho, eta) pairs evaluated
+  int feasible_points = 0;  // of them, strictly satisfying eqs. 20-22 (margin kSeedMargin)
+  bool found = false;       // a feasible point supports a larger alpha than alpha_floor
+  double rho = 0.0, eta = 0.0;
+  double alpha_limit = 0.0;  // the best point's alpha bound of eq. 19 (closed form, alpha_limit())
+  double time_s = 0.0;       // wall time of the scan
+};
+// Relative margin by which a scanned point must satisfy eqs. 20-21 (and eq. 22's beta) to be a seed: a
+// seed must be strictly feasible for its own linearization, which tightens by Options::constraint_margin.
+inline constexpr double kSeedMargin = 1e-6;
+// Evaluates eqs. 20-22 directly at rho = i / R (i = 1..R), rho / eta = beta (1e4)^(j / (E - 1)) (j =
+// 0..E-1) (R = E = 20) and returns the feasible point with the largest alpha bound of eq. 19, if that
+// bound exceeds alpha_floor. Points whose bound cannot exceed it are abandoned early.
+SeedScan scan_filter_plane(const DesignGrid& grid, const Options& options, double alpha_floor);
+
 struct DesignResult {
   DesignStatus status = DesignStatus::Infeasible;
   bool feasible = false;
@@ -85,6 +104,11 @@ struct DesignResult {
   int ccp_iterations_total = 0;  // SOCPs solved
   int solver_failures = 0;       // CCP runs that ended with a solver status other than Solved/PrimalInfeasible
   std::vector<AlphaStep> steps;
+  // The second bisection from the plane scan's best point (optimize_alpha): run only when the scan
+  // found a point beyond the first bisection's alpha (x alpha_stop_ratio); used when it ends higher.
+  SeedScan seed_scan;
+  bool seed_scanned = false, seed_run = false, seed_used = false;
+  double alpha_from_start = 0.0;  // alpha of the bisection from (rho_ini, eta_ini)
   ConstraintCheck check;         // direct evaluation at the result
   std::vector<ActivePoint> active;
   Margins margins;               // of the loop with the filter

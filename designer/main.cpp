@@ -163,7 +163,9 @@ int main(int argc, char** argv) {
     design->add_option("--config", d.config,
                        "design.yaml: gm_db (4), pm_deg (20), beta (2), rho_ini (0.01), eta_ini (0.001), alpha_min/"
                        "alpha_max (automatic), alpha_stop_ratio (1.01), gershgorin_band ([0.5, 2]), peak_band_hz "
-                       "(whole grid), ccp_tol (1e-6), ccp_max_iterations (100), constraint_margin (1e-7)");
+                       "(whole grid), ccp_tol (1e-6), ccp_max_iterations (100), constraint_margin (1e-7), global_seed (true: after the "
+                       "bisection from rho_ini/eta_ini, scan a 20 x 20 grid of (rho, rho/eta) and bisect again from its best "
+                       "point if it supports a larger alpha; the larger result is kept)");
     design->add_option("--export-cbf", d.export_cbf, "write every SOCP subproblem as CBF into this directory");
     design->add_option("--report", d.report, "what to print on stdout: brief (default), full, none");
     design->add_option("--html", d.html, "also write the self-contained HTML design report (inline SVG) here");

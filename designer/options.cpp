@@ -92,6 +92,14 @@ Options load_design_yaml(const std::string& path, const Options& base) {
       throw io::DataError(path, line_of(n), "key '" + key + "': expected an integer");
     return static_cast<int>(v);
   };
+  auto boolean = [&](const std::string& key, const YAML::Node& n) {
+    if (n.IsScalar()) {
+      const std::string v = n.Scalar();
+      if (v == "true") return true;
+      if (v == "false") return false;
+    }
+    throw io::DataError(path, line_of(n), "key '" + key + "': expected true or false");
+  };
   auto pair = [&](const std::string& key, const YAML::Node& n) {
     if (!n.IsSequence() || n.size() != 2)
       throw io::DataError(path, line_of(n), "key '" + key + "': expected a list of two numbers [lo, hi]");
@@ -113,6 +121,7 @@ Options load_design_yaml(const std::string& path, const Options& base) {
       {"ccp_tol", [&](auto& k, auto& n) { o.ccp_tol = scalar(k, n); }},
       {"ccp_max_iterations", [&](auto& k, auto& n) { o.ccp_max_iterations = integer(k, n); }},
       {"constraint_margin", [&](auto& k, auto& n) { o.constraint_margin = scalar(k, n); }},
+      {"global_seed", [&](auto& k, auto& n) { o.global_seed = boolean(k, n); }},
   };
   std::map<std::string, std::size_t> key_lines;
   for (auto it = root.begin(); it != root.end(); ++it) {

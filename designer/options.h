@@ -42,6 +42,10 @@ struct Options {
   // the least-slack cones, add every omitted cone that the solution violates or nearly touches, and
   // solve again until none does. false: always the full subproblem (e.g. to compare).
   bool ccp_constraint_generation = true;
+  // After the bisection from (rho_ini, eta_ini), scan the filter plane (eqs. 19-22 evaluated directly on
+  // a 20 x 20 grid of (rho, rho / eta)) and, where a point supports a larger alpha, bisect again from it
+  // (design.h, scan_filter_plane); the larger result is kept. false: the paper's single bisection only.
+  bool global_seed = true;
   // A constraint family counts as active where its normalized slack is within this of zero.
   double active_tol = 1e-3;
   socp::Settings solver;
@@ -52,7 +56,7 @@ struct Options {
 
 // Loads design.yaml (YAML or JSON object, data-formats.md). Keys: gm_db, pm_deg, beta, rho_ini, eta_ini,
 // alpha_min, alpha_max, alpha_stop_ratio, gershgorin_band, and (extensions) peak_band_hz, ccp_tol,
-// ccp_max_iterations, constraint_margin. Unknown key, wrong type or out-of-range value ->
+// ccp_max_iterations, constraint_margin, global_seed (true/false). Unknown key, wrong type or out-of-range value ->
 // io::DataError("FILE:LINE: key 'k': problem"). Unset keys keep the values of `base`.
 Options load_design_yaml(const std::string& path, const Options& base = {});
 

@@ -4,9 +4,12 @@
 # between x and y and 0.35 between x and z (paper_x_axis: <= 0.012), e.g. a misaligned or rotated
 # encoder head. The interaction index lambda (Perron root of eq. 16's |P_lm / P_mm|) becomes large
 # in the Gershgorin band [0.5 f_c, 2 f_c] around the x crossover, and the generalized Gershgorin band
-# (eqs. 16-17, 21) limits the peak filter before the margin circle does: offline the optimum has
-# eq. 21 active near 16 Hz, rho 0.51, eta 0.23 (peak gain 2.2, close to beta = 2) and a much smaller
-# x improvement than paper_x_axis (eq. 29: 82 -> 35 count).
+# (eqs. 16-17, 21) limits the peak filter before the margin circle does: offline the global optimum
+# (tests/data/strong_cross_coupling/brute_force.py) has eq. 21 active near 15 Hz and eq. 19 at 7.5 Hz,
+# rho 0.34, eta 0.11 (peak gain 3.1), alpha 0.0438 1/count; the designer reaches 0.984 of it (rho 0.375,
+# eta 0.138), a much smaller x improvement than paper_x_axis (eq. 29: 82 -> 33 count). The paper's single
+# bisection from (0.01, 0.001) stops at a local optimum here (rho 0.51, eta 0.23, 0.89 alpha*, eq. 29
+# 35 count); the designer's plane scan and second bisection (designer/design.h) get past it.
 name: "strong_cross_coupling"
 seed: 20240613
 control_rate_hz: 10000.0

@@ -85,3 +85,11 @@ TEST(Options, CrossKeyChecksUseTheCombinedSettings) {
   expect_yaml_error("alpha_min: 2\nalpha_max: 1\n", 2, "key 'alpha_max'");
   expect_yaml_error("beta: 3\nbeta: 4\n", 2, "given twice");
 }
+
+TEST(Options, GlobalSeedIsABoolean) {
+  EXPECT_TRUE(Options{}.global_seed);
+  EXPECT_FALSE(load_design_yaml(write_yaml("seed_off", "global_seed: false\n")).global_seed);
+  EXPECT_TRUE(load_design_yaml(write_yaml("seed_on", "gm_db: 4\nglobal_seed: true\n")).global_seed);
+  expect_yaml_error("gm_db: 4\nglobal_seed: 1\n", 2, "key 'global_seed': expected true or false");
+  expect_yaml_error("global_seed: [true]\n", 1, "expected true or false");
+}

@@ -1,0 +1,163 @@
+// The plane scan that seeds a second bisection (design.h, scan_filter_plane / optimize_alpha): the scan
+// against an independent direct evaluation of eqs. 19-22 on the same points, and the frozen regression
+// case where the bisection from the paper's start alone ends at a local optimum (0.89 of the global
+// optimum found by tests/data/strong_cross_coupling/brute_force.py).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "designer/constraints.h"
+#include "designer/design.h"
+#include "test_support.h"
+
+using namespace scantwin;
+using namespace scantwin::designer;
+using scantwin::testing_support::independent_check;
+using scantwin::testing_support::public_case;
+
+namespace {
+constexpr double kSccOmega = 41.090645617992806;           // rad/s, the designer's and brute_force.py's peak
+constexpr double kSccAlphaStar = 0.04379231838933912;      // brute_force.py (README of the data directory)
+
+struct SccCase {
+  PlantFrf plant;
+  ControllerFrf controller;
+  DisturbanceSpectrum disturbance;
+};
+const SccCase& scc() {
+  static const SccCase c = [] {
+    const std::string dir = std::string(SCANTWIN_TEST_DATA) + "/strong_cross_coupling/";
+    SccCase s;
+    s.plant = io::read_plant_csv(dir + "plant.csv");
+    const io::GridCheck g{&s.plant.freq_hz, "plant.csv"};
+    s.controller = io::read_controller_csv(dir + "controller.csv", g);
+    s.disturbance = io::read_disturbance_csv(dir + "disturbance.csv", g);
+    return s;
+  }();
+  return c;
+}
+}  // namespace
+
+TEST(PlaneScan, BestPointAgreesWithAnIndependentEvaluationOfTheSameGrid) {
+  const auto& pc = public_case();
+  const Options o;  // paper defaults: g_m 4 dB, Phi_m 20 deg, beta 2, band [0.5, 2]
+  const double omega = 41.04212220959925;
+  const DesignGrid g = make_design_grid(pc.plant, pc.controller, pc.disturbance, 0, omega, o);
+  const SeedScan s = scan_filter_plane(g, o, 0.0);
+  ASSERT_TRUE(s.found);
+  EXPECT_EQ(s.points, 400);
+  // The same 400 points, by the test's own evaluation of eqs. 19-22 (test_support.h's formulas: own filter
+  // formula, circle through the margin points, Perron root by power iteration, f_c by log-log
+  // interpolation), with the per-frequency quantities computed once.
+  using cd = std::complex<double>;
+  const std::size_t n = pc.plant.size();
+  const double gm = std::pow(10.0, o.gm_db / 20.0), phi = o.pm_deg * M_PI / 180.0;
+  const double cc = (1.0 - 1.0 / (gm * gm)) / (2.0 * (std::cos(phi) - 1.0 / gm)), rr = cc - 1.0 / gm;
+  std::vector<cd> L0(n);
+  for (std::size_t k = 0; k < n; ++k) L0[k] = pc.plant.P[k](0, 0) * pc.controller.C[k](0);
+  double fc = NAN;
+  for (std::size_t k = 0; k + 1 < n && std::isnan(fc); ++k) {
+    const double a0 = std::abs(L0[k]), a1 = std::abs(L0[k + 1]);
+    if (a0 >= 1.0 && a1 < 1.0)
+      fc = std::exp(std::log(pc.plant.freq_hz[k]) +
+                    std::log(a0) / (std::log(a0) - std::log(a1)) * std::log(pc.plant.freq_hz[k + 1] / pc.plant.freq_hz[k]));
+  }
+  ASSERT_TRUE(std::isfinite(fc));
+  std::vector<double> lam(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(pc.plant.freq_hz[k] >= 0.5 * fc && pc.plant.freq_hz[k] < 2.0 * fc)) continue;
+    Mat6 M = Mat6::Zero();
+    for (int l = 0; l < kNumAxes; ++l)
+      for (int m = 0; m < kNumAxes; ++m)
+        if (l != m) M(l, m) = std::abs(pc.plant.P[k](l, m) / pc.plant.P[k](m, m));
+    lam[k] = scantwin::testing_support::perron_by_power_iteration(M);
+  }
+  double best = 0.0, best_loose = 0.0;
+  for (int i = 1; i <= 20; ++i)
+    for (int j = 0; j < 20; ++j) {
+      const double rho = i / 20.0, eta = rho / (o.beta * (1.0 + kSeedMargin) * std::pow(1e4, j / 19.0));
+      double a = INFINITY, w20 = -INFINITY, w21 = -INFINITY;
+      for (std::size_t k = 0; k < n; ++k) {
+        const cd sj(0.0, 2.0 * M_PI * pc.plant.freq_hz[k]);
+        const cd F = (sj * sj + 2.0 * rho * omega * sj + omega * omega) / (sj * sj + 2.0 * eta * omega * sj + omega * omega);
+        const cd L = L0[k] * F;
+        w20 = std::max(w20, (rr - std::abs(L + cc)) / rr);
+        if (lam[k] > 0.0) w21 = std::max(w21, (lam[k] * std::abs(L) - std::abs(1.0 + L)) / std::abs(1.0 + L));
+        if (pc.disturbance.amplitude[k](0) > 0.0) a = std::min(a, std::abs(1.0 + L) / pc.disturbance.amplitude[k](0));
+      }
+      // Strictly inside by more than the scan's margin / on the closed set: brackets the scan's choice
+      // (eq. 22 holds on this grid by construction: rho <= 1, rho / eta >= beta).
+      if (w20 <= -1e-5 && w21 <= -1e-5) best = std::max(best, a);
+      if (w20 <= 0.0 && w21 <= 0.0) best_loose = std::max(best_loose, a);
+    }
+  EXPECT_GE(s.alpha_limit, best * (1.0 - 1e-12));
+  EXPECT_LE(s.alpha_limit, best_loose * (1.0 + 1e-12));
+  EXPECT_NEAR(s.alpha_limit, alpha_limit(g, s.rho, s.eta), 1e-12 * s.alpha_limit);
+  // The seed is feasible at what it supports (the second bisection's lower end).
+  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, s.rho, s.eta,
+                                    s.alpha_limit / (1.0 + 1e-6), o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
+  EXPECT_TRUE(at.holds(0.0)) << at.worst19 << " " << at.worst20 << " " << at.worst21 << " " << at.worst22;
+  // A floor above every point's bound: nothing found, and every point abandoned.
+  const SeedScan none = scan_filter_plane(g, o, 10.0 * s.alpha_limit);
+  EXPECT_FALSE(none.found);
+  EXPECT_EQ(none.feasible_points, 0);
+}
+
+TEST(PlaneScan, StrongCrossCouplingReachesTheGlobalOptimumAFrozenLocalStop) {
+  const SccCase& c = scc();
+  Options o;
+  const DesignGrid g = make_design_grid(c.plant, c.controller, c.disturbance, 0, kSccOmega, o);
+  // The paper's single bisection: its CCP path ends at a local optimum (the regression being guarded).
+  Options single = o;
+  single.global_seed = false;
+  DesignResult local;
+  optimize_alpha(g, single, local);
+  ASSERT_TRUE(local.feasible);
+  EXPECT_LT(local.alpha, 0.92 * kSccAlphaStar);
+  EXPECT_FALSE(local.seed_scanned);
+  // With the plane scan's second start.
+  DesignResult r;
+  optimize_alpha(g, o, r);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_TRUE(r.seed_used);
+  EXPECT_EQ(r.alpha_from_start, local.alpha);
+  EXPECT_GE(r.alpha, 0.97 * kSccAlphaStar);
+  EXPECT_LE(r.alpha, kSccAlphaStar * (1.0 + 1e-6));  // never above the global optimum
+  const auto chk = independent_check(c.plant, c.controller, c.disturbance, 0, kSccOmega, r.rho, r.eta, r.alpha,
+                                     o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
+  EXPECT_TRUE(chk.holds(1e-9)) << chk.worst19 << " " << chk.worst20 << " " << chk.worst21 << " " << chk.worst22;
+  bool seed_steps = false;
+  for (const auto& st : r.steps) seed_steps |= st.phase.rfind("seed ", 0) == 0;
+  EXPECT_TRUE(seed_steps);
+  EXPECT_FALSE(r.warnings.empty());
+}
+
+// An infeasible start with a loop that is fine without filter: the paper's bisection finds nothing from
+// it (and says why); the scan's start gives the design, and the result says both.
+TEST(PlaneScan, InfeasibleStartPointStillGivesTheDesignAndSaysSo) {
+  const SccCase& c = scc();
+  Options o;
+  o.rho_ini = 0.5;  // violates eq. 21 near 18 Hz on this plant
+  o.eta_ini = 0.1;
+  const DesignGrid g = make_design_grid(c.plant, c.controller, c.disturbance, 0, kSccOmega, o);
+  DesignResult r;
+  optimize_alpha(g, o, r);
+  EXPECT_FALSE(r.initial_point_feasible);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_TRUE(r.seed_used);
+  EXPECT_EQ(r.alpha_from_start, 0.0);
+  EXPECT_GE(r.alpha, 0.97 * kSccAlphaStar);
+  ASSERT_GE(r.warnings.size(), 2u);
+  EXPECT_NE(r.warnings[0].find("NOT feasible"), std::string::npos) << r.warnings[0];
+  EXPECT_NE(r.warnings[1].find("found no filter"), std::string::npos) << r.warnings[1];
+  // A user's lower bracket end above what any filter supports stays infeasible (no seed beats it).
+  Options high = o;
+  high.alpha_min = 10.0 * kSccAlphaStar;
+  DesignResult h;
+  optimize_alpha(g, high, h);
+  EXPECT_FALSE(h.feasible);
+  EXPECT_FALSE(h.seed_scan.found);
+}
