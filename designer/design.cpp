@@ -366,6 +366,18 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
     const PeakEstimate peak = find_peak(in.plant.freq_hz, e_avg, in.axis, options.peak_band_hz);
     omega = peak.omega_rad_s;
     result.f_peak_hz = peak.f_hz;
+    // A coarse FRF grid can step over the error spectrum's largest line: say so (the design itself, like
+    // the paper's, works on the FRF points; eq. 19 is then not checked where that line is).
+    result.between_points = check_between_points(in.errors, in.plant.freq_hz, e_avg, in.axis, options.peak_band_hz);
+    const std::size_t k = peak.index;
+    const double f_lo = in.plant.freq_hz[k > 0 ? k - 1 : k], f_hi = in.plant.freq_hz[k + 1 < n ? k + 1 : k];
+    if (result.between_points.amplitude > kBetweenPointsFactor * peak.amplitude &&
+        !(result.between_points.f_hz > f_lo && result.between_points.f_hz < f_hi))
+      result.warnings.push_back(
+          "the FRF grid is too coarse for the error spectrum: between FRF points the averaged |e| reaches " +
+          g6(result.between_points.amplitude) + " at " + g6(result.between_points.f_hz) +
+          " Hz, above the largest value on the FRF points (" + g6(peak.amplitude) + " at " + g6(peak.f_hz) +
+          " Hz, where the filter is placed); measure the FRF more finely there or give --omega");
   }
   // FFT-bin cross-check, limited to the FRF grid (where the exact search looks).
   std::array<double, 2> band = {in.plant.freq_hz.front(), in.plant.freq_hz.back()};
@@ -489,6 +501,7 @@ nlohmann::json result_to_json(const DesignResult& r) {
   x["f_peak_hz"] = r.f_peak_hz;
   x["omega_given"] = r.omega_given;
   x["fft_bin_peaks_hz"] = r.bin_peaks_hz;
+  x["peak_between_points"] = {{"f_hz", r.between_points.f_hz}, {"amplitude", r.between_points.amplitude}};
   x["alpha_ng"] = r.alpha_ng;
   x["alpha_plain"] = r.alpha_plain;
   x["alpha_initial"] = r.alpha_initial;

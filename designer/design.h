@@ -62,6 +62,10 @@ struct Timings {
   double spectra_s = 0.0, grid_s = 0.0, optimization_s = 0.0, solver_s = 0.0, prediction_s = 0.0, total_s = 0.0;
 };
 
+// A between-points value above this factor times the FRF grid's peak, outside the peak's own intervals,
+// gets a warning (design_peak_filter): the grid is too coarse for the error spectrum.
+inline constexpr double kBetweenPointsFactor = 1.1;
+
 // The coarse scan of the filter plane that seeds a second bisection (optimize_alpha): the CCP is a local
 // method, and its path from (rho_ini, eta_ini) can end at a local optimum (strong_cross_coupling: 0.89 of
 // the global optimum, the other family of eqs. 19 and 21 binding elsewhere in the plane).
@@ -91,6 +95,7 @@ struct DesignResult {
   double f_peak_hz = 0.0;
   bool omega_given = false;
   std::vector<double> bin_peaks_hz;  // FFT-bin cross-check of the peak, per region (region_bin_peaks_hz)
+  BetweenPointsCheck between_points;  // largest averaged |e| between FRF points near the grid's maxima (peak.h)
   double rho = 0.0, eta = 0.0, alpha = 0.0;
   double alpha_ng = 0.0;        // smallest alpha found infeasible (0 if none)
   double alpha_plain = 0.0;     // alpha the loop without filter supports (closed form, eq. 19 with F = 1)

@@ -1,5 +1,6 @@
 #include "designer/peak.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -47,6 +48,46 @@ PeakEstimate find_peak(const std::vector<double>& freq_hz, const std::vector<Vec
   }
   p.omega_rad_s = 2.0 * M_PI * p.f_hz;
   return p;
+}
+
+BetweenPointsCheck check_between_points(const ScanRecord& record, const std::vector<double>& freq_hz,
+                                        const std::vector<Vec6>& amplitude, int axis,
+                                        const std::optional<std::array<double, 2>>& band_hz, int top, int sub) {
+  if (freq_hz.size() != amplitude.size()) throw std::invalid_argument("check_between_points: sizes differ");
+  if (axis < 0 || axis >= kNumAxes) throw std::invalid_argument("check_between_points: axis index out of range");
+  const double lo = band_hz ? (*band_hz)[0] : -INFINITY, hi = band_hz ? (*band_hz)[1] : INFINITY;
+  const std::size_t n = freq_hz.size();
+  // Local maxima of the grid amplitude inside the band, largest first.
+  std::vector<std::size_t> maxima;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(freq_hz[k] >= lo && freq_hz[k] <= hi)) continue;
+    const double y = amplitude[k](axis);
+    if ((k == 0 || y >= amplitude[k - 1](axis)) && (k + 1 == n || y >= amplitude[k + 1](axis))) maxima.push_back(k);
+  }
+  std::sort(maxima.begin(), maxima.end(),
+            [&](std::size_t a, std::size_t b) { return amplitude[a](axis) > amplitude[b](axis); });
+  if (maxima.size() > static_cast<std::size_t>(top)) maxima.resize(static_cast<std::size_t>(top));
+  std::vector<double> f;  // sub points strictly inside [f_k-1, f_k] and [f_k, f_k+1], geometric spacing
+  for (std::size_t k : maxima)
+    for (int side = -1; side <= 1; side += 2) {
+      if ((side < 0 && k == 0) || (side > 0 && k + 1 == n)) continue;
+      const double a = freq_hz[k], b = freq_hz[side < 0 ? k - 1 : k + 1];
+      for (int i = 1; i <= sub; ++i) {
+        const double x = a * std::pow(b / a, static_cast<double>(i) / (sub + 1));
+        if (x >= lo && x <= hi) f.push_back(x);
+      }
+    }
+  BetweenPointsCheck out;
+  if (f.empty()) return out;
+  std::sort(f.begin(), f.end());
+  f.erase(std::unique(f.begin(), f.end()), f.end());
+  const std::vector<Vec6> amp = average_amplitude(region_spectra_at(record, f));
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (amp[i](axis) > out.amplitude) {
+      out.amplitude = amp[i](axis);
+      out.f_hz = f[i];
+    }
+  return out;
 }
 
 std::vector<double> region_bin_peaks_hz(const ScanRecord& record, int axis,

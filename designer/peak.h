@@ -32,6 +32,19 @@ PeakEstimate find_peak(const std::vector<double>& freq_hz, const std::vector<Vec
 std::vector<double> region_bin_peaks_hz(const ScanRecord& record, int axis,
                                         const std::optional<std::array<double, 2>>& band_hz);
 
+// Between-points check of the peak search (find_peak sees the spectrum only at the FRF points): the
+// averaged |e_axis| evaluated exactly (region_spectra_at) at `sub` points inside each FRF interval next to
+// the `top` largest local maxima of amplitude in the band. A coarse FRF grid can step over the largest
+// line of the error spectrum; this finds it when it lies next to one of those maxima.
+struct BetweenPointsCheck {
+  double f_hz = 0.0;       // where the largest value between FRF points was found
+  double amplitude = 0.0;  // that value (0 if no interval was checked)
+};
+BetweenPointsCheck check_between_points(const ScanRecord& record, const std::vector<double>& freq_hz,
+                                        const std::vector<Vec6>& amplitude, int axis,
+                                        const std::optional<std::array<double, 2>>& band_hz, int top = 5,
+                                        int sub = 8);
+
 // Vertex abscissa of the parabola through (x0,y0), (x1,y1), (x2,y2) (x0 < x1 < x2).
 double parabola_vertex(double x0, double y0, double x1, double y1, double x2, double y2);
 

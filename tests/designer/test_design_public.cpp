@@ -162,3 +162,41 @@ TEST(DesignPublic, EveryAxisDesignIsVerifiedIndependently) {
     expect_monotone_bisection(r, o.alpha_stop_ratio);
   }
 }
+
+// The public case's FRF thinned to every 4th point, the 6.53 Hz line's point and its neighbours dropped:
+// the parabola through the remaining points still finds the line, so the between-points check agrees
+// with the chosen peak and gives no warning (the warning itself: test_spectra.cpp, PeakBetweenPoints).
+TEST(DesignPublic, CoarseFrfGridWhoseParabolaFindsTheLineGivesNoWarning) {
+  const auto& c = ts::public_case();
+  DesignInput thin = public_input(false);
+  thin.plant.freq_hz.clear();
+  thin.plant.P.clear();
+  thin.plant.coherence.clear();
+  thin.controller.freq_hz.clear();
+  thin.controller.C.clear();
+  std::size_t k0 = 0;  // the FRF point of the 6.53 Hz line
+  for (std::size_t k = 0; k < c.plant.size(); ++k)
+    if (std::abs(c.plant.freq_hz[k] - 6.532) < std::abs(c.plant.freq_hz[k0] - 6.532)) k0 = k;
+  for (std::size_t k = (k0 + 2) % 4; k < c.plant.size(); k += 4) {
+    thin.plant.freq_hz.push_back(c.plant.freq_hz[k]);
+    thin.plant.P.push_back(c.plant.P[k]);
+    if (!c.plant.coherence.empty()) thin.plant.coherence.push_back(c.plant.coherence[k]);
+    thin.controller.freq_hz.push_back(c.controller.freq_hz[k]);
+    thin.controller.C.push_back(c.controller.C[k]);
+  }
+  DesignHooks no_prediction;
+  no_prediction.predict_rms = false;
+  auto coarse_warning = [](const DesignResult& d) {
+    for (const auto& w : d.warnings)
+      if (w.find("FRF grid is too coarse") != std::string::npos) return true;
+    return false;
+  };
+  const DesignResult r = design_peak_filter(thin, public_options(), no_prediction);
+  ASSERT_TRUE(r.feasible) << r.reason;
+  EXPECT_NEAR(r.f_peak_hz, 6.532, 0.01);
+  EXPECT_NEAR(r.between_points.f_hz, 6.532, 0.02);
+  EXPECT_FALSE(coarse_warning(r));
+  const DesignResult full = design_peak_filter(public_input(false), public_options(), no_prediction);
+  EXPECT_FALSE(coarse_warning(full));
+  EXPECT_NEAR(full.between_points.f_hz, full.f_peak_hz, 0.01);
+}

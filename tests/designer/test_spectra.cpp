@@ -6,6 +6,7 @@
 #include "designer/disturbance.h"
 #include "designer/peak.h"
 #include "designer/prediction.h"
+#include "designer/design.h"
 #include "designer/spectra.h"
 #include "test_support.h"
 
@@ -211,4 +212,28 @@ TEST(Spectra, ManyFrequenciesMatchTheBruteForceDtft) {
     std::printf("n = %ld: largest |E| %.3f, worst |fast - brute force| %.2e\n", static_cast<long>(n), largest, worst);
     EXPECT_LT(worst, 1e-9 * largest) << "n = " << n;
   }
+}
+
+// check_between_points (peak.h): two lines, 6.54 Hz (amplitude 10) and 7.5 Hz (7), on an FRF grid that has
+// a point at 7.5 Hz but none within 0.2 Hz of 6.54 Hz: the grid's largest value is the 7.5 Hz line, the
+// check finds the 6.54 Hz line between the points (exact DTFT), with its amplitude.
+TEST(PeakBetweenPoints, FindsTheLineACoarseGridStepsOver) {
+  ScanRecord rec;
+  RegionRecord r = sine_region(1, 6000, 2000.0, 6.54, 10.0, 0.3, 0, 0.0);
+  const RegionRecord r2 = sine_region(1, 6000, 2000.0, 7.5, 7.0, 1.1, 0, 0.0);
+  r.error.row(0) += r2.error.row(0);
+  rec.regions.push_back(r);
+  const std::vector<double> grid = {5.0, 5.6, 6.3, 6.8, 7.1, 7.5, 7.9, 8.6, 9.5};
+  const std::vector<Vec6> amp = average_amplitude(region_spectra_at(rec, grid));
+  const PeakEstimate p = find_peak(grid, amp, 0);
+  EXPECT_NEAR(p.f_hz, 7.5, 0.1);  // the grid's view
+  const BetweenPointsCheck b = check_between_points(rec, grid, amp, 0, std::nullopt, 5, 16);
+  EXPECT_NEAR(b.f_hz, 6.54, 0.04);
+  EXPECT_NEAR(b.amplitude, 10.0, 0.6);  // a sub point within 0.03 Hz of the line: Hann main lobe ~0.67 Hz
+  EXPECT_GT(b.amplitude, kBetweenPointsFactor * p.amplitude);
+  // Band limits: restricted to 7-10 Hz, the 6.54 Hz line is out of reach.
+  const std::array<double, 2> band = {7.0, 10.0};
+  const BetweenPointsCheck nb = check_between_points(rec, grid, amp, 0, band, 5, 16);
+  EXPECT_GE(nb.f_hz, 7.0);
+  EXPECT_LT(nb.amplitude, 8.0);
 }
