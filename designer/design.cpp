@@ -287,7 +287,16 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
   if (!options.alpha_min) seeded.alpha_min.reset();
   DesignResult second;
   second.f_peak_hz = result.f_peak_hz;
-  bisect_alpha(grid, seeded, second, hooks);
+  // Its steps follow the first run's in result.steps: the subproblem hook (e.g. --export-cbf file
+  // names) sees the same step indices.
+  DesignHooks seeded_hooks = hooks;
+  if (hooks.on_subproblem) {
+    const int offset = static_cast<int>(result.steps.size());
+    seeded_hooks.on_subproblem = [&hooks, offset](const Subproblem& sp, int step, int it) {
+      hooks.on_subproblem(sp, step + offset, it);
+    };
+  }
+  bisect_alpha(grid, seeded, second, seeded_hooks);
   result.seed_run = true;
   // Every step of both runs is listed (the second run's phases prefixed "seed "), and counted.
   for (AlphaStep st : second.steps) {

@@ -6,7 +6,10 @@
 
 #include <cmath>
 #include <complex>
+#include <algorithm>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "designer/constraints.h"
@@ -129,6 +132,20 @@ TEST(PlaneScan, StrongCrossCouplingReachesTheGlobalOptimumAFrozenLocalStop) {
   const auto chk = independent_check(c.plant, c.controller, c.disturbance, 0, kSccOmega, r.rho, r.eta, r.alpha,
                                      o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
   EXPECT_TRUE(chk.holds(1e-9)) << chk.worst19 << " " << chk.worst20 << " " << chk.worst21 << " " << chk.worst22;
+  // The subproblem hook (--export-cbf) numbers both runs' steps as result.steps does: no index twice.
+  std::set<std::pair<int, int>> seen;
+  int calls = 0, max_step = -1;
+  DesignHooks hooks;
+  hooks.on_subproblem = [&](const Subproblem&, int step, int it) {
+    seen.insert({step, it});
+    ++calls;
+    max_step = std::max(max_step, step);
+  };
+  DesignResult hooked;
+  optimize_alpha(g, o, hooked, hooks);
+  EXPECT_EQ(hooked.alpha, r.alpha);
+  EXPECT_EQ(static_cast<int>(seen.size()), calls);
+  EXPECT_EQ(max_step + 1, static_cast<int>(hooked.steps.size()));
   bool seed_steps = false;
   for (const auto& st : r.steps) seed_steps |= st.phase.rfind("seed ", 0) == 0;
   EXPECT_TRUE(seed_steps);
