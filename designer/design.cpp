@@ -234,8 +234,8 @@ SeedScan scan_filter_plane(const DesignGrid& grid, const Options& options, doubl
       ++out.points;
       double a = INFINITY;
       bool ok = true;
-      for (std::size_t i = 0; i < order.size() && ok; ++i) {
-        const std::size_t k = order[i];
+      for (std::size_t q = 0; q < order.size() && ok; ++q) {
+        const std::size_t k = order[q];
         const cdouble L = loop_with_filter(grid, k, rho, eta);
         const double one_plus = std::abs(1.0 + L);
         ok = std::abs(L + grid.sigma) >= m1 * grid.r_m &&                      // eq. 20
