@@ -352,9 +352,7 @@ int solve_cbf_command(const std::string& path, bool json, const Settings& settin
   // With --json the iteration log goes to stderr, so that stdout stays one JSON object.
   Settings st = settings;
   if (json && st.verbose && st.log_file == nullptr) st.log_file = stderr;
-  std::fflush(nullptr);
   const Result r = solve(cp.problem, st);
-  std::fflush(nullptr);
   // Objectives in the file's sense, with its constant (the solver minimizes c'x, OBJSENSE MAX negated c).
   const double sign = cp.maximize ? -1.0 : 1.0;
   const double objective = sign * (r.primal_objective + cp.objective_constant);

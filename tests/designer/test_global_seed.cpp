@@ -52,49 +52,20 @@ TEST(PlaneScan, BestPointAgreesWithAnIndependentEvaluationOfTheSameGrid) {
   const SeedScan s = scan_filter_plane(g, o, 0.0);
   ASSERT_TRUE(s.found);
   EXPECT_EQ(s.points, 400);
-  // The same 400 points, by the test's own evaluation of eqs. 19-22 (test_support.h's formulas: own filter
-  // formula, circle through the margin points, Perron root by power iteration, f_c by log-log
-  // interpolation), with the per-frequency quantities computed once.
-  using cd = std::complex<double>;
-  const std::size_t n = pc.plant.size();
-  const double gm = std::pow(10.0, o.gm_db / 20.0), phi = o.pm_deg * M_PI / 180.0;
-  const double cc = (1.0 - 1.0 / (gm * gm)) / (2.0 * (std::cos(phi) - 1.0 / gm)), rr = cc - 1.0 / gm;
-  std::vector<cd> L0(n);
-  for (std::size_t k = 0; k < n; ++k) L0[k] = pc.plant.P[k](0, 0) * pc.controller.C[k](0);
-  double fc = NAN;
-  for (std::size_t k = 0; k + 1 < n && std::isnan(fc); ++k) {
-    const double a0 = std::abs(L0[k]), a1 = std::abs(L0[k + 1]);
-    if (a0 >= 1.0 && a1 < 1.0)
-      fc = std::exp(std::log(pc.plant.freq_hz[k]) +
-                    std::log(a0) / (std::log(a0) - std::log(a1)) * std::log(pc.plant.freq_hz[k + 1] / pc.plant.freq_hz[k]));
-  }
-  ASSERT_TRUE(std::isfinite(fc));
-  std::vector<double> lam(n, 0.0);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!(pc.plant.freq_hz[k] >= 0.5 * fc && pc.plant.freq_hz[k] < 2.0 * fc)) continue;
-    Mat6 M = Mat6::Zero();
-    for (int l = 0; l < kNumAxes; ++l)
-      for (int m = 0; m < kNumAxes; ++m)
-        if (l != m) M(l, m) = std::abs(pc.plant.P[k](l, m) / pc.plant.P[k](m, m));
-    lam[k] = scantwin::testing_support::perron_by_power_iteration(M);
-  }
+  // The same 400 points, by the test's own evaluation of eqs. 19-22 (test_support.h: own filter formula,
+  // circle through the margin points, Perron root by power iteration, f_c by log-log interpolation).
+  const scantwin::testing_support::IndependentEvaluator ev(pc.plant, pc.controller, pc.disturbance, 0, omega, o.gm_db,
+                                                           o.pm_deg, o.beta, 0.5, 2.0);
+  ASSERT_TRUE(std::isfinite(ev.f_c_hz()));
   double best = 0.0, best_loose = 0.0;
   for (int i = 1; i <= 20; ++i)
     for (int j = 0; j < 20; ++j) {
       const double rho = i / 20.0, eta = rho / (o.beta * (1.0 + kSeedMargin) * std::pow(1e4, j / 19.0));
-      double a = INFINITY, w20 = -INFINITY, w21 = -INFINITY;
-      for (std::size_t k = 0; k < n; ++k) {
-        const cd sj(0.0, 2.0 * M_PI * pc.plant.freq_hz[k]);
-        const cd F = (sj * sj + 2.0 * rho * omega * sj + omega * omega) / (sj * sj + 2.0 * eta * omega * sj + omega * omega);
-        const cd L = L0[k] * F;
-        w20 = std::max(w20, (rr - std::abs(L + cc)) / rr);
-        if (lam[k] > 0.0) w21 = std::max(w21, (lam[k] * std::abs(L) - std::abs(1.0 + L)) / std::abs(1.0 + L));
-        if (pc.disturbance.amplitude[k](0) > 0.0) a = std::min(a, std::abs(1.0 + L) / pc.disturbance.amplitude[k](0));
-      }
+      const auto chk = ev.check(rho, eta, 0.0);
       // Strictly inside by more than the scan's margin / on the closed set: brackets the scan's choice
       // (eq. 22 holds on this grid by construction: rho <= 1, rho / eta >= beta).
-      if (w20 <= -1e-5 && w21 <= -1e-5) best = std::max(best, a);
-      if (w20 <= 0.0 && w21 <= 0.0) best_loose = std::max(best_loose, a);
+      if (chk.worst20 <= -1e-5 && chk.worst21 <= -1e-5) best = std::max(best, chk.alpha_bound);
+      if (chk.worst20 <= 0.0 && chk.worst21 <= 0.0) best_loose = std::max(best_loose, chk.alpha_bound);
     }
   EXPECT_GE(s.alpha_limit, best * (1.0 - 1e-12));
   EXPECT_LE(s.alpha_limit, best_loose * (1.0 + 1e-12));
