@@ -257,6 +257,37 @@ SeedScan scan_filter_plane(const DesignGrid& grid, const Options& options, doubl
   return out;
 }
 
+namespace {
+// The infeasible verdict where the loop without filter meets eqs. 20-21: rho = eta = 0 (F = 1) is
+// allowed by eq. 22, so the verdict says that the loop without filter is the best design found, with its
+// alpha and where eq. 19 binds it, and what the search covered (audit, session 9: a case where every
+// filter of useful width violates eq. 21 near 15 Hz and the optimum is the loop without filter).
+// Only where the search covered every alpha: no user alpha_min (the scan's floor is 0 then) and none
+// of the scan's filters meets eqs. 20-21 at all (with one that does, a filter better than none may exist
+// below the bisection's lower end).
+void explain_no_better_than_none(const DesignGrid& grid, const Options& options, DesignResult& result) {
+  if (result.feasible || result.status != DesignStatus::Infeasible || options.alpha_min) return;
+  if (!result.seed_scanned || result.seed_scan.feasible_points > 0) return;
+  const ConstraintCheck plain = check_constraints(grid, 1.0, 1.0, 0.0, 1e-9, 0.0);
+  if (plain.circle_20.violations > 0 || plain.gershgorin_21.violations > 0) return;
+  double best = INFINITY, f_hz = 0.0;
+  for (std::size_t k = 0; k < grid.size(); ++k)
+    if (grid.d[k] > 0.0) {
+      const double a = std::abs(1.0 + grid.L0[k]) / grid.d[k];
+      if (a < best) {
+        best = a;
+        f_hz = grid.freq_hz[k];
+      }
+    }
+  result.reason += "; the loop without filter meets eqs. 20-21 and supports alpha = " + g6(result.alpha_plain) +
+                   " (eq. 19 binding at " + g6(f_hz) + " Hz), but neither the CCP from the initial filter nor the "
+                   "plane scan (" + std::to_string(result.seed_scan.points) +
+                   " filters, rho 0.05 to 1) found a peak filter that meets them: the loop without filter is the "
+                   "best design found (a filter narrow enough to leave every FRF point unchanged, rho -> 0, is the "
+                   "loop without filter; eq. 22 allows rho = eta = 0)";
+}
+}  // namespace
+
 void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks) {
   options.validate();
   const auto t0 = Clock::now();
@@ -277,6 +308,7 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
   result.seed_scan = scan_filter_plane(grid, options, floor);
   result.seed_scanned = true;
   if (!result.seed_scan.found) {
+    explain_no_better_than_none(grid, options, result);
     result.timings.optimization_s = seconds_since(t0);
     return;
   }
@@ -336,6 +368,7 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
                               (second.feasible ? "alpha " + g6(second.alpha) : std::string("no filter")) +
                               ": the result from (rho_ini, eta_ini) is kept");
   }
+  explain_no_better_than_none(grid, options, result);
   result.timings.optimization_s = seconds_since(t0);
 }
 

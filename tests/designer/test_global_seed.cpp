@@ -149,3 +149,55 @@ TEST(PlaneScan, InfeasibleStartPointStillGivesTheDesignAndSaysSo) {
   EXPECT_FALSE(h.feasible);
   EXPECT_FALSE(h.seed_scan.found);
 }
+
+// Audit case (session 9, c02 of a randomized audit against brute_force.py): the loop without filter meets
+// eq. 21 with little margin in the Gershgorin band and every filter of useful width breaks it; the
+// optimum of eqs. 19-22 is then the loop without filter itself (rho = eta = 0 is allowed by eq. 22), and
+// the infeasible verdict must say so rather than only blame the initial filter. Here the frozen case's
+// interaction index is raised to 0.9999 of what the plain loop tolerates at every band point.
+TEST(PlaneScan, NoFilterBetterThanNoneIsSaidWithThePlainLoopsAlpha) {
+  const SccCase& c = scc();
+  Options o;
+  DesignGrid g = make_design_grid(c.plant, c.controller, c.disturbance, 0, kSccOmega, o);
+  int in_band = 0;
+  for (std::size_t k = 0; k < g.size(); ++k)
+    if (g.lambda[k] > 0.0) {
+      g.lambda[k] = 0.9999 * std::abs(1.0 + g.L0[k]) / std::abs(g.L0[k]);
+      ++in_band;
+    }
+  ASSERT_GT(in_band, 50);
+  // The plain loop meets eq. 21 (directly: lambda |L0| <= |1 + L0| at every point).
+  for (std::size_t k = 0; k < g.size(); ++k)
+    ASSERT_LE(g.lambda[k] * std::abs(g.L0[k]), std::abs(1.0 + g.L0[k])) << "point " << k;
+  DesignResult r;
+  optimize_alpha(g, o, r);
+  ASSERT_FALSE(r.feasible) << r.brief_report();
+  EXPECT_EQ(r.status, DesignStatus::Infeasible);
+  ASSERT_TRUE(r.seed_scanned);
+  EXPECT_EQ(r.seed_scan.feasible_points, 0);
+  EXPECT_NE(r.reason.find("the loop without filter is the best design found"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("supports alpha = "), std::string::npos) << r.reason;
+  // The plain loop's alpha in the reason is eq. 19 with F = 1, computed here directly.
+  double plain = INFINITY;
+  for (std::size_t k = 0; k < g.size(); ++k)
+    if (g.d[k] > 0.0) plain = std::min(plain, std::abs(1.0 + g.L0[k]) / g.d[k]);
+  EXPECT_NEAR(r.alpha_plain, plain, 1e-12 * plain);
+  // With a user's alpha_min the search did not cover every alpha: no such claim.
+  Options high = o;
+  high.alpha_min = 0.5 * plain;
+  DesignResult h;
+  optimize_alpha(g, high, h);
+  if (!h.feasible) EXPECT_EQ(h.reason.find("best design found"), std::string::npos) << h.reason;
+}
+
+// The claim is not made where a filter better than none exists but the bracket was set too high.
+TEST(PlaneScan, HighUserBracketDoesNotCallThePlainLoopTheBest) {
+  const SccCase& c = scc();
+  Options o;
+  o.alpha_min = 10.0 * kSccAlphaStar;
+  const DesignGrid g = make_design_grid(c.plant, c.controller, c.disturbance, 0, kSccOmega, o);
+  DesignResult r;
+  optimize_alpha(g, o, r);
+  ASSERT_FALSE(r.feasible);
+  EXPECT_EQ(r.reason.find("best design found"), std::string::npos) << r.reason;
+}
