@@ -33,12 +33,14 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::string g6(double v) {
+std::string g_digits(double v, int digits) {
   std::ostringstream s;
-  s.precision(6);
+  s.precision(digits);
   s << v;
   return s.str();
 }
+std::string g6(double v) { return g_digits(v, 6); }
+std::string g12(double v) { return g_digits(v, 12); }
 
 // Runs one CCP, records the step, returns it.
 const CcpResult& run_step(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks,
@@ -210,6 +212,36 @@ void bisect_alpha(const DesignGrid& grid, const Options& options, DesignResult& 
 }
 }  // namespace
 
+namespace {
+// One point of a scan: eqs. 20-21 with margin kSeedMargin and eq. 19's alpha bound over the frequency
+// points in `order`, abandoned once the bound cannot exceed alpha_floor; a feasible point beyond the
+// scan's best so far becomes its best.
+void scan_point(const DesignGrid& grid, const std::vector<std::size_t>& order, double rho, double eta,
+                double alpha_floor, SeedScan& out) {
+  const double m1 = 1.0 + kSeedMargin;
+  ++out.points;
+  double a = INFINITY;
+  bool ok = true;
+  for (std::size_t q = 0; q < order.size() && ok; ++q) {
+    const std::size_t k = order[q];
+    const cdouble L = loop_with_filter(grid, k, rho, eta);
+    const double one_plus = std::abs(1.0 + L);
+    ok = std::abs(L + grid.sigma) >= m1 * grid.r_m &&                                  // eq. 20
+         !(grid.lambda[k] > 0.0 && m1 * grid.lambda[k] * std::abs(L) > one_plus);  // eq. 21
+    if (grid.d[k] > 0.0) a = std::min(a, one_plus / grid.d[k]);                     // eq. 19's bound
+    ok = ok && a > alpha_floor;  // cannot beat the floor any more: abandon the point
+  }
+  if (!ok || !std::isfinite(a)) return;
+  ++out.feasible_points;
+  if (a > out.alpha_limit) {
+    out.found = true;
+    out.rho = rho;
+    out.eta = eta;
+    out.alpha_limit = a;
+  }
+}
+}  // namespace
+
 SeedScan scan_filter_plane(const DesignGrid& grid, const Options& options, double alpha_floor) {
   constexpr int kRho = 20, kGain = 20;
   constexpr double kGainSpan = 1e4;  // rho / eta from beta to 1e4 beta
@@ -230,28 +262,22 @@ SeedScan scan_filter_plane(const DesignGrid& grid, const Options& options, doubl
     const double rho = static_cast<double>(i) / kRho;
     for (int j = 0; j < kGain; ++j) {
       const double gain = options.beta * m1 * std::pow(kGainSpan, static_cast<double>(j) / (kGain - 1));
-      const double eta = rho / gain;
-      ++out.points;
-      double a = INFINITY;
-      bool ok = true;
-      for (std::size_t q = 0; q < order.size() && ok; ++q) {
-        const std::size_t k = order[q];
-        const cdouble L = loop_with_filter(grid, k, rho, eta);
-        const double one_plus = std::abs(1.0 + L);
-        ok = std::abs(L + grid.sigma) >= m1 * grid.r_m &&                      // eq. 20
-             !(grid.lambda[k] > 0.0 && m1 * grid.lambda[k] * std::abs(L) > one_plus);  // eq. 21
-        if (grid.d[k] > 0.0) a = std::min(a, one_plus / grid.d[k]);              // eq. 19's bound
-        ok = ok && a > alpha_floor;  // cannot beat the floor any more: abandon the point
-      }
-      if (!ok || !std::isfinite(a)) continue;
-      ++out.feasible_points;
-      if (a > out.alpha_limit) {
-        out.found = true;
-        out.rho = rho;
-        out.eta = eta;
-        out.alpha_limit = a;
-      }
+      scan_point(grid, order, rho, rho / gain, alpha_floor, out);
     }
+  }
+  out.time_s = seconds_since(t0);
+  return out;
+}
+
+SeedScan scan_narrow_filters(const DesignGrid& grid, const Options& options) {
+  const auto t0 = Clock::now();
+  SeedScan out;
+  const double m1 = 1.0 + kSeedMargin;
+  std::vector<std::size_t> order(grid.size());
+  for (std::size_t k = 0; k < grid.size(); ++k) order[k] = k;
+  for (int i = 0; i <= 12; ++i) {
+    const double rho = 1e-2 * std::pow(10.0, -0.5 * i);
+    for (const double g : {1.0, 10.0, 100.0}) scan_point(grid, order, rho, rho / (options.beta * m1 * g), 0.0, out);
   }
   out.time_s = seconds_since(t0);
   return out;
@@ -267,7 +293,7 @@ namespace {
 // below the bisection's lower end).
 void explain_no_better_than_none(const DesignGrid& grid, const Options& options, DesignResult& result) {
   if (result.feasible || result.status != DesignStatus::Infeasible || options.alpha_min) return;
-  if (!result.seed_scanned || result.seed_scan.feasible_points > 0) return;
+  if (!result.seed_scanned || result.seed_scan.feasible_points > 0 || !result.narrow_scanned) return;
   const ConstraintCheck plain = check_constraints(grid, 1.0, 1.0, 0.0, 1e-9, 0.0);
   if (plain.circle_20.violations > 0 || plain.gershgorin_21.violations > 0) return;
   double best = INFINITY, f_hz = 0.0;
@@ -279,12 +305,17 @@ void explain_no_better_than_none(const DesignGrid& grid, const Options& options,
         f_hz = grid.freq_hz[k];
       }
     }
-  result.reason += "; the loop without filter meets eqs. 20-21 and supports alpha = " + g6(result.alpha_plain) +
-                   " (eq. 19 binding at " + g6(f_hz) + " Hz), but neither the CCP from the initial filter nor the "
-                   "plane scan (" + std::to_string(result.seed_scan.points) +
-                   " filters, rho 0.05 to 1) found a peak filter that meets them: the loop without filter is the "
-                   "best design found (a filter narrow enough to leave every FRF point unchanged, rho -> 0, is the "
-                   "loop without filter; eq. 22 allows rho = eta = 0)";
+  const SeedScan& n = result.narrow_scan;
+  const std::string narrow =
+      n.found ? "of " + std::to_string(n.points) + " narrower ones (rho 1e-2 to 1e-8) " +
+                    std::to_string(n.feasible_points) + " do, and the best, (rho, eta) = (" + g6(n.rho) + ", " +
+                    g6(n.eta) + "), supports alpha <= " + g12(n.alpha_limit) +
+                    ", not more than the loop without filter (x alpha_stop_ratio)"
+              : "nor do any of " + std::to_string(n.points) + " narrower ones (rho 1e-2 to 1e-8)";
+  result.reason += "; the loop without filter meets eqs. 20-21 and supports alpha = " + g12(result.alpha_plain) +
+                   " (eq. 19 binding at " + g6(f_hz) + " Hz); none of the plane scan's " +
+                   std::to_string(result.seed_scan.points) + " filters (rho 0.05 to 1) meets eqs. 20-21; " + narrow +
+                   ": no peak filter found does better than none (feasible = false: nothing to apply)";
 }
 }  // namespace
 
@@ -307,14 +338,31 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
   if (options.alpha_min) floor = std::max(floor, *options.alpha_min * (1.0 + 2.0 * options.constraint_margin + 1e-9));
   result.seed_scan = scan_filter_plane(grid, options, floor);
   result.seed_scanned = true;
+  const SeedScan* seed = &result.seed_scan;
+  std::string seed_name = "the plane scan's best point";
   if (!result.seed_scan.found) {
-    explain_no_better_than_none(grid, options, result);
-    result.timings.optimization_s = seconds_since(t0);
-    return;
+    // No filter found and none of the plane's filters beyond the floor, although the loop without
+    // filter meets eqs. 20-21 (else the return above): filters narrower than the plane's may still meet
+    // them (e.g. where every filter of useful width breaks eq. 21 next to the crossover). A second start
+    // from one only if it supports more than the loop without filter (by more than the bisection's
+    // resolution, alpha_stop_ratio); else the verdict says that no filter found does better than none.
+    if (!result.feasible && result.status == DesignStatus::Infeasible && !options.alpha_min) {
+      result.narrow_scan = scan_narrow_filters(grid, options);
+      result.narrow_scanned = true;
+    }
+    if (!(result.narrow_scanned && result.narrow_scan.found &&
+          result.narrow_scan.alpha_limit > result.alpha_plain * options.alpha_stop_ratio)) {
+      explain_no_better_than_none(grid, options, result);
+      result.timings.optimization_s = seconds_since(t0);
+      return;
+    }
+    seed = &result.narrow_scan;
+    seed_name = "the narrow-filter scan's best point";
+    result.narrow_seed = true;
   }
   Options seeded = options;
-  seeded.rho_ini = result.seed_scan.rho;
-  seeded.eta_ini = result.seed_scan.eta;
+  seeded.rho_ini = seed->rho;
+  seeded.eta_ini = seed->eta;
   // The bracket starts at what the seed supports, or at the user's alpha_min (an alpha_max still caps it).
   if (!options.alpha_min) seeded.alpha_min.reset();
   DesignResult second;
@@ -346,8 +394,8 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
         result.feasible ? "stopped at alpha " + g6(result.alpha) + " (a local optimum of the CCP)"
                         : "found no filter (" + result.reason + ")";
     result.warnings.push_back("the bisection from (rho_ini, eta_ini) " + from_start +
-                              "; the plane scan's best point " + seed_txt + " supports alpha " +
-                              g6(result.seed_scan.alpha_limit) + ", and the bisection from it reached alpha " +
+                              "; " + seed_name + " " + seed_txt + " supports alpha " +
+                              g6(seed->alpha_limit) + ", and the bisection from it reached alpha " +
                               g6(second.alpha));
     for (const std::string& w : second.warnings) result.warnings.push_back("seed run: " + w);
     result.status = second.status;
@@ -363,8 +411,8 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
     result.active = second.active;
     result.margins = second.margins;
   } else {
-    result.warnings.push_back("the plane scan's best point " + seed_txt + " supports alpha " +
-                              g6(result.seed_scan.alpha_limit) + ", but the bisection from it ended at " +
+    result.warnings.push_back(seed_name + " " + seed_txt + " supports alpha " +
+                              g6(seed->alpha_limit) + ", but the bisection from it ended at " +
                               (second.feasible ? "alpha " + g6(second.alpha) : std::string("no filter")) +
                               ": the result from (rho_ini, eta_ini) is kept");
   }
@@ -459,6 +507,7 @@ std::string DesignResult::brief_report() const {
   return s.str();
 }
 
+
 std::string DesignResult::full_report() const {
   std::ostringstream s;
   s.precision(6);
@@ -489,6 +538,14 @@ std::string DesignResult::full_report() const {
         << "; second bisection " << (seed_used ? "used" : "not better");
   }
   s << " (alpha from (rho_ini, eta_ini): " << alpha_from_start << ")\n";
+  if (narrow_scanned) {
+    s << "narrow scan       " << narrow_scan.points << " filters (rho 1e-2 .. 1e-8) in " << narrow_scan.time_s * 1e3
+      << " ms, " << narrow_scan.feasible_points << " meeting eqs. 20-22";
+    if (narrow_scan.found)
+      s << "; best (rho, eta) = (" << narrow_scan.rho << ", " << narrow_scan.eta << ") supports alpha "
+        << narrow_scan.alpha_limit << " (without filter " << alpha_plain << ")";
+    s << "; second bisection from it " << (narrow_seed ? (seed_used ? "used" : "not better") : "not run") << "\n";
+  }
   s << "check (eqs 19-22) " << check.violation_summary() << "; worst g: eq19 " << check.ws_19.worst << " @ " << check.ws_19.worst_f_hz
     << " Hz, eq20 " << check.circle_20.worst << " @ " << check.circle_20.worst_f_hz << " Hz, eq21 " << check.gershgorin_21.worst << " @ "
     << check.gershgorin_21.worst_f_hz << " Hz, eq22 " << check.params_22 << "\n";
@@ -517,6 +574,14 @@ std::string DesignResult::full_report() const {
     << ", prediction " << timings.prediction_s * 1e3 << ")\n";
   return s.str();
 }
+
+namespace {
+nlohmann::json scan_json(const SeedScan& sc, bool scanned) {
+  return {{"scanned", scanned},   {"points", sc.points}, {"feasible_points", sc.feasible_points},
+          {"found", sc.found},    {"rho", sc.rho},       {"eta", sc.eta},
+          {"alpha_limit", sc.alpha_limit}, {"time_s", sc.time_s}};
+}
+}  // namespace
 
 nlohmann::json result_to_json(const DesignResult& r) {
   io::FilterResultFile f;
@@ -557,17 +622,13 @@ nlohmann::json result_to_json(const DesignResult& r) {
     steps.push_back({{"phase", s.phase}, {"alpha", s.alpha}, {"outcome", to_string(s.outcome)}, {"rho", s.rho},
                      {"eta", s.eta}, {"ccp_iterations", s.ccp_iterations}, {"converged", s.ccp_converged}});
   x["alpha_steps"] = steps;
-  x["global_seed"] = {{"scanned", r.seed_scanned},
-                      {"points", r.seed_scan.points},
-                      {"feasible_points", r.seed_scan.feasible_points},
-                      {"found", r.seed_scan.found},
-                      {"rho", r.seed_scan.rho},
-                      {"eta", r.seed_scan.eta},
-                      {"alpha_limit", r.seed_scan.alpha_limit},
-                      {"time_s", r.seed_scan.time_s},
-                      {"run", r.seed_run},
-                      {"used", r.seed_used},
-                      {"alpha_from_start", r.alpha_from_start}};
+  json seed = scan_json(r.seed_scan, r.seed_scanned);
+  seed["run"] = r.seed_run;
+  seed["used"] = r.seed_used;
+  seed["alpha_from_start"] = r.alpha_from_start;
+  seed["narrow"] = scan_json(r.narrow_scan, r.narrow_scanned);
+  seed["narrow"]["seed"] = r.narrow_seed;
+  x["global_seed"] = seed;
   json active = json::array();
   for (const auto& a : r.active) active.push_back({{"constraint", a.family}, {"f_hz", a.f_hz}, {"value", a.value}});
   x["active_constraints"] = active;

@@ -84,6 +84,11 @@ inline constexpr double kSeedMargin = 1e-6;
 // 0..E-1) (R = E = 20) and returns the feasible point with the largest alpha bound of eq. 19, if that
 // bound exceeds alpha_floor. Points whose bound cannot exceed it are abandoned early.
 SeedScan scan_filter_plane(const DesignGrid& grid, const Options& options, double alpha_floor);
+// Narrow filters below the plane's rho range, for a design that found no filter although the loop
+// without filter meets eqs. 20-21: rho = 1e-2 x 10^(-i/2) (i = 0..12, down to 1e-8), rho / eta = beta
+// (1 + kSeedMargin) x {1, 10, 100}; the feasible point (eqs. 20-22, margin kSeedMargin) with the largest
+// alpha bound of eq. 19, whatever its alpha (alpha_floor 0: found = some point is feasible).
+SeedScan scan_narrow_filters(const DesignGrid& grid, const Options& options);
 
 struct DesignResult {
   DesignStatus status = DesignStatus::Infeasible;
@@ -113,6 +118,11 @@ struct DesignResult {
   // found a point beyond the first bisection's alpha (x alpha_stop_ratio); used when it ends higher.
   SeedScan seed_scan;
   bool seed_scanned = false, seed_run = false, seed_used = false;
+  // Where the design found no filter although the loop without filter meets eqs. 20-21 (and no user
+  // alpha_min): the narrow filters' scan (scan_narrow_filters); the second bisection starts from its best
+  // point if that supports more than alpha_plain, else the verdict says no filter does better than none.
+  SeedScan narrow_scan;
+  bool narrow_scanned = false, narrow_seed = false;
   double alpha_from_start = 0.0;  // alpha of the bisection from (rho_ini, eta_ini)
   ConstraintCheck check;         // direct evaluation at the result
   std::vector<ActivePoint> active;

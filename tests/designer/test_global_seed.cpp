@@ -150,47 +150,93 @@ TEST(PlaneScan, InfeasibleStartPointStillGivesTheDesignAndSaysSo) {
   EXPECT_FALSE(h.seed_scan.found);
 }
 
-// Audit case (session 9, c02 of a randomized audit against brute_force.py): the loop without filter meets
-// eq. 21 with little margin in the Gershgorin band and every filter of useful width breaks it; the
-// optimum of eqs. 19-22 is then the loop without filter itself (rho = eta = 0 is allowed by eq. 22), and
-// the infeasible verdict must say so rather than only blame the initial filter. Here the frozen case's
-// interaction index is raised to 0.9999 of what the plain loop tolerates at every band point.
-TEST(PlaneScan, NoFilterBetterThanNoneIsSaidWithThePlainLoopsAlpha) {
+namespace {
+// The frozen case with the interaction index raised to 0.9999 of what the loop without filter tolerates
+// at every point of the Gershgorin band: that loop meets eq. 21 with little margin and every filter of
+// useful width breaks it (audit case c02, session 9, of a randomized audit against brute_force.py).
+DesignGrid tight_band_grid(const Options& o) {
   const SccCase& c = scc();
-  Options o;
   DesignGrid g = make_design_grid(c.plant, c.controller, c.disturbance, 0, kSccOmega, o);
-  int in_band = 0;
   for (std::size_t k = 0; k < g.size(); ++k)
-    if (g.lambda[k] > 0.0) {
-      g.lambda[k] = 0.9999 * std::abs(1.0 + g.L0[k]) / std::abs(g.L0[k]);
-      ++in_band;
-    }
-  ASSERT_GT(in_band, 50);
-  // The plain loop meets eq. 21 (directly: lambda |L0| <= |1 + L0| at every point).
-  for (std::size_t k = 0; k < g.size(); ++k)
+    if (g.lambda[k] > 0.0) g.lambda[k] = 0.9999 * std::abs(1.0 + g.L0[k]) / std::abs(g.L0[k]);
+  return g;
+}
+// Eq. 1 at point k, written out here (not the designer's loop_with_filter).
+std::complex<double> loop_by_eq1(const DesignGrid& g, std::size_t k, double rho, double eta) {
+  const double w0 = g.omega_rad_s;
+  const std::complex<double> s(0.0, g.w_rad_s[k]);
+  return g.L0[k] * (s * s + 2.0 * rho * w0 * s + w0 * w0) / (s * s + 2.0 * eta * w0 * s + w0 * w0);
+}
+}  // namespace
+
+// Only filters narrower than the plane scan's meet eq. 21 there; the narrow filters' scan finds one that
+// supports more alpha than the loop without filter, and the second bisection starts from it.
+TEST(PlaneScan, NarrowFilterBetterThanNoneIsFoundWhereWideOnesBreakEq21) {
+  Options o;
+  const DesignGrid g = tight_band_grid(o);
+  for (std::size_t k = 0; k < g.size(); ++k)  // the loop without filter meets eq. 21 (and eq. 20: the case's)
     ASSERT_LE(g.lambda[k] * std::abs(g.L0[k]), std::abs(1.0 + g.L0[k])) << "point " << k;
+  DesignResult r;
+  optimize_alpha(g, o, r);
+  EXPECT_FALSE(r.initial_point_feasible);
+  EXPECT_EQ(r.alpha_from_start, 0.0);  // the bisection from the paper's start found nothing
+  ASSERT_TRUE(r.seed_scanned);
+  EXPECT_EQ(r.seed_scan.feasible_points, 0);  // nor did the plane scan
+  ASSERT_TRUE(r.feasible) << r.reason;
+  EXPECT_TRUE(r.narrow_scanned);
+  EXPECT_TRUE(r.narrow_seed);
+  EXPECT_TRUE(r.seed_used);
+  EXPECT_LT(r.rho, 0.05);
+  EXPECT_GT(r.alpha, r.alpha_plain * o.alpha_stop_ratio);
+  // eqs. 19-22 at the result, from eq. 1 directly.
+  EXPECT_GE(r.rho, g.beta * r.eta);
+  EXPECT_LE(r.rho, 1.0);
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    const std::complex<double> L = loop_by_eq1(g, k, r.rho, r.eta);
+    EXPECT_LE(r.alpha * g.d[k], std::abs(1.0 + L) * (1.0 + 1e-9)) << "eq. 19 at point " << k;
+    EXPECT_GE(std::abs(L + g.sigma), g.r_m * (1.0 - 1e-9)) << "eq. 20 at point " << k;
+    EXPECT_LE(g.lambda[k] * std::abs(L), std::abs(1.0 + L) * (1.0 + 1e-9)) << "eq. 21 at point " << k;
+  }
+  bool warned = false;
+  for (const std::string& w : r.warnings) warned = warned || w.find("narrow-filter scan") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+// As above, but eq. 19 binds far below omega (|d| raised 1000x at ~2 Hz): no filter at omega narrow
+// enough for eq. 21 changes the loop there, so none supports more than the loop without filter, and the
+// infeasible verdict says that no filter found does better than none, with the plain loop's alpha.
+TEST(PlaneScan, NoFilterBetterThanNoneIsSaidWithThePlainLoopsAlpha) {
+  Options o;
+  DesignGrid g = tight_band_grid(o);
+  std::size_t k2 = 0;
+  while (g.freq_hz[k2] < 2.0) ++k2;
+  ASSERT_EQ(g.lambda[k2], 0.0);
+  g.d[k2] *= 1000.0;
   DesignResult r;
   optimize_alpha(g, o, r);
   ASSERT_FALSE(r.feasible) << r.brief_report();
   EXPECT_EQ(r.status, DesignStatus::Infeasible);
-  ASSERT_TRUE(r.seed_scanned);
-  EXPECT_EQ(r.seed_scan.feasible_points, 0);
-  EXPECT_NE(r.reason.find("the loop without filter is the best design found"), std::string::npos) << r.reason;
-  EXPECT_NE(r.reason.find("supports alpha = "), std::string::npos) << r.reason;
-  // The plain loop's alpha in the reason is eq. 19 with F = 1, computed here directly.
+  ASSERT_TRUE(r.narrow_scanned);
+  EXPECT_FALSE(r.narrow_seed);
+  EXPECT_NE(r.reason.find("no peak filter found does better than none"), std::string::npos) << r.reason;
+  // The plain loop's alpha (eq. 19 with F = 1, here directly) and the narrow scan's best point, from eq. 1:
+  // it meets eq. 21 and supports no more than the loop without filter (x the bisection's resolution).
   double plain = INFINITY;
   for (std::size_t k = 0; k < g.size(); ++k)
     if (g.d[k] > 0.0) plain = std::min(plain, std::abs(1.0 + g.L0[k]) / g.d[k]);
   EXPECT_NEAR(r.alpha_plain, plain, 1e-12 * plain);
-  // With a user's alpha_min the search did not cover every alpha: no such claim.
-  Options high = o;
-  high.alpha_min = 0.5 * plain;
-  DesignResult h;
-  optimize_alpha(g, high, h);
-  if (!h.feasible) EXPECT_EQ(h.reason.find("best design found"), std::string::npos) << h.reason;
+  ASSERT_TRUE(r.narrow_scan.found);
+  double a = INFINITY;
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    const std::complex<double> L = loop_by_eq1(g, k, r.narrow_scan.rho, r.narrow_scan.eta);
+    EXPECT_LE(g.lambda[k] * std::abs(L), std::abs(1.0 + L)) << "eq. 21 at point " << k;
+    if (g.d[k] > 0.0) a = std::min(a, std::abs(1.0 + L) / g.d[k]);
+  }
+  EXPECT_NEAR(a, r.narrow_scan.alpha_limit, 1e-9 * a);
+  EXPECT_LE(a, plain * o.alpha_stop_ratio);
 }
 
-// The claim is not made where a filter better than none exists but the bracket was set too high.
+// The claim is not made where a filter better than none exists but the user's bracket is too high.
 TEST(PlaneScan, HighUserBracketDoesNotCallThePlainLoopTheBest) {
   const SccCase& c = scc();
   Options o;
@@ -199,5 +245,6 @@ TEST(PlaneScan, HighUserBracketDoesNotCallThePlainLoopTheBest) {
   DesignResult r;
   optimize_alpha(g, o, r);
   ASSERT_FALSE(r.feasible);
-  EXPECT_EQ(r.reason.find("best design found"), std::string::npos) << r.reason;
+  EXPECT_FALSE(r.narrow_scanned);
+  EXPECT_EQ(r.reason.find("better than none"), std::string::npos) << r.reason;
 }
