@@ -284,16 +284,17 @@ SeedScan scan_narrow_filters(const DesignGrid& grid, const Options& options) {
 }
 
 namespace {
-// The infeasible verdict where the loop without filter meets eqs. 20-21: rho = eta = 0 (F = 1) is
-// allowed by eq. 22, so the verdict says that the loop without filter is the best design found, with its
-// alpha and where eq. 19 binds it, and what the search covered (audit, session 9: a case where every
-// filter of useful width violates eq. 21 near 15 Hz and the optimum is the loop without filter).
-// Only where the search covered every alpha: no user alpha_min (the scan's floor is 0 then) and none
-// of the scan's filters meets eqs. 20-21 at all (with one that does, a filter better than none may exist
-// below the bisection's lower end).
+// The infeasible verdict where the loop without filter meets eqs. 20-21 (rho = eta = 0, F = 1, is
+// allowed by eq. 22): the reason adds that no peak filter found does better than none, with the plain
+// loop's alpha, where eq. 19 binds it, and what the search covered (audit, session 9: a case where every
+// filter of useful width violates eq. 21 near 15 Hz and the optimum is the loop without filter). Only
+// where the search covered every alpha (no user alpha_min: the scans' floor is 0), no filter of the
+// plane meets eqs. 20-21 and the narrow filters' best supports no more than the loop without filter
+// (the narrow scan ran and gave no second start).
 void explain_no_better_than_none(const DesignGrid& grid, const Options& options, DesignResult& result) {
   if (result.feasible || result.status != DesignStatus::Infeasible || options.alpha_min) return;
-  if (!result.seed_scanned || result.seed_scan.feasible_points > 0 || !result.narrow_scanned) return;
+  if (!result.seed_scanned || result.seed_scan.feasible_points > 0 || !result.narrow_scanned || result.narrow_seed)
+    return;
   const ConstraintCheck plain = check_constraints(grid, 1.0, 1.0, 0.0, 1e-9, 0.0);
   if (plain.circle_20.violations > 0 || plain.gershgorin_21.violations > 0) return;
   double best = INFINITY, f_hz = 0.0;
@@ -416,7 +417,6 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
                               (second.feasible ? "alpha " + g6(second.alpha) : std::string("no filter")) +
                               ": the result from (rho_ini, eta_ini) is kept");
   }
-  explain_no_better_than_none(grid, options, result);
   result.timings.optimization_s = seconds_since(t0);
 }
 
@@ -506,7 +506,6 @@ std::string DesignResult::brief_report() const {
     << " ms";
   return s.str();
 }
-
 
 std::string DesignResult::full_report() const {
   std::ostringstream s;
