@@ -291,13 +291,12 @@ namespace {
 // where the search covered every alpha (no user alpha_min: the scans' floor is 0), no filter of the
 // plane meets eqs. 20-21 and the narrow filters' best supports no more than the loop without filter
 // (the narrow scan ran and gave no second start).
+// Called where the loop without filter is known to meet eqs. 20-21 (optimize_alpha).
 void explain_no_better_than_none(const DesignGrid& grid, const Options& options, DesignResult& result) {
   if (result.feasible || result.status != DesignStatus::Infeasible || options.alpha_min) return;
   if (!result.seed_scanned || result.seed_scan.feasible_points > 0 || !result.narrow_scanned || result.narrow_seed)
     return;
-  const ConstraintCheck plain = check_constraints(grid, 1.0, 1.0, 0.0, 1e-9, 0.0);
-  if (plain.circle_20.violations > 0 || plain.gershgorin_21.violations > 0) return;
-  double best = INFINITY, f_hz = 0.0;
+  double best = INFINITY, f_hz = 0.0;  // eq. 19's binding point of the loop without filter (alpha_plain)
   for (std::size_t k = 0; k < grid.size(); ++k)
     if (grid.d[k] > 0.0) {
       const double a = std::abs(1.0 + grid.L0[k]) / grid.d[k];
