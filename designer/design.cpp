@@ -213,6 +213,15 @@ void bisect_alpha(const DesignGrid& grid, const Options& options, DesignResult& 
 }  // namespace
 
 namespace {
+// The scans' grids: the plane's rho = i / kPlaneRho (i = 1..kPlaneRho), kPlaneGain peak gains; the narrow
+// filters' rho = kNarrowRhoMax x 10^(-i / 2), i = 0..kNarrowSteps.
+constexpr int kPlaneRho = 20, kPlaneGain = 20;
+constexpr double kNarrowRhoMax = 1e-2;
+constexpr int kNarrowSteps = 12;
+double narrow_rho(int i) { return kNarrowRhoMax * std::pow(10.0, -0.5 * i); }
+std::string narrow_range() { return "rho " + g6(narrow_rho(0)) + " to " + g6(narrow_rho(kNarrowSteps)); }
+std::string plane_range() { return "rho " + g6(1.0 / kPlaneRho) + " to 1"; }
+
 // One point of a scan: eqs. 20-21 with margin kSeedMargin and eq. 19's alpha bound over the frequency
 // points in `order`, abandoned once the bound cannot exceed alpha_floor; a feasible point beyond the
 // scan's best so far becomes its best.
@@ -243,7 +252,7 @@ void scan_point(const DesignGrid& grid, const std::vector<std::size_t>& order, d
 }  // namespace
 
 SeedScan scan_filter_plane(const DesignGrid& grid, const Options& options, double alpha_floor) {
-  constexpr int kRho = 20, kGain = 20;
+  constexpr int kRho = kPlaneRho, kGain = kPlaneGain;
   constexpr double kGainSpan = 1e4;  // rho / eta from beta to 1e4 beta
   const auto t0 = Clock::now();
   SeedScan out;
@@ -275,8 +284,8 @@ SeedScan scan_narrow_filters(const DesignGrid& grid, const Options& options) {
   const double m1 = 1.0 + kSeedMargin;
   std::vector<std::size_t> order(grid.size());
   for (std::size_t k = 0; k < grid.size(); ++k) order[k] = k;
-  for (int i = 0; i <= 12; ++i) {
-    const double rho = 1e-2 * std::pow(10.0, -0.5 * i);
+  for (int i = 0; i <= kNarrowSteps; ++i) {
+    const double rho = narrow_rho(i);
     for (const double g : {1.0, 10.0, 100.0}) scan_point(grid, order, rho, rho / (options.beta * m1 * g), 0.0, out);
   }
   out.time_s = seconds_since(t0);
@@ -307,14 +316,14 @@ void explain_no_better_than_none(const DesignGrid& grid, const Options& options,
     }
   const SeedScan& n = result.narrow_scan;
   const std::string narrow =
-      n.found ? "of " + std::to_string(n.points) + " narrower ones (rho 1e-2 to 1e-8) " +
+      n.found ? "of " + std::to_string(n.points) + " narrower ones (" + narrow_range() + ") " +
                     std::to_string(n.feasible_points) + " do, and the best, (rho, eta) = (" + g6(n.rho) + ", " +
                     g6(n.eta) + "), supports alpha <= " + g12(n.alpha_limit) +
                     ", not more than the loop without filter (x alpha_stop_ratio)"
-              : "nor do any of " + std::to_string(n.points) + " narrower ones (rho 1e-2 to 1e-8)";
+              : "nor do any of " + std::to_string(n.points) + " narrower ones (" + narrow_range() + ")";
   result.reason += "; the loop without filter meets eqs. 20-21 and supports alpha = " + g12(result.alpha_plain) +
                    " (eq. 19 binding at " + g6(f_hz) + " Hz); none of the plane scan's " +
-                   std::to_string(result.seed_scan.points) + " filters (rho 0.05 to 1) meets eqs. 20-21; " + narrow +
+                   std::to_string(result.seed_scan.points) + " filters (" + plane_range() + ") meets eqs. 20-21; " + narrow +
                    ": no peak filter found does better than none (feasible = false: nothing to apply)";
 }
 }  // namespace
@@ -537,7 +546,7 @@ std::string DesignResult::full_report() const {
   }
   s << " (alpha from (rho_ini, eta_ini): " << alpha_from_start << ")\n";
   if (narrow_scanned) {
-    s << "narrow scan       " << narrow_scan.points << " filters (rho 1e-2 .. 1e-8) in " << narrow_scan.time_s * 1e3
+    s << "narrow scan       " << narrow_scan.points << " filters (" << narrow_range() << ") in " << narrow_scan.time_s * 1e3
       << " ms, " << narrow_scan.feasible_points << " meeting eqs. 20-22";
     if (narrow_scan.found)
       s << "; best (rho, eta) = (" << narrow_scan.rho << ", " << narrow_scan.eta << ") supports alpha "
