@@ -73,6 +73,31 @@ const CcpResult& run_step(const DesignGrid& grid, const Options& options, Design
 }  // namespace
 
 namespace {
+// The result's filter: (rho, eta) at alpha, feasible; its direct check of eqs. 19-22, active constraints
+// and margins. Every filter put here was verified already (an accepted CCP point, or a scan point that
+// meets eqs. 20-21 with margin and eq. 19 at its closed-form alpha bound): a failed check is an internal
+// invariant.
+void set_verified_filter(const DesignGrid& grid, const Options& options, double rho, double eta, double alpha,
+                         DesignResult& result) {
+  result.status = DesignStatus::Feasible;
+  result.feasible = true;
+  result.reason.clear();
+  result.alpha = alpha;
+  result.rho = rho;
+  result.eta = eta;
+  result.check = check_constraints(grid, rho, eta, alpha, 1e-9, options.active_tol);
+  if (!result.check.holds())
+    throw std::logic_error("design: accepted filter fails the direct constraint check: " +
+                           result.check.violation_summary());
+  result.active.clear();
+  for (const FamilyCheck* f : {&result.check.ws_19, &result.check.circle_20, &result.check.gershgorin_21})
+    for (const auto& [f_hz, v] : f->active) result.active.push_back({f->name, f_hz, v});
+  if (std::abs(grid.beta * eta - rho) <= options.active_tol * rho)
+    result.active.push_back({"params_22_rho_eq_beta_eta", 0.0, grid.beta * eta - rho});
+  if (rho >= 1.0 - options.active_tol) result.active.push_back({"params_22_rho_eq_1", 0.0, rho - 1.0});
+  result.margins = loop_margins(grid, rho, eta);
+}
+
 // The paper's procedure: bisection on alpha from (options.rho_ini, options.eta_ini), each CCP started from
 // the last accepted (rho, eta) (optimize_alpha adds the plane scan's second start).
 void bisect_alpha(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks) {
@@ -192,22 +217,8 @@ void bisect_alpha(const DesignGrid& grid, const Options& options, DesignResult& 
     }
   }
 
-  result.status = DesignStatus::Feasible;
-  result.feasible = true;
-  result.alpha = ok;
   result.alpha_ng = ng_tested ? ng : 0.0;
-  result.rho = rho;
-  result.eta = eta;
-  result.check = check_constraints(grid, rho, eta, ok, 1e-9, options.active_tol);
-  if (!result.check.holds())  // every accepted point was verified; this is an internal invariant
-    throw std::logic_error("design: accepted filter fails the direct constraint check: " +
-                           result.check.violation_summary());
-  for (const FamilyCheck* f : {&result.check.ws_19, &result.check.circle_20, &result.check.gershgorin_21})
-    for (const auto& [f_hz, v] : f->active) result.active.push_back({f->name, f_hz, v});
-  if (std::abs(grid.beta * eta - rho) <= options.active_tol * rho)
-    result.active.push_back({"params_22_rho_eq_beta_eta", 0.0, grid.beta * eta - rho});
-  if (rho >= 1.0 - options.active_tol) result.active.push_back({"params_22_rho_eq_1", 0.0, rho - 1.0});
-  result.margins = loop_margins(grid, rho, eta);
+  set_verified_filter(grid, options, rho, eta, ok, result);
   result.timings.optimization_s = seconds_since(t0);
 }
 }  // namespace
@@ -419,11 +430,27 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
     result.check = second.check;
     result.active = second.active;
     result.margins = second.margins;
-  } else {
+  } else if (second.feasible) {
     result.warnings.push_back(seed_name + " " + seed_txt + " supports alpha " +
-                              g6(seed->alpha_limit) + ", but the bisection from it ended at " +
-                              (second.feasible ? "alpha " + g6(second.alpha) : std::string("no filter")) +
-                              ": the result from (rho_ini, eta_ini) is kept");
+                              g6(seed->alpha_limit) + ", but the bisection from it ended at alpha " +
+                              g6(second.alpha) + ": the result from (rho_ini, eta_ini) is kept");
+  } else {
+    // The bisection from the seed found no filter, which from a feasible start point means its lower
+    // end's SOCPs failed (a CCP step keeps the current point feasible). The seed itself meets eqs. 20-22
+    // and supports more than the first result (the scan's floor): it is the design, at its alpha bound
+    // (eq. 19 binding), checked directly, not improved by the CCP.
+    const std::string from_start = result.feasible ? "reached alpha " + g6(result.alpha)
+                                                   : "found no filter (" + result.reason + ")";
+    result.seed_point_used = true;
+    result.warnings.push_back("the bisection from (rho_ini, eta_ini) " + from_start + "; from " + seed_name +
+                              " " + seed_txt + " it found none either (" + second.reason +
+                              "): the design is that point itself at the alpha it supports, " +
+                              g6(seed->alpha_limit) + " (eqs. 19-22 checked directly; not optimized by the CCP)");
+    for (const std::string& w : second.warnings) result.warnings.push_back("seed run: " + w);
+    result.alpha_ng = 0.0;
+    result.alpha_lo = second.alpha_lo;
+    result.alpha_hi = second.alpha_hi;
+    set_verified_filter(grid, options, seed->rho, seed->eta, seed->alpha_limit, result);
   }
   result.timings.optimization_s = seconds_since(t0);
 }
@@ -542,7 +569,7 @@ std::string DesignResult::full_report() const {
       << alpha_from_start << " x stop ratio";
     if (seed_scan.found)
       s << "; best (rho, eta) = (" << seed_scan.rho << ", " << seed_scan.eta << ") supports alpha " << seed_scan.alpha_limit
-        << "; second bisection " << (seed_used ? "used" : "not better");
+        << "; second bisection " << (seed_used ? "used" : seed_point_used && !narrow_seed ? "failed, the point is the design" : "not better");
   }
   s << " (alpha from (rho_ini, eta_ini): " << alpha_from_start << ")\n";
   if (narrow_scanned) {
@@ -551,7 +578,9 @@ std::string DesignResult::full_report() const {
     if (narrow_scan.found)
       s << "; best (rho, eta) = (" << narrow_scan.rho << ", " << narrow_scan.eta << ") supports alpha "
         << narrow_scan.alpha_limit << " (without filter " << alpha_plain << ")";
-    s << "; second bisection from it " << (narrow_seed ? (seed_used ? "used" : "not better") : "not run") << "\n";
+    s << "; second bisection from it "
+      << (narrow_seed ? (seed_used ? "used" : seed_point_used ? "failed, the point is the design" : "not better") : "not run")
+      << "\n";
   }
   s << "check (eqs 19-22) " << check.violation_summary() << "; worst g: eq19 " << check.ws_19.worst << " @ " << check.ws_19.worst_f_hz
     << " Hz, eq20 " << check.circle_20.worst << " @ " << check.circle_20.worst_f_hz << " Hz, eq21 " << check.gershgorin_21.worst << " @ "
@@ -632,6 +661,7 @@ nlohmann::json result_to_json(const DesignResult& r) {
   json seed = scan_json(r.seed_scan, r.seed_scanned);
   seed["run"] = r.seed_run;
   seed["used"] = r.seed_used;
+  seed["point_used"] = r.seed_point_used;
   seed["alpha_from_start"] = r.alpha_from_start;
   seed["narrow"] = scan_json(r.narrow_scan, r.narrow_scanned);
   seed["narrow"]["seed"] = r.narrow_seed;

@@ -118,6 +118,9 @@ struct DesignResult {
   // found a point beyond the first bisection's alpha (x alpha_stop_ratio); used when it ends higher.
   SeedScan seed_scan;
   bool seed_scanned = false, seed_run = false, seed_used = false;
+  // The second bisection found no filter (its SOCPs failed): the result is the seed point itself, at the
+  // alpha it supports (checked directly; not optimized by the CCP).
+  bool seed_point_used = false;
   // Where the design found no filter although the loop without filter meets eqs. 20-21 (and no user
   // alpha_min): the narrow filters' scan (scan_narrow_filters); the second bisection starts from its best
   // point if that supports more than alpha_plain, else the verdict says no filter does better than none.

@@ -248,3 +248,43 @@ TEST(PlaneScan, HighUserBracketDoesNotCallThePlainLoopTheBest) {
   EXPECT_FALSE(r.narrow_scanned);
   EXPECT_EQ(r.reason.find("better than none"), std::string::npos) << r.reason;
 }
+
+// Where the bisection from the scan's best point finds no filter (here: every SOCP stops at an
+// iteration limit of 2, so both bisections fail at their lower ends), that point itself is the design:
+// it was evaluated directly and supports more than the first result (none). Checked by the test's own
+// evaluation of eqs. 19-22 (test_support.h), not the designer's.
+TEST(PlaneScan, SeedPointIsTheDesignWhenTheBisectionFromItFindsNone) {
+  const auto& pc = public_case();
+  Options o;
+  o.solver.max_iterations = 2;
+  const double omega = 41.04212220959925;
+  const DesignGrid g = make_design_grid(pc.plant, pc.controller, pc.disturbance, 0, omega, o);
+  DesignResult r;
+  optimize_alpha(g, o, r);
+  EXPECT_EQ(r.alpha_from_start, 0.0);
+  EXPECT_GT(r.solver_failures, 0);
+  ASSERT_TRUE(r.seed_scan.found);
+  EXPECT_TRUE(r.seed_run);
+  EXPECT_FALSE(r.seed_used);
+  ASSERT_TRUE(r.seed_point_used);
+  ASSERT_TRUE(r.feasible) << r.reason;
+  EXPECT_EQ(r.status, DesignStatus::Feasible);
+  EXPECT_TRUE(r.reason.empty());
+  EXPECT_EQ(r.rho, r.seed_scan.rho);
+  EXPECT_EQ(r.eta, r.seed_scan.eta);
+  EXPECT_EQ(r.alpha, r.seed_scan.alpha_limit);
+  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.rho, r.eta, r.alpha,
+                                    o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
+  EXPECT_TRUE(at.holds(1e-9)) << at.worst19 << " " << at.worst20 << " " << at.worst21 << " " << at.worst22;
+  EXPECT_GT(at.worst19, -1e-9);  // eq. 19 binds: the point's whole alpha bound is claimed, no more
+  bool warned = false;
+  for (const std::string& w : r.warnings) warned = warned || w.find("the design is that point itself") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // With a working solver the CCP does as well, to the bisection's resolution (here it stops 0.06 %
+  // below this grid point: its plane scan then looks only beyond alpha x alpha_stop_ratio).
+  DesignResult full;
+  optimize_alpha(g, Options{}, full);
+  ASSERT_TRUE(full.feasible);
+  EXPECT_FALSE(full.seed_point_used);
+  EXPECT_GE(full.alpha * o.alpha_stop_ratio, r.alpha);
+}
