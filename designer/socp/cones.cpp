@@ -358,6 +358,13 @@ void add_identity(const ConeLayout& K, double alpha, VecOut u) {
   for (int o : K.soc_offsets) u[o] += alpha;
 }
 
+double identity_dot(const ConeLayout& K, const VecIn& u) {
+  double t = 0.0;
+  for (int i = 0; i < K.num_nonneg; ++i) t += u[i];
+  for (int o : K.soc_offsets) t += u[o];
+  return t;
+}
+
 double min_cone_margin(const ConeLayout& K, const VecIn& u) {
   double m = kInf;
   for (int i = 0; i < K.num_nonneg; ++i) m = std::min(m, u[i]);

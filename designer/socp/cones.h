@@ -109,6 +109,8 @@ void jordan_product(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::
 void jordan_division(const ConeLayout& K, const Eigen::VectorXd& lambda, const Eigen::VectorXd& r, Eigen::VectorXd& out);
 // u += alpha * e.
 void add_identity(const ConeLayout& K, double alpha, VecOut u);
+// e'u: the sum of the orthant entries and the second-order cones' heads u0.
+double identity_dot(const ConeLayout& K, const VecIn& u);
 // min over blocks of (u_i) for orthant rows and (u0 - ||u1||) for SOC blocks ("smallest eigenvalue").
 double min_cone_margin(const ConeLayout& K, const VecIn& u);
 // Largest alpha in [0, inf) with u + alpha d in K, u strictly inside K (returns +inf if unbounded).

@@ -35,6 +35,14 @@ constexpr int kEquilibrationPasses = 3;
 constexpr double kStepFraction = 0.99;  // ECOS gamma
 constexpr double kMinStep = 1e-8;
 constexpr double kSigmaMin = 1e-4;
+// Mehrotra's balancing of the start point (his starting-point heuristic for LP, SIAM J. Optim. 2(4), 1992,
+// factor 0.5): after both are shifted into the cone, s += f (s'z / e'z) e and z += f (s'z / e's) e, so that
+// neither is much closer to the boundary than its complementarity product asks. f = 0.1 from a sweep over
+// 493 problems (the CCP subproblems of the 24 cases of tools/design_audit, the benchmark shapes and the
+// public test cases): 9281 iterations in all with no balancing (ECOS's and CVXOPT's start), 8897 / 8783 /
+// 8903 / 8980 / 8842 with f = 0.05 / 0.1 / 0.2 / 0.5 / 1, every problem's verdict kept or improved at
+// 0.1; on 481 held-out subproblems (24 cases of another seed) 9097 -> 8663 (bench/RESULTS.md, session 10).
+constexpr double kStartBalance = 0.1;
 
 // A search direction's n-, p-sized parts and scalars. Its m-sized parts live in two buffers shared by
 // the predictor and the corrector (DirBuffers, WorkArena): the predictor's dz and ds are never used,
@@ -217,6 +225,12 @@ Result solve(const Problem& problem, const Settings& settings) {
   if (!kkt.solve(-P.c, zero_p, qz, tmp_x, cur->y, z1)) return start_failed();
   cur->z = z1;
   shift_into_cone(K, cur->z);
+  // Both strictly inside now (shift_into_cone), so s'z > 0, e's > 0 and e'z > 0.
+  const double sz0 = cur->s.dot(cur->z), es0 = identity_dot(K, cur->s), ez0 = identity_dot(K, cur->z);
+  if (sz0 > 0.0 && es0 > 0.0 && ez0 > 0.0 && std::isfinite(sz0)) {
+    add_identity(K, kStartBalance * sz0 / ez0, cur->s);
+    add_identity(K, kStartBalance * sz0 / es0, cur->z);
+  }
   cur->tau = 1.0;
   cur->kappa = 1.0;
 

@@ -19,8 +19,21 @@ Result solve_file(const std::string& f, Settings st = {}) {
 }
 }  // namespace
 
+// The README's claim (the reference to 1e-9 in under 25 iterations) asks for an accuracy that the default
+// tolerances (1e-8: gap and residuals) do not imply, so it is checked at tolerances of 1e-10; at the
+// defaults the objective must be within what they promise (1e-8 relative).
+Settings tight_tolerances() {
+  Settings st;
+  st.feastol = st.abstol = st.reltol = 1e-10;
+  return st;
+}
+
 TEST(SocpCbfCases, CcpNotchN3ReachesExactOptimum) {
-  const Result r = solve_file("ccp_notch_N3.cbf");
+  const Result d = solve_file("ccp_notch_N3.cbf");
+  ASSERT_EQ(d.status, Status::Solved) << d.full_report();
+  EXPECT_LE(std::abs(d.primal_objective - (-0.754477230)), 1e-8 * 0.754477230) << d.full_report();
+  EXPECT_LT(d.iterations, 25);
+  const Result r = solve_file("ccp_notch_N3.cbf", tight_tolerances());
   ASSERT_EQ(r.status, Status::Solved) << r.full_report();
   // README: a good interior-point solver reaches the reference to 1e-9 in under 25 iterations.
   EXPECT_LE(std::abs(r.primal_objective - (-0.754477230)), 1e-9 * 0.754477230) << r.full_report();
@@ -31,9 +44,13 @@ TEST(SocpCbfCases, CcpNotchN3ReachesExactOptimum) {
 }
 
 TEST(SocpCbfCases, CcpNotchN100ReachesExactOptimum) {
-  const Result r = solve_file("ccp_notch_N100.cbf");
-  ASSERT_EQ(r.status, Status::Solved) << r.full_report();
   const double ref = -0.377042423342088;
+  const Result d = solve_file("ccp_notch_N100.cbf");
+  ASSERT_EQ(d.status, Status::Solved) << d.full_report();
+  EXPECT_LE(std::abs(d.primal_objective - ref), 1e-8 * std::abs(ref)) << d.full_report();
+  EXPECT_LT(d.iterations, 25);
+  const Result r = solve_file("ccp_notch_N100.cbf", tight_tolerances());
+  ASSERT_EQ(r.status, Status::Solved) << r.full_report();
   EXPECT_LE(std::abs(r.primal_objective - ref), 1e-9 * std::abs(ref)) << r.full_report();
   EXPECT_NEAR(r.x[0], 0.377042423, 1e-9);
   EXPECT_NEAR(r.x[1], 0.188521212, 1e-9);
