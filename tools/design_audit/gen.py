@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Seeded generator of design-audit cases: OUT/<name>/{scenario.yaml,design.yaml,meta.json}.
 
-usage: gen.py [--out OUT]   (default build/design_audit/cases)
+usage: gen.py [--out OUT] [--seed N]   (defaults build/design_audit/cases, 777001)
 
 Scenario YAMLs are partial overrides of the twin's defaults (= scenarios/paper_x_axis.yaml); design.yaml
 uses the keys of data-formats.md that brute_force.py also reads (gm_db, pm_deg, beta, gershgorin_band).
@@ -14,11 +14,12 @@ import json
 import os
 import random
 
-SEED = 777001
-rng = random.Random(SEED)
 ap = argparse.ArgumentParser(description="seeded design-audit cases")
 ap.add_argument("--out", default="build/design_audit/cases", help="directory for the cases (created)")
-ROOT = ap.parse_args().out
+ap.add_argument("--seed", type=int, default=777001, help="seed of the case generator (written into scenario.yaml)")
+args = ap.parse_args()
+ROOT, SEED = args.out, args.seed
+rng = random.Random(SEED)
 BASE_XT = [[1.0, 0.008, 0.005, 0.0, 0.0, 0.0],
            [-0.006, 1.0, 0.007, 0.0, 0.0, 0.0],
            [0.01, -0.012, 1.0, 0.0, 0.0, 0.0],
