@@ -73,8 +73,8 @@ const CcpResult& run_step(const DesignGrid& grid, const Options& options, Design
 }  // namespace
 
 namespace {
-// The result's filter: (rho, eta) at alpha, feasible; its direct check of eqs. 19-22, active constraints
-// and margins. Every filter put here was verified already (an accepted CCP point, or a scan point that
+// The result's filter: (rho, eta), feasible at alpha, reported at the alpha it supports (eq. 19's bound,
+// >= alpha); its direct check of eqs. 19-22 there, active constraints and margins. Every filter put here was verified already (an accepted CCP point, or a scan point that
 // meets eqs. 20-21 with margin and eq. 19 at its closed-form alpha bound): a failed check is an internal
 // invariant.
 void set_verified_filter(const DesignGrid& grid, const Options& options, double rho, double eta, double alpha,
@@ -82,10 +82,14 @@ void set_verified_filter(const DesignGrid& grid, const Options& options, double 
   result.status = DesignStatus::Feasible;
   result.feasible = true;
   result.reason.clear();
-  result.alpha = alpha;
+  // alpha: what the filter supports (eq. 19's closed-form bound less a relative 1e-12, so that eq. 19
+  // holds strictly despite rounding in any re-evaluation; at least the accepted alpha).
+  result.alpha_bisection = alpha;
+  const double own = alpha_limit(grid, rho, eta) * (1.0 - 1e-12);
+  result.alpha = std::isfinite(own) && own > alpha ? own : alpha;
   result.rho = rho;
   result.eta = eta;
-  result.check = check_constraints(grid, rho, eta, alpha, 1e-9, options.active_tol);
+  result.check = check_constraints(grid, rho, eta, result.alpha, 1e-9, options.active_tol);
   if (!result.check.holds())
     throw std::logic_error("design: accepted filter fails the direct constraint check: " +
                            result.check.violation_summary());
@@ -352,9 +356,12 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
     const ConstraintCheck plain = check_constraints(grid, 1.0, 1.0, 0.0, 1e-9, options.active_tol);
     if (plain.circle_20.violations > 0 || plain.gershgorin_21.violations > 0) return;
   }
-  // The seed must beat the first result and respect the user's bracket: a given alpha_min stays the
-  // lower end (the seed supports more than it, with the margin its linearization needs).
-  double floor = result.feasible ? result.alpha * options.alpha_stop_ratio : 0.0;
+  // The seed must beat the first result (by any amount: the first bisection stops within alpha_stop_ratio
+  // of an upper end that a CCP step failed at, which proves nothing about alpha; audit session 10: c05,
+  // c11 at 0.98 of alpha* with the scan's best point between alpha and alpha x alpha_stop_ratio) and
+  // respect the user's bracket: a given alpha_min stays the lower end (the seed supports more than it,
+  // with the margin its linearization needs).
+  double floor = result.feasible ? result.alpha : 0.0;
   if (options.alpha_min) floor = std::max(floor, *options.alpha_min * (1.0 + 2.0 * options.constraint_margin + 1e-9));
   result.seed_scan = scan_filter_plane(grid, options, floor);
   result.seed_scanned = true;
@@ -408,20 +415,30 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
   result.solver_failures += second.solver_failures;
   result.timings.solver_s += second.timings.solver_s;
   const std::string seed_txt = "(rho, eta) = (" + g6(seeded.rho_ini) + ", " + g6(seeded.eta_ini) + ")";
-  if (second.feasible && (!result.feasible || second.alpha > result.alpha)) {
+  // The result is the better of the two bisections' filters (CCP points: they end on the constraints
+  // that bind them), or the seed point itself where it supports more than both by more than the
+  // bisection's resolution (alpha_stop_ratio) or the bisection from it failed. A warning where the gain
+  // over the first bisection exceeds that resolution or the second bisection failed.
+  const double first_alpha = result.feasible ? result.alpha : 0.0;
+  const double ccp_best = std::max(first_alpha, second.feasible ? second.alpha : 0.0);
+  const bool take_point = !second.feasible || seed->alpha_limit > ccp_best * options.alpha_stop_ratio;
+  const bool significant = std::max(ccp_best, take_point ? seed->alpha_limit : 0.0) >
+                           first_alpha * options.alpha_stop_ratio;
+  const std::string from_start =
+      result.feasible ? "stopped at alpha " + g6(result.alpha) + " (a local optimum of the CCP)"
+                      : "found no filter (" + result.reason + ")";
+  if (!take_point && second.feasible && second.alpha > first_alpha) {
     result.seed_used = true;
-    const std::string from_start =
-        result.feasible ? "stopped at alpha " + g6(result.alpha) + " (a local optimum of the CCP)"
-                        : "found no filter (" + result.reason + ")";
-    result.warnings.push_back("the bisection from (rho_ini, eta_ini) " + from_start +
-                              "; " + seed_name + " " + seed_txt + " supports alpha " +
-                              g6(seed->alpha_limit) + ", and the bisection from it reached alpha " +
-                              g6(second.alpha));
+    if (significant)
+      result.warnings.push_back("the bisection from (rho_ini, eta_ini) " + from_start + "; " + seed_name + " " +
+                                seed_txt + " supports alpha " + g6(seed->alpha_limit) +
+                                ", and the bisection from it reached alpha " + g6(second.alpha));
     for (const std::string& w : second.warnings) result.warnings.push_back("seed run: " + w);
     result.status = second.status;
     result.feasible = true;
     result.reason.clear();
     result.alpha = second.alpha;
+    result.alpha_bisection = second.alpha_bisection;
     result.alpha_ng = second.alpha_ng;
     result.alpha_lo = second.alpha_lo;
     result.alpha_hi = second.alpha_hi;
@@ -430,27 +447,31 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
     result.check = second.check;
     result.active = second.active;
     result.margins = second.margins;
-  } else if (second.feasible) {
-    result.warnings.push_back(seed_name + " " + seed_txt + " supports alpha " +
-                              g6(seed->alpha_limit) + ", but the bisection from it ended at alpha " +
-                              g6(second.alpha) + ": the result from (rho_ini, eta_ini) is kept");
+  } else if (!take_point) {
+    // The second bisection ended no higher and the seed point is within the resolution of the first
+    // result: the first bisection's filter stays.
   } else {
-    // The bisection from the seed found no filter, which from a feasible start point means its lower
-    // end's SOCPs failed (a CCP step keeps the current point feasible). The seed itself meets eqs. 20-22
-    // and supports more than the first result (the scan's floor): it is the design, at its alpha bound
-    // (eq. 19 binding), checked directly, not improved by the CCP.
-    const std::string from_start = result.feasible ? "reached alpha " + g6(result.alpha)
-                                                   : "found no filter (" + result.reason + ")";
+    // The seed point itself, at its alpha bound (eq. 19 binding), checked directly, not improved by the
+    // CCP: where the bisection from it found no filter (from a feasible start point: its lower end's
+    // SOCPs failed, as a CCP step keeps the current point feasible) or ended lower by more than the
+    // bisection's resolution.
     result.seed_point_used = true;
-    result.warnings.push_back("the bisection from (rho_ini, eta_ini) " + from_start + "; from " + seed_name +
-                              " " + seed_txt + " it found none either (" + second.reason +
-                              "): the design is that point itself at the alpha it supports, " +
-                              g6(seed->alpha_limit) + " (eqs. 19-22 checked directly; not optimized by the CCP)");
+    if (!second.feasible)
+      result.warnings.push_back("the bisection from (rho_ini, eta_ini) " + from_start + "; from " + seed_name +
+                                " " + seed_txt + " it found none either (" + second.reason +
+                                "): the design is that point itself at the alpha it supports, " +
+                                g6(seed->alpha_limit) + " (eqs. 19-22 checked directly; not optimized by the CCP)");
+    else if (significant)
+      result.warnings.push_back("the bisection from (rho_ini, eta_ini) " + from_start + "; " + seed_name + " " +
+                                seed_txt + " supports alpha " + g6(seed->alpha_limit) +
+                                " and the bisection from it no more (" + g6(second.alpha) +
+                                "): the design is that point itself (eqs. 19-22 checked directly)");
     for (const std::string& w : second.warnings) result.warnings.push_back("seed run: " + w);
     result.alpha_ng = 0.0;
     result.alpha_lo = second.alpha_lo;
     result.alpha_hi = second.alpha_hi;
-    set_verified_filter(grid, options, seed->rho, seed->eta, seed->alpha_limit, result);
+    set_verified_filter(grid, options, seed->rho, seed->eta, 0.0, result);  // at the alpha it supports
+    result.alpha_bisection = 0.0;  // no bisection accepted this filter
   }
   result.timings.optimization_s = seconds_since(t0);
 }
@@ -545,7 +566,8 @@ std::string DesignResult::brief_report() const {
   s << to_string(status) << ": axis " << axis_name(axis) << ", omega " << omega_rad_s << " rad/s (" << f_peak_hz
     << " Hz), ";
   if (feasible)
-    s << "rho " << rho << ", eta " << eta << ", alpha " << alpha << " (infeasible at " << alpha_ng << ")";
+    s << "rho " << rho << ", eta " << eta << ", alpha " << alpha
+      << (alpha_ng > 0.0 ? " (bisection: no filter found at " + g6(alpha_ng) + ")" : std::string());
   else
     s << reason;
   s << "; " << bisection_steps << " alpha steps, " << ccp_iterations_total << " SOCPs, " << timings.total_s * 1e3
@@ -563,7 +585,8 @@ std::string DesignResult::full_report() const {
   for (double f : bin_peaks_hz) s << f << " Hz  ";
   s << "(per region, bin spacing 1/(N T))\n";
   s << "rho, eta          " << rho << ", " << eta << "  (peak gain rho/eta = " << (eta > 0 ? rho / eta : INFINITY) << ")\n";
-  s << "alpha             " << alpha << " 1/unit; smallest infeasible " << alpha_ng << "; bracket [" << alpha_lo << ", " << alpha_hi << "]\n";
+  s << "alpha             " << alpha << " 1/unit (eq. 19 bound of the filter); bisection accepted " << alpha_bisection
+    << ", its CCP found no filter at " << alpha_ng << " (0: none tried); bracket [" << alpha_lo << ", " << alpha_hi << "]\n";
   s << "alpha plain/init  " << alpha_plain << " (no filter), " << alpha_initial << " (initial filter)\n";
   s << "initial point     " << (initial_point_feasible ? "feasible" : "NOT feasible") << " - " << initial_point_report << "\n";
   s << "gershgorin band   ";
@@ -659,6 +682,7 @@ nlohmann::json result_to_json(const DesignResult& r) {
   x["fft_bin_peaks_hz"] = r.bin_peaks_hz;
   x["peak_between_points"] = {{"f_hz", r.between_points.f_hz}, {"amplitude", r.between_points.amplitude}};
   x["alpha_ng"] = r.alpha_ng;
+  x["alpha_bisection"] = r.alpha_bisection;
   x["alpha_plain"] = r.alpha_plain;
   x["alpha_initial"] = r.alpha_initial;
   x["alpha_bracket"] = {r.alpha_lo, r.alpha_hi};

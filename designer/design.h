@@ -101,8 +101,11 @@ struct DesignResult {
   bool omega_given = false;
   std::vector<double> bin_peaks_hz;  // FFT-bin cross-check of the peak, per region (region_bin_peaks_hz)
   BetweenPointsCheck between_points;  // largest averaged |e| between FRF points near the grid's maxima (peak.h)
-  double rho = 0.0, eta = 0.0, alpha = 0.0;
-  double alpha_ng = 0.0;        // smallest alpha found infeasible (0 if none)
+  // alpha: what the filter supports, eq. 19's closed-form bound min_k |1 + L_k F_k| / |d_k| (>= the
+  // bisection's accepted alpha_bisection; 0 for the seed point itself, design.cpp).
+  double rho = 0.0, eta = 0.0, alpha = 0.0, alpha_bisection = 0.0;
+  double alpha_ng = 0.0;        // the bisection's smallest alpha at which its CCP found no filter (0 if none);
+                                // not a proof of infeasibility (a CCP step can fail from a distant point)
   double alpha_plain = 0.0;     // alpha the loop without filter supports (closed form, eq. 19 with F = 1)
   double alpha_initial = 0.0;   // alpha the initial filter supports (closed form)
   double alpha_lo = 0.0, alpha_hi = 0.0;  // bracket used

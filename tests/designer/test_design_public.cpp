@@ -48,23 +48,38 @@ void expect_acceptance(const DesignResult& r, const Options& o) {
   EXPECT_TRUE(ws && circle) << r.full_report();
 }
 
-void expect_monotone_bisection(const DesignResult& r, double stop_ratio) {
-  double max_ok = 0.0, min_ng = INFINITY, last_ok = 0.0;
+// Per bisection run (the first, and the seed run's steps prefixed "seed "): accepted alphas increase,
+// rejected ones decrease, every accepted below every rejected; the result's run ends with its accepted
+// and rejected alphas within stop_ratio. The reported alpha is what the filter supports: eq. 19's bound
+// at (rho, eta), by the test's own evaluation, and at least the accepted alpha.
+void expect_monotone_bisection(const DesignResult& r, double stop_ratio, const Options& o) {
+  double max_ok[2] = {0.0, 0.0}, min_ng[2] = {INFINITY, INFINITY}, last_ok[2] = {0.0, 0.0};
   for (const auto& s : r.steps) {
+    const int run = s.phase.rfind("seed ", 0) == 0 ? 1 : 0;
     if (s.outcome == CcpOutcome::Feasible) {
-      EXPECT_GT(s.alpha, last_ok) << "accepted alphas must increase";
-      last_ok = s.alpha;
-      max_ok = std::max(max_ok, s.alpha);
+      EXPECT_GT(s.alpha, last_ok[run]) << "accepted alphas must increase";
+      last_ok[run] = s.alpha;
+      max_ok[run] = std::max(max_ok[run], s.alpha);
     } else {
-      EXPECT_LT(s.alpha, min_ng) << "rejected alphas must decrease";
-      min_ng = std::min(min_ng, s.alpha);
+      EXPECT_LT(s.alpha, min_ng[run]) << "rejected alphas must decrease";
+      min_ng[run] = std::min(min_ng[run], s.alpha);
     }
-    EXPECT_LT(max_ok, min_ng);
+    EXPECT_LT(max_ok[run], min_ng[run]);
   }
-  EXPECT_EQ(r.alpha, max_ok);
-  EXPECT_EQ(r.alpha_ng, min_ng);
-  EXPECT_LE(r.alpha_ng / r.alpha, stop_ratio);
-  EXPECT_GT(r.alpha_ng / r.alpha, 1.0);
+  if (r.seed_point_used) {  // the filter is the plane scan's point itself: no bisection accepted it
+    EXPECT_EQ(r.alpha_bisection, 0.0);
+  } else {
+    const int run = r.seed_used ? 1 : 0;
+    EXPECT_EQ(r.alpha_bisection, max_ok[run]);
+    EXPECT_EQ(r.alpha_ng, min_ng[run]);
+    EXPECT_LE(r.alpha_ng / r.alpha_bisection, stop_ratio);
+    EXPECT_GT(r.alpha_ng / r.alpha_bisection, 1.0);
+    EXPECT_GE(r.alpha, r.alpha_bisection);
+  }
+  const auto& c = ts::public_case();
+  const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, r.axis, r.omega_rad_s, r.rho, r.eta, r.alpha,
+                                         o.gm_db, o.pm_deg, o.beta, o.gershgorin_band[0], o.gershgorin_band[1]);
+  EXPECT_NEAR(r.alpha, chk.alpha_bound, 1e-9 * chk.alpha_bound);
 }
 
 }  // namespace
@@ -73,7 +88,7 @@ TEST(DesignPublic, WithItsDesignYamlEstimatingTheDisturbance) {
   const Options o = public_options();
   const DesignResult r = design_peak_filter(public_input(false), o);
   expect_acceptance(r, o);
-  expect_monotone_bisection(r, o.alpha_stop_ratio);
+  expect_monotone_bisection(r, o.alpha_stop_ratio, o);
   EXPECT_TRUE(r.initial_point_feasible);
   EXPECT_NEAR(r.alpha_plain, 0.010749573025482857, 1e-9);
   EXPECT_EQ(r.solver_failures, 0);
@@ -84,7 +99,7 @@ TEST(DesignPublic, WithItsDisturbanceFile) {
   const Options o = public_options();
   const DesignResult r = design_peak_filter(public_input(true), o);
   expect_acceptance(r, o);
-  expect_monotone_bisection(r, o.alpha_stop_ratio);
+  expect_monotone_bisection(r, o.alpha_stop_ratio, o);
 }
 
 TEST(DesignPublic, AutomaticBracket) {
@@ -93,7 +108,12 @@ TEST(DesignPublic, AutomaticBracket) {
   o.alpha_max.reset();
   const DesignResult r = design_peak_filter(public_input(true), o);
   expect_acceptance(r, o);
-  EXPECT_NEAR(r.alpha_lo, r.alpha_initial, 1e-6 * r.alpha_initial);  // closed form of the initial filter
+  // The first bisection's lower end: the closed-form bound of the initial filter (r.alpha_lo is the
+  // second run's where the seed's bisection gave the result).
+  ASSERT_FALSE(r.steps.empty());
+  EXPECT_EQ(r.steps.front().phase, "lower");
+  EXPECT_NEAR(r.steps.front().alpha, r.alpha_initial, 1e-6 * r.alpha_initial);
+  if (!r.seed_used) EXPECT_NEAR(r.alpha_lo, r.alpha_initial, 1e-6 * r.alpha_initial);
   bool doubled = false;
   for (const auto& s : r.steps) doubled |= s.phase == "upper";
   EXPECT_TRUE(doubled);
@@ -204,7 +224,7 @@ TEST(DesignPublic, EveryAxisDesignIsVerifiedIndependently) {
                                            r.alpha, o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
     EXPECT_TRUE(chk.holds(1e-9)) << axis_name(axis) << " " << chk.worst19 << " " << chk.worst20 << " " << chk.worst21;
     EXPECT_GE(r.alpha, r.alpha_initial * (1.0 - 1e-6)) << "never worse than the initial filter";
-    expect_monotone_bisection(r, o.alpha_stop_ratio);
+    expect_monotone_bisection(r, o.alpha_stop_ratio, o);
   }
 }
 

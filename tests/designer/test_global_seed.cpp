@@ -272,19 +272,49 @@ TEST(PlaneScan, SeedPointIsTheDesignWhenTheBisectionFromItFindsNone) {
   EXPECT_TRUE(r.reason.empty());
   EXPECT_EQ(r.rho, r.seed_scan.rho);
   EXPECT_EQ(r.eta, r.seed_scan.eta);
-  EXPECT_EQ(r.alpha, r.seed_scan.alpha_limit);
+  // At the alpha it supports, less the relative 1e-12 the designer keeps against rounding.
+  EXPECT_LT(r.alpha, r.seed_scan.alpha_limit);
+  EXPECT_GE(r.alpha, r.seed_scan.alpha_limit * (1.0 - 2e-12));
   const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.rho, r.eta, r.alpha,
                                     o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
-  EXPECT_TRUE(at.holds(1e-9)) << at.worst19 << " " << at.worst20 << " " << at.worst21 << " " << at.worst22;
+  EXPECT_TRUE(at.holds(0.0)) << at.worst19 << " " << at.worst20 << " " << at.worst21 << " " << at.worst22;
   EXPECT_GT(at.worst19, -1e-9);  // eq. 19 binds: the point's whole alpha bound is claimed, no more
   bool warned = false;
   for (const std::string& w : r.warnings) warned = warned || w.find("the design is that point itself") != std::string::npos;
   EXPECT_TRUE(warned);
-  // With a working solver the CCP does as well, to the bisection's resolution (here it stops 0.06 %
-  // below this grid point: its plane scan then looks only beyond alpha x alpha_stop_ratio).
+  // With a working solver the result does as well, to the bisection's resolution (the grid point is
+  // taken over a bisection's filter only where it supports more by more than alpha_stop_ratio).
   DesignResult full;
   optimize_alpha(g, Options{}, full);
   ASSERT_TRUE(full.feasible);
   EXPECT_FALSE(full.seed_point_used);
   EXPECT_GE(full.alpha * o.alpha_stop_ratio, r.alpha);
+}
+
+// Audit session 10 (c05, c11 at 0.98 of alpha*): the first bisection stops within alpha_stop_ratio of an
+// upper end where a CCP step failed, which proves nothing, and the plane scan's best point supports more
+// than its result but less than result x alpha_stop_ratio. Such a point still seeds a second bisection.
+// Frozen on the public grid with the automatic bracket (paper defaults): 0.99503 of alpha* from the
+// paper's start, the scan's best point 0.99559, the second bisection at least that. No warning: the gain
+// is below the bisection's resolution.
+TEST(PlaneScan, ScanPointWithinTheBisectionsResolutionStillSeedsASecondBisection) {
+  const auto& pc = public_case();
+  const Options o;
+  const double omega = 41.04212220959925;
+  const DesignGrid g = make_design_grid(pc.plant, pc.controller, pc.disturbance, 0, omega, o);
+  DesignResult r;
+  optimize_alpha(g, o, r);
+  ASSERT_TRUE(r.feasible);
+  ASSERT_TRUE(r.seed_scan.found);
+  EXPECT_GT(r.seed_scan.alpha_limit, r.alpha_from_start);
+  EXPECT_LT(r.seed_scan.alpha_limit, r.alpha_from_start * o.alpha_stop_ratio);  // the case being frozen
+  EXPECT_TRUE(r.seed_run);
+  // The second bisection starts at what the seed supports, less the margin its linearization needs.
+  EXPECT_GE(r.alpha, r.seed_scan.alpha_limit / (1.0 + 2.0 * o.constraint_margin + 1e-9));
+  EXPECT_GT(r.alpha, r.alpha_from_start);
+  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.rho, r.eta, r.alpha, o.gm_db,
+                                    o.pm_deg, o.beta, 0.5, 2.0);
+  EXPECT_TRUE(at.holds(0.0)) << at.worst19 << " " << at.worst20 << " " << at.worst21 << " " << at.worst22;
+  EXPECT_NEAR(r.alpha, at.alpha_bound, 1e-9 * at.alpha_bound);  // alpha: what the filter supports
+  for (const std::string& w : r.warnings) EXPECT_EQ(w.find("local optimum"), std::string::npos) << w;
 }
