@@ -319,3 +319,81 @@ TEST(DataFilesMalformed, UnreadableFileNamesIt) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent/plant.csv:0: cannot open file for reading");
   }
 }
+
+// fuzz10 F5: a region of 2 samples has an all-zero Hann window (0/0 spectra: a wrong omega with exit 0);
+// regions need kMinRegionSamples (8), named at the region's first line.
+TEST(DataFilesMalformed, ErrorsRegionTooShortForASpectrum) {
+  const std::string h = kErrHeader + "\n";
+  std::string text = h;
+  for (int i = 0; i < 8; ++i) text += err_row(0.001 * i, "1", i) + "\n";
+  EXPECT_EQ(parse_err(text).regions.size(), 1u);  // 8 samples: enough
+  text += err_row(1, "2") + "\n" + err_row(1.001, "2") + "\n";
+  expect_error([&] { parse_err(text); }, 10, "region 2 has 2 samples, fewer than 8");
+  EXPECT_EQ(io::kMinRegionSamples, 8u);
+}
+
+// fuzz10 F10: region 2147483648 wrapped to int and was reported as "not contiguous".
+TEST(DataFilesMalformed, ErrorsRegionIdBeyondTheBoundIsOutOfRange) {
+  const std::string h = kErrHeader + "\n";
+  expect_error([&] { parse_err(h + err_row(0, "2147483648") + "\n" + err_row(0.1, "2147483648") + "\n"); }, 2,
+               "region 2147483648 out of range");
+  expect_error([&] { parse_err(h + err_row(0, "1000001") + "\n"); }, 2, "region 1000001 out of range");
+}
+
+// fuzz10 F11 (CSV side): a NUL byte inside a value ended it silently; now the line is named.
+TEST(DataFilesMalformed, NulByteIsRejectedAtItsLine) {
+  const std::string row = "0,1" + std::string(1, '\0') + "junk" + err_row(0, "1").substr(3);  // region "1\0junk"
+  expect_error([&] { parse_err(kErrHeader + "\n" + row + "\n"); }, 2, "NUL byte");
+  const fs::path p = temp_dir() / "nul.cbf";
+  const char cbf[] = "VER\n3\nOBJACOORD\n1\n0 1\0junk\n";
+  std::ofstream(p, std::ios::binary) << std::string(cbf, sizeof cbf - 1);
+  try {
+    io::require_text_file(p.string());
+    FAIL();
+  } catch (const io::DataError& e) {
+    EXPECT_EQ(std::string(e.what()), p.string() + ":5: NUL byte in the line (not a text file?)");
+  }
+}
+
+// fuzz10 F13: a directory as an input file gave "no header row" (CSV) or a stream error.
+TEST(DataFilesMalformed, DirectoryIsNamedAsSuch) {
+  const fs::path d = temp_dir() / "adir.csv";
+  fs::create_directories(d);
+  for (auto read : {+[](const std::string& p) { io::read_plant_csv(p); },
+                    +[](const std::string& p) { io::read_errors_csv(p); },
+                    +[](const std::string& p) { io::read_controller_csv(p); },
+                    +[](const std::string& p) { io::read_disturbance_csv(p); },
+                    +[](const std::string& p) { io::read_filter_json(p); },
+                    +[](const std::string& p) { io::require_text_file(p); }}) {
+    try {
+      read(d.string());
+      FAIL();
+    } catch (const io::DataError& e) {
+      EXPECT_EQ(std::string(e.what()), d.string() + ":0: is a directory, not a file");
+    }
+  }
+}
+
+// fuzz10 F2: outputs that must appear together: nothing is left when one cannot be written.
+TEST(DataFiles, StagedFilesAppearTogetherOrNotAtAll) {
+  const fs::path a = temp_dir() / "staged_a.json", b = temp_dir() / "staged_b.html";
+  fs::remove(a);
+  fs::remove(b);
+  {
+    io::StagedFiles f;
+    f.stage(a.string(), "a");
+    EXPECT_THROW(f.stage((temp_dir() / "no_such_dir" / "b.html").string(), "b"), std::runtime_error);
+  }
+  EXPECT_FALSE(fs::exists(a));
+  for (const auto& e : fs::directory_iterator(temp_dir()))
+    EXPECT_EQ(e.path().filename().string().find("staged_a.json.tmp"), std::string::npos) << e.path();
+  {
+    io::StagedFiles f;
+    f.stage(a.string(), "a");
+    f.stage(b.string(), "b");
+    EXPECT_FALSE(fs::exists(a));
+    f.commit();
+  }
+  EXPECT_TRUE(fs::exists(a));
+  EXPECT_TRUE(fs::exists(b));
+}

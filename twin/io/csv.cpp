@@ -60,6 +60,7 @@ bool CsvReader::read_line(std::string& out) {
   if (!std::getline(in_, out)) return false;
   ++line_no_;
   if (!out.empty() && out.back() == '\r') out.pop_back();
+  if (out.find('\0') != std::string::npos) throw DataError(name_, line_no_, kNulInLine);
   return true;
 }
 

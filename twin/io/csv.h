@@ -12,6 +12,10 @@
 
 namespace scantwin::io::detail {
 
+// The message for a line with a NUL byte (a number would end at it silently in C string functions, and
+// the message printed with it would be cut).
+inline constexpr const char* kNulInLine = "NUL byte in the line (not a text file?)";
+
 // One header + data rows, read line by line. Metadata `# key: value` lines before the header are kept.
 class CsvReader {
  public:

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
@@ -24,9 +25,24 @@ DataError::DataError(const std::string& file, std::size_t line, const std::strin
       line_(line),
       problem_(problem) {}
 
+void require_not_directory(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw DataError(path, 0, "is a directory, not a file");
+}
+
+void require_text_file(const std::string& path) {
+  require_not_directory(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DataError(path, 0, "cannot open file for reading");
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n)
+    if (line.find('\0') != std::string::npos) throw DataError(path, n, detail::kNulInLine);
+}
+
 namespace {
 
 std::ifstream open_or_throw(const std::string& path) {
+  require_not_directory(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw DataError(path, 0, "cannot open file for reading");
   return in;
@@ -196,7 +212,9 @@ ScanRecord parse_errors_csv(std::istream& in, const std::string& name, Metadata*
   std::map<int, std::size_t> first_line_of;  // region id -> line where it began
   while (r.next()) {
     const long region = r.integer(cr);
-    if (region < 1) r.fail("region " + std::to_string(region) + " out of range (regions are numbered 1..R)");
+    if (region < 1 || region > kMaxRegionId)
+      r.fail("region " + std::to_string(region) + " out of range (regions are numbered 1..R, R <= " +
+             std::to_string(kMaxRegionId) + ")");
     const double t = r.number(ct);
     if (regions.empty() || regions.back().region != region) {
       auto it = first_line_of.find(static_cast<int>(region));
@@ -232,7 +250,7 @@ ScanRecord parse_errors_csv(std::istream& in, const std::string& name, Metadata*
   for (auto& b : regions) {
     const std::size_t n = b.t.size();
     if (n < 2)
-      r.fail_at(b.first_line, "region " + std::to_string(b.region) + " has fewer than 2 samples");
+      r.fail_at(b.first_line, "region " + std::to_string(b.region) + " has fewer than 2 samples");  // no period
     const double T = (b.t.back() - b.t.front()) / static_cast<double>(n - 1);
     // Printed stamps with d decimals carry a rounding of 0.5e-d each, so a step may deviate by 1e-d.
     const double rounding = b.max_decimals >= 0 ? std::pow(10.0, -b.max_decimals) : 0.0;
@@ -244,6 +262,10 @@ ScanRecord parse_errors_csv(std::istream& in, const std::string& name, Metadata*
         r.fail_at(b.lines[k], "non-uniform sample period in region " + std::to_string(b.region) + ": step " +
                                   format_number(dt) + " s, region mean " + format_number(T) + " s");
     }
+    if (n < kMinRegionSamples)
+      r.fail_at(b.first_line, "region " + std::to_string(b.region) + " has " + std::to_string(n) +
+                                  " samples, fewer than " + std::to_string(kMinRegionSamples) +
+                                  " (its Hann-windowed spectrum would be all zero or meaningless)");
     RegionRecord rr;
     rr.region = b.region;
     rr.sample_period_s = T;
@@ -263,21 +285,34 @@ ScanRecord read_errors_csv(const std::string& path, Metadata* metadata) {
 
 // ---------------------------------------------------------------- writers
 void write_file_atomically(const std::string& path, const std::string& content) {
+  StagedFiles f;
+  f.stage(path, content);
+  f.commit();
+}
+
+StagedFiles::~StagedFiles() {
+  for (const auto& [tmp, path] : staged_) std::remove(tmp.c_str());
+}
+
+void StagedFiles::stage(const std::string& path, const std::string& content) {
   std::random_device rd;
   const std::string tmp = path + ".tmp" + std::to_string(rd() % 1000000u);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(path + ": cannot open for writing");
+    staged_.emplace_back(tmp, path);  // removed by the destructor unless committed
     out << content;
     out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": write failed");
-    }
+    if (!out) throw std::runtime_error(path + ": write failed");
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename temporary file into place");
+}
+
+void StagedFiles::commit() {
+  while (!staged_.empty()) {
+    const auto& [tmp, path] = staged_.front();
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+      throw std::runtime_error(path + ": cannot rename temporary file into place");
+    staged_.erase(staged_.begin());
   }
 }
 
@@ -476,6 +511,7 @@ void write_filter_json(const std::string& path, const FilterResultFile& result) 
 }
 
 FilterResultFile read_filter_json(const std::string& path) {
+  require_not_directory(path);
   std::ifstream in(path);
   if (!in) throw DataError(path, 0, "cannot open file for reading");
   nlohmann::json j;

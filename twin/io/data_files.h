@@ -56,6 +56,22 @@ struct GridCheck {
   std::string source = "plant.csv";
 };
 
+// Throws DataError(path, 0, "is a directory, not a file") when `path` names a directory (reading one
+// would fail with a stream error that does not say why). Every file reader here calls it; so do the
+// designer's readers of design.yaml and CBF.
+void require_not_directory(const std::string& path);
+// require_not_directory, and DataError(path, LINE, ...) at the first line holding a NUL byte (the text
+// readers' tokens would end at it silently). For the readers that are not CsvReader-based (CBF).
+void require_text_file(const std::string& path);
+
+// Fewest samples a region of errors.csv may have. The symmetric Hann window of the spectra
+// (designer/spectra.h) of N samples sums to (N - 1) / 2 but is 0 at both ends, so N = 2 gives an
+// all-zero window (0/0 spectra) and N = 3 weights one sample only (a flat spectrum); its main lobe
+// spans +-2 of the N/2 + 1 DFT bins, so N >= 8 keeps at least one bin above the lobe around DC.
+inline constexpr std::size_t kMinRegionSamples = 8;
+// Largest region id accepted (regions are numbered 1..R; the paper's stage has R = 4).
+inline constexpr long kMaxRegionId = 1000000;
+
 // ---- readers (from a file, or from a stream with a name used in messages) ----
 PlantFrf read_plant_csv(const std::string& path, Metadata* metadata = nullptr);
 PlantFrf parse_plant_csv(std::istream& in, const std::string& name, Metadata* metadata = nullptr);
@@ -108,5 +124,22 @@ FilterResultFile read_filter_json(const std::string& path);
 // Writes `content` to `path` atomically (temporary file in the same directory + rename).
 // Throws std::runtime_error naming the path on failure.
 void write_file_atomically(const std::string& path, const std::string& content);
+
+// Several output files that appear together or not at all (e.g. filter.json and its HTML report):
+// stage() writes each one to a temporary file beside its path (throws std::runtime_error naming the
+// path, nothing renamed yet); commit() renames them all into place; whatever was not committed is
+// removed by the destructor.
+class StagedFiles {
+ public:
+  StagedFiles() = default;
+  StagedFiles(const StagedFiles&) = delete;
+  StagedFiles& operator=(const StagedFiles&) = delete;
+  ~StagedFiles();
+  void stage(const std::string& path, const std::string& content);
+  void commit();
+
+ private:
+  std::vector<std::pair<std::string, std::string>> staged_;  // (temporary, final path)
+};
 
 }  // namespace scantwin::io
