@@ -5,6 +5,7 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
@@ -25,7 +26,8 @@ void require(bool ok, const std::string& what) {
 }  // namespace
 
 void Options::validate() const {
-  require(std::isfinite(gm_db) && gm_db > 0.0, "gm_db must be > 0 dB (got " + num(gm_db) + ")");
+  require(std::isfinite(gm_db) && gm_db > 0.0 && gm_db <= kMaxGmDb,
+          "gm_db must be in (0, " + num(kMaxGmDb) + "] dB (got " + num(gm_db) + ")");
   require(std::isfinite(pm_deg) && pm_deg > 0.0 && pm_deg < 90.0,
           "pm_deg must be in (0, 90) degrees (got " + num(pm_deg) + ")");
   // The circle of eqs. 14-15 is finite only if g_m cos(Phi_m) > 1.
@@ -44,8 +46,10 @@ void Options::validate() const {
     require(*alpha_max > *alpha_min, "alpha_max must be > alpha_min (got " + num(*alpha_max) + " <= " + num(*alpha_min) + ")");
   require(std::isfinite(alpha_stop_ratio) && alpha_stop_ratio > 1.0,
           "alpha_stop_ratio must be > 1 (got " + num(alpha_stop_ratio) + ")");
-  require(max_bisection_steps >= 1, "max_bisection_steps must be >= 1");
-  require(max_bracket_doublings >= 1, "max_bracket_doublings must be >= 1");
+  require(max_bisection_steps >= 1 && max_bisection_steps <= kMaxBisectionSteps,
+          "max_bisection_steps must be in [1, " + std::to_string(kMaxBisectionSteps) + "]");
+  require(max_bracket_doublings >= 1 && max_bracket_doublings <= kMaxBracketDoublings,
+          "max_bracket_doublings must be in [1, " + std::to_string(kMaxBracketDoublings) + "]");
   require(std::isfinite(gershgorin_band[0]) && std::isfinite(gershgorin_band[1]) && gershgorin_band[0] > 0.0 &&
               gershgorin_band[1] > gershgorin_band[0],
           "gershgorin_band must be [lo, hi] with 0 < lo < hi (got [" + num(gershgorin_band[0]) + ", " +
@@ -54,18 +58,40 @@ void Options::validate() const {
     require(std::isfinite((*peak_band_hz)[0]) && std::isfinite((*peak_band_hz)[1]) && (*peak_band_hz)[0] > 0.0 &&
                 (*peak_band_hz)[1] > (*peak_band_hz)[0],
             "peak_band_hz must be [lo, hi] Hz with 0 < lo < hi");
-  require(std::isfinite(ccp_tol) && ccp_tol > 0.0 && ccp_tol < 1.0, "ccp_tol must be in (0, 1)");
-  require(ccp_max_iterations >= 1, "ccp_max_iterations must be >= 1");
+  require(std::isfinite(ccp_tol) && ccp_tol >= kMinCcpTol && ccp_tol < 1.0,
+          "ccp_tol must be in [" + num(kMinCcpTol) + ", 1) (got " + num(ccp_tol) + ")");
+  require(ccp_max_iterations >= 1 && ccp_max_iterations <= kMaxCcpIterations,
+          "ccp_max_iterations must be in [1, " + std::to_string(kMaxCcpIterations) + "] (got " +
+              std::to_string(ccp_max_iterations) + ")");
   require(std::isfinite(constraint_margin) && constraint_margin >= 0.0 && constraint_margin < 0.1,
           "constraint_margin must be in [0, 0.1)");
   require(std::isfinite(active_tol) && active_tol > 0.0 && active_tol < 1.0, "active_tol must be in (0, 1)");
   solver.validate();
 }
 
-Options load_design_yaml(const std::string& path, const Options& base) {
+namespace {
+std::size_t line_of(const YAML::Mark& m) { return m.line >= 0 ? static_cast<std::size_t>(m.line + 1) : 0; }
+Options parse_design_yaml(const std::string& path, const Options& base, KeyLines* key_lines_out);
+}  // namespace
+
+Options load_design_yaml(const std::string& path, const Options& base, KeyLines* key_lines) {
+  io::require_not_directory(path);
+  try {
+    return parse_design_yaml(path, base, key_lines);
+  } catch (const YAML::Exception& e) {  // anything the checks below do not name more precisely
+    throw io::DataError(path, line_of(e.mark), "YAML: " + e.msg);
+  }
+}
+
+namespace {
+Options parse_design_yaml(const std::string& path, const Options& base, KeyLines* key_lines_out) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    const std::vector<YAML::Node> docs = YAML::LoadAllFromFile(path);
+    if (docs.size() > 1)
+      throw io::DataError(path, line_of(docs[1].Mark()),
+                          "a second YAML document (design.yaml holds one mapping; remove the '---')");
+    if (!docs.empty()) root = docs.front();
   } catch (const YAML::BadFile&) {
     throw io::DataError(path, 0, "cannot open file for reading");
   } catch (const YAML::ParserException& e) {
@@ -75,7 +101,7 @@ Options load_design_yaml(const std::string& path, const Options& base) {
   if (root.IsNull()) return o;  // empty file: all defaults
   if (!root.IsMap()) throw io::DataError(path, 1, "top level must be a mapping of settings");
 
-  auto line_of = [](const YAML::Node& n) { return static_cast<std::size_t>(n.Mark().line + 1); };
+  auto line_of = [](const YAML::Node& n) { return designer::line_of(n.Mark()); };
   auto scalar = [&](const std::string& key, const YAML::Node& n) {
     if (!n.IsScalar()) throw io::DataError(path, line_of(n), "key '" + key + "': expected a number");
     try {
@@ -125,7 +151,9 @@ Options load_design_yaml(const std::string& path, const Options& base) {
   };
   std::map<std::string, std::size_t> key_lines;
   for (auto it = root.begin(); it != root.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    if (!it->first.IsScalar())
+      throw io::DataError(path, line_of(it->first), "a key must be a plain name, not a list or mapping");
+    const std::string key = it->first.Scalar();
     const auto s = setters.find(key);
     if (s == setters.end()) throw io::DataError(path, line_of(it->first), "unknown key '" + key + "'");
     if (!key_lines.emplace(key, line_of(it->second)).second)
@@ -152,7 +180,9 @@ Options load_design_yaml(const std::string& path, const Options& base) {
     if (best_key.empty()) throw io::DataError(path, 0, msg);
     throw io::DataError(path, line, "key '" + best_key + "': " + msg);
   }
+  if (key_lines_out) *key_lines_out = key_lines;
   return o;
 }
+}  // namespace
 
 }  // namespace scantwin::designer

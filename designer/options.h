@@ -2,12 +2,31 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
+#include <map>
 #include <optional>
 #include <string>
 
 #include "designer/socp/settings.h"
 
 namespace scantwin::designer {
+
+// Upper and lower bounds of Options::validate() beyond the paper's own conditions (the values a
+// design.yaml may give; data-formats.md "Design settings").
+// g_m = 10^(gm_db / 20): 40 dB (g_m = 100) already asks |L| <= 0.01 at the phase crossover, beyond any
+// servo's requirement; far above it g_m overflows (gm_db 6000 -> inf) and the circle of eqs. 14-15
+// degenerates to a point, which the CCP cannot linearize.
+inline constexpr double kMaxGmDb = 40.0;
+// The CCP stop compares relative changes of rho and eta, which the SOCP solver resolves to ~1e-8 and
+// double rounding to ~1e-16: a ccp_tol below ~50 eps can never be met, only run into the iteration cap.
+inline constexpr double kMinCcpTol = 1e-14;
+// The CCP converges in tens of iterations (default cap 100); one iteration is one SOCP solve (~2 ms
+// on the public case), and a design runs up to ~40 CCPs (bisection, bracket, global seed), so 1000
+// bounds a design at minutes instead of hanging (1e9 iterations ran for days).
+inline constexpr int kMaxCcpIterations = 1000;
+// Bisection steps and bracket doublings: 2^200 ~ 1e60 spans any alpha bracket.
+inline constexpr int kMaxBisectionSteps = 1000;
+inline constexpr int kMaxBracketDoublings = 200;
 
 struct Options {
   // Circle condition (paper eqs. 14-15).
@@ -57,7 +76,11 @@ struct Options {
 // Loads design.yaml (YAML or JSON object, data-formats.md). Keys: gm_db, pm_deg, beta, rho_ini, eta_ini,
 // alpha_min, alpha_max, alpha_stop_ratio, gershgorin_band, and (extensions) peak_band_hz, ccp_tol,
 // ccp_max_iterations, constraint_margin, global_seed (true/false). Unknown key, wrong type or out-of-range value ->
-// io::DataError("FILE:LINE: key 'k': problem"). Unset keys keep the values of `base`.
-Options load_design_yaml(const std::string& path, const Options& base = {});
+// io::DataError("FILE:LINE: key 'k': problem"); so are a directory, a key that is not a plain name and
+// a second YAML document. Unset keys keep the values of `base`. `key_lines`, when given, receives the
+// 1-based line of each key's value (for messages about a value that only the data can refute, e.g. a
+// peak_band_hz that holds no FRF point).
+using KeyLines = std::map<std::string, std::size_t>;
+Options load_design_yaml(const std::string& path, const Options& base = {}, KeyLines* key_lines = nullptr);
 
 }  // namespace scantwin::designer
