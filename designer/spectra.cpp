@@ -29,6 +29,11 @@ Eigen::Matrix<double, kNumAxes, Eigen::Dynamic> windowed(const RegionRecord& reg
     y.col(i) = w[i] * (region.error.col(i) - mean);
     wsum += w[i];
   }
+  // The Hann window of n samples sums to (n - 1) / 2, but of 2 samples it is all zero: 2 / wsum would be
+  // inf and every spectrum 0 * inf = NaN.
+  if (!(wsum > 0.0) || !std::isfinite(wsum))
+    throw std::invalid_argument("region " + std::to_string(region.region) + ": " + std::to_string(n) +
+                                " samples give a Hann window of zero sum (need >= 3)");
   return y;
 }
 }  // namespace
@@ -150,6 +155,10 @@ RegionSpectra region_spectra_at(const ScanRecord& record, const std::vector<doub
       dtft_nufft(y, region.sample_period_s, freq_hz, 2.0 / wsum, out[r]);
     else
       dtft_direct(y, region.sample_period_s, freq_hz, 2.0 / wsum, out[r]);
+    for (std::size_t k = 0; k < freq_hz.size(); ++k)
+      if (!out[r][k].allFinite())
+        throw std::invalid_argument("region " + std::to_string(region.region) + ": the spectrum at " +
+                                    std::to_string(freq_hz[k]) + " Hz is not finite (non-finite or huge errors?)");
   }
   return out;
 }

@@ -237,3 +237,23 @@ TEST(PeakBetweenPoints, FindsTheLineACoarseGridStepsOver) {
   EXPECT_GE(nb.f_hz, 7.0);
   EXPECT_LT(nb.amplitude, 8.0);
 }
+
+// fuzz10 F5: a region of 2 samples has an all-zero Hann window: 2 / sum(w) = inf, every spectrum NaN,
+// and the peak search took the first grid point (exit 0). The spectra now refuse it, and any value that
+// is not finite, naming the region.
+TEST(Spectra, NeverReturnNaNSilently) {
+  ScanRecord rec;
+  rec.regions.push_back(sine_region(3, 2, 1000.0, 10.0, 1.0, 0.3, 0, 0.0));
+  try {
+    region_spectra_at(rec, {5.0, 10.0});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("region 3: 2 samples give a Hann window of zero sum"), std::string::npos)
+        << e.what();
+  }
+  FftSpectrumAnalyzer fft;
+  EXPECT_THROW(fft.region_spectrum(rec.regions[0]), std::invalid_argument);
+  rec.regions[0] = sine_region(4, 64, 1000.0, 10.0, 1.0, 0.3, 0, 0.0);
+  for (int i = 5; i < 8; ++i) rec.regions[0].error(1, i) = 1.7e308;  // their sum (the mean) overflows
+  EXPECT_THROW(region_spectra_at(rec, {5.0, 10.0}), std::invalid_argument);
+}
