@@ -2,9 +2,12 @@
 // feasible=false + exit 3 when infeasible, the solve-cbf subcommand (summary, --json, --tol, --verbose, limit).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -255,4 +258,182 @@ TEST(DesignerCli, SolveCbfIterationLimitIsAStatusAndBadSettingsAreOneLine) {
     const std::string flag = std::string(bad).substr(0, std::string(bad).find(' '));
     EXPECT_NE(b.err.find(flag), std::string::npos) << bad << ": " << b.err;
   }
+}
+
+// ---- fuzz10 findings: bad input is one line, exit 2, nothing written, inputs never overwritten ----
+namespace {
+// Copies a CSV file, setting `columns` to "0" on the data rows that `pick(row)` selects (row 0-based);
+// returns the line of the first row changed (0 if none).
+int copy_csv_zeroing(const std::string& src, const fs::path& dst, const std::vector<std::string>& columns,
+                     const std::function<bool(int)>& pick) {
+  std::ifstream in(src);
+  std::ofstream o(dst);
+  std::vector<int> idx;
+  int n = 0, row = -1, first = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    if (line.empty() || line[0] == '#') {
+      o << line << "\n";
+      continue;
+    }
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+    if (row++ < 0) {
+      for (const auto& c : columns) idx.push_back(static_cast<int>(std::find(fields.begin(), fields.end(), c) - fields.begin()));
+    } else if (pick(row - 1)) {
+      for (int i : idx) fields.at(static_cast<std::size_t>(i)) = "0";
+      if (!first) first = n;
+    }
+    for (std::size_t i = 0; i < fields.size(); ++i) o << (i ? "," : "") << fields[i];
+    o << "\n";
+  }
+  return first;
+}
+
+std::string yaml_file(const std::string& name, const std::string& text) {
+  const fs::path p = work_dir() / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+// Expects exit 2 with exactly one stderr line that starts with `prefix` and contains `needle`.
+void expect_bad_input(const std::string& args, const std::string& prefix, const std::string& needle) {
+  const CliRun r = run(args);
+  EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_EQ(r.err.rfind(prefix, 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+}
+}  // namespace
+
+// F9: --out equal to an input overwrote it with the filter JSON (exit 0); also --html and --export-cbf.
+TEST(DesignerCli, OutputThatIsAnInputIsRefusedAndTheInputKept) {
+  const fs::path plant = work_dir() / "f9_plant.csv";
+  fs::copy_file(kCase + "plant.csv", plant, fs::copy_options::overwrite_existing);
+  const std::string before = slurp(plant);
+  const std::string other_spelling = (work_dir() / "." / "f9_plant.csv").string();
+  expect_bad_input(design_args(other_spelling, plant.string()), other_spelling + ":0: --out: ",
+                   "is the --plant input file");
+  const fs::path link = work_dir() / "f9_link.csv";
+  fs::remove(link);
+  fs::create_symlink(plant, link);
+  expect_bad_input(design_args(link.string(), plant.string()), link.string() + ":0: --out: ", "--plant input");
+  const std::string config = yaml_file("f9_design.yaml", "gm_db: 4\n");
+  const std::string out = (work_dir() / "f9_filter.json").string();
+  fs::remove(out);
+  expect_bad_input(design_args(out, plant.string(), config) + " --html " + config, config + ":0: --html: ",
+                   "is the --config input file");
+  expect_bad_input(design_args(out, plant.string(), config) + " --html " + out, out + ":0: --html: ",
+                   "is also the --out output");
+  expect_bad_input(design_args(out, plant.string(), config) + " --export-cbf " + plant.string(),
+                   plant.string() + ":0: --export-cbf: ", "not a directory");
+  const fs::path cbf_dir = work_dir() / "f9_cbf";
+  fs::create_directories(cbf_dir);
+  const fs::path exported_name = cbf_dir / "step000_ccp001.cbf";
+  fs::copy_file(plant, exported_name, fs::copy_options::overwrite_existing);
+  expect_bad_input(design_args(out, exported_name.string(), config) + " --export-cbf " + cbf_dir.string(),
+                   exported_name.string() + ":0: --export-cbf: ", "would overwrite the --plant file");
+  EXPECT_EQ(slurp(plant), before);
+  EXPECT_EQ(slurp(config), "gm_db: 4\n");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// F2: a bad --html path gave exit 2 after filter.json had been written.
+TEST(DesignerCli, BadOutputPathsAreRefusedBeforeAnythingIsWritten) {
+  const fs::path dir = work_dir() / "f2_out";
+  fs::create_directories(dir);
+  const std::string out = (dir / "filter.json").string();
+  const std::string html = (work_dir() / "no_such_dir" / "r.html").string();
+  expect_bad_input(design_args(out) + " --html " + html, html + ":0: --html: cannot write here: directory ",
+                   "does not exist");
+  EXPECT_FALSE(fs::exists(out));
+  expect_bad_input(design_args(dir.string()), dir.string() + ":0: --out: ", "is a directory");
+  expect_bad_input(design_args((work_dir() / "no_such_dir" / "f.json").string()),
+                   (work_dir() / "no_such_dir" / "f.json").string() + ":0: --out: ", "does not exist");
+  EXPECT_TRUE(fs::is_empty(dir));
+  // A good --html path: both files, and no temporary left beside them.
+  const std::string good = (dir / "r.html").string();
+  const CliRun r = run(design_args(out) + " --html " + good + " --report none");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NO_THROW(io::read_filter_json(out));
+  EXPECT_NE(slurp(good).find("<svg"), std::string::npos);
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 2);
+}
+
+// F13: a directory as an input: "no header row", "missing VER section" or an internal error (--config).
+TEST(DesignerCli, DirectoryAsInputIsNamedAsSuch) {
+  const fs::path d = work_dir() / "f13_adir.cbf";
+  fs::create_directories(d);
+  const std::string out = (work_dir() / "f13.json").string();
+  const std::string msg = d.string() + ":0: is a directory, not a file";
+  expect_bad_input(design_args(out, d.string()), msg, "");
+  expect_bad_input(design_args(out, kCase + "plant.csv", d.string()), msg, "");
+  expect_bad_input("solve-cbf " + d.string(), msg, "");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// F1, F3, F4, F8: design.yaml values that hung (ccp_max_iterations 1e9, ccp_tol 1e-300), overflowed to an
+// internal error (gm_db 6000), a key that is a list (internal error), a second document (ignored).
+TEST(DesignerCli, ConfigOutOfRangeOrMalformedExitsTwoNamingTheLine) {
+  const std::string out = (work_dir() / "f3.json").string();
+  const auto config = [&](const std::string& name, const std::string& text) {
+    return design_args(out, kCase + "plant.csv", yaml_file(name, text));
+  };
+  const std::string p = (work_dir() / "").string();
+  expect_bad_input(config("f3.yaml", "pm_deg: 20.0\ngm_db: 6000\n"), p + "f3.yaml:2: key 'gm_db': ", "(0, 40]");
+  expect_bad_input(config("f1.yaml", "ccp_max_iterations: 1000000000\nccp_tol: 1e-300\n"),
+                   p + "f1.yaml:", "ccp_");
+  expect_bad_input(config("f1b.yaml", "ccp_tol: 1e-300\n"), p + "f1b.yaml:1: key 'ccp_tol': ", "1e-14");
+  expect_bad_input(config("f4.yaml", "? [gm_db]\n: 4\n"), p + "f4.yaml:1: ", "a key must be a plain name");
+  expect_bad_input(config("f8.yaml", "gm_db: 4.0\n---\ngm_db: 5.0\nbogus_key: 1\n"), p + "f8.yaml:3: ",
+                   "a second YAML document");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// F5, F12: data that the design cannot use gave a wrong omega with exit 0 (a region of 2 samples) or a
+// message naming no file (P_mm zero, a zero disturbance column, no FRF point in peak_band_hz).
+TEST(DesignerCli, DataTheDesignCannotUseNamesTheFile) {
+  const std::string out = (work_dir() / "f12.json").string();
+  const fs::path plant = work_dir() / "f12_plant.csv";
+  const int zero_line = copy_csv_zeroing(kCase + "plant.csv", plant, {"P_y_y_re", "P_y_y_im"}, [](int r) { return r == 2; });
+  expect_bad_input(design_args(out, plant.string()), plant.string() + ":" + std::to_string(zero_line) + ": P_y_y is zero at ",
+                   "interaction matrix");
+  const fs::path dist = work_dir() / "f12_disturbance.csv";
+  copy_csv_zeroing(kCase + "disturbance.csv", dist, {"x"}, [](int) { return true; });
+  std::string args = design_args(out);
+  args.replace(args.find(kCase + "disturbance.csv"), (kCase + "disturbance.csv").size(), dist.string());
+  expect_bad_input(args, dist.string() + ":", "column 'x' (the designed axis) is zero at every frequency point");
+  const std::string band = yaml_file("f12_band.yaml", "gm_db: 4\npeak_band_hz: [600, 700]\n");
+  expect_bad_input(design_args(out, kCase + "plant.csv", band), band + ":2: key 'peak_band_hz': ", "holds no FRF point");
+
+  // errors.csv written here: region 1 of 64 samples, region 2 of 2 (an all-zero Hann window).
+  const fs::path errors = work_dir() / "f5_errors.csv";
+  {
+    std::ofstream o(errors);
+    o << "t_s,region,x,y,tz,z,tx,ty\n";
+    for (int i = 0; i < 64; ++i) o << i * 0.001 << ",1," << std::sin(0.3 * i) << ",0,0,0,0,0\n";
+    o << "1,2,1,1,1,1,1,1\n1.001,2,2,2,2,2,2,2\n";
+  }
+  const std::string no_dist = "design --plant " + kCase + "plant.csv --controller " + kCase + "controller.csv --errors " +
+                              errors.string() + " --axis x --out " + out;
+  expect_bad_input(no_dist, errors.string() + ":66: region 2 has 2 samples, fewer than 8", "Hann");
+  expect_bad_input(no_dist + " --disturbance " + kCase + "disturbance.csv", errors.string() + ":66: ", "fewer than 8");
+  {
+    std::ofstream o(errors);
+    o << "t_s,region,x,y,tz,z,tx,ty\n";
+    for (int i = 0; i < 64; ++i) o << i * 0.001 << ",1,7," << std::sin(0.3 * i) << ",0,0,0,0\n";
+  }
+  expect_bad_input(no_dist, errors.string() + ":1: column 'x' (the designed axis) is constant", "");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// F11 (CBF side): a NUL byte inside a value ("1\0junk" read as 1, exit 0).
+TEST(DesignerCli, SolveCbfRejectsANulByteAtItsLine) {
+  const fs::path p = work_dir() / "f11_nul.cbf";
+  const char cbf[] = "VER\n3\nOBJSENSE\nMIN\nVAR\n1 1\nL+ 1\nOBJACOORD\n1\n0 1\0junk\n";
+  std::ofstream(p, std::ios::binary) << std::string(cbf, sizeof cbf - 1);
+  expect_bad_input("solve-cbf " + p.string(), p.string() + ":10: NUL byte", "");
 }
