@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <set>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -37,6 +38,7 @@ class Reader {
   bool next(std::string& line) {
     while (std::getline(in_, line)) {
       ++lineno_;
+      if (line.find('\0') != std::string::npos) fail("NUL byte in the line (not a text file?)");
       const auto hash = line.find('#');
       if (hash == 0) continue;
       const auto b = line.find_first_not_of(" \t\r");
@@ -133,7 +135,14 @@ CbfProblem read_cbf_full(const std::string& path) {
   std::map<long, double> bcoord;
   std::map<long, double> obja;
   double objb = 0.0;
+  // Each section at most once (VAR and CON below, the others here): a repeated ACOORD, BCOORD or
+  // OBJACOORD would otherwise be summed into the first and a second OBJSENSE override it.
+  std::set<std::string> seen;
   while (rd.next(line)) {
+    if ((line == "VER" || line == "OBJSENSE" || line == "OBJACOORD" || line == "OBJBCOORD" || line == "ACOORD" ||
+         line == "BCOORD") &&
+        !seen.insert(line).second)
+      rd.fail("duplicate " + line + " section");
     if (line == "VER") {
       const long v = rd.to_int(rd.tokens(rd.must_next("version"), 1, "version")[0], "version", 1, 3);
       (void)v;

@@ -113,7 +113,9 @@ TEST(DesignPublic, AutomaticBracket) {
   ASSERT_FALSE(r.steps.empty());
   EXPECT_EQ(r.steps.front().phase, "lower");
   EXPECT_NEAR(r.steps.front().alpha, r.alpha_initial, 1e-6 * r.alpha_initial);
-  if (!r.seed_used) EXPECT_NEAR(r.alpha_lo, r.alpha_initial, 1e-6 * r.alpha_initial);
+  if (!r.seed_used) {
+    EXPECT_NEAR(r.alpha_lo, r.alpha_initial, 1e-6 * r.alpha_initial);
+  }
   bool doubled = false;
   for (const auto& s : r.steps) doubled |= s.phase == "upper";
   EXPECT_TRUE(doubled);

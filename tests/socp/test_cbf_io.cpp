@@ -151,6 +151,14 @@ TEST(SocpCbf, MalformedFilesGiveOneLineWithFileAndLine) {
       {"sense", "VER\n3\nOBJSENSE\nSIDEWAYS\n", 4, "MIN or MAX"},
       {"free_con", head + "CON\n1 1\nF 1\n", 10, "only allowed for variables"},
       {"fields", head + "CON\n1 1\nL+ 1\nACOORD\n1\n0 0\n", 13, "expected 3 fields"},
+      // Repeated sections (fuzzing, session 10: summed into the first, or the sense overridden).
+      {"dup_acoord", head + "CON\n1 1\nL+ 1\nACOORD\n1\n0 0 1\nACOORD\n1\n0 0 1\n", 14, "duplicate ACOORD"},
+      {"dup_bcoord", head + "CON\n1 1\nL+ 1\nBCOORD\n1\n0 -2\nBCOORD\n1\n0 -2\n", 14, "duplicate BCOORD"},
+      {"dup_obja", head + "OBJACOORD\n1\n0 1\nOBJACOORD\n1\n0 1\n", 11, "duplicate OBJACOORD"},
+      {"dup_objb", head + "OBJBCOORD\n1\nOBJBCOORD\n1\n", 10, "duplicate OBJBCOORD"},
+      {"dup_sense", "VER\n3\nOBJSENSE\nMIN\nOBJSENSE\nMAX\n", 5, "duplicate OBJSENSE"},
+      {"dup_ver", "VER\n3\nVER\n3\n", 3, "duplicate VER"},
+      {"nul", head + "CON\n1 1\nL+ 1\nBCOORD\n1\n0 1" + std::string(1, '\0') + "junk\n", 13, "NUL byte"},
   };
   for (const Bad& b : cases) {
     const std::string path = write_text(std::string("bad_") + b.name + ".cbf", b.text);
