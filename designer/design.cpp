@@ -535,17 +535,6 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
 
   optimize_alpha(grid, options, result, hooks);
   result.margins_plain = loop_margins(grid, 1.0, 1.0);
-  for (const RegionRecord& reg : in.errors.regions)
-    result.record_duration_s += static_cast<double>(reg.samples()) * reg.sample_period_s;
-  if (result.feasible) {
-    result.filter_time_constant_s = result.eta > 0.0 ? 1.0 / (result.eta * omega) : INFINITY;
-    if (result.filter_time_constant_s > result.record_duration_s)
-      result.warnings.push_back(
-          "the filter's poles decay with time constant 1/(eta omega) = " + g6(result.filter_time_constant_s) +
-          " s, longer than the whole error record (" + g6(result.record_duration_s) +
-          " s): eq. 29 predicts the steady state; on the stage, transients at the filter frequency (switching "
-          "the filter on, a changing disturbance) die out only over times of that order");
-  }
 
   if (hooks.predict_rms) {
     t = Clock::now();
@@ -638,8 +627,6 @@ std::string DesignResult::full_report() const {
       s << axis_name(a) << " " << (*rms_without)(a) << " -> " << (rms_with ? g6((*rms_with)(a)) : std::string("-")) << "  ";
     s << "(eq. 29)\n";
   }
-  if (feasible)
-    s << "time constant     1/(eta omega) = " << filter_time_constant_s << " s (error record " << record_duration_s << " s)\n";
   for (const auto& w : warnings) s << "warning           " << w << "\n";
   s << "timings           total " << timings.total_s * 1e3 << " ms (spectra " << timings.spectra_s * 1e3 << ", grid "
     << timings.grid_s * 1e3 << ", optimization " << timings.optimization_s * 1e3 << " of which solver " << timings.solver_s * 1e3
@@ -720,8 +707,6 @@ nlohmann::json result_to_json(const DesignResult& r) {
                            {"gershgorin_21_violated_ranges_hz", r.check.gershgorin_21.violated_ranges_hz}};
   x["margins"] = margins(r.margins);
   x["margins_without_filter"] = margins(r.margins_plain);
-  x["filter_time_constant_s"] = r.feasible && std::isfinite(r.filter_time_constant_s) ? json(r.filter_time_constant_s) : json(nullptr);
-  x["record_duration_s"] = r.record_duration_s;
   x["warnings"] = r.warnings;
   x["timings_s"] = {{"total", r.timings.total_s}, {"spectra", r.timings.spectra_s}, {"grid", r.timings.grid_s},
                     {"optimization", r.timings.optimization_s}, {"solver", r.timings.solver_s},

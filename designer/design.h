@@ -135,11 +135,6 @@ struct DesignResult {
   Margins margins;               // of the loop with the filter
   Margins margins_plain;         // of the loop without filter
   std::optional<Vec6> rms_without, rms_with;  // eq. 29, per axis
-  // The filter's own poles decay as exp(-eta omega t): time constant 1 / (eta omega), s (infinite for
-  // eta = 0; 0 when no filter). Eq. 29 predicts the steady state; a warning says when this is longer
-  // than the whole error record (record_duration_s: sum over regions of samples x sample period, s).
-  double filter_time_constant_s = 0.0;
-  double record_duration_s = 0.0;
   Timings timings;
 
   std::string brief_report() const;

@@ -130,51 +130,6 @@ TEST(DesignPublic, GivenOmegaIsUsed) {
   EXPECT_TRUE(r.omega_given);
 }
 
-namespace {
-bool has_time_constant_warning(const DesignResult& r) {
-  for (const std::string& w : r.warnings)
-    if (w.find("time constant 1/(eta omega)") != std::string::npos) return true;
-  return false;
-}
-// Length of a record from its time stamps (last - first + one period per region), s.
-double record_length_from_time_stamps(const ScanRecord& rec) {
-  double t = 0.0;
-  for (const auto& reg : rec.regions) t += reg.t_s.back() - reg.t_s.front() + reg.sample_period_s;
-  return t;
-}
-}  // namespace
-
-// The filter's pole time constant 1/(eta omega) is reported, and a warning says when it is longer than the
-// whole error record (eq. 29's prediction is the steady state). Same filter on the full record (no
-// warning: 0.51 s against 9.8 s) and on its first 1/40 (0.25 s: warning): with omega and the disturbance given,
-// the record only enters the RMS prediction.
-TEST(DesignPublic, FilterTimeConstantLongerThanTheRecordIsWarned) {
-  DesignInput in = public_input(true);
-  in.omega_rad_s = ts::kOmegaExpected;
-  const DesignResult full = design_peak_filter(in, public_options());
-  ASSERT_TRUE(full.feasible);
-  EXPECT_NEAR(full.filter_time_constant_s, 1.0 / (full.eta * full.omega_rad_s), 1e-12 * full.filter_time_constant_s);
-  EXPECT_NEAR(full.record_duration_s, record_length_from_time_stamps(in.errors), 1e-9 * full.record_duration_s);
-  ASSERT_LT(full.filter_time_constant_s, full.record_duration_s);
-  EXPECT_FALSE(has_time_constant_warning(full));
-  EXPECT_NE(full.full_report().find("time constant"), std::string::npos);
-  EXPECT_NEAR(result_to_json(full).at("filter_time_constant_s").get<double>(), full.filter_time_constant_s,
-              1e-12 * full.filter_time_constant_s);
-
-  for (auto& reg : in.errors.regions) {
-    const Eigen::Index keep = static_cast<Eigen::Index>(reg.samples() / 40);
-    reg.t_s.resize(static_cast<std::size_t>(keep));
-    reg.error = reg.error.leftCols(keep).eval();
-  }
-  const DesignResult shortrec = design_peak_filter(in, public_options());
-  ASSERT_TRUE(shortrec.feasible);
-  EXPECT_EQ(shortrec.rho, full.rho);  // the same filter
-  EXPECT_EQ(shortrec.eta, full.eta);
-  EXPECT_NEAR(shortrec.record_duration_s, record_length_from_time_stamps(in.errors), 1e-9 * shortrec.record_duration_s);
-  ASSERT_GT(shortrec.filter_time_constant_s, shortrec.record_duration_s);
-  EXPECT_TRUE(has_time_constant_warning(shortrec));
-}
-
 TEST(DesignInfeasible, AbsurdMarginsAreAResultNotAnException) {
   Options o = public_options();
   o.gm_db = 20.0;  // |L + sigma| >= r_m with a huge circle: the loop without filter violates it
