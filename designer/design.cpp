@@ -74,9 +74,9 @@ const CcpResult& run_step(const DesignGrid& grid, const Options& options, Design
 
 namespace {
 // The result's filter: (rho, eta), feasible at alpha, reported at the alpha it supports (eq. 19's bound,
-// >= alpha); its direct check of eqs. 19-22 there, active constraints and margins. Every filter put here was verified already (an accepted CCP point, or a scan point that
-// meets eqs. 20-21 with margin and eq. 19 at its closed-form alpha bound): a failed check is an internal
-// invariant.
+// >= alpha); its direct check of eqs. 19-22 there, active constraints and margins. Every filter put here
+// was verified already (an accepted CCP point, or a scan point that meets eqs. 20-21 with margin and
+// eq. 19 at its closed-form alpha bound): a failed check is an internal invariant.
 void set_verified_filter(const DesignGrid& grid, const Options& options, double rho, double eta, double alpha,
                          DesignResult& result) {
   result.status = DesignStatus::Feasible;
@@ -589,10 +589,10 @@ std::string DesignResult::full_report() const {
   if (!seed_scanned) s << "not run";
   else {
     s << seed_scan.points << " points in " << seed_scan.time_s * 1e3 << " ms, " << seed_scan.feasible_points << " feasible beyond alpha "
-      << alpha_from_start << " x stop ratio";
+      << alpha_from_start;
     if (seed_scan.found)
       s << "; best (rho, eta) = (" << seed_scan.rho << ", " << seed_scan.eta << ") supports alpha " << seed_scan.alpha_limit
-        << "; second bisection " << (seed_used ? "used" : seed_point_used && !narrow_seed ? "failed, the point is the design" : "not better");
+        << "; second bisection " << (seed_used ? "used" : seed_point_used && !narrow_seed ? "not better, the point itself is the design" : "not better");
   }
   s << " (alpha from (rho_ini, eta_ini): " << alpha_from_start << ")\n";
   if (narrow_scanned) {
@@ -602,7 +602,7 @@ std::string DesignResult::full_report() const {
       s << "; best (rho, eta) = (" << narrow_scan.rho << ", " << narrow_scan.eta << ") supports alpha "
         << narrow_scan.alpha_limit << " (without filter " << alpha_plain << ")";
     s << "; second bisection from it "
-      << (narrow_seed ? (seed_used ? "used" : seed_point_used ? "failed, the point is the design" : "not better") : "not run")
+      << (narrow_seed ? (seed_used ? "used" : seed_point_used ? "not better, the point itself is the design" : "not better") : "not run")
       << "\n";
   }
   s << "check (eqs 19-22) " << check.violation_summary() << "; worst g: eq19 " << check.ws_19.worst << " @ " << check.ws_19.worst_f_hz
