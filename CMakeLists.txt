@@ -9,25 +9,41 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(SCANTWIN_WITH_DDS "Build the Fast DDS processes (idl/, DDS adapters)" ON)
+# OFF: everything but the Fast DDS layer (idl/fastdds, the serve/request commands, the launcher,
+# the regression suite and the monitor process) builds and is tested without Fast DDS installed.
+option(SCANTWIN_WITH_DDS "Build the Fast DDS layer and the processes that use it" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
+include(ScanTwinTargets)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 enable_testing()
 
-# Source folders, one CMake target each (see ARCHITECTURE.md).
-add_subdirectory(twin)          # scantwin_twin: physics + shared numerics, no DDS, no file I/O
-add_subdirectory(twin/io)       # scantwin_io: data-format files (CSV/JSON/YAML) of shared/spec/data-formats.md
-add_subdirectory(designer/socp) # scantwin_socp: our interior-point SOCP solver on CHOLMOD
-add_subdirectory(designer)      # scantwin_designer library + `designer` executable
-add_subdirectory(stage_sim)     # `stage_sim` executable
-add_subdirectory(monitor)
-add_subdirectory(monitor/report)  # scantwin_report: HTML design report (inline SVG)
+# One CMake target per layer; arrows point down only (ARCHITECTURE.md).
+# 1. pure libraries: no middleware header, no file opened, no process state
+add_subdirectory(twin)            # scantwin_twin      the twin's physics
+add_subdirectory(designer/socp)   # scantwin_socp      our interior-point SOCP solver
+add_subdirectory(designer/core)   # scantwin_design    the design method (paper section 3)
+# 2. files, reports, scenarios
+add_subdirectory(twin/io)         # scantwin_io        data files (docs/data-formats.md)
+add_subdirectory(designer/io)     # scantwin_design_io design.yaml, CBF, filter.json of a design
+add_subdirectory(designer/report) # scantwin_report    the HTML design report
+add_subdirectory(stage_sim/scenario)  # scantwin_scenario  scenario YAML
+# 3. messages: typed bus, in-process fake; the Fast DDS implementation
+add_subdirectory(idl)             # scantwin_msgs, scantwin_fastdds (idl/fastdds), scantwin_app (idl/app)
+# 4. nodes (testable on the in-process bus)
+add_subdirectory(stage_sim/node)  # scantwin_twin_node
+add_subdirectory(designer/node)   # scantwin_designer_node
+add_subdirectory(monitor/node)    # scantwin_monitor_node
+# 5. apps
+add_subdirectory(designer/app)    # designer
+add_subdirectory(stage_sim/app)   # stage_sim
 if(SCANTWIN_WITH_DDS)
-  add_subdirectory(idl)
+  add_subdirectory(monitor/launcher)  # scantwin_launcher  `twin run`
+  add_subdirectory(monitor/regress)   # scantwin_regress   `twin regress`
+  add_subdirectory(monitor/app)       # monitor, twin
 endif()
 add_subdirectory(tests)
 add_subdirectory(bench)

@@ -31,7 +31,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
-#include "idl/fastdds_bus.h"
+#include "idl/fastdds/fastdds_bus.h"
 #include "scantwin_msgsPubSubTypes.h"
 
 extern char** environ;

@@ -16,11 +16,12 @@
 #include <string>
 #include <vector>
 
-#include "designer/design.h"
-#include "designer/disturbance.h"
-#include "designer/prediction.h"
-#include "designer/socp/cbf.h"
-#include "designer/spectra.h"
+#include "designer/core/design.h"
+#include "designer/io/design_yaml.h"
+#include "designer/core/disturbance.h"
+#include "designer/core/prediction.h"
+#include "designer/io/cbf.h"
+#include "designer/core/spectra.h"
 #include "twin/io/data_files.h"
 
 using namespace scantwin;

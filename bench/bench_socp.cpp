@@ -16,7 +16,7 @@
 
 #include "bench/socp/ccp_generator.h"
 #include "bench/socp/bench_common.h"
-#include "designer/socp/cbf.h"
+#include "designer/io/cbf.h"
 #include "designer/socp/solver.h"
 
 using namespace scantwin;

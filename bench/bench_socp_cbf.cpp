@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "bench/socp/bench_common.h"
-#include "designer/socp/cbf.h"
+#include "designer/io/cbf.h"
 #include "designer/socp/solver.h"
 
 using namespace scantwin;

@@ -1,30 +1,10 @@
-# scantwin_idl: DDS topic types (fastddsgen, at build time) + the Fast DDS message-bus
-# adapter (idl/fastdds_bus.cpp). Only built with SCANTWIN_WITH_DDS=ON.
-# The headers bus.h / messages.h / memory_bus.h / node_app.h are header-only and free of
-# Fast DDS, so node logic in stage_sim/ and designer/ compiles without DDS.
-set(_idl ${CMAKE_CURRENT_SOURCE_DIR}/scantwin_msgs.idl)
-set(_gen_dir ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen)
-set(_gen_tmp ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_tmp)
-set(_gen_sources ${_gen_dir}/scantwin_msgs.cxx ${_gen_dir}/scantwin_msgsPubSubTypes.cxx)
-set(_gen_headers ${_gen_dir}/scantwin_msgs.h ${_gen_dir}/scantwin_msgsPubSubTypes.h)
-# -replace: otherwise fastddsgen silently keeps stale files; -cs: case-sensitive names;
-# both the output and the temporary directory must exist.
-add_custom_command(
-  OUTPUT ${_gen_sources} ${_gen_headers}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen_dir} ${_gen_tmp}
-  COMMAND ${FASTDDSGEN} -replace -cs -t ${_gen_tmp} -d ${_gen_dir} ${_idl}
-  DEPENDS ${_idl}
-  COMMENT "fastddsgen scantwin_msgs.idl"
-  VERBATIM)
-# Generated code is not ours to lint.
-set_source_files_properties(${_gen_sources} PROPERTIES COMPILE_OPTIONS "-w")
-
-file(GLOB IDL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(scantwin_idl STATIC ${IDL_SOURCES} ${_gen_sources} ${_gen_headers})
-# The generated headers are public for the raw Fast DDS benchmark (bench/bench_dds_*.cpp).
-target_include_directories(scantwin_idl PUBLIC ${PROJECT_SOURCE_DIR} ${_gen_dir})
-# messages.h uses only header-only twin types (axes, FRF structs, eq. 1): no link to scantwin_twin.
-target_link_libraries(scantwin_idl PUBLIC Eigen3::Eigen Threads::Threads PRIVATE fastrtps fastcdr)
-target_compile_definitions(scantwin_idl
-  PRIVATE SCANTWIN_DDS_PROFILES_FILE="${CMAKE_CURRENT_SOURCE_DIR}/scantwin_dds_profiles.xml"
-  INTERFACE SCANTWIN_HAVE_DDS=1)
+# scantwin_msgs: the plain message types, the bus interface, the in-process bus (header-only,
+# no middleware). The Fast DDS implementation is idl/fastdds (only with SCANTWIN_WITH_DDS); the
+# process skeleton shared by the executables is idl/app.
+add_library(scantwin_msgs INTERFACE)
+target_include_directories(scantwin_msgs INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(scantwin_msgs INTERFACE Eigen3::Eigen Threads::Threads)
+if(SCANTWIN_WITH_DDS)
+  add_subdirectory(fastdds)
+endif()
+add_subdirectory(app)

@@ -1,35 +1,67 @@
-# Tests mirror the source layout; each folder is one GoogleTest executable.
+# Tests mirror the source layout: tests/<folder>/ holds the tests of the target in <folder>/, one
+# GoogleTest executable each (test_<folder with _>). tests/system runs the whole distributed twin.
 include(GoogleTest)
+set(SCANTWIN_TESTS_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(SCANTWIN_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-# scantwin_add_test_folder(<folder> <libs...>): one gtest executable from tests/<folder>/*.cpp
-function(scantwin_add_test_folder folder)
-  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
-  if(NOT _srcs)
-    return()
-  endif()
+# scantwin_test_folder(<folder> LIBS <libs...> [DEFS <defs...>] [DEPENDS <targets...>] [LOCK])
+# LOCK: the tests open DDS participants; they never run at the same time as each other or the scenario
+# suite (two runs that met on one domain saw each other's samples).
+function(scantwin_test_folder folder)
+  cmake_parse_arguments(A "LOCK" "" "LIBS;DEFS;DEPENDS" ${ARGN})
+  file(GLOB _srcs CONFIGURE_DEPENDS ${SCANTWIN_TESTS_DIR}/${folder}/*.cpp)
   string(REPLACE "/" "_" _name "test_${folder}")
   add_executable(${_name} ${_srcs})
-  target_link_libraries(${_name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${_name} PRIVATE ${A_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${_name} PRIVATE
     SCANTWIN_TEST_DATA="${SCANTWIN_TEST_DATA}"
     SCANTWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    SCANTWIN_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${folder}" TIMEOUT 300)
+    SCANTWIN_BINARY_DIR="${PROJECT_BINARY_DIR}" ${A_DEFS})
+  if(A_DEPENDS)
+    add_dependencies(${_name} ${A_DEPENDS})
+  endif()
+  set(_props LABELS "${folder}" TIMEOUT 300)
+  if(A_LOCK)
+    list(APPEND _props RESOURCE_LOCK scantwin_dds_domains)
+  endif()
+  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES ${_props})
 endfunction()
 
-scantwin_add_test_folder(twin scantwin_twin)
-scantwin_add_test_folder(io scantwin_io)
-scantwin_add_test_folder(socp scantwin_socp)
-scantwin_add_test_folder(designer scantwin_designer)
-scantwin_add_test_folder(stage_sim scantwin_stage_sim)
-scantwin_add_test_folder(report scantwin_report)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
-  add_subdirectory(cli)
+add_subdirectory(support)  # scantwin_test_support: checks of a page rendered by headless Chromium
+
+scantwin_test_folder(twin LIBS scantwin_twin)
+scantwin_test_folder(twin/io LIBS scantwin_io)
+scantwin_test_folder(designer/socp LIBS scantwin_socp scantwin_design_io)
+scantwin_test_folder(designer/core LIBS scantwin_design scantwin_design_io scantwin_io)
+scantwin_test_folder(designer/io LIBS scantwin_design_io)
+scantwin_test_folder(designer/report LIBS scantwin_report scantwin_designer_app scantwin_test_support)
+scantwin_test_folder(designer/node LIBS scantwin_designer_node)
+scantwin_test_folder(designer/app LIBS scantwin_io DEFS SCANTWIN_DESIGNER_EXE="$<TARGET_FILE:designer>"
+                     DEPENDS designer)
+scantwin_test_folder(stage_sim/scenario LIBS scantwin_scenario)
+scantwin_test_folder(stage_sim/node LIBS scantwin_twin_node)
+scantwin_test_folder(stage_sim/app LIBS scantwin_stage_sim_app)
+scantwin_test_folder(idl LIBS scantwin_msgs)
+scantwin_test_folder(monitor/node LIBS scantwin_monitor_node)
+
+if(SCANTWIN_WITH_DDS)
+  add_subdirectory(idl/fastdds)     # test_idl_fastdds: real participants, real processes
+  add_subdirectory(monitor/regress) # test_monitor_regress and the scenario suite
+  scantwin_test_folder(system LIBS scantwin_fastdds scantwin_io scantwin_test_support
+    DEFS SCANTWIN_DDS_STAGE_SIM="$<TARGET_FILE:stage_sim>" SCANTWIN_DDS_DESIGNER="$<TARGET_FILE:designer>"
+         SCANTWIN_DDS_MONITOR="$<TARGET_FILE:monitor>" SCANTWIN_DDS_TWIN="$<TARGET_FILE:twin>"
+    DEPENDS stage_sim designer monitor twin LOCK)
 endif()
-if(SCANTWIN_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
-  add_subdirectory(dds)
-endif()
-if(SCANTWIN_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regress/CMakeLists.txt)
-  add_subdirectory(regress)
+
+# The layer rules (ARCHITECTURE.md), on the sources.
+add_test(NAME layers_point_down COMMAND bash ${SCANTWIN_TESTS_DIR}/layers/check_layers.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers_point_down PROPERTIES LABELS "layers")
+
+# Everything but the Fast DDS layer builds and passes its tests with Fast DDS absent: a second tree
+# configured with SCANTWIN_WITH_DDS=OFF and Fast DDS's packages hidden from find_package.
+if(SCANTWIN_WITH_DDS)
+  add_test(NAME build_without_fastdds
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}/tree_without_dds
+                   -P ${SCANTWIN_TESTS_DIR}/layers/build_without_fastdds.cmake)
+  set_tests_properties(build_without_fastdds PROPERTIES LABELS "layers" TIMEOUT 3000)
 endif()

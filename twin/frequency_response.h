@@ -16,6 +16,9 @@ using Vec6 = Eigen::Matrix<double, kNumAxes, 1>;
 using Mat6 = Eigen::Matrix<double, kNumAxes, kNumAxes>;
 
 // Plant P(j w_k): 6x6, P[k](out, in), outputs in count, inputs in N or N m.
+// Relative tolerance for "same frequency points" (controller / disturbance vs plant), data-formats.md.
+inline constexpr double kGridRelativeTolerance = 1e-9;
+
 struct PlantFrf {
   std::vector<double> freq_hz;  // strictly increasing, > 0
   std::vector<Mat6c> P;         // one matrix per frequency point

@@ -44,8 +44,8 @@ class DataError : public std::runtime_error {
 // `# key: value` comments before the header, in file order.
 using Metadata = std::vector<std::pair<std::string, std::string>>;
 
-// Relative tolerance for "same frequency points" (controller / disturbance vs plant), data-formats.md.
-inline constexpr double kGridRelativeTolerance = 1e-9;
+// Relative tolerance for "same frequency points": twin/frequency_response.h kGridRelativeTolerance.
+using scantwin::kGridRelativeTolerance;
 // Relative tolerance on the sample period within a region of errors.csv (on top of the rounding of
 // the printed time stamps: a file with 6 decimals may deviate by 1e-6 s per step).
 inline constexpr double kSamplePeriodRelativeTolerance = 1e-6;

@@ -1,0 +1,378 @@
+// `designer`: data-based peak-filter design from FRF data and a scan-error record (paper section 3).
+//
+//   designer design --plant plant.csv --controller controller.csv --errors errors.csv
+//                   [--disturbance disturbance.csv] --axis x [--omega RAD_S] [--config design.yaml]
+//                   [--export-cbf DIR] [--report brief|full|none] --out filter.json
+//   designer solve-cbf FILE [--json] [--tol T] [--max-iterations N] [--verbose]
+//   designer serve ...            (DDS process; designer/serve_command.h, when present)
+//   designer request ...          (ask a running `designer serve` to design again; request_command.h)
+//
+// Exit status: 0 designed (or SOCP solved), 2 bad file or flag (one line on stderr naming the file, line
+// and problem; no output file; every output path is checked, also against the inputs, before reading), 3 no feasible filter (filter.json written with feasible=false, reason on
+// stderr in one line) or SOCP not solved, 1 internal error.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <new>
+#include <regex>
+#include <string>
+#include <unistd.h>
+#include <utility>
+#include <vector>
+
+#include "designer/core/design.h"
+#include "designer/io/result_json.h"
+#include "designer/io/design_yaml.h"
+#include "designer/core/options.h"
+#include "designer/io/cbf.h"
+#include "designer/core/version.h"
+#include "designer/app/serve_command.h"    // `designer serve` (a build without DDS says so and exits 2)
+#include "designer/app/request_command.h"  // `designer request`
+#include "twin/io/data_files.h"
+#include "designer/app/report_command.h"
+#include "designer/report/report.h"  // `designer report` and `design --html`
+
+namespace sd = scantwin::designer;
+namespace io = scantwin::io;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct DesignArgs {
+  std::string plant, controller, errors, disturbance, axis, config, export_cbf, out, html, report = "brief";
+  double omega = 0.0;
+};
+
+// One line, no newlines inside.
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+
+// The same file (after resolving ".", "..", symbolic links; or hard links of one existing file).
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec_a, ec_b;
+  const fs::path ca = fs::weakly_canonical(a, ec_a), cb = fs::weakly_canonical(b, ec_b);
+  if (!ec_a && !ec_b && ca == cb) return true;
+  std::error_code ec;
+  return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
+}
+
+// Why `path` cannot be written as a file, or "" when it can: it is not a directory, and its directory
+// exists and is writable (checked before anything is read or designed, so a bad path costs nothing).
+std::string output_problem(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return "is a directory";
+  const fs::path dir = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
+  if (!fs::is_directory(dir, ec)) return "directory '" + dir.string() + "' does not exist";
+  if (::access(dir.c_str(), W_OK) != 0) return "directory '" + dir.string() + "' is not writable";
+  return "";
+}
+
+// --export-cbf writes step%03d_ccp%03d.cbf into its directory.
+bool is_exported_cbf_name(const fs::path& p) {
+  static const std::regex name(R"(step[0-9]{3,}_ccp[0-9]{3,}\.cbf)");
+  return std::regex_match(p.filename().string(), name);
+}
+
+// Every output path checked against the inputs and each other before anything is read: an output that
+// is an input would overwrite it (lost data). Prints one line and returns false on the first problem.
+bool check_output_paths(const DesignArgs& a) {
+  const std::vector<std::pair<std::string, std::string>> inputs = {
+      {"--plant", a.plant}, {"--controller", a.controller}, {"--errors", a.errors},
+      {"--disturbance", a.disturbance}, {"--config", a.config}};
+  std::vector<std::pair<std::string, std::string>> outputs = {{"--out", a.out}};
+  if (!a.html.empty()) outputs.emplace_back("--html", a.html);
+  auto fail = [](const std::string& path, const std::string& flag, const std::string& problem) {
+    std::cerr << path << ":0: " << flag << ": " << problem << "\n";
+    return false;
+  };
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [flag, path] = outputs[i];
+    if (const std::string p = output_problem(path); !p.empty()) return fail(path, flag, "cannot write here: " + p);
+    for (const auto& [in_flag, in_path] : inputs)
+      if (!in_path.empty() && same_file(path, in_path))
+        return fail(path, flag, "is the " + in_flag + " input file (writing would overwrite it)");
+    for (std::size_t j = 0; j < i; ++j)
+      if (same_file(path, outputs[j].second)) return fail(path, flag, "is also the " + outputs[j].first + " output");
+  }
+  if (!a.export_cbf.empty()) {
+    std::error_code ec;
+    if (fs::exists(a.export_cbf, ec) && !fs::is_directory(a.export_cbf, ec))
+      return fail(a.export_cbf, "--export-cbf", "exists and is not a directory");
+    const fs::path dir = fs::weakly_canonical(a.export_cbf, ec);
+    auto all = inputs;
+    all.insert(all.end(), outputs.begin(), outputs.end());
+    for (const auto& [flag, path] : all)
+      if (!path.empty() && is_exported_cbf_name(path) && fs::weakly_canonical(fs::path(path), ec).parent_path() == dir)
+        return fail(path, "--export-cbf", "the exported subproblems would overwrite the " + flag + " file");
+  }
+  return true;
+}
+
+std::string hz(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+// Line of the header of a CSV file that the strict readers accepted; its data row k (0-based) is on
+// line header + 1 + k (csv.h: no blank or comment lines between the data rows).
+std::size_t csv_header_line(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") != std::string::npos && line[0] != '#') return n;
+  }
+  return 0;
+}
+
+// The design's requirements on the data that the generic readers cannot know, checked here where the
+// file names are known (design_peak_filter would reject the same with a message that names no file).
+void check_design_data(const DesignArgs& a, const sd::DesignInput& in, const sd::Options& options,
+                       const sd::KeyLines& config_lines) {
+  const int ax = static_cast<int>(in.axis);
+  for (std::size_t k = 0; k < in.plant.size(); ++k)
+    for (int m = 0; m < scantwin::kNumAxes; ++m)
+      if (!(std::abs(in.plant.P[k](m, m)) > 0.0)) {
+        const std::string col = "P_" + scantwin::axis_name(m) + "_" + scantwin::axis_name(m);
+        throw io::DataError(a.plant, csv_header_line(a.plant) + 1 + k,
+                            col + " is zero at " + hz(in.plant.freq_hz[k]) +
+                                " Hz (the interaction matrix, eq. 16, divides by it)");
+      }
+  if (!a.disturbance.empty()) {
+    bool any = false;
+    for (const auto& d : in.disturbance->amplitude) any = any || d(ax) > 0.0;
+    if (!any)
+      throw io::DataError(a.disturbance, csv_header_line(a.disturbance),
+                          "column '" + scantwin::axis_name(ax) + "' (the designed axis) is zero at every frequency point");
+  } else {
+    bool moves = false;
+    for (const auto& r : in.errors.regions)
+      moves = moves || (r.error.row(ax).array() != r.error(ax, 0)).any();
+    if (!moves)
+      throw io::DataError(a.errors, csv_header_line(a.errors),
+                          "column '" + scantwin::axis_name(ax) +
+                              "' (the designed axis) is constant in every region: its disturbance spectrum is zero");
+  }
+  if (!in.omega_rad_s && options.peak_band_hz) {
+    const auto [lo, hi] = *options.peak_band_hz;
+    bool inside = false;
+    for (double f : in.plant.freq_hz) inside = inside || (f >= lo && f <= hi);
+    if (!inside) {
+      const auto it = config_lines.find("peak_band_hz");
+      throw io::DataError(a.config, it == config_lines.end() ? 0 : it->second,
+                          "key 'peak_band_hz': [" + hz(lo) + ", " + hz(hi) +
+                              "] Hz holds no FRF point of " + a.plant + " (" + hz(in.plant.freq_hz.front()) +
+                              " .. " + hz(in.plant.freq_hz.back()) + " Hz)");
+    }
+  }
+}
+
+int run_design(const DesignArgs& a, CLI::App& cmd) {
+  // Flags first (exit 2 before reading anything).
+  const auto axis = scantwin::axis_index(a.axis);
+  if (!axis) {
+    std::cerr << "designer: --axis: unknown axis '" << a.axis << "' (expected one of x y tz z tx ty)\n";
+    return 2;
+  }
+  const bool omega_given = cmd.count("--omega") > 0;
+  if (omega_given && !(std::isfinite(a.omega) && a.omega > 0.0)) {
+    std::cerr << "designer: --omega: must be a finite frequency > 0 rad/s (got " << a.omega << ")\n";
+    return 2;
+  }
+  if (a.report != "brief" && a.report != "full" && a.report != "none") {
+    std::cerr << "designer: --report: expected brief, full or none (got '" << a.report << "')\n";
+    return 2;
+  }
+  if (!check_output_paths(a)) return 2;
+
+  sd::Options options;
+  sd::KeyLines config_lines;
+  sd::DesignInput in;
+  in.axis = *axis;
+  if (omega_given) in.omega_rad_s = a.omega;
+  try {
+    if (!a.config.empty()) options = sd::load_design_yaml(a.config, {}, &config_lines);
+    in.plant = io::read_plant_csv(a.plant);
+    const io::GridCheck grid{&in.plant.freq_hz, a.plant};
+    in.controller = io::read_controller_csv(a.controller, grid);
+    in.errors = io::read_errors_csv(a.errors);
+    if (!a.disturbance.empty()) in.disturbance = io::read_disturbance_csv(a.disturbance, grid);
+    check_design_data(a, in, options, config_lines);
+  } catch (const io::DataError& e) {
+    std::cerr << one_line(e.what()) << "\n";
+    return 2;
+  }
+
+  sd::DesignHooks hooks;
+  if (!a.export_cbf.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.export_cbf, ec);
+    if (ec || !std::filesystem::is_directory(a.export_cbf)) {
+      std::cerr << a.export_cbf << ":0: --export-cbf: cannot create directory (" << ec.message() << ")\n";
+      return 2;
+    }
+    hooks.on_subproblem = [dir = a.export_cbf](const sd::Subproblem& sp, int step, int it) {
+      char name[64];
+      std::snprintf(name, sizeof name, "step%03d_ccp%03d.cbf", step, it);
+      scantwin::socp::write_cbf(sp.problem, (std::filesystem::path(dir) / name).string());
+    };
+  }
+
+  sd::DesignResult result;
+  try {
+    result = sd::design_peak_filter(in, options, hooks);
+  } catch (const std::invalid_argument& e) {  // inconsistent input data (grids, zero spectrum, ...)
+    std::cerr << "designer: " << one_line(e.what()) << "\n";
+    return 2;
+  }
+  // filter.json and the report appear together or not at all (io::StagedFiles): a report that cannot be
+  // written leaves no filter.json behind either.
+  io::StagedFiles files;
+  std::string writing = a.out;
+  try {
+    files.stage(a.out, sd::result_to_json(result).dump(2) + "\n");
+    if (!a.html.empty()) {
+      namespace rp = scantwin::report;
+      writing = a.html;
+      files.stage(a.html, rp::render_html_report(rp::make_report_input(
+                              in, options, result, {a.plant, a.controller, a.errors, a.disturbance, a.out, a.config, ""})));
+    }
+    files.commit();
+  } catch (const std::exception& e) {
+    std::cerr << writing << ":0: cannot write " << (writing == a.out ? "the result" : "the report") << ": "
+              << one_line(e.what()) << "\n";
+    return 2;
+  }
+  if (a.report == "brief") std::cout << result.brief_report() << "\n";
+  if (a.report == "full") std::cout << result.full_report();
+  if (!result.feasible) {
+    std::cerr << "designer: infeasible: " << one_line(result.reason) << "\n";
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    // `designer serve ...` has its own flags (serve_command.h); argv[0] becomes "serve".
+    if (argc >= 2 && std::string(argv[1]) == "serve") return sd::run_designer_serve(argc - 1, argv + 1);
+    if (argc >= 2 && std::string(argv[1]) == "request") return sd::run_designer_request(argc - 1, argv + 1);
+    // `designer report ...` has its own flags (designer/app/report_command.h).
+    if (argc >= 2 && std::string(argv[1]) == "report") return scantwin::report::run_report_command(argc - 1, argv + 1);
+    CLI::App app{"ScanTwin data-based peak-filter designer (FRF data + scan errors -> peak filter F(s) of eq. 1)"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("designer ") + sd::version());
+    app.footer(
+        "Exit status: 0 designed / SOCP solved; 2 bad file or flag (one line on stderr: FILE:LINE: problem; no output "
+        "file); 3 no feasible filter (filter.json with feasible=false, reason on stderr) or SOCP not solved; 1 internal "
+        "error.");
+
+    DesignArgs d;
+    CLI::App* design = app.add_subcommand("design", "Design a peak filter for one axis (bisection on alpha + CCP)");
+    design->add_option("--plant", d.plant, "plant FRF P, plant.csv (data-formats.md)")->required();
+    design->add_option("--controller", d.controller, "controller FRF C, controller.csv, same frequency points")->required();
+    design->add_option("--errors", d.errors, "scan error record without the filter, errors.csv")->required();
+    design->add_option("--disturbance", d.disturbance,
+                       "disturbance spectrum |d| on the FRF points, disturbance.csv (default: estimated from "
+                       "--errors by eq. 10, Hann-windowed DTFT at the FRF points, averaged over regions)");
+    design->add_option("--axis", d.axis, "axis to design: x y tz z tx ty")->required();
+    design->add_option("--omega", d.omega,
+                       "peak frequency omega in rad/s (default: FRF point of the largest region-averaged error "
+                       "amplitude, refined by a parabola in log-log)");
+    design->add_option("--config", d.config,
+                       "design.yaml: gm_db (4, at most 40), pm_deg (20), beta (2), rho_ini (0.01), eta_ini (0.001), alpha_min/"
+                       "alpha_max (automatic), alpha_stop_ratio (1.01), gershgorin_band ([0.5, 2]), peak_band_hz "
+                       "(whole grid), ccp_tol (1e-6, >= 1e-14), ccp_max_iterations (100, <= 1000), constraint_margin (1e-7), global_seed (true: after the "
+                       "bisection from rho_ini/eta_ini, scan a 20 x 20 grid of (rho, rho/eta) and bisect again from its best "
+                       "point if it supports a larger alpha; the larger result is kept)");
+    design->add_option("--export-cbf", d.export_cbf, "write every SOCP subproblem as CBF into this directory");
+    design->add_option("--report", d.report, "what to print on stdout: brief (default), full, none");
+    design->add_option("--html", d.html, "also write the self-contained HTML design report (inline SVG) here (with --out: both or "
+                    "neither are written)");
+    design->add_option("--out", d.out, "result filter.json (written atomically; feasible=false when infeasible)")->required();
+
+    std::string cbf_file;
+    bool cbf_json = false, cbf_verbose = false;
+    double cbf_tol = 0.0;  // 0: the solver's defaults
+    scantwin::socp::Settings cbf_settings;
+    CLI::App* solve = app.add_subcommand("solve-cbf", "Solve one SOCP in CBF format with our interior-point solver");
+    solve->add_option("FILE", cbf_file, "problem in Conic Benchmark Format (CBF v3)")->required();
+    solve->add_flag("--json", cbf_json,
+                    "print the result as one JSON object: status, objective, dual_objective, iterations, solve_time_s, "
+                    "primal_residual, dual_residual, gap, relative_gap, feastol, abstol, reltol, linear_solves, "
+                    "refinement_steps, x");
+    solve->add_option("--tol", cbf_tol,
+                      "feastol = abstol = reltol of the full-accuracy stop (default 1e-8, as ECOS's defaults; e.g. 1e-6 "
+                      "to compare with ECOS at 1e-6)");
+    solve->add_option("--max-iterations", cbf_settings.max_iterations, "iteration limit (default 100)");
+    solve->add_flag("--verbose", cbf_verbose,
+                    "per-iteration log of the scaled problem (pcost, dcost, gap, pres, dres, kappa/tau, mu, step, "
+                    "refinement steps so far); on stderr with --json, else on stdout before the summary");
+
+    app.add_subcommand("serve", "the designer as a DDS process (designer serve --help)");
+    app.add_subcommand("request", "ask a running `designer serve` to design again now (designer request --help)");
+    app.add_subcommand("report", "HTML report of a design: sensitivity, Nyquist, errors, spectra, RMS (designer report --help)");
+
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+      return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+      std::cerr << "designer: " << one_line(e.what()) << " (see designer --help)\n";
+      return 2;
+    }
+    if (*design) return run_design(d, *design);
+    if (*solve) {
+      if (solve->count("--tol")) {
+        cbf_settings.feastol = cbf_settings.abstol = cbf_settings.reltol = cbf_tol;
+        // The reduced-accuracy stop is never tighter than the full one.
+        cbf_settings.feastol_inacc = std::max(cbf_settings.feastol_inacc, cbf_tol);
+        cbf_settings.abstol_inacc = std::max(cbf_settings.abstol_inacc, cbf_tol);
+        cbf_settings.reltol_inacc = std::max(cbf_settings.reltol_inacc, cbf_tol);
+        if (!(cbf_tol > 0.0) || !(cbf_tol < 1.0)) {
+          std::cerr << "designer solve-cbf: --tol " << cbf_tol << ": must be in (0, 1)\n";
+          return 2;
+        }
+      }
+      if (cbf_settings.max_iterations < 0) {
+        std::cerr << "designer solve-cbf: --max-iterations " << cbf_settings.max_iterations << ": must be >= 0\n";
+        return 2;
+      }
+      cbf_settings.verbose = cbf_verbose;
+      cbf_settings.validate();  // every field set above is in range: a throw here is an internal error
+      try {
+        io::require_text_file(cbf_file);  // a directory or a NUL byte: one line naming it
+      } catch (const io::DataError& e) {
+        std::cerr << one_line(e.what()) << "\n";
+        return 2;
+      }
+      return scantwin::socp::solve_cbf_command(cbf_file, cbf_json, cbf_settings, std::cout, std::cerr);
+    }
+    return 2;
+  } catch (const std::bad_alloc&) {  // e.g. a CBF file that declares 1e8 variables
+    std::cerr << "designer: out of memory (the problem is too large for this machine's memory)\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "designer: internal error: " << one_line(e.what()) << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << "designer: internal error (unknown exception)\n";
+    return 1;
+  }
+}

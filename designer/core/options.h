@@ -1,0 +1,75 @@
+// Settings of one peak-filter design (paper section 4.2 defaults); loaded from design.yaml by designer/io/design_yaml.h.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string>
+
+#include "designer/socp/settings.h"
+
+namespace scantwin::designer {
+
+// Upper and lower bounds of Options::validate() beyond the paper's own conditions (the values a
+// design.yaml may give; data-formats.md "Design settings").
+// g_m = 10^(gm_db / 20): 40 dB (g_m = 100) already asks |L| <= 0.01 at the phase crossover, beyond any
+// servo's requirement; far above it g_m overflows (gm_db 6000 -> inf) and the circle of eqs. 14-15
+// degenerates to a point, which the CCP cannot linearize.
+inline constexpr double kMaxGmDb = 40.0;
+// The CCP stop compares relative changes of rho and eta, which the SOCP solver resolves to ~1e-8 and
+// double rounding to ~1e-16: a ccp_tol below ~50 eps can never be met, only run into the iteration cap.
+inline constexpr double kMinCcpTol = 1e-14;
+// The CCP converges in tens of iterations (default cap 100); one iteration is one SOCP solve (~2 ms
+// on the public case), and a design runs up to ~40 CCPs (bisection, bracket, global seed), so 1000
+// bounds a design at minutes instead of hanging (1e9 iterations ran for days).
+inline constexpr int kMaxCcpIterations = 1000;
+// Bisection steps and bracket doublings: 2^200 ~ 1e60 spans any alpha bracket.
+inline constexpr int kMaxBisectionSteps = 1000;
+inline constexpr int kMaxBracketDoublings = 200;
+
+struct Options {
+  // Circle condition (paper eqs. 14-15).
+  double gm_db = 4.0;    // gain margin g_m, dB (> 0)
+  double pm_deg = 20.0;  // phase margin Phi_m, degrees (0 < Phi_m < 90)
+  // Parameter constraints (eq. 22): 0 <= beta eta <= rho <= 1.
+  double beta = 2.0;     // minimum peak gain rho/eta (> 1)
+  // CCP start (eqs. 26-28 are linearized at the previous iterate; the first at these).
+  double rho_ini = 1e-2;
+  double eta_ini = 1e-3;
+  // Bisection bracket on alpha (1 / disturbance unit); found automatically when absent.
+  std::optional<double> alpha_min;
+  std::optional<double> alpha_max;
+  double alpha_stop_ratio = 1.01;  // stop when alpha_ng / alpha_ok <= this (> 1)
+  int max_bisection_steps = 200;   // safety cap (the ratio test ends long before)
+  int max_bracket_doublings = 60;  // automatic upper end: doubling steps before giving up
+  // MIMO condition (eq. 21) applies for band[0] f_c <= f < band[1] f_c, f_c = first gain crossover
+  // of |P_ll C_l| (loop without filter); lambda = 0 elsewhere.
+  std::array<double, 2> gershgorin_band = {0.5, 2.0};
+  // Peak search band for omega (Hz); absent = the whole FRF grid.
+  std::optional<std::array<double, 2>> peak_band_hz;
+  // CCP: stop when |rho_i - rho_{i-1}| <= ccp_tol * max(rho_i, 1e-12) and the same for eta.
+  double ccp_tol = 1e-6;
+  int ccp_max_iterations = 100;
+  // Also require eta to stop moving. Off by default: where rho sits on a bound (e.g. rho = 1) the
+  // objective does not determine eta and the interior-point solution drifts along the flat direction.
+  bool ccp_require_eta_still = false;
+  // Each linearized constraint is tightened by this relative margin: (1 + m) ||.|| <= Re(...), so the
+  // solution satisfies eqs. 19-21 strictly despite the solver's finite accuracy.
+  double constraint_margin = 1e-7;
+  // Constraint generation in each CCP subproblem (exact; designer/ccp.h): solve on a working set of
+  // the least-slack cones, add every omitted cone that the solution violates or nearly touches, and
+  // solve again until none does. false: always the full subproblem (e.g. to compare).
+  bool ccp_constraint_generation = true;
+  // After the bisection from (rho_ini, eta_ini), scan the filter plane (eqs. 19-22 evaluated directly on
+  // a 20 x 20 grid of (rho, rho / eta)) and, where a point supports a larger alpha, bisect again from it
+  // (design.h, scan_filter_plane); the larger result is kept. false: the paper's single bisection only.
+  bool global_seed = true;
+  // A constraint family counts as active where its normalized slack is within this of zero.
+  double active_tol = 1e-3;
+  socp::Settings solver;
+
+  // Throws std::invalid_argument naming the first bad field.
+  void validate() const;
+};
+
+}  // namespace scantwin::designer

@@ -1,0 +1,367 @@
+#include "designer/node/node_designer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "designer/core/peak.h"
+#include "designer/core/prediction.h"
+#include "designer/core/spectra.h"
+
+namespace scantwin::designer {
+
+using Clock = std::chrono::steady_clock;
+
+namespace {
+// Cap of the filter-removal map (Eq29Predictor::transform), 10 = 20 dB: a broad running filter
+// (rho = 1 lifts the loop gain by ~13 dB at 0.8 omega) is still undone where a new line may sit,
+// while its narrow core (up to rho / eta, 50-70 dB) keeps the measured error.
+constexpr double kRemovalMaxGain = 10.0;
+}  // namespace
+
+std::string design_request_tag(const net::DesignRequestMsg& rq) {
+  return "request " + std::to_string(rq.request_id) + " from '" + rq.requester + "'";
+}
+
+namespace {
+std::string request_reason(const net::DesignRequestMsg& rq) {
+  return design_request_tag(rq) + (rq.reason.empty() ? "" : " (" + rq.reason + ")");
+}
+}  // namespace
+
+void DesignerNodeOptions::validate() const {
+  if (axes.empty()) throw std::invalid_argument("--axis: at least one axis to design");
+  for (int a : axes)
+    if (a < 0 || a >= kNumAxes) throw std::invalid_argument("--axis: axis index out of range");
+  if (!(redesign_threshold > 0.0)) throw std::invalid_argument("--redesign-threshold must be > 0");
+  if (!(redesign_peak_shift > 0.0)) throw std::invalid_argument("--redesign-peak-shift must be > 0");
+  if (!(redesign_line_factor > 1.0)) throw std::invalid_argument("--redesign-line-factor must be > 1");
+  if (max_designs < 0) throw std::invalid_argument("--max-designs must be >= 0");
+  design.validate();
+}
+
+DesignerNode::DesignerNode(net::Bus& bus, DesignerNodeOptions options)
+    : bus_(bus), o_(std::move(options)), status_(bus, o_.process_name, o_.verbose) {
+  o_.validate();
+  frf_reader_ = bus_.create_frf_reader();
+  errors_ = bus_.create_error_reader();
+  filters_in_ = bus_.create_filter_reader();
+  requests_ = bus_.create_design_request_reader();
+  filters_out_ = bus_.create_filter_writer();
+}
+
+DesignerNode::~DesignerNode() = default;
+
+void DesignerNode::stop() {
+  stop_.store(true);
+  bus_.wake();
+}
+
+bool DesignerNode::step(std::chrono::milliseconds wait) {
+  if (stop_.load()) return false;
+  bool any = false;
+  net::FrequencyResponseMsg f;
+  while (frf_reader_->take(f)) {
+    any = true;
+    try {
+      plant_ = net::plant_from_message(f);
+      controller_ = net::controller_from_message(f);
+      frf_id_ = f.frf_id;
+      have_frf_ = true;
+      eq29_ = std::make_unique<Eq29Predictor>(plant_, controller_);
+      detect_hz_.clear();
+      for (double fk : plant_.freq_hz) {
+        const bool in = o_.design.peak_band_hz ? (fk >= (*o_.design.peak_band_hz)[0] && fk <= (*o_.design.peak_band_hz)[1])
+                                               : fk <= 100.0;
+        if (in) detect_hz_.push_back(fk);
+      }
+      status(net::StatusEvent::info, "received FRF " + std::to_string(f.frf_id) + " ('" + f.source + "', " +
+                                         std::to_string(f.freq_hz.size()) + " points, " +
+                                         (f.measured ? "measured" : "analytic") + ")");
+    } catch (const std::invalid_argument& e) {
+      status(net::StatusEvent::info, std::string("ignored a malformed FRF: ") + e.what());
+    }
+  }
+  net::FilterSetMsg fs;
+  while (filters_in_->take(fs)) {  // ours, a predecessor's (continue the numbering) or another's
+    any = true;
+    if (fs.design_id > last_design_id_) last_design_id_ = fs.design_id;
+    sets_[fs.design_id] = fs;
+  }
+  net::DesignRequestMsg rq;
+  while (requests_->take(rq) && !stop_.load()) {
+    any = true;
+    on_request(rq);
+  }
+  net::ErrorChunkMsg c;
+  while (errors_->take(c) && !stop_.load()) {
+    any = true;
+    if (auto scan = assembler_.add(c)) on_scan(*scan);
+  }
+  status_.heartbeat_if_due(have_frf_ ? "ready" : "waiting for the FRF", last_design_id_);
+  if (!any) bus_.wait(wait);
+  return !stop_.load();
+}
+
+int DesignerNode::run() {
+  status(net::StatusEvent::info, "starting", 0, 0, net::ProcessState::starting);
+  while (step(std::chrono::milliseconds(200))) {
+  }
+  status(net::StatusEvent::info, "stopping", 0, last_design_id_, net::ProcessState::stopping);
+  return 0;
+}
+
+std::optional<ScanRecord> DesignerNode::unfiltered_equivalent(const net::CompletedScan& scan) {
+  if (scan.design_id == 0) return scan.record;
+  const auto it = sets_.find(scan.design_id);
+  if (it == sets_.end()) {
+    status(net::StatusEvent::info,
+           "scan " + std::to_string(scan.scan_id) + " ran with filter set " + std::to_string(scan.design_id) +
+               ", which this designer has not received: not used",
+           scan.scan_id, scan.design_id);
+    return std::nullopt;
+  }
+  Eq29Predictor::FilterBank active;
+  for (int a = 0; a < kNumAxes; ++a) active[static_cast<std::size_t>(a)] = it->second.axes[a].filters;
+  try {
+    return eq29_->transform(scan.record, active, Eq29Predictor::FilterBank{}, kRemovalMaxGain);
+  } catch (const std::invalid_argument& e) {
+    status(net::StatusEvent::info,
+           "scan " + std::to_string(scan.scan_id) + ": cannot remove filter set " + std::to_string(scan.design_id) +
+               " from its errors: " + e.what(),
+           scan.scan_id, scan.design_id);
+    return std::nullopt;
+  }
+}
+
+DesignerNode::Reference DesignerNode::reference_of(const ScanRecord& record) const {
+  const int axis = o_.axes.front();
+  Reference r;
+  r.rms = pooled_rms(record)[axis];
+  const std::vector<Vec6> amp = average_amplitude(region_spectra_at(record, plant_.freq_hz));
+  const PeakEstimate p = find_peak(plant_.freq_hz, amp, axis, o_.design.peak_band_hz);
+  r.peak_hz = p.f_hz;
+  r.peak_index = p.index;
+  for (const auto& a : amp) r.amp.push_back(a(axis));
+  return r;
+}
+
+std::vector<double> DesignerNode::axis_amplitude(const ScanRecord& record) const {
+  std::vector<double> out;
+  if (detect_hz_.empty()) return out;
+  const std::vector<Vec6> amp = average_amplitude(region_spectra_at(record, detect_hz_));
+  out.reserve(amp.size());
+  for (const auto& a : amp) out.push_back(a(o_.axes.front()));
+  return out;
+}
+
+void DesignerNode::on_request(const net::DesignRequestMsg& rq) {
+  const std::string id = design_request_tag(rq);
+  if (rq.axis < -1 || rq.axis >= kNumAxes || !std::isfinite(rq.omega_rad_s) || rq.omega_rad_s < 0.0) {
+    status(net::StatusEvent::design_failed,
+           id + " ignored: axis must be -1..5 and omega_rad_s >= 0 (got axis " + std::to_string(rq.axis) + ")");
+    return;
+  }
+  if (have_frf_ && last_scan_) {
+    if (auto e0 = unfiltered_equivalent(*last_scan_)) {
+      design_from(*last_scan_, *e0, request_reason(rq), &rq);
+      return;
+    }
+  }
+  pending_requests_.push_back(rq);
+  status(net::StatusEvent::info, id + " queued: designing from the next complete scan");
+}
+
+void DesignerNode::on_scan(const net::CompletedScan& scan) {
+  last_scan_ = scan;
+  if (!have_frf_) {
+    status(net::StatusEvent::info, "scan " + std::to_string(scan.scan_id) + " complete but no FRF yet", scan.scan_id);
+    return;
+  }
+  if (!pending_requests_.empty()) {
+    const std::optional<ScanRecord> e0 = unfiltered_equivalent(scan);
+    if (!e0) return;
+    const std::vector<net::DesignRequestMsg> todo = std::move(pending_requests_);
+    pending_requests_.clear();
+    for (const auto& rq : todo) design_from(scan, *e0, request_reason(rq), &rq);
+    return;
+  }
+  if (o_.max_designs > 0 && automatic_designs_ >= o_.max_designs) return;
+  if (last_published_ && scan.design_id != *last_published_) return;  // the twin has not applied our newest set yet
+  const int axis = o_.axes.front();
+  char why[320];
+  if (scan.design_id == 0) {
+    Reference now;
+    try {
+      now = reference_of(scan.record);
+    } catch (const std::invalid_argument& e) {
+      status(net::StatusEvent::info, "scan " + std::to_string(scan.scan_id) + " not usable: " + e.what(), scan.scan_id);
+      return;
+    }
+    if (!reference_) {
+      std::snprintf(why, sizeof why, "first complete scan without a filter");
+    } else if (std::abs(now.rms - reference_->rms) > o_.redesign_threshold * reference_->rms) {
+      std::snprintf(why, sizeof why, "RMS %s changed %.4g -> %.4g count (> %.0f %%)", axis_name(axis).c_str(),
+                    reference_->rms, now.rms, 100.0 * o_.redesign_threshold);
+    } else if (std::abs(now.peak_hz - reference_->peak_hz) > o_.redesign_peak_shift * reference_->peak_hz &&
+               reference_->peak_index < now.amp.size() &&
+               now.amp[reference_->peak_index] < 0.5 * reference_->amp[reference_->peak_index]) {
+      std::snprintf(why, sizeof why, "error peak %s moved %.4g -> %.4g Hz (> %.0f %%; the old one fell %.4g -> %.4g count)",
+                    axis_name(axis).c_str(), reference_->peak_hz, now.peak_hz, 100.0 * o_.redesign_peak_shift,
+                    reference_->amp[reference_->peak_index], now.amp[reference_->peak_index]);
+    } else {
+      return;
+    }
+    ++automatic_designs_;
+    design_from(scan, scan.record, why, nullptr);
+    return;
+  }
+  const double measured = pooled_rms(scan.record)[axis];
+  const std::vector<double> amp = axis_amplitude(scan.record);
+  const auto it = expected_.find(scan.design_id);
+  if (it == expected_.end()) {  // not ours (e.g. a predecessor's): keep it, watch from here
+    expected_[scan.design_id] = Expected{measured, amp};
+    std::snprintf(why, sizeof why, "adopted the running filter set %u: expecting RMS %s %.4g count (scan %u)",
+                  scan.design_id, axis_name(axis).c_str(), measured, scan.scan_id);
+    status(net::StatusEvent::info, why, scan.scan_id, scan.design_id);
+    return;
+  }
+  const Expected& ex = it->second;
+  // A line: measured amplitude well above the prediction's local envelope (max over +-5 % in
+  // frequency: the prediction comes from another scan, and a random spectrum fluctuates point by
+  // point), among the dominant ones, and significant: a sine of that amplitude carries at least
+  // 25 % of the measured RMS.
+  std::size_t line = amp.size();
+  double worst = 0.0, amax = 0.0;
+  for (double a : amp) amax = std::max(amax, a);
+  if (ex.amp.size() == amp.size())
+    for (std::size_t k = 0, lo = 0, hi = 0; k < amp.size(); ++k) {
+      while (detect_hz_[lo] < detect_hz_[k] / 1.05) ++lo;
+      while (hi + 1 < amp.size() && detect_hz_[hi + 1] <= detect_hz_[k] * 1.05) ++hi;
+      if (!(amp[k] >= 0.5 * amax) || !(amp[k] / std::sqrt(2.0) >= 0.25 * measured)) continue;
+      const double envelope = *std::max_element(ex.amp.begin() + static_cast<std::ptrdiff_t>(lo),
+                                                ex.amp.begin() + static_cast<std::ptrdiff_t>(hi) + 1);
+      if (!(envelope > 0.0)) continue;
+      const double ratio = amp[k] / envelope;
+      if (ratio > o_.redesign_line_factor && ratio > worst) {
+        worst = ratio;
+        line = k;
+      }
+    }
+  if (measured > (1.0 + o_.redesign_threshold) * ex.rms) {
+    std::snprintf(why, sizeof why, "RMS %s with filter set %u is %.4g count, expected %.4g: more than %.0f %% above",
+                  axis_name(axis).c_str(), scan.design_id, measured, ex.rms, 100.0 * o_.redesign_threshold);
+  } else if (line < amp.size()) {
+    std::snprintf(why, sizeof why,
+                  "a line at %.4g Hz in %s with filter set %u: amplitude %.4g count, %.1f x (%.1f dB) the eq. 29 "
+                  "expected envelope",
+                  detect_hz_[line], axis_name(axis).c_str(), scan.design_id, amp[line], worst, 20.0 * std::log10(worst));
+  } else {
+    return;
+  }
+  const std::optional<ScanRecord> e0 = unfiltered_equivalent(scan);
+  if (!e0) return;
+  ++automatic_designs_;
+  design_from(scan, *e0, why, nullptr);
+}
+
+void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
+                               const net::DesignRequestMsg* request) {
+  const auto t0 = Clock::now();
+  std::vector<int> axes = o_.axes;
+  if (request != nullptr && request->axis >= 0) axes = {request->axis};
+  net::FilterSetMsg out;
+  out.designer = o_.process_name;
+  out.frf_id = frf_id_;
+  out.based_on_scan = scan.scan_id;
+  std::ostringstream summary;
+  summary.precision(5);
+  bool ok = true;
+  for (int axis : axes) {
+    DesignInput in;
+    in.plant = plant_;
+    in.controller = controller_;
+    in.errors = unfiltered;
+    in.axis = axis;
+    if (request != nullptr && request->omega_rad_s > 0.0) in.omega_rad_s = request->omega_rad_s;
+    DesignResult res;
+    try {
+      res = design_peak_filter(in, o_.design);
+    } catch (const std::invalid_argument& e) {
+      ok = false;
+      summary << axis_name(axis) << ": input rejected: " << e.what();
+      break;
+    }
+    if (!res.feasible) {
+      ok = false;
+      summary << axis_name(axis) << ": " << to_string(res.status) << ": " << res.reason;
+      break;
+    }
+    net::AxisFiltersMsg& a = out.axes[axis];
+    a.filters.push_back(PeakFilterParams{res.omega_rad_s, res.rho, res.eta});
+    a.alpha = res.alpha;
+    if (res.rms_without && res.rms_with) {
+      // eq. 29 predicts every axis for this axis' filter; with one designed axis that is the
+      // prediction of the whole set.
+      for (int l = 0; l < kNumAxes; ++l) {
+        if (l != axis && axes.size() > 1) continue;
+        out.axes[l].predicted_rms_without = (*res.rms_without)[l];
+        out.axes[l].predicted_rms_with = (*res.rms_with)[l];
+      }
+    }
+    summary << axis_name(axis) << ": omega " << res.omega_rad_s << " rad/s (" << res.f_peak_hz << " Hz), rho "
+            << res.rho << ", eta " << res.eta << ", alpha " << res.alpha;
+    if (res.rms_without && res.rms_with)
+      summary << ", predicted RMS " << (*res.rms_without)[axis] << " -> " << (*res.rms_with)[axis] << " count";
+    summary << "; ";
+  }
+  DesignRecord rec;
+  rec.based_on_scan = scan.scan_id;
+  rec.request_id = request != nullptr ? request->request_id : 0;
+  rec.reason = reason;
+  rec.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  rec.summary = summary.str();
+  // The reference is this scan's, designed or not (an infeasible disturbance is not retried
+  // until it changes again; a failed redesign under a running set accepts that set as it runs).
+  try {
+    reference_ = reference_of(unfiltered);
+  } catch (const std::invalid_argument&) {
+  }
+  if (scan.design_id != 0) expected_[scan.design_id] = Expected{pooled_rms(scan.record)[o_.axes.front()],
+                                                                axis_amplitude(scan.record)};
+  const std::string why = "why: " + reason +
+                          (scan.design_id != 0
+                               ? "; errors measured with filter set " + std::to_string(scan.design_id) + ", removed by eq. 29"
+                               : "");
+  if (!ok) {
+    designs_.push_back(rec);
+    status(net::StatusEvent::design_failed,
+           "design from scan " + std::to_string(scan.scan_id) + " failed: " + rec.summary + " (" + why + ")",
+           scan.scan_id);
+    return;
+  }
+  out.design_id = ++last_design_id_;
+  filters_out_->write(out);
+  sets_[out.design_id] = out;
+  last_published_ = out.design_id;
+  if (axes.front() == o_.axes.front()) {  // what the twin should show with this set (eq. 29)
+    const int a0 = axes.front();
+    try {
+      const ScanRecord predicted = eq29_->predict(unfiltered, a0, out.axes[a0].filters.front());
+      expected_[out.design_id] = Expected{pooled_rms(predicted)[a0], axis_amplitude(predicted)};
+    } catch (const std::invalid_argument&) {
+      // adopted from its first scan instead
+    }
+  }
+  rec.design_id = out.design_id;
+  rec.published = true;
+  designs_.push_back(rec);
+  char head[128];
+  std::snprintf(head, sizeof head, "published filter set %u from scan %u (designed in %.2f s; ", out.design_id,
+                scan.scan_id, rec.wall_s);
+  status(net::StatusEvent::design_published, head + why + "): " + rec.summary, scan.scan_id, out.design_id);
+}
+
+}  // namespace scantwin::designer

@@ -1,0 +1,238 @@
+// Builds a ReportInput from the designer's inputs and results (see report.h). All math goes through the
+// designer's public free functions; this file only gathers and reshapes data.
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "designer/core/constraints.h"
+#include "designer/core/disturbance.h"
+#include "designer/core/prediction.h"
+#include "designer/core/spectra.h"
+#include "designer/core/version.h"
+#include "designer/report/report.h"
+#include "designer/report/svg_plot.h"
+#include "twin/peak_filter.h"
+
+namespace scantwin::report {
+
+namespace {
+
+MarginsData to_margins(const designer::Margins& m) {
+  return {m.gain_margin_db, m.phase_margin_deg, m.min_circle_distance, m.min_circle_distance_f_hz, m.modulus_margin};
+}
+
+std::array<double, 6> to_array(const Vec6& v) {
+  std::array<double, 6> a{};
+  for (int i = 0; i < kNumAxes; ++i) a[i] = v(i);
+  return a;
+}
+
+void add_source(ReportInput& r, const std::string& role, const std::string& file) {
+  if (!file.empty()) r.provenance.emplace_back(role, file);
+}
+
+struct FilterValues {
+  bool has_filter = false;
+  double omega = 0.0, rho = 0.0, eta = 0.0;
+};
+
+// Everything common to both entry points: frequency data on the design grid, regions, spectra, RMS.
+void fill_common(ReportInput& r, const designer::DesignInput& in, const designer::Options& options,
+                 const FilterValues& fv, const ReportSources& sources, const ScanRecord* measured,
+                 designer::DesignGrid* grid_out) {
+  if (in.axis < 0 || in.axis >= kNumAxes) throw std::invalid_argument("report: axis index out of range");
+  if (in.errors.regions.empty()) throw std::invalid_argument("report: the error record has no regions");
+  if (!(std::isfinite(fv.omega) && fv.omega > 0.0))
+    throw std::invalid_argument("report: the filter frequency omega must be finite and > 0 rad/s");
+  r.axis = in.axis;
+  r.has_filter = fv.has_filter;
+  r.omega_rad_s = fv.omega;
+  r.rho = fv.rho;
+  r.eta = fv.eta;
+  r.gm_db = options.gm_db;
+  r.pm_deg = options.pm_deg;
+  r.beta = options.beta;
+
+  const DisturbanceSpectrum dist =
+      in.disturbance ? *in.disturbance : designer::estimate_disturbance(in.plant, in.controller, in.errors);
+  *grid_out = designer::make_design_grid(in.plant, in.controller, dist, in.axis, fv.omega, options);
+  const designer::DesignGrid& g = *grid_out;
+  r.sigma = g.sigma;
+  r.r_m = g.r_m;
+  r.f_c_hz = g.f_c_hz;
+  r.band_lo_hz = g.band_lo_hz;
+  r.band_hi_hz = g.band_hi_hz;
+  r.frequency.freq_hz = g.freq_hz;
+  r.frequency.loop_without = g.L0;
+  r.frequency.disturbance = g.d;
+  r.frequency.lambda = g.lambda;
+  if (fv.has_filter) {
+    r.frequency.loop_with.resize(g.size());
+    for (std::size_t k = 0; k < g.size(); ++k) r.frequency.loop_with[k] = designer::loop_with_filter(g, k, fv.rho, fv.eta);
+  }
+
+  // "after": measured record, or eq. 29 prediction with the filter, or nothing (no filter).
+  std::optional<ScanRecord> after;
+  if (measured) {
+    if (measured->regions.size() != in.errors.regions.size())
+      throw std::invalid_argument("report: the measured record has " + std::to_string(measured->regions.size()) +
+                                  " regions, the errors " + std::to_string(in.errors.regions.size()));
+    for (std::size_t i = 0; i < measured->regions.size(); ++i)
+      if (measured->regions[i].region != in.errors.regions[i].region)
+        throw std::invalid_argument("report: measured region " + std::to_string(measured->regions[i].region) +
+                                    " does not match error region " + std::to_string(in.errors.regions[i].region));
+    after = *measured;
+    r.after_kind = AfterKind::Measured;
+  } else if (fv.has_filter) {
+    designer::Eq29Predictor predictor(in.plant, in.controller);
+    after = predictor.predict(in.errors, in.axis, PeakFilterParams{fv.omega, fv.rho, fv.eta});
+    r.after_kind = AfterKind::Predicted;
+  }
+
+  designer::FftSpectrumAnalyzer analyzer;
+  const double f_max = g.freq_hz.back();
+  auto axis_spectrum = [&](const RegionRecord& reg, std::vector<double>* f, std::vector<double>& a) {
+    const designer::BinSpectrum s = analyzer.region_spectrum(reg);
+    for (std::size_t b = 0; b < s.freq_hz.size(); ++b) {
+      if (s.freq_hz[b] > f_max) break;
+      if (f) f->push_back(s.freq_hz[b]);
+      a.push_back(s.amplitude[b](in.axis));
+    }
+  };
+  for (std::size_t i = 0; i < in.errors.regions.size(); ++i) {
+    const RegionRecord& reg = in.errors.regions[i];
+    RegionData rd;
+    rd.region = reg.region;
+    rd.t_before_s = reg.t_s;
+    rd.before.resize(reg.samples());
+    for (std::size_t n = 0; n < reg.samples(); ++n) rd.before[n] = reg.error(in.axis, static_cast<Eigen::Index>(n));
+    axis_spectrum(reg, &rd.spectrum_freq_hz, rd.spectrum_before);
+    if (after) {
+      const RegionRecord& ar = after->regions[i];
+      rd.t_after_s = ar.t_s;
+      rd.after.resize(ar.samples());
+      for (std::size_t n = 0; n < ar.samples(); ++n) rd.after[n] = ar.error(in.axis, static_cast<Eigen::Index>(n));
+      if (ar.samples() == reg.samples() && std::abs(ar.sample_period_s - reg.sample_period_s) <=
+                                               io::kSamplePeriodRelativeTolerance * reg.sample_period_s) {
+        axis_spectrum(ar, nullptr, rd.spectrum_after);
+      } else {  // a measured region of another length: its own bins are not those of "before"
+        throw std::invalid_argument("report: measured region " + std::to_string(ar.region) +
+                                    " has a different length or sample period than the error record's");
+      }
+    }
+    r.regions.push_back(std::move(rd));
+  }
+  r.rms_before = to_array(designer::pooled_rms(in.errors));
+  if (after) r.rms_after = to_array(designer::pooled_rms(*after));
+
+  add_source(r, "plant FRF P", sources.plant);
+  add_source(r, "controller FRF C", sources.controller);
+  add_source(r, "scan errors (without filter)", sources.errors);
+  add_source(r, "disturbance |d|", sources.disturbance.empty() && !in.disturbance ? std::string("estimated from the errors (eq. 10)")
+                                                                                 : sources.disturbance);
+  add_source(r, "design settings", sources.config);
+  add_source(r, "filter", sources.filter);
+  add_source(r, "scan errors (with filter, measured)", sources.measured);
+  r.provenance.emplace_back("designed axis", axis_name(in.axis));
+  r.provenance.emplace_back("FRF grid", std::to_string(g.size()) + " points, " + svg::format_number(g.freq_hz.front()) +
+                                            " - " + svg::format_number(g.freq_hz.back()) + " Hz");
+  std::size_t samples = 0;
+  for (const auto& reg : in.errors.regions) samples += reg.samples();
+  r.provenance.emplace_back("scan record", std::to_string(in.errors.regions.size()) + " regions, " +
+                                               std::to_string(samples) + " samples, T = " +
+                                               svg::format_number(in.errors.regions.front().sample_period_s * 1e3) + " ms");
+  r.provenance.emplace_back("designer version", designer::version());
+}
+
+}  // namespace
+
+
+ReportInput make_report_input(const designer::DesignInput& input, const designer::Options& options,
+                              const designer::DesignResult& result, const ReportSources& sources,
+                              const ScanRecord* measured_after) {
+  options.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  ReportInput r;
+  FilterValues fv{result.feasible, result.omega_rad_s, result.rho, result.eta};
+  designer::DesignGrid grid;
+  fill_common(r, input, options, fv, sources, measured_after, &grid);
+  r.feasible = result.feasible;
+  r.status = designer::to_string(result.status);
+  r.reason = result.reason;
+  r.warnings = result.warnings;
+  r.alpha = result.alpha;
+  r.alpha_plain = result.alpha_plain;
+  r.alpha_ng = result.alpha_ng;
+  r.alpha_steps = result.bisection_steps;
+  r.socp_total = result.ccp_iterations_total;
+  for (const auto& a : result.active) r.active.push_back({a.family, a.f_hz, a.value});
+  r.margins_without = to_margins(result.margins_plain);
+  r.margins_with = to_margins(result.margins);
+  r.constraints_hold = result.feasible && result.check.holds();
+  const auto& t = result.timings;
+  r.timings_s = {{"design total", t.total_s},         {"spectra (eq. 10)", t.spectra_s},
+                 {"design grid", t.grid_s},           {"optimization (bisection + CCP)", t.optimization_s},
+                 {"of which SOCP solver", t.solver_s}, {"eq. 29 prediction (RMS)", t.prediction_s}};
+  r.timings_s.emplace_back("report data",
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return r;
+}
+
+ReportInput make_report_input(const designer::DesignInput& input, const designer::Options& options,
+                              const io::FilterResultFile& filter, const ReportSources& sources,
+                              const ScanRecord* measured_after) {
+  options.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  if (auto a = axis_index(filter.axis); !a || *a != input.axis)
+    throw std::invalid_argument("report: the filter file is for axis '" + filter.axis + "', the report for axis '" +
+                                axis_name(input.axis) + "'");
+  const bool usable = filter.feasible && std::isfinite(filter.rho) && std::isfinite(filter.eta) &&
+                      filter.eta >= 0.0 && filter.rho > filter.eta;
+  ReportInput r;
+  FilterValues fv{usable, filter.omega_rad_s, filter.rho, filter.eta};
+  designer::DesignGrid grid;
+  fill_common(r, input, options, fv, sources, measured_after, &grid);
+  r.feasible = filter.feasible;
+  r.alpha = filter.alpha;
+  const nlohmann::json& x = filter.extra;
+  auto num = [&](const char* key, double fallback) {
+    return x.contains(key) && x[key].is_number() ? x[key].get<double>() : fallback;
+  };
+  r.status = x.contains("status") && x["status"].is_string() ? x["status"].get<std::string>()
+                                                              : (filter.feasible ? "Feasible" : "Infeasible");
+  if (x.contains("reason") && x["reason"].is_string()) r.reason = x["reason"].get<std::string>();
+  if (x.contains("warnings") && x["warnings"].is_array())
+    for (const auto& w : x["warnings"])
+      if (w.is_string()) r.warnings.push_back(w.get<std::string>());
+  r.alpha_ng = num("alpha_ng", 0.0);
+  if (x.contains("iterations") && x["iterations"].is_object()) {
+    const auto& it = x["iterations"];
+    if (it.contains("alpha_steps") && it["alpha_steps"].is_number_integer()) r.alpha_steps = it["alpha_steps"].get<int>();
+    if (it.contains("socp_total") && it["socp_total"].is_number_integer()) r.socp_total = it["socp_total"].get<int>();
+  }
+  // Recomputed from the data (independent of what the file claims).
+  r.alpha_plain = designer::alpha_limit(grid, 1.0, 1.0);  // rho = eta: F = 1
+  r.margins_without = to_margins(designer::loop_margins(grid, 1.0, 1.0));
+  if (usable) {
+    r.margins_with = to_margins(designer::loop_margins(grid, filter.rho, filter.eta));
+    const designer::ConstraintCheck c =
+        designer::check_constraints(grid, filter.rho, filter.eta, filter.alpha, 1e-9, options.active_tol);
+    r.constraints_hold = c.holds();
+    for (const designer::FamilyCheck* f : {&c.ws_19, &c.circle_20, &c.gershgorin_21})
+      for (const auto& [f_hz, v] : f->active) r.active.push_back({f->name, f_hz, v});
+    if (std::abs(grid.beta * filter.eta - filter.rho) <= options.active_tol * filter.rho)
+      r.active.push_back({"params_22_rho_eq_beta_eta", 0.0, grid.beta * filter.eta - filter.rho});
+    if (filter.rho >= 1.0 - options.active_tol) r.active.push_back({"params_22_rho_eq_1", 0.0, filter.rho - 1.0});
+    if (!c.holds()) r.warnings.push_back("direct check of eqs. 19-22 at this filter: " + c.violation_summary());
+  } else {
+    r.margins_with = r.margins_without;
+  }
+  if (x.contains("timings_s") && x["timings_s"].is_object())
+    for (const auto& [k, v] : x["timings_s"].items())
+      if (v.is_number()) r.timings_s.emplace_back("design " + k, v.get<double>());
+  r.timings_s.emplace_back("report data",
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return r;
+}
+
+}  // namespace scantwin::report

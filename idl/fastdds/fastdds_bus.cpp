@@ -1,0 +1,448 @@
+// Fast DDS 2.9 implementation of the message bus (idl/bus.h).
+// The only hand-written translation unit that includes Fast DDS headers.
+#include "idl/fastdds/fastdds_bus.h"
+#include "idl/notifier.h"
+
+#include <atomic>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "scantwin_msgsPubSubTypes.h"
+
+namespace scantwin::net {
+
+// NB: not `namespace dds = ...`: the Fast DDS headers declare a global namespace `dds`.
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+std::string default_dds_profiles_file() { return SCANTWIN_DDS_PROFILES_FILE; }
+
+void FastDdsBusOptions::validate() const {
+  if (domain_id < 0 || domain_id > 232)
+    throw std::invalid_argument("DDS domain id " + std::to_string(domain_id) +
+                                " out of range 0..232");
+  if (profiles_file.empty()) throw std::invalid_argument("DDS profiles file: empty path");
+  if (participant_profile.empty()) throw std::invalid_argument("DDS participant profile: empty name");
+}
+
+namespace {
+
+// ---- message <-> generated type ---------------------------------------------------------
+
+void to_idl(const ErrorChunkMsg& m, msg::ErrorChunk& d) {
+  if (m.samples.size() % kNumAxes != 0 || m.samples.size() > kNumAxes * kMaxChunkSamples)
+    throw std::invalid_argument("error chunk: " + std::to_string(m.samples.size()) +
+                                " values is not a multiple of 6 or exceeds 6 x " +
+                                std::to_string(kMaxChunkSamples));
+  d.sequence_number(m.sequence_number);
+  d.scan_id(m.scan_id);
+  d.region(m.region);
+  d.regions_in_scan(m.regions_in_scan);
+  d.first_sample(m.first_sample);
+  d.region_samples(m.region_samples);
+  d.sample_period_s(m.sample_period_s);
+  d.design_id(m.design_id);
+  d.samples() = m.samples;
+}
+void from_idl_header(const msg::ErrorChunk& d, ErrorChunkMsg& m) {
+  m.sequence_number = d.sequence_number();
+  m.scan_id = d.scan_id();
+  m.region = d.region();
+  m.regions_in_scan = d.regions_in_scan();
+  m.first_sample = d.first_sample();
+  m.region_samples = d.region_samples();
+  m.sample_period_s = d.sample_period_s();
+  m.design_id = d.design_id();
+}
+void from_idl(const msg::ErrorChunk& d, ErrorChunkMsg& m) {
+  from_idl_header(d, m);
+  m.samples = d.samples();
+}
+// The reader's own scratch sample: its 48 KB payload is moved out, not copied (the next
+// take_next_sample() deserializes into a fresh buffer anyway).
+void from_idl(msg::ErrorChunk&& d, ErrorChunkMsg& m) {
+  const msg::ErrorChunk& c = d;
+  std::vector<double> samples = std::move(d.samples());
+  from_idl_header(c, m);
+  m.samples = std::move(samples);
+}
+
+void to_idl(const FrequencyResponseMsg& m, msg::FrequencyResponse& d) {
+  d.frf_id(m.frf_id);
+  d.measured(m.measured);
+  d.source(m.source);
+  d.freq_hz(m.freq_hz);
+  d.plant_re(m.plant_re);
+  d.plant_im(m.plant_im);
+  d.coherence(m.coherence);
+  d.controller_re(m.controller_re);
+  d.controller_im(m.controller_im);
+}
+void from_idl(const msg::FrequencyResponse& d, FrequencyResponseMsg& m) {
+  m.frf_id = d.frf_id();
+  m.measured = d.measured();
+  m.source = d.source();
+  m.freq_hz = d.freq_hz();
+  m.plant_re = d.plant_re();
+  m.plant_im = d.plant_im();
+  m.coherence = d.coherence();
+  m.controller_re = d.controller_re();
+  m.controller_im = d.controller_im();
+}
+
+void to_idl(const FilterSetMsg& m, msg::FilterSet& d) {
+  d.design_id(m.design_id);
+  d.designer(m.designer);
+  d.frf_id(m.frf_id);
+  d.based_on_scan(m.based_on_scan);
+  for (int l = 0; l < kNumAxes; ++l) {
+    const AxisFiltersMsg& a = m.axes[l];
+    if (a.filters.size() > kMaxFiltersPerAxis)
+      throw std::invalid_argument("filter set: more than " + std::to_string(kMaxFiltersPerAxis) +
+                                  " peak filters on axis " + axis_name(l));
+    msg::AxisFilters& o = d.axes()[l];
+    o.filters().resize(a.filters.size());
+    for (std::size_t i = 0; i < a.filters.size(); ++i) {
+      o.filters()[i].omega_rad_s(a.filters[i].omega_rad_s);
+      o.filters()[i].rho(a.filters[i].rho);
+      o.filters()[i].eta(a.filters[i].eta);
+    }
+    o.alpha(a.alpha);
+    o.predicted_rms_without(a.predicted_rms_without);
+    o.predicted_rms_with(a.predicted_rms_with);
+  }
+}
+void from_idl(const msg::FilterSet& d, FilterSetMsg& m) {
+  m.design_id = d.design_id();
+  m.designer = d.designer();
+  m.frf_id = d.frf_id();
+  m.based_on_scan = d.based_on_scan();
+  for (int l = 0; l < kNumAxes; ++l) {
+    const msg::AxisFilters& a = d.axes()[l];
+    AxisFiltersMsg& o = m.axes[l];
+    o.filters.resize(a.filters().size());
+    for (std::size_t i = 0; i < a.filters().size(); ++i)
+      o.filters[i] = PeakFilterParams{a.filters()[i].omega_rad_s(), a.filters()[i].rho(),
+                                      a.filters()[i].eta()};
+    o.alpha = a.alpha();
+    o.predicted_rms_without = a.predicted_rms_without();
+    o.predicted_rms_with = a.predicted_rms_with();
+  }
+}
+
+void to_idl(const RmsReportMsg& m, msg::RmsReport& d) {
+  d.scan_id(m.scan_id);
+  d.region(m.region);
+  d.design_id(m.design_id);
+  d.samples(m.samples);
+  for (int l = 0; l < kNumAxes; ++l) d.rms()[l] = m.rms[l];
+}
+void from_idl(const msg::RmsReport& d, RmsReportMsg& m) {
+  m.scan_id = d.scan_id();
+  m.region = d.region();
+  m.design_id = d.design_id();
+  m.samples = d.samples();
+  for (int l = 0; l < kNumAxes; ++l) m.rms[l] = d.rms()[l];
+}
+
+void to_idl(const StatusMsg& m, msg::Status& d) {
+  d.process(m.process);
+  d.pid(m.pid);
+  d.sequence_number(m.sequence_number);
+  d.state(static_cast<msg::ProcessState>(m.state));
+  d.event(static_cast<msg::StatusEvent>(m.event));
+  d.scan_id(m.scan_id);
+  d.design_id(m.design_id);
+  d.text(m.text);
+}
+void from_idl(const msg::Status& d, StatusMsg& m) {
+  m.process = d.process();
+  m.pid = d.pid();
+  m.sequence_number = d.sequence_number();
+  m.state = static_cast<ProcessState>(d.state());
+  m.event = static_cast<StatusEvent>(d.event());
+  m.scan_id = d.scan_id();
+  m.design_id = d.design_id();
+  m.text = d.text();
+}
+
+void to_idl(const DesignRequestMsg& m, msg::DesignRequest& d) {
+  d.request_id(m.request_id);
+  d.requester(m.requester);
+  d.axis(m.axis);
+  d.omega_rad_s(m.omega_rad_s);
+  d.reason(m.reason);
+}
+void from_idl(const msg::DesignRequest& d, DesignRequestMsg& m) {
+  m.request_id = d.request_id();
+  m.requester = d.requester();
+  m.axis = d.axis();
+  m.omega_rad_s = d.omega_rad_s();
+  m.reason = d.reason();
+}
+
+// ---- participant-wide state ------------------------------------------------------------
+
+// Owns the participant and everything in it; writers/readers hold a shared_ptr, so the
+// Bus and its endpoints may be destroyed in any order.
+struct Core {
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  std::mutex topics_mutex;
+  std::map<std::string, fdds::Topic*> topics;
+  Notifier notifier;
+
+  ~Core() {
+    if (participant != nullptr) {
+      participant->delete_contained_entities();
+      fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+    }
+  }
+
+  // One Topic per name; registers the type on first use.
+  template <class PubSubType>
+  fdds::Topic* topic(const std::string& name) {
+    std::lock_guard<std::mutex> lk(topics_mutex);
+    auto it = topics.find(name);
+    if (it != topics.end()) return it->second;
+    fdds::TypeSupport type(new PubSubType());
+    if (type.register_type(participant) != ReturnCode_t::RETCODE_OK)
+      throw DdsSetupError("DDS: register_type(" + type.get_type_name() + ") failed");
+    fdds::Topic* t = participant->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw DdsSetupError("DDS: create_topic(" + name + ") failed");
+    topics.emplace(name, t);
+    return t;
+  }
+};
+
+template <class Msg, class Idl>
+class DdsWriter final : public Writer<Msg> {
+ public:
+  DdsWriter(std::shared_ptr<Core> core, fdds::Topic* topic, const std::string& profile)
+      : core_(std::move(core)) {
+    writer_ = core_->publisher->create_datawriter_with_profile(topic, profile, nullptr,
+                                                               fdds::StatusMask::none());
+    if (writer_ == nullptr)
+      throw DdsSetupError("DDS: create_datawriter_with_profile(" + topic->get_name() + ", " +
+                          profile + ") failed (profile missing from the profiles file?)");
+  }
+  ~DdsWriter() override { core_->publisher->delete_datawriter(writer_); }
+
+  void write(const Msg& m) override {
+    to_idl(m, sample_);
+    if (!writer_->write(&sample_))
+      throw std::runtime_error("DDS: write on " + writer_->get_topic()->get_name() +
+                               " failed (history full past max_blocking_time?)");
+  }
+  int matched_readers() const override {
+    fdds::PublicationMatchedStatus st;
+    if (writer_->get_publication_matched_status(st) != ReturnCode_t::RETCODE_OK) return 0;
+    return st.current_count;
+  }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    const auto ms = timeout.count();
+    const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(ms / 1000),
+                             static_cast<uint32_t>((ms % 1000) * 1000000));
+    return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+  fdds::DataWriter* writer_ = nullptr;
+  Idl sample_;  // reused: no allocation per write once sized
+};
+
+template <class Msg, class Idl>
+class DdsReader final : public Reader<Msg>, private fdds::DataReaderListener {
+ public:
+  DdsReader(std::shared_ptr<Core> core, fdds::Topic* topic, const std::string& profile)
+      : core_(std::move(core)) {
+    // Only the statuses we use: a mask with everything would also route data_on_readers.
+    fdds::StatusMask mask = fdds::StatusMask::data_available();
+    mask << fdds::StatusMask::subscription_matched() << fdds::StatusMask::liveliness_changed()
+         << fdds::StatusMask::sample_lost();
+    reader_ = core_->subscriber->create_datareader_with_profile(topic, profile, this, mask);
+    if (reader_ == nullptr)
+      throw DdsSetupError("DDS: create_datareader_with_profile(" + topic->get_name() + ", " +
+                          profile + ") failed (profile missing from the profiles file?)");
+  }
+  ~DdsReader() override {
+    reader_->set_listener(nullptr);
+    core_->subscriber->delete_datareader(reader_);
+  }
+
+  bool take(Msg& out) override {
+    std::lock_guard<std::mutex> lk(m_);
+    if (queue_.empty()) return false;
+    out = std::move(queue_.front());
+    queue_.pop_front();
+    return true;
+  }
+  int matched_writers() const override { return matched_.load(); }
+  int alive_writers() const override { return alive_.load(); }
+  std::size_t lost_samples() const override { return lost_.load(); }
+
+ private:
+  // Drains the middleware's history into the unbounded queue at once, so a deep burst
+  // never overflows the reader's KEEP_LAST history.
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    bool any = false;
+    while (reader->take_next_sample(&scratch_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      Msg m;
+      from_idl(std::move(scratch_), m);  // the ErrorChunk overload moves its payload; others copy
+      std::lock_guard<std::mutex> lk(m_);
+      queue_.push_back(std::move(m));
+      any = true;
+    }
+    if (any) core_->notifier.notify();
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
+    matched_.store(s.current_count);
+    core_->notifier.notify();
+  }
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+    alive_.store(s.alive_count);
+    core_->notifier.notify();
+  }
+  void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
+    lost_.store(static_cast<std::size_t>(s.total_count));
+  }
+
+  std::shared_ptr<Core> core_;
+  fdds::DataReader* reader_ = nullptr;
+  Idl scratch_;  // only touched by the listener thread
+  std::mutex m_;
+  std::deque<Msg> queue_;
+  std::atomic<int> matched_{0};
+  std::atomic<int> alive_{0};
+  std::atomic<std::size_t> lost_{0};
+};
+
+// Fast DDS keeps parsed profiles process-wide; parsing the same file twice reports
+// duplicate profiles, so each path is loaded once per process.
+ReturnCode_t load_profiles_once(const std::string& path) {
+  static std::mutex m;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lk(m);
+  if (loaded.count(path) != 0) return ReturnCode_t::RETCODE_OK;
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  if (factory->load_profiles() != ReturnCode_t::RETCODE_OK)
+    throw DdsSetupError("DDS: DomainParticipantFactory::load_profiles() failed");
+  const ReturnCode_t rc = factory->load_XML_profiles_file(path);
+  if (rc == ReturnCode_t::RETCODE_OK) loaded.insert(path);
+  return rc;
+}
+
+class FastDdsBus final : public Bus {
+ public:
+  explicit FastDdsBus(const FastDdsBusOptions& o) : core_(std::make_shared<Core>()) {
+    o.validate();
+    if (!std::ifstream(o.profiles_file).good())
+      throw DdsSetupError("DDS: cannot read profiles file " + o.profiles_file);
+    if (load_profiles_once(o.profiles_file) != ReturnCode_t::RETCODE_OK)
+      throw DdsSetupError("DDS: load_XML_profiles_file(" + o.profiles_file +
+                          ") failed (malformed XML or duplicate profile)");
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    fdds::DomainParticipantQos qos;
+    if (factory->get_participant_qos_from_profile(o.participant_profile, qos) !=
+        ReturnCode_t::RETCODE_OK)
+      throw DdsSetupError("DDS: participant profile '" + o.participant_profile +
+                          "' not found in " + o.profiles_file);
+    // Never fall back to the built-in transports: they multicast discovery onto the LAN.
+    if (qos.transport().use_builtin_transports || qos.transport().user_transports.empty())
+      throw DdsSetupError("DDS: participant profile '" + o.participant_profile +
+                          "' must set useBuiltinTransports=false and list userTransports");
+    qos.name(o.participant_name);
+    core_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(o.domain_id),
+                                                     qos, nullptr, fdds::StatusMask::none());
+    if (core_->participant == nullptr)
+      throw DdsSetupError("DDS: create_participant(domain " + std::to_string(o.domain_id) +
+                          ", profile " + o.participant_profile + ") failed");
+    core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    if (core_->publisher == nullptr) throw DdsSetupError("DDS: create_publisher failed");
+    core_->subscriber = core_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (core_->subscriber == nullptr) throw DdsSetupError("DDS: create_subscriber failed");
+  }
+
+  std::unique_ptr<Writer<ErrorChunkMsg>> create_error_writer() override {
+    return writer<ErrorChunkMsg, msg::ErrorChunk, msg::ErrorChunkPubSubType>(kErrorsTopic, "scantwin_errors");
+  }
+  std::unique_ptr<Writer<FrequencyResponseMsg>> create_frf_writer() override {
+    return writer<FrequencyResponseMsg, msg::FrequencyResponse, msg::FrequencyResponsePubSubType>(
+        kFrfTopic, "scantwin_latched");
+  }
+  std::unique_ptr<Writer<FilterSetMsg>> create_filter_writer() override {
+    return writer<FilterSetMsg, msg::FilterSet, msg::FilterSetPubSubType>(kFiltersTopic, "scantwin_latched");
+  }
+  std::unique_ptr<Writer<RmsReportMsg>> create_rms_writer() override {
+    return writer<RmsReportMsg, msg::RmsReport, msg::RmsReportPubSubType>(kRmsTopic, "scantwin_rms");
+  }
+  std::unique_ptr<Writer<StatusMsg>> create_status_writer() override {
+    return writer<StatusMsg, msg::Status, msg::StatusPubSubType>(kStatusTopic, "scantwin_status");
+  }
+  std::unique_ptr<Writer<DesignRequestMsg>> create_design_request_writer() override {
+    return writer<DesignRequestMsg, msg::DesignRequest, msg::DesignRequestPubSubType>(kDesignRequestTopic,
+                                                                                      "scantwin_requests");
+  }
+
+  std::unique_ptr<Reader<ErrorChunkMsg>> create_error_reader() override {
+    return reader<ErrorChunkMsg, msg::ErrorChunk, msg::ErrorChunkPubSubType>(kErrorsTopic, "scantwin_errors");
+  }
+  std::unique_ptr<Reader<FrequencyResponseMsg>> create_frf_reader() override {
+    return reader<FrequencyResponseMsg, msg::FrequencyResponse, msg::FrequencyResponsePubSubType>(
+        kFrfTopic, "scantwin_latched");
+  }
+  std::unique_ptr<Reader<FilterSetMsg>> create_filter_reader() override {
+    return reader<FilterSetMsg, msg::FilterSet, msg::FilterSetPubSubType>(kFiltersTopic, "scantwin_latched");
+  }
+  std::unique_ptr<Reader<RmsReportMsg>> create_rms_reader() override {
+    return reader<RmsReportMsg, msg::RmsReport, msg::RmsReportPubSubType>(kRmsTopic, "scantwin_rms");
+  }
+  std::unique_ptr<Reader<StatusMsg>> create_status_reader() override {
+    return reader<StatusMsg, msg::Status, msg::StatusPubSubType>(kStatusTopic, "scantwin_status");
+  }
+  std::unique_ptr<Reader<DesignRequestMsg>> create_design_request_reader() override {
+    return reader<DesignRequestMsg, msg::DesignRequest, msg::DesignRequestPubSubType>(kDesignRequestTopic,
+                                                                                      "scantwin_requests");
+  }
+
+  bool wait(std::chrono::milliseconds timeout) override { return core_->notifier.wait(timeout); }
+  void wake() override { core_->notifier.notify(); }
+
+ private:
+  template <class Msg, class Idl, class PubSub>
+  std::unique_ptr<Writer<Msg>> writer(const char* topic, const char* profile) {
+    return std::make_unique<DdsWriter<Msg, Idl>>(core_, core_->topic<PubSub>(topic), profile);
+  }
+  template <class Msg, class Idl, class PubSub>
+  std::unique_ptr<Reader<Msg>> reader(const char* topic, const char* profile) {
+    return std::make_unique<DdsReader<Msg, Idl>>(core_, core_->topic<PubSub>(topic), profile);
+  }
+
+  std::shared_ptr<Core> core_;
+};
+
+}  // namespace
+
+std::unique_ptr<Bus> make_fastdds_bus(const FastDdsBusOptions& options) {
+  return std::make_unique<FastDdsBus>(options);
+}
+
+}  // namespace scantwin::net

@@ -1,0 +1,55 @@
+// Fast DDS implementation of idl/bus.h. This header has no Fast DDS include: only
+// idl/fastdds_bus.cpp (and the fastddsgen output) compile against Fast DDS.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "idl/bus.h"
+#include "idl/app/node_app.h"
+
+namespace scantwin::net {
+
+// A Fast DDS entity could not be created (bad profile file, domain id, QoS ...).
+// what() is one line that names the failing call.
+class DdsSetupError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The profiles file shipped in the repo (idl/scantwin_dds_profiles.xml), by absolute path.
+std::string default_dds_profiles_file();
+
+struct FastDdsBusOptions {
+  int domain_id = 0;                                    // DDS domain, 0..232
+  std::string profiles_file = default_dds_profiles_file();  // Fast DDS XML profiles
+  std::string participant_profile = "scantwin_participant";  // UDPv4 127.0.0.1; or "scantwin_participant_shm"
+  std::string participant_name = "scantwin";            // shown in discovery tools
+  // Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+// Creates the participant (after DomainParticipantFactory::load_profiles() and
+// load_XML_profiles_file(options.profiles_file)). Refuses to run with Fast DDS's built-in
+// transports. Throws DdsSetupError (setup failure) or std::invalid_argument (bad options).
+std::unique_ptr<Bus> make_fastdds_bus(const FastDdsBusOptions& options);
+
+// A process = one Fast DDS bus + one node (any class constructed as Node(Bus&, args...) with
+// int run() and void stop()), as an Application for run_application() (idl/node_app.h).
+template <class Node>
+class NodeApplication final : public Application {
+ public:
+  template <class... Args>
+  explicit NodeApplication(const FastDdsBusOptions& bus_options, Args&&... args)
+      : bus_(make_fastdds_bus(bus_options)), node_(std::make_unique<Node>(*bus_, std::forward<Args>(args)...)) {}
+  int run() override { return node_->run(); }
+  void stop() override { node_->stop(); }
+  Node& node() { return *node_; }
+
+ private:
+  std::unique_ptr<Bus> bus_;  // declared first: destroyed after the node
+  std::unique_ptr<Node> node_;
+};
+
+}  // namespace scantwin::net

@@ -1,0 +1,93 @@
+// `twin`: the launcher of the distributed twin (issue 4); see monitor/launcher.h.
+//
+//   twin run SCENARIO [--scans N] [--after-filter M] [--timeout S] [--run-dir DIR] [--domain D]
+//                     [--speed X|max] [--repeat-disturbance] [--design-config design.yaml]
+//                     [--no-expectations] [--expect-improvement R] [--expect-prediction R]
+//                     [--expect-omega R] [--grace S] [--stage-sim EXE] [--designer EXE] [--monitor EXE]
+//   twin regress [DIR or FILES] [--jobs 2] [--junit FILE]   (scenario suite, monitor/regress.h)
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+
+#include "idl/app/node_app.h"
+#include "monitor/launcher/launcher.h"
+#include "monitor/regress/regress.h"
+
+namespace {
+
+// Built-in paths of the sibling executables (this build tree), else next to this program.
+std::string default_exe(const char* built, const char* name) {
+  if (built[0] != '\0' && access(built, X_OK) == 0) return built;
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto cand = self.parent_path().parent_path() / name / name;
+    if (access(cand.c_str(), X_OK) == 0) return cand.string();
+    const auto side = self.parent_path() / name;
+    if (access(side.c_str(), X_OK) == 0) return side.string();
+  }
+  return built;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace scantwin::monitor;
+  LauncherOptions o;
+  o.stage_sim_exe = default_exe(SCANTWIN_STAGE_SIM_EXE, "stage_sim");
+  o.designer_exe = default_exe(SCANTWIN_DESIGNER_EXE, "designer");
+  o.monitor_exe = default_exe(SCANTWIN_MONITOR_EXE, "monitor");
+  if (argc >= 2 && std::string(argv[1]) == "regress") return regress_main(argc - 1, argv + 1, o);  // own options
+  CLI::App app{"ScanTwin launcher: the distributed twin (stage_sim serve, designer serve, monitor) on Fast DDS"};
+  app.footer("Also: twin regress [DIR or FILES] [--jobs 2] [--junit FILE]: the scenario suite (twin regress --help)");
+  app.require_subcommand(1);
+  CLI::App* run = app.add_subcommand("run", "Run a scenario end to end on a private DDS domain and check the result");
+  run->add_option("SCENARIO", o.scenario_file, "scenario YAML (e.g. scenarios/paper_x_axis.yaml)")->required();
+  run->add_option("--scans", o.scans, "complete scans to wait for (default 3)");
+  run->add_option("--after-filter", o.after_filter, "... of which with the designed filter active (default 1)");
+  run->add_option("--timeout", o.timeout_s, "seconds to wait for the scans (default 1800)");
+  run->add_option("--run-dir", o.run_dir, "run folder for logs and the report (default runs/<scenario>-<UTC time>)");
+  run->add_option("--domain", o.domain, "DDS domain id (default 100 + pid % 100)");
+  run->add_option("--speed", o.speed, "twin speed: simulated s per wall s, or 'max' (default)");
+  run->add_flag("--repeat-disturbance", o.repeat_disturbance, "every scan with the same disturbance realization");
+  run->add_option("--design-config", o.design_config, "design.yaml for the designer");
+  bool no_expect = false;
+  run->add_flag("--no-expectations", no_expect, "report only; do not check the acceptance expectations");
+  run->add_option("--expect-improvement", o.expect.min_x_improvement, "minimum relative x RMS reduction (default 0.15)");
+  run->add_option("--expect-prediction", o.expect.prediction_tolerance, "x RMS vs eq. 29 prediction tolerance (default 0.10)");
+  run->add_option("--expect-omega", o.expect.omega_tolerance, "filter vs dominant x error frequency tolerance (default 0.10)");
+  run->add_option("--grace", o.grace_s, "seconds between SIGTERM and SIGKILL when stopping a process (default 60)");
+  run->add_option("--stage-sim", o.stage_sim_exe, "stage_sim executable");
+  run->add_option("--designer", o.designer_exe, "designer executable");
+  run->add_option("--monitor", o.monitor_exe, "monitor executable");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "twin: %s (see --help)\n", e.what());
+    return 2;
+  }
+  o.expect.enabled = !no_expect;
+  try {
+    o.validate();
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "twin run: %s\n", e.what());
+    return 2;
+  }
+  scantwin::net::StopSignalWatcher signals;
+  std::atomic<bool> stop{false};
+  signals.on_stop([&] { stop.store(true); });
+  try {
+    const int rc = run_twin(o, &stop);
+    signals.on_stop(nullptr);
+    return rc;
+  } catch (const std::exception& e) {
+    signals.on_stop(nullptr);
+    std::fprintf(stderr, "twin run: error: %s\n", e.what());
+    return 1;
+  }
+}

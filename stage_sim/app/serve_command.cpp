@@ -1,0 +1,93 @@
+#include "stage_sim/app/serve_command.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+
+#include "stage_sim/node/node_twin.h"
+#include "stage_sim/scenario/scenario_yaml.h"
+#ifdef SCANTWIN_HAVE_DDS
+#include "idl/fastdds/fastdds_bus.h"
+#endif
+
+namespace scantwin::stage_sim {
+
+namespace {
+
+struct ServeConfig {
+  std::string scenario_file;
+  std::string speed = "max";
+  int domain = 0;
+  std::string profiles;
+  TwinNodeOptions node;
+};
+
+}  // namespace
+
+int run_stage_sim_serve(int argc, char** argv) {
+  ServeConfig c;
+  CLI::App app{"stage_sim serve: the twin on Fast DDS (identification -> FRF, then scan after scan)", "stage_sim serve"};
+  app.add_option("--scenario", c.scenario_file, "scenario YAML (stage_sim/scenario_yaml.h)")->required();
+  app.add_option("--speed", c.speed, "simulated seconds per wall second, or 'max' (default: max)");
+  app.add_option("--scans", c.node.scans, "scans to run (default 0: until SIGINT/SIGTERM)");
+  app.add_option("--domain", c.domain, "DDS domain id 0..232 (default 0)");
+  app.add_option("--dds-profiles", c.profiles, "Fast DDS XML profiles (default: the shipped idl/scantwin_dds_profiles.xml)");
+  app.add_flag("--repeat-disturbance", c.node.repeat_disturbance,
+               "every scan with the scenario's seed (default: seed + scan - 1, a new realization per scan)");
+  auto* gm = app.add_option("--gm-db", c.node.safety.gm_db,
+                            "gain margin g_m a filter set must keep, dB (default: the scenario's operation.safety.gm_db, 4)");
+  auto* pm = app.add_option("--pm-deg", c.node.safety.pm_deg,
+                            "phase margin Phi_m a filter set must keep, deg (default: the scenario's operation.safety.pm_deg, 20)");
+  app.add_option("--wait-readers", c.node.wait_for_readers,
+                 "before the first scan, wait up to 60 s for this many error-stream readers (default 0)");
+  app.add_option("--chunk-samples", c.node.chunk_samples, "samples per error chunk (default 1000, max 1024)");
+  bool quiet = false;
+  app.add_flag("--quiet", quiet, "no event lines on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "stage_sim serve: %s (see --help)\n", e.what());
+    return 2;
+  }
+  c.node.verbose = !quiet;
+  if (c.speed == "max") {
+    c.node.speed = 0.0;
+  } else {
+    try {
+      std::size_t pos = 0;
+      c.node.speed = std::stod(c.speed, &pos);
+      if (pos != c.speed.size() || !(c.node.speed > 0.0)) throw std::invalid_argument("");
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "stage_sim serve: --speed: expected 'max' or a number > 0, got '%s'\n", c.speed.c_str());
+      return 2;
+    }
+  }
+#ifndef SCANTWIN_HAVE_DDS
+  (void)gm;
+  (void)pm;
+  std::fprintf(stderr, "stage_sim serve: this build has no DDS (configure with -DSCANTWIN_WITH_DDS=ON)\n");
+  return 2;
+#else
+  twin::Scenario scenario;
+  try {
+    scenario = load_scenario_file(c.scenario_file);
+    if (gm->count() == 0) c.node.safety.gm_db = scenario.operation.safety_gm_db;
+    if (pm->count() == 0) c.node.safety.pm_deg = scenario.operation.safety_pm_deg;
+    c.node.validate();
+  } catch (const std::invalid_argument& e) {  // ScenarioError is one
+    std::fprintf(stderr, "stage_sim serve: %s\n", e.what());
+    return 2;
+  }
+  net::FastDdsBusOptions bo;
+  bo.domain_id = c.domain;
+  if (!c.profiles.empty()) bo.profiles_file = c.profiles;
+  bo.participant_name = "stage_sim";
+  return net::run_application("stage_sim serve", [&] {
+    return std::make_unique<net::NodeApplication<TwinNode>>(bo, std::move(scenario), c.node);
+  });
+#endif
+}
+
+}  // namespace scantwin::stage_sim

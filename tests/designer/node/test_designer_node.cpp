@@ -1,0 +1,176 @@
+// `designer serve`'s node logic on the in-memory bus (designer/node_designer.h): when it designs
+// again (a running filter no longer matches the disturbance after a scan-velocity change; on
+// request), and when it must not (the same disturbance under its own filter). Scans are simulated
+// by the twin library itself (twin/closed_loop.h), so "filtered" scans are real closed-loop data.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "designer/node/node_designer.h"
+#include "designer/node/design_request.h"
+#include "idl/memory_bus.h"
+#include "idl/scan_assembler.h"
+#include "twin/closed_loop.h"
+#include "twin/controller.h"
+#include "twin/identification.h"
+#include "twin/scenario.h"
+
+using namespace scantwin;
+using namespace scantwin::net;
+using namespace std::chrono_literals;
+
+namespace {
+
+// Plays the twin's part: publishes the FRF and scans (with whatever set it "runs").
+struct FakeTwin {
+  explicit FakeTwin(std::shared_ptr<MemoryDomain> d) : bus(std::move(d)) {
+    frf = bus.create_frf_writer();
+    errors = bus.create_error_writer();
+    filters = bus.create_filter_reader();
+    status = bus.create_status_reader();
+    const twin::Scenario s = twin::default_scenario();
+    const auto grid = log_frequency_grid_hz(1.0, 500.0, 1000);
+    const PlantFrf p = twin::analytic_discrete_frf(s, grid);
+    twin::DiagonalController c(s.controller);
+    ControllerFrf cf;
+    cf.freq_hz = grid;
+    for (double f : grid) cf.C.push_back(c.discrete_frf(f));
+    frf->write(to_message(p, cf, 1, false, "test"));
+  }
+  // One scan at `velocity` with `set` running (design id 0: none).
+  void scan(double velocity, const FilterSetMsg* set) {
+    twin::Scenario s = twin::default_scenario();
+    s.scan.velocity_m_s = velocity;
+    s.seed += scan_id;
+    twin::ScanSimOptions o;
+    o.record_control = false;
+    if (set != nullptr)
+      for (int l = 0; l < kNumAxes; ++l)
+        for (std::size_t i = 0; i < set->axes[l].filters.size(); ++i)
+          o.peak_filters.push_back(twin::PeakFilterSetting{l, i, set->axes[l].filters[i]});
+    const auto res = twin::simulate_scan(s, o);
+    for (const auto& c : split_into_chunks(res.errors, ++scan_id, set ? set->design_id : 0, 1000, seq)) errors->write(c);
+  }
+  std::vector<FilterSetMsg> take_sets() {
+    std::vector<FilterSetMsg> out;
+    FilterSetMsg f;
+    while (filters->take(f)) out.push_back(f);
+    return out;
+  }
+  std::string status_text(StatusEvent e) {
+    std::string all;
+    StatusMsg m;
+    while (status->take(m))
+      if (m.event == e) all += m.text + "\n";
+    return all;
+  }
+  MemoryBus bus;
+  std::unique_ptr<Writer<FrequencyResponseMsg>> frf;
+  std::unique_ptr<Writer<ErrorChunkMsg>> errors;
+  std::unique_ptr<Reader<FilterSetMsg>> filters;
+  std::unique_ptr<Reader<StatusMsg>> status;
+  std::uint32_t scan_id = 0;
+  std::uint64_t seq = 0;
+};
+
+void drain(designer::DesignerNode& n) {
+  for (int i = 0; i < 5; ++i) n.step(1ms);
+}
+
+double hz(const FilterSetMsg& s) { return s.axes[0].filters.at(0).omega_rad_s / (2 * M_PI); }
+
+designer::DesignerNodeOptions quiet() {
+  designer::DesignerNodeOptions o;
+  o.verbose = false;
+  return o;
+}
+
+}  // namespace
+
+TEST(DesignerNode, FollowsAVelocityChangeWhileItsFilterRunsAndIsQuietOtherwise) {
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus dbus(domain);
+  designer::DesignerNode node(dbus, quiet());
+  FakeTwin twin(domain);
+  const double pitch = twin::default_scenario().disturbances.cogging.pitch_m;
+
+  twin.scan(0.1, nullptr);  // scan 1: unfiltered, cogging at 6.54 Hz
+  drain(node);
+  auto sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 1u);
+  EXPECT_NEAR(hz(sets[0]), 0.1 / pitch, 0.01 * 0.1 / pitch);
+  const FilterSetMsg set1 = sets[0];
+
+  twin.scan(0.1, nullptr);  // the twin ran ahead: another unfiltered scan, same disturbance
+  twin.scan(0.1, &set1);    // set 1 running, as predicted
+  twin.scan(0.1, &set1);
+  drain(node);
+  EXPECT_TRUE(twin.take_sets().empty()) << twin.status_text(StatusEvent::design_published);
+
+  twin.scan(0.13, &set1);  // scan 5: faster scan, line at 8.50 Hz, filter 1 mistuned
+  drain(node);
+  sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 1u);
+  EXPECT_EQ(sets[0].design_id, 2u);
+  EXPECT_EQ(sets[0].based_on_scan, 5u);
+  EXPECT_NEAR(hz(sets[0]), 0.13 / pitch, 0.01 * 0.13 / pitch);
+  ASSERT_EQ(sets[0].axes[0].filters.size(), 1u);  // replaces set 1, does not add to it
+  const std::string why = twin.status_text(StatusEvent::design_published);
+  EXPECT_NE(why.find("removed by eq. 29"), std::string::npos) << why;
+
+  twin.scan(0.13, &set1);  // set 2 not applied yet: not judged
+  twin.scan(0.13, &sets[0]);
+  twin.scan(0.13, &sets[0]);
+  drain(node);
+  EXPECT_TRUE(twin.take_sets().empty()) << twin.status_text(StatusEvent::design_published);
+  EXPECT_EQ(node.designs().size(), 2u);
+}
+
+TEST(DesignerNode, DesignsOnRequestWithTheGivenFrequencyAndAnswersOnTheStatusTopic) {
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus dbus(domain), requester(domain);
+  auto o = quiet();
+  o.max_designs = 1;  // automatic designs stop after the first: the second can only come from the request
+  designer::DesignerNode node(dbus, o);
+  FakeTwin twin(domain);
+  twin.scan(0.1, nullptr);
+  drain(node);
+  ASSERT_EQ(twin.take_sets().size(), 1u);
+
+  std::thread t([&] { node.run(); });
+  DesignRequestMsg rq;
+  rq.request_id = 77;
+  rq.requester = "test";
+  rq.omega_rad_s = 2 * M_PI * 7.5;  // the coarse-stage beam mode instead of the cogging line
+  rq.reason = "try the beam mode";
+  const auto r = designer::request_design(requester, rq, 60s);
+  DesignRequestMsg bad = rq;
+  bad.request_id = 78;
+  bad.axis = 9;
+  const auto r_bad = designer::request_design(requester, bad, 10s);
+  node.stop();
+  t.join();
+
+  ASSERT_EQ(r.kind, designer::RequestOutcome::Kind::published) << r.text;
+  EXPECT_EQ(r.design_id, 2u);
+  EXPECT_NE(r.text.find("request 77 from 'test' (try the beam mode)"), std::string::npos) << r.text;
+  const auto sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 1u);
+  EXPECT_DOUBLE_EQ(sets[0].axes[0].filters.at(0).omega_rad_s, rq.omega_rad_s);
+  EXPECT_EQ(sets[0].based_on_scan, 1u);  // the last complete scan it held
+  EXPECT_EQ(r_bad.kind, designer::RequestOutcome::Kind::failed) << r_bad.text;
+  EXPECT_NE(r_bad.text.find("ignored"), std::string::npos) << r_bad.text;
+}
+
+TEST(DesignerNode, ARequestWithoutADesignerSaysSo) {
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus requester(domain);
+  DesignRequestMsg rq;
+  rq.request_id = 1;
+  rq.requester = "test";
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = designer::request_design(requester, rq, 300ms);
+  EXPECT_EQ(r.kind, designer::RequestOutcome::Kind::no_designer);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
+}

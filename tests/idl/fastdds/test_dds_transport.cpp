@@ -1,0 +1,354 @@
+// Real Fast DDS tests of the message bus (idl/fastdds_bus.cpp) with the shipped profile:
+// two processes, no lost error chunks at full speed, late joiners, liveliness, locality.
+#include <gtest/gtest.h>
+
+#include <dirent.h>
+
+#include <fstream>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "idl/fastdds/fastdds_bus.h"
+#include "tests/idl/fastdds/dds_test_util.h"
+
+using namespace scantwin::net;
+using namespace scantwin::net::testing;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::string test_name() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return std::string(info->test_suite_name()) + "." + info->name();
+}
+
+std::unique_ptr<Bus> make_bus(int domain, const std::string& profile = "scantwin_participant") {
+  FastDdsBusOptions o;
+  o.domain_id = domain;
+  o.participant_profile = profile;
+  o.participant_name = "test_dds";
+  return make_fastdds_bus(o);
+}
+
+// Receives error chunks until `count` arrived or timeout; checks order and every value.
+void expect_lossless_stream(const std::string& profile, std::uint64_t count, std::size_t samples) {
+  const int domain = private_domain_id(test_name());
+  auto bus = make_bus(domain, profile);
+  auto reader = bus->create_error_reader();
+  std::vector<std::string> args = {SCANTWIN_DDS_PEER, "errors", "--domain", std::to_string(domain),
+                                   "--count", std::to_string(count), "--samples", std::to_string(samples)};
+  if (profile == "scantwin_participant_shm") args.push_back("--shm");
+  const pid_t peer = spawn(args);
+  ASSERT_GT(peer, 0);
+
+  std::uint64_t expected = 0, gaps = 0, bad_values = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point first{};
+  const auto deadline = t0 + 90s;
+  ErrorChunkMsg c;
+  while (expected < count && std::chrono::steady_clock::now() < deadline) {
+    if (!reader->take(c)) {
+      bus->wait(100ms);
+      continue;
+    }
+    if (expected == 0) first = std::chrono::steady_clock::now();
+    if (c.sequence_number != expected) ++gaps;
+    expected = c.sequence_number + 1;
+    if (c.num_samples() != samples) ++bad_values;
+    for (std::size_t i = 0; i < c.num_samples(); ++i)
+      for (int a = 0; a < scantwin::kNumAxes; ++a)
+        if (c.samples[scantwin::kNumAxes * i + a] != chunk_value(c.sequence_number, i, a)) ++bad_values;
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - first).count();
+  EXPECT_EQ(expected, count) << "stream did not complete within 90 s";
+  EXPECT_EQ(gaps, 0u) << "sequence gaps (lost or reordered chunks)";
+  EXPECT_EQ(bad_values, 0u);
+  EXPECT_EQ(reader->lost_samples(), 0u);
+  EXPECT_EQ(wait_exit(peer, 30s), 0) << "peer did not finish cleanly";
+  reap(peer);
+  c = ErrorChunkMsg{};
+  EXPECT_FALSE(reader->take(c)) << "more chunks than published";
+  std::printf("[ info ] %s: %llu chunks of %zu samples in %.2f s = %.0f chunks/s\n", profile.c_str(),
+              static_cast<unsigned long long>(count), samples, secs, count / std::max(secs, 1e-9));
+}
+
+}  // namespace
+
+TEST(DdsErrorStream, TwoProcessesUdpLoopbackNoGapsAtFullSpeed) {  // the default profile
+  expect_lossless_stream("scantwin_participant", 4000, 1000);
+}
+
+TEST(DdsErrorStream, TwoProcessesSharedMemoryNoGapsAtFullSpeed) {  // the opt-in profile
+  expect_lossless_stream("scantwin_participant_shm", 2000, 1000);
+}
+
+TEST(DdsLatched, LateJoinerGetsOnlyTheLastFrfAndFilterSet) {
+  const int domain = private_domain_id(test_name());
+  auto bus = make_bus(domain);
+  auto status = bus->create_status_reader();
+  const pid_t peer = spawn({SCANTWIN_DDS_PEER, "latched", "--domain", std::to_string(domain)});
+  ASSERT_GT(peer, 0);
+  bool ready = false;
+  StatusMsg s;
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (!ready && std::chrono::steady_clock::now() < deadline) {
+    while (status->take(s)) ready = ready || (s.process == "dds_test_peer" && s.text == "ready");
+    if (!ready) bus->wait(100ms);
+  }
+  ASSERT_TRUE(ready) << "peer never reported ready";
+
+  // Readers created after both samples were published: TRANSIENT_LOCAL + KEEP_LAST 1.
+  auto late_bus = make_bus(domain);
+  auto frf = late_bus->create_frf_reader();
+  auto filters = late_bus->create_filter_reader();
+  FrequencyResponseMsg got_frf;
+  FilterSetMsg got_filters;
+  bool have_frf = false, have_filters = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  while ((!have_frf || !have_filters) && std::chrono::steady_clock::now() < t0 + 10s) {
+    have_frf = have_frf || frf->take(got_frf);
+    have_filters = have_filters || filters->take(got_filters);
+    if (!have_frf || !have_filters) late_bus->wait(50ms);
+  }
+  const double latency = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(have_frf);
+  ASSERT_TRUE(have_filters);
+  std::printf("[ info ] late joiner got FRF + filter set %.3f s after creating its readers\n", latency);
+
+  const FrequencyResponseMsg want = make_test_frf(2, 1000);
+  EXPECT_EQ(got_frf.frf_id, 2u);
+  EXPECT_EQ(got_frf.source, want.source);
+  EXPECT_TRUE(got_frf.measured);
+  EXPECT_EQ(got_frf.freq_hz, want.freq_hz);
+  EXPECT_EQ(got_frf.plant_re, want.plant_re);
+  EXPECT_EQ(got_frf.plant_im, want.plant_im);
+  EXPECT_EQ(got_frf.coherence, want.coherence);
+  EXPECT_EQ(got_frf.controller_re, want.controller_re);
+  EXPECT_EQ(got_frf.controller_im, want.controller_im);
+  EXPECT_NO_THROW(validate(got_frf));
+
+  EXPECT_EQ(got_filters.design_id, 2u);
+  EXPECT_EQ(got_filters.designer, "dds_test_peer");
+  EXPECT_EQ(got_filters.based_on_scan, 12u);
+  ASSERT_EQ(got_filters.axes[0].filters.size(), 1u);
+  EXPECT_DOUBLE_EQ(got_filters.axes[0].filters[0].omega_rad_s, 82.2);
+  EXPECT_DOUBLE_EQ(got_filters.axes[0].filters[0].rho, 0.02325);
+  EXPECT_DOUBLE_EQ(got_filters.axes[0].filters[0].eta, 0.011653);
+  EXPECT_DOUBLE_EQ(got_filters.axes[0].predicted_rms_with, 25.49);
+  EXPECT_TRUE(got_filters.axes[1].filters.empty());
+  ASSERT_EQ(got_filters.axes[2].filters.size(), 2u);
+  EXPECT_DOUBLE_EQ(got_filters.axes[2].filters[1].omega_rad_s, 200.0);
+
+  // Only the last sample per topic: nothing else queued after a while.
+  std::this_thread::sleep_for(500ms);
+  EXPECT_FALSE(frf->take(got_frf));
+  EXPECT_FALSE(filters->take(got_filters));
+
+  // The process skeleton stops cleanly on SIGTERM.
+  ASSERT_EQ(kill(peer, SIGTERM), 0);
+  EXPECT_EQ(wait_exit(peer, 10s), 0);
+  reap(peer);
+}
+
+TEST(DdsLiveliness, KilledWriterIsNoticedWithinTheLease) {
+  const int domain = private_domain_id(test_name());
+  auto bus = make_bus(domain);
+  auto status = bus->create_status_reader();
+  // The peer on the shared-memory profile, so that its SIGKILL leaves a segment to clean (below).
+  const pid_t peer = spawn({SCANTWIN_DDS_PEER, "hold", "--domain", std::to_string(domain), "--shm"});
+  ASSERT_GT(peer, 0);
+  ASSERT_TRUE(eventually([&] { return status->alive_writers() == 1; }, 30s)) << "peer never became alive";
+  StatusMsg s;
+  ASSERT_TRUE(eventually([&] { return status->take(s); }, 5s));
+  EXPECT_EQ(s.text, "holding");
+  EXPECT_EQ(s.pid, static_cast<std::uint32_t>(peer));
+
+  ASSERT_EQ(kill(peer, SIGKILL), 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  // Liveliness lease 1 s (profile): allow scheduling slack on a loaded machine, but well
+  // under Fast DDS's 20 s default.
+  EXPECT_TRUE(eventually([&] { return status->alive_writers() == 0; }, 4s));
+  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("[ info ] killed writer noticed after %.2f s\n", dt);
+  // The participant lease (2 s) then removes the dead writer altogether.
+  EXPECT_TRUE(eventually([&] { return status->matched_writers() == 0; }, 8s));
+  EXPECT_EQ(wait_exit(peer, 5s), 128 + SIGKILL);
+  // SIGKILL leaves the peer's shared-memory segment behind: exactly that one is stale.
+  EXPECT_GE(remove_stale_fastdds_segments(), 1);
+}
+
+namespace {
+
+// A long-lived writer (this process: latched FRF, error chunks streaming) and a reader process killed
+// with SIGKILL under traffic and restarted, `cycles` times: every restart must get the latched FRF.
+// A restarted process gets the participant id of the dead one (the lowest free), so this is the
+// designer_restart scenario's situation repeated. Returns the cycles whose reader got no FRF in 10 s.
+int restart_cycles_without_frf(const std::string& profile, int cycles) {
+  const int domain = private_domain_id(test_name());
+  auto bus = make_bus(domain, profile);
+  auto frf = bus->create_frf_writer();
+  auto errors = bus->create_error_writer();
+  auto status = bus->create_status_reader();
+  frf->write(make_test_frf(7, 1000));
+  std::mt19937 rng(20261213);  // kill 0-400 ms after the FRF arrived: mid-stream
+  std::uniform_int_distribution<int> kill_delay_ms(0, 400);
+  std::uint64_t seq = 0;
+  int failures = 0;
+  auto pump = [&](std::chrono::milliseconds d) {  // stream chunks for d (1 per ~2 ms)
+    const auto end = std::chrono::steady_clock::now() + d;
+    while (std::chrono::steady_clock::now() < end) {
+      errors->write(make_test_chunk(seq++, 1000));
+      std::this_thread::sleep_for(2ms);
+    }
+  };
+  for (int k = 0; k < cycles; ++k) {
+    std::vector<std::string> args = {SCANTWIN_DDS_PEER, "reader", "--domain", std::to_string(domain)};
+    if (profile == "scantwin_participant_shm") args.push_back("--shm");
+    const pid_t peer = spawn(args);
+    if (peer <= 0) return cycles;  // cannot spawn: counted as all failed
+    bool got = false;
+    StatusMsg s;
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (!got && std::chrono::steady_clock::now() < deadline) {
+      while (status->take(s)) got = got || (s.pid == static_cast<std::uint32_t>(peer) && s.text == "got FRF 7");
+      if (!got) pump(20ms);
+    }
+    if (!got) {
+      ++failures;
+      std::printf("[ info ] cycle %d: the restarted reader got no FRF within 10 s\n", k);
+    }
+    pump(std::chrono::milliseconds(kill_delay_ms(rng)));
+    kill(peer, SIGKILL);
+    wait_exit(peer, 5s);
+    reap(peer);
+  }
+  remove_stale_fastdds_segments();
+  return failures;
+}
+
+}  // namespace
+
+// The bug behind a rare designer_restart failure (session 6): on the shared-memory profile a reader
+// restarted after SIGKILL could stay deaf to a long-lived writer for good (the SHM variant below, run
+// by hand on 2026-12-13: every restart deaf from the 6th cycle on; the twin and designer by hand: a
+// deaf restart after 23 and 35 cycles). The default profile (UDPv4 on 127.0.0.1) must get every
+// restart its FRF (150 of 150 cycles by hand, ~0.4 s each).
+TEST(DdsRestart, ReaderKilledAndRestartedFortyTimesGetsTheLatchedFrfEveryTime) {
+  EXPECT_EQ(restart_cycles_without_frf("scantwin_participant", 40), 0);
+}
+
+// The same on the opt-in shared-memory profile: fails with Fast DDS 2.9 (upstream issues 5053, 5469),
+// hence disabled; run by hand with --gtest_also_run_disabled_tests to see whether an upgrade fixed it.
+TEST(DdsRestart, DISABLED_SharedMemoryReaderKilledAndRestartedFortyTimesGetsTheLatchedFrfEveryTime) {
+  EXPECT_EQ(restart_cycles_without_frf("scantwin_participant_shm", 40), 0);
+}
+
+namespace {
+
+// Local addresses "a.b.c.d:port" of this process's UDP sockets (from /proc/self/fd and
+// /proc/self/net/udp, matched by socket inode).
+std::vector<std::pair<std::string, int>> own_udp_sockets() {
+  std::set<std::string> inodes;
+  if (DIR* d = opendir("/proc/self/fd")) {
+    while (dirent* e = readdir(d)) {
+      char buf[256];
+      const std::string p = std::string("/proc/self/fd/") + e->d_name;
+      const ssize_t n = readlink(p.c_str(), buf, sizeof(buf) - 1);
+      if (n <= 0) continue;
+      buf[n] = 0;
+      std::string l(buf);
+      if (l.rfind("socket:[", 0) == 0) inodes.insert(l.substr(8, l.size() - 9));
+    }
+    closedir(d);
+  }
+  std::vector<std::pair<std::string, int>> out;
+  std::ifstream f("/proc/self/net/udp");
+  std::string line;
+  std::getline(f, line);  // header
+  while (std::getline(f, line)) {
+    std::istringstream is(line);
+    std::string sl, local, remote, st, queues, tr, retr, uid, timeout, inode;
+    is >> sl >> local >> remote >> st >> queues >> tr >> retr >> uid >> timeout >> inode;
+    if (inodes.count(inode) == 0) continue;
+    const unsigned long addr = std::stoul(local.substr(0, 8), nullptr, 16);  // little-endian hex
+    const int port = static_cast<int>(std::stoul(local.substr(9), nullptr, 16));
+    std::ostringstream a;
+    a << (addr & 0xff) << "." << ((addr >> 8) & 0xff) << "." << ((addr >> 16) & 0xff) << "." << (addr >> 24);
+    out.emplace_back(a.str(), port);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(DdsLocality, ShippedProfileBindsUdpToLoopbackOnlyAndNoMulticastPort) {
+  const int domain = private_domain_id(test_name());
+  const auto before = own_udp_sockets();
+  for (const auto& s : before) std::printf("[ info ] pre-existing UDP socket %s:%d\n", s.first.c_str(), s.second);
+  {
+    auto bus = make_bus(domain);
+    auto w = bus->create_error_writer();
+    auto r = bus->create_frf_reader();
+    const auto socks = own_udp_sockets();
+    ASSERT_GT(socks.size(), before.size()) << "the participant opened no UDP socket?";
+    const int multicast_discovery_port = 7400 + 250 * domain;  // RTPS PB + DG * domain + d0
+    for (const auto& s : socks) {
+      std::printf("[ info ] UDP socket %s:%d\n", s.first.c_str(), s.second);
+      EXPECT_EQ(s.first, "127.0.0.1") << "a socket is not bound to loopback (port " << s.second << ")";
+      EXPECT_NE(s.second, multicast_discovery_port) << "multicast discovery port is open";
+    }
+  }
+  // Everything closed again with the bus.
+  EXPECT_EQ(own_udp_sockets().size(), before.size());
+}
+
+TEST(DdsSetup, MissingProfilesFileIsOneClearError) {
+  FastDdsBusOptions o;
+  o.domain_id = private_domain_id(test_name());
+  o.profiles_file = "/nonexistent/scantwin_profiles.xml";
+  try {
+    make_fastdds_bus(o);
+    FAIL() << "no error";
+  } catch (const DdsSetupError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/scantwin_profiles.xml"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DdsSetup, UnknownParticipantProfileAndBadDomainAreRejected) {
+  FastDdsBusOptions o;
+  o.domain_id = private_domain_id(test_name());
+  o.participant_profile = "no_such_profile";
+  try {
+    make_fastdds_bus(o);
+    FAIL() << "no error";
+  } catch (const DdsSetupError& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_profile"), std::string::npos) << e.what();
+  }
+  o.participant_profile = "scantwin_participant";
+  o.domain_id = 233;
+  EXPECT_THROW(make_fastdds_bus(o), std::invalid_argument);
+}
+
+TEST(DdsSetup, ProfileWithBuiltinTransportsIsRefusedBeforeAnyParticipantExists) {
+  const std::string path = std::string(SCANTWIN_BINARY_DIR) + "/tests/dds/builtin_transports_" +
+                           std::to_string(getpid()) + ".xml";
+  {
+    std::ofstream f(path);
+    f << R"(<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
+  <participant profile_name="lan_multicast_)" << getpid() << R"("><rtps><name>x</name></rtps></participant>
+</profiles></dds>)";
+  }
+  FastDdsBusOptions o;
+  o.domain_id = private_domain_id(test_name());
+  o.profiles_file = path;
+  o.participant_profile = "lan_multicast_" + std::to_string(getpid());
+  try {
+    make_fastdds_bus(o);
+    FAIL() << "a participant with built-in transports was created";
+  } catch (const DdsSetupError& e) {
+    EXPECT_NE(std::string(e.what()).find("useBuiltinTransports"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}

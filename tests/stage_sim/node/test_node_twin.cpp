@@ -1,0 +1,242 @@
+// The twin node without middleware: its own safety check of received filter sets on its FRF, and
+// the node on the in-memory bus (rejects bad sets, applies good ones only between scans).
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <random>
+
+#include "idl/memory_bus.h"
+#include "stage_sim/node/node_filter_check.h"
+#include "stage_sim/node/node_twin.h"
+#include "twin/controller.h"
+#include "twin/identification.h"
+#include "twin/margins.h"
+#include "twin/scenario.h"
+
+using namespace scantwin;
+using namespace scantwin::net;
+
+namespace {
+
+struct Frf {
+  PlantFrf plant;
+  ControllerFrf controller;
+};
+
+// The default scenario's analytic FRF (ZOH plant incl. delay, realized controller).
+const Frf& default_frf() {
+  static const Frf f = [] {
+    Frf r;
+    const twin::Scenario s = twin::default_scenario();
+    const auto grid = log_frequency_grid_hz(1.0, 500.0, 1000);
+    r.plant = twin::analytic_discrete_frf(s, grid);
+    twin::DiagonalController c(s.controller);
+    r.controller.freq_hz = grid;
+    for (double f : grid) r.controller.C.push_back(c.discrete_frf(f));
+    return r;
+  }();
+  return f;
+}
+
+stage_sim::FilterSafetyOptions safety() {
+  stage_sim::FilterSafetyOptions o;
+  o.control_period_s = twin::default_scenario().control_period_s();
+  return o;
+}
+
+FilterSetMsg one_filter(int axis, double omega, double rho, double eta, std::uint32_t id = 7) {
+  FilterSetMsg f;
+  f.design_id = id;
+  f.designer = "test";
+  f.axes[axis].filters.push_back(PeakFilterParams{omega, rho, eta});
+  return f;
+}
+
+// Eqs. 14-15 written out here, independently of twin/margins.cpp.
+std::pair<double, double> circle(double gm_db, double pm_deg) {
+  const double g = std::pow(10.0, gm_db / 20.0), c = std::cos(pm_deg * M_PI / 180.0);
+  const double den = 2.0 * g * (g * c - 1.0);
+  return {(g * g - 1.0) / den, ((g - 1.0) * (g - 1.0) + 2.0 * g * (1.0 - c)) / den};
+}
+
+// First gain crossover of |P_ll C_l|, by bisection on the grid's points (coarse, independent).
+double crossover_hz(const Frf& f, int l) {
+  for (std::size_t k = 0; k + 1 < f.plant.size(); ++k)
+    if (std::abs(f.plant.P[k](l, l) * f.controller.C[k](l)) >= 1.0 &&
+        std::abs(f.plant.P[k + 1](l, l) * f.controller.C[k + 1](l)) < 1.0)
+      return f.plant.freq_hz[k];
+  return 0.0;
+}
+
+}  // namespace
+
+TEST(FilterCheck, MalformedAndUnstableFiltersAreRejectedWithTheReason) {
+  const Frf& f = default_frf();
+  const auto o = safety();
+  struct Case {
+    FilterSetMsg set;
+    const char* words;
+  } cases[] = {
+      {one_filter(0, std::nan(""), 0.02, 0.01), "non-finite"},
+      {one_filter(0, 41.1, INFINITY, 0.01), "non-finite"},
+      {one_filter(0, 41.1, 0.02, -0.01), "unstable"},
+      {one_filter(0, 41.1, 0.02, 0.0), "unstable"},
+      {one_filter(0, 41.1, 0.01, 0.02), "not a peak filter"},
+      {one_filter(0, 41.1, 1.5, 0.1), "rho = 1.5 > 1"},
+      {one_filter(0, 2.0, 0.02, 0.01), "outside the identified FRF band"},
+      {one_filter(0, 40000.0, 0.02, 0.01), "Nyquist"},
+      {one_filter(0, 41.1, 0.02, 0.01, 0), "design id 0"},
+  };
+  for (const auto& c : cases) {
+    const auto r = stage_sim::check_filter_set(c.set, f.plant, f.controller, o);
+    EXPECT_FALSE(r.accepted) << c.words;
+    EXPECT_NE(r.reason.find(c.words), std::string::npos) << r.reason;
+    EXPECT_EQ(r.reason.find('\n'), std::string::npos);
+  }
+  FilterSetMsg many;
+  many.design_id = 3;
+  many.axes[1].filters.assign(17, PeakFilterParams{41.1, 0.02, 0.01});
+  const auto r = stage_sim::check_filter_set(many, f.plant, f.controller, o);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("axis y"), std::string::npos) << r.reason;
+}
+
+TEST(FilterCheck, NearUnityFilterIsAcceptedWhenTheBaselineClearsTheCircle) {
+  const Frf& f = default_frf();
+  const auto [sigma, rm] = circle(4.0, 20.0);
+  double dmin = INFINITY;
+  for (std::size_t k = 0; k < f.plant.size(); ++k)
+    dmin = std::min(dmin, std::abs(f.plant.P[k](0, 0) * f.controller.C[k](0) + sigma) - rm);
+  ASSERT_GT(dmin, 0.01) << "the default x loop must clear the 4 dB / 20 deg circle (paper 4.2)";
+  // F = 1 +- 0.5 %: the loop barely moves.
+  const auto r = stage_sim::check_filter_set(one_filter(0, 41.1, 0.0201, 0.0200), f.plant, f.controller, safety());
+  EXPECT_TRUE(r.accepted) << r.reason;
+  EXPECT_TRUE(r.axes[0].filtered);
+  EXPECT_FALSE(r.axes[1].filtered);
+  EXPECT_NEAR(r.axes[0].min_circle_distance, dmin, 0.02 * (1.0 + dmin));
+}
+
+TEST(FilterCheck, FilterThatErodesThePhaseMarginIsRejectedByTheCircleCondition) {
+  const Frf& f = default_frf();
+  const double fc = crossover_hz(f, 0);
+  ASSERT_GT(fc, 0.0);
+  // A wide peak an octave below crossover: ~45 deg more lag and 1.6x gain at f_c (eq. 1).
+  const PeakFilterParams p{2.0 * M_PI * fc / 2.0, 1.0, 0.1};
+  std::vector<std::complex<double>> L;
+  for (std::size_t k = 0; k < f.plant.size(); ++k)
+    L.push_back(f.plant.P[k](0, 0) * f.controller.C[k](0) * peak_filter_frf(2.0 * M_PI * f.plant.freq_hz[k], p));
+  const twin::LoopMargins m = twin::loop_margins(f.plant.freq_hz, L);
+  ASSERT_LT(m.phase_margin_deg, 20.0) << "test premise: the filter must cut the phase margin below Phi_m";
+  FilterSetMsg set = one_filter(0, p.omega_rad_s, p.rho, p.eta);
+  const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, safety());
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("margin circle (eq. 20)"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("axis x"), std::string::npos) << r.reason;
+}
+
+namespace {
+// Brute force of eqs. 16, 17, 21 on the x loop: lambda by power iteration on M, then
+// min over the band of |1 + L| - lambda |L| (continuous F of eq. 1: close to the realized one here).
+double brute_force_gershgorin_slack(const Frf& f, const PeakFilterParams& p) {
+  const double fc = crossover_hz(f, 0);
+  double worst = INFINITY;
+  for (std::size_t k = 0; k < f.plant.size(); ++k) {
+    const double fk = f.plant.freq_hz[k];
+    if (fk < 0.5 * fc || fk >= 2.0 * fc) continue;
+    Mat6 M = Mat6::Zero();
+    for (int l = 0; l < 6; ++l)
+      for (int m = 0; m < 6; ++m)
+        if (l != m) M(l, m) = std::abs(f.plant.P[k](l, m) / f.plant.P[k](m, m));
+    Vec6 v = Vec6::Ones();
+    double lam = 0.0;
+    for (int it = 0; it < 3000; ++it) {
+      const Vec6 w = M * v;
+      lam = w.norm() / v.norm();
+      v = w / w.norm();
+    }
+    EXPECT_NEAR(stage_sim::interaction_index(f.plant.P[k]), lam, 1e-6 * (1.0 + lam));
+    const std::complex<double> L = f.plant.P[k](0, 0) * f.controller.C[k](0) * peak_filter_frf(2.0 * M_PI * fk, p);
+    worst = std::min(worst, std::abs(1.0 + L) - lam * std::abs(L));
+  }
+  return worst;
+}
+
+// Couples x with every other axis both ways: P_x,m += c P_mm and P_m,x += c P_xx.
+Frf coupled(double c) {
+  Frf f = default_frf();
+  for (auto& P : f.plant.P) {
+    const Mat6c D = P;
+    for (int m = 1; m < kNumAxes; ++m) {
+      P(0, m) += c * D(m, m);
+      P(m, 0) += c * D(0, 0);
+    }
+  }
+  return f;
+}
+}  // namespace
+
+TEST(FilterCheck, GershgorinBandAgreesWithBruteForceOnCoupledPlants) {
+  const PeakFilterParams p{41.1, 0.2, 0.02};
+  const FilterSetMsg set = one_filter(0, p.omega_rad_s, p.rho, p.eta);
+  {  // weak coupling: the bands stay clear of -1
+    const Frf f = coupled(0.05);
+    const double worst = brute_force_gershgorin_slack(f, p);
+    ASSERT_GT(worst, 1e-3) << "test premise";
+    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, safety());
+    EXPECT_TRUE(r.accepted) << r.reason;
+    EXPECT_NEAR(r.axes[0].min_gershgorin_slack, worst, 1e-2 * (1.0 + std::abs(worst)));
+  }
+  {  // strong coupling: the same filter on the same diagonal loop, but the bands cover -1
+    const Frf f = coupled(0.8);
+    const double worst = brute_force_gershgorin_slack(f, p);
+    ASSERT_LT(worst, -1e-3) << "test premise";
+    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, safety());
+    EXPECT_FALSE(r.accepted);
+    EXPECT_NE(r.reason.find("Gershgorin band covers -1 (eq. 21)"), std::string::npos) << r.reason;
+    EXPECT_NEAR(r.axes[0].min_gershgorin_slack, worst, 1e-2 * (1.0 + std::abs(worst)));
+  }
+}
+
+TEST(TwinNode, RejectsBadSetsKeepsItsLoopAndAppliesAGoodSetOnlyBetweenScans) {
+  twin::Scenario s = twin::default_scenario();
+  s.scan.region_duration_s = 1.0;
+  s.scan.regions = 2;
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus twin_bus(domain), peer(domain);
+  stage_sim::TwinNodeOptions o;
+  o.scans = 3;
+  o.repeat_disturbance = true;  // same disturbance: scans differ only by the filter
+  o.verbose = false;
+  stage_sim::TwinNode node(twin_bus, s, o);
+  node.set_frf(default_frf().plant, default_frf().controller, false);
+  auto status = peer.create_status_reader();
+  auto errors = peer.create_error_reader();
+  auto filters = peer.create_filter_writer();
+  // Before the first scan: a NaN set (rejected), then an acceptable near-unity set (accepted,
+  // applied at scan 1's start: it arrived between scans).
+  filters->write(one_filter(0, std::nan(""), 0.02, 0.01, 1));
+  node.run();
+  ASSERT_EQ(node.scans().size(), 3u);
+  EXPECT_EQ(node.rejected_sets(), 1u);
+  EXPECT_EQ(node.scans()[0].design_id, 0u);
+  // Nothing changed in the loop: identical scans.
+  EXPECT_EQ(node.scans()[0].rms_count, node.scans()[2].rms_count);
+  bool saw_reject = false;
+  StatusMsg st;
+  while (status->take(st))
+    if (st.event == StatusEvent::filter_rejected) {
+      saw_reject = true;
+      EXPECT_EQ(st.design_id, 1u);
+      EXPECT_NE(st.text.find("non-finite"), std::string::npos) << st.text;
+    }
+  EXPECT_TRUE(saw_reject);
+  // Every chunk says design 0, and the sequence has no gap.
+  ErrorChunkMsg c;
+  std::uint64_t next = 0;
+  while (errors->take(c)) {
+    EXPECT_EQ(c.sequence_number, next++);
+    EXPECT_EQ(c.design_id, 0u);
+  }
+  EXPECT_EQ(next, node.chunks_published());
+}
