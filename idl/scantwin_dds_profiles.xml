@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   ScanTwin Fast DDS profiles (Fast DDS 2.9 XML). Every ScanTwin process loads this file
-  itself (DomainParticipantFactory::load_XML_profiles_file, see idl/fastdds_bus.cpp); no
+  itself (DomainParticipantFactory::load_XML_profiles_file, see idl/fastdds/fastdds_bus.cpp); no
   environment variable is involved. Edit this file to tune transports.
 
   Default: traffic stays on this machine. UDPv4 bound to 127.0.0.1 only (interface
@@ -14,7 +14,7 @@
   designer gets the id, hence the SHM port, of the dead one) can be left receiving nothing
   from a long-lived writer, for good: the writer keeps its mapping of the port while the
   new process re-creates it (measured: 1 restart in ~30 after kill -9 under traffic, every
-  later restart on that id then deaf; tests/dds/test_dds_transport.cpp
+  later restart on that id then deaf; tests/idl/fastdds/test_dds_transport.cpp
   DdsRestart.*; cf. eProsima/Fast-DDS issues 5053, 5469). UDP on loopback has no such
   state; it carries ~8,000-9,000 of our 48 KB chunks/s through the bus (SHM ~11,000-12,000,
   bench/RESULTS.md), 6x what the twin produces at full speed (~1,400/s).

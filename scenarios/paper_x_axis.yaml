@@ -224,7 +224,7 @@ identification:  # closed-loop multisine FRF experiment (twin/identification.h)
   measure_periods: 4  # averaged periods
   excitation_rms: [60.0, 40.0, 30.0, 40.0, 15.0, 20.0]  # N or N m per input (flat multisine)
   boost_corner_hz: 10.0  # line amplitude x (corner / f)^2 below it, Hz (0 = flat)
-# Physical expectations of `twin regress` (monitor/expectations.h; the twin ignores this block):
+# Physical expectations of `twin regress` (monitor/regress/expectations.h; the twin ignores this block):
 # the designer finds the 6.54 Hz cogging line (v / pitch = 0.1 / 0.01529 m) as the dominant x
 # error frequency and puts the filter there; x RMS drops by far more than the issue's 15 % and
 # agrees with the eq. 29 prediction within 10 %; the loop with the filter keeps eqs. 20-21.

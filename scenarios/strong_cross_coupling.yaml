@@ -9,7 +9,7 @@
 # rho 0.34, eta 0.11 (peak gain 3.1), alpha 0.0438 1/count; the designer reaches 0.984 of it (rho 0.375,
 # eta 0.138), a much smaller x improvement than paper_x_axis (eq. 29: 82 -> 33 count). The paper's single
 # bisection from (0.01, 0.001) stops at a local optimum here (rho 0.51, eta 0.23, 0.89 alpha*, eq. 29
-# 35 count); the designer's plane scan and second bisection (designer/design.h) get past it.
+# 35 count); the designer's plane scan and second bisection (designer/core/design.h) get past it.
 name: "strong_cross_coupling"
 seed: 20240613
 control_rate_hz: 10000.0

@@ -1,4 +1,4 @@
-# Short twin scenario for the multi-process DDS tests (tests/dds): the default paper-like stage and
+# Short twin scenario for the multi-process DDS tests (tests/idl/fastdds, tests/system): the default paper-like stage and
 # disturbances, with short scan regions and a short identification experiment so one run takes
 # seconds. Everything not listed keeps the default of twin::default_scenario().
 name: dds_short
