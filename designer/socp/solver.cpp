@@ -6,6 +6,13 @@
 //   (s, z) in K x K*, tau, kappa >= 0,  s o z = 0,  tau kappa = 0.
 // Each Newton step solves K d1 = [-c; b; h] (once per iteration) and K d2 = [qx; qy; qz] (affine and
 // combined), then d = d2 + dtau d1 with dtau from the (tau, kappa) row, ds = W (lambda \ r_c - W dz).
+//
+// solve() runs the steps of InteriorPointSolver (the solver state, as Clarabel's main loop does):
+//   set_initial_point, then per iteration
+//   compute_residuals -> check_termination -> update_kkt -> predictor -> corrector -> take_step,
+// and, without a verdict, best_iterate_result. take_step's pass also computes the new iterate's
+// residuals, NT scaling and predictor right-hand side (step_residuals_and_scaling), so that the next
+// compute_residuals and update_kkt skip those passes.
 #include "designer/socp/solver.h"
 
 #include <algorithm>
@@ -27,27 +34,25 @@ namespace scantwin::socp {
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Ruiz passes as in ECOS (EQUIL_ITERS = 3). Ten passes (before 2026-12) drove the per-pass scales into
-// their clamp on the CCP rows and left a badly balanced start (h'z ~ 1e7): iterations 17/20/24/24 on the
-// benchmark cases (N = 100, 1,000, 10,000, F25) vs 13/16/20/23 with three (bench/socp/RESULTS_socp.md).
+// Ruiz passes as in ECOS (EQUIL_ITERS = 3). More passes drive the per-pass scales into their clamp on
+// the CCP rows and leave a badly balanced start (h'z ~ 1e7) that costs iterations
+// (bench/socp/RESULTS_socp.md).
 constexpr int kEquilibrationPasses = 3;
 constexpr double kStepFraction = 0.99;  // ECOS gamma
 constexpr double kMinStep = 1e-8;
 constexpr double kSigmaMin = 1e-4;
 // Mehrotra's balancing of the start point (his starting-point heuristic for LP, SIAM J. Optim. 2(4), 1992,
 // factor 0.5): after both are shifted into the cone, s += f (s'z / e'z) e and z += f (s'z / e's) e, so that
-// neither is much closer to the boundary than its complementarity product asks. f = 0.1 from a sweep over
-// 493 problems (the CCP subproblems of the 24 cases of tools/design_audit, the benchmark shapes and the
-// public test cases): 9281 iterations in all with no balancing (ECOS's and CVXOPT's start), 8897 / 8783 /
-// 8903 / 8980 / 8842 with f = 0.05 / 0.1 / 0.2 / 0.5 / 1, every problem's verdict kept or improved at
-// 0.1; on 481 held-out subproblems (24 cases of another seed) 9097 -> 8663 (bench/RESULTS.md, session 10).
+// neither is much closer to the boundary than its complementarity product asks. f = 0.1 gave the fewest
+// iterations over the designer's CCP subproblems, the benchmark shapes and the public test cases, with no
+// problem's verdict worse, and held on subproblems of another seed (the sweep: bench/RESULTS.md).
 constexpr double kStartBalance = 0.1;
 
 // A search direction's n-, p-sized parts and scalars. Its m-sized parts live in two buffers shared by
-// the predictor and the corrector (DirBuffers, WorkArena): the predictor's dz and ds are never used,
-// and its dzs, dss are dead once the corrector's right-hand side is built, so the corrector overwrites
-// them.
+// the predictor and the corrector (DirBuffers): the predictor's dz and ds are never used, and its dzs,
+// dss are dead once the corrector's right-hand side is built, so the corrector overwrites them.
 struct Dir {
   Eigen::VectorXd dx, dy;
   double dtau = 0, dkappa = 0;
@@ -60,7 +65,7 @@ struct DirBuffers {
 
 struct Iterate {
   Eigen::VectorXd x, y;
-  Eigen::Map<Eigen::VectorXd> z, s;  // in the work arena
+  Eigen::Map<Eigen::VectorXd> z, s;  // in the work arena or the result's storage
   double tau = 1, kappa = 1;
   Iterate(double* zp, double* sp, Eigen::Index m) : z(zp, m), s(sp, m) {}
 };
@@ -86,6 +91,23 @@ class WorkArena {
   Eigen::Index m_;
   size_t stride_, n_;
   double* p_;
+};
+
+// The work arena's slots. Few m-vectors, reused across the phases of an iteration, because each fresh
+// page's first touch is a fault (in this VM about as costly as the arithmetic of a cold solve).
+// The direction buffers each hold in turn what one pass reads and the next writes (finish_direction and
+// corrector_rhs_z read a cone's inputs before writing its outputs):
+//   kZBuffer: the Newton solve's z2 -> the predictor's dzs -> the corrector's z2 -> its dz;
+//   kSBuffer: the predictor's dss -> the corrector's u -> its ds.
+enum WorkSlot : int {
+  kIterateZ,   // the second iterate buffer's z
+  kIterateS,   // ... and s
+  kZBuffer,
+  kSBuffer,
+  kZ1,         // z part of K d1 = [-c; b; h]
+  kQz,         // the z right-hand side qz of the direction solves
+  kRz,         // the residual rz (HsdeResiduals)
+  kNumSlots
 };
 
 // Shift u into the interior: if u is not comfortably inside K, u += (1 - min margin) e (CVXOPT conelp).
@@ -144,235 +166,330 @@ double merit(const IterateMetrics& m) {
   return std::max({m.pres, m.dres, std::min(m.gap, m.relgap)});
 }
 
-}  // namespace
+Status status_of(Verdict v) {
+  switch (v) {
+    case Verdict::Optimal: return Status::Solved;
+    case Verdict::PrimalInfeasible: return Status::PrimalInfeasible;
+    case Verdict::DualInfeasible: return Status::DualInfeasible;
+    case Verdict::Continue: break;
+  }
+  throw std::logic_error("status_of: Verdict::Continue is not a result");
+}
 
-Result solve(const Problem& problem, const Settings& settings) {
-  const auto t0 = std::chrono::steady_clock::now();
-  problem.validate();
-  settings.validate();
-  // One huge-page arena for the solve's O(m) arrays (huge_alloc.h), declared first so that it outlives
-  // every array it holds. Its size bounds what this solve allocates (virtual: only what is used is
-  // touched): per cone row ~14 doubles (h, NT scaling, iterates, directions, Newton and KKT work
-  // vectors), per nonzero of G 28 bytes (row-major copy and the backend's copy with its columns), per
-  // block (orthant row or cone) ~120 bytes of scales and backend metadata.
+// The bytes to reserve for one solve's huge-page arena (huge_alloc.h), 0 for none. The reservation is
+// virtual (only what is used is touched) and bounds what the solve allocates: per cone row ~14 doubles
+// (h, NT scaling, iterates, directions, Newton and KKT work vectors), per nonzero of G 28 bytes
+// (row-major copy and the backend's copy with its columns), per block (orthant row or cone) ~120 bytes
+// of scales and backend metadata. Only where an m-vector would take huge pages of its own anyway
+// (>= 512 KiB: N >= ~22,000 cones); smaller solves keep malloc's (reused) memory.
+size_t arena_reserve_bytes(const Problem& problem) {
   const size_t rows = static_cast<size_t>(problem.num_cone_rows()), nnz = static_cast<size_t>(problem.G.nonZeros());
   const size_t blocks = static_cast<size_t>(problem.num_nonneg) + problem.soc_dims.size();
-  // Only where an m-vector would take huge pages of its own anyway (>= 512 KiB: N >= ~22,000 cones);
-  // smaller solves keep malloc's (reused) memory.
   const bool large = 8 * rows >= HugePageAllocator<double>::kMinBytes;
-  const HugeArenaScope arena_scope(large ? 2 * (8 * 16 * rows + 28 * nnz + 128 * blocks) + (std::size_t{4} << 20) : 0);
-  const ScaledProblem P = equilibrate(problem, settings.equilibrate ? kEquilibrationPasses : 0);
-  const ConeLayout& K = P.cones;
-  const int n = problem.num_variables(), p = problem.num_equalities(), m = problem.num_cone_rows();
-  DataNorms norms{problem.b.norm(), problem.h.norm(), problem.c.norm()};
+  return large ? 2 * (8 * 16 * rows + 28 * nnz + 128 * blocks) + (std::size_t{4} << 20) : 0;
+}
 
-  std::unique_ptr<KktBackend> backend = settings.dense_reference_backend
-                                            ? make_dense_backend(P, settings.static_regularization)
-                                            : make_cholmod_backend(P, settings.static_regularization);
-  KktSystem kkt(P, *backend, settings.refinement_steps);
-  const DenseGroups* groups = backend->dense_groups();  // the residual pass's 4-cone groups (termination.h)
-  auto finish = [&](Result r) {
-    r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.linear_solves = kkt.total_solves();
-    r.refinement_steps = kkt.total_refinements();
-    return r;
-  };
-
-  // ---- Initial point (ECOS / CVXOPT conelp): W = I.
-  NtScaling W;
-  set_identity_scaling(K, W);
-  // Two iterate buffers: cur points to one, best (the fallback iterate) to either. The step is taken in
-  // place unless cur is best, then into the other buffer (no copy of the best iterate per iteration).
-  // The first iterate buffer (z, s) is the result's own z and s: that storage is handed to the caller
-  // anyway, so a solve touches two m-vectors less of fresh memory (in this VM first touches cost ~2 ms
-  // per MB, huge_alloc.h); make_result unscales in place. Advised for huge pages like the arena.
+// A result whose z and s (m entries, advised for huge pages like the arena) serve as the first iterate
+// buffer: that storage is handed to the caller anyway, so a solve touches two m-vectors less of fresh
+// memory; make_result unscales in place.
+Result result_with_cone_storage(int m) {
   Result out;
   out.z.resize(m);
   out.s.resize(m);
   advise_huge_pages(out.z.data(), sizeof(double) * static_cast<size_t>(m));
   advise_huge_pages(out.s.data(), sizeof(double) * static_cast<size_t>(m));
-  // Arena slots: 0-1 the second iterate buffer (z, s); 2 and 3 the directions' buffers, each holding
-  // in turn what one pass reads and the next writes (finish_direction and corrector_rhs_z read a
-  // cone's inputs before writing its outputs): 2 = the Newton solve's z2 -> the predictor's dzs -> the
-  // corrector's z2 -> its dz; 3 = the predictor's dss -> the corrector's u -> its ds. 4 = z1 of
-  // K d1 = [-c; b; h], 5 = the z right-hand side qz, 6 = the residual rz. (13 slots and a separate
-  // result before 2026-12-13: 43 MB less fresh memory per solve at N = 100,000.)
-  WorkArena arena(m, 7);
-  Iterate bufs[2] = {Iterate(out.z.data(), out.s.data(), m), Iterate(arena.slot(0), arena.slot(1), m)};
-  Iterate* cur = &bufs[0];
-  // m-sized work vectors are few and reused across phases (their first touch is a page fault each 4 KiB:
-  // half of a cold solve's time at N >= 10,000 before 2026-12, bench/socp/RESULTS_socp.md).
-  // The Newton solves' z parts (z1 of K d1 = [-c; b; h], z2 of the direction's solve) and the z
-  // right-hand side qz are arena slots too (the KKT layer takes them as Eigen::Ref).
-  Eigen::VectorXd x1, y1, x2, y2, qx, qy;
-  Eigen::Map<Eigen::VectorXd> z1 = arena.map(4), z2 = arena.map(2), qz = arena.map(5);
-  Eigen::Map<Eigen::VectorXd> u = arena.map(3);
-  Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n), zero_p = Eigen::VectorXd::Zero(p), tmp_x, tmp_y;
-  auto start_failed = [&]() {
-    IterateMetrics none;
-    Iterate& empty = bufs[0];
-    empty.x = zero_n;
-    empty.y = zero_p;
-    empty.z.setZero();
-    empty.s.setZero();
-    empty.tau = empty.kappa = 1.0;
-    return finish(make_result(out, Status::NumericalError, P, empty, none, 0));
-  };
-  if (!kkt.factor(W) || !kkt.solve(zero_n, P.b, P.h, cur->x, tmp_y, z1)) return start_failed();
-  cur->s = -z1;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
-  shift_into_cone(K, cur->s);
-  qz.setZero();  // the zero right-hand side (qz is overwritten by the first predictor)
-  if (!kkt.solve(-P.c, zero_p, qz, tmp_x, cur->y, z1)) return start_failed();
-  cur->z = z1;
-  shift_into_cone(K, cur->z);
-  // Both strictly inside now (shift_into_cone), so s'z > 0, e's > 0 and e'z > 0.
-  const double sz0 = cur->s.dot(cur->z), es0 = identity_dot(K, cur->s), ez0 = identity_dot(K, cur->z);
-  if (sz0 > 0.0 && es0 > 0.0 && ez0 > 0.0 && std::isfinite(sz0)) {
-    add_identity(K, kStartBalance * sz0 / ez0, cur->s);
-    add_identity(K, kStartBalance * sz0 / es0, cur->z);
-  }
-  cur->tau = 1.0;
-  cur->kappa = 1.0;
+  return out;
+}
 
-  const Iterate* best = cur;  // the start point until an iterate with finite residuals is seen
-  IterateMetrics best_m;
-  double best_merit = kInf;
-  HsdeResiduals r(arena.slot(6), m);
-  IterateMetrics met;
-  Dir aff, cmb;   // predictor and corrector directions (buffers reused across iterations)
-  DirBuffers db{arena.map(2), arena.map(3), arena.map(2), arena.map(3)};  // their m-sized parts (see slots)
+// The state of one solve, shared by the steps of the iteration. Members are declared in the order the
+// solve needs them; the arena scope comes first so that it outlives every array carved from it.
+class InteriorPointSolver {
+ public:
+  InteriorPointSolver(const Problem& problem, const Settings& settings, Clock::time_point t0);
+  InteriorPointSolver(const InteriorPointSolver&) = delete;
+  InteriorPointSolver& operator=(const InteriorPointSolver&) = delete;
+  Result run();
 
-  std::FILE* log = settings.log_file ? settings.log_file : stdout;
-  if (settings.verbose)
-    std::fprintf(log, "%4s %14s %14s %9s %9s %9s %9s %9s %8s %4s\n", "it", "pcost", "dcost", "gap", "pres", "dres",
-                "kap/tau", "mu", "step", "ref");
+ private:
+  bool set_initial_point();
+  Result initial_point_failed();
+  void compute_residuals();
+  Verdict check_termination();
+  void remember_if_best();
+  bool update_kkt();
+  double newton_direction(double rtk, double factor, Dir& d, const double* u_or_minus_lambda, bool form_ds,
+                          double cap);
+  bool predictor();
+  bool corrector();
+  bool take_step();
+  Result best_iterate_result(Status stop);
+  Result finish(Status status, const Iterate& it, const IterateMetrics& m);
+  void log_header() const;
+  void log_iteration() const;
 
+  const Clock::time_point t0_;
+  const Settings& settings_;
+  const HugeArenaScope arena_scope_;
+  const ScaledProblem P_;
+  const ConeLayout& K_;
+  const int n_, p_, m_;
+  const DataNorms norms_;
+  const std::unique_ptr<KktBackend> backend_;
+  KktSystem kkt_;
+  const DenseGroups* const groups_;  // the residual pass's 4-cone groups (termination.h)
+  NtScaling W_;
+  Result out_;
+  WorkArena arena_;
+
+  // Two iterate buffers: cur_ points to one, best_ (the fallback iterate) to either. The step is taken
+  // in place unless cur_ is best_, then into the other buffer (no copy of the best iterate per iteration).
+  Iterate bufs_[2];
+  Iterate* cur_ = &bufs_[0];
+  const Iterate* best_ = &bufs_[0];  // the start point until an iterate with finite residuals is seen
+  IterateMetrics best_metrics_;
+  double best_merit_ = kInf;
+
+  HsdeResiduals r_;
+  IterateMetrics met_;  // of cur_
+  // The Newton solves: d1 of K d1 = [-c; b; h] (x1_, y1_, z1_), d2 of the direction's system (x2_, y2_,
+  // z2_) with right-hand side (qx_, qy_, qz_), and den_, the (tau, kappa) row's denominator of dtau.
+  Eigen::VectorXd x1_, y1_, x2_, y2_, qx_, qy_;
+  Eigen::Map<Eigen::VectorXd> z1_, z2_, qz_;
+  Eigen::Map<Eigen::VectorXd> u_;  // lambda \ rc of the corrector
+  double den_ = 0.0;
+  Dir aff_, cmb_;   // predictor and corrector directions (buffers reused across iterations)
+  DirBuffers db_;   // their m-sized parts (WorkSlot)
+  double sigma_ = 0.0;  // the centering parameter, from the predictor's step
+
+  int iter_ = 0;
+  double last_step_ = 0.0;
+  // After a step, r_, W_ and qz_ already hold cur_'s residuals, NT scaling and predictor right-hand
+  // side (taken in the step's pass; scaling_ok_: whether the scaling exists).
+  bool step_pass_done_ = false, scaling_ok_ = false;
+  std::FILE* const log_;
+};
+
+InteriorPointSolver::InteriorPointSolver(const Problem& problem, const Settings& settings, Clock::time_point t0)
+    : t0_(t0),
+      settings_(settings),
+      arena_scope_(arena_reserve_bytes(problem)),
+      P_(equilibrate(problem, settings.equilibrate ? kEquilibrationPasses : 0)),
+      K_(P_.cones),
+      n_(problem.num_variables()),
+      p_(problem.num_equalities()),
+      m_(problem.num_cone_rows()),
+      norms_{problem.b.norm(), problem.h.norm(), problem.c.norm()},
+      backend_(settings.dense_reference_backend ? make_dense_backend(P_, settings.static_regularization)
+                                                : make_cholmod_backend(P_, settings.static_regularization)),
+      kkt_(P_, *backend_, settings.refinement_steps),
+      groups_(backend_->dense_groups()),
+      out_(result_with_cone_storage(m_)),
+      arena_(m_, kNumSlots),
+      bufs_{Iterate(out_.z.data(), out_.s.data(), m_), Iterate(arena_.slot(kIterateZ), arena_.slot(kIterateS), m_)},
+      r_(arena_.slot(kRz), m_),
+      z1_(arena_.map(kZ1)),
+      z2_(arena_.map(kZBuffer)),
+      qz_(arena_.map(kQz)),
+      u_(arena_.map(kSBuffer)),
+      db_{arena_.map(kZBuffer), arena_.map(kSBuffer), arena_.map(kZBuffer), arena_.map(kSBuffer)},
+      log_(settings.log_file ? settings.log_file : stdout) {}
+
+Result InteriorPointSolver::run() {
+  if (!set_initial_point()) return initial_point_failed();
+  log_header();
   Status stop = Status::MaxIterations;
-  int iter = 0;
-  double last_step = 0.0;
-  // After a step, r, W and qz already hold cur's residuals, NT scaling and predictor right-hand side
-  // (taken in the step's pass; scaling_ok: whether the scaling exists).
-  bool after_step = false, scaling_ok = false;
-  for (;; ++iter) {
-    if (!after_step) hsde_residuals(P, cur->x, cur->y, cur->z, cur->s, cur->tau, cur->kappa, r, groups);
-    met = evaluate_iterate(P, norms, r, cur->x, cur->y, cur->tau, cur->kappa);
-    if (settings.verbose)
-      std::fprintf(log, "%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter, met.pcost, met.dcost,
-                  met.gap, met.pres, met.dres, met.kappa / met.tau, met.mu, last_step, kkt.total_refinements());
-    const Verdict v = check_termination(met, settings.feastol, settings.abstol, settings.reltol);
-    if (v == Verdict::Optimal) return finish(make_result(out, Status::Solved, P, *cur, met, iter));
-    if (v == Verdict::PrimalInfeasible) return finish(make_result(out, Status::PrimalInfeasible, P, *cur, met, iter));
-    if (v == Verdict::DualInfeasible) return finish(make_result(out, Status::DualInfeasible, P, *cur, met, iter));
-    if (std::isfinite(met.pres) && std::isfinite(met.dres)) {
-      const double mer = merit(met);
-      if (mer < best_merit) {
-        best_merit = mer;
-        best = cur;  // now protected from in-place steps
-        best_m = met;
-      }
-    }
-    if (iter >= settings.max_iterations) {
-      stop = Status::MaxIterations;
-      break;
-    }
-
-    // ---- Scaling and factorization.
-    // qz: the predictor's right-hand side, formed with the scaling (here, or in the step's pass).
-    // Its reduction is taken in the factorization pass (kkt.h); qz is not written again until the
-    // predictor's solve.
-    const VecIn qz_in(qz);
-    if (!after_step) scaling_ok = compute_nt_scaling_and_affine_rhs(K, cur->s, cur->z, r.rz, W, qz);
-    after_step = false;
-    if (!scaling_ok || !kkt.factor(W, &qz_in)) {
-      stop = Status::NumericalError;
-      break;
-    }
-    const double tau = cur->tau, kappa = cur->kappa;
-    if (!kkt.solve(-P.c, P.b, P.h, x1, y1, z1)) {
-      stop = Status::NumericalError;
-      break;
-    }
-    const double den = -kappa / tau + P.c.dot(x1) + P.b.dot(y1) + P.h.dot(z1);
-
-    // One Newton direction from its z right-hand side qz (u = lambda \ rc, built by the caller), rtk and
-    // the residual factor (1 - sigma); returns the largest step keeping lambda + t dss, lambda + t dzs,
-    // tau and kappa feasible (-1 on failure).
-    // Steps beyond cap do not matter (the predictor uses min(1, step), the corrector min(0.99 step, 1)),
-    // so the step search is capped there.
-    auto direction = [&](double rtk, double factor, Dir& d, const double* u_or_minus_lambda, bool form_ds,
-                         double cap) -> double {
-      qx = -factor * r.rx;
-      qy = -factor * r.ry;
-      if (!kkt.solve(qx, qy, qz, x2, y2, z2)) return -1.0;
-      const double qt = -factor * r.rt;
-      d.dtau = (qt - rtk / tau - P.c.dot(x2) - P.b.dot(y2) - P.h.dot(z2)) / den;
-      d.dx = x2 + d.dtau * x1;
-      d.dy = y2 + d.dtau * y1;
-      // dz = z2 + dtau z1, dzs = W dz, dss = u - dzs, ds = W dss, and the cone step bound, in one pass.
-      // The predictor (form_ds false) keeps dzs, dss for the corrector; the corrector keeps dz, ds.
-      double a = finish_direction(K, W, z2, z1, d.dtau, u_or_minus_lambda, db.dz, db.dzs, db.dss,
-                                  form_ds ? db.ds.data() : nullptr, cap, form_ds, !form_ds);
-      d.dkappa = (rtk - kappa * d.dtau) / tau;
-      if (!std::isfinite(d.dtau) || !std::isfinite(d.dkappa)) return -1.0;
-      if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);
-      if (d.dkappa < 0.0) a = std::min(a, -kappa / d.dkappa);
-      return a;
-    };
-
-    // ---- Predictor (affine scaling): rc = -lambda o lambda (u = -lambda), rtk = -tau kappa, sigma = 0.
-    // Its ds is not needed (only dss, dzs, dtau, dkappa enter the corrector).
-    const double step_aff = direction(-tau * kappa, 1.0, aff, nullptr, false, 1.0);  // u = -lambda
-    if (!(step_aff >= 0.0)) {
-      stop = Status::NumericalError;
-      break;
-    }
-    const double alpha_aff = std::min(1.0, step_aff);
-    const double sigma = std::clamp(std::pow(1.0 - alpha_aff, 3), kSigmaMin, 1.0);
-    const double mu = met.mu;
-
-    // ---- Corrector: rc = -lambda o lambda - (W^{-1} ds_a) o (W dz_a) + sigma mu e.
-    corrector_rhs_z(K, W, db.dss, db.dzs, sigma * mu, r.rz, 1.0 - sigma, u, qz);  // the predictor's dss, dzs
-    const double rtk = -tau * kappa - aff.dtau * aff.dkappa + sigma * mu;
-    const double alpha_max = direction(rtk, 1.0 - sigma, cmb, u.data(), true, 2.0 / kStepFraction);
-    if (!(alpha_max >= 0.0)) {
-      stop = Status::NumericalError;
-      break;
-    }
-    const double alpha = std::min(kStepFraction * alpha_max, 1.0);
-    last_step = alpha;
-    if (!(alpha > kMinStep)) {
-      stop = Status::NumericalError;  // stalled
-      break;
-    }
-    // The step in place, or into the other buffer when cur is the protected best iterate (same arithmetic);
-    // z and s in one pass with their finiteness check, the new iterate's residuals, NT scaling and
-    // predictor right-hand side (the next iteration's; discarded if the step is not finite). The
-    // current W and qz are dead here (the corrector's solve and direction are done).
-    Iterate& nxt = cur == best ? bufs[cur == &bufs[0] ? 1 : 0] : *cur;
-    nxt.x = cur->x + alpha * cmb.dx;
-    nxt.y = cur->y + alpha * cmb.dy;
-    nxt.tau = cur->tau + alpha * cmb.dtau;
-    nxt.kappa = cur->kappa + alpha * cmb.dkappa;
-    const ConeStep step{cur->z.data(), cur->s.data(), db.dz.data(), db.ds.data(), alpha};
-    const bool zs_finite =
-        step_residuals_and_scaling(P, nxt.x, nxt.y, step, nxt.z, nxt.s, nxt.tau, nxt.kappa, r, W, qz, scaling_ok, groups);
-    after_step = true;
-    cur = &nxt;
-    if (!cur->x.allFinite() || !cur->y.allFinite() || !zs_finite || !std::isfinite(cur->tau) ||
-        !std::isfinite(cur->kappa)) {
+  for (;; ++iter_) {
+    compute_residuals();
+    const Verdict verdict = check_termination();
+    if (verdict != Verdict::Continue) return finish(status_of(verdict), *cur_, met_);
+    remember_if_best();
+    if (iter_ >= settings_.max_iterations) break;
+    if (!update_kkt() || !predictor() || !corrector() || !take_step()) {
       stop = Status::NumericalError;
       break;
     }
   }
+  return best_iterate_result(stop);
+}
 
-  // ---- No full-accuracy verdict: fall back to the best iterate at reduced accuracy, else report why.
-  if (best_merit < kInf &&
-      meets_optimality(best_m, settings.feastol_inacc, settings.abstol_inacc, settings.reltol_inacc))
-    return finish(make_result(out, Status::Inaccurate, P, *best, best_m, iter));
-  if (stop == Status::NumericalError && best_merit < kInf)
-    return finish(make_result(out, Status::NumericalError, P, *best, best_m, iter));
-  return finish(make_result(out, stop, P, stop == Status::MaxIterations ? *cur : *best,
-                            stop == Status::MaxIterations ? met : best_m, iter));
+// The initial point (ECOS / CVXOPT conelp) with W = I: x the least-squares primal point, s = h - G x and
+// z from the dual least-squares system, each shifted into the cone, then balanced (kStartBalance).
+bool InteriorPointSolver::set_initial_point() {
+  set_identity_scaling(K_, W_);
+  Iterate& start = *cur_;
+  const Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n_), zero_p = Eigen::VectorXd::Zero(p_);
+  Eigen::VectorXd unused_x, unused_y;
+  if (!kkt_.factor(W_) || !kkt_.solve(zero_n, P_.b, P_.h, start.x, unused_y, z1_)) return false;
+  start.s = -z1_;  // G x - z = h  =>  s = h - G x = -z (least-squares primal point)
+  shift_into_cone(K_, start.s);
+  qz_.setZero();  // the zero right-hand side (qz is overwritten by the first predictor)
+  if (!kkt_.solve(-P_.c, zero_p, qz_, unused_x, start.y, z1_)) return false;
+  start.z = z1_;
+  shift_into_cone(K_, start.z);
+  // Both strictly inside now (shift_into_cone), so s'z > 0, e's > 0 and e'z > 0.
+  const double sz0 = start.s.dot(start.z), es0 = identity_dot(K_, start.s), ez0 = identity_dot(K_, start.z);
+  if (sz0 > 0.0 && es0 > 0.0 && ez0 > 0.0 && std::isfinite(sz0)) {
+    add_identity(K_, kStartBalance * sz0 / ez0, start.s);
+    add_identity(K_, kStartBalance * sz0 / es0, start.z);
+  }
+  start.tau = 1.0;
+  start.kappa = 1.0;
+  return true;
+}
+
+Result InteriorPointSolver::initial_point_failed() {
+  Iterate& empty = bufs_[0];
+  empty.x.setZero(n_);
+  empty.y.setZero(p_);
+  empty.z.setZero();
+  empty.s.setZero();
+  empty.tau = empty.kappa = 1.0;
+  iter_ = 0;
+  return finish(Status::NumericalError, empty, IterateMetrics{});
+}
+
+// The residuals of cur_ (unless the step's pass took them).
+void InteriorPointSolver::compute_residuals() {
+  if (!step_pass_done_) hsde_residuals(P_, cur_->x, cur_->y, cur_->z, cur_->s, cur_->tau, cur_->kappa, r_, groups_);
+}
+
+// cur_'s objectives, relative residuals and certificates, logged, and the verdict at full accuracy.
+Verdict InteriorPointSolver::check_termination() {
+  met_ = evaluate_iterate(P_, norms_, r_, cur_->x, cur_->y, cur_->tau, cur_->kappa);
+  log_iteration();
+  return socp::check_termination(met_, settings_.feastol, settings_.abstol, settings_.reltol);
+}
+
+// The fallback at reduced accuracy is the iterate of least merit with finite residuals.
+void InteriorPointSolver::remember_if_best() {
+  if (!std::isfinite(met_.pres) || !std::isfinite(met_.dres)) return;
+  const double mer = merit(met_);
+  if (mer < best_merit_) {
+    best_merit_ = mer;
+    best_ = cur_;  // now protected from in-place steps
+    best_metrics_ = met_;
+  }
+}
+
+// KKT update: cur_'s NT scaling and the predictor's z right-hand side qz (unless the step's pass took
+// them), the factorization, which also takes qz's reduction (kkt.h: qz is not written again until the
+// predictor's solve), and K d1 = [-c; b; h] with the denominator of dtau.
+bool InteriorPointSolver::update_kkt() {
+  const VecIn qz_in(qz_);
+  if (!step_pass_done_) scaling_ok_ = compute_nt_scaling_and_affine_rhs(K_, cur_->s, cur_->z, r_.rz, W_, qz_);
+  step_pass_done_ = false;
+  if (!scaling_ok_ || !kkt_.factor(W_, &qz_in)) return false;
+  if (!kkt_.solve(-P_.c, P_.b, P_.h, x1_, y1_, z1_)) return false;
+  den_ = -cur_->kappa / cur_->tau + P_.c.dot(x1_) + P_.b.dot(y1_) + P_.h.dot(z1_);
+  return true;
+}
+
+// One Newton direction from its z right-hand side qz_ (u = lambda \ rc, built by the caller), rtk and
+// the residual factor (1 - sigma); returns the largest step keeping lambda + t dss, lambda + t dzs, tau
+// and kappa feasible (-1 on failure). Steps beyond cap do not matter (the predictor uses min(1, step),
+// the corrector min(0.99 step, 1)), so the step search is capped there.
+double InteriorPointSolver::newton_direction(double rtk, double factor, Dir& d, const double* u_or_minus_lambda,
+                                             bool form_ds, double cap) {
+  const double tau = cur_->tau, kappa = cur_->kappa;
+  qx_ = -factor * r_.rx;
+  qy_ = -factor * r_.ry;
+  if (!kkt_.solve(qx_, qy_, qz_, x2_, y2_, z2_)) return -1.0;
+  const double qt = -factor * r_.rt;
+  d.dtau = (qt - rtk / tau - P_.c.dot(x2_) - P_.b.dot(y2_) - P_.h.dot(z2_)) / den_;
+  d.dx = x2_ + d.dtau * x1_;
+  d.dy = y2_ + d.dtau * y1_;
+  // dz = z2 + dtau z1, dzs = W dz, dss = u - dzs, ds = W dss, and the cone step bound, in one pass.
+  // The predictor (form_ds false) keeps dzs, dss for the corrector; the corrector keeps dz, ds.
+  double a = finish_direction(K_, W_, z2_, z1_, d.dtau, u_or_minus_lambda, db_.dz, db_.dzs, db_.dss,
+                              form_ds ? db_.ds.data() : nullptr, cap, form_ds, !form_ds);
+  d.dkappa = (rtk - kappa * d.dtau) / tau;
+  if (!std::isfinite(d.dtau) || !std::isfinite(d.dkappa)) return -1.0;
+  if (d.dtau < 0.0) a = std::min(a, -tau / d.dtau);
+  if (d.dkappa < 0.0) a = std::min(a, -kappa / d.dkappa);
+  return a;
+}
+
+// Predictor (affine scaling): rc = -lambda o lambda (u = -lambda), rtk = -tau kappa, sigma = 0; its
+// step sets the centering sigma_. Its ds is not needed (only dss, dzs, dtau, dkappa enter the corrector).
+bool InteriorPointSolver::predictor() {
+  const double step_aff = newton_direction(-cur_->tau * cur_->kappa, 1.0, aff_, nullptr, false, 1.0);
+  if (!(step_aff >= 0.0)) return false;
+  const double alpha_aff = std::min(1.0, step_aff);
+  sigma_ = std::clamp(std::pow(1.0 - alpha_aff, 3), kSigmaMin, 1.0);
+  return true;
+}
+
+// Corrector (combined direction): rc = -lambda o lambda - (W^{-1} ds_a) o (W dz_a) + sigma mu e, and
+// the step length alpha (last_step_) within kStepFraction of the boundary.
+bool InteriorPointSolver::corrector() {
+  const double tau = cur_->tau, kappa = cur_->kappa, sigma = sigma_, mu = met_.mu;
+  corrector_rhs_z(K_, W_, db_.dss, db_.dzs, sigma * mu, r_.rz, 1.0 - sigma, u_, qz_);  // the predictor's dss, dzs
+  const double rtk = -tau * kappa - aff_.dtau * aff_.dkappa + sigma * mu;
+  const double alpha_max = newton_direction(rtk, 1.0 - sigma, cmb_, u_.data(), true, 2.0 / kStepFraction);
+  if (!(alpha_max >= 0.0)) return false;
+  last_step_ = std::min(kStepFraction * alpha_max, 1.0);
+  return last_step_ > kMinStep;  // else stalled
+}
+
+// The step in place, or into the other buffer when cur_ is the protected best iterate (same arithmetic);
+// z and s in one pass with their finiteness check, the new iterate's residuals, NT scaling and
+// predictor right-hand side (the next iteration's; discarded if the step is not finite). The current W_
+// and qz_ are dead here (the corrector's solve and direction are done).
+bool InteriorPointSolver::take_step() {
+  const double alpha = last_step_;
+  Iterate& nxt = cur_ == best_ ? bufs_[cur_ == &bufs_[0] ? 1 : 0] : *cur_;
+  nxt.x = cur_->x + alpha * cmb_.dx;
+  nxt.y = cur_->y + alpha * cmb_.dy;
+  nxt.tau = cur_->tau + alpha * cmb_.dtau;
+  nxt.kappa = cur_->kappa + alpha * cmb_.dkappa;
+  const ConeStep step{cur_->z.data(), cur_->s.data(), db_.dz.data(), db_.ds.data(), alpha};
+  const bool zs_finite = step_residuals_and_scaling(P_, nxt.x, nxt.y, step, nxt.z, nxt.s, nxt.tau, nxt.kappa, r_,
+                                                    W_, qz_, scaling_ok_, groups_);
+  step_pass_done_ = true;
+  cur_ = &nxt;
+  return cur_->x.allFinite() && cur_->y.allFinite() && zs_finite && std::isfinite(cur_->tau) &&
+         std::isfinite(cur_->kappa);
+}
+
+// No full-accuracy verdict: the best iterate at reduced accuracy, else the reason (stop) with the best
+// iterate (numerical trouble) or the last one (iteration limit).
+Result InteriorPointSolver::best_iterate_result(Status stop) {
+  if (best_merit_ < kInf &&
+      meets_optimality(best_metrics_, settings_.feastol_inacc, settings_.abstol_inacc, settings_.reltol_inacc))
+    return finish(Status::Inaccurate, *best_, best_metrics_);
+  if (stop == Status::NumericalError && best_merit_ < kInf) return finish(Status::NumericalError, *best_, best_metrics_);
+  return finish(stop, stop == Status::MaxIterations ? *cur_ : *best_,
+                stop == Status::MaxIterations ? met_ : best_metrics_);
+}
+
+Result InteriorPointSolver::finish(Status status, const Iterate& it, const IterateMetrics& m) {
+  Result r = make_result(out_, status, P_, it, m, iter_);
+  r.solve_time_s = std::chrono::duration<double>(Clock::now() - t0_).count();
+  r.linear_solves = kkt_.total_solves();
+  r.refinement_steps = kkt_.total_refinements();
+  return r;
+}
+
+void InteriorPointSolver::log_header() const {
+  if (settings_.verbose)
+    std::fprintf(log_, "%4s %14s %14s %9s %9s %9s %9s %9s %8s %4s\n", "it", "pcost", "dcost", "gap", "pres", "dres",
+                 "kap/tau", "mu", "step", "ref");
+}
+
+void InteriorPointSolver::log_iteration() const {
+  if (settings_.verbose)
+    std::fprintf(log_, "%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %8.4f %4d\n", iter_, met_.pcost, met_.dcost,
+                 met_.gap, met_.pres, met_.dres, met_.kappa / met_.tau, met_.mu, last_step_, kkt_.total_refinements());
+}
+
+}  // namespace
+
+Result solve(const Problem& problem, const Settings& settings) {
+  const auto t0 = Clock::now();
+  problem.validate();
+  settings.validate();
+  InteriorPointSolver solver(problem, settings, t0);
+  return solver.run();
 }
 
 }  // namespace scantwin::socp

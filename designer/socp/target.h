@@ -12,3 +12,6 @@
 #else
 #define SCANTWIN_SOCP_HOT
 #endif
+// SCANTWIN_SOCP_HOT_INLINE: a named piece of one hot pass (e.g. a member of ResidualPass, termination.cpp),
+// forced inline into it as a lambda would be, so that the pass's running sums stay in registers.
+#define SCANTWIN_SOCP_HOT_INLINE SCANTWIN_SOCP_HOT __attribute__((always_inline)) inline

@@ -32,113 +32,164 @@ SCANTWIN_SOCP_HOT inline double lane_sum(const Lane4& v) { return (v[0] + v[1]) 
 
 // One pass over the rows of G: rz = G x + s - tau h (each row's sum over its columns ascending), G'z
 // and the cone-row sums. With STEP, each row's z and s are first stepped (zo = z0 + alpha dz,
-// so = s0 + alpha ds, written out), the residuals are those of the stepped values, and the NT scaling
-// of the stepped point and the predictor's qz are taken chunk by chunk right after the chunk's rows
-// (nt_scaling_chunk: the same values as the whole pass; scaling_ok false if it does not exist).
-// Returns whether every stepped entry is finite (true without STEP).
+// so = s0 + alpha ds, written out) and the residuals are those of the stepped values; the caller
+// (residual_pass) takes the NT scaling chunk by chunk right after the chunk's rows.
 // The rows of 4-cone groups (groups, optional: DenseGroups) go 4 rows per vector, their G values from
 // the groups' dense lane-ordered copy: rz and every entry the pass writes have the values of the
 // row-by-row code (G x per row is (0 + G_r,c0 x_c0) + G_r,c1 x_c1 either way, up to the sign of an exact
 // zero), but the sums over rows (G'z and the six cone-row sums) are taken as 4 partial sums, one per
 // vector lane, added up at the end (or when the groups' columns change): the same terms in another
-// order (before 2026-12-13 one serial sum per quantity, ~12 cycles per row, the largest scalar loop of
-// an iteration). hsde_residuals and the step's pass run the same code, so they agree bit for bit.
+// order, and the largest scalar loop of an iteration runs 4 rows at a time. hsde_residuals and the
+// step's pass run the same code, so they agree bit for bit.
+// The member functions are forced inline into residual_pass (one object on its stack), so that the
+// running sums stay in registers as local variables would.
 template <bool STEP>
-SCANTWIN_SOCP_HOT bool residual_pass(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
-                                     const double* zp, const double* sp, const ConeStep* st, double* zo, double* so,
-                                     Eigen::Index m, double tau, double kappa, HsdeResiduals& r,
-                                     NtScaling* W, double* qz, bool* scaling_ok, const DenseGroups* groups) {
-  const Eigen::Index n = x.size();
-  const auto& Gr = P.Gr;
-  const auto* op = Gr.outerIndexPtr();
-  const auto* ip = Gr.innerIndexPtr();
-  const double* vp = Gr.valuePtr();
-  const double* xp = x.data();
-  const double* hp = P.h.data();
-  r.rx.setZero(n);
-  double* gz = r.rx.data();
-  if (r.rz.size() != m) throw std::logic_error("hsde_residuals: r.rz must have m entries");
-  double* rzp = r.rz.data();
-  double sz = 0, hz = 0, s2 = 0, z2 = 0, rz2 = 0, gs2 = 0;
-  // Row by row: the G'z sums of the two most recently used columns are held in registers (c0, c1:
-  // their running values, loaded when a column is taken in and stored back when it is put out), not
-  // updated in memory per row (through memory every row's update waited for the previous row's store).
-  int c0 = -1, c1 = -1;
-  double g0 = 0.0, g1 = 0.0;
-  auto add_gz = [&](int c, double v) SCANTWIN_SOCP_HOT {
-    if (c == c0) {
-      g0 += v;
-    } else if (c == c1) {
-      g1 += v;
-    } else {  // put out the older column (c1), take c in as the newest
-      if (c1 >= 0) gz[c1] = g1;
-      c1 = c0;
-      g1 = g0;
-      c0 = c;
-      g0 = gz[c] + v;
+class ResidualPass {
+ public:
+  SCANTWIN_SOCP_HOT_INLINE ResidualPass(const ScaledProblem& P, const Eigen::VectorXd& x, const double* zp,
+                                        const double* sp, const ConeStep* st, double* zo, double* so, Eigen::Index m,
+                                        double tau, HsdeResiduals& r, const DenseGroups* groups)
+      : P_(P), op_(P.Gr.outerIndexPtr()), ip_(P.Gr.innerIndexPtr()), vp_(P.Gr.valuePtr()), xp_(x.data()),
+        hp_(P.h.data()), zp_(zp), sp_(sp), st_(st), zo_(zo), so_(so), tau_(tau), l_(P.cones.num_nonneg),
+        tau4_{tau, tau, tau, tau}, alpha4_{alpha(), alpha(), alpha(), alpha()},
+        runs_(groups ? &groups->runs : nullptr), groups_(groups) {
+    r.rx.setZero(x.size());
+    gz_ = r.rx.data();
+    if (r.rz.size() != m) throw std::logic_error("hsde_residuals: r.rz must have m entries");
+    rzp_ = r.rz.data();
+  }
+
+  SCANTWIN_SOCP_HOT_INLINE void orthant_rows() {
+    for (int i = 0; i < l_; ++i) rows(i, i + 1, P_.EGb[i], P_.EGb_inv[i]);
+  }
+
+  // Cones from the next one not done up to (at least) j1: groups where they are, else row by row (each
+  // mode puts out the other's G'z sums first, so that every column's sum lives in one place at a
+  // time). A group may end past j1 (its rows are then done before the next chunk's scaling needs them).
+  SCANTWIN_SOCP_HOT_INLINE void cones_up_to(int j1) {
+    while (jnext_ < j1) {
+      const int j = jnext_;
+      while (runs_ && run_ < runs_->size() && (*runs_)[run_].soc0 + 4 * (*runs_)[run_].ngroups <= j) {
+        ++run_;
+        gi_ = 0;
+      }
+      if (runs_ && run_ < runs_->size() && (*runs_)[run_].soc0 + 4 * gi_ == j) {
+        const DenseGroups::Run& R = (*runs_)[run_];
+        put_out_columns();
+        group(j, R.c0, R.c1, groups_->values + R.gval0 + 24 * gi_);
+        if (++gi_ == R.ngroups) {
+          ++run_;
+          gi_ = 0;
+        }
+        jnext_ += 4;
+        continue;
+      }
+      put_out_lanes();
+      const Eigen::Index i0 = P_.cones.soc_offsets[j];
+      rows(i0, i0 + P_.cones.soc_dims[j], P_.EGb[l_ + j], P_.EGb_inv[l_ + j]);
+      ++jnext_;
     }
-  };
-  auto put_out_columns = [&]() SCANTWIN_SOCP_HOT {
-    if (c1 >= 0) gz[c1] = g1;
-    if (c0 >= 0) gz[c0] = g0;
-    c0 = c1 = -1;
-  };
+  }
+
+  // Adds up the partial sums and fills r; returns whether every stepped entry is finite (true
+  // without STEP).
+  SCANTWIN_SOCP_HOT_INLINE bool finish(const Eigen::VectorXd& x, const Eigen::VectorXd& y, double kappa,
+                                       HsdeResiduals& r) {
+    put_out_columns();
+    put_out_lanes();
+    bad_ |= !(lbad_[0] == 0.0 && lbad_[1] == 0.0 && lbad_[2] == 0.0 && lbad_[3] == 0.0);
+    sz_ += lane_sum(lsz_);
+    hz_ += lane_sum(lhz_);
+    s2_ += lane_sum(ls2_);
+    z2_ += lane_sum(lz2_);
+    rz2_ += lane_sum(lrz2_);
+    gs2_ += lane_sum(lgs2_);
+    r.rx += tau_ * P_.c;
+    if (P_.A.rows() > 0) r.rx += P_.A.transpose() * y;
+    r.ry = P_.A * x - tau_ * P_.b;
+    r.sz = sz_;
+    r.hz = hz_;
+    r.s2 = s2_;
+    r.z2 = z2_;
+    r.rz2 = rz2_;
+    r.gs2 = gs2_;
+    r.rt = kappa + P_.c.dot(x) + P_.b.dot(y) + hz_;
+    return !bad_;
+  }
+
+ private:
+  double alpha() const { return STEP ? st_->alpha : 0.0; }
+
+  // Row by row, the G'z sums of the two most recently used columns are held in registers (c0, c1: their
+  // running values, loaded when a column is taken in and stored back when it is put out), not updated
+  // in memory per row (through memory every row's update would wait for the previous row's store).
+  SCANTWIN_SOCP_HOT_INLINE void add_gz(int c, double v) {
+    if (c == c0_) {
+      g0_ += v;
+    } else if (c == c1_) {
+      g1_ += v;
+    } else {  // put out the older column (c1), take c in as the newest
+      if (c1_ >= 0) gz_[c1_] = g1_;
+      c1_ = c0_;
+      g1_ = g0_;
+      c0_ = c;
+      g0_ = gz_[c] + v;
+    }
+  }
+  SCANTWIN_SOCP_HOT_INLINE void put_out_columns() {
+    if (c1_ >= 0) gz_[c1_] = g1_;
+    if (c0_ >= 0) gz_[c0_] = g0_;
+    c0_ = c1_ = -1;
+  }
+  SCANTWIN_SOCP_HOT_INLINE void put_out_lanes() {
+    if (vc0_ >= 0) {
+      gz_[vc0_] += lane_sum(lg0_);
+      gz_[vc1_] += lane_sum(lg1_);
+    }
+    vc0_ = vc1_ = -1;
+    lg0_ = lg1_ = kZero;
+  }
+
   // Rows i0 .. i1 - 1 of one block (an orthant row or a cone), whose rows share the scale E_G = eg.
-  bool bad = false;
-  auto rows = [&](Eigen::Index i0, Eigen::Index i1, double eg, double ie) SCANTWIN_SOCP_HOT {
+  SCANTWIN_SOCP_HOT_INLINE void rows(Eigen::Index i0, Eigen::Index i1, double eg, double ie) {
     for (Eigen::Index i = i0; i < i1; ++i) {
       double gx = 0.0, zi, si;
       if (STEP) {  // the arithmetic of the step pass it replaces (z + alpha dz, s + alpha ds)
-        zi = st->z0[i] + st->alpha * st->dz[i];
-        si = st->s0[i] + st->alpha * st->ds[i];
-        zo[i] = zi;
-        so[i] = si;
-        bad |= (zi - zi != 0.0) | (si - si != 0.0);  // x - x is NaN exactly for infinite or NaN x
+        zi = st_->z0[i] + st_->alpha * st_->dz[i];
+        si = st_->s0[i] + st_->alpha * st_->ds[i];
+        zo_[i] = zi;
+        so_[i] = si;
+        bad_ |= (zi - zi != 0.0) | (si - si != 0.0);  // x - x is NaN exactly for infinite or NaN x
       } else {
-        zi = zp[i];
-        si = sp[i];
+        zi = zp_[i];
+        si = sp_[i];
       }
-      for (auto k = op[i]; k < op[i + 1]; ++k) {
-        gx += vp[k] * xp[ip[k]];
-        add_gz(ip[k], vp[k] * zi);
+      for (auto k = op_[i]; k < op_[i + 1]; ++k) {
+        gx += vp_[k] * xp_[ip_[k]];
+        add_gz(ip_[k], vp_[k] * zi);
       }
-      const double rzi = gx + (si - tau * hp[i]);
-      rzp[i] = rzi;
-      const double se = si * ie, ze = zi * eg, re = rzi * ie, ge = (rzi + tau * hp[i]) * ie;
-      sz += si * zi;
-      hz += hp[i] * zi;
-      s2 += se * se;
-      z2 += ze * ze;
-      rz2 += re * re;
-      gs2 += ge * ge;
+      const double rzi = gx + (si - tau_ * hp_[i]);
+      rzp_[i] = rzi;
+      const double se = si * ie, ze = zi * eg, re = rzi * ie, ge = (rzi + tau_ * hp_[i]) * ie;
+      sz_ += si * zi;
+      hz_ += hp_[i] * zi;
+      s2_ += se * se;
+      z2_ += ze * ze;
+      rz2_ += re * re;
+      gs2_ += ge * ge;
     }
-  };
-  // 4 rows per vector: the lane sums, and the G'z lane sums of the group columns vc0, vc1.
-  const Lane4 zero = {0.0, 0.0, 0.0, 0.0};
-  Lane4 lsz = zero, lhz = zero, ls2 = zero, lz2 = zero, lrz2 = zero, lgs2 = zero, lbad = zero;
-  Lane4 lg0 = zero, lg1 = zero;
-  int vc0 = -1, vc1 = -1;
-  auto put_out_lanes = [&]() SCANTWIN_SOCP_HOT {
-    if (vc0 >= 0) {
-      gz[vc0] += lane_sum(lg0);
-      gz[vc1] += lane_sum(lg1);
-    }
-    vc0 = vc1 = -1;
-    lg0 = lg1 = zero;
-  };
-  const int l = P.cones.num_nonneg;
-  const double alpha = STEP ? st->alpha : 0.0;
-  const Lane4 tau4 = {tau, tau, tau, tau}, alpha4 = {alpha, alpha, alpha, alpha};
+  }
+
   // The 12 rows of the group at cones j .. j + 3 on columns a < b with values G (24, lane order), as 3
-  // vectors of 4 consecutive rows.
-  auto group = [&](int j, int a, int b, const double* G) SCANTWIN_SOCP_HOT {
-    const Eigen::Index r0 = P.cones.soc_offsets[j];
-    if (a != vc0 || b != vc1) {
+  // vectors of 4 consecutive rows; the G'z lane sums go to the group columns vc0, vc1.
+  SCANTWIN_SOCP_HOT_INLINE void group(int j, int a, int b, const double* G) {
+    const Eigen::Index r0 = P_.cones.soc_offsets[j];
+    if (a != vc0_ || b != vc1_) {
       put_out_lanes();
-      vc0 = a;
-      vc1 = b;
+      vc0_ = a;
+      vc1_ = b;
     }
-    const Lane4 x0 = {xp[a], xp[a], xp[a], xp[a]}, x1 = {xp[b], xp[b], xp[b], xp[b]};
+    const Lane4 x0 = {xp_[a], xp_[a], xp_[a], xp_[a]}, x1 = {xp_[b], xp_[b], xp_[b], xp_[b]};
     // Column a's values of the 12 rows in row order (a 4 x 3 transpose of the lane order, as
     // store_cones4 does), and column b's.
     double ga[12], gb[12];
@@ -150,8 +201,8 @@ SCANTWIN_SOCP_HOT bool residual_pass(const ScaledProblem& P, const Eigen::Vector
     kernels::store_cones4(ca, ga);
     kernels::store_cones4(cb, gb);
     Lane4 e4{}, i4{};
-    kernels::load4(P.EGb.data() + l + j, e4);
-    kernels::load4(P.EGb_inv.data() + l + j, i4);
+    kernels::load4(P_.EGb.data() + l_ + j, e4);
+    kernels::load4(P_.EGb_inv.data() + l_ + j, i4);
     // Per-row scales of the 3 row vectors: rows of cone c = rows 3c .. 3c + 2.
     const Lane4 eg[3] = {SCANTWIN_SHUFFLE4(e4, e4, 0, 0, 0, 1), SCANTWIN_SHUFFLE4(e4, e4, 1, 1, 2, 2),
                          SCANTWIN_SHUFFLE4(e4, e4, 2, 3, 3, 3)};
@@ -165,99 +216,98 @@ SCANTWIN_SOCP_HOT bool residual_pass(const ScaledProblem& P, const Eigen::Vector
       Lane4 zi{}, si{}, hi{};
       if (STEP) {
         Lane4 z0{}, dz{}, s0{}, ds{};
-        kernels::load4(st->z0 + i, z0);
-        kernels::load4(st->dz + i, dz);
-        kernels::load4(st->s0 + i, s0);
-        kernels::load4(st->ds + i, ds);
-        zi = z0 + alpha4 * dz;
-        si = s0 + alpha4 * ds;
-        kernels::store4(zi, zo + i);
-        kernels::store4(si, so + i);
-        lbad += (zi - zi) + (si - si);  // stays 0 exactly while every entry is finite
+        kernels::load4(st_->z0 + i, z0);
+        kernels::load4(st_->dz + i, dz);
+        kernels::load4(st_->s0 + i, s0);
+        kernels::load4(st_->ds + i, ds);
+        zi = z0 + alpha4_ * dz;
+        si = s0 + alpha4_ * ds;
+        kernels::store4(zi, zo_ + i);
+        kernels::store4(si, so_ + i);
+        lbad_ += (zi - zi) + (si - si);  // stays 0 exactly while every entry is finite
       } else {
-        kernels::load4(zp + i, zi);
-        kernels::load4(sp + i, si);
+        kernels::load4(zp_ + i, zi);
+        kernels::load4(sp_ + i, si);
       }
-      kernels::load4(hp + i, hi);
-      const Lane4 gx = (zero + va * x0) + vb * x1;  // the row loop's sum, columns ascending
-      const Lane4 rzi = gx + (si - tau4 * hi);
-      kernels::store4(rzi, rzp + i);
-      const Lane4 se = si * ie[t], ze = zi * eg[t], re = rzi * ie[t], ge = (rzi + tau4 * hi) * ie[t];
-      lsz += si * zi;
-      lhz += hi * zi;
-      ls2 += se * se;
-      lz2 += ze * ze;
-      lrz2 += re * re;
-      lgs2 += ge * ge;
-      lg0 += va * zi;
-      lg1 += vb * zi;
+      kernels::load4(hp_ + i, hi);
+      const Lane4 gx = (kZero + va * x0) + vb * x1;  // the row loop's sum, columns ascending
+      const Lane4 rzi = gx + (si - tau4_ * hi);
+      kernels::store4(rzi, rzp_ + i);
+      const Lane4 se = si * ie[t], ze = zi * eg[t], re = rzi * ie[t], ge = (rzi + tau4_ * hi) * ie[t];
+      lsz_ += si * zi;
+      lhz_ += hi * zi;
+      ls2_ += se * se;
+      lz2_ += ze * ze;
+      lrz2_ += re * re;
+      lgs2_ += ge * ge;
+      lg0_ += va * zi;
+      lg1_ += vb * zi;
     }
-  };
-  // Cones from jnext up to (at least) j1: groups where they are, else row by row (each mode puts out
-  // the other's G'z sums first, so that every column's sum lives in one place at a time). A group may
-  // end past j1 (its rows are then done before the next chunk's scaling needs them).
-  const std::vector<DenseGroups::Run>* runs = groups ? &groups->runs : nullptr;
-  size_t run = 0;
-  int gi = 0, jnext = 0;
-  auto cones = [&](int j1) SCANTWIN_SOCP_HOT {
-    while (jnext < j1) {
-      const int j = jnext;
-      while (runs && run < runs->size() && (*runs)[run].soc0 + 4 * (*runs)[run].ngroups <= j) {
-        ++run;
-        gi = 0;
-      }
-      if (runs && run < runs->size() && (*runs)[run].soc0 + 4 * gi == j) {
-        const DenseGroups::Run& R = (*runs)[run];
-        put_out_columns();
-        group(j, R.c0, R.c1, groups->values + R.gval0 + 24 * gi);
-        if (++gi == R.ngroups) {
-          ++run;
-          gi = 0;
-        }
-        jnext += 4;
-        continue;
-      }
-      put_out_lanes();
-      rows(P.cones.soc_offsets[j], P.cones.soc_offsets[j] + P.cones.soc_dims[j], P.EGb[l + j], P.EGb_inv[l + j]);
-      ++jnext;
-    }
-  };
+  }
+
+  static constexpr Lane4 kZero = {0.0, 0.0, 0.0, 0.0};
+  const ScaledProblem& P_;
+  // G (row-major), x, h; the iterate's z, s (without STEP) or the step (with it) and its outputs.
+  const int* op_;
+  const int* ip_;
+  const double* vp_;
+  const double* xp_;
+  const double* hp_;
+  const double* zp_;
+  const double* sp_;
+  const ConeStep* st_;
+  double* zo_;
+  double* so_;
+  const double tau_;
+  const int l_;
+  const Lane4 tau4_, alpha4_;
+  double* gz_ = nullptr;   // G'z, accumulated in r.rx
+  double* rzp_ = nullptr;  // r.rz
+  // Row by row: the cone-row sums, the G'z columns held in registers, and whether a stepped entry is
+  // not finite.
+  double sz_ = 0, hz_ = 0, s2_ = 0, z2_ = 0, rz2_ = 0, gs2_ = 0;
+  int c0_ = -1, c1_ = -1;
+  double g0_ = 0.0, g1_ = 0.0;
+  bool bad_ = false;
+  // 4 rows per vector: the lane sums, and the G'z lane sums of the group columns vc0, vc1.
+  Lane4 lsz_ = kZero, lhz_ = kZero, ls2_ = kZero, lz2_ = kZero, lrz2_ = kZero, lgs2_ = kZero, lbad_ = kZero;
+  Lane4 lg0_ = kZero, lg1_ = kZero;
+  int vc0_ = -1, vc1_ = -1;
+  // Where cones_up_to stands: the next cone, and the run and group of the 4-cone groups.
+  const std::vector<DenseGroups::Run>* runs_;
+  const DenseGroups* groups_;
+  size_t run_ = 0;
+  int gi_ = 0, jnext_ = 0;
+};
+
+// The residual pass (ResidualPass); with STEP also the NT scaling of the stepped point and the
+// predictor's qz, taken chunk by chunk right after the chunk's rows (nt_scaling_chunk: the same values
+// as the whole pass; scaling_ok false if the scaling does not exist). Returns whether every stepped
+// entry is finite (true without STEP).
+template <bool STEP>
+SCANTWIN_SOCP_HOT bool residual_pass(const ScaledProblem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                                     const double* zp, const double* sp, const ConeStep* st, double* zo, double* so,
+                                     Eigen::Index m, double tau, double kappa, HsdeResiduals& r,
+                                     NtScaling* W, double* qz, bool* scaling_ok, const DenseGroups* groups) {
+  ResidualPass<STEP> pass(P, x, zp, sp, st, zo, so, m, tau, r, groups);
   const ConeLayout& K = P.cones;
-  for (int i = 0; i < l; ++i) rows(i, i + 1, P.EGb[i], P.EGb_inv[i]);
+  pass.orthant_rows();
   if (!STEP) {
-    cones(K.num_soc());
+    pass.cones_up_to(K.num_soc());
   } else {
     // Chunks of cones small enough that their s, z, rz are still in cache for the scaling.
     constexpr int kChunk = 1024;
+    const double* rz = r.rz.data();
     prepare_nt_scaling(K, *W);
-    bool ok = nt_scaling_chunk(K, so, zo, *W, rzp, qz, 0, 0, true);
+    bool ok = nt_scaling_chunk(K, so, zo, *W, rz, qz, 0, 0, true);
     for (int j0 = 0; j0 < K.num_soc(); j0 += kChunk) {
       const int j1 = std::min(K.num_soc(), j0 + kChunk);
-      cones(j1);
-      if (ok) ok = nt_scaling_chunk(K, so, zo, *W, rzp, qz, j0, j1, false);
+      pass.cones_up_to(j1);
+      if (ok) ok = nt_scaling_chunk(K, so, zo, *W, rz, qz, j0, j1, false);
     }
     *scaling_ok = ok;
   }
-  put_out_columns();
-  put_out_lanes();
-  bad |= !(lbad[0] == 0.0 && lbad[1] == 0.0 && lbad[2] == 0.0 && lbad[3] == 0.0);
-  sz += lane_sum(lsz);
-  hz += lane_sum(lhz);
-  s2 += lane_sum(ls2);
-  z2 += lane_sum(lz2);
-  rz2 += lane_sum(lrz2);
-  gs2 += lane_sum(lgs2);
-  r.rx += tau * P.c;
-  if (P.A.rows() > 0) r.rx += P.A.transpose() * y;
-  r.ry = P.A * x - tau * P.b;
-  r.sz = sz;
-  r.hz = hz;
-  r.s2 = s2;
-  r.z2 = z2;
-  r.rz2 = rz2;
-  r.gs2 = gs2;
-  r.rt = kappa + P.c.dot(x) + P.b.dot(y) + hz;
-  return !bad;
+  return pass.finish(x, y, kappa, r);
 }
 }  // namespace
 
