@@ -122,73 +122,103 @@ std::vector<ConeEntry> parse_cone_list(Reader& rd, const std::string& header, bo
   return cones;
 }
 
-}  // namespace
-
-CbfProblem read_cbf_full(const std::string& path) {
-  Reader rd(path);
-  std::string line;
-  bool have_ver = false, have_sense = false, have_var = false, have_con = false;
+// What the sections of a CBF file say, before the rows are mapped to a Problem.
+struct CbfSections {
+  bool have_ver = false, have_var = false, have_con = false;
   bool maximize = false;
-  long n = 0, mrows = 0;
+  long n = 0, mrows = 0;  // variables, constraint rows
   std::vector<ConeEntry> var_cones, con_cones;
-  std::vector<Eigen::Triplet<double>> acoord;
-  std::map<long, double> bcoord;
-  std::map<long, double> obja;
+  std::vector<Eigen::Triplet<double>> acoord;  // (row, variable, value)
+  std::map<long, double> bcoord;               // row -> value
+  std::map<long, double> obja;                 // variable -> value
   double objb = 0.0;
-  // Each section at most once (VAR and CON below, the others here): a repeated ACOORD, BCOORD or
-  // OBJACOORD would otherwise be summed into the first and a second OBJSENSE override it.
+};
+
+// ---- One parser per section; each starts after the section's keyword line.
+
+void read_version(Reader& rd, CbfSections& cbf) {
+  rd.to_int(rd.tokens(rd.must_next("version"), 1, "version")[0], "version", 1, 3);
+  cbf.have_ver = true;
+}
+
+void read_objective_sense(Reader& rd, CbfSections& cbf) {
+  const std::string s = rd.tokens(rd.must_next("MIN or MAX"), 1, "objective sense")[0];
+  if (s == "MIN")
+    cbf.maximize = false;
+  else if (s == "MAX")
+    cbf.maximize = true;
+  else
+    rd.fail("OBJSENSE must be MIN or MAX, got '" + s + "'");
+}
+
+void read_variables(Reader& rd, CbfSections& cbf) {
+  if (cbf.have_var) rd.fail("duplicate VAR section");
+  cbf.var_cones = parse_cone_list(rd, rd.must_next("VAR header"), true, cbf.n);
+  if (cbf.n < 1) rd.fail("VAR: at least one variable required");
+  cbf.have_var = true;
+}
+
+void read_constraints(Reader& rd, CbfSections& cbf) {
+  if (cbf.have_con) rd.fail("duplicate CON section");
+  cbf.con_cones = parse_cone_list(rd, rd.must_next("CON header"), false, cbf.mrows);
+  cbf.have_con = true;
+}
+
+// A coordinate section's entry count, then each entry line to read_entry.
+template <class ReadEntry>
+void read_entries(Reader& rd, ReadEntry read_entry) {
+  const long cnt = rd.to_int(rd.tokens(rd.must_next("count"), 1, "number of entries")[0], "entry count", 0,
+                             std::numeric_limits<int>::max());
+  for (long k = 0; k < cnt; ++k) read_entry(rd.must_next("entry"));
+}
+
+// OBJACOORD, OBJBCOORD, ACOORD, BCOORD: indices are checked against VAR and CON, so those come first.
+void read_coordinates(Reader& rd, const std::string& section, CbfSections& cbf) {
+  if (!cbf.have_var) rd.fail(section + " before VAR");
+  if ((section == "ACOORD" || section == "BCOORD") && !cbf.have_con) rd.fail(section + " before CON");
+  if (section == "OBJBCOORD") {
+    cbf.objb = rd.to_double(rd.tokens(rd.must_next("constant"), 1, "objective constant")[0], "objective constant");
+  } else if (section == "OBJACOORD") {
+    read_entries(rd, [&](const std::string& e) {
+      const auto t = rd.tokens(e, 2, "variable index, value");
+      cbf.obja[rd.to_int(t[0], "variable index", 0, cbf.n - 1)] += rd.to_double(t[1], "value");
+    });
+  } else if (section == "ACOORD") {
+    read_entries(rd, [&](const std::string& e) {
+      const auto t = rd.tokens(e, 3, "row index, variable index, value");
+      const long i = rd.to_int(t[0], "row index", 0, cbf.mrows - 1);
+      const long j = rd.to_int(t[1], "variable index", 0, cbf.n - 1);
+      cbf.acoord.emplace_back(static_cast<int>(i), static_cast<int>(j), rd.to_double(t[2], "value"));
+    });
+  } else {
+    read_entries(rd, [&](const std::string& e) {
+      const auto t = rd.tokens(e, 2, "row index, value");
+      cbf.bcoord[rd.to_int(t[0], "row index", 0, cbf.mrows - 1)] += rd.to_double(t[1], "value");
+    });
+  }
+}
+
+// The keyword loop: each section to its parser. Each section at most once (VAR and CON in their
+// parsers, the others here): a repeated ACOORD, BCOORD or OBJACOORD would otherwise be summed into the
+// first and a second OBJSENSE override it.
+CbfSections read_sections(Reader& rd) {
+  CbfSections cbf;
   std::set<std::string> seen;
+  std::string line;
   while (rd.next(line)) {
-    if ((line == "VER" || line == "OBJSENSE" || line == "OBJACOORD" || line == "OBJBCOORD" || line == "ACOORD" ||
-         line == "BCOORD") &&
-        !seen.insert(line).second)
+    const bool coordinates = line == "OBJACOORD" || line == "OBJBCOORD" || line == "ACOORD" || line == "BCOORD";
+    if ((coordinates || line == "VER" || line == "OBJSENSE") && !seen.insert(line).second)
       rd.fail("duplicate " + line + " section");
     if (line == "VER") {
-      const long v = rd.to_int(rd.tokens(rd.must_next("version"), 1, "version")[0], "version", 1, 3);
-      (void)v;
-      have_ver = true;
+      read_version(rd, cbf);
     } else if (line == "OBJSENSE") {
-      const std::string s = rd.tokens(rd.must_next("MIN or MAX"), 1, "objective sense")[0];
-      if (s == "MIN")
-        maximize = false;
-      else if (s == "MAX")
-        maximize = true;
-      else
-        rd.fail("OBJSENSE must be MIN or MAX, got '" + s + "'");
-      have_sense = true;
+      read_objective_sense(rd, cbf);
     } else if (line == "VAR") {
-      if (have_var) rd.fail("duplicate VAR section");
-      var_cones = parse_cone_list(rd, rd.must_next("VAR header"), true, n);
-      if (n < 1) rd.fail("VAR: at least one variable required");
-      have_var = true;
+      read_variables(rd, cbf);
     } else if (line == "CON") {
-      if (have_con) rd.fail("duplicate CON section");
-      con_cones = parse_cone_list(rd, rd.must_next("CON header"), false, mrows);
-      have_con = true;
-    } else if (line == "OBJACOORD" || line == "OBJBCOORD" || line == "ACOORD" || line == "BCOORD") {
-      if (!have_var) rd.fail(line + " before VAR");
-      if ((line == "ACOORD" || line == "BCOORD") && !have_con) rd.fail(line + " before CON");
-      if (line == "OBJBCOORD") {
-        objb = rd.to_double(rd.tokens(rd.must_next("constant"), 1, "objective constant")[0], "objective constant");
-        continue;
-      }
-      const long cnt = rd.to_int(rd.tokens(rd.must_next("count"), 1, "number of entries")[0], "entry count", 0,
-                                 std::numeric_limits<int>::max());
-      for (long k = 0; k < cnt; ++k) {
-        const std::string e = rd.must_next("entry");
-        if (line == "OBJACOORD") {
-          const auto t = rd.tokens(e, 2, "variable index, value");
-          obja[rd.to_int(t[0], "variable index", 0, n - 1)] += rd.to_double(t[1], "value");
-        } else if (line == "ACOORD") {
-          const auto t = rd.tokens(e, 3, "row index, variable index, value");
-          const long i = rd.to_int(t[0], "row index", 0, mrows - 1);
-          const long j = rd.to_int(t[1], "variable index", 0, n - 1);
-          acoord.emplace_back(static_cast<int>(i), static_cast<int>(j), rd.to_double(t[2], "value"));
-        } else {
-          const auto t = rd.tokens(e, 2, "row index, value");
-          bcoord[rd.to_int(t[0], "row index", 0, mrows - 1)] += rd.to_double(t[1], "value");
-        }
-      }
+      read_constraints(rd, cbf);
+    } else if (coordinates) {
+      read_coordinates(rd, line, cbf);
     } else if (line == "INT") {
       rd.fail("integer variables (INT) are not supported by a continuous SOCP solver");
     } else if (line == "PSDVAR" || line == "PSDCON" || line == "FCOORD" || line == "HCOORD" || line == "DCOORD" ||
@@ -198,91 +228,127 @@ CbfProblem read_cbf_full(const std::string& path) {
       rd.fail("unknown keyword '" + line + "'");
     }
   }
-  if (!have_ver) rd.fail("missing VER section");
-  if (!have_var) rd.fail("missing VAR section");
-  (void)have_sense;
+  if (!cbf.have_ver) rd.fail("missing VER section");
+  if (!cbf.have_var) rd.fail("missing VAR section");
+  return cbf;
+}
 
-  // Row mapping: every CBF row r (a'x + b in K) becomes an equality row, an orthant row or a SOC row.
-  // Orthant rows come first in G, then Q blocks in file order (constraints first, then variable cones).
-  struct RowMap {
-    int kind;  // 0: A row, 1: G row
-    int index;
-    double sign;  // G row = sign * a', h = -sign * b ... see below
-  };
-  std::vector<RowMap> conmap(mrows);
-  int p = 0, l = 0;
-  for (const auto& c : con_cones)
-    if (c.kind == ConeKind::Plus || c.kind == ConeKind::Minus) l += c.dim;
-  for (const auto& c : var_cones)
-    if (c.kind == ConeKind::Plus || c.kind == ConeKind::Minus) l += c.dim;
-  int orth = 0, socrow = l;
+// ---- Row mapping: every CBF row r (a'x + b in K) becomes an equality row, an orthant row or a SOC
+// row. Orthant rows come first in G, then Q blocks in file order (constraints first, then variable
+// cones).
+
+// Where one CBF constraint row goes: row index of A (kind 0) or G (kind 1), and the sign of a' there.
+struct RowMap {
+  int kind;
+  int index;
+  double sign;
+};
+
+// Triplets and right-hand sides of the Problem as the rows are mapped, with the next free row of each
+// kind (A rows p, orthant rows orth, SOC rows socrow from l on).
+struct ProblemRows {
+  int p = 0, orth = 0, socrow = 0;
   std::vector<int> soc_dims;
   std::vector<Eigen::Triplet<double>> Atr, Gtr;
   std::vector<std::pair<int, double>> bvals, hvals;
-  {
-    long r = 0;
-    for (const auto& c : con_cones) {
-      for (int k = 0; k < c.dim; ++k, ++r) {
-        switch (c.kind) {
-          case ConeKind::Zero: conmap[r] = {0, p++, 1.0}; break;       // a'x + b = 0: A = a, b_eq = -b
-          case ConeKind::Plus: conmap[r] = {1, orth++, -1.0}; break;   // a'x + b >= 0: G = -a, h = b
-          case ConeKind::Minus: conmap[r] = {1, orth++, 1.0}; break;   // a'x + b <= 0: G = a, h = -b
-          case ConeKind::Quad: conmap[r] = {1, socrow++, -1.0}; break;  // (a'x + b) in Q: G = -a, h = b
-          case ConeKind::Free: throw std::logic_error("free constraint cone");
-        }
+};
+
+int count_orthant_rows(const CbfSections& cbf) {
+  int l = 0;
+  for (const auto& c : cbf.con_cones)
+    if (c.kind == ConeKind::Plus || c.kind == ConeKind::Minus) l += c.dim;
+  for (const auto& c : cbf.var_cones)
+    if (c.kind == ConeKind::Plus || c.kind == ConeKind::Minus) l += c.dim;
+  return l;
+}
+
+std::vector<RowMap> map_constraint_rows(const CbfSections& cbf, ProblemRows& rows) {
+  std::vector<RowMap> conmap(cbf.mrows);
+  long r = 0;
+  for (const auto& c : cbf.con_cones) {
+    for (int k = 0; k < c.dim; ++k, ++r) {
+      switch (c.kind) {
+        case ConeKind::Zero: conmap[r] = {0, rows.p++, 1.0}; break;            // a'x + b = 0: A = a, b_eq = -b
+        case ConeKind::Plus: conmap[r] = {1, rows.orth++, -1.0}; break;        // a'x + b >= 0: G = -a, h = b
+        case ConeKind::Minus: conmap[r] = {1, rows.orth++, 1.0}; break;        // a'x + b <= 0: G = a, h = -b
+        case ConeKind::Quad: conmap[r] = {1, rows.socrow++, -1.0}; break;      // (a'x + b) in Q: G = -a, h = b
+        case ConeKind::Free: throw std::logic_error("free constraint cone");
       }
-      if (c.kind == ConeKind::Quad) soc_dims.push_back(c.dim);
     }
+    if (c.kind == ConeKind::Quad) rows.soc_dims.push_back(c.dim);
   }
-  for (const auto& t : acoord) {
+  return conmap;
+}
+
+void add_constraint_coordinates(const CbfSections& cbf, const std::vector<RowMap>& conmap, ProblemRows& rows) {
+  for (const auto& t : cbf.acoord) {
     const RowMap& rm = conmap[t.row()];
-    (rm.kind == 0 ? Atr : Gtr).emplace_back(rm.index, t.col(), rm.sign * t.value());
+    (rm.kind == 0 ? rows.Atr : rows.Gtr).emplace_back(rm.index, t.col(), rm.sign * t.value());
   }
-  for (const auto& [row, v] : bcoord) {
+  for (const auto& [row, v] : cbf.bcoord) {
     const RowMap& rm = conmap[row];
     if (rm.kind == 0)
-      bvals.emplace_back(rm.index, -v);
+      rows.bvals.emplace_back(rm.index, -v);
     else
-      hvals.emplace_back(rm.index, -rm.sign * v);
+      rows.hvals.emplace_back(rm.index, -rm.sign * v);
   }
-  // Variable cones: x_j >= 0 -> -x_j + s = 0; x_j <= 0 -> x_j + s = 0; x_j = 0 -> A row; Q -> -x + s = 0.
-  {
-    int j = 0;
-    for (const auto& c : var_cones) {
-      for (int k = 0; k < c.dim; ++k, ++j) {
-        switch (c.kind) {
-          case ConeKind::Free: break;
-          case ConeKind::Zero: Atr.emplace_back(p++, j, 1.0); break;
-          case ConeKind::Plus: Gtr.emplace_back(orth++, j, -1.0); break;
-          case ConeKind::Minus: Gtr.emplace_back(orth++, j, 1.0); break;
-          case ConeKind::Quad: Gtr.emplace_back(socrow++, j, -1.0); break;
-        }
+}
+
+// Variable cones: x_j >= 0 -> -x_j + s = 0; x_j <= 0 -> x_j + s = 0; x_j = 0 -> A row; Q -> -x + s = 0.
+void add_variable_cones(const CbfSections& cbf, ProblemRows& rows) {
+  int j = 0;
+  for (const auto& c : cbf.var_cones) {
+    for (int k = 0; k < c.dim; ++k, ++j) {
+      switch (c.kind) {
+        case ConeKind::Free: break;
+        case ConeKind::Zero: rows.Atr.emplace_back(rows.p++, j, 1.0); break;
+        case ConeKind::Plus: rows.Gtr.emplace_back(rows.orth++, j, -1.0); break;
+        case ConeKind::Minus: rows.Gtr.emplace_back(rows.orth++, j, 1.0); break;
+        case ConeKind::Quad: rows.Gtr.emplace_back(rows.socrow++, j, -1.0); break;
       }
-      if (c.kind == ConeKind::Quad) soc_dims.push_back(c.dim);
     }
+    if (c.kind == ConeKind::Quad) rows.soc_dims.push_back(c.dim);
   }
+}
+
+CbfProblem assemble(const CbfSections& cbf, const ProblemRows& rows, int l) {
   CbfProblem out;
   Problem& P = out.problem;
-  const int m = socrow;
+  const int n = static_cast<int>(cbf.n), p = rows.p, m = rows.socrow;
   P.c = Eigen::VectorXd::Zero(n);
-  for (const auto& [j, v] : obja) P.c[j] = v;
+  for (const auto& [j, v] : cbf.obja) P.c[j] = v;
   P.A.resize(p, n);
-  P.A.setFromTriplets(Atr.begin(), Atr.end());
+  P.A.setFromTriplets(rows.Atr.begin(), rows.Atr.end());
   P.A.prune(0.0);
   P.b = Eigen::VectorXd::Zero(p);
-  for (const auto& [i, v] : bvals) P.b[i] = v;
+  for (const auto& [i, v] : rows.bvals) P.b[i] = v;
   P.G.resize(m, n);
-  P.G.setFromTriplets(Gtr.begin(), Gtr.end());
+  P.G.setFromTriplets(rows.Gtr.begin(), rows.Gtr.end());
   P.G.prune(0.0);
   P.h = Eigen::VectorXd::Zero(m);
-  for (const auto& [i, v] : hvals) P.h[i] = v;
+  for (const auto& [i, v] : rows.hvals) P.h[i] = v;
   P.num_nonneg = l;
-  P.soc_dims = soc_dims;
-  out.maximize = maximize;
-  out.objective_constant = maximize ? -objb : objb;
-  if (maximize) P.c = -P.c;
+  P.soc_dims = rows.soc_dims;
+  out.maximize = cbf.maximize;
+  out.objective_constant = cbf.maximize ? -cbf.objb : cbf.objb;
+  if (cbf.maximize) P.c = -P.c;
+  return out;
+}
+
+}  // namespace
+
+CbfProblem read_cbf_full(const std::string& path) {
+  Reader rd(path);
+  const CbfSections cbf = read_sections(rd);
+  ProblemRows rows;
+  const int l = count_orthant_rows(cbf);
+  rows.socrow = l;
+  const std::vector<RowMap> conmap = map_constraint_rows(cbf, rows);
+  add_constraint_coordinates(cbf, conmap, rows);
+  add_variable_cones(cbf, rows);
+  CbfProblem out = assemble(cbf, rows, l);
   try {
-    P.validate();
+    out.problem.validate();
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(path + ":0: " + e.what());
   }

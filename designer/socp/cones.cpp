@@ -422,10 +422,6 @@ double max_step(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::Vect
   return t;
 }
 
-bool in_cone(const ConeLayout& K, const Eigen::VectorXd& u, double tol) {
-  return min_cone_margin(K, u) >= -tol;
-}
-
 namespace {
 // Per-cone bodies of corrector_rhs_z / finish_direction, compiled for Q = 3 (unrolled) and
 // a run-time dimension (Q = 0, q <= kStackDim on the stack, else scratch).

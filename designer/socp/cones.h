@@ -117,7 +117,5 @@ double min_cone_margin(const ConeLayout& K, const VecIn& u);
 double max_step(const ConeLayout& K, const Eigen::VectorXd& u, const Eigen::VectorXd& d);
 // Largest t >= 0 keeping (u0 + t d0, u1 + t d1) in Q; used by max_step (exposed for tests).
 double soc_max_step(const double* u, const double* d, int q);
-// Membership tests (closed cone, with tolerance tol on the margin).
-bool in_cone(const ConeLayout& K, const Eigen::VectorXd& u, double tol);
 
 }  // namespace scantwin::socp
