@@ -2,6 +2,7 @@
 // round trips, malformed files (one clear "FILE:LINE: problem" error), and the solve-cbf command.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -133,35 +134,45 @@ TEST(SocpCbf, RoundTripOfTheCcpCaseAndOfRandomData) {
 
 TEST(SocpCbf, MalformedFilesGiveOneLineWithFileAndLine) {
   struct Bad {
-    const char* name;
+    std::string name;
     std::string text;
-    int line;
-    const char* needle;
+    long line;
+    std::string needle;
   };
   const std::string head = "VER\n3\nOBJSENSE\nMIN\nVAR\n2 1\nF 2\n";  // lines 1..7
-  const std::vector<Bad> cases = {
+  const std::string con1 = head + "CON\n1 1\nL+ 1\n";                 // lines 1..10: one L+ row
+  std::vector<Bad> cases = {
       {"unknown_keyword", head + "FOO\n", 8, "unknown keyword"},
       {"bad_cone", head + "CON\n3 1\nX+ 3\n", 10, "unsupported cone"},
       {"cone_sum", head + "CON\n3 2\nL+ 1\nQ 3\n", 11, "exceed"},
-      {"row_range", head + "CON\n1 1\nL+ 1\nACOORD\n1\n5 0 1.0\n", 13, "row index"},
+      {"row_range", con1 + "ACOORD\n1\n5 0 1.0\n", 13, "row index"},
       {"var_range", head + "OBJACOORD\n1\n2 1.0\n", 10, "variable index"},
-      {"bad_number", head + "CON\n1 1\nL+ 1\nBCOORD\n1\n0 abc\n", 13, "invalid number"},
+      {"bad_number", con1 + "BCOORD\n1\n0 abc\n", 13, "invalid number"},
       {"truncated", head + "CON\n2 1\nL+ 2\nACOORD\n3\n0 0 1\n", 13, "unexpected end of file"},
       {"psd", head + "PSDCON\n1\n2\n", 8, "not supported"},
       {"sense", "VER\n3\nOBJSENSE\nSIDEWAYS\n", 4, "MIN or MAX"},
       {"free_con", head + "CON\n1 1\nF 1\n", 10, "only allowed for variables"},
-      {"fields", head + "CON\n1 1\nL+ 1\nACOORD\n1\n0 0\n", 13, "expected 3 fields"},
-      // Repeated sections (fuzzing, session 10: summed into the first, or the sense overridden).
-      {"dup_acoord", head + "CON\n1 1\nL+ 1\nACOORD\n1\n0 0 1\nACOORD\n1\n0 0 1\n", 14, "duplicate ACOORD"},
-      {"dup_bcoord", head + "CON\n1 1\nL+ 1\nBCOORD\n1\n0 -2\nBCOORD\n1\n0 -2\n", 14, "duplicate BCOORD"},
-      {"dup_obja", head + "OBJACOORD\n1\n0 1\nOBJACOORD\n1\n0 1\n", 11, "duplicate OBJACOORD"},
-      {"dup_objb", head + "OBJBCOORD\n1\nOBJBCOORD\n1\n", 10, "duplicate OBJBCOORD"},
-      {"dup_sense", "VER\n3\nOBJSENSE\nMIN\nOBJSENSE\nMAX\n", 5, "duplicate OBJSENSE"},
-      {"dup_ver", "VER\n3\nVER\n3\n", 3, "duplicate VER"},
-      {"nul", head + "CON\n1 1\nL+ 1\nBCOORD\n1\n0 1" + std::string(1, '\0') + "junk\n", 13, "NUL byte"},
+      {"fields", con1 + "ACOORD\n1\n0 0\n", 13, "expected 3 fields"},
+      {"nul", con1 + "BCOORD\n1\n0 1" + std::string(1, '\0') + "junk\n", 13, "NUL byte"},
   };
+  // A repeated section: if accepted, its entries would be summed into the first one's (or the second
+  // OBJSENSE would override the first). The error stands at the second keyword's line.
+  struct Repeated {
+    std::string section, before, first_body, second_body;
+  };
+  const Repeated repeated[] = {
+      {"ACOORD", con1, "1\n0 0 1\n", "1\n0 0 1\n"}, {"BCOORD", con1, "1\n0 -2\n", "1\n0 -2\n"},
+      {"OBJACOORD", head, "1\n0 1\n", "1\n0 1\n"},   {"OBJBCOORD", head, "1\n", "1\n"},
+      {"OBJSENSE", "VER\n3\n", "MIN\n", "MAX\n"},     {"VER", "", "3\n", "3\n"},
+  };
+  for (const Repeated& r : repeated) {
+    const std::string first = r.before + r.section + "\n" + r.first_body;
+    const long second_line = 1 + std::count(first.begin(), first.end(), '\n');
+    const std::string text = first + r.section + "\n" + r.second_body;
+    cases.push_back({"dup_" + r.section, text, second_line, "duplicate " + r.section});
+  }
   for (const Bad& b : cases) {
-    const std::string path = write_text(std::string("bad_") + b.name + ".cbf", b.text);
+    const std::string path = write_text("bad_" + b.name + ".cbf", b.text);
     try {
       read_cbf(path);
       ADD_FAILURE() << b.name << ": no error";

@@ -2,6 +2,7 @@
 // brute force (dense matrices built from unit vectors, bisection on membership).
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstring>
 #include <random>
 
@@ -24,6 +25,23 @@ Eigen::VectorXd random_interior(const ConeLayout& K, std::mt19937_64& rng, doubl
   }
   return u;
 }
+
+// The tests' seeded random data, drawn in the order asked for: points strictly inside K and vectors
+// of N(0, 1) entries times a scale.
+class Draws {
+ public:
+  explicit Draws(std::uint64_t seed) : rng_(seed) {}
+  Eigen::VectorXd interior(const ConeLayout& K, double spread) { return random_interior(K, rng_, spread); }
+  Eigen::VectorXd normal(Eigen::Index size, double scale = 1.0) {
+    Eigen::VectorXd v(size);
+    for (Eigen::Index i = 0; i < size; ++i) v[i] = scale * N_(rng_);
+    return v;
+  }
+
+ private:
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> N_{0.0, 1.0};
+};
 
 Eigen::MatrixXd dense_operator(const ConeLayout& K, const NtScaling& W,
                                void (*op)(const ConeLayout&, const NtScaling&, const Eigen::VectorXd&,
@@ -87,13 +105,10 @@ TEST(SocpCones, ScalingRejectsPointsOutsideTheCone) {
 }
 
 TEST(SocpCones, JordanDivisionInvertsJordanProduct) {
-  std::mt19937_64 rng(7);
-  std::normal_distribution<double> N(0.0, 1.0);
+  Draws draw(7);
   const ConeLayout K(4, {2, 3, 6});
   for (int trial = 0; trial < 30; ++trial) {
-    const Eigen::VectorXd lam = random_interior(K, rng, 1.0);
-    Eigen::VectorXd r(K.num_rows);
-    for (int i = 0; i < K.num_rows; ++i) r[i] = N(rng);
+    const Eigen::VectorXd lam = draw.interior(K, 1.0), r = draw.normal(K.num_rows);
     Eigen::VectorXd x, back;
     jordan_division(K, lam, r, x);
     jordan_product(K, lam, x, back);
@@ -111,13 +126,10 @@ TEST(SocpCones, JordanDivisionInvertsJordanProduct) {
 }
 
 TEST(SocpCones, MaxStepMatchesBisectionOnMembership) {
-  std::mt19937_64 rng(11);
-  std::normal_distribution<double> N(0.0, 1.0);
+  Draws draw(11);
   const ConeLayout K(2, {1, 3, 4});
   for (int trial = 0; trial < 200; ++trial) {
-    const Eigen::VectorXd u = random_interior(K, rng, 1.0);
-    Eigen::VectorXd d(K.num_rows);
-    for (int i = 0; i < K.num_rows; ++i) d[i] = 3.0 * N(rng);
+    const Eigen::VectorXd u = draw.interior(K, 1.0), d = draw.normal(K.num_rows, 3.0);
     const double t = max_step(K, u, d);
     auto inside = [&](double a) { return min_cone_margin(K, u + a * d) >= 0.0; };
     if (std::isinf(t)) {
@@ -163,18 +175,12 @@ TEST(SocpCones, MarginAndIdentity) {
 // path), single 3-dim cones, and cones above the stack size of the general path (dims 9 and 12).
 TEST(SocpCones, DirectionPassesAllowOutputsOnTheirInputs) {
   const ConeLayout K(3, {3, 3, 3, 3, 3, 3, 3, 3, 5, 3, 12, 3, 3, 3, 3, 9, 3, 2, 3, 3, 3, 3});
-  std::mt19937_64 rng(20261213);
-  std::normal_distribution<double> N(0.0, 1.0);
-  const Eigen::VectorXd s = random_interior(K, rng, 2.0), z = random_interior(K, rng, 2.0);
+  Draws draw(20261213);
+  const Eigen::VectorXd s = draw.interior(K, 2.0), z = draw.interior(K, 2.0);
   NtScaling W;
   ASSERT_TRUE(compute_nt_scaling(K, s, z, W));
   const Eigen::Index m = K.num_rows;
-  auto randn = [&]() {
-    Eigen::VectorXd v(m);
-    for (Eigen::Index i = 0; i < m; ++i) v[i] = N(rng);
-    return v;
-  };
-  const Eigen::VectorXd z2 = randn(), z1 = randn(), u = randn(), rz = randn();
+  const Eigen::VectorXd z2 = draw.normal(m), z1 = draw.normal(m), u = draw.normal(m), rz = draw.normal(m);
   const double dtau = 0.37, cap = 2.0;
   auto bits_equal = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
