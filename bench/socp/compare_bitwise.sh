@@ -64,7 +64,15 @@ compare() {
   solve_one "$BASE" "$file" "$WORK/out/$name.base" "$limit" "$@"
   solve_one "$NEW" "$file" "$WORK/out/$name.new" "$limit" "$@"
   if [ "$(cat "$WORK/out/$name.base.rc")" = 124 ] || [ "$(cat "$WORK/out/$name.new.rc")" = 124 ]; then
-    echo "TIMEOUT  $name (over ${limit} s, left out)"
+    # The iteration log is written as it goes: compare the iterations both builds reached.
+    nb=$(wc -l < "$WORK/out/$name.base.log") nn=$(wc -l < "$WORK/out/$name.new.log")
+    common=$((nb < nn ? nb : nn))
+    if [ "$(head -n "$common" "$WORK/out/$name.base.log")" = "$(head -n "$common" "$WORK/out/$name.new.log")" ]; then
+      echo "TIMEOUT  $name (over ${limit} s, left out; the first $common log lines are the same)"
+    else
+      echo "TIMEOUT  $name (over ${limit} s, left out; the logs differ within their first $common lines)"
+      differ=$((differ + 1))
+    fi
     skipped=$((skipped + 1))
     return
   fi

@@ -22,7 +22,7 @@ struct ScaledProblem {
   // over the rows does both (hsde_residuals). Each sum is taken in the same order as Eigen's
   // column-major products (rows ascending, columns ascending), so the results are the same.
   // Compressed storage in the arrays below (huge pages, reused by the next solve of the same shape:
-  // an Eigen matrix of its own was 25 MB of fresh 4 KiB pages per solve at N = 100,000).
+  // an Eigen matrix of its own would be 25 MB of fresh 4 KiB pages per solve at N = 100,000).
   using RowMajorMap = Eigen::Map<Eigen::SparseMatrix<double, Eigen::RowMajor>>;
   RowMajorMap Gr{0, 0, 0, empty_outer(), nullptr, nullptr};
   Eigen::VectorXd b, c;

@@ -1,8 +1,8 @@
 // Allocator for the solver's large internal arrays: blocks of >= 512 KiB are mapped 2 MiB-aligned and
 // advised for transparent huge pages (madvise(MADV_HUGEPAGE); the kernel's THP mode here is `madvise`),
 // so their first touch costs one fault per 2 MiB instead of one per 4 KiB page. In this VM a 4 KiB
-// first-touch fault costs ~6-30 us, which made a cold solve at N >= 10,000 ~2x slower than a warm one
-// (bench/socp/RESULTS_socp.md). Elsewhere (no mmap / MADV_HUGEPAGE, or the advice is refused) it is a
+// first-touch fault costs ~6-30 us, which makes a cold solve at N >= 10,000 ~2x slower than a warm one
+// with 4 KiB pages (bench/socp/RESULTS_socp.md). Elsewhere (no mmap / MADV_HUGEPAGE, or the advice is refused) it is a
 // plain allocation. Memory is not zero-filled (a fresh mapping is, by the kernel; a reused one, see
 // detail::HugeBlockCache, holds its previous contents): users write before they read.
 #pragma once
@@ -176,8 +176,8 @@ struct HugePageAllocator {
 // first touch costs ~2 ms per MB). Freeing a block inside the arena releases it only if it is the last
 // one carved (stack order: a scratch array freed before anything else was allocated after it, e.g.
 // equilibrate's, is reused by the next allocation); otherwise its memory is released with the scope,
-// so every block allocated in the scope must be freed before it ends (solve(): the scope is its first
-// local). Blocks that do not fit take the usual path. The mapping is kept for the
+// so every block allocated in the scope must be freed before it ends (solver.cpp: the scope is the first
+// member of InteriorPointSolver). Blocks that do not fit take the usual path. The mapping is kept for the
 // next scope on the thread (reused if large enough: the designer's subproblems have one shape) when at
 // most kKeepBytes of it were touched (like HugeBlockCache: a thread does not hold on to the memory of
 // one large solve), and its contents are not cleared (users write before they read). Scopes do not

@@ -2,9 +2,10 @@
 // H = sum_k (W_k^{-1} G_k)'(W_k^{-1} G_k) from small per-cone dense blocks (S_k = columns cone k touches),
 // then one numeric LDL' factorization of the (n + p) x (n + p) quasidefinite matrix. A right-hand side
 // G' W^{-2} rz = sum_k M_k' (W_k^{-1} rz_k), M_k = W_k^{-1} G_k recomputed from G and W per pass (not
-// stored: at N = 100,000 it was 14 MB written per factorization and read per solve). Solves are two passes over the cone blocks (right-hand side; back-substitution
-// dz = W^{-2}(G dx - rz)), and the unreduced residual used by refinement (kkt.h) is computed inside the
-// back-substitution pass (G dz, W^2 dz per block, no extra pass over m).
+// stored: at N = 100,000 that would be 14 MB written per factorization and read per solve). Solves are
+// two passes over the cone blocks (right-hand side; back-substitution dz = W^{-2}(G dx - rz)), and the
+// unreduced residual used by refinement (kkt.h) is computed inside the back-substitution pass (G dz,
+// W^2 dz per block, no extra pass over m).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -714,9 +715,10 @@ class CholmodNormalBackend final : public KktBackend {
   // the same two columns whose rows, cones and G values are consecutive (always the case for
   // consecutive 3-dim cones; checked, not assumed) form a vector group, taken greedily from the left:
   // a group's G values are stored in lane order and its blocks get no Block, columns, positions or
-  // run entry (the passes read nothing per block in a run; at N = 100,000 those were 16.8 MB written
-  // and never read); the other blocks are stored one by one. Groups are found as the blocks stream by
-  // (at most 4 pending fast blocks), so the layout is that of building every block and grouping after.
+  // run entry (the passes read nothing per block in a run; at N = 100,000 those would be 16.8 MB
+  // written and never read); the other blocks are stored one by one. Groups are found as the blocks
+  // stream by (at most 4 pending fast blocks), so the layout is that of building every block and
+  // grouping after.
   void build_blocks() {
     const ConeLayout& K = P_.cones;
     const auto& Gr = P_.Gr;  // the scaled G, row-major (equilibration.h)
@@ -813,9 +815,19 @@ class CholmodNormalBackend final : public KktBackend {
         npend = 3;
       }
     };
-    // Capacities from upper bounds, so that no array grows (in a solve's arena a grown-out buffer is
-    // memory touched for nothing; reserved but unused capacity is never touched): a block of q rows
-    // holding e entries has at most min(n, e) columns and q min(n, e) values.
+    reserve_block_storage();
+    for (int i = 0; i < K.num_nonneg; ++i) add_block(-1, i, 1);
+    for (int j = 0; j < K.num_soc(); ++j) add_block(j, K.soc_offsets[j], K.soc_dims[j]);
+    flush_pending();
+    finish_blocks(groups > 0);
+  }
+
+  // Capacities from upper bounds, so that no array grows (in a solve's arena a grown-out buffer is
+  // memory touched for nothing; reserved but unused capacity is never touched): a block of q rows
+  // holding e entries has at most min(n, e) columns and q min(n, e) values.
+  void reserve_block_storage() {
+    const ConeLayout& K = P_.cones;
+    const int* gout = P_.Gr.outerIndexPtr();
     size_t gcap = 0, ccap = 0;
     auto bound = [&](int row, int q) {
       const size_t nc = std::min<size_t>(static_cast<size_t>(n_), static_cast<size_t>(gout[row + q] - gout[row]));
@@ -827,13 +839,14 @@ class CholmodNormalBackend final : public KktBackend {
     gvals_.reserve(gcap);
     cols_.reserve(ccap);
     blocks_.reserve(static_cast<size_t>(K.num_nonneg) + K.num_soc());
-    for (int i = 0; i < K.num_nonneg; ++i) add_block(-1, i, 1);
-    for (int j = 0; j < K.num_soc(); ++j) add_block(j, K.soc_offsets[j], K.soc_dims[j]);
-    flush_pending();
+  }
+
+  // After the blocks: the lengths of the runs of fast blocks and the per-block work buffers' sizes.
+  void finish_blocks(bool any_group) {
     fast_run_.assign(blocks_.size() + 1, 0);
     for (size_t k = blocks_.size(); k-- > 0;) fast_run_[k] = blocks_[k].fast ? fast_run_[k + 1] + 1 : 0;
-    size_t mmax = groups ? 6 : 1;
-    if (groups) qmax_ = std::max(qmax_, 3);
+    size_t mmax = any_group ? 6 : 1;
+    if (any_group) qmax_ = std::max(qmax_, 3);
     for (const Block& B : blocks_) {
       qmax_ = std::max(qmax_, B.q);
       mmax = std::max(mmax, static_cast<size_t>(B.q) * static_cast<size_t>(B.ncols));

@@ -8,11 +8,10 @@
 // combined), then d = d2 + dtau d1 with dtau from the (tau, kappa) row, ds = W (lambda \ r_c - W dz).
 //
 // solve() runs the steps of InteriorPointSolver (the solver state, as Clarabel's main loop does):
-//   set_initial_point, then per iteration
-//   compute_residuals -> check_termination -> update_kkt -> predictor -> corrector -> take_step,
-// and, without a verdict, best_iterate_result. take_step's pass also computes the new iterate's
-// residuals, NT scaling and predictor right-hand side (step_residuals_and_scaling), so that the next
-// compute_residuals and update_kkt skip those passes.
+//   set_initial_point, then per iteration compute_residuals -> check_termination -> remember_if_best
+//   -> update_kkt -> predictor -> corrector -> take_step, and, without a verdict, best_iterate_result.
+// take_step's pass also computes the new iterate's residuals, NT scaling and predictor right-hand side
+// (step_residuals_and_scaling), so that the next compute_residuals and update_kkt skip those passes.
 #include "designer/socp/solver.h"
 
 #include <algorithm>
@@ -457,7 +456,8 @@ Result InteriorPointSolver::best_iterate_result(Status stop) {
   if (best_merit_ < kInf &&
       meets_optimality(best_metrics_, settings_.feastol_inacc, settings_.abstol_inacc, settings_.reltol_inacc))
     return finish(Status::Inaccurate, *best_, best_metrics_);
-  if (stop == Status::NumericalError && best_merit_ < kInf) return finish(Status::NumericalError, *best_, best_metrics_);
+  if (stop == Status::NumericalError && best_merit_ < kInf)
+    return finish(Status::NumericalError, *best_, best_metrics_);
   return finish(stop, stop == Status::MaxIterations ? *cur_ : *best_,
                 stop == Status::MaxIterations ? met_ : best_metrics_);
 }

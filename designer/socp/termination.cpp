@@ -154,7 +154,7 @@ class ResidualPass {
   SCANTWIN_SOCP_HOT_INLINE void rows(Eigen::Index i0, Eigen::Index i1, double eg, double ie) {
     for (Eigen::Index i = i0; i < i1; ++i) {
       double gx = 0.0, zi, si;
-      if (STEP) {  // the arithmetic of the step pass it replaces (z + alpha dz, s + alpha ds)
+      if (STEP) {  // the arithmetic of a separate step pass (z + alpha dz, s + alpha ds)
         zi = st_->z0[i] + st_->alpha * st_->dz[i];
         si = st_->s0[i] + st_->alpha * st_->ds[i];
         zo_[i] = zi;
