@@ -386,22 +386,13 @@ DenseClosedLoop dense_closed_loop(const Scenario& s, const std::vector<PeakFilte
   for (int a = 0; a < kNumAxes; ++a) {
     auto& list = per_axis[static_cast<std::size_t>(a)];
     std::sort(list.begin(), list.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    DiscreteStateSpace f;
-    f.Ts_s = Ts;
-    f.A.resize(0, 0);
-    f.B.resize(0, 1);
-    f.C.resize(1, 0);
-    f.D = Eigen::MatrixXd::Constant(1, 1, 1.0);
+    DiscreteStateSpace f = zero_discrete_system(0, 1, 1, Ts);  // unity gain
+    f.D(0, 0) = 1.0;
     for (const auto& [slot, p] : list) f = series(f, peak_section_ss(p, Ts));
     nf += f.states();
     Fa[static_cast<std::size_t>(a)] = f;
   }
-  DiscreteStateSpace F;
-  F.Ts_s = Ts;
-  F.A = Eigen::MatrixXd::Zero(nf, nf);
-  F.B = Eigen::MatrixXd::Zero(nf, 6);
-  F.C = Eigen::MatrixXd::Zero(6, nf);
-  F.D = Eigen::MatrixXd::Zero(6, 6);
+  DiscreteStateSpace F = zero_discrete_system(nf, 6, 6, Ts);
   for (Eigen::Index a = 0, o = 0; a < kNumAxes; ++a) {
     const auto& f = Fa[static_cast<std::size_t>(a)];
     const Eigen::Index m = f.states();

@@ -89,6 +89,16 @@ void zoh_matrices(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double h_s
   Gamma = E.topRightCorner(n, m);
 }
 
+DiscreteStateSpace zero_discrete_system(Eigen::Index states, Eigen::Index inputs, Eigen::Index outputs, double Ts_s) {
+  DiscreteStateSpace d;
+  d.Ts_s = Ts_s;
+  d.A = Eigen::MatrixXd::Zero(states, states);
+  d.B = Eigen::MatrixXd::Zero(states, inputs);
+  d.C = Eigen::MatrixXd::Zero(outputs, states);
+  d.D = Eigen::MatrixXd::Zero(outputs, inputs);
+  return d;
+}
+
 DiscreteStateSpace zoh_discretize(const StateSpace& sys, double Ts_s) {
   sys.validate();
   if (!(Ts_s > 0.0) || !std::isfinite(Ts_s)) throw std::invalid_argument("zoh_discretize: Ts_s must be finite and > 0");
@@ -100,29 +110,28 @@ DiscreteStateSpace zoh_discretize(const StateSpace& sys, double Ts_s) {
   return d;
 }
 
+namespace {
+// C (s I - A)^-1 B + D at one complex point s (continuous j w, or discrete z).
+template <class Sys>
+Eigen::MatrixXcd transfer_at(const Sys& sys, cdouble s) {
+  Eigen::MatrixXcd H = sys.D.template cast<cdouble>();
+  if (sys.states() == 0) return H;
+  Eigen::MatrixXcd M = -sys.A.template cast<cdouble>();
+  M.diagonal().array() += s;
+  const Eigen::MatrixXcd X = M.partialPivLu().solve(sys.B.template cast<cdouble>());
+  H += sys.C.template cast<cdouble>() * X;
+  return H;
+}
+}  // namespace
+
 Eigen::MatrixXcd frequency_response(const StateSpace& sys, double w_rad_s) {
   sys.validate();
-  const Eigen::Index n = sys.states();
-  Eigen::MatrixXcd H = sys.D.cast<cdouble>();
-  if (n == 0) return H;
-  Eigen::MatrixXcd M = -sys.A.cast<cdouble>();
-  M.diagonal().array() += cdouble(0.0, w_rad_s);
-  const Eigen::MatrixXcd X = M.partialPivLu().solve(sys.B.cast<cdouble>());
-  H += sys.C.cast<cdouble>() * X;
-  return H;
+  return transfer_at(sys, cdouble(0.0, w_rad_s));
 }
 
 Eigen::MatrixXcd frequency_response(const DiscreteStateSpace& sys, double w_rad_s) {
   sys.validate();
-  const Eigen::Index n = sys.states();
-  Eigen::MatrixXcd H = sys.D.cast<cdouble>();
-  if (n == 0) return H;
-  const cdouble z = std::exp(cdouble(0.0, w_rad_s * sys.Ts_s));
-  Eigen::MatrixXcd M = -sys.A.cast<cdouble>();
-  M.diagonal().array() += z;
-  const Eigen::MatrixXcd X = M.partialPivLu().solve(sys.B.cast<cdouble>());
-  H += sys.C.cast<cdouble>() * X;
-  return H;
+  return transfer_at(sys, std::exp(cdouble(0.0, w_rad_s * sys.Ts_s)));
 }
 
 Eigen::VectorXd balance_scaling(const Eigen::MatrixXd& A) {
@@ -181,14 +190,6 @@ double spectral_radius(const Eigen::MatrixXd& A) {
   if (A.rows() != A.cols()) throw std::invalid_argument("spectral_radius: A must be square");
   if (A.rows() == 0) return 0.0;
   return eigenvalues_balanced(A).cwiseAbs().maxCoeff();
-}
-
-double spectral_radius_unbalanced(const Eigen::MatrixXd& A) {
-  if (A.rows() != A.cols()) throw std::invalid_argument("spectral_radius: A must be square");
-  if (A.rows() == 0) return 0.0;
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
-  if (es.info() != Eigen::Success) throw std::logic_error("spectral_radius: eigenvalue iteration failed");
-  return es.eigenvalues().cwiseAbs().maxCoeff();
 }
 
 cdouble polyval(const std::vector<double>& p, cdouble s) {

@@ -34,6 +34,9 @@ struct DiscreteStateSpace {
   void validate() const;  // also Ts_s > 0 and finite
 };
 
+// All-zero matrices of these sizes (states, inputs, outputs): a system to fill in block by block.
+DiscreteStateSpace zero_discrete_system(Eigen::Index states, Eigen::Index inputs, Eigen::Index outputs, double Ts_s);
+
 // Exact zero-order-hold discretization: expm([[A B];[0 0]] Ts) = [[Ad Bd];[0 I]], C, D unchanged.
 DiscreteStateSpace zoh_discretize(const StateSpace& sys, double Ts_s);
 
@@ -49,7 +52,6 @@ Eigen::MatrixXcd frequency_response(const DiscreteStateSpace& sys, double w_rad_
 // Largest eigenvalue modulus of A (discrete: < 1 means asymptotically stable), computed on the
 // balanced matrix (balance_scaling), so mixed-unit closed loops (m, count, N) are accurate.
 double spectral_radius(const Eigen::MatrixXd& A);
-double spectral_radius_unbalanced(const Eigen::MatrixXd& A);  // plain Eigen::EigenSolver
 // Eigenvalues after diagonal power-of-2 balancing (LAPACK dgebal-style, exact similarity).
 Eigen::VectorXcd eigenvalues_balanced(const Eigen::MatrixXd& A);
 // The scaling d: D^-1 A D with D = diag(d) is balanced.

@@ -251,12 +251,7 @@ DiscreteStateSpace StagePlant::discrete(double Ts_s) const {
   const int nb = tau_f > 0.0 ? l + 1 : l;  // buffered past inputs u[k-1] .. u[k-nb]
   const Eigen::Index n = ss_.states();
   const Eigen::Index N = n + 6 * nb;
-  DiscreteStateSpace d;
-  d.Ts_s = Ts_s;
-  d.A = Eigen::MatrixXd::Zero(N, N);
-  d.B = Eigen::MatrixXd::Zero(N, 6);
-  d.C = Eigen::MatrixXd::Zero(6, N);
-  d.D = Eigen::MatrixXd::Zero(6, 6);
+  DiscreteStateSpace d = zero_discrete_system(N, 6, 6, Ts_s);
   d.C.leftCols(n) = ss_.C;
   Eigen::MatrixXd Phi, Gam;
   zoh_matrices(ss_.A, ss_.B, Ts_s, Phi, Gam);

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "tests/twin/hann_dtft.h"
+#include "tests/twin/loop_reference.h"
 #include "twin/closed_loop.h"
 #include "twin/scenario.h"
 
@@ -52,47 +53,23 @@ TEST(StructuredPlant, MatchesExactDiscreteStateSpace) {
   const StagePlant plant(s.plant);
   const DiscreteStateSpace d = plant.discrete(s.control_period_s());
   StructuredPlant sp(plant, s.control_period_s());
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(d.states());
-  std::mt19937_64 rng(3);
-  std::normal_distribution<double> n(0.0, 10.0);
-  double max_err = 0, max_y = 0;
-  for (int k = 0; k < 3000; ++k) {
-    Vec6 u;
-    for (int i = 0; i < 6; ++i) u[i] = n(rng);
-    const Eigen::VectorXd y_ref = d.C * x;
-    const Vec6 y = sp.output();
-    max_err = std::max(max_err, (y - y_ref).cwiseAbs().maxCoeff());
-    max_y = std::max(max_y, y_ref.cwiseAbs().maxCoeff());
-    x = d.A * x + d.B * u;
-    sp.step(u);
-  }
-  EXPECT_GT(max_y, 1.0);
-  EXPECT_LT(max_err, 1e-9 * max_y);
+  const test::MaxDeviation m = test::compare_with_discrete(sp, d, 3, 3000, [](int) {});
+  EXPECT_GT(m.max_ref, 1.0);
+  EXPECT_LT(m.max_err, 1e-9 * m.max_ref);
 }
 
 TEST(ClosedLoop, StructuredLoopEqualsDenseClosedLoop) {
   const Scenario s = quiet_scenario();
   const DenseClosedLoop cl = dense_closed_loop(s);
   ClosedLoop loop(s);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(cl.A.rows());
   std::mt19937_64 rng(9);
   std::normal_distribution<double> n(0.0, 1.0);
-  ClosedLoop::Sample out;
-  double max_err = 0, max_e = 0;
-  for (int k = 0; k < 20000; ++k) {
-    Vec6 r = Vec6::Zero(), f;
+  const test::MaxDeviation m = test::compare_with_dense(loop, cl, 20000, [&](int k, Vec6& r, Vec6& f) {
     r[0] = 100.0 * std::sin(2 * kPi * 7.0 * k * 1e-4);
     for (int i = 0; i < 6; ++i) f[i] = n(rng);
-    Eigen::Matrix<double, 12, 1> w;
-    w << r, f;
-    const Eigen::VectorXd e_ref = cl.Ce * x + cl.De * w;
-    loop.step(r, Vec6::Zero(), f, out);
-    max_err = std::max(max_err, (out.error_count - e_ref).cwiseAbs().maxCoeff());
-    max_e = std::max(max_e, e_ref.cwiseAbs().maxCoeff());
-    x = cl.A * x + cl.B * w;
-  }
-  EXPECT_GT(max_e, 10.0);
-  EXPECT_LT(max_err, 1e-7 * max_e);
+  });
+  EXPECT_GT(m.max_ref, 10.0);
+  EXPECT_LT(m.max_err, 1e-7 * m.max_ref);
   // The dense closed loop is stable (the controller stabilizes the plant).
   EXPECT_LT(spectral_radius(cl.A), 1.0);
 }
@@ -102,22 +79,10 @@ TEST(ClosedLoop, WithPeakFilterEqualsDenseClosedLoop) {
   const std::vector<PeakFilterSetting> pf = {{0, 0, {41.1, 0.3, 0.03}}};
   const DenseClosedLoop cl = dense_closed_loop(s, pf);
   ClosedLoop loop(s, pf);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(cl.A.rows());
-  ClosedLoop::Sample out;
-  double max_err = 0, max_e = 0;
-  for (int k = 0; k < 20000; ++k) {
-    Vec6 r = Vec6::Zero(), f = Vec6::Zero();
-    f[0] = std::sin(2 * kPi * 6.54 * k * 1e-4);
-    Eigen::Matrix<double, 12, 1> w;
-    w << r, f;
-    const Eigen::VectorXd e_ref = cl.Ce * x + cl.De * w;
-    loop.step(r, Vec6::Zero(), f, out);
-    max_err = std::max(max_err, (out.error_count - e_ref).cwiseAbs().maxCoeff());
-    max_e = std::max(max_e, e_ref.cwiseAbs().maxCoeff());
-    x = cl.A * x + cl.B * w;
-  }
-  EXPECT_GT(max_e, 1.0);
-  EXPECT_LT(max_err, 1e-7 * max_e);
+  const test::MaxDeviation m = test::compare_with_dense(
+      loop, cl, 20000, [](int k, Vec6&, Vec6& f) { f[0] = std::sin(2 * kPi * 6.54 * k * 1e-4); });
+  EXPECT_GT(m.max_ref, 1.0);
+  EXPECT_LT(m.max_err, 1e-7 * m.max_ref);
   EXPECT_LT(spectral_radius(cl.A), 1.0);
 }
 

@@ -8,6 +8,7 @@
 #include <array>
 #include <random>
 
+#include "tests/twin/loop_reference.h"
 #include "twin/closed_loop.h"
 #include "twin/scenario.h"
 
@@ -22,26 +23,14 @@ TEST(StructuredPlant, OddBlockCountAndCopiesMatchDiscreteStateSpace) {
   const DiscreteStateSpace d = plant.discrete(s.control_period_s());
   StructuredPlant sp(plant, s.control_period_s());
   ASSERT_EQ(sp.blocks(), 11);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(d.states());
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> n(0.0, 10.0);
-  double max_err = 0, max_y = 0;
-  for (int k = 0; k < 3000; ++k) {
-    Vec6 u;
-    for (int i = 0; i < 6; ++i) u[i] = n(rng);
-    const Eigen::VectorXd y_ref = d.C * x;
-    const Vec6 y = sp.output();
-    max_err = std::max(max_err, (y - y_ref).cwiseAbs().maxCoeff());
-    max_y = std::max(max_y, y_ref.cwiseAbs().maxCoeff());
-    x = d.A * x + d.B * u;
-    sp.step(u);
+  const test::MaxDeviation m = test::compare_with_discrete(sp, d, 5, 3000, [&](int k) {
     if (k == 1500) {  // a copy continues exactly where the original was
       StructuredPlant copy = sp;
       sp = copy;
     }
-  }
-  EXPECT_GT(max_y, 1.0);
-  EXPECT_LT(max_err, 1e-9 * max_y);
+  });
+  EXPECT_GT(m.max_ref, 1.0);
+  EXPECT_LT(m.max_err, 1e-9 * m.max_ref);
   sp.reset();
   EXPECT_EQ(sp.output(), Vec6::Zero());
   EXPECT_EQ(sp.state(), Eigen::VectorXd::Zero(2 * sp.blocks()));  // continuous part only

@@ -11,14 +11,20 @@ using cd = std::complex<double>;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-}
 
-TEST(Lti, ZohDoubleIntegratorMatchesClosedForm) {
-  // x'' = u: Ad = [[1, T], [0, 1]], Bd = [T^2/2, T]^T (exact).
+// x'' = u, y = x.
+StateSpace double_integrator() {
   StateSpace s{Eigen::MatrixXd(2, 2), Eigen::MatrixXd(2, 1), Eigen::MatrixXd(1, 2), Eigen::MatrixXd::Zero(1, 1)};
   s.A << 0, 1, 0, 0;
   s.B << 0, 1;
   s.C << 1, 0;
+  return s;
+}
+}  // namespace
+
+TEST(Lti, ZohDoubleIntegratorMatchesClosedForm) {
+  // x'' = u: Ad = [[1, T], [0, 1]], Bd = [T^2/2, T]^T (exact).
+  const StateSpace s = double_integrator();
   const double T = 1e-4;
   const DiscreteStateSpace d = zoh_discretize(s, T);
   EXPECT_NEAR(d.A(0, 0), 1.0, 1e-15);
@@ -45,10 +51,7 @@ TEST(Lti, DiscreteDoubleIntegratorFrfMatchesExactAndContinuousBelowTenthNyquist)
   // response with the ZOH's half-sample delay e^{-j w T/2} removed, the ratio is
   // (theta/2)^2 cos(theta/2) / sin^2(theta/2) = 1 - theta^2/24 + O(theta^4), theta = w T, i.e. at
   // most 0.42 % at f_N/10 (theta = pi/10); we assert theta^2/20 (20 % above the leading term).
-  StateSpace s{Eigen::MatrixXd(2, 2), Eigen::MatrixXd(2, 1), Eigen::MatrixXd(1, 2), Eigen::MatrixXd::Zero(1, 1)};
-  s.A << 0, 1, 0, 0;
-  s.B << 0, 1;
-  s.C << 1, 0;
+  const StateSpace s = double_integrator();
   const double T = 1e-4;
   const DiscreteStateSpace d = zoh_discretize(s, T);
   for (double f : {1.0, 10.0, 60.0, 200.0, 500.0}) {

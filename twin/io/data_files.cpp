@@ -321,85 +321,100 @@ Metadata with_builtin(Metadata builtin, const Metadata& extra) {
   builtin.insert(builtin.end(), extra.begin(), extra.end());
   return builtin;
 }
-}  // namespace
 
-void write_plant_csv(const std::string& path, const PlantFrf& plant, const Metadata& extra) {
-  check_grid_sizes(plant.freq_hz.size(), plant.P.size(), "write_plant_csv");
-  check_writable_grid(plant.freq_hz, "write_plant_csv");
+// What a grid CSV says about itself in its metadata (besides the axes).
+struct GridCsvInfo {
+  const char* file;  // "plant.csv", ...
+  std::string content, units;
+};
+
+// A CSV on an FRF grid: metadata, the header "freq_hz,<columns>", one row per frequency point;
+// values(k, row) appends point k's values, each checked finite (`writer` and k name a bad one).
+template <class Values>
+void write_grid_csv(const std::string& path, const char* writer, const std::vector<double>& freq_hz,
+                    std::size_t data_points, const GridCsvInfo& info, const std::vector<std::string>& columns,
+                    const Metadata& extra, Values values) {
+  check_grid_sizes(freq_hz.size(), data_points, writer);
+  check_writable_grid(freq_hz, writer);
   std::string s = format_metadata(with_builtin(
-      {{"format", std::string("scantwin plant.csv ") + data_format_version()},
-       {"content", "plant FRF P (outputs x inputs), count per N or N m"},
-       {"units", "freq_hz in Hz; " + units_note()},
+      {{"format", std::string("scantwin ") + info.file + " " + data_format_version()},
+       {"content", info.content},
+       {"units", info.units},
        {"axes", axis_list()}},
       extra));
   s += "freq_hz";
-  for (int o = 0; o < kNumAxes; ++o)
-    for (int i = 0; i < kNumAxes; ++i) {
-      const std::string base = "P_" + axis_name(o) + "_" + axis_name(i);
-      s += "," + base + "_re," + base + "_im";
-    }
+  for (const auto& c : columns) s += "," + c;
   s += "\n";
-  for (std::size_t k = 0; k < plant.size(); ++k) {
-    s += format_number(plant.freq_hz[k]);
-    for (int o = 0; o < kNumAxes; ++o)
-      for (int i = 0; i < kNumAxes; ++i) {
-        const cdouble v = plant.P[k](o, i);
-        check_finite(v.real(), "write_plant_csv", k);
-        check_finite(v.imag(), "write_plant_csv", k);
-        s += "," + format_number(v.real()) + "," + format_number(v.imag());
-      }
-    s += "\n";
-  }
-  write_file_atomically(path, s);
-}
-
-void write_controller_csv(const std::string& path, const ControllerFrf& ctrl, const Metadata& extra) {
-  check_grid_sizes(ctrl.freq_hz.size(), ctrl.C.size(), "write_controller_csv");
-  check_writable_grid(ctrl.freq_hz, "write_controller_csv");
-  std::string s = format_metadata(with_builtin(
-      {{"format", std::string("scantwin controller.csv ") + data_format_version()},
-       {"content", "fixed diagonal feedback controller FRF C_a"},
-       {"units", "freq_hz in Hz; C_x C_y C_z in N/count, C_tz C_tx C_ty in N m/count"},
-       {"axes", axis_list()}},
-      extra));
-  s += "freq_hz";
-  for (int a = 0; a < kNumAxes; ++a) s += ",C_" + axis_name(a) + "_re,C_" + axis_name(a) + "_im";
-  s += "\n";
-  for (std::size_t k = 0; k < ctrl.size(); ++k) {
-    s += format_number(ctrl.freq_hz[k]);
-    for (int a = 0; a < kNumAxes; ++a) {
-      check_finite(ctrl.C[k](a).real(), "write_controller_csv", k);
-      check_finite(ctrl.C[k](a).imag(), "write_controller_csv", k);
-      s += "," + format_number(ctrl.C[k](a).real()) + "," + format_number(ctrl.C[k](a).imag());
-    }
-    s += "\n";
-  }
-  write_file_atomically(path, s);
-}
-
-void write_disturbance_csv(const std::string& path, const DisturbanceSpectrum& d, const Metadata& extra) {
-  check_grid_sizes(d.freq_hz.size(), d.amplitude.size(), "write_disturbance_csv");
-  check_writable_grid(d.freq_hz, "write_disturbance_csv");
-  std::string s = format_metadata(with_builtin(
-      {{"format", std::string("scantwin disturbance.csv ") + data_format_version()},
-       {"content", "output disturbance amplitude spectrum |d_l| on the FRF points"},
-       {"units", "freq_hz in Hz; amplitudes in count (x y z: nm; tz tx ty: nrad)"},
-       {"axes", axis_list()}},
-      extra));
-  s += "freq_hz";
-  for (int a = 0; a < kNumAxes; ++a) s += "," + axis_name(a);
-  s += "\n";
-  for (std::size_t k = 0; k < d.size(); ++k) {
-    s += format_number(d.freq_hz[k]);
-    for (int a = 0; a < kNumAxes; ++a) {
-      const double v = d.amplitude[k](a);
-      check_finite(v, "write_disturbance_csv", k);
-      if (v < 0.0) throw std::invalid_argument("write_disturbance_csv: negative amplitude at index " + std::to_string(k));
+  std::vector<double> row;
+  for (std::size_t k = 0; k < freq_hz.size(); ++k) {
+    s += format_number(freq_hz[k]);
+    row.clear();
+    values(k, row);
+    for (double v : row) {
+      check_finite(v, writer, k);
       s += "," + format_number(v);
     }
     s += "\n";
   }
   write_file_atomically(path, s);
+}
+
+// "<prefix>_re", "<prefix>_im" for each prefix.
+std::vector<std::string> complex_columns(const std::vector<std::string>& prefixes) {
+  std::vector<std::string> c;
+  for (const auto& p : prefixes) {
+    c.push_back(p + "_re");
+    c.push_back(p + "_im");
+  }
+  return c;
+}
+}  // namespace
+
+void write_plant_csv(const std::string& path, const PlantFrf& plant, const Metadata& extra) {
+  std::vector<std::string> entries;
+  for (int o = 0; o < kNumAxes; ++o)
+    for (int i = 0; i < kNumAxes; ++i) entries.push_back("P_" + axis_name(o) + "_" + axis_name(i));
+  write_grid_csv(path, "write_plant_csv", plant.freq_hz, plant.P.size(),
+                 {"plant.csv", "plant FRF P (outputs x inputs), count per N or N m", "freq_hz in Hz; " + units_note()},
+                 complex_columns(entries), extra, [&](std::size_t k, std::vector<double>& row) {
+                   for (int o = 0; o < kNumAxes; ++o)
+                     for (int i = 0; i < kNumAxes; ++i) {
+                       row.push_back(plant.P[k](o, i).real());
+                       row.push_back(plant.P[k](o, i).imag());
+                     }
+                 });
+}
+
+void write_controller_csv(const std::string& path, const ControllerFrf& ctrl, const Metadata& extra) {
+  std::vector<std::string> entries;
+  for (int a = 0; a < kNumAxes; ++a) entries.push_back("C_" + axis_name(a));
+  write_grid_csv(path, "write_controller_csv", ctrl.freq_hz, ctrl.C.size(),
+                 {"controller.csv", "fixed diagonal feedback controller FRF C_a",
+                  "freq_hz in Hz; C_x C_y C_z in N/count, C_tz C_tx C_ty in N m/count"},
+                 complex_columns(entries), extra, [&](std::size_t k, std::vector<double>& row) {
+                   for (int a = 0; a < kNumAxes; ++a) {
+                     row.push_back(ctrl.C[k](a).real());
+                     row.push_back(ctrl.C[k](a).imag());
+                   }
+                 });
+}
+
+void write_disturbance_csv(const std::string& path, const DisturbanceSpectrum& d, const Metadata& extra) {
+  std::vector<std::string> columns;
+  for (int a = 0; a < kNumAxes; ++a) columns.push_back(axis_name(a));
+  write_grid_csv(path, "write_disturbance_csv", d.freq_hz, d.amplitude.size(),
+                 {"disturbance.csv", "output disturbance amplitude spectrum |d_l| on the FRF points",
+                  "freq_hz in Hz; amplitudes in count (x y z: nm; tz tx ty: nrad)"},
+                 columns, extra, [&](std::size_t k, std::vector<double>& row) {
+                   for (int a = 0; a < kNumAxes; ++a) {
+                     const double v = d.amplitude[k](a);
+                     check_finite(v, "write_disturbance_csv", k);
+                     if (v < 0.0)
+                       throw std::invalid_argument("write_disturbance_csv: negative amplitude at index " +
+                                                   std::to_string(k));
+                     row.push_back(v);
+                   }
+                 });
 }
 
 void write_errors_csv(const std::string& path, const ScanRecord& record, const Metadata& extra) {

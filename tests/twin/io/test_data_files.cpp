@@ -53,6 +53,12 @@ std::string controller_row(double f, double v = 1.0) {
   return s.str();
 }
 
+// controller_row(2.0) with its first value (the ",1" after the frequency) written as `value`.
+std::string row_with_value(const std::string& value) {
+  std::string row = controller_row(2.0);
+  return row.replace(row.find(",1"), 2, "," + value);
+}
+
 ControllerFrf parse_ctrl(const std::string& text, const io::GridCheck& g = {}) {
   std::istringstream in(text);
   return io::parse_controller_csv(in, "mem.csv", g);
@@ -213,15 +219,10 @@ TEST(DataFilesMalformed, PlantMissingColumn) {
 
 TEST(DataFilesMalformed, NonFiniteAndNonNumeric) {
   const std::string h = controller_header() + "\n";
-  std::string row = controller_row(2.0);
-  expect_error([&] { parse_ctrl(h + controller_row(1.0) + "\n" + row.replace(row.find(",1"), 2, ",nan") + "\n"); }, 3,
-               "non-finite");
-  row = controller_row(2.0);
-  expect_error([&] { parse_ctrl(h + row.replace(row.find(",1"), 2, ",inf") + "\n"); }, 2, "non-finite");
-  row = controller_row(2.0);
-  expect_error([&] { parse_ctrl(h + row.replace(row.find(",1"), 2, ",1.0x") + "\n"); }, 2, "not a number");
-  row = controller_row(2.0);
-  expect_error([&] { parse_ctrl(h + row.replace(row.find(",1"), 2, ",") + "\n"); }, 2, "empty value");
+  expect_error([&] { parse_ctrl(h + controller_row(1.0) + "\n" + row_with_value("nan") + "\n"); }, 3, "non-finite");
+  expect_error([&] { parse_ctrl(h + row_with_value("inf") + "\n"); }, 2, "non-finite");
+  expect_error([&] { parse_ctrl(h + row_with_value("1.0x") + "\n"); }, 2, "not a number");
+  expect_error([&] { parse_ctrl(h + row_with_value("") + "\n"); }, 2, "empty value");
 }
 
 TEST(DataFiles, NumberSyntaxOfOtherTools) {
@@ -234,12 +235,9 @@ TEST(DataFiles, NumberSyntaxOfOtherTools) {
   EXPECT_EQ(c.freq_hz[0], 2.5);
   EXPECT_EQ(c.C[0](0), cdouble(75.0, -1.25e-3));
   // Out of the range of a double, a doubled sign and a hex float are errors that name the value.
-  row = controller_row(2.0);
-  expect_error([&] { parse_ctrl(h + row.replace(row.find(",1"), 2, ",1e999") + "\n"); }, 2, "out of the range");
-  row = controller_row(2.0);
-  expect_error([&] { parse_ctrl(h + row.replace(row.find(",1"), 2, ",++1") + "\n"); }, 2, "'++1'");
-  row = controller_row(2.0);
-  expect_error([&] { parse_ctrl(h + row.replace(row.find(",1"), 2, ",0x1p3") + "\n"); }, 2, "not a number");
+  expect_error([&] { parse_ctrl(h + row_with_value("1e999") + "\n"); }, 2, "out of the range");
+  expect_error([&] { parse_ctrl(h + row_with_value("++1") + "\n"); }, 2, "'++1'");
+  expect_error([&] { parse_ctrl(h + row_with_value("0x1p3") + "\n"); }, 2, "not a number");
 }
 
 TEST(DataFilesMalformed, FrequenciesNotStrictlyIncreasingOrNotPositive) {
@@ -320,7 +318,7 @@ TEST(DataFilesMalformed, UnreadableFileNamesIt) {
   }
 }
 
-// fuzz10 F5: a region of 2 samples has an all-zero Hann window (0/0 spectra: a wrong omega with exit 0);
+// A region of 2 samples has an all-zero Hann window (0/0 spectra, a wrong omega without an error):
 // regions need kMinRegionSamples (8), named at the region's first line.
 TEST(DataFilesMalformed, ErrorsRegionTooShortForASpectrum) {
   const std::string h = kErrHeader + "\n";
@@ -332,7 +330,7 @@ TEST(DataFilesMalformed, ErrorsRegionTooShortForASpectrum) {
   EXPECT_EQ(io::kMinRegionSamples, 8u);
 }
 
-// fuzz10 F10: region 2147483648 wrapped to int and was reported as "not contiguous".
+// A region id beyond int (2147483648) is out of range, not wrapped to another id.
 TEST(DataFilesMalformed, ErrorsRegionIdBeyondTheBoundIsOutOfRange) {
   const std::string h = kErrHeader + "\n";
   expect_error([&] { parse_err(h + err_row(0, "2147483648") + "\n" + err_row(0.1, "2147483648") + "\n"); }, 2,
@@ -340,7 +338,7 @@ TEST(DataFilesMalformed, ErrorsRegionIdBeyondTheBoundIsOutOfRange) {
   expect_error([&] { parse_err(h + err_row(0, "1000001") + "\n"); }, 2, "region 1000001 out of range");
 }
 
-// fuzz10 F11 (CSV side): a NUL byte inside a value ended it silently; now the line is named.
+// A NUL byte inside a value is an error naming its line (it must not end the value silently).
 TEST(DataFilesMalformed, NulByteIsRejectedAtItsLine) {
   const std::string row = "0,1" + std::string(1, '\0') + "junk" + err_row(0, "1").substr(3);  // region "1\0junk"
   expect_error([&] { parse_err(kErrHeader + "\n" + row + "\n"); }, 2, "NUL byte");
@@ -355,7 +353,7 @@ TEST(DataFilesMalformed, NulByteIsRejectedAtItsLine) {
   }
 }
 
-// fuzz10 F13: a directory as an input file gave "no header row" (CSV) or a stream error.
+// A directory given as an input file is named as a directory (not "no header row" or a stream error).
 TEST(DataFilesMalformed, DirectoryIsNamedAsSuch) {
   const fs::path d = temp_dir() / "adir.csv";
   fs::create_directories(d);
@@ -374,7 +372,7 @@ TEST(DataFilesMalformed, DirectoryIsNamedAsSuch) {
   }
 }
 
-// fuzz10 F2: outputs that must appear together: nothing is left when one cannot be written.
+// Outputs that must appear together: nothing is left when one cannot be written.
 TEST(DataFiles, StagedFilesAppearTogetherOrNotAtAll) {
   const fs::path a = temp_dir() / "staged_a.json", b = temp_dir() / "staged_b.html";
   fs::remove(a);
