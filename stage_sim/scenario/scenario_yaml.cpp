@@ -95,6 +95,73 @@ void describe_axis_controller(Visitor& v, twin::AxisControllerParams& a) {
   v.number("lowpass_damping", a.lowpass_damping, kPositive, "zeta_lp");
 }
 
+void describe_disturbances(Visitor& d, twin::DisturbanceParams& dp) {
+  d.integer("update_decimation", dp.update_decimation, 1, 100, "random forces at control_rate / this");
+  d.map("cogging", "F = A sin(2 pi x / pitch + phi): line at v / pitch", [&](Visitor& c) {
+    c.number("amplitude_N", dp.cogging.amplitude_N, kNonNeg, "A, N");
+    c.number("pitch_m", dp.cogging.pitch_m, open_open(1e-4, 1.0), "magnet pitch, m");
+    c.number("phase_rad", dp.cogging.phase_rad, kAny, "phi, rad");
+    c.vec("coupling", dp.cogging.coupling.data(), 6, kAny, "per axis, N/N or N m/N");
+  });
+  d.map("gravity_canceller", "coarse stage through the gravity canceller", [&](Visitor& g) {
+    auto& gc = dp.gravity_canceller;
+    g.number("band_lo_hz", gc.band_lo_hz, kPositive, "Hz");
+    g.number("band_hi_hz", gc.band_hi_hz, kPositive, "Hz");
+    g.number("band_force_rms_N", gc.band_force_rms_N, kNonNeg, "RMS of the band force, N");
+    g.vec("band_coupling", gc.band_coupling.data(), 6, kAny, "per axis");
+    g.number("mode_freq_hz", gc.mode_freq_hz, kPositive, "coarse-stage beam mode, Hz");
+    g.number("mode_force_amplitude_N", gc.mode_force_amplitude_N, kNonNeg, "at the antinode, N");
+    g.number("mode_linewidth_hz", gc.mode_linewidth_hz, closed(0.0, 1.0), "phase-wander FWHM, Hz");
+    g.number("beam_length_m", gc.beam_length_m, kPositive, "L, m");
+    g.number("beam_center_y_m", gc.beam_center_y_m, kAny, "y_c, m");
+    g.vec("mode_coupling", gc.mode_coupling.data(), 6, kAny, "per axis");
+  });
+  d.map("ground", "ground vibration: broadband + floor modes", [&](Visitor& g) {
+    auto& gr = dp.ground;
+    g.number("broadband_force_rms_N", gr.broadband_force_rms_N, kNonNeg, "N");
+    g.number("broadband_corner_hz", gr.broadband_corner_hz, kPositive, "Hz");
+    std::size_t n = gr.floor_modes.size();
+    g.list("floor_modes", "resonators driven by white noise", n,
+           [&](std::size_t k) { gr.floor_modes.assign(k, twin::FloorMode{}); },
+           [&](Visitor& m, std::size_t i) {
+             m.number("freq_hz", gr.floor_modes[i].freq_hz, kPositive, "Hz", true);
+             m.number("damping", gr.floor_modes[i].damping, open_open(0.0, 1.0), "zeta", true);
+             m.number("force_rms_N", gr.floor_modes[i].force_rms_N, kNonNeg, "N", true);
+           });
+    g.vec("coupling", gr.coupling.data(), 6, kAny, "per axis");
+  });
+  d.map("sensor", "sensor noise and quantization", [&](Visitor& g) {
+    g.vec("noise_rms_count", dp.sensor.noise_rms_count.data(), 6, kNonNeg, "count RMS per axis");
+    g.boolean("quantize", dp.sensor.quantize, "round to integer count");
+  });
+}
+
+void describe_scan(Visitor& c, twin::ScanParams& sc) {
+  c.integer("regions", sc.regions, 1, 64, "scan regions R");
+  c.number("velocity_m_s", sc.velocity_m_s, open_closed(0.0, 5.0), "scan velocity along x, m/s");
+  c.number("region_duration_s", sc.region_duration_s, open_closed(0.0, 3600.0), "s per region");
+  c.number("max_acceleration_m_s2", sc.max_acceleration_m_s2, open_closed(0.0, 100.0), "m/s^2");
+  c.number("max_jerk_m_s3", sc.max_jerk_m_s3, open_closed(0.0, 1e5), "m/s^3");
+  c.number("settle_s", sc.settle_s, closed(0.0, 60.0), "s at constant velocity before a region");
+  c.number("lead_in_s", sc.lead_in_s, closed(0.0, 60.0), "s");
+  c.number("lead_out_s", sc.lead_out_s, closed(0.0, 60.0), "s");
+  c.boolean("meander", sc.meander, "alternate the x direction");
+  c.number("y_start_m", sc.y_start_m, closed(-10.0, 10.0), "y of region 1, m");
+  c.number("y_step_m", sc.y_step_m, closed(-10.0, 10.0), "y offset between regions, m");
+  c.number("y_max_velocity_m_s", sc.y_max_velocity_m_s, open_closed(0.0, 5.0), "m/s");
+}
+
+void describe_identification(Visitor& c, twin::IdentificationParams& ip) {
+  c.number("f_lo_hz", ip.f_lo_hz, kPositive, "Hz");
+  c.number("f_hi_hz", ip.f_hi_hz, kPositive, "Hz");
+  c.integer("grid_points", ip.grid_points, 2, 100000, "log-spaced FRF points");
+  c.number("period_s", ip.period_s, open_closed(0.0, 600.0), "multisine period, s");
+  c.integer("skip_periods", ip.skip_periods, 0, 100, "transient periods discarded");
+  c.integer("measure_periods", ip.measure_periods, 2, 1000, "averaged periods");
+  c.vec("excitation_rms", ip.excitation_rms.data(), 6, kPositive, "N or N m per input (flat multisine)");
+  c.number("boost_corner_hz", ip.boost_corner_hz, kNonNeg, "line amplitude x (corner / f)^2 below it, Hz (0 = flat)");
+}
+
 void describe(Visitor& v, Scenario& s) {
   v.text("name", s.name);
   v.u64("seed", s.seed, true);
@@ -137,73 +204,11 @@ void describe(Visitor& v, Scenario& s) {
             c.map(kAxisNames[static_cast<std::size_t>(a)].data(), nullptr,
                   [&](Visitor& ax) { describe_axis_controller(ax, s.controller.axis[static_cast<std::size_t>(a)]); });
         });
-  v.map("disturbances", "input forces (N, N m) and sensor (twin/disturbances.h)", [&](Visitor& d) {
-    auto& dp = s.disturbances;
-    d.integer("update_decimation", dp.update_decimation, 1, 100, "random forces at control_rate / this");
-    d.map("cogging", "F = A sin(2 pi x / pitch + phi): line at v / pitch", [&](Visitor& c) {
-      c.number("amplitude_N", dp.cogging.amplitude_N, kNonNeg, "A, N");
-      c.number("pitch_m", dp.cogging.pitch_m, open_open(1e-4, 1.0), "magnet pitch, m");
-      c.number("phase_rad", dp.cogging.phase_rad, kAny, "phi, rad");
-      c.vec("coupling", dp.cogging.coupling.data(), 6, kAny, "per axis, N/N or N m/N");
-    });
-    d.map("gravity_canceller", "coarse stage through the gravity canceller", [&](Visitor& g) {
-      auto& gc = dp.gravity_canceller;
-      g.number("band_lo_hz", gc.band_lo_hz, kPositive, "Hz");
-      g.number("band_hi_hz", gc.band_hi_hz, kPositive, "Hz");
-      g.number("band_force_rms_N", gc.band_force_rms_N, kNonNeg, "RMS of the band force, N");
-      g.vec("band_coupling", gc.band_coupling.data(), 6, kAny, "per axis");
-      g.number("mode_freq_hz", gc.mode_freq_hz, kPositive, "coarse-stage beam mode, Hz");
-      g.number("mode_force_amplitude_N", gc.mode_force_amplitude_N, kNonNeg, "at the antinode, N");
-      g.number("mode_linewidth_hz", gc.mode_linewidth_hz, closed(0.0, 1.0), "phase-wander FWHM, Hz");
-      g.number("beam_length_m", gc.beam_length_m, kPositive, "L, m");
-      g.number("beam_center_y_m", gc.beam_center_y_m, kAny, "y_c, m");
-      g.vec("mode_coupling", gc.mode_coupling.data(), 6, kAny, "per axis");
-    });
-    d.map("ground", "ground vibration: broadband + floor modes", [&](Visitor& g) {
-      auto& gr = dp.ground;
-      g.number("broadband_force_rms_N", gr.broadband_force_rms_N, kNonNeg, "N");
-      g.number("broadband_corner_hz", gr.broadband_corner_hz, kPositive, "Hz");
-      std::size_t n = gr.floor_modes.size();
-      g.list("floor_modes", "resonators driven by white noise", n,
-             [&](std::size_t k) { gr.floor_modes.assign(k, twin::FloorMode{}); },
-             [&](Visitor& m, std::size_t i) {
-               m.number("freq_hz", gr.floor_modes[i].freq_hz, kPositive, "Hz", true);
-               m.number("damping", gr.floor_modes[i].damping, open_open(0.0, 1.0), "zeta", true);
-               m.number("force_rms_N", gr.floor_modes[i].force_rms_N, kNonNeg, "N", true);
-             });
-      g.vec("coupling", gr.coupling.data(), 6, kAny, "per axis");
-    });
-    d.map("sensor", "sensor noise and quantization", [&](Visitor& g) {
-      g.vec("noise_rms_count", dp.sensor.noise_rms_count.data(), 6, kNonNeg, "count RMS per axis");
-      g.boolean("quantize", dp.sensor.quantize, "round to integer count");
-    });
-  });
-  v.map("scan", "meander scan (twin/scan.h)", [&](Visitor& c) {
-    auto& sc = s.scan;
-    c.integer("regions", sc.regions, 1, 64, "scan regions R");
-    c.number("velocity_m_s", sc.velocity_m_s, open_closed(0.0, 5.0), "scan velocity along x, m/s");
-    c.number("region_duration_s", sc.region_duration_s, open_closed(0.0, 3600.0), "s per region");
-    c.number("max_acceleration_m_s2", sc.max_acceleration_m_s2, open_closed(0.0, 100.0), "m/s^2");
-    c.number("max_jerk_m_s3", sc.max_jerk_m_s3, open_closed(0.0, 1e5), "m/s^3");
-    c.number("settle_s", sc.settle_s, closed(0.0, 60.0), "s at constant velocity before a region");
-    c.number("lead_in_s", sc.lead_in_s, closed(0.0, 60.0), "s");
-    c.number("lead_out_s", sc.lead_out_s, closed(0.0, 60.0), "s");
-    c.boolean("meander", sc.meander, "alternate the x direction");
-    c.number("y_start_m", sc.y_start_m, closed(-10.0, 10.0), "y of region 1, m");
-    c.number("y_step_m", sc.y_step_m, closed(-10.0, 10.0), "y offset between regions, m");
-    c.number("y_max_velocity_m_s", sc.y_max_velocity_m_s, open_closed(0.0, 5.0), "m/s");
-  });
-  v.map("identification", "closed-loop multisine FRF experiment (twin/identification.h)", [&](Visitor& c) {
-    auto& ip = s.identification;
-    c.number("f_lo_hz", ip.f_lo_hz, kPositive, "Hz");
-    c.number("f_hi_hz", ip.f_hi_hz, kPositive, "Hz");
-    c.integer("grid_points", ip.grid_points, 2, 100000, "log-spaced FRF points");
-    c.number("period_s", ip.period_s, open_closed(0.0, 600.0), "multisine period, s");
-    c.integer("skip_periods", ip.skip_periods, 0, 100, "transient periods discarded");
-    c.integer("measure_periods", ip.measure_periods, 2, 1000, "averaged periods");
-    c.vec("excitation_rms", ip.excitation_rms.data(), 6, kPositive, "N or N m per input (flat multisine)");
-    c.number("boost_corner_hz", ip.boost_corner_hz, kNonNeg, "line amplitude x (corner / f)^2 below it, Hz (0 = flat)");
-  });
+  v.map("disturbances", "input forces (N, N m) and sensor (twin/disturbances.h)",
+        [&](Visitor& d) { describe_disturbances(d, s.disturbances); });
+  v.map("scan", "meander scan (twin/scan.h)", [&](Visitor& c) { describe_scan(c, s.scan); });
+  v.map("identification", "closed-loop multisine FRF experiment (twin/identification.h)",
+        [&](Visitor& c) { describe_identification(c, s.identification); });
   v.map("operation", "how stage_sim serve runs the machine (twin/scenario.h OperationParams)", [&](Visitor& c) {
     auto& op = s.operation;
     c.map("safety", "margins a received filter set must keep on the twin's FRF (eqs. 14-15, 21)", [&](Visitor& m) {
