@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "twin/axes.h"
+#include "twin/format.h"
 
 extern char** environ;
 
@@ -119,12 +120,6 @@ double dominant_x_hz(const json& report) {
   return 0.0;
 }
 
-std::string fmt(const char* f, double a) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
-
 }  // namespace
 
 std::string format_summary(const json& report) {
@@ -143,10 +138,10 @@ std::string format_summary(const json& report) {
     for (int a = 0; a < kNumAxes; ++a)
       for (const auto& p : (*fsj)["axes"][axis_name(a)]["filters"]) {
         const double w = p["omega_rad_s"].get<double>();
-        o << "  " << axis_name(a) << ": omega " << fmt("%.4g", w) << " rad/s (" << fmt("%.4g", w / (2 * M_PI))
-          << " Hz), rho " << fmt("%.5g", p["rho"].get<double>()) << ", eta " << fmt("%.5g", p["eta"].get<double>())
-          << ", peak gain " << fmt("%.3g", p["rho"].get<double>() / p["eta"].get<double>()) << ", alpha "
-          << fmt("%.5g", (*fsj)["axes"][axis_name(a)]["alpha"].get<double>()) << "\n";
+        o << "  " << axis_name(a) << ": omega " << format_c("%.4g", w) << " rad/s (" << format_c("%.4g", w / (2 * M_PI))
+          << " Hz), rho " << format_c("%.5g", p["rho"].get<double>()) << ", eta " << format_c("%.5g", p["eta"].get<double>())
+          << ", peak gain " << format_c("%.3g", p["rho"].get<double>() / p["eta"].get<double>()) << ", alpha "
+          << format_c("%.5g", (*fsj)["axes"][axis_name(a)]["alpha"].get<double>()) << "\n";
       }
   } else {
     o << " (not seen on the filter topic)\n";
@@ -163,7 +158,7 @@ std::string format_summary(const json& report) {
     if (fsj != nullptr) {
       const auto& pr = (*fsj)["axes"][n]["predicted_rms"];
       if (pr["with"].get<double>() > 0.0)
-        o << fmt("   %11.4f", pr["without"].get<double>()) << " -> " << fmt("%.4f", pr["with"].get<double>());
+        o << format_c("   %11.4f", pr["without"].get<double>()) << " -> " << format_c("%.4f", pr["with"].get<double>());
     }
     o << "\n";
   }
@@ -180,14 +175,14 @@ std::string format_summary(const json& report) {
     if (f2 != nullptr) {
       o << " (from scan " << (*f2)["based_on_scan"];
       for (const auto& p : (*f2)["axes"]["x"]["filters"])
-        o << "; x " << fmt("%.4g", p["omega_rad_s"].get<double>() / (2 * M_PI)) << " Hz, rho "
-          << fmt("%.4g", p["rho"].get<double>()) << ", eta " << fmt("%.4g", p["eta"].get<double>());
+        o << "; x " << format_c("%.4g", p["omega_rad_s"].get<double>() / (2 * M_PI)) << " Hz, rho "
+          << format_c("%.4g", p["rho"].get<double>()) << ", eta " << format_c("%.4g", p["eta"].get<double>());
       o << ")";
     }
-    o << ": x " << fmt("%.4f", b) << " -> " << fmt("%.4f", af) << " (" << fmt("%+.1f", b > 0 ? 100.0 * (af - b) / b : 0.0)
+    o << ": x " << format_c("%.4f", b) << " -> " << format_c("%.4f", af) << " (" << format_c("%+.1f", b > 0 ? 100.0 * (af - b) / b : 0.0)
       << " %, " << c["scans_before"] << " vs " << c["scans_after"] << " scans)";
     if (f2 != nullptr && (*f2)["axes"]["x"]["predicted_rms"]["with"].get<double>() > 0.0)
-      o << ", eq. 29 " << fmt("%.4f", (*f2)["axes"]["x"]["predicted_rms"]["with"].get<double>());
+      o << ", eq. 29 " << format_c("%.4f", (*f2)["axes"]["x"]["predicted_rms"]["with"].get<double>());
     o << "\n";
   }
   return o.str();
@@ -203,8 +198,8 @@ std::vector<ExpectationResult> evaluate_expectations(const json& report, const E
   out.push_back({"a designed filter set was applied by the twin (design " + std::to_string((*ch)["to_design"].get<unsigned>()) + ")", true});
   const double before = (*ch)["rms_before"]["x"].get<double>(), after = (*ch)["rms_after"]["x"].get<double>();
   const double red = before > 0 ? (before - after) / before : 0.0;
-  out.push_back({"x RMS lower by >= " + fmt("%.0f", 100 * e.min_x_improvement) + " %: " + fmt("%.4f", before) + " -> " +
-                     fmt("%.4f", after) + " count (" + fmt("%+.1f", -100 * red) + " %)",
+  out.push_back({"x RMS lower by >= " + format_c("%.0f", 100 * e.min_x_improvement) + " %: " + format_c("%.4f", before) + " -> " +
+                     format_c("%.4f", after) + " count (" + format_c("%+.1f", -100 * red) + " %)",
                  red >= e.min_x_improvement});
   const json* fsj = filter_set(report, (*ch)["to_design"].get<unsigned>());
   if (fsj == nullptr) {
@@ -213,8 +208,8 @@ std::vector<ExpectationResult> evaluate_expectations(const json& report, const E
   }
   const double pred = (*fsj)["axes"]["x"]["predicted_rms"]["with"].get<double>();
   const double dev = pred > 0 ? (after - pred) / pred : INFINITY;
-  out.push_back({"x RMS after within " + fmt("%.0f", 100 * e.prediction_tolerance) + " % of the eq. 29 prediction " +
-                     fmt("%.4f", pred) + ": " + fmt("%+.1f", 100 * dev) + " %",
+  out.push_back({"x RMS after within " + format_c("%.0f", 100 * e.prediction_tolerance) + " % of the eq. 29 prediction " +
+                     format_c("%.4f", pred) + ": " + format_c("%+.1f", 100 * dev) + " %",
                  pred > 0 && std::abs(dev) <= e.prediction_tolerance});
   const auto& xf = (*fsj)["axes"]["x"]["filters"];
   const double fd = dominant_x_hz(report);
@@ -222,8 +217,8 @@ std::vector<ExpectationResult> evaluate_expectations(const json& report, const E
     out.push_back({"x filter near the dominant x error frequency (no x filter or no unfiltered scan)", false});
   } else {
     const double ff = xf[0]["omega_rad_s"].get<double>() / (2 * M_PI);
-    out.push_back({"x filter at " + fmt("%.3f", ff) + " Hz within " + fmt("%.0f", 100 * e.omega_tolerance) +
-                       " % of the dominant x error frequency " + fmt("%.3f", fd) + " Hz",
+    out.push_back({"x filter at " + format_c("%.3f", ff) + " Hz within " + format_c("%.0f", 100 * e.omega_tolerance) +
+                       " % of the dominant x error frequency " + format_c("%.3f", fd) + " Hz",
                    std::abs(ff - fd) <= e.omega_tolerance * fd});
   }
   const auto& st = report["stream"];
@@ -234,56 +229,46 @@ std::vector<ExpectationResult> evaluate_expectations(const json& report, const E
   return out;
 }
 
-int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
-  o.validate();
-  const int domain = o.domain >= 0 ? o.domain : 100 + static_cast<int>(getpid() % 100);
-  const fs::path run = o.run_dir.empty()
-                           ? fs::path("runs") / (fs::path(o.scenario_file).stem().string() + "-" + utc_stamp())
-                           : fs::path(o.run_dir);
-  fs::create_directories(run / "logs");
-  const fs::path report_dir = run / "report";
-  const std::string scen = fs::absolute(o.scenario_file).string();
+namespace {
 
-  const std::vector<std::string> mon = {o.monitor_exe, "--domain", std::to_string(domain), "--scans",
-                                        std::to_string(o.scans), "--after-filter", std::to_string(o.after_filter),
-                                        "--timeout", fmt("%.0f", o.timeout_s), "--out", report_dir.string()};
-  std::vector<std::string> des = {o.designer_exe, "serve", "--domain", std::to_string(domain)};
+struct ChildCommands {
+  std::vector<std::string> monitor, designer, stage_sim;
+};
+
+ChildCommands child_commands(const LauncherOptions& o, int domain, const fs::path& report_dir) {
+  ChildCommands c;
+  c.monitor = {o.monitor_exe, "--domain", std::to_string(domain), "--scans", std::to_string(o.scans),
+               "--after-filter", std::to_string(o.after_filter), "--timeout", format_c("%.0f", o.timeout_s),
+               "--out", report_dir.string()};
+  c.designer = {o.designer_exe, "serve", "--domain", std::to_string(domain)};
   if (!o.design_config.empty()) {
-    des.push_back("--config");
-    des.push_back(fs::absolute(o.design_config).string());
+    c.designer.push_back("--config");
+    c.designer.push_back(fs::absolute(o.design_config).string());
   }
-  std::vector<std::string> sim = {o.stage_sim_exe, "serve", "--scenario", scen, "--domain", std::to_string(domain),
-                                  "--speed", o.speed, "--wait-readers", "2"};
-  if (o.repeat_disturbance) sim.push_back("--repeat-disturbance");
-  {
-    std::ofstream f(run / "commands.txt");
-    f << "# DDS domain " << domain << "\n" << join(mon) << "\n" << join(des) << "\n" << join(sim) << "\n";
-  }
-  std::printf("twin run: scenario %s, DDS domain %d, run folder %s\n", o.scenario_file.c_str(), domain, run.c_str());
-  std::fflush(stdout);
+  c.stage_sim = {o.stage_sim_exe, "serve", "--scenario", fs::absolute(o.scenario_file).string(), "--domain",
+                 std::to_string(domain), "--speed", o.speed, "--wait-readers", "2"};
+  if (o.repeat_disturbance) c.stage_sim.push_back("--repeat-disturbance");
+  return c;
+}
 
-  std::vector<Child> kids;
-  try {
-    kids.push_back(spawn("monitor", mon, run / "logs" / "monitor.log"));
-    kids.push_back(spawn("designer", des, run / "logs" / "designer.log"));
-    kids.push_back(spawn("stage_sim", sim, run / "logs" / "stage_sim.log"));
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "twin run: %s\n", e.what());
-    for (auto& k : kids) terminate(k, o.grace_s);
-    return 5;
-  }
-  Child& monitor = kids[0];
-  std::string died;
+// How the wait for the monitor ended.
+struct WaitEnd {
+  std::string died;  // "<name> <how>" of a child (not the monitor) that ended first
   bool interrupted = false;
-  const auto t0 = Clock::now();
+};
+
+// Waits until the monitor exits (it has its scans or timed out), another child dies, or stop.
+WaitEnd wait_for_monitor(std::vector<Child>& kids, const LauncherOptions& o, const fs::path& run,
+                         const std::atomic<bool>* stop, Clock::time_point t0) {
+  WaitEnd w;
   auto last_note = t0;
   while (true) {
-    if (poll(monitor)) break;
+    if (poll(kids[0])) break;
     for (std::size_t i = 1; i < kids.size(); ++i)
-      if (poll(kids[i])) died = kids[i].name + " " + kids[i].describe();
-    if (!died.empty()) break;
+      if (poll(kids[i])) w.died = kids[i].name + " " + kids[i].describe();
+    if (!w.died.empty()) break;
     if (stop != nullptr && stop->load()) {
-      interrupted = true;
+      w.interrupted = true;
       break;
     }
     if (Clock::now() - last_note > std::chrono::seconds(30)) {
@@ -294,44 +279,34 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  // Stop the twin and the designer first, then the monitor (it writes the report on SIGTERM).
-  for (std::size_t i = kids.size(); i-- > 1;) terminate(kids[i], o.grace_s);
-  terminate(monitor, o.grace_s);
+  return w;
+}
+
+// The twin and the designer first, then the monitor (it writes the report on SIGTERM).
+// Returns the process lines of the summary; clean_stop is false when one did not exit cleanly
+// (the monitor's status 3, "timed out", counts as clean here: it is reported on its own).
+std::string stop_children(std::vector<Child>& kids, double grace_s, bool& clean_stop) {
+  for (std::size_t i = kids.size(); i-- > 1;) terminate(kids[i], grace_s);
+  terminate(kids[0], grace_s);
   std::string stops;
-  bool clean_stop = true;
+  clean_stop = true;
   for (const auto& k : kids) {
-    const bool ok = WIFEXITED(k.status) && (WEXITSTATUS(k.status) == 0 || (&k == &monitor && WEXITSTATUS(k.status) == 3));
+    const bool ok =
+        WIFEXITED(k.status) && (WEXITSTATUS(k.status) == 0 || (&k == &kids[0] && WEXITSTATUS(k.status) == 3));
     clean_stop = clean_stop && ok;
     stops += "  " + k.name + ": " + k.describe() + "\n";
   }
+  return stops;
+}
 
-  std::ostringstream sum;
-  sum << "twin run: scenario " << o.scenario_file << ", DDS domain " << domain << ", "
-      << fmt("%.1f", std::chrono::duration<double>(Clock::now() - t0).count()) << " s\n";
-  json report;
-  bool have_report = false;
-  try {
-    std::ifstream f(report_dir / "report.json");
-    if (f) {
-      report = json::parse(f);
-      have_report = true;
-    }
-  } catch (const std::exception& e) {
-    sum << "cannot read " << (report_dir / "report.json").string() << ": " << e.what() << "\n";
-  }
+// The exit status (launcher.h) from how the run ended; writes the FAILED line.
+int run_status(const WaitEnd& w, const Child& monitor, bool have_report, bool clean_stop, const LauncherOptions& o,
+               std::ostream& sum) {
   int rc = 0;
-  if (have_report) {
-    sum << format_summary(report);
-    if (!report.value("rejected", json::array()).empty()) {
-      sum << "Rejected filter sets:\n";
-      for (const auto& r : report["rejected"]) sum << "  " << r["text"].get<std::string>() << "\n";
-    }
-  }
-  sum << "Processes:\n" << stops;
-  if (!died.empty()) {
-    sum << "FAILED: " << died << " before the scans were complete\n";
+  if (!w.died.empty()) {
+    sum << "FAILED: " << w.died << " before the scans were complete\n";
     rc = 5;
-  } else if (interrupted) {
+  } else if (w.interrupted) {
     sum << "interrupted\n";
     rc = 1;
   } else if (!WIFEXITED(monitor.status) || WEXITSTATUS(monitor.status) != 0) {
@@ -345,15 +320,85 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
     sum << "FAILED: a process did not stop cleanly\n";
     rc = 5;
   }
-  if (rc == 0 && o.expect.enabled) {
-    sum << "Expectations:\n";
-    bool all = true;
-    for (const auto& r : evaluate_expectations(report, o.expect)) {
-      sum << "  [" << (r.passed ? "PASS" : "FAIL") << "] " << r.text << "\n";
-      all = all && r.passed;
+  return rc;
+}
+
+bool read_report(const fs::path& report_dir, json& report, std::ostream& sum) {
+  try {
+    std::ifstream f(report_dir / "report.json");
+    if (f) {
+      report = json::parse(f);
+      return true;
     }
-    if (!all) rc = 4;
+  } catch (const std::exception& e) {
+    sum << "cannot read " << (report_dir / "report.json").string() << ": " << e.what() << "\n";
   }
+  return false;
+}
+
+// The report's part of the summary: the filter change, the rejected sets.
+void summarize_report(const json& report, std::ostream& sum) {
+  sum << format_summary(report);
+  if (!report.value("rejected", json::array()).empty()) {
+    sum << "Rejected filter sets:\n";
+    for (const auto& r : report["rejected"]) sum << "  " << r["text"].get<std::string>() << "\n";
+  }
+}
+
+// 4 when an expectation failed, else rc.
+int check_expectations(const json& report, const Expectations& e, int rc, std::ostream& sum) {
+  sum << "Expectations:\n";
+  bool all = true;
+  for (const auto& r : evaluate_expectations(report, e)) {
+    sum << "  [" << (r.passed ? "PASS" : "FAIL") << "] " << r.text << "\n";
+    all = all && r.passed;
+  }
+  return all ? rc : 4;
+}
+
+}  // namespace
+
+int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
+  o.validate();
+  const int domain = o.domain >= 0 ? o.domain : 100 + static_cast<int>(getpid() % 100);
+  const fs::path run = o.run_dir.empty()
+                           ? fs::path("runs") / (fs::path(o.scenario_file).stem().string() + "-" + utc_stamp())
+                           : fs::path(o.run_dir);
+  fs::create_directories(run / "logs");
+  const fs::path report_dir = run / "report";
+  const ChildCommands cmd = child_commands(o, domain, report_dir);
+  {
+    std::ofstream f(run / "commands.txt");
+    f << "# DDS domain " << domain << "\n"
+      << join(cmd.monitor) << "\n" << join(cmd.designer) << "\n" << join(cmd.stage_sim) << "\n";
+  }
+  std::printf("twin run: scenario %s, DDS domain %d, run folder %s\n", o.scenario_file.c_str(), domain, run.c_str());
+  std::fflush(stdout);
+
+  std::vector<Child> kids;  // the monitor first
+  try {
+    kids.push_back(spawn("monitor", cmd.monitor, run / "logs" / "monitor.log"));
+    kids.push_back(spawn("designer", cmd.designer, run / "logs" / "designer.log"));
+    kids.push_back(spawn("stage_sim", cmd.stage_sim, run / "logs" / "stage_sim.log"));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "twin run: %s\n", e.what());
+    for (auto& k : kids) terminate(k, o.grace_s);
+    return 5;
+  }
+  const auto t0 = Clock::now();
+  const WaitEnd w = wait_for_monitor(kids, o, run, stop, t0);
+  bool clean_stop = true;
+  const std::string stops = stop_children(kids, o.grace_s, clean_stop);
+
+  std::ostringstream sum;
+  sum << "twin run: scenario " << o.scenario_file << ", DDS domain " << domain << ", "
+      << format_c("%.1f", std::chrono::duration<double>(Clock::now() - t0).count()) << " s\n";
+  json report;
+  const bool have_report = read_report(report_dir, report, sum);
+  if (have_report) summarize_report(report, sum);
+  sum << "Processes:\n" << stops;
+  int rc = run_status(w, kids[0], have_report, clean_stop, o, sum);
+  if (rc == 0 && o.expect.enabled) rc = check_expectations(report, o.expect, rc, sum);
   if (have_report) {
     const RunReportResult html = write_run_report(report_dir.string(), o.design_config, (run / "report.html").string(),
                                                   "ScanTwin run: " + fs::path(o.scenario_file).stem().string());

@@ -1,4 +1,4 @@
-// `twin run SCENARIO` (issue 4): launches the distributed twin on a private DDS domain.
+// `twin run SCENARIO`: launches the distributed twin on a private DDS domain.
 //
 // Starts `monitor` (first: the error stream is VOLATILE), `designer serve` and `stage_sim serve`
 // as separate processes (stdout/stderr to RUN/logs/*.log), waits until the monitor has seen the
@@ -7,7 +7,7 @@
 // filter change and the filter that was designed, checks the expectations and writes
 // RUN/summary.txt next to the monitor's report (RUN/report/).
 //
-// Expectations (issue 4 acceptance, defaults): the designed x filter lies within 10 % of the
+// Expectations (defaults): the designed x filter lies within 10 % of the
 // dominant x error frequency; x RMS after <= (1 - 0.15) x before; x RMS after within 10 % of the
 // designer's eq. 29 prediction; no lost error chunk; every process alive until stopped.
 // Exit status: 0 all good, 2 bad flag, 3 the scans did not arrive in time, 4 an expectation

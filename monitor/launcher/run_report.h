@@ -1,4 +1,4 @@
-// The HTML report of a distributed run (issue 5, section 3): built by `twin run` (and so by every
+// The HTML report of a distributed run: built by `twin run` (and so by every
 // scenario of `twin regress`) from the files the monitor wrote into its report folder
 // (MonitorNode::write_design_data): the FRF, the last scan without and the first scan with the
 // applied filter, and that filter. "After" is the MEASURED scan with the filter, not a prediction.

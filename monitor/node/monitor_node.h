@@ -1,4 +1,4 @@
-// Node logic of `monitor` (issue 4): watches every topic, accounts the RMS tracking error per
+// Node logic of `monitor`: watches every topic, accounts the RMS tracking error per
 // axis, per region and per scan, before and after each filter change, prints a live table and
 // writes a report folder (JSON + CSV). Pure C++ on idl/bus.h.
 //

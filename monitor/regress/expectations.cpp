@@ -1,7 +1,9 @@
 #include "monitor/regress/expectations.h"
+#include "twin/format.h"
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,13 +15,17 @@ namespace scantwin::monitor {
 
 using nlohmann::json;
 
+namespace {
+// The YAML names of the injections, in enum order (to_string and the parser).
+const std::vector<std::string>& injection_names() {
+  static const std::vector<std::string> names = {"none", "designer_sigkill", "rogue_filter"};
+  return names;
+}
+}  // namespace
+
 const char* to_string(Injection i) {
-  switch (i) {
-    case Injection::none: return "none";
-    case Injection::designer_sigkill: return "designer_sigkill";
-    case Injection::rogue_filter: return "rogue_filter";
-  }
-  return "?";
+  const auto k = static_cast<std::size_t>(i);
+  return k < injection_names().size() ? injection_names()[k].c_str() : "?";
 }
 
 namespace {
@@ -47,7 +53,7 @@ class Strict {
     if (!v) return std::nullopt;
     double x = 0.0;
     if (!v.IsScalar() || !YAML::convert<double>::decode(v, x) || !std::isfinite(x)) fail(v, key(k), "expected a number");
-    if (x < lo || x > hi) fail(v, key(k), "out of range [" + fmt(lo) + ", " + fmt(hi) + "]");
+    if (x < lo || x > hi) fail(v, key(k), "out of range [" + format_g(lo, 6) + ", " + format_g(hi, 6) + "]");
     return x;
   }
   std::optional<long long> integer(const char* k, long long lo, long long hi) {
@@ -95,7 +101,8 @@ class Strict {
       double x = 0.0;
       if (!v[i].IsScalar() || !YAML::convert<double>::decode(v[i], x) || !std::isfinite(x))
         fail(v[i], key(k), "expected a number at index " + std::to_string(i));
-      if (x < lo || x > hi) fail(v[i], key(k), "value " + fmt(x) + " out of range [" + fmt(lo) + ", " + fmt(hi) + "]");
+      if (x < lo || x > hi)
+        fail(v[i], key(k), "value " + format_g(x, 6) + " out of range [" + format_g(lo, 6) + ", " + format_g(hi, 6) + "]");
       out.push_back(x);
     }
     return out;
@@ -107,11 +114,6 @@ class Strict {
   const YAML::Node& node() const { return n_; }
 
  private:
-  static std::string fmt(double x) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%g", x);
-    return b;
-  }
   YAML::Node n_;
   std::string path_;
   const std::string& file_;
@@ -166,10 +168,10 @@ ScenarioSpec parse_scenario_spec(const std::string& text, const std::string& fil
       x.run.speed = *sp;
     }
     x.run.repeat_disturbance = r->boolean("repeat_disturbance").value_or(false);
-    if (auto in = r->text("inject", {"none", "designer_sigkill", "rogue_filter"}))
-      x.run.inject = *in == "designer_sigkill" ? Injection::designer_sigkill
-                     : *in == "rogue_filter"   ? Injection::rogue_filter
-                                               : Injection::none;
+    if (auto in = r->text("inject", injection_names())) {
+      const auto& names = injection_names();
+      x.run.inject = static_cast<Injection>(std::find(names.begin(), names.end(), *in) - names.begin());
+    }
     r->finish();
   }
   x.feasible = e.boolean("feasible");
@@ -342,19 +344,17 @@ void facts_from_logs(const std::string& designer_log, const std::string& stage_s
 
 namespace {
 
-std::string fmt(const char* f, double a) {
-  char b[96];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
-std::string hz(double a) { return fmt("%.3f", a) + " Hz"; }
+std::string hz(double a) { return format_c("%.3f", a) + " Hz"; }
 bool within(double v, const Tolerance& t) { return std::abs(v - t.value) <= t.tolerance * t.value; }
 
-}  // namespace
+// Appends one check (passed, text) to a list.
+struct AddCheck {
+  std::vector<CheckResult>& out;
+  void operator()(bool ok, std::string text) const { out.push_back({std::move(text), ok}); }
+};
 
-std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts& f) {
-  std::vector<CheckResult> out;
-  auto add = [&](bool ok, std::string text) { out.push_back({std::move(text), ok}); };
+// The run itself, always: it completed, saw its scans, lost no chunks.
+void check_run(const ScenarioExpectations& e, const RunFacts& f, const AddCheck& add) {
   // Always: the run completed and the report exists.
   add(f.launcher_status == 0 && f.have_report,
       "run completed (launcher status " + std::to_string(f.launcher_status) + (f.have_report ? "" : ", no report") + ")");
@@ -363,6 +363,10 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
   const long long max_lost = e.samples_lost.value_or(0);
   add(lost <= max_lost, "error chunks lost: " + std::to_string(f.sequence_gaps) + " sequence gaps + " +
                             std::to_string(f.lost_samples) + " lost samples (<= " + std::to_string(max_lost) + ")");
+}
+
+// What was designed and applied, and at which frequency.
+void check_design(const ScenarioExpectations& e, const RunFacts& f, const AddCheck& add) {
   if (e.feasible) {
     if (*e.feasible)
       add(f.designs_published >= 1 && f.designs_failed == 0,
@@ -387,30 +391,34 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
       add(false, "x filter frequency: no filter designed");
     else
       add(within(*f.filter_hz, *e.filter_hz), "x filter at " + hz(*f.filter_hz) + ", expected " + hz(e.filter_hz->value) +
-                                                  " +- " + fmt("%.1f", 100 * e.filter_hz->tolerance) + " %");
+                                                  " +- " + format_c("%.1f", 100 * e.filter_hz->tolerance) + " %");
   }
   if (e.dominant_hz)
     add(f.dominant_x_hz > 0 && within(f.dominant_x_hz, *e.dominant_hz),
         "dominant x error frequency " + hz(f.dominant_x_hz) + ", expected " + hz(e.dominant_hz->value) + " +- " +
-            fmt("%.1f", 100 * e.dominant_hz->tolerance) + " %");
+            format_c("%.1f", 100 * e.dominant_hz->tolerance) + " %");
   if (e.filter_near_dominant) {
     const bool ok = f.filter_hz && f.dominant_x_hz > 0 &&
                     std::abs(*f.filter_hz - f.dominant_x_hz) <= *e.filter_near_dominant * f.dominant_x_hz;
     add(ok, "x filter " + (f.filter_hz ? hz(*f.filter_hz) : std::string("(none)")) + " within " +
-                fmt("%.0f", 100 * *e.filter_near_dominant) + " % of the dominant x frequency " + hz(f.dominant_x_hz));
+                format_c("%.0f", 100 * *e.filter_near_dominant) + " % of the dominant x frequency " + hz(f.dominant_x_hz));
   }
   if (e.region_peaks_hz) {
     const auto& want = *e.region_peaks_hz;
     bool ok = f.region_peaks_hz.size() == want.size();
     std::string got;
     for (std::size_t i = 0; i < f.region_peaks_hz.size(); ++i) {
-      got += (i ? ", " : "") + fmt("%.2f", f.region_peaks_hz[i]);
+      got += (i ? ", " : "") + format_c("%.2f", f.region_peaks_hz[i]);
       ok = ok && i < want.size() && std::abs(f.region_peaks_hz[i] - want[i]) <= e.region_peaks_tolerance * want[i];
     }
     std::string exp;
-    for (std::size_t i = 0; i < want.size(); ++i) exp += (i ? ", " : "") + fmt("%.2f", want[i]);
-    add(ok, "x peak per region [" + got + "] Hz, expected [" + exp + "] +- " + fmt("%.0f", 100 * e.region_peaks_tolerance) + " %");
+    for (std::size_t i = 0; i < want.size(); ++i) exp += (i ? ", " : "") + format_c("%.2f", want[i]);
+    add(ok, "x peak per region [" + got + "] Hz, expected [" + exp + "] +- " + format_c("%.0f", 100 * e.region_peaks_tolerance) + " %");
   }
+}
+
+// The per-axis RMS bounds at the first filter change.
+void check_rms(const ScenarioExpectations& e, const RunFacts& f, const AddCheck& add) {
   for (int a = 0; a < kNumAxes; ++a) {
     const AxisRmsBounds& b = e.rms[a];
     const std::string n = axis_name(a);
@@ -421,20 +429,24 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
     }
     const double be = f.rms_before[a], af = f.rms_after[a];
     if (b.max_ratio)
-      add(be > 0 && af / be <= *b.max_ratio, n + " RMS " + fmt("%.3f", be) + " -> " + fmt("%.3f", af) + " count (ratio " +
-                                                 fmt("%.3f", be > 0 ? af / be : NAN) + " <= " + fmt("%.3f", *b.max_ratio) + ")");
-    if (b.max_after) add(af <= *b.max_after, n + " RMS after " + fmt("%.3f", af) + " <= " + fmt("%.3f", *b.max_after) + " count");
-    if (b.min_before) add(be >= *b.min_before, n + " RMS before " + fmt("%.3f", be) + " >= " + fmt("%.3f", *b.min_before) + " count");
-    if (b.max_before) add(be <= *b.max_before, n + " RMS before " + fmt("%.3f", be) + " <= " + fmt("%.3f", *b.max_before) + " count");
+      add(be > 0 && af / be <= *b.max_ratio, n + " RMS " + format_c("%.3f", be) + " -> " + format_c("%.3f", af) + " count (ratio " +
+                                                 format_c("%.3f", be > 0 ? af / be : NAN) + " <= " + format_c("%.3f", *b.max_ratio) + ")");
+    if (b.max_after) add(af <= *b.max_after, n + " RMS after " + format_c("%.3f", af) + " <= " + format_c("%.3f", *b.max_after) + " count");
+    if (b.min_before) add(be >= *b.min_before, n + " RMS before " + format_c("%.3f", be) + " >= " + format_c("%.3f", *b.min_before) + " count");
+    if (b.max_before) add(be <= *b.max_before, n + " RMS before " + format_c("%.3f", be) + " <= " + format_c("%.3f", *b.max_before) + " count");
   }
+}
+
+// eq. 29's prediction, and eqs. 20 / 21 at the applied filter on the twin's FRF.
+void check_prediction_and_constraints(const ScenarioExpectations& e, const RunFacts& f, const AddCheck& add) {
   if (e.prediction_tolerance) {
     if (!f.changed || !f.predicted_x_with || *f.predicted_x_with <= 0)
       add(false, "x RMS vs eq. 29 prediction: no applied filter or no prediction");
     else {
       const double dev = (f.rms_after[0] - *f.predicted_x_with) / *f.predicted_x_with;
-      add(std::abs(dev) <= *e.prediction_tolerance, "x RMS after " + fmt("%.3f", f.rms_after[0]) + " vs eq. 29 " +
-                                                       fmt("%.3f", *f.predicted_x_with) + ": " + fmt("%+.1f", 100 * dev) +
-                                                       " % (<= " + fmt("%.0f", 100 * *e.prediction_tolerance) + " %)");
+      add(std::abs(dev) <= *e.prediction_tolerance, "x RMS after " + format_c("%.3f", f.rms_after[0]) + " vs eq. 29 " +
+                                                       format_c("%.3f", *f.predicted_x_with) + ": " + format_c("%+.1f", 100 * dev) +
+                                                       " % (<= " + format_c("%.0f", 100 * *e.prediction_tolerance) + " %)");
     }
   }
   if (e.binding || e.margins_held) {
@@ -442,7 +454,7 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
       add(false, "constraint check at the applied filter: no filter or no FRF observed");
     } else {
       const double c = *f.circle_worst, g = *f.gershgorin_worst;
-      const std::string fig = "eq. 20 circle g_max " + fmt("%.2e", c) + ", eq. 21 Gershgorin g_max " + fmt("%.2e", g);
+      const std::string fig = "eq. 20 circle g_max " + format_c("%.2e", c) + ", eq. 21 Gershgorin g_max " + format_c("%.2e", g);
       if (e.margins_held) add(c <= 1e-3 && g <= 1e-3, "margins held at the applied filter (" + fig + ", <= 1e-3)");
       if (e.binding) {
         // Binding: the larger of the two, and active within 1 % (normalized g >= -0.01).
@@ -454,6 +466,10 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
       }
     }
   }
+}
+
+// Rejected sets, one design per run, designer restarts.
+void check_supervision(const ScenarioExpectations& e, const RunFacts& f, const AddCheck& add) {
   if (e.rejected) {
     const RejectedBounds& r = *e.rejected;
     bool ok = f.rejected >= r.min && (!r.max || f.rejected <= *r.max);
@@ -477,6 +493,10 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
         "designer restarted " + std::to_string(f.designer_restarts) + " time(s) after SIGKILL (expected " +
             std::to_string(*e.designer_restarts) + "), FRF received " + std::to_string(f.designer_frf_receptions) +
             " time(s) (>= restarts + 1)");
+}
+
+// A redesign after the disturbance changed.
+void check_redesign(const ScenarioExpectations& e, const RunFacts& f, const AddCheck& add) {
   if (e.redesign) {
     const auto& rd = *e.redesign;
     std::set<unsigned> applied;
@@ -495,7 +515,7 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
       else
         add(within(*f.last_filter_hz, *rd.last_filter_hz),
             "x filter of the last applied set (" + std::to_string(last) + ") at " + hz(*f.last_filter_hz) + ", expected " +
-                hz(rd.last_filter_hz->value) + " +- " + fmt("%.1f", 100 * rd.last_filter_hz->tolerance) + " %");
+                hz(rd.last_filter_hz->value) + " +- " + format_c("%.1f", 100 * rd.last_filter_hz->tolerance) + " %");
     }
     if (rd.reference_scan > 0) {
       double ref = -1.0, ss = 0.0, n = 0.0;
@@ -511,11 +531,24 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
       const double after = n > 0 ? std::sqrt(ss / n) : NAN;
       add(ref > 0 && n > 0 && after / ref <= rd.max_ratio_vs_scan,
           "x RMS with the last set " + std::to_string(last) + " (" + std::to_string(with_last) + " scan(s)) " +
-              fmt("%.3f", after) + " vs scan " + std::to_string(rd.reference_scan) + " " + fmt("%.3f", ref) +
-              " count (ratio " + fmt("%.3f", ref > 0 ? after / ref : NAN) + " <= " + fmt("%.3f", rd.max_ratio_vs_scan) +
+              format_c("%.3f", after) + " vs scan " + std::to_string(rd.reference_scan) + " " + format_c("%.3f", ref) +
+              " count (ratio " + format_c("%.3f", ref > 0 ? after / ref : NAN) + " <= " + format_c("%.3f", rd.max_ratio_vs_scan) +
               ")");
     }
   }
+}
+
+}  // namespace
+
+std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts& f) {
+  std::vector<CheckResult> out;
+  const AddCheck add{out};
+  check_run(e, f, add);
+  check_design(e, f, add);
+  check_rms(e, f, add);
+  check_prediction_and_constraints(e, f, add);
+  check_supervision(e, f, add);
+  check_redesign(e, f, add);
   return out;
 }
 
@@ -558,8 +591,8 @@ std::vector<CheckResult> compare_golden(const json& golden, const RunFacts& f, c
     const double want = e["value"].get<double>(), t = e["tolerance"].get<double>();
     const auto got = golden_value(f, key);
     const bool ok = got && std::abs(*got - want) <= t * std::abs(want);
-    out.push_back({"golden " + key + " " + (got ? fmt("%.4f", *got) : std::string("(none)")) + " vs " + fmt("%.4f", want) +
-                       " +- " + fmt("%.1f", 100 * t) + " %" + (got && want != 0.0 ? " (" + fmt("%+.2f", 100 * (*got - want) / want) + " %)" : ""),
+    out.push_back({"golden " + key + " " + (got ? format_c("%.4f", *got) : std::string("(none)")) + " vs " + format_c("%.4f", want) +
+                       " +- " + format_c("%.1f", 100 * t) + " %" + (got && want != 0.0 ? " (" + format_c("%+.2f", 100 * (*got - want) / want) + " %)" : ""),
                    ok});
   }
   return out;

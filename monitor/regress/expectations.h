@@ -1,44 +1,5 @@
-// The `expect:` block of a scenario file and its evaluation (`twin regress`, issue 5).
-//
-// A scenario YAML (stage_sim/scenario_yaml.h) may carry two top-level keys the twin passes
-// through unvalidated: `design:` (design.yaml settings for `designer serve`, data-formats.md,
-// validated by the designer's own strict loader) and `expect:`, parsed STRICTLY here:
-//
-//   expect:
-//     run:                        # how the run is made (all optional)
-//       scans: 3                  # complete scans the monitor must see (>= 1)
-//       after_filter: 1           # ... of which with a designed filter set active (0..scans)
-//       timeout_s: 240            # for the monitor, s
-//       speed: max                # twin speed (simulated s per wall s, or "max")
-//       repeat_disturbance: false # every scan with the same disturbance realization
-//       inject: none              # none | designer_sigkill | rogue_filter
-//     feasible: true              # the designer published a filter set (false: it reported the
-//                                 # design infeasible and published none)
-//     filter_applied: true        # the twin applied a designed set (false: every scan design 0)
-//     filter_hz: {value: 6.54, tolerance: 0.03}  # x filter frequency, Hz, relative tolerance
-//     filter_near_dominant: 0.10  # x filter within this (relative) of the dominant x frequency
-//     dominant_hz: {value: 6.54, tolerance: 0.03}  # dominant x error frequency of the unfiltered scans
-//     region_peaks_hz: {values: [6.54, 7.5, 7.5, 6.54], tolerance: 0.03}  # per region (unfiltered scan)
-//     rms:                        # per axis (x y tz z tx ty), RMS in count, first filter change
-//       x: {max_ratio: 0.85, max_after: 30, min_before: 50, max_before: 90}
-//     prediction_tolerance: 0.10  # |x after - eq. 29 prediction| / prediction
-//     binding: gershgorin         # circle | gershgorin: the constraint (eqs. 20 / 21) closest to
-//                                 # active at the applied filter, evaluated on the twin's FRF,
-//                                 # and active within 1 % (normalized g >= -0.01)
-//     margins_held: true          # eqs. 20 and 21 hold at the applied filter on the twin's FRF
-//     rejected: {min: 1, max: 1, reason: "circle"}  # filter sets the twin rejected (reason: substring)
-//     samples_lost: 0             # max sequence gaps + samples lost by Fast DDS
-//     single_design: true         # once a filter is applied, every later scan runs with it
-//     designer_restarts: 1        # restarts of a SIGKILLed designer (inject: designer_sigkill),
-//                                 # each of which got the FRF again (TRANSIENT_LOCAL)
-//     redesign:                   # the disturbance changes during the run (operation.velocity_schedule)
-//       applied_designs: {min: 2} # distinct filter sets the twin ran scans with
-//       last_filter_hz: {value: 5.232, tolerance: 0.03}  # x filter of the last applied set, Hz
-//       x_vs_scan: {scan: 4, max_ratio: 0.5}  # x RMS pooled over the scans with the last set / x RMS
-//                                             # of scan `scan` (e.g. the first at the new velocity)
-//
-// Unknown key, wrong type or out-of-range value -> ExpectError with ONE line "FILE:LINE: key
-// 'expect.a.b': problem". Units: Hz, count, s.
+// The `expect:` block of a scenario file (schema: docs/scenarios.md) and its evaluation.
+// A bad block -> ExpectError with one line "FILE:LINE: key 'expect.a.b': problem".
 #pragma once
 
 #include <array>
@@ -161,7 +122,7 @@ struct CheckResult {
 std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts& f);
 bool all_passed(const std::vector<CheckResult>& checks);
 
-// Golden figures (issue 5): the key figures of a scenario's run, frozen in
+// Golden figures: the key figures of a scenario's run, frozen in
 // scenarios/golden/<stem>.json by `twin regress --update-golden` (only for scenarios whose every
 // scan has the same disturbance realization, run.repeat_disturbance: their figures repeat from
 // run to run) and compared on every later run when the file exists, each with the relative

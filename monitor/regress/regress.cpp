@@ -30,6 +30,7 @@
 #include "idl/scan_assembler.h"
 #include "monitor/node/monitor_node.h"
 #include "stage_sim/scenario/scenario_yaml.h"
+#include "twin/format.h"
 #include "twin/io/data_files.h"
 
 extern char** environ;
@@ -42,11 +43,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-std::string fmt(const char* f, double a) {
-  char b[96];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
+std::string fmt(const char* f, double a) { return format_c(f, a); }
 
 std::string read_text(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
@@ -420,6 +417,169 @@ std::string self_exe() {
   return p.string();
 }
 
+// `--child`: one scenario in this process; result.json in out_dir for the parent.
+int child_main(const std::string& file, int domain, const std::string& out_dir, const LauncherOptions& lo,
+               bool update_golden) {
+  net::StopSignalWatcher signals;
+  std::atomic<bool> stop{false};
+  signals.on_stop([&] { stop.store(true); });
+  int rc = 1;
+  try {
+    const ScenarioOutcome o = run_child(file, domain, out_dir, lo, stop, update_golden);
+    std::ofstream(fs::path(out_dir) / "result.json") << outcome_to_json(o).dump(2) << "\n";
+    for (const auto& c : o.checks) std::printf("[%s] %s\n", c.passed ? "PASS" : "FAIL", c.text.c_str());
+    if (!o.error.empty()) std::printf("ERROR: %s\n", o.error.c_str());
+    rc = o.passed ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "twin regress: %s\n", e.what());
+  }
+  signals.on_stop(nullptr);
+  return rc;
+}
+
+// The scenario's design: block through the designer's own strict loader (on the block as
+// written, in a temporary file); its errors name the scenario file's line of the key.
+void validate_design_block(const std::string& file, const ScenarioSpec& s) {
+  const fs::path tmp = fs::temp_directory_path() / ("twin_regress_design_" + std::to_string(getpid()) + ".yaml");
+  std::ofstream(tmp) << s.design_yaml;
+  try {
+    designer::load_design_yaml(tmp.string());
+  } catch (const std::exception& e) {
+    fs::remove(tmp);
+    // "TMP:LINE: ... 'key' ..." -> this file's line of that design key.
+    std::string msg = e.what();
+    if (msg.rfind(tmp.string(), 0) == 0) msg = msg.substr(msg.find(':', tmp.string().size() + 1) + 1);
+    while (!msg.empty() && msg.front() == ' ') msg.erase(0, 1);
+    int line = s.design_line;
+    const auto q1 = msg.find('\''), q2 = q1 == std::string::npos ? q1 : msg.find('\'', q1 + 1);
+    if (q2 != std::string::npos)
+      for (const auto& kl : s.design_key_lines)
+        if (kl.first == msg.substr(q1 + 1, q2 - q1 - 1)) line = kl.second;
+    throw std::invalid_argument(file + ":" + std::to_string(line) + ": design: " + msg);
+  }
+  fs::remove(tmp);
+}
+
+// Every file is validated before anything runs (the first error is one line, exit 2).
+std::vector<std::string> validated_scenario_files(const std::vector<std::string>& inputs) {
+  const std::vector<std::string> files =
+      collect_scenario_files(inputs.empty() ? std::vector<std::string>{"scenarios"} : inputs);
+  for (const auto& f : files) {
+    stage_sim::load_scenario_file(f);
+    const ScenarioSpec s = load_scenario_spec(f);
+    if (!s.design_yaml.empty()) validate_design_block(f, s);
+  }
+  return files;
+}
+
+struct SuiteRun {
+  fs::path root;     // run folders, summary.txt
+  std::string self;  // this executable, for the child runs
+  LauncherOptions exes;
+  int base_domain = 0;  // scenario i runs on DDS domain base_domain + i
+  int jobs = 2;
+  bool update_golden = false;
+};
+
+struct RunningChild {
+  std::size_t index;
+  pid_t pid;
+  Clock::time_point start;
+};
+
+// Starts the child run of scenario i; a spawn failure is that scenario's error.
+void start_child(const std::vector<std::string>& files, std::size_t i, const SuiteRun& s,
+                 std::vector<ScenarioOutcome>& outcomes, std::vector<RunningChild>& running) {
+  const fs::path run = s.root / scenario_stem(files[i]);
+  fs::remove_all(run);
+  fs::create_directories(run);
+  const int domain = s.base_domain + static_cast<int>(i);
+  std::vector<std::string> args = {s.self, "regress", "--child", fs::absolute(files[i]).string(), "--child-domain",
+                                   std::to_string(domain), "--out", run.string(),
+                                   "--stage-sim", s.exes.stage_sim_exe, "--designer", s.exes.designer_exe,
+                                   "--monitor", s.exes.monitor_exe};
+  if (s.update_golden) args.push_back("--update-golden");
+  outcomes[i].name = scenario_stem(files[i]);
+  outcomes[i].file = files[i];
+  outcomes[i].run_dir = run.string();
+  try {
+    running.push_back({i, spawn_logged(args, run / "regress.log"), Clock::now()});
+    std::printf("  started %s (domain %d)\n", outcomes[i].name.c_str(), domain);
+  } catch (const std::exception& e) {
+    outcomes[i].error = e.what();
+  }
+  std::fflush(stdout);
+}
+
+// The outcome of a child that has exited with waitpid status st: its result.json, or an error.
+void collect_child(const RunningChild& r, int st, ScenarioOutcome& o) {
+  const double wall = std::chrono::duration<double>(Clock::now() - r.start).count();
+  try {
+    o = outcome_from_json(json::parse(read_text(fs::path(o.run_dir) / "result.json")));
+  } catch (const std::exception&) {
+    o.error = "the scenario run ended without a result (" +
+              std::string(WIFEXITED(st) ? "exit status " + std::to_string(WEXITSTATUS(st))
+                                        : "signal " + std::to_string(WTERMSIG(st))) +
+              "); see " + o.run_dir + "/regress.log";
+    o.passed = false;
+  }
+  o.wall_s = wall;
+  std::printf("  %s %s (%.1f s)\n", o.passed ? "PASS" : "FAIL", o.name.c_str(), wall);
+  std::fflush(stdout);
+}
+
+// Runs the scenarios as child processes, s.jobs at a time; on stop, SIGTERMs the running ones
+// and starts no more.
+std::vector<ScenarioOutcome> run_suite(const std::vector<std::string>& files, const SuiteRun& s,
+                                       const std::atomic<bool>& stop) {
+  std::vector<ScenarioOutcome> outcomes(files.size());
+  std::vector<RunningChild> running;
+  std::size_t next = 0;
+  std::printf("twin regress: %zu scenarios, %d at a time, DDS domains %d..%zu, runs in %s\n", files.size(), s.jobs,
+              s.base_domain, s.base_domain + files.size() - 1, s.root.c_str());
+  std::fflush(stdout);
+  bool sent_term = false;
+  while (next < files.size() || !running.empty()) {
+    while (!stop.load() && next < files.size() && static_cast<int>(running.size()) < s.jobs)
+      start_child(files, next++, s, outcomes, running);
+    if (stop.load() && !sent_term) {
+      for (const auto& r : running) kill(r.pid, SIGTERM);
+      sent_term = true;
+      next = files.size();
+    }
+    for (std::size_t k = 0; k < running.size();) {
+      int st = 0;
+      if (waitpid(running[k].pid, &st, WNOHANG) != running[k].pid) {
+        ++k;
+        continue;
+      }
+      collect_child(running[k], st, outcomes[running[k].index]);
+      running.erase(running.begin() + static_cast<long>(k));
+    }
+    if (!running.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return outcomes;
+}
+
+// The table on stdout and in summary.txt, the JUnit XML; 0 when every scenario passed.
+int write_suite_results(const std::vector<ScenarioOutcome>& outcomes, double total_s, const fs::path& root,
+                        const std::string& junit) {
+  bool all = !outcomes.empty();
+  for (const auto& o : outcomes) all = all && o.passed;
+  const std::string table = format_table(outcomes, total_s);
+  std::fputs(table.c_str(), stdout);
+  std::ofstream(root / "summary.txt") << table;
+  if (!junit.empty()) {
+    std::ofstream j(junit);
+    j << junit_xml(outcomes, "scantwin.scenarios", total_s);
+    if (!j) {
+      std::fprintf(stderr, "twin regress: cannot write %s\n", junit.c_str());
+      return 1;
+    }
+  }
+  return all ? 0 : 1;
+}
+
 }  // namespace
 
 int regress_main(int argc, char** argv, const LauncherOptions& exes) {
@@ -453,150 +613,39 @@ int regress_main(int argc, char** argv, const LauncherOptions& exes) {
     return 2;
   }
 
-  if (!child_file.empty()) {  // one scenario, in this process
-    net::StopSignalWatcher signals;
-    std::atomic<bool> stop{false};
-    signals.on_stop([&] { stop.store(true); });
-    int rc = 1;
-    try {
-      const ScenarioOutcome o = run_child(child_file, child_domain, out_dir, lo, stop, update_golden);
-      std::ofstream(fs::path(out_dir) / "result.json") << outcome_to_json(o).dump(2) << "\n";
-      for (const auto& c : o.checks) std::printf("[%s] %s\n", c.passed ? "PASS" : "FAIL", c.text.c_str());
-      if (!o.error.empty()) std::printf("ERROR: %s\n", o.error.c_str());
-      rc = o.passed ? 0 : 1;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "twin regress: %s\n", e.what());
-    }
-    signals.on_stop(nullptr);
-    return rc;
-  }
+  if (!child_file.empty()) return child_main(child_file, child_domain, out_dir, lo, update_golden);
 
-  // Parent: validate every file first (one line, exit 2), then run.
   std::vector<std::string> files;
   try {
-    files = collect_scenario_files(inputs.empty() ? std::vector<std::string>{"scenarios"} : inputs);
-    for (const auto& f : files) {
-      stage_sim::load_scenario_file(f);
-      const ScenarioSpec s = load_scenario_spec(f);
-      if (!s.design_yaml.empty()) {  // the designer's own strict loader, on the block as written
-        const fs::path tmp = fs::temp_directory_path() / ("twin_regress_design_" + std::to_string(getpid()) + ".yaml");
-        std::ofstream(tmp) << s.design_yaml;
-        try {
-          designer::load_design_yaml(tmp.string());
-        } catch (const std::exception& e) {
-          fs::remove(tmp);
-          // "TMP:LINE: ... 'key' ..." -> this file's line of that design key.
-          std::string msg = e.what();
-          if (msg.rfind(tmp.string(), 0) == 0) msg = msg.substr(msg.find(':', tmp.string().size() + 1) + 1);
-          while (!msg.empty() && msg.front() == ' ') msg.erase(0, 1);
-          int line = s.design_line;
-          const auto q1 = msg.find('\''), q2 = q1 == std::string::npos ? q1 : msg.find('\'', q1 + 1);
-          if (q2 != std::string::npos)
-            for (const auto& kl : s.design_key_lines)
-              if (kl.first == msg.substr(q1 + 1, q2 - q1 - 1)) line = kl.second;
-          throw std::invalid_argument(f + ":" + std::to_string(line) + ": design: " + msg);
-        }
-        fs::remove(tmp);
-      }
-    }
+    files = validated_scenario_files(inputs);
     lo.scenario_file = files.front();
     lo.validate();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "twin regress: %s\n", e.what());
     return 2;
   }
-  const int base = domain_base >= 0 ? domain_base : 140 + static_cast<int>(getpid() % 40);
-  if (base + static_cast<int>(files.size()) - 1 > 232) {
-    std::fprintf(stderr, "twin regress: --domain-base %d + %zu scenarios exceeds DDS domain 232\n", base, files.size());
+  SuiteRun suite;
+  suite.jobs = jobs;
+  suite.base_domain = domain_base >= 0 ? domain_base : 140 + static_cast<int>(getpid() % 40);
+  if (suite.base_domain + static_cast<int>(files.size()) - 1 > 232) {
+    std::fprintf(stderr, "twin regress: --domain-base %d + %zu scenarios exceeds DDS domain 232\n", suite.base_domain,
+                 files.size());
     return 2;
   }
-  const fs::path root = out_dir.empty() ? fs::path("runs") / ("regress-" + utc_stamp()) : fs::path(out_dir);
-  fs::create_directories(root);
-  const std::string self = self_exe();
+  suite.root = out_dir.empty() ? fs::path("runs") / ("regress-" + utc_stamp()) : fs::path(out_dir);
+  fs::create_directories(suite.root);
+  suite.self = self_exe();
+  suite.exes = lo;
+  suite.update_golden = update_golden;
 
   net::StopSignalWatcher signals;
   std::atomic<bool> stop{false};
   signals.on_stop([&] { stop.store(true); });
   const auto t0 = Clock::now();
-  std::vector<ScenarioOutcome> outcomes(files.size());
-  struct Running {
-    std::size_t index;
-    pid_t pid;
-    Clock::time_point start;
-  };
-  std::vector<Running> running;
-  std::size_t next = 0;
-  std::printf("twin regress: %zu scenarios, %d at a time, DDS domains %d..%zu, runs in %s\n", files.size(), jobs, base,
-              base + files.size() - 1, root.c_str());
-  std::fflush(stdout);
-  bool sent_term = false;
-  while (next < files.size() || !running.empty()) {
-    while (!stop.load() && next < files.size() && static_cast<int>(running.size()) < jobs) {
-      const std::size_t i = next++;
-      const fs::path run = root / scenario_stem(files[i]);
-      fs::remove_all(run);
-      fs::create_directories(run);
-      std::vector<std::string> args = {self, "regress", "--child", fs::absolute(files[i]).string(), "--child-domain",
-                                       std::to_string(base + static_cast<int>(i)), "--out", run.string(),
-                                       "--stage-sim", lo.stage_sim_exe, "--designer", lo.designer_exe, "--monitor",
-                                       lo.monitor_exe};
-      if (update_golden) args.push_back("--update-golden");
-      outcomes[i].name = scenario_stem(files[i]);
-      outcomes[i].file = files[i];
-      outcomes[i].run_dir = run.string();
-      try {
-        running.push_back({i, spawn_logged(args, run / "regress.log"), Clock::now()});
-        std::printf("  started %s (domain %d)\n", outcomes[i].name.c_str(), base + static_cast<int>(i));
-      } catch (const std::exception& e) {
-        outcomes[i].error = e.what();
-      }
-      std::fflush(stdout);
-    }
-    if (stop.load() && !sent_term) {
-      for (const auto& r : running) kill(r.pid, SIGTERM);
-      sent_term = true;
-      next = files.size();
-    }
-    for (std::size_t k = 0; k < running.size();) {
-      int st = 0;
-      if (waitpid(running[k].pid, &st, WNOHANG) != running[k].pid) {
-        ++k;
-        continue;
-      }
-      const std::size_t i = running[k].index;
-      const double wall = std::chrono::duration<double>(Clock::now() - running[k].start).count();
-      try {
-        outcomes[i] = outcome_from_json(json::parse(read_text(fs::path(outcomes[i].run_dir) / "result.json")));
-      } catch (const std::exception&) {
-        outcomes[i].error = "the scenario run ended without a result (" +
-                            std::string(WIFEXITED(st) ? "exit status " + std::to_string(WEXITSTATUS(st))
-                                                      : "signal " + std::to_string(WTERMSIG(st))) +
-                            "); see " + outcomes[i].run_dir + "/regress.log";
-        outcomes[i].passed = false;
-      }
-      outcomes[i].wall_s = wall;
-      std::printf("  %s %s (%.1f s)\n", outcomes[i].passed ? "PASS" : "FAIL", outcomes[i].name.c_str(), wall);
-      std::fflush(stdout);
-      running.erase(running.begin() + static_cast<long>(k));
-    }
-    if (!running.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  const std::vector<ScenarioOutcome> outcomes = run_suite(files, suite, stop);
   signals.on_stop(nullptr);
-  const double total = std::chrono::duration<double>(Clock::now() - t0).count();
-  bool all = !outcomes.empty();
-  for (const auto& o : outcomes) all = all && o.passed;
-  const std::string table = format_table(outcomes, total);
-  std::fputs(table.c_str(), stdout);
-  std::ofstream(root / "summary.txt") << table;
-  if (!junit.empty()) {
-    std::ofstream j(junit);
-    j << junit_xml(outcomes, "scantwin.scenarios", total);
-    if (!j) {
-      std::fprintf(stderr, "twin regress: cannot write %s\n", junit.c_str());
-      return 1;
-    }
-  }
-  return stop.load() ? 1 : (all ? 0 : 1);
+  const int rc = write_suite_results(outcomes, std::chrono::duration<double>(Clock::now() - t0).count(), suite.root, junit);
+  return stop.load() ? 1 : rc;
 }
 
 }  // namespace scantwin::monitor

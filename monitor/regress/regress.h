@@ -1,7 +1,7 @@
-// `twin regress [DIR or FILES] [--jobs 2] [--junit FILE]` (issue 5): the scenario regression suite.
+// `twin regress [DIR or FILES] [--jobs 2] [--junit FILE]`: the scenario regression suite.
 //
 // Each scenario file (scenarios/*.yaml: the twin's scenario + `design:` + `expect:`, see
-// monitor/expectations.h) is run as one multi-process run of the distributed twin through the
+// docs/scenarios.md) is run as one multi-process run of the distributed twin through the
 // launcher (monitor/launcher.h run_twin: monitor, designer serve, stage_sim serve) on its own DDS
 // domain id, `--jobs` of them at a time. Each run is a child `twin regress --child ...` process
 // (its own stdout log, its own signal handling) that adds a regress observer participant on the

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "tests/support/text_checks.h"
 #include "designer/core/design.h"
 #include "designer/io/result_json.h"
 #include "designer/core/options.h"
@@ -129,15 +130,9 @@ TEST(ReportPage, NoNanInfAndSelfContained) {
   static const std::regex nonfinite(R"((^|[^A-Za-z])(nan|inf|infinity)([^A-Za-z]|$))", std::regex::icase);
   std::smatch m;
   EXPECT_FALSE(std::regex_search(html, m, nonfinite)) << "found '" << m.str() << "'";
-  EXPECT_EQ(html.find("http://"), std::string::npos);
-  EXPECT_EQ(html.find("https://"), std::string::npos);
-  EXPECT_EQ(html.find("<script"), std::string::npos);
-  EXPECT_EQ(html.find("<link"), std::string::npos);
-  EXPECT_EQ(html.find("@import"), std::string::npos);
-  EXPECT_EQ(html.find("<img"), std::string::npos);
+  scantwin::test::expect_lacks(html, {"http://", "https://", "<script", "<link", "@import", "<img", "src="});
   static const std::regex external_url(R"(url\((?!#))");
   EXPECT_FALSE(std::regex_search(html, external_url));
-  EXPECT_EQ(html.find("src="), std::string::npos);
   EXPECT_LT(html.size(), 1500000u) << "page too large: decimation not effective";
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_NE(html.find("<meta charset=\"utf-8\">"), std::string::npos);

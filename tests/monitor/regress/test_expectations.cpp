@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/error_text.h"
 #include "monitor/regress/expectations.h"
 
 using namespace scantwin;
@@ -47,12 +48,7 @@ expect:
 )";
 
 std::string error_of(const std::string& yaml) {
-  try {
-    parse_scenario_spec(yaml, "s.yaml");
-  } catch (const ExpectError& e) {
-    return e.what();
-  }
-  return "";
+  return test::what_of<ExpectError>([&] { parse_scenario_spec(yaml, "s.yaml"); });
 }
 
 // A run in which everything went as kFull expects.
@@ -133,33 +129,36 @@ TEST(ExpectationParser, AbsentBlockGivesDefaults) {
 }
 
 TEST(ExpectationParser, UnknownKeysAreOneLineErrorsWithFileLineAndKey) {
-  EXPECT_EQ(error_of("seed: 1\nexpect:\n  feasable: true\n"), "s.yaml:3: key 'expect.feasable': unknown key");
-  EXPECT_EQ(error_of("seed: 1\nexpect:\n  run:\n    scan: 3\n"), "s.yaml:4: key 'expect.run.scan': unknown key");
-  EXPECT_EQ(error_of("seed: 1\nexpect:\n  rms:\n    q: {max_ratio: 1}\n"),
-            "s.yaml:4: key 'expect.rms.q': unknown key (axes: x y tz z tx ty)");
-  EXPECT_EQ(error_of("seed: 1\nexpect:\n  rms:\n    x: {max_raito: 1}\n"), "s.yaml:4: key 'expect.rms.x.max_raito': unknown key");
-  EXPECT_EQ(error_of("seed: 1\nexpect:\n  feasible: true\n  feasible: false\n"),
-            "s.yaml:4: key 'expect.feasible': duplicate key");
+  test::expect_errors(error_of, {
+      {"seed: 1\nexpect:\n  feasable: true\n", "s.yaml:3: key 'expect.feasable': unknown key"},
+      {"seed: 1\nexpect:\n  run:\n    scan: 3\n", "s.yaml:4: key 'expect.run.scan': unknown key"},
+      {"seed: 1\nexpect:\n  rms:\n    q: {max_ratio: 1}\n",
+       "s.yaml:4: key 'expect.rms.q': unknown key (axes: x y tz z tx ty)"},
+      {"seed: 1\nexpect:\n  rms:\n    x: {max_raito: 1}\n", "s.yaml:4: key 'expect.rms.x.max_raito': unknown key"},
+      {"seed: 1\nexpect:\n  feasible: true\n  feasible: false\n", "s.yaml:4: key 'expect.feasible': duplicate key"},
+  });
 }
 
 TEST(ExpectationParser, WrongTypesAndRangesAreOneLineErrors) {
-  EXPECT_EQ(error_of("expect:\n  feasible: 3\n"), "s.yaml:2: key 'expect.feasible': expected true or false");
-  EXPECT_EQ(error_of("expect:\n  prediction_tolerance: abc\n"), "s.yaml:2: key 'expect.prediction_tolerance': expected a number");
-  EXPECT_EQ(error_of("expect:\n  prediction_tolerance: [1]\n"), "s.yaml:2: key 'expect.prediction_tolerance': expected a number");
-  EXPECT_EQ(error_of("expect:\n  run:\n    scans: 2.5\n"), "s.yaml:3: key 'expect.run.scans': expected an integer");
-  EXPECT_EQ(error_of("expect:\n  run:\n    scans: 0\n"), "s.yaml:3: key 'expect.run.scans': out of range [1, 1000]");
-  EXPECT_EQ(error_of("expect:\n  run:\n    inject: kill\n"),
-            "s.yaml:3: key 'expect.run.inject': expected one of none | designer_sigkill | rogue_filter");
-  EXPECT_EQ(error_of("expect:\n  run:\n    speed: fast\n"), "s.yaml:3: key 'expect.run.speed': expected 'max' or a positive number");
-  EXPECT_EQ(error_of("expect:\n  binding: both\n"), "s.yaml:2: key 'expect.binding': expected one of circle | gershgorin");
-  EXPECT_EQ(error_of("expect:\n  filter_hz: {tolerance: 0.1}\n"), "s.yaml:2: key 'expect.filter_hz.value': required value missing");
-  EXPECT_EQ(error_of("expect:\n  filter_hz: 6.5\n"), "s.yaml:2: key 'expect.filter_hz': expected a map");
-  EXPECT_EQ(error_of("expect:\n  region_peaks_hz: {values: [6, x]}\n"),
-            "s.yaml:2: key 'expect.region_peaks_hz.values': expected a number at index 1");
-  EXPECT_EQ(error_of("expect:\n  rejected: {min: 2, max: 1}\n"), "s.yaml:2: key 'expect.rejected.max': must be >= min");
-  EXPECT_EQ(error_of("expect:\n  run: {scans: 2, after_filter: 3}\n"), "s.yaml:2: key 'expect.run.after_filter': must be <= scans");
-  EXPECT_EQ(error_of("expect: 3\n"), "s.yaml:1: key 'expect': expected a map");
-  EXPECT_EQ(error_of("design: [1]\n"), "s.yaml:1: key 'design': expected a map");
+  test::expect_errors(error_of, {
+      {"expect:\n  feasible: 3\n", "s.yaml:2: key 'expect.feasible': expected true or false"},
+      {"expect:\n  prediction_tolerance: abc\n", "s.yaml:2: key 'expect.prediction_tolerance': expected a number"},
+      {"expect:\n  prediction_tolerance: [1]\n", "s.yaml:2: key 'expect.prediction_tolerance': expected a number"},
+      {"expect:\n  run:\n    scans: 2.5\n", "s.yaml:3: key 'expect.run.scans': expected an integer"},
+      {"expect:\n  run:\n    scans: 0\n", "s.yaml:3: key 'expect.run.scans': out of range [1, 1000]"},
+      {"expect:\n  run:\n    inject: kill\n",
+       "s.yaml:3: key 'expect.run.inject': expected one of none | designer_sigkill | rogue_filter"},
+      {"expect:\n  run:\n    speed: fast\n", "s.yaml:3: key 'expect.run.speed': expected 'max' or a positive number"},
+      {"expect:\n  binding: both\n", "s.yaml:2: key 'expect.binding': expected one of circle | gershgorin"},
+      {"expect:\n  filter_hz: {tolerance: 0.1}\n", "s.yaml:2: key 'expect.filter_hz.value': required value missing"},
+      {"expect:\n  filter_hz: 6.5\n", "s.yaml:2: key 'expect.filter_hz': expected a map"},
+      {"expect:\n  region_peaks_hz: {values: [6, x]}\n",
+       "s.yaml:2: key 'expect.region_peaks_hz.values': expected a number at index 1"},
+      {"expect:\n  rejected: {min: 2, max: 1}\n", "s.yaml:2: key 'expect.rejected.max': must be >= min"},
+      {"expect:\n  run: {scans: 2, after_filter: 3}\n", "s.yaml:2: key 'expect.run.after_filter': must be <= scans"},
+      {"expect: 3\n", "s.yaml:1: key 'expect': expected a map"},
+      {"design: [1]\n", "s.yaml:1: key 'design': expected a map"},
+  });
   EXPECT_EQ(error_of("expect:\n  feasible: [\n").rfind("s.yaml:3: YAML syntax error: ", 0), 0u);  // yaml-cpp's words follow
 }
 

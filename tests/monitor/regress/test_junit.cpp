@@ -12,6 +12,7 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "tests/support/text_checks.h"
 #include "monitor/regress/regress.h"
 
 using namespace scantwin::monitor;
@@ -82,13 +83,9 @@ TEST(JUnit, EscapeCoversXmlSpecials) {
 
 TEST(Table, OneRowPerScenarioAndFailedChecksListed) {
   const std::string t = format_table(sample_outcomes(), 42.5);
-  EXPECT_NE(t.find("paper_x_axis"), std::string::npos);
-  EXPECT_NE(t.find("PASS"), std::string::npos);
-  EXPECT_NE(t.find("FAILED: x filter at 7.1 Hz"), std::string::npos);
-  EXPECT_NE(t.find("FAILED: second"), std::string::npos);
-  EXPECT_EQ(t.find("FAILED: ok one"), std::string::npos);
-  EXPECT_NE(t.find("signal 9"), std::string::npos);
-  EXPECT_NE(t.find("1/3 scenarios passed in 42.5 s"), std::string::npos);
+  scantwin::test::expect_contains(t, {"paper_x_axis", "PASS", "FAILED: x filter at 7.1 Hz", "FAILED: second", "signal 9",
+                                      "1/3 scenarios passed in 42.5 s"});
+  scantwin::test::expect_lacks(t, {"FAILED: ok one"});
 }
 
 TEST(Outcome, JsonRoundTrip) {
