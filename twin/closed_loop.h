@@ -40,7 +40,6 @@ class StructuredPlant {
   void step(const Vec6& u);
   void reset();
   int blocks() const { return static_cast<int>(blocks_.size()); }
-  int delay_samples() const { return l_; }  // l in tau = l Ts + tau_f
   // State of the continuous part (2 per block, in the order of StagePlant::continuous()).
   Eigen::VectorXd state() const;
 
@@ -161,7 +160,6 @@ struct ScanResult {
   long steps = 0;
   double simulated_s = 0.0;
   double wall_s = 0.0;
-  double realtime_factor() const { return wall_s > 0.0 ? simulated_s / wall_s : 0.0; }
 };
 
 // Simulates the scan of `scenario` (trajectory from scenario.scan) and records the error per region.

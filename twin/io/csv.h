@@ -44,7 +44,6 @@ class CsvReader {
     throw DataError(name_, line, problem);
   }
   const std::string& name() const { return name_; }
-  std::size_t header_line() const { return header_line_; }
 
  private:
   bool read_line(std::string& out);
