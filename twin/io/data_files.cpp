@@ -111,6 +111,16 @@ void check_finite(double v, const char* what, std::size_t k) {
     throw std::invalid_argument(std::string(what) + ": non-finite value at index " + std::to_string(k));
 }
 
+// The data rows of a grid CSV: each row's frequency into freq_hz, then read_row() reads the rest.
+template <class ReadRow>
+void read_grid_rows(CsvReader& r, FrequencyColumn& freq, std::vector<double>& freq_hz, ReadRow read_row) {
+  while (r.next()) {
+    freq_hz.push_back(freq.read(freq_hz.size()));
+    read_row();
+  }
+  freq.finish(freq_hz.size());
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- plant.csv
@@ -124,8 +134,7 @@ PlantFrf parse_plant_csv(std::istream& in, const std::string& name, Metadata* me
       cols[o * kNumAxes + i] = {r.require(base + "re"), r.require(base + "im")};
     }
   PlantFrf plant;
-  while (r.next()) {
-    plant.freq_hz.push_back(freq.read(plant.freq_hz.size()));
+  read_grid_rows(r, freq, plant.freq_hz, [&] {
     Mat6c P;
     for (int o = 0; o < kNumAxes; ++o)
       for (int i = 0; i < kNumAxes; ++i) {
@@ -133,8 +142,7 @@ PlantFrf parse_plant_csv(std::istream& in, const std::string& name, Metadata* me
         P(o, i) = cdouble(r.number(c[0]), r.number(c[1]));
       }
     plant.P.push_back(P);
-  }
-  freq.finish(plant.freq_hz.size());
+  });
   return plant;
 }
 
@@ -152,13 +160,11 @@ ControllerFrf parse_controller_csv(std::istream& in, const std::string& name, co
   for (int a = 0; a < kNumAxes; ++a)
     cols[a] = {r.require("C_" + axis_name(a) + "_re"), r.require("C_" + axis_name(a) + "_im")};
   ControllerFrf ctrl;
-  while (r.next()) {
-    ctrl.freq_hz.push_back(freq.read(ctrl.freq_hz.size()));
+  read_grid_rows(r, freq, ctrl.freq_hz, [&] {
     Vec6c C;
     for (int a = 0; a < kNumAxes; ++a) C(a) = cdouble(r.number(cols[a][0]), r.number(cols[a][1]));
     ctrl.C.push_back(C);
-  }
-  freq.finish(ctrl.freq_hz.size());
+  });
   return ctrl;
 }
 
@@ -175,16 +181,14 @@ DisturbanceSpectrum parse_disturbance_csv(std::istream& in, const std::string& n
   std::array<std::size_t, kNumAxes> cols{};
   for (int a = 0; a < kNumAxes; ++a) cols[a] = r.require(axis_name(a));
   DisturbanceSpectrum d;
-  while (r.next()) {
-    d.freq_hz.push_back(freq.read(d.freq_hz.size()));
+  read_grid_rows(r, freq, d.freq_hz, [&] {
     Vec6 v;
     for (int a = 0; a < kNumAxes; ++a) {
       v(a) = r.number(cols[a]);
       if (v(a) < 0.0) r.fail("amplitude in column '" + axis_name(a) + "' is negative (" + format_number(v(a)) + ")");
     }
     d.amplitude.push_back(v);
-  }
-  freq.finish(d.freq_hz.size());
+  });
   return d;
 }
 

@@ -16,6 +16,8 @@ std::string error_of(const std::string& yaml) {
   return test::what_of<ScenarioError>([&] { parse_scenario_yaml(yaml, "s.yaml"); }, "(no error)");
 }
 const char* kMinimal = "seed: 1\ncontrol_rate_hz: 10000\n";
+// The error of kMinimal followed by `rest`.
+std::string error_after_minimal(const std::string& rest) { return error_of(kMinimal + rest); }
 }  // namespace
 
 TEST(ScenarioYaml, MinimalFileGivesTheDefaults) {
@@ -26,9 +28,9 @@ TEST(ScenarioYaml, MinimalFileGivesTheDefaults) {
 }
 
 TEST(ScenarioYaml, UnknownKey) {
-  test::expect_errors(error_of, {
-      {std::string(kMinimal) + "plant:\n  mass_x_kgg: 700\n", "s.yaml:4: key 'plant.mass_x_kgg': unknown key"},
-      {std::string(kMinimal) + "colour: red\n", "s.yaml:3: key 'colour': unknown key"},
+  test::expect_errors(error_after_minimal, {
+      {"plant:\n  mass_x_kgg: 700\n", "s.yaml:4: key 'plant.mass_x_kgg': unknown key"},
+      {"colour: red\n", "s.yaml:3: key 'colour': unknown key"},
   });
 }
 
@@ -38,15 +40,13 @@ TEST(ScenarioYaml, DuplicateKey) {
 }
 
 TEST(ScenarioYaml, WrongType) {
-  test::expect_errors(error_of, {
-      {std::string(kMinimal) + "scan:\n  velocity_m_s: fast\n",
-       "s.yaml:4: key 'scan.velocity_m_s': expected a number, got 'fast'"},
-      {std::string(kMinimal) + "scan:\n  regions: 2.5\n",
-       "s.yaml:4: key 'scan.regions': expected an integer, got '2.5'"},
-      {std::string(kMinimal) + "plant: 3\n", "s.yaml:3: key 'plant': expected a map"},
-      {std::string(kMinimal) + "disturbances:\n  cogging:\n    coupling: [1, 2]\n",
+  test::expect_errors(error_after_minimal, {
+      {"scan:\n  velocity_m_s: fast\n", "s.yaml:4: key 'scan.velocity_m_s': expected a number, got 'fast'"},
+      {"scan:\n  regions: 2.5\n", "s.yaml:4: key 'scan.regions': expected an integer, got '2.5'"},
+      {"plant: 3\n", "s.yaml:3: key 'plant': expected a map"},
+      {"disturbances:\n  cogging:\n    coupling: [1, 2]\n",
        "s.yaml:5: key 'disturbances.cogging.coupling': expected a list of 6 numbers"},
-      {std::string(kMinimal) + "disturbances:\n  sensor:\n    quantize: maybe\n",
+      {"disturbances:\n  sensor:\n    quantize: maybe\n",
        "s.yaml:5: key 'disturbances.sensor.quantize': expected true or false, got 'maybe'"},
   });
 }
@@ -57,24 +57,25 @@ TEST(ScenarioYaml, MissingRequired) {
       {"seed: 3\n", "s.yaml:1: key 'control_rate_hz': required value missing"},
   });
   EXPECT_EQ(error_of(std::string(kMinimal) + "ground_is_here: 1\n").find("unknown key") != std::string::npos, true);
-  test::expect_errors(error_of, {
-      {std::string(kMinimal) + "disturbances:\n  ground:\n    floor_modes:\n      - {freq_hz: 12}\n",
+  test::expect_errors(error_after_minimal, {
+      {"disturbances:\n  ground:\n    floor_modes:\n      - {freq_hz: 12}\n",
        "s.yaml:6: key 'disturbances.ground.floor_modes[0].damping': required value missing"},
-      {std::string(kMinimal) + "scan:\n  velocity_m_s:\n", "s.yaml:4: key 'scan.velocity_m_s': value missing"},
+      {"scan:\n  velocity_m_s:\n", "s.yaml:4: key 'scan.velocity_m_s': value missing"},
   });
 }
 
 TEST(ScenarioYaml, UnphysicalValues) {
-  test::expect_errors(error_of, {
-      {std::string(kMinimal) + "plant:\n  mass_x_kg: -700\n",
-       "s.yaml:4: key 'plant.mass_x_kg': must be > 0 (got -700)"},
-      {std::string(kMinimal) + "plant:\n  modes:\n    - {freq_hz: 150, damping: 1.5, modal_gain: 0.001}\n",
+  test::expect_errors(error_after_minimal, {
+      {"plant:\n  mass_x_kg: -700\n", "s.yaml:4: key 'plant.mass_x_kg': must be > 0 (got -700)"},
+      {"plant:\n  modes:\n    - {freq_hz: 150, damping: 1.5, modal_gain: 0.001}\n",
        "s.yaml:5: key 'plant.modes[0].damping': must be in [0, 1] (got 1.5)"},
-      {std::string(kMinimal) + "controller:\n  x:\n    notch_depth: 2\n",
+      {"controller:\n  x:\n    notch_depth: 2\n",
        "s.yaml:5: key 'controller.x.notch_depth': must be in (0, 1] (got 2)"},
+      {"scan:\n  regions: 0\n", "s.yaml:4: key 'scan.regions': must be in 1..64 (got 0)"},
+  });
+  test::expect_errors(error_of, {
       {"seed: 1\ncontrol_rate_hz: 50\n", "s.yaml:2: key 'control_rate_hz': must be in [100, 1000000] (got 50)"},
       {"seed: -1\ncontrol_rate_hz: 10000\n", "s.yaml:1: key 'seed': expected a non-negative integer"},
-      {std::string(kMinimal) + "scan:\n  regions: 0\n", "s.yaml:4: key 'scan.regions': must be in 1..64 (got 0)"},
   });
 }
 
