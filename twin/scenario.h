@@ -1,6 +1,6 @@
 // One complete twin scenario: plant, fixed controller, disturbances, scan, rates, seed and the
 // identification experiment. Pure data + validation (no I/O; the YAML form lives in
-// stage_sim/scenario_yaml.h).
+// stage_sim/scenario/scenario_yaml.h).
 #pragma once
 
 #include <cstdint>

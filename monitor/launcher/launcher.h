@@ -50,7 +50,7 @@ struct ExpectationResult {
   bool passed = false;
 };
 
-// Evaluates the expectations on a monitor report (monitor/monitor_node.h report()).
+// Evaluates the expectations on a monitor report (monitor/node/monitor_node.h report()).
 std::vector<ExpectationResult> evaluate_expectations(const nlohmann::json& report, const Expectations& e);
 // The before/after table and the designed filter, as printed by `twin run`.
 std::string format_summary(const nlohmann::json& report);

@@ -135,7 +135,7 @@ nlohmann::json golden_from_facts(const RunFacts& f, const std::string& scenario)
 // failed check naming `golden_file`.
 std::vector<CheckResult> compare_golden(const nlohmann::json& golden, const RunFacts& f, const std::string& golden_file);
 
-// Facts from a monitor report (monitor/monitor_node.h report()); the log-derived facts
+// Facts from a monitor report (monitor/node/monitor_node.h report()); the log-derived facts
 // (designs, rejections) are filled by facts_from_logs.
 void facts_from_report(const nlohmann::json& report, RunFacts& f);
 // designer.log / stage_sim.log lines ("published filter set N", "failed:", "rejected ...").

@@ -2,12 +2,12 @@
 //
 // Each scenario file (scenarios/*.yaml: the twin's scenario + `design:` + `expect:`, see
 // docs/scenarios.md) is run as one multi-process run of the distributed twin through the
-// launcher (monitor/launcher.h run_twin: monitor, designer serve, stage_sim serve) on its own DDS
+// launcher (monitor/launcher/launcher.h run_twin: monitor, designer serve, stage_sim serve) on its own DDS
 // domain id, `--jobs` of them at a time. Each run is a child `twin regress --child ...` process
 // (its own stdout log, its own signal handling) that adds a regress observer participant on the
 // same domain (shipped XML profile) which
 //   - records the twin's FRF and the filter sets, for the constraint check at the applied filter
-//     (designer/constraints.h check_constraints on the twin's FRF: eqs. 20 and 21),
+//     (designer/core/constraints.h check_constraints on the twin's FRF: eqs. 20 and 21),
 //   - assembles the first unfiltered scan for the per-region x peak frequencies,
 //   - for `inject: rogue_filter`, publishes an unsafe filter set as another participant;
 // and, for `inject: designer_sigkill`, runs the designer under a supervisor that SIGKILLs it

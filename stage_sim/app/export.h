@@ -18,7 +18,7 @@
 namespace scantwin::stage_sim {
 
 struct ExportOptions {
-  std::string scenario_file;  // YAML (stage_sim/scenario_yaml.h)
+  std::string scenario_file;  // YAML (stage_sim/scenario/scenario_yaml.h)
   std::string out_dir;        // created if missing
   bool progress = true;       // progress lines on stderr
   void validate() const;      // throws std::invalid_argument

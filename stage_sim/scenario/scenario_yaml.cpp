@@ -458,7 +458,7 @@ twin::Scenario parse_scenario_yaml(const std::string& text, const std::string& n
   Scenario s = twin::default_scenario();
   Reader r(root, "", name);
   describe(r, s);
-  // Top-level `expect:` and `design:` belong to `twin regress` (monitor/expectations.h), which
+  // Top-level `expect:` and `design:` belong to `twin regress` (monitor/regress/expectations.h), which
   // validates them strictly; the twin accepts them unvalidated.
   r.take("expect", false);
   r.take("design", false);

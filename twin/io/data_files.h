@@ -65,7 +65,7 @@ void require_not_directory(const std::string& path);
 void require_text_file(const std::string& path);
 
 // Fewest samples a region of errors.csv may have. The symmetric Hann window of the spectra
-// (designer/spectra.h) of N samples sums to (N - 1) / 2 but is 0 at both ends, so N = 2 gives an
+// (designer/core/spectra.h) of N samples sums to (N - 1) / 2 but is 0 at both ends, so N = 2 gives an
 // all-zero window (0/0 spectra) and N = 3 weights one sample only (a flat spectrum); its main lobe
 // spans +-2 of the N/2 + 1 DFT bins, so N >= 8 keeps at least one bin above the lobe around DC.
 inline constexpr std::size_t kMinRegionSamples = 8;

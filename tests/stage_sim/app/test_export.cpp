@@ -1,4 +1,4 @@
-// `stage_sim export` (stage_sim/export.h and the executable): the files are read back by the strict
+// `stage_sim export` (stage_sim/app/export.h and the executable): the files are read back by the strict
 // io readers, the measured and model FRF share the grid, a bad scenario leaves no output.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Strict scenario YAML (stage_sim/scenario_yaml.h): every kind of bad input gives its one-line
+// Strict scenario YAML (stage_sim/scenario/scenario_yaml.h): every kind of bad input gives its one-line
 // message; the resolved form round-trips; scenarios/paper_x_axis.yaml is the default scenario.
 #include <gtest/gtest.h>
 
