@@ -56,6 +56,14 @@ std::string profile_of(const std::string& transport) {
   return transport == "udp" ? "scantwin_participant" : "scantwin_participant_shm";  // UDP is the default
 }
 
+// The bus mode's participant (the nodes' code path: FastDdsBus, our XML profile).
+std::unique_ptr<scantwin::net::Bus> make_bench_bus(const Opts& o, const std::string& transport) {
+  scantwin::net::FastDdsBusOptions bo;
+  bo.domain_id = o.domain;
+  bo.participant_profile = profile_of(transport);
+  return scantwin::net::make_fastdds_bus(bo);
+}
+
 [[noreturn]] void die(const std::string& what) {
   std::fprintf(stderr, "bench_dds_throughput: %s\n", what.c_str());
   std::exit(1);
@@ -78,7 +86,7 @@ struct RawParticipant {
     if (p == nullptr) die("create_participant failed");
     fdds::TypeSupport t(new scantwin::msg::ErrorChunkPubSubType());
     if (t.register_type(p) != ReturnCode_t::RETCODE_OK) die("register_type failed");
-    topic = p->create_topic(scantwin::net::kErrorsTopic, t.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    topic = p->create_topic(scantwin::net::topics::errors.name, t.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     if (topic == nullptr) die("create_topic failed");
   }
   ~RawParticipant() {
@@ -140,11 +148,8 @@ int run_reader(const Opts& o, const std::string& mode, const std::string& transp
     }
   };
   if (mode == "bus") {
-    scantwin::net::FastDdsBusOptions bo;
-    bo.domain_id = o.domain;
-    bo.participant_profile = profile_of(transport);
-    auto bus = scantwin::net::make_fastdds_bus(bo);
-    auto r = bus->create_error_reader();
+    auto bus = make_bench_bus(o, transport);
+    auto r = bus->reader(scantwin::net::topics::errors);
     scantwin::net::ErrorChunkMsg m;
     auto last_change = Clock::now();
     while (!done() && Clock::now() - last_change < std::chrono::seconds(c.received ? 5 : 30)) {
@@ -161,7 +166,7 @@ int run_reader(const Opts& o, const std::string& mode, const std::string& transp
     RawListener l(c);
     fdds::Subscriber* s = rp.p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (s == nullptr) die("create_subscriber failed");
-    fdds::DataReader* r = s->create_datareader_with_profile(rp.topic, "scantwin_errors", &l,
+    fdds::DataReader* r = s->create_datareader_with_profile(rp.topic, scantwin::net::topics::errors.qos_profile, &l,
                                                             fdds::StatusMask::data_available());
     if (r == nullptr) die("create_datareader_with_profile failed");
     wait_done();
@@ -203,11 +208,8 @@ void run_writer(const Opts& o, const std::string& mode, const std::string& trans
   const pid_t reader = spawn_reader(o, mode, transport);
   const auto matched_deadline = Clock::now() + std::chrono::seconds(30);
   if (mode == "bus") {
-    scantwin::net::FastDdsBusOptions bo;
-    bo.domain_id = o.domain;
-    bo.participant_profile = profile_of(transport);
-    auto bus = scantwin::net::make_fastdds_bus(bo);
-    auto w = bus->create_error_writer();
+    auto bus = make_bench_bus(o, transport);
+    auto w = bus->writer(scantwin::net::topics::errors);
     while (w->matched_readers() < 1 && Clock::now() < matched_deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     scantwin::net::ErrorChunkMsg m;
@@ -225,7 +227,7 @@ void run_writer(const Opts& o, const std::string& mode, const std::string& trans
     RawParticipant rp(o, transport);
     fdds::Publisher* pub = rp.p->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     if (pub == nullptr) die("create_publisher failed");
-    fdds::DataWriter* w = pub->create_datawriter_with_profile(rp.topic, "scantwin_errors");
+    fdds::DataWriter* w = pub->create_datawriter_with_profile(rp.topic, scantwin::net::topics::errors.qos_profile);
     if (w == nullptr) die("create_datawriter_with_profile failed");
     fdds::PublicationMatchedStatus ms;
     while (Clock::now() < matched_deadline) {

@@ -1,10 +1,12 @@
 // The message-bus interface node logic talks to (Drake-style adapter, cf. DrakeLcmInterface).
 //
 // Pure C++: no Fast DDS header. Two implementations:
-//   - FastDdsBus (idl/fastdds_bus.h): the real thing, one DomainParticipant per Bus;
+//   - FastDdsBus (idl/fastdds/fastdds_bus.h): the real thing, one DomainParticipant per Bus;
 //   - MemoryBus  (idl/memory_bus.h): in-process, for unit tests of node logic.
-// Writers publish; readers queue what arrives (never dropping: the adapter drains the
-// middleware's history into an unbounded queue) and the node takes it from its own thread.
+// bus.writer(topics::errors) / bus.reader(topics::frf) (idl/topics.h) are generic over topics:
+// the descriptor names the topic and its QoS, its type the message. Writers publish; readers
+// queue what arrives (never dropping: the adapter drains the middleware's history into an
+// unbounded queue) and the node takes it from its own thread.
 // Bus::wait() sleeps until any reader of this bus has data, wake() was called, or timeout.
 #pragma once
 
@@ -13,6 +15,7 @@
 #include <memory>
 
 #include "idl/messages.h"
+#include "idl/topics.h"
 
 namespace scantwin::net {
 
@@ -42,29 +45,66 @@ class Reader {
   virtual std::size_t lost_samples() const = 0;
 };
 
-// Which QoS a writer/reader gets (profile names in idl/scantwin_dds_profiles.xml).
-class Bus {
+// The endpoints of one message type: a virtual pair per type, generated for every type by
+// BusFor below, so each implementation writes its endpoints once, as templates over the type.
+template <class T>
+class EndpointFactory {
  public:
-  virtual ~Bus() = default;
+  virtual ~EndpointFactory() = default;
+  virtual std::unique_ptr<Writer<T>> create_writer(const Topic<T>& topic) = 0;
+  virtual std::unique_ptr<Reader<T>> create_reader(const Topic<T>& topic) = 0;
+};
 
-  virtual std::unique_ptr<Writer<ErrorChunkMsg>> create_error_writer() = 0;
-  virtual std::unique_ptr<Writer<FrequencyResponseMsg>> create_frf_writer() = 0;
-  virtual std::unique_ptr<Writer<FilterSetMsg>> create_filter_writer() = 0;
-  virtual std::unique_ptr<Writer<RmsReportMsg>> create_rms_writer() = 0;
-  virtual std::unique_ptr<Writer<StatusMsg>> create_status_writer() = 0;
-  virtual std::unique_ptr<Writer<DesignRequestMsg>> create_design_request_writer() = 0;
+// Every message type a bus carries (the types of idl/topics.h), as F<types...>.
+template <template <class...> class F>
+using WithMessageTypes =
+    F<ErrorChunkMsg, FrequencyResponseMsg, FilterSetMsg, RmsReportMsg, StatusMsg, DesignRequestMsg>;
 
-  virtual std::unique_ptr<Reader<ErrorChunkMsg>> create_error_reader() = 0;
-  virtual std::unique_ptr<Reader<FrequencyResponseMsg>> create_frf_reader() = 0;
-  virtual std::unique_ptr<Reader<FilterSetMsg>> create_filter_reader() = 0;
-  virtual std::unique_ptr<Reader<RmsReportMsg>> create_rms_reader() = 0;
-  virtual std::unique_ptr<Reader<StatusMsg>> create_status_reader() = 0;
-  virtual std::unique_ptr<Reader<DesignRequestMsg>> create_design_request_reader() = 0;
+template <class... Ts>
+class EndpointFactories : public EndpointFactory<Ts>... {};
+
+class Bus : public WithMessageTypes<EndpointFactories> {
+ public:
+  // Throws std::runtime_error (DdsSetupError on Fast DDS) when the middleware refuses the entity.
+  template <class T>
+  std::unique_ptr<Writer<T>> writer(const Topic<T>& topic) {
+    return static_cast<EndpointFactory<T>&>(*this).create_writer(topic);
+  }
+  template <class T>
+  std::unique_ptr<Reader<T>> reader(const Topic<T>& topic) {
+    return static_cast<EndpointFactory<T>&>(*this).create_reader(topic);
+  }
 
   // Sleeps until a reader of this bus received data since the last wait(), wake() was
   // called, or `timeout` passed. Returns true when woken by data or wake().
   virtual bool wait(std::chrono::milliseconds timeout) = 0;
   virtual void wake() = 0;
 };
+
+// Overrides every message type's factory with Impl's member templates make_writer<T>(topic) /
+// make_reader<T>(topic): an implementation is `class X final : public BusFor<X>` (befriending
+// BusImpl<X, ...> when those are private).
+template <class Impl, class... Ts>
+class BusImpl;
+template <class Impl>
+class BusImpl<Impl> : public Bus {};
+template <class Impl, class T, class... Ts>
+class BusImpl<Impl, T, Ts...> : public BusImpl<Impl, Ts...> {
+ public:
+  std::unique_ptr<Writer<T>> create_writer(const Topic<T>& topic) override {
+    return static_cast<Impl&>(*this).template make_writer<T>(topic);
+  }
+  std::unique_ptr<Reader<T>> create_reader(const Topic<T>& topic) override {
+    return static_cast<Impl&>(*this).template make_reader<T>(topic);
+  }
+};
+
+template <class Impl>
+struct BusImplOf {
+  template <class... Ts>
+  using type = BusImpl<Impl, Ts...>;
+};
+template <class Impl>
+using BusFor = WithMessageTypes<BusImplOf<Impl>::template type>;
 
 }  // namespace scantwin::net

@@ -2,15 +2,18 @@
 //
 // Several MemoryBus objects on one MemoryDomain behave like processes on one DDS domain:
 // every writer delivers to every reader of its topic on the domain. The QoS of the shipped
-// profile is imitated where node logic depends on it: frf and filters are TRANSIENT_LOCAL
-// KEEP_LAST 1 (a late reader gets the last sample), status keeps the last 64 for late
-// readers, errors and rms are VOLATILE. Delivery is synchronous and lossless.
+// profile is imitated where node logic depends on it: a reader created later gets the last
+// Topic::memory_retained samples (idl/topics.h: frf and filters 1, status 64, as
+// TRANSIENT_LOCAL), the other topics are VOLATILE. Delivery is synchronous and lossless.
 #pragma once
 
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
-#include <tuple>
+#include <stdexcept>
+#include <string>
+#include <typeindex>
 #include <vector>
 
 #include "idl/bus.h"
@@ -28,26 +31,12 @@ class MemoryDomain {
   };
 
   template <class T>
-  struct Topic {
-    std::vector<std::weak_ptr<Queue<T>>> readers;
-    std::deque<T> retained;  // for late joiners
-    std::size_t retain_depth = 0;
-    int writers = 0;
-  };
-
-  MemoryDomain() {
-    std::get<Topic<FrequencyResponseMsg>>(topics_).retain_depth = 1;
-    std::get<Topic<FilterSetMsg>>(topics_).retain_depth = 1;
-    std::get<Topic<StatusMsg>>(topics_).retain_depth = 64;
-  }
-
-  template <class T>
-  void publish(const T& sample) {
+  void publish(const Topic<T>& topic, const T& sample) {
     std::lock_guard<std::mutex> lk(m_);
-    auto& t = std::get<Topic<T>>(topics_);
-    if (t.retain_depth > 0) {
+    auto& t = state(topic);
+    if (topic.memory_retained > 0) {
       t.retained.push_back(sample);
-      while (t.retained.size() > t.retain_depth) t.retained.pop_front();
+      while (t.retained.size() > topic.memory_retained) t.retained.pop_front();
     }
     for (auto& w : t.readers) {
       if (auto q = w.lock()) {
@@ -61,11 +50,11 @@ class MemoryDomain {
   }
 
   template <class T>
-  std::shared_ptr<Queue<T>> add_reader(std::shared_ptr<net::Notifier> notifier) {
+  std::shared_ptr<Queue<T>> add_reader(const Topic<T>& topic, std::shared_ptr<net::Notifier> notifier) {
     std::lock_guard<std::mutex> lk(m_);
     auto q = std::make_shared<Queue<T>>();
     q->notifier = std::move(notifier);
-    auto& t = std::get<Topic<T>>(topics_);
+    auto& t = state(topic);
     q->items.assign(t.retained.begin(), t.retained.end());
     t.readers.push_back(q);
     if (!q->items.empty()) q->notifier->notify();
@@ -73,50 +62,66 @@ class MemoryDomain {
   }
 
   template <class T>
-  void add_writer(int delta) {
+  void add_writer(const Topic<T>& topic, int delta) {
     std::lock_guard<std::mutex> lk(m_);
-    std::get<Topic<T>>(topics_).writers += delta;
+    state(topic).writers += delta;
   }
 
   template <class T>
-  int writers() {
+  int writers(const Topic<T>& topic) {
     std::lock_guard<std::mutex> lk(m_);
-    return std::get<Topic<T>>(topics_).writers;
+    return state(topic).writers;
   }
 
   template <class T>
-  int readers() {
+  int readers(const Topic<T>& topic) {
     std::lock_guard<std::mutex> lk(m_);
     int n = 0;
-    for (auto& w : std::get<Topic<T>>(topics_).readers) n += w.expired() ? 0 : 1;
+    for (auto& w : state(topic).readers) n += w.expired() ? 0 : 1;
     return n;
   }
 
  private:
+  template <class T>
+  struct TopicState {
+    std::vector<std::weak_ptr<Queue<T>>> readers;
+    std::deque<T> retained;  // for late joiners
+    int writers = 0;
+  };
+  struct AnyTopic {
+    std::type_index type;
+    std::shared_ptr<void> state;  // TopicState<T> of that type
+  };
+
+  // The topic's state, created on first use (call with m_ held). As on DDS, one name carries
+  // one type.
+  template <class T>
+  TopicState<T>& state(const Topic<T>& topic) {
+    auto it = topics_.find(topic.name);
+    if (it == topics_.end())
+      it = topics_.emplace(topic.name, AnyTopic{typeid(T), std::make_shared<TopicState<T>>()}).first;
+    else if (it->second.type != typeid(T))
+      throw std::invalid_argument(std::string("MemoryBus: topic ") + topic.name + " already carries another type");
+    return *static_cast<TopicState<T>*>(it->second.state.get());
+  }
+
   std::mutex m_;
-  std::tuple<Topic<ErrorChunkMsg>, Topic<FrequencyResponseMsg>, Topic<FilterSetMsg>,
-             Topic<RmsReportMsg>, Topic<StatusMsg>, Topic<DesignRequestMsg>>
-      topics_;
+  std::map<std::string, AnyTopic> topics_;
 };
 
-class MemoryBus final : public Bus {
+class MemoryBus final : public BusFor<MemoryBus> {
  public:
   explicit MemoryBus(std::shared_ptr<MemoryDomain> domain)
       : domain_(std::move(domain)), notifier_(std::make_shared<Notifier>()) {}
 
-  std::unique_ptr<Writer<ErrorChunkMsg>> create_error_writer() override { return writer<ErrorChunkMsg>(); }
-  std::unique_ptr<Writer<FrequencyResponseMsg>> create_frf_writer() override { return writer<FrequencyResponseMsg>(); }
-  std::unique_ptr<Writer<FilterSetMsg>> create_filter_writer() override { return writer<FilterSetMsg>(); }
-  std::unique_ptr<Writer<RmsReportMsg>> create_rms_writer() override { return writer<RmsReportMsg>(); }
-  std::unique_ptr<Writer<StatusMsg>> create_status_writer() override { return writer<StatusMsg>(); }
-  std::unique_ptr<Writer<DesignRequestMsg>> create_design_request_writer() override { return writer<DesignRequestMsg>(); }
-
-  std::unique_ptr<Reader<ErrorChunkMsg>> create_error_reader() override { return reader<ErrorChunkMsg>(); }
-  std::unique_ptr<Reader<FrequencyResponseMsg>> create_frf_reader() override { return reader<FrequencyResponseMsg>(); }
-  std::unique_ptr<Reader<FilterSetMsg>> create_filter_reader() override { return reader<FilterSetMsg>(); }
-  std::unique_ptr<Reader<RmsReportMsg>> create_rms_reader() override { return reader<RmsReportMsg>(); }
-  std::unique_ptr<Reader<StatusMsg>> create_status_reader() override { return reader<StatusMsg>(); }
-  std::unique_ptr<Reader<DesignRequestMsg>> create_design_request_reader() override { return reader<DesignRequestMsg>(); }
+  template <class T>
+  std::unique_ptr<Writer<T>> make_writer(const Topic<T>& topic) {
+    return std::make_unique<MemWriter<T>>(domain_, topic);
+  }
+  template <class T>
+  std::unique_ptr<Reader<T>> make_reader(const Topic<T>& topic) {
+    return std::make_unique<MemReader<T>>(domain_, topic, domain_->add_reader(topic, notifier_));
+  }
 
   bool wait(std::chrono::milliseconds timeout) override { return notifier_->wait(timeout); }
   void wake() override { notifier_->notify(); }
@@ -125,21 +130,24 @@ class MemoryBus final : public Bus {
   template <class T>
   class MemWriter final : public Writer<T> {
    public:
-    explicit MemWriter(std::shared_ptr<MemoryDomain> d) : d_(std::move(d)) { d_->add_writer<T>(+1); }
-    ~MemWriter() override { d_->add_writer<T>(-1); }
-    void write(const T& s) override { d_->publish(s); }
-    int matched_readers() const override { return d_->readers<T>(); }
+    MemWriter(std::shared_ptr<MemoryDomain> d, const Topic<T>& topic) : d_(std::move(d)), topic_(topic) {
+      d_->add_writer(topic_, +1);
+    }
+    ~MemWriter() override { d_->add_writer(topic_, -1); }
+    void write(const T& s) override { d_->publish(topic_, s); }
+    int matched_readers() const override { return d_->readers(topic_); }
     bool wait_for_acknowledgments(std::chrono::milliseconds) override { return true; }
 
    private:
     std::shared_ptr<MemoryDomain> d_;
+    Topic<T> topic_;
   };
 
   template <class T>
   class MemReader final : public Reader<T> {
    public:
-    MemReader(std::shared_ptr<MemoryDomain> d, std::shared_ptr<MemoryDomain::Queue<T>> q)
-        : d_(std::move(d)), q_(std::move(q)) {}
+    MemReader(std::shared_ptr<MemoryDomain> d, const Topic<T>& topic, std::shared_ptr<MemoryDomain::Queue<T>> q)
+        : d_(std::move(d)), topic_(topic), q_(std::move(q)) {}
     bool take(T& out) override {
       std::lock_guard<std::mutex> lk(q_->m);
       if (q_->items.empty()) return false;
@@ -147,23 +155,15 @@ class MemoryBus final : public Bus {
       q_->items.pop_front();
       return true;
     }
-    int matched_writers() const override { return d_->writers<T>(); }
-    int alive_writers() const override { return d_->writers<T>(); }
+    int matched_writers() const override { return d_->writers(topic_); }
+    int alive_writers() const override { return d_->writers(topic_); }
     std::size_t lost_samples() const override { return 0; }
 
    private:
     std::shared_ptr<MemoryDomain> d_;
+    Topic<T> topic_;
     std::shared_ptr<MemoryDomain::Queue<T>> q_;
   };
-
-  template <class T>
-  std::unique_ptr<Writer<T>> writer() {
-    return std::make_unique<MemWriter<T>>(domain_);
-  }
-  template <class T>
-  std::unique_ptr<Reader<T>> reader() {
-    return std::make_unique<MemReader<T>>(domain_, domain_->add_reader<T>(notifier_));
-  }
 
   std::shared_ptr<MemoryDomain> domain_;
   std::shared_ptr<Notifier> notifier_;

@@ -1,8 +1,8 @@
 // Plain C++ mirror of the DDS topic types of idl/scantwin_msgs.idl.
 //
 // Node logic (stage_sim serve, designer serve, monitor) works on these structs
-// only, so it compiles and is tested without Fast DDS (see idl/bus.h). The
-// Fast DDS adapter (idl/fastdds_bus.cpp) converts them to/from the generated types.
+// only, so it compiles and is tested without Fast DDS (see idl/bus.h; idl/topics.h names
+// the topics). The Fast DDS adapter (idl/fastdds/fastdds_bus.cpp) converts them to/from the generated types.
 // Units: errors in count, frequencies in Hz, omega in rad/s, time in s.
 #pragma once
 
@@ -24,14 +24,6 @@ inline constexpr std::size_t kMaxChunkSamples = 1024;
 // Largest number of peak filters per axis in a filter set (bounded IDL sequence).
 inline constexpr std::size_t kMaxFiltersPerAxis = 16;
 
-// Topic names (shared by every process and by the tests).
-inline constexpr const char* kErrorsTopic = "scantwin/errors";
-inline constexpr const char* kFrfTopic = "scantwin/frf";
-inline constexpr const char* kFiltersTopic = "scantwin/filters";
-inline constexpr const char* kRmsTopic = "scantwin/rms";
-inline constexpr const char* kStatusTopic = "scantwin/status";
-inline constexpr const char* kDesignRequestTopic = "scantwin/design_requests";
-
 struct ErrorChunkMsg {
   std::uint64_t sequence_number = 0;  // per writer: 0, 1, 2, ...
   std::uint32_t scan_id = 0;          // 1, 2, ...
@@ -43,7 +35,6 @@ struct ErrorChunkMsg {
   std::uint32_t design_id = 0;        // filter set active during the scan (0 = none)
   std::vector<double> samples;        // samples[6 * i + axis], count
   std::size_t num_samples() const { return samples.size() / kNumAxes; }
-  bool last_of_region() const { return first_sample + num_samples() == region_samples; }
 };
 
 struct FrequencyResponseMsg {
@@ -198,12 +189,19 @@ inline void validate(const FrequencyResponseMsg& m) {
   finite(m.coherence, "coherence");
 }
 
-inline PlantFrf plant_from_message(const FrequencyResponseMsg& m) {
+// An FRF on the (validated) message's grid, its per-point values `points` sized, not yet set.
+template <class Frf, class Points>
+Frf frf_on_message_grid(const FrequencyResponseMsg& m, Points Frf::*points) {
   validate(m);
+  Frf f;
+  f.freq_hz = m.freq_hz;
+  (f.*points).resize(m.freq_hz.size());
+  return f;
+}
+
+inline PlantFrf plant_from_message(const FrequencyResponseMsg& m) {
+  PlantFrf p = frf_on_message_grid(m, &PlantFrf::P);
   const std::size_t K = m.freq_hz.size();
-  PlantFrf p;
-  p.freq_hz = m.freq_hz;
-  p.P.resize(K);
   if (!m.coherence.empty()) p.coherence.resize(K);
   for (std::size_t k = 0; k < K; ++k)
     for (int o = 0; o < kNumAxes; ++o)
@@ -216,11 +214,8 @@ inline PlantFrf plant_from_message(const FrequencyResponseMsg& m) {
 }
 
 inline ControllerFrf controller_from_message(const FrequencyResponseMsg& m) {
-  validate(m);
+  ControllerFrf c = frf_on_message_grid(m, &ControllerFrf::C);
   const std::size_t K = m.freq_hz.size();
-  ControllerFrf c;
-  c.freq_hz = m.freq_hz;
-  c.C.resize(K);
   for (std::size_t k = 0; k < K; ++k)
     for (int l = 0; l < kNumAxes; ++l)
       c.C[k](l) = cdouble(m.controller_re[6 * k + l], m.controller_im[6 * k + l]);

@@ -15,7 +15,7 @@ namespace scantwin::net {
 class StatusPublisher {
  public:
   StatusPublisher(Bus& bus, std::string process, bool echo_to_stderr)
-      : writer_(bus.create_status_writer()), process_(std::move(process)), echo_(echo_to_stderr) {}
+      : writer_(bus.writer(topics::status)), process_(std::move(process)), echo_(echo_to_stderr) {}
 
   // One status sample; events other than heartbeats are also echoed as "process: text".
   void publish(StatusEvent event, const std::string& text, std::uint32_t scan_id = 0, std::uint32_t design_id = 0,

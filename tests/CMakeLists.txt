@@ -42,6 +42,7 @@ scantwin_test_folder(stage_sim/scenario LIBS scantwin_scenario)
 scantwin_test_folder(stage_sim/node LIBS scantwin_twin_node)
 scantwin_test_folder(stage_sim/app LIBS scantwin_stage_sim_app)
 scantwin_test_folder(idl LIBS scantwin_msgs)
+scantwin_test_folder(idl/app LIBS scantwin_cli)
 scantwin_test_folder(monitor/node LIBS scantwin_monitor_node)
 
 if(SCANTWIN_WITH_DDS)

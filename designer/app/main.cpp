@@ -4,8 +4,8 @@
 //                   [--disturbance disturbance.csv] --axis x [--omega RAD_S] [--config design.yaml]
 //                   [--export-cbf DIR] [--report brief|full|none] --out filter.json
 //   designer solve-cbf FILE [--json] [--tol T] [--max-iterations N] [--verbose]
-//   designer serve ...            (DDS process; designer/serve_command.h, when present)
-//   designer request ...          (ask a running `designer serve` to design again; request_command.h)
+//   designer serve ...            (DDS process; designer/app/serve_command.h)
+//   designer request ...          (ask a running `designer serve` to design again; designer/app/request_command.h)
 //
 // Exit status: 0 designed (or SOCP solved), 2 bad file or flag (one line on stderr naming the file, line
 // and problem; no output file; every output path is checked, also against the inputs, before reading), 3 no feasible filter (filter.json written with feasible=false, reason on
@@ -18,7 +18,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <new>
 #include <regex>
 #include <string>
 #include <unistd.h>
@@ -36,10 +35,12 @@
 #include "twin/io/data_files.h"
 #include "designer/app/report_command.h"
 #include "designer/report/report.h"  // `designer report` and `design --html`
+#include "idl/app/cli.h"
 
 namespace sd = scantwin::designer;
 namespace io = scantwin::io;
 namespace fs = std::filesystem;
+using scantwin::cli::one_line;
 
 namespace {
 
@@ -47,13 +48,6 @@ struct DesignArgs {
   std::string plant, controller, errors, disturbance, axis, config, export_cbf, out, html, report = "brief";
   double omega = 0.0;
 };
-
-// One line, no newlines inside.
-std::string one_line(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  return s;
-}
 
 // The same file (after resolving ".", "..", symbolic links; or hard links of one existing file).
 bool same_file(const std::string& a, const std::string& b) {
@@ -325,18 +319,7 @@ int main(int argc, char** argv) {
     app.add_subcommand("request", "ask a running `designer serve` to design again now (designer request --help)");
     app.add_subcommand("report", "HTML report of a design: sensitivity, Nyquist, errors, spectra, RMS (designer report --help)");
 
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-      return app.exit(e);
-    } catch (const CLI::CallForAllHelp& e) {
-      return app.exit(e);
-    } catch (const CLI::CallForVersion& e) {
-      return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-      std::cerr << "designer: " << one_line(e.what()) << " (see designer --help)\n";
-      return 2;
-    }
+    if (const auto rc = scantwin::cli::parse(app, argc, argv, "designer")) return *rc;
     if (*design) return run_design(d, *design);
     if (*solve) {
       if (solve->count("--tol")) {
@@ -365,14 +348,7 @@ int main(int argc, char** argv) {
       return scantwin::socp::solve_cbf_command(cbf_file, cbf_json, cbf_settings, std::cout, std::cerr);
     }
     return 2;
-  } catch (const std::bad_alloc&) {  // e.g. a CBF file that declares 1e8 variables
-    std::cerr << "designer: out of memory (the problem is too large for this machine's memory)\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "designer: internal error: " << one_line(e.what()) << "\n";
-    return 1;
-  } catch (...) {
-    std::cerr << "designer: internal error (unknown exception)\n";
-    return 1;
+  } catch (...) {  // every input is checked where it is read: what gets here is an internal error
+    return scantwin::cli::exit_status("designer", std::current_exception(), scantwin::cli::Escapes::internal);
   }
 }

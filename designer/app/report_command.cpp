@@ -9,16 +9,13 @@
 #include "designer/core/options.h"
 #include "designer/io/design_yaml.h"
 #include "designer/report/report.h"
+#include "idl/app/cli.h"
 #include "twin/io/data_files.h"
 
 namespace scantwin::report {
 
 namespace {
-std::string one_line(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  return s;
-}
+using cli::one_line;
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};

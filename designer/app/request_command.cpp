@@ -9,33 +9,26 @@
 
 #include "designer/node/design_request.h"
 #include "twin/axes.h"
+#include "idl/app/cli.h"
 #ifdef SCANTWIN_HAVE_DDS
-#include "idl/fastdds/fastdds_bus.h"
+#include "idl/fastdds/dds_cli.h"
 #endif
 
 namespace scantwin::designer {
 
 int run_designer_request(int argc, char** argv) {
-  int domain = 0;
-  std::string profiles, axis, reason;
+  cli::DdsFlags dds;
+  std::string axis, reason;
   double omega = 0.0, timeout_s = 120.0;
   CLI::App app{"designer request: ask the running `designer serve` to design again now (from the last complete scan, "
                "or the next one) and wait for the result",
                "designer request"};
-  app.add_option("--domain", domain, "DDS domain id 0..232 (default 0)");
-  app.add_option("--dds-profiles", profiles, "Fast DDS XML profiles (default: the shipped idl/scantwin_dds_profiles.xml)");
+  cli::add_dds_flags(app, dds);
   app.add_option("--axis", axis, "axis to design: x y tz z tx ty (default: the designer's own --axis)");
   app.add_option("--omega", omega, "filter frequency omega in rad/s (default: the peak of the error spectrum)");
   app.add_option("--reason", reason, "free text shown in the designer's status line");
   app.add_option("--timeout", timeout_s, "seconds to wait for a designer and its answer (default 120)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "designer request: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const auto rc = cli::parse(app, argc, argv, "designer request")) return *rc;
   net::DesignRequestMsg rq;
   if (!axis.empty()) {
     const auto a = axis_index(axis);
@@ -62,13 +55,9 @@ int run_designer_request(int argc, char** argv) {
   std::fprintf(stderr, "designer request: this build has no DDS (configure with -DSCANTWIN_WITH_DDS=ON)\n");
   return 2;
 #else
-  net::FastDdsBusOptions bo;
-  bo.domain_id = domain;
-  if (!profiles.empty()) bo.profiles_file = profiles;
-  bo.participant_name = "designer-request";
   std::unique_ptr<net::Bus> bus;
   try {
-    bus = net::make_fastdds_bus(bo);
+    bus = net::make_fastdds_bus(cli::bus_options(dds, "designer-request"));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "designer request: %s\n", e.what());
     return 1;

@@ -8,8 +8,8 @@ using Clock = std::chrono::steady_clock;
 
 RequestOutcome request_design(net::Bus& bus, const net::DesignRequestMsg& request, std::chrono::milliseconds timeout) {
   const auto end = Clock::now() + timeout;
-  auto status_in = bus.create_status_reader();
-  auto out = bus.create_design_request_writer();
+  auto status_in = bus.reader(net::topics::status);
+  auto out = bus.writer(net::topics::design_requests);
   RequestOutcome r;
   while (out->matched_readers() < 1) {
     if (Clock::now() >= end) {

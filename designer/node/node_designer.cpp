@@ -45,11 +45,11 @@ void DesignerNodeOptions::validate() const {
 DesignerNode::DesignerNode(net::Bus& bus, DesignerNodeOptions options)
     : bus_(bus), o_(std::move(options)), status_(bus, o_.process_name, o_.verbose) {
   o_.validate();
-  frf_reader_ = bus_.create_frf_reader();
-  errors_ = bus_.create_error_reader();
-  filters_in_ = bus_.create_filter_reader();
-  requests_ = bus_.create_design_request_reader();
-  filters_out_ = bus_.create_filter_writer();
+  frf_reader_ = bus_.reader(net::topics::frf);
+  errors_ = bus_.reader(net::topics::errors);
+  filters_in_ = bus_.reader(net::topics::filters);
+  requests_ = bus_.reader(net::topics::design_requests);
+  filters_out_ = bus_.writer(net::topics::filters);
 }
 
 DesignerNode::~DesignerNode() = default;

@@ -74,7 +74,6 @@ class StopSignalWatcher {
     }
     if (signal_.load() != 0 && cb) cb();
   }
-  int received_signal() const { return signal_.load(); }
 
  private:
   sigset_t set_{};

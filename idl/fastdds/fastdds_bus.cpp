@@ -43,6 +43,16 @@ namespace {
 
 // ---- message <-> generated type ---------------------------------------------------------
 
+// Each message's generated type (to_idl / from_idl below convert) and its TypeSupport.
+template <class Msg>
+struct IdlOf;
+template <> struct IdlOf<ErrorChunkMsg> { using Idl = msg::ErrorChunk; using PubSub = msg::ErrorChunkPubSubType; };
+template <> struct IdlOf<FrequencyResponseMsg> { using Idl = msg::FrequencyResponse; using PubSub = msg::FrequencyResponsePubSubType; };
+template <> struct IdlOf<FilterSetMsg> { using Idl = msg::FilterSet; using PubSub = msg::FilterSetPubSubType; };
+template <> struct IdlOf<RmsReportMsg> { using Idl = msg::RmsReport; using PubSub = msg::RmsReportPubSubType; };
+template <> struct IdlOf<StatusMsg> { using Idl = msg::Status; using PubSub = msg::StatusPubSubType; };
+template <> struct IdlOf<DesignRequestMsg> { using Idl = msg::DesignRequest; using PubSub = msg::DesignRequestPubSubType; };
+
 void to_idl(const ErrorChunkMsg& m, msg::ErrorChunk& d) {
   if (m.samples.size() % kNumAxes != 0 || m.samples.size() > kNumAxes * kMaxChunkSamples)
     throw std::invalid_argument("error chunk: " + std::to_string(m.samples.size()) +
@@ -58,7 +68,9 @@ void to_idl(const ErrorChunkMsg& m, msg::ErrorChunk& d) {
   d.design_id(m.design_id);
   d.samples() = m.samples;
 }
-void from_idl_header(const msg::ErrorChunk& d, ErrorChunkMsg& m) {
+// The reader's own scratch sample: its 48 KB payload is moved out, not copied (the next
+// take_next_sample() deserializes into a fresh buffer anyway).
+void from_idl(msg::ErrorChunk&& d, ErrorChunkMsg& m) {
   m.sequence_number = d.sequence_number();
   m.scan_id = d.scan_id();
   m.region = d.region();
@@ -67,18 +79,7 @@ void from_idl_header(const msg::ErrorChunk& d, ErrorChunkMsg& m) {
   m.region_samples = d.region_samples();
   m.sample_period_s = d.sample_period_s();
   m.design_id = d.design_id();
-}
-void from_idl(const msg::ErrorChunk& d, ErrorChunkMsg& m) {
-  from_idl_header(d, m);
-  m.samples = d.samples();
-}
-// The reader's own scratch sample: its 48 KB payload is moved out, not copied (the next
-// take_next_sample() deserializes into a fresh buffer anyway).
-void from_idl(msg::ErrorChunk&& d, ErrorChunkMsg& m) {
-  const msg::ErrorChunk& c = d;
-  std::vector<double> samples = std::move(d.samples());
-  from_idl_header(c, m);
-  m.samples = std::move(samples);
+  m.samples = std::move(d.samples());
 }
 
 void to_idl(const FrequencyResponseMsg& m, msg::FrequencyResponse& d) {
@@ -350,7 +351,7 @@ ReturnCode_t load_profiles_once(const std::string& path) {
   return rc;
 }
 
-class FastDdsBus final : public Bus {
+class FastDdsBus final : public BusFor<FastDdsBus> {
  public:
   explicit FastDdsBus(const FastDdsBusOptions& o) : core_(std::make_shared<Core>()) {
     o.validate();
@@ -381,61 +382,23 @@ class FastDdsBus final : public Bus {
     if (core_->subscriber == nullptr) throw DdsSetupError("DDS: create_subscriber failed");
   }
 
-  std::unique_ptr<Writer<ErrorChunkMsg>> create_error_writer() override {
-    return writer<ErrorChunkMsg, msg::ErrorChunk, msg::ErrorChunkPubSubType>(kErrorsTopic, "scantwin_errors");
+  template <class Msg>
+  std::unique_ptr<Writer<Msg>> make_writer(const Topic<Msg>& t) {
+    using Types = IdlOf<Msg>;
+    return std::make_unique<DdsWriter<Msg, typename Types::Idl>>(core_, core_->topic<typename Types::PubSub>(t.name),
+                                                                 t.qos_profile);
   }
-  std::unique_ptr<Writer<FrequencyResponseMsg>> create_frf_writer() override {
-    return writer<FrequencyResponseMsg, msg::FrequencyResponse, msg::FrequencyResponsePubSubType>(
-        kFrfTopic, "scantwin_latched");
-  }
-  std::unique_ptr<Writer<FilterSetMsg>> create_filter_writer() override {
-    return writer<FilterSetMsg, msg::FilterSet, msg::FilterSetPubSubType>(kFiltersTopic, "scantwin_latched");
-  }
-  std::unique_ptr<Writer<RmsReportMsg>> create_rms_writer() override {
-    return writer<RmsReportMsg, msg::RmsReport, msg::RmsReportPubSubType>(kRmsTopic, "scantwin_rms");
-  }
-  std::unique_ptr<Writer<StatusMsg>> create_status_writer() override {
-    return writer<StatusMsg, msg::Status, msg::StatusPubSubType>(kStatusTopic, "scantwin_status");
-  }
-  std::unique_ptr<Writer<DesignRequestMsg>> create_design_request_writer() override {
-    return writer<DesignRequestMsg, msg::DesignRequest, msg::DesignRequestPubSubType>(kDesignRequestTopic,
-                                                                                      "scantwin_requests");
-  }
-
-  std::unique_ptr<Reader<ErrorChunkMsg>> create_error_reader() override {
-    return reader<ErrorChunkMsg, msg::ErrorChunk, msg::ErrorChunkPubSubType>(kErrorsTopic, "scantwin_errors");
-  }
-  std::unique_ptr<Reader<FrequencyResponseMsg>> create_frf_reader() override {
-    return reader<FrequencyResponseMsg, msg::FrequencyResponse, msg::FrequencyResponsePubSubType>(
-        kFrfTopic, "scantwin_latched");
-  }
-  std::unique_ptr<Reader<FilterSetMsg>> create_filter_reader() override {
-    return reader<FilterSetMsg, msg::FilterSet, msg::FilterSetPubSubType>(kFiltersTopic, "scantwin_latched");
-  }
-  std::unique_ptr<Reader<RmsReportMsg>> create_rms_reader() override {
-    return reader<RmsReportMsg, msg::RmsReport, msg::RmsReportPubSubType>(kRmsTopic, "scantwin_rms");
-  }
-  std::unique_ptr<Reader<StatusMsg>> create_status_reader() override {
-    return reader<StatusMsg, msg::Status, msg::StatusPubSubType>(kStatusTopic, "scantwin_status");
-  }
-  std::unique_ptr<Reader<DesignRequestMsg>> create_design_request_reader() override {
-    return reader<DesignRequestMsg, msg::DesignRequest, msg::DesignRequestPubSubType>(kDesignRequestTopic,
-                                                                                      "scantwin_requests");
+  template <class Msg>
+  std::unique_ptr<Reader<Msg>> make_reader(const Topic<Msg>& t) {
+    using Types = IdlOf<Msg>;
+    return std::make_unique<DdsReader<Msg, typename Types::Idl>>(core_, core_->topic<typename Types::PubSub>(t.name),
+                                                                 t.qos_profile);
   }
 
   bool wait(std::chrono::milliseconds timeout) override { return core_->notifier.wait(timeout); }
   void wake() override { core_->notifier.notify(); }
 
  private:
-  template <class Msg, class Idl, class PubSub>
-  std::unique_ptr<Writer<Msg>> writer(const char* topic, const char* profile) {
-    return std::make_unique<DdsWriter<Msg, Idl>>(core_, core_->topic<PubSub>(topic), profile);
-  }
-  template <class Msg, class Idl, class PubSub>
-  std::unique_ptr<Reader<Msg>> reader(const char* topic, const char* profile) {
-    return std::make_unique<DdsReader<Msg, Idl>>(core_, core_->topic<PubSub>(topic), profile);
-  }
-
   std::shared_ptr<Core> core_;
 };
 

@@ -1,5 +1,5 @@
 // Fast DDS implementation of idl/bus.h. This header has no Fast DDS include: only
-// idl/fastdds_bus.cpp (and the fastddsgen output) compile against Fast DDS.
+// idl/fastdds/fastdds_bus.cpp (and the fastddsgen output) compile against Fast DDS.
 #pragma once
 
 #include <memory>
@@ -36,7 +36,7 @@ struct FastDdsBusOptions {
 std::unique_ptr<Bus> make_fastdds_bus(const FastDdsBusOptions& options);
 
 // A process = one Fast DDS bus + one node (any class constructed as Node(Bus&, args...) with
-// int run() and void stop()), as an Application for run_application() (idl/node_app.h).
+// int run() and void stop()), as an Application for run_application() (idl/app/node_app.h).
 template <class Node>
 class NodeApplication final : public Application {
  public:
@@ -45,7 +45,6 @@ class NodeApplication final : public Application {
       : bus_(make_fastdds_bus(bus_options)), node_(std::make_unique<Node>(*bus_, std::forward<Args>(args)...)) {}
   int run() override { return node_->run(); }
   void stop() override { node_->stop(); }
-  Node& node() { return *node_; }
 
  private:
   std::unique_ptr<Bus> bus_;  // declared first: destroyed after the node

@@ -1,7 +1,7 @@
 # The `monitor` process and the `twin` launcher (`twin run`, `twin regress`), in build/monitor/.
 scantwin_executable(monitor monitor SOURCES monitor_main.cpp
-                    LIBS scantwin_monitor_node scantwin_fastdds scantwin_app CLI11::CLI11)
-scantwin_executable(twin monitor SOURCES twin_main.cpp LIBS scantwin_regress scantwin_launcher CLI11::CLI11)
+                    LIBS scantwin_monitor_node scantwin_fastdds scantwin_app scantwin_cli)
+scantwin_executable(twin monitor SOURCES twin_main.cpp LIBS scantwin_regress scantwin_launcher scantwin_cli)
 add_dependencies(twin monitor stage_sim designer)
 target_compile_definitions(twin PRIVATE
   SCANTWIN_MONITOR_EXE="$<TARGET_FILE:monitor>"

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "idl/app/cli.h"
 #include "idl/app/node_app.h"
 #include "monitor/launcher/launcher.h"
 #include "monitor/regress/regress.h"
@@ -63,21 +64,9 @@ int main(int argc, char** argv) {
   run->add_option("--stage-sim", o.stage_sim_exe, "stage_sim executable");
   run->add_option("--designer", o.designer_exe, "designer executable");
   run->add_option("--monitor", o.monitor_exe, "monitor executable");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "twin: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const auto rc = scantwin::cli::parse(app, argc, argv, "twin")) return *rc;
   o.expect.enabled = !no_expect;
-  try {
-    o.validate();
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "twin run: %s\n", e.what());
-    return 2;
-  }
+  if (const int rc = scantwin::cli::guarded("twin run", [&] { return o.validate(), 0; })) return rc;
   scantwin::net::StopSignalWatcher signals;
   std::atomic<bool> stop{false};
   signals.on_stop([&] { stop.store(true); });

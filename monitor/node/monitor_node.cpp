@@ -66,11 +66,11 @@ double dominant_frequency_hz(const ScanRecord& record, int axis, double f_lo_hz,
 MonitorNode::MonitorNode(net::Bus& bus, MonitorOptions options)
     : bus_(bus), o_(std::move(options)), status_(bus, o_.process_name, false) {
   o_.validate();
-  errors_ = bus_.create_error_reader();
-  frf_ = bus_.create_frf_reader();
-  filters_in_ = bus_.create_filter_reader();
-  status_in_ = bus_.create_status_reader();
-  if (o_.publish_rms) rms_out_ = bus_.create_rms_writer();
+  errors_ = bus_.reader(net::topics::errors);
+  frf_ = bus_.reader(net::topics::frf);
+  filters_in_ = bus_.reader(net::topics::filters);
+  status_in_ = bus_.reader(net::topics::status);
+  if (o_.publish_rms) rms_out_ = bus_.writer(net::topics::rms);
   t0_ = Clock::now();
 }
 

@@ -1,4 +1,4 @@
 # scantwin_regress: `twin regress` (every scenario as a real multi-process run, expect: blocks, golden
 # figures, JUnit).
 scantwin_library(scantwin_regress scantwin_launcher scantwin_monitor_node scantwin_scenario scantwin_design
-                 scantwin_design_io scantwin_fastdds scantwin_app yaml-cpp)
+                 scantwin_design_io scantwin_fastdds scantwin_app scantwin_cli yaml-cpp)

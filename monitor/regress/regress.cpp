@@ -25,6 +25,7 @@
 #include "designer/core/constraints.h"
 #include "designer/io/design_yaml.h"
 #include "designer/core/options.h"
+#include "idl/app/cli.h"
 #include "idl/fastdds/fastdds_bus.h"
 #include "idl/app/node_app.h"
 #include "idl/scan_assembler.h"
@@ -214,11 +215,11 @@ struct Observer {
       bo.domain_id = domain;
       bo.participant_name = "regress_observer";
       auto bus = net::make_fastdds_bus(bo);
-      auto frf = bus->create_frf_reader();
-      auto fin = bus->create_filter_reader();
-      auto err = bus->create_error_reader();
+      auto frf = bus->reader(net::topics::frf);
+      auto fin = bus->reader(net::topics::filters);
+      auto err = bus->reader(net::topics::errors);
       std::unique_ptr<net::Writer<net::FilterSetMsg>> rogue_out;
-      if (rogue) rogue_out = bus->create_filter_writer();
+      if (rogue) rogue_out = bus->writer(net::topics::filters);
       bool rogue_sent = false;
       net::ScanAssembler assembler;
       while (!stop.load()) {
@@ -444,14 +445,7 @@ int regress_main(int argc, char** argv, const LauncherOptions& exes) {
                "run.repeat_disturbance); without it, existing golden files are compared");
   app.add_option("--child", child_file, "(internal) run one scenario")->group("");
   app.add_option("--child-domain", child_domain, "(internal)")->group("");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "twin regress: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const auto rc = cli::parse(app, argc, argv, "twin regress")) return *rc;
 
   if (!child_file.empty()) {  // one scenario, in this process
     net::StopSignalWatcher signals;

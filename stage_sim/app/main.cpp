@@ -8,10 +8,9 @@
 #include <exception>
 #include <string>
 
+#include "idl/app/cli.h"
 #include "stage_sim/app/export.h"
-#include "stage_sim/scenario/scenario_yaml.h"
 #include "stage_sim/app/serve_command.h"
-#include "twin/io/data_files.h"
 
 namespace scantwin::stage_sim {
 const char* version();
@@ -41,13 +40,12 @@ int run(const Config& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // `serve` has its own flags and parser (stage_sim/serve_command.h).
+  // `serve` has its own flags and parser (stage_sim/serve_command.h) and maps its own bad input.
   if (argc > 1 && std::string(argv[1]) == "serve") {
     try {
       return scantwin::stage_sim::run_stage_sim_serve(argc - 1, argv + 1);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "stage_sim: error: %s\n", e.what());
-      return 1;
+    } catch (...) {
+      return scantwin::cli::exit_status("stage_sim", std::current_exception(), scantwin::cli::Escapes::internal);
     }
   }
   Config cfg;
@@ -64,36 +62,8 @@ int main(int argc, char** argv) {
       ->required();
   bool quiet = false;
   ex->add_flag("--quiet", quiet, "no progress lines on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "stage_sim: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const auto rc = scantwin::cli::parse(app, argc, argv, "stage_sim")) return *rc;
   if (ex->parsed()) cfg.command = "export";
   cfg.export_options.progress = !quiet;
-  try {
-    return run(cfg);
-  } catch (const scantwin::stage_sim::ScenarioError& e) {
-    std::fprintf(stderr, "stage_sim: %s\n", e.what());
-    return 2;
-  } catch (const scantwin::io::DataError& e) {
-    std::fprintf(stderr, "stage_sim: %s\n", e.what());
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "stage_sim: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "stage_sim: error: %s\n", e.what());
-    return 1;
-  } catch (...) {
-    std::fprintf(stderr, "stage_sim: error: unknown exception\n");
-    return 1;
-  }
+  return scantwin::cli::guarded("stage_sim", [&] { return run(cfg); });
 }

@@ -6,8 +6,9 @@
 
 #include "stage_sim/node/node_twin.h"
 #include "stage_sim/scenario/scenario_yaml.h"
+#include "idl/app/cli.h"
 #ifdef SCANTWIN_HAVE_DDS
-#include "idl/fastdds/fastdds_bus.h"
+#include "idl/fastdds/dds_cli.h"
 #endif
 
 namespace scantwin::stage_sim {
@@ -17,8 +18,7 @@ namespace {
 struct ServeConfig {
   std::string scenario_file;
   std::string speed = "max";
-  int domain = 0;
-  std::string profiles;
+  cli::DdsFlags dds;
   TwinNodeOptions node;
 };
 
@@ -30,8 +30,7 @@ int run_stage_sim_serve(int argc, char** argv) {
   app.add_option("--scenario", c.scenario_file, "scenario YAML (stage_sim/scenario_yaml.h)")->required();
   app.add_option("--speed", c.speed, "simulated seconds per wall second, or 'max' (default: max)");
   app.add_option("--scans", c.node.scans, "scans to run (default 0: until SIGINT/SIGTERM)");
-  app.add_option("--domain", c.domain, "DDS domain id 0..232 (default 0)");
-  app.add_option("--dds-profiles", c.profiles, "Fast DDS XML profiles (default: the shipped idl/scantwin_dds_profiles.xml)");
+  cli::add_dds_flags(app, c.dds, "no event lines on stderr");
   app.add_flag("--repeat-disturbance", c.node.repeat_disturbance,
                "every scan with the scenario's seed (default: seed + scan - 1, a new realization per scan)");
   auto* gm = app.add_option("--gm-db", c.node.safety.gm_db,
@@ -41,17 +40,8 @@ int run_stage_sim_serve(int argc, char** argv) {
   app.add_option("--wait-readers", c.node.wait_for_readers,
                  "before the first scan, wait up to 60 s for this many error-stream readers (default 0)");
   app.add_option("--chunk-samples", c.node.chunk_samples, "samples per error chunk (default 1000, max 1024)");
-  bool quiet = false;
-  app.add_flag("--quiet", quiet, "no event lines on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "stage_sim serve: %s (see --help)\n", e.what());
-    return 2;
-  }
-  c.node.verbose = !quiet;
+  if (const auto rc = cli::parse(app, argc, argv, "stage_sim serve")) return *rc;
+  c.node.verbose = !c.dds.quiet;
   if (c.speed == "max") {
     c.node.speed = 0.0;
   } else {
@@ -71,19 +61,15 @@ int run_stage_sim_serve(int argc, char** argv) {
   return 2;
 #else
   twin::Scenario scenario;
-  try {
+  const int rc = cli::guarded("stage_sim serve", [&] {
     scenario = load_scenario_file(c.scenario_file);
     if (gm->count() == 0) c.node.safety.gm_db = scenario.operation.safety_gm_db;
     if (pm->count() == 0) c.node.safety.pm_deg = scenario.operation.safety_pm_deg;
     c.node.validate();
-  } catch (const std::invalid_argument& e) {  // ScenarioError is one
-    std::fprintf(stderr, "stage_sim serve: %s\n", e.what());
-    return 2;
-  }
-  net::FastDdsBusOptions bo;
-  bo.domain_id = c.domain;
-  if (!c.profiles.empty()) bo.profiles_file = c.profiles;
-  bo.participant_name = "stage_sim";
+    return 0;
+  });
+  if (rc != 0) return rc;
+  const net::FastDdsBusOptions bo = cli::bus_options(c.dds, "stage_sim");
   return net::run_application("stage_sim serve", [&] {
     return std::make_unique<net::NodeApplication<TwinNode>>(bo, std::move(scenario), c.node);
   });

@@ -32,9 +32,9 @@ TwinNode::TwinNode(net::Bus& bus, twin::Scenario scenario, TwinNodeOptions optio
   o_.validate();
   scenario_.validate();
   o_.safety.control_period_s = scenario_.control_period_s();
-  errors_ = bus_.create_error_writer();
-  frf_writer_ = bus_.create_frf_writer();
-  filters_ = bus_.create_filter_reader();
+  errors_ = bus_.writer(net::topics::errors);
+  frf_writer_ = bus_.writer(net::topics::frf);
+  filters_ = bus_.reader(net::topics::filters);
 }
 
 TwinNode::~TwinNode() = default;

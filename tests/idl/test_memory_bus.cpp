@@ -8,9 +8,9 @@ using namespace scantwin::net;
 TEST(MemoryBus, DeliversEveryErrorChunkToEveryReaderInOrder) {
   auto domain = std::make_shared<MemoryDomain>();
   MemoryBus a(domain), b(domain), c(domain);
-  auto w = a.create_error_writer();
-  auto r1 = b.create_error_reader();
-  auto r2 = c.create_error_reader();
+  auto w = a.writer(topics::errors);
+  auto r1 = b.reader(topics::errors);
+  auto r2 = c.reader(topics::errors);
   EXPECT_EQ(w->matched_readers(), 2);
   for (std::uint64_t s = 0; s < 100; ++s) {
     ErrorChunkMsg m;
@@ -30,16 +30,16 @@ TEST(MemoryBus, DeliversEveryErrorChunkToEveryReaderInOrder) {
 TEST(MemoryBus, LateReaderGetsOnlyLastFilterSetButNoOldErrors) {
   auto domain = std::make_shared<MemoryDomain>();
   MemoryBus a(domain), b(domain);
-  auto fw = a.create_filter_writer();
-  auto ew = a.create_error_writer();
+  auto fw = a.writer(topics::filters);
+  auto ew = a.writer(topics::errors);
   for (std::uint32_t id = 1; id <= 3; ++id) {
     FilterSetMsg f;
     f.design_id = id;
     fw->write(f);
   }
   ew->write(ErrorChunkMsg{});
-  auto fr = b.create_filter_reader();
-  auto er = b.create_error_reader();
+  auto fr = b.reader(topics::filters);
+  auto er = b.reader(topics::errors);
   EXPECT_TRUE(b.wait(std::chrono::milliseconds(0)));  // the late sample woke the bus
   FilterSetMsg f;
   ASSERT_TRUE(fr->take(f));
@@ -57,4 +57,36 @@ TEST(MemoryBus, WaitTimesOutWithoutDataAndWakeInterruptsIt) {
   EXPECT_GE(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(25));
   a.wake();
   EXPECT_TRUE(a.wait(std::chrono::milliseconds(1000)));
+}
+
+// The bus is generic over topics: two topics of one type are two channels, each with the
+// retention its descriptor names; one name carries one type.
+TEST(MemoryBus, TopicsOfOneTypeAreSeparateChannels) {
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus a(domain), b(domain);
+  constexpr Topic<FilterSetMsg> proposals{"test/proposals", "scantwin_latched", 2};
+  auto official = a.writer(topics::filters);
+  auto proposed = a.writer(proposals);
+  for (std::uint32_t id = 1; id <= 3; ++id) {
+    FilterSetMsg f;
+    f.design_id = id;
+    official->write(f);
+    f.design_id = 10 + id;
+    proposed->write(f);
+  }
+  auto r1 = b.reader(topics::filters);
+  auto r2 = b.reader(proposals);
+  FilterSetMsg f;
+  ASSERT_TRUE(r1->take(f));
+  EXPECT_EQ(f.design_id, 3u);
+  EXPECT_FALSE(r1->take(f));
+  ASSERT_TRUE(r2->take(f));
+  EXPECT_EQ(f.design_id, 12u);
+  ASSERT_TRUE(r2->take(f));
+  EXPECT_EQ(f.design_id, 13u);
+  EXPECT_FALSE(r2->take(f));
+  EXPECT_EQ(official->matched_readers(), 1);
+  EXPECT_EQ(r2->matched_writers(), 1);
+  constexpr Topic<ErrorChunkMsg> clash{"test/proposals", "scantwin_errors", 0};
+  EXPECT_THROW(b.reader(clash), std::invalid_argument);
 }

@@ -207,7 +207,7 @@ TEST(DistributedTwin, LateDesignerGetsTheFrfAndAKilledDesignerRecovers) {
   const fs::path run = work_dir();
   const int domain = private_domain_id(test_name());
   auto bus = observer_bus(domain);
-  StatusLog st{bus->create_status_reader(), {}};
+  StatusLog st{bus->reader(topics::status), {}};
   const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--domain",
                                        std::to_string(domain), "--speed", "4"},
                                       (run / "stage_sim.log").string());
@@ -228,22 +228,26 @@ TEST(DistributedTwin, LateDesignerGetsTheFrfAndAKilledDesignerRecovers) {
   }();
   EXPECT_EQ(design, 1u);
 
+  // Waits for `n` scans done after status line `mark`, each with filter set `design` active.
+  const auto scans_with_design = [&](int n, std::size_t mark) {
+    int scans = 0;
+    return st.wait_for(
+        *bus,
+        [&](const StatusMsg& s) {
+          if (from(s, "stage_sim", StatusEvent::scan_done)) {
+            EXPECT_EQ(s.design_id, design) << s.text;
+            ++scans;
+          }
+          return scans >= n;
+        },
+        120s, mark);
+  };
+
   ASSERT_EQ(kill(designer, SIGKILL), 0);
   EXPECT_EQ(wait_exit(designer, 10s), 128 + SIGKILL);
   // The twin keeps scanning with filter set 1: two more scans, both with design 1.
   std::size_t mark = st.all.size();
-  int scans_after_kill = 0;
-  ASSERT_TRUE(st.wait_for(
-      *bus,
-      [&](const StatusMsg& s) {
-        if (from(s, "stage_sim", StatusEvent::scan_done)) {
-          EXPECT_EQ(s.design_id, design) << s.text;
-          ++scans_after_kill;
-        }
-        return scans_after_kill >= 2;
-      },
-      120s, mark))
-      << st.dump();
+  ASSERT_TRUE(scans_with_design(2, mark)) << st.dump();
 
   // Restarted: it gets the FRF again and learns the last design id from the filter topic.
   mark = st.all.size();
@@ -252,18 +256,7 @@ TEST(DistributedTwin, LateDesignerGetsTheFrfAndAKilledDesignerRecovers) {
   EXPECT_TRUE(st.wait_for(*bus, [](const StatusMsg& s) { return says(s, "designer", "received FRF 1"); }, 30s, mark))
       << st.dump();
   mark = st.all.size();
-  int more = 0;
-  EXPECT_TRUE(st.wait_for(
-      *bus,
-      [&](const StatusMsg& s) {
-        if (from(s, "stage_sim", StatusEvent::scan_done)) {
-          EXPECT_EQ(s.design_id, design) << s.text;
-          ++more;
-        }
-        return more >= 1;
-      },
-      120s, mark))
-      << st.dump();
+  EXPECT_TRUE(scans_with_design(1, mark)) << st.dump();
   for (const auto& s : st.all) EXPECT_NE(s.event, StatusEvent::filter_rejected) << s.text;
 
   ASSERT_EQ(kill(designer, SIGTERM), 0);
@@ -282,10 +275,10 @@ TEST(DistributedTwin, RogueFilterSetsAreRejectedWithReasonsAndTheLoopIsUnchanged
   const fs::path run = work_dir();
   const int domain = private_domain_id(test_name());
   auto bus = observer_bus(domain);
-  StatusLog st{bus->create_status_reader(), {}};
-  auto frf = bus->create_frf_reader();
-  auto errors = bus->create_error_reader();
-  auto rogue = bus->create_filter_writer();
+  StatusLog st{bus->reader(topics::status), {}};
+  auto frf = bus->reader(topics::frf);
+  auto errors = bus->reader(topics::errors);
+  auto rogue = bus->writer(topics::filters);
   const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--domain",
                                        std::to_string(domain), "--speed", "max", "--repeat-disturbance",
                                        "--wait-readers", "1"},
@@ -371,7 +364,7 @@ TEST(DistributedTwin, NoLostErrorChunksOverALongRunAtFullSpeed) {
   const fs::path run = work_dir();
   const int domain = private_domain_id(test_name());
   auto bus = observer_bus(domain);
-  auto errors = bus->create_error_reader();
+  auto errors = bus->reader(topics::errors);
   const int scans = 25;
   const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--domain",
                                        std::to_string(domain), "--speed", "max", "--scans", std::to_string(scans),

@@ -25,10 +25,10 @@ namespace {
 // Plays the twin's part: publishes the FRF and scans (with whatever set it "runs").
 struct FakeTwin {
   explicit FakeTwin(std::shared_ptr<MemoryDomain> d) : bus(std::move(d)) {
-    frf = bus.create_frf_writer();
-    errors = bus.create_error_writer();
-    filters = bus.create_filter_reader();
-    status = bus.create_status_reader();
+    frf = bus.writer(topics::frf);
+    errors = bus.writer(topics::errors);
+    filters = bus.reader(topics::filters);
+    status = bus.reader(topics::status);
     const twin::Scenario s = twin::default_scenario();
     const auto grid = log_frequency_grid_hz(1.0, 500.0, 1000);
     const PlantFrf p = twin::analytic_discrete_frf(s, grid);

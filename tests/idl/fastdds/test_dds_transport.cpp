@@ -35,7 +35,7 @@ std::unique_ptr<Bus> make_bus(int domain, const std::string& profile = "scantwin
 void expect_lossless_stream(const std::string& profile, std::uint64_t count, std::size_t samples) {
   const int domain = private_domain_id(test_name());
   auto bus = make_bus(domain, profile);
-  auto reader = bus->create_error_reader();
+  auto reader = bus->reader(topics::errors);
   std::vector<std::string> args = {SCANTWIN_DDS_PEER, "errors", "--domain", std::to_string(domain),
                                    "--count", std::to_string(count), "--samples", std::to_string(samples)};
   if (profile == "scantwin_participant_shm") args.push_back("--shm");
@@ -86,7 +86,7 @@ TEST(DdsErrorStream, TwoProcessesSharedMemoryNoGapsAtFullSpeed) {  // the opt-in
 TEST(DdsLatched, LateJoinerGetsOnlyTheLastFrfAndFilterSet) {
   const int domain = private_domain_id(test_name());
   auto bus = make_bus(domain);
-  auto status = bus->create_status_reader();
+  auto status = bus->reader(topics::status);
   const pid_t peer = spawn({SCANTWIN_DDS_PEER, "latched", "--domain", std::to_string(domain)});
   ASSERT_GT(peer, 0);
   bool ready = false;
@@ -100,8 +100,8 @@ TEST(DdsLatched, LateJoinerGetsOnlyTheLastFrfAndFilterSet) {
 
   // Readers created after both samples were published: TRANSIENT_LOCAL + KEEP_LAST 1.
   auto late_bus = make_bus(domain);
-  auto frf = late_bus->create_frf_reader();
-  auto filters = late_bus->create_filter_reader();
+  auto frf = late_bus->reader(topics::frf);
+  auto filters = late_bus->reader(topics::filters);
   FrequencyResponseMsg got_frf;
   FilterSetMsg got_filters;
   bool have_frf = false, have_filters = false;
@@ -154,7 +154,7 @@ TEST(DdsLatched, LateJoinerGetsOnlyTheLastFrfAndFilterSet) {
 TEST(DdsLiveliness, KilledWriterIsNoticedWithinTheLease) {
   const int domain = private_domain_id(test_name());
   auto bus = make_bus(domain);
-  auto status = bus->create_status_reader();
+  auto status = bus->reader(topics::status);
   // The peer on the shared-memory profile, so that its SIGKILL leaves a segment to clean (below).
   const pid_t peer = spawn({SCANTWIN_DDS_PEER, "hold", "--domain", std::to_string(domain), "--shm"});
   ASSERT_GT(peer, 0);
@@ -187,9 +187,9 @@ namespace {
 int restart_cycles_without_frf(const std::string& profile, int cycles) {
   const int domain = private_domain_id(test_name());
   auto bus = make_bus(domain, profile);
-  auto frf = bus->create_frf_writer();
-  auto errors = bus->create_error_writer();
-  auto status = bus->create_status_reader();
+  auto frf = bus->writer(topics::frf);
+  auto errors = bus->writer(topics::errors);
+  auto status = bus->reader(topics::status);
   frf->write(make_test_frf(7, 1000));
   std::mt19937 rng(20261213);  // kill 0-400 ms after the FRF arrived: mid-stream
   std::uniform_int_distribution<int> kill_delay_ms(0, 400);
@@ -288,8 +288,8 @@ TEST(DdsLocality, ShippedProfileBindsUdpToLoopbackOnlyAndNoMulticastPort) {
   for (const auto& s : before) std::printf("[ info ] pre-existing UDP socket %s:%d\n", s.first.c_str(), s.second);
   {
     auto bus = make_bus(domain);
-    auto w = bus->create_error_writer();
-    auto r = bus->create_frf_reader();
+    auto w = bus->writer(topics::errors);
+    auto r = bus->reader(topics::frf);
     const auto socks = own_udp_sockets();
     ASSERT_GT(socks.size(), before.size()) << "the participant opened no UDP socket?";
     const int multicast_discovery_port = 7400 + 250 * domain;  // RTPS PB + DG * domain + d0
@@ -303,28 +303,32 @@ TEST(DdsLocality, ShippedProfileBindsUdpToLoopbackOnlyAndNoMulticastPort) {
   EXPECT_EQ(own_udp_sockets().size(), before.size());
 }
 
+namespace {
+
+// make_fastdds_bus(o) throws DdsSetupError, and its message names `needle`.
+void expect_setup_error(const FastDdsBusOptions& o, const std::string& needle, const char* when_created) {
+  try {
+    make_fastdds_bus(o);
+    ADD_FAILURE() << when_created;
+  } catch (const DdsSetupError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+
 TEST(DdsSetup, MissingProfilesFileIsOneClearError) {
   FastDdsBusOptions o;
   o.domain_id = private_domain_id(test_name());
   o.profiles_file = "/nonexistent/scantwin_profiles.xml";
-  try {
-    make_fastdds_bus(o);
-    FAIL() << "no error";
-  } catch (const DdsSetupError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/scantwin_profiles.xml"), std::string::npos) << e.what();
-  }
+  expect_setup_error(o, "/nonexistent/scantwin_profiles.xml", "no error");
 }
 
 TEST(DdsSetup, UnknownParticipantProfileAndBadDomainAreRejected) {
   FastDdsBusOptions o;
   o.domain_id = private_domain_id(test_name());
   o.participant_profile = "no_such_profile";
-  try {
-    make_fastdds_bus(o);
-    FAIL() << "no error";
-  } catch (const DdsSetupError& e) {
-    EXPECT_NE(std::string(e.what()).find("no_such_profile"), std::string::npos) << e.what();
-  }
+  expect_setup_error(o, "no_such_profile", "no error");
   o.participant_profile = "scantwin_participant";
   o.domain_id = 233;
   EXPECT_THROW(make_fastdds_bus(o), std::invalid_argument);
@@ -344,11 +348,6 @@ TEST(DdsSetup, ProfileWithBuiltinTransportsIsRefusedBeforeAnyParticipantExists) 
   o.domain_id = private_domain_id(test_name());
   o.profiles_file = path;
   o.participant_profile = "lan_multicast_" + std::to_string(getpid());
-  try {
-    make_fastdds_bus(o);
-    FAIL() << "a participant with built-in transports was created";
-  } catch (const DdsSetupError& e) {
-    EXPECT_NE(std::string(e.what()).find("useBuiltinTransports"), std::string::npos) << e.what();
-  }
+  expect_setup_error(o, "useBuiltinTransports", "a participant with built-in transports was created");
   std::remove(path.c_str());
 }

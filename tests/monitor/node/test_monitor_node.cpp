@@ -18,7 +18,7 @@ TEST(Monitor, RmsPerRegionScanAndChangeMatchClosedForms) {
   mo.scans = 2;
   mo.live_table = false;
   monitor::MonitorNode mon(monitor_side, mo);
-  auto w = twin_side.create_error_writer();
+  auto w = twin_side.writer(topics::errors);
   // Scan 1 (design 0): x = A sin(2 pi f t) with A = 10, f = 6.5 Hz over 13 whole periods; y = 2.
   // Scan 2 (design 5): A = 4. RMS of a sine over whole periods = A / sqrt(2).
   const double T = 1e-3, f0 = 6.5;

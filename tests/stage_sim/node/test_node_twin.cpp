@@ -210,9 +210,9 @@ TEST(TwinNode, RejectsBadSetsKeepsItsLoopAndAppliesAGoodSetOnlyBetweenScans) {
   o.verbose = false;
   stage_sim::TwinNode node(twin_bus, s, o);
   node.set_frf(default_frf().plant, default_frf().controller, false);
-  auto status = peer.create_status_reader();
-  auto errors = peer.create_error_reader();
-  auto filters = peer.create_filter_writer();
+  auto status = peer.reader(topics::status);
+  auto errors = peer.reader(topics::errors);
+  auto filters = peer.writer(topics::filters);
   // Before the first scan: a NaN set (rejected), then an acceptable near-unity set (accepted,
   // applied at scan 1's start: it arrived between scans).
   filters->write(one_filter(0, std::nan(""), 0.02, 0.01, 1));

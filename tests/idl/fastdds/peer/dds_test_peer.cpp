@@ -39,7 +39,7 @@ class Peer final : public Application {
     bo.participant_profile = o_.shm ? "scantwin_participant_shm" : "scantwin_participant";
     bo.participant_name = "dds_test_peer";
     bus_ = make_fastdds_bus(bo);
-    status_ = bus_->create_status_writer();
+    status_ = bus_->writer(topics::status);
   }
   void stop() override {
     stop_.store(true);
@@ -67,7 +67,7 @@ class Peer final : public Application {
     while (!stop_.load()) bus_->wait(std::chrono::milliseconds(200));
   }
   int run_errors() {
-    auto w = bus_->create_error_writer();
+    auto w = bus_->writer(topics::errors);
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     while (w->matched_readers() < 1) {
       if (stop_.load() || std::chrono::steady_clock::now() > end) {
@@ -91,8 +91,8 @@ class Peer final : public Application {
     return 0;
   }
   int run_latched() {
-    auto frf = bus_->create_frf_writer();
-    auto filters = bus_->create_filter_writer();
+    auto frf = bus_->writer(topics::frf);
+    auto filters = bus_->writer(topics::filters);
     frf->write(testing::make_test_frf(1, 1000));
     filters->write(testing::make_test_filter_set(1));
     frf->write(testing::make_test_frf(2, 1000));
@@ -102,8 +102,8 @@ class Peer final : public Application {
     return 0;
   }
   int run_reader() {
-    auto frf = bus_->create_frf_reader();
-    auto errors = bus_->create_error_reader();
+    auto frf = bus_->reader(topics::frf);
+    auto errors = bus_->reader(topics::errors);
     FrequencyResponseMsg f;
     ErrorChunkMsg c;
     bool reported = false;
