@@ -94,6 +94,24 @@ std::vector<std::tuple<unsigned, unsigned, double>> twin_scan_lines(const std::s
   return out;
 }
 
+// `twin run SCENARIO ARGS...` with this build's executables on `domain`, its output in LOG;
+// its exit status (-1: not started, or still running after `timeout`).
+int twin_run(const std::string& scenario, std::vector<std::string> args, int domain, const fs::path& log,
+             std::chrono::seconds timeout) {
+  std::vector<std::string> argv = {SCANTWIN_DDS_TWIN, "run", scenario, "--domain", std::to_string(domain),
+                                   "--stage-sim", SCANTWIN_DDS_STAGE_SIM, "--designer", SCANTWIN_DDS_DESIGNER,
+                                   "--monitor", SCANTWIN_DDS_MONITOR};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const pid_t p = spawn_logged(argv, log.string());
+  if (p <= 0) {
+    ADD_FAILURE() << "twin run did not start";
+    return -1;
+  }
+  const int rc = wait_exit(p, timeout);
+  reap(p);
+  return rc;
+}
+
 }  // namespace
 
 // The whole loop through the launcher on a short scenario. The monitor's RMS, computed from
@@ -101,14 +119,9 @@ std::vector<std::tuple<unsigned, unsigned, double>> twin_scan_lines(const std::s
 TEST(DistributedTwin, FullLoopEndToEndOnAShortScenario) {
   const fs::path run = work_dir();
   const int domain = private_domain_id(test_name());
-  const pid_t p = spawn_logged({SCANTWIN_DDS_TWIN, "run", kShort, "--scans", "4", "--after-filter", "2", "--run-dir",
-                                run.string(), "--domain", std::to_string(domain), "--no-expectations", "--stage-sim",
-                                SCANTWIN_DDS_STAGE_SIM, "--designer", SCANTWIN_DDS_DESIGNER, "--monitor",
-                                SCANTWIN_DDS_MONITOR, "--grace", "20"},
-                               (run / "twin_run.log").string());
-  ASSERT_GT(p, 0);
-  const int rc = wait_exit(p, 240s);
-  reap(p);
+  const int rc = twin_run(kShort, {"--scans", "4", "--after-filter", "2", "--run-dir", run.string(), "--no-expectations",
+                                   "--grace", "20"},
+                          domain, run / "twin_run.log", 240s);
   ASSERT_EQ(rc, 0) << read_file(run / "twin_run.log");
   const auto report = nlohmann::json::parse(read_file(run / "report" / "report.json"));
   ASSERT_GE(report["scans"].size(), 4u);
@@ -186,14 +199,9 @@ TEST(DistributedTwin, DefaultScenarioMeetsTheAcceptanceOfIssue4) {
   std::ofstream(scenario) << "name: " << def.name << "\nseed: " << def.seed << "\ncontrol_rate_hz: " << def.control_rate_hz
                           << "\n";
   const int domain = private_domain_id(test_name());
-  const pid_t p = spawn_logged({SCANTWIN_DDS_TWIN, "run", scenario.string(), "--scans", "3", "--after-filter", "1",
-                                "--run-dir", (run / "run").string(), "--domain", std::to_string(domain), "--stage-sim",
-                                SCANTWIN_DDS_STAGE_SIM, "--designer", SCANTWIN_DDS_DESIGNER, "--monitor",
-                                SCANTWIN_DDS_MONITOR, "--grace", "30"},
-                               (run / "twin_run.log").string());
-  ASSERT_GT(p, 0);
-  const int rc = wait_exit(p, 280s);
-  reap(p);
+  const int rc = twin_run(scenario.string(), {"--scans", "3", "--after-filter", "1", "--run-dir", (run / "run").string(),
+                                             "--grace", "30"},
+                          domain, run / "twin_run.log", 280s);
   const std::string out = read_file(run / "twin_run.log");
   std::printf("%s", out.c_str());
   EXPECT_EQ(rc, 0) << out;
