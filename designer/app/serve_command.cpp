@@ -7,7 +7,6 @@
 
 #include "designer/node/node_designer.h"
 #include "designer/io/design_yaml.h"
-#include "twin/io/data_files.h"
 #include "idl/app/cli.h"
 #ifdef SCANTWIN_HAVE_DDS
 #include "idl/fastdds/dds_cli.h"

@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
   run->add_option("--monitor", o.monitor_exe, "monitor executable");
   if (const auto rc = scantwin::cli::parse(app, argc, argv, "twin")) return *rc;
   o.expect.enabled = !no_expect;
-  if (const int rc = scantwin::cli::guarded("twin run", [&] { return o.validate(), 0; })) return rc;
+  if (const int rc = scantwin::cli::guarded("twin run", [&] { o.validate(); return 0; })) return rc;
   scantwin::net::StopSignalWatcher signals;
   std::atomic<bool> stop{false};
   signals.on_stop([&] { stop.store(true); });
