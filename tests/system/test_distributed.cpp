@@ -237,18 +237,21 @@ TEST(DistributedTwin, LateDesignerGetsTheFrfAndAKilledDesignerRecovers) {
   EXPECT_EQ(design, 1u);
 
   // Waits for `n` scans done after status line `mark`, each with filter set `design` active.
+  // (wait_for applies its predicate to every line from `mark` on each poll: the scans are
+  // counted over the log, not per call, so a line polled twice counts once.)
   const auto scans_with_design = [&](int n, std::size_t mark) {
-    int scans = 0;
-    return st.wait_for(
-        *bus,
-        [&](const StatusMsg& s) {
-          if (from(s, "stage_sim", StatusEvent::scan_done)) {
-            EXPECT_EQ(s.design_id, design) << s.text;
-            ++scans;
-          }
-          return scans >= n;
-        },
-        120s, mark);
+    const auto scans_done = [&] {
+      int scans = 0;
+      for (std::size_t i = mark; i < st.all.size(); ++i) scans += from(st.all[i], "stage_sim", StatusEvent::scan_done);
+      return scans;
+    };
+    const bool done = st.wait_for(*bus, [&](const StatusMsg&) { return scans_done() >= n; }, 120s, mark);
+    for (std::size_t i = mark; i < st.all.size(); ++i) {
+      if (from(st.all[i], "stage_sim", StatusEvent::scan_done)) {
+        EXPECT_EQ(st.all[i].design_id, design) << st.all[i].text;
+      }
+    }
+    return done;
   };
 
   ASSERT_EQ(kill(designer, SIGKILL), 0);
