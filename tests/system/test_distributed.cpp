@@ -94,6 +94,24 @@ std::vector<std::tuple<unsigned, unsigned, double>> twin_scan_lines(const std::s
   return out;
 }
 
+// `twin run SCENARIO ARGS...` with this build's executables on `domain`, its output in LOG;
+// its exit status (-1: not started, or still running after `timeout`).
+int twin_run(const std::string& scenario, std::vector<std::string> args, int domain, const fs::path& log,
+             std::chrono::seconds timeout) {
+  std::vector<std::string> argv = {SCANTWIN_DDS_TWIN, "run", scenario, "--domain", std::to_string(domain),
+                                   "--stage-sim", SCANTWIN_DDS_STAGE_SIM, "--designer", SCANTWIN_DDS_DESIGNER,
+                                   "--monitor", SCANTWIN_DDS_MONITOR};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const pid_t p = spawn_logged(argv, log.string());
+  if (p <= 0) {
+    ADD_FAILURE() << "twin run did not start";
+    return -1;
+  }
+  const int rc = wait_exit(p, timeout);
+  reap(p);
+  return rc;
+}
+
 }  // namespace
 
 // The whole loop through the launcher on a short scenario. The monitor's RMS, computed from
@@ -101,14 +119,9 @@ std::vector<std::tuple<unsigned, unsigned, double>> twin_scan_lines(const std::s
 TEST(DistributedTwin, FullLoopEndToEndOnAShortScenario) {
   const fs::path run = work_dir();
   const int domain = private_domain_id(test_name());
-  const pid_t p = spawn_logged({SCANTWIN_DDS_TWIN, "run", kShort, "--scans", "4", "--after-filter", "2", "--run-dir",
-                                run.string(), "--domain", std::to_string(domain), "--no-expectations", "--stage-sim",
-                                SCANTWIN_DDS_STAGE_SIM, "--designer", SCANTWIN_DDS_DESIGNER, "--monitor",
-                                SCANTWIN_DDS_MONITOR, "--grace", "20"},
-                               (run / "twin_run.log").string());
-  ASSERT_GT(p, 0);
-  const int rc = wait_exit(p, 240s);
-  reap(p);
+  const int rc = twin_run(kShort, {"--scans", "4", "--after-filter", "2", "--run-dir", run.string(), "--no-expectations",
+                                   "--grace", "20"},
+                          domain, run / "twin_run.log", 240s);
   ASSERT_EQ(rc, 0) << read_file(run / "twin_run.log");
   const auto report = nlohmann::json::parse(read_file(run / "report" / "report.json"));
   ASSERT_GE(report["scans"].size(), 4u);
@@ -186,14 +199,9 @@ TEST(DistributedTwin, DefaultScenarioMeetsTheAcceptanceOfIssue4) {
   std::ofstream(scenario) << "name: " << def.name << "\nseed: " << def.seed << "\ncontrol_rate_hz: " << def.control_rate_hz
                           << "\n";
   const int domain = private_domain_id(test_name());
-  const pid_t p = spawn_logged({SCANTWIN_DDS_TWIN, "run", scenario.string(), "--scans", "3", "--after-filter", "1",
-                                "--run-dir", (run / "run").string(), "--domain", std::to_string(domain), "--stage-sim",
-                                SCANTWIN_DDS_STAGE_SIM, "--designer", SCANTWIN_DDS_DESIGNER, "--monitor",
-                                SCANTWIN_DDS_MONITOR, "--grace", "30"},
-                               (run / "twin_run.log").string());
-  ASSERT_GT(p, 0);
-  const int rc = wait_exit(p, 280s);
-  reap(p);
+  const int rc = twin_run(scenario.string(), {"--scans", "3", "--after-filter", "1", "--run-dir", (run / "run").string(),
+                                             "--grace", "30"},
+                          domain, run / "twin_run.log", 280s);
   const std::string out = read_file(run / "twin_run.log");
   std::printf("%s", out.c_str());
   EXPECT_EQ(rc, 0) << out;
@@ -207,7 +215,7 @@ TEST(DistributedTwin, LateDesignerGetsTheFrfAndAKilledDesignerRecovers) {
   const fs::path run = work_dir();
   const int domain = private_domain_id(test_name());
   auto bus = observer_bus(domain);
-  StatusLog st{bus->create_status_reader(), {}};
+  StatusLog st{bus->reader(topics::status), {}};
   const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--domain",
                                        std::to_string(domain), "--speed", "4"},
                                       (run / "stage_sim.log").string());
@@ -228,22 +236,29 @@ TEST(DistributedTwin, LateDesignerGetsTheFrfAndAKilledDesignerRecovers) {
   }();
   EXPECT_EQ(design, 1u);
 
+  // Waits for `n` scans done after status line `mark`, each with filter set `design` active.
+  // (wait_for applies its predicate to every line from `mark` on each poll: the scans are
+  // counted over the log, not per call, so a line polled twice counts once.)
+  const auto scans_with_design = [&](int n, std::size_t mark) {
+    const auto scans_done = [&] {
+      int scans = 0;
+      for (std::size_t i = mark; i < st.all.size(); ++i) scans += from(st.all[i], "stage_sim", StatusEvent::scan_done);
+      return scans;
+    };
+    const bool done = st.wait_for(*bus, [&](const StatusMsg&) { return scans_done() >= n; }, 120s, mark);
+    for (std::size_t i = mark; i < st.all.size(); ++i) {
+      if (from(st.all[i], "stage_sim", StatusEvent::scan_done)) {
+        EXPECT_EQ(st.all[i].design_id, design) << st.all[i].text;
+      }
+    }
+    return done;
+  };
+
   ASSERT_EQ(kill(designer, SIGKILL), 0);
   EXPECT_EQ(wait_exit(designer, 10s), 128 + SIGKILL);
   // The twin keeps scanning with filter set 1: two more scans, both with design 1.
   std::size_t mark = st.all.size();
-  int scans_after_kill = 0;
-  ASSERT_TRUE(st.wait_for(
-      *bus,
-      [&](const StatusMsg& s) {
-        if (from(s, "stage_sim", StatusEvent::scan_done)) {
-          EXPECT_EQ(s.design_id, design) << s.text;
-          ++scans_after_kill;
-        }
-        return scans_after_kill >= 2;
-      },
-      120s, mark))
-      << st.dump();
+  ASSERT_TRUE(scans_with_design(2, mark)) << st.dump();
 
   // Restarted: it gets the FRF again and learns the last design id from the filter topic.
   mark = st.all.size();
@@ -252,18 +267,7 @@ TEST(DistributedTwin, LateDesignerGetsTheFrfAndAKilledDesignerRecovers) {
   EXPECT_TRUE(st.wait_for(*bus, [](const StatusMsg& s) { return says(s, "designer", "received FRF 1"); }, 30s, mark))
       << st.dump();
   mark = st.all.size();
-  int more = 0;
-  EXPECT_TRUE(st.wait_for(
-      *bus,
-      [&](const StatusMsg& s) {
-        if (from(s, "stage_sim", StatusEvent::scan_done)) {
-          EXPECT_EQ(s.design_id, design) << s.text;
-          ++more;
-        }
-        return more >= 1;
-      },
-      120s, mark))
-      << st.dump();
+  EXPECT_TRUE(scans_with_design(1, mark)) << st.dump();
   for (const auto& s : st.all) EXPECT_NE(s.event, StatusEvent::filter_rejected) << s.text;
 
   ASSERT_EQ(kill(designer, SIGTERM), 0);
@@ -282,10 +286,10 @@ TEST(DistributedTwin, RogueFilterSetsAreRejectedWithReasonsAndTheLoopIsUnchanged
   const fs::path run = work_dir();
   const int domain = private_domain_id(test_name());
   auto bus = observer_bus(domain);
-  StatusLog st{bus->create_status_reader(), {}};
-  auto frf = bus->create_frf_reader();
-  auto errors = bus->create_error_reader();
-  auto rogue = bus->create_filter_writer();
+  StatusLog st{bus->reader(topics::status), {}};
+  auto frf = bus->reader(topics::frf);
+  auto errors = bus->reader(topics::errors);
+  auto rogue = bus->writer(topics::filters);
   const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--domain",
                                        std::to_string(domain), "--speed", "max", "--repeat-disturbance",
                                        "--wait-readers", "1"},
@@ -371,7 +375,7 @@ TEST(DistributedTwin, NoLostErrorChunksOverALongRunAtFullSpeed) {
   const fs::path run = work_dir();
   const int domain = private_domain_id(test_name());
   auto bus = observer_bus(domain);
-  auto errors = bus->create_error_reader();
+  auto errors = bus->reader(topics::errors);
   const int scans = 25;
   const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--domain",
                                        std::to_string(domain), "--speed", "max", "--scans", std::to_string(scans),
