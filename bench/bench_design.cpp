@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
       t_solver.push_back(res.timings.solver_s);
       t = Clock::now();
       Eq29Predictor pred(in.plant, in.controller);
-      const Vec6 rms = pooled_rms(pred.predict(in.errors, in.axis, {g.omega_rad_s, res.rho, res.eta}));
+      const Vec6 rms = pooled_rms(pred.predict(in.errors, in.axis, res.filter));
       t_pred.push_back(secs(t));
       (void)rms;
       last = res;

@@ -57,7 +57,7 @@ struct FrequencyResponseMsg {
 };
 
 struct AxisFiltersMsg {
-  std::vector<PeakFilterParams> filters;  // in series; empty = no filter on this axis
+  std::vector<PeakFilter> filters;  // in series; empty = no filter on this axis
   double alpha = 0.0;                     // eq. (12) scaling, 1 / count
   double predicted_rms_without = 0.0;     // eq. (29), count
   double predicted_rms_with = 0.0;

@@ -356,7 +356,7 @@ DiscreteStateSpace series(const DiscreteStateSpace& a, const DiscreteStateSpace&
   s.D = b.D * a.D;
   return s;
 }
-DiscreteStateSpace peak_section_ss(const PeakFilterParams& p, double Ts) {
+DiscreteStateSpace peak_section_ss(const PeakFilter& p, double Ts) {
   const PeakFilterCoefficients k = peak_filter_coefficients(p, Ts);
   DiscreteStateSpace s;
   s.Ts_s = Ts;
@@ -376,7 +376,7 @@ DenseClosedLoop dense_closed_loop(const Scenario& s, const std::vector<PeakFilte
   DiagonalController ctrl(s.controller);
   DiscreteStateSpace Kc = ctrl.state_space();
   // Diagonal peak filter F (slot order per axis), then C.
-  std::array<std::vector<std::pair<std::size_t, PeakFilterParams>>, kNumAxes> per_axis;
+  std::array<std::vector<std::pair<std::size_t, PeakFilter>>, kNumAxes> per_axis;
   for (const auto& f : filters) {
     if (f.axis < 0 || f.axis >= kNumAxes) throw std::invalid_argument("peak filter axis out of range");
     per_axis[static_cast<std::size_t>(f.axis)].push_back({f.slot, f.params});

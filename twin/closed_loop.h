@@ -79,7 +79,7 @@ class StructuredPlant {
 struct PeakFilterSetting {
   int axis = 0;
   std::size_t slot = 0;
-  PeakFilterParams params;
+  PeakFilter params;
 };
 
 // Linear interpolation of the sub-rate force disturbance to the control rate (see header text).

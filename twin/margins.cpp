@@ -1,5 +1,6 @@
 #include "twin/margins.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -15,7 +16,7 @@ double wrap_pi(double a) {  // to (-pi, pi]
 }
 }  // namespace
 
-CircleCondition circle_condition(double g, double pm_deg) {
+CircleCondition circle_condition_from_ratio(double g, double pm_deg) {
   if (!std::isfinite(g) || !(g > 1.0)) throw std::invalid_argument("circle_condition: gain margin g_m must be a finite ratio > 1");
   if (!std::isfinite(pm_deg) || !(pm_deg > 0.0) || !(pm_deg < 90.0))
     throw std::invalid_argument("circle_condition: phase margin must lie in (0, 90) deg");
@@ -29,9 +30,43 @@ CircleCondition circle_condition(double g, double pm_deg) {
   return c;
 }
 
-CircleCondition circle_condition_db(double gm_db, double pm_deg) {
-  if (!std::isfinite(gm_db)) throw std::invalid_argument("circle_condition_db: gain margin must be finite (dB)");
-  return circle_condition(std::pow(10.0, gm_db / 20.0), pm_deg);
+CircleCondition circle_condition(const MarginSpec& margins) {
+  if (!std::isfinite(margins.gm_db)) throw std::invalid_argument("circle_condition: gain margin must be finite (dB)");
+  return circle_condition_from_ratio(std::pow(10.0, margins.gm_db / 20.0), margins.pm_deg);
+}
+
+Mat6 interaction_matrix(const Mat6c& P) {
+  Mat6 M = Mat6::Zero();
+  for (int m = 0; m < kNumAxes; ++m) {
+    const double pmm = std::abs(P(m, m));
+    if (!(pmm > 0.0)) throw std::invalid_argument("interaction_matrix: diagonal element P_mm is zero");
+    for (int l = 0; l < kNumAxes; ++l)
+      if (l != m) M(l, m) = std::abs(P(l, m)) / pmm;  // eq. 16
+  }
+  return M;
+}
+
+double perron_root(const Mat6& M) {
+  if ((M.array() < 0.0).any()) throw std::invalid_argument("perron_root: matrix must be nonnegative");
+  Eigen::EigenSolver<Mat6> es(M, /*computeEigenvectors=*/false);
+  if (es.info() != Eigen::Success) throw std::logic_error("perron_root: eigenvalue iteration did not converge");
+  double r = 0.0;
+  for (int i = 0; i < kNumAxes; ++i) r = std::max(r, std::abs(es.eigenvalues()(i)));
+  return r;
+}
+
+double interaction_index(const Mat6c& P) { return perron_root(interaction_matrix(P)); }
+
+std::optional<double> first_gain_crossover_hz(const std::vector<double>& f, const std::vector<double>& mag) {
+  if (f.size() != mag.size()) throw std::invalid_argument("first_gain_crossover_hz: size mismatch");
+  for (std::size_t k = 0; k + 1 < f.size(); ++k) {
+    if (mag[k] >= 1.0 && mag[k + 1] < 1.0) {
+      const double y0 = std::log(mag[k]), y1 = std::log(mag[k + 1]);
+      const double t = (y0 == y1) ? 0.0 : y0 / (y0 - y1);
+      return std::exp(std::log(f[k]) + t * (std::log(f[k + 1]) - std::log(f[k])));
+    }
+  }
+  return std::nullopt;
 }
 
 LoopMargins loop_margins(const std::vector<double>& f, const std::vector<std::complex<double>>& L) {

@@ -7,7 +7,7 @@
 
 namespace scantwin {
 
-struct PeakFilterParams {
+struct PeakFilter {
   double omega_rad_s = 0.0;
   double rho = 0.0;
   double eta = 0.0;
@@ -20,7 +20,7 @@ inline std::complex<double> peak_filter_numerator(double w_rad_s, double omega_r
 inline std::complex<double> peak_filter_denominator(double w_rad_s, double omega_rad_s, double eta) {
   return {omega_rad_s * omega_rad_s - w_rad_s * w_rad_s, 2.0 * eta * omega_rad_s * w_rad_s};
 }
-inline std::complex<double> peak_filter_frf(double w_rad_s, const PeakFilterParams& p) {
+inline std::complex<double> peak_filter_frf(double w_rad_s, const PeakFilter& p) {
   return peak_filter_numerator(w_rad_s, p.omega_rad_s, p.rho) /
          peak_filter_denominator(w_rad_s, p.omega_rad_s, p.eta);
 }

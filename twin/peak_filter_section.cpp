@@ -10,7 +10,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 }
 
-void validate_peak_filter(const PeakFilterParams& p, double Ts_s) {
+void validate_peak_filter(const PeakFilter& p, double Ts_s) {
   if (!std::isfinite(Ts_s) || !(Ts_s > 0.0)) throw std::invalid_argument("peak filter: sample period Ts must be finite and > 0 s");
   if (!std::isfinite(p.omega_rad_s) || !(p.omega_rad_s > 0.0) || !(p.omega_rad_s * Ts_s < kPi))
     throw std::invalid_argument("peak filter: omega_rad_s = " + std::to_string(p.omega_rad_s) +
@@ -21,7 +21,7 @@ void validate_peak_filter(const PeakFilterParams& p, double Ts_s) {
     throw std::invalid_argument("peak filter: eta = " + std::to_string(p.eta) + " must lie in [0, 1) (eq. 1)");
 }
 
-PeakFilterCoefficients peak_filter_coefficients(const PeakFilterParams& p, double Ts_s) {
+PeakFilterCoefficients peak_filter_coefficients(const PeakFilter& p, double Ts_s) {
   validate_peak_filter(p, Ts_s);
   const double w = p.omega_rad_s, eta = p.eta;
   const double c = w / std::tan(0.5 * w * Ts_s);  // prewarped Tustin constant
@@ -49,11 +49,11 @@ cdouble section_frf(const PeakFilterCoefficients& k, double Ts_s, double w_rad_s
 }
 }  // namespace
 
-cdouble peak_filter_section_frf(const PeakFilterParams& p, double Ts_s, double w_rad_s) {
+cdouble peak_filter_section_frf(const PeakFilter& p, double Ts_s, double w_rad_s) {
   return section_frf(peak_filter_coefficients(p, Ts_s), Ts_s, w_rad_s);
 }
 
-void PeakFilterSection::set(const PeakFilterParams& p, double Ts_s) {
+void PeakFilterSection::set(const PeakFilter& p, double Ts_s) {
   k_ = peak_filter_coefficients(p, Ts_s);  // validates
   p_ = p;
   Ts_ = Ts_s;
@@ -127,7 +127,7 @@ Vec6 PeakFilterBank::step(const Vec6& in) {
   return out;
 }
 
-void PeakFilterBank::set(int axis, std::size_t slot, const PeakFilterParams& p) {
+void PeakFilterBank::set(int axis, std::size_t slot, const PeakFilter& p) {
   if (axis < 0 || axis >= kNumAxes) throw std::invalid_argument("PeakFilterBank::set: axis index out of range");
   validate_peak_filter(p, Ts_);
   if (slot >= f_[axis].size()) f_[axis].resize(slot + 1);

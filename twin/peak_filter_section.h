@@ -30,7 +30,7 @@
 namespace scantwin::twin {
 
 // Throws std::invalid_argument: finite, 0 < omega < pi / Ts, 0 <= rho <= 1, 0 <= eta < 1, Ts > 0.
-void validate_peak_filter(const PeakFilterParams& p, double Ts_s);
+void validate_peak_filter(const PeakFilter& p, double Ts_s);
 
 // Coefficients of the realization above (exposed for tests and the dense benchmark model).
 struct PeakFilterCoefficients {
@@ -39,32 +39,32 @@ struct PeakFilterCoefficients {
   double c1 = 0.0, c2 = 0.0;   // output weights of the two states
   double g = 0.0;              // feedthrough of G (F's feedthrough is 1 + g)
 };
-PeakFilterCoefficients peak_filter_coefficients(const PeakFilterParams& p, double Ts_s);
+PeakFilterCoefficients peak_filter_coefficients(const PeakFilter& p, double Ts_s);
 // Realized discrete FRF F(e^{j w Ts}) of the section (w in rad/s).
-cdouble peak_filter_section_frf(const PeakFilterParams& p, double Ts_s, double w_rad_s);
+cdouble peak_filter_section_frf(const PeakFilter& p, double Ts_s, double w_rad_s);
 
 class PeakFilterSection {
  public:
   PeakFilterSection() = default;  // disabled: F = 1
   // Enabled, starting from rest (zero state, no bumpless matching): the plain LTI filter.
-  PeakFilterSection(const PeakFilterParams& p, double Ts_s) {
+  PeakFilterSection(const PeakFilter& p, double Ts_s) {
     set(p, Ts_s);
     reinit_pending_ = false;
   }
 
   double step(double in);
   // Switch on or retune (bumpless at the next step). Validates.
-  void set(const PeakFilterParams& p, double Ts_s);
+  void set(const PeakFilter& p, double Ts_s);
   // Remove (bumpless: G's last output is held and faded to 0 over fade_time_s, default 0.1 s).
   void disable(double fade_time_s = 0.1);
   void reset();  // hard reset: disabled, zero state (no bumpless transfer)
   bool enabled() const { return enabled_; }
-  const PeakFilterParams& params() const { return p_; }
+  const PeakFilter& params() const { return p_; }
   double sample_period_s() const { return Ts_; }
   cdouble frf(double w_rad_s) const;  // realized FRF if enabled, else 1
 
  private:
-  PeakFilterParams p_{};
+  PeakFilter p_{};
   double Ts_ = 0.0;
   PeakFilterCoefficients k_{};
   bool enabled_ = false;
@@ -82,7 +82,7 @@ class PeakFilterBank {
   explicit PeakFilterBank(double Ts_s = 1e-4);
   Vec6 step(const Vec6& in);
   // Switch on/retune filter `slot` of `axis` (slots are created on demand).
-  void set(int axis, std::size_t slot, const PeakFilterParams& p);
+  void set(int axis, std::size_t slot, const PeakFilter& p);
   void disable(int axis, std::size_t slot, double fade_time_s = 0.1);
   void reset();
   std::size_t slots(int axis) const;

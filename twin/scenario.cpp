@@ -54,9 +54,9 @@ void Scenario::validate() const {
   const double n_period = identification.period_s * control_rate_hz;
   if (std::abs(n_period - std::round(n_period)) > 1e-6)
     fail("identification.period_s", "must be an integer number of control samples");
-  if (!(operation.safety_gm_db > 0.0 && operation.safety_gm_db <= 40.0))
+  if (!(operation.safety.gm_db > 0.0 && operation.safety.gm_db <= 40.0))
     fail("operation.safety.gm_db", "must be in (0, 40] dB");
-  if (!(operation.safety_pm_deg > 0.0 && operation.safety_pm_deg < 90.0))
+  if (!(operation.safety.pm_deg > 0.0 && operation.safety.pm_deg < 90.0))
     fail("operation.safety.pm_deg", "must be in (0, 90) deg");
   int last = 1;
   for (std::size_t i = 0; i < operation.velocity_schedule.size(); ++i) {

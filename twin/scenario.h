@@ -10,6 +10,7 @@
 #include "twin/controller.h"
 #include "twin/disturbances.h"
 #include "twin/identification.h"
+#include "twin/margins.h"
 #include "twin/plant.h"
 #include "twin/scan.h"
 
@@ -19,8 +20,7 @@ namespace scantwin::twin {
 struct OperationParams {
   // A received filter set is applied only if the closed loop on the twin's own FRF keeps these
   // margins: circle condition of eqs. 14-15 (and the Gershgorin condition, eq. 21, with them).
-  double safety_gm_db = 4.0;    // g_m, dB
-  double safety_pm_deg = 20.0;  // Phi_m, deg
+  MarginSpec safety;
   // Scan-velocity changes during a run: scans with id >= from_scan run at velocity_m_s (the
   // cogging line moves to v / pitch). Sorted by from_scan, from_scan >= 2.
   struct VelocityStep {

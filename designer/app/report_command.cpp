@@ -92,7 +92,7 @@ int run_report_command(int argc, char** argv, std::ostream& out, std::ostream& e
       }
     }
     in.axis = *filter_axis;
-    in.omega_rad_s = f.omega_rad_s;
+    in.omega_rad_s = f.filter.omega_rad_s;
 
     ReportInput r;
     try {

@@ -1,6 +1,5 @@
 #include "designer/core/constraints.h"
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -8,51 +7,6 @@
 #include "twin/peak_filter.h"
 
 namespace scantwin::designer {
-
-Circle circle_condition(double gm_db, double pm_deg) {
-  if (!(gm_db > 0.0) || !(pm_deg > 0.0) || !(pm_deg < 90.0))
-    throw std::invalid_argument("circle_condition: need gm_db > 0 and 0 < pm_deg < 90");
-  const double gm = std::pow(10.0, gm_db / 20.0);
-  const double phi = pm_deg * M_PI / 180.0;
-  const double den = 2.0 * gm * (gm * std::cos(phi) - 1.0);
-  if (!(den > 0.0)) throw std::invalid_argument("circle_condition: g_m cos(Phi_m) must be > 1");
-  Circle c;
-  c.sigma = (gm * gm - 1.0) / den;                                         // eq. 14
-  c.radius = ((gm - 1.0) * (gm - 1.0) + 2.0 * gm * (1.0 - std::cos(phi))) / den;  // eq. 15
-  return c;
-}
-
-Mat6 interaction_matrix(const Mat6c& P) {
-  Mat6 M = Mat6::Zero();
-  for (int m = 0; m < kNumAxes; ++m) {
-    const double pmm = std::abs(P(m, m));
-    if (!(pmm > 0.0)) throw std::invalid_argument("interaction_matrix: diagonal element P_mm is zero");
-    for (int l = 0; l < kNumAxes; ++l)
-      if (l != m) M(l, m) = std::abs(P(l, m)) / pmm;  // eq. 16
-  }
-  return M;
-}
-
-double perron_root(const Mat6& M) {
-  if ((M.array() < 0.0).any()) throw std::invalid_argument("perron_root: matrix must be nonnegative");
-  Eigen::EigenSolver<Mat6> es(M, /*computeEigenvectors=*/false);
-  if (es.info() != Eigen::Success) throw std::logic_error("perron_root: eigenvalue iteration did not converge");
-  double r = 0.0;
-  for (int i = 0; i < kNumAxes; ++i) r = std::max(r, std::abs(es.eigenvalues()(i)));
-  return r;
-}
-
-std::optional<double> first_gain_crossover_hz(const std::vector<double>& f, const std::vector<double>& mag) {
-  if (f.size() != mag.size()) throw std::invalid_argument("first_gain_crossover_hz: size mismatch");
-  for (std::size_t k = 0; k + 1 < f.size(); ++k) {
-    if (mag[k] >= 1.0 && mag[k + 1] < 1.0) {
-      const double y0 = std::log(mag[k]), y1 = std::log(mag[k + 1]);
-      const double t = (y0 == y1) ? 0.0 : y0 / (y0 - y1);
-      return std::exp(std::log(f[k]) + t * (std::log(f[k + 1]) - std::log(f[k])));
-    }
-  }
-  return std::nullopt;
-}
 
 DesignGrid make_design_grid(const PlantFrf& plant, const ControllerFrf& controller,
                             const DisturbanceSpectrum& disturbance, int axis, double omega_rad_s,
@@ -79,13 +33,13 @@ DesignGrid make_design_grid(const PlantFrf& plant, const ControllerFrf& controll
     g.L0[k] = plant.P[k](axis, axis) * controller.C[k](axis);
     mag[k] = std::abs(g.L0[k]);
     g.d[k] = disturbance.amplitude[k](axis);
-    g.lambda_raw[k] = perron_root(interaction_matrix(plant.P[k]));
+    g.lambda_raw[k] = twin::interaction_index(plant.P[k]);
   }
-  const Circle c = circle_condition(options.gm_db, options.pm_deg);
+  const twin::CircleCondition c = twin::circle_condition(options.margins);
   g.sigma = c.sigma;
   g.r_m = c.radius;
   g.beta = options.beta;
-  g.f_c_hz = first_gain_crossover_hz(g.freq_hz, mag);
+  g.f_c_hz = twin::first_gain_crossover_hz(g.freq_hz, mag);
   if (g.f_c_hz) {
     g.band_lo_hz = options.gershgorin_band[0] * *g.f_c_hz;
     g.band_hi_hz = options.gershgorin_band[1] * *g.f_c_hz;
@@ -96,7 +50,7 @@ DesignGrid make_design_grid(const PlantFrf& plant, const ControllerFrf& controll
 }
 
 cdouble loop_with_filter(const DesignGrid& g, std::size_t k, double rho, double eta) {
-  return g.L0[k] * peak_filter_frf(g.w_rad_s[k], PeakFilterParams{g.omega_rad_s, rho, eta});
+  return g.L0[k] * peak_filter_frf(g.w_rad_s[k], PeakFilter{g.omega_rad_s, rho, eta});
 }
 
 namespace {

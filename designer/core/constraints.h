@@ -19,25 +19,10 @@
 
 #include "designer/core/options.h"
 #include "twin/frequency_response.h"
+#include "twin/margins.h"
 
 namespace scantwin::designer {
 
-// Circle condition of eqs. 14-15: centre (-sigma, 0), radius r_m. gm_db > 0, 0 < pm_deg < 90 with
-// g_m cos(Phi_m) > 1; throws std::invalid_argument otherwise.
-struct Circle {
-  double sigma = 0.0;
-  double radius = 0.0;
-};
-Circle circle_condition(double gm_db, double pm_deg);
-
-// Eq. 16: M(l, m) = |P_lm / P_mm| for l != m, 0 on the diagonal. Throws if some P_mm == 0.
-Mat6 interaction_matrix(const Mat6c& P);
-// Perron root (spectral radius) of a nonnegative matrix: the interaction index lambda of eq. 16.
-double perron_root(const Mat6& M);
-
-// First gain crossover of |L0| (the first k with |L0_k| >= 1 > |L0_k+1|), interpolated linearly in
-// log|L0| vs log f. nullopt if there is none on the grid.
-std::optional<double> first_gain_crossover_hz(const std::vector<double>& freq_hz, const std::vector<double>& mag);
 
 // Everything the constraints need, precomputed once per design.
 struct DesignGrid {

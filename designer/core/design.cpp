@@ -11,6 +11,7 @@
 #include "designer/core/prediction.h"
 #include "designer/core/spectra.h"
 #include "designer/core/version.h"
+#include "twin/format.h"
 
 namespace scantwin::designer {
 
@@ -32,14 +33,8 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::string g_digits(double v, int digits) {
-  std::ostringstream s;
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-std::string g6(double v) { return g_digits(v, 6); }
-std::string g12(double v) { return g_digits(v, 12); }
+std::string g6(double v) { return format_g(v, 6); }
+std::string g12(double v) { return format_g(v, 12); }
 
 // Runs one CCP, records the step, returns it.
 const CcpResult& run_step(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks,
@@ -86,8 +81,8 @@ void set_verified_filter(const DesignGrid& grid, const Options& options, double 
   result.alpha_bisection = alpha;
   const double own = alpha_limit(grid, rho, eta) * (1.0 - 1e-12);
   result.alpha = std::isfinite(own) && own > alpha ? own : alpha;
-  result.rho = rho;
-  result.eta = eta;
+  result.filter.rho = rho;
+  result.filter.eta = eta;
   result.check = check_constraints(grid, rho, eta, result.alpha, 1e-9, options.active_tol);
   if (!result.check.holds())
     throw std::logic_error("design: accepted filter fails the direct constraint check: " +
@@ -107,7 +102,7 @@ void bisect_alpha(const DesignGrid& grid, const Options& options, DesignResult& 
   const auto t0 = Clock::now();
   const double rho0 = options.rho_ini, eta0 = options.eta_ini;
   result.axis = grid.axis;
-  result.omega_rad_s = grid.omega_rad_s;
+  result.filter.omega_rad_s = grid.omega_rad_s;
   if (result.f_peak_hz == 0.0) result.f_peak_hz = grid.omega_rad_s / (2.0 * M_PI);
   result.f_c_hz = grid.f_c_hz;
   result.gershgorin_lo_hz = grid.band_lo_hz;
@@ -156,8 +151,8 @@ void bisect_alpha(const DesignGrid& grid, const Options& options, DesignResult& 
     else
       result.reason = "SOCP solver failed at the lower end alpha = " + g6(alpha_lo) + ": " + ccp.note + " (" + why + ")";
     result.alpha = 0.0;
-    result.rho = rho0;
-    result.eta = eta0;
+    result.filter.rho = rho0;
+    result.filter.eta = eta0;
     result.check = check_constraints(grid, rho0, eta0, alpha_lo, 1e-9, options.active_tol);
     result.margins = loop_margins(grid, rho0, eta0);
     result.timings.optimization_s = seconds_since(t0);
@@ -441,8 +436,8 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
     result.alpha_ng = second.alpha_ng;
     result.alpha_lo = second.alpha_lo;
     result.alpha_hi = second.alpha_hi;
-    result.rho = second.rho;
-    result.eta = second.eta;
+    result.filter.rho = second.filter.rho;
+    result.filter.eta = second.filter.eta;
     result.check = second.check;
     result.active = second.active;
     result.margins = second.margins;
@@ -540,7 +535,7 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
     result.rms_without = pooled_rms(in.errors);
     if (result.feasible) {
       Eq29Predictor predictor(in.plant, in.controller);
-      result.rms_with = pooled_rms(predictor.predict(in.errors, in.axis, {omega, result.rho, result.eta}));
+      result.rms_with = pooled_rms(predictor.predict(in.errors, in.axis, result.filter));
     }
     result.timings.prediction_s = seconds_since(t);
   }
@@ -551,10 +546,10 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
 std::string DesignResult::brief_report() const {
   std::ostringstream s;
   s.precision(6);
-  s << to_string(status) << ": axis " << axis_name(axis) << ", omega " << omega_rad_s << " rad/s (" << f_peak_hz
+  s << to_string(status) << ": axis " << axis_name(axis) << ", omega " << filter.omega_rad_s << " rad/s (" << f_peak_hz
     << " Hz), ";
   if (feasible)
-    s << "rho " << rho << ", eta " << eta << ", alpha " << alpha
+    s << "rho " << filter.rho << ", eta " << filter.eta << ", alpha " << alpha
       << (alpha_ng > 0.0 ? " (bisection: no filter found at " + g6(alpha_ng) + ")" : std::string());
   else
     s << reason;
@@ -568,11 +563,12 @@ std::string DesignResult::full_report() const {
   s.precision(6);
   s << "status            " << to_string(status) << (reason.empty() ? "" : " - " + reason) << "\n";
   s << "axis              " << axis_name(axis) << "\n";
-  s << "omega             " << omega_rad_s << " rad/s = " << f_peak_hz << " Hz" << (omega_given ? " (given)" : " (peak of averaged error spectrum)") << "\n";
+  s << "omega             " << filter.omega_rad_s << " rad/s = " << f_peak_hz << " Hz" << (omega_given ? " (given)" : " (peak of averaged error spectrum)") << "\n";
   s << "FFT-bin peaks     ";
   for (double f : bin_peaks_hz) s << f << " Hz  ";
   s << "(per region, bin spacing 1/(N T))\n";
-  s << "rho, eta          " << rho << ", " << eta << "  (peak gain rho/eta = " << (eta > 0 ? rho / eta : INFINITY) << ")\n";
+  s << "rho, eta          " << filter.rho << ", " << filter.eta << "  (peak gain rho/eta = "
+    << (filter.eta > 0 ? filter.rho / filter.eta : INFINITY) << ")\n";
   s << "alpha             " << alpha << " 1/unit (eq. 19 bound of the filter); bisection accepted " << alpha_bisection
     << ", its CCP found no filter at " << alpha_ng << " (0: none tried); bracket [" << alpha_lo << ", " << alpha_hi << "]\n";
   s << "alpha plain/init  " << alpha_plain << " (no filter), " << alpha_initial << " (initial filter)\n";

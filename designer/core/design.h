@@ -21,6 +21,7 @@
 #include "designer/core/options.h"
 #include "designer/core/peak.h"
 #include "twin/frequency_response.h"
+#include "twin/peak_filter.h"
 #include "twin/scan_record.h"
 
 namespace scantwin::designer {
@@ -95,14 +96,14 @@ struct DesignResult {
   std::string reason;  // one line when not feasible; empty otherwise
   std::vector<std::string> warnings;
   int axis = 0;
-  double omega_rad_s = 0.0;
+  PeakFilter filter;  // the design (omega the peak frequency; rho, eta the start point where none was found)
   double f_peak_hz = 0.0;
   bool omega_given = false;
   std::vector<double> bin_peaks_hz;  // FFT-bin cross-check of the peak, per region (region_bin_peaks_hz)
   BetweenPointsCheck between_points;  // largest averaged |e| between FRF points near the grid's maxima (peak.h)
   // alpha: what the filter supports, eq. 19's closed-form bound min_k |1 + L_k F_k| / |d_k| (>= the
   // bisection's accepted alpha_bisection; 0 for the seed point itself, design.cpp).
-  double rho = 0.0, eta = 0.0, alpha = 0.0, alpha_bisection = 0.0;
+  double alpha = 0.0, alpha_bisection = 0.0;
   double alpha_ng = 0.0;        // the bisection's smallest alpha at which its CCP found no filter (0 if none);
                                 // not a proof of infeasibility (a CCP step can fail from a distant point)
   double alpha_plain = 0.0;     // alpha the loop without filter supports (closed form, eq. 19 with F = 1)

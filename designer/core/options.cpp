@@ -7,22 +7,17 @@
 #include <stdexcept>
 #include <vector>
 
+#include "twin/format.h"
 
 namespace scantwin::designer {
 
 namespace {
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
-void require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("design options: " + what);
-}
+std::string num(double v) { return format_g(v, 10); }
+void require(bool ok, const std::string& what) { scantwin::require(ok, "design options", what); }
 }  // namespace
 
 void Options::validate() const {
+  const double gm_db = margins.gm_db, pm_deg = margins.pm_deg;
   require(std::isfinite(gm_db) && gm_db > 0.0 && gm_db <= kMaxGmDb,
           "gm_db must be in (0, " + num(kMaxGmDb) + "] dB (got " + num(gm_db) + ")");
   require(std::isfinite(pm_deg) && pm_deg > 0.0 && pm_deg < 90.0,

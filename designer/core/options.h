@@ -7,6 +7,7 @@
 #include <string>
 
 #include "designer/socp/settings.h"
+#include "twin/margins.h"
 
 namespace scantwin::designer {
 
@@ -28,9 +29,8 @@ inline constexpr int kMaxBisectionSteps = 1000;
 inline constexpr int kMaxBracketDoublings = 200;
 
 struct Options {
-  // Circle condition (paper eqs. 14-15).
-  double gm_db = 4.0;    // gain margin g_m, dB (> 0)
-  double pm_deg = 20.0;  // phase margin Phi_m, degrees (0 < Phi_m < 90)
+  // Circle condition (paper eqs. 14-15): g_m in (0, kMaxGmDb] dB, 0 < Phi_m < 90 deg.
+  twin::MarginSpec margins;
   // Parameter constraints (eq. 22): 0 <= beta eta <= rho <= 1.
   double beta = 2.0;     // minimum peak gain rho/eta (> 1)
   // CCP start (eqs. 26-28 are linearized at the previous iterate; the first at these).

@@ -57,7 +57,7 @@ Eq29Predictor::Plans& Eq29Predictor::plans_for(std::size_t n) {
   return plans_.emplace(n, p).first->second;
 }
 
-ScanRecord Eq29Predictor::predict(const ScanRecord& record, int axis, const PeakFilterParams& filter) {
+ScanRecord Eq29Predictor::predict(const ScanRecord& record, int axis, const PeakFilter& filter) {
   if (axis < 0 || axis >= kNumAxes) throw std::invalid_argument("Eq29Predictor: axis index out of range");
   FilterBank to;
   to[static_cast<std::size_t>(axis)].push_back(filter);

@@ -39,10 +39,10 @@ class Eq29Predictor {
   Eq29Predictor& operator=(const Eq29Predictor&) = delete;
 
   // Errors with the filter `filter` on axis `axis` (the other axes' filters are 1).
-  ScanRecord predict(const ScanRecord& record, int axis, const PeakFilterParams& filter);
+  ScanRecord predict(const ScanRecord& record, int axis, const PeakFilter& filter);
 
   // Peak filters per axis, in series (F_l = product of eq. 1 over the list; empty: F_l = 1).
-  using FilterBank = std::array<std::vector<PeakFilterParams>, kNumAxes>;
+  using FilterBank = std::array<std::vector<PeakFilter>, kNumAxes>;
   // The general form of eq. 29 for a record measured with the filters `from` active:
   //   e_to = (I + P C F_to)^-1 (I + P C F_from) e
   // to = {} gives the errors as they would have been without any peak filter (the designer's

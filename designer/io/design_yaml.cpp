@@ -78,8 +78,8 @@ Options parse_design_yaml(const std::string& path, const Options& base, KeyLines
 
   using Setter = std::function<void(const std::string&, const YAML::Node&)>;
   const std::map<std::string, Setter> setters = {
-      {"gm_db", [&](auto& k, auto& n) { o.gm_db = scalar(k, n); }},
-      {"pm_deg", [&](auto& k, auto& n) { o.pm_deg = scalar(k, n); }},
+      {"gm_db", [&](auto& k, auto& n) { o.margins.gm_db = scalar(k, n); }},
+      {"pm_deg", [&](auto& k, auto& n) { o.margins.pm_deg = scalar(k, n); }},
       {"beta", [&](auto& k, auto& n) { o.beta = scalar(k, n); }},
       {"rho_ini", [&](auto& k, auto& n) { o.rho_ini = scalar(k, n); }},
       {"eta_ini", [&](auto& k, auto& n) { o.eta_ini = scalar(k, n); }},

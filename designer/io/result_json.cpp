@@ -16,9 +16,7 @@ nlohmann::json scan_json(const SeedScan& sc, bool scanned) {
 nlohmann::json result_to_json(const DesignResult& r) {
   io::FilterResultFile f;
   f.axis = axis_name(r.axis);
-  f.omega_rad_s = r.omega_rad_s;
-  f.rho = r.rho;
-  f.eta = r.eta;
+  f.filter = r.filter;
   f.alpha = r.alpha;
   f.feasible = r.feasible;
   if (r.rms_without && r.rms_with)

@@ -300,7 +300,7 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
       break;
     }
     net::AxisFiltersMsg& a = out.axes[axis];
-    a.filters.push_back(PeakFilterParams{res.omega_rad_s, res.rho, res.eta});
+    a.filters.push_back(res.filter);
     a.alpha = res.alpha;
     if (res.rms_without && res.rms_with) {
       // eq. 29 predicts every axis for this axis' filter; with one designed axis that is the
@@ -311,8 +311,8 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
         out.axes[l].predicted_rms_with = (*res.rms_with)[l];
       }
     }
-    summary << axis_name(axis) << ": omega " << res.omega_rad_s << " rad/s (" << res.f_peak_hz << " Hz), rho "
-            << res.rho << ", eta " << res.eta << ", alpha " << res.alpha;
+    summary << axis_name(axis) << ": omega " << res.filter.omega_rad_s << " rad/s (" << res.f_peak_hz << " Hz), rho "
+            << res.filter.rho << ", eta " << res.filter.eta << ", alpha " << res.alpha;
     if (res.rms_without && res.rms_with)
       summary << ", predicted RMS " << (*res.rms_without)[axis] << " -> " << (*res.rms_with)[axis] << " count";
     summary << "; ";

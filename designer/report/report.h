@@ -80,7 +80,8 @@ struct ReportInput {
   double alpha_ng = 0.0;     // smallest alpha found infeasible (0: unknown)
   int alpha_steps = 0, socp_total = 0;
   // Settings (eqs. 14-15, 22) and the Gershgorin band.
-  double gm_db = 4.0, pm_deg = 20.0, beta = 2.0;
+  twin::MarginSpec margins_required;
+  double beta = 2.0;
   double sigma = 0.0, r_m = 0.0;
   std::optional<double> f_c_hz;
   double band_lo_hz = 0.0, band_hi_hz = 0.0;

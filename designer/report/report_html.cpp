@@ -155,7 +155,7 @@ s::Plot nyquist_panel(const ReportInput& in, const std::string& id, const std::v
   if (any_band)
     p.legend_patch("Gershgorin bands r_g = λ|L|, " + num(in.band_lo_hz, 3) + "–" + num(in.band_hi_hz, 3) + " Hz",
                    kBandFill, 1.0, kBandEdge);
-  p.legend_patch("circle condition: g_m " + num(in.gm_db, 3) + " dB, Φ_m " + num(in.pm_deg, 3) + "°", kCircle, 0.10,
+  p.legend_patch("circle condition: g_m " + num(in.margins_required.gm_db, 3) + " dB, Φ_m " + num(in.margins_required.pm_deg, 3) + "°", kCircle, 0.10,
                  kCircle);
   std::vector<double> re(L.size()), im(L.size());
   if (with) {
@@ -359,7 +359,7 @@ std::string tables(const ReportInput& in) {
   o << "</table>\n";
 
   o << "<table id=\"tab-settings\"><caption>Settings</caption>\n";
-  o << row("g<sub>m</sub>, Φ<sub>m</sub>", num(in.gm_db, 3) + " dB, " + num(in.pm_deg, 3) + " deg");
+  o << row("g<sub>m</sub>, Φ<sub>m</sub>", num(in.margins_required.gm_db, 3) + " dB, " + num(in.margins_required.pm_deg, 3) + " deg");
   o << row("circle (eqs. 14-15)", "centre −σ = " + num(-in.sigma, 5) + ", r<sub>m</sub> = " + num(in.r_m, 5));
   o << row("β (eq. 22)", num(in.beta, 4) + " (" + fixed(db(in.beta), 2) + " dB)");
   o << row("Gershgorin band", in.f_c_hz ? num(in.band_lo_hz, 4) + " – " + num(in.band_hi_hz, 4) + " Hz (f<sub>c</sub> = " +

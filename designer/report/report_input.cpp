@@ -33,7 +33,7 @@ void add_source(ReportInput& r, const std::string& role, const std::string& file
 
 struct FilterValues {
   bool has_filter = false;
-  double omega = 0.0, rho = 0.0, eta = 0.0;
+  PeakFilter filter;
 };
 
 // Everything common to both entry points: frequency data on the design grid, regions, spectra, RMS.
@@ -42,20 +42,19 @@ void fill_common(ReportInput& r, const designer::DesignInput& in, const designer
                  designer::DesignGrid* grid_out) {
   if (in.axis < 0 || in.axis >= kNumAxes) throw std::invalid_argument("report: axis index out of range");
   if (in.errors.regions.empty()) throw std::invalid_argument("report: the error record has no regions");
-  if (!(std::isfinite(fv.omega) && fv.omega > 0.0))
+  if (!(std::isfinite(fv.filter.omega_rad_s) && fv.filter.omega_rad_s > 0.0))
     throw std::invalid_argument("report: the filter frequency omega must be finite and > 0 rad/s");
   r.axis = in.axis;
   r.has_filter = fv.has_filter;
-  r.omega_rad_s = fv.omega;
-  r.rho = fv.rho;
-  r.eta = fv.eta;
-  r.gm_db = options.gm_db;
-  r.pm_deg = options.pm_deg;
+  r.omega_rad_s = fv.filter.omega_rad_s;
+  r.rho = fv.filter.rho;
+  r.eta = fv.filter.eta;
+  r.margins_required = options.margins;
   r.beta = options.beta;
 
   const DisturbanceSpectrum dist =
       in.disturbance ? *in.disturbance : designer::estimate_disturbance(in.plant, in.controller, in.errors);
-  *grid_out = designer::make_design_grid(in.plant, in.controller, dist, in.axis, fv.omega, options);
+  *grid_out = designer::make_design_grid(in.plant, in.controller, dist, in.axis, fv.filter.omega_rad_s, options);
   const designer::DesignGrid& g = *grid_out;
   r.sigma = g.sigma;
   r.r_m = g.r_m;
@@ -68,7 +67,7 @@ void fill_common(ReportInput& r, const designer::DesignInput& in, const designer
   r.frequency.lambda = g.lambda;
   if (fv.has_filter) {
     r.frequency.loop_with.resize(g.size());
-    for (std::size_t k = 0; k < g.size(); ++k) r.frequency.loop_with[k] = designer::loop_with_filter(g, k, fv.rho, fv.eta);
+    for (std::size_t k = 0; k < g.size(); ++k) r.frequency.loop_with[k] = designer::loop_with_filter(g, k, fv.filter.rho, fv.filter.eta);
   }
 
   // "after": measured record, or eq. 29 prediction with the filter, or nothing (no filter).
@@ -85,7 +84,7 @@ void fill_common(ReportInput& r, const designer::DesignInput& in, const designer
     r.after_kind = AfterKind::Measured;
   } else if (fv.has_filter) {
     designer::Eq29Predictor predictor(in.plant, in.controller);
-    after = predictor.predict(in.errors, in.axis, PeakFilterParams{fv.omega, fv.rho, fv.eta});
+    after = predictor.predict(in.errors, in.axis, fv.filter);
     r.after_kind = AfterKind::Predicted;
   }
 
@@ -153,7 +152,7 @@ ReportInput make_report_input(const designer::DesignInput& input, const designer
   options.validate();
   const auto t0 = std::chrono::steady_clock::now();
   ReportInput r;
-  FilterValues fv{result.feasible, result.omega_rad_s, result.rho, result.eta};
+  FilterValues fv{result.feasible, result.filter};
   designer::DesignGrid grid;
   fill_common(r, input, options, fv, sources, measured_after, &grid);
   r.feasible = result.feasible;
@@ -186,10 +185,11 @@ ReportInput make_report_input(const designer::DesignInput& input, const designer
   if (auto a = axis_index(filter.axis); !a || *a != input.axis)
     throw std::invalid_argument("report: the filter file is for axis '" + filter.axis + "', the report for axis '" +
                                 axis_name(input.axis) + "'");
-  const bool usable = filter.feasible && std::isfinite(filter.rho) && std::isfinite(filter.eta) &&
-                      filter.eta >= 0.0 && filter.rho > filter.eta;
+  const PeakFilter& pf = filter.filter;
+  const bool usable = filter.feasible && std::isfinite(pf.rho) && std::isfinite(pf.eta) &&
+                      pf.eta >= 0.0 && pf.rho > pf.eta;
   ReportInput r;
-  FilterValues fv{usable, filter.omega_rad_s, filter.rho, filter.eta};
+  FilterValues fv{usable, pf};
   designer::DesignGrid grid;
   fill_common(r, input, options, fv, sources, measured_after, &grid);
   r.feasible = filter.feasible;
@@ -214,15 +214,15 @@ ReportInput make_report_input(const designer::DesignInput& input, const designer
   r.alpha_plain = designer::alpha_limit(grid, 1.0, 1.0);  // rho = eta: F = 1
   r.margins_without = to_margins(designer::loop_margins(grid, 1.0, 1.0));
   if (usable) {
-    r.margins_with = to_margins(designer::loop_margins(grid, filter.rho, filter.eta));
+    r.margins_with = to_margins(designer::loop_margins(grid, pf.rho, pf.eta));
     const designer::ConstraintCheck c =
-        designer::check_constraints(grid, filter.rho, filter.eta, filter.alpha, 1e-9, options.active_tol);
+        designer::check_constraints(grid, pf.rho, pf.eta, filter.alpha, 1e-9, options.active_tol);
     r.constraints_hold = c.holds();
     for (const designer::FamilyCheck* f : {&c.ws_19, &c.circle_20, &c.gershgorin_21})
       for (const auto& [f_hz, v] : f->active) r.active.push_back({f->name, f_hz, v});
-    if (std::abs(grid.beta * filter.eta - filter.rho) <= options.active_tol * filter.rho)
-      r.active.push_back({"params_22_rho_eq_beta_eta", 0.0, grid.beta * filter.eta - filter.rho});
-    if (filter.rho >= 1.0 - options.active_tol) r.active.push_back({"params_22_rho_eq_1", 0.0, filter.rho - 1.0});
+    if (std::abs(grid.beta * pf.eta - pf.rho) <= options.active_tol * pf.rho)
+      r.active.push_back({"params_22_rho_eq_beta_eta", 0.0, grid.beta * pf.eta - pf.rho});
+    if (pf.rho >= 1.0 - options.active_tol) r.active.push_back({"params_22_rho_eq_1", 0.0, pf.rho - 1.0});
     if (!c.holds()) r.warnings.push_back("direct check of eqs. 19-22 at this filter: " + c.violation_summary());
   } else {
     r.margins_with = r.margins_without;

@@ -136,7 +136,7 @@ void from_idl(const msg::FilterSet& d, FilterSetMsg& m) {
     AxisFiltersMsg& o = m.axes[l];
     o.filters.resize(a.filters().size());
     for (std::size_t i = 0; i < a.filters().size(); ++i)
-      o.filters[i] = PeakFilterParams{a.filters()[i].omega_rad_s(), a.filters()[i].rho(),
+      o.filters[i] = PeakFilter{a.filters()[i].omega_rad_s(), a.filters()[i].rho(),
                                       a.filters()[i].eta()};
     o.alpha = a.alpha();
     o.predicted_rms_without = a.predicted_rms_without();

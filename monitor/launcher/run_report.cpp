@@ -37,12 +37,12 @@ RunReportResult write_run_report(const std::string& report_dir, const std::strin
     if (!axis) throw std::invalid_argument((d / "filter.json").string() + ":0: unknown axis '" + filter.axis + "'");
     in.axis = *axis;
     const designer::Options options = design_config.empty() ? designer::Options{} : designer::load_design_yaml(design_config);
-    if (!filter.feasible && !(filter.omega_rad_s > 0.0)) {
+    if (!filter.feasible && !(filter.filter.omega_rad_s > 0.0)) {
       // No filter was designed: mark where the designer looks (its own peak search on the scan).
       const designer::PeakEstimate p = designer::find_peak(
           in.plant.freq_hz, designer::average_amplitude(designer::region_spectra_at(in.errors, in.plant.freq_hz)),
           in.axis, options.peak_band_hz);
-      filter.omega_rad_s = p.omega_rad_s;
+      filter.filter.omega_rad_s = p.omega_rad_s;
     }
     std::optional<ScanRecord> after;
     if (fs::is_regular_file(d / "errors_after.csv")) after = io::read_errors_csv((d / "errors_after.csv").string());

@@ -442,9 +442,7 @@ std::vector<std::string> MonitorNode::write_design_data(const std::string& dir) 
     if (axis < 0) return written;  // a set without filters ("remove all"): nothing designed to show
     const auto& p = fs.axes[axis].filters.front();
     out.axis = axis_name(axis);
-    out.omega_rad_s = p.omega_rad_s;
-    out.rho = p.rho;
-    out.eta = p.eta;
+    out.filter = p;
     out.alpha = fs.axes[axis].alpha;
     out.feasible = true;
     for (int a = 0; a < kNumAxes; ++a)

@@ -258,7 +258,7 @@ struct Observer {
             net::FilterSetMsg bad;
             bad.design_id = 900;
             bad.designer = "regress_rogue";
-            bad.axes[0].filters.push_back(PeakFilterParams{2 * M_PI * fc / 2, 1.0, 0.1});
+            bad.axes[0].filters.push_back(PeakFilter{2 * M_PI * fc / 2, 1.0, 0.1});
             rogue_out->write(bad);
             rogue_out->wait_for_acknowledgments(std::chrono::seconds(5));
             rogue_note = "rogue filter set 900 published: x omega " + fmt("%.2f", 2 * M_PI * fc / 2) +
@@ -313,7 +313,7 @@ void constraint_facts(const Observer& ob, const designer::Options& opt, unsigned
   if (!ob.have_frf) return;
   auto it = ob.filters.find(design);
   if (it == ob.filters.end() || it->second.axes[0].filters.empty()) return;
-  const PeakFilterParams& p = it->second.axes[0].filters.front();
+  const PeakFilter& p = it->second.axes[0].filters.front();
   DisturbanceSpectrum flat;  // eq. 19 is not evaluated (alpha = 0): any positive |d|
   flat.freq_hz = ob.plant.freq_hz;
   flat.amplitude.assign(ob.plant.size(), Vec6::Ones());

@@ -34,9 +34,9 @@ int run_stage_sim_serve(int argc, char** argv) {
   app.add_option("--dds-profiles", c.profiles, "Fast DDS XML profiles (default: the shipped idl/scantwin_dds_profiles.xml)");
   app.add_flag("--repeat-disturbance", c.node.repeat_disturbance,
                "every scan with the scenario's seed (default: seed + scan - 1, a new realization per scan)");
-  auto* gm = app.add_option("--gm-db", c.node.safety.gm_db,
+  auto* gm = app.add_option("--gm-db", c.node.safety.margins.gm_db,
                             "gain margin g_m a filter set must keep, dB (default: the scenario's operation.safety.gm_db, 4)");
-  auto* pm = app.add_option("--pm-deg", c.node.safety.pm_deg,
+  auto* pm = app.add_option("--pm-deg", c.node.safety.margins.pm_deg,
                             "phase margin Phi_m a filter set must keep, deg (default: the scenario's operation.safety.pm_deg, 20)");
   app.add_option("--wait-readers", c.node.wait_for_readers,
                  "before the first scan, wait up to 60 s for this many error-stream readers (default 0)");
@@ -73,8 +73,8 @@ int run_stage_sim_serve(int argc, char** argv) {
   twin::Scenario scenario;
   try {
     scenario = load_scenario_file(c.scenario_file);
-    if (gm->count() == 0) c.node.safety.gm_db = scenario.operation.safety_gm_db;
-    if (pm->count() == 0) c.node.safety.pm_deg = scenario.operation.safety_pm_deg;
+    if (gm->count() == 0) c.node.safety.margins.gm_db = scenario.operation.safety.gm_db;
+    if (pm->count() == 0) c.node.safety.margins.pm_deg = scenario.operation.safety.pm_deg;
     c.node.validate();
   } catch (const std::invalid_argument& e) {  // ScenarioError is one
     std::fprintf(stderr, "stage_sim serve: %s\n", e.what());

@@ -1,61 +1,31 @@
 #include "stage_sim/node/node_filter_check.h"
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
+#include "twin/format.h"
 #include "twin/margins.h"
 #include "twin/peak_filter.h"
 
 namespace scantwin::stage_sim {
 
 void FilterSafetyOptions::validate() const {
-  if (!(std::isfinite(gm_db) && gm_db > 0.0)) throw std::invalid_argument("gm_db must be > 0 dB");
-  if (!(std::isfinite(pm_deg) && pm_deg > 0.0 && pm_deg < 90.0))
+  if (!(std::isfinite(margins.gm_db) && margins.gm_db > 0.0)) throw std::invalid_argument("gm_db must be > 0 dB");
+  if (!(std::isfinite(margins.pm_deg) && margins.pm_deg > 0.0 && margins.pm_deg < 90.0))
     throw std::invalid_argument("pm_deg must be in (0, 90) degrees");
   if (!(gershgorin_band[0] > 0.0 && gershgorin_band[0] < gershgorin_band[1]))
     throw std::invalid_argument("gershgorin_band must satisfy 0 < band[0] < band[1]");
-  if (!(std::isfinite(control_period_s) && control_period_s > 0.0))
-    throw std::invalid_argument("control_period_s must be > 0");
   if (!(circle_tolerance >= 0.0 && circle_tolerance < 0.1))
     throw std::invalid_argument("circle_tolerance must be in [0, 0.1)");
 }
 
-double interaction_index(const Mat6c& P) {
-  Mat6 M = Mat6::Zero();
-  for (int m = 0; m < kNumAxes; ++m) {
-    const double pmm = std::abs(P(m, m));
-    if (!(pmm > 0.0)) throw std::invalid_argument("interaction_index: P_mm = 0 (eq. 16)");
-    for (int l = 0; l < kNumAxes; ++l)
-      if (l != m) M(l, m) = std::abs(P(l, m)) / pmm;
-  }
-  return Eigen::EigenSolver<Mat6>(M, false).eigenvalues().cwiseAbs().maxCoeff();
-}
-
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(4);
-  s << v;
-  return s.str();
-}
-
-// First gain crossover of |L0| (|L0_k| >= 1 > |L0_k+1|), log-log interpolation; 0 if none.
-double first_crossover_hz(const std::vector<double>& f, const std::vector<double>& mag) {
-  for (std::size_t k = 0; k + 1 < f.size(); ++k) {
-    if (mag[k] >= 1.0 && mag[k + 1] < 1.0) {
-      const double a = std::log(mag[k]), b = std::log(mag[k + 1]);
-      const double t = a / (a - b);
-      return std::exp(std::log(f[k]) + t * (std::log(f[k + 1]) - std::log(f[k])));
-    }
-  }
-  return 0.0;
-}
+std::string fmt(double v) { return format_g(v, 4); }
 
 // Reason for rejecting one peak filter on its own, or empty.
-std::string filter_problem(const PeakFilterParams& p, double w_lo, double w_hi, double w_nyq) {
+std::string filter_problem(const PeakFilter& p, double w_lo, double w_hi, double w_nyq) {
   if (!std::isfinite(p.omega_rad_s) || !std::isfinite(p.rho) || !std::isfinite(p.eta))
     return "non-finite coefficient (omega " + fmt(p.omega_rad_s) + ", rho " + fmt(p.rho) + ", eta " + fmt(p.eta) + ")";
   if (!(p.eta > 0.0))
@@ -77,7 +47,7 @@ std::string filter_problem(const PeakFilterParams& p, double w_lo, double w_hi, 
 
 // The twin's discrete section is eq. 1 under Tustin prewarped at omega (twin/peak_filter_section.h):
 // F(e^{j w Ts}) = F(j v), v = c tan(w Ts / 2), c = omega / tan(omega Ts / 2).
-cdouble realized_peak_filter(const PeakFilterParams& p, double Ts, double w) {
+cdouble realized_peak_filter(const PeakFilter& p, double Ts, double w) {
   const double c = p.omega_rad_s / std::tan(0.5 * p.omega_rad_s * Ts);
   return peak_filter_frf(c * std::tan(0.5 * w * Ts), p);
 }
@@ -85,8 +55,11 @@ cdouble realized_peak_filter(const PeakFilterParams& p, double Ts, double w) {
 }  // namespace
 
 FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf& plant,
-                                   const ControllerFrf& controller, const FilterSafetyOptions& o) {
+                                   const ControllerFrf& controller, double control_period_s,
+                                   const FilterSafetyOptions& o) {
   o.validate();
+  if (!(std::isfinite(control_period_s) && control_period_s > 0.0))
+    throw std::invalid_argument("check_filter_set: control_period_s must be > 0");
   const std::size_t K = plant.size();
   if (K < 2 || plant.P.size() != K || controller.size() != K || controller.C.size() != K)
     throw std::invalid_argument("check_filter_set: plant and controller FRF must have the same >= 2 points");
@@ -97,7 +70,7 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
     return r;
   }
   const double w_lo = 2.0 * M_PI * plant.freq_hz.front(), w_hi = 2.0 * M_PI * plant.freq_hz.back();
-  const double w_nyq = M_PI / o.control_period_s;
+  const double w_nyq = M_PI / control_period_s;
   // 1, 2: each filter on its own.
   for (int l = 0; l < kNumAxes; ++l) {
     const auto& fl = set.axes[l].filters;
@@ -115,7 +88,7 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
     }
   }
   // 3, 4: the loops with the filters, on the twin's FRF.
-  const twin::CircleCondition circle = twin::circle_condition_db(o.gm_db, o.pm_deg);
+  const twin::CircleCondition circle = twin::circle_condition(o.margins);
   std::vector<double> lambda(K);
   bool lambda_done = false;
   for (int l = 0; l < kNumAxes; ++l) {
@@ -124,7 +97,7 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
     if (fl.empty()) continue;
     a.filtered = true;
     if (!lambda_done) {
-      for (std::size_t k = 0; k < K; ++k) lambda[k] = interaction_index(plant.P[k]);
+      for (std::size_t k = 0; k < K; ++k) lambda[k] = twin::interaction_index(plant.P[k]);
       lambda_done = true;
     }
     std::vector<double> mag0(K);
@@ -134,10 +107,10 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
       mag0[k] = std::abs(L0);
       cdouble F = 1.0;
       const double w = 2.0 * M_PI * plant.freq_hz[k];
-      for (const auto& p : fl) F *= realized_peak_filter(p, o.control_period_s, w);
+      for (const auto& p : fl) F *= realized_peak_filter(p, control_period_s, w);
       L[k] = L0 * F;
     }
-    a.crossover_hz = first_crossover_hz(plant.freq_hz, mag0);
+    a.crossover_hz = twin::first_gain_crossover_hz(plant.freq_hz, mag0).value_or(0.0);
     a.min_circle_distance = INFINITY;
     a.min_gershgorin_slack = INFINITY;
     for (std::size_t k = 0; k < K; ++k) {
@@ -161,7 +134,7 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
       }
     }
     if (a.min_circle_distance < -o.circle_tolerance * circle.radius) {
-      r.reason = id + "axis " + axis_name(l) + ": loop enters the " + fmt(o.gm_db) + " dB / " + fmt(o.pm_deg) +
+      r.reason = id + "axis " + axis_name(l) + ": loop enters the " + fmt(o.margins.gm_db) + " dB / " + fmt(o.margins.pm_deg) +
                  " deg margin circle (eq. 20) at " + fmt(a.min_circle_distance_f_hz) + " Hz (|L + sigma| - r_m = " +
                  fmt(a.min_circle_distance) + ")";
       return r;

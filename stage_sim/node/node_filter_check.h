@@ -1,6 +1,6 @@
-// The twin's own safety check of a received filter set (issue 4, `stage_sim serve`), made on
-// the twin's own identified FRF before anything is applied. Independent of the designer's
-// implementation of the same conditions (designer/constraints.h).
+// The twin's own safety check of a received filter set (`stage_sim serve`), made on the twin's
+// own identified FRF before anything is applied. It evaluates the paper's conditions with the
+// twin's realization of the filter (twin/margins.h for the circle and the interaction index).
 //
 // A set is accepted only if, for every axis that carries peak filters:
 //   1. the coefficients are finite and the filter is stable and a peak: 0 < eta < rho <= 1
@@ -21,14 +21,13 @@
 
 #include "idl/messages.h"
 #include "twin/frequency_response.h"
+#include "twin/margins.h"
 
 namespace scantwin::stage_sim {
 
 struct FilterSafetyOptions {
-  double gm_db = 4.0;    // g_m of the circle condition, dB (paper 4.2)
-  double pm_deg = 20.0;  // Phi_m, degrees
+  twin::MarginSpec margins;  // of the circle condition (paper 4.2: 4 dB, 20 deg)
   std::array<double, 2> gershgorin_band = {0.5, 2.0};  // x f_c (paper 4.2)
-  double control_period_s = 1e-4;  // Ts of the servo (the twin's control rate)
   // Accepted shortfall of |L + sigma| below r_m, relative to r_m: the design uses the
   // continuous F of eq. 1, the twin runs its Tustin realization (differs ~ (w Ts)^2).
   double circle_tolerance = 1e-3;
@@ -50,12 +49,11 @@ struct FilterCheckResult {
   std::array<AxisCheck, kNumAxes> axes;
 };
 
-// plant / controller: the twin's own FRF (same grid). Throws std::invalid_argument only for
-// inconsistent FRF data (the twin's mistake); a bad filter set is a rejection, not a throw.
+// plant / controller: the twin's own FRF (same grid); control_period_s: Ts of the servo that
+// realizes the filters (the scenario's control rate). Throws std::invalid_argument only for
+// inconsistent FRF data or options (the twin's mistake); a bad filter set is a rejection.
 FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf& plant,
-                                   const ControllerFrf& controller, const FilterSafetyOptions& options);
-
-// Perron root (spectral radius) of eq. 16's M(P) for one FRF point.
-double interaction_index(const Mat6c& P);
+                                   const ControllerFrf& controller, double control_period_s,
+                                   const FilterSafetyOptions& options);
 
 }  // namespace scantwin::stage_sim

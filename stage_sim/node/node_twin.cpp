@@ -22,16 +22,13 @@ void TwinNodeOptions::validate() const {
   if (ack_window == 0) throw std::invalid_argument("--ack-window must be > 0");
   if (!(ack_timeout_s > 0.0)) throw std::invalid_argument("--ack-timeout must be > 0 s");
   if (process_name.empty()) throw std::invalid_argument("process name must not be empty");
-  FilterSafetyOptions s = safety;
-  s.control_period_s = 1e-4;  // set from the scenario later
-  s.validate();
+  safety.validate();
 }
 
 TwinNode::TwinNode(net::Bus& bus, twin::Scenario scenario, TwinNodeOptions options)
     : bus_(bus), scenario_(std::move(scenario)), o_(std::move(options)), status_(bus, o_.process_name, o_.verbose) {
   o_.validate();
   scenario_.validate();
-  o_.safety.control_period_s = scenario_.control_period_s();
   errors_ = bus_.create_error_writer();
   frf_writer_ = bus_.create_frf_writer();
   filters_ = bus_.create_filter_reader();
@@ -72,7 +69,7 @@ void TwinNode::poll_filter_sets() {
   net::FilterSetMsg f;
   while (filters_->take(f)) {
     if (have_pending_ ? f.design_id == pending_.design_id : (f.design_id == active_id_ && active_id_ != 0)) continue;
-    const FilterCheckResult r = check_filter_set(f, plant_, controller_, o_.safety);
+    const FilterCheckResult r = check_filter_set(f, plant_, controller_, scenario_.control_period_s(), o_.safety);
     if (!r.accepted) {
       ++rejected_;
       status(net::StatusEvent::filter_rejected, "rejected " + r.reason, 0, f.design_id);
@@ -92,7 +89,7 @@ int TwinNode::run() {
   {
     char margins[160];
     std::snprintf(margins, sizeof margins, "; a filter set is applied only if it keeps g_m %.3g dB and Phi_m %.3g deg",
-                  o_.safety.gm_db, o_.safety.pm_deg);
+                  o_.safety.margins.gm_db, o_.safety.margins.pm_deg);
     status(net::StatusEvent::info, "starting: scenario '" + scenario_.name + "'" + margins, 0, 0,
            net::ProcessState::starting);
   }

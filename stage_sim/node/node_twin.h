@@ -38,8 +38,8 @@ struct TwinNodeOptions {
   std::uint64_t ack_window = 64;     // chunks between acknowledgment waits (flow control)
   double ack_timeout_s = 3.0;        // a reader that does not acknowledge by then is left behind
   int wait_for_readers = 0;          // before scan 1, wait (<= 60 s) for this many error readers
-  FilterSafetyOptions safety;        // control_period_s is taken from the scenario; stage_sim serve
-                                     // takes gm_db/pm_deg from the scenario's operation.safety
+  FilterSafetyOptions safety;        // stage_sim serve takes the margins from the scenario's
+                                     // operation.safety
   std::string process_name = "stage_sim";
   bool verbose = true;               // one line per scan / filter event on stderr
   void validate() const;

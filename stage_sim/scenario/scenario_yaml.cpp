@@ -207,8 +207,8 @@ void describe(Visitor& v, Scenario& s) {
   v.map("operation", "how stage_sim serve runs the machine (twin/scenario.h OperationParams)", [&](Visitor& c) {
     auto& op = s.operation;
     c.map("safety", "margins a received filter set must keep on the twin's FRF (eqs. 14-15, 21)", [&](Visitor& m) {
-      m.number("gm_db", op.safety_gm_db, open_closed(0.0, 40.0), "g_m, dB");
-      m.number("pm_deg", op.safety_pm_deg, open_open(0.0, 90.0), "Phi_m, deg");
+      m.number("gm_db", op.safety.gm_db, open_closed(0.0, 40.0), "g_m, dB");
+      m.number("pm_deg", op.safety.pm_deg, open_open(0.0, 90.0), "Phi_m, deg");
     });
     std::size_t n = op.velocity_schedule.size();
     c.list("velocity_schedule", "scan-velocity changes during a run (scans >= from_scan)", n,

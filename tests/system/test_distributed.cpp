@@ -162,7 +162,7 @@ TEST(DistributedTwin, FullLoopEndToEndOnAShortScenario) {
   const io::FilterResultFile applied = io::read_filter_json((run / "report" / "filter.json").string());
   EXPECT_TRUE(applied.feasible);
   EXPECT_EQ(applied.axis, "x");
-  EXPECT_DOUBLE_EQ(applied.omega_rad_s, f["axes"]["x"]["filters"][0]["omega_rad_s"].get<double>());
+  EXPECT_DOUBLE_EQ(applied.filter.omega_rad_s, f["axes"]["x"]["filters"][0]["omega_rad_s"].get<double>());
   // The run's HTML page (issue 5): all five figures, each drawn, "after" measured.
   const std::string html = read_file(run / "report.html");
   const auto census = scantwin::report::figure_census(html);
@@ -303,7 +303,7 @@ TEST(DistributedTwin, RogueFilterSetsAreRejectedWithReasonsAndTheLoopIsUnchanged
   ASSERT_GT(fc, 0.0);
   struct Bad {
     std::uint32_t id;
-    PeakFilterParams p;
+    PeakFilter p;
     const char* why;
   } bad[] = {{11, {41.1, std::nan(""), 0.01}, "non-finite"},
              {12, {41.1, 0.02, -0.005}, "unstable"},

@@ -130,7 +130,7 @@ TEST(ClosedLoop, PeakFilterReducesCoggingLineAsPredicted) {
   s.scan.regions = 1;
   s.scan.region_duration_s = 6.0;
   const double f0 = s.scan.velocity_m_s / s.disturbances.cogging.pitch_m;
-  const PeakFilterParams p{2 * kPi * f0, 0.3, 0.03};
+  const PeakFilter p{2 * kPi * f0, 0.3, 0.03};
   ScanSimOptions with;
   with.peak_filters = {{0, 0, p}};
   const ScanResult a = simulate_scan(s), b = simulate_scan(s, with);

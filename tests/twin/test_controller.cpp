@@ -142,7 +142,7 @@ TEST(Controller, DefaultMarginsOnEveryAxis) {
   const StagePlant P(PlantParams::defaults());
   const ControllerParams c = default_controller_for(P.params());
   const auto f = log_frequency_grid_hz(0.1, 4999.0, 20000);
-  const CircleCondition circ = circle_condition_db(4.0, 20.0);  // paper section 4.2
+  const CircleCondition circ = circle_condition(MarginSpec{4.0, 20.0});  // paper section 4.2
   for (int l = 0; l < kNumAxes; ++l) {
     std::vector<cd> L;
     for (double fk : f) L.push_back(P.frf(fk)(l, l) * axis_controller_frf(c.axis[l], fk));

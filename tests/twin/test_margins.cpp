@@ -87,7 +87,7 @@ TEST(Margins, CircleConditionMatchesGeometricConstruction) {
     const double g = std::pow(10.0, gm_db / 20), ph = pm_deg * kPi / 180;
     const double s = (1 - 1 / (g * g)) / (2 * (std::cos(ph) - 1 / g));
     const double r = s - 1 / g;
-    const CircleCondition c = circle_condition_db(gm_db, pm_deg);
+    const CircleCondition c = circle_condition(MarginSpec{gm_db, pm_deg});
     EXPECT_NEAR(c.sigma, s, 1e-12 * s);
     EXPECT_NEAR(c.radius, r, 1e-12 * s);
     // and the points are on it
@@ -97,7 +97,7 @@ TEST(Margins, CircleConditionMatchesGeometricConstruction) {
 }
 
 TEST(Margins, CircleDistance) {
-  const CircleCondition c = circle_condition_db(4.0, 20.0);
+  const CircleCondition c = circle_condition(MarginSpec{4.0, 20.0});
   // points on the real axis at known positions relative to the circle
   std::vector<cd> L{{-c.sigma + c.radius + 0.25, 0}, {5.0, 3.0}};
   EXPECT_NEAR(circle_distance(L, c), 0.25, 1e-12);
@@ -106,9 +106,9 @@ TEST(Margins, CircleDistance) {
 }
 
 TEST(Margins, InvalidInputsThrow) {
-  EXPECT_THROW(circle_condition_db(1.0, 60.0), std::invalid_argument);  // g cos(Phi) <= 1
-  EXPECT_THROW(circle_condition(0.9, 20.0), std::invalid_argument);
-  EXPECT_THROW(circle_condition(2.0, 95.0), std::invalid_argument);
+  EXPECT_THROW(circle_condition(MarginSpec{1.0, 60.0}), std::invalid_argument);  // g cos(Phi) <= 1
+  EXPECT_THROW(circle_condition_from_ratio(0.9, 20.0), std::invalid_argument);
+  EXPECT_THROW(circle_condition_from_ratio(2.0, 95.0), std::invalid_argument);
   std::vector<double> f{1.0, 0.5};
   std::vector<cd> L{{1, 0}, {0.5, 0}};
   EXPECT_THROW(loop_margins(f, L), std::invalid_argument);

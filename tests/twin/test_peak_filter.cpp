@@ -18,7 +18,7 @@ constexpr double kTs = 1e-4;  // 10 kHz
 
 // Prewarped Tustin closed form: F(s) of eq. 1 at s = c (z-1)/(z+1), with z - 1 computed as
 // 2 j sin(th/2) e^{j th/2} (no cancellation near z = 1).
-cd tustin_closed_form(const PeakFilterParams& p, double w) {
+cd tustin_closed_form(const PeakFilter& p, double w) {
   const double th = w * kTs, c = p.omega_rad_s / std::tan(p.omega_rad_s * kTs / 2);
   const cd e = std::exp(cd(0, th / 2));
   const cd s = c * (2.0 * std::sin(th / 2) * cd(0, 1) * e) / (2.0 * std::cos(th / 2) * e);
@@ -32,7 +32,7 @@ cd tustin_closed_form(const PeakFilterParams& p, double w) {
 template <class R>
 struct DirectFormBiquad {
   R b0, b1, b2, a1, a2, s1 = 0, s2 = 0;
-  explicit DirectFormBiquad(const PeakFilterParams& p) {
+  explicit DirectFormBiquad(const PeakFilter& p) {
     const R W = p.omega_rad_s, T = kTs;
     const R c = W / std::tan(W * T / 2);
     const R a0 = c * c + 2 * p.eta * W * c + W * W;
@@ -51,13 +51,13 @@ struct DirectFormBiquad {
 };
 using LongDoubleReference = DirectFormBiquad<long double>;
 
-const PeakFilterParams kPaper{41.1, 0.02325, 0.011653};  // paper section 4.3
-const PeakFilterParams kSharp{41.1, 0.01, 0.001};         // paper's initial filter: 20 dB
+const PeakFilter kPaper{41.1, 0.02325, 0.011653};  // paper section 4.3
+const PeakFilter kSharp{41.1, 0.01, 0.001};         // paper's initial filter: 20 dB
 }  // namespace
 
 TEST(PeakFilter, GainIsRhoOverEtaAtOmegaAndOneFarAway) {
-  const PeakFilterParams notch{41.1, 0.005, 0.05};  // rho < eta: a notch (paper, after eq. 1)
-  for (const PeakFilterParams& p : {kPaper, kSharp, PeakFilterParams{2 * kPi * 300, 0.4, 0.05}, notch}) {
+  const PeakFilter notch{41.1, 0.005, 0.05};  // rho < eta: a notch (paper, after eq. 1)
+  for (const PeakFilter& p : {kPaper, kSharp, PeakFilter{2 * kPi * 300, 0.4, 0.05}, notch}) {
     const cd F = peak_filter_section_frf(p, kTs, p.omega_rad_s);
     EXPECT_NEAR(std::abs(F), p.rho / p.eta, 1e-9 * p.rho / p.eta);
     EXPECT_NEAR(std::arg(F), 0.0, 1e-9);
@@ -70,7 +70,7 @@ TEST(PeakFilter, GainIsRhoOverEtaAtOmegaAndOneFarAway) {
 }
 
 TEST(PeakFilter, RealizedFrfMatchesTustinClosedFormAndContinuousEq1) {
-  for (const PeakFilterParams& p : {kPaper, kSharp}) {
+  for (const PeakFilter& p : {kPaper, kSharp}) {
     for (double f : {0.1, 1.0, 5.0, 6.4, 6.5, 6.541, 6.6, 8.0, 30.0, 300.0, 3000.0}) {
       const double w = 2 * kPi * f;
       const cd Fr = peak_filter_section_frf(p, kTs, w);
@@ -93,7 +93,7 @@ TEST(PeakFilter, LongSineAt6p5HzMatchesSteadyStateAndLongDoubleReference) {
   // filter): the double section must track a long-double DF-II reference to 1e-10 of the input
   // amplitude over the whole run, and the last 5 s must match the analytic steady state
   // |F(e^{j w T})| sin(w t + arg F).
-  const PeakFilterParams p = kPaper;
+  const PeakFilter p = kPaper;
   PeakFilterSection sec(p, kTs);
   LongDoubleReference ref(p);
   const double w = 2 * kPi * 6.5;
@@ -143,7 +143,7 @@ TEST(PeakFilter, BumplessSwitchOnRetuneOff) {
   double max_dy_other = 0.0;
   for (int k = 0; k < n; ++k) {
     if (k == k_on) sec.set(kPaper, kTs);
-    if (k == k_retune) sec.set(PeakFilterParams{2 * kPi * 7.5, 0.3, 0.02}, kTs);
+    if (k == k_retune) sec.set(PeakFilter{2 * kPi * 7.5, 0.3, 0.02}, kTs);
     if (k == k_retune2) sec.set(kSharp, kTs);  // two retunes in a row
     if (k == k_off) sec.disable(0.05);
     const double u = u_at(k);
@@ -169,7 +169,7 @@ TEST(PeakFilter, BumplessSwitchOnRetuneOff) {
 TEST(PeakFilter, BankAppliesSectionsInSeriesPerAxis) {
   PeakFilterBank bank(kTs);
   bank.set(0, 0, kPaper);
-  bank.set(0, 1, PeakFilterParams{2 * kPi * 7.5, 0.2, 0.05});
+  bank.set(0, 1, PeakFilter{2 * kPi * 7.5, 0.2, 0.05});
   bank.set(3, 0, kSharp);
   EXPECT_EQ(bank.slots(0), 2u);
   EXPECT_EQ(bank.slots(1), 0u);

@@ -445,9 +445,9 @@ void write_errors_csv(const std::string& path, const ScanRecord& record, const M
 nlohmann::json to_json(const FilterResultFile& r) {
   nlohmann::json j = nlohmann::json::object();
   j["axis"] = r.axis;
-  j["omega_rad_s"] = r.omega_rad_s;
-  j["rho"] = r.rho;
-  j["eta"] = r.eta;
+  j["omega_rad_s"] = r.filter.omega_rad_s;
+  j["rho"] = r.filter.rho;
+  j["eta"] = r.filter.eta;
   j["alpha"] = r.alpha;
   j["feasible"] = r.feasible;
   if (!r.predicted_rms.empty()) {
@@ -481,9 +481,9 @@ FilterResultFile filter_result_from_json(const nlohmann::json& j, const std::str
   if (!j.contains("axis") || !j["axis"].is_string()) throw DataError(name, 0, "missing or non-string key 'axis'");
   r.axis = j["axis"].get<std::string>();
   if (!axis_index(r.axis)) throw DataError(name, 0, "unknown axis '" + r.axis + "'");
-  r.omega_rad_s = num("omega_rad_s");
-  r.rho = num("rho");
-  r.eta = num("eta");
+  r.filter.omega_rad_s = num("omega_rad_s");
+  r.filter.rho = num("rho");
+  r.filter.eta = num("eta");
   r.alpha = num("alpha");
   if (!j.contains("feasible") || !j["feasible"].is_boolean()) throw DataError(name, 0, "missing or non-boolean key 'feasible'");
   r.feasible = j["feasible"].get<bool>();

@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "twin/frequency_response.h"
+#include "twin/peak_filter.h"
 #include "twin/scan_record.h"
 
 namespace scantwin::io {
@@ -106,9 +107,7 @@ struct PredictedRms {
 
 struct FilterResultFile {
   std::string axis = "x";
-  double omega_rad_s = 0.0;
-  double rho = 0.0;
-  double eta = 0.0;
+  PeakFilter filter;   // keys omega_rad_s, rho, eta
   double alpha = 0.0;  // 1 / disturbance unit
   bool feasible = false;
   std::map<std::string, PredictedRms> predicted_rms;  // per axis name; written only if non-empty

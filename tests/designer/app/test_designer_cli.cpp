@@ -92,7 +92,7 @@ TEST(DesignerCli, DesignsThePublicCase) {
   EXPECT_TRUE(f.feasible);
   EXPECT_EQ(f.axis, "x");
   EXPECT_GE(f.alpha, 0.97 * 0.06484914128593271);
-  EXPECT_NEAR(f.omega_rad_s, 41.0421, 1e-3);
+  EXPECT_NEAR(f.filter.omega_rad_s, 41.0421, 1e-3);
   EXPECT_NEAR(f.predicted_rms.at("x").without, 98.57, 0.05 * 98.57);
   EXPECT_NEAR(f.predicted_rms.at("x").with, 25.49, 0.05 * 25.49);
   EXPECT_TRUE(f.extra.contains("iterations"));

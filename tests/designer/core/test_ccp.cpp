@@ -124,7 +124,7 @@ TEST(Ccp, EveryIterateIsFeasibleAndRhoIsNondecreasing) {
       ASSERT_EQ(it.status, socp::Status::Solved);
       EXPECT_TRUE(it.verified);
       const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, 0, g.omega_rad_s, it.rho, it.eta, alpha,
-                                             o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
+                                             o.margins.gm_db, o.margins.pm_deg, o.beta, 0.5, 2.0);
       EXPECT_TRUE(chk.holds(1e-9)) << "alpha " << alpha << " rho " << it.rho << " eta " << it.eta << " worst19 "
                                    << chk.worst19 << " worst20 " << chk.worst20 << " worst21 " << chk.worst21;
       EXPECT_GE(it.rho, prev_rho - 1e-7);  // the previous iterate is feasible for the next subproblem

@@ -15,7 +15,7 @@ TEST(Circle, PassesThroughGainAndPhaseMarginPoints) {
     for (double pm_deg : {10.0, 20.0, 30.0, 45.0}) {
       const double g = std::pow(10.0, gm_db / 20.0), phi = pm_deg * M_PI / 180.0;
       if (g * std::cos(phi) <= 1.0) continue;
-      const Circle c = circle_condition(gm_db, pm_deg);
+      const twin::CircleCondition c = twin::circle_condition(twin::MarginSpec{gm_db, pm_deg});
       // The circle's right end on the real axis is the gain-margin point -1/g_m.
       EXPECT_NEAR(-c.sigma + c.radius, -1.0 / g, 1e-12);
       // The phase-margin point on the unit circle, at angle -180 deg + Phi_m, lies on it.
@@ -24,8 +24,8 @@ TEST(Circle, PassesThroughGainAndPhaseMarginPoints) {
       // A loop with exactly this gain margin touches the circle; one with |L| = 1 at -180 deg + Phi_m too.
       EXPECT_GT(c.sigma, c.radius);  // the circle does not contain the origin
     }
-  EXPECT_THROW(circle_condition(0.0, 20.0), std::invalid_argument);
-  EXPECT_THROW(circle_condition(1.0, 80.0), std::invalid_argument);  // g cos(Phi) < 1: no circle
+  EXPECT_THROW(twin::circle_condition(twin::MarginSpec{0.0, 20.0}), std::invalid_argument);
+  EXPECT_THROW(twin::circle_condition(twin::MarginSpec{1.0, 80.0}), std::invalid_argument);  // g cos(Phi) < 1: no circle
 }
 
 TEST(Interaction, PerronRootMatchesPowerIteration) {
@@ -35,7 +35,7 @@ TEST(Interaction, PerronRootMatchesPowerIteration) {
     Mat6c P;
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j) P(i, j) = std::polar(i == j ? 1.0 + u(rng) : u(rng) * u(rng), 6.0 * u(rng));
-    const Mat6 M = interaction_matrix(P);
+    const Mat6 M = twin::interaction_matrix(P);
     for (int i = 0; i < 6; ++i) {
       EXPECT_EQ(M(i, i), 0.0);
       for (int j = 0; j < 6; ++j)
@@ -45,7 +45,7 @@ TEST(Interaction, PerronRootMatchesPowerIteration) {
     }
     double lo = 0, hi = 0;
     ts::perron_by_power_iteration(M, &lo, &hi);
-    const double root = perron_root(M);
+    const double root = twin::perron_root(M);
     EXPECT_GE(root, lo - 1e-12);
     EXPECT_LE(root, hi + 1e-12);
     EXPECT_NEAR(root, 0.5 * (lo + hi), 1e-10 * std::max(1.0, root));
@@ -53,22 +53,22 @@ TEST(Interaction, PerronRootMatchesPowerIteration) {
   // Closed forms: all off-diagonal entries a -> (n - 1) a; nilpotent (strictly upper triangular) -> 0.
   Mat6 J = Mat6::Constant(0.25);
   J.diagonal().setZero();
-  EXPECT_NEAR(perron_root(J), 5 * 0.25, 1e-12);
+  EXPECT_NEAR(twin::perron_root(J), 5 * 0.25, 1e-12);
   Mat6 U = Mat6::Zero();
   for (int i = 0; i < 6; ++i)
     for (int j = i + 1; j < 6; ++j) U(i, j) = 1.0 + i + j;
-  EXPECT_NEAR(perron_root(U), 0.0, 1e-6);
+  EXPECT_NEAR(twin::perron_root(U), 0.0, 1e-6);
 }
 
 TEST(Crossover, LogLogInterpolationIsExactForAPowerLaw) {
   const auto f = log_frequency_grid_hz(1.0, 500.0, 300);
   std::vector<double> mag(f.size());
   for (std::size_t k = 0; k < f.size(); ++k) mag[k] = std::pow(f[k] / 31.7, -2.0);
-  const auto fc = first_gain_crossover_hz(f, mag);
+  const auto fc = twin::first_gain_crossover_hz(f, mag);
   ASSERT_TRUE(fc.has_value());
   EXPECT_NEAR(*fc, 31.7, 1e-9);
   std::vector<double> small(f.size(), 0.5);
-  EXPECT_FALSE(first_gain_crossover_hz(f, small).has_value());
+  EXPECT_FALSE(twin::first_gain_crossover_hz(f, small).has_value());
 }
 
 namespace {
@@ -144,7 +144,7 @@ TEST(Checker, AgreesWithIndependentEvaluation) {
     const double rho = u(rng), eta = rho * u(rng), alpha = 0.1 * u(rng);
     const ConstraintCheck chk = check_constraints(g, rho, eta, alpha);
     const auto ind = ts::independent_check(c.plant, c.controller, c.disturbance, 0, ts::kOmegaExpected, rho, eta, alpha,
-                                           o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
+                                           o.margins.gm_db, o.margins.pm_deg, o.beta, 0.5, 2.0);
     EXPECT_NEAR(chk.ws_19.worst, ind.worst19, 1e-9 * std::max(1.0, std::abs(ind.worst19)));
     EXPECT_NEAR(chk.circle_20.worst, ind.worst20, 1e-9 * std::max(1.0, std::abs(ind.worst20)));
     EXPECT_NEAR(chk.gershgorin_21.worst, ind.worst21, 1e-8 * std::max(1.0, std::abs(ind.worst21)));

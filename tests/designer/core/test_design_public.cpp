@@ -30,13 +30,13 @@ Options public_options() { return load_design_yaml(ts::kCaseDir + "design.yaml")
 void expect_acceptance(const DesignResult& r, const Options& o) {
   ASSERT_TRUE(r.feasible) << r.reason;
   EXPECT_EQ(r.status, DesignStatus::Feasible);
-  EXPECT_NEAR(r.omega_rad_s, ts::kOmegaExpected, 1e-4 * ts::kOmegaExpected);
+  EXPECT_NEAR(r.filter.omega_rad_s, ts::kOmegaExpected, 1e-4 * ts::kOmegaExpected);
   EXPECT_GE(r.alpha, 0.97 * ts::kAlphaStar);
   EXPECT_LE(r.alpha, ts::kAlphaStar * (1.0 + 1e-6));  // alpha* is the global optimum on this grid
   // Every constraint, evaluated directly and independently of the solver and of the designer's checker.
   const auto& c = ts::public_case();
-  const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, 0, r.omega_rad_s, r.rho, r.eta, r.alpha,
-                                         o.gm_db, o.pm_deg, o.beta, o.gershgorin_band[0], o.gershgorin_band[1]);
+  const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, 0, r.filter.omega_rad_s, r.filter.rho, r.filter.eta, r.alpha,
+                                         o.margins.gm_db, o.margins.pm_deg, o.beta, o.gershgorin_band[0], o.gershgorin_band[1]);
   EXPECT_TRUE(chk.holds(1e-9)) << chk.worst19 << " " << chk.worst20 << " " << chk.worst21 << " " << chk.worst22;
   ASSERT_TRUE(r.rms_without && r.rms_with);
   EXPECT_NEAR((*r.rms_without)(0), ts::kRmsWithout, 0.05 * ts::kRmsWithout);
@@ -79,8 +79,8 @@ void expect_monotone_bisection(const DesignResult& r, double stop_ratio, const O
     EXPECT_GE(r.alpha, r.alpha_bisection);
   }
   const auto& c = ts::public_case();
-  const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, r.axis, r.omega_rad_s, r.rho, r.eta, r.alpha,
-                                         o.gm_db, o.pm_deg, o.beta, o.gershgorin_band[0], o.gershgorin_band[1]);
+  const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, r.axis, r.filter.omega_rad_s, r.filter.rho, r.filter.eta, r.alpha,
+                                         o.margins.gm_db, o.margins.pm_deg, o.beta, o.gershgorin_band[0], o.gershgorin_band[1]);
   EXPECT_NEAR(r.alpha, chk.alpha_bound, 1e-9 * chk.alpha_bound);
 }
 
@@ -128,14 +128,14 @@ TEST(DesignPublic, GivenOmegaIsUsed) {
   in.omega_rad_s = 41.1;  // the paper's value
   const DesignResult r = design_peak_filter(in, public_options());
   ASSERT_TRUE(r.feasible);
-  EXPECT_EQ(r.omega_rad_s, 41.1);
+  EXPECT_EQ(r.filter.omega_rad_s, 41.1);
   EXPECT_TRUE(r.omega_given);
 }
 
 TEST(DesignInfeasible, AbsurdMarginsAreAResultNotAnException) {
   Options o = public_options();
-  o.gm_db = 20.0;  // |L + sigma| >= r_m with a huge circle: the loop without filter violates it
-  o.pm_deg = 80.0;
+  o.margins.gm_db = 20.0;  // |L + sigma| >= r_m with a huge circle: the loop without filter violates it
+  o.margins.pm_deg = 80.0;
   const DesignResult r = design_peak_filter(public_input(true), o);
   EXPECT_FALSE(r.feasible);
   EXPECT_EQ(r.status, DesignStatus::Infeasible);
@@ -167,7 +167,7 @@ TEST(DesignResultJson, HasTheDataFormatKeys) {
   EXPECT_EQ(j.at("axis"), "x");
   EXPECT_EQ(j.at("predicted_rms").at("x").at("without").get<double>(), (*r.rms_without)(0));
   const auto f = io::filter_result_from_json(j, "mem.json");
-  EXPECT_EQ(f.rho, r.rho);
+  EXPECT_EQ(f.filter.rho, r.filter.rho);
 }
 
 TEST(DesignPublic, EveryAxisDesignIsVerifiedIndependently) {
@@ -179,8 +179,8 @@ TEST(DesignPublic, EveryAxisDesignIsVerifiedIndependently) {
     in.axis = axis;
     const DesignResult r = design_peak_filter(in, o);
     ASSERT_TRUE(r.feasible) << axis_name(axis) << ": " << r.reason;
-    const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, axis, r.omega_rad_s, r.rho, r.eta,
-                                           r.alpha, o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
+    const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, axis, r.filter.omega_rad_s, r.filter.rho, r.filter.eta,
+                                           r.alpha, o.margins.gm_db, o.margins.pm_deg, o.beta, 0.5, 2.0);
     EXPECT_TRUE(chk.holds(1e-9)) << axis_name(axis) << " " << chk.worst19 << " " << chk.worst20 << " " << chk.worst21;
     EXPECT_GE(r.alpha, r.alpha_initial * (1.0 - 1e-6)) << "never worse than the initial filter";
     expect_monotone_bisection(r, o.alpha_stop_ratio, o);

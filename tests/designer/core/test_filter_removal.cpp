@@ -37,7 +37,7 @@ Case make_case(double velocity_m_s, bool identified = false) {
   return c;
 }
 
-ScanRecord scan(const twin::Scenario& s, const std::vector<PeakFilterParams>& x_filters) {
+ScanRecord scan(const twin::Scenario& s, const std::vector<PeakFilter>& x_filters) {
   twin::ScanSimOptions o;
   o.record_control = false;
   for (std::size_t i = 0; i < x_filters.size(); ++i) o.peak_filters.push_back(twin::PeakFilterSetting{0, i, x_filters[i]});
@@ -57,7 +57,7 @@ class FilterRemoval : public ::testing::TestWithParam<bool> {};
 
 TEST_P(FilterRemoval, RecoversTheUnfilteredLineOutsideTheRunningFiltersCore) {
   const Case c = make_case(0.13, GetParam());
-  const PeakFilterParams f1{41.09, 1.0, 0.0030537};
+  const PeakFilter f1{41.09, 1.0, 0.0030537};
   const ScanRecord without = scan(c.scenario, {});
   const ScanRecord with = scan(c.scenario, {f1});
   Eq29Predictor map(c.plant, c.controller);

@@ -54,8 +54,8 @@ TEST(PlaneScan, BestPointAgreesWithAnIndependentEvaluationOfTheSameGrid) {
   EXPECT_EQ(s.points, 400);
   // The same 400 points, by the test's own evaluation of eqs. 19-22 (test_support.h: own filter formula,
   // circle through the margin points, Perron root by power iteration, f_c by log-log interpolation).
-  const scantwin::testing_support::IndependentEvaluator ev(pc.plant, pc.controller, pc.disturbance, 0, omega, o.gm_db,
-                                                           o.pm_deg, o.beta, 0.5, 2.0);
+  const scantwin::testing_support::IndependentEvaluator ev(pc.plant, pc.controller, pc.disturbance, 0, omega, o.margins.gm_db,
+                                                           o.margins.pm_deg, o.beta, 0.5, 2.0);
   ASSERT_TRUE(std::isfinite(ev.f_c_hz()));
   double best = 0.0, best_loose = 0.0;
   for (int i = 1; i <= 20; ++i)
@@ -72,7 +72,7 @@ TEST(PlaneScan, BestPointAgreesWithAnIndependentEvaluationOfTheSameGrid) {
   EXPECT_NEAR(s.alpha_limit, alpha_limit(g, s.rho, s.eta), 1e-12 * s.alpha_limit);
   // The seed is feasible at what it supports (the second bisection's lower end).
   const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, s.rho, s.eta,
-                                    s.alpha_limit / (1.0 + 1e-6), o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
+                                    s.alpha_limit / (1.0 + 1e-6), o.margins.gm_db, o.margins.pm_deg, o.beta, 0.5, 2.0);
   EXPECT_TRUE(at.holds(0.0)) << at.worst19 << " " << at.worst20 << " " << at.worst21 << " " << at.worst22;
   // A floor above every point's bound: nothing found, and every point abandoned.
   const SeedScan none = scan_filter_plane(g, o, 10.0 * s.alpha_limit);
@@ -100,8 +100,8 @@ TEST(PlaneScan, StrongCrossCouplingReachesTheGlobalOptimumAFrozenLocalStop) {
   EXPECT_EQ(r.alpha_from_start, local.alpha);
   EXPECT_GE(r.alpha, 0.97 * kSccAlphaStar);
   EXPECT_LE(r.alpha, kSccAlphaStar * (1.0 + 1e-6));  // never above the global optimum
-  const auto chk = independent_check(c.plant, c.controller, c.disturbance, 0, kSccOmega, r.rho, r.eta, r.alpha,
-                                     o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
+  const auto chk = independent_check(c.plant, c.controller, c.disturbance, 0, kSccOmega, r.filter.rho, r.filter.eta, r.alpha,
+                                     o.margins.gm_db, o.margins.pm_deg, o.beta, 0.5, 2.0);
   EXPECT_TRUE(chk.holds(1e-9)) << chk.worst19 << " " << chk.worst20 << " " << chk.worst21 << " " << chk.worst22;
   // The subproblem hook (--export-cbf) numbers both runs' steps as result.steps does: no index twice.
   std::set<std::pair<int, int>> seen;
@@ -186,13 +186,13 @@ TEST(PlaneScan, NarrowFilterBetterThanNoneIsFoundWhereWideOnesBreakEq21) {
   EXPECT_TRUE(r.narrow_scanned);
   EXPECT_TRUE(r.narrow_seed);
   EXPECT_TRUE(r.seed_used);
-  EXPECT_LT(r.rho, 0.05);
+  EXPECT_LT(r.filter.rho, 0.05);
   EXPECT_GT(r.alpha, r.alpha_plain * o.alpha_stop_ratio);
   // eqs. 19-22 at the result, from eq. 1 directly.
-  EXPECT_GE(r.rho, g.beta * r.eta);
-  EXPECT_LE(r.rho, 1.0);
+  EXPECT_GE(r.filter.rho, g.beta * r.filter.eta);
+  EXPECT_LE(r.filter.rho, 1.0);
   for (std::size_t k = 0; k < g.size(); ++k) {
-    const std::complex<double> L = loop_by_eq1(g, k, r.rho, r.eta);
+    const std::complex<double> L = loop_by_eq1(g, k, r.filter.rho, r.filter.eta);
     EXPECT_LE(r.alpha * g.d[k], std::abs(1.0 + L) * (1.0 + 1e-9)) << "eq. 19 at point " << k;
     EXPECT_GE(std::abs(L + g.sigma), g.r_m * (1.0 - 1e-9)) << "eq. 20 at point " << k;
     EXPECT_LE(g.lambda[k] * std::abs(L), std::abs(1.0 + L) * (1.0 + 1e-9)) << "eq. 21 at point " << k;
@@ -270,13 +270,13 @@ TEST(PlaneScan, SeedPointIsTheDesignWhenTheBisectionFromItFindsNone) {
   ASSERT_TRUE(r.feasible) << r.reason;
   EXPECT_EQ(r.status, DesignStatus::Feasible);
   EXPECT_TRUE(r.reason.empty());
-  EXPECT_EQ(r.rho, r.seed_scan.rho);
-  EXPECT_EQ(r.eta, r.seed_scan.eta);
+  EXPECT_EQ(r.filter.rho, r.seed_scan.rho);
+  EXPECT_EQ(r.filter.eta, r.seed_scan.eta);
   // At the alpha it supports, less the relative 1e-12 the designer keeps against rounding.
   EXPECT_LT(r.alpha, r.seed_scan.alpha_limit);
   EXPECT_GE(r.alpha, r.seed_scan.alpha_limit * (1.0 - 2e-12));
-  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.rho, r.eta, r.alpha,
-                                    o.gm_db, o.pm_deg, o.beta, 0.5, 2.0);
+  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.filter.rho, r.filter.eta, r.alpha,
+                                    o.margins.gm_db, o.margins.pm_deg, o.beta, 0.5, 2.0);
   EXPECT_TRUE(at.holds(0.0)) << at.worst19 << " " << at.worst20 << " " << at.worst21 << " " << at.worst22;
   EXPECT_GT(at.worst19, -1e-9);  // eq. 19 binds: the point's whole alpha bound is claimed, no more
   bool warned = false;
@@ -312,8 +312,8 @@ TEST(PlaneScan, ScanPointWithinTheBisectionsResolutionStillSeedsASecondBisection
   // The second bisection starts at what the seed supports, less the margin its linearization needs.
   EXPECT_GE(r.alpha, r.seed_scan.alpha_limit / (1.0 + 2.0 * o.constraint_margin + 1e-9));
   EXPECT_GT(r.alpha, r.alpha_from_start);
-  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.rho, r.eta, r.alpha, o.gm_db,
-                                    o.pm_deg, o.beta, 0.5, 2.0);
+  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.filter.rho, r.filter.eta, r.alpha, o.margins.gm_db,
+                                    o.margins.pm_deg, o.beta, 0.5, 2.0);
   EXPECT_TRUE(at.holds(0.0)) << at.worst19 << " " << at.worst20 << " " << at.worst21 << " " << at.worst22;
   EXPECT_NEAR(r.alpha, at.alpha_bound, 1e-9 * at.alpha_bound);  // alpha: what the filter supports
   for (const std::string& w : r.warnings) EXPECT_EQ(w.find("local optimum"), std::string::npos) << w;

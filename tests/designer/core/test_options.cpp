@@ -34,8 +34,8 @@ void expect_yaml_error(const std::string& text, std::size_t line, const std::str
 TEST(Options, DefaultsAreThePapers) {
   const Options o;
   EXPECT_NO_THROW(o.validate());
-  EXPECT_EQ(o.gm_db, 4.0);
-  EXPECT_EQ(o.pm_deg, 20.0);
+  EXPECT_EQ(o.margins.gm_db, 4.0);
+  EXPECT_EQ(o.margins.pm_deg, 20.0);
   EXPECT_EQ(o.beta, 2.0);
   EXPECT_EQ(o.rho_ini, 1e-2);
   EXPECT_EQ(o.eta_ini, 1e-3);
@@ -59,7 +59,7 @@ TEST(Options, LoadsThePublicDesignYaml) {
 
 TEST(Options, JsonIsValidYaml) {
   const Options o = load_design_yaml(write_yaml("json", R"({"gm_db": 6, "pm_deg": 30, "gershgorin_band": [0.4, 2.5]})"));
-  EXPECT_EQ(o.gm_db, 6.0);
+  EXPECT_EQ(o.margins.gm_db, 6.0);
   EXPECT_EQ(o.gershgorin_band[0], 0.4);
 }
 

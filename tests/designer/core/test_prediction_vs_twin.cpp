@@ -32,7 +32,7 @@ struct Probe {
   ScanRecord without, with, predicted;
 };
 
-Probe run(const PeakFilterParams& filter) {
+Probe run(const PeakFilter& filter) {
   const twin::Scenario sc = twin::default_scenario();
   std::vector<double> f;
   for (int k = 0; k < 1000; ++k) f.push_back(std::pow(10.0, std::log10(500.0) * k / 999.0));  // 1..500 Hz
@@ -54,7 +54,7 @@ Probe run(const PeakFilterParams& filter) {
 
 }  // namespace
 
-class PredictionVsTwin : public ::testing::TestWithParam<PeakFilterParams> {};
+class PredictionVsTwin : public ::testing::TestWithParam<PeakFilter> {};
 
 TEST_P(PredictionVsTwin, IsExactInSteadyStateAndWithinTenPercentOverWholeRegions) {
   const Probe p = run(GetParam());
@@ -73,5 +73,5 @@ TEST_P(PredictionVsTwin, IsExactInSteadyStateAndWithinTenPercentOverWholeRegions
 
 // The default scenario's design (rho = 1 face) and a narrower filter like the public case's (rho < 1).
 INSTANTIATE_TEST_SUITE_P(Filters, PredictionVsTwin,
-                         ::testing::Values(PeakFilterParams{41.0896, 1.0, 0.0061646},
-                                           PeakFilterParams{41.0896, 0.6, 0.05}));
+                         ::testing::Values(PeakFilter{41.0896, 1.0, 0.0061646},
+                                           PeakFilter{41.0896, 0.6, 0.05}));

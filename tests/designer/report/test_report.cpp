@@ -164,7 +164,7 @@ TEST(ReportPage, NumbersMatchTheReferenceAnswerOfThePublicCase) {
   std::snprintf(buf, sizeof buf, "%.5g 1/count", c.result.alpha);
   EXPECT_NE(html.find(buf), std::string::npos) << buf;
   // Peak gain in dB = 20 log10(rho/eta).
-  std::snprintf(buf, sizeof buf, "%.2f dB", 20.0 * std::log10(c.result.rho / c.result.eta));
+  std::snprintf(buf, sizeof buf, "%.2f dB", 20.0 * std::log10(c.result.filter.rho / c.result.filter.eta));
   EXPECT_NE(html.find(buf), std::string::npos) << buf;
   // Active constraints of the reference (eq. 19 near 7.6 Hz, eq. 20 near 34 Hz) are listed.
   auto active_f = [&](const std::string& name) {
@@ -191,7 +191,7 @@ TEST(ReportPage, NyquistCircleAndFilterMarkerAtHandComputedPixels) {
                 430.0 - 2.0 * 100, rm * 100, rm * 100);
   EXPECT_NE(figure_body(c.html, "fig-nyquist").find(buf), std::string::npos) << buf;
   // Sensitivity plot: 900 px wide, margins 66/16 -> area x 66..884, log x from 1 to 500 Hz.
-  const double f = c.result.omega_rad_s / (2 * M_PI);
+  const double f = c.result.filter.omega_rad_s / (2 * M_PI);
   std::snprintf(buf, sizeof buf, "<path class=\"ref\" d=\"M%.1f ", 66 + 818 * std::log10(f) / std::log10(500.0));
   EXPECT_NE(figure_body(c.html, "fig-sensitivity").find(buf), std::string::npos) << buf;
   // -1 point marker ("plus") centred at (-1, 0): x = 56 + 2 * 100 = 256, y = 230.
@@ -206,9 +206,9 @@ TEST(ReportInputData, SensitivityDataAgreesWithDirectClosedLoopAtEveryPoint) {
   ASSERT_EQ(fd.loop_with.size(), fd.freq_hz.size());
   for (std::size_t k = 0; k < fd.freq_hz.size(); k += 37) {
     // Independent: P_xx C_x F(j w) with eq. 1 written out here.
-    const double w = 2 * M_PI * fd.freq_hz[k], om = c.result.omega_rad_s;
+    const double w = 2 * M_PI * fd.freq_hz[k], om = c.result.filter.omega_rad_s;
     const std::complex<double> s(0.0, w);
-    const std::complex<double> F = (s * s + 2.0 * c.result.rho * om * s + om * om) / (s * s + 2.0 * c.result.eta * om * s + om * om);
+    const std::complex<double> F = (s * s + 2.0 * c.result.filter.rho * om * s + om * om) / (s * s + 2.0 * c.result.filter.eta * om * s + om * om);
     const std::complex<double> L0 = c.input.plant.P[k](0, 0) * c.input.controller.C[k](0);
     EXPECT_NEAR(std::abs(fd.loop_without[k] - L0), 0.0, 1e-12 * std::abs(L0));
     EXPECT_NEAR(std::abs(fd.loop_with[k] - L0 * F), 0.0, 1e-9 * std::abs(L0 * F));
@@ -276,7 +276,7 @@ TEST(ReportInputData, NoFeasibleFilterShowsTheUnchangedLoop) {
   const Case& c = public_case();
   io::FilterResultFile f;
   f.axis = "x";
-  f.omega_rad_s = c.result.omega_rad_s;
+  f.filter.omega_rad_s = c.result.filter.omega_rad_s;
   f.feasible = false;
   f.extra["status"] = "infeasible";
   f.extra["reason"] = "no peak filter meets eqs. 19-22 at the lower end of the bracket";

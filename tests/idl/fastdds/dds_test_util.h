@@ -83,12 +83,12 @@ inline FilterSetMsg make_test_filter_set(std::uint32_t design_id) {
   f.designer = "dds_test_peer";
   f.frf_id = design_id;
   f.based_on_scan = 10 + design_id;
-  f.axes[0].filters.push_back(PeakFilterParams{41.1 * design_id, 0.02325, 0.011653});
+  f.axes[0].filters.push_back(PeakFilter{41.1 * design_id, 0.02325, 0.011653});
   f.axes[0].alpha = 1482520.0;
   f.axes[0].predicted_rms_without = 98.57;
   f.axes[0].predicted_rms_with = 25.49;
-  f.axes[2].filters.push_back(PeakFilterParams{100.0, 0.5, 0.1});
-  f.axes[2].filters.push_back(PeakFilterParams{200.0, 0.4, 0.2});
+  f.axes[2].filters.push_back(PeakFilter{100.0, 0.5, 0.1});
+  f.axes[2].filters.push_back(PeakFilter{200.0, 0.4, 0.2});
   return f;
 }
 

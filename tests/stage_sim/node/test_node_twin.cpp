@@ -39,17 +39,14 @@ const Frf& default_frf() {
   return f;
 }
 
-stage_sim::FilterSafetyOptions safety() {
-  stage_sim::FilterSafetyOptions o;
-  o.control_period_s = twin::default_scenario().control_period_s();
-  return o;
-}
+stage_sim::FilterSafetyOptions safety() { return {}; }
+const double kTs = twin::default_scenario().control_period_s();  // the servo that realizes the filters
 
 FilterSetMsg one_filter(int axis, double omega, double rho, double eta, std::uint32_t id = 7) {
   FilterSetMsg f;
   f.design_id = id;
   f.designer = "test";
-  f.axes[axis].filters.push_back(PeakFilterParams{omega, rho, eta});
+  f.axes[axis].filters.push_back(PeakFilter{omega, rho, eta});
   return f;
 }
 
@@ -89,15 +86,15 @@ TEST(FilterCheck, MalformedAndUnstableFiltersAreRejectedWithTheReason) {
       {one_filter(0, 41.1, 0.02, 0.01, 0), "design id 0"},
   };
   for (const auto& c : cases) {
-    const auto r = stage_sim::check_filter_set(c.set, f.plant, f.controller, o);
+    const auto r = stage_sim::check_filter_set(c.set, f.plant, f.controller, kTs, o);
     EXPECT_FALSE(r.accepted) << c.words;
     EXPECT_NE(r.reason.find(c.words), std::string::npos) << r.reason;
     EXPECT_EQ(r.reason.find('\n'), std::string::npos);
   }
   FilterSetMsg many;
   many.design_id = 3;
-  many.axes[1].filters.assign(17, PeakFilterParams{41.1, 0.02, 0.01});
-  const auto r = stage_sim::check_filter_set(many, f.plant, f.controller, o);
+  many.axes[1].filters.assign(17, PeakFilter{41.1, 0.02, 0.01});
+  const auto r = stage_sim::check_filter_set(many, f.plant, f.controller, kTs, o);
   EXPECT_FALSE(r.accepted);
   EXPECT_NE(r.reason.find("axis y"), std::string::npos) << r.reason;
 }
@@ -110,7 +107,7 @@ TEST(FilterCheck, NearUnityFilterIsAcceptedWhenTheBaselineClearsTheCircle) {
     dmin = std::min(dmin, std::abs(f.plant.P[k](0, 0) * f.controller.C[k](0) + sigma) - rm);
   ASSERT_GT(dmin, 0.01) << "the default x loop must clear the 4 dB / 20 deg circle (paper 4.2)";
   // F = 1 +- 0.5 %: the loop barely moves.
-  const auto r = stage_sim::check_filter_set(one_filter(0, 41.1, 0.0201, 0.0200), f.plant, f.controller, safety());
+  const auto r = stage_sim::check_filter_set(one_filter(0, 41.1, 0.0201, 0.0200), f.plant, f.controller, kTs, safety());
   EXPECT_TRUE(r.accepted) << r.reason;
   EXPECT_TRUE(r.axes[0].filtered);
   EXPECT_FALSE(r.axes[1].filtered);
@@ -122,14 +119,14 @@ TEST(FilterCheck, FilterThatErodesThePhaseMarginIsRejectedByTheCircleCondition) 
   const double fc = crossover_hz(f, 0);
   ASSERT_GT(fc, 0.0);
   // A wide peak an octave below crossover: ~45 deg more lag and 1.6x gain at f_c (eq. 1).
-  const PeakFilterParams p{2.0 * M_PI * fc / 2.0, 1.0, 0.1};
+  const PeakFilter p{2.0 * M_PI * fc / 2.0, 1.0, 0.1};
   std::vector<std::complex<double>> L;
   for (std::size_t k = 0; k < f.plant.size(); ++k)
     L.push_back(f.plant.P[k](0, 0) * f.controller.C[k](0) * peak_filter_frf(2.0 * M_PI * f.plant.freq_hz[k], p));
   const twin::LoopMargins m = twin::loop_margins(f.plant.freq_hz, L);
   ASSERT_LT(m.phase_margin_deg, 20.0) << "test premise: the filter must cut the phase margin below Phi_m";
   FilterSetMsg set = one_filter(0, p.omega_rad_s, p.rho, p.eta);
-  const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, safety());
+  const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
   EXPECT_FALSE(r.accepted);
   EXPECT_NE(r.reason.find("margin circle (eq. 20)"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("axis x"), std::string::npos) << r.reason;
@@ -138,7 +135,7 @@ TEST(FilterCheck, FilterThatErodesThePhaseMarginIsRejectedByTheCircleCondition) 
 namespace {
 // Brute force of eqs. 16, 17, 21 on the x loop: lambda by power iteration on M, then
 // min over the band of |1 + L| - lambda |L| (continuous F of eq. 1: close to the realized one here).
-double brute_force_gershgorin_slack(const Frf& f, const PeakFilterParams& p) {
+double brute_force_gershgorin_slack(const Frf& f, const PeakFilter& p) {
   const double fc = crossover_hz(f, 0);
   double worst = INFINITY;
   for (std::size_t k = 0; k < f.plant.size(); ++k) {
@@ -155,7 +152,7 @@ double brute_force_gershgorin_slack(const Frf& f, const PeakFilterParams& p) {
       lam = w.norm() / v.norm();
       v = w / w.norm();
     }
-    EXPECT_NEAR(stage_sim::interaction_index(f.plant.P[k]), lam, 1e-6 * (1.0 + lam));
+    EXPECT_NEAR(twin::interaction_index(f.plant.P[k]), lam, 1e-6 * (1.0 + lam));
     const std::complex<double> L = f.plant.P[k](0, 0) * f.controller.C[k](0) * peak_filter_frf(2.0 * M_PI * fk, p);
     worst = std::min(worst, std::abs(1.0 + L) - lam * std::abs(L));
   }
@@ -177,13 +174,13 @@ Frf coupled(double c) {
 }  // namespace
 
 TEST(FilterCheck, GershgorinBandAgreesWithBruteForceOnCoupledPlants) {
-  const PeakFilterParams p{41.1, 0.2, 0.02};
+  const PeakFilter p{41.1, 0.2, 0.02};
   const FilterSetMsg set = one_filter(0, p.omega_rad_s, p.rho, p.eta);
   {  // weak coupling: the bands stay clear of -1
     const Frf f = coupled(0.05);
     const double worst = brute_force_gershgorin_slack(f, p);
     ASSERT_GT(worst, 1e-3) << "test premise";
-    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, safety());
+    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
     EXPECT_TRUE(r.accepted) << r.reason;
     EXPECT_NEAR(r.axes[0].min_gershgorin_slack, worst, 1e-2 * (1.0 + std::abs(worst)));
   }
@@ -191,7 +188,7 @@ TEST(FilterCheck, GershgorinBandAgreesWithBruteForceOnCoupledPlants) {
     const Frf f = coupled(0.8);
     const double worst = brute_force_gershgorin_slack(f, p);
     ASSERT_LT(worst, -1e-3) << "test premise";
-    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, safety());
+    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
     EXPECT_FALSE(r.accepted);
     EXPECT_NE(r.reason.find("Gershgorin band covers -1 (eq. 21)"), std::string::npos) << r.reason;
     EXPECT_NEAR(r.axes[0].min_gershgorin_slack, worst, 1e-2 * (1.0 + std::abs(worst)));

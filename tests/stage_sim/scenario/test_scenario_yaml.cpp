@@ -113,8 +113,8 @@ TEST(ScenarioYaml, PaperScenarioFileIsTheDefaultScenario) {
 // scan-velocity schedule of a run.
 TEST(ScenarioYaml, OperationSafetyAndVelocitySchedule) {
   const twin::Scenario d = parse_scenario_yaml(kMinimal, "s.yaml");
-  EXPECT_EQ(d.operation.safety_gm_db, 4.0);
-  EXPECT_EQ(d.operation.safety_pm_deg, 20.0);
+  EXPECT_EQ(d.operation.safety.gm_db, 4.0);
+  EXPECT_EQ(d.operation.safety.pm_deg, 20.0);
   EXPECT_TRUE(d.operation.velocity_schedule.empty());
   EXPECT_EQ(d.operation.velocity_for_scan(7, 0.1), 0.1);
 
@@ -123,8 +123,8 @@ TEST(ScenarioYaml, OperationSafetyAndVelocitySchedule) {
           "operation:\n  safety: {gm_db: 6, pm_deg: 35}\n  velocity_schedule:\n"
           "    - {from_scan: 4, velocity_m_s: 0.13}\n    - {from_scan: 9, velocity_m_s: 0.05}\n",
       "s.yaml");
-  EXPECT_EQ(s.operation.safety_gm_db, 6.0);
-  EXPECT_EQ(s.operation.safety_pm_deg, 35.0);
+  EXPECT_EQ(s.operation.safety.gm_db, 6.0);
+  EXPECT_EQ(s.operation.safety.pm_deg, 35.0);
   ASSERT_EQ(s.operation.velocity_schedule.size(), 2u);
   const double base = s.scan.velocity_m_s;
   EXPECT_EQ(s.operation.velocity_for_scan(1, base), base);

@@ -163,9 +163,7 @@ TEST(DataFiles, RoundTripsExactly) {
 TEST(DataFiles, FilterJsonRoundTripAndStrictness) {
   io::FilterResultFile f;
   f.axis = "tz";
-  f.omega_rad_s = 41.1;
-  f.rho = 0.02325;
-  f.eta = 0.011653;
+  f.filter = {41.1, 0.02325, 0.011653};
   f.alpha = 1482520.0;
   f.feasible = true;
   f.predicted_rms["x"] = {98.57, 25.49};
@@ -174,7 +172,7 @@ TEST(DataFiles, FilterJsonRoundTripAndStrictness) {
   io::write_filter_json(path, f);
   const io::FilterResultFile g = io::read_filter_json(path);
   EXPECT_EQ(g.axis, "tz");
-  EXPECT_EQ(g.rho, f.rho);
+  EXPECT_EQ(g.filter.rho, f.filter.rho);
   EXPECT_EQ(g.alpha, f.alpha);
   EXPECT_TRUE(g.feasible);
   EXPECT_EQ(g.predicted_rms.at("x").with, 25.49);

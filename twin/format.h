@@ -1,0 +1,31 @@
+// Number formatting for messages and reports, and the argument check of validate() functions: one
+// implementation for every layer (header-only, no state).
+#pragma once
+
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+namespace scantwin {
+
+// `v` with `significant` significant digits in printf's %g form: what std::ostream prints at
+// precision(significant).
+inline std::string format_g(double v, int significant) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
+  return buf;
+}
+
+// `v` in the printf conversion `format` (one double, e.g. "%.3f"); the result is cut at 95 characters.
+inline std::string format_c(const char* format, double v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+// Throws std::invalid_argument("<context>: <what>") unless ok.
+inline void require(bool ok, const std::string& context, const std::string& what) {
+  if (!ok) throw std::invalid_argument(context + ": " + what);
+}
+
+}  // namespace scantwin
