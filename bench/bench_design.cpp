@@ -90,8 +90,8 @@ int main(int argc, char** argv) {
     }
     std::printf("case %s: %zu FRF points, %zu regions\n", dir.c_str(), in.plant.size(), in.errors.regions.size());
     std::printf("result: %s\n", last.brief_report().c_str());
-    std::printf("        %d alpha steps, %d SOCPs (%.3f ms per SOCP in the solver)\n", last.bisection_steps,
-                last.ccp_iterations_total, last.timings.solver_s * 1e3 / std::max(1, last.ccp_iterations_total));
+    std::printf("        %d alpha steps, %d SOCPs (%.3f ms per SOCP in the solver)\n", last.iterations.alpha_steps,
+                last.iterations.socp_total, last.timings.solver_s * 1e3 / std::max(1, last.iterations.socp_total));
     report("optimization", t_opt);
     report("  of it solver", t_solver);
     report("spectra+eq10", t_spec);

@@ -7,6 +7,8 @@
 
 namespace scantwin {
 
+// The one filter value from the designer (DesignResult::filter) through filter.json and the filter
+// set message to the twin.
 struct PeakFilter {
   double omega_rad_s = 0.0;
   double rho = 0.0;

@@ -255,7 +255,7 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
   }
   if (a.report == "brief") std::cout << result.brief_report() << "\n";
   if (a.report == "full") std::cout << result.full_report();
-  if (!result.feasible) {
+  if (!result.feasible()) {
     std::cerr << "designer: infeasible: " << one_line(result.reason) << "\n";
     return 3;
   }

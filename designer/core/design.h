@@ -70,6 +70,7 @@ inline constexpr double kBetweenPointsFactor = 1.1;
 // method, and its path from (rho_ini, eta_ini) can end at a local optimum (strong_cross_coupling: 0.89 of
 // the global optimum, the other family of eqs. 19 and 21 binding elsewhere in the plane).
 struct SeedScan {
+  bool scanned = false;     // the scan ran
   int points = 0;           // (rho, eta) pairs evaluated
   int feasible_points = 0;  // of them, strictly satisfying eqs. 20-22 (margin kSeedMargin)
   bool found = false;       // a feasible point supports a larger alpha than alpha_floor
@@ -90,50 +91,99 @@ SeedScan scan_filter_plane(const DesignGrid& grid, const Options& options, doubl
 // alpha bound of eq. 19, whatever its alpha (alpha_floor 0: found = some point is feasible).
 SeedScan scan_narrow_filters(const DesignGrid& grid, const Options& options);
 
+// What the bisection on alpha (eq. 18) reached, and the alphas it is measured against.
+struct AlphaSummary {
+  // What the filter supports: eq. 19's closed-form bound min_k |1 + L_k F_k| / |d_k| (>= the
+  // bisection's accepted `bisection`; 0 where no filter was found).
+  double value = 0.0;
+  double bisection = 0.0;  // the alpha the bisection accepted the filter at (0 for the seed point itself)
+  double ng = 0.0;         // the bisection's smallest alpha at which its CCP found no filter (0 if none);
+                           // not a proof of infeasibility (a CCP step can fail from a distant point)
+  double plain = 0.0;      // what the loop without filter supports (closed form, eq. 19 with F = 1)
+  double initial = 0.0;    // what the initial filter supports (closed form)
+  double lo = 0.0, hi = 0.0;  // the bracket used
+};
+
+// The peak frequency: the FRF point of the largest averaged error, or given.
+struct PeakSummary {
+  double f_hz = 0.0;
+  bool given = false;
+  std::vector<double> bin_peaks_hz;  // FFT-bin cross-check of the peak, per region (region_bin_peaks_hz)
+  BetweenPointsCheck between_points;  // largest averaged |e| between FRF points near the grid's maxima (peak.h)
+};
+
+// The initial filter (rho_ini, eta_ini): eqs. 20-22 there and eq. 19 at the bracket's lower end.
+struct InitialPoint {
+  bool feasible = false;
+  std::string report;
+};
+
+// Eq. 21's band f_c band[0] <= f < f_c band[1] (absent f_c: not applied).
+struct GershgorinBand {
+  std::optional<double> f_c_hz;
+  double lo_hz = 0.0, hi_hz = 0.0;
+};
+
+struct IterationSummary {
+  int alpha_steps = 0;      // CCP runs on alpha (lower end, bracket, bisection)
+  int socp_total = 0;       // SOCPs solved
+  int solver_failures = 0;  // CCP runs that ended with a solver status other than Solved/PrimalInfeasible
+  std::vector<AlphaStep> steps;
+};
+
+// The constraints at the result: the direct evaluation, the ones that bind, the loop's margins.
+struct ConstraintSummary {
+  ConstraintCheck check;
+  std::vector<ActivePoint> active;
+  Margins margins;        // of the loop with the filter
+  Margins margins_plain;  // of the loop without filter
+};
+
+// The second start of optimize_alpha: the CCP is a local method, so after the bisection from
+// (rho_ini, eta_ini) the filter plane is scanned and, where a point supports more, bisected again.
+enum class SecondStart {
+  NotTried,         // global_seed off, or the loop without filter violates eq. 20 or 21
+  NoSeed,           // no scanned point beyond the first result: its verdict stands
+  FirstKept,        // the second bisection ended no higher: the first bisection's filter stays
+  BisectionUsed,    // the second bisection's filter is the design
+  SeedPointUsed,    // the seed point itself, at the alpha it supports (checked directly, not optimized):
+                    // the second bisection found no filter or ended lower by more than its resolution
+};
+
+struct SecondStartSummary {
+  SecondStart outcome = SecondStart::NotTried;
+  SeedScan plane;   // scan_filter_plane
+  // Where the design found no filter although the loop without filter meets eqs. 20-21 (and no user
+  // alpha_min): scan_narrow_filters; the second bisection starts from its best point if that supports
+  // more than alpha.plain, else the verdict says no filter does better than none.
+  SeedScan narrow;
+  double alpha_from_start = 0.0;  // alpha of the bisection from (rho_ini, eta_ini)
+
+  bool ran() const {  // the second bisection ran
+    return outcome == SecondStart::FirstKept || outcome == SecondStart::BisectionUsed ||
+           outcome == SecondStart::SeedPointUsed;
+  }
+  bool bisection_used() const { return outcome == SecondStart::BisectionUsed; }
+  bool point_used() const { return outcome == SecondStart::SeedPointUsed; }
+  bool from_narrow() const { return ran() && narrow.scanned; }  // seeded by the narrow scan
+};
+
+// The outcome of design_peak_filter, grouped like a solver summary: the filter, how alpha was
+// reached, the constraints that bind, the second start, timings.
 struct DesignResult {
   DesignStatus status = DesignStatus::Infeasible;
-  bool feasible = false;
+  bool feasible() const { return status == DesignStatus::Feasible; }
   std::string reason;  // one line when not feasible; empty otherwise
   std::vector<std::string> warnings;
   int axis = 0;
   PeakFilter filter;  // the design (omega the peak frequency; rho, eta the start point where none was found)
-  double f_peak_hz = 0.0;
-  bool omega_given = false;
-  std::vector<double> bin_peaks_hz;  // FFT-bin cross-check of the peak, per region (region_bin_peaks_hz)
-  BetweenPointsCheck between_points;  // largest averaged |e| between FRF points near the grid's maxima (peak.h)
-  // alpha: what the filter supports, eq. 19's closed-form bound min_k |1 + L_k F_k| / |d_k| (>= the
-  // bisection's accepted alpha_bisection; 0 for the seed point itself, design.cpp).
-  double alpha = 0.0, alpha_bisection = 0.0;
-  double alpha_ng = 0.0;        // the bisection's smallest alpha at which its CCP found no filter (0 if none);
-                                // not a proof of infeasibility (a CCP step can fail from a distant point)
-  double alpha_plain = 0.0;     // alpha the loop without filter supports (closed form, eq. 19 with F = 1)
-  double alpha_initial = 0.0;   // alpha the initial filter supports (closed form)
-  double alpha_lo = 0.0, alpha_hi = 0.0;  // bracket used
-  bool initial_point_feasible = false;    // eqs. 20-22 at (rho_ini, eta_ini) and eq. 19 at alpha_lo
-  std::string initial_point_report;
-  std::optional<double> f_c_hz;
-  double gershgorin_lo_hz = 0.0, gershgorin_hi_hz = 0.0;
-  int bisection_steps = 0;       // CCP runs on alpha (lower end, bracket, bisection)
-  int ccp_iterations_total = 0;  // SOCPs solved
-  int solver_failures = 0;       // CCP runs that ended with a solver status other than Solved/PrimalInfeasible
-  std::vector<AlphaStep> steps;
-  // The second bisection from the plane scan's best point (optimize_alpha): run only when the scan
-  // found a point beyond the first bisection's alpha (x alpha_stop_ratio); used when it ends higher.
-  SeedScan seed_scan;
-  bool seed_scanned = false, seed_run = false, seed_used = false;
-  // The second bisection found no filter (its SOCPs failed): the result is the seed point itself, at the
-  // alpha it supports (checked directly; not optimized by the CCP).
-  bool seed_point_used = false;
-  // Where the design found no filter although the loop without filter meets eqs. 20-21 (and no user
-  // alpha_min): the narrow filters' scan (scan_narrow_filters); the second bisection starts from its best
-  // point if that supports more than alpha_plain, else the verdict says no filter does better than none.
-  SeedScan narrow_scan;
-  bool narrow_scanned = false, narrow_seed = false;
-  double alpha_from_start = 0.0;  // alpha of the bisection from (rho_ini, eta_ini)
-  ConstraintCheck check;         // direct evaluation at the result
-  std::vector<ActivePoint> active;
-  Margins margins;               // of the loop with the filter
-  Margins margins_plain;         // of the loop without filter
+  PeakSummary peak;
+  AlphaSummary alpha;
+  InitialPoint initial_point;
+  GershgorinBand gershgorin;
+  IterationSummary iterations;
+  SecondStartSummary second_start;
+  ConstraintSummary constraints;  // at the result
   std::optional<Vec6> rms_without, rms_with;  // eq. 29, per axis
   Timings timings;
 

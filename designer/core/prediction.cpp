@@ -33,29 +33,7 @@ Eq29Predictor::Eq29Predictor(const PlantFrf& plant, const ControllerFrf& control
     throw std::invalid_argument("Eq29Predictor: plant and controller need the same frequency points");
 }
 
-Eq29Predictor::~Eq29Predictor() {
-  for (auto& [n, p] : plans_) {
-    fftw_destroy_plan(p.forward);
-    fftw_destroy_plan(p.backward);
-    fftw_free(p.real);
-    fftw_free(p.spec);
-  }
-}
-
-Eq29Predictor::Plans& Eq29Predictor::plans_for(std::size_t n) {
-  auto it = plans_.find(n);
-  if (it != plans_.end()) return it->second;
-  Plans p;
-  p.n = n;
-  p.real = static_cast<double*>(fftw_malloc(sizeof(double) * n));
-  p.spec = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * (n / 2 + 1)));
-  if (!p.real || !p.spec) throw std::runtime_error("FFTW: out of memory");
-  p.forward = fftw_plan_dft_r2c_1d(static_cast<int>(n), p.real, p.spec, FFTW_ESTIMATE);
-  // c2r overwrites its input; we always refill spec before executing it.
-  p.backward = fftw_plan_dft_c2r_1d(static_cast<int>(n), p.spec, p.real, FFTW_ESTIMATE);
-  if (!p.forward || !p.backward) throw std::runtime_error("FFTW: cannot create plans");
-  return plans_.emplace(n, p).first->second;
-}
+Eq29Predictor::~Eq29Predictor() = default;
 
 ScanRecord Eq29Predictor::predict(const ScanRecord& record, int axis, const PeakFilter& filter) {
   if (axis < 0 || axis >= kNumAxes) throw std::invalid_argument("Eq29Predictor: axis index out of range");
@@ -88,7 +66,7 @@ ScanRecord Eq29Predictor::transform(const ScanRecord& record, const FilterBank& 
     const std::size_t n = static_cast<std::size_t>(reg.error.cols());
     if (n < 2 || !(reg.sample_period_s > 0.0))
       throw std::invalid_argument("Eq29Predictor: region needs >= 2 samples and a positive sample period");
-    Plans& p = plans_for(n);
+    FftwPlanCache::Plan& p = plans_.get(n);
     const std::size_t nb = n / 2 + 1;
     Eigen::Matrix<cdouble, kNumAxes, Eigen::Dynamic> bins(kNumAxes, static_cast<Eigen::Index>(nb));
     for (int a = 0; a < kNumAxes; ++a) {

@@ -21,6 +21,7 @@
 #include <map>
 #include <vector>
 
+#include "designer/core/spectra.h"
 #include "twin/frequency_response.h"
 #include "twin/peak_filter.h"
 #include "twin/scan_record.h"
@@ -57,16 +58,9 @@ class Eq29Predictor {
                        double max_gain = std::numeric_limits<double>::infinity());
 
  private:
-  struct Plans {
-    std::size_t n = 0;
-    double* real = nullptr;
-    fftw_complex* spec = nullptr;
-    fftw_plan forward = nullptr, backward = nullptr;
-  };
-  Plans& plans_for(std::size_t n);
   const PlantFrf& plant_;
   const ControllerFrf& controller_;
-  std::map<std::size_t, Plans> plans_;
+  FftwPlanCache plans_{true};
 };
 
 // Per-axis RMS over all samples of all regions.

@@ -175,24 +175,26 @@ std::vector<Vec6> average_amplitude(const RegionSpectra& spectra) {
   return avg;
 }
 
-FftSpectrumAnalyzer::~FftSpectrumAnalyzer() {
+FftwPlanCache::~FftwPlanCache() {
   for (auto& [n, p] : plans_) {
-    fftw_destroy_plan(p.plan);
-    fftw_free(p.in);
-    fftw_free(p.out);
+    fftw_destroy_plan(p.forward);
+    if (p.backward) fftw_destroy_plan(p.backward);
+    fftw_free(p.real);
+    fftw_free(p.spec);
   }
 }
 
-FftSpectrumAnalyzer::Plan& FftSpectrumAnalyzer::plan_for(std::size_t n) {
+FftwPlanCache::Plan& FftwPlanCache::get(std::size_t n) {
   auto it = plans_.find(n);
   if (it != plans_.end()) return it->second;
   Plan p;
   p.n = n;
-  p.in = static_cast<double*>(fftw_malloc(sizeof(double) * n));
-  p.out = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * (n / 2 + 1)));
-  if (!p.in || !p.out) throw std::runtime_error("FFTW: out of memory");
-  p.plan = fftw_plan_dft_r2c_1d(static_cast<int>(n), p.in, p.out, FFTW_ESTIMATE);
-  if (!p.plan) throw std::runtime_error("FFTW: cannot create r2c plan");
+  p.real = static_cast<double*>(fftw_malloc(sizeof(double) * n));
+  p.spec = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * (n / 2 + 1)));
+  if (!p.real || !p.spec) throw std::runtime_error("FFTW: out of memory");
+  p.forward = fftw_plan_dft_r2c_1d(static_cast<int>(n), p.real, p.spec, FFTW_ESTIMATE);
+  if (with_backward_) p.backward = fftw_plan_dft_c2r_1d(static_cast<int>(n), p.spec, p.real, FFTW_ESTIMATE);
+  if (!p.forward || (with_backward_ && !p.backward)) throw std::runtime_error("FFTW: cannot create plans");
   return plans_.emplace(n, p).first->second;
 }
 
@@ -200,16 +202,16 @@ BinSpectrum FftSpectrumAnalyzer::region_spectrum(const RegionRecord& region) {
   double wsum = 0.0;
   const auto y = windowed(region, wsum);
   const std::size_t n = static_cast<std::size_t>(y.cols());
-  Plan& p = plan_for(n);
+  FftwPlanCache::Plan& p = plans_.get(n);
   BinSpectrum s;
   const std::size_t nb = n / 2 + 1;
   s.freq_hz.resize(nb);
   s.amplitude.assign(nb, Vec6::Zero());
   for (std::size_t k = 0; k < nb; ++k) s.freq_hz[k] = static_cast<double>(k) / (static_cast<double>(n) * region.sample_period_s);
   for (int a = 0; a < kNumAxes; ++a) {
-    for (std::size_t i = 0; i < n; ++i) p.in[i] = y(a, static_cast<Eigen::Index>(i));
-    fftw_execute(p.plan);
-    for (std::size_t k = 0; k < nb; ++k) s.amplitude[k](a) = 2.0 / wsum * std::hypot(p.out[k][0], p.out[k][1]);
+    for (std::size_t i = 0; i < n; ++i) p.real[i] = y(a, static_cast<Eigen::Index>(i));
+    fftw_execute(p.forward);
+    for (std::size_t k = 0; k < nb; ++k) s.amplitude[k](a) = 2.0 / wsum * std::hypot(p.spec[k][0], p.spec[k][1]);
   }
   return s;
 }

@@ -47,25 +47,35 @@ struct BinSpectrum {
 };
 
 // Holds FFTW plans (one per signal length, created on first use with FFTW_ESTIMATE and reused).
+// FFTW buffers and plans by signal length n (FFTW_ESTIMATE), kept for reuse: `real` (n samples),
+// `spec` (its n / 2 + 1 bins), the r2c plan real -> spec and, where asked for, the c2r plan
+// spec -> real (it overwrites spec). Not thread-safe (FFTW planning is not).
+class FftwPlanCache {
+ public:
+  struct Plan {
+    std::size_t n = 0;
+    double* real = nullptr;
+    fftw_complex* spec = nullptr;
+    fftw_plan forward = nullptr, backward = nullptr;
+  };
+  explicit FftwPlanCache(bool with_backward) : with_backward_(with_backward) {}
+  ~FftwPlanCache();
+  FftwPlanCache(const FftwPlanCache&) = delete;
+  FftwPlanCache& operator=(const FftwPlanCache&) = delete;
+  Plan& get(std::size_t n);
+
+ private:
+  bool with_backward_;
+  std::map<std::size_t, Plan> plans_;
+};
+
 // Not thread-safe (FFTW planning is not); one analyzer per thread.
 class FftSpectrumAnalyzer {
  public:
-  FftSpectrumAnalyzer() = default;
-  ~FftSpectrumAnalyzer();
-  FftSpectrumAnalyzer(const FftSpectrumAnalyzer&) = delete;
-  FftSpectrumAnalyzer& operator=(const FftSpectrumAnalyzer&) = delete;
-
   BinSpectrum region_spectrum(const RegionRecord& region);
 
  private:
-  struct Plan {
-    std::size_t n = 0;
-    double* in = nullptr;
-    fftw_complex* out = nullptr;
-    fftw_plan plan = nullptr;
-  };
-  Plan& plan_for(std::size_t n);
-  std::map<std::size_t, Plan> plans_;
+  FftwPlanCache plans_{false};
 };
 
 }  // namespace scantwin::designer

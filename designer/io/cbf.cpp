@@ -122,19 +122,42 @@ std::vector<ConeEntry> parse_cone_list(Reader& rd, const std::string& header, bo
   return cones;
 }
 
-}  // namespace
-
-CbfProblem read_cbf_full(const std::string& path) {
-  Reader rd(path);
-  std::string line;
-  bool have_ver = false, have_sense = false, have_var = false, have_con = false;
+// The sections of a CBF file as read, before the rows are mapped to Problem's form.
+struct CbfSections {
   bool maximize = false;
-  long n = 0, mrows = 0;
+  long n = 0, mrows = 0;  // variables, constraint rows
   std::vector<ConeEntry> var_cones, con_cones;
   std::vector<Eigen::Triplet<double>> acoord;
   std::map<long, double> bcoord;
   std::map<long, double> obja;
   double objb = 0.0;
+};
+
+// The entries of an OBJACOORD, ACOORD or BCOORD section (`section`), after its header line.
+void read_coord_section(Reader& rd, const std::string& section, CbfSections& s) {
+  const long cnt = rd.to_int(rd.tokens(rd.must_next("count"), 1, "number of entries")[0], "entry count", 0,
+                             std::numeric_limits<int>::max());
+  for (long k = 0; k < cnt; ++k) {
+    const std::string e = rd.must_next("entry");
+    if (section == "OBJACOORD") {
+      const auto t = rd.tokens(e, 2, "variable index, value");
+      s.obja[rd.to_int(t[0], "variable index", 0, s.n - 1)] += rd.to_double(t[1], "value");
+    } else if (section == "ACOORD") {
+      const auto t = rd.tokens(e, 3, "row index, variable index, value");
+      const long i = rd.to_int(t[0], "row index", 0, s.mrows - 1);
+      const long j = rd.to_int(t[1], "variable index", 0, s.n - 1);
+      s.acoord.emplace_back(static_cast<int>(i), static_cast<int>(j), rd.to_double(t[2], "value"));
+    } else {
+      const auto t = rd.tokens(e, 2, "row index, value");
+      s.bcoord[rd.to_int(t[0], "row index", 0, s.mrows - 1)] += rd.to_double(t[1], "value");
+    }
+  }
+}
+
+CbfSections read_sections(Reader& rd) {
+  CbfSections s;
+  std::string line;
+  bool have_ver = false, have_var = false, have_con = false;
   // Each section at most once (VAR and CON below, the others here): a repeated ACOORD, BCOORD or
   // OBJACOORD would otherwise be summed into the first and a second OBJSENSE override it.
   std::set<std::string> seen;
@@ -144,51 +167,28 @@ CbfProblem read_cbf_full(const std::string& path) {
         !seen.insert(line).second)
       rd.fail("duplicate " + line + " section");
     if (line == "VER") {
-      const long v = rd.to_int(rd.tokens(rd.must_next("version"), 1, "version")[0], "version", 1, 3);
-      (void)v;
+      rd.to_int(rd.tokens(rd.must_next("version"), 1, "version")[0], "version", 1, 3);
       have_ver = true;
     } else if (line == "OBJSENSE") {
-      const std::string s = rd.tokens(rd.must_next("MIN or MAX"), 1, "objective sense")[0];
-      if (s == "MIN")
-        maximize = false;
-      else if (s == "MAX")
-        maximize = true;
-      else
-        rd.fail("OBJSENSE must be MIN or MAX, got '" + s + "'");
-      have_sense = true;
+      const std::string sense = rd.tokens(rd.must_next("MIN or MAX"), 1, "objective sense")[0];
+      if (sense != "MIN" && sense != "MAX") rd.fail("OBJSENSE must be MIN or MAX, got '" + sense + "'");
+      s.maximize = sense == "MAX";
     } else if (line == "VAR") {
       if (have_var) rd.fail("duplicate VAR section");
-      var_cones = parse_cone_list(rd, rd.must_next("VAR header"), true, n);
-      if (n < 1) rd.fail("VAR: at least one variable required");
+      s.var_cones = parse_cone_list(rd, rd.must_next("VAR header"), true, s.n);
+      if (s.n < 1) rd.fail("VAR: at least one variable required");
       have_var = true;
     } else if (line == "CON") {
       if (have_con) rd.fail("duplicate CON section");
-      con_cones = parse_cone_list(rd, rd.must_next("CON header"), false, mrows);
+      s.con_cones = parse_cone_list(rd, rd.must_next("CON header"), false, s.mrows);
       have_con = true;
     } else if (line == "OBJACOORD" || line == "OBJBCOORD" || line == "ACOORD" || line == "BCOORD") {
       if (!have_var) rd.fail(line + " before VAR");
       if ((line == "ACOORD" || line == "BCOORD") && !have_con) rd.fail(line + " before CON");
-      if (line == "OBJBCOORD") {
-        objb = rd.to_double(rd.tokens(rd.must_next("constant"), 1, "objective constant")[0], "objective constant");
-        continue;
-      }
-      const long cnt = rd.to_int(rd.tokens(rd.must_next("count"), 1, "number of entries")[0], "entry count", 0,
-                                 std::numeric_limits<int>::max());
-      for (long k = 0; k < cnt; ++k) {
-        const std::string e = rd.must_next("entry");
-        if (line == "OBJACOORD") {
-          const auto t = rd.tokens(e, 2, "variable index, value");
-          obja[rd.to_int(t[0], "variable index", 0, n - 1)] += rd.to_double(t[1], "value");
-        } else if (line == "ACOORD") {
-          const auto t = rd.tokens(e, 3, "row index, variable index, value");
-          const long i = rd.to_int(t[0], "row index", 0, mrows - 1);
-          const long j = rd.to_int(t[1], "variable index", 0, n - 1);
-          acoord.emplace_back(static_cast<int>(i), static_cast<int>(j), rd.to_double(t[2], "value"));
-        } else {
-          const auto t = rd.tokens(e, 2, "row index, value");
-          bcoord[rd.to_int(t[0], "row index", 0, mrows - 1)] += rd.to_double(t[1], "value");
-        }
-      }
+      if (line == "OBJBCOORD")
+        s.objb = rd.to_double(rd.tokens(rd.must_next("constant"), 1, "objective constant")[0], "objective constant");
+      else
+        read_coord_section(rd, line, s);
     } else if (line == "INT") {
       rd.fail("integer variables (INT) are not supported by a continuous SOCP solver");
     } else if (line == "PSDVAR" || line == "PSDCON" || line == "FCOORD" || line == "HCOORD" || line == "DCOORD" ||
@@ -200,8 +200,16 @@ CbfProblem read_cbf_full(const std::string& path) {
   }
   if (!have_ver) rd.fail("missing VER section");
   if (!have_var) rd.fail("missing VAR section");
-  (void)have_sense;
+  return s;
+}
 
+// Maps the CBF rows and variable cones to Problem's equality, orthant and SOC rows.
+CbfProblem to_problem(const CbfSections& s, const std::string& path) {
+  const long n = s.n, mrows = s.mrows;
+  const auto& var_cones = s.var_cones;
+  const auto& con_cones = s.con_cones;
+  const auto& acoord = s.acoord;
+  const auto& bcoord = s.bcoord;
   // Row mapping: every CBF row r (a'x + b in K) becomes an equality row, an orthant row or a SOC row.
   // Orthant rows come first in G, then Q blocks in file order (constraints first, then variable cones).
   struct RowMap {
@@ -265,7 +273,7 @@ CbfProblem read_cbf_full(const std::string& path) {
   Problem& P = out.problem;
   const int m = socrow;
   P.c = Eigen::VectorXd::Zero(n);
-  for (const auto& [j, v] : obja) P.c[j] = v;
+  for (const auto& [j, v] : s.obja) P.c[j] = v;
   P.A.resize(p, n);
   P.A.setFromTriplets(Atr.begin(), Atr.end());
   P.A.prune(0.0);
@@ -278,15 +286,22 @@ CbfProblem read_cbf_full(const std::string& path) {
   for (const auto& [i, v] : hvals) P.h[i] = v;
   P.num_nonneg = l;
   P.soc_dims = soc_dims;
-  out.maximize = maximize;
-  out.objective_constant = maximize ? -objb : objb;
-  if (maximize) P.c = -P.c;
+  out.maximize = s.maximize;
+  out.objective_constant = s.maximize ? -s.objb : s.objb;
+  if (s.maximize) P.c = -P.c;
   try {
     P.validate();
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(path + ":0: " + e.what());
   }
   return out;
+}
+
+}  // namespace
+
+CbfProblem read_cbf_full(const std::string& path) {
+  Reader rd(path);
+  return to_problem(read_sections(rd), path);
 }
 
 Problem read_cbf(const std::string& path) { return read_cbf_full(path).problem; }

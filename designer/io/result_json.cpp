@@ -6,8 +6,8 @@
 namespace scantwin::designer {
 
 namespace {
-nlohmann::json scan_json(const SeedScan& sc, bool scanned) {
-  return {{"scanned", scanned},   {"points", sc.points}, {"feasible_points", sc.feasible_points},
+nlohmann::json scan_json(const SeedScan& sc) {
+  return {{"scanned", sc.scanned},   {"points", sc.points}, {"feasible_points", sc.feasible_points},
           {"found", sc.found},    {"rho", sc.rho},       {"eta", sc.eta},
           {"alpha_limit", sc.alpha_limit}, {"time_s", sc.time_s}};
 }
@@ -17,8 +17,8 @@ nlohmann::json result_to_json(const DesignResult& r) {
   io::FilterResultFile f;
   f.axis = axis_name(r.axis);
   f.filter = r.filter;
-  f.alpha = r.alpha;
-  f.feasible = r.feasible;
+  f.alpha = r.alpha.value;
+  f.feasible = r.feasible();
   if (r.rms_without && r.rms_with)
     for (int a = 0; a < kNumAxes; ++a) f.predicted_rms[axis_name(a)] = {(*r.rms_without)(a), (*r.rms_with)(a)};
   using nlohmann::json;
@@ -33,49 +33,51 @@ nlohmann::json result_to_json(const DesignResult& r) {
   json& x = f.extra;
   x["status"] = to_string(r.status);
   if (!r.reason.empty()) x["reason"] = r.reason;
-  x["f_peak_hz"] = r.f_peak_hz;
-  x["omega_given"] = r.omega_given;
-  x["fft_bin_peaks_hz"] = r.bin_peaks_hz;
-  x["peak_between_points"] = {{"f_hz", r.between_points.f_hz}, {"amplitude", r.between_points.amplitude}};
-  x["alpha_ng"] = r.alpha_ng;
-  x["alpha_bisection"] = r.alpha_bisection;
-  x["alpha_plain"] = r.alpha_plain;
-  x["alpha_initial"] = r.alpha_initial;
-  x["alpha_bracket"] = {r.alpha_lo, r.alpha_hi};
-  x["initial_point_feasible"] = r.initial_point_feasible;
-  x["gershgorin"] = {{"f_c_hz", opt(r.f_c_hz)}, {"band_hz", {r.gershgorin_lo_hz, r.gershgorin_hi_hz}}};
-  x["iterations"] = {{"alpha_steps", r.bisection_steps}, {"socp_total", r.ccp_iterations_total},
-                     {"solver_failures", r.solver_failures}};
+  x["f_peak_hz"] = r.peak.f_hz;
+  x["omega_given"] = r.peak.given;
+  x["fft_bin_peaks_hz"] = r.peak.bin_peaks_hz;
+  x["peak_between_points"] = {{"f_hz", r.peak.between_points.f_hz}, {"amplitude", r.peak.between_points.amplitude}};
+  x["alpha_ng"] = r.alpha.ng;
+  x["alpha_bisection"] = r.alpha.bisection;
+  x["alpha_plain"] = r.alpha.plain;
+  x["alpha_initial"] = r.alpha.initial;
+  x["alpha_bracket"] = {r.alpha.lo, r.alpha.hi};
+  x["initial_point_feasible"] = r.initial_point.feasible;
+  x["gershgorin"] = {{"f_c_hz", opt(r.gershgorin.f_c_hz)}, {"band_hz", {r.gershgorin.lo_hz, r.gershgorin.hi_hz}}};
+  x["iterations"] = {{"alpha_steps", r.iterations.alpha_steps}, {"socp_total", r.iterations.socp_total},
+                     {"solver_failures", r.iterations.solver_failures}};
   json steps = json::array();
-  for (const auto& s : r.steps)
+  for (const auto& s : r.iterations.steps)
     steps.push_back({{"phase", s.phase}, {"alpha", s.alpha}, {"outcome", to_string(s.outcome)}, {"rho", s.rho},
                      {"eta", s.eta}, {"ccp_iterations", s.ccp_iterations}, {"converged", s.ccp_converged}});
   x["alpha_steps"] = steps;
-  json seed = scan_json(r.seed_scan, r.seed_scanned);
-  seed["run"] = r.seed_run;
-  seed["used"] = r.seed_used;
-  seed["point_used"] = r.seed_point_used;
-  seed["alpha_from_start"] = r.alpha_from_start;
-  seed["narrow"] = scan_json(r.narrow_scan, r.narrow_scanned);
-  seed["narrow"]["seed"] = r.narrow_seed;
+  const SecondStartSummary& ss = r.second_start;
+  json seed = scan_json(ss.plane);
+  seed["run"] = ss.ran();
+  seed["used"] = ss.bisection_used();
+  seed["point_used"] = ss.point_used();
+  seed["alpha_from_start"] = ss.alpha_from_start;
+  seed["narrow"] = scan_json(ss.narrow);
+  seed["narrow"]["seed"] = ss.from_narrow();
   x["global_seed"] = seed;
   json active = json::array();
-  for (const auto& a : r.active) active.push_back({{"constraint", a.family}, {"f_hz", a.f_hz}, {"value", a.value}});
+  for (const auto& a : r.constraints.active) active.push_back({{"constraint", a.family}, {"f_hz", a.f_hz}, {"value", a.value}});
   x["active_constraints"] = active;
-  x["constraint_check"] = {{"holds", r.check.holds()},
-                           {"ws_19_worst", r.check.ws_19.worst}, {"ws_19_worst_f_hz", r.check.ws_19.worst_f_hz},
-                           {"circle_20_worst", r.check.circle_20.worst}, {"circle_20_worst_f_hz", r.check.circle_20.worst_f_hz},
-                           {"gershgorin_21_worst", r.check.gershgorin_21.worst},
-                           {"gershgorin_21_worst_f_hz", r.check.gershgorin_21.worst_f_hz},
-                           {"params_22", r.check.params_22},
-                           {"ws_19_violated_f_hz", r.check.ws_19.violated_f_hz},
-                           {"circle_20_violated_f_hz", r.check.circle_20.violated_f_hz},
-                           {"gershgorin_21_violated_f_hz", r.check.gershgorin_21.violated_f_hz},
-                           {"ws_19_violated_ranges_hz", r.check.ws_19.violated_ranges_hz},
-                           {"circle_20_violated_ranges_hz", r.check.circle_20.violated_ranges_hz},
-                           {"gershgorin_21_violated_ranges_hz", r.check.gershgorin_21.violated_ranges_hz}};
-  x["margins"] = margins(r.margins);
-  x["margins_without_filter"] = margins(r.margins_plain);
+  const ConstraintCheck& check = r.constraints.check;
+  x["constraint_check"] = {{"holds", check.holds()},
+                           {"ws_19_worst", check.ws_19.worst}, {"ws_19_worst_f_hz", check.ws_19.worst_f_hz},
+                           {"circle_20_worst", check.circle_20.worst}, {"circle_20_worst_f_hz", check.circle_20.worst_f_hz},
+                           {"gershgorin_21_worst", check.gershgorin_21.worst},
+                           {"gershgorin_21_worst_f_hz", check.gershgorin_21.worst_f_hz},
+                           {"params_22", check.params_22},
+                           {"ws_19_violated_f_hz", check.ws_19.violated_f_hz},
+                           {"circle_20_violated_f_hz", check.circle_20.violated_f_hz},
+                           {"gershgorin_21_violated_f_hz", check.gershgorin_21.violated_f_hz},
+                           {"ws_19_violated_ranges_hz", check.ws_19.violated_ranges_hz},
+                           {"circle_20_violated_ranges_hz", check.circle_20.violated_ranges_hz},
+                           {"gershgorin_21_violated_ranges_hz", check.gershgorin_21.violated_ranges_hz}};
+  x["margins"] = margins(r.constraints.margins);
+  x["margins_without_filter"] = margins(r.constraints.margins_plain);
   x["warnings"] = r.warnings;
   x["timings_s"] = {{"total", r.timings.total_s}, {"spectra", r.timings.spectra_s}, {"grid", r.timings.grid_s},
                     {"optimization", r.timings.optimization_s}, {"solver", r.timings.solver_s},

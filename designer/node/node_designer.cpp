@@ -54,11 +54,6 @@ DesignerNode::DesignerNode(net::Bus& bus, DesignerNodeOptions options)
 
 DesignerNode::~DesignerNode() = default;
 
-void DesignerNode::stop() {
-  stop_.store(true);
-  bus_.wake();
-}
-
 bool DesignerNode::step(std::chrono::milliseconds wait) {
   if (stop_.load()) return false;
   bool any = false;
@@ -294,14 +289,14 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
       summary << axis_name(axis) << ": input rejected: " << e.what();
       break;
     }
-    if (!res.feasible) {
+    if (!res.feasible()) {
       ok = false;
       summary << axis_name(axis) << ": " << to_string(res.status) << ": " << res.reason;
       break;
     }
     net::AxisFiltersMsg& a = out.axes[axis];
     a.filters.push_back(res.filter);
-    a.alpha = res.alpha;
+    a.alpha = res.alpha.value;
     if (res.rms_without && res.rms_with) {
       // eq. 29 predicts every axis for this axis' filter; with one designed axis that is the
       // prediction of the whole set.
@@ -311,8 +306,8 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
         out.axes[l].predicted_rms_with = (*res.rms_with)[l];
       }
     }
-    summary << axis_name(axis) << ": omega " << res.filter.omega_rad_s << " rad/s (" << res.f_peak_hz << " Hz), rho "
-            << res.filter.rho << ", eta " << res.filter.eta << ", alpha " << res.alpha;
+    summary << axis_name(axis) << ": omega " << res.filter.omega_rad_s << " rad/s (" << res.peak.f_hz << " Hz), rho "
+            << res.filter.rho << ", eta " << res.filter.eta << ", alpha " << res.alpha.value;
     if (res.rms_without && res.rms_with)
       summary << ", predicted RMS " << (*res.rms_without)[axis] << " -> " << (*res.rms_with)[axis] << " count";
     summary << "; ";
@@ -327,7 +322,10 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
   // until it changes again; a failed redesign under a running set accepts that set as it runs).
   try {
     reference_ = reference_of(unfiltered);
-  } catch (const std::invalid_argument&) {
+  } catch (const std::invalid_argument& e) {
+    // No peak in this scan's spectrum: the previous reference stays for the next scan's decision.
+    status(net::StatusEvent::info,
+           "scan " + std::to_string(scan.scan_id) + " kept the previous redesign reference: " + e.what(), scan.scan_id);
   }
   if (scan.design_id != 0) expected_[scan.design_id] = Expected{pooled_rms(scan.record)[o_.axes.front()],
                                                                 axis_amplitude(scan.record)};

@@ -1,40 +1,6 @@
-// Node logic of `designer serve` (issue 4): the designer as a process on the message bus.
-// Pure C++ on idl/bus.h (no Fast DDS here).
-//
-// Subscribes the FRF (TRANSIENT_LOCAL: a late or restarted designer gets the current one),
-// the error chunks, the filter sets (the current one, also to continue the design-id numbering
-// after a restart) and design requests. Assembles complete scans (idl/scan_assembler.h).
-//
-// The design condition of data-formats.md is a scan WITHOUT peak filters. On each complete scan
-// the designer designs
-//   - from a scan without a filter: when nothing was designed yet, or the disturbance changed
-//     since the scan of the last design: the pooled RMS of the first designed axis differs by more
-//     than redesign_threshold (relative), or its spectral peak (designer/peak.h, the design's own
-//     omega search) moved by more than redesign_peak_shift (relative) AND the amplitude at the old
-//     peak fell below half its reference (the line moved; two comparable peaks trading places
-//     from scan to scan do not count);
-//   - from a scan with one of its filter sets running, when the filter no longer matches the
-//     disturbance (e.g. a scan-velocity change moved the cogging line): the measured RMS of the
-//     first designed axis exceeds that set's eq. 29 prediction by more than redesign_threshold,
-//     or a line appeared: at some frequency of the detection grid (peak_band_hz, else the FRF
-//     points up to 100 Hz) the measured region-averaged amplitude is more than
-//     redesign_line_factor x the eq. 29 predicted one (its maximum within +-5 % in frequency),
-//     at least half the largest measured amplitude, and a sine of that amplitude carries at least
-//     25 % of the measured RMS (so neither a residual deep in the filter's notch nor the
-//     point-to-point scatter of a random spectrum counts). Lower-than-predicted
-//     errors are no reason to redesign. Such a scan is first mapped back to the design condition with the general eq. 29,
-//       e_0 = (I + P C)^-1 (I + P C F_running) e      (Eq29Predictor::transform, capped gain:
-//     inside the running filter's own band e_0 stays the measured error, see prediction.h).
-//     A set it did not design (a restarted designer sees its predecessor's) is adopted: its first
-//     scan's RMS becomes the expected one, nothing is designed;
-//   - on request (topic scantwin/design_requests): at once from the last complete scan it holds,
-//     or from the next one; the request may name the axis and the filter frequency.
-// After publishing a set it waits for the twin to run it: scans made with older sets are not
-// judged (if the twin rejects the set, the designer stays quiet until a request).
-// The result is published as a filter set that REPLACES the running one (one filter per designed
-// axis, design id = last seen + 1), its eq. 29 prediction per axis included; an infeasible design
-// is reported on the status topic (design_failed) and the running filter stays. Status texts of a
-// requested design contain "request N from 'REQUESTER'".
+// The designer as a process on the message bus (`designer serve`), on idl/bus.h only: it assembles
+// complete scans, decides when to design again (docs/designer-node.md), designs and publishes the
+// filter set that replaces the running one.
 #pragma once
 
 #include <atomic>
@@ -54,7 +20,7 @@
 
 namespace scantwin::designer {
 
-class Eq29Predictor;  // designer/prediction.h
+class Eq29Predictor;  // designer/core/prediction.h
 
 // "request N from 'REQUESTER'": how the designer's status texts name a request (what
 // `designer request` waits for).
@@ -88,7 +54,10 @@ class DesignerNode {
   ~DesignerNode();
   // Runs until stop(); returns 0.
   int run();
-  void stop();
+  void stop() {
+    stop_.store(true);
+    bus_.wake();
+  }
   // One pass of the loop (take everything, maybe design); false once stopped. For tests.
   bool step(std::chrono::milliseconds wait);
 
@@ -118,13 +87,14 @@ class DesignerNode {
 
   net::Bus& bus_;
   DesignerNodeOptions o_;
+  net::StatusPublisher status_;
+  net::ScanAssembler assembler_;  // complete scans from errors_
+  // Its topics (ARCHITECTURE.md): FRF, error chunks and filter sets in, requests in, filter sets out.
   std::unique_ptr<net::Reader<net::FrequencyResponseMsg>> frf_reader_;
   std::unique_ptr<net::Reader<net::ErrorChunkMsg>> errors_;
   std::unique_ptr<net::Reader<net::FilterSetMsg>> filters_in_;
   std::unique_ptr<net::Reader<net::DesignRequestMsg>> requests_;
   std::unique_ptr<net::Writer<net::FilterSetMsg>> filters_out_;
-  net::StatusPublisher status_;
-  net::ScanAssembler assembler_;
   PlantFrf plant_;
   ControllerFrf controller_;
   std::unique_ptr<Eq29Predictor> eq29_;  // on plant_/controller_, FFTW plans kept across scans

@@ -1,4 +1,4 @@
-// Self-contained HTML report of one peak-filter design on the designed axis (issue 5, section 3):
+// Self-contained HTML report of one peak-filter design on the designed axis:
 // inline SVG only (no network, no script, no external fonts/CSS), with the paper's figures
 //   fig-sensitivity  |S_ll| with and without the filter against 1/|W_S| = 1/(alpha |d_l|)  (Figs. 10, 13)
 //   fig-nyquist      L = P_ll C_l F with/without the filter, circle condition (eqs. 14-15),

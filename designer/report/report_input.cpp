@@ -152,22 +152,22 @@ ReportInput make_report_input(const designer::DesignInput& input, const designer
   options.validate();
   const auto t0 = std::chrono::steady_clock::now();
   ReportInput r;
-  FilterValues fv{result.feasible, result.filter};
+  FilterValues fv{result.feasible(), result.filter};
   designer::DesignGrid grid;
   fill_common(r, input, options, fv, sources, measured_after, &grid);
-  r.feasible = result.feasible;
+  r.feasible = result.feasible();
   r.status = designer::to_string(result.status);
   r.reason = result.reason;
   r.warnings = result.warnings;
-  r.alpha = result.alpha;
-  r.alpha_plain = result.alpha_plain;
-  r.alpha_ng = result.alpha_ng;
-  r.alpha_steps = result.bisection_steps;
-  r.socp_total = result.ccp_iterations_total;
-  for (const auto& a : result.active) r.active.push_back({a.family, a.f_hz, a.value});
-  r.margins_without = to_margins(result.margins_plain);
-  r.margins_with = to_margins(result.margins);
-  r.constraints_hold = result.feasible && result.check.holds();
+  r.alpha = result.alpha.value;
+  r.alpha_plain = result.alpha.plain;
+  r.alpha_ng = result.alpha.ng;
+  r.alpha_steps = result.iterations.alpha_steps;
+  r.socp_total = result.iterations.socp_total;
+  for (const auto& a : result.constraints.active) r.active.push_back({a.family, a.f_hz, a.value});
+  r.margins_without = to_margins(result.constraints.margins_plain);
+  r.margins_with = to_margins(result.constraints.margins);
+  r.constraints_hold = result.feasible() && result.constraints.check.holds();
   const auto& t = result.timings;
   r.timings_s = {{"design total", t.total_s},         {"spectra (eq. 10)", t.spectra_s},
                  {"design grid", t.grid_s},           {"optimization (bisection + CCP)", t.optimization_s},

@@ -1,4 +1,4 @@
-// A small, dependency-free SVG plotting helper for the self-contained HTML report (issue 5, section 3).
+// A small, dependency-free SVG plotting helper for the self-contained HTML report.
 //
 // Data -> pixel mapping: a Scale maps [lo, hi] (data units) linearly, or linearly in log10 for a log
 // axis, onto [p0, p1] (pixels; for a y axis p0 is the BOTTOM of the plot area, so p0 > p1).

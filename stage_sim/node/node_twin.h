@@ -1,4 +1,4 @@
-// Node logic of `stage_sim serve` (issue 4): the twin as a process on the message bus.
+// Node logic of `stage_sim serve`: the twin as a process on the message bus.
 // Pure C++ on idl/bus.h (no Fast DDS here): tested with the in-memory bus, run with Fast DDS.
 //
 //   1. identification experiment (twin/identification.h) -> publish the measured FRF
@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,7 +62,10 @@ class TwinNode {
   // Runs identification then scans until options.scans are done or stop() (returns 0), or
   // throws on a bus failure.
   int run();
-  void stop();
+  void stop() {
+    stop_.store(true);
+    bus_.wake();
+  }
 
   // State, for tests and the serve command (safe to call after run() returned).
   const std::vector<TwinScanSummary>& scans() const { return scans_; }
@@ -84,6 +88,13 @@ class TwinNode {
   void heartbeat_if_due() { status_.heartbeat_if_due("scanning", active_id_); }
   void poll_filter_sets();  // check every received set at once
   bool stopping() const { return stop_.load(); }
+  // The parts of run(), in its order.
+  void identify();                // the identification experiment, when no FRF was given
+  void wait_for_error_readers();  // up to 60 s for o_.wait_for_readers readers
+  void apply_pending_set(std::uint32_t scan_id);
+  twin::Scenario scenario_for_scan(std::uint32_t scan_id);  // its seed and scan velocity
+  void publish_chunks(const twin::ScanResult& res, const std::vector<net::ErrorChunkMsg>& chunks);
+  void finish_scan(std::uint32_t scan_id, const twin::ScanResult& res, std::size_t chunks);
 
   net::Bus& bus_;
   twin::Scenario scenario_;
@@ -103,7 +114,8 @@ class TwinNode {
   std::vector<twin::PeakFilterSetting> active_filters_;
   bool have_pending_ = false;
   net::FilterSetMsg pending_;
-  std::chrono::steady_clock::time_point last_scan_end_{};
+  std::map<std::uint32_t, std::chrono::steady_clock::time_point> scan_end_;  // per published scan
+  bool warned_ack_ = false;  // the acknowledgment timeout was reported once
   std::uint64_t rejected_ = 0, accepted_ = 0;
   std::vector<TwinScanSummary> scans_;
   std::vector<double> apply_latencies_s_;

@@ -28,14 +28,14 @@ DesignInput public_input(bool with_disturbance_file) {
 Options public_options() { return load_design_yaml(ts::kCaseDir + "design.yaml"); }
 
 void expect_acceptance(const DesignResult& r, const Options& o) {
-  ASSERT_TRUE(r.feasible) << r.reason;
+  ASSERT_TRUE(r.feasible()) << r.reason;
   EXPECT_EQ(r.status, DesignStatus::Feasible);
   EXPECT_NEAR(r.filter.omega_rad_s, ts::kOmegaExpected, 1e-4 * ts::kOmegaExpected);
-  EXPECT_GE(r.alpha, 0.97 * ts::kAlphaStar);
-  EXPECT_LE(r.alpha, ts::kAlphaStar * (1.0 + 1e-6));  // alpha* is the global optimum on this grid
+  EXPECT_GE(r.alpha.value, 0.97 * ts::kAlphaStar);
+  EXPECT_LE(r.alpha.value, ts::kAlphaStar * (1.0 + 1e-6));  // alpha* is the global optimum on this grid
   // Every constraint, evaluated directly and independently of the solver and of the designer's checker.
   const auto& c = ts::public_case();
-  const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, 0, r.filter.omega_rad_s, r.filter.rho, r.filter.eta, r.alpha,
+  const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, 0, r.filter.omega_rad_s, r.filter.rho, r.filter.eta, r.alpha.value,
                                          o.margins.gm_db, o.margins.pm_deg, o.beta, o.gershgorin_band[0], o.gershgorin_band[1]);
   EXPECT_TRUE(chk.holds(1e-9)) << chk.worst19 << " " << chk.worst20 << " " << chk.worst21 << " " << chk.worst22;
   ASSERT_TRUE(r.rms_without && r.rms_with);
@@ -43,7 +43,7 @@ void expect_acceptance(const DesignResult& r, const Options& o) {
   EXPECT_NEAR((*r.rms_with)(0), ts::kRmsWithAlphaStar, 0.05 * ts::kRmsWithAlphaStar);
   // Active constraints of the oracle: eq. 19 near 7.6 Hz and eq. 20 near 34 Hz.
   bool ws = false, circle = false;
-  for (const auto& a : r.active) {
+  for (const auto& a : r.constraints.active) {
     ws |= a.family == "ws_19" && std::abs(a.f_hz - 7.6) < 0.5;
     circle |= a.family == "circle_20" && std::abs(a.f_hz - 34.0) < 2.0;
   }
@@ -56,7 +56,7 @@ void expect_acceptance(const DesignResult& r, const Options& o) {
 // at (rho, eta), by the test's own evaluation, and at least the accepted alpha.
 void expect_monotone_bisection(const DesignResult& r, double stop_ratio, const Options& o) {
   double max_ok[2] = {0.0, 0.0}, min_ng[2] = {INFINITY, INFINITY}, last_ok[2] = {0.0, 0.0};
-  for (const auto& s : r.steps) {
+  for (const auto& s : r.iterations.steps) {
     const int run = s.phase.rfind("seed ", 0) == 0 ? 1 : 0;
     if (s.outcome == CcpOutcome::Feasible) {
       EXPECT_GT(s.alpha, last_ok[run]) << "accepted alphas must increase";
@@ -68,20 +68,20 @@ void expect_monotone_bisection(const DesignResult& r, double stop_ratio, const O
     }
     EXPECT_LT(max_ok[run], min_ng[run]);
   }
-  if (r.seed_point_used) {  // the filter is the plane scan's point itself: no bisection accepted it
-    EXPECT_EQ(r.alpha_bisection, 0.0);
+  if (r.second_start.point_used()) {  // the filter is the plane scan's point itself: no bisection accepted it
+    EXPECT_EQ(r.alpha.bisection, 0.0);
   } else {
-    const int run = r.seed_used ? 1 : 0;
-    EXPECT_EQ(r.alpha_bisection, max_ok[run]);
-    EXPECT_EQ(r.alpha_ng, min_ng[run]);
-    EXPECT_LE(r.alpha_ng / r.alpha_bisection, stop_ratio);
-    EXPECT_GT(r.alpha_ng / r.alpha_bisection, 1.0);
-    EXPECT_GE(r.alpha, r.alpha_bisection);
+    const int run = r.second_start.bisection_used() ? 1 : 0;
+    EXPECT_EQ(r.alpha.bisection, max_ok[run]);
+    EXPECT_EQ(r.alpha.ng, min_ng[run]);
+    EXPECT_LE(r.alpha.ng / r.alpha.bisection, stop_ratio);
+    EXPECT_GT(r.alpha.ng / r.alpha.bisection, 1.0);
+    EXPECT_GE(r.alpha.value, r.alpha.bisection);
   }
   const auto& c = ts::public_case();
-  const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, r.axis, r.filter.omega_rad_s, r.filter.rho, r.filter.eta, r.alpha,
+  const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, r.axis, r.filter.omega_rad_s, r.filter.rho, r.filter.eta, r.alpha.value,
                                          o.margins.gm_db, o.margins.pm_deg, o.beta, o.gershgorin_band[0], o.gershgorin_band[1]);
-  EXPECT_NEAR(r.alpha, chk.alpha_bound, 1e-9 * chk.alpha_bound);
+  EXPECT_NEAR(r.alpha.value, chk.alpha_bound, 1e-9 * chk.alpha_bound);
 }
 
 }  // namespace
@@ -91,9 +91,9 @@ TEST(DesignPublic, WithItsDesignYamlEstimatingTheDisturbance) {
   const DesignResult r = design_peak_filter(public_input(false), o);
   expect_acceptance(r, o);
   expect_monotone_bisection(r, o.alpha_stop_ratio, o);
-  EXPECT_TRUE(r.initial_point_feasible);
-  EXPECT_NEAR(r.alpha_plain, 0.010749573025482857, 1e-9);
-  EXPECT_EQ(r.solver_failures, 0);
+  EXPECT_TRUE(r.initial_point.feasible);
+  EXPECT_NEAR(r.alpha.plain, 0.010749573025482857, 1e-9);
+  EXPECT_EQ(r.iterations.solver_failures, 0);
   std::ofstream(std::string(SCANTWIN_BINARY_DIR) + "/design_public_report.txt") << r.full_report();
 }
 
@@ -110,16 +110,16 @@ TEST(DesignPublic, AutomaticBracket) {
   o.alpha_max.reset();
   const DesignResult r = design_peak_filter(public_input(true), o);
   expect_acceptance(r, o);
-  // The first bisection's lower end: the closed-form bound of the initial filter (r.alpha_lo is the
+  // The first bisection's lower end: the closed-form bound of the initial filter (r.alpha.lo is the
   // second run's where the seed's bisection gave the result).
-  ASSERT_FALSE(r.steps.empty());
-  EXPECT_EQ(r.steps.front().phase, "lower");
-  EXPECT_NEAR(r.steps.front().alpha, r.alpha_initial, 1e-6 * r.alpha_initial);
-  if (!r.seed_used) {
-    EXPECT_NEAR(r.alpha_lo, r.alpha_initial, 1e-6 * r.alpha_initial);
+  ASSERT_FALSE(r.iterations.steps.empty());
+  EXPECT_EQ(r.iterations.steps.front().phase, "lower");
+  EXPECT_NEAR(r.iterations.steps.front().alpha, r.alpha.initial, 1e-6 * r.alpha.initial);
+  if (!r.second_start.bisection_used()) {
+    EXPECT_NEAR(r.alpha.lo, r.alpha.initial, 1e-6 * r.alpha.initial);
   }
   bool doubled = false;
-  for (const auto& s : r.steps) doubled |= s.phase == "upper";
+  for (const auto& s : r.iterations.steps) doubled |= s.phase == "upper";
   EXPECT_TRUE(doubled);
 }
 
@@ -127,9 +127,9 @@ TEST(DesignPublic, GivenOmegaIsUsed) {
   DesignInput in = public_input(true);
   in.omega_rad_s = 41.1;  // the paper's value
   const DesignResult r = design_peak_filter(in, public_options());
-  ASSERT_TRUE(r.feasible);
+  ASSERT_TRUE(r.feasible());
   EXPECT_EQ(r.filter.omega_rad_s, 41.1);
-  EXPECT_TRUE(r.omega_given);
+  EXPECT_TRUE(r.peak.given);
 }
 
 TEST(DesignInfeasible, AbsurdMarginsAreAResultNotAnException) {
@@ -137,11 +137,11 @@ TEST(DesignInfeasible, AbsurdMarginsAreAResultNotAnException) {
   o.margins.gm_db = 20.0;  // |L + sigma| >= r_m with a huge circle: the loop without filter violates it
   o.margins.pm_deg = 80.0;
   const DesignResult r = design_peak_filter(public_input(true), o);
-  EXPECT_FALSE(r.feasible);
+  EXPECT_FALSE(r.feasible());
   EXPECT_EQ(r.status, DesignStatus::Infeasible);
   EXPECT_NE(r.reason.find("eq. 20"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("without filter"), std::string::npos) << r.reason;
-  EXPECT_FALSE(r.initial_point_feasible);
+  EXPECT_FALSE(r.initial_point.feasible);
   EXPECT_EQ(r.reason.find('\n'), std::string::npos);
   EXPECT_FALSE(r.rms_with.has_value());
   const auto j = result_to_json(r);
@@ -153,7 +153,7 @@ TEST(DesignInfeasible, UnreachableAlphaBracket) {
   o.alpha_min = 5.0;  // far above alpha*: eq. 19 cannot hold at the lower end
   o.alpha_max = 50.0;
   const DesignResult r = design_peak_filter(public_input(true), o);
-  EXPECT_FALSE(r.feasible);
+  EXPECT_FALSE(r.feasible());
   EXPECT_EQ(r.status, DesignStatus::Infeasible);
   EXPECT_NE(r.reason.find("eq. 19"), std::string::npos) << r.reason;
 }
@@ -178,11 +178,11 @@ TEST(DesignPublic, EveryAxisDesignIsVerifiedIndependently) {
     DesignInput in = public_input(true);
     in.axis = axis;
     const DesignResult r = design_peak_filter(in, o);
-    ASSERT_TRUE(r.feasible) << axis_name(axis) << ": " << r.reason;
+    ASSERT_TRUE(r.feasible()) << axis_name(axis) << ": " << r.reason;
     const auto chk = ts::independent_check(c.plant, c.controller, c.disturbance, axis, r.filter.omega_rad_s, r.filter.rho, r.filter.eta,
-                                           r.alpha, o.margins.gm_db, o.margins.pm_deg, o.beta, 0.5, 2.0);
+                                           r.alpha.value, o.margins.gm_db, o.margins.pm_deg, o.beta, 0.5, 2.0);
     EXPECT_TRUE(chk.holds(1e-9)) << axis_name(axis) << " " << chk.worst19 << " " << chk.worst20 << " " << chk.worst21;
-    EXPECT_GE(r.alpha, r.alpha_initial * (1.0 - 1e-6)) << "never worse than the initial filter";
+    EXPECT_GE(r.alpha.value, r.alpha.initial * (1.0 - 1e-6)) << "never worse than the initial filter";
     expect_monotone_bisection(r, o.alpha_stop_ratio, o);
   }
 }
@@ -216,11 +216,11 @@ TEST(DesignPublic, CoarseFrfGridWhoseParabolaFindsTheLineGivesNoWarning) {
     return false;
   };
   const DesignResult r = design_peak_filter(thin, public_options(), no_prediction);
-  ASSERT_TRUE(r.feasible) << r.reason;
-  EXPECT_NEAR(r.f_peak_hz, 6.532, 0.01);
-  EXPECT_NEAR(r.between_points.f_hz, 6.532, 0.02);
+  ASSERT_TRUE(r.feasible()) << r.reason;
+  EXPECT_NEAR(r.peak.f_hz, 6.532, 0.01);
+  EXPECT_NEAR(r.peak.between_points.f_hz, 6.532, 0.02);
   EXPECT_FALSE(coarse_warning(r));
   const DesignResult full = design_peak_filter(public_input(false), public_options(), no_prediction);
   EXPECT_FALSE(coarse_warning(full));
-  EXPECT_NEAR(full.between_points.f_hz, full.f_peak_hz, 0.01);
+  EXPECT_NEAR(full.peak.between_points.f_hz, full.peak.f_hz, 0.01);
 }

@@ -89,18 +89,18 @@ TEST(PlaneScan, StrongCrossCouplingReachesTheGlobalOptimumAFrozenLocalStop) {
   single.global_seed = false;
   DesignResult local;
   optimize_alpha(g, single, local);
-  ASSERT_TRUE(local.feasible);
-  EXPECT_LT(local.alpha, 0.92 * kSccAlphaStar);
-  EXPECT_FALSE(local.seed_scanned);
+  ASSERT_TRUE(local.feasible());
+  EXPECT_LT(local.alpha.value, 0.92 * kSccAlphaStar);
+  EXPECT_FALSE(local.second_start.plane.scanned);
   // With the plane scan's second start.
   DesignResult r;
   optimize_alpha(g, o, r);
-  ASSERT_TRUE(r.feasible);
-  EXPECT_TRUE(r.seed_used);
-  EXPECT_EQ(r.alpha_from_start, local.alpha);
-  EXPECT_GE(r.alpha, 0.97 * kSccAlphaStar);
-  EXPECT_LE(r.alpha, kSccAlphaStar * (1.0 + 1e-6));  // never above the global optimum
-  const auto chk = independent_check(c.plant, c.controller, c.disturbance, 0, kSccOmega, r.filter.rho, r.filter.eta, r.alpha,
+  ASSERT_TRUE(r.feasible());
+  EXPECT_TRUE(r.second_start.bisection_used());
+  EXPECT_EQ(r.second_start.alpha_from_start, local.alpha.value);
+  EXPECT_GE(r.alpha.value, 0.97 * kSccAlphaStar);
+  EXPECT_LE(r.alpha.value, kSccAlphaStar * (1.0 + 1e-6));  // never above the global optimum
+  const auto chk = independent_check(c.plant, c.controller, c.disturbance, 0, kSccOmega, r.filter.rho, r.filter.eta, r.alpha.value,
                                      o.margins.gm_db, o.margins.pm_deg, o.beta, 0.5, 2.0);
   EXPECT_TRUE(chk.holds(1e-9)) << chk.worst19 << " " << chk.worst20 << " " << chk.worst21 << " " << chk.worst22;
   // The subproblem hook (--export-cbf) numbers both runs' steps as result.steps does: no index twice.
@@ -114,11 +114,11 @@ TEST(PlaneScan, StrongCrossCouplingReachesTheGlobalOptimumAFrozenLocalStop) {
   };
   DesignResult hooked;
   optimize_alpha(g, o, hooked, hooks);
-  EXPECT_EQ(hooked.alpha, r.alpha);
+  EXPECT_EQ(hooked.alpha.value, r.alpha.value);
   EXPECT_EQ(static_cast<int>(seen.size()), calls);
-  EXPECT_EQ(max_step + 1, static_cast<int>(hooked.steps.size()));
+  EXPECT_EQ(max_step + 1, static_cast<int>(hooked.iterations.steps.size()));
   bool seed_steps = false;
-  for (const auto& st : r.steps) seed_steps |= st.phase.rfind("seed ", 0) == 0;
+  for (const auto& st : r.iterations.steps) seed_steps |= st.phase.rfind("seed ", 0) == 0;
   EXPECT_TRUE(seed_steps);
   EXPECT_FALSE(r.warnings.empty());
 }
@@ -133,11 +133,11 @@ TEST(PlaneScan, InfeasibleStartPointStillGivesTheDesignAndSaysSo) {
   const DesignGrid g = make_design_grid(c.plant, c.controller, c.disturbance, 0, kSccOmega, o);
   DesignResult r;
   optimize_alpha(g, o, r);
-  EXPECT_FALSE(r.initial_point_feasible);
-  ASSERT_TRUE(r.feasible);
-  EXPECT_TRUE(r.seed_used);
-  EXPECT_EQ(r.alpha_from_start, 0.0);
-  EXPECT_GE(r.alpha, 0.97 * kSccAlphaStar);
+  EXPECT_FALSE(r.initial_point.feasible);
+  ASSERT_TRUE(r.feasible());
+  EXPECT_TRUE(r.second_start.bisection_used());
+  EXPECT_EQ(r.second_start.alpha_from_start, 0.0);
+  EXPECT_GE(r.alpha.value, 0.97 * kSccAlphaStar);
   ASSERT_GE(r.warnings.size(), 2u);
   EXPECT_NE(r.warnings[0].find("NOT feasible"), std::string::npos) << r.warnings[0];
   EXPECT_NE(r.warnings[1].find("found no filter"), std::string::npos) << r.warnings[1];
@@ -146,14 +146,14 @@ TEST(PlaneScan, InfeasibleStartPointStillGivesTheDesignAndSaysSo) {
   high.alpha_min = 10.0 * kSccAlphaStar;
   DesignResult h;
   optimize_alpha(g, high, h);
-  EXPECT_FALSE(h.feasible);
-  EXPECT_FALSE(h.seed_scan.found);
+  EXPECT_FALSE(h.feasible());
+  EXPECT_FALSE(h.second_start.plane.found);
 }
 
 namespace {
 // The frozen case with the interaction index raised to 0.9999 of what the loop without filter tolerates
 // at every point of the Gershgorin band: that loop meets eq. 21 with little margin and every filter of
-// useful width breaks it (audit case c02, session 9, of a randomized audit against brute_force.py).
+// useful width breaks it (a case of a randomized comparison with brute_force.py).
 DesignGrid tight_band_grid(const Options& o) {
   const SccCase& c = scc();
   DesignGrid g = make_design_grid(c.plant, c.controller, c.disturbance, 0, kSccOmega, o);
@@ -178,22 +178,22 @@ TEST(PlaneScan, NarrowFilterBetterThanNoneIsFoundWhereWideOnesBreakEq21) {
     ASSERT_LE(g.lambda[k] * std::abs(g.L0[k]), std::abs(1.0 + g.L0[k])) << "point " << k;
   DesignResult r;
   optimize_alpha(g, o, r);
-  EXPECT_FALSE(r.initial_point_feasible);
-  EXPECT_EQ(r.alpha_from_start, 0.0);  // the bisection from the paper's start found nothing
-  ASSERT_TRUE(r.seed_scanned);
-  EXPECT_EQ(r.seed_scan.feasible_points, 0);  // nor did the plane scan
-  ASSERT_TRUE(r.feasible) << r.reason;
-  EXPECT_TRUE(r.narrow_scanned);
-  EXPECT_TRUE(r.narrow_seed);
-  EXPECT_TRUE(r.seed_used);
+  EXPECT_FALSE(r.initial_point.feasible);
+  EXPECT_EQ(r.second_start.alpha_from_start, 0.0);  // the bisection from the paper's start found nothing
+  ASSERT_TRUE(r.second_start.plane.scanned);
+  EXPECT_EQ(r.second_start.plane.feasible_points, 0);  // nor did the plane scan
+  ASSERT_TRUE(r.feasible()) << r.reason;
+  EXPECT_TRUE(r.second_start.narrow.scanned);
+  EXPECT_TRUE(r.second_start.from_narrow());
+  EXPECT_TRUE(r.second_start.bisection_used());
   EXPECT_LT(r.filter.rho, 0.05);
-  EXPECT_GT(r.alpha, r.alpha_plain * o.alpha_stop_ratio);
+  EXPECT_GT(r.alpha.value, r.alpha.plain * o.alpha_stop_ratio);
   // eqs. 19-22 at the result, from eq. 1 directly.
   EXPECT_GE(r.filter.rho, g.beta * r.filter.eta);
   EXPECT_LE(r.filter.rho, 1.0);
   for (std::size_t k = 0; k < g.size(); ++k) {
     const std::complex<double> L = loop_by_eq1(g, k, r.filter.rho, r.filter.eta);
-    EXPECT_LE(r.alpha * g.d[k], std::abs(1.0 + L) * (1.0 + 1e-9)) << "eq. 19 at point " << k;
+    EXPECT_LE(r.alpha.value * g.d[k], std::abs(1.0 + L) * (1.0 + 1e-9)) << "eq. 19 at point " << k;
     EXPECT_GE(std::abs(L + g.sigma), g.r_m * (1.0 - 1e-9)) << "eq. 20 at point " << k;
     EXPECT_LE(g.lambda[k] * std::abs(L), std::abs(1.0 + L) * (1.0 + 1e-9)) << "eq. 21 at point " << k;
   }
@@ -214,25 +214,25 @@ TEST(PlaneScan, NoFilterBetterThanNoneIsSaidWithThePlainLoopsAlpha) {
   g.d[k2] *= 1000.0;
   DesignResult r;
   optimize_alpha(g, o, r);
-  ASSERT_FALSE(r.feasible) << r.brief_report();
+  ASSERT_FALSE(r.feasible()) << r.brief_report();
   EXPECT_EQ(r.status, DesignStatus::Infeasible);
-  ASSERT_TRUE(r.narrow_scanned);
-  EXPECT_FALSE(r.narrow_seed);
+  ASSERT_TRUE(r.second_start.narrow.scanned);
+  EXPECT_FALSE(r.second_start.from_narrow());
   EXPECT_NE(r.reason.find("no peak filter found does better than none"), std::string::npos) << r.reason;
   // The plain loop's alpha (eq. 19 with F = 1, here directly) and the narrow scan's best point, from eq. 1:
   // it meets eq. 21 and supports no more than the loop without filter (x the bisection's resolution).
   double plain = INFINITY;
   for (std::size_t k = 0; k < g.size(); ++k)
     if (g.d[k] > 0.0) plain = std::min(plain, std::abs(1.0 + g.L0[k]) / g.d[k]);
-  EXPECT_NEAR(r.alpha_plain, plain, 1e-12 * plain);
-  ASSERT_TRUE(r.narrow_scan.found);
+  EXPECT_NEAR(r.alpha.plain, plain, 1e-12 * plain);
+  ASSERT_TRUE(r.second_start.narrow.found);
   double a = INFINITY;
   for (std::size_t k = 0; k < g.size(); ++k) {
-    const std::complex<double> L = loop_by_eq1(g, k, r.narrow_scan.rho, r.narrow_scan.eta);
+    const std::complex<double> L = loop_by_eq1(g, k, r.second_start.narrow.rho, r.second_start.narrow.eta);
     EXPECT_LE(g.lambda[k] * std::abs(L), std::abs(1.0 + L)) << "eq. 21 at point " << k;
     if (g.d[k] > 0.0) a = std::min(a, std::abs(1.0 + L) / g.d[k]);
   }
-  EXPECT_NEAR(a, r.narrow_scan.alpha_limit, 1e-9 * a);
+  EXPECT_NEAR(a, r.second_start.narrow.alpha_limit, 1e-9 * a);
   EXPECT_LE(a, plain * o.alpha_stop_ratio);
 }
 
@@ -244,8 +244,8 @@ TEST(PlaneScan, HighUserBracketDoesNotCallThePlainLoopTheBest) {
   const DesignGrid g = make_design_grid(c.plant, c.controller, c.disturbance, 0, kSccOmega, o);
   DesignResult r;
   optimize_alpha(g, o, r);
-  ASSERT_FALSE(r.feasible);
-  EXPECT_FALSE(r.narrow_scanned);
+  ASSERT_FALSE(r.feasible());
+  EXPECT_FALSE(r.second_start.narrow.scanned);
   EXPECT_EQ(r.reason.find("better than none"), std::string::npos) << r.reason;
 }
 
@@ -261,21 +261,21 @@ TEST(PlaneScan, SeedPointIsTheDesignWhenTheBisectionFromItFindsNone) {
   const DesignGrid g = make_design_grid(pc.plant, pc.controller, pc.disturbance, 0, omega, o);
   DesignResult r;
   optimize_alpha(g, o, r);
-  EXPECT_EQ(r.alpha_from_start, 0.0);
-  EXPECT_GT(r.solver_failures, 0);
-  ASSERT_TRUE(r.seed_scan.found);
-  EXPECT_TRUE(r.seed_run);
-  EXPECT_FALSE(r.seed_used);
-  ASSERT_TRUE(r.seed_point_used);
-  ASSERT_TRUE(r.feasible) << r.reason;
+  EXPECT_EQ(r.second_start.alpha_from_start, 0.0);
+  EXPECT_GT(r.iterations.solver_failures, 0);
+  ASSERT_TRUE(r.second_start.plane.found);
+  EXPECT_TRUE(r.second_start.ran());
+  EXPECT_FALSE(r.second_start.bisection_used());
+  ASSERT_TRUE(r.second_start.point_used());
+  ASSERT_TRUE(r.feasible()) << r.reason;
   EXPECT_EQ(r.status, DesignStatus::Feasible);
   EXPECT_TRUE(r.reason.empty());
-  EXPECT_EQ(r.filter.rho, r.seed_scan.rho);
-  EXPECT_EQ(r.filter.eta, r.seed_scan.eta);
+  EXPECT_EQ(r.filter.rho, r.second_start.plane.rho);
+  EXPECT_EQ(r.filter.eta, r.second_start.plane.eta);
   // At the alpha it supports, less the relative 1e-12 the designer keeps against rounding.
-  EXPECT_LT(r.alpha, r.seed_scan.alpha_limit);
-  EXPECT_GE(r.alpha, r.seed_scan.alpha_limit * (1.0 - 2e-12));
-  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.filter.rho, r.filter.eta, r.alpha,
+  EXPECT_LT(r.alpha.value, r.second_start.plane.alpha_limit);
+  EXPECT_GE(r.alpha.value, r.second_start.plane.alpha_limit * (1.0 - 2e-12));
+  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.filter.rho, r.filter.eta, r.alpha.value,
                                     o.margins.gm_db, o.margins.pm_deg, o.beta, 0.5, 2.0);
   EXPECT_TRUE(at.holds(0.0)) << at.worst19 << " " << at.worst20 << " " << at.worst21 << " " << at.worst22;
   EXPECT_GT(at.worst19, -1e-9);  // eq. 19 binds: the point's whole alpha bound is claimed, no more
@@ -286,13 +286,13 @@ TEST(PlaneScan, SeedPointIsTheDesignWhenTheBisectionFromItFindsNone) {
   // taken over a bisection's filter only where it supports more by more than alpha_stop_ratio).
   DesignResult full;
   optimize_alpha(g, Options{}, full);
-  ASSERT_TRUE(full.feasible);
-  EXPECT_FALSE(full.seed_point_used);
-  EXPECT_GE(full.alpha * o.alpha_stop_ratio, r.alpha);
+  ASSERT_TRUE(full.feasible());
+  EXPECT_FALSE(full.second_start.point_used());
+  EXPECT_GE(full.alpha.value * o.alpha_stop_ratio, r.alpha.value);
 }
 
-// Audit session 10 (c05, c11 at 0.98 of alpha*): the first bisection stops within alpha_stop_ratio of an
-// upper end where a CCP step failed, which proves nothing, and the plane scan's best point supports more
+// Cases found at 0.98 of alpha* by a randomized comparison with brute_force.py: the first bisection
+// stops within alpha_stop_ratio of an upper end where a CCP step failed, which proves nothing, and the plane scan's best point supports more
 // than its result but less than result x alpha_stop_ratio. Such a point still seeds a second bisection.
 // Frozen on the public grid with the automatic bracket (paper defaults): 0.99503 of alpha* from the
 // paper's start, the scan's best point 0.99559, the second bisection at least that. No warning: the gain
@@ -304,17 +304,17 @@ TEST(PlaneScan, ScanPointWithinTheBisectionsResolutionStillSeedsASecondBisection
   const DesignGrid g = make_design_grid(pc.plant, pc.controller, pc.disturbance, 0, omega, o);
   DesignResult r;
   optimize_alpha(g, o, r);
-  ASSERT_TRUE(r.feasible);
-  ASSERT_TRUE(r.seed_scan.found);
-  EXPECT_GT(r.seed_scan.alpha_limit, r.alpha_from_start);
-  EXPECT_LT(r.seed_scan.alpha_limit, r.alpha_from_start * o.alpha_stop_ratio);  // the case being frozen
-  EXPECT_TRUE(r.seed_run);
+  ASSERT_TRUE(r.feasible());
+  ASSERT_TRUE(r.second_start.plane.found);
+  EXPECT_GT(r.second_start.plane.alpha_limit, r.second_start.alpha_from_start);
+  EXPECT_LT(r.second_start.plane.alpha_limit, r.second_start.alpha_from_start * o.alpha_stop_ratio);  // the case being frozen
+  EXPECT_TRUE(r.second_start.ran());
   // The second bisection starts at what the seed supports, less the margin its linearization needs.
-  EXPECT_GE(r.alpha, r.seed_scan.alpha_limit / (1.0 + 2.0 * o.constraint_margin + 1e-9));
-  EXPECT_GT(r.alpha, r.alpha_from_start);
-  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.filter.rho, r.filter.eta, r.alpha, o.margins.gm_db,
+  EXPECT_GE(r.alpha.value, r.second_start.plane.alpha_limit / (1.0 + 2.0 * o.constraint_margin + 1e-9));
+  EXPECT_GT(r.alpha.value, r.second_start.alpha_from_start);
+  const auto at = independent_check(pc.plant, pc.controller, pc.disturbance, 0, omega, r.filter.rho, r.filter.eta, r.alpha.value, o.margins.gm_db,
                                     o.margins.pm_deg, o.beta, 0.5, 2.0);
   EXPECT_TRUE(at.holds(0.0)) << at.worst19 << " " << at.worst20 << " " << at.worst21 << " " << at.worst22;
-  EXPECT_NEAR(r.alpha, at.alpha_bound, 1e-9 * at.alpha_bound);  // alpha: what the filter supports
+  EXPECT_NEAR(r.alpha.value, at.alpha_bound, 1e-9 * at.alpha_bound);  // alpha: what the filter supports
   for (const std::string& w : r.warnings) EXPECT_EQ(w.find("local optimum"), std::string::npos) << w;
 }

@@ -151,7 +151,7 @@ TEST(SocpCbf, MalformedFilesGiveOneLineWithFileAndLine) {
       {"sense", "VER\n3\nOBJSENSE\nSIDEWAYS\n", 4, "MIN or MAX"},
       {"free_con", head + "CON\n1 1\nF 1\n", 10, "only allowed for variables"},
       {"fields", head + "CON\n1 1\nL+ 1\nACOORD\n1\n0 0\n", 13, "expected 3 fields"},
-      // Repeated sections (fuzzing, session 10: summed into the first, or the sense overridden).
+      // Repeated sections (once summed into the first, or the sense overridden).
       {"dup_acoord", head + "CON\n1 1\nL+ 1\nACOORD\n1\n0 0 1\nACOORD\n1\n0 0 1\n", 14, "duplicate ACOORD"},
       {"dup_bcoord", head + "CON\n1 1\nL+ 1\nBCOORD\n1\n0 -2\nBCOORD\n1\n0 -2\n", 14, "duplicate BCOORD"},
       {"dup_obja", head + "OBJACOORD\n1\n0 1\nOBJACOORD\n1\n0 1\n", 11, "duplicate OBJACOORD"},

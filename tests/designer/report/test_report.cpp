@@ -81,7 +81,7 @@ fs::path temp_dir(const std::string& name) {
 
 TEST(ReportPage, FiveFiguresWithDrawnContentCaptionsAndAxisLabelsWithUnits) {
   const Case& c = public_case();
-  ASSERT_TRUE(c.result.feasible) << c.result.reason;
+  ASSERT_TRUE(c.result.feasible()) << c.result.reason;
   const auto census = sr::figure_census(c.html);
   const std::vector<std::string> ids = {"fig-sensitivity", "fig-nyquist", "fig-error-time", "fig-spectrum", "fig-rms"};
   ASSERT_EQ(census.size(), ids.size());
@@ -161,7 +161,7 @@ TEST(ReportPage, NumbersMatchTheReferenceAnswerOfThePublicCase) {
   EXPECT_NE(html.find(buf), std::string::npos) << buf;
   // Designed alpha within the reference's acceptance (>= 0.97 alpha*) and shown.
   EXPECT_GE(c.report.alpha, 0.97 * e["alpha_star"].get<double>());
-  std::snprintf(buf, sizeof buf, "%.5g 1/count", c.result.alpha);
+  std::snprintf(buf, sizeof buf, "%.5g 1/count", c.result.alpha.value);
   EXPECT_NE(html.find(buf), std::string::npos) << buf;
   // Peak gain in dB = 20 log10(rho/eta).
   std::snprintf(buf, sizeof buf, "%.2f dB", 20.0 * std::log10(c.result.filter.rho / c.result.filter.eta));
@@ -259,9 +259,9 @@ TEST(ReportInputData, FromFilterFileRecomputesMarginsAndAlphaPlain) {
   const sr::ReportInput r = sr::make_report_input(in, c.options, f, {"p", "c", "e", "d", "filter.json", "", ""});
   EXPECT_NEAR(r.alpha_plain, c.expected["alpha_plain"].get<double>(), 1e-9);
   EXPECT_TRUE(r.constraints_hold);
-  ASSERT_TRUE(r.margins_with.phase_margin_deg && c.result.margins.phase_margin_deg);
-  EXPECT_NEAR(*r.margins_with.phase_margin_deg, *c.result.margins.phase_margin_deg, 1e-9);
-  EXPECT_NEAR(r.margins_with.min_circle_distance, c.result.margins.min_circle_distance, 1e-12);
+  ASSERT_TRUE(r.margins_with.phase_margin_deg && c.result.constraints.margins.phase_margin_deg);
+  EXPECT_NEAR(*r.margins_with.phase_margin_deg, *c.result.constraints.margins.phase_margin_deg, 1e-9);
+  EXPECT_NEAR(r.margins_with.min_circle_distance, c.result.constraints.margins.min_circle_distance, 1e-12);
   EXPECT_EQ(r.status, "feasible");
   EXPECT_GT(r.timings_s.size(), 3u);  // design timings from the file + report time
   // The same figures as from the result.
