@@ -2,6 +2,7 @@
 // implementation for every layer (header-only, no state).
 #pragma once
 
+#include <cstddef>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -26,6 +27,14 @@ inline std::string format_c(const char* format, double v) {
 // Throws std::invalid_argument("<context>: <what>") unless ok.
 inline void require(bool ok, const std::string& context, const std::string& what) {
   if (!ok) throw std::invalid_argument(context + ": " + what);
+}
+
+// The name of an enumerator whose values are 0 .. N-1 in order, "?" for any other value, e.g.
+//   return enum_name(outcome, {"feasible", "infeasible", "solver_failure"});
+template <class Enum, std::size_t N>
+const char* enum_name(Enum value, const char* const (&names)[N]) {
+  const auto i = static_cast<std::size_t>(value);
+  return i < N ? names[i] : "?";
 }
 
 }  // namespace scantwin

@@ -7,16 +7,12 @@
 #include <stdexcept>
 
 #include "designer/socp/solver.h"
+#include "twin/format.h"
 
 namespace scantwin::designer {
 
 const char* to_string(CcpOutcome outcome) {
-  switch (outcome) {
-    case CcpOutcome::Feasible: return "feasible";
-    case CcpOutcome::Infeasible: return "infeasible";
-    case CcpOutcome::SolverFailure: return "solver_failure";
-  }
-  return "?";
+  return enum_name(outcome, {"feasible", "infeasible", "solver_failure"});
 }
 
 namespace {

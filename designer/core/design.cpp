@@ -18,12 +18,7 @@ namespace scantwin::designer {
 
 
 const char* to_string(DesignStatus status) {
-  switch (status) {
-    case DesignStatus::Feasible: return "feasible";
-    case DesignStatus::Infeasible: return "infeasible";
-    case DesignStatus::SolverFailure: return "solver_failure";
-  }
-  return "?";
+  return enum_name(status, {"feasible", "infeasible", "solver_failure"});
 }
 
 namespace {

@@ -292,8 +292,9 @@ TEST(PlaneScan, SeedPointIsTheDesignWhenTheBisectionFromItFindsNone) {
 }
 
 // Cases found at 0.98 of alpha* by a randomized comparison with brute_force.py: the first bisection
-// stops within alpha_stop_ratio of an upper end where a CCP step failed, which proves nothing, and the plane scan's best point supports more
-// than its result but less than result x alpha_stop_ratio. Such a point still seeds a second bisection.
+// stops within alpha_stop_ratio of an upper end where a CCP step failed, which proves nothing, and the
+// plane scan's best point supports more than its result but less than result x alpha_stop_ratio. Such
+// a point still seeds a second bisection.
 // Frozen on the public grid with the automatic bracket (paper defaults): 0.99503 of alpha* from the
 // paper's start, the scan's best point 0.99559, the second bisection at least that. No warning: the gain
 // is below the bisection's resolution.
