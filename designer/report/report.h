@@ -22,6 +22,7 @@
 #include "designer/core/design.h"
 #include "designer/core/options.h"
 #include "twin/io/data_files.h"
+#include "twin/peak_filter.h"
 #include "twin/scan_record.h"
 
 namespace scantwin::report {
@@ -69,7 +70,7 @@ struct ReportInput {
 
   // Filter of eq. 1 (has_filter false: no feasible filter, the loop stays unchanged).
   bool has_filter = false;
-  double omega_rad_s = 0.0, rho = 0.0, eta = 0.0;
+  PeakFilter filter;
   // Design outcome.
   bool feasible = false;
   std::string status;   // Feasible / Infeasible / SolverFailure, or the filter file's status

@@ -45,7 +45,7 @@ std::string esc(const std::string& t) { return s::escape(t); }
 
 double db(double v) { return 20.0 * std::log10(v); }
 
-double filter_hz(const ReportInput& in) { return in.omega_rad_s / (2.0 * M_PI); }
+double filter_hz(const ReportInput& in) { return in.filter.omega_rad_s / (2.0 * M_PI); }
 
 // Rounds a range outward to multiples of `step`.
 std::pair<double, double> round_out(double lo, double hi, double step) {
@@ -341,12 +341,12 @@ std::string tables(const ReportInput& in) {
   o << "<section id=\"tables\"><div class=\"cols\">\n<table id=\"tab-filter\"><caption>Peak filter (eq. 1) and design</caption>\n";
   o << row("axis", esc(axis_name(in.axis)));
   o << row("status", esc(in.status) + (in.feasible ? "" : " — " + esc(in.reason)));
-  o << row("ω", fixed(in.omega_rad_s, 4) + " rad/s");
+  o << row("ω", fixed(in.filter.omega_rad_s, 4) + " rad/s");
   o << row("f = ω/2π", fixed(ff, 4) + " Hz");
   if (in.has_filter) {
-    o << row("ρ", num(in.rho, 5));
-    o << row("η", num(in.eta, 5));
-    o << row("peak gain ρ/η", num(in.rho / in.eta, 4) + " = " + fixed(db(in.rho / in.eta), 2) + " dB");
+    o << row("ρ", num(in.filter.rho, 5));
+    o << row("η", num(in.filter.eta, 5));
+    o << row("peak gain ρ/η", num(in.filter.rho / in.filter.eta, 4) + " = " + fixed(db(in.filter.rho / in.filter.eta), 2) + " dB");
   } else {
     o << row("filter", "none (no feasible filter: the loop stays unchanged)");
   }
@@ -455,8 +455,9 @@ void ReportInput::validate() const {
       bad("frequencies must be > 0 and increasing (point " + std::to_string(k + 1) + ")");
     if (!std::isfinite(std::abs(frequency.loop_without[k]))) bad("non-finite loop without filter at point " + std::to_string(k + 1));
   }
-  if (!(std::isfinite(omega_rad_s) && omega_rad_s > 0)) bad("omega must be finite and > 0 rad/s");
-  if (has_filter && !(std::isfinite(rho) && std::isfinite(eta) && eta > 0 && rho > eta)) bad("filter needs 0 < eta < rho");
+  if (!(std::isfinite(filter.omega_rad_s) && filter.omega_rad_s > 0)) bad("omega must be finite and > 0 rad/s");
+  if (has_filter && !(std::isfinite(filter.rho) && std::isfinite(filter.eta) && filter.eta > 0 && filter.rho > filter.eta))
+    bad("filter needs 0 < eta < rho");
   if (!(std::isfinite(sigma) && std::isfinite(r_m) && r_m > 0)) bad("circle condition (sigma, r_m) not set");
   if (regions.empty()) bad("no scan regions");
   for (const auto& r : regions) {
@@ -488,9 +489,9 @@ std::string render_html_report(const ReportInput& in) {
       << " → " << num(a, 4) << " " << esc(in.error_unit) << " (" << percent_change(b, a) << ")</b></div>\n";
   }
   o << "<div class=\"kpi" << (in.feasible ? "" : " bad") << "\">status<b>" << esc(in.status) << "</b></div>\n";
-  o << "<div class=\"kpi\">filter frequency<b>" << fixed(ff, 3) << " Hz (" << fixed(in.omega_rad_s, 2) << " rad/s)</b></div>\n";
+  o << "<div class=\"kpi\">filter frequency<b>" << fixed(ff, 3) << " Hz (" << fixed(in.filter.omega_rad_s, 2) << " rad/s)</b></div>\n";
   if (in.has_filter)
-    o << "<div class=\"kpi\">ρ, η, peak gain<b>" << num(in.rho, 4) << ", " << num(in.eta, 4) << ", " << fixed(db(in.rho / in.eta), 1)
+    o << "<div class=\"kpi\">ρ, η, peak gain<b>" << num(in.filter.rho, 4) << ", " << num(in.filter.eta, 4) << ", " << fixed(db(in.filter.rho / in.filter.eta), 1)
       << " dB</b></div>\n";
   if (in.alpha_plain > 0 && in.alpha > 0)
     o << "<div class=\"kpi\">α / α_plain<b>" << num(in.alpha / in.alpha_plain, 3) << "</b></div>\n";

@@ -46,9 +46,7 @@ void fill_common(ReportInput& r, const designer::DesignInput& in, const designer
     throw std::invalid_argument("report: the filter frequency omega must be finite and > 0 rad/s");
   r.axis = in.axis;
   r.has_filter = fv.has_filter;
-  r.omega_rad_s = fv.filter.omega_rad_s;
-  r.rho = fv.filter.rho;
-  r.eta = fv.filter.eta;
+  r.filter = fv.filter;
   r.margins_required = options.margins;
   r.beta = options.beta;
 

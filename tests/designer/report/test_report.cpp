@@ -306,7 +306,7 @@ TEST(ReportInputData, ValidateNamesTheInconsistency) {
     EXPECT_NE(std::string(e.what()).find("lambda"), std::string::npos) << e.what();
   }
   r = public_case().report;
-  r.eta = r.rho * 2;  // a notch is not a peak filter
+  r.filter.eta = r.filter.rho * 2;  // a notch is not a peak filter
   EXPECT_THROW(r.validate(), std::invalid_argument);
   r = public_case().report;
   r.regions.clear();
