@@ -83,15 +83,15 @@ int main(int argc, char** argv) {
       t_solver.push_back(res.timings.solver_s);
       t = Clock::now();
       Eq29Predictor pred(in.plant, in.controller);
-      const Vec6 rms = pooled_rms(pred.predict(in.errors, in.axis, {g.omega_rad_s, res.rho, res.eta}));
+      const Vec6 rms = pooled_rms(pred.predict(in.errors, in.axis, res.filter));
       t_pred.push_back(secs(t));
       (void)rms;
       last = res;
     }
     std::printf("case %s: %zu FRF points, %zu regions\n", dir.c_str(), in.plant.size(), in.errors.regions.size());
     std::printf("result: %s\n", last.brief_report().c_str());
-    std::printf("        %d alpha steps, %d SOCPs (%.3f ms per SOCP in the solver)\n", last.bisection_steps,
-                last.ccp_iterations_total, last.timings.solver_s * 1e3 / std::max(1, last.ccp_iterations_total));
+    std::printf("        %d alpha steps, %d SOCPs (%.3f ms per SOCP in the solver)\n", last.iterations.alpha_steps,
+                last.iterations.socp_total, last.timings.solver_s * 1e3 / std::max(1, last.iterations.socp_total));
     report("optimization", t_opt);
     report("  of it solver", t_solver);
     report("spectra+eq10", t_spec);

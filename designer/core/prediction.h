@@ -21,6 +21,7 @@
 #include <map>
 #include <vector>
 
+#include "designer/core/spectra.h"
 #include "twin/frequency_response.h"
 #include "twin/peak_filter.h"
 #include "twin/scan_record.h"
@@ -39,10 +40,10 @@ class Eq29Predictor {
   Eq29Predictor& operator=(const Eq29Predictor&) = delete;
 
   // Errors with the filter `filter` on axis `axis` (the other axes' filters are 1).
-  ScanRecord predict(const ScanRecord& record, int axis, const PeakFilterParams& filter);
+  ScanRecord predict(const ScanRecord& record, int axis, const PeakFilter& filter);
 
   // Peak filters per axis, in series (F_l = product of eq. 1 over the list; empty: F_l = 1).
-  using FilterBank = std::array<std::vector<PeakFilterParams>, kNumAxes>;
+  using FilterBank = std::array<std::vector<PeakFilter>, kNumAxes>;
   // The general form of eq. 29 for a record measured with the filters `from` active:
   //   e_to = (I + P C F_to)^-1 (I + P C F_from) e
   // to = {} gives the errors as they would have been without any peak filter (the designer's
@@ -57,16 +58,9 @@ class Eq29Predictor {
                        double max_gain = std::numeric_limits<double>::infinity());
 
  private:
-  struct Plans {
-    std::size_t n = 0;
-    double* real = nullptr;
-    fftw_complex* spec = nullptr;
-    fftw_plan forward = nullptr, backward = nullptr;
-  };
-  Plans& plans_for(std::size_t n);
   const PlantFrf& plant_;
   const ControllerFrf& controller_;
-  std::map<std::size_t, Plans> plans_;
+  FftwPlanCache plans_{true};
 };
 
 // Per-axis RMS over all samples of all regions.

@@ -1,4 +1,4 @@
-// Self-contained HTML report of one peak-filter design on the designed axis (issue 5, section 3):
+// Self-contained HTML report of one peak-filter design on the designed axis:
 // inline SVG only (no network, no script, no external fonts/CSS), with the paper's figures
 //   fig-sensitivity  |S_ll| with and without the filter against 1/|W_S| = 1/(alpha |d_l|)  (Figs. 10, 13)
 //   fig-nyquist      L = P_ll C_l F with/without the filter, circle condition (eqs. 14-15),
@@ -22,6 +22,7 @@
 #include "designer/core/design.h"
 #include "designer/core/options.h"
 #include "twin/io/data_files.h"
+#include "twin/peak_filter.h"
 #include "twin/scan_record.h"
 
 namespace scantwin::report {
@@ -69,7 +70,7 @@ struct ReportInput {
 
   // Filter of eq. 1 (has_filter false: no feasible filter, the loop stays unchanged).
   bool has_filter = false;
-  double omega_rad_s = 0.0, rho = 0.0, eta = 0.0;
+  PeakFilter filter;
   // Design outcome.
   bool feasible = false;
   std::string status;   // Feasible / Infeasible / SolverFailure, or the filter file's status
@@ -80,7 +81,8 @@ struct ReportInput {
   double alpha_ng = 0.0;     // smallest alpha found infeasible (0: unknown)
   int alpha_steps = 0, socp_total = 0;
   // Settings (eqs. 14-15, 22) and the Gershgorin band.
-  double gm_db = 4.0, pm_deg = 20.0, beta = 2.0;
+  twin::MarginSpec margins_required;
+  double beta = 2.0;
   double sigma = 0.0, r_m = 0.0;
   std::optional<double> f_c_hz;
   double band_lo_hz = 0.0, band_hi_hz = 0.0;

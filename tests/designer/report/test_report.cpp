@@ -82,7 +82,7 @@ fs::path temp_dir(const std::string& name) {
 
 TEST(ReportPage, FiveFiguresWithDrawnContentCaptionsAndAxisLabelsWithUnits) {
   const Case& c = public_case();
-  ASSERT_TRUE(c.result.feasible) << c.result.reason;
+  ASSERT_TRUE(c.result.feasible()) << c.result.reason;
   const auto census = sr::figure_census(c.html);
   const std::vector<std::string> ids = {"fig-sensitivity", "fig-nyquist", "fig-error-time", "fig-spectrum", "fig-rms"};
   ASSERT_EQ(census.size(), ids.size());
@@ -156,10 +156,10 @@ TEST(ReportPage, NumbersMatchTheReferenceAnswerOfThePublicCase) {
   EXPECT_NE(html.find(buf), std::string::npos) << buf;
   // Designed alpha within the reference's acceptance (>= 0.97 alpha*) and shown.
   EXPECT_GE(c.report.alpha, 0.97 * e["alpha_star"].get<double>());
-  std::snprintf(buf, sizeof buf, "%.5g 1/count", c.result.alpha);
+  std::snprintf(buf, sizeof buf, "%.5g 1/count", c.result.alpha.value);
   EXPECT_NE(html.find(buf), std::string::npos) << buf;
   // Peak gain in dB = 20 log10(rho/eta).
-  std::snprintf(buf, sizeof buf, "%.2f dB", 20.0 * std::log10(c.result.rho / c.result.eta));
+  std::snprintf(buf, sizeof buf, "%.2f dB", 20.0 * std::log10(c.result.filter.rho / c.result.filter.eta));
   EXPECT_NE(html.find(buf), std::string::npos) << buf;
   // Active constraints of the reference (eq. 19 near 7.6 Hz, eq. 20 near 34 Hz) are listed.
   auto active_f = [&](const std::string& name) {
@@ -186,7 +186,7 @@ TEST(ReportPage, NyquistCircleAndFilterMarkerAtHandComputedPixels) {
                 430.0 - 2.0 * 100, rm * 100, rm * 100);
   EXPECT_NE(figure_body(c.html, "fig-nyquist").find(buf), std::string::npos) << buf;
   // Sensitivity plot: 900 px wide, margins 66/16 -> area x 66..884, log x from 1 to 500 Hz.
-  const double f = c.result.omega_rad_s / (2 * M_PI);
+  const double f = c.result.filter.omega_rad_s / (2 * M_PI);
   std::snprintf(buf, sizeof buf, "<path class=\"ref\" d=\"M%.1f ", 66 + 818 * std::log10(f) / std::log10(500.0));
   EXPECT_NE(figure_body(c.html, "fig-sensitivity").find(buf), std::string::npos) << buf;
   // -1 point marker ("plus") centred at (-1, 0): x = 56 + 2 * 100 = 256, y = 230.
@@ -201,9 +201,9 @@ TEST(ReportInputData, SensitivityDataAgreesWithDirectClosedLoopAtEveryPoint) {
   ASSERT_EQ(fd.loop_with.size(), fd.freq_hz.size());
   for (std::size_t k = 0; k < fd.freq_hz.size(); k += 37) {
     // Independent: P_xx C_x F(j w) with eq. 1 written out here.
-    const double w = 2 * M_PI * fd.freq_hz[k], om = c.result.omega_rad_s;
+    const double w = 2 * M_PI * fd.freq_hz[k], om = c.result.filter.omega_rad_s;
     const std::complex<double> s(0.0, w);
-    const std::complex<double> F = (s * s + 2.0 * c.result.rho * om * s + om * om) / (s * s + 2.0 * c.result.eta * om * s + om * om);
+    const std::complex<double> F = (s * s + 2.0 * c.result.filter.rho * om * s + om * om) / (s * s + 2.0 * c.result.filter.eta * om * s + om * om);
     const std::complex<double> L0 = c.input.plant.P[k](0, 0) * c.input.controller.C[k](0);
     EXPECT_NEAR(std::abs(fd.loop_without[k] - L0), 0.0, 1e-12 * std::abs(L0));
     EXPECT_NEAR(std::abs(fd.loop_with[k] - L0 * F), 0.0, 1e-9 * std::abs(L0 * F));
@@ -254,9 +254,9 @@ TEST(ReportInputData, FromFilterFileRecomputesMarginsAndAlphaPlain) {
   const sr::ReportInput r = sr::make_report_input(in, c.options, f, {"p", "c", "e", "d", "filter.json", "", ""});
   EXPECT_NEAR(r.alpha_plain, c.expected["alpha_plain"].get<double>(), 1e-9);
   EXPECT_TRUE(r.constraints_hold);
-  ASSERT_TRUE(r.margins_with.phase_margin_deg && c.result.margins.phase_margin_deg);
-  EXPECT_NEAR(*r.margins_with.phase_margin_deg, *c.result.margins.phase_margin_deg, 1e-9);
-  EXPECT_NEAR(r.margins_with.min_circle_distance, c.result.margins.min_circle_distance, 1e-12);
+  ASSERT_TRUE(r.margins_with.phase_margin_deg && c.result.constraints.margins.phase_margin_deg);
+  EXPECT_NEAR(*r.margins_with.phase_margin_deg, *c.result.constraints.margins.phase_margin_deg, 1e-9);
+  EXPECT_NEAR(r.margins_with.min_circle_distance, c.result.constraints.margins.min_circle_distance, 1e-12);
   EXPECT_EQ(r.status, "feasible");
   EXPECT_GT(r.timings_s.size(), 3u);  // design timings from the file + report time
   // The same figures as from the result.
@@ -271,7 +271,7 @@ TEST(ReportInputData, NoFeasibleFilterShowsTheUnchangedLoop) {
   const Case& c = public_case();
   io::FilterResultFile f;
   f.axis = "x";
-  f.omega_rad_s = c.result.omega_rad_s;
+  f.filter.omega_rad_s = c.result.filter.omega_rad_s;
   f.feasible = false;
   f.extra["status"] = "infeasible";
   f.extra["reason"] = "no peak filter meets eqs. 19-22 at the lower end of the bracket";
@@ -301,7 +301,7 @@ TEST(ReportInputData, ValidateNamesTheInconsistency) {
     EXPECT_NE(std::string(e.what()).find("lambda"), std::string::npos) << e.what();
   }
   r = public_case().report;
-  r.eta = r.rho * 2;  // a notch is not a peak filter
+  r.filter.eta = r.filter.rho * 2;  // a notch is not a peak filter
   EXPECT_THROW(r.validate(), std::invalid_argument);
   r = public_case().report;
   r.regions.clear();
