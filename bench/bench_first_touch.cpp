@@ -9,7 +9,7 @@
 // to the host after ~2 s (virtio-balloon free page reporting), and the next first touch of it then faults
 // in the host as well; memory the same process freed a moment before does not (the second figure). The
 // default size is what one cold SOCP solve at N = 100,000 touches (~135 MB, bench_socp's "faults" column
-// x 2 MiB), so that "cold - warm" of bench_socp can be read against it (bench/RESULTS.md, session 9).
+// x 2 MiB), so that "cold - warm" of bench_socp can be read against it (bench/RESULTS.md).
 #include <sys/mman.h>
 #include <unistd.h>
 

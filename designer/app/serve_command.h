@@ -1,4 +1,4 @@
-// `designer serve`: the designer as a Fast DDS process (issue 4). Node logic: designer/node_designer.h.
+// `designer serve`: the designer as a Fast DDS process. Node logic: designer/node/node_designer.h.
 //
 //   designer serve [--domain D] [--dds-profiles FILE] [--axis x]... [--config design.yaml]
 //                  [--redesign-threshold R] [--max-designs N] [--quiet]

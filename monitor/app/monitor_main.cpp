@@ -1,4 +1,4 @@
-// `monitor`: watches a ScanTwin DDS domain (issue 4), prints the RMS per scan live and writes a
+// `monitor`: watches a ScanTwin DDS domain, prints the RMS per scan live and writes a
 // report folder at the end. Node logic: monitor/monitor_node.h.
 //
 //   monitor [--domain D] [--dds-profiles FILE] [--scans N] [--after-filter M] [--timeout S]

@@ -1,4 +1,4 @@
-// `twin`: the launcher of the distributed twin (issue 4); see monitor/launcher.h.
+// `twin`: the launcher of the distributed twin; see monitor/launcher/launcher.h.
 //
 //   twin run SCENARIO [--scans N] [--after-filter M] [--timeout S] [--run-dir DIR] [--domain D]
 //                     [--speed X|max] [--repeat-disturbance] [--design-config design.yaml]

@@ -1,4 +1,4 @@
-// `stage_sim serve`: the twin as a Fast DDS process (issue 4). Node logic: stage_sim/node_twin.h.
+// `stage_sim serve`: the twin as a Fast DDS process. Node logic: stage_sim/node/node_twin.h.
 //
 //   stage_sim serve --scenario FILE [--speed X|max] [--scans N] [--domain D]
 //                   [--dds-profiles FILE] [--repeat-disturbance] [--gm-db DB] [--pm-deg DEG]

@@ -176,7 +176,7 @@ TEST(DistributedTwin, FullLoopEndToEndOnAShortScenario) {
   EXPECT_TRUE(applied.feasible);
   EXPECT_EQ(applied.axis, "x");
   EXPECT_DOUBLE_EQ(applied.filter.omega_rad_s, f["axes"]["x"]["filters"][0]["omega_rad_s"].get<double>());
-  // The run's HTML page (issue 5): all five figures, each drawn, "after" measured.
+  // The run's HTML page: all five figures, each drawn, "after" measured.
   const std::string html = read_file(run / "report.html");
   const auto census = scantwin::report::figure_census(html);
   ASSERT_EQ(census.size(), 5u) << "figures in report.html";
@@ -193,7 +193,7 @@ TEST(DistributedTwin, FullLoopEndToEndOnAShortScenario) {
 // near the dominant x error frequency, x RMS >= 15 % lower, within 10 % of eq. 29.
 TEST(DistributedTwin, DefaultScenarioMeetsTheAcceptanceOfIssue4) {
   const fs::path run = work_dir();
-  // Only the required keys: everything else is twin::default_scenario() (stage_sim/scenario_yaml.h).
+  // Only the required keys: everything else is twin::default_scenario() (stage_sim/scenario/scenario_yaml.h).
   const fs::path scenario = run / "default_scenario.yaml";
   const twin::Scenario def = twin::default_scenario();
   std::ofstream(scenario) << "name: " << def.name << "\nseed: " << def.seed << "\ncontrol_rate_hz: " << def.control_rate_hz

@@ -260,7 +260,7 @@ TEST(DesignerCli, SolveCbfIterationLimitIsAStatusAndBadSettingsAreOneLine) {
   }
 }
 
-// ---- fuzz10 findings: bad input is one line, exit 2, nothing written, inputs never overwritten ----
+// ---- hostile input found by fuzzing: bad input is one line, exit 2, nothing written, inputs never overwritten ----
 namespace {
 // Copies a CSV file, setting `columns` to "0" on the data rows that `pick(row)` selects (row 0-based);
 // returns the line of the first row changed (0 if none).

@@ -95,7 +95,7 @@ TEST(Options, GlobalSeedIsABoolean) {
   expect_yaml_error("global_seed: [true]\n", 1, "expected true or false");
 }
 
-// fuzz10 F3 / F1: values that overflow (gm_db 6000 -> g_m = inf: an internal error in the CCP) or never
+// Values that overflow (gm_db 6000 -> g_m = inf: an internal error in the CCP) or never
 // end (ccp_max_iterations 1e9 with ccp_tol 1e-300: a hang) are out of range, naming the key's line.
 TEST(Options, BoundsThatKeepTheDesignFiniteAndTerminating) {
   expect_yaml_error("pm_deg: 20\ngm_db: 6000\n", 2, "key 'gm_db': gm_db must be in (0, 40] dB");
@@ -112,18 +112,18 @@ TEST(Options, BoundsThatKeepTheDesignFiniteAndTerminating) {
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
-// fuzz10 F4: a key that is a list (`? [gm_db]`) reached yaml-cpp's bad conversion (exit 1).
+// A key that is a list (`? [gm_db]`) reached yaml-cpp's bad conversion (exit 1).
 TEST(Options, KeyThatIsNotAPlainNameIsAnError) {
   expect_yaml_error("? [gm_db]\n: 4\n", 1, "a key must be a plain name");
   expect_yaml_error("beta: 2\n? {a: 1}\n: 4\n", 2, "a key must be a plain name");
 }
 
-// fuzz10 F8: a second YAML document (gm_db 5, an unknown key) was ignored silently.
+// A second YAML document (gm_db 5, an unknown key) was ignored silently.
 TEST(Options, SecondYamlDocumentIsAnError) {
   expect_yaml_error("gm_db: 4.0\nbeta: 2.0\n---\ngm_db: 5.0\nbogus_key: 1\n", 4, "a second YAML document");
 }
 
-// fuzz10 F13: a directory gave "internal error: basic_filebuf::underflow" (exit 1).
+// A directory gave "internal error: basic_filebuf::underflow" (exit 1).
 TEST(Options, DirectoryIsNamedAsSuch) {
   const auto d = std::filesystem::temp_directory_path() / ("scantwin_opt_dir_" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
@@ -136,7 +136,7 @@ TEST(Options, DirectoryIsNamedAsSuch) {
   std::filesystem::remove(d);
 }
 
-// fuzz10 F12: the line of each key, for the CLI's messages about peak_band_hz.
+// The line of each key, for the CLI's messages about peak_band_hz.
 TEST(Options, ReportsTheLineOfEachKey) {
   KeyLines lines;
   load_design_yaml(write_yaml("lines", "gm_db: 4\n\npeak_band_hz: [600, 700]\n"), {}, &lines);

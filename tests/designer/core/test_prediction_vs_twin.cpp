@@ -1,7 +1,7 @@
-// Eq. 29 (designer/prediction.h Eq29Predictor::predict) against the twin: the prediction made from a
+// Eq. 29 (designer/core/prediction.h Eq29Predictor::predict) against the twin: the prediction made from a
 // scan WITHOUT the filter, compared with the same scan (same disturbance realization) simulated WITH it.
 //
-// Finding this test freezes (2026-12-13): in steady state the prediction is exact. Over the second
+// What this test freezes: in steady state the prediction is exact. Over the second
 // half of every region it matches the twin to <= 0.03 %; the whole-region prediction is 4-21 %
 // pessimistic, and all of that comes from the start of each region. Eq. 29 is applied per region on
 // the FFT bins, i.e. to the region's periodic extension: the prediction's first seconds carry the

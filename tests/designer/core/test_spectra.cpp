@@ -238,7 +238,7 @@ TEST(PeakBetweenPoints, FindsTheLineACoarseGridStepsOver) {
   EXPECT_LT(nb.amplitude, 8.0);
 }
 
-// fuzz10 F5: a region of 2 samples has an all-zero Hann window: 2 / sum(w) = inf, every spectrum NaN,
+// a region of 2 samples has an all-zero Hann window: 2 / sum(w) = inf, every spectrum NaN,
 // and the peak search took the first grid point (exit 0). The spectra now refuse it, and any value that
 // is not finite, naming the region.
 TEST(Spectra, NeverReturnNaNSilently) {

@@ -229,7 +229,7 @@ int restart_cycles_without_frf(const std::string& profile, int cycles) {
 
 }  // namespace
 
-// The bug behind a rare designer_restart failure (session 6): on the shared-memory profile a reader
+// The cause of a rare designer_restart failure: on the shared-memory profile a reader
 // restarted after SIGKILL could stay deaf to a long-lived writer for good (the SHM variant below, run
 // by hand on 2026-12-13: every restart deaf from the 6th cycle on; the twin and designer by hand: a
 // deaf restart after 23 and 35 cycles). The default profile (UDPv4 on 127.0.0.1) must get every
