@@ -22,7 +22,12 @@ namespace scantwin::socp {
 
 namespace {
 
-enum class ConeKind { Free, Plus, Minus, Zero, Quad };
+// RotQuad is CBF's QR: 2 x1 x2 >= ||x3..||^2, x1, x2 >= 0. It is mapped exactly onto Q by the
+// orthogonal map (x1, x2, x3..) -> ((x1 + x2)/sqrt2, (x1 - x2)/sqrt2, x3..): u^2 - v^2 = 2 x1 x2 for
+// u = (x1 + x2)/sqrt2, v = (x1 - x2)/sqrt2, so u >= ||(v, x3..)|| says 2 x1 x2 >= ||x3..||^2 with
+// x1 + x2 >= 0, which with x1 x2 >= 0 is x1, x2 >= 0.
+enum class ConeKind { Free, Plus, Minus, Zero, Quad, RotQuad };
+constexpr double kInvSqrt2 = 0.70710678118654752440;
 
 struct ConeEntry {
   ConeKind kind;
@@ -99,7 +104,8 @@ ConeKind parse_cone(const Reader& rd, const std::string& s, bool variable) {
   if (s == "L-") return ConeKind::Minus;
   if (s == "L=") return ConeKind::Zero;
   if (s == "Q") return ConeKind::Quad;
-  rd.fail("unsupported cone '" + s + "' (supported: F, L+, L-, L=, Q)");
+  if (s == "QR") return ConeKind::RotQuad;
+  rd.fail("unsupported cone '" + s + "' (supported: F, L+, L-, L=, Q, QR)");
 }
 
 std::vector<ConeEntry> parse_cone_list(Reader& rd, const std::string& header, bool variable, long& total) {
@@ -113,6 +119,7 @@ std::vector<ConeEntry> parse_cone_list(Reader& rd, const std::string& header, bo
     const ConeKind kind = parse_cone(rd, c[0], variable);
     const long d = rd.to_int(c[1], "cone dimension", 1, total);
     if (kind == ConeKind::Quad && d < 1) rd.fail("Q cone needs dimension >= 1");
+    if (kind == ConeKind::RotQuad && d < 2) rd.fail("QR cone needs dimension >= 2");
     sum += d;
     if (sum > total) rd.fail("cone dimensions exceed the declared total " + std::to_string(total));
     cones.push_back({kind, static_cast<int>(d)});
@@ -220,10 +227,11 @@ CbfSections read_sections(Reader& rd) {
     } else if (coordinates) {
       read_coordinates(rd, line, cbf);
     } else if (line == "INT") {
-      rd.fail("integer variables (INT) are not supported by a continuous SOCP solver");
-    } else if (line == "PSDVAR" || line == "PSDCON" || line == "FCOORD" || line == "HCOORD" || line == "DCOORD" ||
-               line == "POWCONES" || line == "POW*CONES") {
-      rd.fail("section " + line + " (semidefinite/power cones) is not supported");
+      rd.fail("section INT (integer variables) is not supported: this is a continuous SOCP solver");
+    } else if (line == "PSDVAR" || line == "PSDCON" || line == "FCOORD" || line == "HCOORD" || line == "DCOORD") {
+      rd.fail("section " + line + " (semidefinite cones) is not supported: this is an SOCP solver");
+    } else if (line == "POWCONES" || line == "POW*CONES") {
+      rd.fail("section " + line + " (power cones) is not supported: this is an SOCP solver");
     } else {
       rd.fail("unknown keyword '" + line + "'");
     }
@@ -237,11 +245,14 @@ CbfSections read_sections(Reader& rd) {
 // row. Orthant rows come first in G, then Q blocks in file order (constraints first, then variable
 // cones).
 
-// Where one CBF constraint row goes: row index of A (kind 0) or G (kind 1), and the sign of a' there.
+// Where one CBF constraint row goes: row index of A (kind 0) or G (kind 1), and the factor of a' there
+// (G = sign a', h = -sign b). The first two rows of a QR cone go to two G rows each (index2, sign2).
 struct RowMap {
   int kind;
   int index;
   double sign;
+  int index2 = -1;
+  double sign2 = 0.0;
 };
 
 // Triplets and right-hand sides of the Problem as the rows are mapped, with the next free row of each
@@ -272,10 +283,21 @@ std::vector<RowMap> map_constraint_rows(const CbfSections& cbf, ProblemRows& row
         case ConeKind::Plus: conmap[r] = {1, rows.orth++, -1.0}; break;        // a'x + b >= 0: G = -a, h = b
         case ConeKind::Minus: conmap[r] = {1, rows.orth++, 1.0}; break;        // a'x + b <= 0: G = a, h = -b
         case ConeKind::Quad: conmap[r] = {1, rows.socrow++, -1.0}; break;      // (a'x + b) in Q: G = -a, h = b
+        case ConeKind::RotQuad: {  // rows u = (r1 + r2)/sqrt2, v = (r1 - r2)/sqrt2, then r3.. as Q
+          const int base = rows.socrow - k;
+          if (k == 0)
+            conmap[r] = {1, base, -kInvSqrt2, base + 1, -kInvSqrt2};
+          else if (k == 1)
+            conmap[r] = {1, base, -kInvSqrt2, base + 1, kInvSqrt2};
+          else
+            conmap[r] = {1, base + k, -1.0};
+          ++rows.socrow;
+          break;
+        }
         case ConeKind::Free: throw std::logic_error("free constraint cone");
       }
     }
-    if (c.kind == ConeKind::Quad) rows.soc_dims.push_back(c.dim);
+    if (c.kind == ConeKind::Quad || c.kind == ConeKind::RotQuad) rows.soc_dims.push_back(c.dim);
   }
   return conmap;
 }
@@ -284,6 +306,7 @@ void add_constraint_coordinates(const CbfSections& cbf, const std::vector<RowMap
   for (const auto& t : cbf.acoord) {
     const RowMap& rm = conmap[t.row()];
     (rm.kind == 0 ? rows.Atr : rows.Gtr).emplace_back(rm.index, t.col(), rm.sign * t.value());
+    if (rm.index2 >= 0) rows.Gtr.emplace_back(rm.index2, t.col(), rm.sign2 * t.value());
   }
   for (const auto& [row, v] : cbf.bcoord) {
     const RowMap& rm = conmap[row];
@@ -291,13 +314,27 @@ void add_constraint_coordinates(const CbfSections& cbf, const std::vector<RowMap
       rows.bvals.emplace_back(rm.index, -v);
     else
       rows.hvals.emplace_back(rm.index, -rm.sign * v);
+    if (rm.index2 >= 0) rows.hvals.emplace_back(rm.index2, -rm.sign2 * v);
   }
 }
 
-// Variable cones: x_j >= 0 -> -x_j + s = 0; x_j <= 0 -> x_j + s = 0; x_j = 0 -> A row; Q -> -x + s = 0.
+// Variable cones: x_j >= 0 -> -x_j + s = 0; x_j <= 0 -> x_j + s = 0; x_j = 0 -> A row; Q -> -x + s = 0;
+// QR -> -M x + s = 0 with M the map onto Q (ConeKind).
 void add_variable_cones(const CbfSections& cbf, ProblemRows& rows) {
   int j = 0;
   for (const auto& c : cbf.var_cones) {
+    if (c.kind == ConeKind::RotQuad) {
+      const int base = rows.socrow;
+      rows.Gtr.emplace_back(base, j, -kInvSqrt2);
+      rows.Gtr.emplace_back(base + 1, j, -kInvSqrt2);
+      rows.Gtr.emplace_back(base, j + 1, -kInvSqrt2);
+      rows.Gtr.emplace_back(base + 1, j + 1, kInvSqrt2);
+      for (int k = 2; k < c.dim; ++k) rows.Gtr.emplace_back(base + k, j + k, -1.0);
+      rows.socrow += c.dim;
+      j += c.dim;
+      rows.soc_dims.push_back(c.dim);
+      continue;
+    }
     for (int k = 0; k < c.dim; ++k, ++j) {
       switch (c.kind) {
         case ConeKind::Free: break;
@@ -305,6 +342,7 @@ void add_variable_cones(const CbfSections& cbf, ProblemRows& rows) {
         case ConeKind::Plus: rows.Gtr.emplace_back(rows.orth++, j, -1.0); break;
         case ConeKind::Minus: rows.Gtr.emplace_back(rows.orth++, j, 1.0); break;
         case ConeKind::Quad: rows.Gtr.emplace_back(rows.socrow++, j, -1.0); break;
+        case ConeKind::RotQuad: throw std::logic_error("QR handled above");
       }
     }
     if (c.kind == ConeKind::Quad) rows.soc_dims.push_back(c.dim);
@@ -326,7 +364,7 @@ CbfProblem assemble(const CbfSections& cbf, const ProblemRows& rows, int l) {
   P.G.setFromTriplets(rows.Gtr.begin(), rows.Gtr.end());
   P.G.prune(0.0);
   P.h = Eigen::VectorXd::Zero(m);
-  for (const auto& [i, v] : rows.hvals) P.h[i] = v;
+  for (const auto& [i, v] : rows.hvals) P.h[i] += v;  // a QR cone's first two rows get two terms each
   P.num_nonneg = l;
   P.soc_dims = rows.soc_dims;
   out.maximize = cbf.maximize;

@@ -1,6 +1,10 @@
 // Conic Benchmark Format (CBF v3) reader/writer for socp::Problem, and the `designer solve-cbf` command.
-// Rows are `A x + b in K` with K in {L+, L-, L=, Q}; variables may carry cones {F, L+, L-, L=, Q}.
-// Mapping: L= rows -> A x = b; L+/L-/Q rows -> G x + s = h; variable cones -> extra G rows.
+// Rows are `A x + b in K` with K in {L+, L-, L=, Q, QR}; variables may carry cones {F, L+, L-, L=, Q, QR}.
+// Mapping: L= rows -> A x = b; L+/L-/Q rows -> G x + s = h; variable cones -> extra G rows. A rotated
+// cone QR (2 x1 x2 >= ||x3..||^2, x1, x2 >= 0) becomes a Q cone of the same dimension on
+// ((x1 + x2)/sqrt2, (x1 - x2)/sqrt2, x3..), an exact equivalent (the map is orthogonal).
+// Integer variables (INT) and semidefinite or power cones (PSDVAR, PSDCON, FCOORD, HCOORD, DCOORD,
+// POWCONES) are rejected: the error names the section and its line.
 // OBJSENSE MAX negates c; solve_cbf_command reports the objective in the file's sense.
 #pragma once
 

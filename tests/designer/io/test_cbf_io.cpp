@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -107,6 +108,77 @@ TEST(SocpCbf, MapsEveryConeKind) {
   EXPECT_EQ(P.soc_dims, (std::vector<int>{2, 2}));
 }
 
+// QR (2 x1 x2 >= ||x3..||^2, x1, x2 >= 0) on rows and on variables becomes Q on
+// ((x1 + x2)/sqrt2, (x1 - x2)/sqrt2, x3..).
+TEST(SocpCbf, MapsRotatedConesOntoQ) {
+  const char* text = R"(VER
+3
+OBJSENSE
+MIN
+VAR
+5 2
+F 2
+QR 3
+CON
+3 1
+QR 3
+ACOORD
+4
+0 0 2
+1 1 3
+1 0 1
+2 0 -1
+BCOORD
+3
+0 1
+1 -4
+2 5
+)";
+  const Problem P = read_cbf(write_text("qr.cbf", text));
+  const double r = std::sqrt(0.5);
+  // Constraint rows u1 = 2 x0 + 1, u2 = x0 + 3 x1 - 4, u3 = -x0 + 5 in QR -> h - G x =
+  // ((u1 + u2) r, (u1 - u2) r, u3); variable cone (x2, x3, x4) in QR -> G x = -((x2 + x3) r, (x2 - x3) r, x4).
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(6, 5);
+  G(0, 0) = -(2 * r + 1 * r);
+  G(0, 1) = -3 * r;
+  G(1, 0) = -(2 * r - 1 * r);
+  G(1, 1) = 3 * r;
+  G(2, 0) = 1;
+  G(3, 2) = -r;
+  G(3, 3) = -r;
+  G(4, 2) = -r;
+  G(4, 3) = r;
+  G(5, 4) = -1;
+  Eigen::VectorXd h(6);
+  h << (1 - 4) * r, (1 + 4) * r, 5, 0, 0, 0;
+  EXPECT_LE((dense(P.G) - G).cwiseAbs().maxCoeff(), 1e-15) << dense(P.G);
+  EXPECT_LE((P.h - h).cwiseAbs().maxCoeff(), 1e-15) << P.h;
+  EXPECT_EQ(P.num_nonneg, 0);
+  EXPECT_EQ(P.soc_dims, (std::vector<int>{3, 3}));
+  EXPECT_EQ(P.A.rows(), 0);
+}
+
+// Hand-made QR problems with closed-form optima (tests/data/socp/general, headers give the derivation).
+// The objective is first order in the gap, x only to about its square root (the optima are strictly
+// convex in x: an error e in x costs e^2 in the objective), hence the looser bound on x.
+TEST(SocpCbf, SolvesRotatedConeProblemsToTheirClosedFormOptima) {
+  const std::string dir = std::string(SCANTWIN_TEST_DATA) + "/socp/general/";
+  {
+    const Result res = solve(read_cbf(dir + "qr_var_amgm.cbf"), Settings{});
+    ASSERT_EQ(res.status, Status::Solved) << res.full_report();
+    EXPECT_NEAR(res.primal_objective, 2.0, 1e-7);
+    EXPECT_NEAR(res.x[0], 1.0, 2e-3);
+    EXPECT_NEAR(res.x[1], 0.5, 2e-3);
+  }
+  {
+    const Result res = solve(read_cbf(dir + "qr_con_parabola.cbf"), Settings{});
+    ASSERT_EQ(res.status, Status::Solved) << res.full_report();
+    EXPECT_NEAR(res.primal_objective, -7.0, 1e-7);
+    EXPECT_NEAR(res.x[0], 1.0, 2e-3);
+    EXPECT_NEAR(res.x[1], 4.0, 2e-3);
+  }
+}
+
 TEST(SocpCbf, RoundTripOfTheCcpCaseAndOfRandomData) {
   const Problem a = read_cbf(std::string(SCANTWIN_TEST_DATA) + "/socp/ccp_notch_N100.cbf");
   write_cbf(a, tmp_path("roundtrip.cbf"));
@@ -150,6 +222,13 @@ TEST(SocpCbf, MalformedFilesGiveOneLineWithFileAndLine) {
       {"bad_number", con1 + "BCOORD\n1\n0 abc\n", 13, "invalid number"},
       {"truncated", head + "CON\n2 1\nL+ 2\nACOORD\n3\n0 0 1\n", 13, "unexpected end of file"},
       {"psd", head + "PSDCON\n1\n2\n", 8, "not supported"},
+      // Unsupported sections: the message names the section, at the section keyword's line.
+      {"int", head + "INT\n1\n0\n", 8, "section INT (integer variables)"},
+      {"psdcon", head + "PSDCON\n1\n2\n", 8, "section PSDCON (semidefinite"},
+      {"psdvar", "VER\n3\nPSDVAR\n1\n2\n", 3, "section PSDVAR (semidefinite"},
+      {"hcoord", head + "CON\n1 1\nL+ 1\nHCOORD\n0\n", 11, "section HCOORD (semidefinite"},
+      {"dcoord", head + "CON\n1 1\nL+ 1\nDCOORD\n0\n", 11, "section DCOORD (semidefinite"},
+      {"qr_dim1", head + "CON\n1 1\nQR 1\n", 10, "QR cone needs dimension >= 2"},
       {"sense", "VER\n3\nOBJSENSE\nSIDEWAYS\n", 4, "MIN or MAX"},
       {"free_con", head + "CON\n1 1\nF 1\n", 10, "only allowed for variables"},
       {"fields", con1 + "ACOORD\n1\n0 0\n", 13, "expected 3 fields"},
