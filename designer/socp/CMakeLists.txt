@@ -3,6 +3,9 @@ file(GLOB SOCP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(scantwin_socp STATIC ${SOCP_SOURCES})
 target_include_directories(scantwin_socp PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(scantwin_socp PUBLIC Eigen3::Eigen SuiteSparse::cholmod)
+# SuiteSparseQR (presolve.cpp: rank of A'); Debian's libsuitesparse-dev ships it next to CHOLMOD.
+find_library(SCANTWIN_SPQR_LIBRARY NAMES spqr REQUIRED)
+target_link_libraries(scantwin_socp PUBLIC ${SCANTWIN_SPQR_LIBRARY})
 
 # SCANTWIN_SOCP_NATIVE: compile the per-cone passes (functions marked SCANTWIN_SOCP_HOT, target.h) for
 # AVX2 if the build machine has it. Safe by default because setup.sh always builds from source on the

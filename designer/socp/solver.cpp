@@ -13,6 +13,7 @@
 // take_step's pass also computes the new iterate's residuals, NT scaling and predictor right-hand side
 // (step_residuals_and_scaling), so that the next compute_residuals and update_kkt skip those passes.
 #include "designer/socp/solver.h"
+#include "designer/socp/presolve.h"
 
 #include <algorithm>
 #include <chrono>
@@ -488,6 +489,54 @@ Result solve(const Problem& problem, const Settings& settings) {
   const auto t0 = Clock::now();
   problem.validate();
   settings.validate();
+  // Dependent equality rows (presolve.h): dropped if consistent, a certificate of primal infeasibility
+  // if not. A full-rank A (and p = 0, the CCP shape) goes to the solver untouched.
+  const EqualityPresolve pre = presolve_equalities(problem);
+  if (pre.inconsistent) {
+    if (settings.verbose)
+      std::fprintf(settings.log_file ? settings.log_file : stdout,
+                   "presolve: dependent equality rows with inconsistent right-hand sides: primal infeasible\n");
+    Result r;
+    r.status = Status::PrimalInfeasible;
+    r.x = Eigen::VectorXd::Zero(problem.num_variables());
+    r.y = pre.y_certificate;  // A'y = 0, b'y = -1, z = 0
+    r.z = Eigen::VectorXd::Zero(problem.num_cone_rows());
+    r.s = Eigen::VectorXd::Zero(problem.num_cone_rows());
+    r.primal_objective = r.dual_objective = kInf;
+    r.primal_residual = r.dual_residual = 0.0;
+    r.gap = r.relative_gap = 0.0;
+    r.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    return r;
+  }
+  if (pre.reduced) {
+    Problem reduced = problem;
+    const int k = static_cast<int>(pre.kept.size());
+    if (settings.verbose)
+      std::fprintf(settings.log_file ? settings.log_file : stdout,
+                   "presolve: %d of %d equality rows are dependent (consistent), removed\n",
+                   problem.num_equalities() - k, problem.num_equalities());
+    Eigen::SparseMatrix<double, Eigen::RowMajor> Ar = problem.A;
+    std::vector<Eigen::Triplet<double>> tr;
+    reduced.b.resize(k);
+    for (int i = 0; i < k; ++i) {
+      reduced.b[i] = problem.b[pre.kept[i]];
+      for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator e(Ar, pre.kept[i]); e; ++e)
+        tr.emplace_back(i, static_cast<int>(e.col()), e.value());
+    }
+    reduced.A.resize(k, problem.num_variables());
+    reduced.A.setFromTriplets(tr.begin(), tr.end());
+    Result r;
+    {
+      InteriorPointSolver solver(reduced, settings, t0);
+      r = solver.run();
+    }
+    // The dropped rows' multipliers are 0: A'y and b'y are those of the reduced problem.
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(problem.num_equalities());
+    for (int i = 0; i < k; ++i) y[pre.kept[i]] = r.y[i];
+    r.y = std::move(y);
+    r.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    return r;
+  }
   InteriorPointSolver solver(problem, settings, t0);
   return solver.run();
 }

@@ -365,8 +365,14 @@ IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, 
   return m;
 }
 
+// Besides ECOS's rule (residuals relative to the iterate's norms, gap s'z), the primal and dual
+// objectives must agree to the same tolerance: the residuals are divided by ||x^||, ||y^||, ||z^||, so
+// an iterate whose y runs off along an (almost) null direction of A' (dependent equality rows) has a
+// small relative dual residual while c'x and -b'y - h'z disagree; and s'z is 0 without cones.
 bool meets_optimality(const IterateMetrics& m, double feastol, double abstol, double reltol) {
-  return m.pres <= feastol && m.dres <= feastol && (m.gap <= abstol || m.relgap <= reltol);
+  if (!(m.pres <= feastol && m.dres <= feastol && (m.gap <= abstol || m.relgap <= reltol))) return false;
+  const double objgap = std::abs(m.pcost - m.dcost);
+  return objgap <= abstol || objgap <= reltol * std::min(std::abs(m.pcost), std::abs(m.dcost));
 }
 
 Verdict check_termination(const IterateMetrics& m, double feastol, double abstol, double reltol) {

@@ -3,6 +3,8 @@
 //   pres = max(||A x^ - b|| / max(1, ||b|| + ||x^||), ||G x^ + s^ - h|| / max(1, ||h|| + ||x^|| + ||s^||)),
 //   dres = ||A'y^ + G'z^ + c|| / max(1, ||c|| + ||y^|| + ||z^||),  x^ = x/tau, ... (ECOS's normalization)
 //    gap = s^'z^,  relgap = gap/|pcost| (pcost<0) or gap/dcost (dcost>0)
+//   optimal: pres, dres <= feastol, (gap <= abstol or relgap <= reltol) and the objectives agree:
+//            |pcost - dcost| <= abstol or <= reltol min(|pcost|, |dcost|)
 //   primal infeasibility: b'y + h'z < 0 and ||A'y + G'z|| <= tol * (-(b'y + h'z)), kappa > tau
 //   dual infeasibility:   c'x < 0 and max(||A x||, ||G x + s||) <= tol * (-c'x), kappa > tau
 #pragma once
