@@ -62,20 +62,32 @@ EqualityPresolve presolve_equalities(const Problem& P) {
   const int r = static_cast<int>(rank);
   std::vector<int> perm(p);
   for (int i = 0; i < p; ++i) perm[i] = E ? static_cast<int>(E[i]) : i;
-  Eigen::MatrixXd R1 = Eigen::MatrixXd::Zero(r, p);
+  // R11 sparse (r x r), R12 dense (r x (p - r)): only the few dependent columns are dense.
+  std::vector<Eigen::Triplet<double>> t11;
+  Eigen::MatrixXd R12 = Eigen::MatrixXd::Zero(r, p - r);
+  std::vector<bool> has_diag(r, false);
   {
     const auto* Rp = static_cast<const SuiteSparse_long*>(R->p);
     const auto* Ri = static_cast<const SuiteSparse_long*>(R->i);
     const auto* Rx = static_cast<const double*>(R->x);
     for (int j = 0; j < p && j < static_cast<int>(R->ncol); ++j)
-      for (SuiteSparse_long k = Rp[j]; k < Rp[j + 1]; ++k)
-        if (Ri[k] < r) R1(Ri[k], j) = Rx[k];
+      for (SuiteSparse_long k = Rp[j]; k < Rp[j + 1]; ++k) {
+        const int i = static_cast<int>(Ri[k]);
+        if (i >= r) continue;
+        if (j < r) {
+          t11.emplace_back(i, j, Rx[k]);
+          if (i == j && Rx[k] != 0.0) has_diag[i] = true;
+        } else {
+          R12(i, j - r) = Rx[k];
+        }
+      }
   }
   cleanup();
-  const Eigen::MatrixXd R11 = R1.leftCols(r);
   for (int i = 0; i < r; ++i)
-    if (!(std::abs(R11(i, i)) > 0.0)) return out;  // not the expected form: keep every row
-  const Eigen::MatrixXd coef = R11.triangularView<Eigen::Upper>().solve(R1.rightCols(p - r));  // r x (p - r)
+    if (!has_diag[i]) return out;  // not the expected form: keep every row
+  Eigen::SparseMatrix<double> R11(r, r);
+  R11.setFromTriplets(t11.begin(), t11.end());
+  const Eigen::MatrixXd coef = R11.triangularView<Eigen::Upper>().solve(R12);  // r x (p - r)
   Eigen::VectorXd b_ind(r), b_dep(p - r);
   for (int i = 0; i < r; ++i) b_ind[i] = P.b[perm[i]];
   for (int t = 0; t < p - r; ++t) b_dep[t] = P.b[perm[r + t]];

@@ -121,3 +121,32 @@ TEST(SocpDependentRows, OptimalityNeedsAgreeingObjectives) {
   m.dcost = 1e3 * (1 + 5e-9);  // relative agreement
   EXPECT_TRUE(meets_optimality(m, 1e-8, 1e-8, 1e-8));
 }
+
+// A dependent row that is a combination, not a copy: x1 + x2 = 1, x2 + x3 = 2, x1 + 2 x2 + x3 = 3
+// (the sum), x >= 0, minimize x1 + x2 + x3 = 3 - x2 with x2 <= 1: optimum 2 at x = (0, 1, 1). With the
+// third right-hand side 4 instead, inconsistent: primal infeasible.
+TEST(SocpDependentRows, CombinationOfRowsIsRemovedOrCertified) {
+  Problem P;
+  P.c = Eigen::Vector3d(1.0, 1.0, 1.0);
+  Eigen::MatrixXd A(3, 3);
+  A << 1, 1, 0, 0, 1, 1, 1, 2, 1;
+  P.A = A.sparseView();
+  P.b = Eigen::Vector3d(1.0, 2.0, 3.0);
+  P.G = (-Eigen::MatrixXd::Identity(3, 3)).sparseView();
+  P.h = Eigen::VectorXd::Zero(3);
+  P.num_nonneg = 3;
+  const EqualityPresolve pre = presolve_equalities(P);
+  EXPECT_TRUE(pre.reduced);
+  EXPECT_EQ(pre.kept.size(), 2u);
+  const Result r = solve(P, Settings{});
+  ASSERT_EQ(r.status, Status::Solved) << r.full_report();
+  EXPECT_NEAR(r.primal_objective, 2.0, 1e-7);
+  EXPECT_NEAR(r.dual_objective, 2.0, 1e-7);
+  EXPECT_LE((A * r.x - P.b).norm(), 1e-7);
+  EXPECT_LE((A.transpose() * r.y + Eigen::MatrixXd(P.G).transpose() * r.z + P.c).norm(), 1e-7);
+  P.b[2] = 4.0;
+  const Result q = solve(P, Settings{});
+  ASSERT_EQ(q.status, Status::PrimalInfeasible) << q.full_report();
+  EXPECT_LE((A.transpose() * q.y).norm(), 1e-12);
+  EXPECT_NEAR(P.b.dot(q.y), -1.0, 1e-12);
+}
