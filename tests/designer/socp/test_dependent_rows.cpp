@@ -150,3 +150,26 @@ TEST(SocpDependentRows, CombinationOfRowsIsRemovedOrCertified) {
   EXPECT_LE((A.transpose() * q.y).norm(), 1e-12);
   EXPECT_NEAR(P.b.dot(q.y), -1.0, 1e-12);
 }
+
+// All-zero rows of A (rank 0): dropped when b is 0 there (minimize x s.t. x >= 0: optimum 0), else the
+// problem is primal infeasible (0 = 1).
+TEST(SocpDependentRows, ZeroRowsAreDroppedOrCertified) {
+  Problem P;
+  P.c = Eigen::VectorXd::Ones(1);
+  P.A.resize(2, 1);
+  P.b = Eigen::VectorXd::Zero(2);
+  P.G = (-Eigen::MatrixXd::Identity(1, 1)).sparseView();
+  P.h = Eigen::VectorXd::Zero(1);
+  P.num_nonneg = 1;
+  const EqualityPresolve pre = presolve_equalities(P);
+  EXPECT_TRUE(pre.reduced);
+  EXPECT_TRUE(pre.kept.empty());
+  const Result r = solve(P, Settings{});
+  ASSERT_EQ(r.status, Status::Solved) << r.full_report();
+  EXPECT_NEAR(r.primal_objective, 0.0, 1e-7);
+  ASSERT_EQ(r.y.size(), 2);
+  P.b[1] = 1.0;
+  const Result q = solve(P, Settings{});
+  ASSERT_EQ(q.status, Status::PrimalInfeasible) << q.full_report();
+  EXPECT_NEAR(P.b.dot(q.y), -1.0, 1e-12);
+}
