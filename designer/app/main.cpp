@@ -33,6 +33,7 @@
 #include "designer/app/serve_command.h"    // `designer serve` (a build without DDS says so and exits 2)
 #include "designer/app/request_command.h"  // `designer request`
 #include "twin/io/data_files.h"
+#include "twin/io/output_paths.h"
 #include "designer/app/report_command.h"
 #include "designer/report/report.h"  // `designer report` and `design --html`
 #include "idl/app/cli.h"
@@ -48,26 +49,6 @@ struct DesignArgs {
   std::string plant, controller, errors, disturbance, axis, config, export_cbf, out, html, report = "brief";
   double omega = 0.0;
 };
-
-// The same file (after resolving ".", "..", symbolic links; or hard links of one existing file).
-bool same_file(const std::string& a, const std::string& b) {
-  std::error_code ec_a, ec_b;
-  const fs::path ca = fs::weakly_canonical(a, ec_a), cb = fs::weakly_canonical(b, ec_b);
-  if (!ec_a && !ec_b && ca == cb) return true;
-  std::error_code ec;
-  return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
-}
-
-// Why `path` cannot be written as a file, or "" when it can: it is not a directory, and its directory
-// exists and is writable (checked before anything is read or designed, so a bad path costs nothing).
-std::string output_problem(const std::string& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) return "is a directory";
-  const fs::path dir = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
-  if (!fs::is_directory(dir, ec)) return "directory '" + dir.string() + "' does not exist";
-  if (::access(dir.c_str(), W_OK) != 0) return "directory '" + dir.string() + "' is not writable";
-  return "";
-}
 
 // --export-cbf writes step%03d_ccp%03d.cbf into its directory.
 bool is_exported_cbf_name(const fs::path& p) {
@@ -87,14 +68,9 @@ bool check_output_paths(const DesignArgs& a) {
     std::cerr << path << ":0: " << flag << ": " << problem << "\n";
     return false;
   };
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    const auto& [flag, path] = outputs[i];
-    if (const std::string p = output_problem(path); !p.empty()) return fail(path, flag, "cannot write here: " + p);
-    for (const auto& [in_flag, in_path] : inputs)
-      if (!in_path.empty() && same_file(path, in_path))
-        return fail(path, flag, "is the " + in_flag + " input file (writing would overwrite it)");
-    for (std::size_t j = 0; j < i; ++j)
-      if (same_file(path, outputs[j].second)) return fail(path, flag, "is also the " + outputs[j].first + " output");
+  if (const std::string problem = io::check_output_paths(inputs, outputs); !problem.empty()) {
+    std::cerr << problem << "\n";
+    return false;
   }
   if (!a.export_cbf.empty()) {
     std::error_code ec;

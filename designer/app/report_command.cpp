@@ -11,6 +11,7 @@
 #include "designer/report/report.h"
 #include "idl/app/cli.h"
 #include "twin/io/data_files.h"
+#include "twin/io/output_paths.h"
 
 namespace scantwin::report {
 
@@ -55,6 +56,15 @@ int run_report_command(int argc, char** argv, std::ostream& out, std::ostream& e
       return 2;
     }
 
+    // Checked before anything is read: --out naming an input would overwrite it with HTML.
+    if (const std::string problem = io::check_output_paths(
+            {{"--plant", plant}, {"--controller", controller}, {"--errors", errors}, {"--disturbance", disturbance},
+             {"--config", config}, {"--filter", filter}, {"--measured", measured}},
+            {{"--out", path}});
+        !problem.empty()) {
+      err << problem << "\n";
+      return 2;
+    }
     designer::Options options;
     designer::DesignInput in;
     io::FilterResultFile f;

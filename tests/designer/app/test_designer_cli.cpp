@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
@@ -337,6 +338,36 @@ TEST(DesignerCli, OutputThatIsAnInputIsRefusedAndTheInputKept) {
   EXPECT_EQ(slurp(plant), before);
   EXPECT_EQ(slurp(config), "gm_db: 4\n");
   EXPECT_FALSE(fs::exists(out));
+}
+
+// `designer report --out` naming one of its inputs overwrote it with HTML (exit 0).
+TEST(DesignerCli, ReportOutputThatIsAnInputIsRefusedAndTheInputKept) {
+  const fs::path plant = work_dir() / "r_plant.csv";
+  fs::copy_file(kCase + "plant.csv", plant, fs::copy_options::overwrite_existing);
+  const std::string before = slurp(plant);
+  const std::string filter = (work_dir() / "r_filter.json").string();
+  const CliRun d = run(design_args(filter, plant.string()) + " --report none");
+  ASSERT_EQ(d.status, 0) << d.err;
+  const std::string filter_before = slurp(filter);
+  auto report_args = [&](const std::string& out) {
+    return "report --plant " + plant.string() + " --controller " + kCase + "controller.csv --errors " + kCase +
+           "errors.csv --filter " + filter + " --out " + out;
+  };
+  expect_bad_input(report_args(plant.string()), plant.string() + ":0: --out: ", "is the --plant input file");
+  expect_bad_input(report_args(filter), filter + ":0: --out: ", "is the --filter input file");
+  EXPECT_EQ(slurp(plant), before);
+  EXPECT_EQ(slurp(filter), filter_before);
+}
+
+// An existing special file as an output was replaced by a regular file (the atomic rename).
+TEST(DesignerCli, OutputThatIsASpecialFileIsRefusedAndKept) {
+  const fs::path fifo = work_dir() / "out_fifo";
+  fs::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_bad_input(design_args(fifo.string()), fifo.string() + ":0: --out: ",
+                   "cannot write here: exists and is not a regular file");
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  fs::remove(fifo);
 }
 
 // F2: a bad --html path gave exit 2 after filter.json had been written.
