@@ -19,6 +19,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "designer/io/design_yaml.h"
+#include "stage_sim/scenario/scenario_yaml.h"
 #include "twin/axes.h"
 #include "twin/format.h"
 
@@ -38,6 +40,27 @@ void LauncherOptions::validate() const {
   if (!(timeout_s > 0.0)) throw std::invalid_argument("--timeout must be > 0 s");
   if (!(grace_s > 0.0)) throw std::invalid_argument("--grace must be > 0 s");
   if (domain < -1 || domain > 232) throw std::invalid_argument("--domain must be in 0..232");
+  if (speed != "max") {
+    std::size_t pos = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(speed, &pos);
+    } catch (const std::exception&) {
+      pos = 0;
+    }
+    if (pos == 0 || pos != speed.size() || !(v > 0.0) || !std::isfinite(v))
+      throw std::invalid_argument("--speed: expected 'max' or a number > 0, got '" + speed + "'");
+  }
+  if (!run_dir.empty()) {
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(run_dir, ec)) && !fs::is_directory(run_dir, ec))
+      throw std::invalid_argument("--run-dir " + run_dir + ": exists and is not a directory");
+    if (fs::exists(fs::path(run_dir) / "commands.txt", ec))
+      throw std::invalid_argument("--run-dir " + run_dir + ": holds a run already (commands.txt); choose a new folder");
+  }
+  // The children would find a bad file only after they were started: read them here (FILE:LINE lines).
+  (void)stage_sim::load_scenario_file(scenario_file);
+  if (!design_config.empty()) (void)designer::load_design_yaml(design_config);
   for (const auto* p : {&stage_sim_exe, &designer_exe, &monitor_exe})
     if (p->empty() || access(p->c_str(), X_OK) != 0)
       throw std::invalid_argument("executable '" + *p + "' not found (see --stage-sim/--designer/--monitor)");

@@ -19,16 +19,13 @@ void ExportOptions::validate() const {
   if (out_dir.empty()) throw std::invalid_argument("--out: an output directory is required");
 }
 
-ExportSummary export_scenario(const twin::Scenario& s, const std::string& out_dir, bool progress,
-                              const std::string& source) {
-  s.validate();
-  {  // a bad --out is the caller's mistake: say so before the long computation
-    std::error_code ec;
-    if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
-      throw std::invalid_argument("--out " + out_dir + ": exists and is not a directory");
-  }
+namespace {
+
+// The identification, the scan and the files, written into tmp and then moved into out.
+ExportSummary export_into(const twin::Scenario& s, const fs::path& out, const fs::path& tmp, bool progress,
+                          const std::string& source) {
   ExportSummary sum;
-  sum.out_dir = out_dir;
+  sum.out_dir = out.string();
   if (progress) std::fprintf(stderr, "stage_sim: identification experiment (6 x %d periods of %.1f s)\n",
                              s.identification.skip_periods + s.identification.measure_periods,
                              s.identification.period_s);
@@ -53,15 +50,9 @@ ExportSummary export_scenario(const twin::Scenario& s, const std::string& out_di
   sum.scan_simulated_s = scan.simulated_s;
   sum.rms_count = scan.rms_count;
 
-  // Write into a sibling temporary directory, then move the files into out_dir.
-  const fs::path out(out_dir);
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  const fs::path tmp = parent / (out.filename().string() + ".partial-" + std::to_string(::getpid()));
+  // Written into the sibling temporary directory, then the files are moved into out.
   std::error_code ec;
-  fs::remove_all(tmp, ec);
-  if (!fs::create_directories(tmp, ec) || ec)
-    throw std::runtime_error(tmp.string() + ": cannot create the temporary output directory");
-  try {
+  {
     io::Metadata meta = {{"source", "ScanTwin stage_sim " + std::string(version())},
                          {"scenario", s.name + (source.empty() ? "" : " (" + source + ")")},
                          {"seed", std::to_string(s.seed)}};
@@ -87,11 +78,38 @@ ExportSummary export_scenario(const twin::Scenario& s, const std::string& out_di
       if (ec) throw std::runtime_error((out / f).string() + ": cannot move into place: " + ec.message());
     }
     fs::remove_all(tmp, ec);
+  }
+  return sum;
+}
+
+}  // namespace
+
+ExportSummary export_scenario(const twin::Scenario& s, const std::string& out_dir, bool progress,
+                              const std::string& source) {
+  s.validate();
+  // A bad --out is the caller's mistake: say so before the long computation. The temporary
+  // directory the files are written to is made now, so "cannot create" is found before simulating.
+  const fs::path out(out_dir);
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  const fs::path tmp = parent / (out.filename().string() + ".partial-" + std::to_string(::getpid()));
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+    throw std::invalid_argument("--out " + out_dir + ": exists and is not a directory");
+  if (fs::is_directory(out, ec) && ::access(out.c_str(), W_OK) != 0)
+    throw std::invalid_argument("--out " + out_dir + ": the directory is not writable");
+  fs::remove_all(tmp, ec);
+  ec.clear();
+  fs::create_directories(parent, ec);
+  if (!ec) fs::create_directories(tmp, ec);
+  if (ec || !fs::is_directory(tmp, ec))
+    throw std::invalid_argument("--out " + out_dir + ": cannot create a directory here" +
+                                (ec ? ": " + ec.message() : std::string()));
+  try {
+    return export_into(s, out, tmp, progress, source);
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;
   }
-  return sum;
 }
 
 ExportSummary run_export(const ExportOptions& o) {

@@ -2,6 +2,7 @@
 // io readers, the measured and model FRF share the grid, a bad scenario leaves no output.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -78,6 +79,22 @@ TEST(Export, OutputPathThatIsAFileIsRejectedUpFront) {
   std::string line;
   std::getline(in, line);
   EXPECT_EQ(line, "not a directory");
+}
+
+// An --out that cannot be created (here under /proc) is found before the identification and the
+// scan (it was found only after them, 2.3 s into a default export).
+TEST(Export, OutputDirectoryThatCannotBeCreatedIsRejectedBeforeSimulating) {
+  twin::Scenario s = small_scenario();
+  s.identification.period_s = 40.0;  // a minute of simulation if it were run
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    stage_sim::export_scenario(s, "/proc/scantwin_no_such_dir/x", false);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--out /proc/scantwin_no_such_dir/x: cannot create"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
 }
 
 TEST(ExportCli, BadFlagAndBadFileExitTwoWithOneLine) {
