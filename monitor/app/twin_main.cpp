@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   run->add_option("--scans", o.scans, "complete scans to wait for (default 3)");
   run->add_option("--after-filter", o.after_filter, "... of which with the designed filter active (default 1)");
   run->add_option("--timeout", o.timeout_s, "seconds to wait for the scans (default 1800)");
-  run->add_option("--run-dir", o.run_dir, "run folder for logs and the report (default runs/<scenario>-<UTC time>)");
+  run->add_option("--run-dir", o.run_dir, "run folder for logs and the report, made if missing; refused if it holds a run (default: a new runs/<scenario>-<UTC time in ms>[-N])");
   run->add_option("--domain", o.domain, "DDS domain id (default 100 + pid % 100)");
   run->add_option("--speed", o.speed, "twin speed: simulated s per wall s, or 'max' (default)");
   run->add_flag("--repeat-disturbance", o.repeat_disturbance, "every scan with the same disturbance realization");

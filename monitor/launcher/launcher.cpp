@@ -2,7 +2,9 @@
 #include "monitor/launcher/process.h"
 #include "monitor/launcher/run_report.h"
 
+#include <errno.h>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -379,14 +381,50 @@ int check_expectations(const json& report, const Expectations& e, int rc, std::o
   return all ? rc : 4;
 }
 
+// The run folder, claimed so that no two runs write into one folder: the default
+// runs/<scenario stem>-<UTC time in ms>[-N] is made with mkdir (taken: the next N); a --run-dir may
+// exist already (setup.sh and `twin regress` make it or its parent first) but may not hold a run.
+// Either way commands.txt is created exclusively as the claim. A --run-dir that is taken or cannot be
+// made throws std::invalid_argument.
+fs::path claim_run_folder(const LauncherOptions& o) {
+  fs::path run;
+  if (o.run_dir.empty()) {
+    fs::create_directories("runs");
+    const std::string base = (fs::path("runs") / (fs::path(o.scenario_file).stem().string() + "-" + utc_stamp_ms())).string();
+    for (int i = 1;; ++i) {
+      run = i == 1 ? fs::path(base) : fs::path(base + "-" + std::to_string(i));
+      if (::mkdir(run.c_str(), 0777) == 0) break;
+      if (errno != EEXIST || i >= 1000)
+        throw std::runtime_error(run.string() + ": cannot create the run folder: " + std::strerror(errno));
+    }
+  } else {
+    run = o.run_dir;
+    std::error_code ec;
+    fs::create_directories(run, ec);
+    if (ec) throw std::invalid_argument("--run-dir " + o.run_dir + ": cannot create the folder: " + ec.message());
+  }
+  const int fd = ::open((run / "commands.txt").c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) {
+    if (errno == EEXIST)
+      throw std::invalid_argument("--run-dir " + run.string() + ": holds a run already (commands.txt); choose a new folder");
+    throw std::invalid_argument("--run-dir " + run.string() + ": cannot write into the folder: " + std::strerror(errno));
+  }
+  ::close(fd);
+  return run;
+}
+
 }  // namespace
 
 int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
   o.validate();
   const int domain = o.domain >= 0 ? o.domain : 100 + static_cast<int>(getpid() % 100);
-  const fs::path run = o.run_dir.empty()
-                           ? fs::path("runs") / (fs::path(o.scenario_file).stem().string() + "-" + utc_stamp())
-                           : fs::path(o.run_dir);
+  fs::path run;
+  try {
+    run = claim_run_folder(o);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "twin run: %s\n", e.what());
+    return 2;
+  }
   fs::create_directories(run / "logs");
   const fs::path report_dir = run / "report";
   const ChildCommands cmd = child_commands(o, domain, report_dir);

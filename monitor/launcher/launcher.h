@@ -35,7 +35,7 @@ struct LauncherOptions {
   int after_filter = 1;     // ... with a filter set active
   double timeout_s = 1800;  // for the monitor
   double grace_s = 60;      // SIGTERM -> SIGKILL
-  std::string run_dir;      // default runs/<scenario stem>-<UTC time>
+  std::string run_dir;      // default runs/<scenario stem>-<UTC time in ms>[-N], new; a given one must not hold a run
   int domain = -1;          // default 100 + pid % 100
   std::string speed = "max";
   bool repeat_disturbance = false;

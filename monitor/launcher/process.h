@@ -16,5 +16,7 @@ pid_t spawn_logged(const std::vector<std::string>& args, const std::filesystem::
 
 // Current UTC time as 20261213T054038Z (run folder names).
 std::string utc_stamp();
+// The same with milliseconds, "20260101T120000.123Z".
+std::string utc_stamp_ms();
 
 }  // namespace scantwin::monitor

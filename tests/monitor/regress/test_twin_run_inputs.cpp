@@ -87,3 +87,44 @@ TEST(TwinRunInputs, RunDirThatIsAFileIsExitTwoAndTheFileIsKept) {
   expect_refused(d, o, "--run-dir afile");
   EXPECT_EQ(slurp(d / "afile"), "keep\n");
 }
+
+namespace {
+// Children that exit at once: the run folder is claimed and written, nothing talks DDS.
+const std::string kNoChildren = " --no-expectations --grace 1 --stage-sim /bin/true --designer /bin/true --monitor /bin/true";
+
+int count_runs(const fs::path& runs) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(runs)) n += fs::exists(e.path() / "commands.txt") ? 1 : 0;
+  return n;
+}
+}  // namespace
+
+// Two runs started in the same second had one folder (a 1-second stamp) and overwrote each other.
+TEST(TwinRunFolders, RunsStartedTogetherGetTheirOwnFolders) {
+  const fs::path d = scratch("together");
+  const std::string one = "'" + std::string(SCANTWIN_TWIN_EXE) + "' run '" + kScenario + "'" + kNoChildren + " > /dev/null 2>&1";
+  const std::string cmd = "cd '" + d.string() + "' && (" + one + " & " + one + " & " + one + " & wait)";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  ASSERT_TRUE(fs::is_directory(d / "runs"));
+  EXPECT_EQ(count_runs(d / "runs"), 3);
+}
+
+// A given --run-dir may exist (setup.sh makes its parent, `twin regress` makes the folder) or not,
+// but one that holds a run is refused with one line and left as it is.
+TEST(TwinRunFolders, RunDirHoldingARunIsRefusedAndKept) {
+  const fs::path d = scratch("taken");
+  fs::create_directories(d / "out");  // as setup.sh: "$out" exists, "$out/twin" does not
+  Outcome first = twin_run(d, "'" + kScenario + "' --run-dir out/twin" + kNoChildren);
+  ASSERT_TRUE(fs::exists(d / "out" / "twin" / "commands.txt")) << first.err;
+  const std::string commands = slurp(d / "out" / "twin" / "commands.txt");
+  const Outcome second = twin_run(d, "'" + kScenario + "' --run-dir out/twin" + kNoChildren);
+  EXPECT_EQ(second.rc, 2) << second.err;
+  EXPECT_EQ(std::count(second.err.begin(), second.err.end(), '\n'), 1) << second.err;
+  EXPECT_NE(second.err.find("--run-dir out/twin: holds a run already"), std::string::npos) << second.err;
+  EXPECT_EQ(second.out, "");
+  EXPECT_EQ(slurp(d / "out" / "twin" / "commands.txt"), commands);
+  fs::create_directories(d / "made_first" / "logs");  // as `twin regress`: an existing folder without a run
+  const Outcome third = twin_run(d, "'" + kScenario + "' --run-dir made_first" + kNoChildren);
+  EXPECT_NE(third.rc, 2) << third.err;
+  EXPECT_TRUE(fs::exists(d / "made_first" / "commands.txt"));
+}
