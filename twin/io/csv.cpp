@@ -59,8 +59,11 @@ CsvReader::CsvReader(std::istream& in, std::string name, Metadata* metadata)
 bool CsvReader::read_line(std::string& out) {
   if (!std::getline(in_, out)) return false;
   ++line_no_;
+  // A UTF-8 byte order mark (as Excel writes "CSV UTF-8") before the first line is not part of it.
+  if (line_no_ == 1 && out.compare(0, 3, "\xEF\xBB\xBF") == 0) out.erase(0, 3);
   if (!out.empty() && out.back() == '\r') out.pop_back();
   if (out.find('\0') != std::string::npos) throw DataError(name_, line_no_, kNulInLine);
+  if (out.find('\r') != std::string::npos) throw DataError(name_, line_no_, kCrInLine);
   return true;
 }
 

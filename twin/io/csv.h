@@ -15,6 +15,10 @@ namespace scantwin::io::detail {
 // The message for a line with a NUL byte (a number would end at it silently in C string functions, and
 // the message printed with it would be cut).
 inline constexpr const char* kNulInLine = "NUL byte in the line (not a text file?)";
+// The message for a carriage return inside a line: a file with CR-only line ends (classic Mac OS)
+// reads as one line; it is refused rather than guessed at.
+inline constexpr const char* kCrInLine =
+    "carriage return (CR) inside the line: CR-only line ends are not accepted (save with LF or CR LF line ends)";
 
 // One header + data rows, read line by line. Metadata `# key: value` lines before the header are kept.
 class CsvReader {

@@ -351,6 +351,28 @@ TEST(DataFilesMalformed, NulByteIsRejectedAtItsLine) {
   }
 }
 
+// A UTF-8 byte order mark (Excel's "CSV UTF-8") is skipped: it gave "missing column 'freq_hz'".
+TEST(DataFiles, Utf8ByteOrderMarkIsSkipped) {
+  const std::string body = controller_header() + "\r\n" + controller_row(1.0) + "\r\n" + controller_row(2.0) + "\r\n";
+  const ControllerFrf c = parse_ctrl("\xEF\xBB\xBF" + body);
+  ASSERT_EQ(c.freq_hz.size(), 2u);
+  EXPECT_EQ(c.freq_hz[1], 2.0);
+  const ControllerFrf m = parse_ctrl("\xEF\xBB\xBF# source: excel\n" + body);  // before a metadata line too
+  EXPECT_EQ(m.freq_hz.size(), 2u);
+  // Only at the start of the file: elsewhere it is part of a value.
+  expect_error([&] { parse_ctrl(controller_header() + "\n\xEF\xBB\xBF" + controller_row(1.0) + "\n"); }, 2,
+               "not a number");
+}
+
+// CR-only line ends read as one line: one clear line instead of "no header row" (data-formats.md).
+TEST(DataFilesMalformed, CrOnlyLineEndsAreNamed) {
+  const std::string text = controller_header() + "\r" + controller_row(1.0) + "\r" + controller_row(2.0) + "\r";
+  expect_error([&] { parse_ctrl(text); }, 1, "CR-only line ends are not accepted");
+  expect_error([&] { parse_ctrl("# a: 1\r# b: 2\r" + text); }, 1, "CR-only line ends");
+  expect_error([&] { parse_err(kErrHeader + "\n" + err_row(0, "1") + "\r" + err_row(1e-4, "1") + "\n"); }, 2,
+               "carriage return (CR) inside the line");
+}
+
 // A directory given as an input file is named as a directory (not "no header row" or a stream error).
 TEST(DataFilesMalformed, DirectoryIsNamedAsSuch) {
   const fs::path d = temp_dir() / "adir.csv";
