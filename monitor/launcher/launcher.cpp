@@ -2,7 +2,9 @@
 #include "monitor/launcher/process.h"
 #include "monitor/launcher/run_report.h"
 
+#include <errno.h>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -19,6 +21,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "designer/io/design_yaml.h"
+#include "stage_sim/scenario/scenario_yaml.h"
 #include "twin/axes.h"
 #include "twin/format.h"
 
@@ -38,6 +42,27 @@ void LauncherOptions::validate() const {
   if (!(timeout_s > 0.0)) throw std::invalid_argument("--timeout must be > 0 s");
   if (!(grace_s > 0.0)) throw std::invalid_argument("--grace must be > 0 s");
   if (domain < -1 || domain > 232) throw std::invalid_argument("--domain must be in 0..232");
+  if (speed != "max") {
+    std::size_t pos = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(speed, &pos);
+    } catch (const std::exception&) {
+      pos = 0;
+    }
+    if (pos == 0 || pos != speed.size() || !(v > 0.0) || !std::isfinite(v))
+      throw std::invalid_argument("--speed: expected 'max' or a number > 0, got '" + speed + "'");
+  }
+  if (!run_dir.empty()) {
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(run_dir, ec)) && !fs::is_directory(run_dir, ec))
+      throw std::invalid_argument("--run-dir " + run_dir + ": exists and is not a directory");
+    if (fs::exists(fs::path(run_dir) / "commands.txt", ec))
+      throw std::invalid_argument("--run-dir " + run_dir + ": holds a run already (commands.txt); choose a new folder");
+  }
+  // The children would find a bad file only after they were started: read them here (FILE:LINE lines).
+  (void)stage_sim::load_scenario_file(scenario_file);
+  if (!design_config.empty()) (void)designer::load_design_yaml(design_config);
   for (const auto* p : {&stage_sim_exe, &designer_exe, &monitor_exe})
     if (p->empty() || access(p->c_str(), X_OK) != 0)
       throw std::invalid_argument("executable '" + *p + "' not found (see --stage-sim/--designer/--monitor)");
@@ -356,14 +381,50 @@ int check_expectations(const json& report, const Expectations& e, int rc, std::o
   return all ? rc : 4;
 }
 
+// The run folder, claimed so that no two runs write into one folder: the default
+// runs/<scenario stem>-<UTC time in ms>[-N] is made with mkdir (taken: the next N); a --run-dir may
+// exist already (setup.sh and `twin regress` make it or its parent first) but may not hold a run.
+// Either way commands.txt is created exclusively as the claim. A --run-dir that is taken or cannot be
+// made throws std::invalid_argument.
+fs::path claim_run_folder(const LauncherOptions& o) {
+  fs::path run;
+  if (o.run_dir.empty()) {
+    fs::create_directories("runs");
+    const std::string base = (fs::path("runs") / (fs::path(o.scenario_file).stem().string() + "-" + utc_stamp_ms())).string();
+    for (int i = 1;; ++i) {
+      run = i == 1 ? fs::path(base) : fs::path(base + "-" + std::to_string(i));
+      if (::mkdir(run.c_str(), 0777) == 0) break;
+      if (errno != EEXIST || i >= 1000)
+        throw std::runtime_error(run.string() + ": cannot create the run folder: " + std::strerror(errno));
+    }
+  } else {
+    run = o.run_dir;
+    std::error_code ec;
+    fs::create_directories(run, ec);
+    if (ec) throw std::invalid_argument("--run-dir " + o.run_dir + ": cannot create the folder: " + ec.message());
+  }
+  const int fd = ::open((run / "commands.txt").c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) {
+    if (errno == EEXIST)
+      throw std::invalid_argument("--run-dir " + run.string() + ": holds a run already (commands.txt); choose a new folder");
+    throw std::invalid_argument("--run-dir " + run.string() + ": cannot write into the folder: " + std::strerror(errno));
+  }
+  ::close(fd);
+  return run;
+}
+
 }  // namespace
 
 int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
   o.validate();
   const int domain = o.domain >= 0 ? o.domain : 100 + static_cast<int>(getpid() % 100);
-  const fs::path run = o.run_dir.empty()
-                           ? fs::path("runs") / (fs::path(o.scenario_file).stem().string() + "-" + utc_stamp())
-                           : fs::path(o.run_dir);
+  fs::path run;
+  try {
+    run = claim_run_folder(o);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "twin run: %s\n", e.what());
+    return 2;
+  }
   fs::create_directories(run / "logs");
   const fs::path report_dir = run / "report";
   const ChildCommands cmd = child_commands(o, domain, report_dir);
