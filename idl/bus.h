@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstddef>
 #include <memory>
+#include <string>
 
 #include "idl/messages.h"
 #include "idl/topics.h"
@@ -43,6 +44,12 @@ class Reader {
   virtual int alive_writers() const = 0;
   // Samples the middleware reported lost (sample_lost status), since creation.
   virtual std::size_t lost_samples() const = 0;
+  // Samples received but dropped, since creation: undecodable (wrong encapsulation, truncated,
+  // a length past the payload, any decode exception) or out of range for their type
+  // (validate() in idl/messages.h). The reader goes on with the next sample.
+  virtual std::size_t rejected_samples() const = 0;
+  // Why the last rejected sample was dropped (one line); empty while none was.
+  virtual std::string last_rejection() const = 0;
 };
 
 // The endpoints of one message type: a virtual pair per type, generated for every type by

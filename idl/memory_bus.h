@@ -158,6 +158,9 @@ class MemoryBus final : public BusFor<MemoryBus> {
     int matched_writers() const override { return d_->writers(topic_); }
     int alive_writers() const override { return d_->writers(topic_); }
     std::size_t lost_samples() const override { return 0; }
+    // In-process samples are the writer's own structs: nothing to decode, none rejected.
+    std::size_t rejected_samples() const override { return 0; }
+    std::string last_rejection() const override { return {}; }
 
    private:
     std::shared_ptr<MemoryDomain> d_;

@@ -23,6 +23,10 @@ namespace scantwin::net {
 inline constexpr std::size_t kMaxChunkSamples = 1024;
 // Largest number of peak filters per axis in a filter set (bounded IDL sequence).
 inline constexpr std::size_t kMaxFiltersPerAxis = 16;
+// Largest scan a received error chunk may describe (what the scan assembler allocates for):
+// the scenario loader's regions limit, and 2^24 samples (6 axes x 8 bytes x 2^24 = 805 MB) per region.
+inline constexpr std::uint32_t kMaxRegionsInScan = 64;
+inline constexpr std::uint32_t kMaxRegionSamples = 1u << 24;
 
 struct ErrorChunkMsg {
   std::uint64_t sequence_number = 0;  // per writer: 0, 1, 2, ...
@@ -79,7 +83,8 @@ enum class StatusEvent : std::uint32_t {
   filter_applied = 4,
   scan_done = 5,
   design_published = 6,
-  design_failed = 7
+  design_failed = 7,
+  samples_rejected = 8  // a reader dropped received samples it could not decode or that were out of range
 };
 
 inline const char* to_string(ProcessState s) {
@@ -101,6 +106,7 @@ inline const char* to_string(StatusEvent e) {
     case StatusEvent::scan_done: return "scan_done";
     case StatusEvent::design_published: return "design_published";
     case StatusEvent::design_failed: return "design_failed";
+    case StatusEvent::samples_rejected: return "samples_rejected";
   }
   return "?";
 }
@@ -220,6 +226,60 @@ inline ControllerFrf controller_from_message(const FrequencyResponseMsg& m) {
     for (int l = 0; l < kNumAxes; ++l)
       c.C[k](l) = cdouble(m.controller_re[6 * k + l], m.controller_im[6 * k + l]);
   return c;
+}
+
+// ---- checks of received samples ---------------------------------------------------------
+// One per type, of what the nodes rely on before they look at a sample (sizes they allocate
+// for, indices they use); the Fast DDS reader calls them on every sample and drops (and
+// counts) the ones that throw. Each throws std::invalid_argument naming the problem. Values a
+// node judges itself with its own reason (a filter set's omega, rho, eta: the twin's check) are
+// left to that node.
+
+inline void validate(const ErrorChunkMsg& m) {
+  auto bad = [](const std::string& why) { throw std::invalid_argument("error chunk: " + why); };
+  if (m.samples.size() % kNumAxes != 0 || m.samples.size() > kNumAxes * kMaxChunkSamples)
+    bad(std::to_string(m.samples.size()) + " values is not a multiple of 6 or exceeds 6 x " +
+        std::to_string(kMaxChunkSamples));
+  if (m.regions_in_scan < 1 || m.regions_in_scan > kMaxRegionsInScan)
+    bad("regions_in_scan " + std::to_string(m.regions_in_scan) + " out of range 1.." +
+        std::to_string(kMaxRegionsInScan));
+  if (m.region < 1 || m.region > m.regions_in_scan)
+    bad("region " + std::to_string(m.region) + " out of range 1.." + std::to_string(m.regions_in_scan));
+  if (m.region_samples < 1 || m.region_samples > kMaxRegionSamples)
+    bad("region_samples " + std::to_string(m.region_samples) + " out of range 1.." +
+        std::to_string(kMaxRegionSamples));
+  if (m.first_sample > m.region_samples || m.num_samples() > m.region_samples - m.first_sample)
+    bad("samples " + std::to_string(m.first_sample) + " + " + std::to_string(m.num_samples()) +
+        " run past the region's " + std::to_string(m.region_samples));
+  if (!(std::isfinite(m.sample_period_s) && m.sample_period_s > 0.0))
+    bad("sample_period_s must be finite and > 0");
+  for (double x : m.samples)
+    if (!std::isfinite(x)) bad("non-finite sample value");
+}
+
+inline void validate(const FilterSetMsg& m) {
+  for (int l = 0; l < kNumAxes; ++l)
+    if (m.axes[l].filters.size() > kMaxFiltersPerAxis)
+      throw std::invalid_argument("filter set: " + std::to_string(m.axes[l].filters.size()) +
+                                  " peak filters on axis " + axis_name(l) + " (at most " +
+                                  std::to_string(kMaxFiltersPerAxis) + ")");
+}
+
+// No node indexes or allocates by an RMS report's fields (a NaN RMS of an empty region is data).
+inline void validate(const RmsReportMsg&) {}
+
+inline void validate(const StatusMsg& m) {
+  if (static_cast<std::uint32_t>(m.state) > static_cast<std::uint32_t>(ProcessState::failed))
+    throw std::invalid_argument("status: unknown process state " + std::to_string(static_cast<std::uint32_t>(m.state)));
+  if (static_cast<std::uint32_t>(m.event) > static_cast<std::uint32_t>(StatusEvent::samples_rejected))
+    throw std::invalid_argument("status: unknown event " + std::to_string(static_cast<std::uint32_t>(m.event)));
+}
+
+inline void validate(const DesignRequestMsg& m) {
+  if (m.axis < -1 || m.axis >= kNumAxes)
+    throw std::invalid_argument("design request: axis " + std::to_string(m.axis) + " out of range -1..5");
+  if (!(std::isfinite(m.omega_rad_s) && m.omega_rad_s >= 0.0))
+    throw std::invalid_argument("design request: omega_rad_s must be finite and >= 0");
 }
 
 }  // namespace scantwin::net

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -33,6 +34,17 @@ class StatusPublisher {
     last_ = std::chrono::steady_clock::now();
     if (echo_ && event != StatusEvent::heartbeat) std::fprintf(stderr, "%s: %s\n", process_.c_str(), text.c_str());
   }
+  // A samples_rejected event when `reader` dropped samples since the last call (once per change
+  // of its count): "<count> samples rejected on <topic>; last: <reason>".
+  template <class T>
+  void report_rejections(const Reader<T>& reader) {
+    const std::size_t n = reader.rejected_samples();
+    std::size_t& seen = rejections_seen_[&reader];
+    if (n == seen) return;
+    seen = n;
+    publish(StatusEvent::samples_rejected,
+            "warning: " + std::to_string(n) + " received samples rejected; last: " + reader.last_rejection());
+  }
   // A heartbeat when nothing was published for a second.
   void heartbeat_if_due(const std::string& text, std::uint32_t design_id = 0) {
     if (std::chrono::steady_clock::now() - last_ >= std::chrono::seconds(1))
@@ -45,6 +57,7 @@ class StatusPublisher {
   bool echo_;
   std::uint64_t sequence_ = 0;
   std::chrono::steady_clock::time_point last_{};
+  std::map<const void*, std::size_t> rejections_seen_;  // per reader: the count last reported
 };
 
 }  // namespace scantwin::net

@@ -35,7 +35,7 @@ scantwin_test_folder(designer/socp LIBS scantwin_socp scantwin_design_io)
 scantwin_test_folder(designer/core LIBS scantwin_design scantwin_design_io scantwin_io)
 scantwin_test_folder(designer/io LIBS scantwin_design_io)
 scantwin_test_folder(designer/report LIBS scantwin_report scantwin_designer_app scantwin_test_support)
-scantwin_test_folder(designer/node LIBS scantwin_designer_node)
+scantwin_test_folder(designer/node LIBS scantwin_designer_node scantwin_twin_node)
 scantwin_test_folder(designer/app LIBS scantwin_io DEFS SCANTWIN_DESIGNER_EXE="$<TARGET_FILE:designer>"
                      DEPENDS designer)
 scantwin_test_folder(stage_sim/scenario LIBS scantwin_scenario)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -95,6 +96,10 @@ bool DesignerNode::step(std::chrono::milliseconds wait) {
     any = true;
     if (auto scan = assembler_.add(c)) on_scan(*scan);
   }
+  status_.report_rejections(*frf_reader_);
+  status_.report_rejections(*filters_in_);
+  status_.report_rejections(*requests_);
+  status_.report_rejections(*errors_);
   status_.heartbeat_if_due(have_frf_ ? "ready" : "waiting for the FRF", last_design_id_);
   if (!any) bus_.wait(wait);
   return !stop_.load();
@@ -167,6 +172,14 @@ void DesignerNode::on_request(const net::DesignRequestMsg& rq) {
   }
   pending_requests_.push_back(rq);
   status(net::StatusEvent::info, id + " queued: designing from the next complete scan");
+}
+
+std::uint32_t DesignerNode::next_design_id() const {
+  std::uint32_t id = last_design_id_;
+  do {
+    id = id == std::numeric_limits<std::uint32_t>::max() ? 1 : id + 1;
+  } while (sets_.count(id) != 0);
+  return id;
 }
 
 void DesignerNode::on_scan(const net::CompletedScan& scan) {
@@ -340,7 +353,7 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
            scan.scan_id);
     return;
   }
-  out.design_id = ++last_design_id_;
+  out.design_id = last_design_id_ = next_design_id();
   filters_out_->write(out);
   sets_[out.design_id] = out;
   last_published_ = out.design_id;

@@ -80,6 +80,11 @@ class DesignerNode {
               std::uint32_t design_id = 0, net::ProcessState state = net::ProcessState::running) {
     status_.publish(event, text, scan_id, design_id, state);
   }
+  // The id of the next set it publishes: one past the highest id seen on scantwin/filters
+  // (ours, a predecessor's or another's); after 4294967295 the numbering restarts at 1, as 0
+  // means 'no filter' and the twin refuses it. Ids already seen are skipped, so the next set
+  // never repeats the twin's running or pending set (which the twin would ignore).
+  std::uint32_t next_design_id() const;
   void on_scan(const net::CompletedScan& scan);
   void on_request(const net::DesignRequestMsg& request);
   void design_from(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,

@@ -1,6 +1,7 @@
 // Fast DDS 2.9 implementation of the message bus (idl/bus.h).
 // The only hand-written translation unit that includes Fast DDS headers.
 #include "idl/fastdds/fastdds_bus.h"
+#include "idl/fastdds/idl_convert.h"
 #include "idl/notifier.h"
 
 #include <atomic>
@@ -53,6 +54,9 @@ template <> struct IdlOf<RmsReportMsg> { using Idl = msg::RmsReport; using PubSu
 template <> struct IdlOf<StatusMsg> { using Idl = msg::Status; using PubSub = msg::StatusPubSubType; };
 template <> struct IdlOf<DesignRequestMsg> { using Idl = msg::DesignRequest; using PubSub = msg::DesignRequestPubSubType; };
 
+}  // namespace
+
+// Declared in idl/fastdds/idl_convert.h (the hostile test peer encodes valid samples with them).
 void to_idl(const ErrorChunkMsg& m, msg::ErrorChunk& d) {
   if (m.samples.size() % kNumAxes != 0 || m.samples.size() > kNumAxes * kMaxChunkSamples)
     throw std::invalid_argument("error chunk: " + std::to_string(m.samples.size()) +
@@ -68,6 +72,8 @@ void to_idl(const ErrorChunkMsg& m, msg::ErrorChunk& d) {
   d.design_id(m.design_id);
   d.samples() = m.samples;
 }
+namespace {
+
 // The reader's own scratch sample: its 48 KB payload is moved out, not copied (the next
 // take_next_sample() deserializes into a fresh buffer anyway).
 void from_idl(msg::ErrorChunk&& d, ErrorChunkMsg& m) {
@@ -105,6 +111,8 @@ void from_idl(const msg::FrequencyResponse& d, FrequencyResponseMsg& m) {
   m.controller_im = d.controller_im();
 }
 
+}  // namespace
+
 void to_idl(const FilterSetMsg& m, msg::FilterSet& d) {
   d.design_id(m.design_id);
   d.designer(m.designer);
@@ -127,6 +135,8 @@ void to_idl(const FilterSetMsg& m, msg::FilterSet& d) {
     o.predicted_rms_with(a.predicted_rms_with);
   }
 }
+namespace {
+
 void from_idl(const msg::FilterSet& d, FilterSetMsg& m) {
   m.design_id = d.design_id();
   m.designer = d.designer();
@@ -196,6 +206,47 @@ void from_idl(const msg::DesignRequest& d, DesignRequestMsg& m) {
   m.reason = d.reason();
 }
 
+// ---- the guard around every received sample ---------------------------------------------
+
+// Where the generated deserializer's failures of the current thread's take go: set by
+// DdsReader::on_data_available around take_next_sample (which deserializes on the calling
+// thread), so each failure is counted on the reader that took it.
+struct DecodeFailures {
+  std::size_t count = 0;
+  std::string last;
+};
+thread_local DecodeFailures* t_decode_failures = nullptr;
+
+void note_decode_failure(std::string why) {
+  if (t_decode_failures == nullptr) return;
+  ++t_decode_failures->count;
+  t_decode_failures->last = std::move(why);
+}
+
+// The generated type with a deserialize() that never throws: the generated one catches only
+// fastcdr's NotEnoughMemoryException, so a wrong encapsulation (BadParamException), bad_alloc
+// on a huge length, or anything else escaped take_next_sample() and terminated the process.
+// Returning false makes Fast DDS 2.9 drop the sample from the reader's history and go on with
+// the next one, so taking terminates; an exception instead leaves the sample in the history and
+// every later take throws on it again, so the valid samples behind it never arrive (both seen
+// by DdsHostilePeer in tests/idl/fastdds).
+template <class PubSub>
+class GuardedType final : public PubSub {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      if (PubSub::deserialize(payload, data)) return true;
+      note_decode_failure("undecodable payload (" + std::to_string(payload->length) +
+                          " bytes): shorter than its content");
+    } catch (const std::exception& e) {
+      note_decode_failure("undecodable payload (" + std::to_string(payload->length) + " bytes): " + e.what());
+    } catch (...) {
+      note_decode_failure("undecodable payload (" + std::to_string(payload->length) + " bytes)");
+    }
+    return false;
+  }
+};
+
 // ---- participant-wide state ------------------------------------------------------------
 
 // Owns the participant and everything in it; writers/readers hold a shared_ptr, so the
@@ -221,7 +272,7 @@ struct Core {
     std::lock_guard<std::mutex> lk(topics_mutex);
     auto it = topics.find(name);
     if (it != topics.end()) return it->second;
-    fdds::TypeSupport type(new PubSubType());
+    fdds::TypeSupport type(new GuardedType<PubSubType>());
     if (type.register_type(participant) != ReturnCode_t::RETCODE_OK)
       throw DdsSetupError("DDS: register_type(" + type.get_type_name() + ") failed");
     fdds::Topic* t = participant->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
@@ -272,7 +323,7 @@ template <class Msg, class Idl>
 class DdsReader final : public Reader<Msg>, private fdds::DataReaderListener {
  public:
   DdsReader(std::shared_ptr<Core> core, fdds::Topic* topic, const std::string& profile)
-      : core_(std::move(core)) {
+      : core_(std::move(core)), topic_name_(topic->get_name()) {
     // Only the statuses we use: a mask with everything would also route data_on_readers.
     fdds::StatusMask mask = fdds::StatusMask::data_available();
     mask << fdds::StatusMask::subscription_matched() << fdds::StatusMask::liveliness_changed()
@@ -297,22 +348,60 @@ class DdsReader final : public Reader<Msg>, private fdds::DataReaderListener {
   int matched_writers() const override { return matched_.load(); }
   int alive_writers() const override { return alive_.load(); }
   std::size_t lost_samples() const override { return lost_.load(); }
+  std::size_t rejected_samples() const override { return rejected_.load(); }
+  std::string last_rejection() const override {
+    std::lock_guard<std::mutex> lk(m_);
+    return last_rejection_;
+  }
 
  private:
   // Drains the middleware's history into the unbounded queue at once, so a deep burst
-  // never overflows the reader's KEEP_LAST history.
+  // never overflows the reader's KEEP_LAST history. Every sample is decoded and checked
+  // inside the guard: a bad one is counted and dropped, never thrown into Fast DDS's thread.
   void on_data_available(fdds::DataReader* reader) override {
     fdds::SampleInfo info;
     bool any = false;
-    while (reader->take_next_sample(&scratch_, &info) == ReturnCode_t::RETCODE_OK) {
+    DecodeFailures failures;
+    t_decode_failures = &failures;
+    for (;;) {
+      ReturnCode_t rc = ReturnCode_t::RETCODE_ERROR;
+      try {
+        rc = reader->take_next_sample(&scratch_, &info);
+      } catch (const std::exception& e) {  // not expected (GuardedType catches), but never fatal
+        reject(std::string("take_next_sample threw: ") + e.what());
+        break;  // the sample may still be in the history: retrying could spin
+      } catch (...) {
+        reject("take_next_sample threw");
+        break;
+      }
+      if (failures.count > 0) {
+        for (std::size_t i = 0; i < failures.count; ++i) reject(failures.last);
+        failures = DecodeFailures{};
+      }
+      if (rc != ReturnCode_t::RETCODE_OK) break;
       if (!info.valid_data) continue;
       Msg m;
-      from_idl(std::move(scratch_), m);  // the ErrorChunk overload moves its payload; others copy
+      try {
+        from_idl(std::move(scratch_), m);  // the ErrorChunk overload moves its payload; others copy
+        validate(m);
+      } catch (const std::exception& e) {
+        reject(e.what());
+        scratch_ = Idl{};  // a moved-from or oversized scratch is not reused
+        continue;
+      }
       std::lock_guard<std::mutex> lk(m_);
       queue_.push_back(std::move(m));
       any = true;
     }
+    t_decode_failures = nullptr;
     if (any) core_->notifier.notify();
+  }
+  void reject(std::string why) {
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      last_rejection_ = topic_name_ + ": " + why;
+    }
+    rejected_.fetch_add(1);
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
     matched_.store(s.current_count);
@@ -327,10 +416,13 @@ class DdsReader final : public Reader<Msg>, private fdds::DataReaderListener {
   }
 
   std::shared_ptr<Core> core_;
+  std::string topic_name_;
   fdds::DataReader* reader_ = nullptr;
   Idl scratch_;  // only touched by the listener thread
-  std::mutex m_;
+  mutable std::mutex m_;
   std::deque<Msg> queue_;
+  std::string last_rejection_;
+  std::atomic<std::size_t> rejected_{0};
   std::atomic<int> matched_{0};
   std::atomic<int> alive_{0};
   std::atomic<std::size_t> lost_{0};

@@ -61,6 +61,7 @@ std::string describe(const net::FilterSetMsg& f) {
 }  // namespace
 
 void TwinNode::poll_filter_sets() {
+  status_.report_rejections(*filters_);
   if (!have_frf_) return;
   net::FilterSetMsg f;
   while (filters_->take(f)) {

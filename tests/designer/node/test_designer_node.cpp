@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <thread>
 
 #include "designer/node/node_designer.h"
 #include "designer/node/design_request.h"
 #include "idl/memory_bus.h"
 #include "idl/scan_assembler.h"
+#include "stage_sim/node/node_twin.h"
 #include "twin/closed_loop.h"
 #include "twin/controller.h"
 #include "twin/identification.h"
@@ -173,4 +175,49 @@ TEST(DesignerNode, ARequestWithoutADesignerSaysSo) {
   const auto r = designer::request_design(requester, rq, 300ms);
   EXPECT_EQ(r.kind, designer::RequestOutcome::Kind::no_designer);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
+}
+
+// A set with the largest id (4294967295) on the filters topic used to wrap the designer's counter
+// to 0, the id the twin reserves for 'no filter': the twin then refused its own designer. The
+// numbering restarts at 1 instead, and the real twin node accepts and applies that set.
+TEST(DesignerNode, AfterTheLargestDesignIdItsNextSetIsAcceptedByTheTwin) {
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus dbus(domain), tbus(domain), hostile(domain);
+  twin::Scenario s = twin::default_scenario();
+  s.scan.region_duration_s = 1.0;
+  s.scan.regions = 2;
+  stage_sim::TwinNodeOptions to;
+  to.scans = 1;
+  to.repeat_disturbance = true;
+  to.verbose = false;
+  stage_sim::TwinNode twin_node(tbus, s, to);  // receives every set from now on
+  designer::DesignerNode node(dbus, quiet());
+  FakeTwin twin(domain);
+
+  FilterSetMsg last;  // no filters: a plausible set the twin itself accepts
+  last.design_id = std::numeric_limits<std::uint32_t>::max();
+  last.designer = "someone";
+  hostile.writer(topics::filters)->write(last);
+  drain(node);
+  EXPECT_EQ(node.last_design_id(), 4294967295u);
+
+  twin.scan(0.1, nullptr);
+  drain(node);
+  auto sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 2u);  // the hostile one, then the designer's
+  EXPECT_EQ(sets[1].designer, quiet().process_name);
+  EXPECT_EQ(sets[1].design_id, 1u) << "numbering restarts at 1 (0 is reserved)";
+
+  // The twin node on the same FRF: the designer's set is accepted and runs in scan 1.
+  const auto grid = log_frequency_grid_hz(1.0, 500.0, 1000);
+  twin::DiagonalController c(s.controller);
+  ControllerFrf cf;
+  cf.freq_hz = grid;
+  for (double f : grid) cf.C.push_back(c.discrete_frf(f));
+  twin_node.set_frf(twin::analytic_discrete_frf(s, grid), cf, false);
+  twin_node.run();
+  EXPECT_EQ(twin_node.rejected_sets(), 0u);
+  EXPECT_EQ(twin_node.accepted_sets(), 2u);
+  ASSERT_EQ(twin_node.scans().size(), 1u);
+  EXPECT_EQ(twin_node.scans()[0].design_id, 1u);
 }

@@ -351,3 +351,77 @@ TEST(DdsSetup, ProfileWithBuiltinTransportsIsRefusedBeforeAnyParticipantExists) 
   expect_setup_error(o, "useBuiltinTransports", "a participant with built-in transports was created");
   std::remove(path.c_str());
 }
+
+// A participant that publishes hostile payloads under our type names (a wrong encapsulation:
+// XCDR2 0x0007, a payload cut to 10 bytes (12 on the wire), a sequence/string length of 0x7ffffff0, 256 random
+// bytes, a CDR header followed by noise, then samples that decode but are out of range) used to
+// terminate every reader (BadParamException out of take_next_sample). Now each is counted and
+// dropped, and the valid samples after them arrive intact.
+namespace {
+
+// Runs `dds_test_peer hostile --topic <peer_topic>` at a reader of `topic` and takes until `valid`
+// samples arrived and `rejected` were counted, or 30 s; then checks the peer wrote everything.
+template <class T>
+std::vector<T> take_after_hostile(const Topic<T>& topic, const char* peer_topic, std::size_t valid,
+                                  std::size_t rejected, std::size_t& rejected_out, std::string& last_out) {
+  const int domain = private_domain_id(test_name());
+  auto bus_ptr = make_bus(domain);
+  Bus& bus = *bus_ptr;
+  auto reader_ptr = bus.reader(topic);
+  Reader<T>& reader = *reader_ptr;
+  const pid_t peer = spawn({SCANTWIN_DDS_PEER, "hostile", "--domain", std::to_string(domain), "--topic", peer_topic});
+  EXPECT_GT(peer, 0);
+  std::vector<T> got;
+  T m;
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while ((got.size() < valid || reader.rejected_samples() < rejected) && std::chrono::steady_clock::now() < deadline) {
+    while (reader.take(m)) got.push_back(m);
+    if (got.size() < valid || reader.rejected_samples() < rejected) bus.wait(50ms);
+  }
+  EXPECT_EQ(wait_exit(peer, 30s), 0) << "hostile peer did not write every sample";
+  reap(peer);
+  std::this_thread::sleep_for(200ms);  // nothing more may arrive
+  while (reader.take(m)) got.push_back(m);
+  rejected_out = reader.rejected_samples();
+  last_out = reader.last_rejection();
+  std::printf("[ info ] %s: %zu rejected, last: %s\n", topic.name, rejected_out, last_out.c_str());
+  return got;
+}
+
+}  // namespace
+
+TEST(DdsHostilePeer, ErrorChunksThatCannotBeDecodedOrAreOutOfRangeAreCountedAndDropped) {
+  std::size_t rejected = 0;
+  std::string last;
+  // 5 undecodable + region 5 of 4 + a NaN sample.
+  const auto got = take_after_hostile(topics::errors, "errors", 3, 7, rejected, last);
+  ASSERT_EQ(got.size(), 3u);
+  for (std::uint64_t seq = 0; seq < 3; ++seq) {
+    const ErrorChunkMsg want = make_test_chunk(seq, 10);
+    EXPECT_EQ(got[seq].sequence_number, seq);
+    EXPECT_EQ(got[seq].region, want.region);
+    EXPECT_EQ(got[seq].samples, want.samples);
+  }
+  EXPECT_EQ(rejected, 7u) << last;
+  EXPECT_NE(last.find("non-finite"), std::string::npos) << last;
+}
+
+TEST(DdsHostilePeer, FilterSetsThatCannotBeDecodedOrAreOutOfRangeAreCountedAndDropped) {
+  std::size_t rejected = 0;
+  std::string last;
+  // 5 undecodable + 17 filters on one axis.
+  const auto got = take_after_hostile(topics::filters, "filters", 3, 6, rejected, last);
+  ASSERT_EQ(got.size(), 3u);
+  for (std::uint32_t id = 1; id <= 3; ++id) {
+    const FilterSetMsg want = make_test_filter_set(id);
+    const FilterSetMsg& f = got[id - 1];
+    EXPECT_EQ(f.design_id, id);
+    EXPECT_EQ(f.designer, want.designer);
+    EXPECT_EQ(f.based_on_scan, want.based_on_scan);
+    ASSERT_EQ(f.axes[0].filters.size(), 1u);
+    EXPECT_EQ(f.axes[0].filters[0].omega_rad_s, want.axes[0].filters[0].omega_rad_s);
+    EXPECT_EQ(f.axes[2].filters.size(), 2u);
+  }
+  EXPECT_EQ(rejected, 6u) << last;
+  EXPECT_NE(last.find("17 peak filters"), std::string::npos) << last;
+}

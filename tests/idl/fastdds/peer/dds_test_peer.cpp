@@ -3,6 +3,11 @@
 //   dds_test_peer latched --domain D                                 publish FRF 1, 2 and filter sets 1, 2,
 //                                                                    a "ready" status, then wait for SIGTERM
 //   dds_test_peer hold    --domain D                                 publish a status, wait for a signal
+//   dds_test_peer hostile --domain D --topic errors|filters          on that topic, under our type name but
+//                                                                    with a raw-bytes TopicDataType: the
+//                                                                    hostile payloads of kHostilePayloads,
+//                                                                    then 3 valid samples (chunks 0, 1, 2 of
+//                                                                    10 samples / filter sets 1, 2, 3); exit 0
 //   dds_test_peer reader  --domain D [--shm]                         read the FRF and error topics (like the
 //                                                                    designer): status "got FRF <id>" once
 //                                                                    the latched FRF arrived, then keep
@@ -10,9 +15,23 @@
 // --shm: the opt-in shared-memory participant profile instead of the default (UDPv4 127.0.0.1).
 // Built on the process skeleton of idl/node_app.h (SIGINT/SIGTERM -> stop -> exit 0).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <random>
 #include <thread>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "idl/fastdds/idl_convert.h"
+#include "scantwin_msgsPubSubTypes.h"
 
 #include "idl/fastdds/fastdds_bus.h"
 #include "idl/app/node_app.h"
@@ -22,8 +41,111 @@ using namespace scantwin::net;
 
 namespace {
 
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+
+// Our generated type with a serialize() that writes what `mode` says instead of the sample:
+// "valid" the sample itself; the others are the hostile payloads the reader must survive.
+// The hostile samples' design id is kMarker, so the u32 that follows it in the CDR stream (the
+// length of ErrorChunk.samples, of FilterSet.designer) can be found and forged.
+constexpr std::uint32_t kMarker = 0x5ca17e18u;
+
+template <class PubSub>
+class HostileType final : public PubSub {
+ public:
+  std::string mode = "valid";
+
+  bool serialize(void* data, SerializedPayload_t* p) override {
+    if (mode == "random" || mode == "random-cdr") {
+      std::mt19937 rng(18);
+      const std::uint32_t n = std::min<std::uint32_t>(256, p->max_size);
+      for (std::uint32_t i = 0; i < n; ++i) p->data[i] = static_cast<unsigned char>(rng());
+      if (mode == "random-cdr") {  // a valid CDR little-endian header, then noise
+        p->data[0] = 0x00; p->data[1] = 0x01; p->data[2] = 0x00; p->data[3] = 0x00;
+      }
+      p->length = n;
+      return true;
+    }
+    if (!PubSub::serialize(data, p)) return false;
+    if (mode == "xcdr2") {
+      p->data[1] = 0x07;  // PLAIN_CDR2 little endian: fastcdr 1 throws BadParamException
+    } else if (mode == "truncated") {
+      p->length = std::min<std::uint32_t>(p->length, 10);
+    } else if (mode == "huge-length") {
+      for (std::uint32_t i = 4; i + 8 <= p->length; i += 4) {
+        std::uint32_t v;
+        std::memcpy(&v, p->data + i, 4);
+        if (v != kMarker) continue;
+        const std::uint32_t huge = 0x7ffffff0u;
+        std::memcpy(p->data + i + 4, &huge, 4);
+        return true;
+      }
+      std::fprintf(stderr, "dds_test_peer: marker not found\n");
+      return false;
+    }
+    return true;
+  }
+};
+
+// The hostile payloads, in the order published; the test counts them.
+const std::vector<std::string> kHostileEncodings = {"xcdr2", "truncated", "huge-length", "random", "random-cdr"};
+
+// One raw participant (our profile) with one writer of `topic` under the generated type's name.
+template <class PubSub>
+class HostileWriter {
+ public:
+  HostileWriter(int domain, const std::string& topic, const std::string& profile) {
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    fdds::DomainParticipantQos qos;  // the profiles file is loaded by the peer's FastDdsBus
+    if (factory->get_participant_qos_from_profile("scantwin_participant", qos) != ReturnOk())
+      throw std::runtime_error("hostile: no participant profile");
+    qos.name("dds_test_peer_hostile");
+    participant_ = factory->create_participant(domain, qos);
+    if (participant_ == nullptr) throw std::runtime_error("hostile: create_participant failed");
+    type_ = new HostileType<PubSub>();
+    fdds::TypeSupport ts(type_);
+    if (ts.register_type(participant_) != ReturnOk()) throw std::runtime_error("hostile: register_type failed");
+    topic_ = participant_->create_topic(topic, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    if (topic_ == nullptr || publisher_ == nullptr) throw std::runtime_error("hostile: topic/publisher failed");
+    writer_ = publisher_->create_datawriter_with_profile(topic_, profile);
+    if (writer_ == nullptr) throw std::runtime_error("hostile: create_datawriter_with_profile failed");
+  }
+  ~HostileWriter() {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  bool wait_for_reader(std::chrono::seconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    fdds::PublicationMatchedStatus st;
+    while (std::chrono::steady_clock::now() < end) {
+      if (writer_->get_publication_matched_status(st) == ReturnOk() && st.current_count > 0) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
+  // Publishes `sample` encoded as `mode`, and waits until the reader acknowledged it (the
+  // latched topic keeps one sample: the next write must not replace an unread one).
+  bool write(const std::string& mode, typename PubSub::type& sample) {
+    type_->mode = mode;
+    if (!writer_->write(&sample)) return false;
+    const bool acked = writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0)) == ReturnOk();
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    return acked;
+  }
+
+ private:
+  static eprosima::fastrtps::types::ReturnCode_t ReturnOk() { return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK; }
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Topic* topic_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
+  HostileType<PubSub>* type_ = nullptr;  // owned by the registered TypeSupport
+};
+
 struct PeerOptions {
   std::string mode;
+  std::string topic = "errors";
   int domain = 0;
   bool shm = false;  // the opt-in shared-memory profile instead of the default (UDPv4 127.0.0.1)
   std::uint64_t count = 1000;
@@ -49,6 +171,7 @@ class Peer final : public Application {
     if (o_.mode == "errors") return run_errors();
     if (o_.mode == "latched") return run_latched();
     if (o_.mode == "reader") return run_reader();
+    if (o_.mode == "hostile") return o_.topic == "errors" ? run_hostile_errors() : run_hostile_filters();
     return run_hold();
   }
 
@@ -119,6 +242,48 @@ class Peer final : public Application {
     }
     return 0;
   }
+  // Every hostile payload, then the valid samples; 0 when all were written and acknowledged.
+  int run_hostile_errors() {
+    HostileWriter<scantwin::msg::ErrorChunkPubSubType> w(o_.domain, topics::errors.name, topics::errors.qos_profile);
+    if (!w.wait_for_reader(std::chrono::seconds(20))) return 3;
+    scantwin::msg::ErrorChunk d;
+    bool ok = true;
+    ErrorChunkMsg base = testing::make_test_chunk(7, 10);
+    base.design_id = kMarker;
+    to_idl(base, d);
+    for (const auto& mode : kHostileEncodings) ok = w.write(mode, d) && ok;
+    ErrorChunkMsg bad = testing::make_test_chunk(7, 10);
+    bad.region = 5;  // of 4
+    to_idl(bad, d);
+    ok = w.write("valid", d) && ok;
+    bad = testing::make_test_chunk(7, 10);
+    bad.samples[3] = std::nan("");
+    to_idl(bad, d);
+    ok = w.write("valid", d) && ok;
+    for (std::uint64_t seq = 0; seq < 3; ++seq) {
+      to_idl(testing::make_test_chunk(seq, 10), d);
+      ok = w.write("valid", d) && ok;
+    }
+    return ok ? 0 : 4;
+  }
+  int run_hostile_filters() {
+    HostileWriter<scantwin::msg::FilterSetPubSubType> w(o_.domain, topics::filters.name, topics::filters.qos_profile);
+    if (!w.wait_for_reader(std::chrono::seconds(20))) return 3;
+    scantwin::msg::FilterSet d;
+    bool ok = true;
+    to_idl(testing::make_test_filter_set(kMarker), d);
+    for (const auto& mode : kHostileEncodings) ok = w.write(mode, d) && ok;
+    FilterSetMsg bad = testing::make_test_filter_set(7);
+    bad.axes[1].filters.assign(kMaxFiltersPerAxis, scantwin::PeakFilter{100.0, 0.5, 0.1});
+    to_idl(bad, d);
+    d.axes()[1].filters().push_back(d.axes()[1].filters().back());  // 17: past the IDL bound
+    ok = w.write("valid", d) && ok;
+    for (std::uint32_t id = 1; id <= 3; ++id) {
+      to_idl(testing::make_test_filter_set(id), d);
+      ok = w.write("valid", d) && ok;
+    }
+    return ok ? 0 : 4;
+  }
   int run_hold() {
     status("holding");
     wait_for_stop();
@@ -137,9 +302,10 @@ class Peer final : public Application {
 int main(int argc, char** argv) {
   PeerOptions o;
   CLI::App app{"ScanTwin DDS test peer"};
-  app.add_option("mode", o.mode, "errors | latched | hold | reader")
+  app.add_option("mode", o.mode, "errors | latched | hold | reader | hostile")
       ->required()
-      ->check(CLI::IsMember({"errors", "latched", "hold", "reader"}));
+      ->check(CLI::IsMember({"errors", "latched", "hold", "reader", "hostile"}));
+  app.add_option("--topic", o.topic, "hostile: errors | filters")->check(CLI::IsMember({"errors", "filters"}));
   app.add_option("--domain", o.domain, "DDS domain id")->required();
   app.add_flag("--shm", o.shm, "the shared-memory participant profile (scantwin_participant_shm)");
   app.add_option("--count", o.count, "error chunks to publish");
