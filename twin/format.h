@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdio>
+#include <ctime>
 #include <stdexcept>
 #include <string>
 
@@ -21,6 +22,16 @@ inline std::string format_g(double v, int significant) {
 inline std::string format_c(const char* format, double v) {
   char buf[96];
   std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+// Time `t` (seconds since the epoch) in UTC in the strftime `format` (e.g. "%Y-%m-%d %H:%M UTC"); the
+// caller reads the clock, so this stays a pure function.
+inline std::string format_utc(std::time_t t, const char* format) {
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, format, &tm);
   return buf;
 }
 

@@ -10,6 +10,7 @@
 #include "designer/io/design_yaml.h"
 #include "designer/report/report.h"
 #include "idl/app/cli.h"
+#include "twin/format.h"
 #include "twin/io/data_files.h"
 #include "twin/io/output_paths.h"
 
@@ -17,14 +18,6 @@ namespace scantwin::report {
 
 namespace {
 using cli::one_line;
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%d %H:%M UTC", &tm);
-  return b;
-}
 }  // namespace
 
 int run_report_command(int argc, char** argv) { return run_report_command(argc, argv, std::cout, std::cerr); }
@@ -110,7 +103,7 @@ int run_report_command(int argc, char** argv, std::ostream& out, std::ostream& e
       return 2;
     }
     if (!title.empty()) r.title = title;
-    r.generated_utc = utc_now();
+    r.generated_utc = format_utc(std::time(nullptr), "%Y-%m-%d %H:%M UTC");
     try {
       write_html_report(r, path);
     } catch (const std::invalid_argument& e) {

@@ -1,5 +1,7 @@
 #include "monitor/launcher/process.h"
 
+#include "twin/format.h"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -41,26 +43,16 @@ pid_t spawn_logged(const std::vector<std::string>& args, const std::filesystem::
   return pid;
 }
 
-std::string utc_stamp() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
-  return buf;
-}
+std::string utc_stamp() { return format_utc(std::time(nullptr), "%Y%m%dT%H%M%SZ"); }
 
 std::string utc_stamp_ms() {
   const auto now = std::chrono::system_clock::now();
   const std::time_t t = std::chrono::system_clock::to_time_t(now);
   const long ms = static_cast<long>(
       std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32], out[40];
-  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%S", &tm);
-  std::snprintf(out, sizeof out, "%s.%03ldZ", buf, ms);
-  return out;
+  char ms_suffix[8];
+  std::snprintf(ms_suffix, sizeof ms_suffix, ".%03ldZ", ms);
+  return format_utc(t, "%Y%m%dT%H%M%S") + ms_suffix;
 }
 
 }  // namespace scantwin::monitor

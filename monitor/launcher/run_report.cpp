@@ -11,6 +11,7 @@
 #include "designer/core/spectra.h"
 #include "designer/report/report.h"
 #include "twin/axes.h"
+#include "twin/format.h"
 #include "twin/io/data_files.h"
 
 namespace scantwin::monitor {
@@ -55,12 +56,7 @@ RunReportResult write_run_report(const std::string& report_dir, const std::strin
     if (after) src.measured = (d / "errors_after.csv").string() + " (first scan with the filter)";
     report::ReportInput r = report::make_report_input(in, options, filter, src, after ? &*after : nullptr);
     r.title = title;
-    char stamp[32];
-    const std::time_t now = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&now, &tm);
-    std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M UTC", &tm);
-    r.generated_utc = stamp;
+    r.generated_utc = format_utc(std::time(nullptr), "%Y-%m-%d %H:%M UTC");
     report::write_html_report(r, out_html);
     out.written = true;
     out.message = out_html;
