@@ -56,7 +56,9 @@ main_job() {
   local rc=0
   if [ -x "$BUILD_DIR/monitor/twin" ]; then
     log "distributed twin: twin run $scenario (run folder $out/twin)"
-    "$BUILD_DIR/monitor/twin" run "$scenario" --run-dir "$out/twin" || rc=$?
+    # the same disturbance realization before and after the filter, so the other axes' few-% changes
+    # (paper Fig. 18) are the filter's and not a new random draw
+    "$BUILD_DIR/monitor/twin" run "$scenario" --repeat-disturbance --run-dir "$out/twin" || rc=$?
   fi
   log "offline: stage_sim export of $scenario -> $out/export"
   "$BUILD_DIR/stage_sim/stage_sim" export --scenario "$scenario" --out "$out/export"

@@ -2,8 +2,8 @@
 # twin keeps its loop unchanged.
 #
 # The physics of paper_x_axis.yaml (defaults); the design asks for g_m = 10 dB and Phi_m = 60 deg.
-# The fixed x loop (30 Hz crossover, PI + lead + DOB) has about 52 deg phase margin, so it already
-# lies inside that margin circle (eqs. 14-15) between ~8 and ~58 Hz: no peak filter F (which only adds
+# The fixed x loop (30 Hz crossover, PI + lead + DOB) has about 37 deg phase margin, so it already
+# lies inside that margin circle (eqs. 14-15) between ~9 and ~66 Hz: no peak filter F (which only adds
 # gain and phase lag around its frequency) can bring it out, eq. 20 cannot hold at any alpha. The
 # designer reports the design infeasible on the status topic (with the violated frequency range)
 # and publishes no filter set; every scan of the twin runs without a filter.

@@ -12,7 +12,23 @@
 #  - ground: broadband 0.05 N (50 Hz low-pass) plus floor modes at 12 Hz and 23 Hz
 #  - sensor: 0.3 count RMS white noise, quantized to 1 count (1 nm / 1 nrad)
 # Without a peak filter the x error peaks at 6.54 Hz in regions 1 and 4 and at 7.5 Hz in regions 2
-# and 3; the 5-10 Hz band carries most of the error; x RMS ~70 count.
+# and 3; the 5-10 Hz band carries most of the error; x RMS ~45 count.
+#
+# Loop (twin/controller.h): tuned like the paper's stage, 30 Hz crossover with GM 17.5 dB and PM 37 deg
+# on x, close to the design's g_m = 4 dB / Phi_m = 20 deg circle (section 4.2). The designed filter
+# therefore sits on the circle condition, as in the paper's Figs. 13-14: offline (stage_sim export +
+# designer design) rho 0.72, eta 0.034 (peak gain 21, 27 dB), active eq. 19 at 7.5 Hz and eq. 20 at
+# 31.4 Hz, x 45 -> 11 count (eq. 29). The well-damped loop of earlier versions, on which no condition
+# binds and the filter goes to rho = 1, is scenarios/robust_controller.yaml.
+#
+# Cross-axis paths of the paper's Fig. 18 discussion (twin/plant.h): the x error motion is read by
+# the y, tz and z measurements (sensor_crosstalk column x: -1.0 %, +1.0 %, -1.2 %: beam tilt /
+# mirror non-orthogonality, the gain mismatch of the two x beams over the tz baseline, the 45 deg z
+# mirror), and f_x acts 12 mm off the CoG in y and 20 mm in z (fx_point_m), while the coarse-stage
+# x force enters through the gravity canceller with its own lever arms (band_coupling tz, ty): the
+# harder x loop at 6.54 Hz shifts the x torque from the canceller's lever arm to the motor's and
+# pushes ty (and, through the rotation cross-talk, tx) up. At these magnitudes y and z barely move
+# (eq. 29: -0.1 % and 0.0 %): their own coarse-stage and ground forces dominate their errors.
 #
 # Required keys: seed, control_rate_hz. Every other key may be omitted (then the value below is the
 # default). This file lists every value; `stage_sim export` writes the same form as
@@ -34,9 +50,9 @@ plant:  # 6-DOF plant (twin/plant.h); count = 1 nm / 1 nrad
   sensor_point_m: [0.005, -0.004, 0.03]  # point of control rel. CoG, m
   sensor_crosstalk:  # count per count, rows = outputs
     - [1.0, 0.008, 0.005, 0.0, 0.0, 0.0]
-    - [-0.006, 1.0, 0.007, 0.0, 0.0, 0.0]
+    - [-0.01, 1.0, 0.007, 0.0, 0.0, 0.0]
     - [0.01, -0.012, 1.0, 0.0, 0.0, 0.0]
-    - [0.0, 0.0, 0.0, 1.0, 0.009, -0.011]
+    - [-0.012, 0.0, 0.0, 1.0, 0.009, -0.011]
     - [0.0, 0.005, 0.0, 0.015, 1.0, -0.005]
     - [-0.007, 0.0, 0.0, 0.006, 0.008, 1.0]
   delay_s: 0.00025  # actuator + computation delay tau, s
@@ -81,10 +97,10 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
     derivative_filter_ratio: 8.0  # w_df / w_c
-    dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
+    dob_cutoff_hz: 8.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
-    lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
-    lead_pole_hz: 120.0  # phase-lead pole, Hz
+    lead_zero_hz: 12.0  # phase-lead zero, Hz (0 = no lead)
+    lead_pole_hz: 75.0  # phase-lead pole, Hz
     notch_hz: 165.0  # notch, Hz (0 = no notch)
     notch_depth: 0.1  # gain at the notch frequency (ratio)
     notch_width: 0.15  # zeta_p of the notch
@@ -97,10 +113,10 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
     derivative_filter_ratio: 8.0  # w_df / w_c
-    dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
+    dob_cutoff_hz: 8.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
-    lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
-    lead_pole_hz: 120.0  # phase-lead pole, Hz
+    lead_zero_hz: 12.0  # phase-lead zero, Hz (0 = no lead)
+    lead_pole_hz: 75.0  # phase-lead pole, Hz
     notch_hz: 140.0  # notch, Hz (0 = no notch)
     notch_depth: 0.1  # gain at the notch frequency (ratio)
     notch_width: 0.15  # zeta_p of the notch
@@ -113,10 +129,10 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
     derivative_filter_ratio: 8.0  # w_df / w_c
-    dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
+    dob_cutoff_hz: 8.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
-    lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
-    lead_pole_hz: 120.0  # phase-lead pole, Hz
+    lead_zero_hz: 12.0  # phase-lead zero, Hz (0 = no lead)
+    lead_pole_hz: 75.0  # phase-lead pole, Hz
     notch_hz: 190.0  # notch, Hz (0 = no notch)
     notch_depth: 0.1  # gain at the notch frequency (ratio)
     notch_width: 0.15  # zeta_p of the notch
@@ -129,10 +145,10 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
     derivative_filter_ratio: 8.0  # w_df / w_c
-    dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
+    dob_cutoff_hz: 8.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
-    lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
-    lead_pole_hz: 120.0  # phase-lead pole, Hz
+    lead_zero_hz: 12.0  # phase-lead zero, Hz (0 = no lead)
+    lead_pole_hz: 75.0  # phase-lead pole, Hz
     notch_hz: 120.0  # notch, Hz (0 = no notch)
     notch_depth: 0.1  # gain at the notch frequency (ratio)
     notch_width: 0.15  # zeta_p of the notch
@@ -145,10 +161,10 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
     derivative_filter_ratio: 8.0  # w_df / w_c
-    dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
+    dob_cutoff_hz: 8.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
-    lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
-    lead_pole_hz: 120.0  # phase-lead pole, Hz
+    lead_zero_hz: 12.0  # phase-lead zero, Hz (0 = no lead)
+    lead_pole_hz: 75.0  # phase-lead pole, Hz
     notch_hz: 210.0  # notch, Hz (0 = no notch)
     notch_depth: 0.1  # gain at the notch frequency (ratio)
     notch_width: 0.15  # zeta_p of the notch
@@ -161,10 +177,10 @@ controller:  # fixed diagonal controller per axis (twin/controller.h); defaults 
     integral_ratio: 0.125  # w_i / w_c
     derivative_ratio: 0.0  # w_c / w_d (0 = no D)
     derivative_filter_ratio: 8.0  # w_df / w_c
-    dob_cutoff_hz: 6.0  # DOB Q cut-off, Hz (0 = no DOB)
+    dob_cutoff_hz: 8.0  # DOB Q cut-off, Hz (0 = no DOB)
     dob_damping: 1.0  # zeta_q
-    lead_zero_hz: 7.5  # phase-lead zero, Hz (0 = no lead)
-    lead_pole_hz: 120.0  # phase-lead pole, Hz
+    lead_zero_hz: 12.0  # phase-lead zero, Hz (0 = no lead)
+    lead_pole_hz: 75.0  # phase-lead pole, Hz
     notch_hz: 245.0  # notch, Hz (0 = no notch)
     notch_depth: 0.1  # gain at the notch frequency (ratio)
     notch_width: 0.15  # zeta_p of the notch
@@ -226,8 +242,13 @@ identification:  # closed-loop multisine FRF experiment (twin/identification.h)
   boost_corner_hz: 10.0  # line amplitude x (corner / f)^2 below it, Hz (0 = flat)
 # Physical expectations of `twin regress` (monitor/regress/expectations.h; the twin ignores this block):
 # the designer finds the 6.54 Hz cogging line (v / pitch = 0.1 / 0.01529 m) as the dominant x
-# error frequency and puts the filter there; x RMS drops by far more than the issue's 15 % and
-# agrees with the eq. 29 prediction within 10 %; the loop with the filter keeps eqs. 20-21.
+# error frequency and puts the filter there; the optimum touches the circle condition (eq. 20, the
+# paper's Figs. 13-14); x RMS drops by at least 60 % and agrees with the eq. 29 prediction within
+# 10 %; the loop with the filter keeps eqs. 20-21. The other axes, with the same disturbance
+# realization before and after (measured by `twin run`: y -0.3 %, tz -4.8 %, z -0.3 %, tx -0.1 %,
+# ty +8.0 %): tz, y and z lower (the x error they read is smaller), ty higher (the x control force
+# at 6.54 Hz is larger). tx is not checked: at the stage's magnitudes no path from the x loop
+# reaches it beyond its own disturbance (see twin/plant.h).
 expect:
   run: {scans: 3, after_filter: 1, timeout_s: 240, repeat_disturbance: true}
   feasible: true
@@ -235,8 +256,13 @@ expect:
   dominant_hz: {value: 6.54, tolerance: 0.03}
   filter_hz: {value: 6.54, tolerance: 0.03}
   filter_near_dominant: 0.10
+  binding: circle
   rms:
-    x: {max_ratio: 0.85, min_before: 50}
+    x: {max_ratio: 0.40, min_before: 40}
+    y: {max_ratio: 1.0}
+    tz: {max_ratio: 0.98}
+    z: {max_ratio: 1.0}
+    ty: {min_ratio: 1.03}
   prediction_tolerance: 0.10
   margins_held: true
   rejected: {max: 0}

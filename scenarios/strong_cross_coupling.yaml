@@ -1,6 +1,8 @@
 # scenarios/strong_cross_coupling.yaml — strong x-y-z cross-coupling: the Gershgorin condition (eq. 21) binds.
 #
-# The physics of paper_x_axis.yaml except the sensor crosstalk between x, y and z: 0.5 count/count
+# The physics of paper_x_axis.yaml with the well-damped loop of robust_controller.yaml (with the
+# default loop's 37 deg phase margin this crosstalk already breaks eq. 21 without any filter, 15-29 Hz)
+# except the sensor crosstalk between x, y and z: 0.5 count/count
 # between x and y and 0.35 between x and z (paper_x_axis: <= 0.012), e.g. a misaligned or rotated
 # encoder head. The interaction index lambda (Perron root of eq. 16's |P_lm / P_mm|) becomes large
 # in the Gershgorin band [0.5 f_c, 2 f_c] around the x crossover, and the generalized Gershgorin band
@@ -13,6 +15,13 @@
 name: "strong_cross_coupling"
 seed: 20240613
 control_rate_hz: 10000.0
+controller:  # the well-damped loop of robust_controller.yaml (DOB 6 Hz, lead 7.5 .. 120 Hz) on every axis
+  x: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  y: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  tz: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  z: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  tx: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  ty: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
 plant:
   sensor_crosstalk:  # count per count, rows = outputs (x y tz z tx ty)
     - [1.0, 0.5, 0.35, 0.0, 0.0, 0.0]

@@ -5,11 +5,20 @@
 # and 3x the coarse-stage 5-10 Hz band force through the gravity canceller (0.6 N RMS instead of 0.2).
 # The x error doubles (~130 count), most of it broadband. The cogging line at 6.54 Hz is still the
 # highest peak, so the designer puts the filter there; it removes the line but not the broadband
-# part (eq. 29: 128 -> 41 count, against 69 -> 11 in paper_x_axis), and y, which sees the ground
+# part (eq. 29: 128 -> 41 count, against 69 -> 11 in robust_controller), and y, which sees the ground
 # with full coupling but no cogging, does not change.
+# It runs the well-damped loop of robust_controller.yaml, on which these figures were set (the
+# default loop's 8 Hz DOB holds the x error under the poor floor to ~95 count instead).
 name: "strong_ground_vibration"
 seed: 20240613
 control_rate_hz: 10000.0
+controller:  # the well-damped loop of robust_controller.yaml (DOB 6 Hz, lead 7.5 .. 120 Hz) on every axis
+  x: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  y: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  tz: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  z: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  tx: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  ty: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
 disturbances:
   gravity_canceller:
     band_force_rms_N: 0.6  # RMS of the 5-10 Hz band force, N (paper_x_axis: 0.2)

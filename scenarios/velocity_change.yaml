@@ -1,7 +1,9 @@
 # scenarios/velocity_change.yaml — the scan velocity changes in the middle of the run, the cogging
 # line moves, and the designer follows it while its first filter is still running.
 #
-# The paper-like stage of paper_x_axis.yaml. Scans 1-3 at 0.1 m/s: the motor's cogging force
+# The stage of paper_x_axis.yaml with the well-damped loop of robust_controller.yaml, on which this
+# story was measured (with the default loop, filter set 2 at 8.50 Hz meets the circle sooner, 8.5 Hz
+# being closer to the crossover: 0.81 instead of 0.69 below). Scans 1-3 at 0.1 m/s: the motor's cogging force
 # F = A sin(2 pi x / pitch) is seen at f = v / pitch = 0.1 / 0.01529 m = 6.54 Hz; the designer puts
 # filter set 1 there. From scan 4 on the stage scans faster, at 0.13 m/s (operation.velocity_schedule):
 # the line moves to 0.13 / 0.01529 = 8.50 Hz (omega 53.4 rad/s). Filter 1 (rho = 1: broad) still
@@ -14,6 +16,13 @@
 name: "velocity_change"
 seed: 20240613
 control_rate_hz: 10000.0
+controller:  # the well-damped loop of robust_controller.yaml (DOB 6 Hz, lead 7.5 .. 120 Hz) on every axis
+  x: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  y: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  tz: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  z: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  tx: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
+  ty: {dob_cutoff_hz: 6.0, lead_zero_hz: 7.5, lead_pole_hz: 120.0}
 scan:
   velocity_m_s: 0.1  # m/s for scans 1-3: cogging line at 6.54 Hz
 operation:

@@ -132,6 +132,12 @@ SosCascade axis_controller_sos(const AxisControllerParams& a, double Ts_s) {
   return all;
 }
 
+namespace {
+// Default loop shape relative to the crossover f_c (see default_controller_for).
+constexpr double kDobCutoffRatio = 8.0 / 30.0;  // f_q / f_c
+constexpr double kLeadSpread = 2.5;             // f_c / f_z = f_p / f_c
+}  // namespace
+
 ControllerParams default_controller_for(const PlantParams& plant) {
   plant.validate();
   ControllerParams c;
@@ -142,17 +148,24 @@ ControllerParams default_controller_for(const PlantParams& plant) {
     a.bandwidth_hz = 30.0;
     a.nominal_mass = m(l);
     a.sensor_gain = k(l);
+    // Tuned the way the paper's stage is (section 4.2): margins a little above the design's
+    // g_m = 4 dB / Phi_m = 20 deg circle, so that a peak filter's phase lag below f_c is what
+    // limits it (the optimum touches the circle, paper Figs. 13-14) rather than rho <= 1.
     // PI(D): integral corner f_c/8, no separate D term by default (the phase lead is the
-    // filtered derivative action; derivative_ratio > 0 adds one); DOB Q cutoff f_c/5 (its
-    // integrator costs ~6 deg at f_c); lead f_c/4 .. 4 f_c (+62 deg max at f_c); notch at the
-    // dominant mode (-20 dB, zeta_p 0.15: ~4 deg lag at f_c for a mode at 4 f_c).
+    // filtered derivative action; derivative_ratio > 0 adds one); DOB Q cutoff 0.27 f_c (8 Hz at
+    // 30 Hz: more low-frequency stiffness against the 5-10 Hz coarse-stage band, its integrator
+    // costs ~9 deg at f_c); lead f_c/2.5 .. 2.5 f_c (+47 deg max at f_c); notch at the dominant
+    // mode (-20 dB, zeta_p 0.15: ~4 deg lag at f_c for a mode at 4 f_c). On the default plant
+    // this gives GM ~17.5 dB and PM ~37 deg on x (tests/twin/test_controller.cpp). The
+    // well-damped tuning of earlier versions (DOB f_c/5, lead f_c/4 .. 4 f_c: GM 21 dB, PM 52 deg)
+    // is scenarios/robust_controller.yaml.
     a.integral_ratio = 0.125;
     a.derivative_ratio = 0.0;
     a.derivative_filter_ratio = 8.0;
-    a.dob_cutoff_hz = 0.2 * a.bandwidth_hz;
+    a.dob_cutoff_hz = kDobCutoffRatio * a.bandwidth_hz;
     a.dob_damping = 1.0;
-    a.lead_zero_hz = a.bandwidth_hz / 4.0;
-    a.lead_pole_hz = a.bandwidth_hz * 4.0;
+    a.lead_zero_hz = a.bandwidth_hz / kLeadSpread;
+    a.lead_pole_hz = a.bandwidth_hz * kLeadSpread;
     // notch at the axis' dominant flexible mode (largest modal gain on the diagonal term)
     double best = 0.0;
     for (const FlexibleMode& md : plant.modes) {

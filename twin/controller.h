@@ -37,10 +37,10 @@ struct AxisControllerParams {
   double integral_ratio = 0.125;      // w_i / w_c (PID integral corner)
   double derivative_ratio = 0.0;      // w_c / w_d: D gain relative to P at w_c (0 = no D term)
   double derivative_filter_ratio = 8.0;   // w_df / w_c (D-term roll-off)
-  double dob_cutoff_hz = 6.0;         // Q cutoff f_q, Hz (0 = no DOB)
+  double dob_cutoff_hz = 8.0;         // Q cutoff f_q, Hz (0 = no DOB)
   double dob_damping = 1.0;           // zeta_q
-  double lead_zero_hz = 7.5;          // f_z, Hz (0 = no lead)
-  double lead_pole_hz = 120.0;        // f_p, Hz
+  double lead_zero_hz = 12.0;         // f_z, Hz (0 = no lead)
+  double lead_pole_hz = 75.0;         // f_p, Hz
   double notch_hz = 0.0;              // f_n, Hz (0 = no notch)
   double notch_depth = 0.1;           // zeta_z / zeta_p: gain at f_n (0.1 = -20 dB)
   double notch_width = 0.3;           // zeta_p (denominator damping: the notch's width)
@@ -57,9 +57,11 @@ struct ControllerParams {
 
 // Defaults derived from the plant: nominal mass/inertia and sensor gain of each axis, crossover
 // 30 Hz on every axis (the paper/oracle's f_c on x), notch at the axis' dominant flexible mode,
-// PI with the lead as derivative action (f_i = f_c/8, derivative_ratio 0), DOB f_q = f_c/5, lead
-// f_c/4 .. 4 f_c, notch -20 dB, no LPF. On PlantParams::defaults(): GM >= 21 dB, PM >= 51 deg on
-// every axis (see tests/twin/test_controller.cpp).
+// PI with the lead as derivative action (f_i = f_c/8, derivative_ratio 0), DOB f_q = 0.27 f_c, lead
+// f_c/2.5 .. 2.5 f_c, notch -20 dB, no LPF: tuned like the paper's stage, close to its design
+// margins (g_m 4 dB, Phi_m 20 deg). On PlantParams::defaults(): GM 15-19 dB, PM 33-40 deg on every
+// axis (see tests/twin/test_controller.cpp); scenarios/robust_controller.yaml keeps the earlier
+// well-damped tuning (DOB f_c/5, lead f_c/4 .. 4 f_c: GM >= 21 dB, PM >= 51 deg).
 ControllerParams default_controller_for(const PlantParams& plant);
 
 // One factor of C_l with the frequency at which its Tustin transform is prewarped (rad/s).

@@ -66,6 +66,11 @@ struct GravityCancellerParams {
   double band_lo_hz = 5.0;
   double band_hi_hz = 10.0;
   double band_force_rms_N = 1.0;
+  // Per axis input (added to u, so the x entry acts along f_x's line, fx_point_m). The tz, tx, ty
+  // entries are torques of the canceller's own contact (N m per N): its lever arm differs from the
+  // motor's, so the x torque depends on how the x force is shared between the canceller's push and
+  // the motor's reaction: a harder x loop (a peak filter) moves it toward the motor's lever arm and
+  // raises ty (the paper's Fig. 18: "the interaction of the control input from the x-axis").
   Vec6 band_coupling = (Vec6() << 1.0, 0.4, 0.02, 0.6, 0.05, 0.05).finished();
   // (b) 7.5 Hz beam mode, force amplitude (N) at the antinode
   double mode_freq_hz = 7.5;

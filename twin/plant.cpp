@@ -30,15 +30,28 @@ Mat6 default_sensor_crosstalk() {
   // angle is a difference of two sensors over a ~1 m baseline, so a 1 % gain mismatch of one of
   // them reads 1 % of the translation as angle (nm -> nrad over 1 m). Rotation <-> rotation:
   // beam-angle cross-talk 0.5 - 1 %.
+  // The x error motion in the y, tz and z readings (the first cross-axis path of the paper's
+  // Fig. 18 discussion, "the interaction of the disturbance from the x-axis"):
+  //  - y <- x -1.0 %: the y encoder head/interferometer beam is tilted by ~10 mrad in the xy plane
+  //    (mounting tolerance plus the residual non-orthogonality of the x and y mirrors after
+  //    calibration), so it reads -1 % of the x motion.
+  //  - tz <- x +1.0 %: tz = (x_1 - x_2) / b from two x beams over the baseline b ~ 1 m; a 1 %
+  //    gain mismatch between them (wavelength compensation, cosine error) reads 1 % of x as tz.
+  //  - z <- x -1.2 %: z is measured through a 45 deg mirror on the stage's x side, whose optical
+  //    path changes by x + z; z is the difference with the x beam, and a 1.2 % mismatch (mirror
+  //    angle ~6 mrad off 45 deg, beam gain) leaves -1.2 % of x in z.
+  // Each is inside the loop of its axis: the y, tz, z loops see it as an output disturbance, so
+  // it shows in their errors scaled by S_ll at the x error's frequencies (~0.2 at 6.5 Hz).
   Mat6 S = Mat6::Identity();
   using A = Axis;
   auto set = [&S](A o, A i, double v) { S(static_cast<int>(o), static_cast<int>(i)) = v; };
   set(A::x, A::y, 0.008);
-  set(A::y, A::x, -0.006);
+  set(A::y, A::x, -0.010);
   set(A::x, A::tz, 0.005);
   set(A::y, A::tz, 0.007);
   set(A::tz, A::x, 0.010);
   set(A::tz, A::y, -0.012);
+  set(A::z, A::x, -0.012);
   set(A::z, A::tx, 0.009);
   set(A::z, A::ty, -0.011);
   set(A::tx, A::z, 0.015);

@@ -73,7 +73,14 @@ struct PlantParams {
   Vec6 sensor_gain() const;      // K_s diagonal: count/m or count/rad per axis
 };
 
-Mat6 default_sensor_crosstalk();                 // 0.5 - 1.5 % off-diagonals
+// 0.5 - 1.5 % off-diagonals; column x (y -1.0 %, tz +1.0 %, z -1.2 %) is how the y, tz and z
+// sensors read the x error motion (plant.cpp names each origin). Together with f_x's offset from the
+// CoG (fx_point_m: T_z = -a_y f_x, T_y = a_z f_x) these are the cross-axis paths of the paper's
+// Fig. 18 discussion: a peak filter on x lowers the x error those sensors read, and raises the x
+// control force whose torque drives ty. At these magnitudes the paths are ~1 % of the y, z and tx
+// errors (each axis' own coarse-stage and ground forces dominate): tz (1.5 nrad RMS) and ty
+// (3.8 nrad) move by 5-8 %, y, z and tx by < 0.5 % (scenarios/paper_x_axis.yaml).
+Mat6 default_sensor_crosstalk();
 std::vector<FlexibleMode> default_flexible_modes(const PlantParams& rigid);  // one per axis
 
 // Bg: column j = generalized force (F_x, F_y, T_z, F_z, T_x, T_y) at the CoG produced by a unit

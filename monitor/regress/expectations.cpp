@@ -195,6 +195,7 @@ ScenarioSpec parse_scenario_spec(const std::string& text, const std::string& fil
       Strict b(it->second, m->key(ax), file);
       AxisRmsBounds& r = x.rms[*ai];
       r.max_ratio = b.number("max_ratio", 0.0, 100.0);
+      r.min_ratio = b.number("min_ratio", 0.0, 100.0);
       r.max_after = b.number("max_after", 0.0, 1e9);
       r.min_before = b.number("min_before", 0.0, 1e9);
       r.max_before = b.number("max_before", 0.0, 1e9);
@@ -422,8 +423,8 @@ void check_rms(const ScenarioExpectations& e, const RunFacts& f, const AddCheck&
   for (int a = 0; a < kNumAxes; ++a) {
     const AxisRmsBounds& b = e.rms[a];
     const std::string n = axis_name(a);
-    if (!(b.max_ratio || b.max_after || b.min_before || b.max_before)) continue;
-    if (!f.changed && (b.max_ratio || b.max_after)) {
+    if (!(b.max_ratio || b.min_ratio || b.max_after || b.min_before || b.max_before)) continue;
+    if (!f.changed && (b.max_ratio || b.min_ratio || b.max_after)) {
       add(false, n + " RMS after the filter: no filter change seen");
       continue;
     }
@@ -431,6 +432,9 @@ void check_rms(const ScenarioExpectations& e, const RunFacts& f, const AddCheck&
     if (b.max_ratio)
       add(be > 0 && af / be <= *b.max_ratio, n + " RMS " + format_c("%.3f", be) + " -> " + format_c("%.3f", af) + " count (ratio " +
                                                  format_c("%.3f", be > 0 ? af / be : NAN) + " <= " + format_c("%.3f", *b.max_ratio) + ")");
+    if (b.min_ratio)
+      add(be > 0 && af / be >= *b.min_ratio, n + " RMS " + format_c("%.3f", be) + " -> " + format_c("%.3f", af) + " count (ratio " +
+                                                 format_c("%.3f", be > 0 ? af / be : NAN) + " >= " + format_c("%.3f", *b.min_ratio) + ")");
     if (b.max_after) add(af <= *b.max_after, n + " RMS after " + format_c("%.3f", af) + " <= " + format_c("%.3f", *b.max_after) + " count");
     if (b.min_before) add(be >= *b.min_before, n + " RMS before " + format_c("%.3f", be) + " >= " + format_c("%.3f", *b.min_before) + " count");
     if (b.max_before) add(be <= *b.max_before, n + " RMS before " + format_c("%.3f", be) + " <= " + format_c("%.3f", *b.max_before) + " count");

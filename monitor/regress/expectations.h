@@ -38,6 +38,7 @@ struct Tolerance {
 
 struct AxisRmsBounds {
   std::optional<double> max_ratio;  // after / before
+  std::optional<double> min_ratio;  // after / before at least this (an axis the filter makes worse)
   std::optional<double> max_after, min_before, max_before;  // count
 };
 

@@ -157,6 +157,41 @@ TEST(Controller, DefaultMarginsOnEveryAxis) {
   }
 }
 
+TEST(Controller, DefaultLoopIsTunedCloseToThePaperDesignMargins) {
+  // The paper's stage is tuned so that its design circle (g_m 4 dB, Phi_m 20 deg) holds without a
+  // filter but not by much: a peak filter's phase lag below f_c then meets the circle (paper
+  // Figs. 13-14). The default loop keeps PM 30..42 deg and GM 14..20 dB on every axis, and the
+  // distance to the 4 dB / 20 deg circle stays below that of the earlier well-damped tuning
+  // (DOB f_c/5, lead f_c/4 .. 4 f_c; scenarios/robust_controller.yaml) on x.
+  const StagePlant P(PlantParams::defaults());
+  const ControllerParams c = default_controller_for(P.params());
+  const auto f = log_frequency_grid_hz(0.1, 4999.0, 20000);
+  const CircleCondition circ = circle_condition(MarginSpec{4.0, 20.0});
+  // The lead's maximum phase, closed form: asin((r - 1) / (r + 1)) with r = f_p / f_z = 6.25.
+  const double r = c.axis[0].lead_pole_hz / c.axis[0].lead_zero_hz;
+  EXPECT_NEAR(std::asin((r - 1) / (r + 1)) * 180 / kPi, 46.4, 0.1);
+  for (int l = 0; l < kNumAxes; ++l) {
+    std::vector<cd> L;
+    for (double fk : f) L.push_back(P.frf(fk)(l, l) * axis_controller_frf(c.axis[l], fk));
+    const LoopMargins m = loop_margins(f, L);
+    EXPECT_LE(m.phase_margin_deg, 42.0) << axis_name(l);
+    EXPECT_LE(m.gain_margin_db, 20.0) << axis_name(l);
+    EXPECT_GE(m.gain_margin_db, 14.0) << axis_name(l);
+  }
+  AxisControllerParams robust = c.axis[0];
+  robust.dob_cutoff_hz = 6.0;
+  robust.lead_zero_hz = 7.5;
+  robust.lead_pole_hz = 120.0;
+  std::vector<cd> Lt, Lr;
+  for (double fk : f) {
+    Lt.push_back(P.frf(fk)(0, 0) * axis_controller_frf(c.axis[0], fk));
+    Lr.push_back(P.frf(fk)(0, 0) * axis_controller_frf(robust, fk));
+  }
+  EXPECT_GE(loop_margins(f, Lr).phase_margin_deg, 51.0);
+  // min |L + sigma| - r_m on x: 0.23 (this tuning) vs 0.37 (well-damped)
+  EXPECT_LT(circle_distance(Lt, circ), 0.75 * circle_distance(Lr, circ));
+}
+
 TEST(Controller, MimoDiscreteClosedLoopIsStable) {
   // 6-DOF discrete plant with all couplings and the delay, diagonal discrete controller.
   const StagePlant P(PlantParams::defaults());

@@ -204,6 +204,21 @@ TEST(Plant, DefaultsArePhysicalAndCoupled) {
   EXPECT_LT(max_rel, 0.1);
 }
 
+TEST(Plant, XErrorReachesZByTheHandComputedPaths) {
+  // Below the modes, P = S_c K_s Cg (M s^2)^-1 Bg: an x force f gives x = f / m_x and, through its
+  // z offset a_z, theta_y = a_z f / J_y. The z sensor reads z + tx r_y - ty r_x (sensor point r)
+  // and then S_c adds S_c(z, x) x + S_c(z, ty) ty (all in count, 1 count = 1 nm = 1 nrad), so
+  // P_zx / P_xx = S_c(z, x) + (a_z m_x / J_y) (S_c(z, ty) - r_x) + the S_c(x, .) terms of P_xx.
+  const PlantParams p = PlantParams::defaults();
+  const Mat6c H = StagePlant(p).frf(1.0);
+  const int X = 0, Z = 3, TY = 5;
+  const double ty_per_x = p.fx_point_m.z() * p.mass_x_kg / p.inertia_ty_kgm2;
+  const double z_per_x = p.sensor_crosstalk(Z, X) + ty_per_x * (p.sensor_crosstalk(Z, TY) - p.sensor_point_m.x());
+  const double x_per_x = 1.0 + ty_per_x * p.sensor_point_m.z() + p.sensor_crosstalk(X, TY) * ty_per_x;
+  EXPECT_NEAR((H(Z, X) / H(X, X)).real(), z_per_x / x_per_x, 2e-4);
+  EXPECT_NEAR(p.sensor_crosstalk(Z, X), -0.012, 1e-15);  // the 45 deg z mirror's residual (plant.cpp)
+}
+
 TEST(Plant, ValidateNamesTheField) {
   PlantParams p = PlantParams::defaults();
   p.mass_x_kg = 0.0;

@@ -37,6 +37,7 @@ expect:
   region_peaks_hz: {values: [6.54, 7.5, 7.5, 6.54], tolerance: 0.05}
   rms:
     x: {max_ratio: 0.85, max_after: 30}
+    tx: {min_ratio: 1.0}
     ty: {max_before: 10, min_before: 1}
   prediction_tolerance: 0.1
   binding: gershgorin
@@ -108,6 +109,8 @@ TEST(ExpectationParser, ReadsEveryKey) {
   EXPECT_EQ(e.rms[0].max_after, 30.0);
   EXPECT_FALSE(e.rms[1].max_ratio);
   EXPECT_EQ(e.rms[5].max_before, 10.0);
+  EXPECT_EQ(e.rms[4].min_ratio, 1.0);
+  EXPECT_FALSE(e.rms[0].min_ratio);
   EXPECT_EQ(e.binding, std::string("gershgorin"));
   ASSERT_TRUE(e.rejected);
   EXPECT_EQ(e.rejected->min, 1);
@@ -181,7 +184,7 @@ TEST(ExpectationEvaluation, EachDeviationFailsItsOwnCheck) {
       {"launcher failed", [](RunFacts& f) { f.launcher_status = 3; }, "run completed", 1},
       {"one gap", [](RunFacts& f) { f.sequence_gaps = 1; }, "error chunks lost", 1},
       {"design failed", [](RunFacts& f) { f.designs_failed = 1; }, "design feasible", 1},
-      {"no change", [](RunFacts& f) { f.changed = false; }, "filter applied", 3},
+      {"no change", [](RunFacts& f) { f.changed = false; }, "filter applied", 4},
       // 6.54 Hz +- 2 %: 6.70 Hz is 2.4 % off
       {"filter off", [](RunFacts& f) { f.filter_hz = 6.70; }, "x filter at", 1},
       {"dominant off", [](RunFacts& f) { f.dominant_x_hz = 7.0; }, "dominant x error frequency", 1},
@@ -191,6 +194,7 @@ TEST(ExpectationEvaluation, EachDeviationFailsItsOwnCheck) {
       {"ratio", [](RunFacts& f) { f.rms_after[0] = 29.0; f.rms_before[0] = 33.0; f.predicted_x_with = 29.0; }, "ratio", 1},
       {"max_after", [](RunFacts& f) { f.rms_after[0] = 31.0; f.predicted_x_with = 31.0; }, "x RMS after 31.000 <=", 1},
       {"ty before", [](RunFacts& f) { f.rms_before[5] = 10.5; }, "ty RMS before 10.500 <=", 1},
+      {"tx lower", [](RunFacts& f) { f.rms_after[4] = 6.9; }, "tx RMS 7.000 -> 6.900 count (ratio 0.986 >= 1.000)", 1},
       // |10 - 11.2| / 11.2 = 10.7 % > 10 %
       {"prediction", [](RunFacts& f) { f.predicted_x_with = 11.2; }, "eq. 29", 1},
       {"circle binds", [](RunFacts& f) { f.circle_worst = -1e-5; }, "binding constraint", 1},
