@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "idl/sample_sender.h"
 #include "twin/axes.h"
 #include "twin/frequency_response.h"
 #include "twin/peak_filter.h"
@@ -64,6 +65,11 @@ struct FilterSetMsg {
   std::uint32_t frf_id = 0;
   std::uint32_t based_on_scan = 0;
   std::array<AxisFiltersMsg, kNumAxes> axes;
+  // Not on the wire: who published the set, filled in by the receiving bus from the writing
+  // participant's authenticated identity (FastDdsBus; unauthenticated on an insecure bus and on
+  // the in-process MemoryBus). The twin accepts a set only from a designer identity
+  // (stage_sim/node/node_filter_check.h); `designer` above is only the name the sender chose.
+  SampleSender sender;
 };
 
 struct RmsReportMsg {

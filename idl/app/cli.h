@@ -97,13 +97,31 @@ struct DdsFlags {
   int domain = 0;        // DDS domain id
   std::string profiles;  // Fast DDS XML profiles; empty: the shipped idl/scantwin_dds_profiles.xml
   bool quiet = false;
+  // DDS-Security: exactly one of --security DIR (a PKI folder of `twin security init`) and the
+  // explicit opt-out --insecure. role: the identity in DIR (empty: the process's own role).
+  std::string security_dir;
+  bool insecure = false;
+  std::string role;
+  unsigned long long run_id = 0;  // --run-id: the run every sample of this process belongs to
 };
 
-// Adds --domain and --dds-profiles, and --quiet (described by `quiet_help`) unless that is null.
+// Adds --domain, --dds-profiles, --security/--insecure (one is required), --role, --run-id, and
+// --quiet (described by `quiet_help`) unless that is null.
 inline void add_dds_flags(CLI::App& app, DdsFlags& flags, const char* quiet_help = nullptr) {
   app.add_option("--domain", flags.domain, "DDS domain id 0..232 (default 0)");
   app.add_option("--dds-profiles", flags.profiles,
                  "Fast DDS XML profiles (default: the shipped idl/scantwin_dds_profiles.xml)");
+  CLI::Option_group* sec = app.add_option_group("DDS-Security", "exactly one of --security DIR and --insecure");
+  sec->add_option("--security", flags.security_dir,
+                  "DDS-Security on: the run's PKI folder (twin security init DIR): authentication, "
+                  "access control and encryption of every topic");
+  sec->add_flag("--insecure", flags.insecure, "DDS-Security off (explicit opt-out): any participant on the domain is heard");
+  sec->require_option(1);
+  app.add_option("--role", flags.role, "identity in the --security folder (default: this process's role)")
+      ->check(CLI::IsMember({"stage_sim", "designer", "monitor", "request"}));
+  app.add_option("--run-id", flags.run_id,
+                 "the run this process belongs to: written into every sample; samples of other runs are "
+                 "dropped and counted (default 0: no run)");
   if (quiet_help != nullptr) app.add_flag("--quiet", flags.quiet, quiet_help);
 }
 

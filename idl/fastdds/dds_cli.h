@@ -8,9 +8,18 @@
 
 namespace scantwin::cli {
 
+// participant_name: also the process's security role unless --role names another
+// ("designer-request" is the request role).
 inline net::FastDdsBusOptions bus_options(const DdsFlags& flags, std::string participant_name) {
   net::FastDdsBusOptions o;
   o.domain_id = flags.domain;
+  o.run_id = flags.run_id;
+  if (!flags.insecure && !flags.security_dir.empty()) {
+    o.security.dir = flags.security_dir;
+    o.security.role = !flags.role.empty() ? flags.role
+                      : participant_name == "designer-request" ? std::string("request")
+                                                               : participant_name;
+  }
   if (!flags.profiles.empty()) o.profiles_file = flags.profiles;
   o.participant_name = std::move(participant_name);
   return o;

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <deque>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -13,6 +14,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -22,6 +24,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "idl/security_policy.h"
 #include "scantwin_msgsPubSubTypes.h"
 
 namespace scantwin::net {
@@ -38,6 +41,9 @@ void FastDdsBusOptions::validate() const {
                                 " out of range 0..232");
   if (profiles_file.empty()) throw std::invalid_argument("DDS profiles file: empty path");
   if (participant_profile.empty()) throw std::invalid_argument("DDS participant profile: empty name");
+  if (security.enabled() && !is_security_role(security.role))
+    throw std::invalid_argument("DDS security: unknown role '" + security.role +
+                                "' (stage_sim, designer, monitor or request)");
 }
 
 namespace {
@@ -249,9 +255,91 @@ class GuardedType final : public PubSub {
 
 // ---- participant-wide state ------------------------------------------------------------
 
+// The remote participants this one discovered, by GUID prefix: the certificate subject of their
+// identity (the IdentityToken's dds.cert.sn, which PKI-DH binds to the GUID prefix: the prefix is
+// derived from the subject's hash and checked in the handshake) and whether they passed
+// authentication. Only participants that passed it are ever matched under our governance
+// (allow_unauthenticated_participants false), and the access-control plugin matches a writer only
+// if the participant's verified certificate has a grant to publish on its topic.
+class Identities final : public fdds::DomainParticipantListener {
+ public:
+  explicit Identities(bool secure) : secure_(secure) {}
+  void set_own(const eprosima::fastrtps::rtps::GuidPrefix_t& p, std::string subject) {
+    std::lock_guard<std::mutex> lk(m_);
+    own_ = p;
+    own_subject_ = std::move(subject);
+  }
+  SampleSender sender_of(const eprosima::fastrtps::rtps::GuidPrefix_t& p) const {
+    SampleSender s;
+    s.secure = secure_;
+    if (!secure_) return s;
+    std::lock_guard<std::mutex> lk(m_);
+    if (p == own_) {
+      s.authenticated = true;
+      s.subject = own_subject_;
+      return s;
+    }
+    auto it = subjects_.find(key(p));
+    if (it == subjects_.end() || authenticated_.count(key(p)) == 0) return s;
+    s.authenticated = true;
+    s.subject = it->second;
+    return s;
+  }
+
+ private:
+  static std::string key(const eprosima::fastrtps::rtps::GuidPrefix_t& p) {
+    return std::string(reinterpret_cast<const char*>(p.value), sizeof p.value);
+  }
+  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using St = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const std::string k = key(info.info.m_guid.guidPrefix);
+    std::lock_guard<std::mutex> lk(m_);
+    if (info.status == St::REMOVED_PARTICIPANT || info.status == St::DROPPED_PARTICIPANT) {
+      subjects_.erase(k);
+      authenticated_.erase(k);
+      return;
+    }
+    for (const auto& p : info.info.identity_token_.properties())
+      if (p.name() == "dds.cert.sn") subjects_[k] = p.value();
+  }
+  void onParticipantAuthentication(fdds::DomainParticipant*,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    using St = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+    std::lock_guard<std::mutex> lk(m_);
+    if (info.status == St::AUTHORIZED_PARTICIPANT)
+      authenticated_.insert(key(info.guid.guidPrefix));
+    else
+      authenticated_.erase(key(info.guid.guidPrefix));
+  }
+
+  const bool secure_;
+  mutable std::mutex m_;
+  eprosima::fastrtps::rtps::GuidPrefix_t own_;
+  std::string own_subject_;
+  std::map<std::string, std::string> subjects_;
+  std::set<std::string> authenticated_;
+};
+
+// Messages that carry who sent them (filled in here from the writer's authentication, never from
+// the sample): FilterSetMsg::sender.
+template <class Msg, class = void>
+struct HasSender : std::false_type {};
+template <class Msg>
+struct HasSender<Msg, std::void_t<decltype(std::declval<Msg&>().sender)>> : std::true_type {};
+
+// Every writer and reader states XCDR1 (PLAIN_CDR) explicitly: Fast DDS 2.9's XML profiles have
+// no element for DataRepresentationQosPolicy (idl/scantwin_msgs.idl: the wire format).
+void set_xcdr1(fdds::DataRepresentationQosPolicy& representation) {
+  representation.m_value.clear();
+  representation.m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
+}
+
 // Owns the participant and everything in it; writers/readers hold a shared_ptr, so the
 // Bus and its endpoints may be destroyed in any order.
 struct Core {
+  explicit Core(bool secure, std::uint64_t run) : identities(secure), run_id(run) {}
+  Identities identities;  // the participant's listener: declared first, destroyed after the participant
+  const std::uint64_t run_id;
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
@@ -287,16 +375,20 @@ class DdsWriter final : public Writer<Msg> {
  public:
   DdsWriter(std::shared_ptr<Core> core, fdds::Topic* topic, const std::string& profile)
       : core_(std::move(core)) {
-    writer_ = core_->publisher->create_datawriter_with_profile(topic, profile, nullptr,
-                                                               fdds::StatusMask::none());
+    fdds::DataWriterQos qos;
+    if (core_->publisher->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
+      throw DdsSetupError("DDS: data_writer profile '" + profile + "' missing from the profiles file");
+    set_xcdr1(qos.representation());
+    writer_ = core_->publisher->create_datawriter(topic, qos, nullptr, fdds::StatusMask::none());
     if (writer_ == nullptr)
-      throw DdsSetupError("DDS: create_datawriter_with_profile(" + topic->get_name() + ", " +
-                          profile + ") failed (profile missing from the profiles file?)");
+      throw DdsSetupError("DDS: create_datawriter(" + topic->get_name() + ", profile " + profile +
+                          ") failed (under DDS-Security: this identity may not publish on the topic)");
   }
   ~DdsWriter() override { core_->publisher->delete_datawriter(writer_); }
 
   void write(const Msg& m) override {
     to_idl(m, sample_);
+    sample_.run_id(core_->run_id);
     if (!writer_->write(&sample_))
       throw std::runtime_error("DDS: write on " + writer_->get_topic()->get_name() +
                                " failed (history full past max_blocking_time?)");
@@ -328,10 +420,14 @@ class DdsReader final : public Reader<Msg>, private fdds::DataReaderListener {
     fdds::StatusMask mask = fdds::StatusMask::data_available();
     mask << fdds::StatusMask::subscription_matched() << fdds::StatusMask::liveliness_changed()
          << fdds::StatusMask::sample_lost();
-    reader_ = core_->subscriber->create_datareader_with_profile(topic, profile, this, mask);
+    fdds::DataReaderQos qos;
+    if (core_->subscriber->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
+      throw DdsSetupError("DDS: data_reader profile '" + profile + "' missing from the profiles file");
+    set_xcdr1(qos.type_consistency().representation);
+    reader_ = core_->subscriber->create_datareader(topic, qos, this, mask);
     if (reader_ == nullptr)
-      throw DdsSetupError("DDS: create_datareader_with_profile(" + topic->get_name() + ", " +
-                          profile + ") failed (profile missing from the profiles file?)");
+      throw DdsSetupError("DDS: create_datareader(" + topic->get_name() + ", profile " + profile +
+                          ") failed (under DDS-Security: this identity may not subscribe to the topic)");
   }
   ~DdsReader() override {
     reader_->set_listener(nullptr);
@@ -380,7 +476,13 @@ class DdsReader final : public Reader<Msg>, private fdds::DataReaderListener {
       }
       if (rc != ReturnCode_t::RETCODE_OK) break;
       if (!info.valid_data) continue;
+      if (scratch_.run_id() != core_->run_id) {  // another run on this domain: never ours
+        reject("sample of run " + std::to_string(scratch_.run_id()) + ", this run is " +
+               std::to_string(core_->run_id));
+        continue;
+      }
       Msg m;
+      if constexpr (HasSender<Msg>::value) m.sender = core_->identities.sender_of(info.sample_identity.writer_guid().guidPrefix);
       try {
         from_idl(std::move(scratch_), m);  // the ErrorChunk overload moves its payload; others copy
         validate(m);
@@ -443,9 +545,43 @@ ReturnCode_t load_profiles_once(const std::string& path) {
   return rc;
 }
 
+// The first line of a PEM certificate's subject is not parsed here (no openssl in this layer): the
+// own subject is what the permissions document grants, read from DIR/<role>/subject.txt, which
+// `twin security init` writes next to the certificate (openssl x509 -subject -nameopt RFC2253).
+std::string read_first_line(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);
+  return line;
+}
+
+// The builtin plugins and the run's files (idl/security_policy.h security_files()); returns the
+// identity's subject. Throws DdsSetupError naming a missing file.
+std::string set_security_properties(const DdsSecurity& sec, fdds::DomainParticipantQos& qos) {
+  const std::string dir = std::filesystem::absolute(sec.dir).string();  // Fast DDS wants file: URIs
+  const SecurityFiles f = security_files(dir, sec.role);
+  for (const std::string* p : {&f.ca, &f.governance, &f.permissions, &f.cert, &f.key})
+    if (!std::ifstream(*p).good())
+      throw DdsSetupError("DDS security: cannot read " + *p + " (make the folder with `twin security init " +
+                          sec.dir + "`)");
+  auto& props = qos.properties().properties();
+  auto set = [&](const char* name, const std::string& value) { props.emplace_back(name, value); };
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + f.ca);
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + f.cert);
+  set("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + f.key);
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + f.ca);
+  set("dds.sec.access.builtin.Access-Permissions.governance", "file://" + f.governance);
+  set("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + f.permissions);
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  return read_first_line(dir + "/" + sec.role + "/subject.txt");
+}
+
 class FastDdsBus final : public BusFor<FastDdsBus> {
  public:
-  explicit FastDdsBus(const FastDdsBusOptions& o) : core_(std::make_shared<Core>()) {
+  explicit FastDdsBus(const FastDdsBusOptions& o)
+      : core_(std::make_shared<Core>(o.security.enabled(), o.run_id)) {
     o.validate();
     if (!std::ifstream(o.profiles_file).good())
       throw DdsSetupError("DDS: cannot read profiles file " + o.profiles_file);
@@ -463,11 +599,19 @@ class FastDdsBus final : public BusFor<FastDdsBus> {
       throw DdsSetupError("DDS: participant profile '" + o.participant_profile +
                           "' must set useBuiltinTransports=false and list userTransports");
     qos.name(o.participant_name);
+    std::string own_subject;
+    if (o.security.enabled()) own_subject = set_security_properties(o.security, qos);
     core_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(o.domain_id),
-                                                     qos, nullptr, fdds::StatusMask::none());
+                                                     qos, &core_->identities, fdds::StatusMask::none());
     if (core_->participant == nullptr)
       throw DdsSetupError("DDS: create_participant(domain " + std::to_string(o.domain_id) +
-                          ", profile " + o.participant_profile + ") failed");
+                          ", profile " + o.participant_profile + ") failed" +
+                          (o.security.enabled() ? " (DDS-Security: identity '" + o.security.role + "' of " +
+                                                      o.security.dir +
+                                                      " refused: expired or not signed by its CA, or an "
+                                                      "unsigned governance/permissions document?)"
+                                                : std::string()));
+    core_->identities.set_own(core_->participant->guid().guidPrefix, own_subject);
     core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     if (core_->publisher == nullptr) throw DdsSetupError("DDS: create_publisher failed");
     core_->subscriber = core_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

@@ -2,6 +2,7 @@
 // idl/fastdds/fastdds_bus.cpp (and the fastddsgen output) compile against Fast DDS.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -21,8 +22,22 @@ class DdsSetupError : public std::runtime_error {
 // The profiles file shipped in the repo (idl/scantwin_dds_profiles.xml), by absolute path.
 std::string default_dds_profiles_file();
 
+// DDS-Security of a participant (Fast DDS builtin PKI-DH authentication, Access-Permissions,
+// AES-GCM-GMAC crypto), from a run's PKI folder made by `twin security init DIR`
+// (monitor/launcher/security_pki.h; layout: security_files() in idl/security_policy.h).
+struct DdsSecurity {
+  std::string dir;   // the PKI folder; empty: no security (the explicit --insecure opt-out)
+  std::string role;  // the identity to use: stage_sim, designer, monitor, request
+  bool enabled() const { return !dir.empty(); }
+};
+
 struct FastDdsBusOptions {
   int domain_id = 0;                                    // DDS domain, 0..232
+  DdsSecurity security;                                 // off unless a PKI folder is given
+  // The run every sample of this bus belongs to: written into each sample, and a received sample
+  // of another run is dropped and counted (Reader::rejected_samples). 0: no run (a process
+  // started by hand without --run-id talks only to others without one).
+  std::uint64_t run_id = 0;
   std::string profiles_file = default_dds_profiles_file();  // Fast DDS XML profiles
   std::string participant_profile = "scantwin_participant";  // UDPv4 127.0.0.1; or "scantwin_participant_shm"
   std::string participant_name = "scantwin";            // shown in discovery tools

@@ -4,6 +4,8 @@
 //                     [--speed X|max] [--repeat-disturbance] [--design-config design.yaml]
 //                     [--no-expectations] [--expect-improvement R] [--expect-prediction R]
 //                     [--expect-omega R] [--grace S] [--stage-sim EXE] [--designer EXE] [--monitor EXE]
+//                     [--security DIR | --insecure]
+//   twin security init DIR [--days N]                      (a run's DDS-Security PKI, monitor/launcher/security_pki.h)
 //   twin regress [DIR or FILES] [--jobs 2] [--junit FILE]   (scenario suite, monitor/regress.h)
 #include <CLI/CLI.hpp>
 #include <unistd.h>
@@ -15,6 +17,7 @@
 #include "idl/app/cli.h"
 #include "idl/app/node_app.h"
 #include "monitor/launcher/launcher.h"
+#include "monitor/launcher/security_pki.h"
 #include "monitor/regress/regress.h"
 
 namespace {
@@ -42,8 +45,10 @@ int main(int argc, char** argv) {
   o.designer_exe = default_exe(SCANTWIN_DESIGNER_EXE, "designer");
   o.monitor_exe = default_exe(SCANTWIN_MONITOR_EXE, "monitor");
   if (argc >= 2 && std::string(argv[1]) == "regress") return regress_main(argc - 1, argv + 1, o);  // own options
+  if (argc >= 2 && std::string(argv[1]) == "security") return security_main(argc - 1, argv + 1);  // twin security init DIR
   CLI::App app{"ScanTwin launcher: the distributed twin (stage_sim serve, designer serve, monitor) on Fast DDS"};
-  app.footer("Also: twin regress [DIR or FILES] [--jobs 2] [--junit FILE]: the scenario suite (twin regress --help)");
+  app.footer("Also: twin regress [DIR or FILES] [--jobs 2] [--junit FILE]: the scenario suite (twin regress --help);\n"
+             "      twin security init DIR: a DDS-Security PKI for `twin run --security DIR` (twin security --help)");
   app.require_subcommand(1);
   CLI::App* run = app.add_subcommand("run", "Run a scenario end to end on a private DDS domain and check the result");
   run->add_option("SCENARIO", o.scenario_file, "scenario YAML (e.g. scenarios/paper_x_axis.yaml)")->required();
@@ -51,7 +56,9 @@ int main(int argc, char** argv) {
   run->add_option("--after-filter", o.after_filter, "... of which with the designed filter active (default 1)");
   run->add_option("--timeout", o.timeout_s, "seconds to wait for the scans (default 1800)");
   run->add_option("--run-dir", o.run_dir, "run folder for logs and the report, made if missing; refused if it holds a run (default: a new runs/<scenario>-<UTC time in ms>[-N])");
-  run->add_option("--domain", o.domain, "DDS domain id (default 100 + pid % 100)");
+  run->add_option("--domain", o.domain, "DDS domain id; refused while another run on this machine holds it (default: the first free id from 100 + pid % 100)");
+  run->add_option("--security", o.security_dir, "DDS-Security with this PKI folder (twin security init DIR) (default: a new PKI in RUN/security)");
+  run->add_flag("--insecure", o.insecure, "DDS-Security off (explicit opt-out): any participant on the domain is heard");
   run->add_option("--speed", o.speed, "twin speed: simulated s per wall s, or 'max' (default)");
   run->add_flag("--repeat-disturbance", o.repeat_disturbance, "every scan with the same disturbance realization");
   run->add_option("--design-config", o.design_config, "design.yaml for the designer");

@@ -1,5 +1,6 @@
 #include "monitor/launcher/launcher.h"
 #include "monitor/launcher/process.h"
+#include "monitor/launcher/run_isolation.h"
 #include "monitor/launcher/run_report.h"
 
 #include <errno.h>
@@ -42,6 +43,7 @@ void LauncherOptions::validate() const {
   if (!(timeout_s > 0.0)) throw std::invalid_argument("--timeout must be > 0 s");
   if (!(grace_s > 0.0)) throw std::invalid_argument("--grace must be > 0 s");
   if (domain < -1 || domain > 232) throw std::invalid_argument("--domain must be in 0..232");
+  validate_run_security(*this);
   if (speed != "max") {
     std::size_t pos = 0;
     double v = 0.0;
@@ -417,23 +419,32 @@ fs::path claim_run_folder(const LauncherOptions& o) {
 
 int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
   o.validate();
-  const int domain = o.domain >= 0 ? o.domain : 100 + static_cast<int>(getpid() % 100);
+  std::unique_ptr<DomainLock> domain_lock;  // held until the run's processes are gone
   fs::path run;
+  RunSecurity security;
   try {
+    domain_lock = lock_run_domain(o);  // null when the caller holds it
     run = claim_run_folder(o);
+    security = prepare_run_security(o, run);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "twin run: %s\n", e.what());
     return 2;
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "twin run: %s\n", e.what());
+    return 1;
   }
+  const int domain = domain_lock ? domain_lock->domain() : o.domain;
   fs::create_directories(run / "logs");
   const fs::path report_dir = run / "report";
-  const ChildCommands cmd = child_commands(o, domain, report_dir);
+  ChildCommands cmd = child_commands(o, domain, report_dir);
+  for (auto* c : {&cmd.monitor, &cmd.designer, &cmd.stage_sim}) add_run_dds_flags(*c, security);
   {
     std::ofstream f(run / "commands.txt");
-    f << "# DDS domain " << domain << "\n"
+    f << "# DDS domain " << domain << ", " << security.describe() << "\n"
       << join(cmd.monitor) << "\n" << join(cmd.designer) << "\n" << join(cmd.stage_sim) << "\n";
   }
-  std::printf("twin run: scenario %s, DDS domain %d, run folder %s\n", o.scenario_file.c_str(), domain, run.c_str());
+  std::printf("twin run: scenario %s, DDS domain %d, run folder %s, %s\n", o.scenario_file.c_str(), domain, run.c_str(),
+              security.describe().c_str());
   std::fflush(stdout);
 
   std::vector<Child> kids;  // the monitor first
@@ -453,10 +464,12 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
 
   std::ostringstream sum;
   sum << "twin run: scenario " << o.scenario_file << ", DDS domain " << domain << ", "
-      << format_c("%.1f", std::chrono::duration<double>(Clock::now() - t0).count()) << " s\n";
+      << format_c("%.1f", std::chrono::duration<double>(Clock::now() - t0).count()) << " s\n"
+      << security.describe() << "\n";
   json report;
   const bool have_report = read_report(report_dir, report, sum);
   if (have_report) summarize_report(report, sum);
+  if (have_report) summarize_rejected_samples(report, sum);
   sum << "Processes:\n" << stops;
   int rc = run_status(w, kids[0], have_report, clean_stop, o, sum);
   if (rc == 0 && o.expect.enabled) rc = check_expectations(report, o.expect, rc, sum);

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,13 @@ struct LauncherOptions {
   double timeout_s = 1800;  // for the monitor
   double grace_s = 60;      // SIGTERM -> SIGKILL
   std::string run_dir;      // default runs/<scenario stem>-<UTC time in ms>[-N], new; a given one must not hold a run
-  int domain = -1;          // default 100 + pid % 100
+  int domain = -1;          // default: the first free id from 100 + pid % 100 (monitor/launcher/run_isolation.h)
+  bool domain_is_locked = false;  // the caller holds the domain's lock already (twin regress)
+  // DDS-Security (run_isolation.h): by default a PKI made afresh in RUN/security; security_dir: use
+  // that PKI folder instead; insecure: the explicit opt-out.
+  std::string security_dir;
+  bool insecure = false;
+  std::uint64_t run_id = 0;  // 0: a new random one
   std::string speed = "max";
   bool repeat_disturbance = false;
   std::string design_config;  // designer --config

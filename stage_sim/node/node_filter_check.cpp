@@ -54,6 +54,18 @@ cdouble realized_peak_filter(const PeakFilter& p, double Ts, double w) {
 
 }  // namespace
 
+std::string sender_rejection(const net::SampleSender& s) {
+  if (!s.secure) return {};  // --insecure or in-process: the explicit opt-out, nobody is authenticated
+  if (!s.authenticated) return "not an authenticated participant (DDS-Security is on)";
+  if (s.role() != kFilterSenderRole)
+    return "identity '" + s.subject + "' is not a designer identity (CN=" + kFilterSenderRole + ")";
+  return {};
+}
+
+std::string describe_sender(const net::FilterSetMsg& set) {
+  return "'" + set.designer + "' (" + set.sender.describe() + ")";
+}
+
 FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf& plant,
                                    const ControllerFrf& controller, double control_period_s,
                                    const FilterSafetyOptions& o) {
@@ -64,7 +76,11 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
   if (K < 2 || plant.P.size() != K || controller.size() != K || controller.C.size() != K)
     throw std::invalid_argument("check_filter_set: plant and controller FRF must have the same >= 2 points");
   FilterCheckResult r;
-  const std::string id = "filter set " + std::to_string(set.design_id) + " from '" + set.designer + "': ";
+  const std::string id = "filter set " + std::to_string(set.design_id) + " from " + describe_sender(set) + ": ";
+  if (const std::string why = sender_rejection(set.sender); !why.empty()) {
+    r.reason = id + why;
+    return r;
+  }
   if (set.design_id == 0) {
     r.reason = id + "design id 0 is reserved for 'no filter'";
     return r;

@@ -13,6 +13,11 @@
 //   4. the generalized Gershgorin bands exclude -1 (eqs. 16, 17, 21): lambda_k |L_l,k| <
 //      |1 + L_l,k| for f_c band[0] <= f_k < f_c band[1], f_c the first gain crossover of
 //      |P_ll C_l| without filters, lambda_k the Perron root of M(P_k) (eq. 16).
+//   0. (before all) it comes from a designer: on a DDS-Security bus the writing participant's
+//      authenticated certificate subject (FilterSetMsg::sender, filled in by the bus, never the
+//      set's own `designer` field) has CN=designer; a set from any other identity, or from a
+//      participant that is not authenticated, is rejected. On an insecure bus (the explicit
+//      --insecure opt-out) and the in-process bus nobody is authenticated and this is skipped.
 // The result carries one line saying why a set was rejected.
 #pragma once
 
@@ -48,6 +53,14 @@ struct FilterCheckResult {
   std::string reason;  // one line when rejected
   std::array<AxisCheck, kNumAxes> axes;
 };
+
+// The role (certificate CN) whose filter sets the twin accepts (idl/security_policy.h topic_grants()).
+inline constexpr const char* kFilterSenderRole = "designer";
+
+// Why a set from `sender` is refused before its filters are looked at; empty when it may be checked.
+std::string sender_rejection(const net::SampleSender& sender);
+// "'<designer field>' (identity '<subject>')": who sent the set, for the twin's status lines.
+std::string describe_sender(const net::FilterSetMsg& set);
 
 // plant / controller: the twin's own FRF (same grid); control_period_s: Ts of the servo that
 // realizes the filters (the scenario's control rate). Throws std::invalid_argument only for

@@ -74,7 +74,7 @@ void TwinNode::poll_filter_sets() {
     }
     ++accepted_;
     status(net::StatusEvent::filter_accepted,
-           "accepted filter set " + std::to_string(f.design_id) + " from '" + f.designer + "' (" + describe(f) +
+           "accepted filter set " + std::to_string(f.design_id) + " from " + describe_sender(f) + " (" + describe(f) +
                "); applied at the next scan",
            0, f.design_id);
     pending_ = f;
