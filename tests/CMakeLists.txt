@@ -52,6 +52,11 @@ if(SCANTWIN_WITH_DDS)
     DEFS SCANTWIN_DDS_STAGE_SIM="$<TARGET_FILE:stage_sim>" SCANTWIN_DDS_DESIGNER="$<TARGET_FILE:designer>"
          SCANTWIN_DDS_MONITOR="$<TARGET_FILE:monitor>" SCANTWIN_DDS_TWIN="$<TARGET_FILE:twin>"
     DEPENDS stage_sim designer monitor twin LOCK)
+  # DDS-Security and run isolation of `twin run`: secure runs under attack by dds_test_peer.
+  scantwin_test_folder(monitor/launcher LIBS scantwin_launcher
+    DEFS SCANTWIN_TWIN="$<TARGET_FILE:twin>" SCANTWIN_STAGE_SIM="$<TARGET_FILE:stage_sim>"
+         SCANTWIN_DDS_PEER="$<TARGET_FILE:dds_test_peer>"
+    DEPENDS twin stage_sim designer monitor dds_test_peer LOCK)
 endif()
 
 # The layer rules (ARCHITECTURE.md), on the sources.

@@ -11,6 +11,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -263,7 +264,7 @@ class GuardedType final : public PubSub {
 // if the participant's verified certificate has a grant to publish on its topic.
 class Identities final : public fdds::DomainParticipantListener {
  public:
-  explicit Identities(bool secure) : secure_(secure) {}
+  Identities(bool secure, std::string name) : secure_(secure), name_(std::move(name)) {}
   void set_own(const eprosima::fastrtps::rtps::GuidPrefix_t& p, std::string subject) {
     std::lock_guard<std::mutex> lk(m_);
     own_ = p;
@@ -301,19 +302,33 @@ class Identities final : public fdds::DomainParticipantListener {
     }
     for (const auto& p : info.info.identity_token_.properties())
       if (p.name() == "dds.cert.sn") subjects_[k] = p.value();
+    names_[k] = info.info.m_participantName.to_string();
   }
   void onParticipantAuthentication(fdds::DomainParticipant*,
                                    eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
     using St = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
     std::lock_guard<std::mutex> lk(m_);
-    if (info.status == St::AUTHORIZED_PARTICIPANT)
-      authenticated_.insert(key(info.guid.guidPrefix));
-    else
-      authenticated_.erase(key(info.guid.guidPrefix));
+    const std::string k = key(info.guid.guidPrefix);
+    if (info.status == St::AUTHORIZED_PARTICIPANT) {
+      authenticated_.insert(k);
+      return;
+    }
+    authenticated_.erase(k);
+    // The process's log keeps every refusal (Fast DDS gives no reason beyond the status; its own
+    // SECURITY log lines, when it writes any, precede this one).
+    std::ostringstream g;
+    g << info.guid.guidPrefix;
+    const auto n = names_.find(k);
+    const auto sn = subjects_.find(k);
+    std::fprintf(stderr, "%s: DDS-Security: refused participant %s%s%s: authentication failed\n", name_.c_str(),
+                 g.str().c_str(), n != names_.end() ? (" '" + n->second + "'").c_str() : "",
+                 sn != subjects_.end() ? (" claiming identity '" + sn->second + "'").c_str() : "");
   }
 
   const bool secure_;
+  const std::string name_;
   mutable std::mutex m_;
+  std::map<std::string, std::string> names_;
   eprosima::fastrtps::rtps::GuidPrefix_t own_;
   std::string own_subject_;
   std::map<std::string, std::string> subjects_;
@@ -337,7 +352,7 @@ void set_xcdr1(fdds::DataRepresentationQosPolicy& representation) {
 // Owns the participant and everything in it; writers/readers hold a shared_ptr, so the
 // Bus and its endpoints may be destroyed in any order.
 struct Core {
-  explicit Core(bool secure, std::uint64_t run) : identities(secure), run_id(run) {}
+  Core(bool secure, std::uint64_t run, std::string name) : identities(secure, std::move(name)), run_id(run) {}
   Identities identities;  // the participant's listener: declared first, destroyed after the participant
   const std::uint64_t run_id;
   fdds::DomainParticipant* participant = nullptr;
@@ -581,7 +596,7 @@ std::string set_security_properties(const DdsSecurity& sec, fdds::DomainParticip
 class FastDdsBus final : public BusFor<FastDdsBus> {
  public:
   explicit FastDdsBus(const FastDdsBusOptions& o)
-      : core_(std::make_shared<Core>(o.security.enabled(), o.run_id)) {
+      : core_(std::make_shared<Core>(o.security.enabled(), o.run_id, o.participant_name)) {
     o.validate();
     if (!std::ifstream(o.profiles_file).good())
       throw DdsSetupError("DDS: cannot read profiles file " + o.profiles_file);

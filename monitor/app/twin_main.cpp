@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   run->add_option("--run-dir", o.run_dir, "run folder for logs and the report, made if missing; refused if it holds a run (default: a new runs/<scenario>-<UTC time in ms>[-N])");
   run->add_option("--domain", o.domain, "DDS domain id; refused while another run on this machine holds it (default: the first free id from 100 + pid % 100)");
   run->add_option("--security", o.security_dir, "DDS-Security with this PKI folder (twin security init DIR) (default: a new PKI in RUN/security)");
+  run->add_option("--run-id", o.run_id, "the run id written into every sample (default: a new random one)");
   run->add_flag("--insecure", o.insecure, "DDS-Security off (explicit opt-out): any participant on the domain is heard");
   run->add_option("--speed", o.speed, "twin speed: simulated s per wall s, or 'max' (default)");
   run->add_flag("--repeat-disturbance", o.repeat_disturbance, "every scan with the same disturbance realization");

@@ -138,6 +138,17 @@ RunSecurity prepare_run_security(const LauncherOptions& o, const fs::path& run) 
   return s;
 }
 
+ObservedRun prepare_observed_run(LauncherOptions& lo, const fs::path& run, int preferred_domain) {
+  ObservedRun r;
+  r.lock = std::make_unique<DomainLock>(DomainLock::acquire(-1, preferred_domain));
+  lo.domain = r.lock->domain();
+  lo.domain_is_locked = true;
+  r.security = prepare_run_security(lo, run);
+  lo.run_id = r.security.run_id;
+  if (!r.security.dir.empty()) lo.security_dir = r.security.dir;
+  return r;
+}
+
 void add_run_dds_flags(std::vector<std::string>& command, const RunSecurity& s) {
   for (auto& f : run_dds_flags(s.run_id, s.dir)) command.push_back(std::move(f));
 }
@@ -145,14 +156,20 @@ void add_run_dds_flags(std::vector<std::string>& command, const RunSecurity& s) 
 void summarize_rejected_samples(const nlohmann::json& report, std::ostream& sum) {
   // The last samples_rejected event of each process carries its running count and last reason.
   std::map<std::string, std::string> last;
-  for (const auto& e : report.value("events", nlohmann::json::array()))
+  const nlohmann::json events = report.value("events", nlohmann::json::array());
+  for (const auto& e : events)
     if (e.value("event", "") == "samples_rejected") last[e.value("process", "?")] = e.value("text", "");
-  if (last.empty()) {
+  std::string monitor;
+  const nlohmann::json counts = report.value("rejected_samples", nlohmann::json::object());  // items() refers to it
+  for (const auto& [topic, n] : counts.items())
+    if (n.get<std::uint64_t>() > 0) monitor += (monitor.empty() ? "" : ", ") + std::to_string(n.get<std::uint64_t>()) + " on " + topic;
+  if (last.empty() && monitor.empty()) {
     sum << "Received samples rejected (undecodable, out of range, or of another run): none\n";
     return;
   }
   sum << "Received samples rejected (undecodable, out of range, or of another run):\n";
   for (const auto& [process, text] : last) sum << "  " << process << ": " << text << "\n";
+  if (!monitor.empty()) sum << "  monitor (own readers): " << monitor << "\n";
 }
 
 }  // namespace scantwin::monitor

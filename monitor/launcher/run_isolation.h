@@ -67,6 +67,15 @@ void add_run_dds_flags(std::vector<std::string>& command, const RunSecurity& s);
 // The summary's lines on the samples the processes dropped (samples_rejected events of the report).
 void summarize_rejected_samples(const nlohmann::json& report, std::ostream& sum);
 
+// For a caller with its own participant in the run (twin regress's observer): locks a free domain
+// from `preferred_domain` on, fixes the run id, makes the run's PKI in run/security (unless
+// lo.insecure), and sets lo so that run_twin() uses all three.
+struct ObservedRun {
+  std::unique_ptr<DomainLock> lock;
+  RunSecurity security;
+};
+ObservedRun prepare_observed_run(LauncherOptions& lo, const std::filesystem::path& run, int preferred_domain);
+
 // A random nonzero run id (std::random_device).
 std::uint64_t new_run_id();
 

@@ -329,6 +329,9 @@ json MonitorNode::report() const {
                  {"completed_scans", assembler_.completed_scans()},
                  {"writer_restarts", assembler_.writer_restarts()},
                  {"reader_lost_samples", errors_->lost_samples()}};
+  // Samples the monitor's own readers dropped (undecodable, out of range, of another run).
+  j["rejected_samples"] = {{"errors", errors_->rejected_samples()}, {"frf", frf_->rejected_samples()},
+                           {"filters", filters_in_->rejected_samples()}, {"status", status_in_->rejected_samples()}};
   j["timed_out"] = timed_out_;
   return j;
 }

@@ -1,5 +1,6 @@
 #include "monitor/regress/regress.h"
 #include "monitor/launcher/process.h"
+#include "monitor/launcher/run_isolation.h"
 
 #include <CLI/CLI.hpp>
 #include <fcntl.h>
@@ -206,10 +207,15 @@ struct Observer {
   std::string rogue_note;
   std::string error;
 
-  void run(int domain, bool rogue) {
+  // security: the run's (RunSecurity); the observer holds the designer identity (it reads what a
+  // designer reads, and the rogue is a designer identity publishing an unsafe set: the twin's own
+  // check, not access control, must stop it).
+  void run(int domain, bool rogue, const RunSecurity& security) {
     try {
       net::FastDdsBusOptions bo;
       bo.domain_id = domain;
+      bo.run_id = security.run_id;
+      if (!security.dir.empty()) bo.security = {security.dir, "designer"};
       bo.participant_name = "regress_observer";
       auto bus = net::make_fastdds_bus(bo);
       auto frf = bus->reader(net::topics::frf);
@@ -349,12 +355,19 @@ ScenarioOutcome run_child(const std::string& file, int domain, const fs::path& r
   lo.speed = e.run.speed;
   lo.repeat_disturbance = e.run.repeat_disturbance;
   lo.run_dir = run.string();
-  lo.domain = domain;
   lo.expect.enabled = false;  // the scenario's own expectations are checked below
   if (e.run.inject == Injection::designer_sigkill) lo.designer_exe = write_supervisor(run, lo.designer_exe).string();
+  ObservedRun observed;
+  try {
+    observed = prepare_observed_run(lo, run, domain);  // a free domain from `domain` on, the PKI, the run id
+  } catch (const std::exception& ex) {
+    out.error = std::string("run setup: ") + ex.what();
+    out.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    return out;
+  }
 
   Observer ob;
-  std::thread obs([&] { ob.run(domain, e.run.inject == Injection::rogue_filter); });
+  std::thread obs([&] { ob.run(lo.domain, e.run.inject == Injection::rogue_filter, observed.security); });
   RunFacts f;
   try {
     f.launcher_status = run_twin(lo, &stop);

@@ -39,6 +39,9 @@ fs::path work_dir() {
   return d;
 }
 
+// The tests that start the processes themselves put their own observer participant on the domain
+// (reading status and errors, writing rogue sets): they run with the explicit opt-out --insecure.
+// `twin run` below is secure by default; the secure run under attack is tests/monitor/launcher.
 std::unique_ptr<Bus> observer_bus(int domain) {
   FastDdsBusOptions o;
   o.domain_id = domain;
@@ -216,13 +219,13 @@ TEST(DistributedTwin, LateDesignerGetsTheFrfAndAKilledDesignerRecovers) {
   const int domain = private_domain_id(test_name());
   auto bus = observer_bus(domain);
   StatusLog st{bus->reader(topics::status), {}};
-  const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--domain",
+  const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--insecure", "--domain",
                                        std::to_string(domain), "--speed", "4"},
                                       (run / "stage_sim.log").string());
   ASSERT_GT(twin_pid, 0);
   ASSERT_TRUE(st.wait_for(*bus, [](const StatusMsg& s) { return says(s, "stage_sim", "published FRF 1"); }, 60s))
       << st.dump();
-  const std::vector<std::string> des = {SCANTWIN_DDS_DESIGNER, "serve", "--domain", std::to_string(domain)};
+  const std::vector<std::string> des = {SCANTWIN_DDS_DESIGNER, "serve", "--insecure", "--domain", std::to_string(domain)};
   pid_t designer = spawn_logged(des, (run / "designer.log").string());
   ASSERT_GT(designer, 0);
   EXPECT_TRUE(st.wait_for(*bus, [](const StatusMsg& s) { return says(s, "designer", "received FRF 1"); }, 30s))
@@ -290,7 +293,7 @@ TEST(DistributedTwin, RogueFilterSetsAreRejectedWithReasonsAndTheLoopIsUnchanged
   auto frf = bus->reader(topics::frf);
   auto errors = bus->reader(topics::errors);
   auto rogue = bus->writer(topics::filters);
-  const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--domain",
+  const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--insecure", "--domain",
                                        std::to_string(domain), "--speed", "max", "--repeat-disturbance",
                                        "--wait-readers", "1"},
                                       (run / "stage_sim.log").string());
@@ -377,7 +380,7 @@ TEST(DistributedTwin, NoLostErrorChunksOverALongRunAtFullSpeed) {
   auto bus = observer_bus(domain);
   auto errors = bus->reader(topics::errors);
   const int scans = 25;
-  const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--domain",
+  const pid_t twin_pid = spawn_logged({SCANTWIN_DDS_STAGE_SIM, "serve", "--scenario", kShort, "--insecure", "--domain",
                                        std::to_string(domain), "--speed", "max", "--scans", std::to_string(scans),
                                        "--wait-readers", "1", "--chunk-samples", "500"},
                                       (run / "stage_sim.log").string());
@@ -412,7 +415,7 @@ TEST(DistributedTwin, NoLostErrorChunksOverALongRunAtFullSpeed) {
 TEST(DistributedTwin, DesignRequestWithoutADesignerExitsWithStatus4) {
   const fs::path run = work_dir();
   const int domain = private_domain_id(test_name());
-  const pid_t p = spawn_logged({SCANTWIN_DDS_DESIGNER, "request", "--domain", std::to_string(domain), "--timeout", "2",
+  const pid_t p = spawn_logged({SCANTWIN_DDS_DESIGNER, "request", "--insecure", "--domain", std::to_string(domain), "--timeout", "2",
                                 "--reason", "test"},
                                (run / "request.log").string());
   ASSERT_GT(p, 0);
@@ -421,7 +424,7 @@ TEST(DistributedTwin, DesignRequestWithoutADesignerExitsWithStatus4) {
   const std::string out = read_file(run / "request.log");
   EXPECT_EQ(rc, 4) << out;
   EXPECT_NE(out.find("no designer subscribed to the design requests"), std::string::npos) << out;
-  const pid_t q = spawn_logged({SCANTWIN_DDS_DESIGNER, "request", "--domain", std::to_string(domain), "--axis", "w"},
+  const pid_t q = spawn_logged({SCANTWIN_DDS_DESIGNER, "request", "--insecure", "--domain", std::to_string(domain), "--axis", "w"},
                                (run / "request_bad.log").string());
   ASSERT_GT(q, 0);
   EXPECT_EQ(wait_exit(q, 30s), 2) << read_file(run / "request_bad.log");

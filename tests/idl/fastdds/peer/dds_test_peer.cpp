@@ -12,6 +12,22 @@
 //                                                                    designer): status "got FRF <id>" once
 //                                                                    the latched FRF arrived, then keep
 //                                                                    draining until a signal
+//   dds_test_peer attack  --domain D [--run-id R] [--security DIR --identity NAME [--no-access-control]]
+//                         [--duration S]                             a raw participant that publishes filter
+//                                                                    sets on scantwin/filters every 50 ms for S
+//                                                                    s (design ids 500, 501, ...; alternately
+//                                                                    EMPTY and a plausible x filter, designer
+//                                                                    'designer'), then prints "attack: N sets
+//                                                                    written, M readers matched at most" and
+//                                                                    exits 0. Credentials: none (no --security),
+//                                                                    or DIR/ca.pem, DIR/NAME/{cert,key}.pem and
+//                                                                    DIR's signed governance and permissions;
+//                                                                    --no-access-control leaves out its own
+//                                                                    access-control plugin (so its own stack does
+//                                                                    not refuse the writer: only the others'
+//                                                                    can). Exit 6: its own stack refused the
+//                                                                    participant (e.g. an expired certificate),
+//                                                                    7: refused the writer (no permission).
 // --shm: the opt-in shared-memory participant profile instead of the default (UDPv4 127.0.0.1).
 // Built on the process skeleton of idl/node_app.h (SIGINT/SIGTERM -> stop -> exit 0).
 #include <CLI/CLI.hpp>
@@ -20,6 +36,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <random>
 #include <thread>
 
@@ -49,6 +66,13 @@ using eprosima::fastrtps::rtps::SerializedPayload_t;
 // The hostile samples' design id is kMarker, so the u32 that follows it in the CDR stream (the
 // length of ErrorChunk.samples, of FilterSet.designer) can be found and forged.
 constexpr std::uint32_t kMarker = 0x5ca17e18u;
+
+struct ParticipantRefused : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+struct WriterRefused : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 template <class PubSub>
 class HostileType final : public PubSub {
@@ -94,14 +118,16 @@ const std::vector<std::string> kHostileEncodings = {"xcdr2", "truncated", "huge-
 template <class PubSub>
 class HostileWriter {
  public:
-  HostileWriter(int domain, const std::string& topic, const std::string& profile) {
+  using Properties = std::vector<std::pair<std::string, std::string>>;
+  HostileWriter(int domain, const std::string& topic, const std::string& profile, const Properties& props = {}) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
-    fdds::DomainParticipantQos qos;  // the profiles file is loaded by the peer's FastDdsBus
+    fdds::DomainParticipantQos qos;  // the profiles file is loaded by the peer's FastDdsBus (or main)
     if (factory->get_participant_qos_from_profile("scantwin_participant", qos) != ReturnOk())
       throw std::runtime_error("hostile: no participant profile");
     qos.name("dds_test_peer_hostile");
+    for (const auto& [k, v] : props) qos.properties().properties().emplace_back(k, v);
     participant_ = factory->create_participant(domain, qos);
-    if (participant_ == nullptr) throw std::runtime_error("hostile: create_participant failed");
+    if (participant_ == nullptr) throw ParticipantRefused("hostile: create_participant failed");
     type_ = new HostileType<PubSub>();
     fdds::TypeSupport ts(type_);
     if (ts.register_type(participant_) != ReturnOk()) throw std::runtime_error("hostile: register_type failed");
@@ -109,11 +135,24 @@ class HostileWriter {
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     if (topic_ == nullptr || publisher_ == nullptr) throw std::runtime_error("hostile: topic/publisher failed");
     writer_ = publisher_->create_datawriter_with_profile(topic_, profile);
-    if (writer_ == nullptr) throw std::runtime_error("hostile: create_datawriter_with_profile failed");
+    if (writer_ == nullptr) {
+      participant_->delete_contained_entities();
+      fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+      throw WriterRefused("hostile: create_datawriter_with_profile failed");
+    }
   }
   ~HostileWriter() {
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  int matched_readers() const {
+    fdds::PublicationMatchedStatus st;
+    return writer_->get_publication_matched_status(st) == ReturnOk() ? st.current_count : 0;
+  }
+  // One write, without waiting for acknowledgments (nobody may ever match).
+  bool write_now(typename PubSub::type& sample) {
+    type_->mode = "valid";
+    return writer_->write(&sample);
   }
   bool wait_for_reader(std::chrono::seconds timeout) {
     const auto end = std::chrono::steady_clock::now() + timeout;
@@ -145,6 +184,10 @@ class HostileWriter {
 
 struct PeerOptions {
   std::string mode;
+  std::string security_dir, identity;  // attack: credentials (none when security_dir is empty)
+  bool no_access_control = false;
+  double duration_s = 30;
+  std::uint64_t run_id = 0;
   std::string topic = "errors";
   int domain = 0;
   bool shm = false;  // the opt-in shared-memory profile instead of the default (UDPv4 127.0.0.1)
@@ -297,14 +340,72 @@ class Peer final : public Application {
   std::atomic<bool> stop_{false};
 };
 
+// The attack mode (see the header): filter sets at whoever matches, for duration_s.
+int run_attack(const PeerOptions& o) {
+  std::atomic<bool> stop{false};
+  StopSignalWatcher signals;
+  signals.on_stop([&] { stop.store(true); });
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  factory->load_profiles();
+  factory->load_XML_profiles_file(default_dds_profiles_file());
+  HostileWriter<scantwin::msg::FilterSetPubSubType>::Properties props;
+  if (!o.security_dir.empty()) {
+    const std::string d = std::filesystem::absolute(o.security_dir).string();
+    props = {{"dds.sec.auth.plugin", "builtin.PKI-DH"},
+             {"dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + d + "/ca.pem"},
+             {"dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + d + "/" + o.identity + "/cert.pem"},
+             {"dds.sec.auth.builtin.PKI-DH.private_key", "file://" + d + "/" + o.identity + "/key.pem"},
+             {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
+    if (!o.no_access_control) {
+      props.push_back({"dds.sec.access.plugin", "builtin.Access-Permissions"});
+      props.push_back({"dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + d + "/ca.pem"});
+      props.push_back({"dds.sec.access.builtin.Access-Permissions.governance", "file://" + d + "/governance.p7s"});
+      props.push_back({"dds.sec.access.builtin.Access-Permissions.permissions", "file://" + d + "/permissions.p7s"});
+    }
+  }
+  try {
+    HostileWriter<scantwin::msg::FilterSetPubSubType> w(o.domain, topics::filters.name, topics::filters.qos_profile, props);
+    scantwin::msg::FilterSet d;
+    std::uint64_t written = 0;
+    int matched = 0;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.duration_s);
+    for (std::uint32_t id = 500; !stop.load() && std::chrono::steady_clock::now() < end; ++id) {
+      FilterSetMsg f;  // the issue's attacks: an EMPTY set (undoes the designer's filter), a plausible one
+      f.design_id = id;
+      f.designer = "designer";  // a self-declared name: the twin must not believe it
+      if (id % 2 == 1) f.axes[0].filters.push_back(scantwin::PeakFilter{2 * M_PI * 6.0, 1.0, 0.01});
+      to_idl(f, d);
+      d.run_id(o.run_id);
+      if (w.write_now(d)) ++written;
+      matched = std::max(matched, w.matched_readers());
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    std::printf("attack: %llu sets written, %d readers matched at most\n", static_cast<unsigned long long>(written), matched);
+    std::fflush(stdout);
+  } catch (const ParticipantRefused& e) {
+    std::printf("attack: own participant refused by its DDS stack (%s)\n", e.what());
+    return 6;
+  } catch (const WriterRefused& e) {
+    std::printf("attack: own filter writer refused by its DDS stack (%s)\n", e.what());
+    return 7;
+  }
+  signals.on_stop(nullptr);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   PeerOptions o;
   CLI::App app{"ScanTwin DDS test peer"};
-  app.add_option("mode", o.mode, "errors | latched | hold | reader | hostile")
+  app.add_option("mode", o.mode, "errors | latched | hold | reader | hostile | attack")
       ->required()
-      ->check(CLI::IsMember({"errors", "latched", "hold", "reader", "hostile"}));
+      ->check(CLI::IsMember({"errors", "latched", "hold", "reader", "hostile", "attack"}));
+  app.add_option("--security", o.security_dir, "attack: PKI folder of the credentials");
+  app.add_option("--identity", o.identity, "attack: identity sub-folder of --security (cert.pem, key.pem)");
+  app.add_flag("--no-access-control", o.no_access_control, "attack: without its own access-control plugin");
+  app.add_option("--duration", o.duration_s, "attack: seconds");
+  app.add_option("--run-id", o.run_id, "attack: run id written into the sets");
   app.add_option("--topic", o.topic, "hostile: errors | filters")->check(CLI::IsMember({"errors", "filters"}));
   app.add_option("--domain", o.domain, "DDS domain id")->required();
   app.add_flag("--shm", o.shm, "the shared-memory participant profile (scantwin_participant_shm)");
@@ -316,5 +417,6 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (o.mode == "attack") return run_attack(o);
   return run_application("dds_test_peer", [&] { return std::make_unique<Peer>(o); });
 }
