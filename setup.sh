@@ -18,6 +18,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   iproute2 procps
   chromium fonts-dejavu-core libpng-dev libtinyxml2-dev
+  openssl  # `twin security init` / `twin run`: the run's DDS-Security PKI (CA, identities, signed documents)
 )
 
 log() { printf '[setup] %s\n' "$*"; }

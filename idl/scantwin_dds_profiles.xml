@@ -26,6 +26,14 @@
                           scantwin_status   status/heartbeats: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 64
                           scantwin_rms      RMS reports: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 256
   All writers assert AUTOMATIC liveliness with a 1 s lease (a dead process is noticed in ~1 s).
+  Wire format: every type is @final and sent as XCDR1 (PLAIN_CDR), idl/scantwin_msgs.idl. Fast DDS
+  2.9's XML has no element for DataRepresentationQosPolicy (an unknown element fails the whole
+  file), so the bus sets representation = XCDR_DATA_REPRESENTATION on every writer and reader made
+  from these profiles (idl/fastdds/fastdds_bus.cpp set_xcdr1); samples in another encapsulation are
+  dropped and counted.
+  DDS-Security is not in this file: the participant's security properties name per-run files (the
+  run's PKI folder), so the bus adds them to the participant profile's QoS (FastDdsBusOptions::security);
+  the transports above stay as they are with security on.
   Error stream: KEEP_LAST (not KEEP_ALL: with KEEP_ALL a dead reader fills the writer's
   history and stalls every reader until its lease expires); the writing node keeps itself
   within the depth with DataWriter::wait_for_acknowledgments (see Writer in idl/bus.h), and

@@ -114,6 +114,32 @@ TEST(FilterCheck, NearUnityFilterIsAcceptedWhenTheBaselineClearsTheCircle) {
   EXPECT_NEAR(r.axes[0].min_circle_distance, dmin, 0.02 * (1.0 + dmin));
 }
 
+// Under DDS-Security only a set whose writer authenticated with a designer certificate is looked at;
+// the set's own `designer` field counts for nothing. The same safe set as above, five senders.
+TEST(FilterCheck, OnASecureBusOnlyAnAuthenticatedDesignerIdentityMaySendASet) {
+  const Frf& f = default_frf();
+  FilterSetMsg set = one_filter(0, 41.1, 0.0201, 0.0200);
+  set.designer = "designer";  // self-declared
+  auto check = [&](net::SampleSender s) {
+    set.sender = std::move(s);
+    return stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
+  };
+  const std::string sn = "/O=ScanTwin/OU=scantwin run 7/CN=";
+  EXPECT_TRUE(check({true, true, sn + "designer"}).accepted);
+  EXPECT_TRUE(check({false, false, ""}).accepted) << "insecure bus: the named opt-out checks the filters only";
+  const auto monitor = check({true, true, sn + "monitor"});
+  EXPECT_FALSE(monitor.accepted);
+  EXPECT_NE(monitor.reason.find("is not a designer identity"), std::string::npos) << monitor.reason;
+  EXPECT_NE(monitor.reason.find("CN=monitor"), std::string::npos) << monitor.reason;
+  const auto anonymous = check({true, false, ""});
+  EXPECT_FALSE(anonymous.accepted);
+  EXPECT_NE(anonymous.reason.find("not an authenticated participant"), std::string::npos) << anonymous.reason;
+  // A CN that merely contains "designer" is another identity.
+  EXPECT_FALSE(check({true, true, sn + "designer-evil"}).accepted);
+  EXPECT_FALSE(check({true, true, "CN=stage_sim,OU=x,O=ScanTwin"}).accepted);
+  EXPECT_TRUE(check({true, true, "CN=designer,OU=x,O=ScanTwin"}).accepted) << "RFC 2253 form";
+}
+
 TEST(FilterCheck, FilterThatErodesThePhaseMarginIsRejectedByTheCircleCondition) {
   const Frf& f = default_frf();
   const double fc = crossover_hz(f, 0);
