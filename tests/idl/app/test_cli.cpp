@@ -49,9 +49,9 @@ TEST(Cli, ParseStopsOnHelpWithZeroAndOnABadFlagWithTwo) {
   EXPECT_FALSE(cli::parse(app, 5, ok, "t"));
   EXPECT_EQ(flags.domain, 7);
   EXPECT_TRUE(flags.quiet);
-  char* bad[] = {a0, bogus};
+  char* bad[] = {a0, insecure, bogus};
   testing::internal::CaptureStderr();
-  EXPECT_EQ(cli::parse(app, 2, bad, "t"), 2);
+  EXPECT_EQ(cli::parse(app, 3, bad, "t"), 2);
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "t: The following argument was not expected: --bogus (see t --help)\n");
   char* h[] = {a0, help};
   testing::internal::CaptureStdout();

@@ -4,6 +4,7 @@
 
 #include <dirent.h>
 
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <set>
@@ -337,6 +338,7 @@ TEST(DdsSetup, UnknownParticipantProfileAndBadDomainAreRejected) {
 TEST(DdsSetup, ProfileWithBuiltinTransportsIsRefusedBeforeAnyParticipantExists) {
   const std::string path = std::string(SCANTWIN_BINARY_DIR) + "/tests/dds/builtin_transports_" +
                            std::to_string(getpid()) + ".xml";
+  std::filesystem::create_directories(std::string(SCANTWIN_BINARY_DIR) + "/tests/dds");  // not left to another test
   {
     std::ofstream f(path);
     f << R"(<?xml version="1.0" encoding="UTF-8" ?>
