@@ -4,11 +4,12 @@ include(GoogleTest)
 set(SCANTWIN_TESTS_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(SCANTWIN_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-# scantwin_test_folder(<folder> LIBS <libs...> [DEFS <defs...>] [DEPENDS <targets...>] [LOCK])
+# scantwin_test_folder(<folder> LIBS <libs...> [DEFS <defs...>] [DEPENDS <targets...>] [LABEL <label>] [LOCK])
+# LABEL: the ctest label instead of <folder> (one value: gtest_discover_tests flattens lists).
 # LOCK: the tests open DDS participants; they never run at the same time as each other or the scenario
 # suite (two runs that met on one domain saw each other's samples).
 function(scantwin_test_folder folder)
-  cmake_parse_arguments(A "LOCK" "" "LIBS;DEFS;DEPENDS" ${ARGN})
+  cmake_parse_arguments(A "LOCK" "LABEL" "LIBS;DEFS;DEPENDS" ${ARGN})
   file(GLOB _srcs CONFIGURE_DEPENDS ${SCANTWIN_TESTS_DIR}/${folder}/*.cpp)
   string(REPLACE "/" "_" _name "test_${folder}")
   add_executable(${_name} ${_srcs})
@@ -20,7 +21,11 @@ function(scantwin_test_folder folder)
   if(A_DEPENDS)
     add_dependencies(${_name} ${A_DEPENDS})
   endif()
-  set(_props LABELS "${folder}" TIMEOUT 300)
+  set(_label "${folder}")
+  if(A_LABEL)
+    set(_label "${A_LABEL}")
+  endif()
+  set(_props LABELS "${_label}" TIMEOUT 300)
   if(A_LOCK)
     list(APPEND _props RESOURCE_LOCK scantwin_dds_domains)
   endif()
@@ -56,7 +61,7 @@ if(SCANTWIN_WITH_DDS)
   scantwin_test_folder(monitor/launcher LIBS scantwin_launcher
     DEFS SCANTWIN_TWIN="$<TARGET_FILE:twin>" SCANTWIN_STAGE_SIM="$<TARGET_FILE:stage_sim>"
          SCANTWIN_DDS_PEER="$<TARGET_FILE:dds_test_peer>"
-    DEPENDS twin stage_sim designer monitor dds_test_peer LOCK)
+    DEPENDS twin stage_sim designer monitor dds_test_peer LABEL system LOCK)  # system: whole runs, out of the quick suite
 endif()
 
 # The layer rules (ARCHITECTURE.md), on the sources.
