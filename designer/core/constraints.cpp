@@ -101,8 +101,9 @@ std::string fmt(double v) {
 }
 }  // namespace
 
-ConstraintCheck check_constraints(const DesignGrid& g, double rho, double eta, double alpha, double tol,
-                                  double active_tol) {
+ConstraintCheck check_loop(const DesignGrid& g, const std::vector<cdouble>& loop, double alpha, double tol,
+                           double active_tol) {
+  if (loop.size() != g.size()) throw std::invalid_argument("check_loop: one loop value per FRF point needed");
   ConstraintCheck c;
   c.tol = tol;
   c.ws_19.name = "ws_19";
@@ -112,7 +113,7 @@ ConstraintCheck check_constraints(const DesignGrid& g, double rho, double eta, d
       a21(c.gershgorin_21, g, tol, active_tol);
   bool any_lambda = false;
   for (std::size_t k = 0; k < g.size(); ++k) {
-    const cdouble L = loop_with_filter(g, k, rho, eta);
+    const cdouble L = loop[k];
     const double one_plus = std::abs(1.0 + L);
     if (alpha > 0.0) a19.add(k, alpha * g.d[k] / one_plus - 1.0);        // eq. 19
     a20.add(k, 1.0 - std::abs(L + g.sigma) / g.r_m);                       // eq. 20
@@ -127,6 +128,18 @@ ConstraintCheck check_constraints(const DesignGrid& g, double rho, double eta, d
   a19.finish();
   a20.finish();
   a21.finish();
+  return c;
+}
+
+std::vector<cdouble> single_filter_loop(const DesignGrid& g, double rho, double eta) {
+  std::vector<cdouble> L(g.size());
+  for (std::size_t k = 0; k < g.size(); ++k) L[k] = loop_with_filter(g, k, rho, eta);
+  return L;
+}
+
+ConstraintCheck check_constraints(const DesignGrid& g, double rho, double eta, double alpha, double tol,
+                                  double active_tol) {
+  ConstraintCheck c = check_loop(g, single_filter_loop(g, rho, eta), alpha, tol, active_tol);
   c.params_22 = std::max({g.beta * eta - rho, -eta, rho - 1.0});  // eq. 22
   return c;
 }
@@ -154,6 +167,13 @@ std::string ConstraintCheck::violation_summary() const {
   return s.empty() ? "all constraints hold" : s;
 }
 
+double alpha_limit_of(const DesignGrid& g, const std::vector<cdouble>& loop) {
+  double a = INFINITY;
+  for (std::size_t k = 0; k < g.size(); ++k)
+    if (g.d[k] > 0.0) a = std::min(a, std::abs(1.0 + loop[k]) / g.d[k]);
+  return a;
+}
+
 double alpha_limit(const DesignGrid& g, double rho, double eta) {
   double a = INFINITY;
   for (std::size_t k = 0; k < g.size(); ++k)
@@ -162,12 +182,17 @@ double alpha_limit(const DesignGrid& g, double rho, double eta) {
 }
 
 Margins loop_margins(const DesignGrid& g, double rho, double eta) {
+  return loop_margins_of(g, single_filter_loop(g, rho, eta));
+}
+
+Margins loop_margins_of(const DesignGrid& g, const std::vector<cdouble>& loop) {
+  if (loop.size() != g.size()) throw std::invalid_argument("loop_margins_of: one loop value per FRF point needed");
   Margins m;
   m.min_circle_distance = INFINITY;
   m.modulus_margin = INFINITY;
   cdouble prev{};
   for (std::size_t k = 0; k < g.size(); ++k) {
-    const cdouble L = loop_with_filter(g, k, rho, eta);
+    const cdouble L = loop[k];
     const double dist = std::abs(L + g.sigma) - g.r_m;
     if (dist < m.min_circle_distance) {
       m.min_circle_distance = dist;

@@ -75,6 +75,15 @@ struct ConstraintCheck {
 ConstraintCheck check_constraints(const DesignGrid& g, double rho, double eta, double alpha, double tol = 1e-9,
                                   double active_tol = 1e-3);
 
+// Eqs. 19-21 evaluated directly on given loop values loop[k] = L_k (any filter, e.g. a cascade); params_22
+// is left 0 (the caller adds its filter's eq. 22).
+ConstraintCheck check_loop(const DesignGrid& g, const std::vector<cdouble>& loop, double alpha, double tol = 1e-9,
+                           double active_tol = 1e-3);
+// L_k with the single peak filter (omega = g.omega_rad_s) at every FRF point.
+std::vector<cdouble> single_filter_loop(const DesignGrid& g, double rho, double eta);
+// Eq. 19's closed-form alpha bound min_k |1 + L_k| / |d_k| for given loop values.
+double alpha_limit_of(const DesignGrid& g, const std::vector<cdouble>& loop);
+
 // Largest alpha for which eq. 19 holds with the filter fixed (closed form): min_k |1 + L_k| / |d_k|.
 double alpha_limit(const DesignGrid& g, double rho, double eta);
 
@@ -87,5 +96,6 @@ struct Margins {
   double modulus_margin = 0.0;            // min_k |1 + L_k|
 };
 Margins loop_margins(const DesignGrid& g, double rho, double eta);
+Margins loop_margins_of(const DesignGrid& g, const std::vector<cdouble>& loop);
 
 }  // namespace scantwin::designer

@@ -475,6 +475,29 @@ void choose_result(const DesignGrid& grid, const Options& options, const SeedSca
 }
 }  // namespace
 
+void extend_to_cascade(const DesignGrid& grid, const Options& options, DesignResult& result) {
+  if (!result.feasible()) throw std::invalid_argument("extend_to_cascade: the single design found no filter");
+  const auto t0 = Clock::now();
+  CascadeSummary c = design_cascade(grid, result.filter, result.alpha.value, options);
+  // The result describes the cascade: its first section (the paper's filter, maybe tuned), its alpha,
+  // its direct check, active constraints and margins.
+  const FilterSection& first = c.sections.front();
+  result.filter = first.as_peak();
+  result.alpha.value = c.alpha;
+  result.constraints.check = check_cascade(grid, c.sections, c.alpha, 1e-9, options.active_tol);
+  if (!result.constraints.check.holds())
+    throw std::logic_error("design: the cascade fails the direct constraint check: " +
+                           result.constraints.check.violation_summary());
+  result.constraints.active.clear();
+  for (const FamilyCheck* f : {&result.constraints.check.ws_19, &result.constraints.check.circle_20,
+                               &result.constraints.check.gershgorin_21})
+    for (const auto& [f_hz, v] : f->active) result.constraints.active.push_back({f->name, f_hz, v});
+  result.constraints.margins = loop_margins_of(grid, cascade_loop(grid, c.sections));
+  for (const std::string& n : c.notes) result.warnings.push_back("cascade: " + n);
+  result.cascade = std::move(c);
+  result.timings.optimization_s += seconds_since(t0);
+}
+
 void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks) {
   options.validate();
   const auto t0 = Clock::now();
@@ -548,13 +571,20 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
 
   optimize_alpha(grid, options, result, hooks);
   result.constraints.margins_plain = loop_margins(grid, 1.0, 1.0);
+  if (options.cascade.enabled() && result.feasible()) extend_to_cascade(grid, options, result);
 
   if (hooks.predict_rms) {
     t = Clock::now();
     result.rms_without = pooled_rms(in.errors);
     if (result.feasible()) {
       Eq29Predictor predictor(in.plant, in.controller);
-      result.rms_with = pooled_rms(predictor.predict(in.errors, in.axis, result.filter));
+      if (result.cascade) {
+        Eq29Predictor::CascadeBank bank;
+        bank[static_cast<std::size_t>(in.axis)] = result.cascade->sections;
+        result.rms_with = pooled_rms(predictor.predict_cascades(in.errors, bank));
+      } else {
+        result.rms_with = pooled_rms(predictor.predict(in.errors, in.axis, result.filter));
+      }
     }
     result.timings.prediction_s = seconds_since(t);
   }

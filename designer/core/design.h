@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "designer/core/cascade.h"
 #include "designer/core/ccp.h"
 #include "designer/core/constraints.h"
 #include "designer/core/options.h"
@@ -184,7 +185,10 @@ struct DesignResult {
   IterationSummary iterations;
   SecondStartSummary second_start;
   ConstraintSummary constraints;  // at the result
-  std::optional<Vec6> rms_without, rms_with;  // eq. 29, per axis
+  std::optional<Vec6> rms_without, rms_with;  // eq. 29, per axis (with the whole cascade when there is one)
+  // Options::cascade enabled and the single design feasible: the cascade grown from it (cascade.h).
+  // Then filter = its first section, alpha.value its alpha, constraints its direct check and margins.
+  std::optional<CascadeSummary> cascade;
   Timings timings;
 
   std::string brief_report() const;
@@ -196,6 +200,10 @@ struct DesignHooks {
   std::function<void(const Subproblem&, int step, int iteration)> on_subproblem;
   bool predict_rms = true;
 };
+
+// The single design `result` (feasible, from optimize_alpha on `grid`) grown into the cascade of
+// options.cascade (cascade.h): sets result.cascade and the filter, alpha, constraints of the cascade.
+void extend_to_cascade(const DesignGrid& grid, const Options& options, DesignResult& result);
 
 // Throws std::invalid_argument for inconsistent input (grids, axis, options); numerical outcomes are statuses.
 DesignResult design_peak_filter(const DesignInput& input, const Options& options, const DesignHooks& hooks = {});

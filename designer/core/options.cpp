@@ -58,6 +58,19 @@ void Options::validate() const {
   require(std::isfinite(constraint_margin) && constraint_margin >= 0.0 && constraint_margin < 0.1,
           "constraint_margin must be in [0, 0.1)");
   require(std::isfinite(active_tol) && active_tol > 0.0 && active_tol < 1.0, "active_tol must be in (0, 1)");
+  require(cascade.filters >= 0 && cascade.filters <= kMaxCascadeFilters,
+          "filters must be in [1, " + std::to_string(kMaxCascadeFilters) + "] or auto (got " +
+              std::to_string(cascade.filters) + ")");
+  require(std::isfinite(cascade.omega_band) && cascade.omega_band > 0.0 && cascade.omega_band < 0.5,
+          "omega_band must be in (0, 0.5) (got " + num(cascade.omega_band) + ")");
+  require(std::isfinite(cascade.compensator_band[0]) && std::isfinite(cascade.compensator_band[1]) &&
+              cascade.compensator_band[0] > 0.0 && cascade.compensator_band[1] > cascade.compensator_band[0],
+          "compensator_band must be [lo, hi] with 0 < lo < hi (got [" + num(cascade.compensator_band[0]) + ", " +
+              num(cascade.compensator_band[1]) + "])");
+  require(std::isfinite(cascade.compensator_max_ratio) && cascade.compensator_max_ratio > 1.0 &&
+              cascade.compensator_max_ratio <= 100.0,
+          "compensator_max_ratio must be in (1, 100] (got " + num(cascade.compensator_max_ratio) + ")");
+  require(cascade.max_sweeps >= 1 && cascade.max_sweeps <= 1000, "cascade max_sweeps must be in [1, 1000]");
   solver.validate();
 }
 

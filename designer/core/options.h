@@ -28,6 +28,26 @@ inline constexpr int kMaxCcpIterations = 1000;
 inline constexpr int kMaxBisectionSteps = 1000;
 inline constexpr int kMaxBracketDoublings = 200;
 
+// Beyond the paper (issue 20): a cascade of peak filters per axis with tuned frequencies and an optional
+// lead/lag compensator, designed jointly on eqs. 19-22 of the whole cascade (designer/core/cascade.h).
+// The defaults (one filter, omega fixed, no compensator) are the paper's design, unchanged.
+inline constexpr int kMaxCascadeFilters = 4;
+struct CascadeOptions {
+  // K: peak filters per axis, 1..kMaxCascadeFilters; 0 = "auto": add filters (up to kMaxCascadeFilters)
+  // while each raises alpha by more than the bisection's resolution (alpha_stop_ratio).
+  int filters = 1;
+  bool tune_omega = false;    // each peak's omega tuned within +- omega_band of its line
+  double omega_band = 0.05;   // relative half width of the tuning band, in (0, 0.5)
+  bool compensator = false;   // add one lead/lag section (1 + s/w_z) / (1 + s/w_p)
+  // The compensator's w_z and w_p lie in [band[0], band[1]] x 2 pi f_c (f_c: eq. 21's crossover), and
+  // 1 / max_ratio <= w_p / w_z <= max_ratio (its high-frequency gain change is w_p / w_z: beyond the
+  // FRF grid nothing is checked, so it stays modest by default).
+  std::array<double, 2> compensator_band = {0.2, 5.0};
+  double compensator_max_ratio = 3.0;
+  int max_sweeps = 12;        // block-coordinate sweeps over the sections
+  bool enabled() const { return filters != 1 || tune_omega || compensator; }
+};
+
 struct Options {
   // Circle condition (paper eqs. 14-15): g_m in (0, kMaxGmDb] dB, 0 < Phi_m < 90 deg.
   twin::MarginSpec margins;
@@ -67,6 +87,7 @@ struct Options {
   // A constraint family counts as active where its normalized slack is within this of zero.
   double active_tol = 1e-3;
   socp::Settings solver;
+  CascadeOptions cascade;
 
   // Throws std::invalid_argument naming the first bad field.
   void validate() const;

@@ -60,6 +60,32 @@ ScanRecord Eq29Predictor::transform(const ScanRecord& record, const FilterBank& 
         if (!(std::isfinite(p.omega_rad_s) && std::isfinite(p.rho) && std::isfinite(p.eta) && p.omega_rad_s > 0.0 &&
               p.eta > 0.0 && p.rho > 0.0))
           throw std::invalid_argument("Eq29Predictor: a peak filter needs finite omega, rho, eta > 0");
+  return transform_with(
+      record, [&](double w) { return bank_frf(from, w); }, [&](double w) { return bank_frf(to, w); }, max_gain);
+}
+
+ScanRecord Eq29Predictor::predict_cascades(const ScanRecord& record, const CascadeBank& to) {
+  for (const Cascade& c : to)
+    for (const FilterSection& s : c) {
+      const bool ok = s.kind == FilterSection::Kind::Peak
+                          ? std::isfinite(s.omega_rad_s) && std::isfinite(s.rho) && std::isfinite(s.eta) &&
+                                s.omega_rad_s > 0.0 && s.eta >= 0.0 && s.rho >= 0.0
+                          : std::isfinite(s.w_z_rad_s) && std::isfinite(s.w_p_rad_s) && s.w_z_rad_s > 0.0 &&
+                                s.w_p_rad_s > 0.0;
+      if (!ok) throw std::invalid_argument("Eq29Predictor: a cascade section needs finite coefficients (omega, w_z, w_p > 0; rho, eta >= 0)");
+    }
+  return transform_with(
+      record, [](double) { return Vec6c(Vec6c::Ones()); },
+      [&](double w) {
+        Vec6c F;
+        for (int a = 0; a < kNumAxes; ++a) F(a) = cascade_frf(to[static_cast<std::size_t>(a)], w);
+        return F;
+      },
+      std::numeric_limits<double>::infinity());
+}
+
+ScanRecord Eq29Predictor::transform_with(const ScanRecord& record, const std::function<Vec6c(double)>& F_from_of,
+                                         const std::function<Vec6c(double)>& F_to_of, double max_gain) {
   ScanRecord out = record;
   for (std::size_t r = 0; r < record.regions.size(); ++r) {
     const RegionRecord& reg = record.regions[r];
@@ -79,7 +105,7 @@ ScanRecord Eq29Predictor::transform(const ScanRecord& record, const FilterBank& 
     for (std::size_t b = 0; b < nb; ++b) {
       const double f_hz = static_cast<double>(b) / (static_cast<double>(n) * reg.sample_period_s);
       if (!interpolate_loop(plant_, controller_, f_hz, P, C)) continue;  // T = I outside the grid
-      const Vec6c F_to = bank_frf(to, 2.0 * M_PI * f_hz), F_from = bank_frf(from, 2.0 * M_PI * f_hz);
+      const Vec6c F_to = F_to_of(2.0 * M_PI * f_hz), F_from = F_from_of(2.0 * M_PI * f_hz);
       const Mat6c PC = P * C.asDiagonal();
       const Mat6c A = Mat6c::Identity() + PC * F_to.asDiagonal();  // I + P C F_to
       const Vec6c e = bins.col(static_cast<Eigen::Index>(b));

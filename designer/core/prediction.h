@@ -17,10 +17,12 @@
 #include <fftw3.h>
 
 #include <array>
+#include <functional>
 #include <limits>
 #include <map>
 #include <vector>
 
+#include "designer/core/filter_section.h"
 #include "designer/core/spectra.h"
 #include "twin/frequency_response.h"
 #include "twin/peak_filter.h"
@@ -57,7 +59,15 @@ class Eq29Predictor {
   ScanRecord transform(const ScanRecord& record, const FilterBank& from, const FilterBank& to,
                        double max_gain = std::numeric_limits<double>::infinity());
 
+  // Eq. 29 with a cascade of sections per axis (filter_section.h; empty: F_l = 1), from errors measured
+  // without any filter: e_to = (I + P C F)^-1 (I + P C) e.
+  using CascadeBank = std::array<Cascade, kNumAxes>;
+  ScanRecord predict_cascades(const ScanRecord& record, const CascadeBank& to);
+
  private:
+  // The transform with F_from(w), F_to(w) given per bin (w in rad/s).
+  ScanRecord transform_with(const ScanRecord& record, const std::function<Vec6c(double)>& F_from,
+                            const std::function<Vec6c(double)>& F_to, double max_gain);
   const PlantFrf& plant_;
   const ControllerFrf& controller_;
   FftwPlanCache plans_{true};

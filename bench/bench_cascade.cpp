@@ -1,0 +1,146 @@
+// Benchmark of the cascade design (issue 20) against the paper's single filter, side by side in one run.
+//
+//   bench_cascade [CASE_DIR ...] [--filters K] [--axis x[,y...]] [--repeat N]
+//
+// Per case (a directory with plant.csv, controller.csv, errors.csv [, design.yaml]; default
+// tests/data/public_paperlike) and axis, four designs from the same data:
+//   (a) the paper's single filter (the default options: one filter, omega fixed, no compensator)
+//   (b) the single filter with omega tuned within +-5 % of its line
+//   (c) K peak filters designed jointly (omega tuned)
+//   (d) K peak filters + a lead/lag compensator
+// and prints alpha, the eq. 29 prediction of the axis' RMS (count), the ratio to (a), the sections, and
+// the design time (whole design_peak_filter without the eq. 29 prediction; min over N repeats).
+// The multi-axis timing (all axes given, (d) on each): min over N repeats of the sum over the axes.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "designer/core/design.h"
+#include "designer/io/design_yaml.h"
+#include "twin/io/data_files.h"
+
+using namespace scantwin;
+using namespace scantwin::designer;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double secs(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string sections_text(const DesignResult& r) {
+  std::ostringstream s;
+  s.precision(4);
+  if (!r.cascade) {
+    s << "peak " << r.filter.omega_rad_s / (2 * M_PI) << " Hz rho " << r.filter.rho << " eta " << r.filter.eta;
+    return s.str();
+  }
+  for (const FilterSection& f : r.cascade->sections) {
+    if (f.kind == FilterSection::Kind::Peak)
+      s << "[peak " << f.omega_rad_s / (2 * M_PI) << " Hz rho " << f.rho << " eta " << f.eta << "] ";
+    else
+      s << "[lead w_z " << f.w_z_rad_s / (2 * M_PI) << " Hz w_p " << f.w_p_rad_s / (2 * M_PI) << " Hz] ";
+  }
+  return s.str();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> dirs;
+  std::vector<int> axes = {0};
+  int filters = 2, repeat = 3;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--filters" && i + 1 < argc) filters = std::atoi(argv[++i]);
+    else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--axis" && i + 1 < argc) {
+      axes.clear();
+      std::stringstream ss(argv[++i]);
+      std::string name;
+      while (std::getline(ss, name, ','))
+        if (const auto ax = axis_index(name)) axes.push_back(*ax);
+        else {
+          std::fprintf(stderr, "bench_cascade: --axis: unknown axis '%s'\n", name.c_str());
+          return 2;
+        }
+    } else if (!a.empty() && a[0] != '-') dirs.push_back(a);
+    else {
+      std::fprintf(stderr, "usage: bench_cascade [CASE_DIR ...] [--filters K] [--axis x[,y...]] [--repeat N]\n");
+      return a == "--help" ? 0 : 2;
+    }
+  }
+  if (dirs.empty()) dirs.push_back("tests/data/public_paperlike");
+  try {
+    for (const std::string& dir : dirs) {
+      DesignInput in;
+      in.plant = io::read_plant_csv(dir + "/plant.csv");
+      in.controller = io::read_controller_csv(dir + "/controller.csv", {&in.plant.freq_hz, "plant.csv"});
+      in.errors = io::read_errors_csv(dir + "/errors.csv");
+      Options base;
+      if (std::filesystem::exists(dir + "/design.yaml")) base = load_design_yaml(dir + "/design.yaml");
+      std::printf("case %s: %zu FRF points, %zu regions, K = %d\n", dir.c_str(), in.plant.size(),
+                  in.errors.regions.size(), filters);
+      std::vector<double> multi(static_cast<std::size_t>(repeat), 0.0);
+      for (int axis : axes) {
+        in.axis = axis;
+        struct Variant {
+          const char* name;
+          Options o;
+        };
+        std::vector<Variant> v(4, {"", base});
+        v[0].name = "(a) single (paper)";
+        v[1].name = "(b) single, omega tuned";
+        v[1].o.cascade.tune_omega = true;
+        v[2].name = "(c) K filters jointly";
+        v[2].o.cascade.tune_omega = true;
+        v[2].o.cascade.filters = filters;
+        v[3].name = "(d) K filters + lead/lag";
+        v[3].o.cascade = v[2].o.cascade;
+        v[3].o.cascade.compensator = true;
+        double rms_a = 0.0;
+        std::printf("  axis %s\n", axis_name(axis).c_str());
+        std::printf("  %-26s %12s %12s %9s %10s  %s\n", "design", "alpha", "eq29 RMS", "vs (a)", "time ms", "sections");
+        for (std::size_t i = 0; i < v.size(); ++i) {
+          DesignResult r;
+          double t_min = INFINITY;
+          DesignHooks no_pred;
+          no_pred.predict_rms = false;
+          for (int rep = 0; rep < repeat; ++rep) {
+            const auto t0 = Clock::now();
+            r = design_peak_filter(in, v[i].o, no_pred);
+            const double t = secs(t0);
+            t_min = std::min(t_min, t);
+            if (i == 3) multi[static_cast<std::size_t>(rep)] += t;
+          }
+          r = design_peak_filter(in, v[i].o);  // with the eq. 29 prediction
+          const double rms = r.rms_with ? (*r.rms_with)(axis) : NAN;
+          if (i == 0) rms_a = rms;
+          std::printf("  %-26s %12.6g %12.5g %8.1f%% %10.2f  %s%s\n", v[i].name, r.alpha.value, rms,
+                      100.0 * (rms / rms_a - 1.0), t_min * 1e3, r.feasible() ? "" : "INFEASIBLE ",
+                      sections_text(r).c_str());
+          if (r.cascade)
+            for (const CascadeStage& st : r.cascade->stages)
+              std::printf("  %-26s   stage %-28s alpha %.6g (%d sections)\n", "", st.what.c_str(), st.alpha, st.sections);
+          if (r.cascade)
+            for (const std::string& n : r.cascade->notes) std::printf("  %-26s   note: %s\n", "", n.c_str());
+          if (r.cascade)
+            std::printf("  %-26s   %d sweeps, %d SOCPs, %d accepted, %d seed points (%d used), cascade %.2f ms\n", "",
+                        r.cascade->sweeps, r.cascade->socps, r.cascade->accepted, r.cascade->seed_points,
+                        r.cascade->seeds_used, r.cascade->time_s * 1e3);
+        }
+      }
+      if (axes.size() > 1) {
+        std::sort(multi.begin(), multi.end());
+        std::printf("  %zu axes x (d): min %.2f ms, median %.2f ms over %d repeats\n", axes.size(), multi.front() * 1e3,
+                    multi[multi.size() / 2] * 1e3, repeat);
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_cascade: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
