@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <regex>
 #include <string>
 #include <unistd.h>
@@ -48,7 +49,18 @@ namespace {
 struct DesignArgs {
   std::string plant, controller, errors, disturbance, axis, config, export_cbf, out, html, report = "brief";
   double omega = 0.0;
+  // The cascade (issue 20), opt-in; override design.yaml's keys of the same names.
+  std::string filters;  // "1".."4" or "auto"
+  bool tune_omega = false, compensator = false;
 };
+
+// --filters K|auto as Options::cascade.filters (0 = auto); nullopt (and one line on stderr) if bad.
+std::optional<int> parse_filters_flag(const std::string& v) {
+  if (v == "auto") return 0;
+  if (v.size() == 1 && v[0] >= '1' && v[0] <= '0' + sd::kMaxCascadeFilters) return v[0] - '0';
+  std::cerr << "designer: --filters: expected 1.." << sd::kMaxCascadeFilters << " or auto (got '" << v << "')\n";
+  return std::nullopt;
+}
 
 // --export-cbf writes step%03d_ccp%03d.cbf into its directory.
 bool is_exported_cbf_name(const fs::path& p) {
@@ -163,6 +175,8 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
     std::cerr << "designer: --report: expected brief, full or none (got '" << a.report << "')\n";
     return 2;
   }
+  std::optional<int> filters;
+  if (cmd.count("--filters") > 0 && !(filters = parse_filters_flag(a.filters))) return 2;
   if (!check_output_paths(a)) return 2;
 
   sd::Options options;
@@ -178,6 +192,9 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
     in.errors = io::read_errors_csv(a.errors);
     if (!a.disturbance.empty()) in.disturbance = io::read_disturbance_csv(a.disturbance, grid);
     check_design_data(a, in, options, config_lines);
+    if (filters) options.cascade.filters = *filters;
+    if (a.tune_omega) options.cascade.tune_omega = true;
+    if (a.compensator) options.cascade.compensator = true;
   } catch (const io::DataError& e) {
     std::cerr << one_line(e.what()) << "\n";
     return 2;
@@ -267,6 +284,12 @@ int main(int argc, char** argv) {
                        "(whole grid), ccp_tol (1e-6, >= 1e-14), ccp_max_iterations (100, <= 1000), constraint_margin (1e-7), global_seed (true: after the "
                        "bisection from rho_ini/eta_ini, scan a 20 x 20 grid of (rho, rho/eta) and bisect again from its best "
                        "point if it supports a larger alpha; the larger result is kept)");
+    design->add_option("--filters", d.filters,
+                       "peak filters on the axis, designed jointly on eqs. 19-22 of the whole cascade: 1 (default, the "
+                       "paper's one filter) .. 4, or auto (add filters while alpha rises by more than alpha_stop_ratio)");
+    design->add_flag("--tune-omega", d.tune_omega, "tune every peak's omega within +-omega_band (5 %) of its line");
+    design->add_flag("--compensator", d.compensator,
+                     "add one lead/lag (1 + s/w_z)/(1 + s/w_p) to the cascade, designed with the peaks");
     design->add_option("--export-cbf", d.export_cbf, "write every SOCP subproblem as CBF into this directory");
     design->add_option("--report", d.report, "what to print on stdout: brief (default), full, none");
     design->add_option("--html", d.html, "also write the self-contained HTML design report (inline SVG) here (with --out: both or "

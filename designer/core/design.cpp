@@ -625,6 +625,26 @@ std::string second_start_report(const SecondStartSummary& ss, double alpha_plain
 }
 }  // namespace
 
+namespace {
+// The cascade's sections in one line, e.g. "peak 6.45 Hz (rho 0.34, eta 0.042) * lead/lag w_z 25.4 Hz,
+// w_p 76.3 Hz; alpha 0.48 (single 0.065)".
+std::string cascade_text(const CascadeSummary& c) {
+  std::ostringstream s;
+  s.precision(4);
+  for (std::size_t i = 0; i < c.sections.size(); ++i) {
+    const FilterSection& f = c.sections[i];
+    s << (i ? " * " : "");
+    if (f.kind == FilterSection::Kind::Peak)
+      s << "peak " << f.omega_rad_s / (2.0 * M_PI) << " Hz (rho " << f.rho << ", eta " << f.eta << ")";
+    else
+      s << "lead/lag w_z " << f.w_z_rad_s / (2.0 * M_PI) << " Hz, w_p " << f.w_p_rad_s / (2.0 * M_PI) << " Hz";
+  }
+  s.precision(6);
+  s << "; alpha " << c.alpha << " (single filter " << c.alpha_single << ")";
+  return s.str();
+}
+}  // namespace
+
 std::string DesignResult::brief_report() const {
   std::ostringstream s;
   s.precision(6);
@@ -632,9 +652,10 @@ std::string DesignResult::brief_report() const {
     << " Hz), ";
   if (feasible())
     s << "rho " << filter.rho << ", eta " << filter.eta << ", alpha " << alpha.value
-      << (alpha.ng > 0.0 ? " (bisection: no filter found at " + g6(alpha.ng) + ")" : std::string());
+      << (alpha.ng > 0.0 && !cascade ? " (bisection: no filter found at " + g6(alpha.ng) + ")" : std::string());
   else
     s << reason;
+  if (cascade) s << "; cascade: " << cascade_text(*cascade);
   s << "; " << iterations.alpha_steps << " alpha steps, " << iterations.socp_total << " SOCPs, " << timings.total_s * 1e3
     << " ms";
   return s.str();
@@ -664,6 +685,14 @@ std::string DesignResult::full_report() const {
     s << "  " << st.phase << " alpha " << st.alpha << ": " << to_string(st.outcome) << ", rho " << st.rho << ", eta " << st.eta
       << ", " << st.ccp_iterations << " CCP it" << (st.ccp_converged || st.outcome != CcpOutcome::Feasible ? "" : " (not converged)") << (st.note.empty() ? "" : " - " + st.note) << "\n";
   s << second_start_report(second_start, alpha.plain);
+  if (cascade) {
+    s << "cascade           " << cascade_text(*cascade) << "\n";
+    for (const CascadeStage& st : cascade->stages)
+      s << "  " << st.what << ": alpha " << st.alpha << " (" << st.sections << " sections)\n";
+    s << "  " << cascade->sweeps << " sweeps, " << cascade->socps << " SOCPs, " << cascade->accepted
+      << " accepted iterates (each checked directly on eqs. 19-22), " << cascade->seed_points << " scanned starts ("
+      << cascade->seeds_used << " used), " << cascade->time_s * 1e3 << " ms\n";
+  }
   s << "check (eqs 19-22) " << constraints.check.violation_summary() << "; worst g: eq19 " << constraints.check.ws_19.worst << " @ " << constraints.check.ws_19.worst_f_hz
     << " Hz, eq20 " << constraints.check.circle_20.worst << " @ " << constraints.check.circle_20.worst_f_hz << " Hz, eq21 " << constraints.check.gershgorin_21.worst << " @ "
     << constraints.check.gershgorin_21.worst_f_hz << " Hz, eq22 " << constraints.check.params_22 << "\n";

@@ -70,7 +70,7 @@ void Options::validate() const {
   require(std::isfinite(cascade.compensator_max_ratio) && cascade.compensator_max_ratio > 1.0 &&
               cascade.compensator_max_ratio <= 100.0,
           "compensator_max_ratio must be in (1, 100] (got " + num(cascade.compensator_max_ratio) + ")");
-  require(cascade.max_sweeps >= 1 && cascade.max_sweeps <= 1000, "cascade max_sweeps must be in [1, 1000]");
+  require(cascade.max_sweeps >= 1 && cascade.max_sweeps <= 1000, "cascade_max_sweeps must be in [1, 1000]");
   solver.validate();
 }
 

@@ -92,6 +92,14 @@ Options parse_design_yaml(const std::string& path, const Options& base, KeyLines
       {"ccp_max_iterations", [&](auto& k, auto& n) { o.ccp_max_iterations = integer(k, n); }},
       {"constraint_margin", [&](auto& k, auto& n) { o.constraint_margin = scalar(k, n); }},
       {"global_seed", [&](auto& k, auto& n) { o.global_seed = boolean(k, n); }},
+      // The cascade (issue 20; designer/core/cascade.h): opt-in, the defaults are the paper's one filter.
+      {"filters", [&](auto& k, auto& n) { o.cascade.filters = n.IsScalar() && n.Scalar() == "auto" ? 0 : integer(k, n); }},
+      {"tune_omega", [&](auto& k, auto& n) { o.cascade.tune_omega = boolean(k, n); }},
+      {"omega_band", [&](auto& k, auto& n) { o.cascade.omega_band = scalar(k, n); }},
+      {"compensator", [&](auto& k, auto& n) { o.cascade.compensator = boolean(k, n); }},
+      {"compensator_band", [&](auto& k, auto& n) { o.cascade.compensator_band = pair(k, n); }},
+      {"compensator_max_ratio", [&](auto& k, auto& n) { o.cascade.compensator_max_ratio = scalar(k, n); }},
+      {"cascade_max_sweeps", [&](auto& k, auto& n) { o.cascade.max_sweeps = integer(k, n); }},
   };
   std::map<std::string, std::size_t> key_lines;
   for (auto it = root.begin(); it != root.end(); ++it) {
@@ -115,7 +123,9 @@ Options parse_design_yaml(const std::string& path, const Options& base, KeyLines
     std::string best_key;
     for (const auto& [key, l] : key_lines) {
       const auto pos = msg.find(key);
-      if (pos != std::string::npos && (best_pos == std::string::npos || pos < best_pos)) {
+      // (at the same position the longer key: "compensator_band" over "compensator")
+      if (pos != std::string::npos &&
+          (best_pos == std::string::npos || pos < best_pos || (pos == best_pos && key.size() > best_key.size()))) {
         best_pos = pos;
         best_key = key;
         line = l;

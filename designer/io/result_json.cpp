@@ -13,6 +13,28 @@ nlohmann::json scan_json(const SeedScan& sc) {
 }
 }  // namespace
 
+nlohmann::json cascade_sections_json(const Cascade& c) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const FilterSection& s : c) {
+    if (s.kind == FilterSection::Kind::Peak)
+      list.push_back({{"kind", "peak"}, {"omega_rad_s", s.omega_rad_s}, {"rho", s.rho}, {"eta", s.eta},
+                      {"line_omega_rad_s", s.line_omega_rad_s}});
+    else
+      list.push_back({{"kind", "lead"}, {"w_z_rad_s", s.w_z_rad_s}, {"w_p_rad_s", s.w_p_rad_s}});
+  }
+  return list;
+}
+
+nlohmann::json cascade_design_json(const CascadeSummary& c) {
+  nlohmann::json stages = nlohmann::json::array();
+  for (const CascadeStage& st : c.stages)
+    stages.push_back({{"what", st.what}, {"alpha", st.alpha}, {"sections", st.sections}});
+  return {{"alpha", c.alpha},          {"alpha_single", c.alpha_single}, {"stages", stages},
+          {"sweeps", c.sweeps},        {"socps", c.socps},               {"accepted_iterates", c.accepted},
+          {"solver_failures", c.solver_failures}, {"seed_points", c.seed_points}, {"seeds_used", c.seeds_used},
+          {"notes", c.notes},          {"time_s", c.time_s}};
+}
+
 nlohmann::json result_to_json(const DesignResult& r) {
   io::FilterResultFile f;
   f.axis = axis_name(r.axis);
@@ -82,6 +104,10 @@ nlohmann::json result_to_json(const DesignResult& r) {
   x["timings_s"] = {{"total", r.timings.total_s}, {"spectra", r.timings.spectra_s}, {"grid", r.timings.grid_s},
                     {"optimization", r.timings.optimization_s}, {"solver", r.timings.solver_s},
                     {"prediction", r.timings.prediction_s}};
+  if (r.cascade) {  // the whole cascade; the single-filter keys above hold its first section
+    x["cascade"] = {{axis_name(r.axis), cascade_sections_json(r.cascade->sections)}};
+    x["cascade_design"] = {{axis_name(r.axis), cascade_design_json(*r.cascade)}};
+  }
   x["designer_version"] = version();
   return io::to_json(f);
 }

@@ -108,12 +108,23 @@ class IndependentEvaluator {
 
   IndependentCheck check(double rho, double eta, double alpha) const {
     using cd = std::complex<double>;
+    IndependentCheck out = check_with(
+        [&](double w) {
+          const cd s(0.0, w);
+          return (s * s + 2.0 * rho * omega_ * s + omega_ * omega_) / (s * s + 2.0 * eta * omega_ * s + omega_ * omega_);
+        },
+        alpha);
+    out.worst22 = std::max({beta_ * eta - rho, -eta, rho - 1.0});
+    return out;
+  }
+
+  // Eqs. 19-21 with any filter F(j w) (w in rad/s) on the axis, e.g. a cascade; worst22 left -inf.
+  template <class FilterFrf>
+  IndependentCheck check_with(const FilterFrf& filter, double alpha) const {
     IndependentCheck out;
     for (std::size_t k = 0; k < P_.size(); ++k) {
       const double w = 2.0 * M_PI * P_.freq_hz[k];
-      const cd s(0.0, w);
-      const cd F = (s * s + 2.0 * rho * omega_ * s + omega_ * omega_) / (s * s + 2.0 * eta * omega_ * s + omega_ * omega_);
-      const cd L = P_.P[k](axis_, axis_) * C_.C[k](axis_) * F;
+      const std::complex<double> L = P_.P[k](axis_, axis_) * C_.C[k](axis_) * filter(w);
       const double v19 = alpha * d_.amplitude[k](axis_) * std::abs(1.0 / (1.0 + L)) - 1.0;
       if (v19 > out.worst19) {
         out.worst19 = v19;
@@ -128,7 +139,6 @@ class IndependentEvaluator {
       if (in_band_[k])
         out.worst21 = std::max(out.worst21, (lambda_[k] * std::abs(L) - std::abs(1.0 + L)) / std::abs(1.0 + L));
     }
-    out.worst22 = std::max({beta_ * eta - rho, -eta, rho - 1.0});
     return out;
   }
 

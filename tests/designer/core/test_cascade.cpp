@@ -1,0 +1,268 @@
+// The cascade design (designer/core/cascade.h, issue 20) on the public paper-like case, checked against
+// computations of its own: the cascade's eqs. 19-22 from the paper's formulas with this file's own
+// section formulas (test_support.h's IndependentEvaluator), a random search around the design, the
+// K = 1 path against the paper's design, and eq. 29 with a cascade against the single-filter path.
+#include <gtest/gtest.h>
+
+#include <complex>
+#include <random>
+
+#include "designer/core/cascade.h"
+#include "designer/core/design.h"
+#include "designer/core/prediction.h"
+#include "designer/io/design_yaml.h"
+#include "test_support.h"
+
+using namespace scantwin;
+using namespace scantwin::designer;
+namespace ts = scantwin::testing_support;
+using cd = std::complex<double>;
+
+namespace {
+
+DesignInput public_input() {
+  const auto& c = ts::public_case();
+  DesignInput in;
+  in.plant = c.plant;
+  in.controller = c.controller;
+  in.errors = c.errors;
+  in.disturbance = c.disturbance;
+  in.axis = 0;
+  return in;
+}
+
+Options public_options() { return load_design_yaml(ts::kCaseDir + "design.yaml"); }
+
+// This file's own section formulas (not filter_section.h): (s^2 + b s + a) / (s^2 + c s + a) with
+// a = omega^2, b = 2 rho omega, c = 2 eta omega; (1 + s / w_z) / (1 + s / w_p).
+cd own_section(const FilterSection& f, double w) {
+  const cd s(0.0, w);
+  if (f.kind == FilterSection::Kind::Peak) {
+    const double a = f.omega_rad_s * f.omega_rad_s, b = 2.0 * f.rho * f.omega_rad_s, c = 2.0 * f.eta * f.omega_rad_s;
+    return (s * s + b * s + a) / (s * s + c * s + a);
+  }
+  return (1.0 + s / f.w_z_rad_s) / (1.0 + s / f.w_p_rad_s);
+}
+cd own_cascade(const Cascade& c, double w) {
+  cd f = 1.0;
+  for (const FilterSection& s : c) f *= own_section(s, w);
+  return f;
+}
+
+ts::IndependentEvaluator evaluator(const Options& o) {
+  const auto& c = ts::public_case();
+  return ts::IndependentEvaluator(c.plant, c.controller, c.disturbance, 0, 1.0, o.margins.gm_db, o.margins.pm_deg, o.beta,
+                                  o.gershgorin_band[0], o.gershgorin_band[1]);
+}
+
+double own_params_22(const Cascade& c, double beta) {
+  double v = -INFINITY;
+  for (const FilterSection& s : c)
+    if (s.kind == FilterSection::Kind::Peak) v = std::max({v, beta * s.eta - s.rho, -s.eta, s.rho - 1.0});
+  return v;
+}
+
+struct Designs {
+  DesignResult a, b, c, d;
+};
+
+// (a) the paper's single filter, (b) omega tuned, (c) two peaks jointly, (d) two peaks + lead/lag.
+const Designs& designs() {
+  static const Designs ds = [] {
+    Designs r;
+    const DesignInput in = public_input();
+    Options o = public_options();
+    r.a = design_peak_filter(in, o);
+    o.cascade.tune_omega = true;
+    r.b = design_peak_filter(in, o);
+    o.cascade.filters = 2;
+    r.c = design_peak_filter(in, o);
+    o.cascade.compensator = true;
+    r.d = design_peak_filter(in, o);
+    return r;
+  }();
+  return ds;
+}
+
+}  // namespace
+
+TEST(Cascade, DefaultOptionsAreThePapersDesign) {
+  const Options o;
+  EXPECT_FALSE(o.cascade.enabled());
+  const DesignResult& a = designs().a;
+  ASSERT_TRUE(a.feasible());
+  EXPECT_FALSE(a.cascade.has_value());
+  // The paper's design on this case (test_design_public.cpp holds its acceptance).
+  EXPECT_NEAR(a.filter.omega_rad_s, ts::kOmegaExpected, 1e-4 * ts::kOmegaExpected);
+  EXPECT_GE(a.alpha.value, 0.97 * ts::kAlphaStar);
+}
+
+TEST(Cascade, StartsFromThePapersFilterAndNeverEndsBelowIt) {
+  const Designs& ds = designs();
+  for (const DesignResult* r : {&ds.b, &ds.c, &ds.d}) {
+    ASSERT_TRUE(r->feasible()) << r->reason;
+    ASSERT_TRUE(r->cascade.has_value());
+    const CascadeSummary& c = *r->cascade;
+    ASSERT_FALSE(c.stages.empty());
+    EXPECT_EQ(c.stages.front().what, "single filter (paper)");
+    // The start is exactly the paper's design (the K = 1 path): same alpha as (a).
+    EXPECT_NEAR(c.alpha_single, ds.a.alpha.value, 1e-9 * ds.a.alpha.value);
+    EXPECT_GE(r->alpha.value, ds.a.alpha.value);
+    for (std::size_t i = 1; i < c.stages.size(); ++i) EXPECT_GE(c.stages[i].alpha, c.stages[i - 1].alpha);
+  }
+  // Each variant contains the previous one's freedom: never below it.
+  EXPECT_GE(ds.c.alpha.value, ds.b.alpha.value * (1.0 - 1e-9));
+  EXPECT_GE(ds.d.alpha.value, ds.c.alpha.value * (1.0 - 1e-9));
+}
+
+TEST(Cascade, ConstraintsHoldWhenEvaluatedIndependently) {
+  const Options o = public_options();
+  const ts::IndependentEvaluator ev = evaluator(o);
+  for (const DesignResult* r : {&designs().b, &designs().c, &designs().d}) {
+    const Cascade& c = r->cascade->sections;
+    const ts::IndependentCheck chk = ev.check_with([&](double w) { return own_cascade(c, w); }, r->alpha.value);
+    EXPECT_LE(chk.worst19, 1e-9) << "eq. 19 at " << chk.f19 << " Hz";
+    EXPECT_LE(chk.worst20, 1e-9) << "eq. 20 at " << chk.f20 << " Hz";
+    EXPECT_LE(chk.worst21, 1e-9);
+    EXPECT_LE(own_params_22(c, o.beta), 1e-12);
+    // alpha is what the cascade supports (eq. 19's bound), not more.
+    EXPECT_LE(r->alpha.value, chk.alpha_bound * (1.0 + 1e-9));
+    EXPECT_GE(r->alpha.value, chk.alpha_bound * (1.0 - 1e-6));
+    for (const FilterSection& s : c) {
+      if (s.kind == FilterSection::Kind::Peak) {  // tuned omega within +-5 % of its line
+        EXPECT_GE(s.omega_rad_s, s.line_omega_rad_s * (1.0 - o.cascade.omega_band) * (1.0 - 1e-12));
+        EXPECT_LE(s.omega_rad_s, s.line_omega_rad_s * (1.0 + o.cascade.omega_band) * (1.0 + 1e-12));
+        EXPECT_GT(s.rho, 0.0);
+      } else {
+        const double ratio = s.w_p_rad_s / s.w_z_rad_s;
+        EXPECT_LE(ratio, o.cascade.compensator_max_ratio * (1.0 + 1e-9));
+        EXPECT_GE(ratio, 1.0 / o.cascade.compensator_max_ratio * (1.0 - 1e-9));
+        const double fc = 2.0 * M_PI * ev.f_c_hz();
+        EXPECT_GE(std::min(s.w_z_rad_s, s.w_p_rad_s), o.cascade.compensator_band[0] * fc * (1.0 - 1e-6));
+        EXPECT_LE(std::max(s.w_z_rad_s, s.w_p_rad_s), o.cascade.compensator_band[1] * fc * (1.0 + 1e-6));
+      }
+    }
+  }
+}
+
+TEST(Cascade, BetweenTheFrfPointsTheStabilityConditionsStillHold) {
+  // Eqs. 20-21 are imposed on the FRF points only; on a 10x denser grid (P and C interpolated as
+  // eq. 29 does) the cascade's loop stays outside the circle (with 2 % of r_m) and |1 + L| > 0.
+  const auto& pc = ts::public_case();
+  const Options o = public_options();
+  const twin::CircleCondition circle = twin::circle_condition(o.margins);
+  for (const DesignResult* r : {&designs().c, &designs().d}) {
+    const Cascade& c = r->cascade->sections;
+    double worst = -INFINITY;
+    for (std::size_t k = 0; k + 1 < pc.plant.size(); ++k)
+      for (int i = 0; i < 10; ++i) {
+        const double f = pc.plant.freq_hz[k] * std::pow(pc.plant.freq_hz[k + 1] / pc.plant.freq_hz[k], i / 10.0);
+        Mat6c P;
+        Vec6c C;
+        ASSERT_TRUE(interpolate_loop(pc.plant, pc.controller, f, P, C));
+        const cd L = P(0, 0) * C(0) * own_cascade(c, 2.0 * M_PI * f);
+        worst = std::max(worst, 1.0 - std::abs(L + circle.sigma) / circle.radius);
+      }
+    EXPECT_LE(worst, 0.02);
+  }
+}
+
+TEST(Cascade, NoBetterFeasiblePointNearTheDesign) {
+  // Random search (seeded) around the (d) design: every section's coefficients perturbed by up to
+  // +-2 % (omega by up to +-0.5 %), each point evaluated directly; none that meets eqs. 20-22 (and
+  // stays in the bands) supports an alpha 2 % above the design's.
+  const Options o = public_options();
+  const ts::IndependentEvaluator ev = evaluator(o);
+  const DesignResult& r = designs().d;
+  const Cascade& best = r.cascade->sections;
+  std::mt19937 rng(20);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int feasible = 0, better = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Cascade c = best;
+    for (FilterSection& s : c) {
+      if (s.kind == FilterSection::Kind::Peak) {
+        s.omega_rad_s *= 1.0 + 0.005 * u(rng);
+        s.rho = std::min(1.0, s.rho * (1.0 + 0.02 * u(rng)));
+        s.eta *= 1.0 + 0.02 * u(rng);
+      } else {
+        s.w_z_rad_s *= 1.0 + 0.02 * u(rng);
+        s.w_p_rad_s *= 1.0 + 0.02 * u(rng);
+      }
+    }
+    bool in_bands = own_params_22(c, o.beta) <= 0.0;
+    for (const FilterSection& s : c)
+      if (s.kind == FilterSection::Kind::Peak)
+        in_bands = in_bands && std::abs(s.omega_rad_s / s.line_omega_rad_s - 1.0) <= o.cascade.omega_band;
+      else
+        in_bands = in_bands && s.w_p_rad_s / s.w_z_rad_s <= o.cascade.compensator_max_ratio &&
+                   s.w_z_rad_s / s.w_p_rad_s <= o.cascade.compensator_max_ratio;
+    if (!in_bands) continue;
+    const ts::IndependentCheck chk = ev.check_with([&](double w) { return own_cascade(c, w); }, 0.0);
+    if (chk.worst20 > 0.0 || chk.worst21 > 0.0) continue;
+    ++feasible;
+    if (chk.alpha_bound > 1.02 * r.alpha.value) ++better;
+  }
+  EXPECT_GT(feasible, 100);  // the search did look at feasible points
+  EXPECT_EQ(better, 0);
+}
+
+TEST(Cascade, MeasuredGoalOnThePublicCase) {
+  // Issue 20's goal: (d) at least 40 % lower eq. 29 x RMS than the paper's filter on this case; (b)-(d)
+  // never above (a) (the same cascade code on other data can only tie it).
+  const Designs& ds = designs();
+  ASSERT_TRUE(ds.a.rms_with && ds.b.rms_with && ds.c.rms_with && ds.d.rms_with);
+  const double a = (*ds.a.rms_with)(0);
+  EXPECT_LE((*ds.d.rms_with)(0), 0.6 * a);
+  EXPECT_LE((*ds.b.rms_with)(0), a * 1.001);
+  EXPECT_LE((*ds.c.rms_with)(0), a * 1.001);
+  EXPECT_GT(ds.d.cascade->sections.size(), 2u);  // two peaks and the compensator
+}
+
+TEST(Cascade, PredictionWithACascadeOfOnePeakIsThePapersPrediction) {
+  const auto& pc = ts::public_case();
+  Eq29Predictor pred(pc.plant, pc.controller);
+  const PeakFilter p{41.0, 0.5, 0.05};
+  const Vec6 single = pooled_rms(pred.predict(pc.errors, 0, p));
+  Eq29Predictor::CascadeBank bank;
+  bank[0] = {FilterSection::peak(p, 41.0)};
+  const Vec6 cascade = pooled_rms(pred.predict_cascades(pc.errors, bank));
+  for (int a = 0; a < kNumAxes; ++a) EXPECT_NEAR(cascade(a), single(a), 1e-12 * single(a));
+  // A lead/lag with w_z = w_p is the identity: the prediction without any filter.
+  bank[0] = {FilterSection::lead(100.0, 100.0)};
+  const Vec6 none = pooled_rms(pred.predict_cascades(pc.errors, bank));
+  const Vec6 measured = pooled_rms(pc.errors);
+  for (int a = 0; a < kNumAxes; ++a) EXPECT_NEAR(none(a), measured(a), 1e-9 * measured(a));
+}
+
+TEST(Cascade, DirectCheckSeesAViolatingCascade) {
+  // The checker is not vacuous: a lag (w_p / w_z = 1/6) around crossover lowers |1 + L| there.
+  const DesignResult& r = designs().d;
+  const auto& pc = ts::public_case();
+  const Options o = public_options();
+  const DesignGrid g = make_design_grid(pc.plant, pc.controller, pc.disturbance, 0, r.filter.omega_rad_s, o);
+  Cascade c = r.cascade->sections;
+  EXPECT_TRUE(check_cascade(g, c, r.alpha.value).holds());
+  c.push_back(FilterSection::lead(2.0 * M_PI * 60.0, 2.0 * M_PI * 10.0));  // a lag
+  const ConstraintCheck bad = check_cascade(g, c, r.alpha.value);
+  EXPECT_FALSE(bad.holds());
+  EXPECT_GT(bad.ws_19.violations + bad.circle_20.violations + bad.gershgorin_21.violations, 0) << bad.violation_summary();
+  // eq. 22 of a peak section
+  Cascade p = r.cascade->sections;
+  p[0].eta = p[0].rho;  // rho / eta = 1 < beta
+  EXPECT_GT(check_cascade(g, p, r.alpha.value).params_22, 0.0);
+}
+
+TEST(Cascade, OptionsAreValidated) {
+  Options o;
+  o.cascade.filters = 5;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.cascade.filters = 2;
+  o.cascade.omega_band = 0.0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.cascade.omega_band = 0.05;
+  o.cascade.compensator_max_ratio = 1.0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.cascade.compensator_max_ratio = 3.0;
+  EXPECT_NO_THROW(o.validate());
+}
