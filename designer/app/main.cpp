@@ -20,6 +20,7 @@
 #include <iostream>
 #include <optional>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <utility>
@@ -161,11 +162,29 @@ void check_design_data(const DesignArgs& a, const sd::DesignInput& in, const sd:
 
 int run_design(const DesignArgs& a, CLI::App& cmd) {
   // Flags first (exit 2 before reading anything).
-  const auto axis = scantwin::axis_index(a.axis);
-  if (!axis) {
-    std::cerr << "designer: --axis: unknown axis '" << a.axis << "' (expected one of x y tz z tx ty)\n";
-    return 2;
+  // --axis x or a list x,y,tz (several axes: each designed, then the MIMO loop with all of them checked).
+  std::vector<int> axes;
+  {
+    std::stringstream list(a.axis);
+    std::string name;
+    while (std::getline(list, name, ',')) {
+      const auto ax = scantwin::axis_index(name);
+      if (!ax) {
+        std::cerr << "designer: --axis: unknown axis '" << name << "' (expected one of x y tz z tx ty, or a list x,y)\n";
+        return 2;
+      }
+      if (std::find(axes.begin(), axes.end(), *ax) != axes.end()) {
+        std::cerr << "designer: --axis: axis '" << name << "' given twice\n";
+        return 2;
+      }
+      axes.push_back(*ax);
+    }
+    if (axes.empty()) {
+      std::cerr << "designer: --axis: no axis given (expected one of x y tz z tx ty, or a list x,y)\n";
+      return 2;
+    }
   }
+  const std::optional<int> axis = axes.front();
   const bool omega_given = cmd.count("--omega") > 0;
   if (omega_given && !(std::isfinite(a.omega) && a.omega > 0.0)) {
     std::cerr << "designer: --omega: must be a finite frequency > 0 rad/s (got " << a.omega << ")\n";
@@ -191,7 +210,11 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
     in.controller = io::read_controller_csv(a.controller, grid);
     in.errors = io::read_errors_csv(a.errors);
     if (!a.disturbance.empty()) in.disturbance = io::read_disturbance_csv(a.disturbance, grid);
-    check_design_data(a, in, options, config_lines);
+    for (int ax : axes) {
+      in.axis = ax;
+      check_design_data(a, in, options, config_lines);
+    }
+    in.axis = axes.front();
     if (filters) options.cascade.filters = *filters;
     if (a.tune_omega) options.cascade.tune_omega = true;
     if (a.compensator) options.cascade.compensator = true;
@@ -216,18 +239,43 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
   }
 
   sd::DesignResult result;
+  std::optional<sd::MultiAxisResult> multi;  // several axes, or a cascade: with the MIMO check
   try {
-    result = sd::design_peak_filter(in, options, hooks);
+    if (axes.size() == 1 && !options.cascade.enabled()) {
+      result = sd::design_peak_filter(in, options, hooks);  // the paper's design, exactly as before
+    } else {
+      if (axes.size() > 1 && omega_given) {
+        std::cerr << "designer: --omega: applies to one axis only (got --axis " << a.axis << ")\n";
+        return 2;
+      }
+      multi = sd::design_axes(in, axes, options, hooks);
+      result = multi->axes.front();
+    }
   } catch (const std::invalid_argument& e) {  // inconsistent input data (grids, zero spectrum, ...)
     std::cerr << "designer: " << one_line(e.what()) << "\n";
     return 2;
+  }
+  bool all_feasible = result.feasible();
+  std::string infeasible_reason = result.reason;
+  if (multi) {
+    for (const sd::DesignResult& r : multi->axes)
+      if (!r.feasible() && all_feasible) {
+        all_feasible = false;
+        infeasible_reason = "axis " + scantwin::axis_name(r.axis) + ": " + r.reason;
+      }
+    // A set of filters whose MIMO loop is not shown stable is never offered for application.
+    if (all_feasible && !multi->mimo.stable()) {
+      all_feasible = false;
+      infeasible_reason = multi->mimo.summary();
+    }
   }
   // filter.json and the report appear together or not at all (io::StagedFiles): a report that cannot be
   // written leaves no filter.json behind either.
   io::StagedFiles files;
   std::string writing = a.out;
   try {
-    files.stage(a.out, sd::result_to_json(result).dump(2) + "\n");
+    files.stage(a.out, (multi ? sd::multi_result_to_json(*multi, all_feasible, infeasible_reason)
+                              : sd::result_to_json(result)).dump(2) + "\n");
     if (!a.html.empty()) {
       namespace rp = scantwin::report;
       writing = a.html;
@@ -240,10 +288,14 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
               << one_line(e.what()) << "\n";
     return 2;
   }
-  if (a.report == "brief") std::cout << result.brief_report() << "\n";
-  if (a.report == "full") std::cout << result.full_report();
-  if (!result.feasible()) {
-    std::cerr << "designer: infeasible: " << one_line(result.reason) << "\n";
+  const std::vector<sd::DesignResult> shown = multi ? multi->axes : std::vector<sd::DesignResult>{result};
+  for (const sd::DesignResult& r : shown) {
+    if (a.report == "brief") std::cout << r.brief_report() << "\n";
+    if (a.report == "full") std::cout << r.full_report();
+  }
+  if (multi && a.report != "none") std::cout << multi->mimo.summary() << "\n";
+  if (!all_feasible) {
+    std::cerr << "designer: infeasible: " << one_line(infeasible_reason) << "\n";
     return 3;
   }
   return 0;
@@ -274,7 +326,10 @@ int main(int argc, char** argv) {
     design->add_option("--disturbance", d.disturbance,
                        "disturbance spectrum |d| on the FRF points, disturbance.csv (default: estimated from "
                        "--errors by eq. 10, Hann-windowed DTFT at the FRF points, averaged over regions)");
-    design->add_option("--axis", d.axis, "axis to design: x y tz z tx ty")->required();
+    design->add_option("--axis", d.axis,
+                       "axis to design: x y tz z tx ty, or a list x,y (each axis designed, then the full MIMO loop "
+                       "with all of them checked: generalized Nyquist on det(I + P C F), min singular value)")
+        ->required();
     design->add_option("--omega", d.omega,
                        "peak frequency omega in rad/s (default: FRF point of the largest region-averaged error "
                        "amplitude, refined by a parabola in log-log)");

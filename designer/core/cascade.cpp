@@ -52,6 +52,7 @@ constexpr double kSeedMargin = 1e-6; // a scanned start point meets eqs. 20-21 w
 // Joint steps (Designer::joint_step): trust region on the scaled coefficients, per sweep.
 constexpr double kJointDelta0 = 0.05, kJointDeltaMin = 1e-4, kJointDeltaMax = 0.5;
 constexpr int kJointSteps = 8;
+constexpr double kEtaGridSpacings = 2.0;  // eta_floor
 
 // One section's coefficients as affine functions at every FRF point: N_k(x) = n0_k + sum_i x_i nx_k[i],
 // D_k(x) likewise; x is scaled to O(1) (peak: a / w_c^2, b / w_c, c / w_c with w_c the line; lead:
@@ -73,7 +74,24 @@ struct Block {
   bool rho_cone = false;        // tuned peak: ||(x1, x0 - 1)|| <= x0 + 1 (rho <= 1)
   // Bounds used by the projection back onto the section's admissible set.
   double x0_lo = 1.0, x0_hi = 1.0, u_lo = 0.0, u_hi = 0.0, ratio_max = 1.0, beta = 2.0;
+  double eta_guard = 0.0;       // peak: every iterate keeps eta >= this (see eta_floor)
 };
+
+// A peak's damping floor: its poles' half-power half-width eta omega spans at least kEtaGridSpacings
+// FRF intervals at omega, so that the data resolve the filter (eqs. 19-21 hold only on the FRF points;
+// a sharper filter's effect between them is unchecked, and the MIMO check's phase steps would exceed
+// its resolution). A section that starts below it (the paper's design may: rho = 1, eta ~ 1e-5 on
+// the twin's default scenario), or grows from the identity (rho = eta = 0: no floor, it would cost alpha
+// before the section could pay), is kept from going lower than it is. A cascade the FRF grid does not
+// resolve is refused by the MIMO check (mimo.h), never applied.
+double eta_floor(const DesignGrid& g, const FilterSection& s) {
+  const double f = (s.line_omega_rad_s > 0.0 ? s.line_omega_rad_s : s.omega_rad_s) / (2.0 * M_PI);
+  const auto it = std::lower_bound(g.freq_hz.begin(), g.freq_hz.end(), f);
+  std::size_t k = static_cast<std::size_t>(it - g.freq_hz.begin());
+  k = std::clamp<std::size_t>(k, 1, g.size() - 1);
+  const double eta_min = kEtaGridSpacings * (g.freq_hz[k] / g.freq_hz[k - 1] - 1.0);
+  return s.eta > 0.0 ? std::min(eta_min, s.eta) : 0.0;
+}
 
 Block make_block(const DesignGrid& g, const FilterSection& s, const Options& o, double w_ref) {
   Block b;
@@ -92,6 +110,7 @@ Block make_block(const DesignGrid& g, const FilterSection& s, const Options& o, 
     const double r = s.omega_rad_s / wc;
     const double x0 = r * r, x1 = 2.0 * s.rho * r, x2 = 2.0 * s.eta * r;
     const double B = o.cascade.omega_band;
+    const double eta_f = eta_floor(g, s);
     b.x0_lo = (1.0 - B) * (1.0 - B);
     b.x0_hi = (1.0 + B) * (1.0 + B);
     for (std::size_t k = 0; k < n; ++k) {
@@ -109,7 +128,12 @@ Block make_block(const DesignGrid& g, const FilterSection& s, const Options& o, 
     if (b.tuned) {
       b.nv = 3;
       b.x = {x0, x1, x2};
-      row({0.0, 0.0, -1.0}, 0.0);       // eta >= 0
+      // eta >= eta_f, i.e. x2 >= 2 eta_f sqrt(x0): sqrt is concave, so its tangent at the current x0
+      // bounds it from above and x2 >= 2 eta_f (sqrt(x0c) + (x0 - x0c) / (2 sqrt(x0c))) is a linear
+      // sufficient condition, exact at the current point.
+      const double sq = std::sqrt(x0);
+      row({eta_f / sq, 0.0, -1.0}, -eta_f * sq);
+      b.eta_guard = eta_f;
       row({0.0, -1.0, g.beta}, 0.0);    // beta eta <= rho
       row({1.0, 0.0, 0.0}, b.x0_hi);    // omega <= (1 + band) line
       row({-1.0, 0.0, 0.0}, -b.x0_lo);  // omega >= (1 - band) line
@@ -118,7 +142,8 @@ Block make_block(const DesignGrid& g, const FilterSection& s, const Options& o, 
       b.nv = 2;
       b.x0_fixed = x0;
       b.x = {x1, x2, 0.0};
-      row({0.0, -1.0, 0.0}, 0.0);               // eta >= 0
+      row({0.0, -1.0, 0.0}, -2.0 * eta_f * r);  // eta >= eta_f
+      b.eta_guard = eta_f;
       row({-1.0, g.beta, 0.0}, 0.0);            // beta eta <= rho
       row({1.0, 0.0, 0.0}, 2.0 * std::sqrt(x0));  // rho <= 1
     }
@@ -158,7 +183,7 @@ FilterSection section_of(const Block& b, const std::array<double, kMaxVars>& x, 
     const double r = std::sqrt(x0);
     s.omega_rad_s = b.w_scale * r;
     s.rho = std::clamp(x1 / (2.0 * r), 0.0, 1.0);
-    s.eta = std::clamp(x2 / (2.0 * r), 0.0, s.rho / b.beta);
+    s.eta = std::clamp(x2 / (2.0 * r), std::min(b.eta_guard, s.rho / b.beta), s.rho / b.beta);
   } else {
     double u = std::clamp(x[0], b.u_lo, b.u_hi), v = std::clamp(x[1], b.u_lo, b.u_hi);
     u = std::clamp(u, v / b.ratio_max, v * b.ratio_max);
@@ -166,6 +191,12 @@ FilterSection section_of(const Block& b, const std::array<double, kMaxVars>& x, 
     s.w_p_rad_s = b.w_scale / v;
   }
   return s;
+}
+
+// A peak section meets its block's damping floor, or is the identity (rho = eta = 0, F = 1).
+bool keeps_floor(const Block& b, const FilterSection& s) {
+  if (s.kind != FilterSection::Kind::Peak) return true;
+  return (s.rho == 0.0 && s.eta == 0.0) || s.eta >= b.eta_guard * (1.0 - 1e-9);
 }
 
 // One 3-dim cone s = h - G z in Q^3 over z = (x, g), data scaled to O(1).
@@ -428,7 +459,7 @@ struct Designer {
         c[j] = section_of(b, x, s.c[j]);
         State cand = make_state(std::move(c));
         if (std::isfinite(cand.alpha) && cand.alpha > best.alpha && stability_families_hold(g, cand.L, 0.0) &&
-            cascade_params_22(cand.c, g.beta) <= 0.0)
+            cascade_params_22(cand.c, g.beta) <= 0.0 && keeps_floor(b, cand.c[j]))
           best = std::move(cand);
       }
       if (!(best.alpha > s.alpha * (1.0 + 1e-12))) break;
@@ -667,8 +698,10 @@ struct Designer {
           x[static_cast<std::size_t>(i)] += tt * z[static_cast<std::size_t>(offset[bi] + i)];
         c[bi] = section_of(blocks[bi], x, s.c[bi]);
       }
+      bool floors = true;
+      for (std::size_t bi = 0; bi < blocks.size(); ++bi) floors = floors && keeps_floor(blocks[bi], c[bi]);
       State cand = make_state(std::move(c));
-      if (std::isfinite(cand.alpha) && cand.alpha > best.alpha && stability_families_hold(g, cand.L, 0.0) &&
+      if (floors && std::isfinite(cand.alpha) && cand.alpha > best.alpha && stability_families_hold(g, cand.L, 0.0) &&
           cascade_params_22(cand.c, g.beta) <= 0.0) {
         full = full || tt == 1.0;
         best = std::move(cand);
@@ -721,11 +754,13 @@ struct Designer {
     std::vector<double> omegas = {w_line};
     if (o.cascade.tune_omega) omegas = {w_line * (1.0 - B), w_line * (1.0 - B / 2), w_line, w_line * (1.0 + B / 2), w_line * (1.0 + B)};
     const double m1 = 1.0 + kSeedMargin;
+    const double eta_min = eta_floor(g, FilterSection::peak(PeakFilter{w_line, 0.0, 0.0}, w_line));
     for (double w : omegas)
       for (int i = 1; i <= 10; ++i)
         for (int j = 0; j < 10; ++j) {
           const double rho = i / 10.0, gain = g.beta * m1 * std::pow(1e3, j / 9.0);
           FilterSection f = FilterSection::peak(PeakFilter{w, rho, rho / gain}, w_line);
+          if (f.eta < eta_min) continue;  // not resolved by the FRF grid (eta_floor)
           v.push_back(f);
         }
     return v;
@@ -861,14 +896,18 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
                         static_cast<int>(st.c.size())});
     }
   };
-  // Both orders where there is a compensator (it may be what gives a further peak room, or a peak
-  // what makes the compensator pay); peaks are tried again after it.
+  // Peaks, the compensator, peaks again; where that leaves a section out, also the other order (the
+  // compensator may be what gives a further peak room, or a peak what makes the compensator pay).
   auto grow = [&](const State& start, Stages& stages) {
     State st = start;
     add_peaks(st, stages);
     if (options.cascade.compensator) {
       add_compensator(st, stages);
       add_peaks(st, stages);
+      const bool complete = peaks_of(st) == k_max &&
+                            std::any_of(st.c.begin(), st.c.end(),
+                                        [](const FilterSection& f) { return f.kind == FilterSection::Kind::Lead; });
+      if (complete) return st;  // every section asked for is in: the other order is not tried
       Stages other;
       State alt = start;
       add_compensator(alt, other);

@@ -592,6 +592,46 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
   return result;
 }
 
+Cascade result_sections(const DesignResult& r) {
+  if (!r.feasible()) return {};
+  if (r.cascade) return r.cascade->sections;
+  return {FilterSection::peak(r.filter, r.filter.omega_rad_s)};
+}
+
+MultiAxisResult design_axes(const DesignInput& input, const std::vector<int>& axes, const Options& options,
+                            const DesignHooks& hooks) {
+  const auto t0 = Clock::now();
+  if (axes.empty()) throw std::invalid_argument("design: no axis to design");
+  for (std::size_t i = 0; i < axes.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (axes[i] == axes[j]) throw std::invalid_argument("design: axis " + axis_name(axes[i]) + " given twice");
+  MultiAxisResult out;
+  DesignHooks per_axis = hooks;
+  per_axis.predict_rms = false;  // predicted once below with every axis' filters
+  for (int axis : axes) {
+    DesignInput in = input;
+    in.axis = axis;
+    if (axes.size() > 1) in.omega_rad_s.reset();  // a given omega belongs to one axis
+    out.axes.push_back(design_peak_filter(in, options, per_axis));
+    out.filters[static_cast<std::size_t>(axis)] = result_sections(out.axes.back());
+  }
+  out.mimo = check_mimo(input.plant, input.controller, out.filters);
+  if (hooks.predict_rms) {
+    Eq29Predictor predictor(input.plant, input.controller);
+    out.rms_without = pooled_rms(input.errors);
+    out.rms_with = pooled_rms(predictor.predict_cascades(input.errors, out.filters));
+    for (DesignResult& r : out.axes) {  // each axis' own prediction (its filter alone), as a single design
+      r.rms_without = out.rms_without;
+      if (!r.feasible()) continue;
+      Eq29Predictor::CascadeBank own;
+      own[static_cast<std::size_t>(r.axis)] = result_sections(r);
+      r.rms_with = pooled_rms(predictor.predict_cascades(input.errors, own));
+    }
+  }
+  out.total_s = seconds_since(t0);
+  return out;
+}
+
 namespace {
 // The full report's lines on the second start (plane scan, narrow scan).
 std::string second_start_report(const SecondStartSummary& ss, double alpha_plain) {

@@ -19,6 +19,7 @@
 #include "designer/core/cascade.h"
 #include "designer/core/ccp.h"
 #include "designer/core/constraints.h"
+#include "designer/core/mimo.h"
 #include "designer/core/options.h"
 #include "designer/core/peak.h"
 #include "twin/frequency_response.h"
@@ -204,6 +205,24 @@ struct DesignHooks {
 // The single design `result` (feasible, from optimize_alpha on `grid`) grown into the cascade of
 // options.cascade (cascade.h): sets result.cascade and the filter, alpha, constraints of the cascade.
 void extend_to_cascade(const DesignGrid& grid, const Options& options, DesignResult& result);
+
+// Several axes at once (issue 20): each axis designed as design_peak_filter does (the paper's
+// per-axis problem, the other axes' filters 1 in its constraints; its Gershgorin condition covers the
+// interaction), then the full MIMO loop with every axis' filters checked (generalized Nyquist, min
+// singular value, mimo.h) and eq. 29 predicted with all of them at once (every axis' RMS: the
+// paper saw theta_x and theta_y worsen).
+struct MultiAxisResult {
+  std::vector<DesignResult> axes;   // in the order asked; rms_with of each is with its own filter only
+  CascadeSet filters;               // what the MIMO check and the prediction used (feasible axes only)
+  MimoCheck mimo;
+  std::optional<Vec6> rms_without, rms_with;  // eq. 29 with every feasible axis' filters at once
+  double total_s = 0.0;
+};
+// Throws std::invalid_argument for an empty or repeated axis list and what design_peak_filter throws for.
+MultiAxisResult design_axes(const DesignInput& input, const std::vector<int>& axes, const Options& options,
+                            const DesignHooks& hooks = {});
+// The filters of one result as sections (its cascade, or the single peak filter; empty if infeasible).
+Cascade result_sections(const DesignResult& r);
 
 // Throws std::invalid_argument for inconsistent input (grids, axis, options); numerical outcomes are statuses.
 DesignResult design_peak_filter(const DesignInput& input, const Options& options, const DesignHooks& hooks = {});

@@ -113,3 +113,47 @@ nlohmann::json result_to_json(const DesignResult& r) {
 }
 
 }  // namespace scantwin::designer
+
+namespace scantwin::designer {
+
+nlohmann::json multi_result_to_json(const MultiAxisResult& m, bool feasible, const std::string& reason) {
+  if (m.axes.empty()) throw std::invalid_argument("multi_result_to_json: no axis");
+  nlohmann::json j = result_to_json(m.axes.front());
+  j["feasible"] = feasible;
+  if (!feasible) j["reason"] = reason;
+  nlohmann::json cascade = nlohmann::json::object(), axes = nlohmann::json::object(),
+                 design = nlohmann::json::object();
+  for (const DesignResult& r : m.axes) {
+    const std::string name = axis_name(r.axis);
+    if (r.feasible()) cascade[name] = cascade_sections_json(m.filters[static_cast<std::size_t>(r.axis)]);
+    nlohmann::json a = {{"feasible", r.feasible()}, {"alpha", r.alpha.value}, {"alpha_single",
+                         r.cascade ? r.cascade->alpha_single : r.alpha.value}};
+    if (!r.reason.empty()) a["reason"] = r.reason;
+    if (r.cascade) design[name] = cascade_design_json(*r.cascade);
+    axes[name] = a;
+  }
+  j["cascade"] = cascade;
+  if (design.empty()) j.erase("cascade_design");
+  else j["cascade_design"] = design;
+  j["axes"] = axes;
+  const MimoCheck& mc = m.mimo;
+  j["mimo"] = {{"stable", mc.stable()},
+               {"resolved", mc.resolved},
+               {"encirclement_change", mc.encirclement_change},
+               {"winding_turns", mc.winding_turns},
+               {"max_phase_step_deg", mc.max_phase_step_deg},
+               {"end_deviation", mc.end_deviation},
+               {"min_singular_value", mc.min_sv},
+               {"min_singular_value_f_hz", mc.min_sv_f_hz},
+               {"min_singular_value_without_filters", mc.min_sv_plain},
+               {"min_singular_value_without_filters_f_hz", mc.min_sv_plain_f_hz},
+               {"summary", mc.summary()}};
+  if (m.rms_without && m.rms_with) {
+    nlohmann::json rms = nlohmann::json::object();
+    for (int a = 0; a < kNumAxes; ++a) rms[axis_name(a)] = {{"without", (*m.rms_without)(a)}, {"with", (*m.rms_with)(a)}};
+    j["predicted_rms"] = rms;  // eq. 29 with every axis' filters at once
+  }
+  return j;
+}
+
+}  // namespace scantwin::designer

@@ -266,3 +266,73 @@ TEST(Cascade, OptionsAreValidated) {
   o.cascade.compensator_max_ratio = 3.0;
   EXPECT_NO_THROW(o.validate());
 }
+
+namespace {
+// This file's own generalized Nyquist count: det(I + P C F) / det(I + P C) by cofactor-free Gaussian
+// elimination with complete pivoting (not Eigen's LU), winding summed over the grid as in mimo.h.
+cd own_det(Mat6c A) {
+  cd det = 1.0;
+  for (int c = 0; c < 6; ++c) {
+    int pr = c, pc = c;
+    for (int i = c; i < 6; ++i)
+      for (int j = c; j < 6; ++j)
+        if (std::abs(A(i, j)) > std::abs(A(pr, pc))) {
+          pr = i;
+          pc = j;
+        }
+    if (pr != c) { A.row(pr).swap(A.row(c)); det = -det; }
+    if (pc != c) { A.col(pc).swap(A.col(c)); det = -det; }
+    det *= A(c, c);
+    for (int i = c + 1; i < 6; ++i) A.row(i) -= (A(i, c) / A(c, c)) * A.row(c);
+  }
+  return det;
+}
+}  // namespace
+
+TEST(CascadeMimo, IdentityFiltersChangeNothing) {
+  const auto& pc = ts::public_case();
+  CascadeSet none;
+  const MimoCheck m = check_mimo(pc.plant, pc.controller, none);
+  EXPECT_TRUE(m.stable()) << m.summary();
+  EXPECT_EQ(m.encirclement_change, 0);
+  EXPECT_NEAR(m.min_sv, m.min_sv_plain, 1e-12);
+  // The min singular value against an independent bound: sigma_min(A) <= |det A|^(1/6) (product of the six).
+  const Mat6c A = Mat6c::Identity() + pc.plant.P[0] * pc.controller.C[0].asDiagonal();
+  EXPECT_LE(m.min_sv_plain, std::pow(std::abs(own_det(A)), 1.0 / 6.0) * (1.0 + 1e-9));
+}
+
+TEST(CascadeMimo, TheDesignedCascadesKeepTheLoopStableAndAnUnstableOneIsSeen) {
+  const auto& pc = ts::public_case();
+  CascadeSet set;
+  set[0] = designs().d.cascade->sections;
+  const MimoCheck m = check_mimo(pc.plant, pc.controller, set);
+  EXPECT_TRUE(m.resolved) << m.summary();
+  EXPECT_EQ(m.encirclement_change, 0) << m.summary();
+  // Independent winding of the same ratio.
+  double phase = 0.0;
+  cd prev;
+  for (std::size_t k = 0; k < pc.plant.size(); ++k) {
+    const double w = 2.0 * M_PI * pc.plant.freq_hz[k];
+    const Mat6c PC = pc.plant.P[k] * pc.controller.C[k].asDiagonal();
+    Vec6c F = Vec6c::Ones();
+    F(0) = own_cascade(set[0], w);
+    const cd r = own_det(Mat6c::Identity() + PC * F.asDiagonal()) / own_det(Mat6c::Identity() + PC);
+    phase += k == 0 ? std::arg(r) : std::arg(r / prev);
+    prev = r;
+  }
+  phase -= std::arg(prev);
+  EXPECT_NEAR(m.winding_turns, phase / (2.0 * M_PI), 1e-9);
+  // A lead/lag of gain 100 above ~2 Hz on every axis: far beyond any gain margin; the check must not
+  // call it stable (the ratio is far from 1 at the grid's end: not resolved, or an encirclement).
+  CascadeSet bad;
+  for (auto& c : bad) c = {FilterSection::lead(2.0 * M_PI * 2.0, 2.0 * M_PI * 2.0 * 100.0)};
+  const MimoCheck mb = check_mimo(pc.plant, pc.controller, bad);
+  EXPECT_FALSE(mb.stable()) << mb.summary();
+  // A peak of gain 100 at the x crossover (30 Hz), 1 at both grid ends: resolved, and the loop encircles.
+  CascadeSet peak;
+  peak[0] = {FilterSection::peak(PeakFilter{2.0 * M_PI * 30.0, 1.0, 0.01}, 2.0 * M_PI * 30.0)};
+  const MimoCheck mp = check_mimo(pc.plant, pc.controller, peak);
+  EXPECT_TRUE(mp.resolved) << mp.summary();
+  EXPECT_NE(mp.encirclement_change, 0) << mp.summary();
+  EXPECT_FALSE(mp.stable());
+}

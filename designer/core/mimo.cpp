@@ -1,0 +1,81 @@
+#include "designer/core/mimo.h"
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace scantwin::designer {
+
+MimoCheck check_mimo(const PlantFrf& plant, const ControllerFrf& controller, const CascadeSet& filters) {
+  const std::size_t n = plant.size();
+  if (n < 2 || plant.P.size() != n || controller.size() != n || controller.C.size() != n)
+    throw std::invalid_argument("check_mimo: plant and controller need the same >= 2 frequency points");
+  for (const Cascade& c : filters)
+    for (const FilterSection& s : c) {
+      const bool ok = s.kind == FilterSection::Kind::Peak
+                          ? std::isfinite(s.omega_rad_s) && s.omega_rad_s > 0.0 && std::isfinite(s.rho) &&
+                                std::isfinite(s.eta) && s.eta >= 0.0
+                          : std::isfinite(s.w_z_rad_s) && std::isfinite(s.w_p_rad_s) && s.w_z_rad_s > 0.0 &&
+                                s.w_p_rad_s > 0.0;
+      if (!ok) throw std::invalid_argument("check_mimo: a filter section has non-finite or non-positive coefficients");
+    }
+  MimoCheck m;
+  m.points = static_cast<int>(n);
+  m.min_sv = m.min_sv_plain = INFINITY;
+  double phase = 0.0;  // unwrapped arg r over the grid
+  cdouble r_prev, r_first;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double w = 2.0 * M_PI * plant.freq_hz[k];
+    Vec6c F;
+    for (int a = 0; a < kNumAxes; ++a) F(a) = cascade_frf(filters[static_cast<std::size_t>(a)], w);
+    const Mat6c PC = plant.P[k] * controller.C[k].asDiagonal();
+    const Mat6c A_plain = Mat6c::Identity() + PC;
+    const Mat6c A = Mat6c::Identity() + PC * F.asDiagonal();
+    const cdouble r = A.partialPivLu().determinant() / A_plain.partialPivLu().determinant();
+    if (!std::isfinite(r.real()) || !std::isfinite(r.imag()) || r == 0.0) {
+      m.resolved = false;
+      m.end_deviation = INFINITY;
+      return m;  // det(I + P C F) = 0 on the grid: a closed-loop pole on the axis
+    }
+    if (k == 0) {
+      r_first = r;
+      phase = std::arg(r);  // from r = 1 at DC to r(f_first) without a turn (resolved: |r - 1| < 1)
+    } else {
+      const double step = std::arg(r / r_prev);
+      m.max_phase_step_deg = std::max(m.max_phase_step_deg, std::abs(step) * 180.0 / M_PI);
+      phase += step;
+    }
+    r_prev = r;
+    const double sv = Eigen::JacobiSVD<Mat6c>(A).singularValues().minCoeff();
+    const double sv0 = Eigen::JacobiSVD<Mat6c>(A_plain).singularValues().minCoeff();
+    if (sv < m.min_sv) {
+      m.min_sv = sv;
+      m.min_sv_f_hz = plant.freq_hz[k];
+    }
+    if (sv0 < m.min_sv_plain) {
+      m.min_sv_plain = sv0;
+      m.min_sv_plain_f_hz = plant.freq_hz[k];
+    }
+  }
+  phase -= std::arg(r_prev);  // from r(f_last) back to r = 1 beyond the grid
+  m.winding_turns = phase / (2.0 * M_PI);
+  m.encirclement_change = static_cast<int>(std::lround(2.0 * m.winding_turns));
+  m.end_deviation = std::max(std::abs(r_first - 1.0), std::abs(r_prev - 1.0));
+  m.resolved = m.max_phase_step_deg < 90.0 && m.end_deviation < 1.0;
+  return m;
+}
+
+std::string MimoCheck::summary() const {
+  std::ostringstream s;
+  s.precision(4);
+  s << (stable() ? "MIMO loop stable" : resolved ? "MIMO loop UNSTABLE" : "MIMO check not resolved by the FRF grid")
+    << " (generalized Nyquist: det(I + P C F) encircles the origin " << encirclement_change
+    << " times more than det(I + P C); largest phase step " << max_phase_step_deg << " deg, |r - 1| at the grid ends "
+    << end_deviation << "); min singular value of I + P C F " << min_sv << " at " << min_sv_f_hz
+    << " Hz (without filters " << min_sv_plain << " at " << min_sv_plain_f_hz << " Hz)";
+  return s.str();
+}
+
+}  // namespace scantwin::designer
