@@ -13,6 +13,7 @@
 // The multi-axis timing (all axes given, (d) on each): min over N repeats of the sum over the axes.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -83,7 +84,6 @@ int main(int argc, char** argv) {
       if (std::filesystem::exists(dir + "/design.yaml")) base = load_design_yaml(dir + "/design.yaml");
       std::printf("case %s: %zu FRF points, %zu regions, K = %d\n", dir.c_str(), in.plant.size(),
                   in.errors.regions.size(), filters);
-      std::vector<double> multi(static_cast<std::size_t>(repeat), 0.0);
       for (int axis : axes) {
         in.axis = axis;
         struct Variant {
@@ -102,24 +102,26 @@ int main(int argc, char** argv) {
         v[3].o.cascade.compensator = true;
         double rms_a = 0.0;
         std::printf("  axis %s\n", axis_name(axis).c_str());
-        std::printf("  %-26s %12s %12s %9s %10s  %s\n", "design", "alpha", "eq29 RMS", "vs (a)", "time ms", "sections");
+        std::printf("  %-26s %12s %12s %9s %10s %9s  %s\n", "design", "alpha", "eq29 RMS", "vs (a)", "wall ms", "cpu ms",
+                    "sections");
         for (std::size_t i = 0; i < v.size(); ++i) {
           DesignResult r;
-          double t_min = INFINITY;
+          double t_min = INFINITY, cpu_min = INFINITY;
           DesignHooks no_pred;
           no_pred.predict_rms = false;
           for (int rep = 0; rep < repeat; ++rep) {
             const auto t0 = Clock::now();
+            const std::clock_t c0 = std::clock();
             r = design_peak_filter(in, v[i].o, no_pred);
             const double t = secs(t0);
             t_min = std::min(t_min, t);
-            if (i == 3) multi[static_cast<std::size_t>(rep)] += t;
+            cpu_min = std::min(cpu_min, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
           }
           r = design_peak_filter(in, v[i].o);  // with the eq. 29 prediction
           const double rms = r.rms_with ? (*r.rms_with)(axis) : NAN;
           if (i == 0) rms_a = rms;
-          std::printf("  %-26s %12.6g %12.5g %8.1f%% %10.2f  %s%s\n", v[i].name, r.alpha.value, rms,
-                      100.0 * (rms / rms_a - 1.0), t_min * 1e3, r.feasible() ? "" : "INFEASIBLE ",
+          std::printf("  %-26s %12.6g %12.5g %8.1f%% %10.2f %9.2f  %s%s\n", v[i].name, r.alpha.value, rms,
+                      100.0 * (rms / rms_a - 1.0), t_min * 1e3, cpu_min * 1e3, r.feasible() ? "" : "INFEASIBLE ",
                       sections_text(r).c_str());
           if (r.cascade)
             for (const CascadeStage& st : r.cascade->stages)
@@ -133,9 +135,29 @@ int main(int argc, char** argv) {
         }
       }
       if (axes.size() > 1) {
-        std::sort(multi.begin(), multi.end());
-        std::printf("  %zu axes x (d): min %.2f ms, median %.2f ms over %d repeats\n", axes.size(), multi.front() * 1e3,
-                    multi[multi.size() / 2] * 1e3, repeat);
+        // design_axes: every axis (d), then the MIMO check (generalized Nyquist, min singular value).
+        Options o = base;
+        o.cascade.tune_omega = o.cascade.compensator = true;
+        o.cascade.filters = filters;
+        DesignHooks no_pred;
+        no_pred.predict_rms = false;
+        std::vector<double> wall, cpu;
+        MultiAxisResult m;
+        for (int rep = 0; rep < repeat; ++rep) {
+          const auto t0 = Clock::now();
+          const std::clock_t c0 = std::clock();
+          m = design_axes(in, axes, o, no_pred);
+          wall.push_back(secs(t0));
+          cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+        }
+        std::sort(wall.begin(), wall.end());
+        std::sort(cpu.begin(), cpu.end());
+        std::printf("  design_axes, %zu axes x (d) with K = %d + MIMO check: wall min %.2f ms, median %.2f ms; cpu min "
+                    "%.2f ms (%d repeats)\n  %s\n",
+                    axes.size(), filters, wall.front() * 1e3, wall[wall.size() / 2] * 1e3, cpu.front() * 1e3, repeat,
+                    m.mimo.summary().c_str());
+        for (const DesignResult& r : m.axes)
+          std::printf("  axis %s: %s\n", axis_name(r.axis).c_str(), r.brief_report().c_str());
       }
     }
   } catch (const std::exception& e) {

@@ -53,6 +53,7 @@ constexpr double kSeedMargin = 1e-6; // a scanned start point meets eqs. 20-21 w
 constexpr double kJointDelta0 = 0.05, kJointDeltaMin = 1e-4, kJointDeltaMax = 0.5;
 constexpr int kJointSteps = 8;
 constexpr double kEtaGridSpacings = 2.0;  // eta_floor
+constexpr double kMaxWindingStep = 170.0 * M_PI / 180.0;  // siso_winding_unchanged
 
 // One section's coefficients as affine functions at every FRF point: N_k(x) = n0_k + sum_i x_i nx_k[i],
 // D_k(x) likewise; x is scaled to O(1) (peak: a / w_c^2, b / w_c, c / w_c with w_c the line; lead:
@@ -84,12 +85,14 @@ struct Block {
 // the twin's default scenario), or grows from the identity (rho = eta = 0: no floor, it would cost alpha
 // before the section could pay), is kept from going lower than it is. A cascade the FRF grid does not
 // resolve is refused by the MIMO check (mimo.h), never applied.
-double eta_floor(const DesignGrid& g, const FilterSection& s) {
-  const double f = (s.line_omega_rad_s > 0.0 ? s.line_omega_rad_s : s.omega_rad_s) / (2.0 * M_PI);
-  const auto it = std::lower_bound(g.freq_hz.begin(), g.freq_hz.end(), f);
+double eta_resolved(const DesignGrid& g, double omega_rad_s) {  // kEtaGridSpacings FRF intervals at omega
+  const auto it = std::lower_bound(g.freq_hz.begin(), g.freq_hz.end(), omega_rad_s / (2.0 * M_PI));
   std::size_t k = static_cast<std::size_t>(it - g.freq_hz.begin());
   k = std::clamp<std::size_t>(k, 1, g.size() - 1);
-  const double eta_min = kEtaGridSpacings * (g.freq_hz[k] / g.freq_hz[k - 1] - 1.0);
+  return kEtaGridSpacings * (g.freq_hz[k] / g.freq_hz[k - 1] - 1.0);
+}
+double eta_floor(const DesignGrid& g, const FilterSection& s) {
+  const double eta_min = eta_resolved(g, s.line_omega_rad_s > 0.0 ? s.line_omega_rad_s : s.omega_rad_s);
   return s.eta > 0.0 ? std::min(eta_min, s.eta) : 0.0;
 }
 
@@ -406,6 +409,43 @@ bool stability_families_hold(const DesignGrid& g, const std::vector<cdouble>& L,
   return true;
 }
 
+// The axis' own Nyquist count is that of the loop without filter (eqs. 19-22 on the grid do not
+// ensure it: a loop with a large gain near crossover can circle -1 and the circle of eq. 20 without
+// touching them): the winding of r = (1 + L) / (1 + L0) over the grid is 0, closed below the grid by
+// the filter's closed form (|L0| >> 1 there, r ~ F) and above it by the segment to 1 (as mimo.h);
+// every phase step below kMaxWindingStep (170 degrees: the principal value is unambiguous; the paper's
+// own design can be narrower than the grid, rho = 1 and eta ~ 1e-5 on the twin's default scenario).
+// False where that cannot be shown.
+bool siso_winding_unchanged(const DesignGrid& g, const Cascade& c, const std::vector<cdouble>& L) {
+  const std::size_t n = g.size();
+  double phase = 0.0;
+  cdouble prev;
+  for (std::size_t k = 0; k < n; ++k) {
+    const cdouble r = (1.0 + L[k]) / (1.0 + g.L0[k]);
+    if (!(std::abs(r) > 0.0) || !std::isfinite(r.real()) || !std::isfinite(r.imag())) return false;
+    if (k == 0) {
+      cdouble prev_f(1.0, 0.0);
+      double low = 0.0;
+      for (int i = 0; i <= 200; ++i) {
+        const cdouble f = cascade_frf(c, g.w_rad_s[0] * std::pow(10.0, -6.0 + 6.0 * i / 200.0));
+        low += std::arg(f / prev_f);
+        prev_f = f;
+      }
+      if (std::abs(r / prev_f - 1.0) < 0.5) phase = low + std::arg(r / prev_f);
+      else if (std::abs(r - 1.0) < 1.0) phase = std::arg(r);
+      else return false;
+    } else {
+      const double step = std::arg(r / prev);
+      if (std::abs(step) >= kMaxWindingStep) return false;  // ambiguous: a turn could hide in it
+      phase += step;
+    }
+    prev = r;
+  }
+  if (!(std::abs(prev - 1.0) < 1.0)) return false;
+  phase -= std::arg(prev);
+  return std::abs(phase) < M_PI;  // 0 turns (a turn is 2 pi)
+}
+
 struct Designer {
   const DesignGrid& g;
   const Options& o;
@@ -459,7 +499,8 @@ struct Designer {
         c[j] = section_of(b, x, s.c[j]);
         State cand = make_state(std::move(c));
         if (std::isfinite(cand.alpha) && cand.alpha > best.alpha && stability_families_hold(g, cand.L, 0.0) &&
-            cascade_params_22(cand.c, g.beta) <= 0.0 && keeps_floor(b, cand.c[j]))
+            cascade_params_22(cand.c, g.beta) <= 0.0 && keeps_floor(b, cand.c[j]) &&
+            siso_winding_unchanged(g, cand.c, cand.L))
           best = std::move(cand);
       }
       if (!(best.alpha > s.alpha * (1.0 + 1e-12))) break;
@@ -477,6 +518,8 @@ struct Designer {
     if (!chk.holds())
       throw std::logic_error("cascade design: accepted iterate fails the direct check of eqs. 19-22: " +
                              chk.violation_summary());
+    if (!siso_winding_unchanged(g, next.c, next.L))
+      throw std::logic_error("cascade design: accepted iterate changes the axis' Nyquist count");
     ++out.accepted;
     s = std::move(next);
   }
@@ -490,7 +533,8 @@ struct Designer {
       for (std::size_t j = 0; j < s.c.size(); ++j) improve_block(s, j);
       if (s.c.size() > 1)
         for (int js = 0; js < kJointSteps && delta >= kJointDeltaMin; ++js) joint_step(s, delta);
-      if (!(s.alpha > a0 * (1.0 + kSweepTol))) break;
+      // Stop at the bisection's resolution (alpha_stop_ratio): what the paper's design resolves alpha to.
+      if (!(s.alpha > a0 * std::min(o.alpha_stop_ratio, 1.0 + kSweepTol * 10.0))) break;
     }
   }
 
@@ -702,7 +746,7 @@ struct Designer {
       for (std::size_t bi = 0; bi < blocks.size(); ++bi) floors = floors && keeps_floor(blocks[bi], c[bi]);
       State cand = make_state(std::move(c));
       if (floors && std::isfinite(cand.alpha) && cand.alpha > best.alpha && stability_families_hold(g, cand.L, 0.0) &&
-          cascade_params_22(cand.c, g.beta) <= 0.0) {
+          cascade_params_22(cand.c, g.beta) <= 0.0 && siso_winding_unchanged(g, cand.c, cand.L)) {
         full = full || tt == 1.0;
         best = std::move(cand);
       }
@@ -736,7 +780,7 @@ struct Designer {
       if (!ok || !stability_families_hold(g, L, kSeedMargin)) continue;
       Cascade cc = s.c;
       cc.push_back(cand);
-      if (cascade_params_22(cc, g.beta) > 0.0) continue;
+      if (cascade_params_22(cc, g.beta) > 0.0 || !siso_winding_unchanged(g, cc, L)) continue;
       best.c = std::move(cc);
       best.L = std::move(L);
       best.alpha = a;
@@ -754,7 +798,7 @@ struct Designer {
     std::vector<double> omegas = {w_line};
     if (o.cascade.tune_omega) omegas = {w_line * (1.0 - B), w_line * (1.0 - B / 2), w_line, w_line * (1.0 + B / 2), w_line * (1.0 + B)};
     const double m1 = 1.0 + kSeedMargin;
-    const double eta_min = eta_floor(g, FilterSection::peak(PeakFilter{w_line, 0.0, 0.0}, w_line));
+    const double eta_min = eta_resolved(g, w_line);
     for (double w : omegas)
       for (int i = 1; i <= 10; ++i)
         for (int j = 0; j < 10; ++j) {
@@ -837,6 +881,16 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
   if (!(s.alpha >= single_alpha * (1.0 - 1e-9)))
     throw std::logic_error("design_cascade: the single filter supports less than its design's alpha");
   out.alpha_single = s.alpha;
+  if (!siso_winding_unchanged(g, s.c, s.L)) {
+    // Nothing beyond the paper's filter can be shown to keep the axis' Nyquist count: it stays the design.
+    out.notes.push_back("the paper's filter's own Nyquist count cannot be resolved on the FRF grid (a phase step "
+                        "of (1 + L) / (1 + L0) near 180 degrees): the cascade is not grown");
+    out.sections = s.c;
+    out.alpha = s.alpha * (1.0 - 1e-12);
+    out.stages.push_back({"single filter (paper)", s.alpha, 1});
+    out.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    return out;
+  }
   d.accept(s, s);  // the start: the paper's filter, checked directly like every iterate
   d.stage(s, "single filter (paper)");
   const State paper = s;
@@ -885,6 +939,15 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
       State grown = st;
       d.start_section(grown, d.peak_candidates(w_line), FilterSection::peak(PeakFilter{w_line, 0.0, 0.0}, w_line));
       d.sweep(grown);
+      // The new peak (appended last among the peaks) must be resolved by the FRF grid (eta_floor).
+      const auto added = std::find_if(grown.c.rbegin(), grown.c.rend(), [&](const FilterSection& f) {
+        return f.kind == FilterSection::Kind::Peak && f.line_omega_rad_s == w_line;
+      });
+      if (added != grown.c.rend() && added->eta < eta_resolved(g, w_line)) {
+        out.notes.push_back("peak " + std::to_string(peaks_of(st) + 1) + " at " + g4(f_line) + " Hz ends with eta " +
+                            g4(added->eta) + ", sharper than the FRF grid resolves: not added");
+        return;
+      }
       if (!(grown.alpha > st.alpha * (auto_k ? options.alpha_stop_ratio : 1.0 + kSweepTol))) {
         out.notes.push_back("peak " + std::to_string(peaks_of(st) + 1) + " at " + g4(f_line) +
                             " Hz raises alpha by less than " + (auto_k ? "alpha_stop_ratio" : std::string("0.1 %")) +

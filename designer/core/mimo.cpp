@@ -25,6 +25,7 @@ MimoCheck check_mimo(const PlantFrf& plant, const ControllerFrf& controller, con
   m.points = static_cast<int>(n);
   m.min_sv = m.min_sv_plain = INFINITY;
   double phase = 0.0;  // unwrapped arg r over the grid
+  bool low_end_model = false;  // the contour below the grid from the filters' closed form
   cdouble r_prev, r_first;
   for (std::size_t k = 0; k < n; ++k) {
     const double w = 2.0 * M_PI * plant.freq_hz[k];
@@ -41,7 +42,21 @@ MimoCheck check_mimo(const PlantFrf& plant, const ControllerFrf& controller, con
     }
     if (k == 0) {
       r_first = r;
-      phase = std::arg(r);  // from r = 1 at DC to r(f_first) without a turn (resolved: |r - 1| < 1)
+      // Below the grid |P C| >> 1 (integral action), so r ~ det F = prod_l F_l(j w), known in closed
+      // form: its phase from DC (F = 1) to f_first, evaluated densely, opens the contour where r at
+      // f_first matches it; else the straight segment from 1 (resolved only if |r - 1| < 1).
+      cdouble prev_d(1.0, 0.0);
+      double low = 0.0;
+      for (int i = 0; i <= 400; ++i) {
+        const double wi = w * std::pow(10.0, -6.0 + 6.0 * i / 400.0);
+        cdouble dv(1.0, 0.0);
+        for (int a = 0; a < kNumAxes; ++a) dv *= cascade_frf(filters[static_cast<std::size_t>(a)], wi);
+        low += std::arg(dv / prev_d);
+        prev_d = dv;
+      }
+      const cdouble det_f = prev_d;
+      low_end_model = std::abs(r / det_f - 1.0) < 0.5;
+      phase = low_end_model ? low + std::arg(r / det_f) : std::arg(r);
     } else {
       const double step = std::arg(r / r_prev);
       m.max_phase_step_deg = std::max(m.max_phase_step_deg, std::abs(step) * 180.0 / M_PI);
@@ -62,7 +77,7 @@ MimoCheck check_mimo(const PlantFrf& plant, const ControllerFrf& controller, con
   phase -= std::arg(r_prev);  // from r(f_last) back to r = 1 beyond the grid
   m.winding_turns = phase / (2.0 * M_PI);
   m.encirclement_change = static_cast<int>(std::lround(2.0 * m.winding_turns));
-  m.end_deviation = std::max(std::abs(r_first - 1.0), std::abs(r_prev - 1.0));
+  m.end_deviation = std::max(low_end_model ? 0.0 : std::abs(r_first - 1.0), std::abs(r_prev - 1.0));
   m.resolved = m.max_phase_step_deg < 90.0 && m.end_deviation < 1.0;
   return m;
 }

@@ -10,11 +10,12 @@
 //   r(j w) = det(I + P C F) / det(I + P C)
 // over the whole imaginary axis is 0. On the FRF grid (w > 0) it is summed as unwrapped phase steps of
 // r between neighbouring points; r = 1 at DC (every section has gain 1 there and |P C| -> inf) and
-// r -> 1 as P C -> 0 beyond the grid; the contour is closed by the straight segments from 1 to r at
-// both ends of the grid (an assumption about the loop outside the data: that r does not turn around
+// r -> 1 as P C -> 0 beyond the grid. Below the grid, where |P C| >> 1, r ~ det F = prod_l F_l, whose
+// phase from DC is evaluated in closed form (used where r at the first point matches det F within
+// 50 %); above it (and else below it) the contour is closed by the straight segment from r to 1 (an assumption about the loop outside the data: that r does not turn around
 // the origin there), and the negative half axis is the mirror image (real system): change = 2 x turns.
-// `resolved` says the grid resolves it: every phase step below 90 degrees and |r - 1| < 1 at both
-// ends (the closing segments then keep a distance from the origin). MIMO margin figure: the smallest singular value of I + P C F over the grid (1 / the peak of
+// `resolved` says the grid resolves it: every phase step below 90 degrees and |r - 1| < 1 where a
+// straight closing segment is used (it then keeps a distance from the origin). MIMO margin figure: the smallest singular value of I + P C F over the grid (1 / the peak of
 // the largest singular value of the sensitivity S = (I + P C F)^-1), beside that of I + P C.
 #pragma once
 

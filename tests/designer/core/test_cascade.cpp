@@ -336,3 +336,19 @@ TEST(CascadeMimo, TheDesignedCascadesKeepTheLoopStableAndAnUnstableOneIsSeen) {
   EXPECT_NE(mp.encirclement_change, 0) << mp.summary();
   EXPECT_FALSE(mp.stable());
 }
+
+TEST(CascadeMimo, ThreePeaksAndALeadOnXAndYKeepTheMimoLoopStable) {
+  // Without the axis' own Nyquist count in the acceptance, a third peak near the x crossover (gain ~80 at
+  // 24 Hz) met eqs. 19-22 on every FRF point and still circled -1: the MIMO check found det(I + P C F)
+  // circling the origin twice more. Every accepted iterate now keeps the count.
+  Options o = public_options();
+  o.cascade.filters = 3;
+  o.cascade.tune_omega = o.cascade.compensator = true;
+  DesignHooks no_pred;
+  no_pred.predict_rms = false;
+  const MultiAxisResult m = design_axes(public_input(), {0, 1}, o, no_pred);
+  ASSERT_EQ(m.axes.size(), 2u);
+  for (const DesignResult& r : m.axes) EXPECT_TRUE(r.feasible()) << r.reason;
+  EXPECT_TRUE(m.mimo.stable()) << m.mimo.summary();
+  EXPECT_GT(m.axes[0].alpha.value, designs().a.alpha.value);
+}
