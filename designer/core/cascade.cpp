@@ -451,6 +451,18 @@ struct Designer {
   const Options& o;
   double w_ref = 1.0;
   CascadeSummary& out;
+  // The subproblems only propose steps (each is line-searched and checked directly on the true cascade),
+  // so they are solved to 1e-6 instead of the paper's CCP's 1e-8: fewer interior-point iterations.
+  socp::Settings proposal_settings = [this] {
+    socp::Settings st = o.solver;
+    st.feastol = std::max(st.feastol, 1e-6);
+    st.abstol = std::max(st.abstol, 1e-6);
+    st.reltol = std::max(st.reltol, 1e-6);
+    st.feastol_inacc = std::max(st.feastol_inacc, st.feastol);
+    st.abstol_inacc = std::max(st.abstol_inacc, st.abstol);
+    st.reltol_inacc = std::max(st.reltol_inacc, st.reltol);
+    return st;
+  }();
 
   State make_state(Cascade c) const {
     State s;
@@ -478,7 +490,7 @@ struct Designer {
       const BlockProblem bp = build_block_problem(g, b, L_other, alpha_i, o);
       std::array<double, kMaxVars + 1> z_prev{};
       for (int i = 0; i < b.nv; ++i) z_prev[static_cast<std::size_t>(i)] = b.x[static_cast<std::size_t>(i)];
-      const socp::Result r = solve_block(bp, z_prev, o.solver, out.socps);
+      const socp::Result r = solve_block(bp, z_prev, proposal_settings, out.socps);
       if (r.status != socp::Status::Solved) {
         if (r.status != socp::Status::PrimalInfeasible) {
           ++out.solver_failures;
@@ -714,7 +726,7 @@ struct Designer {
       p.G.resize(m, n);
       p.G.setFromTriplets(t.begin(), t.end());
       ++out.socps;
-      const socp::Result res = socp::solve(p, o.solver);
+      const socp::Result res = socp::solve(p, proposal_settings);
       if (res.status != socp::Status::Solved) {
         if (res.status != socp::Status::PrimalInfeasible) ++out.solver_failures;
         delta /= 4.0;
