@@ -893,20 +893,29 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
   if (!(s.alpha >= single_alpha * (1.0 - 1e-9)))
     throw std::logic_error("design_cascade: the single filter supports less than its design's alpha");
   out.alpha_single = s.alpha;
-  if (!siso_winding_unchanged(g, s.c, s.L)) {
-    // Nothing beyond the paper's filter can be shown to keep the axis' Nyquist count: it stays the design.
+  const State single_state = s;
+  const bool paper_unresolved = !siso_winding_unchanged(g, s.c, s.L);
+  if (paper_unresolved) {
+    // The paper's filter cannot be shown to keep the axis' Nyquist count on this grid, so no cascade
+    // contains it: the growth starts from the best resolvable filter on its line (the scan) or the
+    // identity, and the result replaces the paper's filter only where its alpha is larger.
     out.notes.push_back("the paper's filter's own Nyquist count cannot be resolved on the FRF grid (a phase step "
-                        "of (1 + L) / (1 + L0) near 180 degrees): the cascade is not grown");
-    out.sections = s.c;
-    out.alpha = s.alpha * (1.0 - 1e-12);
-    out.stages.push_back({"single filter (paper)", s.alpha, 1});
-    out.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    return out;
+                        "of (1 + L) / (1 + L0) near 180 degrees): the cascade starts from a resolvable filter");
+    State start = d.make_state({});
+    d.start_section(start, d.peak_candidates(g.omega_rad_s), FilterSection::peak(PeakFilter{g.omega_rad_s, 0.0, 0.0},
+                                                                                  g.omega_rad_s));
+    s = std::move(start);
+    d.stage(single_state, "single filter (paper)");
+    d.stage(s, "resolvable start");
+  } else {
+    d.accept(s, s);  // the start: the paper's filter, checked directly like every iterate
+    d.stage(s, "single filter (paper)");
   }
-  d.accept(s, s);  // the start: the paper's filter, checked directly like every iterate
-  d.stage(s, "single filter (paper)");
   const State paper = s;
-  if (options.cascade.tune_omega) {
+  if (options.cascade.tune_omega && paper_unresolved) {
+    d.sweep(s);
+    d.stage(s, "omega tuned");
+  } else if (options.cascade.tune_omega) {
     // The paper's filter with omega free in its band, from itself and from the best point of the
     // scanned (omega, rho, rho / eta) space (the plane scan generalized); the better is kept.
     State scan = d.make_state({});
@@ -1006,6 +1015,10 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
     } else {
       out.notes.push_back("no section beyond the first raises alpha");
     }
+  }
+  if (paper_unresolved && !(s.alpha > single_state.alpha)) {
+    out.notes.push_back("no resolvable cascade supports more than the paper's filter: it stays the design");
+    s = single_state;
   }
   // Sections that ended as the identity (e.g. a peak whose rho = eta = 0 never moved) do nothing.
   Cascade kept;
