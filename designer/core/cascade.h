@@ -15,7 +15,7 @@
 // Eq. 22 in the (a, b, c) form: 0 <= beta c <= b (linear) and rho <= 1 <=> b <= 2 sqrt(a), i.e.
 // ||(b, a - 1)|| <= a + 1 (one more cone, exact); a = omega^2 in [(1 - band)^2, (1 + band)^2] line^2.
 //
-// Method: block-coordinate CCP with alpha ascent, no bisection. In each subproblem alpha is the
+// Method: block-coordinate CCP with alpha ascent (no bisection), plus joint steps (below). In each subproblem alpha is the
 // cascade's current closed-form bound alpha_i (eq. 19, min_k |1 + L_k| / |d_k|); a scalar g is
 // maximized with eq. 19's cones tightened by g alpha_i |d| |D_k(x_prev)| (i.e. the linearized
 // room for a larger alpha). x_prev (g = 0) is feasible, so the optimum has g >= 0, and every point
@@ -30,7 +30,16 @@
 // (F = 1, feasible) or from the best point of a direct scan of its (omega, rho, rho / eta) space
 // with the other sections fixed (the plane scan's second start, generalized); the compensator starts
 // from the identity (w_z = w_p) or from the best point of a direct scan of (w_z, w_p / w_z).
-// After each new section, sweeps over all sections until alpha rises by less than 1e-3 per sweep.
+// After each new section, sweeps over all sections (block steps, then joint steps: the loop linearized
+// in every section's coefficients at once, eqs. 19-20 as rows and eq. 21 as cones, in a trust region,
+// taken only where the true cascade improves) until alpha rises by less than the bisection's
+// resolution (alpha_stop_ratio) per sweep.
+//
+// Beyond eqs. 19-22 (they hold on the FRF points only): every accepted iterate keeps the axis' own
+// Nyquist count (winding of (1 + L) / (1 + L0), closed below the grid by the filters' closed form),
+// and a new peak must be resolved by the grid (eta >= 2 FRF intervals at its omega). Where the paper's
+// filter itself cannot be shown on the grid, the growth starts from the best resolvable filter on its
+// line and the paper's filter stays unless the cascade supports a larger alpha.
 #pragma once
 
 #include <string>
