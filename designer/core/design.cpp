@@ -475,6 +475,29 @@ void choose_result(const DesignGrid& grid, const Options& options, const SeedSca
 }
 }  // namespace
 
+void extend_to_cascade(const DesignGrid& grid, const Options& options, DesignResult& result) {
+  if (!result.feasible()) throw std::invalid_argument("extend_to_cascade: the single design found no filter");
+  const auto t0 = Clock::now();
+  CascadeSummary c = design_cascade(grid, result.filter, result.alpha.value, options);
+  // The result describes the cascade: its first section (the paper's filter, maybe tuned), its alpha,
+  // its direct check, active constraints and margins.
+  const FilterSection& first = c.sections.front();
+  result.filter = first.as_peak();
+  result.alpha.value = c.alpha;
+  result.constraints.check = check_cascade(grid, c.sections, c.alpha, 1e-9, options.active_tol);
+  if (!result.constraints.check.holds())
+    throw std::logic_error("design: the cascade fails the direct constraint check: " +
+                           result.constraints.check.violation_summary());
+  result.constraints.active.clear();
+  for (const FamilyCheck* f : {&result.constraints.check.ws_19, &result.constraints.check.circle_20,
+                               &result.constraints.check.gershgorin_21})
+    for (const auto& [f_hz, v] : f->active) result.constraints.active.push_back({f->name, f_hz, v});
+  result.constraints.margins = loop_margins_of(grid, cascade_loop(grid, c.sections));
+  for (const std::string& n : c.notes) result.warnings.push_back("cascade: " + n);
+  result.cascade = std::move(c);
+  result.timings.optimization_s += seconds_since(t0);
+}
+
 void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult& result, const DesignHooks& hooks) {
   options.validate();
   const auto t0 = Clock::now();
@@ -548,18 +571,65 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
 
   optimize_alpha(grid, options, result, hooks);
   result.constraints.margins_plain = loop_margins(grid, 1.0, 1.0);
+  if (options.cascade.enabled() && result.feasible()) extend_to_cascade(grid, options, result);
 
   if (hooks.predict_rms) {
     t = Clock::now();
     result.rms_without = pooled_rms(in.errors);
     if (result.feasible()) {
       Eq29Predictor predictor(in.plant, in.controller);
-      result.rms_with = pooled_rms(predictor.predict(in.errors, in.axis, result.filter));
+      if (result.cascade) {
+        Eq29Predictor::CascadeBank bank;
+        bank[static_cast<std::size_t>(in.axis)] = result.cascade->sections;
+        result.rms_with = pooled_rms(predictor.predict_cascades(in.errors, bank));
+      } else {
+        result.rms_with = pooled_rms(predictor.predict(in.errors, in.axis, result.filter));
+      }
     }
     result.timings.prediction_s = seconds_since(t);
   }
   result.timings.total_s = seconds_since(t0);
   return result;
+}
+
+Cascade result_sections(const DesignResult& r) {
+  if (!r.feasible()) return {};
+  if (r.cascade) return r.cascade->sections;
+  return {FilterSection::peak(r.filter, r.filter.omega_rad_s)};
+}
+
+MultiAxisResult design_axes(const DesignInput& input, const std::vector<int>& axes, const Options& options,
+                            const DesignHooks& hooks) {
+  const auto t0 = Clock::now();
+  if (axes.empty()) throw std::invalid_argument("design: no axis to design");
+  for (std::size_t i = 0; i < axes.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (axes[i] == axes[j]) throw std::invalid_argument("design: axis " + axis_name(axes[i]) + " given twice");
+  MultiAxisResult out;
+  DesignHooks per_axis = hooks;
+  per_axis.predict_rms = false;  // predicted once below with every axis' filters
+  for (int axis : axes) {
+    DesignInput in = input;
+    in.axis = axis;
+    if (axes.size() > 1) in.omega_rad_s.reset();  // a given omega belongs to one axis
+    out.axes.push_back(design_peak_filter(in, options, per_axis));
+    out.filters[static_cast<std::size_t>(axis)] = result_sections(out.axes.back());
+  }
+  out.mimo = check_mimo(input.plant, input.controller, out.filters);
+  if (hooks.predict_rms) {
+    Eq29Predictor predictor(input.plant, input.controller);
+    out.rms_without = pooled_rms(input.errors);
+    out.rms_with = pooled_rms(predictor.predict_cascades(input.errors, out.filters));
+    for (DesignResult& r : out.axes) {  // each axis' own prediction (its filter alone), as a single design
+      r.rms_without = out.rms_without;
+      if (!r.feasible()) continue;
+      Eq29Predictor::CascadeBank own;
+      own[static_cast<std::size_t>(r.axis)] = result_sections(r);
+      r.rms_with = pooled_rms(predictor.predict_cascades(input.errors, own));
+    }
+  }
+  out.total_s = seconds_since(t0);
+  return out;
 }
 
 namespace {
@@ -595,6 +665,26 @@ std::string second_start_report(const SecondStartSummary& ss, double alpha_plain
 }
 }  // namespace
 
+namespace {
+// The cascade's sections in one line, e.g. "peak 6.45 Hz (rho 0.34, eta 0.042) * lead/lag w_z 25.4 Hz,
+// w_p 76.3 Hz; alpha 0.48 (single 0.065)".
+std::string cascade_text(const CascadeSummary& c) {
+  std::ostringstream s;
+  s.precision(4);
+  for (std::size_t i = 0; i < c.sections.size(); ++i) {
+    const FilterSection& f = c.sections[i];
+    s << (i ? " * " : "");
+    if (f.kind == FilterSection::Kind::Peak)
+      s << "peak " << f.omega_rad_s / (2.0 * M_PI) << " Hz (rho " << f.rho << ", eta " << f.eta << ")";
+    else
+      s << "lead/lag w_z " << f.w_z_rad_s / (2.0 * M_PI) << " Hz, w_p " << f.w_p_rad_s / (2.0 * M_PI) << " Hz";
+  }
+  s.precision(6);
+  s << "; alpha " << c.alpha << " (single filter " << c.alpha_single << ")";
+  return s.str();
+}
+}  // namespace
+
 std::string DesignResult::brief_report() const {
   std::ostringstream s;
   s.precision(6);
@@ -602,9 +692,10 @@ std::string DesignResult::brief_report() const {
     << " Hz), ";
   if (feasible())
     s << "rho " << filter.rho << ", eta " << filter.eta << ", alpha " << alpha.value
-      << (alpha.ng > 0.0 ? " (bisection: no filter found at " + g6(alpha.ng) + ")" : std::string());
+      << (alpha.ng > 0.0 && !cascade ? " (bisection: no filter found at " + g6(alpha.ng) + ")" : std::string());
   else
     s << reason;
+  if (cascade) s << "; cascade: " << cascade_text(*cascade);
   s << "; " << iterations.alpha_steps << " alpha steps, " << iterations.socp_total << " SOCPs, " << timings.total_s * 1e3
     << " ms";
   return s.str();
@@ -634,6 +725,14 @@ std::string DesignResult::full_report() const {
     s << "  " << st.phase << " alpha " << st.alpha << ": " << to_string(st.outcome) << ", rho " << st.rho << ", eta " << st.eta
       << ", " << st.ccp_iterations << " CCP it" << (st.ccp_converged || st.outcome != CcpOutcome::Feasible ? "" : " (not converged)") << (st.note.empty() ? "" : " - " + st.note) << "\n";
   s << second_start_report(second_start, alpha.plain);
+  if (cascade) {
+    s << "cascade           " << cascade_text(*cascade) << "\n";
+    for (const CascadeStage& st : cascade->stages)
+      s << "  " << st.what << ": alpha " << st.alpha << " (" << st.sections << " sections)\n";
+    s << "  " << cascade->sweeps << " sweeps, " << cascade->socps << " SOCPs, " << cascade->accepted
+      << " accepted iterates (each checked directly on eqs. 19-22), " << cascade->seed_points << " scanned starts ("
+      << cascade->seeds_used << " used), " << cascade->time_s * 1e3 << " ms\n";
+  }
   s << "check (eqs 19-22) " << constraints.check.violation_summary() << "; worst g: eq19 " << constraints.check.ws_19.worst << " @ " << constraints.check.ws_19.worst_f_hz
     << " Hz, eq20 " << constraints.check.circle_20.worst << " @ " << constraints.check.circle_20.worst_f_hz << " Hz, eq21 " << constraints.check.gershgorin_21.worst << " @ "
     << constraints.check.gershgorin_21.worst_f_hz << " Hz, eq22 " << constraints.check.params_22 << "\n";

@@ -13,6 +13,28 @@ nlohmann::json scan_json(const SeedScan& sc) {
 }
 }  // namespace
 
+nlohmann::json cascade_sections_json(const Cascade& c) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const FilterSection& s : c) {
+    if (s.kind == FilterSection::Kind::Peak)
+      list.push_back({{"kind", "peak"}, {"omega_rad_s", s.omega_rad_s}, {"rho", s.rho}, {"eta", s.eta},
+                      {"line_omega_rad_s", s.line_omega_rad_s}});
+    else
+      list.push_back({{"kind", "lead"}, {"w_z_rad_s", s.w_z_rad_s}, {"w_p_rad_s", s.w_p_rad_s}});
+  }
+  return list;
+}
+
+nlohmann::json cascade_design_json(const CascadeSummary& c) {
+  nlohmann::json stages = nlohmann::json::array();
+  for (const CascadeStage& st : c.stages)
+    stages.push_back({{"what", st.what}, {"alpha", st.alpha}, {"sections", st.sections}});
+  return {{"alpha", c.alpha},          {"alpha_single", c.alpha_single}, {"stages", stages},
+          {"sweeps", c.sweeps},        {"socps", c.socps},               {"accepted_iterates", c.accepted},
+          {"solver_failures", c.solver_failures}, {"seed_points", c.seed_points}, {"seeds_used", c.seeds_used},
+          {"notes", c.notes},          {"time_s", c.time_s}};
+}
+
 nlohmann::json result_to_json(const DesignResult& r) {
   io::FilterResultFile f;
   f.axis = axis_name(r.axis);
@@ -82,8 +104,56 @@ nlohmann::json result_to_json(const DesignResult& r) {
   x["timings_s"] = {{"total", r.timings.total_s}, {"spectra", r.timings.spectra_s}, {"grid", r.timings.grid_s},
                     {"optimization", r.timings.optimization_s}, {"solver", r.timings.solver_s},
                     {"prediction", r.timings.prediction_s}};
+  if (r.cascade) {  // the whole cascade; the single-filter keys above hold its first section
+    x["cascade"] = {{axis_name(r.axis), cascade_sections_json(r.cascade->sections)}};
+    x["cascade_design"] = {{axis_name(r.axis), cascade_design_json(*r.cascade)}};
+  }
   x["designer_version"] = version();
   return io::to_json(f);
+}
+
+}  // namespace scantwin::designer
+
+namespace scantwin::designer {
+
+nlohmann::json multi_result_to_json(const MultiAxisResult& m, bool feasible, const std::string& reason) {
+  if (m.axes.empty()) throw std::invalid_argument("multi_result_to_json: no axis");
+  nlohmann::json j = result_to_json(m.axes.front());
+  j["feasible"] = feasible;
+  if (!feasible) j["reason"] = reason;
+  nlohmann::json cascade = nlohmann::json::object(), axes = nlohmann::json::object(),
+                 design = nlohmann::json::object();
+  for (const DesignResult& r : m.axes) {
+    const std::string name = axis_name(r.axis);
+    if (r.feasible()) cascade[name] = cascade_sections_json(m.filters[static_cast<std::size_t>(r.axis)]);
+    nlohmann::json a = {{"feasible", r.feasible()}, {"alpha", r.alpha.value}, {"alpha_single",
+                         r.cascade ? r.cascade->alpha_single : r.alpha.value}};
+    if (!r.reason.empty()) a["reason"] = r.reason;
+    if (r.cascade) design[name] = cascade_design_json(*r.cascade);
+    axes[name] = a;
+  }
+  j["cascade"] = cascade;
+  if (design.empty()) j.erase("cascade_design");
+  else j["cascade_design"] = design;
+  j["axes"] = axes;
+  const MimoCheck& mc = m.mimo;
+  j["mimo"] = {{"stable", mc.stable()},
+               {"resolved", mc.resolved},
+               {"encirclement_change", mc.encirclement_change},
+               {"winding_turns", mc.winding_turns},
+               {"max_phase_step_deg", mc.max_phase_step_deg},
+               {"end_deviation", mc.end_deviation},
+               {"min_singular_value", mc.min_sv},
+               {"min_singular_value_f_hz", mc.min_sv_f_hz},
+               {"min_singular_value_without_filters", mc.min_sv_plain},
+               {"min_singular_value_without_filters_f_hz", mc.min_sv_plain_f_hz},
+               {"summary", mc.summary()}};
+  if (m.rms_without && m.rms_with) {
+    nlohmann::json rms = nlohmann::json::object();
+    for (int a = 0; a < kNumAxes; ++a) rms[axis_name(a)] = {{"without", (*m.rms_without)(a)}, {"with", (*m.rms_with)(a)}};
+    j["predicted_rms"] = rms;  // eq. 29 with every axis' filters at once
+  }
+  return j;
 }
 
 }  // namespace scantwin::designer
