@@ -2,9 +2,11 @@
 // `designer design ... --export-cbf DIR` (bench/socp/run_public_case.sh does this for the public case).
 //   bench_socp_cbf --export CBF_DIR OUT_DIR     write every CBF_DIR/*.cbf as triplet files for the ECOS /
 //                                                CVXOPT scripts (OUT_DIR/NAME.*), print the names
-//   bench_socp_cbf --case FILE.cbf [--reps R] [--tol T]
+//   bench_socp_cbf --case FILE.cbf [--reps R] [--tol T] [--kkt auto|normal|full] [--verbose]
 //                                                solve with our solver, min over R repetitions; one line in
-//                                                bench_socp's format (its N column: 0, unknown from the file)
+//                                                bench_socp's format (its N column: 0, unknown from the file);
+//                                                --kkt forces the Newton system (Settings::kkt_path), --verbose
+//                                                logs the iterations on stderr
 // Run by hand, never part of ctest.
 #include <algorithm>
 #include <cstdio>
@@ -26,6 +28,8 @@ int main(int argc, char** argv) {
   double tol = 1e-8;
   int reps = 3;
   const int points = 0;
+  socp::KktPath path = socp::KktPath::Auto;
+  bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--export") && i + 2 < argc) {
       export_from = argv[++i];
@@ -36,8 +40,17 @@ int main(int argc, char** argv) {
       reps = std::max(1, std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--tol") && i + 1 < argc) {
       tol = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--kkt") && i + 1 < argc) {
+      const std::string k = argv[++i];
+      if (k != "auto" && k != "normal" && k != "full") {
+        std::fprintf(stderr, "bench_socp_cbf: --kkt takes auto, normal or full, not '%s'\n", k.c_str());
+        return 2;
+      }
+      path = k == "normal" ? socp::KktPath::NormalEquations : k == "full" ? socp::KktPath::FullKkt : socp::KktPath::Auto;
+    } else if (!std::strcmp(argv[i], "--verbose")) {
+      verbose = true;
     } else {
-      std::fprintf(stderr, "usage: bench_socp_cbf --export CBF_DIR OUT_DIR | --case FILE.cbf [--reps R] [--tol T]\n");
+      std::fprintf(stderr, "usage: bench_socp_cbf --export CBF_DIR OUT_DIR | --case FILE.cbf [--reps R] [--tol T] [--kkt auto|normal|full] [--verbose]\n");
       return 2;
     }
   }
@@ -65,6 +78,9 @@ int main(int argc, char** argv) {
     const socp::Problem P = socp::read_cbf(file);
     socp::Settings st;
     st.feastol = st.abstol = st.reltol = tol;
+    st.kkt_path = path;
+    st.verbose = verbose;
+    st.log_file = stderr;
     bench::print_row(fs::path(file).stem().string(), points, P, bench::timed_solve(P, st, reps));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_socp_cbf: %s\n", e.what());

@@ -6,6 +6,10 @@ target_link_libraries(scantwin_socp PUBLIC Eigen3::Eigen SuiteSparse::cholmod)
 # SuiteSparseQR (presolve.cpp: rank of A'); Debian's libsuitesparse-dev ships it next to CHOLMOD.
 find_library(SCANTWIN_SPQR_LIBRARY NAMES spqr REQUIRED)
 target_link_libraries(scantwin_socp PUBLIC ${SCANTWIN_SPQR_LIBRARY})
+# SuiteSparse's LDL and AMD (kkt_sparse.cpp: the full KKT system); also in libsuitesparse-dev.
+find_library(SCANTWIN_LDL_LIBRARY NAMES ldl REQUIRED)
+find_library(SCANTWIN_AMD_LIBRARY NAMES amd REQUIRED)
+target_link_libraries(scantwin_socp PUBLIC ${SCANTWIN_LDL_LIBRARY} ${SCANTWIN_AMD_LIBRARY})
 
 # SCANTWIN_SOCP_NATIVE: compile the per-cone passes (functions marked SCANTWIN_SOCP_HOT, target.h) for
 # AVX2 if the build machine has it. Safe by default because setup.sh always builds from source on the

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 #include "designer/socp/huge_alloc.h"
 
@@ -75,6 +76,45 @@ bool KktBackend::correct(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry, c
   nz = dz + cz_;
   nerr = kkt_residual(P_, *W_, rx, ry, rz, nx, ny, nz, fx, fy, fz);
   return nz.allFinite();
+}
+
+KktPath choose_kkt_path(const ScaledProblem& P) {
+  // Both systems are solved to the same accuracy with refinement, but the normal equations square the
+  // conditioning of each cone's W^{-1} into its columns and hold a cone's NT block dense on every column
+  // it touches; the full KKT system does neither (nb, nql30 end "inaccurate" on the normal equations
+  // and solve on the KKT system, sched_50_50_orig's 2,474-dim cone is a dense 2,474^2 block there).
+  // What the normal equations buy is size: the CCP (2 variables, thousands of 3-dim cones on them) has
+  // a 2 x 2 normal matrix against a KKT matrix of the size of G. So: the normal equations only where
+  // their matrix has at most a quarter of the KKT matrix's entries.
+  const ConeLayout& C = P.cones;
+  const auto* op = P.Gr.outerIndexPtr();
+  const auto* ip = P.Gr.innerIndexPtr();
+  const double n = static_cast<double>(P.c.size()), p = static_cast<double>(P.b.size());
+  const double nnz_a = static_cast<double>(P.A.nonZeros()), nnz_g = static_cast<double>(P.Gr.nonZeros());
+  // Normal matrix: x and y diagonals, A, and per block the S (S + 1) / 2 entries of the S columns it
+  // touches, counted once for consecutive blocks on the same columns (the CCP's cones all share theirs).
+  double normal = n + p + nnz_a;
+  std::vector<int> cols, prev;
+  auto block = [&](int r0, int q) {
+    cols.clear();
+    for (int r = r0; r < r0 + q; ++r)
+      for (auto k = op[r]; k < op[r + 1]; ++k) cols.push_back(ip[k]);
+    std::sort(cols.begin(), cols.end());
+    cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+    if (cols == prev) return;
+    const double s = static_cast<double>(cols.size());
+    normal += s * (s + 1.0) / 2.0;
+    prev.swap(cols);
+  };
+  for (int i = 0; i < C.num_nonneg; ++i) block(i, 1);
+  // KKT matrix: the diagonals, A, G, the small cones' dense blocks, the large cones' expansion.
+  double kkt = n + p + static_cast<double>(C.num_rows) + nnz_a + nnz_g;
+  for (int j = 0; j < C.num_soc(); ++j) {
+    const int q = C.soc_dims[j];
+    block(C.soc_offsets[j], q);
+    kkt += q > kKktExpandAbove ? 2.0 * q + 1.0 : q * (q - 1.0) / 2.0;
+  }
+  return 4.0 * normal <= kkt ? KktPath::NormalEquations : KktPath::FullKkt;
 }
 
 KktSystem::KktSystem(const ScaledProblem& P, KktBackend& backend, int refinement_steps)

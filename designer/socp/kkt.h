@@ -11,6 +11,9 @@
 //       [H + dI  A' ] [dx]   [rx + G' W^{-2} rz]      H = sum_k G_k' W_k^{-2} G_k
 //       [A      -dI ] [dy] = [ry               ],     (per-cone blocks, O(cone dim) each)
 //     factored by CHOLMOD simplicial LDL' (quasidefinite), symbolic analysis once, numeric per iteration.
+//   * Sparse KKT backend (general problems, kkt_sparse.cpp): the unreduced K itself, large cones
+//     expanded into two extra rows each (W_k^2 = eta^2 (D + u u' - v v'), ECOS's form), static and
+//     dynamic regularization, SuiteSparse's LDL in AMD order.
 //   * Dense reference backend (tests only): Eigen LU of the full K with the same static regularization.
 #pragma once
 
@@ -19,6 +22,7 @@
 
 #include "designer/socp/cones.h"
 #include "designer/socp/equilibration.h"
+#include "designer/socp/settings.h"
 
 namespace scantwin::socp {
 
@@ -68,7 +72,17 @@ class KktBackend {
 };
 
 std::unique_ptr<KktBackend> make_cholmod_backend(const ScaledProblem& P, double regularization);
+std::unique_ptr<KktBackend> make_sparse_kkt_backend(const ScaledProblem& P, double regularization);
 std::unique_ptr<KktBackend> make_dense_backend(const ScaledProblem& P, double regularization);
+
+// Second-order cones of dimension above this are expanded in the full KKT system (two extra rows);
+// smaller ones are a dense q x q block of W^2 there (q (q + 1) / 2 entries against 3 q + 2; Clarabel
+// also expands above 4).
+constexpr int kKktExpandAbove = 32;
+
+// The Newton system for a problem (Settings::kkt_path = Auto): NormalEquations where the normal
+// matrix stays small and sparse, FullKkt otherwise (kkt.cpp says what is measured). Never Auto.
+KktPath choose_kkt_path(const ScaledProblem& P);
 
 // out = K [dx; dy; dz] with the exact scaling W (outputs must not alias inputs).
 void kkt_multiply(const ScaledProblem& P, const NtScaling& W, const Eigen::VectorXd& dx, const Eigen::VectorXd& dy,

@@ -38,6 +38,10 @@ void Settings::validate() const {
   if (refinement_steps < 0) throw std::invalid_argument("socp::Settings: refinement_steps must be >= 0");
   if (!(static_regularization >= 0.0) || static_regularization > 1e-2)
     throw std::invalid_argument("socp::Settings: static_regularization must be in [0, 1e-2]");
+  if (!(kkt_static_regularization >= 0.0) || kkt_static_regularization > 1e-2)
+    throw std::invalid_argument("socp::Settings: kkt_static_regularization must be in [0, 1e-2]");
+  if (kkt_path != KktPath::Auto && kkt_path != KktPath::NormalEquations && kkt_path != KktPath::FullKkt)
+    throw std::invalid_argument("socp::Settings: kkt_path must be Auto, NormalEquations or FullKkt");
 }
 
 namespace {

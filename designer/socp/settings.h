@@ -6,6 +6,13 @@
 
 namespace scantwin::socp {
 
+// Which Newton system the iteration solves (kkt.h):
+//   NormalEquations: z eliminated, [G' W^-2 G + dI, A'; A, -dI] (the CCP's shape: few columns, many
+//     small cones, so the matrix is (n + p) square and tiny);
+//   FullKkt: the sparse quasidefinite KKT system with large cones expanded (ECOS's form);
+//   Auto: chosen from the problem's structure (choose_kkt_path, kkt.h).
+enum class KktPath { Auto, NormalEquations, FullKkt };
+
 struct Settings {
   // Full-accuracy stop (ECOS-like): primal/dual residual <= feastol and (gap <= abstol or relative gap <= reltol).
   double feastol = 1e-8, abstol = 1e-8, reltol = 1e-8;
@@ -18,8 +25,13 @@ struct Settings {
   int refinement_steps = 10;
   // Ruiz equilibration of the data (one scale per cone, so cones stay cones).
   bool equilibrate = true;
-  // Static regularization of the quasidefinite KKT system [H + dI, A'; A, -dI].
+  // Static regularization of the quasidefinite normal equations [H + dI, A'; A, -dI].
   double static_regularization = 1e-9;
+  // Static regularization of the full KKT system (+d on x, -d on y and z; kkt_sparse.cpp says how it
+  // was chosen). Larger than the normal equations': free variables leave an x diagonal of d alone.
+  double kkt_static_regularization = 1e-8;
+  // The Newton system's form (see KktPath); the dense reference backend ignores it.
+  KktPath kkt_path = KktPath::Auto;
   // Use the small dense reference backend (Eigen on the full KKT matrix) instead of CHOLMOD. Tests only.
   bool dense_reference_backend = false;
   // Per-iteration log (it, pcost, dcost, gap, pres, dres, kappa/tau, mu, step, refinement steps so far)

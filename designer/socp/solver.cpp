@@ -189,6 +189,13 @@ size_t arena_reserve_bytes(const Problem& problem) {
   return large ? 2 * (8 * 16 * rows + 28 * nnz + 128 * blocks) + (std::size_t{4} << 20) : 0;
 }
 
+std::unique_ptr<KktBackend> make_backend(const ScaledProblem& P, const Settings& settings) {
+  if (settings.dense_reference_backend) return make_dense_backend(P, settings.static_regularization);
+  const KktPath path = settings.kkt_path == KktPath::Auto ? choose_kkt_path(P) : settings.kkt_path;
+  return path == KktPath::FullKkt ? make_sparse_kkt_backend(P, settings.kkt_static_regularization)
+                                  : make_cholmod_backend(P, settings.static_regularization);
+}
+
 // A result whose z and s (m entries, advised for huge pages like the arena) serve as the first iterate
 // buffer: that storage is handed to the caller anyway, so a solve touches two m-vectors less of fresh
 // memory; make_result unscales in place.
@@ -279,8 +286,7 @@ InteriorPointSolver::InteriorPointSolver(const Problem& problem, const Settings&
       p_(problem.num_equalities()),
       m_(problem.num_cone_rows()),
       norms_{problem.b.norm(), problem.h.norm(), problem.c.norm()},
-      backend_(settings.dense_reference_backend ? make_dense_backend(P_, settings.static_regularization)
-                                                : make_cholmod_backend(P_, settings.static_regularization)),
+      backend_(make_backend(P_, settings)),
       kkt_(P_, *backend_, settings.refinement_steps),
       groups_(backend_->dense_groups()),
       out_(result_with_cone_storage(m_)),

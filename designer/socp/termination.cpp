@@ -352,6 +352,8 @@ IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, 
   const double py = unscaled_norm(r.ry, P.EA) / tau / std::max(1.0, norms.b + nx);
   const double pz = std::sqrt(r.rz2) / tau / std::max(1.0, norms.h + nx + ns);
   m.pres = std::max(py, pz);
+  // Scaling-invariant products (x^ = D x~, r_d^ = D^-1 r~x; y^ = E_A y~, r_y^ = E_A^-1 r~y).
+  m.bound_slack = (std::abs(x.dot(r.rx)) + (y.size() ? std::abs(y.dot(r.ry)) : 0.0)) / (tau * tau);
   m.dres = unscaled_norm(r.rx, P.D) / tau / std::max(1.0, norms.c + ny + nz);
   // Certificates: A'y + G'z = rx - c tau, A x = ry + b tau, G x + s = rz + h tau.
   m.pinf_res = kInf;
@@ -369,9 +371,12 @@ IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, 
 // objectives must agree to the same tolerance: the residuals are divided by ||x^||, ||y^||, ||z^||, so
 // an iterate whose y runs off along an (almost) null direction of A' (dependent equality rows) has a
 // small relative dual residual while c'x and -b'y - h'z disagree; and s'z is 0 without cones.
+// The objectives' distance includes what the residuals leave open (bound_slack): an iterate running off
+// to infinity towards an unattained infimum (ECOS's inv_pos: x ~ 1e5) has relative residuals of 1e-9
+// while its dual objective is no bound on the optimum to better than 1e-5.
 bool meets_optimality(const IterateMetrics& m, double feastol, double abstol, double reltol) {
   if (!(m.pres <= feastol && m.dres <= feastol && (m.gap <= abstol || m.relgap <= reltol))) return false;
-  const double objgap = std::abs(m.pcost - m.dcost);
+  const double objgap = std::abs(m.pcost - m.dcost) + m.bound_slack;
   return objgap <= abstol || objgap <= reltol * std::min(std::abs(m.pcost), std::abs(m.dcost));
 }
 

@@ -20,6 +20,10 @@ struct IterateMetrics {
   double hzby = 0, cx = 0;                  // h'z + b'y and c'x (unnormalized, scale invariant)
   double pinf_res = 0, dinf_res = 0;        // infeasibility certificate residuals (inf if not a candidate)
   double tau = 1, kappa = 1, mu = 0;
+  // |x'(A'y + G'z + c)| + |y'(A x - b)| of the user-space iterate (x^ = x / tau, ...): how far the dual
+  // objective may be from a bound on the optimum (weak duality with residuals: c'x~ >= dcost + r_d'x~
+  // for every feasible x~), and the primal objective from the dual's.
+  double bound_slack = 0;
 };
 
 struct HsdeResiduals {
