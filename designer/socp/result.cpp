@@ -69,6 +69,9 @@ std::string Result::full_report() const {
     << "dual residual    " << fmt("%.3e", dual_residual) << "\n"
     << "gap s'z          " << fmt("%.3e", gap) << "\n"
     << "relative gap     " << fmt("%.3e", relative_gap) << "\n"
+    << (status == Status::PrimalInfeasible || status == Status::DualInfeasible
+            ? "certificate res. " + fmt("%.3e", certificate_residual) + "\n"
+            : std::string())
     << "solve time       " << fmt("%.4g", solve_time_s) << " s\n"
     << "variables        " << x.size() << ", equalities " << y.size() << ", cone rows " << z.size() << "\n";
   return o.str();

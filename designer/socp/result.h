@@ -29,6 +29,12 @@ struct Result {
   double gap = 0.0;               // s'z
   double relative_gap = 0.0;      // gap / -primal if primal < 0, gap / dual if dual > 0, else +inf
   double solve_time_s = 0.0;      // wall time of solve(), seconds
+  // PrimalInfeasible / DualInfeasible: the certificate's residual relative to its objective, in the
+  // user's data: max(||A'y + G'z||_inf, dist(z, K)) / -(b'y + h'z) resp. max(||A x||_inf, ||G x + s||_inf,
+  // dist(s, K)) / -c'x (+inf if that objective is not negative); dist(u, K) = max(0, -min(u_i,
+  // u0 - ||u1||)). 0 for every other status. Computed from the returned vectors (also for a certificate
+  // of the presolve), not taken from the iteration.
+  double certificate_residual = 0.0;
   int linear_solves = 0;          // KKT solves (3 per iteration + 2 for the initial point)
   int refinement_steps = 0;       // iterative-refinement corrections applied in total
 

@@ -491,6 +491,38 @@ void InteriorPointSolver::log_iteration() const {
 
 }  // namespace
 
+namespace {
+// max(0, -min over blocks of u_i (orthant) and u0 - ||u1|| (cones)): how far u is outside K.
+double cone_distance(const Problem& P, const Eigen::VectorXd& u) {
+  double d = 0.0;
+  for (int i = 0; i < P.num_nonneg; ++i) d = std::max(d, -u[i]);
+  int o = P.num_nonneg;
+  for (int q : P.soc_dims) {
+    d = std::max(d, -(u[o] - (q > 1 ? u.segment(o + 1, q - 1).norm() : 0.0)));
+    o += q;
+  }
+  return d;
+}
+
+// Result::certificate_residual from the returned vectors and the user's data.
+void set_certificate_residual(const Problem& P, Result& r) {
+  r.certificate_residual = 0.0;
+  if (r.status == Status::PrimalInfeasible) {
+    Eigen::VectorXd g = P.G.transpose() * r.z;
+    if (P.num_equalities() > 0) g += P.A.transpose() * r.y;
+    const double obj = (P.num_equalities() > 0 ? P.b.dot(r.y) : 0.0) + P.h.dot(r.z);
+    const double res = std::max(P.num_variables() > 0 ? g.lpNorm<Eigen::Infinity>() : 0.0, cone_distance(P, r.z));
+    r.certificate_residual = obj < 0.0 ? res / -obj : kInf;
+  } else if (r.status == Status::DualInfeasible) {
+    const double ax = P.num_equalities() > 0 ? (P.A * r.x).lpNorm<Eigen::Infinity>() : 0.0;
+    const double gs = P.num_cone_rows() > 0 ? (P.G * r.x + r.s).lpNorm<Eigen::Infinity>() : 0.0;
+    const double obj = P.c.dot(r.x);
+    r.certificate_residual = obj < 0.0 ? std::max({ax, gs, cone_distance(P, r.s)}) / -obj : kInf;
+  }
+  if (!std::isfinite(r.certificate_residual)) r.certificate_residual = kInf;
+}
+}  // namespace
+
 Result solve(const Problem& problem, const Settings& settings) {
   const auto t0 = Clock::now();
   problem.validate();
@@ -511,6 +543,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     r.primal_objective = r.dual_objective = kInf;
     r.primal_residual = r.dual_residual = 0.0;
     r.gap = r.relative_gap = 0.0;
+    set_certificate_residual(problem, r);
     r.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
     return r;
   }
@@ -540,11 +573,17 @@ Result solve(const Problem& problem, const Settings& settings) {
     Eigen::VectorXd y = Eigen::VectorXd::Zero(problem.num_equalities());
     for (int i = 0; i < k; ++i) y[pre.kept[i]] = r.y[i];
     r.y = std::move(y);
+    set_certificate_residual(problem, r);
     r.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
     return r;
   }
-  InteriorPointSolver solver(problem, settings, t0);
-  return solver.run();
+  Result r;
+  {
+    InteriorPointSolver solver(problem, settings, t0);
+    r = solver.run();
+  }
+  set_certificate_residual(problem, r);
+  return r;
 }
 
 }  // namespace scantwin::socp

@@ -89,6 +89,9 @@ TEST(SocpDependentRows, InconsistentDependentRowsArePrimalInfeasible) {
   ASSERT_EQ(r.status, Status::PrimalInfeasible) << r.full_report();
   EXPECT_LE((A.transpose() * r.y).norm(), 1e-12);
   EXPECT_NEAR(P.b.dot(r.y), -1.0, 1e-12);
+  // The presolve's certificate has its residual reported (was 0 whatever the vectors).
+  EXPECT_NEAR(r.certificate_residual, (A.transpose() * r.y).lpNorm<Eigen::Infinity>() / -P.b.dot(r.y), 1e-15);
+  EXPECT_LE(r.certificate_residual, 1e-12);
 }
 
 TEST(SocpDependentRows, PresolveKeepsFullRankAndDropsCopies) {

@@ -3,6 +3,8 @@
 //   dual infeasible:   A x = 0, G x + s = 0, s in K, c'x < 0
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "designer/socp/solver.h"
 #include "socp_test_util.h"
 
@@ -19,6 +21,10 @@ void expect_primal_certificate(const Problem& P, const Result& r) {
   EXPECT_LT(hzby, 0.0);
   EXPECT_LE(d.norm(), 1e-7 * std::abs(hzby));
   EXPECT_GE(cone_margin(P, r.z), -1e-9 * r.z.norm());
+  // The reported residual is that of the returned vectors (here: no cone violation beyond rounding).
+  const double res = std::max(d.lpNorm<Eigen::Infinity>(), std::max(0.0, -cone_margin(P, r.z))) / -hzby;
+  EXPECT_NEAR(r.certificate_residual, res, 1e-12 + 1e-9 * res);
+  EXPECT_LE(r.certificate_residual, 1e-7);
 }
 void expect_dual_certificate(const Problem& P, const Result& r) {
   const Eigen::MatrixXd A(P.A), G(P.G);
@@ -29,6 +35,11 @@ void expect_dual_certificate(const Problem& P, const Result& r) {
   }
   EXPECT_LE((G * r.x + r.s).norm(), 1e-7 * std::abs(cx));
   EXPECT_GE(cone_margin(P, r.s), -1e-9 * r.s.norm());
+  double res = (G * r.x + r.s).lpNorm<Eigen::Infinity>();
+  if (P.b.size()) res = std::max(res, (A * r.x).lpNorm<Eigen::Infinity>());
+  res = std::max(res, -cone_margin(P, r.s)) / -cx;
+  EXPECT_NEAR(r.certificate_residual, res, 1e-12 + 1e-9 * res);
+  EXPECT_LE(r.certificate_residual, 1e-7);
 }
 }  // namespace
 
