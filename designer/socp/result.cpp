@@ -38,6 +38,10 @@ void Settings::validate() const {
   if (refinement_steps < 0) throw std::invalid_argument("socp::Settings: refinement_steps must be >= 0");
   if (!(static_regularization >= 0.0) || static_regularization > 1e-2)
     throw std::invalid_argument("socp::Settings: static_regularization must be in [0, 1e-2]");
+  if (!(kkt_static_regularization >= 0.0) || kkt_static_regularization > 1e-2)
+    throw std::invalid_argument("socp::Settings: kkt_static_regularization must be in [0, 1e-2]");
+  if (kkt_path != KktPath::Auto && kkt_path != KktPath::NormalEquations && kkt_path != KktPath::FullKkt)
+    throw std::invalid_argument("socp::Settings: kkt_path must be Auto, NormalEquations or FullKkt");
 }
 
 namespace {
@@ -65,6 +69,9 @@ std::string Result::full_report() const {
     << "dual residual    " << fmt("%.3e", dual_residual) << "\n"
     << "gap s'z          " << fmt("%.3e", gap) << "\n"
     << "relative gap     " << fmt("%.3e", relative_gap) << "\n"
+    << (status == Status::PrimalInfeasible || status == Status::DualInfeasible
+            ? "certificate res. " + fmt("%.3e", certificate_residual) + "\n"
+            : std::string())
     << "solve time       " << fmt("%.4g", solve_time_s) << " s\n"
     << "variables        " << x.size() << ", equalities " << y.size() << ", cone rows " << z.size() << "\n";
   return o.str();

@@ -189,6 +189,13 @@ size_t arena_reserve_bytes(const Problem& problem) {
   return large ? 2 * (8 * 16 * rows + 28 * nnz + 128 * blocks) + (std::size_t{4} << 20) : 0;
 }
 
+std::unique_ptr<KktBackend> make_backend(const ScaledProblem& P, const Settings& settings) {
+  if (settings.dense_reference_backend) return make_dense_backend(P, settings.static_regularization);
+  const KktPath path = settings.kkt_path == KktPath::Auto ? choose_kkt_path(P) : settings.kkt_path;
+  return path == KktPath::FullKkt ? make_sparse_kkt_backend(P, settings.kkt_static_regularization)
+                                  : make_cholmod_backend(P, settings.static_regularization);
+}
+
 // A result whose z and s (m entries, advised for huge pages like the arena) serve as the first iterate
 // buffer: that storage is handed to the caller anyway, so a solve touches two m-vectors less of fresh
 // memory; make_result unscales in place.
@@ -279,8 +286,7 @@ InteriorPointSolver::InteriorPointSolver(const Problem& problem, const Settings&
       p_(problem.num_equalities()),
       m_(problem.num_cone_rows()),
       norms_{problem.b.norm(), problem.h.norm(), problem.c.norm()},
-      backend_(settings.dense_reference_backend ? make_dense_backend(P_, settings.static_regularization)
-                                                : make_cholmod_backend(P_, settings.static_regularization)),
+      backend_(make_backend(P_, settings)),
       kkt_(P_, *backend_, settings.refinement_steps),
       groups_(backend_->dense_groups()),
       out_(result_with_cone_storage(m_)),
@@ -485,6 +491,38 @@ void InteriorPointSolver::log_iteration() const {
 
 }  // namespace
 
+namespace {
+// max(0, -min over blocks of u_i (orthant) and u0 - ||u1|| (cones)): how far u is outside K.
+double cone_distance(const Problem& P, const Eigen::VectorXd& u) {
+  double d = 0.0;
+  for (int i = 0; i < P.num_nonneg; ++i) d = std::max(d, -u[i]);
+  int o = P.num_nonneg;
+  for (int q : P.soc_dims) {
+    d = std::max(d, -(u[o] - (q > 1 ? u.segment(o + 1, q - 1).norm() : 0.0)));
+    o += q;
+  }
+  return d;
+}
+
+// Result::certificate_residual from the returned vectors and the user's data.
+void set_certificate_residual(const Problem& P, Result& r) {
+  r.certificate_residual = 0.0;
+  if (r.status == Status::PrimalInfeasible) {
+    Eigen::VectorXd g = P.G.transpose() * r.z;
+    if (P.num_equalities() > 0) g += P.A.transpose() * r.y;
+    const double obj = (P.num_equalities() > 0 ? P.b.dot(r.y) : 0.0) + P.h.dot(r.z);
+    const double res = std::max(P.num_variables() > 0 ? g.lpNorm<Eigen::Infinity>() : 0.0, cone_distance(P, r.z));
+    r.certificate_residual = obj < 0.0 ? res / -obj : kInf;
+  } else if (r.status == Status::DualInfeasible) {
+    const double ax = P.num_equalities() > 0 ? (P.A * r.x).lpNorm<Eigen::Infinity>() : 0.0;
+    const double gs = P.num_cone_rows() > 0 ? (P.G * r.x + r.s).lpNorm<Eigen::Infinity>() : 0.0;
+    const double obj = P.c.dot(r.x);
+    r.certificate_residual = obj < 0.0 ? std::max({ax, gs, cone_distance(P, r.s)}) / -obj : kInf;
+  }
+  if (!std::isfinite(r.certificate_residual)) r.certificate_residual = kInf;
+}
+}  // namespace
+
 Result solve(const Problem& problem, const Settings& settings) {
   const auto t0 = Clock::now();
   problem.validate();
@@ -505,6 +543,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     r.primal_objective = r.dual_objective = kInf;
     r.primal_residual = r.dual_residual = 0.0;
     r.gap = r.relative_gap = 0.0;
+    set_certificate_residual(problem, r);
     r.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
     return r;
   }
@@ -534,11 +573,17 @@ Result solve(const Problem& problem, const Settings& settings) {
     Eigen::VectorXd y = Eigen::VectorXd::Zero(problem.num_equalities());
     for (int i = 0; i < k; ++i) y[pre.kept[i]] = r.y[i];
     r.y = std::move(y);
+    set_certificate_residual(problem, r);
     r.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
     return r;
   }
-  InteriorPointSolver solver(problem, settings, t0);
-  return solver.run();
+  Result r;
+  {
+    InteriorPointSolver solver(problem, settings, t0);
+    r = solver.run();
+  }
+  set_certificate_residual(problem, r);
+  return r;
 }
 
 }  // namespace scantwin::socp
