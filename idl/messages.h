@@ -6,6 +6,7 @@
 // Units: errors in count, frequencies in Hz, omega in rad/s, time in s.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -84,8 +85,10 @@ enum class StatusEvent : std::uint32_t {
   scan_done = 5,
   design_published = 6,
   design_failed = 7,
-  samples_rejected = 8  // a reader dropped received samples it could not decode or that were out of range
+  samples_rejected = 8,  // a reader dropped received samples it could not decode or that were out of range
+  filter_reverted = 9    // the twin took an applied set back after probation (design_id: that set; text: why)
 };
+inline constexpr StatusEvent kLastStatusEvent = StatusEvent::filter_reverted;
 
 inline const char* to_string(ProcessState s) {
   switch (s) {
@@ -107,6 +110,7 @@ inline const char* to_string(StatusEvent e) {
     case StatusEvent::design_published: return "design_published";
     case StatusEvent::design_failed: return "design_failed";
     case StatusEvent::samples_rejected: return "samples_rejected";
+    case StatusEvent::filter_reverted: return "filter_reverted";
   }
   return "?";
 }
@@ -265,13 +269,27 @@ inline void validate(const FilterSetMsg& m) {
                                   std::to_string(kMaxFiltersPerAxis) + ")");
 }
 
+// Whether two filter sets carry the same peak filters (per axis, in order; omega, rho, eta within
+// rel_tol relative): how the twin and the designer recognize a set reverted after probation.
+inline bool same_filters(const FilterSetMsg& a, const FilterSetMsg& b, double rel_tol = 1e-3) {
+  auto close = [&](double x, double y) { return std::abs(x - y) <= rel_tol * std::max(std::abs(x), std::abs(y)); };
+  for (int l = 0; l < kNumAxes; ++l) {
+    if (a.axes[l].filters.size() != b.axes[l].filters.size()) return false;
+    for (std::size_t i = 0; i < a.axes[l].filters.size(); ++i) {
+      const PeakFilter &p = a.axes[l].filters[i], &q = b.axes[l].filters[i];
+      if (!close(p.omega_rad_s, q.omega_rad_s) || !close(p.rho, q.rho) || !close(p.eta, q.eta)) return false;
+    }
+  }
+  return true;
+}
+
 // No node indexes or allocates by an RMS report's fields (a NaN RMS of an empty region is data).
 inline void validate(const RmsReportMsg&) {}
 
 inline void validate(const StatusMsg& m) {
   if (static_cast<std::uint32_t>(m.state) > static_cast<std::uint32_t>(ProcessState::failed))
     throw std::invalid_argument("status: unknown process state " + std::to_string(static_cast<std::uint32_t>(m.state)));
-  if (static_cast<std::uint32_t>(m.event) > static_cast<std::uint32_t>(StatusEvent::samples_rejected))
+  if (static_cast<std::uint32_t>(m.event) > static_cast<std::uint32_t>(kLastStatusEvent))
     throw std::invalid_argument("status: unknown event " + std::to_string(static_cast<std::uint32_t>(m.event)));
 }
 

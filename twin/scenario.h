@@ -21,6 +21,18 @@ struct OperationParams {
   // A received filter set is applied only if the closed loop on the twin's own FRF keeps these
   // margins: circle condition of eqs. 14-15 (and the Gershgorin condition, eq. 21, with them).
   MarginSpec safety;
+  // Probation of an applied set (issue 19): the twin watches the first `scans` scans with it and
+  // takes it back (to the set before) when the RMS of any axis rose against the scan before by more
+  // than max_rms_rise (relative) plus rms_floor_count (so that a near-zero axis does not trip on
+  // noise), or the RMS control effort of any axis exceeds max_control_rms (N or N m; 0: not
+  // checked). scans = 0: no probation.
+  struct Probation {
+    int scans = 1;
+    double max_rms_rise = 1.0;     // relative: 1.0 = the RMS doubled
+    double rms_floor_count = 1.0;  // count
+    double max_control_rms = 0.0;  // N, N m; 0: not checked
+  };
+  Probation probation;
   // Scan-velocity changes during a run: scans with id >= from_scan run at velocity_m_s (the
   // cogging line moves to v / pitch). Sorted by from_scan, from_scan >= 2.
   struct VelocityStep {

@@ -50,6 +50,7 @@ DesignerNode::DesignerNode(net::Bus& bus, DesignerNodeOptions options)
   errors_ = bus_.reader(net::topics::errors);
   filters_in_ = bus_.reader(net::topics::filters);
   requests_ = bus_.reader(net::topics::design_requests);
+  status_in_ = bus_.reader(net::topics::status);
   filters_out_ = bus_.writer(net::topics::filters);
 }
 
@@ -86,6 +87,12 @@ bool DesignerNode::step(std::chrono::milliseconds wait) {
     if (fs.design_id > last_design_id_) last_design_id_ = fs.design_id;
     sets_[fs.design_id] = fs;
   }
+  net::StatusMsg st;
+  while (status_in_->take(st))
+    if (st.event == net::StatusEvent::filter_reverted) {
+      any = true;
+      on_revert(st);
+    }
   net::DesignRequestMsg rq;
   while (requests_->take(rq) && !stop_.load()) {
     any = true;
@@ -100,6 +107,7 @@ bool DesignerNode::step(std::chrono::milliseconds wait) {
   status_.report_rejections(*filters_in_);
   status_.report_rejections(*requests_);
   status_.report_rejections(*errors_);
+  status_.report_rejections(*status_in_);
   status_.heartbeat_if_due(have_frf_ ? "ready" : "waiting for the FRF", last_design_id_);
   if (!any) bus_.wait(wait);
   return !stop_.load();
@@ -172,6 +180,26 @@ void DesignerNode::on_request(const net::DesignRequestMsg& rq) {
   }
   pending_requests_.push_back(rq);
   status(net::StatusEvent::info, id + " queued: designing from the next complete scan");
+}
+
+void DesignerNode::on_revert(const net::StatusMsg& s) {
+  const auto it = sets_.find(s.design_id);
+  if (it == sets_.end() || reverted_.count(s.design_id) != 0) return;
+  reverted_[s.design_id] = it->second;
+  // The twin went back to the set before: stop waiting for the reverted one to run; the scans with
+  // the set before are judged as before (no redesign unless the disturbance changed).
+  if (last_published_ && *last_published_ == s.design_id) last_published_.reset();
+  expected_.erase(s.design_id);
+  status(net::StatusEvent::info,
+         "learned that '" + s.process + "' reverted filter set " + std::to_string(s.design_id) +
+             ": it and designs with the same filters are not published again (" + s.text + ")",
+         s.scan_id, s.design_id);
+}
+
+std::uint32_t DesignerNode::same_as_reverted(const net::FilterSetMsg& f) const {
+  for (const auto& [id, r] : reverted_)
+    if (net::same_filters(r, f)) return id;
+  return 0;
 }
 
 std::uint32_t DesignerNode::next_design_id() const {
@@ -351,6 +379,14 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
     status(net::StatusEvent::design_failed,
            "design from scan " + std::to_string(scan.scan_id) + " failed: " + rec.summary + " (" + why + ")",
            scan.scan_id);
+    return;
+  }
+  if (const std::uint32_t was = same_as_reverted(out)) {
+    designs_.push_back(rec);
+    status(net::StatusEvent::design_failed,
+           "design from scan " + std::to_string(scan.scan_id) + " not published: its filters equal filter set " +
+               std::to_string(was) + ", which the twin reverted after probation (" + why + "): " + rec.summary,
+           scan.scan_id, was);
     return;
   }
   out.design_id = last_design_id_ = next_design_id();

@@ -64,6 +64,7 @@ class DesignerNode {
   const std::vector<DesignRecord>& designs() const { return designs_; }
   bool have_frf() const { return have_frf_; }
   std::uint32_t last_design_id() const { return last_design_id_; }
+  const std::map<std::uint32_t, net::FilterSetMsg>& reverted() const { return reverted_; }
   const net::ScanAssembler& assembler() const { return assembler_; }
 
  private:
@@ -99,6 +100,7 @@ class DesignerNode {
   std::unique_ptr<net::Reader<net::ErrorChunkMsg>> errors_;
   std::unique_ptr<net::Reader<net::FilterSetMsg>> filters_in_;
   std::unique_ptr<net::Reader<net::DesignRequestMsg>> requests_;
+  std::unique_ptr<net::Reader<net::StatusMsg>> status_in_;  // the twin's filter_reverted events
   std::unique_ptr<net::Writer<net::FilterSetMsg>> filters_out_;
   PlantFrf plant_;
   ControllerFrf controller_;
@@ -120,6 +122,10 @@ class DesignerNode {
   std::vector<net::DesignRequestMsg> pending_requests_;
   int automatic_designs_ = 0;
   std::vector<DesignRecord> designs_;
+  // Sets the twin reverted after probation (by id, with their filters): never published again.
+  std::map<std::uint32_t, net::FilterSetMsg> reverted_;
+  void on_revert(const net::StatusMsg& s);
+  std::uint32_t same_as_reverted(const net::FilterSetMsg& f) const;  // its id, else 0
   std::atomic<bool> stop_{false};
 };
 

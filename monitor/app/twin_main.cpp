@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
   run->add_option("--expect-prediction", o.expect.prediction_tolerance, "x RMS vs eq. 29 prediction tolerance (default 0.10)");
   run->add_option("--expect-omega", o.expect.omega_tolerance, "filter vs dominant x error frequency tolerance (default 0.10)");
   run->add_option("--grace", o.grace_s, "seconds between SIGTERM and SIGKILL when stopping a process (default 60)");
+  run->add_option("--max-restarts", o.restart.max_restarts, "restarts per process that ends before the run does (default 3)");
+  run->add_option("--restart-backoff", o.restart.backoff_s, "seconds before the first restart, doubling after (default 1)");
   run->add_option("--stage-sim", o.stage_sim_exe, "stage_sim executable");
   run->add_option("--designer", o.designer_exe, "designer executable");
   run->add_option("--monitor", o.monitor_exe, "monitor executable");

@@ -1,6 +1,8 @@
 #include "monitor/launcher/launcher.h"
 #include "monitor/launcher/process.h"
 #include "monitor/launcher/run_report.h"
+#include "monitor/launcher/supervise.h"
+#include "monitor/node/monitor_record.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -38,6 +40,7 @@ void LauncherOptions::validate() const {
   if (scenario_file.empty()) throw std::invalid_argument("twin run: a scenario file is required");
   if (!fs::is_regular_file(scenario_file)) throw std::invalid_argument(scenario_file + ":0: cannot open the scenario file");
   if (scans < 1) throw std::invalid_argument("--scans must be >= 1");
+  restart.validate();
   if (after_filter < 0 || after_filter > scans) throw std::invalid_argument("--after-filter must be in 0..--scans");
   if (!(timeout_s > 0.0)) throw std::invalid_argument("--timeout must be > 0 s");
   if (!(grace_s > 0.0)) throw std::invalid_argument("--grace must be > 0 s");
@@ -70,52 +73,7 @@ void LauncherOptions::validate() const {
 
 namespace {
 
-struct Child {
-  std::string name;
-  pid_t pid = -1;
-  bool running = false;
-  int status = 0;  // waitpid status once exited
-  std::string describe() const {
-    if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
-    if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
-    return "ended";
-  }
-};
-
-Child spawn(const std::string& name, const std::vector<std::string>& args, const fs::path& log) {
-  Child c;
-  c.name = name;
-  c.pid = spawn_logged(args, log);
-  c.running = true;
-  return c;
-}
-
-bool poll(Child& c) {  // true when it has just exited
-  if (!c.running) return false;
-  int st = 0;
-  if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
-    c.running = false;
-    c.status = st;
-    return true;
-  }
-  return false;
-}
-
-void terminate(Child& c, double grace_s) {
-  if (!c.running) return;
-  kill(c.pid, SIGTERM);
-  const auto end = Clock::now() + std::chrono::duration<double>(grace_s);
-  while (Clock::now() < end) {
-    if (poll(c)) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  std::fprintf(stderr, "twin run: %s did not stop within %.0f s of SIGTERM; sending SIGKILL\n", c.name.c_str(), grace_s);
-  kill(c.pid, SIGKILL);
-  int st = 0;
-  waitpid(c.pid, &st, 0);
-  c.running = false;
-  c.status = st;
-}
+using Child = SupervisedChild;
 
 std::string join(const std::vector<std::string>& a) {
   std::string s;
@@ -258,7 +216,16 @@ namespace {
 
 struct ChildCommands {
   std::vector<std::string> monitor, designer, stage_sim;
+  std::vector<std::string> monitor_restart;  // the monitor again: continues its record
 };
+
+// What supervision adds (monitor/launcher/supervise.h): stage_sim keeps its state (the accepted
+// filter set, the last scan) in RUN/state/, a restarted monitor continues its record.
+void add_supervision_args(ChildCommands& c, const fs::path& run) {
+  c.stage_sim.insert(c.stage_sim.end(), {"--state", (run / "state" / "stage_sim.json").string()});
+  c.monitor_restart = c.monitor;
+  c.monitor_restart.push_back("--resume");
+}
 
 ChildCommands child_commands(const LauncherOptions& o, int domain, const fs::path& report_dir) {
   ChildCommands c;
@@ -273,63 +240,49 @@ ChildCommands child_commands(const LauncherOptions& o, int domain, const fs::pat
   c.stage_sim = {o.stage_sim_exe, "serve", "--scenario", fs::absolute(o.scenario_file).string(), "--domain",
                  std::to_string(domain), "--speed", o.speed, "--wait-readers", "2"};
   if (o.repeat_disturbance) c.stage_sim.push_back("--repeat-disturbance");
+  add_supervision_args(c, report_dir.parent_path());
   return c;
 }
 
 // How the wait for the monitor ended.
 struct WaitEnd {
-  std::string died;  // "<name> <how>" of a child (not the monitor) that ended first
+  std::string died;  // "<name> <how>" of a child that ended and was not restarted (budget used up)
   bool interrupted = false;
 };
 
-// Waits until the monitor exits (it has its scans or timed out), another child dies, or stop.
-WaitEnd wait_for_monitor(std::vector<Child>& kids, const LauncherOptions& o, const fs::path& run,
-                         const std::atomic<bool>* stop, Clock::time_point t0) {
-  WaitEnd w;
-  auto last_note = t0;
-  while (true) {
-    if (poll(kids[0])) break;
-    for (std::size_t i = 1; i < kids.size(); ++i)
-      if (poll(kids[i])) w.died = kids[i].name + " " + kids[i].describe();
-    if (!w.died.empty()) break;
-    if (stop != nullptr && stop->load()) {
-      w.interrupted = true;
-      break;
-    }
-    if (Clock::now() - last_note > std::chrono::seconds(30)) {
-      last_note = Clock::now();
-      std::printf("twin run: %.0f s, waiting for %d scans (%d with a filter); see %s/logs\n",
-                  std::chrono::duration<double>(Clock::now() - t0).count(), o.scans, o.after_filter, run.c_str());
-      std::fflush(stdout);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return w;
-}
-
 // The twin and the designer first, then the monitor (it writes the report on SIGTERM).
-// Returns the process lines of the summary; clean_stop is false when one did not exit cleanly
-// (the monitor's status 3, "timed out", counts as clean here: it is reported on its own).
+// Returns the process lines of the summary; clean_stop is false when one that was running did not
+// exit cleanly (the monitor's status 3, "timed out", counts as clean here: it is reported on its own).
 std::string stop_children(std::vector<Child>& kids, double grace_s, bool& clean_stop) {
-  for (std::size_t i = kids.size(); i-- > 1;) terminate(kids[i], grace_s);
-  terminate(kids[0], grace_s);
+  std::vector<bool> was_running;
+  for (const auto& k : kids) was_running.push_back(k.running);
+  for (std::size_t i = kids.size(); i-- > 1;) kids[i].terminate(grace_s);
+  kids[0].terminate(grace_s);
   std::string stops;
   clean_stop = true;
-  for (const auto& k : kids) {
+  for (std::size_t i = 0; i < kids.size(); ++i) {
+    const Child& k = kids[i];
     const bool ok =
-        WIFEXITED(k.status) && (WEXITSTATUS(k.status) == 0 || (&k == &kids[0] && WEXITSTATUS(k.status) == 3));
-    clean_stop = clean_stop && ok;
-    stops += "  " + k.name + ": " + k.describe() + "\n";
+        WIFEXITED(k.status) && (WEXITSTATUS(k.status) == 0 || (i == 0 && WEXITSTATUS(k.status) == 3));
+    if (was_running[i]) clean_stop = clean_stop && ok;
+    stops += "  " + k.name + ": " + (was_running[i] || i == 0 ? k.describe() : "not running at the end (" + k.describe() + ")") +
+             (k.restarts > 0 ? ", restarted " + std::to_string(k.restarts) + " time(s)" : "") + "\n";
   }
   return stops;
 }
 
+// Scans in the monitor's report (0 without one).
+std::size_t recorded_scans(const json* report) {
+  return report != nullptr && report->contains("scans") ? (*report)["scans"].size() : 0;
+}
+
 // The exit status (launcher.h) from how the run ended; writes the FAILED line.
-int run_status(const WaitEnd& w, const Child& monitor, bool have_report, bool clean_stop, const LauncherOptions& o,
+int run_status(const WaitEnd& w, const Child& monitor, const json* report, bool clean_stop, const LauncherOptions& o,
                std::ostream& sum) {
   int rc = 0;
   if (!w.died.empty()) {
-    sum << "FAILED: " << w.died << " before the scans were complete\n";
+    sum << "FAILED: " << w.died << "; the run was stopped with " << recorded_scans(report) << " of " << o.scans
+        << " scans recorded\n";
     rc = 5;
   } else if (w.interrupted) {
     sum << "interrupted\n";
@@ -338,7 +291,7 @@ int run_status(const WaitEnd& w, const Child& monitor, bool have_report, bool cl
     sum << "FAILED: the monitor did not see " << o.scans << " scans (" << o.after_filter
         << " with a filter) in time: " << monitor.describe() << "\n";
     rc = 3;
-  } else if (!have_report) {
+  } else if (report == nullptr) {
     rc = 1;
   }
   if (rc == 0 && !clean_stop) {
@@ -379,6 +332,93 @@ int check_expectations(const json& report, const Expectations& e, int rc, std::o
     all = all && r.passed;
   }
   return all ? rc : 4;
+}
+
+// Fills `kids` (the monitor first: the error stream is VOLATILE) and starts them; throws
+// std::runtime_error, the ones started so far left in `kids` to be stopped.
+void start_children(std::vector<Child>& kids, const ChildCommands& cmd, const fs::path& run) {
+  fs::create_directories(run / "state");
+  kids.assign(3, Child{});
+  kids[0].name = "monitor";
+  kids[0].args = cmd.monitor;
+  kids[0].restart_args = cmd.monitor_restart;
+  kids[1].name = "designer";
+  kids[1].args = cmd.designer;
+  kids[2].name = "stage_sim";
+  kids[2].args = cmd.stage_sim;
+  for (auto& k : kids) k.log = run / "logs" / (k.name + ".log");
+  for (auto& k : kids) k.start();
+}
+
+// Supervises until the monitor is done (supervise.h); one stdout line per death and restart.
+WaitEnd supervise_children(std::vector<Child>& kids, const LauncherOptions& o, const fs::path& run,
+                           const std::atomic<bool>* stop, Clock::time_point t0) {
+  auto last_note = t0;
+  const SuperviseEnd e = supervise(
+      kids, {0, 3}, o.restart, stop,
+      [](const std::string& line) {
+        std::printf("twin run: %s\n", line.c_str());
+        std::fflush(stdout);
+      },
+      [&] {
+        if (Clock::now() - last_note > std::chrono::seconds(30)) {
+          last_note = Clock::now();
+          std::printf("twin run: %.0f s, waiting for %d scans (%d with a filter); see %s/logs\n",
+                      std::chrono::duration<double>(Clock::now() - t0).count(), o.scans, o.after_filter, run.c_str());
+          std::fflush(stdout);
+        }
+      });
+  WaitEnd w;
+  w.died = e.gave_up;
+  w.interrupted = e.interrupted;
+  return w;
+}
+
+// The monitor's report.json; when the monitor did not end by itself (killed, or not restarted) or
+// left no report, the report is rebuilt from its append-only record (monitor_record.h), marked
+// incomplete.
+bool read_or_rebuild_report(const fs::path& report_dir, const Child& monitor, json& report, std::ostream& sum) {
+  const bool ended_itself = WIFEXITED(monitor.status) && (WEXITSTATUS(monitor.status) == 0 || WEXITSTATUS(monitor.status) == 3);
+  if (!ended_itself || !fs::is_regular_file(report_dir / "report.json")) {
+    try {
+      if (rebuild_report_from_record(report_dir.string(),
+                                     "the monitor " + monitor.describe() + " before it wrote its report"))
+        sum << "Report rebuilt from the monitor's record (" << (report_dir / "record.jsonl").string() << ")\n";
+    } catch (const std::exception& e) {
+      sum << "cannot rebuild the report from the monitor's record: " << e.what() << "\n";
+    }
+  }
+  return read_report(report_dir, report, sum);
+}
+
+// The "Supervision:" lines; returns the number of restarts.
+int summarize_supervision(const std::vector<Child>& kids, std::ostream& sum) {
+  int restarts = 0;
+  for (const auto& k : kids) restarts += k.restarts;
+  bool any = false;
+  for (const auto& k : kids) any = any || !k.history.empty();
+  if (!any) {
+    sum << "Supervision: no process ended before the run did\n";
+    return restarts;
+  }
+  sum << "Supervision (" << restarts << " restart(s)):\n";
+  for (const auto& k : kids)
+    for (const auto& h : k.history) sum << "  " << k.name << " at " << h << "\n";
+  return restarts;
+}
+
+// 6 instead of 0 when the run passed only after restarts; the INCOMPLETE line of a report with gaps.
+int recovered_status(int rc, int restarts, const json* report, std::ostream& sum) {
+  if (report != nullptr && !report->value("complete", true)) {
+    sum << "INCOMPLETE:";
+    for (const auto& r : report->value("incomplete", json::array())) sum << " " << r.get<std::string>() << ";";
+    sum << "\n";
+  }
+  if (rc == 0 && restarts > 0) {
+    sum << "RECOVERED: the run passed after " << restarts << " process restart(s) (exit status 6)\n";
+    return 6;
+  }
+  return rc;
 }
 
 // The run folder, claimed so that no two runs write into one folder: the default
@@ -438,16 +478,14 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
 
   std::vector<Child> kids;  // the monitor first
   try {
-    kids.push_back(spawn("monitor", cmd.monitor, run / "logs" / "monitor.log"));
-    kids.push_back(spawn("designer", cmd.designer, run / "logs" / "designer.log"));
-    kids.push_back(spawn("stage_sim", cmd.stage_sim, run / "logs" / "stage_sim.log"));
+    start_children(kids, cmd, run);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "twin run: %s\n", e.what());
-    for (auto& k : kids) terminate(k, o.grace_s);
+    for (auto& k : kids) k.terminate(o.grace_s);
     return 5;
   }
   const auto t0 = Clock::now();
-  const WaitEnd w = wait_for_monitor(kids, o, run, stop, t0);
+  const WaitEnd w = supervise_children(kids, o, run, stop, t0);
   bool clean_stop = true;
   const std::string stops = stop_children(kids, o.grace_s, clean_stop);
 
@@ -455,10 +493,11 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
   sum << "twin run: scenario " << o.scenario_file << ", DDS domain " << domain << ", "
       << format_c("%.1f", std::chrono::duration<double>(Clock::now() - t0).count()) << " s\n";
   json report;
-  const bool have_report = read_report(report_dir, report, sum);
+  const bool have_report = read_or_rebuild_report(report_dir, kids[0], report, sum);
   if (have_report) summarize_report(report, sum);
   sum << "Processes:\n" << stops;
-  int rc = run_status(w, kids[0], have_report, clean_stop, o, sum);
+  const int restarts = summarize_supervision(kids, sum);
+  int rc = run_status(w, kids[0], have_report ? &report : nullptr, clean_stop, o, sum);
   if (rc == 0 && o.expect.enabled) rc = check_expectations(report, o.expect, rc, sum);
   if (have_report) {
     const RunReportResult html = write_run_report(report_dir.string(), o.design_config, (run / "report.html").string(),
@@ -469,6 +508,7 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
       rc = 1;
     }
   }
+  rc = recovered_status(rc, restarts, have_report ? &report : nullptr, sum);
   sum << "Report: " << report_dir.string() << " (report.json, rms_scans.csv, rms_before_after.csv, filters.csv, "
       << "events.csv, rejected.csv; as recorded: plant.csv, controller.csv, errors_before.csv, errors_after.csv, "
       << "filter.json for an offline re-design); logs: " << (run / "logs").string() << "\n";

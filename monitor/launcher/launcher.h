@@ -10,8 +10,13 @@
 // Expectations (defaults): the designed x filter lies within 10 % of the
 // dominant x error frequency; x RMS after <= (1 - 0.15) x before; x RMS after within 10 % of the
 // designer's eq. 29 prediction; no lost error chunk; every process alive until stopped.
+// Supervision (supervise.h): a child that ends early is restarted (bounded, with backoff); every
+// child dies with the launcher. A run whose monitor did not write its report gets one rebuilt from
+// the monitor's record (monitor/node/monitor_record.h), marked incomplete.
 // Exit status: 0 all good, 2 bad flag, 3 the scans did not arrive in time, 4 an expectation
-// failed, 5 a process died or failed to start, 1 internal error.
+// failed, 5 a process died more often than it may be restarted or failed to start, 6 all good
+// but only after restarting a process (summary.txt lists each death and restart, and what the
+// record lacks), 1 internal error.
 #pragma once
 
 #include <atomic>
@@ -19,6 +24,8 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "monitor/launcher/supervise.h"
 
 namespace scantwin::monitor {
 
@@ -42,6 +49,7 @@ struct LauncherOptions {
   std::string design_config;  // designer --config
   std::string stage_sim_exe, designer_exe, monitor_exe;
   Expectations expect;
+  RestartPolicy restart;      // of a child that ends before the run does (supervise.h)
   void validate() const;  // throws std::invalid_argument
 };
 

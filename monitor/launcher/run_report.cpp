@@ -32,7 +32,12 @@ RunReportResult write_run_report(const std::string& report_dir, const std::strin
     designer::DesignInput in;
     in.plant = io::read_plant_csv((d / "plant.csv").string());
     in.controller = io::read_controller_csv((d / "controller.csv").string(), {&in.plant.freq_hz, "plant.csv"});
-    in.errors = io::read_errors_csv((d / "errors_before.csv").string());
+    // The design is checked on the scan it was designed from (errors_designed.csv, its
+    // based_on_scan), not on the last scan without a filter, which is another realization.
+    io::Metadata before_meta, designed_meta;
+    const ScanRecord before = io::read_errors_csv((d / "errors_before.csv").string(), &before_meta);
+    const bool have_designed = fs::is_regular_file(d / "errors_designed.csv");
+    in.errors = have_designed ? io::read_errors_csv((d / "errors_designed.csv").string(), &designed_meta) : before;
     io::FilterResultFile filter = io::read_filter_json((d / "filter.json").string());
     const auto axis = axis_index(filter.axis);
     if (!axis) throw std::invalid_argument((d / "filter.json").string() + ":0: unknown axis '" + filter.axis + "'");
@@ -50,7 +55,17 @@ RunReportResult write_run_report(const std::string& report_dir, const std::strin
     report::ReportSources src;
     src.plant = (d / "plant.csv").string() + " (FRF received over DDS)";
     src.controller = (d / "controller.csv").string();
-    src.errors = (d / "errors_before.csv").string() + " (last scan without a filter)";
+    auto scan_of = [](const io::Metadata& m) {
+      for (const auto& [k, v] : m)
+        if (k == "scan_id") return "scan " + v;
+      return std::string("scan ?");
+    };
+    src.errors = have_designed
+                     ? (d / "errors_designed.csv").string() + " (" + scan_of(designed_meta) +
+                           ", the scan the filter was designed from; the last scan without a filter before the change, " +
+                           scan_of(before_meta) + ", is " + (d / "errors_before.csv").string() + ")"
+                     : (d / "errors_before.csv").string() + " (" + scan_of(before_meta) +
+                           ", the last scan without a filter; the scan the filter was designed from was not recorded)";
     src.filter = (d / "filter.json").string() + " (the filter set the twin applied)";
     src.config = design_config.empty() ? "designer defaults" : design_config;
     if (after) src.measured = (d / "errors_after.csv").string() + " (first scan with the filter)";

@@ -1,5 +1,8 @@
 #include "monitor/node/monitor_node.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -66,12 +69,45 @@ double dominant_frequency_hz(const ScanRecord& record, int axis, double f_lo_hz,
 MonitorNode::MonitorNode(net::Bus& bus, MonitorOptions options)
     : bus_(bus), o_(std::move(options)), status_(bus, o_.process_name, false) {
   o_.validate();
+  d_.process_name = o_.process_name;
+  t0_ = Clock::now();
+  if (!o_.out_dir.empty()) open_record();  // before the readers: a bad folder fails before any DDS traffic
   errors_ = bus_.reader(net::topics::errors);
   frf_ = bus_.reader(net::topics::frf);
   filters_in_ = bus_.reader(net::topics::filters);
   status_in_ = bus_.reader(net::topics::status);
   if (o_.publish_rms) rms_out_ = bus_.writer(net::topics::rms);
-  t0_ = Clock::now();
+}
+
+void MonitorNode::open_record() {
+  namespace fs = std::filesystem;
+  fs::create_directories(o_.out_dir);
+  const fs::path path = fs::path(o_.out_dir) / "record.jsonl";
+  double first_epoch_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const bool resume = o_.resume && fs::is_regular_file(path);
+  if (resume) {
+    RecordContents rc = read_record(o_.out_dir);
+    d_ = std::move(rc.data);
+    d_.process_name = o_.process_name;
+    ++d_.starts;
+    stream_before_ = d_.stream;
+    first_epoch_s = rc.first_epoch_s;
+    // Times stay relative to the first start (the time the monitor was down included).
+    const double since_first =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() - first_epoch_s;
+    t0_ = Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::max(0.0, since_first)));
+    if (rc.skipped_lines > 0)
+      d_.notes.push_back("the record's last line was torn by the crash and skipped");
+    std::fprintf(stderr, "%s: resuming the record %s: %zu scans, %zu filter sets, %zu events (start %d)\n",
+                 o_.process_name.c_str(), path.c_str(), d_.scans.size(), d_.filters.size(), d_.events.size(), d_.starts);
+  }
+  record_ = RecordWriter(path.string(), !resume);
+  record({{"type", "start"}, {"pid", static_cast<long>(::getpid())}, {"epoch_s", first_epoch_s}, {"resumed", resume},
+          {"t_s", std::chrono::duration<double>(Clock::now() - t0_).count()}});
+}
+
+void MonitorNode::record(const json& line) {
+  if (record_.is_open()) record_.append(line);
 }
 
 void MonitorNode::stop() {
@@ -82,8 +118,26 @@ void MonitorNode::stop() {
 bool MonitorNode::done() const {
   if (o_.scans <= 0 && o_.scans_with_filter <= 0) return false;
   int with = 0;
-  for (const auto& s : scans_) with += s.design_id != 0 ? 1 : 0;
-  return static_cast<int>(scans_.size()) >= o_.scans && with >= o_.scans_with_filter;
+  for (const auto& s : d_.scans) with += s.design_id != 0 ? 1 : 0;
+  return static_cast<int>(d_.scans.size()) >= o_.scans && with >= o_.scans_with_filter;
+}
+
+json MonitorNode::stream_now() const {
+  return {{"chunks", assembler_.chunks()},
+          {"sequence_gaps", assembler_.sequence_gaps()},
+          {"dropped_scans", assembler_.dropped_scans()},
+          {"completed_scans", assembler_.completed_scans()},
+          {"writer_restarts", assembler_.writer_restarts()},
+          {"reader_lost_samples", errors_ ? errors_->lost_samples() : 0}};
+}
+
+MonitorData MonitorNode::with_stream() const {
+  MonitorData d = d_;
+  json s = stream_now();
+  for (auto it = stream_before_.begin(); it != stream_before_.end(); ++it)
+    if (it.value().is_number_unsigned()) s[it.key()] = s.value(it.key(), 0ull) + it.value().get<unsigned long long>();
+  d.stream = s;
+  return d;
 }
 
 namespace {
@@ -95,41 +149,6 @@ RmsRow rms_of(const RegionRecord& r) {
   for (int a = 0; a < kNumAxes; ++a)
     row.rms[a] = row.samples ? std::sqrt(r.error.row(a).squaredNorm() / static_cast<double>(row.samples)) : 0.0;
   return row;
-}
-
-// Pools RMS rows (sample-weighted mean of squares).
-RmsRow pool(const std::vector<const RmsRow*>& rows) {
-  RmsRow out;
-  std::array<double, kNumAxes> ss{};
-  for (const RmsRow* r : rows) {
-    out.samples += r->samples;
-    for (int a = 0; a < kNumAxes; ++a) ss[a] += r->rms[a] * r->rms[a] * static_cast<double>(r->samples);
-  }
-  for (int a = 0; a < kNumAxes; ++a) out.rms[a] = out.samples ? std::sqrt(ss[a] / static_cast<double>(out.samples)) : 0.0;
-  return out;
-}
-
-json axes_json(const std::array<double, kNumAxes>& v) {
-  json j = json::object();
-  for (int a = 0; a < kNumAxes; ++a) j[axis_name(a)] = v[a];
-  return j;
-}
-
-std::string csv_text(std::string s) {
-  for (char& c : s)
-    if (c == '"') c = '\'';
-  return "\"" + s + "\"";
-}
-
-void write_text(const std::filesystem::path& p, const std::string& text) {
-  const std::filesystem::path tmp = p.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw std::runtime_error(tmp.string() + ": cannot write");
-    f << text;
-    if (!f) throw std::runtime_error(tmp.string() + ": write failed");
-  }
-  std::filesystem::rename(tmp, p);
 }
 
 }  // namespace
@@ -145,9 +164,21 @@ void MonitorNode::on_scan(const net::CompletedScan& scan) {
   st.whole.region = 0;
   if (scan.design_id == 0) st.dominant_x_hz = dominant_frequency_hz(scan.record, 0);
   st.wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
-  scans_.push_back(st);
-  if (scan.design_id == 0 && !after_scan_) before_scan_ = scan;
-  if (scan.design_id != 0 && !after_scan_) after_scan_ = scan;
+  d_.scans.push_back(st);
+  json line = scan_json(st);
+  line["type"] = "scan";
+  line["stream"] = stream_now();
+  record(line);
+  if (scan.design_id == 0 && !d_.after_scan) {
+    d_.before_scan = scan;
+    design_data_dirty_ = true;
+    recent_unfiltered_.push_back(scan);
+    if (recent_unfiltered_.size() > 8) recent_unfiltered_.erase(recent_unfiltered_.begin());
+  }
+  if (scan.design_id != 0 && !d_.after_scan) {
+    d_.after_scan = scan;
+    design_data_dirty_ = true;
+  }
   if (rms_out_) {
     auto publish = [&](const RmsRow& r) {
       net::RmsReportMsg m;
@@ -181,13 +212,22 @@ bool MonitorNode::step(std::chrono::milliseconds wait) {
   net::FrequencyResponseMsg f;
   while (frf_->take(f)) {
     any = true;
-    frfs_.emplace_back(f.frf_id, f.source);
-    last_frf_ = f;
+    d_.frfs.emplace_back(f.frf_id, f.source);
+    d_.last_frf = f;
+    design_data_dirty_ = true;
+    record({{"type", "frf"}, {"frf_id", f.frf_id}, {"source", f.source}});
   }
   net::FilterSetMsg fs;
   while (filters_in_->take(fs)) {
     any = true;
-    filters_[fs.design_id] = fs;
+    const auto known = d_.filters.find(fs.design_id);
+    const bool same = known != d_.filters.end() && filter_json(known->second) == filter_json(fs);
+    d_.filters[fs.design_id] = fs;
+    if (!same) {  // a resumed monitor gets the latched set again
+      json line = filter_json(fs);
+      line["type"] = "filter";
+      record(line);
+    }
   }
   net::StatusMsg s;
   while (status_in_->take(s)) {
@@ -196,8 +236,12 @@ bool MonitorNode::step(std::chrono::milliseconds wait) {
     EventRow e;
     e.wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
     e.status = s;
-    events_.push_back(e);
+    d_.events.push_back(e);
+    json line = event_json(e);
+    line["type"] = "event";
+    record(line);
     if (o_.live_table && (s.event == net::StatusEvent::filter_rejected || s.event == net::StatusEvent::filter_applied ||
+                          s.event == net::StatusEvent::filter_reverted ||
                           s.event == net::StatusEvent::design_published || s.event == net::StatusEvent::design_failed)) {
       std::printf("  [%s] %s\n", s.process.c_str(), s.text.c_str());
       std::fflush(stdout);
@@ -213,9 +257,15 @@ bool MonitorNode::step(std::chrono::milliseconds wait) {
       break;
     }
   }
-  status_.heartbeat_if_due(std::to_string(scans_.size()) + " scans");
+  update_designed_scan();
+  if (design_data_dirty_ && !o_.out_dir.empty()) {
+    // The offline-design files as they stand, so that a crash keeps them too.
+    design_data_dirty_ = false;
+    write_design_data(o_.out_dir);
+  }
+  status_.heartbeat_if_due(std::to_string(d_.scans.size()) + " scans");
   if (o_.timeout_s > 0.0 && std::chrono::duration<double>(Clock::now() - t0_).count() > o_.timeout_s) {
-    timed_out_ = true;
+    d_.timed_out = true;
     return false;
   }
   if (!any) bus_.wait(wait);
@@ -223,266 +273,53 @@ bool MonitorNode::step(std::chrono::milliseconds wait) {
 }
 
 int MonitorNode::run() {
-  status(net::StatusEvent::info, "starting", net::ProcessState::starting);
+  status(net::StatusEvent::info, d_.starts > 1 ? "restarted: continuing the record" : "starting",
+         net::ProcessState::starting);
   while (step(std::chrono::milliseconds(200))) {
   }
   // Whatever arrived in the meantime (e.g. the last status lines).
   const bool was_done = done();
-  if (!was_done && !timed_out_) {
+  if (!was_done && !d_.timed_out) {
     // stopped by a signal: take what is queued
     net::StatusMsg s;
     while (status_in_->take(s))
-      if (s.event != net::StatusEvent::heartbeat) events_.push_back(EventRow{std::chrono::duration<double>(Clock::now() - t0_).count(), s});
+      if (s.event != net::StatusEvent::heartbeat) {
+        d_.events.push_back(EventRow{std::chrono::duration<double>(Clock::now() - t0_).count(), s});
+        json line = event_json(d_.events.back());
+        line["type"] = "event";
+        record(line);
+      }
   }
   if (!o_.out_dir.empty()) write_report(o_.out_dir);
-  status(net::StatusEvent::info, timed_out_ ? "timed out" : "stopping", net::ProcessState::stopping);
-  if (timed_out_) {
+  status(net::StatusEvent::info, d_.timed_out ? "timed out" : "stopping", net::ProcessState::stopping);
+  if (d_.timed_out) {
     std::fprintf(stderr, "%s: timed out after %.0f s with %zu scans\n", o_.process_name.c_str(), o_.timeout_s,
-                 scans_.size());
+                 d_.scans.size());
     return 3;
   }
   return 0;
 }
 
-std::vector<Change> MonitorNode::changes() const {
-  std::vector<Change> out;
-  std::size_t i = 0;
-  while (i < scans_.size()) {
-    std::size_t j = i;
-    while (j < scans_.size() && scans_[j].design_id == scans_[i].design_id) ++j;
-    if (j >= scans_.size()) break;
-    std::size_t k = j;
-    while (k < scans_.size() && scans_[k].design_id == scans_[j].design_id) ++k;
-    std::vector<const RmsRow*> before, after;
-    for (std::size_t s = i; s < j; ++s) before.push_back(&scans_[s].whole);
-    for (std::size_t s = j; s < k; ++s) after.push_back(&scans_[s].whole);
-    Change c;
-    c.from_design = scans_[i].design_id;
-    c.to_design = scans_[j].design_id;
-    c.scans_before = static_cast<int>(j - i);
-    c.scans_after = static_cast<int>(k - j);
-    c.before = pool(before).rms;
-    c.after = pool(after).rms;
-    out.push_back(c);
-    i = j;
-  }
-  return out;
-}
-
-json MonitorNode::report() const {
-  json j;
-  j["format"] = "scantwin monitor report v1";
-  j["units"] = "RMS in count (1 count = 1 nm or 1 nrad), frequencies in Hz, omega in rad/s";
-  j["frf"] = json::array();
-  for (const auto& f : frfs_) j["frf"].push_back({{"frf_id", f.first}, {"source", f.second}});
-  j["scans"] = json::array();
-  for (const auto& s : scans_) {
-    json js = {{"scan_id", s.scan_id}, {"design_id", s.design_id}, {"samples", s.whole.samples},
-               {"rms", axes_json(s.whole.rms)}, {"completed_after_s", s.wall_s}};
-    if (s.design_id == 0) js["dominant_x_hz"] = s.dominant_x_hz;
-    js["regions"] = json::array();
-    for (const auto& r : s.regions)
-      js["regions"].push_back({{"region", r.region}, {"samples", r.samples}, {"rms", axes_json(r.rms)}});
-    j["scans"].push_back(js);
-  }
-  j["filters"] = json::array();
-  for (const auto& [id, f] : filters_) {
-    json jf = {{"design_id", id}, {"designer", f.designer}, {"frf_id", f.frf_id}, {"based_on_scan", f.based_on_scan}};
-    json ax = json::object();
-    for (int a = 0; a < kNumAxes; ++a) {
-      const auto& af = f.axes[a];
-      json list = json::array();
-      for (const auto& p : af.filters) list.push_back({{"omega_rad_s", p.omega_rad_s}, {"rho", p.rho}, {"eta", p.eta}});
-      ax[axis_name(a)] = {{"filters", list},
-                          {"alpha", af.alpha},
-                          {"predicted_rms", {{"without", af.predicted_rms_without}, {"with", af.predicted_rms_with}}}};
+void MonitorNode::update_designed_scan() {
+  if (d_.filters.empty()) return;
+  const auto set = d_.after_scan ? d_.filters.find(d_.after_scan->design_id) : d_.filters.begin();
+  if (set == d_.filters.end()) return;
+  const std::uint32_t want = set->second.based_on_scan;
+  if (d_.designed_scan && d_.designed_scan->scan_id == want) return;
+  for (const auto& s : recent_unfiltered_)
+    if (s.scan_id == want) {
+      d_.designed_scan = s;
+      design_data_dirty_ = true;
     }
-    jf["axes"] = ax;
-    j["filters"].push_back(jf);
-  }
-  j["changes"] = json::array();
-  for (const auto& c : changes()) {
-    json jc = {{"from_design", c.from_design}, {"to_design", c.to_design}, {"scans_before", c.scans_before},
-               {"scans_after", c.scans_after}, {"rms_before", axes_json(c.before)}, {"rms_after", axes_json(c.after)}};
-    std::array<double, kNumAxes> pct{};
-    for (int a = 0; a < kNumAxes; ++a) pct[a] = c.before[a] > 0.0 ? 100.0 * (c.after[a] - c.before[a]) / c.before[a] : 0.0;
-    jc["change_pct"] = axes_json(pct);
-    j["changes"].push_back(jc);
-  }
-  j["events"] = json::array();
-  j["rejected"] = json::array();
-  for (const auto& e : events_) {
-    json je = {{"t_s", e.wall_s},
-               {"process", e.status.process},
-               {"pid", e.status.pid},
-               {"state", net::to_string(e.status.state)},
-               {"event", net::to_string(e.status.event)},
-               {"scan_id", e.status.scan_id},
-               {"design_id", e.status.design_id},
-               {"text", e.status.text}};
-    j["events"].push_back(je);
-    if (e.status.event == net::StatusEvent::filter_rejected) j["rejected"].push_back(je);
-  }
-  j["stream"] = {{"chunks", assembler_.chunks()},
-                 {"sequence_gaps", assembler_.sequence_gaps()},
-                 {"dropped_scans", assembler_.dropped_scans()},
-                 {"completed_scans", assembler_.completed_scans()},
-                 {"writer_restarts", assembler_.writer_restarts()},
-                 {"reader_lost_samples", errors_->lost_samples()}};
-  j["timed_out"] = timed_out_;
-  return j;
+  if (d_.after_scan) recent_unfiltered_.clear();  // the first change is settled
 }
 
-void MonitorNode::write_report(const std::string& dir) const {
-  namespace fs = std::filesystem;
-  fs::create_directories(dir);
-  const fs::path d(dir);
-  write_text(d / "report.json", report().dump(2) + "\n");
+json MonitorNode::report() const { return report_json(with_stream()); }
 
-  std::ostringstream s;
-  s.precision(10);
-  s << "# RMS tracking error per scan (region 0) and per region, count\n";
-  s << "scan_id,design_id,region,samples,x,y,tz,z,tx,ty\n";
-  for (const auto& sc : scans_) {
-    auto row = [&](const RmsRow& r) {
-      s << sc.scan_id << ',' << sc.design_id << ',' << r.region << ',' << r.samples;
-      for (double v : r.rms) s << ',' << v;
-      s << '\n';
-    };
-    row(sc.whole);
-    for (const auto& r : sc.regions) row(r);
-  }
-  write_text(d / "rms_scans.csv", s.str());
-
-  std::ostringstream b;
-  b.precision(10);
-  b << "# RMS before/after each filter change (pooled over the scans of each design), count; predicted: eq. 29 of the new design\n";
-  b << "from_design,to_design,axis,before,after,change_pct,predicted_without,predicted_with\n";
-  for (const auto& c : changes()) {
-    const auto it = filters_.find(c.to_design);
-    for (int a = 0; a < kNumAxes; ++a) {
-      b << c.from_design << ',' << c.to_design << ',' << axis_name(a) << ',' << c.before[a] << ',' << c.after[a] << ','
-        << (c.before[a] > 0.0 ? 100.0 * (c.after[a] - c.before[a]) / c.before[a] : 0.0) << ',';
-      if (it != filters_.end()) b << it->second.axes[a].predicted_rms_without << ',' << it->second.axes[a].predicted_rms_with;
-      else b << ',';
-      b << '\n';
-    }
-  }
-  write_text(d / "rms_before_after.csv", b.str());
-
-  std::ostringstream f;
-  f.precision(10);
-  f << "design_id,designer,based_on_scan,axis,index,omega_rad_s,rho,eta,alpha,predicted_without,predicted_with\n";
-  for (const auto& [id, fs] : filters_)
-    for (int a = 0; a < kNumAxes; ++a)
-      for (std::size_t i = 0; i < fs.axes[a].filters.size(); ++i) {
-        const auto& p = fs.axes[a].filters[i];
-        f << id << ',' << csv_text(fs.designer) << ',' << fs.based_on_scan << ',' << axis_name(a) << ',' << i << ','
-          << p.omega_rad_s << ',' << p.rho << ',' << p.eta << ',' << fs.axes[a].alpha << ','
-          << fs.axes[a].predicted_rms_without << ',' << fs.axes[a].predicted_rms_with << '\n';
-      }
-  write_text(d / "filters.csv", f.str());
-
-  std::ostringstream e, r;
-  e.precision(6);
-  e << "t_s,process,event,scan_id,design_id,text\n";
-  r << "t_s,process,design_id,reason\n";
-  for (const auto& ev : events_) {
-    e << ev.wall_s << ',' << csv_text(ev.status.process) << ',' << net::to_string(ev.status.event) << ','
-      << ev.status.scan_id << ',' << ev.status.design_id << ',' << csv_text(ev.status.text) << '\n';
-    if (ev.status.event == net::StatusEvent::filter_rejected)
-      r << ev.wall_s << ',' << csv_text(ev.status.process) << ',' << ev.status.design_id << ',' << csv_text(ev.status.text)
-        << '\n';
-  }
-  write_text(d / "events.csv", e.str());
-  write_text(d / "rejected.csv", r.str());
-  write_design_data(dir);
-}
+void MonitorNode::write_report(const std::string& dir) const { write_report_files(with_stream(), dir); }
 
 std::vector<std::string> MonitorNode::write_design_data(const std::string& dir) const {
-  namespace fs = std::filesystem;
-  fs::create_directories(dir);
-  const fs::path d(dir);
-  std::vector<std::string> written;
-  const io::Metadata meta = {{"source", "received by the monitor over DDS"}};
-  if (last_frf_) {
-    try {
-      io::Metadata m = meta;
-      m.emplace_back("frf_id", std::to_string(last_frf_->frf_id));
-      m.emplace_back("frf_source", last_frf_->source);
-      m.emplace_back("measured", last_frf_->measured ? "true" : "false");
-      io::write_plant_csv((d / "plant.csv").string(), net::plant_from_message(*last_frf_), m);
-      io::write_controller_csv((d / "controller.csv").string(), net::controller_from_message(*last_frf_), m);
-      written.insert(written.end(), {"plant.csv", "controller.csv"});
-    } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "%s: the FRF %u was not written: %s\n", o_.process_name.c_str(), last_frf_->frf_id, e.what());
-    }
-  }
-  auto scan_meta = [&](const net::CompletedScan& s) {
-    io::Metadata m = meta;
-    m.emplace_back("scan_id", std::to_string(s.scan_id));
-    m.emplace_back("design_id", std::to_string(s.design_id));
-    return m;
-  };
-  if (before_scan_) {
-    io::write_errors_csv((d / "errors_before.csv").string(), before_scan_->record, scan_meta(*before_scan_));
-    written.push_back("errors_before.csv");
-  }
-  if (after_scan_) {
-    io::write_errors_csv((d / "errors_after.csv").string(), after_scan_->record, scan_meta(*after_scan_));
-    written.push_back("errors_after.csv");
-  }
-  io::FilterResultFile out;
-  const auto applied = after_scan_ ? filters_.find(after_scan_->design_id) : filters_.end();
-  if (applied != filters_.end()) {
-    const net::FilterSetMsg& fs = applied->second;
-    int axis = -1;
-    for (int a = 0; a < kNumAxes && axis < 0; ++a)
-      if (!fs.axes[a].filters.empty()) axis = a;
-    if (axis < 0) return written;  // a set without filters ("remove all"): nothing designed to show
-    const auto& p = fs.axes[axis].filters.front();
-    out.axis = axis_name(axis);
-    out.filter = p;
-    out.alpha = fs.axes[axis].alpha;
-    out.feasible = true;
-    for (int a = 0; a < kNumAxes; ++a)
-      if (fs.axes[a].predicted_rms_with > 0.0)
-        out.predicted_rms[axis_name(a)] = {fs.axes[a].predicted_rms_without, fs.axes[a].predicted_rms_with};
-    out.extra["status"] = "Feasible";
-    out.extra["design_id"] = fs.design_id;
-    out.extra["designer"] = fs.designer;
-    out.extra["based_on_scan"] = fs.based_on_scan;
-    out.extra["filters_on_axis"] = fs.axes[axis].filters.size();
-  } else {
-    // No applied filter: the loop stayed as it was. Say why (the report shows the loop without filter).
-    out.feasible = false;
-    std::string failed, rejected;
-    int n_rejected = 0;
-    for (const auto& ev : events_) {
-      if (ev.status.event == net::StatusEvent::design_failed) failed = ev.status.text;
-      if (ev.status.event == net::StatusEvent::filter_rejected) {
-        ++n_rejected;
-        rejected = ev.status.text;
-      }
-    }
-    if (!failed.empty()) {
-      out.extra["status"] = "Infeasible";
-      out.extra["reason"] = failed;
-    } else if (n_rejected > 0) {
-      out.extra["status"] = "Rejected";
-      out.extra["reason"] = "the twin rejected " + std::to_string(n_rejected) + " filter set(s), the last: " + rejected;
-    } else if (!filters_.empty()) {
-      out.extra["status"] = "NotApplied";
-      out.extra["reason"] = "filter set " + std::to_string(filters_.rbegin()->first) +
-                            " was published but no scan with it completed before the run ended";
-    } else {
-      out.extra["status"] = "NoDesign";
-      out.extra["reason"] = "no filter set was published during the run";
-    }
-  }
-  io::write_filter_json((d / "filter.json").string(), out);
-  written.push_back("filter.json");
-  return written;
+  return monitor::write_design_data(d_, dir);
 }
 
 }  // namespace scantwin::monitor

@@ -24,6 +24,7 @@
 #include "idl/bus.h"
 #include "idl/scan_assembler.h"
 #include "idl/status_publisher.h"
+#include "monitor/node/monitor_record.h"
 
 namespace scantwin::monitor {
 
@@ -34,34 +35,11 @@ struct MonitorOptions {
   std::string out_dir;        // report folder (empty: no report)
   bool live_table = true;     // one line per scan on stdout
   bool publish_rms = true;    // RmsReport on scantwin/rms
+  // Continue the record in out_dir/record.jsonl (a restarted monitor, monitor_record.h) instead
+  // of starting a new one; without a record there, a new one is started.
+  bool resume = false;
   std::string process_name = "monitor";
   void validate() const;
-};
-
-struct RmsRow {
-  std::uint32_t region = 0;  // 0 = whole scan
-  std::uint64_t samples = 0;
-  std::array<double, kNumAxes> rms{};
-};
-
-struct ScanStats {
-  std::uint32_t scan_id = 0;
-  std::uint32_t design_id = 0;
-  RmsRow whole;
-  std::vector<RmsRow> regions;
-  double dominant_x_hz = 0.0;  // only for design 0 scans (0 otherwise)
-  double wall_s = 0.0;         // time since the monitor started when the scan completed
-};
-
-struct EventRow {
-  double wall_s = 0.0;
-  net::StatusMsg status;
-};
-
-struct Change {
-  std::uint32_t from_design = 0, to_design = 0;
-  int scans_before = 0, scans_after = 0;
-  std::array<double, kNumAxes> before{}, after{};
 };
 
 class MonitorNode {
@@ -73,12 +51,14 @@ class MonitorNode {
   bool step(std::chrono::milliseconds wait);  // one pass; false once done or stopped
   bool done() const;
 
-  const std::vector<ScanStats>& scans() const { return scans_; }
-  const std::map<std::uint32_t, net::FilterSetMsg>& filters() const { return filters_; }
-  const std::vector<EventRow>& events() const { return events_; }
+  const std::vector<ScanStats>& scans() const { return d_.scans; }
+  const std::map<std::uint32_t, net::FilterSetMsg>& filters() const { return d_.filters; }
+  const std::vector<EventRow>& events() const { return d_.events; }
   const net::ScanAssembler& assembler() const { return assembler_; }
   // Before/after comparisons, one per design change seen in scan order.
-  std::vector<Change> changes() const;
+  std::vector<Change> changes() const { return changes_of(d_.scans); }
+  // Monitor lives that wrote this record (1 + restarts with --resume).
+  int starts() const { return d_.starts; }
 
   nlohmann::json report() const;
   // report.json, rms_scans.csv, rms_before_after.csv, filters.csv, events.csv, rejected.csv, and the
@@ -88,6 +68,8 @@ class MonitorNode {
   //   plant.csv, controller.csv   the last FRF received (P 6x6, C diagonal)
   //   errors_before.csv           the last complete scan without a filter before the first change
   //   errors_after.csv            the first complete scan with the first applied filter set
+  //   errors_designed.csv         the scan that set was designed from (its based_on_scan), when it
+  //                               ran without a filter and the monitor saw it
   //   filter.json                 that filter set's designed axis (data-formats.md filter.json), or,
   //                               with no filter set, feasible=false and the designer's reason
   // Files whose data never arrived are not written. Returns the names written.
@@ -108,16 +90,18 @@ class MonitorNode {
   std::unique_ptr<net::Writer<net::RmsReportMsg>> rms_out_;
   net::StatusPublisher status_;
   net::ScanAssembler assembler_;
-  std::vector<ScanStats> scans_;
-  std::map<std::uint32_t, net::FilterSetMsg> filters_;
-  std::vector<EventRow> events_;
-  std::vector<std::pair<std::uint32_t, std::string>> frfs_;  // (frf_id, source)
-  std::optional<net::FrequencyResponseMsg> last_frf_;
-  std::optional<net::CompletedScan> before_scan_;  // last design-0 scan before the first filtered one
-  std::optional<net::CompletedScan> after_scan_;   // first scan with a filter set active
+  void open_record();                  // out_dir/record.jsonl: new, or continued (resume)
+  MonitorData with_stream() const;     // d_ with this life's stream counters added
+  nlohmann::json stream_now() const;   // this life's assembler counters
+  void record(const nlohmann::json& line);
+  MonitorData d_;
+  nlohmann::json stream_before_ = nlohmann::json::object();  // counters of earlier lives (resume)
+  RecordWriter record_;
+  bool design_data_dirty_ = false;
+  void update_designed_scan();         // d_.designed_scan from recent_unfiltered_
+  std::vector<net::CompletedScan> recent_unfiltered_;  // the last few design-0 scans before the first filtered one     // write_design_data due (new FRF, before/after scan)
   std::chrono::steady_clock::time_point t0_;
   std::atomic<bool> stop_{false};
-  bool timed_out_ = false;
   bool header_printed_ = false;
 };
 

@@ -1,9 +1,19 @@
 #include "stage_sim/node/node_twin.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
+
+#include <nlohmann/json.hpp>
 
 #include "idl/scan_assembler.h"
 #include "twin/controller.h"
@@ -66,6 +76,15 @@ void TwinNode::poll_filter_sets() {
   net::FilterSetMsg f;
   while (filters_->take(f)) {
     if (have_pending_ ? f.design_id == pending_.design_id : (f.design_id == active_id_ && active_id_ != 0)) continue;
+    if (const std::uint32_t was = same_as_reverted(f)) {
+      ++rejected_;
+      status(net::StatusEvent::filter_rejected,
+             "rejected filter set " + std::to_string(f.design_id) + " from '" + f.designer + "': " +
+                 (was == f.design_id ? "it was" : "its filters equal filter set " + std::to_string(was) + ", which was") +
+                 " reverted after probation",
+             0, f.design_id);
+      continue;
+    }
     const FilterCheckResult r = check_filter_set(f, plant_, controller_, scenario_.control_period_s(), o_.safety);
     if (!r.accepted) {
       ++rejected_;
@@ -107,12 +126,24 @@ void TwinNode::wait_for_error_readers() {
                                        std::to_string(o_.wait_for_readers) + " error readers after 60 s; scanning anyway");
 }
 
-void TwinNode::apply_pending_set(std::uint32_t scan_id) {
+void TwinNode::activate(const net::FilterSetMsg& set) {
+  active_set_ = set;
   active_filters_.clear();
   for (int l = 0; l < kNumAxes; ++l)
-    for (std::size_t i = 0; i < pending_.axes[l].filters.size(); ++i)
-      active_filters_.push_back(twin::PeakFilterSetting{l, i, pending_.axes[l].filters[i]});
-  active_id_ = pending_.design_id;
+    for (std::size_t i = 0; i < set.axes[l].filters.size(); ++i)
+      active_filters_.push_back(twin::PeakFilterSetting{l, i, set.axes[l].filters[i]});
+  active_id_ = set.design_id;
+}
+
+void TwinNode::apply_pending_set(std::uint32_t scan_id) {
+  previous_set_ = active_set_;
+  // Probation against the last scan that ran with the set before (none: nothing to compare with).
+  probation_left_ = 0;
+  if (!scans_.empty() && scans_.back().design_id == active_id_ && scenario_.operation.probation.scans > 0) {
+    probation_left_ = scenario_.operation.probation.scans;
+    probation_reference_ = scans_.back().rms_count;
+  }
+  activate(pending_);
   have_pending_ = false;
   std::string lat;
   const auto it = scan_end_.find(pending_.based_on_scan);
@@ -124,8 +155,61 @@ void TwinNode::apply_pending_set(std::uint32_t scan_id) {
     lat = buf;
   }
   status(net::StatusEvent::filter_applied,
-         "applied filter set " + std::to_string(active_id_) + " from scan " + std::to_string(scan_id) + lat, scan_id,
-         active_id_);
+         "applied filter set " + std::to_string(active_id_) + " from scan " + std::to_string(scan_id) + lat +
+             (probation_left_ > 0 ? "; on probation for " + std::to_string(probation_left_) + " scan(s)" : ""),
+         scan_id, active_id_);
+  save_state();
+}
+
+std::uint32_t TwinNode::same_as_reverted(const net::FilterSetMsg& f) const {
+  for (const auto& [id, r] : reverted_)
+    if (id == f.design_id || net::same_filters(r, f)) return id;
+  return 0;
+}
+
+void TwinNode::judge_probation(std::uint32_t scan_id, const twin::ScanResult& res) {
+  if (probation_left_ <= 0 || active_id_ == 0) return;
+  const auto& pr = scenario_.operation.probation;
+  std::ostringstream why;
+  why.precision(4);
+  for (int a = 0; a < kNumAxes; ++a) {
+    const double before = probation_reference_[a], now = res.rms_count[a];
+    const double bound = (1.0 + pr.max_rms_rise) * before + pr.rms_floor_count;
+    if (now > bound)
+      why << (why.tellp() > 0 ? "; " : "") << "RMS " << axis_name(a) << " rose " << before << " -> " << now
+          << " count (" << (before > 0 ? 100.0 * (now - before) / before : 0.0) << " %; allowed up to " << bound << ")";
+  }
+  if (pr.max_control_rms > 0.0)
+    for (int a = 0; a < kNumAxes; ++a) {
+      double ss = 0.0;
+      Eigen::Index n = 0;
+      for (const auto& u : res.control) {
+        ss += u.row(a).squaredNorm();
+        n += u.cols();
+      }
+      const double rms = n > 0 ? std::sqrt(ss / static_cast<double>(n)) : 0.0;
+      if (rms > pr.max_control_rms)
+        why << (why.tellp() > 0 ? "; " : "") << "control effort " << axis_name(a) << " RMS " << rms
+            << " N or N m exceeds " << pr.max_control_rms;
+    }
+  if (why.tellp() == 0) {
+    if (--probation_left_ == 0)
+      status(net::StatusEvent::info,
+             "filter set " + std::to_string(active_id_) + " passed probation (scan " + std::to_string(scan_id) + ")",
+             scan_id, active_id_);
+    save_state();
+    return;
+  }
+  const std::uint32_t bad = active_id_;
+  reverted_[bad] = active_set_;
+  probation_left_ = 0;
+  activate(previous_set_);
+  status(net::StatusEvent::filter_reverted,
+         "reverted filter set " + std::to_string(bad) + " after scan " + std::to_string(scan_id) + ": " + why.str() +
+             "; back to " + (active_id_ == 0 ? std::string("no filter") : "filter set " + std::to_string(active_id_)) +
+             " from the next scan; set " + std::to_string(bad) + " and sets with its filters are not applied again",
+         scan_id, bad);
+  save_state();
 }
 
 twin::Scenario TwinNode::scenario_for_scan(std::uint32_t scan_id) {
@@ -206,15 +290,18 @@ int TwinNode::run() {
   frf_writer_->write(net::to_message(plant_, controller_, 1, frf_measured_, scenario_.name));
   status(net::StatusEvent::info, "published FRF 1");
   if (o_.wait_for_readers > 0) wait_for_error_readers();
-  for (std::uint32_t scan_id = 1; (o_.scans == 0 || scan_id <= static_cast<std::uint32_t>(o_.scans)) && !stopping();
+  const std::uint32_t first_scan = resume_state();
+  for (std::uint32_t scan_id = first_scan; (o_.scans == 0 || scan_id <= static_cast<std::uint32_t>(o_.scans)) && !stopping();
        ++scan_id) {
     // Between scans: the only place a filter set takes effect.
     poll_filter_sets();
     if (have_pending_) apply_pending_set(scan_id);
+    scan_started_ = scan_id;
+    save_state();
     const twin::Scenario sc = scenario_for_scan(scan_id);
     twin::ScanSimOptions so;
     so.peak_filters = active_filters_;
-    so.record_control = false;
+    so.record_control = probation_left_ > 0 && scenario_.operation.probation.max_control_rms > 0.0;
     const twin::ScanResult res = twin::simulate_scan(sc, so);
     if (stopping()) break;
     const std::vector<net::ErrorChunkMsg> chunks =
@@ -222,12 +309,135 @@ int TwinNode::run() {
     publish_chunks(res, chunks);
     if (stopping()) break;
     finish_scan(scan_id, res, chunks.size());
+    scan_done_ = scan_id;
+    judge_probation(scan_id, res);
+    save_state();
   }
   errors_->wait_for_acknowledgments(std::chrono::milliseconds(static_cast<long>(o_.ack_timeout_s * 1000.0)));
   poll_filter_sets();
   status(net::StatusEvent::info, "stopping after " + std::to_string(scans_.size()) + " scans", 0, active_id_,
          net::ProcessState::stopping);
   return 0;
+}
+
+// ---- the state file -------------------------------------------------------------------
+
+namespace {
+
+nlohmann::json set_to_json(const net::FilterSetMsg& f) {
+  nlohmann::json j = {{"design_id", f.design_id}, {"designer", f.designer}, {"frf_id", f.frf_id},
+                      {"based_on_scan", f.based_on_scan}, {"axes", nlohmann::json::array()}};
+  for (int l = 0; l < kNumAxes; ++l) {
+    nlohmann::json peaks = nlohmann::json::array();
+    for (const auto& p : f.axes[l].filters) peaks.push_back({p.omega_rad_s, p.rho, p.eta});
+    j["axes"].push_back({{"peaks_omega_rho_eta", peaks},
+                         {"alpha", f.axes[l].alpha},
+                         {"predicted_rms_without", f.axes[l].predicted_rms_without},
+                         {"predicted_rms_with", f.axes[l].predicted_rms_with}});
+  }
+  return j;
+}
+
+net::FilterSetMsg set_from_json(const nlohmann::json& j) {
+  net::FilterSetMsg f;
+  f.design_id = j.at("design_id").get<std::uint32_t>();
+  f.designer = j.at("designer").get<std::string>();
+  f.frf_id = j.at("frf_id").get<std::uint32_t>();
+  f.based_on_scan = j.at("based_on_scan").get<std::uint32_t>();
+  const auto& axes = j.at("axes");
+  if (axes.size() != static_cast<std::size_t>(kNumAxes)) throw std::invalid_argument("axes: expected 6 entries");
+  for (int l = 0; l < kNumAxes; ++l) {
+    const auto& a = axes.at(static_cast<std::size_t>(l));
+    for (const auto& p : a.at("peaks_omega_rho_eta"))
+      f.axes[l].filters.push_back(PeakFilter{p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()});
+    f.axes[l].alpha = a.at("alpha").get<double>();
+    f.axes[l].predicted_rms_without = a.at("predicted_rms_without").get<double>();
+    f.axes[l].predicted_rms_with = a.at("predicted_rms_with").get<double>();
+  }
+  net::validate(f);
+  return f;
+}
+
+}  // namespace
+
+void TwinNode::save_state() const {
+  if (o_.state_file.empty()) return;
+  nlohmann::json j = {{"format", "scantwin stage_sim state v1"},
+                      {"scenario", scenario_.name},
+                      {"scan_started", scan_started_},
+                      {"scan_done", scan_done_},
+                      {"active", set_to_json(active_set_)},
+                      {"previous", set_to_json(previous_set_)},
+                      {"probation_left", probation_left_},
+                      {"probation_reference_rms", std::vector<double>(probation_reference_.data(), probation_reference_.data() + kNumAxes)},
+                      {"reverted", nlohmann::json::array()}};
+  for (const auto& [id, r] : reverted_) j["reverted"].push_back(set_to_json(r));
+  // Written whole to a temporary file, synced, then renamed over the old one: a crash leaves the
+  // old state or the new one, never a mix.
+  const std::string tmp = o_.state_file + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << j.dump(1) << "\n";
+    f.flush();
+    if (!f) throw std::runtime_error(tmp + ": cannot write the twin's state");
+  }
+  const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  if (std::rename(tmp.c_str(), o_.state_file.c_str()) != 0)
+    throw std::runtime_error(o_.state_file + ": cannot replace the twin's state: " + std::strerror(errno));
+}
+
+std::uint32_t TwinNode::resume_state() {
+  if (o_.state_file.empty()) return 1;
+  std::ifstream f(o_.state_file);
+  if (!f) return 1;  // first start
+  nlohmann::json j;
+  net::FilterSetMsg active, previous;
+  try {
+    j = nlohmann::json::parse(f);
+    if (j.at("format").get<std::string>() != "scantwin stage_sim state v1") throw std::invalid_argument("unknown format");
+    active = set_from_json(j.at("active"));
+    previous = set_from_json(j.at("previous"));
+    for (const auto& r : j.at("reverted")) {
+      const net::FilterSetMsg s = set_from_json(r);
+      reverted_[s.design_id] = s;
+    }
+    scan_started_ = j.at("scan_started").get<std::uint32_t>();
+    scan_done_ = j.at("scan_done").get<std::uint32_t>();
+    probation_left_ = j.at("probation_left").get<int>();
+    const auto ref = j.at("probation_reference_rms").get<std::vector<double>>();
+    if (ref.size() != static_cast<std::size_t>(kNumAxes)) throw std::invalid_argument("probation_reference_rms: 6 values");
+    for (int a = 0; a < kNumAxes; ++a) probation_reference_[a] = ref[static_cast<std::size_t>(a)];
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(o_.state_file + ":0: not a usable twin state file: " + e.what());
+  }
+  std::string what = "no filter";
+  if (active.design_id != 0) {
+    // Checked again on this twin's own FRF, as any received set: a state file is input.
+    const FilterCheckResult r = check_filter_set(active, plant_, controller_, scenario_.control_period_s(), o_.safety);
+    if (r.accepted) {
+      activate(active);
+      previous_set_ = previous;
+      what = "filter set " + std::to_string(active.design_id) +
+             (probation_left_ > 0 ? " (still on probation)" : "");
+    } else {
+      probation_left_ = 0;
+      what = "no filter (the saved filter set " + std::to_string(active.design_id) + " fails this twin's check: " + r.reason + ")";
+    }
+  }
+  // The scan that was running when the twin ended is lost; numbering goes on after it.
+  const std::uint32_t next = std::max(scan_started_, scan_done_) + 1;
+  std::string lost;
+  if (scan_started_ > scan_done_) lost = "scan " + std::to_string(scan_started_) + " was interrupted and is lost; ";
+  status(net::StatusEvent::info,
+         "resumed from the state file " + o_.state_file + ": " + lost + "continuing with scan " + std::to_string(next) +
+             " with " + what + ", " + std::to_string(reverted_.size()) + " reverted set(s) remembered",
+         next, active_id_);
+  save_state();
+  return next;
 }
 
 }  // namespace scantwin::stage_sim

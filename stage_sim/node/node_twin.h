@@ -9,6 +9,16 @@
 //      (stage_sim/node_filter_check.h): rejected -> reason on scantwin/status, never applied;
 //      accepted -> applied at the start of the next scan. Each scan starts from rest with the
 //      filter states at zero, so the change is bumpless.
+//   4. probation (issue 19): the first scan(s) with a newly applied set are compared with the scan
+//      before it (Scenario::operation.probation); a set that raised the RMS of any axis beyond the
+//      bound, or whose control effort exceeded its bound, is reverted to the set before
+//      (filter_reverted on scantwin/status, saying why) and never applied again, nor any set with
+//      the same filters.
+//   5. with a state file (stage_sim serve --state, set by `twin run`), the active set, the set before
+//      it, the reverted sets and the scan counter are kept there (rewritten atomically between
+//      scans); a restarted twin resumes from it: it checks the active set again on its own FRF,
+//      applies it from its first scan and continues the scan numbering after the scan that was
+//      interrupted (that scan is lost: its id never completes).
 #pragma once
 
 #include <atomic>
@@ -41,6 +51,7 @@ struct TwinNodeOptions {
   int wait_for_readers = 0;          // before scan 1, wait (<= 60 s) for this many error readers
   FilterSafetyOptions safety;        // stage_sim serve takes the margins from the scenario's
                                      // operation.safety
+  std::string state_file;            // empty: nothing persisted, nothing resumed
   std::string process_name = "stage_sim";
   bool verbose = true;               // one line per scan / filter event on stderr
   void validate() const;
@@ -73,6 +84,7 @@ class TwinNode {
   std::uint64_t chunks_published() const { return next_sequence_; }
   std::uint64_t rejected_sets() const { return rejected_; }
   std::uint64_t accepted_sets() const { return accepted_; }
+  std::uint64_t reverted_sets() const { return reverted_.size(); }
   // Wall time from the end of a scan's publication to the filter set it carried being
   // applied (start of the next scan), per applied set, s.
   const std::vector<double>& apply_latencies_s() const { return apply_latencies_s_; }
@@ -92,9 +104,16 @@ class TwinNode {
   void identify();                // the identification experiment, when no FRF was given
   void wait_for_error_readers();  // up to 60 s for o_.wait_for_readers readers
   void apply_pending_set(std::uint32_t scan_id);
+  void activate(const net::FilterSetMsg& set);  // active_set_, active_id_, active_filters_
   twin::Scenario scenario_for_scan(std::uint32_t scan_id);  // its seed and scan velocity
   void publish_chunks(const twin::ScanResult& res, const std::vector<net::ErrorChunkMsg>& chunks);
   void finish_scan(std::uint32_t scan_id, const twin::ScanResult& res, std::size_t chunks);
+  // Probation of the active set after scan `scan_id` (res: that scan); reverts when it failed.
+  void judge_probation(std::uint32_t scan_id, const twin::ScanResult& res);
+  // A received set with the filters of a reverted one: its id, else 0.
+  std::uint32_t same_as_reverted(const net::FilterSetMsg& f) const;
+  void save_state() const;         // o_.state_file, atomically
+  std::uint32_t resume_state();    // from o_.state_file; returns the first scan id to run
 
   net::Bus& bus_;
   twin::Scenario scenario_;
@@ -112,6 +131,12 @@ class TwinNode {
   std::uint32_t active_id_ = 0;
   double velocity_m_s_ = 0.0;  // of the last scan (0: none yet)
   std::vector<twin::PeakFilterSetting> active_filters_;
+  net::FilterSetMsg active_set_;     // design_id 0: no filter
+  net::FilterSetMsg previous_set_;   // the set before the active one (what a revert goes back to)
+  int probation_left_ = 0;           // scans of the active set still to be judged
+  Vec6 probation_reference_ = Vec6::Zero();  // RMS of the scan before the set, count
+  std::map<std::uint32_t, net::FilterSetMsg> reverted_;  // by design id
+  std::uint32_t scan_started_ = 0, scan_done_ = 0;
   bool have_pending_ = false;
   net::FilterSetMsg pending_;
   std::map<std::uint32_t, std::chrono::steady_clock::time_point> scan_end_;  // per published scan

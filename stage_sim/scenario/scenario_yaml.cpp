@@ -215,6 +215,13 @@ void describe(Visitor& v, Scenario& s) {
       m.number("gm_db", op.safety.gm_db, open_closed(0.0, 40.0), "g_m, dB");
       m.number("pm_deg", op.safety.pm_deg, open_open(0.0, 90.0), "Phi_m, deg");
     });
+    c.map("probation", "when the twin takes an applied filter set back (twin/scenario.h OperationParams::Probation)",
+          [&](Visitor& m) {
+            m.integer("scans", op.probation.scans, 0, 100, "scans watched after a set is applied (0: no probation)");
+            m.number("max_rms_rise", op.probation.max_rms_rise, open_closed(0.0, 100.0), "relative RMS rise of any axis");
+            m.number("rms_floor_count", op.probation.rms_floor_count, closed(0.0, 1e6), "count, added to the allowed rise");
+            m.number("max_control_rms", op.probation.max_control_rms, closed(0.0, 1e9), "N or N m RMS per axis (0: not checked)");
+          });
     std::size_t n = op.velocity_schedule.size();
     c.list("velocity_schedule", "scan-velocity changes during a run (scans >= from_scan)", n,
            [&](std::size_t k) { op.velocity_schedule.assign(k, twin::OperationParams::VelocityStep{}); },

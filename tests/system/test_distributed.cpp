@@ -12,6 +12,7 @@
 #include "idl/fastdds/fastdds_bus.h"
 #include "idl/scan_assembler.h"
 #include "tests/idl/fastdds/dds_test_util.h"
+#include "tests/system/system_util.h"
 #include "tests/support/render_check.h"
 #include "twin/io/data_files.h"
 #include "twin/scenario.h"
@@ -24,33 +25,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kShort = std::string(SCANTWIN_TEST_DATA) + "/dds/short_scenario.yaml";
-
-std::string test_name() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return std::string(info->test_suite_name()) + "." + info->name();
-}
-
-fs::path work_dir() {
-  const fs::path d = fs::path(SCANTWIN_BINARY_DIR) / "tests" / "dds" / "runs" /
-                     (test_name() + "-" + std::to_string(getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 std::unique_ptr<Bus> observer_bus(int domain) {
   FastDdsBusOptions o;
   o.domain_id = domain;
   o.participant_name = "test_observer";
   return make_fastdds_bus(o);
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
 }
 
 // Collects status messages; waits for one matching `pred`.
@@ -98,11 +77,7 @@ std::vector<std::tuple<unsigned, unsigned, double>> twin_scan_lines(const std::s
 // its exit status (-1: not started, or still running after `timeout`).
 int twin_run(const std::string& scenario, std::vector<std::string> args, int domain, const fs::path& log,
              std::chrono::seconds timeout) {
-  std::vector<std::string> argv = {SCANTWIN_DDS_TWIN, "run", scenario, "--domain", std::to_string(domain),
-                                   "--stage-sim", SCANTWIN_DDS_STAGE_SIM, "--designer", SCANTWIN_DDS_DESIGNER,
-                                   "--monitor", SCANTWIN_DDS_MONITOR};
-  argv.insert(argv.end(), args.begin(), args.end());
-  const pid_t p = spawn_logged(argv, log.string());
+  const pid_t p = start_twin_run(scenario, std::move(args), domain, log);
   if (p <= 0) {
     ADD_FAILURE() << "twin run did not start";
     return -1;

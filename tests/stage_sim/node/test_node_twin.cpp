@@ -3,7 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <functional>
+#include <thread>
 #include <random>
 
 #include "idl/memory_bus.h"
@@ -236,4 +241,163 @@ TEST(TwinNode, RejectsBadSetsKeepsItsLoopAndAppliesAGoodSetOnlyBetweenScans) {
     EXPECT_EQ(c.design_id, 0u);
   }
   EXPECT_EQ(next, node.chunks_published());
+}
+
+namespace {
+
+// The default stage, 2 regions of 1 s, the same disturbance every scan (scans differ only by the
+// filter), a strict probation.
+twin::Scenario probation_scenario() {
+  twin::Scenario s = twin::default_scenario();
+  s.scan.region_duration_s = 1.0;
+  s.scan.regions = 2;
+  s.operation.probation.scans = 1;
+  s.operation.probation.max_rms_rise = 0.03;
+  s.operation.probation.rms_floor_count = 0.0;
+  return s;
+}
+
+// Waits (on the feeding thread's own reader) for a status event matching `pred`.
+bool wait_status(Bus& bus, Reader<StatusMsg>& r, const std::function<bool(const StatusMsg&)>& pred) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  StatusMsg s;
+  while (std::chrono::steady_clock::now() < end) {
+    while (r.take(s))
+      if (pred(s)) return true;
+    bus.wait(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+// A twin node (same disturbance every scan, quiet) and a peer with its status readers and a
+// filter-set writer, on one in-memory domain.
+struct Rig {
+  std::shared_ptr<MemoryDomain> domain = std::make_shared<MemoryDomain>();
+  MemoryBus twin_bus{domain}, peer{domain};
+  stage_sim::TwinNode node;
+  std::unique_ptr<Reader<StatusMsg>> status = peer.reader(topics::status);
+  std::unique_ptr<Reader<StatusMsg>> feed_status = peer.reader(topics::status);  // the feeding thread's
+  std::unique_ptr<Writer<FilterSetMsg>> filters = peer.writer(topics::filters);
+  static stage_sim::TwinNodeOptions options(int scans) {
+    stage_sim::TwinNodeOptions o;
+    o.scans = scans;
+    o.repeat_disturbance = true;
+    o.verbose = false;
+    return o;
+  }
+  Rig(const twin::Scenario& s, int scans) : node(twin_bus, s, options(scans)) {
+    node.set_frf(default_frf().plant, default_frf().controller, false);
+  }
+};
+
+bool scan_done(const StatusMsg& s, std::uint32_t id) { return s.event == StatusEvent::scan_done && s.scan_id == id; }
+
+std::vector<StatusMsg> statuses(Reader<StatusMsg>& r, StatusEvent e) {
+  std::vector<StatusMsg> out;
+  StatusMsg s;
+  while (r.take(s))
+    if (s.event == e) out.push_back(s);
+  return out;
+}
+
+}  // namespace
+
+// An x filter at 10 Hz (rho 0.3, eta 0.02) passes the margin check, lowers x, but through the
+// coupling raises ty by ~9 % (same disturbance, so only the filter differs): the twin reverts it
+// after its first scan, says why, refuses it and a copy of it under another id afterwards.
+TEST(TwinNode, ASetThatRaisesAnotherAxisIsRevertedAfterItsProbationScan) {
+  Rig rig(probation_scenario(), 4);
+  auto& node = rig.node;
+  auto& filters = rig.filters;
+  const FilterSetMsg harmful = one_filter(0, 2 * M_PI * 10.0, 0.3, 0.02, 3);
+  ASSERT_TRUE(stage_sim::check_filter_set(harmful, default_frf().plant, default_frf().controller, kTs, safety()).accepted);
+  std::thread feeder([&] {
+    // After scan 1 (no filter): the harmful set; after the revert: the same filters as set 4.
+    if (!wait_status(rig.peer, *rig.feed_status, [](const StatusMsg& m) { return scan_done(m, 1); })) return;
+    filters->write(harmful);
+    if (!wait_status(rig.peer, *rig.feed_status, [](const StatusMsg& m) { return m.event == StatusEvent::filter_reverted; }))
+      return;
+    FilterSetMsg copy = harmful;
+    copy.design_id = 4;
+    filters->write(copy);
+  });
+  node.run();
+  feeder.join();
+  ASSERT_EQ(node.scans().size(), 4u);
+  // Scan 1 without; the set on one scan only; then without again.
+  std::vector<std::uint32_t> ids;
+  for (const auto& sc : node.scans()) ids.push_back(sc.design_id);
+  ASSERT_EQ(ids[0], 0u);
+  std::size_t with = 0;
+  for (auto id : ids) with += id == 3u ? 1 : 0;
+  EXPECT_EQ(with, 1u);
+  EXPECT_EQ(ids.back(), 0u);
+  EXPECT_EQ(node.reverted_sets(), 1u);
+  // The measured effect, independent of the node's own test: ty higher, x lower with the set.
+  std::size_t k = 0;
+  while (ids[k] != 3u) ++k;
+  const Vec6 before = node.scans()[k - 1].rms_count, after = node.scans()[k].rms_count;
+  EXPECT_LT(after[0], before[0]);
+  EXPECT_GT(after[5], 1.03 * before[5]);
+  const auto reverted = statuses(*rig.status, StatusEvent::filter_reverted);
+  ASSERT_EQ(reverted.size(), 1u);
+  EXPECT_EQ(reverted[0].design_id, 3u);
+  EXPECT_NE(reverted[0].text.find("RMS ty rose"), std::string::npos) << reverted[0].text;
+  EXPECT_EQ(node.active_design_id(), 0u);
+  // The copy under id 4 was refused for being the reverted filters (statuses were taken above, so
+  // the rejection count says it).
+  EXPECT_EQ(node.rejected_sets(), 1u);
+}
+
+// The control-effort bound: a set whose scan needs more RMS force than allowed is reverted too.
+TEST(TwinNode, ASetWhoseControlEffortExceedsTheBoundIsReverted) {
+  twin::Scenario s = probation_scenario();
+  s.operation.probation.max_rms_rise = 100.0;  // RMS rise not the reason here
+  s.operation.probation.max_control_rms = 1e-9;  // N or N m: any control action exceeds it
+  Rig rig(s, 3);
+  auto& node = rig.node;
+  std::thread feeder([&] {
+    if (wait_status(rig.peer, *rig.feed_status, [](const StatusMsg& m) { return scan_done(m, 1); }))
+      rig.filters->write(one_filter(0, 2 * M_PI * 6.5, 0.2, 0.01, 9));
+  });
+  node.run();
+  feeder.join();
+  const auto reverted = statuses(*rig.status, StatusEvent::filter_reverted);
+  ASSERT_EQ(reverted.size(), 1u);
+  EXPECT_NE(reverted[0].text.find("control effort"), std::string::npos) << reverted[0].text;
+  EXPECT_EQ(node.scans().back().design_id, 0u);
+}
+
+// The state file: a second twin (a restart) resumes with the set the first had applied, and numbers
+// its scans after the first twin's.
+TEST(TwinNode, ARestartedTwinResumesFromItsStateFileWithTheAcceptedSet) {
+  twin::Scenario s = probation_scenario();
+  s.operation.probation.scans = 0;
+  const std::string state = std::string(SCANTWIN_BINARY_DIR) + "/tests/stage_sim_state_" + std::to_string(getpid()) + ".json";
+  std::remove(state.c_str());
+  auto domain = std::make_shared<MemoryDomain>();
+  stage_sim::TwinNodeOptions o;
+  o.repeat_disturbance = true;
+  o.verbose = false;
+  o.state_file = state;
+  {
+    MemoryBus twin_bus(domain), peer(domain);
+    o.scans = 2;
+    stage_sim::TwinNode first(twin_bus, s, o);
+    first.set_frf(default_frf().plant, default_frf().controller, false);
+    auto filters = peer.writer(topics::filters);
+    filters->write(one_filter(0, 2 * M_PI * 6.5, 0.2, 0.01, 12));
+    first.run();
+    ASSERT_EQ(first.scans().back().design_id, 12u);
+  }
+  MemoryBus twin_bus(domain);
+  o.scans = 4;
+  stage_sim::TwinNode second(twin_bus, s, o);
+  second.set_frf(default_frf().plant, default_frf().controller, false);
+  second.run();
+  ASSERT_EQ(second.scans().size(), 2u);
+  EXPECT_EQ(second.scans()[0].scan_id, 3u);
+  EXPECT_EQ(second.scans()[0].design_id, 12u);
+  EXPECT_EQ(second.active_design_id(), 12u);
+  std::remove(state.c_str());
 }
