@@ -321,6 +321,10 @@ void summarize_report(const json& report, std::ostream& sum) {
     sum << "Rejected filter sets:\n";
     for (const auto& r : report["rejected"]) sum << "  " << r["text"].get<std::string>() << "\n";
   }
+  if (!report.value("reverted", json::array()).empty()) {
+    sum << "Reverted after probation (stage_sim):\n";
+    for (const auto& r : report["reverted"]) sum << "  " << r["text"].get<std::string>() << "\n";
+  }
 }
 
 // 4 when an expectation failed, else rc.

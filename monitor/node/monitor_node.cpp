@@ -165,10 +165,6 @@ void MonitorNode::on_scan(const net::CompletedScan& scan) {
   if (scan.design_id == 0) st.dominant_x_hz = dominant_frequency_hz(scan.record, 0);
   st.wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
   d_.scans.push_back(st);
-  json line = scan_json(st);
-  line["type"] = "scan";
-  line["stream"] = stream_now();
-  record(line);
   if (scan.design_id == 0 && !d_.after_scan) {
     d_.before_scan = scan;
     design_data_dirty_ = true;
@@ -179,6 +175,12 @@ void MonitorNode::on_scan(const net::CompletedScan& scan) {
     d_.after_scan = scan;
     design_data_dirty_ = true;
   }
+  // The scan's files first, then its record line: a record that has the scan has its files too.
+  write_design_data_if_due();
+  json line = scan_json(st);
+  line["type"] = "scan";
+  line["stream"] = stream_now();
+  record(line);
   if (rms_out_) {
     auto publish = [&](const RmsRow& r) {
       net::RmsReportMsg m;
@@ -257,12 +259,7 @@ bool MonitorNode::step(std::chrono::milliseconds wait) {
       break;
     }
   }
-  update_designed_scan();
-  if (design_data_dirty_ && !o_.out_dir.empty()) {
-    // The offline-design files as they stand, so that a crash keeps them too.
-    design_data_dirty_ = false;
-    write_design_data(o_.out_dir);
-  }
+  write_design_data_if_due();
   status_.heartbeat_if_due(std::to_string(d_.scans.size()) + " scans");
   if (o_.timeout_s > 0.0 && std::chrono::duration<double>(Clock::now() - t0_).count() > o_.timeout_s) {
     d_.timed_out = true;
@@ -298,6 +295,15 @@ int MonitorNode::run() {
     return 3;
   }
   return 0;
+}
+
+void MonitorNode::write_design_data_if_due() {
+  update_designed_scan();
+  if (design_data_dirty_ && !o_.out_dir.empty()) {
+    // The offline-design files as they stand, so that a crash keeps them too.
+    design_data_dirty_ = false;
+    write_design_data(o_.out_dir);
+  }
 }
 
 void MonitorNode::update_designed_scan() {

@@ -99,6 +99,7 @@ class MonitorNode {
   RecordWriter record_;
   bool design_data_dirty_ = false;
   void update_designed_scan();         // d_.designed_scan from recent_unfiltered_
+  void write_design_data_if_due();     // the files of write_design_data when their data changed
   std::vector<net::CompletedScan> recent_unfiltered_;  // the last few design-0 scans before the first filtered one     // write_design_data due (new FRF, before/after scan)
   std::chrono::steady_clock::time_point t0_;
   std::atomic<bool> stop_{false};

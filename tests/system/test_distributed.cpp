@@ -182,6 +182,12 @@ TEST(DistributedTwin, DefaultScenarioMeetsTheAcceptanceOfIssue4) {
   EXPECT_EQ(rc, 0) << out;
   EXPECT_EQ(out.find("[FAIL]"), std::string::npos);
   EXPECT_NE(out.find("[PASS] x RMS after within 10 %"), std::string::npos);
+  // The run page checks the designer's filter on the scan it was designed from (issue 19: it said
+  // "direct check eqs. 19-22: VIOLATED" when it checked it on the last unfiltered scan instead).
+  const std::string html = read_file(run / "run" / "report.html");
+  EXPECT_NE(html.find("the scan the filter was designed from;"), std::string::npos);
+  EXPECT_EQ(html.find("VIOLATED"), std::string::npos);
+  EXPECT_TRUE(fs::is_regular_file(run / "run" / "report" / "errors_designed.csv"));
 }
 
 // A designer started after the twin published its FRF gets it (TRANSIENT_LOCAL); killed with

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <set>
 #include <string>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -199,12 +200,15 @@ TEST(Supervision, MonitorKilledKeepsItsRecordAndTheRestartedMonitorContinuesIt) 
 TEST(Supervision, StageSimKilledResumesWithTheFilterSetItHadAccepted) {
   TwinRun r = start({"--scans", "6", "--after-filter", "3"});
   const fs::path tlog = r.dir / "logs" / "stage_sim.log";
-  std::string applied_id;
-  kill_child_when(r, SCANTWIN_DDS_STAGE_SIM, [&] {
+  // Scan 3 done with the filter, then 1 s into scan 4 (3 s of wall time at 4x): killed mid-scan.
+  pid_t victim = -1;
+  ASSERT_TRUE(eventually([&] {
     const std::string t = read_file(tlog);
-    const auto p = t.find("scan 3 done (design ");  // a scan with the filter done, the next one running
-    return p != std::string::npos && t.find("applied filter set") != std::string::npos;
-  });
+    return t.find("scan 3 done (design ") != std::string::npos && t.find("applied filter set") != std::string::npos &&
+           (victim = child_of(r.pid, SCANTWIN_DDS_STAGE_SIM)) > 0;
+  }, 120s, 20ms)) << r.all();
+  std::this_thread::sleep_for(1s);
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
   const json state = json::parse(read_file(r.dir / "state" / "stage_sim.json"));
   const unsigned active = state["active"]["design_id"].get<unsigned>();
   ASSERT_NE(active, 0u) << state.dump(1);
@@ -226,10 +230,10 @@ TEST(Supervision, StageSimKilledResumesWithTheFilterSetItHadAccepted) {
   }
   EXPECT_EQ(rep["filters"].size(), 1u);
   EXPECT_GE(rep["stream"]["writer_restarts"].get<unsigned>(), 1u);
-  if (t.find("was interrupted and is lost") != std::string::npos) {
-    EXPECT_FALSE(rep["lost_scans"].empty()) << rep.dump(1);
-    EXPECT_NE(r.summary().find("INCOMPLETE"), std::string::npos) << r.summary();
-  }
+  EXPECT_NE(t.find("scan 4 was interrupted and is lost; continuing with scan 5 with filter set"), std::string::npos) << t;
+  EXPECT_EQ(rep["lost_scans"], json::array({4})) << rep.dump(1);
+  EXPECT_FALSE(rep["complete"].get<bool>());
+  EXPECT_NE(r.summary().find("INCOMPLETE: scan(s) 4 missing from the record"), std::string::npos) << r.summary();
 }
 
 // With no restarts allowed, a killed designer ends the run: exit 5 and the words say which process
@@ -303,6 +307,7 @@ TEST(Probation, AFilterThatHarmsAnotherAxisIsRevertedAndNotRepublished) {
   EXPECT_EQ(with, 1u) << rep["scans"].dump(1);
   ASSERT_GE(rep["scans"].size(), 5u);
   EXPECT_EQ(rep["filters"].size(), 1u) << rep["filters"].dump(1);
+  EXPECT_NE(r.summary().find("Reverted after probation (stage_sim):\n  reverted filter set"), std::string::npos) << r.summary();
   const std::string dlog = read_file(r.dir / "logs" / "designer.log");
   EXPECT_NE(dlog.find("learned that 'stage_sim' reverted filter set " + std::to_string(bad)), std::string::npos) << dlog;
 }
