@@ -399,6 +399,9 @@ std::uint32_t TwinNode::resume_state() {
   try {
     j = nlohmann::json::parse(f);
     if (j.at("format").get<std::string>() != "scantwin stage_sim state v1") throw std::invalid_argument("unknown format");
+    if (j.at("scenario").get<std::string>() != scenario_.name)
+      throw std::invalid_argument("written for scenario '" + j.at("scenario").get<std::string>() + "', not '" +
+                                  scenario_.name + "'");
     active = set_from_json(j.at("active"));
     previous = set_from_json(j.at("previous"));
     for (const auto& r : j.at("reverted")) {

@@ -306,7 +306,7 @@ std::vector<StatusMsg> statuses(Reader<StatusMsg>& r, StatusEvent e) {
 // coupling raises ty by ~9 % (same disturbance, so only the filter differs): the twin reverts it
 // after its first scan, says why, refuses it and a copy of it under another id afterwards.
 TEST(TwinNode, ASetThatRaisesAnotherAxisIsRevertedAfterItsProbationScan) {
-  Rig rig(probation_scenario(), 4);
+  Rig rig(probation_scenario(), 6);  // the set arrives during scan 2 or 3: scans to spare
   auto& node = rig.node;
   auto& filters = rig.filters;
   const FilterSetMsg harmful = one_filter(0, 2 * M_PI * 10.0, 0.3, 0.02, 3);
@@ -323,7 +323,7 @@ TEST(TwinNode, ASetThatRaisesAnotherAxisIsRevertedAfterItsProbationScan) {
   });
   node.run();
   feeder.join();
-  ASSERT_EQ(node.scans().size(), 4u);
+  ASSERT_EQ(node.scans().size(), 6u);
   // Scan 1 without; the set on one scan only; then without again.
   std::vector<std::uint32_t> ids;
   for (const auto& sc : node.scans()) ids.push_back(sc.design_id);
@@ -354,7 +354,7 @@ TEST(TwinNode, ASetWhoseControlEffortExceedsTheBoundIsReverted) {
   twin::Scenario s = probation_scenario();
   s.operation.probation.max_rms_rise = 100.0;  // RMS rise not the reason here
   s.operation.probation.max_control_rms = 1e-9;  // N or N m: any control action exceeds it
-  Rig rig(s, 3);
+  Rig rig(s, 5);
   auto& node = rig.node;
   std::thread feeder([&] {
     if (wait_status(rig.peer, *rig.feed_status, [](const StatusMsg& m) { return scan_done(m, 1); }))
@@ -365,6 +365,7 @@ TEST(TwinNode, ASetWhoseControlEffortExceedsTheBoundIsReverted) {
   const auto reverted = statuses(*rig.status, StatusEvent::filter_reverted);
   ASSERT_EQ(reverted.size(), 1u);
   EXPECT_NE(reverted[0].text.find("control effort"), std::string::npos) << reverted[0].text;
+  EXPECT_EQ(node.active_design_id(), 0u);
   EXPECT_EQ(node.scans().back().design_id, 0u);
 }
 
