@@ -66,3 +66,8 @@ if(SCANTWIN_WITH_DDS)
                    -P ${SCANTWIN_TESTS_DIR}/layers/build_without_fastdds.cmake)
   set_tests_properties(build_without_fastdds PROPERTIES LABELS "layers" TIMEOUT 3000)
 endif()
+
+# Issue 19's hostile inputs against the real executables: exit status, the one stderr line, no output
+# and no temporary left behind, under a time and address-space limit (tests/hostile/run_hostile.sh).
+add_test(NAME hostile_inputs COMMAND bash ${SCANTWIN_TESTS_DIR}/hostile/run_hostile.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(hostile_inputs PROPERTIES LABELS "hostile" TIMEOUT 600)

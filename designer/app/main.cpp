@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -182,6 +183,17 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
     std::cerr << one_line(e.what()) << "\n";
     return 2;
   }
+  // --omega where the FRF has no point (1e12 or 1e-300 rad/s) would "design" a filter the data say
+  // nothing about: its alpha is the no-filter value. Refused as the caller's mistake.
+  if (omega_given) {
+    const double lo = 2.0 * M_PI * in.plant.freq_hz.front(), hi = 2.0 * M_PI * in.plant.freq_hz.back();
+    if (!(a.omega >= lo && a.omega <= hi)) {
+      std::cerr << "designer: --omega " << a.omega << " rad/s (" << a.omega / (2.0 * M_PI)
+                << " Hz) is outside the FRF points of " << a.plant << " (" << in.plant.freq_hz.front() << " .. "
+                << in.plant.freq_hz.back() << " Hz = " << lo << " .. " << hi << " rad/s)\n";
+      return 2;
+    }
+  }
 
   sd::DesignHooks hooks;
   if (!a.export_cbf.empty()) {
@@ -235,6 +247,9 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A write past the file size limit (ulimit -f) fails with EFBIG instead of killing the process with
+  // SIGXFSZ, so the staged temporary files are removed and the error is one line.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     // `designer serve ...` has its own flags (serve_command.h); argv[0] becomes "serve".
     if (argc >= 2 && std::string(argv[1]) == "serve") return sd::run_designer_serve(argc - 1, argv + 1);
@@ -315,12 +330,7 @@ int main(int argc, char** argv) {
       }
       cbf_settings.verbose = cbf_verbose;
       cbf_settings.validate();  // every field set above is in range: a throw here is an internal error
-      try {
-        io::require_text_file(cbf_file);  // a directory or a NUL byte: one line naming it
-      } catch (const io::DataError& e) {
-        std::cerr << one_line(e.what()) << "\n";
-        return 2;
-      }
+      // The file is read once by the CBF reader (a pipe cannot be read twice); its errors are one line.
       return scantwin::socp::solve_cbf_command(cbf_file, cbf_json, cbf_settings, std::cout, std::cerr);
     }
     return 2;

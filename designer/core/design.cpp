@@ -558,8 +558,28 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
     }
     result.timings.prediction_s = seconds_since(t);
   }
+  require_worth_applying(options, result);
   result.timings.total_s = seconds_since(t0);
   return result;
+}
+
+void require_worth_applying(const Options& options, DesignResult& result) {
+  if (!result.feasible()) return;
+  auto finite = [](const std::optional<Vec6>& v) { return !v || v->allFinite(); };
+  std::string why;
+  if (!std::isfinite(result.filter.omega_rad_s) || !std::isfinite(result.filter.rho) ||
+      !std::isfinite(result.filter.eta) || !std::isfinite(result.alpha.value))
+    why = "the result has a non-finite filter parameter or alpha";
+  else if (!finite(result.rms_without) || !finite(result.rms_with))
+    why = "the eq. 29 prediction is not finite";
+  else if (!(result.alpha.value > result.alpha.plain * options.alpha_stop_ratio))
+    why = "the filter supports alpha = " + g12(result.alpha.value) + ", not more than the loop without filter (" +
+          g12(result.alpha.plain) + ") by the bisection's resolution alpha_stop_ratio = " +
+          g6(options.alpha_stop_ratio);
+  if (why.empty()) return;
+  result.status = DesignStatus::Infeasible;
+  result.reason = why + ": nothing worth applying (feasible = false)";
+  result.rms_with.reset();
 }
 
 namespace {

@@ -200,6 +200,11 @@ struct DesignHooks {
 // Throws std::invalid_argument for inconsistent input (grids, axis, options); numerical outcomes are statuses.
 DesignResult design_peak_filter(const DesignInput& input, const Options& options, const DesignHooks& hooks = {});
 
+// Called at the end of design_peak_filter: a Feasible result that is not worth applying becomes
+// Infeasible with its reason: alpha not above the loop without filter's (alpha.plain) by
+// alpha_stop_ratio, or a non-finite filter parameter, alpha or eq. 29 prediction.
+void require_worth_applying(const Options& options, DesignResult& result);
+
 // The optimization part only (bisection + CCP) on a prepared grid; used by design_peak_filter and benchmarks.
 void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult& result,
                     const DesignHooks& hooks = {});

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "designer/socp/solver.h"
+#include "twin/io/input_file.h"
 
 namespace scantwin::socp {
 
@@ -28,6 +29,9 @@ namespace {
 // x1 + x2 >= 0, which with x1 x2 >= 0 is x1, x2 >= 0.
 enum class ConeKind { Free, Plus, Minus, Zero, Quad, RotQuad };
 constexpr double kInvSqrt2 = 0.70710678118654752440;
+// Most variables, and most constraint rows, a CBF file may declare (the designer's subproblems have a
+// few thousand; a million free variables are 8 MB per vector of the solver).
+constexpr long kMaxCbfDimension = 1000000;
 
 struct ConeEntry {
   ConeKind kind;
@@ -36,9 +40,10 @@ struct ConeEntry {
 
 class Reader {
  public:
-  explicit Reader(const std::string& path) : path_(path), in_(path) {
-    if (!in_) throw std::runtime_error(path + ":0: cannot open file");
-  }
+  // The file is read once, whole (io::read_input_file: no device, no FIFO without writer, at most
+  // io::kMaxCbfBytes), so a pipe such as `<(cat p.cbf)` works.
+  explicit Reader(const std::string& path)
+      : path_(path), text_(io::read_input_file(path, io::kMaxCbfBytes)), in_(text_) {}
   // Next non-empty, non-comment line (trimmed); false at end of file.
   bool next(std::string& line) {
     while (std::getline(in_, line)) {
@@ -91,7 +96,8 @@ class Reader {
 
  private:
   std::string path_;
-  std::ifstream in_;
+  std::string text_;
+  io::MemoryStream in_;
   int lineno_ = 0;
 };
 
@@ -110,7 +116,8 @@ ConeKind parse_cone(const Reader& rd, const std::string& s, bool variable) {
 
 std::vector<ConeEntry> parse_cone_list(Reader& rd, const std::string& header, bool variable, long& total) {
   const auto t = rd.tokens(header, 2, variable ? "VAR: count, number of cones" : "CON: count, number of cones");
-  total = rd.to_int(t[0], "dimension", 0, 100000000);
+  // Bounded before anything is allocated: a 90-byte file may declare 1e8 variables (3 GB of vectors).
+  total = rd.to_int(t[0], "dimension", 0, kMaxCbfDimension);
   const long k = rd.to_int(t[1], "number of cones", 0, total);
   std::vector<ConeEntry> cones;
   long sum = 0;

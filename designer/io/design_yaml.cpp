@@ -10,6 +10,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "twin/io/data_files.h"
+#include "twin/io/input_file.h"
+#include "twin/io/yaml_text.h"
 
 namespace scantwin::designer {
 
@@ -19,7 +21,6 @@ Options parse_design_yaml(const std::string& path, const Options& base, KeyLines
 }  // namespace
 
 Options load_design_yaml(const std::string& path, const Options& base, KeyLines* key_lines) {
-  io::require_not_directory(path);
   try {
     return parse_design_yaml(path, base, key_lines);
   } catch (const YAML::Exception& e) {  // anything the checks below do not name more precisely
@@ -29,18 +30,9 @@ Options load_design_yaml(const std::string& path, const Options& base, KeyLines*
 
 namespace {
 Options parse_design_yaml(const std::string& path, const Options& base, KeyLines* key_lines_out) {
-  YAML::Node root;
-  try {
-    const std::vector<YAML::Node> docs = YAML::LoadAllFromFile(path);
-    if (docs.size() > 1)
-      throw io::DataError(path, line_of(docs[1].Mark()),
-                          "a second YAML document (design.yaml holds one mapping; remove the '---')");
-    if (!docs.empty()) root = docs.front();
-  } catch (const YAML::BadFile&) {
-    throw io::DataError(path, 0, "cannot open file for reading");
-  } catch (const YAML::ParserException& e) {
-    throw io::DataError(path, static_cast<std::size_t>(e.mark.line + 1), "YAML syntax error: " + e.msg);
-  }
+  // Read once, whole (io::read_input_file: no device, no FIFO without writer, bounded size).
+  const YAML::Node root = io::load_single_yaml_document(io::read_input_file(path, io::kMaxSettingsBytes), path,
+                                                        "design.yaml");
   Options o = base;
   if (root.IsNull()) return o;  // empty file: all defaults
   if (!root.IsMap()) throw io::DataError(path, 1, "top level must be a mapping of settings");

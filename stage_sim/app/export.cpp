@@ -52,7 +52,7 @@ ExportSummary export_into(const twin::Scenario& s, const fs::path& out, const fs
 
   // Written into the sibling temporary directory, then the files are moved into out.
   std::error_code ec;
-  {
+  try {
     io::Metadata meta = {{"source", "ScanTwin stage_sim " + std::string(version())},
                          {"scenario", s.name + (source.empty() ? "" : " (" + source + ")")},
                          {"seed", std::to_string(s.seed)}};
@@ -78,6 +78,10 @@ ExportSummary export_into(const twin::Scenario& s, const fs::path& out, const fs
       if (ec) throw std::runtime_error((out / f).string() + ": cannot move into place: " + ec.message());
     }
     fs::remove_all(tmp, ec);
+  } catch (const std::runtime_error& e) {
+    // A write that failed (disk full, the file size limit): exit 2 like the designer's "cannot write";
+    // export_scenario removes the temporary directory.
+    throw std::invalid_argument("--out " + out.string() + ": cannot write the data set: " + e.what());
   }
   return sum;
 }

@@ -4,6 +4,7 @@
 // Exit status: 0 success, 2 bad flag / bad input file (one line on stderr), 1 internal failure.
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -40,6 +41,9 @@ int run(const Config& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A write past the file size limit (ulimit -f) fails with EFBIG instead of killing the process with
+  // SIGXFSZ: the export's temporary directory is then removed and the error is one line.
+  std::signal(SIGXFSZ, SIG_IGN);
   // `serve` has its own flags and parser (stage_sim/serve_command.h) and maps its own bad input.
   if (argc > 1 && std::string(argv[1]) == "serve") {
     try {

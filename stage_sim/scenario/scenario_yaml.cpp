@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "twin/io/data_files.h"
+#include "twin/io/input_file.h"
+#include "twin/io/yaml_text.h"
 
 namespace scantwin::stage_sim {
 
@@ -446,12 +448,70 @@ class Writer final : public Visitor {
 
 }  // namespace
 
+namespace {
+
+// Line (1-based) of the dotted key `path` ("scan.regions", "operation.velocity_schedule[0].from_scan")
+// in the document, or of its deepest ancestor the file has (a key left at its default has no line of
+// its own); 1 when not even the first part is in the file.
+std::size_t line_of_key(const YAML::Node& root, const std::string& path) {
+  std::size_t line = 1;
+  YAML::Node at = root;
+  std::size_t pos = 0;
+  while (pos < path.size() && at && at.IsMap()) {
+    const std::size_t end = path.find_first_of(".[", pos);
+    const std::string key = path.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
+    YAML::Node next;
+    for (auto it = at.begin(); it != at.end(); ++it)
+      if (it->first.Scalar() == key) {
+        if (it->first.Mark().line >= 0) line = static_cast<std::size_t>(it->first.Mark().line) + 1;
+        next = it->second;
+      }
+    if (!next) break;
+    at = next;
+    pos = end == std::string::npos ? path.size() : end;
+    while (pos < path.size() && path[pos] == '[') {  // list indices
+      const std::size_t close = path.find(']', pos);
+      if (close == std::string::npos || !at.IsSequence()) return line;
+      const std::size_t i = std::stoul(path.substr(pos + 1, close - pos - 1));
+      if (i >= at.size()) return line;
+      at = at[i];
+      if (at.Mark().line >= 0) line = static_cast<std::size_t>(at.Mark().line) + 1;
+      pos = close + 1;
+    }
+    if (pos < path.size() && path[pos] == '.') ++pos;
+  }
+  return line;
+}
+
+// The largest run the loader accepts, so that no allocation fails after the simulation started
+// (fftw_malloc of a 6e8-sample period) and the exported errors.csv stays readable by the designer
+// (io::kMaxCsvBytes = 1 GiB at ~160 bytes a row).
+constexpr double kMaxIdentificationPeriodSamples = 8388608.0;  // 2^23 control samples per multisine period
+constexpr double kMaxRecordedScanSamples = 5e6;                // errors.csv rows of one scan
+
+void check_resource_bounds(const Scenario& s, const YAML::Node& root, const std::string& name) {
+  auto fail = [&](const std::string& key, const std::string& problem) {
+    throw ScenarioError(name + ":" + std::to_string(line_of_key(root, key)) + ": key '" + key + "': " + problem);
+  };
+  const double period_samples = s.identification.period_s * s.control_rate_hz;
+  if (period_samples > kMaxIdentificationPeriodSamples)
+    fail("identification.period_s", "period_s x control_rate_hz = " + std::to_string(static_cast<long long>(period_samples)) +
+                                         " samples per multisine period, more than 2^23 = 8388608 (its FFTs would not fit in memory)");
+  const double recorded = s.scan.regions * s.scan.region_duration_s * s.record_rate_hz;
+  if (recorded > kMaxRecordedScanSamples)
+    fail("scan.region_duration_s", "regions x region_duration_s x record_rate_hz = " +
+                                       std::to_string(static_cast<long long>(recorded)) +
+                                       " recorded samples per scan, more than 5e6 (errors.csv would exceed 1 GiB)");
+}
+
+}  // namespace
+
 twin::Scenario parse_scenario_yaml(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    root = io::load_single_yaml_document(text, name, "a scenario");
+  } catch (const io::DataError& e) {
+    throw ScenarioError(e.what());
   }
   if (!root || root.IsNull()) throw ScenarioError(name + ":1: key 'seed': required value missing (empty file)");
   if (!root.IsMap()) throw ScenarioError(name + ":1: key '(top level)': expected a map");
@@ -466,17 +526,25 @@ twin::Scenario parse_scenario_yaml(const std::string& text, const std::string& n
   try {
     s.validate();
   } catch (const std::invalid_argument& e) {
-    throw ScenarioError(name + ":0: inconsistent scenario: " + e.what());
+    // twin's validate() names the field "[scenario.]a.b: problem": the line is that key's.
+    const std::string msg = e.what();
+    std::string key = msg.substr(0, msg.find(':'));
+    if (key.rfind("scenario.", 0) == 0) key = key.substr(9);
+    const std::size_t line = key.find(' ') == std::string::npos ? line_of_key(root, key) : 1;
+    throw ScenarioError(name + ":" + std::to_string(line) + ": inconsistent scenario: " + msg);
   }
+  check_resource_bounds(s, root, name);
   return s;
 }
 
 twin::Scenario load_scenario_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path + ":0: cannot open the scenario file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario_yaml(ss.str(), path);
+  std::string text;
+  try {
+    text = io::read_input_file(path, io::kMaxSettingsBytes);  // once, whole: no device, no FIFO without writer
+  } catch (const io::DataError& e) {
+    throw ScenarioError(e.what());
+  }
+  return parse_scenario_yaml(text, path);
 }
 
 std::string resolved_scenario_yaml(const twin::Scenario& s_in) {

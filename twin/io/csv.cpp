@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <set>
 
 namespace scantwin::io::detail {
@@ -126,6 +127,12 @@ double CsvReader::number(std::size_t index) const {
   if (ec != std::errc() || end != digits.data() + digits.size())
     fail("value '" + std::string(text) + "' in column '" + header_[index] + "' is not a number");
   if (!std::isfinite(v)) fail("non-finite value '" + std::string(text) + "' in column '" + header_[index] + "'");
+  if (std::abs(v) > kMaxAbsDataValue)
+    fail("value '" + std::string(text) + "' in column '" + header_[index] +
+         "' is beyond +-1e30: not a physical value in this file's units (and its products would overflow)");
+  if (v != 0.0 && std::abs(v) < std::numeric_limits<double>::min())
+    fail("value '" + std::string(text) + "' in column '" + header_[index] +
+         "' is subnormal (nonzero but below 2.2e-308): write 0 or a normal number");
   return v;
 }
 

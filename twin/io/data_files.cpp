@@ -1,7 +1,10 @@
 #include "twin/io/data_files.h"
 
+#include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +15,7 @@
 #include <sstream>
 
 #include "twin/io/csv.h"
+#include "twin/io/input_file.h"
 
 namespace scantwin::io {
 
@@ -30,22 +34,24 @@ void require_not_directory(const std::string& path) {
   if (std::filesystem::is_directory(path, ec)) throw DataError(path, 0, "is a directory, not a file");
 }
 
-void require_text_file(const std::string& path) {
-  require_not_directory(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw DataError(path, 0, "cannot open file for reading");
-  std::string line;
-  for (std::size_t n = 1; std::getline(in, line); ++n)
-    if (line.find('\0') != std::string::npos) throw DataError(path, n, detail::kNulInLine);
+void require_text_file(const std::string& path) { require_text(read_input_file(path, kMaxCbfBytes), path); }
+
+void require_text(const std::string& text, const std::string& name) {
+  const auto nul = text.find('\0');
+  if (nul == std::string::npos) return;
+  const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + nul, '\n'));
+  throw DataError(name, line, detail::kNulInLine);
 }
 
 namespace {
 
-std::ifstream open_or_throw(const std::string& path) {
-  require_not_directory(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw DataError(path, 0, "cannot open file for reading");
-  return in;
+// Reads a CSV input once (io::read_input_file: no device, no FIFO without writer, bounded size) and
+// parses it from memory.
+template <class Parse>
+auto read_csv_file(const std::string& path, Parse parse) {
+  const std::string text = read_input_file(path, kMaxCsvBytes);
+  MemoryStream in(text);
+  return parse(in);
 }
 
 // Strictly increasing, positive frequency; optional check against a reference grid.
@@ -147,8 +153,7 @@ PlantFrf parse_plant_csv(std::istream& in, const std::string& name, Metadata* me
 }
 
 PlantFrf read_plant_csv(const std::string& path, Metadata* metadata) {
-  auto in = open_or_throw(path);
-  return parse_plant_csv(in, path, metadata);
+  return read_csv_file(path, [&](std::istream& in) { return parse_plant_csv(in, path, metadata); });
 }
 
 // ---------------------------------------------------------------- controller.csv
@@ -169,8 +174,7 @@ ControllerFrf parse_controller_csv(std::istream& in, const std::string& name, co
 }
 
 ControllerFrf read_controller_csv(const std::string& path, const GridCheck& grid, Metadata* metadata) {
-  auto in = open_or_throw(path);
-  return parse_controller_csv(in, path, grid, metadata);
+  return read_csv_file(path, [&](std::istream& in) { return parse_controller_csv(in, path, grid, metadata); });
 }
 
 // ---------------------------------------------------------------- disturbance.csv
@@ -193,8 +197,7 @@ DisturbanceSpectrum parse_disturbance_csv(std::istream& in, const std::string& n
 }
 
 DisturbanceSpectrum read_disturbance_csv(const std::string& path, const GridCheck& grid, Metadata* metadata) {
-  auto in = open_or_throw(path);
-  return parse_disturbance_csv(in, path, grid, metadata);
+  return read_csv_file(path, [&](std::istream& in) { return parse_disturbance_csv(in, path, grid, metadata); });
 }
 
 // ---------------------------------------------------------------- errors.csv
@@ -256,6 +259,9 @@ ScanRecord parse_errors_csv(std::istream& in, const std::string& name, Metadata*
     if (n < 2)
       r.fail_at(b.first_line, "region " + std::to_string(b.region) + " has fewer than 2 samples");  // no period
     const double T = (b.t.back() - b.t.front()) / static_cast<double>(n - 1);
+    if (!(T >= kMinSamplePeriodS))
+      r.fail_at(b.lines[1], "t_s: sample period " + format_number(T) + " s of region " + std::to_string(b.region) +
+                                " is below 1e-9 s");
     // Printed stamps with d decimals carry a rounding of 0.5e-d each, so a step may deviate by 1e-d.
     const double rounding = b.max_decimals >= 0 ? std::pow(10.0, -b.max_decimals) : 0.0;
     const double tol = kSamplePeriodRelativeTolerance * T + 1.01 * rounding +
@@ -283,8 +289,7 @@ ScanRecord parse_errors_csv(std::istream& in, const std::string& name, Metadata*
 }
 
 ScanRecord read_errors_csv(const std::string& path, Metadata* metadata) {
-  auto in = open_or_throw(path);
-  return parse_errors_csv(in, path, metadata);
+  return read_csv_file(path, [&](std::istream& in) { return parse_errors_csv(in, path, metadata); });
 }
 
 // ---------------------------------------------------------------- writers
@@ -303,11 +308,12 @@ void StagedFiles::stage(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp" + std::to_string(rd() % 1000000u);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot open for writing");
+    if (!out) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
     staged_.emplace_back(tmp, path);  // removed by the destructor unless committed
+    errno = 0;
     out << content;
     out.flush();
-    if (!out) throw std::runtime_error(path + ": write failed");
+    if (!out) throw std::runtime_error(path + ": write failed" + (errno ? std::string(": ") + std::strerror(errno) : ""));
   }
 }
 
@@ -487,35 +493,69 @@ nlohmann::json to_json(const FilterResultFile& r) {
   return j;
 }
 
+namespace {
+// Line (1-based) of the `occurrence`-th "key" in a JSON text, 0 when absent: filter.json is small and
+// flat, so the quoted key names the line of the value it is checked for.
+std::size_t json_key_line(const std::string& text, const std::string& key, int occurrence = 1) {
+  const std::string quoted = "\"" + key + "\"";
+  std::size_t pos = 0;
+  for (int k = 0; k < occurrence; ++k, ++pos)
+    if ((pos = text.find(quoted, pos)) == std::string::npos) return 0;
+  --pos;
+  return 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
+}
+std::size_t line_at_byte(const std::string& text, std::size_t byte) {
+  byte = std::min(byte, text.size());
+  return 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<long>(byte), '\n'));
+}
+}  // namespace
+
 FilterResultFile filter_result_from_json(const nlohmann::json& j, const std::string& name) {
+  return filter_result_from_json(j, name, std::string());
+}
+
+FilterResultFile filter_result_from_json(const nlohmann::json& j, const std::string& name, const std::string& text) {
+  auto line = [&](const std::string& key) { return text.empty() ? 0 : json_key_line(text, key); };
+  auto fail = [&](const std::string& key, const std::string& problem) -> DataError {
+    return DataError(name, key.empty() ? 0 : line(key), problem);
+  };
   if (!j.is_object()) throw DataError(name, 0, "top level is not a JSON object");
   FilterResultFile r;
   auto num = [&](const char* key) {
-    if (!j.contains(key)) throw DataError(name, 0, std::string("missing key '") + key + "'");
-    if (!j[key].is_number()) throw DataError(name, 0, std::string("key '") + key + "' is not a number");
+    if (!j.contains(key)) throw fail("", std::string("missing key '") + key + "'");
+    if (!j[key].is_number()) throw fail(key, std::string("key '") + key + "' is not a number");
     const double v = j[key].get<double>();
-    if (!std::isfinite(v)) throw DataError(name, 0, std::string("key '") + key + "' is not finite");
+    if (!std::isfinite(v)) throw fail(key, std::string("key '") + key + "' is not finite");
     return v;
   };
-  if (!j.contains("axis") || !j["axis"].is_string()) throw DataError(name, 0, "missing or non-string key 'axis'");
+  if (!j.contains("axis") || !j["axis"].is_string()) throw fail("axis", "missing or non-string key 'axis'");
   r.axis = j["axis"].get<std::string>();
-  if (!axis_index(r.axis)) throw DataError(name, 0, "unknown axis '" + r.axis + "'");
+  if (!axis_index(r.axis)) throw fail("axis", "unknown axis '" + r.axis + "'");
   r.filter.omega_rad_s = num("omega_rad_s");
   r.filter.rho = num("rho");
   r.filter.eta = num("eta");
   r.alpha = num("alpha");
-  if (!j.contains("feasible") || !j["feasible"].is_boolean()) throw DataError(name, 0, "missing or non-boolean key 'feasible'");
+  // The peak filter of eq. 1 has omega > 0 and damping ratios in [0, 1] (twin/peak_filter.h); a file
+  // outside them is not a filter this program designed, and its curves would not mean anything.
+  if (!(r.filter.omega_rad_s > 0.0)) throw fail("omega_rad_s", "key 'omega_rad_s' must be > 0 rad/s");
+  if (!(r.filter.rho >= 0.0 && r.filter.rho <= 1.0)) throw fail("rho", "key 'rho' must be in [0, 1] (eq. 1)");
+  if (!(r.filter.eta >= 0.0 && r.filter.eta <= 1.0)) throw fail("eta", "key 'eta' must be in [0, 1] (eq. 1)");
+  if (!(r.alpha >= 0.0)) throw fail("alpha", "key 'alpha' must be >= 0");
+  if (!j.contains("feasible") || !j["feasible"].is_boolean()) throw fail("feasible", "missing or non-boolean key 'feasible'");
   r.feasible = j["feasible"].get<bool>();
   if (j.contains("predicted_rms")) {
     const auto& p = j["predicted_rms"];
-    if (!p.is_object()) throw DataError(name, 0, "'predicted_rms' is not an object");
+    if (!p.is_object()) throw fail("predicted_rms", "'predicted_rms' is not an object");
     for (auto it = p.begin(); it != p.end(); ++it) {
-      if (!axis_index(it.key())) throw DataError(name, 0, "predicted_rms: unknown axis '" + it.key() + "'");
+      if (!axis_index(it.key())) throw fail("predicted_rms", "predicted_rms: unknown axis '" + it.key() + "'");
       const auto& v = it.value();
       if (!v.is_object() || !v.contains("without") || !v.contains("with") || !v["without"].is_number() ||
           !v["with"].is_number())
-        throw DataError(name, 0, "predicted_rms." + it.key() + " needs numbers 'without' and 'with'");
-      r.predicted_rms[it.key()] = {v["without"].get<double>(), v["with"].get<double>()};
+        throw fail("predicted_rms", "predicted_rms." + it.key() + " needs numbers 'without' and 'with'");
+      const double without = v["without"].get<double>(), with = v["with"].get<double>();
+      if (!(std::isfinite(without) && without >= 0.0 && std::isfinite(with) && with >= 0.0))
+        throw fail("predicted_rms", "predicted_rms." + it.key() + ": 'without' and 'with' must be finite and >= 0");
+      r.predicted_rms[it.key()] = {without, with};
     }
   }
   for (auto it = j.begin(); it != j.end(); ++it) {
@@ -525,21 +565,56 @@ FilterResultFile filter_result_from_json(const nlohmann::json& j, const std::str
   return r;
 }
 
+nlohmann::json parse_json_text(const std::string& text, const std::string& name) {
+  require_text(text, name);
+  // Duplicate keys: nlohmann keeps the last one silently; refused here, per object (a stack of key sets).
+  std::vector<std::set<std::string>> open;
+  std::map<std::string, int> seen_count;  // occurrences of a quoted key so far, for its line
+  std::string duplicate;
+  int duplicate_occurrence = 0;
+  auto callback = [&](int, nlohmann::json::parse_event_t ev, nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    if (ev == E::object_start) open.emplace_back();
+    if (ev == E::object_end && !open.empty()) open.pop_back();
+    if (ev == E::key && parsed.is_string()) {
+      const std::string k = parsed.get<std::string>();
+      const int n = ++seen_count[k];
+      if (!open.empty() && !open.back().insert(k).second && duplicate.empty()) {
+        duplicate = k;
+        duplicate_occurrence = n;
+      }
+    }
+    return true;
+  };
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text, callback);  // the whole text: trailing garbage is a parse error
+  } catch (const nlohmann::json::parse_error& e) {
+    throw DataError(name, line_at_byte(text, e.byte == 0 ? 0 : e.byte - 1), std::string("invalid JSON: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {  // e.g. out_of_range 406: a number like 1e400 overflows a double
+    std::string what = e.what();
+    std::size_t line = 0;
+    const auto q = what.find('\'');
+    if (q != std::string::npos) {
+      const auto q2 = what.find('\'', q + 1);
+      const auto at = q2 == std::string::npos ? std::string::npos : text.find(what.substr(q + 1, q2 - q - 1));
+      if (at != std::string::npos) line = line_at_byte(text, at);
+    }
+    throw DataError(name, line, std::string("invalid JSON: ") + what);
+  }
+  if (!duplicate.empty())
+    throw DataError(name, json_key_line(text, duplicate, duplicate_occurrence),
+                    "duplicate key '" + duplicate + "' (JSON readers disagree on which one counts)");
+  return j;
+}
+
 void write_filter_json(const std::string& path, const FilterResultFile& result) {
   write_file_atomically(path, to_json(result).dump(2) + "\n");
 }
 
 FilterResultFile read_filter_json(const std::string& path) {
-  require_not_directory(path);
-  std::ifstream in(path);
-  if (!in) throw DataError(path, 0, "cannot open file for reading");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::parse_error& e) {
-    throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
-  }
-  return filter_result_from_json(j, path);
+  const std::string text = read_input_file(path, kMaxSettingsBytes);
+  return filter_result_from_json(parse_json_text(text, path), path, text);
 }
 
 }  // namespace scantwin::io

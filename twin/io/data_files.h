@@ -64,6 +64,14 @@ void require_not_directory(const std::string& path);
 // require_not_directory, and DataError(path, LINE, ...) at the first line holding a NUL byte (the text
 // readers' tokens would end at it silently). For the readers that are not CsvReader-based (CBF).
 void require_text_file(const std::string& path);
+// DataError(name, LINE, ...) at the first line of `text` holding a NUL byte.
+void require_text(const std::string& text, const std::string& name);
+
+// Largest magnitude of a number in a CSV file: every quantity of these files (count, N, count/N, Hz,
+// s) is far below it, and the design multiplies a few of them (a 1e308 entry overflows into inf/NaN).
+inline constexpr double kMaxAbsDataValue = 1e30;
+// Shortest sample period of errors.csv, s (1 GHz; a period of 5e-324 s is no measurement).
+inline constexpr double kMinSamplePeriodS = 1e-9;
 
 // Fewest samples a region of errors.csv may have. The symmetric Hann window of the spectra
 // (designer/core/spectra.h) of N samples sums to (N - 1) / 2 but is 0 at both ends, so N = 2 gives an
@@ -116,7 +124,13 @@ struct FilterResultFile {
 
 nlohmann::json to_json(const FilterResultFile& result);
 // Strict: required keys axis, omega_rad_s, rho, eta, alpha, feasible; throws DataError(name, 0, ...).
+// Checks the filter of eq. 1: omega_rad_s > 0, rho and eta in [0, 1], alpha >= 0, predictions finite.
 FilterResultFile filter_result_from_json(const nlohmann::json& j, const std::string& name);
+// The same, with the file's text to name the line of a bad key.
+FilterResultFile filter_result_from_json(const nlohmann::json& j, const std::string& name, const std::string& text);
+// Strict JSON: the whole text is one value (nothing after it), no duplicate key in any object, no NUL
+// byte, numbers that fit a double. DataError(name, LINE, ...) otherwise.
+nlohmann::json parse_json_text(const std::string& text, const std::string& name);
 void write_filter_json(const std::string& path, const FilterResultFile& result);
 FilterResultFile read_filter_json(const std::string& path);
 

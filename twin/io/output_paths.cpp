@@ -1,6 +1,10 @@
 #include "twin/io/output_paths.h"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <filesystem>
 
@@ -25,6 +29,13 @@ std::string output_problem(const std::string& path) {
   const fs::path dir = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
   if (!fs::is_directory(dir, ec)) return "directory '" + dir.string() + "' does not exist";
   if (::access(dir.c_str(), W_OK) != 0) return "directory '" + dir.string() + "' is not writable";
+  // access() says yes for root on a read-only or virtual file system (/proc): the temporary file of
+  // the atomic write is created there, so try to create one now, before any long computation.
+  const fs::path probe = dir / ("." + fs::path(path).filename().string() + ".probe-" + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) return "cannot create a file in directory '" + dir.string() + "': " + std::strerror(errno);
+  ::close(fd);
+  ::unlink(probe.c_str());
   return "";
 }
 

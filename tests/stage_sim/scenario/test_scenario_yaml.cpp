@@ -81,7 +81,8 @@ TEST(ScenarioYaml, UnphysicalValues) {
 
 TEST(ScenarioYaml, InconsistentCombinationIsOneLine) {
   const std::string e = error_of(std::string(kMinimal) + "record_rate_hz: 3000\n");
-  EXPECT_EQ(e.rfind("s.yaml:0: inconsistent scenario: ", 0), 0u) << e;
+  // The line of the key the cross-field check names (record_rate_hz is on line 3), not 0.
+  EXPECT_EQ(e.rfind("s.yaml:3: inconsistent scenario: scenario.record_rate_hz: ", 0), 0u) << e;
   EXPECT_EQ(e.find('\n'), std::string::npos);
 }
 
@@ -91,7 +92,7 @@ TEST(ScenarioYaml, SyntaxErrorAndMissingFile) {
     load_scenario_file("/nonexistent/x.yaml");
     FAIL();
   } catch (const ScenarioError& e) {
-    EXPECT_STREQ(e.what(), "/nonexistent/x.yaml:0: cannot open the scenario file");
+    EXPECT_STREQ(e.what(), "/nonexistent/x.yaml:0: cannot open file for reading: No such file or directory");
   }
 }
 
@@ -154,7 +155,7 @@ TEST(ScenarioYaml, OperationSafetyAndVelocitySchedule) {
   const std::string order = error_of(std::string(kMinimal) +
                                      "operation:\n  velocity_schedule:\n    - {from_scan: 5, velocity_m_s: 0.1}\n"
                                      "    - {from_scan: 5, velocity_m_s: 0.2}\n");
-  EXPECT_EQ(order.rfind("s.yaml:0: inconsistent scenario: ", 0), 0u) << order;
+  EXPECT_EQ(order.rfind("s.yaml:6: inconsistent scenario: ", 0), 0u) << order;  // the second item's line
   EXPECT_NE(order.find("operation.velocity_schedule[1].from_scan"), std::string::npos) << order;
   EXPECT_EQ(error_of(std::string(kMinimal) + "operation:\n  speed: 3\n"), "s.yaml:4: key 'operation.speed': unknown key");
 }

@@ -312,7 +312,7 @@ TEST(DataFilesMalformed, UnreadableFileNamesIt) {
     io::read_plant_csv("/nonexistent/plant.csv");
     FAIL();
   } catch (const io::DataError& e) {
-    EXPECT_EQ(std::string(e.what()), "/nonexistent/plant.csv:0: cannot open file for reading");
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/plant.csv:0: cannot open file for reading: No such file or directory");
   }
 }
 
