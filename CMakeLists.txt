@@ -19,6 +19,18 @@ include(ScanTwinTargets)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# The fuzz tree (tests/fuzz/README.md): clang, every target instrumented with ASan + UBSan and
+# libFuzzer's coverage; only the harnesses of tests/fuzz are meant to be built there.
+option(SCANTWIN_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang only)" OFF)
+if(SCANTWIN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SCANTWIN_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g -Wno-overloaded-virtual)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 enable_testing()
 
 # One CMake target per layer; arrows point down only (ARCHITECTURE.md).
@@ -47,3 +59,6 @@ if(SCANTWIN_WITH_DDS)
 endif()
 add_subdirectory(tests)
 add_subdirectory(bench)
+if(SCANTWIN_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

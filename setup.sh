@@ -18,6 +18,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   iproute2 procps
   chromium fonts-dejavu-core libpng-dev libtinyxml2-dev
+  clang-14 libclang-rt-14-dev  # ctest fuzz_short: libFuzzer harnesses with ASan + UBSan (tests/fuzz)
 )
 
 log() { printf '[setup] %s\n' "$*"; }

@@ -71,3 +71,13 @@ endif()
 # and no temporary left behind, under a time and address-space limit (tests/hostile/run_hostile.sh).
 add_test(NAME hostile_inputs COMMAND bash ${SCANTWIN_TESTS_DIR}/hostile/run_hostile.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(hostile_inputs PROPERTIES LABELS "hostile" TIMEOUT 600)
+
+# The short fuzz run (tests/fuzz/run_fuzz.cmake): its own clang tree with ASan + UBSan + libFuzzer,
+# the committed regression inputs replayed, then each harness for SCANTWIN_FUZZ_SECONDS (15) s.
+if(NOT SCANTWIN_FUZZ)
+  set(SCANTWIN_FUZZ_SECONDS 15 CACHE STRING "seconds per harness of ctest fuzz_short")
+  add_test(NAME fuzz_short
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}/tree_fuzz
+                   -DSECONDS=${SCANTWIN_FUZZ_SECONDS} -P ${SCANTWIN_TESTS_DIR}/fuzz/run_fuzz.cmake)
+  set_tests_properties(fuzz_short PROPERTIES LABELS "fuzz" TIMEOUT 1800)
+endif()

@@ -42,8 +42,7 @@ class Reader {
  public:
   // The file is read once, whole (io::read_input_file: no device, no FIFO without writer, at most
   // io::kMaxCbfBytes), so a pipe such as `<(cat p.cbf)` works.
-  explicit Reader(const std::string& path)
-      : path_(path), text_(io::read_input_file(path, io::kMaxCbfBytes)), in_(text_) {}
+  Reader(const std::string& path, std::string text) : path_(path), text_(std::move(text)), in_(text_) {}
   // Next non-empty, non-comment line (trimmed); false at end of file.
   bool next(std::string& line) {
     while (std::getline(in_, line)) {
@@ -382,8 +381,10 @@ CbfProblem assemble(const CbfSections& cbf, const ProblemRows& rows, int l) {
 
 }  // namespace
 
-CbfProblem read_cbf_full(const std::string& path) {
-  Reader rd(path);
+CbfProblem read_cbf_full(const std::string& path) { return parse_cbf_text(io::read_input_file(path, io::kMaxCbfBytes), path); }
+
+CbfProblem parse_cbf_text(std::string text, const std::string& path) {
+  Reader rd(path, std::move(text));
   const CbfSections cbf = read_sections(rd);
   ProblemRows rows;
   const int l = count_orthant_rows(cbf);

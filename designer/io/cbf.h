@@ -23,7 +23,11 @@ struct CbfProblem {
 };
 
 // Throws std::runtime_error("FILE:LINE: problem") for a malformed or unreadable file.
+// The file is read once, whole (io::read_input_file: a pipe works, a FIFO without writer or a device
+// is refused, at most io::kMaxCbfBytes); declared dimensions are bounded (1e6) before allocating.
 CbfProblem read_cbf_full(const std::string& path);
+// The same on a file's text (`name` in messages).
+CbfProblem parse_cbf_text(std::string text, const std::string& name);
 Problem read_cbf(const std::string& path);
 // Writes a minimization problem (OBJSENSE MIN, free variables, L= / L+ / Q rows). Throws runtime_error on I/O failure.
 void write_cbf(const Problem& problem, const std::string& path);

@@ -17,22 +17,26 @@ namespace scantwin::designer {
 
 namespace {
 std::size_t line_of(const YAML::Mark& m) { return m.line >= 0 ? static_cast<std::size_t>(m.line + 1) : 0; }
-Options parse_design_yaml(const std::string& path, const Options& base, KeyLines* key_lines_out);
+Options parse_design_yaml(const std::string& text, const std::string& path, const Options& base, KeyLines* key_lines_out);
 }  // namespace
 
 Options load_design_yaml(const std::string& path, const Options& base, KeyLines* key_lines) {
+  // Read once, whole (io::read_input_file: no device, no FIFO without writer, bounded size).
+  return parse_design_yaml_text(io::read_input_file(path, io::kMaxSettingsBytes), path, base, key_lines);
+}
+
+Options parse_design_yaml_text(const std::string& text, const std::string& name, const Options& base,
+                               KeyLines* key_lines) {
   try {
-    return parse_design_yaml(path, base, key_lines);
+    return parse_design_yaml(text, name, base, key_lines);
   } catch (const YAML::Exception& e) {  // anything the checks below do not name more precisely
-    throw io::DataError(path, line_of(e.mark), "YAML: " + e.msg);
+    throw io::DataError(name, line_of(e.mark), "YAML: " + e.msg);
   }
 }
 
 namespace {
-Options parse_design_yaml(const std::string& path, const Options& base, KeyLines* key_lines_out) {
-  // Read once, whole (io::read_input_file: no device, no FIFO without writer, bounded size).
-  const YAML::Node root = io::load_single_yaml_document(io::read_input_file(path, io::kMaxSettingsBytes), path,
-                                                        "design.yaml");
+Options parse_design_yaml(const std::string& text, const std::string& path, const Options& base, KeyLines* key_lines_out) {
+  const YAML::Node root = io::load_single_yaml_document(text, path, "design.yaml");
   Options o = base;
   if (root.IsNull()) return o;  // empty file: all defaults
   if (!root.IsMap()) throw io::DataError(path, 1, "top level must be a mapping of settings");

@@ -18,5 +18,8 @@ namespace scantwin::designer {
 // peak_band_hz that holds no FRF point).
 using KeyLines = std::map<std::string, std::size_t>;
 Options load_design_yaml(const std::string& path, const Options& base = {}, KeyLines* key_lines = nullptr);
+// The same on the file's text (`name` in messages); load_design_yaml reads the file and calls it.
+Options parse_design_yaml_text(const std::string& text, const std::string& name, const Options& base = {},
+                               KeyLines* key_lines = nullptr);
 
 }  // namespace scantwin::designer

@@ -109,6 +109,8 @@ printf 'gm_db: 4\ngm_db: 5\n' >"$W/dup.yaml"
 check design_yaml_second_document 2 'two_docs\.yaml:[1-9][0-9]*: a second YAML document' "$OUT" -- "${DES[@]}" "${GOOD[@]}" --config "$W/two_docs.yaml" --out "$OUT"
 check design_yaml_deep_nesting 2 'deep\.yaml:[0-9]+: .*nest' "$OUT" -- "${DES[@]}" "${GOOD[@]}" --config "$W/deep.yaml" --out "$OUT"
 check design_yaml_duplicate_key 2 'dup\.yaml:2: .*gm_db' "$OUT" -- "${DES[@]}" "${GOOD[@]}" --config "$W/dup.yaml" --out "$OUT"
+printf ',gm_db: 4o:_dz h\n2' >"$W/comma.yaml"  # found by fuzz_design_yaml: YAML::LoadAll looped forever
+TIMEOUT=10 check design_yaml_leading_comma_hang 2 'comma\.yaml:1: YAML syntax error' "$OUT" -- "${DES[@]}" "${GOOD[@]}" --config "$W/comma.yaml" --out "$OUT"
 check design_yaml_dev_zero 2 '^/dev/zero:0: .*not a regular file' "$OUT" -- "${DES[@]}" "${GOOD[@]}" --config /dev/zero --out "$OUT"
 
 # ---- solve-cbf
@@ -157,6 +159,7 @@ check scenario_dev_zero 2 '/dev/zero:0: .*not a regular file' "$W/exp" -- "${EXP
 check scenario_directory 2 'dir:0: is a directory' "$W/exp" -- "${EXP[@]}" --scenario "$W/dir" --out "$W/exp"
 TIMEOUT=20 check scenario_fifo_no_writer 2 'fifo:0: .*FIFO' "$W/exp" -- "${EXP[@]}" --scenario "$W/fifo" --out "$W/exp"
 check scenario_second_document 2 'sc_two_docs\.yaml:[1-9][0-9]*: .*second YAML document' "$W/exp" -- "${EXP[@]}" --scenario "$W/sc_two_docs.yaml" --out "$W/exp"
+TIMEOUT=10 check scenario_leading_comma 2 'comma\.yaml:1: YAML syntax error' "$W/exp" -- "${EXP[@]}" --scenario "$W/comma.yaml" --out "$W/exp"
 check scenario_deep_nesting 2 'sc_deep\.yaml:[0-9]+: .*nest' "$W/exp" -- "${EXP[@]}" --scenario "$W/sc_deep.yaml" --out "$W/exp"
 check scenario_cross_field_line 2 'sc_cross\.yaml:3: .*record_rate_hz' "$W/exp" -- "${EXP[@]}" --scenario "$W/sc_cross.yaml" --out "$W/exp"
 TIMEOUT=10 check scenario_oversized_identification 2 'sc_oversized_id\.yaml:[1-9][0-9]*: .*period_s' "$W/exp" -- "${EXP[@]}" --scenario "$W/sc_oversized_id.yaml" --out "$W/exp"
