@@ -19,6 +19,7 @@ PACKAGES=(
   iproute2 procps
   chromium fonts-dejavu-core libpng-dev libtinyxml2-dev
   openssl  # `twin security init` / `twin run`: the run's DDS-Security PKI (CA, identities, signed documents)
+  clang-14 libclang-rt-14-dev  # ctest fuzz_short: libFuzzer harnesses with ASan + UBSan (tests/fuzz)
 )
 
 log() { printf '[setup] %s\n' "$*"; }
