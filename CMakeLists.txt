@@ -12,6 +12,12 @@ endif()
 # OFF: everything but the Fast DDS layer (idl/fastdds, the serve/request commands, the launcher,
 # the regression suite and the monitor process) builds and is tested without Fast DDS installed.
 option(SCANTWIN_WITH_DDS "Build the Fast DDS layer and the processes that use it" ON)
+# The engineer's tools (docs/python.md, docs/matlab.md, docs/cyclonedds.md): the Python module, MAT
+# files (libmatio, always: run.mat and designer --mat) and the Cyclone DDS interoperability test.
+option(SCANTWIN_WITH_PYTHON "Build the Python module scantwin (pybind11, Debian's /usr/bin/python3)" ON)
+option(SCANTWIN_WITH_CYCLONEDDS "Test that a Cyclone DDS C subscriber reads the topics of a run" ON)
+# The Python module links the static libraries of every layer into one shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
@@ -31,6 +37,7 @@ add_subdirectory(twin/io)         # scantwin_io        data files (docs/data-for
 add_subdirectory(designer/io)     # scantwin_design_io design.yaml, CBF, filter.json of a design
 add_subdirectory(designer/report) # scantwin_report    the HTML design report
 add_subdirectory(stage_sim/scenario)  # scantwin_scenario  scenario YAML
+add_subdirectory(twin/io/mat)     # scantwin_mat       MAT v7.3 files of a run and of a design (libmatio)
 # 3. messages: typed bus, in-process fake; the Fast DDS implementation
 add_subdirectory(idl)             # scantwin_msgs, scantwin_fastdds (idl/fastdds), scantwin_app (idl/app)
 # 4. nodes (testable on the in-process bus)
@@ -44,6 +51,9 @@ if(SCANTWIN_WITH_DDS)
   add_subdirectory(monitor/launcher)  # scantwin_launcher  `twin run`
   add_subdirectory(monitor/regress)   # scantwin_regress   `twin regress`
   add_subdirectory(monitor/app)       # monitor, twin
+endif()
+if(SCANTWIN_WITH_PYTHON)
+  add_subdirectory(python)        # the Python module scantwin (layer 2's readers, the design, the solver)
 endif()
 add_subdirectory(tests)
 add_subdirectory(bench)

@@ -18,6 +18,11 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   iproute2 procps
   chromium fonts-dejavu-core libpng-dev libtinyxml2-dev
+  libmatio-dev                               # run.mat and designer --mat (MAT v7.3 = HDF5)
+  pybind11-dev python3-dev python3-numpy     # the Python module scantwin (docs/python.md)
+  python3-scipy python3-h5py python3-yaml    # scantwin.socp.read_cbf (scipy.sparse), load_mat (h5py), config= + options
+  python3-pytest python3-cvxopt python3-matplotlib  # tests only: pytest, the reference solver, the example's plot
+  cyclonedds-dev cyclonedds-tools            # tests only: the Cyclone DDS subscriber (idlc) of tests/interop
 )
 
 log() { printf '[setup] %s\n' "$*"; }

@@ -31,3 +31,22 @@ if(SCANTWIN_WITH_DDS)
 endif()
 
 find_package(GTest REQUIRED)
+
+# The engineer's tools (options in the top-level CMakeLists.txt).
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # Debian libmatio-dev, built with HDF5 (MAT v7.3)
+if(SCANTWIN_WITH_PYTHON)
+  # Debian's interpreter (numpy, scipy, cvxopt are Debian packages), not whatever python3 is on PATH.
+  if(NOT Python_EXECUTABLE)
+    if(Python3_EXECUTABLE)
+      set(Python_EXECUTABLE ${Python3_EXECUTABLE})
+    else()
+      set(Python_EXECUTABLE /usr/bin/python3)
+    endif()
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+endif()
+if(SCANTWIN_WITH_CYCLONEDDS)
+  find_package(CycloneDDS 0.10 CONFIG REQUIRED)  # Debian cyclonedds-dev; idlc from cyclonedds-tools
+endif()

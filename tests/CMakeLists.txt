@@ -54,6 +54,14 @@ if(SCANTWIN_WITH_DDS)
     DEPENDS stage_sim designer monitor twin LOCK)
 endif()
 
+scantwin_test_folder(twin/io/mat LIBS scantwin_mat scantwin_io)
+if(SCANTWIN_WITH_PYTHON)
+  add_subdirectory(python)          # python_scantwin: pytest of the Python module (and the MAT files)
+endif()
+if(SCANTWIN_WITH_DDS AND SCANTWIN_WITH_CYCLONEDDS AND SCANTWIN_WITH_PYTHON)
+  add_subdirectory(interop)         # a Cyclone DDS C subscriber reads a `twin run`
+endif()
+
 # The layer rules (ARCHITECTURE.md), on the sources.
 add_test(NAME layers_point_down COMMAND bash ${SCANTWIN_TESTS_DIR}/layers/check_layers.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(layers_point_down PROPERTIES LABELS "layers")

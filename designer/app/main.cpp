@@ -34,6 +34,7 @@
 #include "designer/app/request_command.h"  // `designer request`
 #include "twin/io/data_files.h"
 #include "twin/io/output_paths.h"
+#include "twin/io/mat/design_mat.h"
 #include "designer/app/report_command.h"
 #include "designer/report/report.h"  // `designer report` and `design --html`
 #include "idl/app/cli.h"
@@ -47,6 +48,7 @@ namespace {
 
 struct DesignArgs {
   std::string plant, controller, errors, disturbance, axis, config, export_cbf, out, html, report = "brief";
+  std::string mat;  // --mat: the design's inputs and result as MAT v7.3 (twin/io/mat/design_mat.h)
   double omega = 0.0;
 };
 
@@ -64,6 +66,7 @@ bool check_output_paths(const DesignArgs& a) {
       {"--disturbance", a.disturbance}, {"--config", a.config}};
   std::vector<std::pair<std::string, std::string>> outputs = {{"--out", a.out}};
   if (!a.html.empty()) outputs.emplace_back("--html", a.html);
+  if (!a.mat.empty()) outputs.emplace_back("--mat", a.mat);
   auto fail = [](const std::string& path, const std::string& flag, const std::string& problem) {
     std::cerr << path << ":0: " << flag << ": " << problem << "\n";
     return false;
@@ -147,6 +150,23 @@ void check_design_data(const DesignArgs& a, const sd::DesignInput& in, const sd:
   }
 }
 
+// --mat: the inputs and the result (filter.json's content) as MAT v7.3; written after filter.json.
+bool write_mat_file(const DesignArgs& a, const sd::DesignInput& in, const sd::DesignResult& result) {
+  namespace mat = scantwin::io::mat;
+  nlohmann::json sources = {{"plant", a.plant}, {"controller", a.controller}, {"errors", a.errors}};
+  if (!a.disturbance.empty()) sources["disturbance"] = a.disturbance;
+  if (!a.config.empty()) sources["config"] = a.config;
+  const mat::DesignMatInput m{&in.plant, &in.controller, &in.errors, in.disturbance ? &*in.disturbance : nullptr,
+                              a.axis, in.omega_rad_s, sources};
+  try {
+    mat::write_design_mat(a.mat, m, sd::result_to_json(result));
+  } catch (const std::exception& e) {
+    std::cerr << a.mat << ":0: --mat: " << one_line(e.what()) << "\n";
+    return false;
+  }
+  return true;
+}
+
 int run_design(const DesignArgs& a, CLI::App& cmd) {
   // Flags first (exit 2 before reading anything).
   const auto axis = scantwin::axis_index(a.axis);
@@ -223,6 +243,7 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
               << one_line(e.what()) << "\n";
     return 2;
   }
+  if (!a.mat.empty() && !write_mat_file(a, in, result)) return 2;
   if (a.report == "brief") std::cout << result.brief_report() << "\n";
   if (a.report == "full") std::cout << result.full_report();
   if (!result.feasible()) {
@@ -271,6 +292,8 @@ int main(int argc, char** argv) {
     design->add_option("--report", d.report, "what to print on stdout: brief (default), full, none");
     design->add_option("--html", d.html, "also write the self-contained HTML design report (inline SVG) here (with --out: both or "
                     "neither are written)");
+    design->add_option("--mat", d.mat, "also write the design's inputs (freq_hz, P, C, errors, d) and result (filter.json's "
+                       "content) as a MAT v7.3 file (MATLAB load(), h5py; docs/data-formats.md \"design.mat\")");
     design->add_option("--out", d.out, "result filter.json (written atomically; feasible=false when infeasible)")->required();
 
     std::string cbf_file;

@@ -1,6 +1,7 @@
 #include "monitor/launcher/launcher.h"
 #include "monitor/launcher/process.h"
 #include "monitor/launcher/run_report.h"
+#include "twin/io/mat/run_mat.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -466,6 +467,15 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
     sum << (html.written ? "HTML report: " : "") << html.message << "\n";
     if (!html.written && rc == 0) {
       sum << "FAILED: the run's HTML report could not be made\n";
+      rc = 1;
+    }
+  }
+  if (have_report) {  // run.mat: the report folder's files in one MAT v7.3 file (twin/io/mat/run_mat.h)
+    const auto mat = scantwin::io::mat::write_run_mat(report_dir.string(), (run / "run.mat").string(),
+                                                      "ScanTwin run: " + fs::path(o.scenario_file).stem().string());
+    sum << (mat.written ? "MAT file: " : "") << mat.message << "\n";
+    if (!mat.written && rc == 0) {
+      sum << "FAILED: the run's MAT file could not be made\n";
       rc = 1;
     }
   }
