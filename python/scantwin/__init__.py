@@ -170,7 +170,7 @@ def _check_design_data(f, P, regions, disturbance, ax):
 
 
 def design(freq_hz, P, C, errors, fs=None, axis="x", disturbance=None, omega_rad_s=None, config=None,
-           mat=None, **options):
+           mat=None, export_cbf=None, **options):
     """Designs the peak filter of one axis (paper section 3: eq. 10, bisection on alpha, CCP, eq. 29).
 
     freq_hz      (N,) Hz, strictly increasing, > 0: the FRF points.
@@ -190,6 +190,8 @@ def design(freq_hz, P, C, errors, fs=None, axis="x", disturbance=None, omega_rad
                  gershgorin_band, peak_band_hz, ccp_tol, ccp_max_iterations, constraint_margin,
                  global_seed (docs/data-formats.md "Design settings").
     mat          also write the design's inputs and result as a MAT v7.3 file here (design.mat).
+    export_cbf   write every SOCP subproblem as CBF into this directory (created), named
+                 stepSSS_ccpIII.cbf, as `designer design --export-cbf` (scantwin.socp.read_cbf reads them).
 
     Returns a DesignResult; an infeasible design is a result (r.feasible False, r.reason).
     Raises ValueError (one line) for bad input.
@@ -211,6 +213,8 @@ def design(freq_hz, P, C, errors, fs=None, axis="x", disturbance=None, omega_rad
     if omega_rad_s is not None and not (math.isfinite(omega_rad_s) and omega_rad_s > 0):
         raise ValueError("omega_rad_s: must be a finite frequency > 0 rad/s (got %r)" % (omega_rad_s,))
     _check_design_data(f, Pn, regions, d, ax)
+    if export_cbf is not None:
+        os.makedirs(export_cbf, exist_ok=True)
     opts_path, label, tmp = "", "", None
     try:
         if options:
@@ -224,7 +228,8 @@ def design(freq_hz, P, C, errors, fs=None, axis="x", disturbance=None, omega_rad
         elif config is not None:
             opts_path = os.fspath(config)
         raw = _scantwin.design(f, Pn, Cn, _regions_arg(regions), axis, d, omega_rad_s, opts_path, label,
-                               os.fspath(mat) if mat is not None else "")
+                               os.fspath(mat) if mat is not None else "",
+                               os.fspath(export_cbf) if export_cbf is not None else "")
     finally:
         if tmp is not None:
             os.unlink(tmp.name)

@@ -10,6 +10,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <cstdio>
 #include <complex>
 #include <optional>
 #include <string>
@@ -177,7 +178,8 @@ auto as_value_error(F&& f) -> decltype(f()) {
 
 py::dict design(const DArray& f, const CArray& P, const CArray& C, const Regions& errors,
                 const std::string& axis, std::optional<DArray> disturbance, std::optional<double> omega_rad_s,
-                const std::string& options_path, const std::string& options_label, const std::string& mat_path) {
+                const std::string& options_path, const std::string& options_label, const std::string& mat_path,
+                const std::string& export_cbf) {
   sd::DesignInput in;
   const auto ax = scantwin::axis_index(axis);
   require(ax.has_value(), "axis: unknown axis '" + axis + "' (expected one of x y tz z tx ty)");
@@ -196,11 +198,18 @@ py::dict design(const DArray& f, const CArray& P, const CArray& C, const Regions
       throw py::value_error(options_label.empty() ? std::string(e.what()) : options_label + ": " + e.problem());
     }
   }
+  sd::DesignHooks hooks;
+  if (!export_cbf.empty())  // as `designer design --export-cbf DIR` (the directory exists: the wrapper made it)
+    hooks.on_subproblem = [export_cbf](const sd::Subproblem& sp, int step, int it) {
+      char name[64];
+      std::snprintf(name, sizeof name, "step%03d_ccp%03d.cbf", step, it);
+      socp::write_cbf(sp.problem, export_cbf + "/" + name);
+    };
   sd::DesignResult result;
   {
     py::gil_scoped_release unlock;  // a design takes ~0.1-10 s: other Python threads run meanwhile
     try {
-      result = sd::design_peak_filter(in, options);
+      result = sd::design_peak_filter(in, options, hooks);
     } catch (const std::invalid_argument& e) {
       py::gil_scoped_acquire lock;
       throw py::value_error(e.what());

@@ -6,8 +6,8 @@ set(_gen ${CMAKE_CURRENT_BINARY_DIR}/cyclone_gen)
 find_program(CYCLONEDDS_IDLC idlc REQUIRED)  # Debian cyclonedds-tools
 add_custom_command(OUTPUT ${_gen}/scantwin_msgs.c ${_gen}/scantwin_msgs.h
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen}
-  # -x final: the extensibility ScanTwin's types have on the wire (Fast DDS 2.9's default, XCDR1)
-  COMMAND ${CYCLONEDDS_IDLC} -x final -o ${_gen} ${_idl}
+  # No -x: the IDL states @final itself (the wire promise, docs/cyclonedds.md); idlc's default would not matter.
+  COMMAND ${CYCLONEDDS_IDLC} -o ${_gen} ${_idl}
   DEPENDS ${_idl} COMMENT "idlc (Cyclone DDS) on idl/scantwin_msgs.idl")
 add_executable(cyclone_subscriber cyclone_subscriber.c ${_gen}/scantwin_msgs.c)
 target_include_directories(cyclone_subscriber PRIVATE ${_gen})
@@ -20,5 +20,19 @@ add_test(NAME interop_cyclonedds
           --scenario ${SCANTWIN_TEST_DATA}/dds/short_scenario.yaml --work ${CMAKE_CURRENT_BINARY_DIR}/run
           --cyclone-config ${PROJECT_SOURCE_DIR}/docs/cyclonedds_localhost.xml)
 set_tests_properties(interop_cyclonedds PROPERTIES LABELS "system;interop" TIMEOUT 900
-  RESOURCE_LOCK scantwin_dds_domains
+  RESOURCE_LOCK scantwin_dds_domains FIXTURES_SETUP scantwin_interop_run
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+
+# The notebook-style example of docs/ (docs/examples/design_from_numpy.py): designs from numpy arrays,
+# compares the solver with CVXOPT, plots the run.mat of the run above (a PNG).
+add_test(NAME docs_example_python
+  COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/docs/examples/design_from_numpy.py
+          --data ${SCANTWIN_TEST_DATA}/public_paperlike --run-mat ${CMAKE_CURRENT_BINARY_DIR}/run/twin/run.mat
+          --out ${CMAKE_CURRENT_BINARY_DIR}/example)
+set_tests_properties(docs_example_python PROPERTIES LABELS "system;docs" TIMEOUT 600
+  FIXTURES_REQUIRED scantwin_interop_run
+  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
+
+# The IDL states the wire promise of docs/cyclonedds.md: every struct @final.
+add_test(NAME interop_idl_promise COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_idl_promise.sh ${_idl})
+set_tests_properties(interop_idl_promise PROPERTIES LABELS "interop")

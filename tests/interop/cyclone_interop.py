@@ -181,7 +181,15 @@ def main():
     check(len(chunks) > 0, "%d error chunks received over Cyclone" % len(chunks))
     compare_errors(chunks, report / "errors_before.csv")
     compare_errors(chunks, report / "errors_after.csv")
-    check(sorted({c["scan"] for c in chunks}) == [1, 2, 3], "the three scans of the run arrived")
+    report_json = json.loads((report / "report.json").read_text())
+    monitored = [sc["scan_id"] for sc in report_json["scans"]]
+    check(len(monitored) >= 3 and set(monitored) <= {c["scan"] for c in chunks},
+          "every scan the monitor completed (%s) arrived over Cyclone" % monitored)
+    for scan in monitored:
+        regions_in_scan = {c["regions"] for c in chunks if c["scan"] == scan}
+        got = scan_regions(chunks, scan)
+        check(len(regions_in_scan) == 1 and sorted(got) == list(range(1, regions_in_scan.pop() + 1)),
+              "scan %d: all its regions complete over Cyclone" % scan)
 
     sets = read_filter_sets(cy / "filters.txt")
     fj = json.loads((report / "filter.json").read_text())

@@ -203,3 +203,17 @@ def test_non_diagonal_controller_raises(public):
     C[10, 0, 1] = 1e-3
     with pytest.raises(ValueError, match="diagonal"):
         scantwin.design(plant.freq_hz, plant.values, C, err.arrays, fs=err.fs)
+
+
+def test_export_cbf_writes_the_cli_subproblems(designer_exe, tmp_path, public, py_public):
+    plant, ctrl, err = public
+    p, _ = run_cli(designer_exe, tmp_path, "--export-cbf", str(tmp_path / "cli"), config=PUBLIC / "design.yaml",
+                   report="none")
+    assert p.returncode == 0, p.stderr
+    r = scantwin.design(plant.freq_hz, plant.values, ctrl.values, err, axis="x", config=PUBLIC / "design.yaml",
+                        export_cbf=tmp_path / "py")
+    cli = sorted(f.name for f in (tmp_path / "cli").iterdir())
+    assert sorted(f.name for f in (tmp_path / "py").iterdir()) == cli
+    assert len(cli) == r.json["iterations"]["socp_total"] > 0
+    for name in cli:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
