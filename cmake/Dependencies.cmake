@@ -47,6 +47,6 @@ if(SCANTWIN_WITH_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 2.6 CONFIG REQUIRED)
 endif()
-if(SCANTWIN_WITH_CYCLONEDDS)
+if(SCANTWIN_WITH_DDS AND SCANTWIN_WITH_CYCLONEDDS AND SCANTWIN_WITH_PYTHON)  # only the interop test uses it
   find_package(CycloneDDS 0.10 CONFIG REQUIRED)  # Debian cyclonedds-dev; idlc from cyclonedds-tools
 endif()

@@ -16,5 +16,5 @@ endforeach()
 # is on Debian's sys.path).
 set(SCANTWIN_PYTHON_INSTALL_DIR lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages/scantwin
     CACHE STRING "where `cmake --install` puts the Python package, relative to the prefix")
-install(TARGETS _scantwin LIBRARY DESTINATION ${SCANTWIN_PYTHON_INSTALL_DIR})
-install(FILES ${_py} DESTINATION ${SCANTWIN_PYTHON_INSTALL_DIR})
+install(TARGETS _scantwin LIBRARY DESTINATION ${SCANTWIN_PYTHON_INSTALL_DIR} COMPONENT python)
+install(FILES ${_py} DESTINATION ${SCANTWIN_PYTHON_INSTALL_DIR} COMPONENT python)

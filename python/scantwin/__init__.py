@@ -215,6 +215,9 @@ def design(freq_hz, P, C, errors, fs=None, axis="x", disturbance=None, omega_rad
     _check_design_data(f, Pn, regions, d, ax)
     if export_cbf is not None:
         os.makedirs(export_cbf, exist_ok=True)
+    _check_peak_band(f, options.get("peak_band_hz") if "peak_band_hz" in options else
+                     (_load_yaml_keys(config).get("peak_band_hz") if config is not None else None),
+                     "options" if "peak_band_hz" in options else str(config), omega_rad_s)
     opts_path, label, tmp = "", "", None
     try:
         if options:
@@ -234,6 +237,16 @@ def design(freq_hz, P, C, errors, fs=None, axis="x", disturbance=None, omega_rad
         if tmp is not None:
             os.unlink(tmp.name)
     return DesignResult(raw)
+
+
+def _check_peak_band(f, band, where, omega_rad_s):
+    """The CLI's check of peak_band_hz against the FRF grid (only when omega is not given)."""
+    if omega_rad_s is not None or not isinstance(band, (list, tuple)) or len(band) != 2:
+        return  # a malformed band is the options loader's to report
+    lo, hi = float(band[0]), float(band[1])
+    if not np.any((f >= lo) & (f <= hi)):
+        raise ValueError("%s: key 'peak_band_hz': [%s, %s] Hz holds no FRF point of freq_hz (%s .. %s Hz)"
+                         % (where, _hz(lo), _hz(hi), _hz(f[0]), _hz(f[-1])))
 
 
 def _load_yaml_keys(path):

@@ -206,20 +206,25 @@ py::dict design(const DArray& f, const CArray& P, const CArray& C, const Regions
       socp::write_cbf(sp.problem, export_cbf + "/" + name);
     };
   sd::DesignResult result;
+  std::string bad_input;
   {
     py::gil_scoped_release unlock;  // a design takes ~0.1-10 s: other Python threads run meanwhile
     try {
       result = sd::design_peak_filter(in, options, hooks);
-    } catch (const std::invalid_argument& e) {
-      py::gil_scoped_acquire lock;
-      throw py::value_error(e.what());
+    } catch (const std::invalid_argument& e) {  // inconsistent input data (the CLI: exit 2)
+      bad_input = e.what();
     }
   }
+  if (!bad_input.empty()) throw py::value_error(bad_input);
   const nlohmann::json j = sd::result_to_json(result);
   if (!mat_path.empty()) {
     io::mat::DesignMatInput m{&in.plant, &in.controller, &in.errors, in.disturbance ? &*in.disturbance : nullptr,
                               axis, omega_rad_s, nlohmann::json{{"from", "python scantwin.design"}}};
-    io::mat::write_design_mat(mat_path, m, j);
+    try {
+      io::mat::write_design_mat(mat_path, m, j);
+    } catch (const std::runtime_error& e) {  // an unwritable path is the caller's mistake (the CLI: exit 2)
+      throw py::value_error(std::string("mat: ") + e.what());
+    }
   }
   py::dict d;
   d["json"] = j.dump(2) + "\n";

@@ -5,3 +5,9 @@ add_test(NAME python_scantwin
                  --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest)
 set_tests_properties(python_scantwin PROPERTIES LABELS "python" TIMEOUT 900
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SCANTWIN_BUILD_DIR=${PROJECT_BINARY_DIR};SCANTWIN_DESIGNER_EXE=$<TARGET_FILE:designer>;SCANTWIN_STAGE_SIM_EXE=$<TARGET_FILE:stage_sim>;PYTHONDONTWRITEBYTECODE=1")
+
+# `cmake --install` of the Python package into a temporary prefix, imported from there.
+add_test(NAME python_install
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_install.sh ${PROJECT_BINARY_DIR} ${Python_EXECUTABLE}
+                 ${SCANTWIN_PYTHON_INSTALL_DIR} ${SCANTWIN_TEST_DATA})
+set_tests_properties(python_install PROPERTIES LABELS "python" TIMEOUT 120)

@@ -217,3 +217,22 @@ def test_export_cbf_writes_the_cli_subproblems(designer_exe, tmp_path, public, p
     assert len(cli) == r.json["iterations"]["socp_total"] > 0
     for name in cli:
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+
+
+def test_peak_band_without_points_raises_the_cli_message(designer_exe, tmp_path, public):
+    plant, ctrl, err = public
+    cfg = tmp_path / "d.yaml"
+    cfg.write_text("peak_band_hz: [600, 700]\n")
+    p, _ = run_cli(designer_exe, tmp_path, config=cfg)
+    assert p.returncode == 2
+    with pytest.raises(ValueError) as e:
+        scantwin.design(plant.freq_hz, plant.values, ctrl.values, err, peak_band_hz=[600, 700])
+    # the CLI names the plant file where Python names the array
+    assert str(e.value) == "options: " + cli_problem(p.stderr).replace(str(PUBLIC / "plant.csv"), "freq_hz")
+
+
+def test_unwritable_mat_raises_value_error(public):
+    plant, ctrl, err = public
+    with pytest.raises(ValueError, match="mat: /nonexistent_dir_scantwin/d.mat"):
+        scantwin.design(plant.freq_hz, plant.values, ctrl.values, err, config=PUBLIC / "design.yaml",
+                        mat="/nonexistent_dir_scantwin/d.mat")
