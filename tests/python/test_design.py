@@ -153,15 +153,22 @@ def test_constant_axis_raises_the_cli_message(designer_exe, tmp_path, public):
     assert str(e.value) == "errors: " + cli_problem(p.stderr)
 
 
-def test_bad_option_raises_the_cli_message(designer_exe, tmp_path, public):
+def option_errors(designer_exe, tmp_path, public, yaml_text, **options):
+    """(the CLI's problem for a design.yaml of yaml_text, the ValueError of the same keyword options)."""
     plant, ctrl, err = public
     cfg = tmp_path / "d.yaml"
-    cfg.write_text("gm_db: 100\n")
+    cfg.write_text(yaml_text)
     p, _ = run_cli(designer_exe, tmp_path, config=cfg)
     assert p.returncode == 2
     with pytest.raises(ValueError) as e:
-        scantwin.design(plant.freq_hz, plant.values, ctrl.values, err.arrays, fs=err.fs, gm_db=100)
-    assert str(e.value) == "options: " + cli_problem(p.stderr)
+        scantwin.design(plant.freq_hz, plant.values, ctrl.values, err, **options)
+    return cli_problem(p.stderr), str(e.value)
+
+
+def test_bad_option_raises_the_cli_message(designer_exe, tmp_path, public):
+    plant, ctrl, err = public
+    cli, py = option_errors(designer_exe, tmp_path, public, "gm_db: 100\n", gm_db=100)
+    assert py == "options: " + cli
     with pytest.raises(ValueError) as e:
         scantwin.design(plant.freq_hz, plant.values, ctrl.values, err.arrays, fs=err.fs, no_such_key=1)
     assert "no_such_key" in str(e.value)
@@ -220,15 +227,9 @@ def test_export_cbf_writes_the_cli_subproblems(designer_exe, tmp_path, public, p
 
 
 def test_peak_band_without_points_raises_the_cli_message(designer_exe, tmp_path, public):
-    plant, ctrl, err = public
-    cfg = tmp_path / "d.yaml"
-    cfg.write_text("peak_band_hz: [600, 700]\n")
-    p, _ = run_cli(designer_exe, tmp_path, config=cfg)
-    assert p.returncode == 2
-    with pytest.raises(ValueError) as e:
-        scantwin.design(plant.freq_hz, plant.values, ctrl.values, err, peak_band_hz=[600, 700])
+    cli, py = option_errors(designer_exe, tmp_path, public, "peak_band_hz: [600, 700]\n", peak_band_hz=[600, 700])
     # the CLI names the plant file where Python names the array
-    assert str(e.value) == "options: " + cli_problem(p.stderr).replace(str(PUBLIC / "plant.csv"), "freq_hz")
+    assert py == "options: " + cli.replace(str(PUBLIC / "plant.csv"), "freq_hz")
 
 
 def test_unwritable_mat_raises_value_error(public):
