@@ -35,15 +35,16 @@ struct TopicGrant {
 // The permissions of a run (issue 18): only stage_sim writes errors and FRF, only a designer
 // writes filter sets, only the monitor writes RMS reports, only a request identity writes design
 // requests; every role writes its own status. Each role reads only what its node reads:
-//   stage_sim: filter sets;  designer: FRF, errors, design requests, filter sets (its own, latched);
-//   monitor: FRF, errors, filter sets, status;  request: status (the designer's answer).
+//   stage_sim: filter sets;  designer: FRF, errors, design requests, filter sets (its own, latched),
+//   status (the twin's filter_reverted after probation, issue 19);  monitor: FRF, errors, filter sets,
+//   status;  request: status (the designer's answer).
 inline const std::vector<TopicGrant>& topic_grants() {
   static const std::vector<TopicGrant> g = {
       {topics::errors.name, {"stage_sim"}, {"designer", "monitor"}},
       {topics::frf.name, {"stage_sim"}, {"designer", "monitor"}},
       {topics::filters.name, {"designer"}, {"stage_sim", "designer", "monitor"}},
       {topics::rms.name, {"monitor"}, {}},
-      {topics::status.name, {"stage_sim", "designer", "monitor", "request"}, {"monitor", "request"}},
+      {topics::status.name, {"stage_sim", "designer", "monitor", "request"}, {"designer", "monitor", "request"}},
       {topics::design_requests.name, {"request"}, {"designer"}},
   };
   return g;

@@ -21,6 +21,11 @@ TEST(SecurityPolicy, EveryTopicHasOneGrantAndOnlyTheIssuesWritersMayWrite) {
   // Each reads only what its node reads (stage_sim: the filter sets it checks).
   EXPECT_EQ(topics_of_role("stage_sim", false), std::vector<std::string>{"scantwin/filters"});
   EXPECT_EQ(topics_of_role("request", false), std::vector<std::string>{"scantwin/status"});
+  // designer: what it designs from, its own latched sets, and the twin's status (a set reverted on
+  // probation is never republished).
+  EXPECT_EQ(topics_of_role("designer", false),
+            (std::vector<std::string>{"scantwin/errors", "scantwin/frf", "scantwin/filters", "scantwin/status",
+                                      "scantwin/design_requests"}));
   for (const auto& g : topic_grants())
     for (const auto& r : g.writers) EXPECT_TRUE(is_security_role(r)) << r;
   EXPECT_FALSE(is_security_role("attacker"));
