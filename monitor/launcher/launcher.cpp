@@ -482,7 +482,8 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
   fs::create_directories(run / "logs");
   const fs::path report_dir = run / "report";
   ChildCommands cmd = child_commands(o, domain, report_dir);
-  for (auto* c : {&cmd.monitor, &cmd.designer, &cmd.stage_sim}) add_run_dds_flags(*c, security);
+  // The restarted monitor's command (--resume) joins the same run with the same identity.
+  for (auto* c : {&cmd.monitor, &cmd.monitor_restart, &cmd.designer, &cmd.stage_sim}) add_run_dds_flags(*c, security);
   {
     std::ofstream f(run / "commands.txt");
     f << "# DDS domain " << domain << ", " << security.describe() << "\n"

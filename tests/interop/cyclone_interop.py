@@ -146,7 +146,12 @@ def main():
     args = [str(twin), "run", o.scenario, "--domain", str(domain), "--run-dir", str(work / "twin"),
             "--stage-sim", str(exes / "stage_sim" / "stage_sim"), "--designer", str(exes / "designer" / "designer"),
             "--monitor", str(exes / "monitor" / "monitor"), "--scans", "3", "--after-filter", "1",
-            "--no-expectations", "--grace", "20"]
+            "--no-expectations", "--grace", "20",
+            # 4x real time, not as fast as it goes: the Cyclone participant may match the twin's error
+            # writer a few seconds after the Fast DDS readers the twin waits for (its discovery is
+            # its own), and the error stream is VOLATILE; at 4x the identification experiment (9 s)
+            # lies between the start and the first scan.
+            "--speed", "4"]
     help_text = subprocess.run([str(twin), "run", "--help"], capture_output=True, text=True).stdout
     if "--insecure" in help_text:  # once DDS-Security lands, the unsecured run is an explicit opt-out
         args.append("--insecure")

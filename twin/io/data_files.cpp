@@ -537,12 +537,15 @@ FilterResultFile filter_result_from_json(const nlohmann::json& j, const std::str
   r.alpha = num("alpha");
   // The peak filter of eq. 1 has omega > 0 and damping ratios in [0, 1] (twin/peak_filter.h); a file
   // outside them is not a filter this program designed, and its curves would not mean anything.
-  if (!(r.filter.omega_rad_s > 0.0)) throw fail("omega_rad_s", "key 'omega_rad_s' must be > 0 rad/s");
+  if (!j.contains("feasible") || !j["feasible"].is_boolean()) throw fail("feasible", "missing or non-boolean key 'feasible'");
+  r.feasible = j["feasible"].get<bool>();
+  // A result without a filter (feasible false: infeasible, or the run's "no filter was applied"
+  // record) may say omega 0; a feasible one is a filter and needs omega > 0.
+  if (r.feasible ? !(r.filter.omega_rad_s > 0.0) : !(r.filter.omega_rad_s >= 0.0))
+    throw fail("omega_rad_s", r.feasible ? "key 'omega_rad_s' must be > 0 rad/s" : "key 'omega_rad_s' must be >= 0 rad/s");
   if (!(r.filter.rho >= 0.0 && r.filter.rho <= 1.0)) throw fail("rho", "key 'rho' must be in [0, 1] (eq. 1)");
   if (!(r.filter.eta >= 0.0 && r.filter.eta <= 1.0)) throw fail("eta", "key 'eta' must be in [0, 1] (eq. 1)");
   if (!(r.alpha >= 0.0)) throw fail("alpha", "key 'alpha' must be >= 0");
-  if (!j.contains("feasible") || !j["feasible"].is_boolean()) throw fail("feasible", "missing or non-boolean key 'feasible'");
-  r.feasible = j["feasible"].get<bool>();
   if (j.contains("predicted_rms")) {
     const auto& p = j["predicted_rms"];
     if (!p.is_object()) throw fail("predicted_rms", "'predicted_rms' is not an object");
