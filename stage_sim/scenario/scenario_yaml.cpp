@@ -524,7 +524,23 @@ twin::Scenario parse_scenario_yaml(const std::string& text, const std::string& n
   if (!root.IsMap()) throw ScenarioError(name + ":1: key '(top level)': expected a map");
   Scenario s = twin::default_scenario();
   Reader r(root, "", name);
-  describe(r, s);
+  // twin's validate() names the field "[scenario.|PlantParams.]a.b: problem": the line is that key's.
+  const auto inconsistent = [&](const std::string& msg) {
+    std::string key = msg.substr(0, msg.find(':'));
+    if (key.rfind("scenario.", 0) == 0) key = key.substr(9);
+    if (key.rfind("PlantParams.", 0) == 0) key = "plant." + key.substr(12);
+    const std::size_t line = key.find(' ') == std::string::npos ? line_of_key(root, key) : 1;
+    return ScenarioError(name + ":" + std::to_string(line) + ": inconsistent scenario: " + msg);
+  };
+  try {
+    describe(r, s);
+  } catch (const ScenarioError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    // The controller's defaults are derived from the plant as read, and that validates the plant
+    // (twin/controller.cpp default_controller_for): a cross-field error found there (fuzz_scenario_yaml).
+    throw inconsistent(e.what());
+  }
   // Top-level `expect:` and `design:` belong to `twin regress` (monitor/regress/expectations.h), which
   // validates them strictly; the twin accepts them unvalidated.
   r.take("expect", false);
@@ -533,12 +549,7 @@ twin::Scenario parse_scenario_yaml(const std::string& text, const std::string& n
   try {
     s.validate();
   } catch (const std::invalid_argument& e) {
-    // twin's validate() names the field "[scenario.]a.b: problem": the line is that key's.
-    const std::string msg = e.what();
-    std::string key = msg.substr(0, msg.find(':'));
-    if (key.rfind("scenario.", 0) == 0) key = key.substr(9);
-    const std::size_t line = key.find(' ') == std::string::npos ? line_of_key(root, key) : 1;
-    throw ScenarioError(name + ":" + std::to_string(line) + ": inconsistent scenario: " + msg);
+    throw inconsistent(e.what());
   }
   check_resource_bounds(s, root, name);
   return s;

@@ -180,7 +180,11 @@ def test_bad_axis_raises_the_cli_message(designer_exe, tmp_path, public):
     assert p.returncode == 2
     with pytest.raises(ValueError) as e:
         scantwin.design(plant.freq_hz, plant.values, ctrl.values, err.arrays, fs=err.fs, axis="q")
-    assert p.stderr.strip() == "designer: --axis: " + str(e.value).split(": ", 1)[1]
+    # The CLI's --axis also takes a list x,y (cascades on several axes, issue 20) and says so; design()
+    # takes one axis. Everything else of the message is the CLI's, word for word.
+    py = str(e.value).split(": ", 1)[1]
+    assert py.endswith(")")
+    assert p.stderr.strip() == "designer: --axis: " + py[:-1] + ", or a list x,y)"
 
 
 @pytest.mark.parametrize("change, words", [

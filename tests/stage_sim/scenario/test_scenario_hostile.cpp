@@ -48,3 +48,12 @@ TEST(ScenarioHostile, LeadingCommaIsASyntaxErrorNotAHang) {
   EXPECT_EQ(error_of(",gm_db: 4o:_dz h\n2"), "s.yaml:1: YAML syntax error: unexpected character at the start of a node");
   EXPECT_EQ(error_of(","), "s.yaml:1: YAML syntax error: unexpected character at the start of a node");
 }
+
+// Found by fuzz_scenario_yaml: the controller's defaults are derived from the plant as read, and that
+// validates the plant; its std::invalid_argument escaped the loader (the CLI said "internal error",
+// the harness aborted). Now it is a ScenarioError naming the file, a line and the field.
+TEST(ScenarioHostile, PlantInconsistencyFoundWhileDerivingTheControllerIsAScenarioError) {
+  const std::string e = error_of("seed: 1\ncontrol_rate_hz: 100\n");
+  EXPECT_EQ(e.rfind("s.yaml:", 0), 0u) << e;
+  EXPECT_NE(e.find("inconsistent scenario: PlantParams."), std::string::npos) << e;
+}
