@@ -45,6 +45,8 @@ class KktBackend {
   // The 4-cone groups of G in the backend's dense vector-lane layout (equilibration.h), or null. Valid
   // while the backend lives.
   virtual const DenseGroups* dense_groups() const { return nullptr; }
+  // Trailing columns of the factor held and factored as one dense block (kkt_sparse.cpp), 0 if none.
+  virtual int dense_tail_columns() const { return 0; }
   // solve_once and the unreduced residual e = r - K d (exact W, no regularization); err = its inf-norm
   // (+inf if not finite). Backends may fuse the two (default: solve_once, then kkt_residual). A backend
   // may leave ez unwritten when store_ez is false (the CHOLMOD backend does: the caller then needs only

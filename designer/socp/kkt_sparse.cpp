@@ -71,6 +71,8 @@ class SparseKktBackend final : public KktBackend {
     x_.resize(N_);
   }
 
+  int dense_tail_columns() const override { return N_ - static_cast<int>(s_); }
+
   bool do_factor(const NtScaling& W, const VecIn* /*rz_next: no reduction to take*/) override {
     fill_cones(W);
     for (double v : Kx_)
@@ -185,7 +187,7 @@ class SparseKktBackend final : public KktBackend {
     Index* pattern = pattern_.data();
     Index* flag = flag_.data();
     dynamic_hits_ = 0;
-    for (Index k = 0; k < N_; ++k) {
+    for (Index k = 0; k < s_; ++k) {
       Y[k] = 0.0;
       Index top = N_;
       flag[k] = k;
@@ -217,17 +219,94 @@ class SparseKktBackend final : public KktBackend {
         ++Lnz[i];
       }
       if (!std::isfinite(dk)) return false;
-      if (sign_[k] == 0.0) {  // an expansion row: no sign known in advance, only tiny pivots replaced
-        if (std::abs(dk) < kTinyPivot) {
-          dk = dk < 0.0 ? -kDynamicPivot : kDynamicPivot;
-          ++dynamic_hits_;
-        }
-      } else if (!(sign_[k] * dk > kTinyPivot)) {
-        dk = sign_[k] * kDynamicPivot;
+      D[k] = regularized_pivot(k, dk);
+    }
+    return s_ == N_ || numeric_dense_tail();
+  }
+
+  // ECOS's dynamic regularization of pivot k (numeric()).
+  double regularized_pivot(Index k, double dk) {
+    if (sign_[k] == 0.0) {  // an expansion row: no sign known in advance, only tiny pivots replaced
+      if (std::abs(dk) < kTinyPivot) {
+        dk = dk < 0.0 ? -kDynamicPivot : kDynamicPivot;
         ++dynamic_hits_;
       }
-      D[k] = dk;
+    } else if (!(sign_[k] * dk > kTinyPivot)) {
+      dk = sign_[k] * kDynamicPivot;
+      ++dynamic_hits_;
     }
+    return dk;
+  }
+
+  // The rows k >= s_ of L when L's trailing t = N - s_ columns are dense (order_and_analyse): with
+  // P K P' = [K11 K12; K21 K22], L11 D1 L11' = K11 (numeric()'s up-looking rows), each row of
+  // L21 = K21 L11^-T D1^-1 by a sparse solve with L11 alone, the Schur complement
+  // S = K22 - L21 D1 L21' as one dense product (Eigen's GEMM), and S = L22 D2 L22' dense. The up-looking
+  // pass does the same sums one row at a time through the sparse columns of L: on nb (123 dense
+  // equality rows, every x column meets all of them) that was 65% of the solve's CPU time.
+  // L21 and L22 go into LDL's column storage as the up-looking pass would put them, so the solves are
+  // LDL's as before.
+  bool numeric_dense_tail() {
+    const Index t = N_ - s_;
+    std::copy(lnz_.begin(), lnz_.begin() + s_, lnz11_.begin());  // the L11 part of each column i < s_
+    L21_.setZero();
+    S_.setZero();
+    for (Index k = s_; k < N_; ++k) {
+      Index top = N_;
+      flag_[k] = k;
+      for (Index p = PKp_[k]; p < PKp_[k + 1]; ++p) {
+        Index i = PKi_[p];
+        if (i > k) continue;
+        if (i >= s_) {
+          S_(k - s_, i - s_) += PKx_[p];  // K22, lower triangle
+          continue;
+        }
+        Y_[i] += PKx_[p];
+        Index len = 0;
+        for (; i < s_ && flag_[i] != k; i = parent_[i]) {
+          pattern_[len++] = i;
+          flag_[i] = k;
+        }
+        while (len > 0) pattern_[--top] = pattern_[--len];
+      }
+      for (; top < N_; ++top) {
+        const Index i = pattern_[top];
+        const double yi = Y_[i];
+        Y_[i] = 0.0;
+        const Index p2 = Lp_[i] + lnz11_[i];
+        for (Index p = Lp_[i]; p < p2; ++p) Y_[Li_[p]] -= Lx_[p] * yi;
+        const double lki = yi / D_[i];
+        const Index pos = Lp_[i] + lnz_[i];
+        Li_[pos] = k;
+        Lx_[pos] = lki;
+        ++lnz_[i];
+        L21_(k - s_, tail_col_[i]) = lki;
+      }
+    }
+    for (Index c = 0; c < static_cast<Index>(tail_cols_.size()); ++c) D1c_[c] = D_[tail_cols_[c]];
+    Y21_.noalias() = L21_ * D1c_.asDiagonal();
+    S_.triangularView<Eigen::Lower>() -= Y21_ * L21_.transpose();
+    // Dense LDL' of S (lower triangle), right-looking, with the same dynamic regularization.
+    for (Index j = 0; j < t; ++j) {
+      double dj = S_(j, j);
+      if (!std::isfinite(dj)) return false;
+      dj = regularized_pivot(s_ + j, dj);
+      D_[s_ + j] = dj;
+      const Index r = t - j - 1;
+      if (r == 0) continue;
+      auto v = S_.col(j).tail(r);
+      // S(j+1:, j+1:) -= v v' / dj (lower part, column by column), then L(:, j) = v / dj.
+      for (Index c = 0; c < r; ++c) S_.col(j + 1 + c).tail(r - c) -= (v(c) / dj) * v.tail(r - c);
+      v /= dj;
+      const Index col = s_ + j;
+      Index pos = Lp_[col];
+      for (Index i = 0; i < r; ++i, ++pos) {
+        Li_[pos] = col + 1 + i;
+        Lx_[pos] = v(i);
+      }
+      lnz_[col] = r;
+    }
+    lnz_[N_ - 1] = 0;
     return true;
   }
 
@@ -336,8 +415,63 @@ class SparseKktBackend final : public KktBackend {
     D_.resize(N_);
     Y_.resize(N_);
     pattern_.resize(N_);
+    find_dense_tail();
   }
 
+  // The dense trailing columns of L (numeric_dense_tail): the largest t with column k of L full below
+  // the diagonal for every k >= N - t, used from kDenseTailMin columns on (below that the dense
+  // product gains nothing). tail_cols_: the columns i < s_ with entries in rows >= s_ (those of L21),
+  // found by the etree reach of the trailing rows, as numeric_dense_tail walks it.
+  void find_dense_tail() {
+    Index t = 0;
+    while (t < N_ && lnz_[N_ - 1 - t] == t) ++t;
+    s_ = t >= kDenseTailMin ? N_ - t : N_;
+    if (s_ == N_) return;
+    tail_col_.assign(s_, 0);  // first: the entries of column i in rows >= s_
+    tail_cols_.clear();
+    std::vector<Index> flag(N_, -1);
+    for (Index k = s_; k < N_; ++k) {
+      flag[k] = k;
+      for (Index p = PKp_[k]; p < PKp_[k + 1]; ++p)
+        for (Index i = PKi_[p]; i < s_ && flag[i] != k; i = parent_[i]) {
+          flag[i] = k;
+          ++tail_col_[i];
+        }
+    }
+    // The dense product costs t^2 |C| / 2 multiply-adds for the lower triangle (|C| = tail_cols_), the
+    // sparse pass about sum c_i^2 / 2 (c_i: column i's entries in the tail) at several times the cost
+    // per operation (indirect addressing): dense where it does at most twice the operations. nb: every
+    // x column meets all 123 dense rows (c_i = t); nql30, qssp30: a few columns do (dense 1.6x slower).
+    const double tt = static_cast<double>(N_ - s_);
+    double sparse_ops = 0.0, cols = 0.0;
+    for (Index i = 0; i < s_; ++i)
+      if (tail_col_[i] > 0) {
+        sparse_ops += static_cast<double>(tail_col_[i]) * static_cast<double>(tail_col_[i]);
+        cols += 1.0;
+      }
+    if (tt * tt * cols > 2.0 * sparse_ops) {
+      s_ = N_;
+      return;
+    }
+    for (Index i = 0; i < s_; ++i)
+      if (tail_col_[i] > 0) {
+        tail_col_[i] = static_cast<Index>(tail_cols_.size());
+        tail_cols_.push_back(i);
+      } else {
+        tail_col_[i] = -1;
+      }
+    lnz11_.resize(s_);
+    L21_.resize(N_ - s_, static_cast<Eigen::Index>(tail_cols_.size()));
+    Y21_.resizeLike(L21_);
+    D1c_.resize(static_cast<Eigen::Index>(tail_cols_.size()));
+    S_.resize(N_ - s_, N_ - s_);
+  }
+
+  static constexpr Index kDenseTailMin = 32;
+  Index s_ = 0;  // first dense trailing column of L (N_ if none is used)
+  std::vector<Index> tail_col_, tail_cols_, lnz11_;
+  Eigen::MatrixXd L21_, Y21_, S_;
+  Eigen::VectorXd D1c_;
   double reg_;
   int dynamic_hits_ = 0;  // pivots replaced in the last factorization
   int n_ = 0, p_ = 0, m_ = 0, N_ = 0;

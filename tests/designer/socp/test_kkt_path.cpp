@@ -34,6 +34,19 @@ Eigen::VectorXd random_interior(const ConeLayout& K, std::mt19937_64& rng, doubl
   return u;
 }
 
+// A random interior scaling W (spread: how close to the boundary), both systems factored with it, and
+// a random right-hand side (rx, ry, rz sized by the caller).
+void factor_both_random(const ScaledProblem& P, std::mt19937_64& rng, double spread, KktSystem& ks, KktSystem& kd,
+                        NtScaling& W, Eigen::VectorXd& rx, Eigen::VectorXd& ry, Eigen::VectorXd& rz) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  ASSERT_TRUE(compute_nt_scaling(P.cones, random_interior(P.cones, rng, spread), random_interior(P.cones, rng, spread),
+                                 W));
+  ASSERT_TRUE(ks.factor(W));
+  ASSERT_TRUE(kd.factor(W));
+  for (auto* r : {&rx, &ry, &rz})
+    for (Eigen::Index i = 0; i < r->size(); ++i) (*r)[i] = N(rng);
+}
+
 // A random problem with an orthant, cones of dimension 3 and 4 (dense W^2 blocks in the KKT matrix) and
 // one of dimension 40 (expanded), with equality rows.
 Problem random_problem(std::mt19937_64& rng, int n, int p) {
@@ -69,17 +82,9 @@ TEST(SocpKktPath, NewtonSolvesAgreeWithDenseReferenceAndUnreducedSystem) {
     for (int trial = 0; trial < 10; ++trial) {
       const double spread = trial < 5 ? 1.0 : 6.0;  // well and badly conditioned scalings
       NtScaling W;
-      ASSERT_TRUE(compute_nt_scaling(P.cones, random_interior(P.cones, rng, spread),
-                                     random_interior(P.cones, rng, spread), W));
-      ASSERT_TRUE(ks.factor(W));
-      ASSERT_TRUE(kd.factor(W));
-      Eigen::VectorXd rx(n), ry(p), rz(m);
-      for (int i = 0; i < n; ++i) rx[i] = N(rng);
-      for (int i = 0; i < p; ++i) ry[i] = N(rng);
-      for (int i = 0; i < m; ++i) rz[i] = N(rng);
-      Eigen::VectorXd sx, sy, sz, dx, dy, dz;
-      ASSERT_TRUE(ks.solve(rx, ry, rz, sx, sy, sz));
-      ASSERT_TRUE(kd.solve(rx, ry, rz, dx, dy, dz));
+      Eigen::VectorXd rx(n), ry(p), rz(m), sx, sy, sz, dx, dy, dz;
+      ASSERT_NO_FATAL_FAILURE(factor_both_random(P, rng, spread, ks, kd, W, rx, ry, rz));
+      ASSERT_TRUE(ks.solve(rx, ry, rz, sx, sy, sz) && kd.solve(rx, ry, rz, dx, dy, dz));
       const double tol = trial < 5 ? 1e-9 : 1e-6;
       EXPECT_LE((sx - dx).norm(), tol * (1.0 + dx.norm())) << "shape " << shape << " trial " << trial;
       EXPECT_LE((sy - dy).norm(), tol * (1.0 + dy.norm())) << "shape " << shape << " trial " << trial;
@@ -200,4 +205,86 @@ TEST(SocpKktPath, SchedReachesReducedAccuracyWithoutClaimingMore) {
   const double ref = 26673.00176078967;
   EXPECT_LE(std::abs(r.primal_objective - ref) / ref, r.status == Status::Solved ? 1e-7 : 1e-5) << r.full_report();
   EXPECT_LT(r.iterations, 60);
+}
+
+namespace {
+// nb's shape: cones of dimension 3 on the variables (G = -I, s = x) and p dense equality rows, each on
+// every variable, so that every x column of the factor meets all of them and its trailing columns are
+// one dense block (kkt_sparse.cpp, numeric_dense_tail).
+Problem dense_rows_problem(std::mt19937_64& rng, int cones, int p) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  const int n = 3 * cones;
+  Eigen::MatrixXd A(p, n);
+  for (int i = 0; i < p; ++i)
+    for (int j = 0; j < n; ++j) A(i, j) = N(rng);
+  const Eigen::MatrixXd G = -Eigen::MatrixXd::Identity(n, n);
+  const std::vector<int> socs(cones, 3);
+  return socp_test::make_problem(Eigen::VectorXd::Zero(n), A, Eigen::VectorXd::Zero(p), G, Eigen::VectorXd::Zero(n),
+                                 0, socs);
+}
+}  // namespace
+
+TEST(SocpKktPath, DenseTrailingBlockSolvesAgreeWithDenseReference) {
+  std::mt19937_64 rng(2324);
+  std::normal_distribution<double> N(0.0, 1.0);
+  const Problem Pin = dense_rows_problem(rng, 60, 40);
+  const ScaledProblem P = equilibrate(Pin, 0);
+  const int n = Pin.num_variables(), p = Pin.num_equalities(), m = Pin.num_cone_rows();
+  auto sparse = make_sparse_kkt_backend(P, 1e-8);
+  ASSERT_GE(sparse->dense_tail_columns(), 40);  // the shape this test is for
+  auto dense = make_dense_backend(P, 0.0);
+  KktSystem ks(P, *sparse, 10), kd(P, *dense, 3);
+  for (int trial = 0; trial < 6; ++trial) {
+    const double spread = trial < 3 ? 1.0 : 6.0;
+    NtScaling W;
+    Eigen::VectorXd rx(n), ry(p), rz(m), sx, sy, sz, dx, dy, dz;
+    ASSERT_NO_FATAL_FAILURE(factor_both_random(P, rng, spread, ks, kd, W, rx, ry, rz));
+    ASSERT_TRUE(ks.solve(rx, ry, rz, sx, sy, sz) && kd.solve(rx, ry, rz, dx, dy, dz));
+    const double tol = trial < 3 ? 1e-9 : 1e-6;
+    // The factorization alone (no refinement, which would hide a wrong factor): within what the static
+    // regularization 1e-8 leaves, for the well-conditioned scalings.
+    Eigen::VectorXd ux, uy, uz(m);
+    ASSERT_TRUE(sparse->solve_once(rx, ry, rz, ux, uy, uz));
+    if (trial < 3) {
+      EXPECT_LE((ux - dx).norm(), 1e-6 * (1.0 + dx.norm())) << "trial " << trial;
+      EXPECT_LE((uz - dz).norm(), 1e-6 * (1.0 + dz.norm())) << "trial " << trial;
+    }
+    EXPECT_LE((sx - dx).norm(), tol * (1.0 + dx.norm())) << "trial " << trial;
+    EXPECT_LE((sy - dy).norm(), tol * (1.0 + dy.norm())) << "trial " << trial;
+    EXPECT_LE((sz - dz).norm(), tol * (1.0 + dz.norm())) << "trial " << trial;
+  }
+}
+
+TEST(SocpKktPath, DenseTrailingBlockWholeSolveMeetsItsKnownOptimum) {
+  // Built around a known primal-dual pair (as RandomProblemsWithALargeConeMeetTheirKktConditions): x on
+  // the boundary of half of the cones with z its reflection, 0 in the others with z interior.
+  std::mt19937_64 rng(2325);
+  std::normal_distribution<double> N(0.0, 1.0);
+  Problem P = dense_rows_problem(rng, 60, 40);
+  const int n = P.num_variables();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n), z = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < 60; ++j) {
+    const double ang = N(rng), a = std::exp(N(rng)), b = std::exp(N(rng));
+    if (j % 2) {
+      x.segment(3 * j, 3) << a, a * std::cos(ang), a * std::sin(ang);
+      z.segment(3 * j, 3) << b, -b * std::cos(ang), -b * std::sin(ang);
+    } else {
+      z.segment(3 * j, 3) << 2.0 * b, b * std::cos(ang), b * std::sin(ang);
+    }
+  }
+  const Eigen::VectorXd y = Eigen::VectorXd::NullaryExpr(P.num_equalities(), [&]() { return N(rng); });
+  P.b = P.A * x;
+  P.c = -(Eigen::MatrixXd(P.A).transpose() * y) + z;  // G = -I: c + A'y + G'z = 0
+  const double optimum = P.c.dot(x);
+  Settings full;
+  full.kkt_path = KktPath::FullKkt;
+  const Result r = solve(P, full);
+  ASSERT_EQ(r.status, Status::Solved) << r.full_report();
+  EXPECT_NEAR(r.primal_objective, optimum, 1e-7 * std::max(1.0, std::abs(optimum)));
+  const auto e = socp_test::kkt_errors(P, r);
+  const double scale = 1.0 + P.h.norm() + P.c.norm() + P.b.norm();
+  EXPECT_LE(e.primal_eq, 1e-7 * scale);
+  EXPECT_LE(e.dual, 1e-7 * scale);
+  EXPECT_GE(e.s_margin, -1e-9);
+  EXPECT_GE(e.z_margin, -1e-9);
 }
