@@ -1,6 +1,6 @@
 # ECOS (ECOSolveR::ECOS_csolve) on one problem exported by `bench_socp_cbf --export` (bench_common.h:
 # BASE.G/h/c/dims.txt, and BASE.A/b/p.txt when it has equality rows). Used by run_cblib.sh.
-# Usage: Rscript ecos_cblib.R BASE TOL
+# Usage: Rscript ecos_cblib.R BASE TOL [REPS]
 # Prints one tab-separated line: status exitflag iterations objective(c'x, minimization form) runtime_s cpu_s
 #   runtime_s: ECOS's own info$timing["runtime"] (setup + solve); cpu_s: user + system CPU time of the
 #   ECOS_csolve call (system.time). R start-up and data loading are not timed.
@@ -23,8 +23,14 @@ if (file.exists(paste0(base, ".p.txt"))) {
 }
 ctl <- ecos.control(feastol = tol, abstol = tol, reltol = tol, maxit = 100L, verbose = 0L)
 dims <- list(l = as.integer(l), q = q, e = 0L)
-st <- system.time(sol <- if (is.null(A)) ECOS_csolve(c = cc, G = G, h = h, dims = dims, control = ctl)
-                         else ECOS_csolve(c = cc, G = G, h = h, dims = dims, A = A, b = b, control = ctl))
+# REPS solves (argument 3, default 1), the least CPU time kept (ours: bench_socp_cbf --reps, the same).
+reps <- if (length(args) >= 3) as.integer(args[3]) else 1L
+st <- NULL
+for (r in seq_len(reps)) {
+  t1 <- system.time(sol <- if (is.null(A)) ECOS_csolve(c = cc, G = G, h = h, dims = dims, control = ctl)
+                           else ECOS_csolve(c = cc, G = G, h = h, dims = dims, A = A, b = b, control = ctl))
+  if (is.null(st) || t1["user.self"] + t1["sys.self"] < st["user.self"] + st["sys.self"]) st <- t1
+}
 cat(sprintf("%s\t%d\t%d\t%.17g\t%.6f\t%.6f\n", gsub(" ", "_", sol$infostring),
             as.integer(sol$retcodes["exitFlag"]), as.integer(sol$retcodes["iter"]), sum(cc * sol$x),
             as.numeric(sol$timing["runtime"]), as.numeric(st["user.self"] + st["sys.self"])))

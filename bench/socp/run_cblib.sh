@@ -5,7 +5,9 @@
 # Usage: bench/socp/run_cblib.sh [BUILD_DIR] [OUT.md]
 #   CBLIB_DIR (default /work/shared/socp-cases/cblib): *.cbf.gz and *.cbf; EXTRA_DIRS (default
 #   tests/data/socp tests/data/socp/general): *.cbf; TIMEOUT (default 300 s per solve); CVXOPT_TIMEOUT
-#   (default 120 s: conelp's Python loop over the cones); TOL (1e-8).
+#   (default 120 s: conelp's Python loop over the cones); TOL (1e-8); REPS (3): ours and ECOS each solve
+#   REPS times in one process and the least CPU time is kept (the machine is shared: the minimum is the
+#   least disturbed run).
 # Per instance: status, objective error against bench/socp/cblib_reference.tsv, iterations, times.
 #   ours cpu_s: CPU time of socp::solve (std::clock, a second run by `bench_socp_cbf --case`); ours
 #     solve_s: solve_time_s of `designer solve-cbf` (wall of socp::solve); the process CPU of solve-cbf
@@ -29,6 +31,7 @@ EXTRA_DIRS=${EXTRA_DIRS:-"$ROOT/tests/data/socp $ROOT/tests/data/socp/general"}
 TIMEOUT=${TIMEOUT:-300}
 CVXOPT_TIMEOUT=${CVXOPT_TIMEOUT:-120}
 TOL=${TOL:-1e-8}
+REPS=${REPS:-3}
 REF="$ROOT/bench/socp/cblib_reference.tsv"
 DESIGNER="$BUILD/designer/designer"
 EXPORT="$BUILD/bench/bench_socp_cbf"
@@ -58,10 +61,10 @@ for f in "${files[@]}"; do
       > "$WORK/$name/ours.json" 2> "$WORK/$name/ours.err"; echo $? > "$WORK/$name/ours.rc"; } 2> "$WORK/$name/ours.time"
   # Ours again for the solver's own CPU time (std::clock around socp::solve, bench_socp_cbf --case):
   # the process CPU above includes start-up and parsing (about 0.03 s even for a tiny file).
-  nice -n 10 timeout "$TIMEOUT" "$EXPORT" --case "$cbf" --reps 1 --tol "$TOL" > "$WORK/$name/ours_cpu.txt" 2>/dev/null
+  nice -n 10 timeout "$TIMEOUT" "$EXPORT" --case "$cbf" --reps "$REPS" --tol "$TOL" > "$WORK/$name/ours_cpu.txt" 2>/dev/null
   # ECOS on the exported problem.
   if "$EXPORT" --export "$WORK/$name/cbf" "$WORK/$name/exp" > /dev/null 2> "$WORK/$name/export.err"; then
-    nice -n 10 timeout "$TIMEOUT" Rscript "$ROOT/bench/socp/ecos_cblib.R" "$WORK/$name/exp/$name" "$TOL" \
+    nice -n 10 timeout "$TIMEOUT" Rscript "$ROOT/bench/socp/ecos_cblib.R" "$WORK/$name/exp/$name" "$TOL" "$REPS" \
       > "$WORK/$name/ecos.txt" 2> "$WORK/$name/ecos.err"
     echo $? > "$WORK/$name/ecos.rc"
     nice -n 10 timeout "$CVXOPT_TIMEOUT" /usr/bin/python3 "$ROOT/bench/socp/cvxopt_cblib.py" "$WORK/$name/exp/$name" "$TOL" \
@@ -130,7 +133,7 @@ done
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load average before: $LOAD_BEFORE, after: $(cut -d' ' -f1-3 /proc/loadavg)."
   echo "Each solve one at a time under \`nice -n 10\` and \`timeout $TIMEOUT\`; the machine is shared with other engineers' builds and runs, so times are noisy."
   echo
-  echo "ours cpu: CPU time of socp::solve (std::clock, \`bench_socp_cbf --case\`, a second run); ours solve: solve_time_s of \`designer solve-cbf --json\` (wall of socp::solve). ECOS cpu: user+sys of the ECOS_csolve call; ECOS solve: ECOS's timing runtime. CVXOPT cpu: process time of the conelp call (timeout ${CVXOPT_TIMEOUT} s). Objective error: |obj - ref| / max(1, |ref|) (for nql30, whose reference is an upper bound: max(0, obj - ref) / max(1, |ref|)). Reference: \`bench/socp/cblib_reference.tsv\`."
+  echo "ours cpu: least CPU time of socp::solve over $REPS solves (std::clock, \`bench_socp_cbf --case --reps $REPS\`); ours solve: solve_time_s of \`designer solve-cbf --json\` (wall of socp::solve). ECOS cpu: least user+sys of $REPS ECOS_csolve calls; ECOS solve: ECOS's timing runtime. CVXOPT cpu: process time of the conelp call (timeout ${CVXOPT_TIMEOUT} s). Objective error: |obj - ref| / max(1, |ref|) (for nql30, whose reference is an upper bound: max(0, obj - ref) / max(1, |ref|)). Reference: \`bench/socp/cblib_reference.tsv\`."
   echo
   echo "| instance | reference | ours status | ours error | ours it | ours cpu s | ours solve s | ECOS status | ECOS error | ECOS it | ECOS cpu s | ECOS solve s | cpu ours/ECOS | CVXOPT status | CVXOPT error | CVXOPT it | CVXOPT cpu s |"
   echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
