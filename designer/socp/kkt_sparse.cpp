@@ -26,7 +26,7 @@
 // 0.185 s against 0.075 s), and 15-30% more even given the matrix pre-permuted.
 // Regularization: static d on the diagonal (+d on x, -d on y and z), and dynamic, ECOS's: a pivot not
 // of the quasidefinite sign (+ for x and the expansion's second row, - for the rest) or tiny is set to
-// +-kDynamicPivot during the factorization (numeric()). Neither is exact:
+// +-kDynamicPivot during the factorization, or, of the wrong sign, flipped (regularized_pivot()). Neither is exact:
 // KktSystem refines every solve against the unregularized, unexpanded K (kkt.h), which is what makes
 // the solutions accurate.
 #include <algorithm>
@@ -224,7 +224,15 @@ class SparseKktBackend final : public KktBackend {
     return s_ == N_ || numeric_dense_tail();
   }
 
-  // ECOS's dynamic regularization of pivot k (numeric()).
+  // Dynamic regularization of pivot k (numeric()), ECOS's with one change: a pivot of the wrong sign
+  // keeps its magnitude (sign_(k) max(|dk|, kDynamicPivot)). In exact arithmetic every pivot of the
+  // quasidefinite matrix has its sign; one that comes out wrong is rounding noise of about its own
+  // size, from the cancellation of huge Schur complement entries. ECOS's +-kDynamicPivot in its place
+  // makes every later pivot that meets it grow by |l|^2 / kDynamicPivot: sched_50_50_orig, iteration
+  // 29, two y pivots at +0.0039 and +1.4e4 replaced by -1e-7 grew the last pivot to 1.6e19, the
+  // refined solve's residual was 1.6e5 and the step stalled (8e-8 off the optimum; with the magnitude
+  // kept: 4 more iterations to 1.5e-9 relative gap). Refinement against the unregularized system
+  // corrects either choice where the factor is a usable preconditioner.
   double regularized_pivot(Index k, double dk) {
     if (sign_[k] == 0.0) {  // an expansion row: no sign known in advance, only tiny pivots replaced
       if (std::abs(dk) < kTinyPivot) {
@@ -232,7 +240,7 @@ class SparseKktBackend final : public KktBackend {
         ++dynamic_hits_;
       }
     } else if (!(sign_[k] * dk > kTinyPivot)) {
-      dk = sign_[k] * kDynamicPivot;
+      dk = sign_[k] * std::max(std::abs(dk), kDynamicPivot);
       ++dynamic_hits_;
     }
     return dk;
