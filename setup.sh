@@ -17,6 +17,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   iproute2 procps
+  iptables  # tests only: test_system LossyNetwork.* drops 20 % of the UDP packets on a private namespace's loopback
   chromium fonts-dejavu-core libpng-dev libtinyxml2-dev
   openssl  # `twin security init` / `twin run`: the run's DDS-Security PKI (CA, identities, signed documents)
   clang-14 libclang-rt-14-dev  # ctest fuzz_short: libFuzzer harnesses with ASan + UBSan (tests/fuzz)

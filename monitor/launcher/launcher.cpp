@@ -40,12 +40,25 @@ using Clock = std::chrono::steady_clock;
 
 void LauncherOptions::validate() const {
   if (scenario_file.empty()) throw std::invalid_argument("twin run: a scenario file is required");
-  if (!fs::is_regular_file(scenario_file)) throw std::invalid_argument(scenario_file + ":0: cannot open the scenario file");
+  // A directory, FIFO or device as SCENARIO is named as such by the scenario loader below
+  // (twin/io/input_file.h); only a missing path is reported here, before the flags.
+  std::error_code exists_ec;
+  if (!fs::exists(fs::symlink_status(scenario_file, exists_ec)))
+    throw std::invalid_argument(scenario_file + ":0: cannot open the scenario file");
   if (scans < 1) throw std::invalid_argument("--scans must be >= 1");
   restart.validate();
   if (after_filter < 0 || after_filter > scans) throw std::invalid_argument("--after-filter must be in 0..--scans");
-  if (!(timeout_s > 0.0)) throw std::invalid_argument("--timeout must be > 0 s");
-  if (!(grace_s > 0.0)) throw std::invalid_argument("--grace must be > 0 s");
+  // The monitor gets whole seconds, and its 0 means "never": below 1 s a timeout would vanish.
+  if (!(timeout_s >= 1.0 && timeout_s <= 1e6)) throw std::invalid_argument("--timeout must be in 1..1e6 s");
+  // A grace of inf would never send SIGKILL to a process that ignores SIGTERM (a hang).
+  if (!(grace_s > 0.0 && grace_s <= 3600.0)) throw std::invalid_argument("--grace must be in (0, 3600] s");
+  // NaN or a negative bound would turn every check of the run into a FAIL (exit 4) after the whole run.
+  if (!(expect.min_x_improvement >= 0.0 && expect.min_x_improvement < 1.0))
+    throw std::invalid_argument("--expect-improvement must be in [0, 1)");
+  if (!(expect.prediction_tolerance > 0.0 && expect.prediction_tolerance <= 10.0))
+    throw std::invalid_argument("--expect-prediction must be in (0, 10]");
+  if (!(expect.omega_tolerance > 0.0 && expect.omega_tolerance <= 1.0))
+    throw std::invalid_argument("--expect-omega must be in (0, 1]");
   if (domain < -1 || domain > 232) throw std::invalid_argument("--domain must be in 0..232");
   validate_run_security(*this);
   if (speed != "max") {

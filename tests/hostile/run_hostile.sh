@@ -11,6 +11,7 @@ SRC=$(cd "${2:?source dir}" && pwd)
 ONLY=${3:-.}
 DESIGNER=$BUILD/designer/designer
 STAGE_SIM=$BUILD/stage_sim/stage_sim
+TWIN=$BUILD/monitor/twin
 D=$SRC/tests/data/public_paperlike
 W=$(mktemp -d /tmp/scantwin-hostile.XXXXXX)
 trap 'rm -rf "$W"' EXIT
@@ -124,6 +125,11 @@ check cbf_declares_1e8_rows 2 'huge_con\.cbf:[1-9][0-9]*: .*dimension' "" -- "$D
 check cbf_dev_zero 2 '^/dev/zero:0: .*not a regular file' "" -- "$DESIGNER" solve-cbf /dev/zero
 check cbf_directory 2 'dir:0: is a directory' "" -- "$DESIGNER" solve-cbf "$W/dir"
 TIMEOUT=20 check cbf_fifo_no_writer 2 'fifo:0: .*FIFO' "" -- "$DESIGNER" solve-cbf "$W/fifo"
+# An unbounded problem whose one equality row is written three times (rank-deficient A): it said
+# "solved", objective 1, dual objective 2. Now: status dual_infeasible, exit 3 (a numerical outcome).
+printf 'VER\n3\nOBJSENSE\nMIN\nVAR\n2 1\nF 2\nCON\n3 1\nL= 3\nOBJACOORD\n1\n0 -1\nACOORD\n6\n0 0 1\n0 1 -1\n1 0 1\n1 1 -1\n2 0 1\n2 1 -1\n' >"$W/rank3.cbf"
+check cbf_rank_deficient_unbounded 3 '^$' "" -- bash -c "'$DESIGNER' solve-cbf '$W/rank3.cbf' >'$W/rank3.out'; rc=\$?
+  grep -q '^status *dual_infeasible' '$W/rank3.out' || { echo 'status is not dual_infeasible' >&2; exit 9; }; exit \$rc"
 
 # ---- filter.json for designer report
 "$DESIGNER" design --plant "$D/plant.csv" --controller "$D/controller.csv" --errors "$D/errors.csv" --axis x \
@@ -145,6 +151,7 @@ check report_rho_-5 2 'f_rho_neg\.json:[0-9]+: .*rho' "$W/r.html" -- "${REP[@]}"
 check report_eta_1e300 2 'f_eta_huge\.json:[0-9]+: .*eta' "$W/r.html" -- "${REP[@]}" --filter "$W/f_eta_huge.json" --out "$W/r.html"
 check report_omega_0 2 'f_omega_zero\.json:[0-9]+: .*omega' "$W/r.html" -- "${REP[@]}" --filter "$W/f_omega_zero.json" --out "$W/r.html"
 check report_filter_dev_zero 2 '^/dev/zero:0: .*not a regular file' "$W/r.html" -- "${REP[@]}" --filter /dev/zero --out "$W/r.html"
+check report_out_dev_null 2 '/dev/null:0: --out: cannot write here: exists and is not a regular file' "" -- "${REP[@]}" --filter "$W/good.json" --out /dev/null
 check report_out_is_plant 2 'plant\.csv:0: --out: is the --plant input' "" -- "${REP[@]}" --filter "$W/good.json" --out "$D/plant.csv"
 
 # ---- scenario YAML (stage_sim export)
@@ -166,6 +173,51 @@ TIMEOUT=10 check scenario_oversized_identification 2 'sc_oversized_id\.yaml:[1-9
 TIMEOUT=10 check scenario_oversized_scan 2 'sc_oversized_scan\.yaml:[1-9][0-9]*: .*scan' "$W/exp" -- "${EXP[@]}" --scenario "$W/sc_oversized_scan.yaml" --out "$W/exp"
 TIMEOUT=5 check export_out_proc 2 '/proc/x' "/proc/x" -- "${EXP[@]}" --scenario "$SC" --out /proc/x
 TIMEOUT=5 check export_out_is_file 2 'exists and is not a directory' "" -- "${EXP[@]}" --scenario "$SC" --out "$SC"
+
+# ---- twin run: every caller's mistake is found before a process starts: exit 2, one line, and no run
+# folder (runs/ in the working directory, or the --run-dir) is left behind. The launcher's checks:
+# LauncherOptions::validate() (monitor/launcher/launcher.cpp).
+RUN=("$TWIN" run)
+RUNS=$W/case/runs  # the default run folder of a run started in the case's directory
+printf 'seed: [1\n' >"$W/sc_malformed.yaml"
+printf 'gm_db: x\n' >"$W/dc_bad.yaml"
+touch "$W/a_file"
+mkdir -p "$W/taken" && touch "$W/taken/commands.txt"
+check twin_speed_foo 2 "^twin run: --speed: expected 'max' or a number > 0, got 'foo'" "$RUNS" -- "${RUN[@]}" "$SC" --speed foo
+check twin_speed_negative 2 '^twin run: --speed: .*-1' "$RUNS" -- "${RUN[@]}" "$SC" --speed -1
+check twin_speed_nan 2 '^twin run: --speed: .*nan' "$RUNS" -- "${RUN[@]}" "$SC" --speed nan
+check twin_speed_inf 2 '^twin run: --speed: .*inf' "$RUNS" -- "${RUN[@]}" "$SC" --speed inf
+check twin_malformed_scenario 2 '^twin run: .*sc_malformed\.yaml:2: YAML syntax error' "$RUNS" -- "${RUN[@]}" "$W/sc_malformed.yaml"
+check twin_scenario_cross_field 2 '^twin run: .*sc_cross\.yaml:3: .*record_rate_hz' "$RUNS" -- "${RUN[@]}" "$W/sc_cross.yaml"
+check twin_scenario_second_document 2 'sc_two_docs\.yaml:[1-9][0-9]*: a second YAML document' "$RUNS" -- "${RUN[@]}" "$W/sc_two_docs.yaml"
+check twin_scenario_missing 2 '^twin run: .*nope\.yaml:0: cannot open' "$RUNS" -- "${RUN[@]}" "$W/nope.yaml"
+check twin_scenario_directory 2 '^twin run: .*dir:0: is a directory' "$RUNS" -- "${RUN[@]}" "$W/dir"
+check twin_scenario_dev_zero 2 '^twin run: /dev/zero:0: .*not a regular file' "$RUNS" -- "${RUN[@]}" /dev/zero
+TIMEOUT=20 check twin_scenario_fifo_no_writer 2 '^twin run: .*fifo:0: .*FIFO' "$RUNS" -- "${RUN[@]}" "$W/fifo"
+check twin_bad_design_config 2 'dc_bad\.yaml:1: .*gm_db' "$RUNS" -- "${RUN[@]}" "$SC" --design-config "$W/dc_bad.yaml"
+check twin_design_config_missing 2 'nope\.yaml:0: cannot open' "$RUNS" -- "${RUN[@]}" "$SC" --design-config "$W/nope.yaml"
+check twin_design_config_dev_zero 2 '^/dev/zero:0: .*not a regular file' "$RUNS" -- "${RUN[@]}" "$SC" --design-config /dev/zero
+check twin_run_dir_is_a_file 2 '^twin run: --run-dir .*a_file: exists and is not a directory' "$RUNS" -- "${RUN[@]}" "$SC" --run-dir "$W/a_file"
+check twin_run_dir_holds_a_run 2 '^twin run: --run-dir .*taken: holds a run already' "$RUNS" -- "${RUN[@]}" "$SC" --run-dir "$W/taken"
+check twin_run_dir_proc 2 '^twin run: --run-dir /proc/x: cannot create' "/proc/x" -- "${RUN[@]}" "$SC" --run-dir /proc/x
+check twin_scans_0 2 '^twin run: --scans must be >= 1' "$RUNS" -- "${RUN[@]}" "$SC" --scans 0
+check twin_scans_foo 2 '^twin: .*--scans = foo' "$RUNS" -- "${RUN[@]}" "$SC" --scans foo
+check twin_after_filter_above_scans 2 '^twin run: --after-filter must be in 0..--scans' "$RUNS" -- "${RUN[@]}" "$SC" --scans 3 --after-filter 5
+check twin_timeout_0 2 '^twin run: --timeout must be in' "$RUNS" -- "${RUN[@]}" "$SC" --timeout 0
+# "%.0f" gave the monitor "--timeout 0" (= never) for 0.4 s; inf and nan were accepted.
+check twin_timeout_0.4 2 '^twin run: --timeout must be in' "$RUNS" -- "${RUN[@]}" "$SC" --timeout 0.4
+check twin_timeout_inf 2 '^twin run: --timeout must be in' "$RUNS" -- "${RUN[@]}" "$SC" --timeout inf
+check twin_grace_inf 2 '^twin run: --grace must be in' "$RUNS" -- "${RUN[@]}" "$SC" --grace inf
+check twin_expect_improvement_nan 2 '^twin run: --expect-improvement must be in' "$RUNS" -- "${RUN[@]}" "$SC" --expect-improvement nan
+check twin_expect_prediction_negative 2 '^twin run: --expect-prediction must be in' "$RUNS" -- "${RUN[@]}" "$SC" --expect-prediction -1
+check twin_expect_omega_0 2 '^twin run: --expect-omega must be in' "$RUNS" -- "${RUN[@]}" "$SC" --expect-omega 0
+check twin_domain_999 2 '^twin run: --domain must be in 0..232' "$RUNS" -- "${RUN[@]}" "$SC" --domain 999
+check twin_max_restarts_negative 2 '^twin run: --max-restarts must be in' "$RUNS" -- "${RUN[@]}" "$SC" --max-restarts -1
+check twin_restart_backoff_nan 2 '^twin run: --restart-backoff must be in' "$RUNS" -- "${RUN[@]}" "$SC" --restart-backoff nan
+check twin_security_missing 2 '^twin run: --security .*ca\.pem missing' "$RUNS" -- "${RUN[@]}" "$SC" --security "$W/nope"
+check twin_security_and_insecure 2 '^twin run: --security and --insecure exclude each other' "$RUNS" -- "${RUN[@]}" "$SC" --security "$W/dir" --insecure
+check twin_stage_sim_missing 2 "^twin run: executable '/nonexistent' not found" "$RUNS" -- "${RUN[@]}" "$SC" --stage-sim /nonexistent
+check twin_unknown_flag 2 '^twin: The following argument was not expected: --bogus' "$RUNS" -- "${RUN[@]}" "$SC" --bogus
 
 # ---- a write cut by the file size limit (SIGXFSZ): exit 2, nothing left behind
 check design_file_size_limit 2 'out\.json:0: .*' "$OUT" -- bash -c "ulimit -f 1; exec \"\$@\"" _ "${DES[@]}" "${GOOD[@]}" --out "$OUT"
