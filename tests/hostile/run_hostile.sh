@@ -71,6 +71,7 @@ edit_first_row() {  # edit_first_row SRC DST COLUMN_INDEX(1-based) VALUE: replac
 }
 edit_first_row "$D/plant.csv" "$W/p_huge.csv" 2 1.797e308
 edit_first_row "$D/plant.csv" "$W/p_denormal.csv" 2 4.9e-324
+edit_first_row "$D/plant.csv" "$W/p_1e308.csv" 2 1e308  # said "internal error: linearization point gives |v| = 0"
 edit_first_row "$D/errors.csv" "$W/e_huge.csv" 3 1e200
 edit_first_row "$D/errors.csv" "$W/e_neg_huge.csv" 3 -1e200
 {
@@ -86,6 +87,7 @@ mkdir "$W/dir"
 
 check plant_1e308 2 'p_huge\.csv:[1-9][0-9]*: .*P_x_x_re' "$OUT" -- "${DES[@]}" --plant "$W/p_huge.csv" --errors "$D/errors.csv" --out "$OUT"
 check plant_4.9e-324 2 'p_denormal\.csv:[1-9][0-9]*: .*P_x_x_re' "$OUT" -- "${DES[@]}" --plant "$W/p_denormal.csv" --errors "$D/errors.csv" --out "$OUT"
+check plant_1e308_exact 2 'p_1e308\.csv:[1-9][0-9]*: .*P_x_x_re' "$OUT" -- "${DES[@]}" --plant "$W/p_1e308.csv" --errors "$D/errors.csv" --out "$OUT"
 check errors_+1e200 2 'e_huge\.csv:[1-9][0-9]*: .*column .x.' "$OUT" -- "${DES[@]}" --plant "$D/plant.csv" --errors "$W/e_huge.csv" --out "$OUT"
 check errors_-1e200 2 'e_neg_huge\.csv:[1-9][0-9]*: .*column .x.' "$OUT" -- "${DES[@]}" --plant "$D/plant.csv" --errors "$W/e_neg_huge.csv" --out "$OUT"
 check errors_dt_5e-324 2 'e_tiny_dt\.csv:[1-9][0-9]*: .*t_s' "$OUT" -- "${DES[@]}" --plant "$D/plant.csv" --errors "$W/e_tiny_dt.csv" --out "$OUT"
@@ -99,6 +101,8 @@ TIMEOUT=20 check plant_fifo_no_writer 2 'fifo:0: .*FIFO' "$OUT" -- "${DES[@]}" -
 check plant_directory 2 'dir:0: is a directory' "$OUT" -- "${DES[@]}" --plant "$W/dir" --errors "$D/errors.csv" --out "$OUT"
 check plant_missing 2 'nope\.csv:0: cannot open' "$OUT" -- "${DES[@]}" --plant "$W/nope.csv" --errors "$D/errors.csv" --out "$OUT"
 check out_is_input 2 'plant\.csv:0: --out: is the --plant input' "" -- "${DES[@]}" "${GOOD[@]}" --out "$D/plant.csv"
+check out_is_errors 2 'errors\.csv:0: --out: is the --errors input' "" -- "${DES[@]}" "${GOOD[@]}" --out "$D/errors.csv"
+check out_is_controller 2 'controller\.csv:0: --out: is the --controller input' "" -- "${DES[@]}" "${GOOD[@]}" --out "$D/controller.csv"
 check out_proc 2 '/proc/x:0: --out: cannot write here' "" -- "${DES[@]}" "${GOOD[@]}" --out /proc/x
 check out_dev_null 2 '/dev/null:0: --out: cannot write here: exists and is not a regular file' "" -- "${DES[@]}" "${GOOD[@]}" --out /dev/null
 check out_directory 2 'dir:0: --out: cannot write here: is a directory' "" -- "${DES[@]}" "${GOOD[@]}" --out "$W/dir"
@@ -152,6 +156,7 @@ check report_eta_1e300 2 'f_eta_huge\.json:[0-9]+: .*eta' "$W/r.html" -- "${REP[
 check report_omega_0 2 'f_omega_zero\.json:[0-9]+: .*omega' "$W/r.html" -- "${REP[@]}" --filter "$W/f_omega_zero.json" --out "$W/r.html"
 check report_filter_dev_zero 2 '^/dev/zero:0: .*not a regular file' "$W/r.html" -- "${REP[@]}" --filter /dev/zero --out "$W/r.html"
 check report_out_dev_null 2 '/dev/null:0: --out: cannot write here: exists and is not a regular file' "" -- "${REP[@]}" --filter "$W/good.json" --out /dev/null
+check report_out_is_filter 2 'good\.json:0: --out: is the --filter input' "" -- "${REP[@]}" --filter "$W/good.json" --out "$W/good.json"
 check report_out_is_plant 2 'plant\.csv:0: --out: is the --plant input' "" -- "${REP[@]}" --filter "$W/good.json" --out "$D/plant.csv"
 
 # ---- scenario YAML (stage_sim export)
