@@ -293,6 +293,12 @@ int MonitorNode::run() {
   }
   if (!o_.out_dir.empty()) write_report(o_.out_dir);
   status(net::StatusEvent::info, d_.timed_out ? "timed out" : "stopping", net::ProcessState::stopping);
+  // The last scan's RMS reports were written just now; a RELIABLE writer deleted before its readers
+  // acknowledged them takes their retransmissions with it (at 20 % packet loss 3 of the last scan's
+  // 5 reports never arrived: tests/system/test_lossy_network.cpp). Bounded: a dead reader costs 5 s.
+  if (rms_out_ && !rms_out_->wait_for_acknowledgments(std::chrono::seconds(5)))
+    std::fprintf(stderr, "%s: not every RMS report reader acknowledged the last reports within 5 s\n",
+                 o_.process_name.c_str());
   if (d_.timed_out) {
     std::fprintf(stderr, "%s: timed out after %.0f s with %zu scans\n", o_.process_name.c_str(), o_.timeout_s,
                  d_.scans.size());
