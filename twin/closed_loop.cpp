@@ -372,16 +372,12 @@ DiscreteStateSpace peak_section_ss(const PeakFilter& p, double Ts) {
 DenseClosedLoop dense_closed_loop(const Scenario& s, const std::vector<PeakFilterSetting>& filters) {
   s.validate();
   const double Ts = s.control_period_s();
-  const DiscreteStateSpace P = StagePlant(s.plant).discrete(Ts);
-  DiagonalController ctrl(s.controller);
-  DiscreteStateSpace Kc = ctrl.state_space();
   // Diagonal peak filter F (slot order per axis), then C.
   std::array<std::vector<std::pair<std::size_t, PeakFilter>>, kNumAxes> per_axis;
   for (const auto& f : filters) {
     if (f.axis < 0 || f.axis >= kNumAxes) throw std::invalid_argument("peak filter axis out of range");
     per_axis[static_cast<std::size_t>(f.axis)].push_back({f.slot, f.params});
   }
-  Eigen::Index nf = 0;
   std::array<DiscreteStateSpace, kNumAxes> Fa;
   for (int a = 0; a < kNumAxes; ++a) {
     auto& list = per_axis[static_cast<std::size_t>(a)];
@@ -389,8 +385,22 @@ DenseClosedLoop dense_closed_loop(const Scenario& s, const std::vector<PeakFilte
     DiscreteStateSpace f = zero_discrete_system(0, 1, 1, Ts);  // unity gain
     f.D(0, 0) = 1.0;
     for (const auto& [slot, p] : list) f = series(f, peak_section_ss(p, Ts));
-    nf += f.states();
     Fa[static_cast<std::size_t>(a)] = f;
+  }
+  return dense_closed_loop_of_axis_filters(s, Fa);
+}
+
+DenseClosedLoop dense_closed_loop_of_axis_filters(const Scenario& s, const std::array<DiscreteStateSpace, kNumAxes>& Fa) {
+  s.validate();
+  const double Ts = s.control_period_s();
+  const DiscreteStateSpace P = StagePlant(s.plant).discrete(Ts);
+  DiagonalController ctrl(s.controller);
+  DiscreteStateSpace Kc = ctrl.state_space();
+  Eigen::Index nf = 0;
+  for (const auto& f : Fa) {
+    f.validate();
+    if (f.inputs() != 1 || f.outputs() != 1) throw std::invalid_argument("axis filter: must be SISO");
+    nf += f.states();
   }
   DiscreteStateSpace F = zero_discrete_system(nf, 6, 6, Ts);
   for (Eigen::Index a = 0, o = 0; a < kNumAxes; ++a) {

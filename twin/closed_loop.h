@@ -182,5 +182,9 @@ struct DenseClosedLoop {
   Eigen::MatrixXd A, B, Ce, De;
 };
 DenseClosedLoop dense_closed_loop(const Scenario& scenario, const std::vector<PeakFilterSetting>& filters = {});
+// The same with each axis' filter chain given as its own SISO discrete state space (any section
+// kind; twin/filter_chain.h filter_chain_state_space). Throws std::invalid_argument if one is not SISO.
+DenseClosedLoop dense_closed_loop_of_axis_filters(const Scenario& scenario,
+                                                  const std::array<DiscreteStateSpace, kNumAxes>& axis_filters);
 
 }  // namespace scantwin::twin

@@ -7,6 +7,7 @@
 #include "twin/format.h"
 #include "twin/margins.h"
 #include "twin/peak_filter.h"
+#include "twin/scenario.h"
 
 namespace scantwin::stage_sim {
 
@@ -18,6 +19,9 @@ void FilterSafetyOptions::validate() const {
     throw std::invalid_argument("gershgorin_band must satisfy 0 < band[0] < band[1]");
   if (!(circle_tolerance >= 0.0 && circle_tolerance < 0.1))
     throw std::invalid_argument("circle_tolerance must be in [0, 0.1)");
+  nyquist.validate();
+  if (!(std::isfinite(spectral_margin) && spectral_margin > 0.0 && spectral_margin < 0.01))
+    throw std::invalid_argument("spectral_margin must be in (0, 0.01)");
 }
 
 namespace {
@@ -45,14 +49,36 @@ std::string filter_problem(const PeakFilter& p, double w_lo, double w_hi, double
   return {};
 }
 
-// The twin's discrete section is eq. 1 under Tustin prewarped at omega (twin/peak_filter_section.h):
-// F(e^{j w Ts}) = F(j v), v = c tan(w Ts / 2), c = omega / tan(omega Ts / 2).
-cdouble realized_peak_filter(const PeakFilter& p, double Ts, double w) {
-  const double c = p.omega_rad_s / std::tan(0.5 * p.omega_rad_s * Ts);
-  return peak_filter_frf(c * std::tan(0.5 * w * Ts), p);
+std::string encirclement_text(const twin::WindingCount& w) {
+  const int u = w.unstable_poles_added();
+  return "winds " + std::to_string(w.encirclement_change) + " times around the origin against the loop without filters: " +
+         std::to_string(std::abs(u)) + " closed-loop pole(s) " + (u > 0 ? "moved outside" : "moved inside") +
+         " the unit circle";
 }
 
 }  // namespace
+
+twin::FilterChain axis_filter_chain(const net::AxisFiltersMsg& axis, double Ts) {
+  twin::FilterChain chain;
+  for (const PeakFilter& p : axis.filters) chain.push_back(twin::peak_filter_section_model(p, Ts));
+  return chain;
+}
+
+cdouble axis_filter_response(const net::AxisFiltersMsg& axis, double Ts, double w_rad_s) {
+  return twin::filter_chain_frf(axis_filter_chain(axis, Ts), w_rad_s, Ts);
+}
+
+std::string FilterCheckResult::figures() const {
+  std::ostringstream s;
+  s << "MIMO: " << mimo.summary();
+  for (int l = 0; l < kNumAxes; ++l)
+    if (axes[l].filtered) s << "; " << axis_name(l) << ": " << axes[l].siso.summary();
+  if (model_checked)
+    s << "; model: " << model.states << " states, spectral radius " << format_g(model.spectral_radius, 10)
+      << " (slowest mode " << format_g(model.slowest_f_hz, 4) << " Hz, decay " << format_g(model.slowest_decay_per_s, 4)
+      << " 1/s)";
+  return s.str();
+}
 
 std::string sender_rejection(const net::SampleSender& s) {
   if (!s.secure) return {};  // --insecure or in-process: the explicit opt-out, nobody is authenticated
@@ -68,10 +94,12 @@ std::string describe_sender(const net::FilterSetMsg& set) {
 
 FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf& plant,
                                    const ControllerFrf& controller, double control_period_s,
-                                   const FilterSafetyOptions& o) {
+                                   const FilterSafetyOptions& o, const twin::Scenario& model) {
   o.validate();
   if (!(std::isfinite(control_period_s) && control_period_s > 0.0))
     throw std::invalid_argument("check_filter_set: control_period_s must be > 0");
+  if (std::abs(model.control_period_s() - control_period_s) > 1e-12 * control_period_s)
+    throw std::invalid_argument("check_filter_set: the model's control period differs from control_period_s");
   const std::size_t K = plant.size();
   if (K < 2 || plant.P.size() != K || controller.size() != K || controller.C.size() != K)
     throw std::invalid_argument("check_filter_set: plant and controller FRF must have the same >= 2 points");
@@ -103,6 +131,53 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
       }
     }
   }
+  // 5: the whole set is stable (before 3, 4: an unstable set is rejected for that).
+  std::array<twin::FilterChain, kNumAxes> chains;
+  bool any = false;
+  for (int l = 0; l < kNumAxes; ++l) {
+    chains[l] = axis_filter_chain(set.axes[l], control_period_s);
+    any = any || !chains[l].empty();
+  }
+  r.mimo.resolved = !any;  // nothing to count without filters
+  if (any) {
+    // 5a on the FRF: MIMO, then each filtered axis alone.
+    std::vector<Mat6c> L0(K);
+    for (std::size_t k = 0; k < K; ++k) L0[k] = plant.P[k] * controller.C[k].asDiagonal();
+    r.mimo = twin::mimo_winding_change(plant.freq_hz, L0, chains, control_period_s, o.nyquist);
+    if (!r.mimo.resolved) {
+      r.reason = id + "stability not verifiable on the twin's FRF (generalized Nyquist): " + r.mimo.problem;
+      return r;
+    }
+    if (r.mimo.encirclement_change != 0) {
+      r.reason = id + "unstable: det(I + P C F) on the twin's FRF (generalized Nyquist) " + encirclement_text(r.mimo);
+      return r;
+    }
+    for (int l = 0; l < kNumAxes; ++l) {
+      if (chains[l].empty()) continue;
+      std::vector<cdouble> Ll(K);
+      for (std::size_t k = 0; k < K; ++k) Ll[k] = L0[k](l, l);
+      AxisCheck& a = r.axes[l];
+      a.siso = twin::siso_winding_change(plant.freq_hz, Ll, chains[l], control_period_s, o.nyquist);
+      if (!a.siso.resolved) {
+        r.reason = id + "axis " + axis_name(l) + ": stability not verifiable on the twin's FRF (Nyquist): " + a.siso.problem;
+        return r;
+      }
+      if (a.siso.encirclement_change != 0) {
+        r.reason = id + "axis " + axis_name(l) + ": unstable on its own: 1 + P_ll C_l F_l on the twin's FRF (Nyquist) " +
+                   encirclement_text(a.siso);
+        return r;
+      }
+    }
+    // 5b on the model.
+    r.model = twin::closed_loop_stability(model, chains);
+    r.model_checked = true;
+    if (!(r.model.spectral_radius < 1.0 - o.spectral_margin)) {
+      r.reason = id + "unstable on the twin's model: the closed loop with the set has spectral radius " +
+                 format_g(r.model.spectral_radius, 10) + " (>= 1 - " + fmt(o.spectral_margin) + "), its slowest mode at " +
+                 fmt(r.model.slowest_f_hz) + " Hz";
+      return r;
+    }
+  }
   // 3, 4: the loops with the filters, on the twin's FRF.
   const twin::CircleCondition circle = twin::circle_condition(o.margins);
   std::vector<double> lambda(K);
@@ -121,10 +196,7 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
     for (std::size_t k = 0; k < K; ++k) {
       const cdouble L0 = plant.P[k](l, l) * controller.C[k](l);
       mag0[k] = std::abs(L0);
-      cdouble F = 1.0;
-      const double w = 2.0 * M_PI * plant.freq_hz[k];
-      for (const auto& p : fl) F *= realized_peak_filter(p, control_period_s, w);
-      L[k] = L0 * F;
+      L[k] = L0 * twin::filter_chain_frf(chains[l], 2.0 * M_PI * plant.freq_hz[k], control_period_s);
     }
     a.crossover_hz = twin::first_gain_crossover_hz(plant.freq_hz, mag0).value_or(0.0);
     a.min_circle_distance = INFINITY;

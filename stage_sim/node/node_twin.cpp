@@ -85,7 +85,7 @@ void TwinNode::poll_filter_sets() {
              0, f.design_id);
       continue;
     }
-    const FilterCheckResult r = check_filter_set(f, plant_, controller_, scenario_.control_period_s(), o_.safety);
+    const FilterCheckResult r = check_filter_set(f, plant_, controller_, scenario_.control_period_s(), o_.safety, scenario_);
     if (!r.accepted) {
       ++rejected_;
       status(net::StatusEvent::filter_rejected, "rejected " + r.reason, 0, f.design_id);
@@ -94,7 +94,7 @@ void TwinNode::poll_filter_sets() {
     ++accepted_;
     status(net::StatusEvent::filter_accepted,
            "accepted filter set " + std::to_string(f.design_id) + " from " + describe_sender(f) + " (" + describe(f) +
-               "); applied at the next scan",
+               "); applied at the next scan; stability: " + r.figures(),
            0, f.design_id);
     pending_ = f;
     have_pending_ = true;
@@ -420,7 +420,7 @@ std::uint32_t TwinNode::resume_state() {
   std::string what = "no filter";
   if (active.design_id != 0) {
     // Checked again on this twin's own FRF, as any received set: a state file is input.
-    const FilterCheckResult r = check_filter_set(active, plant_, controller_, scenario_.control_period_s(), o_.safety);
+    const FilterCheckResult r = check_filter_set(active, plant_, controller_, scenario_.control_period_s(), o_.safety, scenario_);
     if (r.accepted) {
       activate(active);
       previous_set_ = previous;

@@ -91,7 +91,7 @@ TEST(FilterCheck, MalformedAndUnstableFiltersAreRejectedWithTheReason) {
       {one_filter(0, 41.1, 0.02, 0.01, 0), "design id 0"},
   };
   for (const auto& c : cases) {
-    const auto r = stage_sim::check_filter_set(c.set, f.plant, f.controller, kTs, o);
+    const auto r = stage_sim::check_filter_set(c.set, f.plant, f.controller, kTs, o, twin::default_scenario());
     EXPECT_FALSE(r.accepted) << c.words;
     EXPECT_NE(r.reason.find(c.words), std::string::npos) << r.reason;
     EXPECT_EQ(r.reason.find('\n'), std::string::npos);
@@ -99,7 +99,7 @@ TEST(FilterCheck, MalformedAndUnstableFiltersAreRejectedWithTheReason) {
   FilterSetMsg many;
   many.design_id = 3;
   many.axes[1].filters.assign(17, PeakFilter{41.1, 0.02, 0.01});
-  const auto r = stage_sim::check_filter_set(many, f.plant, f.controller, kTs, o);
+  const auto r = stage_sim::check_filter_set(many, f.plant, f.controller, kTs, o, twin::default_scenario());
   EXPECT_FALSE(r.accepted);
   EXPECT_NE(r.reason.find("axis y"), std::string::npos) << r.reason;
 }
@@ -112,7 +112,7 @@ TEST(FilterCheck, NearUnityFilterIsAcceptedWhenTheBaselineClearsTheCircle) {
     dmin = std::min(dmin, std::abs(f.plant.P[k](0, 0) * f.controller.C[k](0) + sigma) - rm);
   ASSERT_GT(dmin, 0.01) << "the default x loop must clear the 4 dB / 20 deg circle (paper 4.2)";
   // F = 1 +- 0.5 %: the loop barely moves.
-  const auto r = stage_sim::check_filter_set(one_filter(0, 41.1, 0.0201, 0.0200), f.plant, f.controller, kTs, safety());
+  const auto r = stage_sim::check_filter_set(one_filter(0, 41.1, 0.0201, 0.0200), f.plant, f.controller, kTs, safety(), twin::default_scenario());
   EXPECT_TRUE(r.accepted) << r.reason;
   EXPECT_TRUE(r.axes[0].filtered);
   EXPECT_FALSE(r.axes[1].filtered);
@@ -127,7 +127,7 @@ TEST(FilterCheck, OnASecureBusOnlyAnAuthenticatedDesignerIdentityMaySendASet) {
   set.designer = "designer";  // self-declared
   auto check = [&](net::SampleSender s) {
     set.sender = std::move(s);
-    return stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
+    return stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety(), twin::default_scenario());
   };
   const std::string sn = "/O=ScanTwin/OU=scantwin run 7/CN=";
   EXPECT_TRUE(check({true, true, sn + "designer"}).accepted);
@@ -157,7 +157,7 @@ TEST(FilterCheck, FilterThatErodesThePhaseMarginIsRejectedByTheCircleCondition) 
   const twin::LoopMargins m = twin::loop_margins(f.plant.freq_hz, L);
   ASSERT_LT(m.phase_margin_deg, 20.0) << "test premise: the filter must cut the phase margin below Phi_m";
   FilterSetMsg set = one_filter(0, p.omega_rad_s, p.rho, p.eta);
-  const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
+  const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety(), twin::default_scenario());
   EXPECT_FALSE(r.accepted);
   EXPECT_NE(r.reason.find("margin circle (eq. 20)"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("axis x"), std::string::npos) << r.reason;
@@ -211,7 +211,7 @@ TEST(FilterCheck, GershgorinBandAgreesWithBruteForceOnCoupledPlants) {
     const Frf f = coupled(0.05);
     const double worst = brute_force_gershgorin_slack(f, p);
     ASSERT_GT(worst, 1e-3) << "test premise";
-    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
+    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety(), twin::default_scenario());
     EXPECT_TRUE(r.accepted) << r.reason;
     EXPECT_NEAR(r.axes[0].min_gershgorin_slack, worst, 1e-2 * (1.0 + std::abs(worst)));
   }
@@ -219,7 +219,7 @@ TEST(FilterCheck, GershgorinBandAgreesWithBruteForceOnCoupledPlants) {
     const Frf f = coupled(0.8);
     const double worst = brute_force_gershgorin_slack(f, p);
     ASSERT_LT(worst, -1e-3) << "test premise";
-    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
+    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety(), twin::default_scenario());
     EXPECT_FALSE(r.accepted);
     EXPECT_NE(r.reason.find("Gershgorin band covers -1 (eq. 21)"), std::string::npos) << r.reason;
     EXPECT_NEAR(r.axes[0].min_gershgorin_slack, worst, 1e-2 * (1.0 + std::abs(worst)));
@@ -336,7 +336,7 @@ TEST(TwinNode, ASetThatRaisesAnotherAxisIsRevertedAfterItsProbationScan) {
   auto& node = rig.node;
   auto& filters = rig.filters;
   const FilterSetMsg harmful = one_filter(0, 2 * M_PI * 10.0, 0.3, 0.02, 3);
-  ASSERT_TRUE(stage_sim::check_filter_set(harmful, default_frf().plant, default_frf().controller, kTs, safety()).accepted);
+  ASSERT_TRUE(stage_sim::check_filter_set(harmful, default_frf().plant, default_frf().controller, kTs, safety(), twin::default_scenario()).accepted);
   std::thread feeder([&] {
     // After scan 1 (no filter): the harmful set; after the revert: the same filters as set 4.
     if (!wait_status(rig.peer, *rig.feed_status, [](const StatusMsg& m) { return scan_done(m, 1); })) return;
