@@ -14,8 +14,10 @@
 #include "idl/memory_bus.h"
 #include "stage_sim/node/node_filter_check.h"
 #include "stage_sim/node/node_twin.h"
+#include "twin/closed_loop.h"
 #include "twin/controller.h"
 #include "twin/identification.h"
+#include "twin/lti.h"
 #include "twin/margins.h"
 #include "twin/scenario.h"
 
@@ -149,13 +151,17 @@ TEST(FilterCheck, FilterThatErodesThePhaseMarginIsRejectedByTheCircleCondition) 
   const Frf& f = default_frf();
   const double fc = crossover_hz(f, 0);
   ASSERT_GT(fc, 0.0);
-  // A wide peak an octave below crossover: ~45 deg more lag and 1.6x gain at f_c (eq. 1).
-  const PeakFilter p{2.0 * M_PI * fc / 2.0, 1.0, 0.1};
+  // A wide peak an octave below crossover: more lag and gain at f_c (eq. 1), the loop still stable
+  // (rho / eta = 3.3; at 10 the phase margin is gone and the set is rejected as unstable, see
+  // tests/stage_sim/node/test_filter_stability.cpp).
+  const PeakFilter p{2.0 * M_PI * fc / 2.0, 1.0, 0.3};
   std::vector<std::complex<double>> L;
   for (std::size_t k = 0; k < f.plant.size(); ++k)
     L.push_back(f.plant.P[k](0, 0) * f.controller.C[k](0) * peak_filter_frf(2.0 * M_PI * f.plant.freq_hz[k], p));
   const twin::LoopMargins m = twin::loop_margins(f.plant.freq_hz, L);
   ASSERT_LT(m.phase_margin_deg, 20.0) << "test premise: the filter must cut the phase margin below Phi_m";
+  ASSERT_GT(m.phase_margin_deg, 3.0) << "test premise: ... and leave the loop stable";
+  ASSERT_LT(twin::spectral_radius(twin::dense_closed_loop(twin::default_scenario(), {{0, 0, p}}).A), 1.0);
   FilterSetMsg set = one_filter(0, p.omega_rad_s, p.rho, p.eta);
   const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety(), twin::default_scenario());
   EXPECT_FALSE(r.accepted);
