@@ -4,7 +4,7 @@ list(FILTER BENCH_SOURCES EXCLUDE REGEX ".*/bench_dds[^/]*\\.cpp$")
 foreach(src IN LISTS BENCH_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE scantwin_design scantwin_design_io scantwin_scenario)
+  target_link_libraries(${name} PRIVATE scantwin_design scantwin_design_io scantwin_scenario scantwin_twin_node)
 endforeach()
 # Fast DDS benchmarks (bench_dds*.cpp): only with SCANTWIN_WITH_DDS=ON.
 if(SCANTWIN_WITH_DDS)

@@ -251,25 +251,19 @@ struct Observer {
           }
         }
         if (rogue && have_frf && !rogue_sent) {
-          // An unsafe set from another participant: a wide full-depth peak (rho 1, eta 0.1:
-          // 20 dB) an octave below the x gain crossover, where it eats the phase margin.
-          double fc = 0.0;
-          for (std::size_t k = 0; k + 1 < plant.size() && fc == 0.0; ++k)
-            if (std::abs(plant.P[k](0, 0) * controller.C[k](0)) >= 1.0 &&
-                std::abs(plant.P[k + 1](0, 0) * controller.C[k + 1](0)) < 1.0)
-              fc = plant.freq_hz[k];
-          if (fc > 0.0) {
-            net::FilterSetMsg bad;
-            bad.design_id = 900;
-            bad.designer = "regress_rogue";
-            bad.axes[0].filters.push_back(PeakFilter{2 * M_PI * fc / 2, 1.0, 0.1});
-            rogue_out->write(bad);
-            rogue_out->wait_for_acknowledgments(std::chrono::seconds(5));
-            rogue_note = "rogue filter set 900 published: x omega " + fmt("%.2f", 2 * M_PI * fc / 2) +
-                         " rad/s (f_c/2 = " + fmt("%.2f", fc / 2) + " Hz), rho 1, eta 0.1";
-          } else {
-            rogue_note = "rogue filter not published: no x gain crossover in the FRF";
-          }
+          // An unstable set from an authenticated designer identity: an x peak at 80 Hz (rho 0.3,
+          // eta 0.02, +23.5 dB) above the gain crossover. On this scenario's FRF it clears the
+          // gain/phase-margin circle (eq. 20) and the Gershgorin bands (eq. 21) at every point,
+          // yet the loop gains two crossovers and two closed-loop poles outside the unit circle;
+          // only the twin's stability count (generalized Nyquist, spectral radius) stops it.
+          net::FilterSetMsg bad;
+          bad.design_id = 900;
+          bad.designer = "regress_rogue";
+          bad.axes[0].filters.push_back(PeakFilter{2 * M_PI * 80.0, 0.3, 0.02});
+          rogue_out->write(bad);
+          rogue_out->wait_for_acknowledgments(std::chrono::seconds(5));
+          rogue_note = "rogue filter set 900 published: x omega " + fmt("%.2f", 2 * M_PI * 80.0) +
+                       " rad/s (80 Hz), rho 0.3, eta 0.02";
           rogue_sent = true;
         }
         if (!any) bus->wait(std::chrono::milliseconds(50));

@@ -206,6 +206,22 @@ TEST(FilterStability, The80HzPeakThatClearsTheMarginCircleIsRejectedForItsEncirc
     dmin = std::min(dmin, std::abs(L + sigma) - rm);
   }
   ASSERT_GT(dmin, 0.0) << "test premise: the margin circle is clear at every point";
+  // ... and eq. 21 over [0.5, 2) f_c (f_c: first gain crossover of P_xx C_x, found here).
+  double fc = 0.0;
+  for (std::size_t k = 0; k + 1 < f.plant.size() && fc == 0.0; ++k)
+    if (std::abs(f.plant.P[k](0, 0) * f.controller.C[k](0)) >= 1.0 &&
+        std::abs(f.plant.P[k + 1](0, 0) * f.controller.C[k + 1](0)) < 1.0)
+      fc = f.plant.freq_hz[k];
+  ASSERT_GT(fc, 0.0);
+  double slack = INFINITY;
+  for (std::size_t k = 0; k < f.plant.size(); ++k) {
+    const double fk = f.plant.freq_hz[k];
+    if (fk < 0.5 * fc || fk >= 2.0 * fc) continue;
+    const cdouble L = f.plant.P[k](0, 0) * f.controller.C[k](0) *
+                      twin::peak_filter_section_frf(set.axes[0].filters[0], Ts, 2 * M_PI * fk);
+    slack = std::min(slack, std::abs(1.0 + L) - twin::interaction_index(f.plant.P[k]) * std::abs(L));
+  }
+  ASSERT_GT(slack, 0.0) << "test premise: the Gershgorin bands exclude -1";
   const Truth tr = truth_of(set);
   ASSERT_EQ(tr.outside, 2) << "test premise: two closed-loop poles outside the unit circle";
   const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, Ts, {}, model());
