@@ -123,6 +123,10 @@ class Counter {
                       format_g(r_.closure_high, 3) + ")", wK);
     phase -= std::arg(a.r);  // back to R(-1) > 0 without a turn
     r_.turns = phase / kTwoPi;
+    // R(1) = R(-1) > 0 were both reached along the pinned ends: a whole number of turns by
+    // construction; anything else is a broken count, never a verdict.
+    if (!(std::abs(r_.turns - std::round(r_.turns)) < 1e-6))
+      return fail("internal: the contour did not close (" + format_g(r_.turns, 6) + " turns)", wK);
     r_.encirclement_change = 2 * static_cast<int>(std::lround(r_.turns));
     r_.resolved = true;
     return r_;
