@@ -54,11 +54,14 @@ struct FilterSafetyOptions {
   double circle_tolerance = 1e-3;
   twin::NyquistOptions nyquist;  // the FRF count (5a)
   // 5b: accepted only if max |eig| < 1 - spectral_margin. Not a robustness margin (that is the
-  // circle's job), a certainty margin: the computed radius of this ~100-state, non-normal matrix is
-  // accurate to ~1e-11 (balanced; tests/twin/test_stability.cpp), and a loop whose slowest mode
-  // decays at less than spectral_margin / Ts = 1e-3 1/s (time constant 17 min at 10 kHz) is not
-  // distinguishable from marginal on a real stage. A narrow peak's own mode decays at ~eta omega:
-  // eta 1e-3 at 2 Hz is 1.3e-2 1/s, clear of it.
+  // circle's job), a certainty margin: the radius of this ~90-state, non-normal matrix, computed
+  // balanced, agrees between two assemblies of it to ~1e-11 (tests/twin/test_stability.cpp), far
+  // inside 1e-7; and a loop whose slowest mode decays at less than spectral_margin / Ts = 1e-3 1/s
+  // (time constant 17 min at 10 kHz) is not distinguishable from marginal on a real stage. A
+  // narrow peak below the crossover (where the designer puts it) moves its closed-loop modes near
+  // its zeros (decay ~rho omega); only above it do they keep the filter's own ~eta omega (eta 1e-3
+  // at 2 Hz: 1.3e-2 1/s, still clear). scenarios/robust_controller.yaml's design, eta 2.5e-5 at
+  // 6.5 Hz, runs at radius 0.99856 (its slowest mode is the controller's, at 190 Hz).
   double spectral_margin = 1e-7;
   void validate() const;  // throws std::invalid_argument
 };

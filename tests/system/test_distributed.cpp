@@ -283,7 +283,9 @@ TEST(DistributedTwin, RogueFilterSetsAreRejectedWithReasonsAndTheLoopIsUnchanged
   ASSERT_TRUE(eventually([&] { return frf->take(fm); }, 60s));
   const PlantFrf plant = plant_from_message(fm);
   const ControllerFrf ctrl = controller_from_message(fm);
-  // f_c of x from the received FRF; a wide peak an octave below it erodes the phase margin.
+  // f_c of x from the received FRF; a wide peak an octave below it erodes the phase margin: at
+  // +20 dB (eta 0.1) to below 0 (the loop is unstable, two closed-loop poles outside), at +10 dB
+  // (eta 0.3) into the margin circle (eq. 20) only.
   double fc = 0.0;
   for (std::size_t k = 0; k + 1 < plant.size() && fc == 0.0; ++k)
     if (std::abs(plant.P[k](0, 0) * ctrl.C[k](0)) >= 1.0 && std::abs(plant.P[k + 1](0, 0) * ctrl.C[k + 1](0)) < 1.0)
@@ -295,7 +297,8 @@ TEST(DistributedTwin, RogueFilterSetsAreRejectedWithReasonsAndTheLoopIsUnchanged
     const char* why;
   } bad[] = {{11, {41.1, std::nan(""), 0.01}, "non-finite"},
              {12, {41.1, 0.02, -0.005}, "unstable"},
-             {13, {2 * M_PI * fc / 2, 1.0, 0.1}, "margin circle"}};
+             {13, {2 * M_PI * fc / 2, 1.0, 0.1}, "winds -2 times around the origin"},
+             {14, {2 * M_PI * fc / 2, 1.0, 0.3}, "margin circle"}};
   for (const auto& b : bad) {
     FilterSetMsg f;
     f.design_id = b.id;

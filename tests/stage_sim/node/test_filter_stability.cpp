@@ -11,6 +11,7 @@
 
 #include "stage_sim/node/node_filter_check.h"
 #include "twin/closed_loop.h"
+#include "twin/filter_chain.h"
 #include "twin/controller.h"
 #include "twin/identification.h"
 #include "twin/lti.h"
@@ -277,4 +278,22 @@ TEST(FilterStability, RandomAuditOnTheIdentifiedFrfAcceptsNoUnstableSet) {
   EXPECT_EQ(a.passed_stability_unstable, 0);
   EXPECT_GT(a.truth_unstable, 10);
   EXPECT_GT(a.accepted, 3);
+}
+
+// One realization per axis: the response the check uses (axis_filter_response), the chain's state
+// space (the model's part) and the twin's running sections (PeakFilterBank) are one filter.
+TEST(FilterStability, TheCheckRealizesAnAxisAsTheTwinRunsIt) {
+  const double Ts = model().control_period_s();
+  AxisFiltersMsg axis;
+  axis.filters = {PeakFilter{2 * M_PI * 6.5, 0.3, 0.01}, PeakFilter{2 * M_PI * 41.0, 0.05, 0.02}};
+  twin::PeakFilterBank bank(Ts);
+  for (std::size_t i = 0; i < axis.filters.size(); ++i) bank.set(2, i, axis.filters[i]);
+  const twin::DiscreteStateSpace ss = twin::filter_chain_state_space(stage_sim::axis_filter_chain(axis, Ts), Ts);
+  for (double f : log_frequency_grid_hz(0.5, 4000.0, 300)) {
+    const cdouble F = stage_sim::axis_filter_response(axis, Ts, 2 * M_PI * f);
+    const cdouble running = bank.frf(f)(2);
+    EXPECT_LT(std::abs(F - running), 1e-9 * std::abs(running)) << f;
+    EXPECT_LT(std::abs(twin::frequency_response(ss, 2 * M_PI * f)(0, 0) - F), 1e-7 * std::abs(F)) << f;
+  }
+  EXPECT_EQ(stage_sim::axis_filter_response(AxisFiltersMsg{}, Ts, 100.0), cdouble(1.0));
 }
