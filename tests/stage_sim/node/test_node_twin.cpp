@@ -14,8 +14,10 @@
 #include "idl/memory_bus.h"
 #include "stage_sim/node/node_filter_check.h"
 #include "stage_sim/node/node_twin.h"
+#include "twin/closed_loop.h"
 #include "twin/controller.h"
 #include "twin/identification.h"
+#include "twin/lti.h"
 #include "twin/margins.h"
 #include "twin/scenario.h"
 
@@ -91,7 +93,7 @@ TEST(FilterCheck, MalformedAndUnstableFiltersAreRejectedWithTheReason) {
       {one_filter(0, 41.1, 0.02, 0.01, 0), "design id 0"},
   };
   for (const auto& c : cases) {
-    const auto r = stage_sim::check_filter_set(c.set, f.plant, f.controller, kTs, o);
+    const auto r = stage_sim::check_filter_set(c.set, f.plant, f.controller, kTs, o, twin::default_scenario());
     EXPECT_FALSE(r.accepted) << c.words;
     EXPECT_NE(r.reason.find(c.words), std::string::npos) << r.reason;
     EXPECT_EQ(r.reason.find('\n'), std::string::npos);
@@ -99,7 +101,7 @@ TEST(FilterCheck, MalformedAndUnstableFiltersAreRejectedWithTheReason) {
   FilterSetMsg many;
   many.design_id = 3;
   many.axes[1].filters.assign(17, PeakFilter{41.1, 0.02, 0.01});
-  const auto r = stage_sim::check_filter_set(many, f.plant, f.controller, kTs, o);
+  const auto r = stage_sim::check_filter_set(many, f.plant, f.controller, kTs, o, twin::default_scenario());
   EXPECT_FALSE(r.accepted);
   EXPECT_NE(r.reason.find("axis y"), std::string::npos) << r.reason;
 }
@@ -112,7 +114,7 @@ TEST(FilterCheck, NearUnityFilterIsAcceptedWhenTheBaselineClearsTheCircle) {
     dmin = std::min(dmin, std::abs(f.plant.P[k](0, 0) * f.controller.C[k](0) + sigma) - rm);
   ASSERT_GT(dmin, 0.01) << "the default x loop must clear the 4 dB / 20 deg circle (paper 4.2)";
   // F = 1 +- 0.5 %: the loop barely moves.
-  const auto r = stage_sim::check_filter_set(one_filter(0, 41.1, 0.0201, 0.0200), f.plant, f.controller, kTs, safety());
+  const auto r = stage_sim::check_filter_set(one_filter(0, 41.1, 0.0201, 0.0200), f.plant, f.controller, kTs, safety(), twin::default_scenario());
   EXPECT_TRUE(r.accepted) << r.reason;
   EXPECT_TRUE(r.axes[0].filtered);
   EXPECT_FALSE(r.axes[1].filtered);
@@ -127,7 +129,7 @@ TEST(FilterCheck, OnASecureBusOnlyAnAuthenticatedDesignerIdentityMaySendASet) {
   set.designer = "designer";  // self-declared
   auto check = [&](net::SampleSender s) {
     set.sender = std::move(s);
-    return stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
+    return stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety(), twin::default_scenario());
   };
   const std::string sn = "/O=ScanTwin/OU=scantwin run 7/CN=";
   EXPECT_TRUE(check({true, true, sn + "designer"}).accepted);
@@ -149,15 +151,19 @@ TEST(FilterCheck, FilterThatErodesThePhaseMarginIsRejectedByTheCircleCondition) 
   const Frf& f = default_frf();
   const double fc = crossover_hz(f, 0);
   ASSERT_GT(fc, 0.0);
-  // A wide peak an octave below crossover: ~45 deg more lag and 1.6x gain at f_c (eq. 1).
-  const PeakFilter p{2.0 * M_PI * fc / 2.0, 1.0, 0.1};
+  // A wide peak an octave below crossover: more lag and gain at f_c (eq. 1), the loop still stable
+  // (rho / eta = 3.3; at 10 the phase margin is gone and the set is rejected as unstable, see
+  // tests/stage_sim/node/test_filter_stability.cpp).
+  const PeakFilter p{2.0 * M_PI * fc / 2.0, 1.0, 0.3};
   std::vector<std::complex<double>> L;
   for (std::size_t k = 0; k < f.plant.size(); ++k)
     L.push_back(f.plant.P[k](0, 0) * f.controller.C[k](0) * peak_filter_frf(2.0 * M_PI * f.plant.freq_hz[k], p));
   const twin::LoopMargins m = twin::loop_margins(f.plant.freq_hz, L);
   ASSERT_LT(m.phase_margin_deg, 20.0) << "test premise: the filter must cut the phase margin below Phi_m";
+  ASSERT_GT(m.phase_margin_deg, 3.0) << "test premise: ... and leave the loop stable";
+  ASSERT_LT(twin::spectral_radius(twin::dense_closed_loop(twin::default_scenario(), {{0, 0, p}}).A), 1.0);
   FilterSetMsg set = one_filter(0, p.omega_rad_s, p.rho, p.eta);
-  const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
+  const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety(), twin::default_scenario());
   EXPECT_FALSE(r.accepted);
   EXPECT_NE(r.reason.find("margin circle (eq. 20)"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("axis x"), std::string::npos) << r.reason;
@@ -211,7 +217,7 @@ TEST(FilterCheck, GershgorinBandAgreesWithBruteForceOnCoupledPlants) {
     const Frf f = coupled(0.05);
     const double worst = brute_force_gershgorin_slack(f, p);
     ASSERT_GT(worst, 1e-3) << "test premise";
-    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
+    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety(), twin::default_scenario());
     EXPECT_TRUE(r.accepted) << r.reason;
     EXPECT_NEAR(r.axes[0].min_gershgorin_slack, worst, 1e-2 * (1.0 + std::abs(worst)));
   }
@@ -219,7 +225,7 @@ TEST(FilterCheck, GershgorinBandAgreesWithBruteForceOnCoupledPlants) {
     const Frf f = coupled(0.8);
     const double worst = brute_force_gershgorin_slack(f, p);
     ASSERT_LT(worst, -1e-3) << "test premise";
-    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety());
+    const auto r = stage_sim::check_filter_set(set, f.plant, f.controller, kTs, safety(), twin::default_scenario());
     EXPECT_FALSE(r.accepted);
     EXPECT_NE(r.reason.find("Gershgorin band covers -1 (eq. 21)"), std::string::npos) << r.reason;
     EXPECT_NEAR(r.axes[0].min_gershgorin_slack, worst, 1e-2 * (1.0 + std::abs(worst)));
@@ -336,7 +342,7 @@ TEST(TwinNode, ASetThatRaisesAnotherAxisIsRevertedAfterItsProbationScan) {
   auto& node = rig.node;
   auto& filters = rig.filters;
   const FilterSetMsg harmful = one_filter(0, 2 * M_PI * 10.0, 0.3, 0.02, 3);
-  ASSERT_TRUE(stage_sim::check_filter_set(harmful, default_frf().plant, default_frf().controller, kTs, safety()).accepted);
+  ASSERT_TRUE(stage_sim::check_filter_set(harmful, default_frf().plant, default_frf().controller, kTs, safety(), twin::default_scenario()).accepted);
   std::thread feeder([&] {
     // After scan 1 (no filter): the harmful set; after the revert: the same filters as set 4.
     if (!wait_status(rig.peer, *rig.feed_status, [](const StatusMsg& m) { return scan_done(m, 1); })) return;
