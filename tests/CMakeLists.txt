@@ -64,6 +64,8 @@ if(SCANTWIN_WITH_DDS)
     DEPENDS twin stage_sim designer monitor dds_test_peer LABEL system LOCK)  # system: whole runs, out of the quick suite
 endif()
 
+include(${SCANTWIN_TESTS_DIR}/system/multihost.cmake)  # several hosts in network namespaces
+
 scantwin_test_folder(twin/io/mat LIBS scantwin_mat scantwin_io)
 if(SCANTWIN_WITH_PYTHON)
   add_subdirectory(python)          # python_scantwin: pytest of the Python module (and the MAT files)
