@@ -24,8 +24,8 @@ done
 /usr/bin/python3 - "$out" "$reps" <<'EOF'
 import re, sys, os
 out, reps = sys.argv[1], int(sys.argv[2])
-print(f"\n| mode | run | scan 1 end -> filter applied (s) | design (s) | run (s) | stage_sim out / in (MB/s) | designer in (MB/s) | monitor in (MB/s) | servers in+out (kB/s) |")
-print("|---|---|---|---|---|---|---|---|---|")
+print(f"\n| mode | run | scan 1 end -> filter applied (s) | design (s) | run (s) | scans | stage_sim out / in (MB/s) | designer in (MB/s) | monitor in (MB/s) | servers in+out (kB/s) | stage_sim out per scan (MB) | at real time (MB/s) |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in range(1, reps + 1):
     for mode in ("one-host", "secure", "discovery-server"):
         d = f"{out}/{mode}-{r}"
@@ -39,6 +39,10 @@ for r in range(1, reps + 1):
         lat = re.search(r"applied filter set 1 from scan \d+ \(([0-9.]+) s after the end of scan 1\)", stage)
         dt = re.search(r"designed in ([0-9.]+) s", design)
         secs = float(traffic[-1].split()[1])
+        n = re.search(r"stopping after (\d+) scans", stage)
+        scans = int(n.group(1)) if n else 0
+        sim = re.search(r"scan 1 done \(design 0, \d+ chunks, ([0-9.]+) s simulated", stage)
+        scan_s = float(sim.group(1)) if sim else float("nan")
         t = {}
         for line in traffic[:-1]:
             h, dev, _, rx, _, tx = line.split()
@@ -46,12 +50,17 @@ for r in range(1, reps + 1):
         mb = lambda b: f"{b / secs / 1e6:.1f}"
         if mode == "one-host":
             lo = t[("stage", "lo")]
+            out_b = lo[1]
             cols = [f"{mb(lo[1])} (lo, all)", "-", "-", "-"]
         else:
             st, de, mo = t[("stage", "eth0")], t[("design", "eth0")], t[("mon", "eth0")]
+            out_b = st[1]
             srv = sum(sum(t[(h, "eth0")]) for h in ("ds0", "ds1") if (h, "eth0") in t)
             cols = [f"{mb(st[1])} / {mb(st[0])}", mb(de[0]), mb(mo[0]),
                     f"{srv / secs / 1e3:.1f}" if mode == "discovery-server" else "-"]
-        print(f"| {mode} | {r} | {lat.group(1) if lat else 'n/a'} | {dt.group(1) if dt else 'n/a'} | {secs:.1f} | " + " | ".join(cols) + " |")
+        # Per scan (speed-independent): what one stage costs the network at --speed 1.
+        per_scan = out_b / scans / 1e6 if scans else float("nan")
+        cols += [f"{per_scan:.2f}", f"{per_scan / scan_s:.3f}"]
+        print(f"| {mode} | {r} | {lat.group(1) if lat else 'n/a'} | {dt.group(1) if dt else 'n/a'} | {secs:.1f} | {scans} | " + " | ".join(cols) + " |")
 EOF
 echo "(work folders in $out)"

@@ -57,6 +57,7 @@ timeout_s=90
 
 skip() { echo "SKIPPED multihost_run.sh ($mode): $*"; exit 77; }
 fail() { echo "FAIL $*"; status=1; }
+die() { fail "$@"; exit 1; }
 [[ $(id -u) == 0 ]] || skip "needs root (ip netns add); run as root, as CI does"
 command -v ip >/dev/null || skip "no 'ip' (Debian package iproute2)"
 [[ -x $fds ]] || skip "no $fds (Debian package fastdds-tools)"
@@ -77,8 +78,10 @@ status=0
 ns() { echo "$prefix-$1"; }
 elapsed() { awk -v a="$1" -v b="${2:-$(date +%s.%N)}" 'BEGIN { printf "%.1f", b - a }'; }
 inns() { local h=$1; shift; ip netns exec "$(ns "$h")" "$@"; }
-# Background processes: `ip netns exec` execs the command, so $! is the process itself (not a
-# subshell: a signal must reach the process).
+# Background processes: setpriv and `ip netns exec` exec the command, so $! is the process itself
+# (not a subshell: a signal must reach the process); --pdeathsig KILL ends it with this script even
+# when the script itself is killed (ctest's timeout), so none outlives the run (or keeps its lock).
+bg() { setpriv --pdeathsig KILL ip netns exec "$@"; }
 
 cleanup() {
   local h
@@ -126,11 +129,11 @@ for h in "${hosts[@]}"; do
 done
 echo "namespaces: ${made_ns[*]}"
 
-ip netns exec "$(ns br)" "$python" "$src/tests/system/multihost_sniff.py" "$work/multicast.json" \
+bg "$(ns br)" "$python" "$src/tests/system/multihost_sniff.py" "$work/multicast.json" \
   "$work/sniff.ready" >"$work/sniff.log" 2>&1 &
 pid[sniff]=$!
 for _ in $(seq 50); do [[ -e "$work/sniff.ready" ]] && break; sleep 0.1; done
-[[ -e "$work/sniff.ready" ]] || { echo "FAIL multicast sniffer did not start: $(cat "$work/sniff.log")"; exit 1; }
+[[ -e "$work/sniff.ready" ]] || die "multicast sniffer did not start: $(cat "$work/sniff.log")"
 
 # ---- the processes (command lines as `twin run`'s, plus --dds-profiles) --------------------------
 run_id=$((RANDOM * 32768 + RANDOM + 1))
@@ -140,14 +143,14 @@ if [[ $mode == discovery-server ]]; then
 else
   profiles="$src/idl/scantwin_dds_profiles_hosts.xml"
   [[ $mode == one-host ]] && profiles="$src/idl/scantwin_dds_profiles.xml"
-  "$build/monitor/twin" security init "$work/pki" >"$work/pki.log" 2>&1 || { echo "FAIL twin security init: $(tail -n 1 "$work/pki.log")"; exit 1; }
+  "$build/monitor/twin" security init "$work/pki" >"$work/pki.log" 2>&1 || die "twin security init: $(tail -n 1 "$work/pki.log")"
   sec=(--security "$work/pki")
 fi
 dds=(--domain "$domain" --run-id "$run_id" "${sec[@]}" --dds-profiles "$profiles")
 start() {  # start HOST LOG COMMAND...: in HOST's namespace (one-host: all in stage's)
   local h=$1 log=$2; shift 2
   local n; n=$(ns "$h"); [[ $mode == one-host ]] && n=$(ns stage)
-  ip netns exec "$n" "$@" >"$work/$log" 2>&1 &
+  bg "$n" "$@" >"$work/$log" 2>&1 &
   pid[$h]=$!
   echo "$h (${addr[$h]}): $*" >>"$work/commands.txt"
 }
@@ -163,7 +166,7 @@ if [[ $mode == discovery-server ]]; then
   start ds0 ds0.log "$fds" -i 0 -l "${addr[ds0]}" -p 11811
   start ds1 ds1.log "$fds" -i 1 -l "${addr[ds1]}" -p 11811
   wait_log "$work/ds0.log" "Server is running" 10 && wait_log "$work/ds1.log" "Server is running" 10 ||
-    { echo "FAIL a discovery server did not start"; cat "$work"/ds?.log; exit 1; }
+    { cat "$work"/ds?.log; die "a discovery server did not start"; }
 fi
 if [[ $mode != discovery-server ]]; then start mon monitor.log "${monitor_cmd[@]}"; fi
 start design designer.log "$build/designer/designer" serve "${dds[@]}"
@@ -171,10 +174,10 @@ start stage stage_sim.log "$build/stage_sim/stage_sim" serve --scenario "$scenar
   --wait-readers 2 --repeat-disturbance
 if [[ $mode == discovery-server ]]; then
   # stage_sim and designer matched (the designer has the FRF), through the servers.
-  wait_log "$work/designer.log" "received FRF" 60 || { echo "FAIL the designer never received the FRF"; exit 1; }
+  wait_log "$work/designer.log" "received FRF" 60 || die "the designer never received the FRF"
   kill -KILL "${pid[ds0]}"; wait "${pid[ds0]}" 2>/dev/null; unset 'pid[ds0]'
   left=$(inns ds0 ss -uanpH)
-  [[ -z $left ]] || { echo "FAIL server 0's namespace still has sockets after the kill: $left"; exit 1; }
+  [[ -z $left ]] || die "server 0's namespace still has sockets after the kill: $left"
   echo "discovery server 0 killed (SIGKILL) at +$(elapsed "$t0") s, after stage_sim and designer matched"
   sleep 3   # more than the 2 s participant lease: whatever depended on server 0 has expired
   start mon monitor.log "${monitor_cmd[@]}"
@@ -183,7 +186,6 @@ fi
 
 # ---- the end of the run -----------------------------------------------------------------
 wait "${pid[mon]}"; mon_rc=$?; unset 'pid[mon]'
-t_end=$(date +%s.%N)
 # Multicast memberships and sockets, while stage_sim and designer still run.
 mc_port=$((7400 + 250 * domain)); mc_user_port=$((mc_port + 1))
 for h in stage design; do
@@ -194,14 +196,6 @@ for h in stage design; do
   [[ -z $bound ]] || fail "$h bound the multicast port(s) $bound"
 done
 echo "multicast: no group joined (ip maddr), ports $mc_port/$mc_user_port unbound (ss -uan) in stage and design: $([[ $status == 0 ]] && echo yes || echo NO)"
-for h in stage design mon ds0 ds1; do
-  [[ -e /var/run/netns/$(ns "$h") ]] || continue
-  for dev in eth0 lo; do
-    read -r rx tx < <(inns "$h" sh -c "echo \$(cat /sys/class/net/$dev/statistics/rx_bytes) \$(cat /sys/class/net/$dev/statistics/tx_bytes)")
-    echo "$h $dev rx_bytes $rx tx_bytes $tx"
-  done
-done >"$work/traffic.txt"
-echo "seconds $(elapsed "$t0" "$t_end")" >>"$work/traffic.txt"
 for h in stage design ds1; do
   [[ -n ${pid[$h]:-} ]] || continue
   kill -TERM "${pid[$h]}" 2>/dev/null
@@ -212,6 +206,16 @@ for h in stage design ds1; do
   # fast-discovery-server ends on SIGTERM with its signal status; the nodes exit 0.
   [[ $h == ds1 || $rc == 0 ]] || fail "$h did not stop cleanly on SIGTERM (status $rc)"
 done
+# Bytes on each host's interface, once stage_sim and designer have stopped (their scans counted).
+t_end=$(date +%s.%N)
+for h in stage design mon ds0 ds1; do
+  [[ -e /var/run/netns/$(ns "$h") ]] || continue
+  for dev in eth0 lo; do
+    read -r rx tx < <(inns "$h" sh -c "echo \$(cat /sys/class/net/$dev/statistics/rx_bytes) \$(cat /sys/class/net/$dev/statistics/tx_bytes)")
+    echo "$h $dev rx_bytes $rx tx_bytes $tx"
+  done
+done >"$work/traffic.txt"
+echo "seconds $(elapsed "$t0" "$t_end")" >>"$work/traffic.txt"
 kill -TERM "${pid[sniff]}"; wait "${pid[sniff]}"; unset 'pid[sniff]'
 
 echo "--- monitor (status $mon_rc)"; tail -n 12 "$work/monitor.log"
