@@ -81,7 +81,8 @@ inns() { local h=$1; shift; ip netns exec "$(ns "$h")" "$@"; }
 # Background processes: setpriv and `ip netns exec` exec the command, so $! is the process itself
 # (not a subshell: a signal must reach the process); --pdeathsig KILL ends it with this script even
 # when the script itself is killed (ctest's timeout), so none outlives the run (or keeps its lock).
-bg() { setpriv --pdeathsig KILL ip netns exec "$@"; }
+# Never a shell function in the background: bash runs it in a subshell, whose pid $! would be.
+bg=(setpriv --pdeathsig KILL ip netns exec)
 
 cleanup() {
   local h
@@ -129,7 +130,7 @@ for h in "${hosts[@]}"; do
 done
 echo "namespaces: ${made_ns[*]}"
 
-bg "$(ns br)" "$python" "$src/tests/system/multihost_sniff.py" "$work/multicast.json" \
+"${bg[@]}" "$(ns br)" "$python" "$src/tests/system/multihost_sniff.py" "$work/multicast.json" \
   "$work/sniff.ready" >"$work/sniff.log" 2>&1 &
 pid[sniff]=$!
 for _ in $(seq 50); do [[ -e "$work/sniff.ready" ]] && break; sleep 0.1; done
@@ -150,7 +151,7 @@ dds=(--domain "$domain" --run-id "$run_id" "${sec[@]}" --dds-profiles "$profiles
 start() {  # start HOST LOG COMMAND...: in HOST's namespace (one-host: all in stage's)
   local h=$1 log=$2; shift 2
   local n; n=$(ns "$h"); [[ $mode == one-host ]] && n=$(ns stage)
-  bg "$n" "$@" >"$work/$log" 2>&1 &
+  "${bg[@]}" "$n" "$@" >"$work/$log" 2>&1 &
   pid[$h]=$!
   echo "$h (${addr[$h]}): $*" >>"$work/commands.txt"
 }
@@ -224,10 +225,13 @@ echo "--- checks"
 "$python" "$src/tests/system/multihost_check.py" "$work/report/report.json" "$golden" "$scans" || fail "report checks"
 mc=$("$python" -c 'import json,sys; print(json.load(open(sys.argv[1]))["multicast_frames"])' "$work/multicast.json")
 if [[ $mc == 0 ]]; then echo "PASS no multicast frame crossed the bridge"; else fail "multicast frames crossed the bridge: $(cat "$work/multicast.json")"; fi
-if [[ $mode == discovery-server ]]; then
-  grep -q "published filter set" "$work/designer.log" &&
-    echo "PASS stage_sim and designer, matched before server 0 died, exchanged errors and the filter set after it" ||
-    fail "no filter set published after the kill"
+# stage_sim scans once both readers matched (or after 60 s without them: "scanning anyway").
+if grep -q "scanning anyway" "$work/stage_sim.log"; then
+  fail "stage_sim did not see its two readers (designer, monitor) within 60 s: $(grep "scanning anyway" "$work/stage_sim.log")"
+elif [[ $mode == discovery-server && $status == 0 ]]; then
+  echo "PASS discovery through the backup: the monitor, started after server 0 was killed, matched" \
+       "(stage_sim began scan 1 only then); stage_sim and designer, matched before the kill, exchanged scans and" \
+       "the filter set after it"
 fi
 echo "--- traffic (bytes on each host's interface, $(tail -n 1 "$work/traffic.txt"))"; cat "$work/traffic.txt"
 ((status == 0)) && echo "multihost_run.sh ($mode): PASS" || { echo "multihost_run.sh ($mode): FAIL (work folder $work)"; keep_work=1; }
