@@ -2,10 +2,13 @@
 <!--
   ScanTwin Fast DDS profiles for several hosts (Fast DDS 2.9 XML): UDPv4 unicast between hosts,
   discovery through Fast DDS Discovery Server (two redundant servers), never multicast.
-  Use: every ScanTwin process with the flag "dds-profiles idl/scantwin_dds_profiles_discovery_server.xml"
-  (same profile names as idl/scantwin_dds_profiles.xml, so nothing else changes); the servers are
-  `fast-discovery-server` (Debian fastdds-tools) with idl/scantwin_discovery_server.xml when
-  secure. How to deploy on real hosts: docs/deploy-multihost.md.
+  Use: give every ScanTwin process this file as its dds-profiles flag (same profile names as
+  idl/scantwin_dds_profiles.xml, so nothing else changes); the servers are `fast-discovery-server`
+  (Debian fastdds-tools). Insecure only (the processes' insecure flag) on Fast DDS 2.9: DDS-Security
+  through a discovery server fails there (measured: PKI-DH rewrites the server's GUID prefix, the
+  security manager refuses the server's endpoints, nothing matches; secure discovery servers came
+  with Fast DDS 2.10). The secure multi-host profile is idl/scantwin_dds_profiles_hosts.xml.
+  How to deploy on real hosts: docs/deploy-multihost.md.
 
   Participant profile scantwin_participant: a discovery CLIENT of the two servers below.
     server 0: GUID prefix 44.53.00.5f.45.50.52.4f.53.49.4d.41 (`fast-discovery-server -i 0`)
@@ -32,9 +35,9 @@
   Shared memory: off (the processes are on different hosts).
   Writer/reader profiles: identical to idl/scantwin_dds_profiles.xml (ctest
   dds_profiles_discovery_server_consistent compares them); their rationale is there.
-  DDS-Security: as with the default file, the bus adds the run's security properties to this
-  profile's QoS (FastDdsBusOptions::security); the servers need an identity of the same CA
-  (docs/deploy-multihost.md).
+  DDS-Security (Fast DDS >= 2.10 only, see above): the bus adds the run's security properties to
+  this profile's QoS as with the default file (FastDdsBusOptions::security); the servers then need
+  an identity of the same CA and idl/scantwin_discovery_server.xml (docs/deploy-multihost.md).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>

@@ -17,7 +17,10 @@
   The server only relays discovery: it creates no DataWriter or DataReader, so its grant allows
   the domains and no topic. Transports: UDPv4 only, no multicast (a SERVER has no multicast
   metatraffic), Fast DDS's built-in transports off.
-  Without DDS-Security (twin run's insecure opt-out) start the server without -x.
+  Without DDS-Security (the processes' insecure opt-out) start the server without -x.
+  Fast DDS 2.9 (Debian 12) cannot do discovery through a secure server: with this file the server
+  runs, but its GUID prefix is rewritten by PKI-DH and the security manager refuses its endpoints
+  (measured; docs/deploy-multihost.md). The file is for Fast DDS >= 2.10, untested here.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
