@@ -62,6 +62,13 @@ if(SCANTWIN_WITH_DDS)
     DEFS SCANTWIN_TWIN="$<TARGET_FILE:twin>" SCANTWIN_STAGE_SIM="$<TARGET_FILE:stage_sim>"
          SCANTWIN_DDS_PEER="$<TARGET_FILE:dds_test_peer>"
     DEPENDS twin stage_sim designer monitor dds_test_peer LABEL system LOCK)  # system: whole runs, out of the quick suite
+  # The live page (monitor --http): its HTTP edge on real sockets, no DDS (test_monitor_app); the page in
+  # headless Chromium against a running `twin run --http` (live_page_chromium, whole run: system).
+  scantwin_test_folder(monitor/app LIBS scantwin_live_http)
+  add_test(NAME live_page_chromium COMMAND /usr/bin/python3 ${SCANTWIN_TESTS_DIR}/monitor/app/live_page_chromium.py
+           $<TARGET_FILE:twin> ${PROJECT_SOURCE_DIR}/scenarios/paper_x_axis.yaml)
+  set_tests_properties(live_page_chromium PROPERTIES LABELS "system" TIMEOUT 300 SKIP_RETURN_CODE 77
+                       RESOURCE_LOCK scantwin_dds_domains)
 endif()
 
 scantwin_test_folder(twin/io/mat LIBS scantwin_mat scantwin_io)

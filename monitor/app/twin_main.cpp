@@ -4,7 +4,7 @@
 //                     [--speed X|max] [--repeat-disturbance] [--design-config design.yaml]
 //                     [--no-expectations] [--expect-improvement R] [--expect-prediction R]
 //                     [--expect-omega R] [--grace S] [--stage-sim EXE] [--designer EXE] [--monitor EXE]
-//                     [--security DIR | --insecure]
+//                     [--security DIR | --insecure] [--http [ADDR:]PORT [--http-allow-remote]]
 //   twin security init DIR [--days N]                      (a run's DDS-Security PKI, monitor/launcher/security_pki.h)
 //   twin regress [DIR or FILES] [--jobs 2] [--junit FILE]   (scenario suite, monitor/regress.h)
 #include <CLI/CLI.hpp>
@@ -16,6 +16,7 @@
 
 #include "idl/app/cli.h"
 #include "idl/app/node_app.h"
+#include "monitor/app/live_http.h"
 #include "monitor/launcher/launcher.h"
 #include "monitor/launcher/security_pki.h"
 #include "monitor/regress/regress.h"
@@ -71,12 +72,33 @@ int main(int argc, char** argv) {
   run->add_option("--grace", o.grace_s, "seconds between SIGTERM and SIGKILL when stopping a process (default 60)");
   run->add_option("--max-restarts", o.restart.max_restarts, "restarts per process that ends before the run does (default 3)");
   run->add_option("--restart-backoff", o.restart.backoff_s, "seconds before the first restart, doubling after (default 1)");
+  std::string http;
+  run->add_option("--http", http,
+                  "the monitor serves the live page (read-only) on [ADDR:]PORT, e.g. 8080 = 127.0.0.1:8080 "
+                  "(docs/live-monitor.md)");
+  run->add_flag("--http-allow-remote", o.http_allow_remote,
+                "allow a non-loopback --http address (the page shows this machine's controller state to anyone "
+                "who reaches it)");
   run->add_option("--stage-sim", o.stage_sim_exe, "stage_sim executable");
   run->add_option("--designer", o.designer_exe, "designer executable");
   run->add_option("--monitor", o.monitor_exe, "monitor executable");
   if (const auto rc = scantwin::cli::parse(app, argc, argv, "twin")) return *rc;
   o.expect.enabled = !no_expect;
-  if (const int rc = scantwin::cli::guarded("twin run", [&] { o.validate(); return 0; })) return rc;
+  if (const int rc = scantwin::cli::guarded("twin run", [&] {
+        o.validate();
+        if (!http.empty()) {
+          const HttpEndpoint ep = parse_http_endpoint(http, o.http_allow_remote);
+          if (ep.port == 0) throw std::invalid_argument("--http " + http + ": port 0 (any free port) is for monitor --http; give a port");
+          check_http_endpoint_free(ep);  // taken now: one line here rather than a monitor that dies
+          o.http = http;
+          std::fprintf(stderr, "twin run: live page on %s (served by the monitor while the run lasts)%s\n", ep.url().c_str(),
+                       ep.loopback ? "" : "; warning: not a loopback address");
+        } else if (o.http_allow_remote) {
+          throw std::invalid_argument("--http-allow-remote without --http");
+        }
+        return 0;
+      }))
+    return rc;
   scantwin::net::StopSignalWatcher signals;
   std::atomic<bool> stop{false};
   signals.on_stop([&] { stop.store(true); });

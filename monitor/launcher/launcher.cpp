@@ -235,6 +235,10 @@ ChildCommands child_commands(const LauncherOptions& o, int domain, const fs::pat
   c.monitor = {o.monitor_exe, "--domain", std::to_string(domain), "--scans", std::to_string(o.scans),
                "--after-filter", std::to_string(o.after_filter), "--timeout", format_c("%.0f", o.timeout_s),
                "--out", report_dir.string()};
+  if (!o.http.empty()) {
+    c.monitor.insert(c.monitor.end(), {"--http", o.http});
+    if (o.http_allow_remote) c.monitor.push_back("--http-allow-remote");
+  }
   c.designer = {o.designer_exe, "serve", "--domain", std::to_string(domain)};
   if (!o.design_config.empty()) {
     c.designer.push_back("--config");

@@ -57,6 +57,11 @@ struct LauncherOptions {
   std::string stage_sim_exe, designer_exe, monitor_exe;
   Expectations expect;
   RestartPolicy restart;      // of a child that ends before the run does (supervise.h)
+  // The monitor's live page (monitor --http, docs/live-monitor.md): "ADDR:PORT" as parsed and checked
+  // by the caller (twin_main: parse_http_endpoint), passed on to the monitor and to a restarted one;
+  // empty: no page. http_allow_remote: --http-allow-remote as well.
+  std::string http;
+  bool http_allow_remote = false;
   void validate() const;  // throws std::invalid_argument
 };
 

@@ -24,12 +24,10 @@ void MonitorOptions::validate() const {
   if (!(timeout_s >= 0.0)) throw std::invalid_argument("--timeout must be >= 0 s");
 }
 
-double dominant_frequency_hz(const ScanRecord& record, int axis, double f_lo_hz, double f_hi_hz, int points) {
-  if (!(f_lo_hz > 0.0 && f_hi_hz > f_lo_hz && points >= 2))
-    throw std::invalid_argument("dominant_frequency_hz: need 0 < f_lo < f_hi and >= 2 points");
-  std::vector<double> amp(static_cast<std::size_t>(points), 0.0);
-  std::vector<double> f(static_cast<std::size_t>(points));
-  for (int k = 0; k < points; ++k) f[k] = f_lo_hz * std::pow(f_hi_hz / f_lo_hz, static_cast<double>(k) / (points - 1));
+std::vector<double> amplitude_spectrum(const ScanRecord& record, int axis, const std::vector<double>& f) {
+  if (f.empty()) return {};
+  const double f_hi_hz = *std::max_element(f.begin(), f.end());
+  std::vector<double> amp(f.size(), 0.0);
   for (const RegionRecord& r : record.regions) {
     // Block averages of D samples (D: the largest with a sample rate >= 4 f_hi): a low-pass with
     // its first null at 1 / (D T) >= 4 f_hi, so content below f_hi is kept; D times less work.
@@ -48,7 +46,7 @@ double dominant_frequency_hz(const ScanRecord& record, int axis, double f_lo_hz,
       xw[static_cast<std::size_t>(i)] = w * (x[static_cast<std::size_t>(i)] - mean);
       wsum += w;
     }
-    for (int k = 0; k < points; ++k) {
+    for (std::size_t k = 0; k < f.size(); ++k) {
       // X(f) = sum_i xw_i e^{-j 2 pi f i T}, phasor by recurrence (renormalized).
       const std::complex<double> step = std::polar(1.0, -2.0 * M_PI * f[k] * T);
       std::complex<double> ph = 1.0, acc = 0.0;
@@ -60,6 +58,32 @@ double dominant_frequency_hz(const ScanRecord& record, int axis, double f_lo_hz,
       amp[k] += 2.0 * std::abs(acc) / wsum;  // sine amplitude, count
     }
   }
+  // Averaged over the regions (the maximum is where it is either way).
+  if (!record.regions.empty())
+    for (double& v : amp) v /= static_cast<double>(record.regions.size());
+  return amp;
+}
+
+namespace {
+
+std::vector<double> log_grid(double f_lo_hz, double f_hi_hz, int points) {
+  std::vector<double> f(static_cast<std::size_t>(points));
+  for (int k = 0; k < points; ++k) f[k] = f_lo_hz * std::pow(f_hi_hz / f_lo_hz, static_cast<double>(k) / (points - 1));
+  return f;
+}
+
+}  // namespace
+
+const std::vector<double>& live_frequencies_hz() {
+  static const std::vector<double> f = log_grid(1.0, 100.0, 200);
+  return f;
+}
+
+double dominant_frequency_hz(const ScanRecord& record, int axis, double f_lo_hz, double f_hi_hz, int points) {
+  if (!(f_lo_hz > 0.0 && f_hi_hz > f_lo_hz && points >= 2))
+    throw std::invalid_argument("dominant_frequency_hz: need 0 < f_lo < f_hi and >= 2 points");
+  const std::vector<double> f = log_grid(f_lo_hz, f_hi_hz, points);
+  const std::vector<double> amp = amplitude_spectrum(record, axis, f);
   std::size_t best = 0;
   for (std::size_t k = 1; k < amp.size(); ++k)
     if (amp[k] > amp[best]) best = k;
@@ -131,12 +155,16 @@ json MonitorNode::stream_now() const {
           {"reader_lost_samples", errors_ ? errors_->lost_samples() : 0}};
 }
 
-MonitorData MonitorNode::with_stream() const {
-  MonitorData d = d_;
+json MonitorNode::stream_total() const {
   json s = stream_now();
   for (auto it = stream_before_.begin(); it != stream_before_.end(); ++it)
     if (it.value().is_number_unsigned()) s[it.key()] = s.value(it.key(), 0ull) + it.value().get<unsigned long long>();
-  d.stream = s;
+  return s;
+}
+
+MonitorData MonitorNode::with_stream() const {
+  MonitorData d = d_;
+  d.stream = stream_total();
   // Samples the monitor's own readers dropped (undecodable, out of range, of another run), this life.
   if (errors_ && frf_ && filters_in_ && status_in_)
     d.rejected_samples = {{"errors", errors_->rejected_samples()}, {"frf", frf_->rejected_samples()},
@@ -169,6 +197,7 @@ void MonitorNode::on_scan(const net::CompletedScan& scan) {
   if (scan.design_id == 0) st.dominant_x_hz = dominant_frequency_hz(scan.record, 0);
   st.wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
   d_.scans.push_back(st);
+  if (live_) update_spectra(scan);
   if (scan.design_id == 0 && !d_.after_scan) {
     d_.before_scan = scan;
     design_data_dirty_ = true;
@@ -238,7 +267,11 @@ bool MonitorNode::step(std::chrono::milliseconds wait) {
   net::StatusMsg s;
   while (status_in_->take(s)) {
     any = true;
+    ProcessSeen& seen = processes_[s.process];
+    seen.last = s;
+    seen.wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
     if (s.event == net::StatusEvent::heartbeat) continue;
+    seen.last_event_text = s.text;
     EventRow e;
     e.wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
     e.status = s;
@@ -264,6 +297,7 @@ bool MonitorNode::step(std::chrono::milliseconds wait) {
     }
   }
   write_design_data_if_due();
+  publish_live(any);
   status_.heartbeat_if_due(std::to_string(d_.scans.size()) + " scans");
   if (o_.timeout_s > 0.0 && std::chrono::duration<double>(Clock::now() - t0_).count() > o_.timeout_s) {
     d_.timed_out = true;
@@ -292,6 +326,7 @@ int MonitorNode::run() {
       }
   }
   if (!o_.out_dir.empty()) write_report(o_.out_dir);
+  publish_live(true, true);  // after the report: the page's last numbers are report.json's
   status(net::StatusEvent::info, d_.timed_out ? "timed out" : "stopping", net::ProcessState::stopping);
   if (d_.timed_out) {
     std::fprintf(stderr, "%s: timed out after %.0f s with %zu scans\n", o_.process_name.c_str(), o_.timeout_s,
@@ -322,6 +357,85 @@ void MonitorNode::update_designed_scan() {
       design_data_dirty_ = true;
     }
   if (d_.after_scan) recent_unfiltered_.clear();  // the first change is settled
+}
+
+int MonitorNode::designed_axis() const {
+  // The latest set (highest design id) names the axis the designer designs; x before any set.
+  for (auto it = d_.filters.rbegin(); it != d_.filters.rend(); ++it)
+    for (int a = 0; a < kNumAxes; ++a)
+      if (!it->second.axes[a].filters.empty()) return a;
+  return 0;
+}
+
+void MonitorNode::update_spectra(const net::CompletedScan& scan) {
+  Spectrum sp;
+  sp.scan_id = scan.scan_id;
+  sp.design_id = scan.design_id;
+  sp.axis = designed_axis();
+  sp.amplitude = amplitude_spectrum(scan.record, sp.axis, live_frequencies_hz());
+  if (scan.design_id == 0) spectrum_unfiltered_ = sp;
+  spectrum_last_ = std::move(sp);
+}
+
+void MonitorNode::publish_live(bool changed, bool final) {
+  if (!live_) return;
+  const auto now = Clock::now();
+  if (!changed && now - live_published_at_ < std::chrono::seconds(1)) return;
+  live_published_at_ = now;
+  live_->publish(live_state(final).dump(), final);
+}
+
+json MonitorNode::live_state(bool final) const {
+  json j;
+  j["format"] = "scantwin live v1";
+  j["units"] = "RMS and amplitude in count (1 count = 1 nm on x, y, z; 1 nrad on tz, tx, ty), frequency in Hz, t in s";
+  j["axes"] = json::array();
+  for (int a = 0; a < kNumAxes; ++a) j["axes"].push_back(axis_name(a));
+  j["axis_labels"] = {"x", "y", "\u03b8z", "z", "\u03b8x", "\u03b8y"};
+  j["axis_units"] = {"nm", "nm", "nrad", "nm", "nrad", "nrad"};
+  j["process"] = o_.process_name;
+  j["t_s"] = std::chrono::duration<double>(Clock::now() - t0_).count();
+  j["final"] = final;
+  j["timed_out"] = d_.timed_out;
+  j["target"] = {{"scans", o_.scans}, {"scans_with_filter", o_.scans_with_filter}};
+  // The last 400 scans (a long run's page stays small); scans_total says how many there were.
+  constexpr std::size_t kLiveScans = 400;
+  j["scans_total"] = d_.scans.size();
+  j["scans"] = json::array();
+  const std::size_t first = d_.scans.size() > kLiveScans ? d_.scans.size() - kLiveScans : 0;
+  for (std::size_t i = first; i < d_.scans.size(); ++i) j["scans"].push_back(scan_json(d_.scans[i]));
+  j["changes"] = changes_json(d_.scans);
+  j["filters"] = json::array();
+  for (const auto& [id, f] : d_.filters) j["filters"].push_back(filter_json(f));
+  // The filter sets' story: what the designer published or failed, what the twin did with it.
+  j["events"] = json::array();
+  for (const auto& e : d_.events) {
+    const auto ev = e.status.event;
+    if (ev == net::StatusEvent::filter_accepted || ev == net::StatusEvent::filter_rejected ||
+        ev == net::StatusEvent::filter_applied || ev == net::StatusEvent::filter_reverted ||
+        ev == net::StatusEvent::design_published || ev == net::StatusEvent::design_failed)
+      j["events"].push_back(event_json(e));
+  }
+  json sp = json::object();
+  sp["f_hz"] = live_frequencies_hz();
+  auto spectrum = [](const Spectrum& s) {
+    return json{{"scan_id", s.scan_id}, {"design_id", s.design_id}, {"axis", axis_name(s.axis)}, {"amplitude", s.amplitude}};
+  };
+  sp["axis"] = axis_name(designed_axis());
+  sp["last"] = spectrum_last_ ? spectrum(*spectrum_last_) : json(nullptr);
+  sp["unfiltered"] = spectrum_unfiltered_ ? spectrum(*spectrum_unfiltered_) : json(nullptr);
+  j["spectrum"] = sp;
+  // Liveliness: the last status sample of each process (heartbeats every second while alive) and
+  // what DDS says of the status writers' liveliness leases (1 s, idl/scantwin_dds_profiles.xml).
+  const double now_s = j["t_s"].get<double>();
+  j["processes"] = json::array();
+  for (const auto& [name, p] : processes_)
+    j["processes"].push_back({{"process", name}, {"pid", p.last.pid}, {"state", net::to_string(p.last.state)},
+                              {"last_sample_age_s", now_s - p.wall_s}, {"last_text", p.last.text},
+                              {"last_event_text", p.last_event_text}});
+  j["status_writers"] = {{"matched", status_in_->matched_writers()}, {"alive", status_in_->alive_writers()}};
+  j["stream"] = stream_total();
+  return j;
 }
 
 json MonitorNode::report() const { return report_json(with_stream()); }

@@ -24,6 +24,7 @@
 #include "idl/bus.h"
 #include "idl/scan_assembler.h"
 #include "idl/status_publisher.h"
+#include "monitor/node/live_view.h"
 #include "monitor/node/monitor_record.h"
 
 namespace scantwin::monitor {
@@ -61,6 +62,11 @@ class MonitorNode {
   int starts() const { return d_.starts; }
 
   nlohmann::json report() const;
+  // The live page's state (live_view.h): the node publishes it to `view` after every pass that
+  // changed something and at least once a second (ages of the processes), and a last time, final,
+  // when run() ends (after the report is written). view outlives the node; nullptr detaches.
+  void attach_live(LiveView* view) { live_ = view; }
+  nlohmann::json live_state(bool final = false) const;
   // report.json, rms_scans.csv, rms_before_after.csv, filters.csv, events.csv, rejected.csv, and the
   // data of the first filter change in the data-formats.md files (write_design_data).
   void write_report(const std::string& dir) const;
@@ -93,6 +99,7 @@ class MonitorNode {
   void open_record();                  // out_dir/record.jsonl: new, or continued (resume)
   MonitorData with_stream() const;     // d_ with this life's stream counters added
   nlohmann::json stream_now() const;   // this life's assembler counters
+  nlohmann::json stream_total() const; // ... plus those of earlier lives
   void record(const nlohmann::json& line);
   MonitorData d_;
   nlohmann::json stream_before_ = nlohmann::json::object();  // counters of earlier lives (resume)
@@ -104,7 +111,32 @@ class MonitorNode {
   std::chrono::steady_clock::time_point t0_;
   std::atomic<bool> stop_{false};
   bool header_printed_ = false;
+  // The live page (attach_live): last status sample per process, the designed axis's spectra.
+  struct ProcessSeen {
+    net::StatusMsg last;          // the last sample, heartbeats included
+    std::string last_event_text;  // the last non-heartbeat sample's text
+    double wall_s = 0.0;          // when it arrived, s since start
+  };
+  struct Spectrum {
+    std::uint32_t scan_id = 0, design_id = 0;
+    int axis = 0;
+    std::vector<double> amplitude;  // count, at live_frequencies_hz()
+  };
+  void publish_live(bool changed, bool final = false);
+  void update_spectra(const net::CompletedScan& scan);
+  int designed_axis() const;  // the axis the latest filter set filters (x before any set)
+  LiveView* live_ = nullptr;
+  std::map<std::string, ProcessSeen> processes_;
+  std::optional<Spectrum> spectrum_last_, spectrum_unfiltered_;
+  std::chrono::steady_clock::time_point live_published_at_{};
 };
+
+// Hann-windowed DTFT amplitude (sine amplitude, count) of one axis of a scan record, averaged over
+// its regions, at `f_hz` (block-averaged to a rate >= 4 max(f_hz) first): what dominant_frequency_hz
+// maximizes and what the live page plots.
+std::vector<double> amplitude_spectrum(const ScanRecord& record, int axis, const std::vector<double>& f_hz);
+// The live page's frequency grid: 200 points log-spaced over 1..100 Hz.
+const std::vector<double>& live_frequencies_hz();
 
 // Dominant frequency (Hz) of one axis of a scan record, see the header comment.
 double dominant_frequency_hz(const ScanRecord& record, int axis, double f_lo_hz = 1.0, double f_hi_hz = 100.0,

@@ -131,6 +131,19 @@ json event_json(const EventRow& e) {
           {"text", e.status.text}};
 }
 
+json changes_json(const std::vector<ScanStats>& scans) {
+  json out = json::array();
+  for (const auto& c : changes_of(scans)) {
+    json jc = {{"from_design", c.from_design}, {"to_design", c.to_design}, {"scans_before", c.scans_before},
+               {"scans_after", c.scans_after}, {"rms_before", axes_json(c.before)}, {"rms_after", axes_json(c.after)}};
+    std::array<double, kNumAxes> pct{};
+    for (int a = 0; a < kNumAxes; ++a) pct[a] = c.before[a] > 0.0 ? 100.0 * (c.after[a] - c.before[a]) / c.before[a] : 0.0;
+    jc["change_pct"] = axes_json(pct);
+    out.push_back(jc);
+  }
+  return out;
+}
+
 json report_json(const MonitorData& d) {
   json j;
   j["format"] = "scantwin monitor report v1";
@@ -141,15 +154,7 @@ json report_json(const MonitorData& d) {
   for (const auto& s : d.scans) j["scans"].push_back(scan_json(s));
   j["filters"] = json::array();
   for (const auto& [id, f] : d.filters) j["filters"].push_back(filter_json(f));
-  j["changes"] = json::array();
-  for (const auto& c : changes_of(d.scans)) {
-    json jc = {{"from_design", c.from_design}, {"to_design", c.to_design}, {"scans_before", c.scans_before},
-               {"scans_after", c.scans_after}, {"rms_before", axes_json(c.before)}, {"rms_after", axes_json(c.after)}};
-    std::array<double, kNumAxes> pct{};
-    for (int a = 0; a < kNumAxes; ++a) pct[a] = c.before[a] > 0.0 ? 100.0 * (c.after[a] - c.before[a]) / c.before[a] : 0.0;
-    jc["change_pct"] = axes_json(pct);
-    j["changes"].push_back(jc);
-  }
+  j["changes"] = changes_json(d.scans);
   j["events"] = json::array();
   j["rejected"] = json::array();
   j["reverted"] = json::array();

@@ -82,6 +82,8 @@ std::vector<Change> changes_of(const std::vector<ScanStats>& scans);
 std::vector<std::uint32_t> lost_scans(const std::vector<ScanStats>& scans);
 
 nlohmann::json report_json(const MonitorData& d);
+// report.json "changes" (before/after RMS per axis and change_pct), also the live page's (live_view.h).
+nlohmann::json changes_json(const std::vector<ScanStats>& scans);
 // report.json, rms_scans.csv, rms_before_after.csv, filters.csv, events.csv, rejected.csv and
 // write_design_data().
 void write_report_files(const MonitorData& d, const std::string& dir);

@@ -1,0 +1,272 @@
+#!/usr/bin/python3
+"""The live page in headless Chromium against a running twin (ctest live_page_chromium).
+
+Starts `twin run SCENARIO --http PORT`, opens http://127.0.0.1:PORT/ in headless Chromium (driven over
+the DevTools protocol on a pipe: --remote-debugging-pipe, no extra package) while the run goes on,
+and checks:
+  * the page updates itself as scans arrive (the scan count it shows grows without a reload), shows
+    the three processes alive at some point and the filter set's events (published, applied);
+  * once the run ended, every before/after RMS the page shows (per axis) and every per-scan,
+    per-region RMS equal the monitor's report.json (RUN/report/report.json) exactly (the full value
+    is in data-value) and to the digits shown;
+  * the page loaded nothing from anywhere but the monitor (every request to 127.0.0.1:PORT);
+  * the spectrum of the designed axis is drawn (a non-empty SVG path).
+Exit 0 when all hold; 1 with the reasons otherwise; 77 (ctest: skipped) without Chromium.
+"""
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+
+AXES = ["x", "y", "tz", "z", "tx", "ty"]
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+class Cdp:
+    """Chrome DevTools protocol over --remote-debugging-pipe (fd 3 in, fd 4 out, NUL-separated JSON)."""
+
+    def __init__(self, chromium, profile_dir):
+        self.to_r, self.to_w = os.pipe()
+        self.from_r, self.from_w = os.pipe()
+        # In the child, fd 3 = what we write, fd 4 = where it writes.
+        def setup():
+            os.dup2(self.to_r, 3)
+            os.dup2(self.from_w, 4)
+        self.proc = subprocess.Popen(
+            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-extensions", "--disable-sync",
+             "--user-data-dir=" + profile_dir, "--remote-debugging-pipe", "about:blank"],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            preexec_fn=setup, pass_fds=(self.to_r, self.from_w))
+        os.close(self.to_r)
+        os.close(self.from_w)
+        self.buf = b""
+        self.next_id = 0
+        self.events = []
+
+    def _read_message(self, deadline):
+        while b"\0" not in self.buf:
+            if time.time() > deadline:
+                raise TimeoutError("no answer from Chromium")
+            chunk = os.read(self.from_r, 1 << 16)
+            if not chunk:
+                raise RuntimeError("Chromium closed the DevTools pipe")
+            self.buf += chunk
+        msg, self.buf = self.buf.split(b"\0", 1)
+        return json.loads(msg)
+
+    def call(self, method, params=None, session=None, timeout=30):
+        self.next_id += 1
+        msg = {"id": self.next_id, "method": method, "params": params or {}}
+        if session:
+            msg["sessionId"] = session
+        os.write(self.to_w, json.dumps(msg).encode() + b"\0")
+        deadline = time.time() + timeout
+        while True:
+            m = self._read_message(deadline)
+            if m.get("id") == self.next_id:
+                if "error" in m:
+                    raise RuntimeError(f"{method}: {m['error']}")
+                return m.get("result", {})
+            self.events.append(m)
+
+    def close(self):
+        try:
+            self.call("Browser.close", timeout=5)
+        except Exception:
+            pass
+        try:
+            self.proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+
+
+def evaluate(cdp, session, expression):
+    r = cdp.call("Runtime.evaluate", {"expression": expression, "returnByValue": True}, session=session)
+    if "exceptionDetails" in r:
+        raise RuntimeError(f"page script failed: {r['exceptionDetails']}")
+    return r["result"].get("value")
+
+
+PROBE = """(function () {
+  var cells = {};
+  document.querySelectorAll('[data-key]').forEach(function (td) {
+    cells[td.getAttribute('data-key')] = [td.getAttribute('data-value'), td.textContent];
+  });
+  var alive = [];
+  document.querySelectorAll('#processes-table tr[data-process]').forEach(function (tr) {
+    if (tr.querySelector('.alive')) alive.push(tr.getAttribute('data-process'));
+  });
+  var events = [];
+  document.querySelectorAll('#events-table tr[data-event]').forEach(function (tr) { events.push(tr.getAttribute('data-event')); });
+  var sp = document.querySelector('#spectrum-svg path');
+  return JSON.stringify({
+    updates: Number(document.body.getAttribute('data-updates') || 0),
+    final: document.body.getAttribute('data-final') === '1',
+    scans: Number(document.getElementById('scan-count').getAttribute('data-value')),
+    conn: document.getElementById('conn').textContent,
+    cells: cells, alive: alive, events: events,
+    spectrum_path: sp ? sp.getAttribute('d').length : 0,
+    text: document.body.innerText.slice(0, 4000)
+  });
+})()"""
+
+
+def js_fixed(v, digits=3):
+    """The page's fmt(): toFixed(digits), exponent form outside 1e-3..1e5."""
+    a = abs(v)
+    if a != 0 and (a >= 1e5 or a < 1e-3):
+        return None  # exponent form: not compared by text
+    return f"{v:.{digits}f}"
+
+
+def main():
+    if len(sys.argv) != 3:
+        print("usage: live_page_chromium.py TWIN SCENARIO", file=sys.stderr)
+        return 2
+    twin, scenario = sys.argv[1], sys.argv[2]
+    chromium = os.environ.get("CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
+    if not chromium:
+        print("chromium is not installed (apt-get install chromium): skipped")
+        return 77
+    work = tempfile.mkdtemp(prefix="scantwin-live-")
+    run_dir = os.path.join(work, "run")
+    port = free_port()
+    problems = []
+    log = open(os.path.join(work, "twin.out"), "w")
+    twin_proc = subprocess.Popen([twin, "run", scenario, "--http", str(port), "--run-dir", run_dir],
+                                 stdout=log, stderr=subprocess.STDOUT)
+    url = f"http://127.0.0.1:{port}/"
+    opener = urllib.request.build_opener(urllib.request.ProxyHandler({}))  # never through a proxy
+    deadline = time.time() + 60
+    while True:
+        try:
+            with opener.open(url + "api/state", timeout=2) as r:
+                if r.status == 200:
+                    break
+        except Exception:
+            pass
+        if twin_proc.poll() is not None or time.time() > deadline:
+            print(f"the page never came up on {url} (twin exit {twin_proc.poll()}; {work}/twin.out)")
+            return 1
+        time.sleep(0.2)
+    cdp = Cdp(chromium, os.path.join(work, "profile"))
+    try:
+        target = cdp.call("Target.createTarget", {"url": "about:blank"})["targetId"]
+        session = cdp.call("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
+        cdp.call("Network.enable", session=session)
+        cdp.call("Page.enable", session=session)
+        cdp.call("Page.navigate", {"url": url}, session=session)
+        seen_scans, seen_alive, seen_events, updates = [], set(), set(), 0
+        probe = None
+        end = time.time() + 150
+        twin_rc = None
+        while time.time() < end:
+            time.sleep(0.5)
+            try:
+                probe = json.loads(evaluate(cdp, session, PROBE))
+            except RuntimeError as e:
+                if "Cannot find context" in str(e) or "getAttribute" in str(e):
+                    continue  # page still loading
+                raise
+            if not seen_scans or probe["scans"] != seen_scans[-1]:
+                seen_scans.append(probe["scans"])
+            seen_alive.update(probe["alive"])
+            seen_events.update(probe["events"])
+            updates = max(updates, probe["updates"])
+            if twin_rc is None:
+                twin_rc = twin_proc.poll()
+            if twin_rc is not None and probe["final"]:
+                break
+        if twin_rc is None:
+            twin_rc = twin_proc.wait(timeout=120)
+        requests = [m["params"]["request"]["url"] for m in cdp.events if m.get("method") == "Network.requestWillBeSent"]
+    finally:
+        cdp.close()
+        log.close()
+    if twin_rc != 0:
+        problems.append(f"twin run exited {twin_rc} ({work}/twin.out)")
+    if not probe or not probe["final"]:
+        problems.append(f"the page never showed the final state (last: {probe and probe['conn']})")
+    # Live: the page showed a growing scan count in one load (no reload: one navigation).
+    if len([s for s in seen_scans if s > 0]) < 2 or seen_scans != sorted(seen_scans):
+        problems.append(f"the scan count did not grow live on the page: {seen_scans}")
+    if updates < 3:
+        problems.append(f"only {updates} state updates reached the page")
+    for p in ("monitor", "designer", "stage_sim"):
+        if p not in seen_alive:
+            problems.append(f"{p} never shown alive (seen alive: {sorted(seen_alive)})")
+    for e in ("design_published", "filter_applied"):
+        if e not in seen_events:
+            problems.append(f"no '{e}' event on the page (seen: {sorted(seen_events)})")
+    outside = [u for u in requests if not u.startswith(url)]
+    if outside:
+        problems.append(f"the page requested something not from the monitor: {outside}")
+    if probe and probe["spectrum_path"] < 20:
+        problems.append("the spectrum of the designed axis is not drawn")
+    report_path = os.path.join(run_dir, "report", "report.json")
+    try:
+        report = json.load(open(report_path))
+    except OSError as e:
+        problems.append(f"no report.json: {e}")
+        report = None
+    compared = 0
+    if report and probe:
+        cells = probe["cells"]
+        if not report["changes"]:
+            problems.append("report.json has no before/after change to compare")
+        for i, ch in enumerate(report["changes"]):
+            for a in AXES:
+                for side, key in (("before", "rms_before"), ("after", "rms_after")):
+                    k = f"change{i}-{a}-{side}"
+                    want = ch[key][a]
+                    if k not in cells:
+                        problems.append(f"page has no cell {k}")
+                        continue
+                    value, text = cells[k]
+                    if float(value) != want:
+                        problems.append(f"{k}: page {value} != report.json {want!r}")
+                    t = js_fixed(want)
+                    if t is not None and text != t:
+                        problems.append(f"{k}: page shows '{text}', report.json {want!r} -> '{t}'")
+                    compared += 1
+        for sc in report["scans"]:
+            rows = [("whole", sc)] + [(str(r["region"]), r) for r in sc["regions"]]
+            for region, r in rows:
+                for a in AXES:
+                    k = f"scan{sc['scan_id']}-{region}-{a}"
+                    if k not in cells:
+                        problems.append(f"page has no cell {k}")
+                    elif float(cells[k][0]) != r["rms"][a]:
+                        problems.append(f"{k}: page {cells[k][0]} != report.json {r['rms'][a]!r}")
+                    else:
+                        compared += 1
+        if probe["scans"] != len(report["scans"]):
+            problems.append(f"page shows {probe['scans']} scans, report.json has {len(report['scans'])}")
+    print(f"live page {url}: {updates} updates, scan counts seen {seen_scans}, alive seen {sorted(seen_alive)}, "
+          f"events {sorted(seen_events)}, {len(requests)} requests (all to the monitor: {not outside}), "
+          f"{compared} numbers compared with {report_path}")
+    if problems:
+        for p in problems:
+            print("FAIL:", p)
+        print(f"(work folder kept: {work})")
+        return 1
+    shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
