@@ -26,6 +26,8 @@ PACKAGES=(
   python3-pytest python3-cvxopt python3-matplotlib  # tests only: pytest, the reference solver, the example's plot
   cyclonedds-dev cyclonedds-tools            # tests only: the Cyclone DDS subscriber (idlc) of tests/interop
   libcpp-httplib-dev                         # monitor --http: the live page's server (read-only, loopback by default)
+  help2man                                   # the man pages of cmake --install, made from each --help at build time
+  dpkg-dev file                              # cpack -G DEB: dpkg-shlibdeps (the .deb's library dependencies) finds ELF files with file
 )
 
 log() { printf '[setup] %s\n' "$*"; }

@@ -79,6 +79,13 @@ if(SCANTWIN_WITH_DDS AND SCANTWIN_WITH_CYCLONEDDS AND SCANTWIN_WITH_PYTHON)
   add_subdirectory(interop)         # a Cyclone DDS C subscriber reads a `twin run`
 endif()
 
+# The Debian package (cmake/Install.cmake): cpack, dpkg -x into a temporary root, `twin run` and
+# `import scantwin` from there (tests/packaging/package_deb.sh); a whole run: system.
+if(SCANTWIN_WITH_DDS AND SCANTWIN_WITH_PYTHON)
+  add_test(NAME package_deb COMMAND bash ${SCANTWIN_TESTS_DIR}/packaging/package_deb.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(package_deb PROPERTIES LABELS "system" TIMEOUT 600 RESOURCE_LOCK scantwin_dds_domains)
+endif()
+
 # The layer rules (ARCHITECTURE.md), on the sources.
 add_test(NAME layers_point_down COMMAND bash ${SCANTWIN_TESTS_DIR}/layers/check_layers.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(layers_point_down PROPERTIES LABELS "layers")

@@ -24,5 +24,8 @@ target_include_directories(scantwin_fastdds PUBLIC ${PROJECT_SOURCE_DIR} ${_gen_
 
 target_link_libraries(scantwin_fastdds PUBLIC scantwin_msgs scantwin_app PRIVATE fastrtps fastcdr)
 target_compile_definitions(scantwin_fastdds
+  # the profile of the source tree: the last place looked, and only by executables of this build tree
+  # (idl/app/data_dirs.h; an installed copy finds share/scantwin next to its bin/)
   PRIVATE SCANTWIN_DDS_PROFILES_FILE="${PROJECT_SOURCE_DIR}/idl/scantwin_dds_profiles.xml"
+          SCANTWIN_BUILD_TREE="${PROJECT_BINARY_DIR}"
   INTERFACE SCANTWIN_HAVE_DDS=1)

@@ -1,6 +1,7 @@
 // Fast DDS 2.9 implementation of the message bus (idl/bus.h).
 // The only hand-written translation unit that includes Fast DDS headers.
 #include "idl/fastdds/fastdds_bus.h"
+#include "idl/app/data_dirs.h"
 #include "idl/fastdds/idl_convert.h"
 #include "idl/notifier.h"
 
@@ -34,7 +35,25 @@ namespace scantwin::net {
 namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
-std::string default_dds_profiles_file() { return SCANTWIN_DDS_PROFILES_FILE; }
+// Looked up at run time (idl/app/data_dirs.h): $SCANTWIN_DDS_PROFILES, $SCANTWIN_DATA_DIR, the
+// installed share/scantwin next to the executable, then this build's source tree. "" when none is
+// found: the bus then says where it looked (default_dds_profiles_lookup_error()).
+std::string default_dds_profiles_file() {
+  try {
+    return app::find_dds_profiles(SCANTWIN_DDS_PROFILES_FILE, SCANTWIN_BUILD_TREE);
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+std::string default_dds_profiles_lookup_error() {
+  try {
+    app::find_dds_profiles(SCANTWIN_DDS_PROFILES_FILE, SCANTWIN_BUILD_TREE);
+    return "";
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
 
 void FastDdsBusOptions::validate() const {
   if (domain_id < 0 || domain_id > 232)
@@ -597,6 +616,7 @@ class FastDdsBus final : public BusFor<FastDdsBus> {
  public:
   explicit FastDdsBus(const FastDdsBusOptions& o)
       : core_(std::make_shared<Core>(o.security.enabled(), o.run_id, o.participant_name)) {
+    if (o.profiles_file.empty()) throw DdsSetupError("DDS: " + default_dds_profiles_lookup_error());
     o.validate();
     if (!std::ifstream(o.profiles_file).good())
       throw DdsSetupError("DDS: cannot read profiles file " + o.profiles_file);

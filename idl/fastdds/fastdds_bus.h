@@ -19,8 +19,11 @@ class DdsSetupError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The profiles file shipped in the repo (idl/scantwin_dds_profiles.xml), by absolute path.
+// The DDS profile, found at run time (idl/app/data_dirs.h: $SCANTWIN_DDS_PROFILES, $SCANTWIN_DATA_DIR,
+// <exe>/../share/scantwin, the source tree's idl/scantwin_dds_profiles.xml); "" when there is none.
 std::string default_dds_profiles_file();
+// Why default_dds_profiles_file() is empty, in one line ("" when it is not).
+std::string default_dds_profiles_lookup_error();
 
 // DDS-Security of a participant (Fast DDS builtin PKI-DH authentication, Access-Permissions,
 // AES-GCM-GMAC crypto), from a run's PKI folder made by `twin security init DIR`

@@ -10,4 +10,5 @@ add_dependencies(twin monitor stage_sim designer)
 target_compile_definitions(twin PRIVATE
   SCANTWIN_MONITOR_EXE="$<TARGET_FILE:monitor>"
   SCANTWIN_STAGE_SIM_EXE="$<TARGET_FILE:stage_sim>"
-  SCANTWIN_DESIGNER_EXE="$<TARGET_FILE:designer>")
+  SCANTWIN_DESIGNER_EXE="$<TARGET_FILE:designer>"
+  SCANTWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SCANTWIN_BUILD_TREE="${PROJECT_BINARY_DIR}")  # the last place a bare scenario name is looked up

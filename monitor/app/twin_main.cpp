@@ -15,6 +15,7 @@
 #include <filesystem>
 
 #include "idl/app/cli.h"
+#include "idl/app/data_dirs.h"
 #include "idl/app/node_app.h"
 #include "monitor/app/live_http.h"
 #include "monitor/launcher/launcher.h"
@@ -23,16 +24,16 @@
 
 namespace {
 
-// Built-in paths of the sibling executables (this build tree), else next to this program.
+// The sibling executables: next to this program first (the installed layout, bin/), then this build
+// tree's layout (build/<folder>/<name>), then the path built in. Next to itself first: an installed or
+// extracted copy never runs a build tree's executables by accident.
 std::string default_exe(const char* built, const char* name) {
-  if (built[0] != '\0' && access(built, X_OK) == 0) return built;
-  std::error_code ec;
-  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto cand = self.parent_path().parent_path() / name / name;
-    if (access(cand.c_str(), X_OK) == 0) return cand.string();
-    const auto side = self.parent_path() / name;
+  const auto self = scantwin::app::executable_dir();
+  if (!self.empty()) {
+    const auto side = self / name;
     if (access(side.c_str(), X_OK) == 0) return side.string();
+    const auto tree = self.parent_path() / name / name;
+    if (access(tree.c_str(), X_OK) == 0) return tree.string();
   }
   return built;
 }
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
              "      twin security init DIR: a DDS-Security PKI for `twin run --security DIR` (twin security --help)");
   app.require_subcommand(1);
   CLI::App* run = app.add_subcommand("run", "Run a scenario end to end on a private DDS domain and check the result");
-  run->add_option("SCENARIO", o.scenario_file, "scenario YAML (e.g. scenarios/paper_x_axis.yaml)")->required();
+  run->add_option("SCENARIO", o.scenario_file, "scenario YAML, or the name of an installed one (e.g. scenarios/paper_x_axis.yaml or paper_x_axis)")->required();
   run->add_option("--scans", o.scans, "complete scans to wait for (default 3)");
   run->add_option("--after-filter", o.after_filter, "... of which with the designed filter active (default 1)");
   run->add_option("--timeout", o.timeout_s, "seconds to wait for the scans (default 1800)");
@@ -84,6 +85,8 @@ int main(int argc, char** argv) {
   run->add_option("--monitor", o.monitor_exe, "monitor executable");
   if (const auto rc = scantwin::cli::parse(app, argc, argv, "twin")) return *rc;
   o.expect.enabled = !no_expect;
+  // A bare name (paper_x_axis) is looked up among the installed scenarios (idl/app/data_dirs.h).
+  o.scenario_file = scantwin::app::resolve_scenario(o.scenario_file, SCANTWIN_SOURCE_DIR, SCANTWIN_BUILD_TREE);
   if (const int rc = scantwin::cli::guarded("twin run", [&] {
         o.validate();
         if (!http.empty()) {

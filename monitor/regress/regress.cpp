@@ -1,4 +1,6 @@
 #include "monitor/regress/regress.h"
+
+#include "idl/app/data_dirs.h"
 #include "monitor/launcher/process.h"
 #include "monitor/launcher/run_isolation.h"
 
@@ -477,7 +479,8 @@ void validate_design_block(const std::string& file, const ScenarioSpec& s) {
 // Every file is validated before anything runs (the first error is one line, exit 2).
 std::vector<std::string> validated_scenario_files(const std::vector<std::string>& inputs) {
   const std::vector<std::string> files =
-      collect_scenario_files(inputs.empty() ? std::vector<std::string>{"scenarios"} : inputs);
+      collect_scenario_files(inputs.empty() ? std::vector<std::string>{app::default_scenarios_dir(SCANTWIN_SOURCE_DIR, SCANTWIN_BUILD_TREE)}
+                                           : inputs);
   for (const auto& f : files) {
     stage_sim::load_scenario_file(f);
     const ScenarioSpec s = load_scenario_spec(f);

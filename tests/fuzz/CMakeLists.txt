@@ -20,5 +20,6 @@ if(SCANTWIN_WITH_DDS)
   # generated types and Fast DDS come from scantwin_fastdds's usage requirements.
   scantwin_fuzzer(fuzz_dds_decode scantwin_fastdds fastrtps fastcdr)
   target_compile_definitions(fuzz_dds_decode PRIVATE
-    SCANTWIN_DDS_PROFILES_FILE="${PROJECT_SOURCE_DIR}/idl/scantwin_dds_profiles.xml")
+    SCANTWIN_DDS_PROFILES_FILE="${PROJECT_SOURCE_DIR}/idl/scantwin_dds_profiles.xml"
+    SCANTWIN_BUILD_TREE="${PROJECT_BINARY_DIR}")
 endif()

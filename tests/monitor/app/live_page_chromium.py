@@ -40,16 +40,18 @@ class Cdp:
     def __init__(self, chromium, profile_dir):
         self.to_r, self.to_w = os.pipe()
         self.from_r, self.from_w = os.pipe()
-        # In the child, fd 3 = what we write, fd 4 = where it writes.
+        # In the child, fd 3 = what we write, fd 4 = where it writes (dup2 in the child; 3 and 4 kept
+        # open by pass_fds, which is applied after preexec_fn).
         def setup():
-            os.dup2(self.to_r, 3)
-            os.dup2(self.from_w, 4)
+            r, w = os.dup(self.to_r), os.dup(self.from_w)  # never clobbered by the first dup2
+            os.dup2(r, 3)
+            os.dup2(w, 4)
         self.proc = subprocess.Popen(
             [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
              "--disable-background-networking", "--disable-extensions", "--disable-sync",
              "--user-data-dir=" + profile_dir, "--remote-debugging-pipe", "about:blank"],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-            preexec_fn=setup, pass_fds=(self.to_r, self.from_w))
+            preexec_fn=setup, pass_fds=(3, 4))
         os.close(self.to_r)
         os.close(self.from_w)
         self.buf = b""
@@ -163,7 +165,11 @@ def main():
             print(f"the page never came up on {url} (twin exit {twin_proc.poll()}; {work}/twin.out)")
             return 1
         time.sleep(0.2)
-    cdp = Cdp(chromium, os.path.join(work, "profile"))
+    try:
+        cdp = Cdp(chromium, os.path.join(work, "profile"))
+    except Exception:
+        twin_proc.kill()
+        raise
     try:
         target = cdp.call("Target.createTarget", {"url": "about:blank"})["targetId"]
         session = cdp.call("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
@@ -194,6 +200,10 @@ def main():
         if twin_rc is None:
             twin_rc = twin_proc.wait(timeout=120)
         requests = [m["params"]["request"]["url"] for m in cdp.events if m.get("method") == "Network.requestWillBeSent"]
+    except BaseException:
+        twin_proc.kill()
+        twin_proc.wait()
+        raise
     finally:
         cdp.close()
         log.close()

@@ -13,18 +13,14 @@
 #include <thread>
 
 #include "monitor/app/live_http.h"
+#include "tests/support/error_text.h"
 
 using namespace scantwin::monitor;
 
 namespace {
 
 std::string parse_error(const std::string& text, bool allow_remote = false) {
-  try {
-    parse_http_endpoint(text, allow_remote);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
+  return scantwin::test::what_of<std::invalid_argument>([&] { parse_http_endpoint(text, allow_remote); });
 }
 
 }  // namespace
