@@ -35,7 +35,7 @@ for f in usr/bin/designer usr/bin/stage_sim usr/bin/monitor usr/bin/twin \
   [ -e "$root/$f" ] || fail "the package lacks $f"
 done
 [ -n "$pydir" ] && [ -f "$pydir/scantwin/__init__.py" ] || fail "the package lacks the Python module scantwin"
-zcat "$root/usr/share/man/man1/twin.1.gz" | grep -q -- "--http" || fail "twin.1 is not made from twin --help"
+zcat "$root/usr/share/man/man1/twin.1.gz" | grep -q -- '\\-\\-http\\-allow\\-remote' || fail "twin.1 is not made from twin run --help"
 
 # 3. the main job from the extracted tree, the build tree out of the way of every lookup
 env -u SCANTWIN_DDS_PROFILES -u SCANTWIN_DATA_DIR "$root/usr/bin/twin" run paper_x_axis --run-dir "$work/run" \
