@@ -62,6 +62,13 @@ if(SCANTWIN_WITH_DDS)
     DEFS SCANTWIN_TWIN="$<TARGET_FILE:twin>" SCANTWIN_STAGE_SIM="$<TARGET_FILE:stage_sim>"
          SCANTWIN_DDS_PEER="$<TARGET_FILE:dds_test_peer>"
     DEPENDS twin stage_sim designer monitor dds_test_peer LABEL system LOCK)  # system: whole runs, out of the quick suite
+  # The live page (monitor --http): its HTTP edge on real sockets, no DDS (test_monitor_app); the page in
+  # headless Chromium against a running `twin run --http` (live_page_chromium, whole run: system).
+  scantwin_test_folder(monitor/app LIBS scantwin_live_http)
+  add_test(NAME live_page_chromium COMMAND /usr/bin/python3 ${SCANTWIN_TESTS_DIR}/monitor/app/live_page_chromium.py
+           $<TARGET_FILE:twin> ${PROJECT_SOURCE_DIR}/scenarios/paper_x_axis.yaml)
+  set_tests_properties(live_page_chromium PROPERTIES LABELS "system" TIMEOUT 300 SKIP_RETURN_CODE 77
+                       RESOURCE_LOCK scantwin_dds_domains)
 endif()
 
 include(${SCANTWIN_TESTS_DIR}/system/multihost.cmake)  # several hosts in network namespaces
@@ -72,6 +79,13 @@ if(SCANTWIN_WITH_PYTHON)
 endif()
 if(SCANTWIN_WITH_DDS AND SCANTWIN_WITH_CYCLONEDDS AND SCANTWIN_WITH_PYTHON)
   add_subdirectory(interop)         # a Cyclone DDS C subscriber reads a `twin run`
+endif()
+
+# The Debian package (cmake/Install.cmake): cpack, dpkg -x into a temporary root, `twin run` and
+# `import scantwin` from there (tests/packaging/package_deb.sh); a whole run: system.
+if(SCANTWIN_WITH_DDS AND SCANTWIN_WITH_PYTHON)
+  add_test(NAME package_deb COMMAND bash ${SCANTWIN_TESTS_DIR}/packaging/package_deb.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(package_deb PROPERTIES LABELS "system" TIMEOUT 600 RESOURCE_LOCK scantwin_dds_domains)
 endif()
 
 # The layer rules (ARCHITECTURE.md), on the sources.
