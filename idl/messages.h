@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "idl/sample_sender.h"
 #include "twin/axes.h"
 #include "twin/frequency_response.h"
+#include "twin/lead_lag.h"
 #include "twin/peak_filter.h"
 
 namespace scantwin::net {
@@ -53,8 +55,10 @@ struct FrequencyResponseMsg {
   std::vector<double> controller_re, controller_im;  // 6 * k + l
 };
 
+// One axis' cascade (issue 20): F_l = prod_i F_i (peak filters, eq. 1) x the optional lead/lag.
 struct AxisFiltersMsg {
-  std::vector<PeakFilter> filters;  // in series; empty = no filter on this axis
+  std::vector<PeakFilter> filters;  // in series; empty = no peak filter on this axis
+  std::optional<LeadLag> compensator;  // (1 + s/w_z) / (1 + s/w_p), after the peak filters
   double alpha = 0.0;                     // eq. (12) scaling, 1 / count
   double predicted_rms_without = 0.0;     // eq. (29), count
   double predicted_rms_with = 0.0;
@@ -268,15 +272,21 @@ inline void validate(const ErrorChunkMsg& m) {
 }
 
 inline void validate(const FilterSetMsg& m) {
-  for (int l = 0; l < kNumAxes; ++l)
+  for (int l = 0; l < kNumAxes; ++l) {
     if (m.axes[l].filters.size() > kMaxFiltersPerAxis)
       throw std::invalid_argument("filter set: " + std::to_string(m.axes[l].filters.size()) +
                                   " peak filters on axis " + axis_name(l) + " (at most " +
                                   std::to_string(kMaxFiltersPerAxis) + ")");
+    if (const auto& c = m.axes[l].compensator;
+        c && static_cast<std::uint32_t>(c->kind) > static_cast<std::uint32_t>(LeadLagKind::lag))
+      throw std::invalid_argument("filter set: unknown compensator kind " +
+                                  std::to_string(static_cast<std::uint32_t>(c->kind)) + " on axis " + axis_name(l));
+  }
 }
 
-// Whether two filter sets carry the same peak filters (per axis, in order; omega, rho, eta within
-// rel_tol relative): how the twin and the designer recognize a set reverted after probation.
+// Whether two filter sets carry the same cascades (per axis the peak filters in order, omega, rho, eta
+// within rel_tol relative, and the same lead/lag, w_z and w_p within rel_tol): how the twin and the
+// designer recognize a set reverted after probation.
 inline bool same_filters(const FilterSetMsg& a, const FilterSetMsg& b, double rel_tol = 1e-3) {
   auto close = [&](double x, double y) { return std::abs(x - y) <= rel_tol * std::max(std::abs(x), std::abs(y)); };
   for (int l = 0; l < kNumAxes; ++l) {
@@ -285,6 +295,9 @@ inline bool same_filters(const FilterSetMsg& a, const FilterSetMsg& b, double re
       const PeakFilter &p = a.axes[l].filters[i], &q = b.axes[l].filters[i];
       if (!close(p.omega_rad_s, q.omega_rad_s) || !close(p.rho, q.rho) || !close(p.eta, q.eta)) return false;
     }
+    const auto &c = a.axes[l].compensator, &d = b.axes[l].compensator;
+    if (c.has_value() != d.has_value()) return false;
+    if (c && (!close(c->w_z_rad_s, d->w_z_rad_s) || !close(c->w_p_rad_s, d->w_p_rad_s))) return false;
   }
   return true;
 }

@@ -186,7 +186,8 @@ DisturbanceInterpolator::DisturbanceInterpolator(const DisturbanceParams& p, dou
                                                  std::uint64_t seed)
     : gen_(p, control_rate_hz / p.update_decimation, seed), dec_(p.update_decimation), Ts_(1.0 / control_rate_hz) {}
 
-ClosedLoop::ClosedLoop(const Scenario& s, const std::vector<PeakFilterSetting>& filters)
+ClosedLoop::ClosedLoop(const Scenario& s, const std::vector<PeakFilterSetting>& filters,
+                       const std::vector<LeadLagSetting>& compensators)
     : plant_(StagePlant(s.plant), s.control_period_s()),
       controller_(s.controller),
       bank_(s.control_period_s()),
@@ -195,7 +196,14 @@ ClosedLoop::ClosedLoop(const Scenario& s, const std::vector<PeakFilterSetting>& 
     if (f.axis < 0 || f.axis >= kNumAxes) throw std::invalid_argument("peak filter axis out of range");
     bank_.set(f.axis, f.slot, f.params);
   }
-  filters_active_ = !filters.empty();
+  std::array<bool, kNumAxes> has_comp{};
+  for (const auto& c : compensators) {
+    if (c.axis < 0 || c.axis >= kNumAxes) throw std::invalid_argument("lead/lag axis out of range");
+    if (has_comp[static_cast<std::size_t>(c.axis)]) throw std::invalid_argument("more than one lead/lag on axis " + axis_name(c.axis));
+    has_comp[static_cast<std::size_t>(c.axis)] = true;
+    bank_.set_compensator(c.axis, c.params);
+  }
+  filters_active_ = !filters.empty() || !compensators.empty();
 }
 
 std::vector<double> decimation_filter(int factor) {
@@ -252,7 +260,7 @@ ScanResult simulate_scan(const Scenario& s, const ScanSimOptions& opt) {
   const double x0 = traj.at(0.0).position_m[0], y0 = traj.at(0.0).position_m[1];
   const Vec6 mass = s.plant.rigid_body_mass();
 
-  ClosedLoop loop(s, opt.peak_filters);
+  ClosedLoop loop(s, opt.peak_filters, opt.compensators);
   DisturbanceInterpolator dist(s.disturbances, s.control_rate_hz, s.seed);
   Eigen::Matrix<double, 6, Eigen::Dynamic> E(6, N), U;
   if (opt.record_control) U.resize(6, N);
@@ -356,8 +364,7 @@ DiscreteStateSpace series(const DiscreteStateSpace& a, const DiscreteStateSpace&
   s.D = b.D * a.D;
   return s;
 }
-DiscreteStateSpace peak_section_ss(const PeakFilter& p, double Ts) {
-  const PeakFilterCoefficients k = peak_filter_coefficients(p, Ts);
+DiscreteStateSpace section_ss(const PeakFilterCoefficients& k, double Ts) {
   DiscreteStateSpace s;
   s.Ts_s = Ts;
   s.A.resize(2, 2);
@@ -369,7 +376,8 @@ DiscreteStateSpace peak_section_ss(const PeakFilter& p, double Ts) {
 }
 }  // namespace
 
-DenseClosedLoop dense_closed_loop(const Scenario& s, const std::vector<PeakFilterSetting>& filters) {
+DenseClosedLoop dense_closed_loop(const Scenario& s, const std::vector<PeakFilterSetting>& filters,
+                                  const std::vector<LeadLagSetting>& compensators) {
   s.validate();
   const double Ts = s.control_period_s();
   const DiscreteStateSpace P = StagePlant(s.plant).discrete(Ts);
@@ -388,7 +396,11 @@ DenseClosedLoop dense_closed_loop(const Scenario& s, const std::vector<PeakFilte
     std::sort(list.begin(), list.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
     DiscreteStateSpace f = zero_discrete_system(0, 1, 1, Ts);  // unity gain
     f.D(0, 0) = 1.0;
-    for (const auto& [slot, p] : list) f = series(f, peak_section_ss(p, Ts));
+    for (const auto& [slot, p] : list) f = series(f, section_ss(peak_filter_coefficients(p, Ts), Ts));
+    for (const auto& c : compensators) {
+      if (c.axis < 0 || c.axis >= kNumAxes) throw std::invalid_argument("lead/lag axis out of range");
+      if (c.axis == a) f = series(f, section_ss(lead_lag_coefficients(c.params, Ts), Ts));
+    }
     nf += f.states();
     Fa[static_cast<std::size_t>(a)] = f;
   }

@@ -81,6 +81,12 @@ struct PeakFilterSetting {
   PeakFilter params;
 };
 
+// An axis' phase lead/lag (twin/lead_lag.h; issue 20's cascade), after that axis' peak filters.
+struct LeadLagSetting {
+  int axis = 0;
+  LeadLag params;
+};
+
 // Linear interpolation of the sub-rate force disturbance to the control rate (see header text).
 class DisturbanceInterpolator {
  public:
@@ -120,7 +126,8 @@ class DisturbanceInterpolator {
 // The loop of one stage: plant, controller, peak filters, sensor. The disturbances are passed in.
 class ClosedLoop {
  public:
-  ClosedLoop(const Scenario& s, const std::vector<PeakFilterSetting>& filters = {});
+  ClosedLoop(const Scenario& s, const std::vector<PeakFilterSetting>& filters = {},
+             const std::vector<LeadLagSetting>& compensators = {});
   struct Sample {
     Vec6 error_count;  // e[k]
     Vec6 u;            // u[k] (command into the plant, before d), N / N m
@@ -148,6 +155,7 @@ class ClosedLoop {
 
 struct ScanSimOptions {
   std::vector<PeakFilterSetting> peak_filters;  // empty: no peak filter (the paper's "without")
+  std::vector<LeadLagSetting> compensators;     // at most one per axis, after its peak filters
   bool feedforward = true;                      // M a_ref on x and y
   bool record_control = true;                   // also keep u per region
   bool progress = false;                        // a progress line on stderr every ~10 % (long runs)
@@ -181,6 +189,7 @@ std::vector<double> decimation_filter(int factor);
 struct DenseClosedLoop {
   Eigen::MatrixXd A, B, Ce, De;
 };
-DenseClosedLoop dense_closed_loop(const Scenario& scenario, const std::vector<PeakFilterSetting>& filters = {});
+DenseClosedLoop dense_closed_loop(const Scenario& scenario, const std::vector<PeakFilterSetting>& filters = {},
+                                  const std::vector<LeadLagSetting>& compensators = {});
 
 }  // namespace scantwin::twin

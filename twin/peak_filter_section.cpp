@@ -38,6 +38,31 @@ PeakFilterCoefficients peak_filter_coefficients(const PeakFilter& p, double Ts_s
   return k;
 }
 
+void validate_lead_lag(const LeadLag& c, double Ts_s) {
+  if (!std::isfinite(Ts_s) || !(Ts_s > 0.0)) throw std::invalid_argument("lead/lag: sample period Ts must be finite and > 0 s");
+  if (!std::isfinite(c.w_z_rad_s) || !std::isfinite(c.w_p_rad_s) || !(c.w_z_rad_s > 0.0) || !(c.w_p_rad_s > 0.0))
+    throw std::invalid_argument("lead/lag: w_z_rad_s = " + std::to_string(c.w_z_rad_s) + " and w_p_rad_s = " +
+                                std::to_string(c.w_p_rad_s) + " must be finite and > 0 rad/s");
+  if (!(std::sqrt(c.w_z_rad_s * c.w_p_rad_s) * Ts_s < kPi))
+    throw std::invalid_argument("lead/lag: sqrt(w_z w_p) = " + std::to_string(std::sqrt(c.w_z_rad_s * c.w_p_rad_s)) +
+                                " rad/s must lie below pi/Ts = " + std::to_string(kPi / Ts_s) + " rad/s");
+}
+
+PeakFilterCoefficients lead_lag_coefficients(const LeadLag& c, double Ts_s) {
+  validate_lead_lag(c, Ts_s);
+  const double wm = std::sqrt(c.w_z_rad_s * c.w_p_rad_s);
+  const double cc = wm / std::tan(0.5 * wm * Ts_s);  // prewarped Tustin constant
+  const double a0 = cc + c.w_p_rad_s;
+  const double k = c.w_p_rad_s / c.w_z_rad_s - 1.0;  // G = k s / (s + w_p)
+  PeakFilterCoefficients out;
+  out.sigma_minus_1 = -2.0 * c.w_p_rad_s / a0;
+  out.omega_d = 0.0;
+  out.g = k * cc / a0;
+  out.c1 = out.g * out.sigma_minus_1;
+  out.c2 = 0.0;
+  return out;
+}
+
 namespace {
 cdouble section_frf(const PeakFilterCoefficients& k, double Ts_s, double w_rad_s) {
   const double th = w_rad_s * Ts_s;
@@ -53,13 +78,30 @@ cdouble peak_filter_section_frf(const PeakFilter& p, double Ts_s, double w_rad_s
   return section_frf(peak_filter_coefficients(p, Ts_s), Ts_s, w_rad_s);
 }
 
-void PeakFilterSection::set(const PeakFilter& p, double Ts_s) {
-  k_ = peak_filter_coefficients(p, Ts_s);  // validates
-  p_ = p;
+cdouble lead_lag_section_frf(const LeadLag& c, double Ts_s, double w_rad_s) {
+  return section_frf(lead_lag_coefficients(c, Ts_s), Ts_s, w_rad_s);
+}
+
+void PeakFilterSection::switch_to(const PeakFilterCoefficients& k, double Ts_s) {
+  k_ = k;
   Ts_ = Ts_s;
   enabled_ = true;
   reinit_pending_ = true;
   fade_n_ = fade_k_ = 0;
+}
+
+void PeakFilterSection::set(const PeakFilter& p, double Ts_s) {
+  const PeakFilterCoefficients k = peak_filter_coefficients(p, Ts_s);  // validates
+  lead_lag_ = false;
+  switch_to(k, Ts_s);
+  p_ = p;
+}
+
+void PeakFilterSection::set(const LeadLag& c, double Ts_s) {
+  const PeakFilterCoefficients k = lead_lag_coefficients(c, Ts_s);  // validates
+  lead_lag_ = true;
+  switch_to(k, Ts_s);
+  c_ = c;
 }
 
 void PeakFilterSection::disable(double fade_time_s) {
@@ -122,8 +164,10 @@ PeakFilterBank::PeakFilterBank(double Ts_s) : Ts_(Ts_s) {
 
 Vec6 PeakFilterBank::step(const Vec6& in) {
   Vec6 out = in;
-  for (int l = 0; l < kNumAxes; ++l)
+  for (int l = 0; l < kNumAxes; ++l) {
     for (auto& s : f_[l]) out(l) = s.step(out(l));
+    out(l) = comp_[l].step(out(l));
+  }
   return out;
 }
 
@@ -140,9 +184,22 @@ void PeakFilterBank::disable(int axis, std::size_t slot, double fade_time_s) {
   f_[axis][slot].disable(fade_time_s);
 }
 
+void PeakFilterBank::set_compensator(int axis, const LeadLag& c) {
+  if (axis < 0 || axis >= kNumAxes) throw std::invalid_argument("PeakFilterBank::set_compensator: axis index out of range");
+  comp_[static_cast<std::size_t>(axis)].set(c, Ts_);
+}
+
+void PeakFilterBank::disable_compensator(int axis, double fade_time_s) {
+  if (axis < 0 || axis >= kNumAxes) throw std::invalid_argument("PeakFilterBank::disable_compensator: axis index out of range");
+  comp_[static_cast<std::size_t>(axis)].disable(fade_time_s);
+}
+
+const PeakFilterSection& PeakFilterBank::compensator(int axis) const { return comp_.at(static_cast<std::size_t>(axis)); }
+
 void PeakFilterBank::reset() {
   for (auto& v : f_)
     for (auto& s : v) s.reset();
+  for (auto& s : comp_) s.reset();
 }
 
 std::size_t PeakFilterBank::slots(int axis) const { return f_.at(static_cast<std::size_t>(axis)).size(); }
@@ -155,6 +212,7 @@ Vec6c PeakFilterBank::frf(double f_hz) const {
   Vec6c v = Vec6c::Ones();
   for (int l = 0; l < kNumAxes; ++l)
     for (const auto& s : f_[l]) v(l) *= s.frf(2.0 * kPi * f_hz);
+  for (int l = 0; l < kNumAxes; ++l) v(l) *= comp_[static_cast<std::size_t>(l)].frf(2.0 * kPi * f_hz);
   return v;
 }
 

@@ -1031,4 +1031,55 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
   return out;
 }
 
+
+CascadeSummary grow_cascade(const DesignGrid& g, const Cascade& running, const Options& options, double line_hz) {
+  const auto t0 = Clock::now();
+  CascadeSummary out;
+  Designer d{g, options, 1.0, out};
+  d.w_ref = g.f_c_hz ? 2.0 * M_PI * *g.f_c_hz : 2.0 * M_PI * std::sqrt(g.freq_hz.front() * g.freq_hz.back());
+  State s = d.make_state(running);
+  out.alpha_single = s.alpha;
+  out.sections = running;
+  out.alpha = s.alpha * (1.0 - 1e-12);
+  const ConstraintCheck chk = check_cascade(g, s.c, out.alpha, 1e-9, options.active_tol);
+  if (!chk.holds() || !siso_winding_unchanged(g, s.c, s.L)) {
+    out.notes.push_back("the running cascade does not meet eqs. 19-22 or keep the Nyquist count on this grid (" +
+                        chk.violation_summary() + "): not grown");
+    out.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    return out;
+  }
+  d.stage(s, "running cascade");
+  const int peaks = static_cast<int>(std::count_if(s.c.begin(), s.c.end(), [](const FilterSection& f) {
+    return f.kind == FilterSection::Kind::Peak;
+  }));
+  // A given line is usually an FRF point; there the identity start (rho = eta = 0) would be 0 / 0:
+  // it is moved off the point by 1e-9 (relative), far inside every band.
+  const double f_line = peaks >= kMaxCascadeFilters ? 0.0 : line_hz > 0.0 ? line_hz * (1.0 + 1e-9) : d.next_line(s);
+  if (!(f_line > 0.0)) {
+    out.notes.push_back(peaks < kMaxCascadeFilters ? "no line outside the running sections' bands" : "the cascade is full");
+  } else {
+    const double w_line = 2.0 * M_PI * f_line;
+    State grown = s;
+    d.start_section(grown, d.peak_candidates(w_line), FilterSection::peak(PeakFilter{w_line, 0.0, 0.0}, w_line));
+    d.sweep(grown);  // every section, the running ones too: designed jointly from where they run
+    const auto added = std::find_if(grown.c.rbegin(), grown.c.rend(), [&](const FilterSection& f) {
+      return f.kind == FilterSection::Kind::Peak && f.line_omega_rad_s == w_line;
+    });
+    if (added == grown.c.rend() || is_identity(g, *added)) {
+      out.notes.push_back("a peak at " + g4(f_line) + " Hz does not raise alpha with the running sections");
+    } else if (added->eta < eta_resolved(g, w_line)) {
+      out.notes.push_back("a peak at " + g4(f_line) + " Hz ends sharper than the FRF grid resolves: not added");
+    } else if (!(grown.alpha > s.alpha * (1.0 + kSweepTol))) {
+      out.notes.push_back("a peak at " + g4(f_line) + " Hz raises alpha by less than 0.1 %: not added");
+    } else {
+      s = std::move(grown);
+      d.stage(s, "peak " + std::to_string(peaks + 1) + " at " + g4(f_line) + " Hz");
+    }
+  }
+  out.sections = s.c;
+  out.alpha = s.alpha * (1.0 - 1e-12);
+  out.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
 }  // namespace scantwin::designer

@@ -86,4 +86,12 @@ struct CascadeSummary {
 CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, double single_alpha,
                               const Options& options);
 
+// The running designer's growth (designer/node): the running cascade `running` plus one peak on the
+// line line_hz (0: the largest line outside its sections' bands, |d| / |1 + L| of the running loop), then sweeps over all
+// sections from where they run (the running ones move only within their bands: no swap). The result
+// is never below the running cascade's alpha (it stays where nothing raises alpha, with a note); a
+// running cascade that fails the direct check on this grid is returned unchanged with a note.
+CascadeSummary grow_cascade(const DesignGrid& g, const Cascade& running, const Options& options,
+                            double line_hz = 0.0);
+
 }  // namespace scantwin::designer

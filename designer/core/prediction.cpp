@@ -64,8 +64,9 @@ ScanRecord Eq29Predictor::transform(const ScanRecord& record, const FilterBank& 
       record, [&](double w) { return bank_frf(from, w); }, [&](double w) { return bank_frf(to, w); }, max_gain);
 }
 
-ScanRecord Eq29Predictor::predict_cascades(const ScanRecord& record, const CascadeBank& to) {
-  for (const Cascade& c : to)
+namespace {
+void require_finite_cascades(const Eq29Predictor::CascadeBank& bank) {
+  for (const Cascade& c : bank)
     for (const FilterSection& s : c) {
       const bool ok = s.kind == FilterSection::Kind::Peak
                           ? std::isfinite(s.omega_rad_s) && std::isfinite(s.rho) && std::isfinite(s.eta) &&
@@ -74,14 +75,29 @@ ScanRecord Eq29Predictor::predict_cascades(const ScanRecord& record, const Casca
                                 s.w_p_rad_s > 0.0;
       if (!ok) throw std::invalid_argument("Eq29Predictor: a cascade section needs finite coefficients (omega, w_z, w_p > 0; rho, eta >= 0)");
     }
+}
+Vec6c bank_cascade_frf(const Eq29Predictor::CascadeBank& bank, double w) {
+  Vec6c F;
+  for (int a = 0; a < kNumAxes; ++a) F(a) = cascade_frf(bank[static_cast<std::size_t>(a)], w);
+  return F;
+}
+}  // namespace
+
+ScanRecord Eq29Predictor::predict_cascades(const ScanRecord& record, const CascadeBank& to) {
+  require_finite_cascades(to);
   return transform_with(
-      record, [](double) { return Vec6c(Vec6c::Ones()); },
-      [&](double w) {
-        Vec6c F;
-        for (int a = 0; a < kNumAxes; ++a) F(a) = cascade_frf(to[static_cast<std::size_t>(a)], w);
-        return F;
-      },
+      record, [](double) { return Vec6c(Vec6c::Ones()); }, [&](double w) { return bank_cascade_frf(to, w); },
       std::numeric_limits<double>::infinity());
+}
+
+ScanRecord Eq29Predictor::transform_cascades(const ScanRecord& record, const CascadeBank& from, const CascadeBank& to,
+                                             double max_gain) {
+  if (!(max_gain > 0.0)) throw std::invalid_argument("Eq29Predictor: max_gain must be > 0");
+  require_finite_cascades(from);
+  require_finite_cascades(to);
+  return transform_with(
+      record, [&](double w) { return bank_cascade_frf(from, w); }, [&](double w) { return bank_cascade_frf(to, w); },
+      max_gain);
 }
 
 ScanRecord Eq29Predictor::transform_with(const ScanRecord& record, const std::function<Vec6c(double)>& F_from_of,

@@ -63,6 +63,10 @@ class Eq29Predictor {
   // without any filter: e_to = (I + P C F)^-1 (I + P C) e.
   using CascadeBank = std::array<Cascade, kNumAxes>;
   ScanRecord predict_cascades(const ScanRecord& record, const CascadeBank& to);
+  // transform() with cascades (issue 20): e_to = (I + P C F_to)^-1 (I + P C F_from) e, e measured with
+  // the cascades `from` running (the running designer removes a running cascade with its lead/lag).
+  ScanRecord transform_cascades(const ScanRecord& record, const CascadeBank& from, const CascadeBank& to,
+                                double max_gain = std::numeric_limits<double>::infinity());
 
  private:
   // The transform with F_from(w), F_to(w) given per bin (w in rad/s).

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "designer/core/cascade.h"
+#include "designer/core/disturbance.h"
 #include "designer/core/peak.h"
 #include "designer/core/prediction.h"
 #include "designer/core/spectra.h"
@@ -20,6 +22,52 @@ namespace {
 // (rho = 1 lifts the loop gain by ~13 dB at 0.8 omega) is still undone where a new line may sit,
 // while its narrow core (up to rho / eta, 50-70 dB) keeps the measured error.
 constexpr double kRemovalMaxGain = 10.0;
+
+// A new line closer than this (relative) to a running peak filter is that filter's line.
+constexpr double kSameLine = 0.05;
+
+// A set's sections per axis as the design works on them (filter_section.h), and back (issue 20).
+Cascade sections_of(const net::AxisFiltersMsg& a) {
+  Cascade c;
+  for (const auto& p : a.filters) c.push_back(FilterSection::peak(p, p.omega_rad_s));
+  if (a.compensator) c.push_back(FilterSection::lead(a.compensator->w_z_rad_s, a.compensator->w_p_rad_s));
+  return c;
+}
+Eq29Predictor::CascadeBank bank_of(const net::FilterSetMsg& s) {
+  Eq29Predictor::CascadeBank b;
+  for (int l = 0; l < kNumAxes; ++l) b[static_cast<std::size_t>(l)] = sections_of(s.axes[l]);
+  return b;
+}
+void put_sections(net::AxisFiltersMsg& a, const Cascade& c) {
+  a.filters.clear();
+  a.compensator.reset();
+  for (const FilterSection& s : c) {
+    if (s.kind == FilterSection::Kind::Peak) {
+      a.filters.push_back(s.as_peak());
+    } else {
+      if (a.compensator) throw std::logic_error("designer node: a cascade with more than one lead/lag section");
+      a.compensator = LeadLag::of(s.w_z_rad_s, s.w_p_rad_s);
+    }
+  }
+}
+bool has_compensator(const net::FilterSetMsg& s) {
+  for (const auto& a : s.axes)
+    if (a.compensator) return true;
+  return false;
+}
+// "peaks 6.54, 7.5 Hz + lead 31.2 .. 52.1 Hz" (or "no filter").
+std::string describe_cascade(const net::AxisFiltersMsg& a) {
+  std::ostringstream s;
+  s.precision(4);
+  for (std::size_t i = 0; i < a.filters.size(); ++i)
+    s << (i == 0 ? (a.filters.size() > 1 ? "peaks " : "peak ") : ", ") << a.filters[i].omega_rad_s / (2 * M_PI);
+  if (!a.filters.empty()) s << " Hz";
+  if (a.compensator)
+    s << (a.filters.empty() ? "" : " + ") << to_string(a.compensator->kind) << " " << a.compensator->w_z_rad_s / (2 * M_PI)
+      << " .. " << a.compensator->w_p_rad_s / (2 * M_PI) << " Hz";
+  if (a.filters.empty() && !a.compensator) s << "no filter";
+  return s.str();
+}
 }  // namespace
 
 std::string design_request_tag(const net::DesignRequestMsg& rq) {
@@ -92,6 +140,9 @@ bool DesignerNode::step(std::chrono::milliseconds wait) {
     if (st.event == net::StatusEvent::filter_reverted) {
       any = true;
       on_revert(st);
+    } else if (st.event == net::StatusEvent::filter_rejected) {
+      any = true;
+      on_twin_status(st);
     }
   net::DesignRequestMsg rq;
   while (requests_->take(rq) && !stop_.load()) {
@@ -134,6 +185,8 @@ std::optional<ScanRecord> DesignerNode::unfiltered_equivalent(const net::Complet
   Eq29Predictor::FilterBank active;
   for (int a = 0; a < kNumAxes; ++a) active[static_cast<std::size_t>(a)] = it->second.axes[a].filters;
   try {
+    if (has_compensator(it->second))  // a cascade's lead/lag is removed too
+      return eq29_->transform_cascades(scan.record, bank_of(it->second), {}, kRemovalMaxGain);
     return eq29_->transform(scan.record, active, Eq29Predictor::FilterBank{}, kRemovalMaxGain);
   } catch (const std::invalid_argument& e) {
     status(net::StatusEvent::info,
@@ -225,7 +278,13 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
     return;
   }
   if (o_.max_designs > 0 && automatic_designs_ >= o_.max_designs) return;
-  if (last_published_ && scan.design_id != *last_published_) return;  // the twin has not applied our newest set yet
+  if (last_published_ && scan.design_id == *last_published_) newest_ran_ = true;
+  if (last_published_ && scan.design_id != *last_published_) {
+    if (!newest_ran_) return;  // the twin has not applied our newest set yet
+    // The twin ran our newest set and now runs another one (not a revert: on_revert said that):
+    // someone else's set replaced ours. Judged below as a set that is not ours (issue 18).
+    last_published_.reset();
+  }
   const int axis = o_.axes.front();
   char why[320];
   if (scan.design_id == 0) {
@@ -257,7 +316,11 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
   const double measured = pooled_rms(scan.record)[axis];
   const std::vector<double> amp = axis_amplitude(scan.record);
   const auto it = expected_.find(scan.design_id);
-  if (it == expected_.end()) {  // not ours (e.g. a predecessor's): keep it, watch from here
+  if (it == expected_.end() && ours_.count(scan.design_id) == 0) {  // not ours: adopt or supersede it
+    adopt_or_supersede(scan);
+    return;
+  }
+  if (it == expected_.end()) {  // ours without a prediction: keep it, watch from here
     expected_[scan.design_id] = Expected{measured, amp};
     std::snprintf(why, sizeof why, "adopted the running filter set %u: expecting RMS %s %.4g count (scan %u)",
                   scan.design_id, axis_name(axis).c_str(), measured, scan.scan_id);
@@ -286,6 +349,28 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
         line = k;
       }
     }
+  if (cascade_mode()) {  // issue 20: grow (new line), shrink (a line gone) or redesign the running cascade
+    const std::optional<ScanRecord> e0 = unfiltered_equivalent(scan);
+    if (!e0) return;
+    std::string gone_why;
+    const bool gone = !gone_filters(*e0, sets_.at(scan.design_id), gone_why).empty();
+    std::optional<double> line_hz;
+    if (line < amp.size()) line_hz = detect_hz_[line];
+    if (measured > (1.0 + o_.redesign_threshold) * ex.rms) {
+      std::snprintf(why, sizeof why, "RMS %s with filter set %u is %.4g count, expected %.4g: more than %.0f %% above",
+                    axis_name(axis).c_str(), scan.design_id, measured, ex.rms, 100.0 * o_.redesign_threshold);
+    } else if (line_hz) {
+      std::snprintf(why, sizeof why, "a new line at %.4g Hz in %s with filter set %u: amplitude %.4g count, %.1f x the "
+                    "eq. 29 expected envelope", *line_hz, axis_name(axis).c_str(), scan.design_id, amp[line], worst);
+    } else if (gone) {
+      std::snprintf(why, sizeof why, "%s", gone_why.c_str());
+    } else {
+      return;
+    }
+    ++automatic_designs_;
+    update_cascade(scan, *e0, why, line_hz);
+    return;
+  }
   if (measured > (1.0 + o_.redesign_threshold) * ex.rms) {
     std::snprintf(why, sizeof why, "RMS %s with filter set %u is %.4g count, expected %.4g: more than %.0f %% above",
                   axis_name(axis).c_str(), scan.design_id, measured, ex.rms, 100.0 * o_.redesign_threshold);
@@ -305,16 +390,22 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
 
 void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
                                const net::DesignRequestMsg* request) {
-  const auto t0 = Clock::now();
+  publish(scan, unfiltered, reason, request, design_set(scan, unfiltered, request));
+}
+
+DesignerNode::Candidate DesignerNode::design_set(const net::CompletedScan& scan, const ScanRecord& unfiltered,
+                                                 const net::DesignRequestMsg* request) {
+  Candidate c;
+  c.t0 = Clock::now();
   std::vector<int> axes = o_.axes;
   if (request != nullptr && request->axis >= 0) axes = {request->axis};
-  net::FilterSetMsg out;
+  net::FilterSetMsg& out = c.set;
   out.designer = o_.process_name;
   out.frf_id = frf_id_;
   out.based_on_scan = scan.scan_id;
   std::ostringstream summary;
   summary.precision(5);
-  bool ok = true;
+  bool& ok = c.ok;
   for (int axis : axes) {
     DesignInput in;
     in.plant = plant_;
@@ -336,7 +427,10 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
       break;
     }
     net::AxisFiltersMsg& a = out.axes[axis];
-    a.filters.push_back(res.filter);
+    if (res.cascade)
+      put_sections(a, res.cascade->sections);  // issue 20: every section of the axis' cascade
+    else
+      a.filters.push_back(res.filter);
     a.alpha = res.alpha.value;
     if (res.rms_without && res.rms_with) {
       // eq. 29 predicts every axis for this axis' filter; with one designed axis that is the
@@ -349,16 +443,35 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
     }
     summary << axis_name(axis) << ": omega " << res.filter.omega_rad_s << " rad/s (" << res.peak.f_hz << " Hz), rho "
             << res.filter.rho << ", eta " << res.filter.eta << ", alpha " << res.alpha.value;
+    if (res.cascade) summary << ", cascade " << describe_cascade(a);
     if (res.rms_without && res.rms_with)
       summary << ", predicted RMS " << (*res.rms_without)[axis] << " -> " << (*res.rms_with)[axis] << " count";
     summary << "; ";
   }
+  c.summary = summary.str();
+  return c;
+}
+
+double DesignerNode::predicted_rms(const ScanRecord& unfiltered, const net::FilterSetMsg& set) {
+  const int a0 = o_.axes.front();
+  const auto& fl = set.axes[a0].filters;
+  if (!cascade_mode() && !has_compensator(set) && fl.size() == 1)  // the paper's single filter, as before
+    return pooled_rms(eq29_->predict(unfiltered, a0, fl.front()))[a0];
+  return pooled_rms(eq29_->predict_cascades(unfiltered, bank_of(set)))[a0];
+}
+
+void DesignerNode::publish(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
+                           const net::DesignRequestMsg* request, Candidate c) {
+  net::FilterSetMsg& out = c.set;
+  const std::vector<int> axes =
+      request != nullptr && request->axis >= 0 ? std::vector<int>{request->axis} : o_.axes;
+  const bool ok = c.ok;
   DesignRecord rec;
   rec.based_on_scan = scan.scan_id;
   rec.request_id = request != nullptr ? request->request_id : 0;
   rec.reason = reason;
-  rec.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  rec.summary = summary.str();
+  rec.wall_s = std::chrono::duration<double>(Clock::now() - c.t0).count();
+  rec.summary = c.summary;
   // The reference is this scan's, designed or not (an infeasible disturbance is not retried
   // until it changes again; a failed redesign under a running set accepts that set as it runs).
   try {
@@ -392,11 +505,16 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
   out.design_id = last_design_id_ = next_design_id();
   filters_out_->write(out);
   sets_[out.design_id] = out;
+  ours_.insert(out.design_id);
   last_published_ = out.design_id;
+  newest_ran_ = false;
   if (axes.front() == o_.axes.front()) {  // what the twin should show with this set (eq. 29)
     const int a0 = axes.front();
     try {
-      const ScanRecord predicted = eq29_->predict(unfiltered, a0, out.axes[a0].filters.front());
+      const auto& fl = out.axes[a0].filters;
+      const ScanRecord predicted = !cascade_mode() && !has_compensator(out) && fl.size() == 1
+                                       ? eq29_->predict(unfiltered, a0, fl.front())
+                                       : eq29_->predict_cascades(unfiltered, bank_of(out));
       expected_[out.design_id] = Expected{pooled_rms(predicted)[a0], axis_amplitude(predicted)};
     } catch (const std::invalid_argument&) {
       // adopted from its first scan instead
@@ -411,4 +529,167 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
   status(net::StatusEvent::design_published, head + why + "): " + rec.summary, scan.scan_id, out.design_id);
 }
 
+
+// ---- cascades (issue 20) and sets that are not ours (issue 18) ------------------------------
+
+std::vector<std::size_t> DesignerNode::gone_filters(const ScanRecord& unfiltered, const net::FilterSetMsg& running,
+                                                    std::string& why) {
+  const int a0 = o_.axes.front();
+  std::vector<std::size_t> gone;
+  const auto& fl = running.axes[a0].filters;
+  if (fl.empty()) return gone;
+  const double with_all = predicted_rms(unfiltered, running);
+  std::ostringstream w;
+  w.precision(4);
+  for (std::size_t i = 0; i < fl.size(); ++i) {
+    net::FilterSetMsg without = running;
+    without.axes[a0].filters.erase(without.axes[a0].filters.begin() + static_cast<std::ptrdiff_t>(i));
+    const double rms = pooled_rms(eq29_->predict_cascades(unfiltered, bank_of(without)))[a0];
+    if (rms <= (1.0 + o_.cascade_gone_fraction) * with_all) {
+      gone.push_back(i);
+      w << (w.tellp() > 0 ? "; " : "") << "the line of the " << axis_name(a0) << " peak filter at "
+        << fl[i].omega_rad_s / (2 * M_PI) << " Hz is gone (eq. 29 RMS without it " << rms << ", with it " << with_all
+        << " count)";
+    }
+  }
+  why = w.str();
+  return gone;
+}
+
+void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanRecord& unfiltered,
+                                  const std::string& reason, std::optional<double> line_hz) {
+  const auto t0 = Clock::now();
+  const int a0 = o_.axes.front();
+  const net::FilterSetMsg& running = sets_.at(scan.design_id);
+  std::ostringstream what;
+  what.precision(4);
+  // 1. Shrink: the filters whose line is gone, if what remains still meets eqs. 20-22 (checked directly).
+  net::FilterSetMsg grown = running;
+  grown.designer = o_.process_name;
+  grown.frf_id = frf_id_;
+  grown.based_on_scan = scan.scan_id;
+  std::string gone_why;
+  const std::vector<std::size_t> gone = gone_filters(unfiltered, running, gone_why);
+  const DisturbanceSpectrum dist = estimate_disturbance(plant_, controller_, unfiltered);
+  const double w_grid = line_hz ? 2 * M_PI * *line_hz
+                                 : (running.axes[a0].filters.empty() ? 2 * M_PI * plant_.freq_hz[plant_.size() / 2]
+                                                                     : running.axes[a0].filters.front().omega_rad_s);
+  const DesignGrid grid = make_design_grid(plant_, controller_, dist, a0, w_grid, o_.design);
+  if (!gone.empty()) {
+    net::FilterSetMsg shrunk = grown;
+    for (auto i = gone.rbegin(); i != gone.rend(); ++i)
+      shrunk.axes[a0].filters.erase(shrunk.axes[a0].filters.begin() + static_cast<std::ptrdiff_t>(*i));
+    const ConstraintCheck chk = check_cascade(grid, sections_of(shrunk.axes[a0]), 0.0);
+    if (chk.holds()) {
+      for (std::size_t i : gone) what << "removed the peak at " << running.axes[a0].filters[i].omega_rad_s / (2 * M_PI) << " Hz; ";
+      grown = shrunk;
+    } else {
+      what << "kept the filters whose line is gone: without them " << chk.violation_summary() << "; ";
+    }
+  }
+  // 2. Grow: a new line gets a peak designed with the running sections in the loop, jointly with
+  // them from where they run (designer/core/cascade.h grow_cascade: on a loop that sits on the
+  // circle, a filter added with the others fixed finds no room), checked directly on eqs. 19-22.
+  bool near_running = false;
+  if (line_hz)
+    for (const auto& p : grown.axes[a0].filters)
+      if (std::abs(p.omega_rad_s / (2 * M_PI) - *line_hz) <= kSameLine * *line_hz) near_running = true;
+  if (line_hz && !near_running) {
+    const CascadeSummary g2 = grow_cascade(grid, sections_of(grown.axes[a0]), o_.design, *line_hz);
+    if (g2.sections.size() > sections_of(grown.axes[a0]).size()) {
+      const auto before = grown.axes[a0].filters;
+      put_sections(grown.axes[a0], g2.sections);
+      what << "added a peak at " << g2.sections.back().omega_rad_s / (2 * M_PI)
+           << " Hz, designed with the running filters in the loop (alpha " << g2.alpha_single << " -> " << g2.alpha
+           << "); ";
+    } else {
+      what << "no peak added at " << *line_hz << " Hz with the running filters in the loop (";
+      for (const auto& n : g2.notes) what << n << "; ";
+      what << "); ";
+    }
+  }
+  const double rms_running = predicted_rms(unfiltered, running);
+  const double rms_grown = predicted_rms(unfiltered, grown);
+  grown.axes[a0].alpha = alpha_limit_of(grid, cascade_loop(grid, sections_of(grown.axes[a0])));
+  {
+    const Vec6 without = pooled_rms(unfiltered), with = pooled_rms(eq29_->predict_cascades(unfiltered, bank_of(grown)));
+    for (int l = 0; l < kNumAxes; ++l) {
+      grown.axes[l].predicted_rms_without = without[l];
+      grown.axes[l].predicted_rms_with = with[l];
+    }
+  }
+  // 3. The whole cascade designed again from the unfiltered errors: it wins only by the margin.
+  Candidate full = design_set(scan, unfiltered, nullptr);
+  const double rms_full = full.ok ? predicted_rms(unfiltered, full.set) : INFINITY;
+  what << "eq. 29 RMS " << axis_name(a0) << ": running " << rms_running << ", grown/shrunk " << rms_grown
+       << ", designed again " << (full.ok ? std::to_string(rms_full) : "(failed: " + full.summary + ")") << " count";
+  const std::string why = reason + "; " + what.str();
+  if (full.ok && rms_full < (1.0 - o_.cascade_redesign_margin) * rms_grown) {
+    full.summary = "whole cascade designed again (" + std::to_string(static_cast<int>(100 * o_.cascade_redesign_margin)) +
+                   " % better than the grown one): " + full.summary;
+    full.t0 = t0;
+    publish(scan, unfiltered, why, nullptr, std::move(full));
+    return;
+  }
+  if (net::same_filters(grown, running, 1e-12)) {
+    expected_[scan.design_id] = Expected{pooled_rms(scan.record)[a0], axis_amplitude(scan.record)};
+    status(net::StatusEvent::info, "kept filter set " + std::to_string(scan.design_id) + " (" + why + ")", scan.scan_id,
+           scan.design_id);
+    return;
+  }
+  Candidate c;
+  c.t0 = t0;
+  c.set = grown;
+  c.summary = axis_name(a0) + ": cascade " + describe_cascade(grown.axes[a0]) + " (from set " +
+              std::to_string(scan.design_id) + ": " + describe_cascade(running.axes[a0]) + ")";
+  publish(scan, unfiltered, why, nullptr, std::move(c));
+}
+
+void DesignerNode::adopt_or_supersede(const net::CompletedScan& scan) {
+  const int a0 = o_.axes.front();
+  const double measured = pooled_rms(scan.record)[a0];
+  const net::FilterSetMsg& running = sets_.at(scan.design_id);
+  const std::string who = "the running filter set " + std::to_string(scan.design_id) + " from '" + running.designer +
+                          "' (not ours; " + describe_cascade(running.axes[a0]) + " on " + axis_name(a0) + ")";
+  std::string verdict;
+  if (const std::optional<ScanRecord> e0 = unfiltered_equivalent(scan)) {
+    Candidate c = design_set(scan, *e0, nullptr);
+    if (c.ok) {
+      const double ours = predicted_rms(*e0, c.set);
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "measured RMS %s %.4g count with it, our design predicts %.4g (eq. 29)",
+                    axis_name(a0).c_str(), measured, ours);
+      if (ours < (1.0 - o_.redesign_threshold) * measured) {
+        ++automatic_designs_;
+        publish(scan, *e0,
+                "superseded " + who + ": " + buf + ", more than " +
+                    std::to_string(static_cast<int>(100 * o_.redesign_threshold)) + " % lower",
+                nullptr, std::move(c));
+        return;
+      }
+      verdict = std::string(": ") + buf + ", not " + std::to_string(static_cast<int>(100 * o_.redesign_threshold)) +
+                " % lower";
+    } else {
+      verdict = ": our design from this scan failed (" + c.summary + ")";
+    }
+  } else {
+    verdict = ": its filters cannot be removed from the errors";
+  }
+  expected_[scan.design_id] = Expected{measured, axis_amplitude(scan.record)};
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "; expecting RMS %s %.4g count (scan %u)", axis_name(a0).c_str(), measured, scan.scan_id);
+  status(net::StatusEvent::info, "adopted " + who + verdict + buf, scan.scan_id, scan.design_id);
+}
+
+void DesignerNode::on_twin_status(const net::StatusMsg& s) {
+  // The twin rejected our newest set: it will never run; stop waiting for it.
+  if (s.event == net::StatusEvent::filter_rejected && last_published_ && s.design_id == *last_published_) {
+    last_published_.reset();
+    expected_.erase(s.design_id);
+    status(net::StatusEvent::info,
+           "'" + s.process + "' rejected our filter set " + std::to_string(s.design_id) + ": judging the set it runs (" +
+               s.text + ")",
+           s.scan_id, s.design_id);
+  }
+}
 }  // namespace scantwin::designer

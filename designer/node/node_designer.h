@@ -1,6 +1,10 @@
 // The designer as a process on the message bus (`designer serve`), on idl/bus.h only: it assembles
 // complete scans, decides when to design again (docs/designer-node.md), designs and publishes the
-// filter set that replaces the running one.
+// filter set that replaces the running one. With a cascade in the design config (design.yaml
+// `filters`, `tune_omega`, `compensator`; issue 20) it grows and shrinks the running cascade instead:
+// a new line gets a filter designed with the running ones in the loop, a filter whose line is gone
+// is removed, and the whole cascade is designed again only when that does better by a margin.
+// A running set that is not its own (another designer's, a predecessor's) is adopted or superseded.
 #pragma once
 
 #include <atomic>
@@ -9,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -33,6 +38,11 @@ struct DesignerNodeOptions {
   double redesign_peak_shift = 0.03;  // relative move of its spectral peak frequency
   double redesign_line_factor = 3.0;  // measured / predicted amplitude of a line under a running set
   int max_designs = 0;                // automatic designs before going idle (0 = no limit; requests always)
+  // Cascade mode (design.cascade.enabled()) only:
+  double cascade_redesign_margin = 0.10;  // a whole redesign replaces the grown cascade if its eq. 29 RMS
+                                          // of the first designed axis is lower by this (relative)
+  double cascade_gone_fraction = 0.03;    // a running peak filter whose removal raises that eq. 29 RMS
+                                          // by less (relative) has lost its line: it is removed
   std::string process_name = "designer";
   bool verbose = true;
   void validate() const;
@@ -90,6 +100,30 @@ class DesignerNode {
   void on_request(const net::DesignRequestMsg& request);
   void design_from(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
                    const net::DesignRequestMsg* request);
+  // A designed set before it is published.
+  struct Candidate {
+    net::FilterSetMsg set;
+    bool ok = true;
+    std::string summary;
+    std::chrono::steady_clock::time_point t0;
+  };
+  Candidate design_set(const net::CompletedScan& scan, const ScanRecord& unfiltered,
+                       const net::DesignRequestMsg* request);
+  void publish(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
+               const net::DesignRequestMsg* request, Candidate c);
+  bool cascade_mode() const { return o_.design.cascade.enabled(); }
+  // Eq. 29 pooled RMS of the first designed axis with `set` running, from the unfiltered errors.
+  double predicted_rms(const ScanRecord& unfiltered, const net::FilterSetMsg& set);
+  // Cascade mode, a scan with our set running: remove filters whose line is gone, add one for a new
+  // line (line_hz), or design the whole cascade again; publishes what wins (or says it keeps the set).
+  void update_cascade(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
+                      std::optional<double> line_hz);
+  // Cascade mode: the running peak filters of the first designed axis whose line is gone (indices).
+  std::vector<std::size_t> gone_filters(const ScanRecord& unfiltered, const net::FilterSetMsg& running,
+                                        std::string& why);
+  // A running set that is not ours: adopt it (watch it) or supersede it (publish ours).
+  void adopt_or_supersede(const net::CompletedScan& scan);
+  void on_twin_status(const net::StatusMsg& s);  // filter_applied / filter_rejected of the twin
 
   net::Bus& bus_;
   DesignerNodeOptions o_;
@@ -117,7 +151,9 @@ class DesignerNode {
   std::vector<double> detect_hz_;                    // line-detection grid (subset of the FRF points)
   std::vector<double> axis_amplitude(const ScanRecord& record) const;  // first designed axis on detect_hz_
   std::map<std::uint32_t, Expected> expected_;       // per running set
-  std::optional<std::uint32_t> last_published_;      // our newest set
+  std::optional<std::uint32_t> last_published_;      // our newest set (while the twin has not run it)
+  std::set<std::uint32_t> ours_;                     // ids this designer published
+  bool newest_ran_ = false;                          // a scan with last_published_ arrived
   std::optional<net::CompletedScan> last_scan_;      // for requests
   std::vector<net::DesignRequestMsg> pending_requests_;
   int automatic_designs_ = 0;

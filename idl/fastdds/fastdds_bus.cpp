@@ -137,6 +137,14 @@ void to_idl(const FilterSetMsg& m, msg::FilterSet& d) {
       o.filters()[i].rho(a.filters[i].rho);
       o.filters()[i].eta(a.filters[i].eta);
     }
+    o.compensator().clear();
+    if (a.compensator) {
+      msg::LeadLag c;
+      c.kind(static_cast<msg::CompensatorKind>(a.compensator->kind));
+      c.w_z_rad_s(a.compensator->w_z_rad_s);
+      c.w_p_rad_s(a.compensator->w_p_rad_s);
+      o.compensator().push_back(c);
+    }
     o.alpha(a.alpha);
     o.predicted_rms_without(a.predicted_rms_without);
     o.predicted_rms_with(a.predicted_rms_with);
@@ -156,6 +164,13 @@ void from_idl(const msg::FilterSet& d, FilterSetMsg& m) {
     for (std::size_t i = 0; i < a.filters().size(); ++i)
       o.filters[i] = PeakFilter{a.filters()[i].omega_rad_s(), a.filters()[i].rho(),
                                       a.filters()[i].eta()};
+    o.compensator.reset();  // an unknown kind stays as received: validate() drops the sample
+    if (a.compensator().size() > 1)
+      throw std::invalid_argument("filter set: " + std::to_string(a.compensator().size()) + " compensators on axis " +
+                                  axis_name(l) + " (at most 1)");
+    if (!a.compensator().empty())
+      o.compensator = LeadLag{static_cast<LeadLagKind>(a.compensator()[0].kind()), a.compensator()[0].w_z_rad_s(),
+                              a.compensator()[0].w_p_rad_s()};
     o.alpha = a.alpha();
     o.predicted_rms_without = a.predicted_rms_without();
     o.predicted_rms_with = a.predicted_rms_with();

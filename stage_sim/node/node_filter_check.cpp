@@ -7,6 +7,7 @@
 #include "twin/format.h"
 #include "twin/margins.h"
 #include "twin/peak_filter.h"
+#include "twin/peak_filter_section.h"
 
 namespace scantwin::stage_sim {
 
@@ -42,6 +43,31 @@ std::string filter_problem(const PeakFilter& p, double w_lo, double w_hi, double
   if (!(p.omega_rad_s >= w_lo && p.omega_rad_s <= w_hi))
     return "omega = " + fmt(p.omega_rad_s) + " rad/s outside the identified FRF band [" + fmt(w_lo) + ", " +
            fmt(w_hi) + "] rad/s";
+  return {};
+}
+
+// Largest w_p / w_z (or w_z / w_p) of a lead/lag the twin accepts: its gain change w_p / w_z acts
+// above the FRF grid too, where nothing is checked (the designer's default bound is 3).
+constexpr double kMaxLeadLagRatio = 10.0;
+
+// Reason for rejecting an axis' lead/lag on its own, or empty (issue 20).
+std::string lead_lag_problem(const LeadLag& c, double w_lo, double w_hi, double w_nyq) {
+  if (!std::isfinite(c.w_z_rad_s) || !std::isfinite(c.w_p_rad_s) || !(c.w_z_rad_s > 0.0) || !(c.w_p_rad_s > 0.0))
+    return "lead/lag w_z = " + fmt(c.w_z_rad_s) + ", w_p = " + fmt(c.w_p_rad_s) + " rad/s must be finite and > 0";
+  if (c.kind != LeadLag::kind_of(c.w_z_rad_s, c.w_p_rad_s))
+    return std::string("compensator says ") + to_string(c.kind) + " but w_z = " + fmt(c.w_z_rad_s) + ", w_p = " +
+           fmt(c.w_p_rad_s) + " rad/s make it a " + to_string(LeadLag::kind_of(c.w_z_rad_s, c.w_p_rad_s));
+  const double ratio = std::max(c.w_p_rad_s / c.w_z_rad_s, c.w_z_rad_s / c.w_p_rad_s);
+  if (!(ratio <= kMaxLeadLagRatio))
+    return "lead/lag w_p / w_z = " + fmt(c.w_p_rad_s / c.w_z_rad_s) + " beyond 1/" + fmt(kMaxLeadLagRatio) + ".." +
+           fmt(kMaxLeadLagRatio);
+  for (double w : {c.w_z_rad_s, c.w_p_rad_s}) {
+    if (!(w < w_nyq))
+      return "lead/lag corner " + fmt(w) + " rad/s at or above the servo's Nyquist frequency " + fmt(w_nyq) + " rad/s";
+    if (!(w >= w_lo && w <= w_hi))
+      return "lead/lag corner " + fmt(w) + " rad/s outside the identified FRF band [" + fmt(w_lo) + ", " + fmt(w_hi) +
+             "] rad/s";
+  }
   return {};
 }
 
@@ -102,6 +128,12 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
         return r;
       }
     }
+    if (const auto& c = set.axes[l].compensator) {
+      if (const std::string p = lead_lag_problem(*c, w_lo, w_hi, w_nyq); !p.empty()) {
+        r.reason = id + "axis " + axis_name(l) + ": " + p;
+        return r;
+      }
+    }
   }
   // 3, 4: the loops with the filters, on the twin's FRF.
   const twin::CircleCondition circle = twin::circle_condition(o.margins);
@@ -109,8 +141,9 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
   bool lambda_done = false;
   for (int l = 0; l < kNumAxes; ++l) {
     const auto& fl = set.axes[l].filters;
+    const auto& comp = set.axes[l].compensator;
     AxisCheck& a = r.axes[l];
-    if (fl.empty()) continue;
+    if (fl.empty() && !comp) continue;
     a.filtered = true;
     if (!lambda_done) {
       for (std::size_t k = 0; k < K; ++k) lambda[k] = twin::interaction_index(plant.P[k]);
@@ -124,6 +157,7 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
       cdouble F = 1.0;
       const double w = 2.0 * M_PI * plant.freq_hz[k];
       for (const auto& p : fl) F *= realized_peak_filter(p, control_period_s, w);
+      if (comp) F *= twin::lead_lag_section_frf(*comp, control_period_s, w);  // as the twin runs it
       L[k] = L0 * F;
     }
     a.crossover_hz = twin::first_gain_crossover_hz(plant.freq_hz, mag0).value_or(0.0);

@@ -2,12 +2,14 @@
 // own identified FRF before anything is applied. It evaluates the paper's conditions with the
 // twin's realization of the filter (twin/margins.h for the circle and the interaction index).
 //
-// A set is accepted only if, for every axis that carries peak filters:
+// A set is accepted only if, for every axis that carries peak filters or a lead/lag:
 //   1. the coefficients are finite and the filter is stable and a peak: 0 < eta < rho <= 1
 //      (eq. 1; eta = 0 would put the poles on the imaginary axis), at most 16 filters;
+//   1b. a lead/lag (issue 20): w_z, w_p finite and > 0, its kind as w_z vs w_p say, 1/10 <= w_p / w_z
+//      <= 10, both corners inside the identified FRF band and below the Nyquist frequency;
 //   2. omega lies inside the identified FRF band [2 pi f_0, 2 pi f_K-1] (where the check
 //      below has data) and below the Nyquist frequency pi / Ts of the servo;
-//   3. the loop L_l = P_ll C_l prod_i F_i (F realized as the twin's discrete section,
+//   3. the loop L_l = P_ll C_l prod_i F_i [x lead/lag] (F realized as the twin's discrete sections,
 //      twin/peak_filter_section.h) stays outside the gain/phase-margin circle (eqs. 14, 15,
 //      20): |L_l + sigma| >= r_m at every FRF point (tolerance circle_tolerance r_m);
 //   4. the generalized Gershgorin bands exclude -1 (eqs. 16, 17, 21): lambda_k |L_l,k| <

@@ -59,13 +59,19 @@ std::string describe(const net::FilterSetMsg& f) {
   std::ostringstream s;
   s.precision(5);
   bool any = false;
-  for (int l = 0; l < kNumAxes; ++l)
+  for (int l = 0; l < kNumAxes; ++l) {
     for (const auto& p : f.axes[l].filters) {
       s << (any ? "; " : "") << axis_name(l) << ": omega " << p.omega_rad_s << " rad/s, rho " << p.rho << ", eta "
         << p.eta;
       any = true;
     }
-  if (!any) s << "no peak filters";
+    if (const auto& c = f.axes[l].compensator) {
+      s << (any ? "; " : "") << axis_name(l) << ": " << to_string(c->kind) << " w_z " << c->w_z_rad_s << " rad/s, w_p "
+        << c->w_p_rad_s << " rad/s";
+      any = true;
+    }
+  }
+  if (!any) s << "no filters";
   return s.str();
 }
 }  // namespace
@@ -132,6 +138,9 @@ void TwinNode::activate(const net::FilterSetMsg& set) {
   for (int l = 0; l < kNumAxes; ++l)
     for (std::size_t i = 0; i < set.axes[l].filters.size(); ++i)
       active_filters_.push_back(twin::PeakFilterSetting{l, i, set.axes[l].filters[i]});
+  active_compensators_.clear();
+  for (int l = 0; l < kNumAxes; ++l)
+    if (const auto& c = set.axes[l].compensator) active_compensators_.push_back(twin::LeadLagSetting{l, *c});
   active_id_ = set.design_id;
 }
 
@@ -301,6 +310,7 @@ int TwinNode::run() {
     const twin::Scenario sc = scenario_for_scan(scan_id);
     twin::ScanSimOptions so;
     so.peak_filters = active_filters_;
+    so.compensators = active_compensators_;
     so.record_control = probation_left_ > 0 && scenario_.operation.probation.max_control_rms > 0.0;
     const twin::ScanResult res = twin::simulate_scan(sc, so);
     if (stopping()) break;
@@ -330,10 +340,13 @@ nlohmann::json set_to_json(const net::FilterSetMsg& f) {
   for (int l = 0; l < kNumAxes; ++l) {
     nlohmann::json peaks = nlohmann::json::array();
     for (const auto& p : f.axes[l].filters) peaks.push_back({p.omega_rad_s, p.rho, p.eta});
-    j["axes"].push_back({{"peaks_omega_rho_eta", peaks},
-                         {"alpha", f.axes[l].alpha},
-                         {"predicted_rms_without", f.axes[l].predicted_rms_without},
-                         {"predicted_rms_with", f.axes[l].predicted_rms_with}});
+    nlohmann::json axis = {{"peaks_omega_rho_eta", peaks},
+                           {"alpha", f.axes[l].alpha},
+                           {"predicted_rms_without", f.axes[l].predicted_rms_without},
+                           {"predicted_rms_with", f.axes[l].predicted_rms_with}};
+    if (const auto& c = f.axes[l].compensator)
+      axis["compensator"] = {{"kind", to_string(c->kind)}, {"w_z_rad_s", c->w_z_rad_s}, {"w_p_rad_s", c->w_p_rad_s}};
+    j["axes"].push_back(axis);
   }
   return j;
 }
@@ -350,6 +363,13 @@ net::FilterSetMsg set_from_json(const nlohmann::json& j) {
     const auto& a = axes.at(static_cast<std::size_t>(l));
     for (const auto& p : a.at("peaks_omega_rho_eta"))
       f.axes[l].filters.push_back(PeakFilter{p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()});
+    if (a.contains("compensator")) {  // absent in state files of twins before issue 20
+      const auto& c = a.at("compensator");
+      const std::string kind = c.at("kind").get<std::string>();
+      if (kind != "lead" && kind != "lag") throw std::invalid_argument("compensator kind '" + kind + "' is not lead or lag");
+      f.axes[l].compensator = LeadLag{kind == "lead" ? LeadLagKind::lead : LeadLagKind::lag,
+                                      c.at("w_z_rad_s").get<double>(), c.at("w_p_rad_s").get<double>()};
+    }
     f.axes[l].alpha = a.at("alpha").get<double>();
     f.axes[l].predicted_rms_without = a.at("predicted_rms_without").get<double>();
     f.axes[l].predicted_rms_with = a.at("predicted_rms_with").get<double>();

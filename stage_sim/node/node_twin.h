@@ -7,8 +7,9 @@
 //      (paced to real time x speed, or as fast as possible), each saying which design was active;
 //   3. every received filter set is checked at once on the twin's own FRF
 //      (stage_sim/node_filter_check.h): rejected -> reason on scantwin/status, never applied;
-//      accepted -> applied at the start of the next scan. Each scan starts from rest with the
-//      filter states at zero, so the change is bumpless.
+//      accepted -> applied at the start of the next scan, the whole cascade of every axis (peak
+//      filters and lead/lag) at once. Each scan starts from rest with the filter states at zero, so
+//      the change is bumpless.
 //   4. probation (issue 19): the first scan(s) with a newly applied set are compared with the scan
 //      before it (Scenario::operation.probation); a set that raised the RMS of any axis beyond the
 //      bound, or whose control effort exceeded its bound, is reverted to the set before
@@ -131,6 +132,7 @@ class TwinNode {
   std::uint32_t active_id_ = 0;
   double velocity_m_s_ = 0.0;  // of the last scan (0: none yet)
   std::vector<twin::PeakFilterSetting> active_filters_;
+  std::vector<twin::LeadLagSetting> active_compensators_;  // the active set's lead/lags (issue 20)
   net::FilterSetMsg active_set_;     // design_id 0: no filter
   net::FilterSetMsg previous_set_;   // the set before the active one (what a revert goes back to)
   int probation_left_ = 0;           // scans of the active set still to be judged

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <thread>
 
 #include "designer/node/node_designer.h"
@@ -40,10 +41,12 @@ struct FakeTwin {
     for (double f : grid) cf.C.push_back(c.discrete_frf(f));
     frf->write(to_message(p, cf, 1, false, "test"));
   }
-  // One scan at `velocity` with `set` running (design id 0: none).
-  void scan(double velocity, const FilterSetMsg* set) {
+  // One scan at `velocity` with `set` running (design id 0: none); beam_mode_N: the 7.5 Hz
+  // coarse-stage line's force amplitude (absent: the default scenario's; 0 removes that line).
+  void scan(double velocity, const FilterSetMsg* set, std::optional<double> beam_mode_N = std::nullopt) {
     twin::Scenario s = twin::default_scenario();
     s.scan.velocity_m_s = velocity;
+    if (beam_mode_N) s.disturbances.gravity_canceller.mode_force_amplitude_N = *beam_mode_N;
     s.seed += scan_id;
     twin::ScanSimOptions o;
     o.record_control = false;
@@ -51,6 +54,9 @@ struct FakeTwin {
       for (int l = 0; l < kNumAxes; ++l)
         for (std::size_t i = 0; i < set->axes[l].filters.size(); ++i)
           o.peak_filters.push_back(twin::PeakFilterSetting{l, i, set->axes[l].filters[i]});
+    if (set != nullptr)
+      for (int l = 0; l < kNumAxes; ++l)
+        if (set->axes[l].compensator) o.compensators.push_back(twin::LeadLagSetting{l, *set->axes[l].compensator});
     const auto res = twin::simulate_scan(s, o);
     for (const auto& c : split_into_chunks(res.errors, ++scan_id, set ? set->design_id : 0, 1000, seq)) errors->write(c);
   }
@@ -220,4 +226,125 @@ TEST(DesignerNode, AfterTheLargestDesignIdItsNextSetIsAcceptedByTheTwin) {
   EXPECT_EQ(twin_node.accepted_sets(), 2u);
   ASSERT_EQ(twin_node.scans().size(), 1u);
   EXPECT_EQ(twin_node.scans()[0].design_id, 1u);
+}
+
+// Issue 18: a set that is not the designer's own runs on the twin (another participant's, here an
+// EMPTY set that undoes the designer's filter): the designer no longer waits for its own set forever;
+// it designs from the scan and supersedes the foreign set when its design does better by the redesign
+// threshold, and says so. A foreign set as good as its own (the same filters under another id) is
+// adopted, and it says that too.
+TEST(DesignerNode, SupersedesAForeignSetThatDoesWorseAndAdoptsOneThatDoesAsWell) {
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus dbus(domain), other(domain);
+  designer::DesignerNode node(dbus, quiet());
+  FakeTwin twin(domain);
+  auto foreign_writer = other.writer(topics::filters);
+  twin.scan(0.1, nullptr);
+  drain(node);
+  auto sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 1u);
+  const FilterSetMsg ours = sets[0];
+  twin.scan(0.1, &ours);  // ours runs
+  drain(node);
+  EXPECT_TRUE(twin.take_sets().empty());
+
+  FilterSetMsg empty;  // undoes our filter
+  empty.design_id = 40;
+  empty.designer = "someone";
+  foreign_writer->write(empty);
+  drain(node);
+  ASSERT_EQ(twin.take_sets().size(), 1u);  // the foreign set itself
+  twin.scan(0.1, &empty);
+  drain(node);
+  sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 1u) << "superseded: " << twin.status_text(StatusEvent::info);
+  EXPECT_EQ(sets[0].design_id, 41u);
+  EXPECT_EQ(sets[0].designer, quiet().process_name);
+  EXPECT_EQ(sets[0].axes[0].filters.size(), 1u);
+  const std::string published = twin.status_text(StatusEvent::design_published);
+  EXPECT_NE(published.find("superseded the running filter set 40 from 'someone'"), std::string::npos) << published;
+
+  twin.scan(0.1, &sets[0]);  // ours again
+  FilterSetMsg copy = sets[0];  // the same filters under another id and name
+  copy.design_id = 60;
+  copy.designer = "someone";
+  foreign_writer->write(copy);
+  drain(node);
+  twin.take_sets();
+  twin.scan(0.1, &copy);
+  twin.scan(0.1, &copy);
+  drain(node);
+  EXPECT_TRUE(twin.take_sets().empty()) << twin.status_text(StatusEvent::design_published);
+  const std::string info = twin.status_text(StatusEvent::info);
+  EXPECT_NE(info.find("adopted the running filter set 60 from 'someone' (not ours"), std::string::npos) << info;
+  EXPECT_NE(info.find("not 20 % lower"), std::string::npos) << info;
+  EXPECT_EQ(node.designs().size(), 2u);
+}
+
+namespace {
+designer::DesignerNodeOptions cascade_options() {
+  designer::DesignerNodeOptions o = quiet();
+  o.design.cascade.filters = 0;  // auto: as many as raise alpha (design.yaml `filters: auto`)
+  o.design.cascade.tune_omega = true;
+  o.design.cascade.compensator = true;
+  return o;
+}
+bool has_filter_near(const FilterSetMsg& s, double f_hz) {
+  for (const auto& p : s.axes[0].filters)
+    if (std::abs(p.omega_rad_s / (2 * M_PI) - f_hz) < 0.05 * f_hz) return true;
+  return false;
+}
+}  // namespace
+
+// Issue 20: the running designer grows and shrinks a cascade. Scan 1 holds only the cogging line
+// (6.54 Hz): one filter. The 7.5 Hz beam-mode line appears: a second filter is designed with the
+// first in the loop and the first is kept as it runs (no swap). The beam-mode line disappears: its
+// filter is removed and the cogging filter stays.
+TEST(DesignerNode, InCascadeModeANewLineGetsAFilterAndAFilterWhoseLineIsGoneIsRemoved) {
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus dbus(domain);
+  designer::DesignerNode node(dbus, cascade_options());
+  FakeTwin twin(domain);
+  const double cogging_hz = 0.1 / twin::default_scenario().disturbances.cogging.pitch_m;
+
+  twin.scan(0.1, nullptr, 0.0);
+  drain(node);
+  auto sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 1u);
+  const FilterSetMsg first = sets[0];
+  ASSERT_TRUE(has_filter_near(first, cogging_hz)) << twin.status_text(StatusEvent::design_published);
+  EXPECT_FALSE(has_filter_near(first, 7.5));
+
+  twin.scan(0.1, &first, 0.0);  // runs as predicted: quiet
+  drain(node);
+  EXPECT_TRUE(twin.take_sets().empty()) << twin.status_text(StatusEvent::design_published);
+
+  const double beam_N = twin::default_scenario().disturbances.gravity_canceller.mode_force_amplitude_N;
+  ASSERT_GT(beam_N, 0.0);
+  twin.scan(0.1, &first, beam_N);  // the beam mode appears
+  drain(node);
+  sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 1u) << twin.status_text(StatusEvent::info);
+  const FilterSetMsg grown = sets[0];
+  const std::string why = twin.status_text(StatusEvent::design_published);
+  EXPECT_TRUE(has_filter_near(grown, 7.5)) << why;
+  EXPECT_TRUE(has_filter_near(grown, cogging_hz)) << why;
+  EXPECT_EQ(grown.axes[0].filters.size(), first.axes[0].filters.size() + 1) << why;
+  EXPECT_NE(why.find("with the running filters in the loop"), std::string::npos) << why;
+  for (std::size_t i = 0; i < first.axes[0].filters.size(); ++i)  // the running ones, unchanged
+    EXPECT_EQ(grown.axes[0].filters[i].omega_rad_s, first.axes[0].filters[i].omega_rad_s);
+
+  twin.scan(0.1, &grown, beam_N);
+  twin.scan(0.1, &grown, beam_N);
+  drain(node);
+  EXPECT_TRUE(twin.take_sets().empty()) << "both lines persist: no swap " << twin.status_text(StatusEvent::design_published);
+
+  twin.scan(0.1, &grown, 0.0);  // the beam mode is gone
+  drain(node);
+  sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 1u) << twin.status_text(StatusEvent::info);
+  const std::string why2 = twin.status_text(StatusEvent::design_published);
+  EXPECT_FALSE(has_filter_near(sets[0], 7.5)) << why2;
+  EXPECT_TRUE(has_filter_near(sets[0], cogging_hz)) << why2;
+  EXPECT_NE(why2.find("is gone"), std::string::npos) << why2;
 }

@@ -89,6 +89,7 @@ inline FilterSetMsg make_test_filter_set(std::uint32_t design_id) {
   f.axes[0].predicted_rms_with = 25.49;
   f.axes[2].filters.push_back(PeakFilter{100.0, 0.5, 0.1});
   f.axes[2].filters.push_back(PeakFilter{200.0, 0.4, 0.2});
+  f.axes[2].compensator = LeadLag::of(600.0, 300.0);  // a lag (issue 20's cascade)
   return f;
 }
 

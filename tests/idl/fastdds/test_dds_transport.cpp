@@ -140,6 +140,11 @@ TEST(DdsLatched, LateJoinerGetsOnlyTheLastFrfAndFilterSet) {
   EXPECT_TRUE(got_filters.axes[1].filters.empty());
   ASSERT_EQ(got_filters.axes[2].filters.size(), 2u);
   EXPECT_DOUBLE_EQ(got_filters.axes[2].filters[1].omega_rad_s, 200.0);
+  EXPECT_FALSE(got_filters.axes[0].compensator.has_value());
+  ASSERT_TRUE(got_filters.axes[2].compensator.has_value());
+  EXPECT_EQ(got_filters.axes[2].compensator->kind, scantwin::LeadLagKind::lag);
+  EXPECT_DOUBLE_EQ(got_filters.axes[2].compensator->w_z_rad_s, 600.0);
+  EXPECT_DOUBLE_EQ(got_filters.axes[2].compensator->w_p_rad_s, 300.0);
 
   // Only the last sample per topic: nothing else queued after a while.
   std::this_thread::sleep_for(500ms);

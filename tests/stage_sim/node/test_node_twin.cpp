@@ -428,3 +428,105 @@ TEST(TwinNode, ARestartedTwinResumesFromItsStateFileWithTheAcceptedSet) {
   EXPECT_EQ(second.active_design_id(), 12u);
   std::remove(state.c_str());
 }
+
+// ---- cascades with a lead/lag (issue 20) ----------------------------------------------------
+
+namespace {
+FilterSetMsg with_compensator(FilterSetMsg f, int axis, double w_z, double w_p) {
+  f.axes[axis].compensator = LeadLag::of(w_z, w_p);
+  return f;
+}
+}  // namespace
+
+TEST(FilterCheck, ACompensatorIsCheckedOnItsOwnAndInTheLoopOfItsAxis) {
+  const Frf& f = default_frf();
+  const auto o = safety();
+  const double w1 = 2 * M_PI * 30.0, w2 = 2 * M_PI * 40.0;
+  const double fc = crossover_hz(f, 0);
+  ASSERT_GT(fc, 10.0);
+  FilterSetMsg wrong_kind = with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, w1, w2);
+  wrong_kind.axes[0].compensator->kind = LeadLagKind::lag;
+  struct Case {
+    FilterSetMsg set;
+    const char* words;
+  } cases[] = {
+      {wrong_kind, "compensator says lag"},
+      {with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, NAN, w2), "finite and > 0"},
+      {with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, -w1, w2), "finite and > 0"},
+      {with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, w1, 20.0 * w1), "beyond 1/10..10"},
+      {with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, 2.0, 4.0), "outside the identified FRF band"},
+      // a lag of 10 centred above the x crossover takes ~40 deg of phase there: into the margin circle
+      {with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, 2 * M_PI * 8.0 * fc, 2 * M_PI * 0.8 * fc), "margin circle"},
+  };
+  for (const auto& c : cases) {
+    const auto r = stage_sim::check_filter_set(c.set, f.plant, f.controller, kTs, o);
+    EXPECT_FALSE(r.accepted) << c.words << ": min circle distance " << r.axes[0].min_circle_distance << " at "
+                             << r.axes[0].min_circle_distance_f_hz << " Hz";
+    EXPECT_NE(r.reason.find(c.words), std::string::npos) << r.reason;
+    EXPECT_NE(r.reason.find("axis x"), std::string::npos) << r.reason;
+  }
+  // A mild lead alone on y (no peak filter there): checked and accepted; its circle distance is
+  // the one of the continuous lead written out here (Tustin differs by ~(w Ts)^2).
+  FilterSetMsg lead_only;
+  lead_only.design_id = 5;
+  lead_only = with_compensator(lead_only, 1, w1, w2);
+  const auto r = stage_sim::check_filter_set(lead_only, f.plant, f.controller, kTs, o);
+  ASSERT_TRUE(r.accepted) << r.reason;
+  EXPECT_TRUE(r.axes[1].filtered);
+  const auto [sigma, rm] = circle(4.0, 20.0);
+  double dmin = INFINITY;
+  for (std::size_t k = 0; k < f.plant.size(); ++k) {
+    const double w = 2 * M_PI * f.plant.freq_hz[k];
+    const std::complex<double> F = std::complex<double>(1.0, w / w1) / std::complex<double>(1.0, w / w2);
+    dmin = std::min(dmin, std::abs(f.plant.P[k](1, 1) * f.controller.C[k](1) * F + sigma) - rm);
+  }
+  EXPECT_NEAR(r.axes[1].min_circle_distance, dmin, 1e-3 * (1.0 + std::abs(dmin)));
+}
+
+// The twin runs the whole cascade it accepted (two peaks and a lead on x): its scan equals the
+// scan simulated directly with those sections, differs from the peaks alone, and a restarted twin
+// resumes with the same cascade from its state file.
+TEST(TwinNode, AppliesAndResumesACascadeWithItsLeadLag) {
+  twin::Scenario s = probation_scenario();
+  s.operation.probation.scans = 0;
+  const double w1 = 2 * M_PI * 30.0, w2 = 2 * M_PI * 40.0;
+  FilterSetMsg set = one_filter(0, 2 * M_PI * 6.54, 0.2, 0.01, 21);
+  set.axes[0].filters.push_back(PeakFilter{2 * M_PI * 7.5, 0.1, 0.02});
+  set = with_compensator(set, 0, w1, w2);
+  ASSERT_TRUE(stage_sim::check_filter_set(set, default_frf().plant, default_frf().controller, kTs, safety()).accepted);
+  const std::string state = std::string(SCANTWIN_BINARY_DIR) + "/tests/stage_sim_cascade_" + std::to_string(getpid()) + ".json";
+  std::remove(state.c_str());
+  auto domain = std::make_shared<MemoryDomain>();
+  stage_sim::TwinNodeOptions o;
+  o.repeat_disturbance = true;
+  o.verbose = false;
+  o.state_file = state;
+  Vec6 first_rms;
+  {
+    MemoryBus twin_bus(domain), peer(domain);
+    o.scans = 1;
+    stage_sim::TwinNode first(twin_bus, s, o);
+    first.set_frf(default_frf().plant, default_frf().controller, false);
+    peer.writer(topics::filters)->write(set);
+    first.run();
+    ASSERT_EQ(first.scans().back().design_id, 21u);
+    first_rms = first.scans().back().rms_count;
+  }
+  twin::ScanSimOptions so;
+  so.record_control = false;
+  so.peak_filters = {{0, 0, set.axes[0].filters[0]}, {0, 1, set.axes[0].filters[1]}};
+  const Vec6 peaks_only = twin::simulate_scan(s, so).rms_count;
+  so.compensators = {{0, *set.axes[0].compensator}};
+  const Vec6 direct = twin::simulate_scan(s, so).rms_count;
+  EXPECT_EQ(first_rms, direct);
+  EXPECT_GT(std::abs(peaks_only[0] - direct[0]), 1e-3 * direct[0]) << "the lead changes the x loop";
+  MemoryBus twin_bus(domain);
+  o.scans = 2;
+  stage_sim::TwinNode second(twin_bus, s, o);
+  second.set_frf(default_frf().plant, default_frf().controller, false);
+  second.run();
+  ASSERT_EQ(second.scans().size(), 1u);
+  EXPECT_EQ(second.scans()[0].design_id, 21u);
+  EXPECT_EQ(second.scans()[0].rms_count, direct);
+  std::remove(state.c_str());
+}
