@@ -1061,7 +1061,11 @@ CascadeSummary grow_cascade(const DesignGrid& g, const Cascade& running, const O
     const double w_line = 2.0 * M_PI * f_line;
     State grown = s;
     d.start_section(grown, d.peak_candidates(w_line), FilterSection::peak(PeakFilter{w_line, 0.0, 0.0}, w_line));
-    d.sweep(grown);  // every section, the running ones too: designed jointly from where they run
+    // Only the new section moves: the running ones stay as they run. Not a joint sweep: the running
+    // designer's errors come with the running filters removed by eq. 29 under a gain cap, which
+    // understates the lines they suppress, and a joint sweep would trade their suppression away.
+    for (int it = 0; it < options.cascade.max_sweeps && d.improve_block(grown, grown.c.size() - 1); ++it) {
+    }
     const auto added = std::find_if(grown.c.rbegin(), grown.c.rend(), [&](const FilterSection& f) {
       return f.kind == FilterSection::Kind::Peak && f.line_omega_rad_s == w_line;
     });

@@ -87,8 +87,9 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
                               const Options& options);
 
 // The running designer's growth (designer/node): the running cascade `running` plus one peak on the
-// line line_hz (0: the largest line outside its sections' bands, |d| / |1 + L| of the running loop), then sweeps over all
-// sections from where they run (the running ones move only within their bands: no swap). The result
+// line line_hz (0: the largest line outside its sections' bands, |d| / |1 + L| of the running loop),
+// designed by block CCP steps on its own coefficients with the running sections fixed in the loop
+// (they stay as they run: no swap; their lines, suppressed in the errors, would be undervalued). The result
 // is never below the running cascade's alpha (it stays where nothing raises alpha, with a note); a
 // running cascade that fails the direct check on this grid is returned unchanged with a note.
 CascadeSummary grow_cascade(const DesignGrid& g, const Cascade& running, const Options& options,

@@ -534,6 +534,10 @@ void DesignerNode::publish(const net::CompletedScan& scan, const ScanRecord& unf
 
 std::vector<std::size_t> DesignerNode::gone_filters(const ScanRecord& unfiltered, const net::FilterSetMsg& running,
                                                     std::string& why) {
+  // A running peak has lost its line when it no longer pays: without it, the eq. 29 RMS of the first
+  // designed axis (from the unfiltered errors) rises by less than cascade_gone_fraction. (A spectral
+  // test of the line itself cannot be made on these errors: inside a running filter's core the
+  // removal is capped, Eq29Predictor::transform, and a suppressed line reads as a hole.)
   const int a0 = o_.axes.front();
   std::vector<std::size_t> gone;
   const auto& fl = running.axes[a0].filters;

@@ -43,6 +43,7 @@ struct DesignerNodeOptions {
                                           // of the first designed axis is lower by this (relative)
   double cascade_gone_fraction = 0.03;    // a running peak filter whose removal raises that eq. 29 RMS
                                           // by less (relative) has lost its line: it is removed
+
   std::string process_name = "designer";
   bool verbose = true;
   void validate() const;
