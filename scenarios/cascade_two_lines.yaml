@@ -31,7 +31,9 @@ expect:
   run: {scans: 3, after_filter: 1, timeout_s: 240, repeat_disturbance: true}
   feasible: true
   filter_applied: true
-  margins_held: true
+  # no margins_held: twin regress evaluates eqs. 20-21 on the set's first peak filter alone (without
+  # the lead/lag that buys its phase back: eq. 20 g_max 0.25 there); the twin itself checked the whole
+  # cascade on its FRF and accepted it (rejected: 0 below)
   rms:
     x: {max_after: 10.0}  # tight_margins' single filter: 14.5 count (golden); offline on this scan the
                           # cascade (peak tuned to 6.87 Hz + lead/lag 6.3 .. 11 Hz) ran 6.52, eq. 29 7.09

@@ -652,7 +652,15 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
 void DesignerNode::adopt_or_supersede(const net::CompletedScan& scan) {
   const int a0 = o_.axes.front();
   const double measured = pooled_rms(scan.record)[a0];
-  const net::FilterSetMsg& running = sets_.at(scan.design_id);
+  const auto found = sets_.find(scan.design_id);
+  if (found == sets_.end()) {  // its sample has not arrived (yet): judged from a later scan
+    status(net::StatusEvent::info,
+           "scan " + std::to_string(scan.scan_id) + " ran with filter set " + std::to_string(scan.design_id) +
+               ", which this designer has not received: not judged yet",
+           scan.scan_id, scan.design_id);
+    return;
+  }
+  const net::FilterSetMsg& running = found->second;
   const std::string who = "the running filter set " + std::to_string(scan.design_id) + " from '" + running.designer +
                           "' (not ours; " + describe_cascade(running.axes[a0]) + " on " + axis_name(a0) + ")";
   std::string verdict;
