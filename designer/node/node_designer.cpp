@@ -653,11 +653,14 @@ void DesignerNode::adopt_or_supersede(const net::CompletedScan& scan) {
   const int a0 = o_.axes.front();
   const double measured = pooled_rms(scan.record)[a0];
   const auto found = sets_.find(scan.design_id);
-  if (found == sets_.end()) {  // its sample has not arrived (yet): judged from a later scan
-    status(net::StatusEvent::info,
-           "scan " + std::to_string(scan.scan_id) + " ran with filter set " + std::to_string(scan.design_id) +
-               ", which this designer has not received: not judged yet",
-           scan.scan_id, scan.design_id);
+  if (found == sets_.end()) {  // its filters are unknown here: nothing to compare with, kept as it runs
+    expected_[scan.design_id] = Expected{measured, axis_amplitude(scan.record)};
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "adopted the running filter set %u (not received here: its filters unknown): expecting RMS %s %.4g "
+                  "count (scan %u)",
+                  scan.design_id, axis_name(a0).c_str(), measured, scan.scan_id);
+    status(net::StatusEvent::info, buf, scan.scan_id, scan.design_id);
     return;
   }
   const net::FilterSetMsg& running = found->second;
