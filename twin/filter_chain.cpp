@@ -46,6 +46,16 @@ FilterSectionModel peak_filter_section_model(const PeakFilter& p, double Ts_s) {
   return s;
 }
 
+FilterSectionModel lead_lag_section_model(const LeadLag& c, double Ts_s) {
+  const PeakFilterCoefficients k = lead_lag_coefficients(c, Ts_s);  // validates; omega_d = 0, c2 = 0
+  FilterSectionModel s;
+  s.delta = Eigen::MatrixXd::Constant(1, 1, k.sigma_minus_1);
+  s.b = Eigen::VectorXd::Constant(1, 1.0);
+  s.c = Eigen::RowVectorXd::Constant(1, k.c1);
+  s.d = 1.0 + k.g;
+  return s;
+}
+
 cdouble filter_chain_frf(const FilterChain& chain, double w_rad_s, double Ts_s) {
   cdouble f = 1.0;
   for (const auto& s : chain) f *= s.frf(w_rad_s, Ts_s);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "twin/frequency_response.h"
+#include "twin/lead_lag.h"
 #include "twin/lti.h"
 #include "twin/peak_filter.h"
 
@@ -36,6 +37,9 @@ using FilterChain = std::vector<FilterSectionModel>;
 // Eq. 1 under Tustin prewarped at omega, the coefficients of twin::PeakFilterSection (F = 1 + G).
 // Throws std::invalid_argument as validate_peak_filter.
 FilterSectionModel peak_filter_section_model(const PeakFilter& p, double Ts_s);
+// A cascade's lead/lag (twin/lead_lag.h) as twin::PeakFilterSection runs it: one state (its second
+// state is never driven and never read), Tustin prewarped at sqrt(w_z w_p). Throws as validate_lead_lag.
+FilterSectionModel lead_lag_section_model(const LeadLag& c, double Ts_s);
 
 cdouble filter_chain_frf(const FilterChain& chain, double w_rad_s, double Ts_s);
 

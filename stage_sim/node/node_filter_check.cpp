@@ -7,6 +7,7 @@
 #include "twin/format.h"
 #include "twin/margins.h"
 #include "twin/peak_filter.h"
+#include "twin/peak_filter_section.h"
 #include "twin/scenario.h"
 
 namespace scantwin::stage_sim {
@@ -56,11 +57,37 @@ std::string encirclement_text(const twin::WindingCount& w) {
          " the unit circle";
 }
 
+// Largest w_p / w_z (or w_z / w_p) of a lead/lag the twin accepts: its gain change w_p / w_z acts
+// above the FRF grid too, where nothing is checked (the designer's default bound is 3).
+constexpr double kMaxLeadLagRatio = 10.0;
+
+// Reason for rejecting an axis' lead/lag on its own, or empty (issue 20).
+std::string lead_lag_problem(const LeadLag& c, double w_lo, double w_hi, double w_nyq) {
+  if (!std::isfinite(c.w_z_rad_s) || !std::isfinite(c.w_p_rad_s) || !(c.w_z_rad_s > 0.0) || !(c.w_p_rad_s > 0.0))
+    return "lead/lag w_z = " + fmt(c.w_z_rad_s) + ", w_p = " + fmt(c.w_p_rad_s) + " rad/s must be finite and > 0";
+  if (c.kind != LeadLag::kind_of(c.w_z_rad_s, c.w_p_rad_s))
+    return std::string("compensator says ") + to_string(c.kind) + " but w_z = " + fmt(c.w_z_rad_s) + ", w_p = " +
+           fmt(c.w_p_rad_s) + " rad/s make it a " + to_string(LeadLag::kind_of(c.w_z_rad_s, c.w_p_rad_s));
+  const double ratio = std::max(c.w_p_rad_s / c.w_z_rad_s, c.w_z_rad_s / c.w_p_rad_s);
+  if (!(ratio <= kMaxLeadLagRatio))
+    return "lead/lag w_p / w_z = " + fmt(c.w_p_rad_s / c.w_z_rad_s) + " beyond 1/" + fmt(kMaxLeadLagRatio) + ".." +
+           fmt(kMaxLeadLagRatio);
+  for (double w : {c.w_z_rad_s, c.w_p_rad_s}) {
+    if (!(w < w_nyq))
+      return "lead/lag corner " + fmt(w) + " rad/s at or above the servo's Nyquist frequency " + fmt(w_nyq) + " rad/s";
+    if (!(w >= w_lo && w <= w_hi))
+      return "lead/lag corner " + fmt(w) + " rad/s outside the identified FRF band [" + fmt(w_lo) + ", " + fmt(w_hi) +
+             "] rad/s";
+  }
+  return {};
+}
+
 }  // namespace
 
 twin::FilterChain axis_filter_chain(const net::AxisFiltersMsg& axis, double Ts) {
   twin::FilterChain chain;
   for (const PeakFilter& p : axis.filters) chain.push_back(twin::peak_filter_section_model(p, Ts));
+  if (axis.compensator) chain.push_back(twin::lead_lag_section_model(*axis.compensator, Ts));
   return chain;
 }
 
@@ -130,6 +157,12 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
         return r;
       }
     }
+    if (const auto& c = set.axes[l].compensator) {
+      if (const std::string p = lead_lag_problem(*c, w_lo, w_hi, w_nyq); !p.empty()) {
+        r.reason = id + "axis " + axis_name(l) + ": " + p;
+        return r;
+      }
+    }
   }
   // 5: the whole set is stable (before 3, 4: an unstable set is rejected for that).
   std::array<twin::FilterChain, kNumAxes> chains;
@@ -184,8 +217,9 @@ FilterCheckResult check_filter_set(const net::FilterSetMsg& set, const PlantFrf&
   bool lambda_done = false;
   for (int l = 0; l < kNumAxes; ++l) {
     const auto& fl = set.axes[l].filters;
+    const auto& comp = set.axes[l].compensator;
     AxisCheck& a = r.axes[l];
-    if (fl.empty()) continue;
+    if (fl.empty() && !comp) continue;
     a.filtered = true;
     if (!lambda_done) {
       for (std::size_t k = 0; k < K; ++k) lambda[k] = twin::interaction_index(plant.P[k]);
