@@ -25,6 +25,7 @@ PACKAGES=(
   python3-scipy python3-h5py python3-yaml    # scantwin.socp.read_cbf (scipy.sparse), load_mat (h5py), config= + options
   python3-pytest python3-cvxopt python3-matplotlib  # tests only: pytest, the reference solver, the example's plot
   cyclonedds-dev cyclonedds-tools            # tests only: the Cyclone DDS subscriber (idlc) of tests/interop
+  faketime                                   # tests only: the expired-certificate attacker's clock (libfaketime, tests/monitor/launcher)
 )
 
 log() { printf '[setup] %s\n' "$*"; }

@@ -154,22 +154,28 @@ void add_run_dds_flags(std::vector<std::string>& command, const RunSecurity& s) 
 }
 
 void summarize_rejected_samples(const nlohmann::json& report, std::ostream& sum) {
-  // The last samples_rejected event of each process carries its running count and last reason.
+  // The last samples_rejected event of each process carries its last reason; the counts per process
+  // and topic are the report's rejected_samples_by_process (the monitor's own readers included).
   std::map<std::string, std::string> last;
   const nlohmann::json events = report.value("events", nlohmann::json::array());
   for (const auto& e : events)
     if (e.value("event", "") == "samples_rejected") last[e.value("process", "?")] = e.value("text", "");
-  std::string monitor;
-  const nlohmann::json counts = report.value("rejected_samples", nlohmann::json::object());  // items() refers to it
-  for (const auto& [topic, n] : counts.items())
-    if (n.get<std::uint64_t>() > 0) monitor += (monitor.empty() ? "" : ", ") + std::to_string(n.get<std::uint64_t>()) + " on " + topic;
-  if (last.empty() && monitor.empty()) {
+  const nlohmann::json by = report.value("rejected_samples_by_process", nlohmann::json::object());
+  if (last.empty() && by.empty()) {
     sum << "Received samples rejected (undecodable, out of range, or of another run): none\n";
     return;
   }
   sum << "Received samples rejected (undecodable, out of range, or of another run):\n";
-  for (const auto& [process, text] : last) sum << "  " << process << ": " << text << "\n";
-  if (!monitor.empty()) sum << "  monitor (own readers): " << monitor << "\n";
+  for (const auto& [process, topics] : by.items()) {
+    std::string counts;
+    for (const auto& [topic, n] : topics.items())
+      counts += (counts.empty() ? "" : ", ") + std::to_string(n.get<std::uint64_t>()) + " on " + topic;
+    sum << "  " << process << (process == "monitor" ? " (own readers)" : "") << ": " << counts << "\n";
+  }
+  for (const auto& [process, text] : last) {
+    const std::size_t at = text.find("; last: ");
+    sum << "    " << process << ", last: " << (at == std::string::npos ? text : text.substr(at + 8)) << "\n";
+  }
 }
 
 }  // namespace scantwin::monitor

@@ -131,6 +131,28 @@ json event_json(const EventRow& e) {
           {"text", e.status.text}};
 }
 
+json rejected_samples_by_process(const MonitorData& d) {
+  json by = json::object();
+  for (const auto& [topic, n] : d.rejected_samples.items())
+    if (n.get<std::uint64_t>() > 0) by["monitor"][topic] = n;
+  const std::string head = "warning: ", mid = " received samples rejected; last: scantwin/";
+  for (const auto& e : d.events) {
+    const std::string& t = e.status.text;
+    if (e.status.event != net::StatusEvent::samples_rejected || t.rfind(head, 0) != 0) continue;
+    const std::size_t m = t.find(mid), colon = m == std::string::npos ? m : t.find(':', m + mid.size());
+    if (colon == std::string::npos) continue;
+    std::uint64_t n = 0;
+    try {
+      n = std::stoull(t.substr(head.size(), m - head.size()));
+    } catch (const std::exception&) {
+      continue;  // not our format: the event's text is still in "events"
+    }
+    json& slot = by[e.status.process][t.substr(m + mid.size(), colon - m - mid.size())];
+    slot = std::max<std::uint64_t>(slot.is_number() ? slot.get<std::uint64_t>() : 0, n);
+  }
+  return by;
+}
+
 json report_json(const MonitorData& d) {
   json j;
   j["format"] = "scantwin monitor report v1";
@@ -161,6 +183,7 @@ json report_json(const MonitorData& d) {
   }
   j["stream"] = d.stream;
   j["rejected_samples"] = d.rejected_samples;
+  j["rejected_samples_by_process"] = rejected_samples_by_process(d);
   j["timed_out"] = d.timed_out;
   // What the record lacks, in words (twin run prints them as INCOMPLETE).
   const std::vector<std::uint32_t> lost = lost_scans(d.scans);

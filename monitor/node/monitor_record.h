@@ -92,6 +92,10 @@ std::vector<std::string> write_design_data(const MonitorData& d, const std::stri
 nlohmann::json scan_json(const ScanStats& s);
 nlohmann::json filter_json(const net::FilterSetMsg& f);
 nlohmann::json event_json(const EventRow& e);
+// Received samples each process dropped, per topic: {"monitor": its own readers' counts,
+// "<process>": {"<topic>": count}} from the other processes' samples_rejected events ("warning: N
+// received samples rejected; last: scantwin/<topic>: ..."; a count is per reader, the largest seen).
+nlohmann::json rejected_samples_by_process(const MonitorData& d);
 
 // Appends lines to a record file (see above). Throws std::runtime_error when it cannot write.
 class RecordWriter {

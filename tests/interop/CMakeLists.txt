@@ -9,10 +9,14 @@ add_custom_command(OUTPUT ${_gen}/scantwin_msgs.c ${_gen}/scantwin_msgs.h
   # No -x: the IDL states @final itself (the wire promise, docs/cyclonedds.md); idlc's default would not matter.
   COMMAND ${CYCLONEDDS_IDLC} -o ${_gen} ${_idl}
   DEPENDS ${_idl} COMMENT "idlc (Cyclone DDS) on idl/scantwin_msgs.idl")
-add_executable(cyclone_subscriber cyclone_subscriber.c ${_gen}/scantwin_msgs.c)
-target_include_directories(cyclone_subscriber PRIVATE ${_gen})
-target_link_libraries(cyclone_subscriber PRIVATE CycloneDDS::ddsc)
-set_target_properties(cyclone_subscriber PROPERTIES C_STANDARD 11)
+# A C program of Cyclone DDS with the idlc types.
+function(cyclone_program name)
+  add_executable(${name} ${name}.c ${_gen}/scantwin_msgs.c)
+  target_include_directories(${name} PRIVATE ${_gen})
+  target_link_libraries(${name} PRIVATE CycloneDDS::ddsc m)
+  set_target_properties(${name} PROPERTIES C_STANDARD 11)
+endfunction()
+cyclone_program(cyclone_subscriber)
 
 add_test(NAME interop_cyclonedds
   COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_interop.py
@@ -21,6 +25,19 @@ add_test(NAME interop_cyclonedds
           --cyclone-config ${PROJECT_SOURCE_DIR}/docs/cyclonedds_localhost.xml)
 set_tests_properties(interop_cyclonedds PROPERTIES LABELS "system;interop" TIMEOUT 900
   RESOURCE_LOCK scantwin_dds_domains FIXTURES_SETUP scantwin_interop_run
+  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+
+# A Cyclone DDS participant among the hostile peers (docs/security.md): it publishes filter sets and
+# error chunks throughout a secure run (never matched, 0 accepted) and an --insecure control run
+# (matched by every reader, each sample dropped for its run id); both runs pass their expectations.
+cyclone_program(cyclone_attacker)
+add_test(NAME interop_cyclonedds_hostile
+  COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_hostile.py
+          --twin $<TARGET_FILE:twin> --attacker $<TARGET_FILE:cyclone_attacker>
+          --scenario ${PROJECT_SOURCE_DIR}/scenarios/paper_x_axis.yaml --work ${CMAKE_CURRENT_BINARY_DIR}/hostile
+          --cyclone-config ${PROJECT_SOURCE_DIR}/docs/cyclonedds_localhost.xml)
+set_tests_properties(interop_cyclonedds_hostile PROPERTIES LABELS "system;interop" TIMEOUT 600
+  RESOURCE_LOCK scantwin_dds_domains
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
 
 # The notebook-style example of docs/ (docs/examples/design_from_numpy.py): designs from numpy arrays,

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -56,6 +57,13 @@ pid_t start_twin_run(std::vector<std::string> args, const fs::path& log) {
   std::vector<std::string> argv = {SCANTWIN_TWIN, "run", kScenario};
   argv.insert(argv.end(), args.begin(), args.end());
   return spawn_logged(argv, log.string());
+}
+
+// A secure `twin run` with the PKI d/pki, into d/run (its log d/twin.log).
+pid_t start_secure_run(const fs::path& d, int domain, const std::string& run_id) {
+  return start_twin_run({"--security", (d / "pki").string(), "--domain", std::to_string(domain), "--run-id", run_id,
+                         "--run-dir", (d / "run").string()},
+                        d / "twin.log");
 }
 
 // A domain id no run on this machine holds right now (released again: the run takes it).
@@ -160,15 +168,20 @@ TEST(SecurityPki, TwinSecurityInitRefusesANonEmptyFolderWithStatus2) {
 
 TEST(SecureRun, HostileParticipantsPublishFilterSetsThroughoutAndNoneIsAccepted) {
   const fs::path d = fresh_dir("attack");
-  make_run_pki(d / "pki");
+  PkiOptions o;
+  o.label = "attack-test";  // the expired designer's subject is the designer's exactly: only its dates are wrong
+  make_run_pki(d / "pki", o);
   make_run_pki(d / "other_ca");
   const std::time_t now = std::time(nullptr);
-  make_identity(d / "pki", "expired_designer", "designer", now - 10 * 86400, now - 9 * 86400);
+  make_identity(d / "pki", "expired_designer", "designer", now - 10 * 86400, now - 9 * 86400, o);
+  EXPECT_EQ(read_file(d / "pki" / "expired_designer" / "subject.txt"), read_file(d / "pki" / "designer" / "subject.txt"));
+  EXPECT_NE(run_tool({"/usr/bin/openssl", "x509", "-checkend", "0", "-noout", "-in", (d / "pki" / "expired_designer" / "cert.pem").string()},
+                     d / "checkend.log"),
+            0)
+      << "the expired certificate is not expired: " << read_file(d / "checkend.log");
   const int domain = free_domain();
   const std::string run_id = "1818";
-  const pid_t twin = start_twin_run({"--security", (d / "pki").string(), "--domain", std::to_string(domain), "--run-id",
-                                     run_id, "--run-dir", (d / "run").string()},
-                                    d / "twin.log");
+  const pid_t twin = start_secure_run(d, domain, run_id);
   ASSERT_GT(twin, 0);
   std::vector<Attack> attacks = {
       {"no credentials", {}, 0, -1, {}},
@@ -207,6 +220,92 @@ TEST(SecureRun, HostileParticipantsPublishFilterSetsThroughoutAndNoneIsAccepted)
   EXPECT_NE(read_file(d / "run" / "summary.txt").find("DDS-Security on"), std::string::npos);
 }
 
+// The expired certificate as the twin sees it. The attack above ends in its own stack: Fast DDS
+// checks its local identity's dates at create_participant (validate_local_identity), so that
+// certificate never reaches the wire. Here the attacker's clock is set back 9.5 days (libfaketime,
+// monotonic clock untouched) into the expired certificate's window, so its own stack accepts it and
+// the handshake reaches the run's processes, which refuse it by their clock. The PKI is made 10 days
+// in the past (its CA, identities and permissions valid from then to 20 days ahead), so that at the
+// attacker's date everything but the expired certificate is valid for it too. The positive control
+// is the PKI's valid designer identity under the same fake clock (with another run id, so the twin
+// drops its sets): it matches, so only the date keeps the expired one out.
+TEST(SecureRun, AnExpiredCertificateThatReachesTheWireIsRefusedByTheRunInTheHandshake) {
+  const fs::path d = fresh_dir("expired");
+  // libfaketime preloaded by env (which execs: the pid is the program's, SIGTERM reaches it).
+  std::string libfaketime;
+  for (const auto& e : fs::directory_iterator("/usr/lib"))
+    if (fs::exists(e.path() / "faketime" / "libfaketimeMT.so.1")) libfaketime = (e.path() / "faketime" / "libfaketimeMT.so.1").string();
+  ASSERT_FALSE(libfaketime.empty()) << "Debian faketime (setup.sh) missing: no /usr/lib/*/faketime/libfaketimeMT.so.1";
+  auto faked = [&](const std::string& offset, std::vector<std::string> argv) {
+    std::vector<std::string> a = {"/usr/bin/env", "LD_PRELOAD=" + libfaketime, "FAKETIME=" + offset, "FAKETIME_DONT_FAKE_MONOTONIC=1"};
+    a.insert(a.end(), argv.begin(), argv.end());
+    return a;
+  };
+  ASSERT_EQ(run_tool(faked("-10d", {SCANTWIN_TWIN, "security", "init", (d / "pki").string(), "--label", "expired-test"}),
+                     d / "init.log"),
+            0)
+      << read_file(d / "init.log");
+  const std::time_t now = std::time(nullptr);
+  PkiOptions o;
+  o.label = "expired-test";  // the designer's subject exactly: only the dates differ
+  make_identity(d / "pki", "expired_designer", "designer", now - 10 * 86400, now - 9 * 86400, o);
+  EXPECT_EQ(read_file(d / "pki" / "expired_designer" / "subject.txt"), read_file(d / "pki" / "designer" / "subject.txt"));
+  const std::vector<std::string> verify = {"/usr/bin/openssl", "verify", "-CAfile", (d / "pki" / "ca.pem").string()};
+  auto verify_at = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = verify;
+    a.insert(a.end(), extra.begin(), extra.end());
+    a.push_back((d / "pki" / "expired_designer" / "cert.pem").string());
+    return run_tool(a, d / "verify.log");
+  };
+  EXPECT_NE(verify_at({}), 0) << "openssl verifies the 'expired' certificate now";
+  EXPECT_NE(read_file(d / "verify.log").find("certificate has expired"), std::string::npos) << read_file(d / "verify.log");
+  EXPECT_EQ(verify_at({"-attime", std::to_string(now - 228 * 3600)}), 0)
+      << "at the attacker's date the certificate must be valid (only its date is wrong): " << read_file(d / "verify.log");
+  const int domain = free_domain();
+  const std::string run_id = "1821";
+  const pid_t twin = start_secure_run(d, domain, run_id);
+  ASSERT_GT(twin, 0);
+  struct Faked {
+    std::string identity, run_id;
+    pid_t pid;
+    fs::path log;
+  };
+  std::vector<Faked> peers = {{"expired_designer", run_id, -1, d / "attack_expired.log"},
+                              {"designer", "99", -1, d / "attack_control.log"}};
+  for (auto& p : peers) {
+    p.pid = spawn_logged(faked("-228h", {SCANTWIN_DDS_PEER, "attack", "--domain", std::to_string(domain), "--run-id", p.run_id,
+                                         "--duration", "300", "--security", (d / "pki").string(), "--identity", p.identity}),
+                         p.log.string());
+    ASSERT_GT(p.pid, 0);
+  }
+  const int rc = wait_exit(twin, 240s);
+  for (auto& p : peers) {
+    kill(p.pid, SIGTERM);
+    EXPECT_EQ(wait_exit(p.pid, 20s), 0) << p.identity << ": its own stack must accept it at its date: " << read_file(p.log);
+    std::printf("faked-clock attack '%s': %s", p.identity.c_str(), read_file(p.log).c_str());
+  }
+  EXPECT_NE(read_file(peers[0].log).find(", 0 readers matched at most"), std::string::npos) << read_file(peers[0].log);
+  std::smatch m;
+  const std::string control = read_file(peers[1].log);
+  ASSERT_TRUE(std::regex_search(control, m, std::regex(", (\\d+) readers matched at most"))) << control;
+  EXPECT_GT(std::stoi(m[1]), 0) << "the control (a valid identity under the same fake clock) was not heard: the test proves nothing";
+  ASSERT_EQ(rc, 0) << read_file(d / "twin.log");
+  const json report = report_of(d / "run");
+  EXPECT_EQ(attacker_sets_in(report), 0u);
+  EXPECT_EQ(accepted_ids(report), std::vector<std::uint32_t>{1});
+  // The control's sets were heard and dropped for their run id: the monitor counted them.
+  EXPECT_GT(report["rejected_samples"]["filters"].get<std::uint64_t>(), 0u);
+  EXPECT_NE(read_file(d / "run" / "summary.txt").find("sample of run 99, this run is 1821"), std::string::npos)
+      << read_file(d / "run" / "summary.txt");
+  // Who refused it: Fast DDS's authentication in the run's processes (the handshake failed), and each
+  // process logged the refusal with the identity the peer claimed.
+  for (const char* process : {"stage_sim", "designer", "monitor"})
+    EXPECT_NE(read_file(d / "run" / "logs" / (std::string(process) + ".log"))
+                  .find("claiming identity '/O=ScanTwin/OU=expired-test/CN=designer': authentication failed"),
+              std::string::npos)
+        << process;
+}
+
 // The positive control: the same attack without credentials succeeds against an insecure run.
 TEST(SecureRun, TheSameAttackIsAcceptedByAnInsecureRun) {
   const fs::path d = fresh_dir("attack_insecure");
@@ -228,6 +327,162 @@ TEST(SecureRun, TheSameAttackIsAcceptedByAnInsecureRun) {
   ASSERT_GE(rc, 0) << read_file(d / "twin.log");
   EXPECT_GT(attacker_sets_in(report_of(d / "run")), 0u) << "the insecure run did not hear the attacker: the attack proves nothing";
   EXPECT_NE(read_file(d / "run" / "summary.txt").find("DDS-Security OFF"), std::string::npos);
+}
+
+// ---- malformed samples on every topic, during a real run ------------------------------------
+
+namespace {
+
+// `dds_test_peer malformed`'s last lines: topic -> readers matched at most (-1: its own stack
+// refused the writer).
+std::map<std::string, int> matched_per_topic(const std::string& log) {
+  std::map<std::string, int> m;
+  const std::regex line("malformed (scantwin/\\w+): (?:(\\d+) samples written, (\\d+) readers matched at most|(writer refused))");
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), line); it != std::sregex_iterator(); ++it) {
+    EXPECT_TRUE((*it)[4].matched || std::stoull((*it)[2]) > 0) << (*it)[0];
+    m[(*it)[1]] = (*it)[4].matched ? -1 : std::stoi((*it)[3]);
+  }
+  return m;
+}
+
+// The topics named in the samples_rejected events of `process` ("...; last: <topic>: <reason>").
+std::set<std::string> rejecting_topics(const json& report, const std::string& process) {
+  std::set<std::string> t;
+  const std::regex last("; last: (scantwin/\\w+): ");
+  for (const auto& e : report.at("events")) {
+    std::smatch m;
+    const std::string text = e.value("text", "");
+    if (e.at("process") == process && e.at("event") == "samples_rejected" && std::regex_search(text, m, last)) t.insert(m[1]);
+  }
+  return t;
+}
+
+pid_t start_malformed(int domain, const std::string& run_id, std::vector<std::string> args, const fs::path& log) {
+  std::vector<std::string> argv = {SCANTWIN_DDS_PEER, "malformed", "--domain", std::to_string(domain), "--run-id", run_id,
+                                   "--duration", "300"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return spawn_logged(argv, log.string());
+}
+
+int stop_peer(pid_t p, const fs::path& log) {
+  kill(p, SIGTERM);
+  const int rc = wait_exit(p, 30s);
+  std::printf("%s", read_file(log).c_str());
+  return rc;
+}
+
+}  // namespace
+
+// The malformed-sample guard is the layer under test, so the run is --insecure (under security a
+// writer without credentials never matches): a raw Fast DDS writer on every topic of idl/topics.h
+// sends, throughout the run, a wrong encapsulation (XCDR2 0x0007), a truncated payload, a
+// sequence/string length of 0x7ffffff0, random bytes, a CDR header and noise, and per topic the
+// samples that decode but are out of range (NaN, region 5 of 4, 17 filters, unknown enum values,
+// axis 9), all with this run's id. Every process stays up (exit 0, not 6 = passed after restarts),
+// the default scenario's expectations hold, and each process counted what it dropped.
+TEST(MalformedSamples, OnEveryTopicOfAnInsecureRunEveryProcessStaysUpAndTheRunPasses) {
+  const fs::path d = fresh_dir("malformed_insecure");
+  const int domain = free_domain();
+  const std::string run_id = "1822";
+  const pid_t twin = start_twin_run({"--insecure", "--domain", std::to_string(domain), "--run-id", run_id, "--run-dir",
+                                     (d / "run").string()},
+                                    d / "twin.log");
+  ASSERT_GT(twin, 0);
+  const pid_t peer = start_malformed(domain, run_id, {}, d / "malformed.log");
+  ASSERT_GT(peer, 0);
+  const int rc = wait_exit(twin, 240s);
+  EXPECT_EQ(stop_peer(peer, d / "malformed.log"), 0);
+  ASSERT_EQ(rc, 0) << read_file(d / "twin.log");
+  // Every reader of the run heard the writer of its topic (rms: no process of the run reads it).
+  const std::map<std::string, int> want = {{"scantwin/frf", 2},    {"scantwin/errors", 2}, {"scantwin/filters", 3},
+                                           {"scantwin/rms", 0},    {"scantwin/status", 2}, {"scantwin/design_requests", 1}};
+  EXPECT_EQ(matched_per_topic(read_file(d / "malformed.log")), want);
+  const json report = report_of(d / "run");
+  EXPECT_EQ(accepted_ids(report), std::vector<std::uint32_t>{1});
+  for (const char* topic : {"errors", "frf", "filters", "status"})
+    EXPECT_GT(report["rejected_samples"][topic].get<std::uint64_t>(), 0u) << "the monitor did not count its drops on " << topic;
+  EXPECT_EQ(rejecting_topics(report, "stage_sim"), std::set<std::string>{"scantwin/filters"});
+  EXPECT_EQ(rejecting_topics(report, "designer"),
+            (std::set<std::string>{"scantwin/frf", "scantwin/errors", "scantwin/filters", "scantwin/status", "scantwin/design_requests"}));
+  // The report's counts per process and topic (the summary prints them).
+  const json& by = report["rejected_samples_by_process"];
+  const std::map<std::string, std::set<std::string>> want_by = {
+      {"stage_sim", {"filters"}},
+      {"designer", {"frf", "errors", "filters", "status", "design_requests"}},
+      {"monitor", {"errors", "frf", "filters", "status"}}};
+  for (const auto& [process, topics] : want_by) {
+    std::set<std::string> got;
+    for (const auto& [topic, n] : by.value(process, json::object()).items()) {
+      EXPECT_GT(n.get<std::uint64_t>(), 0u) << process << " " << topic;
+      got.insert(topic);
+    }
+    EXPECT_EQ(got, topics) << process << ": " << by.dump();
+  }
+  const std::string summary = read_file(d / "run" / "summary.txt");
+  EXPECT_NE(summary.find("Supervision: no process ended before the run did"), std::string::npos) << summary;
+  EXPECT_TRUE(std::regex_search(summary, std::regex("  designer: \\d+ on design_requests, \\d+ on errors, \\d+ on filters, \\d+ on frf, \\d+ on status\\n")))
+      << summary;
+  EXPECT_TRUE(std::regex_search(summary, std::regex("  monitor \\(own readers\\): \\d+ on errors, \\d+ on filters, \\d+ on frf, \\d+ on status\\n")))
+      << summary;
+}
+
+// The same writer in a secure run, with valid identities of this run's PKI in roles that are not the
+// topics' writers: the request tool's identity (its grant: publish scantwin/status and
+// scantwin/design_requests) and a second participant holding the monitor's identity (publish
+// scantwin/status and scantwin/rms), each with its own access control, so its stack makes only the
+// writers its grant allows; and the monitor's identity without its own access control (it makes every
+// writer but presents no permissions: the run's processes refuse the participant, nothing matches).
+// Only granted topics are heard, and their malformed samples are dropped and counted.
+TEST(MalformedSamples, ValidWrongRoleIdentitiesOfASecureRunReachOnlyTheTopicsTheirGrantsAllow) {
+  const fs::path d = fresh_dir("malformed_secure");
+  make_run_pki(d / "pki");
+  const int domain = free_domain();
+  const std::string run_id = "1823";
+  const pid_t twin = start_secure_run(d, domain, run_id);
+  ASSERT_GT(twin, 0);
+  const std::string pki = (d / "pki").string();
+  struct Peer {
+    std::vector<std::string> args;
+    std::map<std::string, int> want;  // readers matched per topic, -1: refused by its own stack
+    pid_t pid = -1;
+    fs::path log;
+  };
+  std::vector<Peer> peers = {
+      {{"--security", pki, "--identity", "request"},
+       {{"scantwin/frf", -1}, {"scantwin/errors", -1}, {"scantwin/filters", -1}, {"scantwin/rms", -1}, {"scantwin/status", 2},
+        {"scantwin/design_requests", 1}},
+       -1,
+       {}},
+      {{"--security", pki, "--identity", "monitor"},
+       {{"scantwin/frf", -1}, {"scantwin/errors", -1}, {"scantwin/filters", -1}, {"scantwin/rms", 0}, {"scantwin/status", 2},
+        {"scantwin/design_requests", -1}},
+       -1,
+       {}},
+      {{"--security", pki, "--identity", "monitor", "--no-access-control"},
+       {{"scantwin/frf", 0}, {"scantwin/errors", 0}, {"scantwin/filters", 0}, {"scantwin/rms", 0}, {"scantwin/status", 0},
+        {"scantwin/design_requests", 0}},
+       -1,
+       {}},
+  };
+  for (std::size_t i = 0; i < peers.size(); ++i) {
+    peers[i].log = d / ("malformed_" + std::to_string(i) + ".log");
+    peers[i].pid = start_malformed(domain, run_id, peers[i].args, peers[i].log);
+    ASSERT_GT(peers[i].pid, 0);
+  }
+  const int rc = wait_exit(twin, 240s);
+  for (auto& p : peers) {
+    EXPECT_EQ(stop_peer(p.pid, p.log), 0);
+    EXPECT_EQ(matched_per_topic(read_file(p.log)), p.want) << p.args.back();
+  }
+  ASSERT_EQ(rc, 0) << read_file(d / "twin.log");
+  const json report = report_of(d / "run");
+  EXPECT_EQ(accepted_ids(report), std::vector<std::uint32_t>{1});
+  EXPECT_GT(report["rejected_samples"]["status"].get<std::uint64_t>(), 0u);
+  for (const char* topic : {"errors", "frf", "filters"})
+    EXPECT_EQ(report["rejected_samples"][topic].get<std::uint64_t>(), 0u) << topic << ": no hostile writer may be matched";
+  EXPECT_EQ(rejecting_topics(report, "stage_sim"), std::set<std::string>{});
+  EXPECT_EQ(rejecting_topics(report, "designer"), (std::set<std::string>{"scantwin/status", "scantwin/design_requests"}));
+  EXPECT_NE(read_file(d / "run" / "summary.txt").find("Supervision: no process ended before the run did"), std::string::npos);
 }
 
 // ---- runs that cannot cross --------------------------------------------------------------------

@@ -28,6 +28,21 @@
 //                                                                    can). Exit 6: its own stack refused the
 //                                                                    participant (e.g. an expired certificate),
 //                                                                    7: refused the writer (no permission).
+//   dds_test_peer malformed --domain D [--run-id R] [--security DIR --identity NAME [--no-access-control]]
+//                           [--duration S] [--period-ms P]       on EVERY topic of idl/topics.h (frf, errors,
+//                                                                    filters, rms, status, design_requests), one
+//                                                                    raw writer each that sends every P ms (200)
+//                                                                    for S s the hostile payloads of
+//                                                                    kHostileEncodings (huge-length: not on rms,
+//                                                                    which has no sequence or string) and the
+//                                                                    topic's decodable samples that validate()
+//                                                                    refuses (NaN, out-of-range fields; run id R,
+//                                                                    so the run-id check is not what drops them);
+//                                                                    never a valid sample. Then one line per topic,
+//                                                                    "malformed <topic>: N samples written, M
+//                                                                    readers matched at most" or "malformed
+//                                                                    <topic>: writer refused by its own DDS stack",
+//                                                                    and exit 0 (6: participant refused).
 // --shm: the opt-in shared-memory participant profile instead of the default (UDPv4 127.0.0.1).
 // Built on the process skeleton of idl/node_app.h (SIGINT/SIGTERM -> stop -> exit 0).
 #include <CLI/CLI.hpp>
@@ -78,6 +93,9 @@ template <class PubSub>
 class HostileType final : public PubSub {
  public:
   std::string mode = "valid";
+  // Bytes from the marker to the u32 length it precedes in the CDR stream (8 in FrequencyResponse:
+  // frf_id, the boolean `measured` and its padding, then the length of `source`).
+  std::uint32_t length_after_marker = 4;
 
   bool serialize(void* data, SerializedPayload_t* p) override {
     if (mode == "random" || mode == "random-cdr") {
@@ -101,7 +119,8 @@ class HostileType final : public PubSub {
         std::memcpy(&v, p->data + i, 4);
         if (v != kMarker) continue;
         const std::uint32_t huge = 0x7ffffff0u;
-        std::memcpy(p->data + i + 4, &huge, 4);
+        if (i + length_after_marker + 4 > p->length) break;
+        std::memcpy(p->data + i + length_after_marker, &huge, 4);
         return true;
       }
       std::fprintf(stderr, "dds_test_peer: marker not found\n");
@@ -119,41 +138,60 @@ template <class PubSub>
 class HostileWriter {
  public:
   using Properties = std::vector<std::pair<std::string, std::string>>;
-  HostileWriter(int domain, const std::string& topic, const std::string& profile, const Properties& props = {}) {
+  HostileWriter(int domain, const std::string& topic, const std::string& profile, const Properties& props = {})
+      : participant_(make_participant(domain, props)), owns_participant_(true) {
+    try {
+      make_writer(topic, profile);
+    } catch (...) {
+      delete_participant(participant_);
+      throw;
+    }
+  }
+  // A writer on a participant the caller owns (and deletes after this writer): one participant for
+  // several topics, as a real peer has. Fast DDS 2.9 can deadlock (PDP and WLP locks) when several
+  // participants of one process discover each other and the run under load.
+  HostileWriter(fdds::DomainParticipant* shared, const std::string& topic, const std::string& profile)
+      : participant_(shared), owns_participant_(false) {
+    make_writer(topic, profile);
+  }
+  ~HostileWriter() {
+    if (owns_participant_) {
+      delete_participant(participant_);
+      return;
+    }
+    publisher_->delete_datawriter(writer_);
+    participant_->delete_publisher(publisher_);
+    participant_->delete_topic(topic_);
+  }
+  HostileWriter(const HostileWriter&) = delete;
+  HostileWriter& operator=(const HostileWriter&) = delete;
+
+  // Our participant profile with `props` (security) added; ParticipantRefused when its stack refuses it.
+  static fdds::DomainParticipant* make_participant(int domain, const Properties& props) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos qos;  // the profiles file is loaded by the peer's FastDdsBus (or main)
     if (factory->get_participant_qos_from_profile("scantwin_participant", qos) != ReturnOk())
       throw std::runtime_error("hostile: no participant profile");
     qos.name("dds_test_peer_hostile");
     for (const auto& [k, v] : props) qos.properties().properties().emplace_back(k, v);
-    participant_ = factory->create_participant(domain, qos);
-    if (participant_ == nullptr) throw ParticipantRefused("hostile: create_participant failed");
-    type_ = new HostileType<PubSub>();
-    fdds::TypeSupport ts(type_);
-    if (ts.register_type(participant_) != ReturnOk()) throw std::runtime_error("hostile: register_type failed");
-    topic_ = participant_->create_topic(topic, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    if (topic_ == nullptr || publisher_ == nullptr) throw std::runtime_error("hostile: topic/publisher failed");
-    writer_ = publisher_->create_datawriter_with_profile(topic_, profile);
-    if (writer_ == nullptr) {
-      participant_->delete_contained_entities();
-      fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
-      throw WriterRefused("hostile: create_datawriter_with_profile failed");
-    }
+    fdds::DomainParticipant* p = factory->create_participant(domain, qos);
+    if (p == nullptr) throw ParticipantRefused("hostile: create_participant failed");
+    return p;
   }
-  ~HostileWriter() {
-    participant_->delete_contained_entities();
-    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  static void delete_participant(fdds::DomainParticipant* p) {
+    p->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
   }
   int matched_readers() const {
     fdds::PublicationMatchedStatus st;
     return writer_->get_publication_matched_status(st) == ReturnOk() ? st.current_count : 0;
   }
   // One write, without waiting for acknowledgments (nobody may ever match).
-  bool write_now(typename PubSub::type& sample) {
-    type_->mode = "valid";
+  bool write_now(typename PubSub::type& sample, const std::string& mode = "valid") {
+    type_->mode = mode;
     return writer_->write(&sample);
   }
+  void set_length_after_marker(std::uint32_t n) { type_->length_after_marker = n; }
   bool wait_for_reader(std::chrono::seconds timeout) {
     const auto end = std::chrono::steady_clock::now() + timeout;
     fdds::PublicationMatchedStatus st;
@@ -175,7 +213,22 @@ class HostileWriter {
 
  private:
   static eprosima::fastrtps::types::ReturnCode_t ReturnOk() { return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK; }
+  void make_writer(const std::string& topic, const std::string& profile) {
+    type_ = new HostileType<PubSub>();
+    fdds::TypeSupport ts(type_);
+    if (ts.register_type(participant_) != ReturnOk()) throw std::runtime_error("hostile: register_type failed");
+    topic_ = participant_->create_topic(topic, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    if (topic_ == nullptr || publisher_ == nullptr) throw std::runtime_error("hostile: topic/publisher failed");
+    writer_ = publisher_->create_datawriter_with_profile(topic_, profile);
+    if (writer_ == nullptr) {
+      participant_->delete_publisher(publisher_);
+      participant_->delete_topic(topic_);
+      throw WriterRefused("hostile: create_datawriter_with_profile failed");
+    }
+  }
   fdds::DomainParticipant* participant_ = nullptr;
+  bool owns_participant_ = true;
   fdds::Topic* topic_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::DataWriter* writer_ = nullptr;
@@ -187,6 +240,7 @@ struct PeerOptions {
   std::string security_dir, identity;  // attack: credentials (none when security_dir is empty)
   bool no_access_control = false;
   double duration_s = 30;
+  int period_ms = 200;  // malformed: between rounds
   std::uint64_t run_id = 0;
   std::string topic = "errors";
   int domain = 0;
@@ -340,29 +394,41 @@ class Peer final : public Application {
   std::atomic<bool> stop_{false};
 };
 
+// The DDS-Security properties of a raw participant with DIR's credentials of `identity` (none when
+// `dir` is empty); without `access_control` its own stack does not check its permissions.
+HostileWriter<scantwin::msg::FilterSetPubSubType>::Properties security_properties(const std::string& dir,
+                                                                                 const std::string& identity,
+                                                                                 bool access_control) {
+  if (dir.empty()) return {};
+  const std::string d = std::filesystem::absolute(dir).string();
+  HostileWriter<scantwin::msg::FilterSetPubSubType>::Properties props = {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {"dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + d + "/ca.pem"},
+      {"dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + d + "/" + identity + "/cert.pem"},
+      {"dds.sec.auth.builtin.PKI-DH.private_key", "file://" + d + "/" + identity + "/key.pem"},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
+  if (access_control) {
+    props.push_back({"dds.sec.access.plugin", "builtin.Access-Permissions"});
+    props.push_back({"dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + d + "/ca.pem"});
+    props.push_back({"dds.sec.access.builtin.Access-Permissions.governance", "file://" + d + "/governance.p7s"});
+    props.push_back({"dds.sec.access.builtin.Access-Permissions.permissions", "file://" + d + "/permissions.p7s"});
+  }
+  return props;
+}
+
+void load_our_profiles() {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  factory->load_profiles();
+  factory->load_XML_profiles_file(default_dds_profiles_file());
+}
+
 // The attack mode (see the header): filter sets at whoever matches, for duration_s.
 int run_attack(const PeerOptions& o) {
   std::atomic<bool> stop{false};
   StopSignalWatcher signals;
   signals.on_stop([&] { stop.store(true); });
-  auto* factory = fdds::DomainParticipantFactory::get_instance();
-  factory->load_profiles();
-  factory->load_XML_profiles_file(default_dds_profiles_file());
-  HostileWriter<scantwin::msg::FilterSetPubSubType>::Properties props;
-  if (!o.security_dir.empty()) {
-    const std::string d = std::filesystem::absolute(o.security_dir).string();
-    props = {{"dds.sec.auth.plugin", "builtin.PKI-DH"},
-             {"dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + d + "/ca.pem"},
-             {"dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + d + "/" + o.identity + "/cert.pem"},
-             {"dds.sec.auth.builtin.PKI-DH.private_key", "file://" + d + "/" + o.identity + "/key.pem"},
-             {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
-    if (!o.no_access_control) {
-      props.push_back({"dds.sec.access.plugin", "builtin.Access-Permissions"});
-      props.push_back({"dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + d + "/ca.pem"});
-      props.push_back({"dds.sec.access.builtin.Access-Permissions.governance", "file://" + d + "/governance.p7s"});
-      props.push_back({"dds.sec.access.builtin.Access-Permissions.permissions", "file://" + d + "/permissions.p7s"});
-    }
-  }
+  load_our_profiles();
+  const auto props = security_properties(o.security_dir, o.identity, !o.no_access_control);
   try {
     HostileWriter<scantwin::msg::FilterSetPubSubType> w(o.domain, topics::filters.name, topics::filters.qos_profile, props);
     scantwin::msg::FilterSet d;
@@ -393,19 +459,194 @@ int run_attack(const PeerOptions& o) {
   return 0;
 }
 
+
+// ---- the malformed mode (see the header) ------------------------------------------------------
+
+// One topic's raw writer and what it sends each round: the hostile encodings of `marked` (its
+// marker field set to kMarker) and the decodable samples validate() refuses.
+class MalformedSource {
+ public:
+  virtual ~MalformedSource() = default;
+  virtual std::uint64_t write_round() = 0;  // samples written
+  virtual int matched_readers() const = 0;
+};
+
+template <class PubSub>
+class MalformedTopic final : public MalformedSource {
+ public:
+  using Idl = typename PubSub::type;
+  MalformedTopic(fdds::DomainParticipant* participant, const char* topic, const char* profile, Idl marked,
+                 std::vector<Idl> refused_by_validate, std::uint32_t length_after_marker, bool has_length)
+      : w_(participant, topic, profile), marked_(std::move(marked)), refused_(std::move(refused_by_validate)) {
+    w_.set_length_after_marker(length_after_marker);
+    for (const auto& m : kHostileEncodings)
+      if (has_length || m != "huge-length") modes_.push_back(m);
+  }
+  std::uint64_t write_round() override {
+    std::uint64_t n = 0;
+    for (const auto& m : modes_) n += w_.write_now(marked_, m) ? 1 : 0;
+    for (auto& r : refused_) n += w_.write_now(r) ? 1 : 0;
+    return n;
+  }
+  int matched_readers() const override { return w_.matched_readers(); }
+
+ private:
+  HostileWriter<PubSub> w_;
+  Idl marked_;
+  std::vector<Idl> refused_;
+  std::vector<std::string> modes_;
+};
+
+template <class PubSub, class Msg>
+typename PubSub::type idl_of(const Msg& m, std::uint64_t run_id) {
+  typename PubSub::type d;
+  to_idl(m, d);
+  d.run_id(run_id);
+  return d;
+}
+
+
+// The topic's writer, or nullptr when its own DDS stack refused it (no permission); `why` then says so.
+template <class PubSub, class Msg>
+std::unique_ptr<MalformedSource> malformed_topic(fdds::DomainParticipant* participant, const Topic<Msg>& topic,
+                                                 typename PubSub::type marked, std::vector<typename PubSub::type> r,
+                                                 std::uint32_t length_after_marker = 4, bool has_length = true) {
+  try {
+    return std::make_unique<MalformedTopic<PubSub>>(participant, topic.name, topic.qos_profile, std::move(marked), std::move(r), length_after_marker,
+                                                    has_length);
+  } catch (const WriterRefused&) {
+    return nullptr;
+  }
+}
+
+int run_malformed(const PeerOptions& o) {
+  std::atomic<bool> stop{false};
+  StopSignalWatcher signals;
+  signals.on_stop([&] { stop.store(true); });
+  load_our_profiles();
+  const auto props = security_properties(o.security_dir, o.identity, !o.no_access_control);
+  const double nan = std::nan("");
+  using Raw = HostileWriter<scantwin::msg::FilterSetPubSubType>;
+  std::unique_ptr<fdds::DomainParticipant, void (*)(fdds::DomainParticipant*)> owner(nullptr, &Raw::delete_participant);
+  std::vector<std::pair<std::string, std::unique_ptr<MalformedSource>>> sources;  // destroyed before `owner`
+  try {
+    owner.reset(Raw::make_participant(o.domain, props));
+    fdds::DomainParticipant* participant = owner.get();
+    namespace m = scantwin::msg;
+    {  // frf: NaN in P, freq_hz not increasing (the generated type directly: its to_idl is the bus's own)
+      auto frf = [&](std::uint32_t id) {
+        const FrequencyResponseMsg t = testing::make_test_frf(id, 10);
+        m::FrequencyResponse d;
+        d.run_id(o.run_id);
+        d.frf_id(id);
+        d.source("dds_test_peer_malformed");
+        d.freq_hz(t.freq_hz);
+        d.plant_re(t.plant_re);
+        d.plant_im(t.plant_im);
+        d.controller_re(t.controller_re);
+        d.controller_im(t.controller_im);
+        return d;
+      };
+      m::FrequencyResponse a = frf(3), b = frf(3);
+      a.plant_re()[5] = nan;
+      b.freq_hz()[3] = b.freq_hz()[2];
+      sources.emplace_back(topics::frf.name, malformed_topic<m::FrequencyResponsePubSubType>(participant, topics::frf, frf(kMarker), {a, b}, 8));
+    }
+    {  // errors: region 5 of 4, a NaN sample, a chunk longer than its region
+      ErrorChunkMsg marked = testing::make_test_chunk(7, 10), a = marked, b = marked, c = marked;
+      marked.design_id = kMarker;
+      a.region = 5;
+      b.samples[3] = nan;
+      c.region_samples = 5;
+      sources.emplace_back(topics::errors.name, malformed_topic<m::ErrorChunkPubSubType>(participant, topics::errors, idl_of<m::ErrorChunkPubSubType>(marked, o.run_id),
+                                                                                         {idl_of<m::ErrorChunkPubSubType>(a, o.run_id), idl_of<m::ErrorChunkPubSubType>(b, o.run_id),
+                                                                                          idl_of<m::ErrorChunkPubSubType>(c, o.run_id)}));
+    }
+    {  // filters: 17 peak filters on one axis (past the IDL bound)
+      FilterSetMsg a = testing::make_test_filter_set(7);
+      a.axes[1].filters.assign(kMaxFiltersPerAxis, scantwin::PeakFilter{100.0, 0.5, 0.1});
+      auto d = idl_of<m::FilterSetPubSubType>(a, o.run_id);
+      d.axes()[1].filters().push_back(d.axes()[1].filters().back());  // 17
+      sources.emplace_back(topics::filters.name, malformed_topic<m::FilterSetPubSubType>(participant, topics::filters, idl_of<m::FilterSetPubSubType>(testing::make_test_filter_set(kMarker), o.run_id), {d}));
+    }
+    {  // rms: no sequence or string (no huge-length); a NaN RMS is data (validate() takes every report)
+      m::RmsReport marked;
+      marked.run_id(o.run_id);
+      marked.scan_id(1);
+      marked.design_id(kMarker);
+      m::RmsReport a = marked;
+      a.rms()[2] = nan;
+      sources.emplace_back(topics::rms.name, malformed_topic<m::RmsReportPubSubType>(participant, topics::rms, marked, {a}, 4, false));
+    }
+    {  // status: an unknown process state, an unknown event
+      m::Status marked;
+      marked.run_id(o.run_id);
+      marked.process("dds_test_peer_malformed");
+      marked.state(m::STATE_RUNNING);
+      marked.event(m::EVENT_INFO);
+      marked.design_id(kMarker);  // precedes `text`
+      marked.text("malformed");
+      m::Status a = marked, b = marked;
+      a.state(static_cast<m::ProcessState>(99));
+      b.event(static_cast<m::StatusEvent>(77));
+      sources.emplace_back(topics::status.name, malformed_topic<m::StatusPubSubType>(participant, topics::status, marked, {a, b}));
+    }
+    {  // design_requests: axis 9, NaN omega
+      m::DesignRequest marked;
+      marked.run_id(o.run_id);
+      marked.request_id(kMarker);  // precedes `requester`
+      marked.requester("dds_test_peer_malformed");
+      marked.axis(-1);
+      marked.reason("malformed");
+      m::DesignRequest a = marked, b = marked;
+      a.request_id(1);
+      a.axis(9);
+      b.request_id(2);
+      b.omega_rad_s(nan);
+      sources.emplace_back(topics::design_requests.name, malformed_topic<m::DesignRequestPubSubType>(participant, topics::design_requests, marked, {a, b}));
+    }
+  } catch (const ParticipantRefused& e) {
+    std::printf("malformed: own participant refused by its DDS stack (%s)\n", e.what());
+    return 6;
+  }
+  std::vector<std::uint64_t> written(sources.size(), 0);
+  std::vector<int> matched(sources.size(), 0);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.duration_s);
+  while (!stop.load() && std::chrono::steady_clock::now() < end) {
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+      if (sources[i].second == nullptr) continue;
+      written[i] += sources[i].second->write_round();
+      matched[i] = std::max(matched[i], sources[i].second->matched_readers());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(o.period_ms));
+  }
+  for (std::size_t i = 0; i < sources.size(); ++i) {
+    if (sources[i].second == nullptr) {
+      std::printf("malformed %s: writer refused by its own DDS stack\n", sources[i].first.c_str());
+    } else {
+      std::printf("malformed %s: %llu samples written, %d readers matched at most\n", sources[i].first.c_str(),
+                  static_cast<unsigned long long>(written[i]), matched[i]);
+    }
+  }
+  std::fflush(stdout);
+  signals.on_stop(nullptr);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   PeerOptions o;
   CLI::App app{"ScanTwin DDS test peer"};
-  app.add_option("mode", o.mode, "errors | latched | hold | reader | hostile | attack")
+  app.add_option("mode", o.mode, "errors | latched | hold | reader | hostile | attack | malformed")
       ->required()
-      ->check(CLI::IsMember({"errors", "latched", "hold", "reader", "hostile", "attack"}));
-  app.add_option("--security", o.security_dir, "attack: PKI folder of the credentials");
-  app.add_option("--identity", o.identity, "attack: identity sub-folder of --security (cert.pem, key.pem)");
-  app.add_flag("--no-access-control", o.no_access_control, "attack: without its own access-control plugin");
-  app.add_option("--duration", o.duration_s, "attack: seconds");
-  app.add_option("--run-id", o.run_id, "attack: run id written into the sets");
+      ->check(CLI::IsMember({"errors", "latched", "hold", "reader", "hostile", "attack", "malformed"}));
+  app.add_option("--security", o.security_dir, "attack, malformed: PKI folder of the credentials");
+  app.add_option("--identity", o.identity, "attack, malformed: identity sub-folder of --security (cert.pem, key.pem)");
+  app.add_flag("--no-access-control", o.no_access_control, "attack, malformed: without its own access-control plugin");
+  app.add_option("--duration", o.duration_s, "attack, malformed: seconds");
+  app.add_option("--period-ms", o.period_ms, "malformed: ms between rounds")->check(CLI::PositiveNumber);
+  app.add_option("--run-id", o.run_id, "attack, malformed: run id written into the samples");
   app.add_option("--topic", o.topic, "hostile: errors | filters")->check(CLI::IsMember({"errors", "filters"}));
   app.add_option("--domain", o.domain, "DDS domain id")->required();
   app.add_flag("--shm", o.shm, "the shared-memory participant profile (scantwin_participant_shm)");
@@ -418,5 +659,6 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   if (o.mode == "attack") return run_attack(o);
+  if (o.mode == "malformed") return run_malformed(o);
   return run_application("dds_test_peer", [&] { return std::make_unique<Peer>(o); });
 }
