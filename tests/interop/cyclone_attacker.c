@@ -8,7 +8,8 @@
  * 501, ...; designer 'designer', a self-declared name; alternately EMPTY, which would undo the
  * designer's filter, and a plausible x filter at 6 Hz) and on scantwin/errors an error chunk of
  * plausible scan data (scan 1, region 1 of 4, 100 samples of 6 axes), both carrying RUN_ID. QoS as
- * ScanTwin's readers request (docs/cyclonedds.md): RELIABLE; filters TRANSIENT_LOCAL; XCDR1.
+ * ScanTwin's readers request (docs/cyclonedds.md): RELIABLE; filters TRANSIENT_LOCAL; XCDR1; AUTOMATIC
+ * liveliness, lease 1 s.
  * Then it prints "cyclone attack: N filter sets, M error chunks written, F filter readers, E error
  * readers matched at most" and exits 0 (1 on a DDS error, message on stderr).
  */
@@ -38,6 +39,8 @@ static dds_entity_t make_writer(dds_entity_t pp, const dds_topic_descriptor_t* d
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
   dds_qset_durability(q, latched ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, latched ? 1 : 64);
+  /* ScanTwin's readers request AUTOMATIC liveliness with a 1 s lease: a writer must offer <= 1 s */
+  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_SECS(1));
   const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(q, 1, &xcdr1);
   dds_entity_t w = dds_create_writer(pp, topic, q, NULL);
