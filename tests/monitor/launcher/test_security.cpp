@@ -412,7 +412,8 @@ TEST(MalformedSamples, OnEveryTopicOfAnInsecureRunEveryProcessStaysUpAndTheRunPa
       {"monitor", {"errors", "frf", "filters", "status"}}};
   for (const auto& [process, topics] : want_by) {
     std::set<std::string> got;
-    for (const auto& [topic, n] : by.value(process, json::object()).items()) {
+    const json counts = by.value(process, json::object());  // items() refers to it
+    for (const auto& [topic, n] : counts.items()) {
       EXPECT_GT(n.get<std::uint64_t>(), 0u) << process << " " << topic;
       got.insert(topic);
     }
