@@ -29,6 +29,7 @@ PACKAGES=(
   libcpp-httplib-dev                         # monitor --http: the live page's server (read-only, loopback by default)
   help2man                                   # the man pages of cmake --install, made from each --help at build time
   dpkg-dev file                              # cpack -G DEB: dpkg-shlibdeps (the .deb's library dependencies) finds ELF files with file
+  faketime                                   # tests only: the expired-certificate attacker's clock (libfaketime, tests/monitor/launcher)
 )
 
 log() { printf '[setup] %s\n' "$*"; }
