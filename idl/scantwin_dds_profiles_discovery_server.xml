@@ -277,6 +277,11 @@
         </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <!-- As the other writers: Fast DDS's default of 3 s left a lost last report unrepaired for
+           seconds (a reader sees a gap only when a later sample or heartbeat arrives). -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
     </data_writer>
     <data_reader profile_name="scantwin_rms">
       <topic>

@@ -461,8 +461,9 @@ TEST(FilterCheck, ACompensatorIsCheckedOnItsOwnAndInTheLoopOfItsAxis) {
       {with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, -w1, w2), "finite and > 0"},
       {with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, w1, 20.0 * w1), "beyond 1/10..10"},
       {with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, 2.0, 4.0), "outside the identified FRF band"},
-      // a lag of 10 centred above the x crossover takes ~40 deg of phase there: into the margin circle
-      {with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, 2 * M_PI * 8.0 * fc, 2 * M_PI * 0.8 * fc), "margin circle"},
+      // a lag of 3.3 from 1.2 f_c to 4 f_c takes ~26 deg of the x loop's ~37 deg phase margin at
+      // crossover: still stable, but into the margin circle
+      {with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, 2 * M_PI * 4.0 * fc, 2 * M_PI * 1.2 * fc), "margin circle"},
   };
   for (const auto& c : cases) {
     const auto r = stage_sim::check_filter_set(c.set, f.plant, f.controller, kTs, o, twin::default_scenario());
@@ -471,6 +472,13 @@ TEST(FilterCheck, ACompensatorIsCheckedOnItsOwnAndInTheLoopOfItsAxis) {
     EXPECT_NE(r.reason.find(c.words), std::string::npos) << r.reason;
     EXPECT_NE(r.reason.find("axis x"), std::string::npos) << r.reason;
   }
+  // A lag of 10 from 0.8 f_c to 8 f_c takes ~44 deg at crossover, more than the phase margin: the
+  // loop is unstable, and the twin's stability count (step 5, before the margin circle) says so.
+  const auto unstable = stage_sim::check_filter_set(
+      with_compensator(one_filter(0, 41.1, 0.0201, 0.02), 0, 2 * M_PI * 8.0 * fc, 2 * M_PI * 0.8 * fc), f.plant,
+      f.controller, kTs, o, twin::default_scenario());
+  EXPECT_FALSE(unstable.accepted);
+  EXPECT_NE(unstable.reason.find("unstable"), std::string::npos) << unstable.reason;
   // A mild lead alone on y (no peak filter there): checked and accepted; its circle distance is
   // the one of the continuous lead written out here (Tustin differs by ~(w Ts)^2).
   FilterSetMsg lead_only;
