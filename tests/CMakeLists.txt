@@ -105,6 +105,9 @@ endif()
 # and no temporary left behind, under a time and address-space limit (tests/hostile/run_hostile.sh).
 add_test(NAME hostile_inputs COMMAND bash ${SCANTWIN_TESTS_DIR}/hostile/run_hostile.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(hostile_inputs PROPERTIES LABELS "hostile" TIMEOUT 600)
+if(NOT SCANTWIN_WITH_DDS)
+  set_tests_properties(hostile_inputs PROPERTIES ENVIRONMENT "SCANTWIN_HOSTILE_WITHOUT_TWIN=1")
+endif()
 
 # The short fuzz run (tests/fuzz/run_fuzz.cmake): its own clang tree with ASan + UBSan + libFuzzer,
 # the committed regression inputs replayed, then each harness for SCANTWIN_FUZZ_SECONDS (15) s.

@@ -183,50 +183,58 @@ TIMEOUT=5 check export_out_is_file 2 'exists and is not a directory' "" -- "${EX
 # folder (runs/ in the working directory, or the --run-dir) is left behind. The launcher's checks:
 # LauncherOptions::validate() (monitor/launcher/launcher.cpp).
 RUN=("$TWIN" run)
+# A build without Fast DDS (ctest build_without_fastdds) has no twin: CMake says so, and only then are
+# these cases skipped (counted); a twin missing from a DDS build fails them (exit 127).
+skipped_twin=0
+check_twin() {
+  if [[ ${SCANTWIN_HOSTILE_WITHOUT_TWIN:-0} == 1 ]]; then skipped_twin=$((skipped_twin + 1)); return; fi
+  check "$@"
+}
 RUNS=$W/case/runs  # the default run folder of a run started in the case's directory
 printf 'seed: [1\n' >"$W/sc_malformed.yaml"
 printf 'gm_db: x\n' >"$W/dc_bad.yaml"
 touch "$W/a_file"
 mkdir -p "$W/taken" && touch "$W/taken/commands.txt"
-check twin_speed_foo 2 "^twin run: --speed: expected 'max' or a number > 0, got 'foo'" "$RUNS" -- "${RUN[@]}" "$SC" --speed foo
-check twin_speed_negative 2 '^twin run: --speed: .*-1' "$RUNS" -- "${RUN[@]}" "$SC" --speed -1
-check twin_speed_nan 2 '^twin run: --speed: .*nan' "$RUNS" -- "${RUN[@]}" "$SC" --speed nan
-check twin_speed_inf 2 '^twin run: --speed: .*inf' "$RUNS" -- "${RUN[@]}" "$SC" --speed inf
-check twin_malformed_scenario 2 '^twin run: .*sc_malformed\.yaml:2: YAML syntax error' "$RUNS" -- "${RUN[@]}" "$W/sc_malformed.yaml"
-check twin_scenario_cross_field 2 '^twin run: .*sc_cross\.yaml:3: .*record_rate_hz' "$RUNS" -- "${RUN[@]}" "$W/sc_cross.yaml"
-check twin_scenario_second_document 2 'sc_two_docs\.yaml:[1-9][0-9]*: a second YAML document' "$RUNS" -- "${RUN[@]}" "$W/sc_two_docs.yaml"
-check twin_scenario_missing 2 '^twin run: .*nope\.yaml:0: cannot open' "$RUNS" -- "${RUN[@]}" "$W/nope.yaml"
-check twin_scenario_directory 2 '^twin run: .*dir:0: is a directory' "$RUNS" -- "${RUN[@]}" "$W/dir"
-check twin_scenario_dev_zero 2 '^twin run: /dev/zero:0: .*not a regular file' "$RUNS" -- "${RUN[@]}" /dev/zero
-TIMEOUT=20 check twin_scenario_fifo_no_writer 2 '^twin run: .*fifo:0: .*FIFO' "$RUNS" -- "${RUN[@]}" "$W/fifo"
-check twin_bad_design_config 2 'dc_bad\.yaml:1: .*gm_db' "$RUNS" -- "${RUN[@]}" "$SC" --design-config "$W/dc_bad.yaml"
-check twin_design_config_missing 2 'nope\.yaml:0: cannot open' "$RUNS" -- "${RUN[@]}" "$SC" --design-config "$W/nope.yaml"
-check twin_design_config_dev_zero 2 '^/dev/zero:0: .*not a regular file' "$RUNS" -- "${RUN[@]}" "$SC" --design-config /dev/zero
-check twin_run_dir_is_a_file 2 '^twin run: --run-dir .*a_file: exists and is not a directory' "$RUNS" -- "${RUN[@]}" "$SC" --run-dir "$W/a_file"
-check twin_run_dir_holds_a_run 2 '^twin run: --run-dir .*taken: holds a run already' "$RUNS" -- "${RUN[@]}" "$SC" --run-dir "$W/taken"
-check twin_run_dir_proc 2 '^twin run: --run-dir /proc/x: cannot create' "/proc/x" -- "${RUN[@]}" "$SC" --run-dir /proc/x
-check twin_scans_0 2 '^twin run: --scans must be >= 1' "$RUNS" -- "${RUN[@]}" "$SC" --scans 0
-check twin_scans_foo 2 '^twin: .*--scans = foo' "$RUNS" -- "${RUN[@]}" "$SC" --scans foo
-check twin_after_filter_above_scans 2 '^twin run: --after-filter must be in 0..--scans' "$RUNS" -- "${RUN[@]}" "$SC" --scans 3 --after-filter 5
-check twin_timeout_0 2 '^twin run: --timeout must be in' "$RUNS" -- "${RUN[@]}" "$SC" --timeout 0
+check_twin twin_speed_foo 2 "^twin run: --speed: expected 'max' or a number > 0, got 'foo'" "$RUNS" -- "${RUN[@]}" "$SC" --speed foo
+check_twin twin_speed_negative 2 '^twin run: --speed: .*-1' "$RUNS" -- "${RUN[@]}" "$SC" --speed -1
+check_twin twin_speed_nan 2 '^twin run: --speed: .*nan' "$RUNS" -- "${RUN[@]}" "$SC" --speed nan
+check_twin twin_speed_inf 2 '^twin run: --speed: .*inf' "$RUNS" -- "${RUN[@]}" "$SC" --speed inf
+check_twin twin_malformed_scenario 2 '^twin run: .*sc_malformed\.yaml:2: YAML syntax error' "$RUNS" -- "${RUN[@]}" "$W/sc_malformed.yaml"
+check_twin twin_scenario_cross_field 2 '^twin run: .*sc_cross\.yaml:3: .*record_rate_hz' "$RUNS" -- "${RUN[@]}" "$W/sc_cross.yaml"
+check_twin twin_scenario_second_document 2 'sc_two_docs\.yaml:[1-9][0-9]*: a second YAML document' "$RUNS" -- "${RUN[@]}" "$W/sc_two_docs.yaml"
+check_twin twin_scenario_missing 2 '^twin run: .*nope\.yaml:0: cannot open' "$RUNS" -- "${RUN[@]}" "$W/nope.yaml"
+check_twin twin_scenario_directory 2 '^twin run: .*dir:0: is a directory' "$RUNS" -- "${RUN[@]}" "$W/dir"
+check_twin twin_scenario_dev_zero 2 '^twin run: /dev/zero:0: .*not a regular file' "$RUNS" -- "${RUN[@]}" /dev/zero
+TIMEOUT=20 check_twin twin_scenario_fifo_no_writer 2 '^twin run: .*fifo:0: .*FIFO' "$RUNS" -- "${RUN[@]}" "$W/fifo"
+check_twin twin_bad_design_config 2 'dc_bad\.yaml:1: .*gm_db' "$RUNS" -- "${RUN[@]}" "$SC" --design-config "$W/dc_bad.yaml"
+check_twin twin_design_config_missing 2 'nope\.yaml:0: cannot open' "$RUNS" -- "${RUN[@]}" "$SC" --design-config "$W/nope.yaml"
+check_twin twin_design_config_dev_zero 2 '^/dev/zero:0: .*not a regular file' "$RUNS" -- "${RUN[@]}" "$SC" --design-config /dev/zero
+check_twin twin_run_dir_is_a_file 2 '^twin run: --run-dir .*a_file: exists and is not a directory' "$RUNS" -- "${RUN[@]}" "$SC" --run-dir "$W/a_file"
+check_twin twin_run_dir_holds_a_run 2 '^twin run: --run-dir .*taken: holds a run already' "$RUNS" -- "${RUN[@]}" "$SC" --run-dir "$W/taken"
+check_twin twin_run_dir_proc 2 '^twin run: --run-dir /proc/x: cannot create' "/proc/x" -- "${RUN[@]}" "$SC" --run-dir /proc/x
+check_twin twin_scans_0 2 '^twin run: --scans must be >= 1' "$RUNS" -- "${RUN[@]}" "$SC" --scans 0
+check_twin twin_scans_foo 2 '^twin: .*--scans = foo' "$RUNS" -- "${RUN[@]}" "$SC" --scans foo
+check_twin twin_after_filter_above_scans 2 '^twin run: --after-filter must be in 0..--scans' "$RUNS" -- "${RUN[@]}" "$SC" --scans 3 --after-filter 5
+check_twin twin_timeout_0 2 '^twin run: --timeout must be in' "$RUNS" -- "${RUN[@]}" "$SC" --timeout 0
 # "%.0f" gave the monitor "--timeout 0" (= never) for 0.4 s; inf and nan were accepted.
-check twin_timeout_0.4 2 '^twin run: --timeout must be in' "$RUNS" -- "${RUN[@]}" "$SC" --timeout 0.4
-check twin_timeout_inf 2 '^twin run: --timeout must be in' "$RUNS" -- "${RUN[@]}" "$SC" --timeout inf
-check twin_grace_inf 2 '^twin run: --grace must be in' "$RUNS" -- "${RUN[@]}" "$SC" --grace inf
-check twin_expect_improvement_nan 2 '^twin run: --expect-improvement must be in' "$RUNS" -- "${RUN[@]}" "$SC" --expect-improvement nan
-check twin_expect_prediction_negative 2 '^twin run: --expect-prediction must be in' "$RUNS" -- "${RUN[@]}" "$SC" --expect-prediction -1
-check twin_expect_omega_0 2 '^twin run: --expect-omega must be in' "$RUNS" -- "${RUN[@]}" "$SC" --expect-omega 0
-check twin_domain_999 2 '^twin run: --domain must be in 0..232' "$RUNS" -- "${RUN[@]}" "$SC" --domain 999
-check twin_max_restarts_negative 2 '^twin run: --max-restarts must be in' "$RUNS" -- "${RUN[@]}" "$SC" --max-restarts -1
-check twin_restart_backoff_nan 2 '^twin run: --restart-backoff must be in' "$RUNS" -- "${RUN[@]}" "$SC" --restart-backoff nan
-check twin_security_missing 2 '^twin run: --security .*ca\.pem missing' "$RUNS" -- "${RUN[@]}" "$SC" --security "$W/nope"
-check twin_security_and_insecure 2 '^twin run: --security and --insecure exclude each other' "$RUNS" -- "${RUN[@]}" "$SC" --security "$W/dir" --insecure
-check twin_stage_sim_missing 2 "^twin run: executable '/nonexistent' not found" "$RUNS" -- "${RUN[@]}" "$SC" --stage-sim /nonexistent
-check twin_unknown_flag 2 '^twin: The following argument was not expected: --bogus' "$RUNS" -- "${RUN[@]}" "$SC" --bogus
+check_twin twin_timeout_0.4 2 '^twin run: --timeout must be in' "$RUNS" -- "${RUN[@]}" "$SC" --timeout 0.4
+check_twin twin_timeout_inf 2 '^twin run: --timeout must be in' "$RUNS" -- "${RUN[@]}" "$SC" --timeout inf
+check_twin twin_grace_inf 2 '^twin run: --grace must be in' "$RUNS" -- "${RUN[@]}" "$SC" --grace inf
+check_twin twin_expect_improvement_nan 2 '^twin run: --expect-improvement must be in' "$RUNS" -- "${RUN[@]}" "$SC" --expect-improvement nan
+check_twin twin_expect_prediction_negative 2 '^twin run: --expect-prediction must be in' "$RUNS" -- "${RUN[@]}" "$SC" --expect-prediction -1
+check_twin twin_expect_omega_0 2 '^twin run: --expect-omega must be in' "$RUNS" -- "${RUN[@]}" "$SC" --expect-omega 0
+check_twin twin_domain_999 2 '^twin run: --domain must be in 0..232' "$RUNS" -- "${RUN[@]}" "$SC" --domain 999
+check_twin twin_max_restarts_negative 2 '^twin run: --max-restarts must be in' "$RUNS" -- "${RUN[@]}" "$SC" --max-restarts -1
+check_twin twin_restart_backoff_nan 2 '^twin run: --restart-backoff must be in' "$RUNS" -- "${RUN[@]}" "$SC" --restart-backoff nan
+check_twin twin_security_missing 2 '^twin run: --security .*ca\.pem missing' "$RUNS" -- "${RUN[@]}" "$SC" --security "$W/nope"
+check_twin twin_security_and_insecure 2 '^twin run: --security and --insecure exclude each other' "$RUNS" -- "${RUN[@]}" "$SC" --security "$W/dir" --insecure
+check_twin twin_stage_sim_missing 2 "^twin run: executable '/nonexistent' not found" "$RUNS" -- "${RUN[@]}" "$SC" --stage-sim /nonexistent
+check_twin twin_unknown_flag 2 '^twin: The following argument was not expected: --bogus' "$RUNS" -- "${RUN[@]}" "$SC" --bogus
 
 # ---- a write cut by the file size limit (SIGXFSZ): exit 2, nothing left behind
 check design_file_size_limit 2 'out\.json:0: .*' "$OUT" -- bash -c "ulimit -f 1; exec \"\$@\"" _ "${DES[@]}" "${GOOD[@]}" --out "$OUT"
 TIMEOUT=120 check export_file_size_limit 2 'exp.*' "$W/exp" -- bash -c "ulimit -f 100; exec \"\$@\"" _ "${EXP[@]}" --scenario "$SC" --out "$W/exp"
 
 echo "hostile inputs: $pass passed, $fail failed"
+[[ $skipped_twin == 0 ]] || echo "hostile inputs: $skipped_twin twin run cases skipped (no twin in a build without Fast DDS)"
 [[ $fail == 0 ]] || { printf 'failed: %s\n' "${failed[*]}"; exit 1; }
