@@ -40,6 +40,8 @@ using Clock = std::chrono::steady_clock;
 
 void LauncherOptions::validate() const {
   if (scenario_file.empty()) throw std::invalid_argument("twin run: a scenario file is required");
+  if (extra_error_readers < 0 || extra_error_readers > 64)
+    throw std::invalid_argument("twin run: --extra-readers must be in 0..64, got " + std::to_string(extra_error_readers));
   // A directory, FIFO or device as SCENARIO is named as such by the scenario loader below
   // (twin/io/input_file.h); only a missing path is reported here, before the flags.
   std::error_code exists_ec;
@@ -258,7 +260,7 @@ ChildCommands child_commands(const LauncherOptions& o, int domain, const fs::pat
     c.designer.push_back(fs::absolute(o.design_config).string());
   }
   c.stage_sim = {o.stage_sim_exe, "serve", "--scenario", fs::absolute(o.scenario_file).string(), "--domain",
-                 std::to_string(domain), "--speed", o.speed, "--wait-readers", "2"};
+                 std::to_string(domain), "--speed", o.speed, "--wait-readers", std::to_string(2 + o.extra_error_readers)};
   if (o.repeat_disturbance) c.stage_sim.push_back("--repeat-disturbance");
   add_supervision_args(c, report_dir.parent_path());
   return c;

@@ -53,6 +53,10 @@ struct LauncherOptions {
   std::uint64_t run_id = 0;  // 0: a new random one
   std::string speed = "max";
   bool repeat_disturbance = false;
+  // Error-stream readers besides the designer and the monitor (an observer such as a Cyclone DDS or
+  // test subscriber): the twin waits for 2 + this many before scan 1, because it counts readers, not
+  // roles, and would otherwise start when the observer and the designer matched but the monitor had not.
+  int extra_error_readers = 0;
   std::string design_config;  // designer --config
   std::string stage_sim_exe, designer_exe, monitor_exe;
   Expectations expect;

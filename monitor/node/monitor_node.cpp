@@ -143,7 +143,21 @@ bool MonitorNode::done() const {
   if (o_.scans <= 0 && o_.scans_with_filter <= 0) return false;
   int with = 0;
   for (const auto& s : d_.scans) with += s.design_id != 0 ? 1 : 0;
-  return static_cast<int>(d_.scans.size()) >= o_.scans && with >= o_.scans_with_filter;
+  if (!(static_cast<int>(d_.scans.size()) >= o_.scans && with >= o_.scans_with_filter)) return false;
+  // The scans are complete, but a set was designed from an FRF that has not reached us yet: the
+  // FRF is one large, fragmented, latched (TRANSIENT_LOCAL) sample, and under packet loss its repair
+  // can take longer than the last scans (20 % loss: tests/system/test_lossy_network.cpp saw the run
+  // end without plant.csv). The report needs it, so wait for it, bounded: a twin that never sent it
+  // costs kFrfGrace and the report says what is missing, as before.
+  // The same for a filter set that a scan says ran but whose sample is still being repaired.
+  bool frf_expected = false;
+  for (const auto& [id, set] : d_.filters) frf_expected = frf_expected || set.frf_id != 0;
+  bool sets_missing = false;
+  for (const auto& sc : d_.scans) sets_missing = sets_missing || (sc.design_id != 0 && !d_.filters.count(sc.design_id));
+  if ((!frf_expected || d_.last_frf) && !sets_missing) return true;
+  constexpr auto kFrfGrace = std::chrono::seconds(10);
+  if (!scans_done_at_) scans_done_at_ = Clock::now();
+  return Clock::now() - *scans_done_at_ >= kFrfGrace;
 }
 
 json MonitorNode::stream_now() const {

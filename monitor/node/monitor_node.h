@@ -109,6 +109,8 @@ class MonitorNode {
   void write_design_data_if_due();     // the files of write_design_data when their data changed
   std::vector<net::CompletedScan> recent_unfiltered_;  // the last few design-0 scans before the first filtered one     // write_design_data due (new FRF, before/after scan)
   std::chrono::steady_clock::time_point t0_;
+  // When done() first found the scans complete while an expected FRF was still missing.
+  mutable std::optional<std::chrono::steady_clock::time_point> scans_done_at_;
   std::atomic<bool> stop_{false};
   bool header_printed_ = false;
   // The live page (attach_live): last status sample per process, the designed axis's spectra.

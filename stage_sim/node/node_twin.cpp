@@ -323,7 +323,11 @@ int TwinNode::run() {
     judge_probation(scan_id, res);
     save_state();
   }
-  errors_->wait_for_acknowledgments(std::chrono::milliseconds(static_cast<long>(o_.ack_timeout_s * 1000.0)));
+  const std::chrono::milliseconds ack(static_cast<long>(o_.ack_timeout_s * 1000.0));
+  errors_->wait_for_acknowledgments(ack);
+  // The FRF too: it is one large, fragmented sample; a writer deleted before every reader has it
+  // takes its repair with it (under packet loss the monitor ended a run without it).
+  if (frf_writer_) frf_writer_->wait_for_acknowledgments(ack);
   poll_filter_sets();
   status(net::StatusEvent::info, "stopping after " + std::to_string(scans_.size()) + " scans", 0, active_id_,
          net::ProcessState::stopping);

@@ -229,6 +229,7 @@ check_twin twin_restart_backoff_nan 2 '^twin run: --restart-backoff must be in' 
 check_twin twin_security_missing 2 '^twin run: --security .*ca\.pem missing' "$RUNS" -- "${RUN[@]}" "$SC" --security "$W/nope"
 check_twin twin_security_and_insecure 2 '^twin run: --security and --insecure exclude each other' "$RUNS" -- "${RUN[@]}" "$SC" --security "$W/dir" --insecure
 check_twin twin_stage_sim_missing 2 "^twin run: executable '/nonexistent' not found" "$RUNS" -- "${RUN[@]}" "$SC" --stage-sim /nonexistent
+check_twin twin_extra_readers_negative 2 '^twin run: --extra-readers must be in 0..64, got -1' "$RUNS" -- "${RUN[@]}" "$SC" --extra-readers -1
 check_twin twin_unknown_flag 2 '^twin: The following argument was not expected: --bogus' "$RUNS" -- "${RUN[@]}" "$SC" --bogus
 
 # ---- a write cut by the file size limit (SIGXFSZ): exit 2, nothing left behind

@@ -197,7 +197,8 @@ void expect_nothing_lost(const fs::path& run, const json& report) {
   const auto& xf = f["axes"]["x"]["filters"];
   ASSERT_EQ(xf.size(), 1u);
   char omega[32];
-  std::snprintf(omega, sizeof omega, "omega %.4g rad/s", xf[0]["omega_rad_s"].get<double>());
+  // 5 significant digits: the twin's status line (describe() in stage_sim/node/node_twin.cpp)
+  std::snprintf(omega, sizeof omega, "omega %.5g rad/s", xf[0]["omega_rad_s"].get<double>());
   EXPECT_NE(twin_log.find(omega), std::string::npos) << omega << "\n" << twin_log;
 }
 
@@ -299,7 +300,8 @@ TEST_F(LossyNetwork, EveryChunkFilterSetAndRmsReportArrivesAtTwentyPercentPacket
 
   const auto t0 = std::chrono::steady_clock::now();
   const pid_t p = start_twin_run(kScenario,
-                                 {"--run-dir", run.string(), "--grace", "30", "--insecure", "--run-id", std::to_string(run_id)},
+                                 {"--run-dir", run.string(), "--grace", "30", "--insecure", "--run-id", std::to_string(run_id),
+                                  "--extra-readers", "1"},
                                  domain, dir / "twin_run.log");
   ASSERT_GT(p, 0);
   int rc = -1;
