@@ -41,7 +41,7 @@ using Clock = std::chrono::steady_clock;
 void LauncherOptions::validate() const {
   if (scenario_file.empty()) throw std::invalid_argument("twin run: a scenario file is required");
   if (extra_error_readers < 0 || extra_error_readers > 64)
-    throw std::invalid_argument("twin run: --extra-readers must be in 0..64, got " + std::to_string(extra_error_readers));
+    throw std::invalid_argument("--extra-readers must be in 0..64, got " + std::to_string(extra_error_readers));
   // A directory, FIFO or device as SCENARIO is named as such by the scenario loader below
   // (twin/io/input_file.h); only a missing path is reported here, before the flags.
   std::error_code exists_ec;
