@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -101,6 +102,10 @@ struct LiveHttpServer::Impl {
   std::mutex m;
   std::condition_variable cv;
   std::map<int, std::uint64_t> streams;  // open event streams: id -> version last sent
+  // Streams that ended while the run went on, oldest first: their page's EventSource comes back
+  // after the "retry:" interval (2 s) and then takes one of these. drain() waits for such pages
+  // too: the final state must reach a page that was between two connections when the run ended.
+  std::deque<std::chrono::steady_clock::time_point> dropped;
   int next_id = 0;
 };
 
@@ -159,6 +164,7 @@ LiveHttpServer::LiveHttpServer(LiveView& view, HttpEndpoint endpoint)
       std::lock_guard<std::mutex> lk(impl_->m);
       id = impl_->next_id++;
       impl_->streams[id] = 0;
+      if (!impl_->dropped.empty()) impl_->dropped.pop_front();  // a page came back
     }
     res.set_chunked_content_provider(
         "text/event-stream",
@@ -192,6 +198,7 @@ LiveHttpServer::LiveHttpServer(LiveView& view, HttpEndpoint endpoint)
           {
             std::lock_guard<std::mutex> lk(impl_->m);
             impl_->streams.erase(id);
+            if (!view_.closed()) impl_->dropped.push_back(std::chrono::steady_clock::now());
           }
           impl_->cv.notify_all();
         });
@@ -213,13 +220,23 @@ LiveHttpServer::LiveHttpServer(LiveView& view, HttpEndpoint endpoint)
 std::string LiveHttpServer::url() const { return "http://" + host_port(ep_, port_) + "/"; }
 
 void LiveHttpServer::drain(std::chrono::milliseconds timeout) {
+  using Clock = std::chrono::steady_clock;
+  // A page whose stream ended less than this long ago is expected back (retry: 2 s, plus a slow,
+  // loaded machine's reconnect); one that ended earlier was closed.
+  constexpr auto kComesBackWithin = std::chrono::milliseconds(3500);
   const std::uint64_t want = view_.snapshot().version;
+  const auto end = Clock::now() + timeout;
   std::unique_lock<std::mutex> lk(impl_->m);
-  impl_->cv.wait_for(lk, timeout, [&] {
+  while (true) {
+    const auto now = Clock::now();
+    while (!impl_->dropped.empty() && now - impl_->dropped.front() > kComesBackWithin) impl_->dropped.pop_front();
+    bool done = impl_->dropped.empty();
     for (const auto& [id, v] : impl_->streams)
-      if (v < want) return false;
-    return true;
-  });
+      if (v < want) done = false;
+    if (done || now >= end) return;
+    // Woken by every stream that sends or ends; the 100 ms tick ages the dropped ones.
+    impl_->cv.wait_for(lk, std::min<Clock::duration>(end - now, std::chrono::milliseconds(100)));
+  }
 }
 
 void LiveHttpServer::stop() {

@@ -47,8 +47,9 @@ class LiveHttpServer {
   LiveHttpServer& operator=(const LiveHttpServer&) = delete;
   int port() const { return port_; }
   std::string url() const;
-  // Waits (at most `timeout`) until every open event stream has sent the latest state: the final
-  // numbers reach the pages before the monitor exits.
+  // Waits (at most `timeout`) until every open event stream has sent the latest state and every
+  // page whose stream ended in the last 3.5 s has come back and got it: the final numbers reach the
+  // pages before the monitor exits, also a page that was reconnecting when the run ended.
   void drain(std::chrono::milliseconds timeout);
   void stop();
 

@@ -44,7 +44,8 @@ class MonitorApp final : public net::Application {
   int run() override {
     const int rc = node_->run();
     if (server_) {
-      server_->drain(std::chrono::seconds(2));  // the final state reaches the open pages
+      // The final state reaches the open pages and those between two connections (at most 6 s).
+      server_->drain(std::chrono::seconds(6));
       server_->stop();
     }
     return rc;

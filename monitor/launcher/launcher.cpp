@@ -20,6 +20,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <utility>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -114,11 +115,18 @@ const json* filter_set(const json& report, unsigned id) {
   return nullptr;
 }
 
-double dominant_x_hz(const json& report) {
-  if (!report.contains("scans")) return 0.0;
+// The dominant x error frequency of unfiltered scan `scan_id`, else of the first unfiltered scan:
+// {Hz, the scan's id}; {0, 0}: none. The x error of paper_x_axis has two near-equal lines (6.54 and
+// 7.5 Hz): which one leads depends on the scan, so a filter is compared with the scan it was designed from.
+std::pair<double, unsigned> dominant_x_hz(const json& report, unsigned scan_id) {
+  if (!report.contains("scans")) return {0.0, 0};
   for (const auto& s : report.at("scans"))
-    if (s.value("design_id", 1) == 0 && s.contains("dominant_x_hz")) return s["dominant_x_hz"].get<double>();
-  return 0.0;
+    if (s.value("scan_id", 0u) == scan_id && s.value("design_id", 1) == 0 && s.contains("dominant_x_hz"))
+      return {s["dominant_x_hz"].get<double>(), scan_id};
+  for (const auto& s : report.at("scans"))
+    if (s.value("design_id", 1) == 0 && s.contains("dominant_x_hz"))
+      return {s["dominant_x_hz"].get<double>(), s.value("scan_id", 0u)};
+  return {0.0, 0};
 }
 
 }  // namespace
@@ -213,13 +221,16 @@ std::vector<ExpectationResult> evaluate_expectations(const json& report, const E
                      format_c("%.4f", pred) + ": " + format_c("%+.1f", 100 * dev) + " %",
                  pred > 0 && std::abs(dev) <= e.prediction_tolerance});
   const auto& xf = (*fsj)["axes"]["x"]["filters"];
-  const double fd = dominant_x_hz(report);
+  const unsigned based_on = fsj->value("based_on_scan", 0u);
+  const auto [fd, fd_scan] = dominant_x_hz(report, based_on);
   if (xf.empty() || fd <= 0.0) {
     out.push_back({"x filter near the dominant x error frequency (no x filter or no unfiltered scan)", false});
   } else {
     const double ff = xf[0]["omega_rad_s"].get<double>() / (2 * M_PI);
     out.push_back({"x filter at " + format_c("%.3f", ff) + " Hz within " + format_c("%.0f", 100 * e.omega_tolerance) +
-                       " % of the dominant x error frequency " + format_c("%.3f", fd) + " Hz",
+                       " % of the dominant x error frequency " + format_c("%.3f", fd) + " Hz (scan " +
+                       std::to_string(fd_scan) +
+                       (fd_scan == based_on ? ", which it was designed from)" : ", the first unfiltered one recorded)"),
                    std::abs(ff - fd) <= e.omega_tolerance * fd});
   }
   const auto& st = report["stream"];

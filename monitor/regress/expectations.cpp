@@ -287,6 +287,10 @@ void facts_from_report(const json& r, RunFacts& f) {
     f.filter_hz = ax["filters"][0]["omega_rad_s"].get<double>() / (2 * M_PI);
     const double p = ax["predicted_rms"].value("with", 0.0);
     if (p > 0.0) f.predicted_x_with = p;
+    const unsigned based_on = fs.value("based_on_scan", 0u);
+    for (const auto& s : r.value("scans", json::array()))
+      if (s.value("scan_id", 0u) == based_on && s.value("design_id", 1u) == 0u && s.contains("dominant_x_hz"))
+        f.design_scan_dominant_x_hz = s["dominant_x_hz"].get<double>();
   }
   unsigned last = 0;
   for (unsigned d : f.scan_designs)
@@ -399,10 +403,12 @@ void check_design(const ScenarioExpectations& e, const RunFacts& f, const AddChe
         "dominant x error frequency " + hz(f.dominant_x_hz) + ", expected " + hz(e.dominant_hz->value) + " +- " +
             format_c("%.1f", 100 * e.dominant_hz->tolerance) + " %");
   if (e.filter_near_dominant) {
-    const bool ok = f.filter_hz && f.dominant_x_hz > 0 &&
-                    std::abs(*f.filter_hz - f.dominant_x_hz) <= *e.filter_near_dominant * f.dominant_x_hz;
+    // The design saw one scan: the filter is compared with that scan's leading line.
+    const double fd = f.design_scan_dominant_x_hz > 0 ? f.design_scan_dominant_x_hz : f.dominant_x_hz;
+    const bool ok = f.filter_hz && fd > 0 && std::abs(*f.filter_hz - fd) <= *e.filter_near_dominant * fd;
     add(ok, "x filter " + (f.filter_hz ? hz(*f.filter_hz) : std::string("(none)")) + " within " +
-                format_c("%.0f", 100 * *e.filter_near_dominant) + " % of the dominant x frequency " + hz(f.dominant_x_hz));
+                format_c("%.0f", 100 * *e.filter_near_dominant) + " % of the dominant x frequency " + hz(fd) +
+                (f.design_scan_dominant_x_hz > 0 ? " (of the scan designed from)" : ""));
   }
   if (e.region_peaks_hz) {
     const auto& want = *e.region_peaks_hz;

@@ -99,7 +99,10 @@ struct RunFacts {
   bool changed = false;                // a change from design 0 to a filter set was seen
   unsigned applied_design = 0;
   std::array<double, kNumAxes> rms_before{}, rms_after{};  // count
-  double dominant_x_hz = 0.0;
+  double dominant_x_hz = 0.0;           // x, first unfiltered scan, Hz
+  // x, of the unfiltered scan the applied set was designed from (the x error has two near-equal
+  // lines, 6.54 and 7.5 Hz in paper_x_axis: which one leads depends on the scan), Hz; 0: not recorded
+  double design_scan_dominant_x_hz = 0.0;
   std::vector<double> region_peaks_hz;  // x, per region, first unfiltered scan
   int designs_published = 0, designs_failed = 0;
   std::vector<std::string> design_failures;  // designer's reasons

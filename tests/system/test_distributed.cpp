@@ -114,9 +114,14 @@ TEST(DistributedTwin, FullLoopEndToEndOnAShortScenario) {
   const auto& ch = report["changes"][0];
   EXPECT_EQ(ch["from_design"], 0);
   EXPECT_EQ(ch["to_design"], f["design_id"]);
-  // The filter sits on the dominant x error frequency (the monitor's own DTFT of the data).
+  // The filter sits on the dominant x error frequency (the monitor's own DTFT of the data) of the
+  // scan it was designed from (6.54 or 7.5 Hz: which x line leads depends on the scan).
   const double f_filter = f["axes"]["x"]["filters"][0]["omega_rad_s"].get<double>() / (2 * M_PI);
-  EXPECT_NEAR(f_filter, report["scans"][0]["dominant_x_hz"].get<double>(), 0.05 * f_filter);
+  double f_dominant = 0.0;
+  for (const auto& s : report["scans"])
+    if (s["scan_id"] == f["based_on_scan"]) f_dominant = s.value("dominant_x_hz", 0.0);
+  ASSERT_GT(f_dominant, 0.0) << "scan " << f["based_on_scan"] << ", which the design names, is not in the report";
+  EXPECT_NEAR(f_filter, f_dominant, 0.05 * f_filter);
   EXPECT_LT(ch["rms_after"]["x"].get<double>(), 0.85 * ch["rms_before"]["x"].get<double>());
   // Same numbers on both ends of the wire, scan by scan (the twin prints 3 decimals).
   const auto lines = twin_scan_lines(read_file(run / "logs" / "stage_sim.log"));

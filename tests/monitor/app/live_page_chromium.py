@@ -177,6 +177,8 @@ def main():
         cdp.call("Page.enable", session=session)
         cdp.call("Page.navigate", {"url": url}, session=session)
         seen_scans, seen_alive, seen_events, updates = [], set(), set(), 0
+        conn_history = []  # (s since navigation, the page's connection line) at every change
+        t_nav = time.time()
         probe = None
         end = time.time() + 150
         twin_rc = None
@@ -193,6 +195,8 @@ def main():
             seen_alive.update(probe["alive"])
             seen_events.update(probe["events"])
             updates = max(updates, probe["updates"])
+            if not conn_history or conn_history[-1][1] != probe["conn"]:
+                conn_history.append((round(time.time() - t_nav, 1), probe["conn"]))
             if twin_rc is None:
                 twin_rc = twin_proc.poll()
             if twin_rc is not None and probe["final"]:
@@ -272,6 +276,9 @@ def main():
     if problems:
         for p in problems:
             print("FAIL:", p)
+        print("connection line of the page over time (s since it was opened):")
+        for t, c in conn_history:
+            print(f"  {t:6.1f} {c}")
         print(f"(work folder kept: {work})")
         return 1
     shutil.rmtree(work, ignore_errors=True)

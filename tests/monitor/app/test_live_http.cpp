@@ -132,6 +132,58 @@ TEST(LiveHttp, StateAndEventStreamFollowTheView) {
   server.stop();
 }
 
+// A page whose stream broke shortly before the run ended comes back after the retry interval: the
+// monitor waits for it, so it gets the final state (CI: a loaded machine's page stayed on
+// "reconnecting" for good, the monitor having exited with no stream open).
+TEST(LiveHttp, DrainWaitsForAPageThatIsReconnectingAndItGetsTheFinalState) {
+  LiveView view;
+  LiveHttpServer server(view, parse_http_endpoint("127.0.0.1:0", false));
+  view.publish(R"({"scans":[1]})");
+  {  // the first connection: one state, then the page's side drops it
+    httplib::Client sse("127.0.0.1", server.port());
+    sse.set_read_timeout(20, 0);
+    sse.Get("/api/events", [&](const char*, std::size_t) { return false; });
+  }
+  std::atomic<bool> reconnected_got_final{false};
+  std::thread page([&] {  // the EventSource's reconnect, 1.5 s later (retry: 2000 ms)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    httplib::Client sse("127.0.0.1", server.port());
+    sse.set_read_timeout(20, 0);
+    std::string got;
+    sse.Get("/api/events", [&](const char* data, std::size_t n) {
+      got.append(data, n);
+      if (got.find(R"("final":true)") == std::string::npos) return true;
+      reconnected_got_final = true;
+      return false;
+    });
+  });
+  // The stream's end is seen by the server's thread: give it the time to note it.
+  for (int i = 0; i < 100; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  view.publish(R"({"scans":[1,2],"final":true})", true);
+  server.drain(std::chrono::seconds(30));
+  EXPECT_TRUE(reconnected_got_final.load()) << "drain returned before the reconnecting page had the final state";
+  page.join();
+  server.stop();
+}
+
+// A page closed long before the end is not waited for: drain returns once it is older than the
+// reconnect window (3.5 s), far before its 60 s bound.
+TEST(LiveHttp, DrainDoesNotWaitForAPageClosedLongAgo) {
+  LiveView view;
+  LiveHttpServer server(view, parse_http_endpoint("127.0.0.1:0", false));
+  view.publish(R"({"scans":[1]})");
+  {
+    httplib::Client sse("127.0.0.1", server.port());
+    sse.set_read_timeout(20, 0);
+    sse.Get("/api/events", [&](const char*, std::size_t) { return false; });
+  }
+  view.publish(R"({"scans":[1],"final":true})", true);
+  const auto t0 = std::chrono::steady_clock::now();
+  server.drain(std::chrono::seconds(60));
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
+  server.stop();
+}
+
 TEST(LiveHttp, ReadOnlyAndLoopbackHostOnly) {
   LiveView view;
   view.publish("{}");

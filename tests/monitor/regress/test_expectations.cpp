@@ -293,6 +293,37 @@ TEST(ExpectationEvaluation, TooFewScansFails) {
   EXPECT_TRUE(all_passed(evaluate(e, f)));
 }
 
+// paper_x_axis's x error has two near-equal lines (6.54 Hz leads in most scans, 7.5 Hz in some): a
+// design made from a 7.5 Hz scan is right at 7.5 Hz, though the first scan peaks at 6.54 Hz (CI, a
+// secure lossy run designed from scan 14). The filter is compared with the scan it was designed from.
+TEST(ExpectationEvaluation, FilterIsComparedWithTheDominantLineOfTheScanItWasDesignedFrom) {
+  const ScenarioExpectations e = parse_scenario_spec("expect:\n  filter_near_dominant: 0.1\n", "s.yaml").expect;
+  const nlohmann::json report = nlohmann::json::parse(R"({
+    "scans": [{"scan_id": 1, "design_id": 0, "dominant_x_hz": 6.547}, {"scan_id": 14, "design_id": 0, "dominant_x_hz": 7.52},
+              {"scan_id": 15, "design_id": 1}],
+    "changes": [{"from_design": 0, "to_design": 1,
+                 "rms_before": {"x": 45, "y": 2, "tz": 3, "z": 4, "tx": 5, "ty": 6},
+                 "rms_after": {"x": 11, "y": 2, "tz": 3, "z": 4, "tx": 5, "ty": 6}}],
+    "filters": [{"design_id": 1, "based_on_scan": 14,
+                 "axes": {"x": {"filters": [{"omega_rad_s": 47.13, "rho": 0.64, "eta": 0.045}],
+                                "predicted_rms": {"with": 11.0, "without": 44.5}}}}]})");
+  RunFacts f;
+  facts_from_report(report, f);
+  EXPECT_DOUBLE_EQ(f.dominant_x_hz, 6.547);
+  EXPECT_DOUBLE_EQ(f.design_scan_dominant_x_hz, 7.52);
+  const auto near = [&] {
+    for (const auto& c : evaluate(e, f))
+      if (c.text.find("of the dominant x frequency") != std::string::npos) return c;
+    throw std::runtime_error("no filter_near_dominant check");
+  };
+  EXPECT_TRUE(near().passed) << near().text;  // 7.501 Hz vs 7.52 Hz (6.547 Hz would be 14.6 % off)
+  EXPECT_NE(near().text.find("(of the scan designed from)"), std::string::npos) << near().text;
+  f.design_scan_dominant_x_hz = 6.2;  // the scan designed from peaked elsewhere: 21 % off
+  EXPECT_FALSE(near().passed) << near().text;
+  f.design_scan_dominant_x_hz = 0.0;  // that scan not in the record: the first unfiltered scan's
+  EXPECT_FALSE(near().passed) << near().text;
+}
+
 TEST(RunFactsFromFiles, ReportAndLogs) {
   const nlohmann::json report = nlohmann::json::parse(R"({
     "scans": [{"scan_id": 1, "design_id": 0, "dominant_x_hz": 6.55}, {"scan_id": 2, "design_id": 0, "dominant_x_hz": 6.5},
