@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "idl/messages.h"
 #include "idl/topics.h"
@@ -28,6 +29,10 @@ class Writer {
   virtual void write(const T& sample) = 0;
   // Number of readers currently matched (discovered and QoS-compatible).
   virtual int matched_readers() const = 0;
+  // The participant names of the matched readers, one per reader, sorted (the name a process
+  // announces in discovery: "designer", "monitor"...; "" where it is not known yet). Readiness by
+  // role: a third-party observer does not stand in for the monitor.
+  virtual std::vector<std::string> matched_reader_participants() const = 0;
   // Blocks until every matched reader acknowledged every sample written so far, or the
   // timeout expired (returns false). A best-effort flow control for deep KEEP_LAST streams.
   virtual bool wait_for_acknowledgments(std::chrono::milliseconds timeout) = 0;

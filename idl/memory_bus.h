@@ -7,6 +7,7 @@
 // TRANSIENT_LOCAL), the other topics are VOLATILE. Delivery is synchronous and lossless.
 #pragma once
 
+#include <algorithm>
 #include <deque>
 #include <map>
 #include <memory>
@@ -28,6 +29,7 @@ class MemoryDomain {
     std::mutex m;
     std::deque<T> items;
     std::shared_ptr<net::Notifier> notifier;
+    std::string participant;  // the reading bus's name
   };
 
   template <class T>
@@ -50,10 +52,12 @@ class MemoryDomain {
   }
 
   template <class T>
-  std::shared_ptr<Queue<T>> add_reader(const Topic<T>& topic, std::shared_ptr<net::Notifier> notifier) {
+  std::shared_ptr<Queue<T>> add_reader(const Topic<T>& topic, std::shared_ptr<net::Notifier> notifier,
+                                       std::string participant = {}) {
     std::lock_guard<std::mutex> lk(m_);
     auto q = std::make_shared<Queue<T>>();
     q->notifier = std::move(notifier);
+    q->participant = std::move(participant);
     auto& t = state(topic);
     q->items.assign(t.retained.begin(), t.retained.end());
     t.readers.push_back(q);
@@ -79,6 +83,16 @@ class MemoryDomain {
     int n = 0;
     for (auto& w : state(topic).readers) n += w.expired() ? 0 : 1;
     return n;
+  }
+
+  template <class T>
+  std::vector<std::string> reader_participants(const Topic<T>& topic) {
+    std::lock_guard<std::mutex> lk(m_);
+    std::vector<std::string> names;
+    for (auto& w : state(topic).readers)
+      if (auto q = w.lock()) names.push_back(q->participant);
+    std::sort(names.begin(), names.end());
+    return names;
   }
 
  private:
@@ -111,8 +125,9 @@ class MemoryDomain {
 
 class MemoryBus final : public BusFor<MemoryBus> {
  public:
-  explicit MemoryBus(std::shared_ptr<MemoryDomain> domain)
-      : domain_(std::move(domain)), notifier_(std::make_shared<Notifier>()) {}
+  // participant: the name its readers are matched under (FastDdsBusOptions::participant_name).
+  explicit MemoryBus(std::shared_ptr<MemoryDomain> domain, std::string participant = {})
+      : domain_(std::move(domain)), notifier_(std::make_shared<Notifier>()), participant_(std::move(participant)) {}
 
   template <class T>
   std::unique_ptr<Writer<T>> make_writer(const Topic<T>& topic) {
@@ -120,7 +135,7 @@ class MemoryBus final : public BusFor<MemoryBus> {
   }
   template <class T>
   std::unique_ptr<Reader<T>> make_reader(const Topic<T>& topic) {
-    return std::make_unique<MemReader<T>>(domain_, topic, domain_->add_reader(topic, notifier_));
+    return std::make_unique<MemReader<T>>(domain_, topic, domain_->add_reader(topic, notifier_, participant_));
   }
 
   bool wait(std::chrono::milliseconds timeout) override { return notifier_->wait(timeout); }
@@ -136,6 +151,7 @@ class MemoryBus final : public BusFor<MemoryBus> {
     ~MemWriter() override { d_->add_writer(topic_, -1); }
     void write(const T& s) override { d_->publish(topic_, s); }
     int matched_readers() const override { return d_->readers(topic_); }
+    std::vector<std::string> matched_reader_participants() const override { return d_->reader_participants(topic_); }
     bool wait_for_acknowledgments(std::chrono::milliseconds) override { return true; }
 
    private:
@@ -170,6 +186,7 @@ class MemoryBus final : public BusFor<MemoryBus> {
 
   std::shared_ptr<MemoryDomain> domain_;
   std::shared_ptr<Notifier> notifier_;
+  std::string participant_;
 };
 
 }  // namespace scantwin::net

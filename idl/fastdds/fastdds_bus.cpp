@@ -5,6 +5,7 @@
 #include "idl/fastdds/idl_convert.h"
 #include "idl/notifier.h"
 
+#include <algorithm>
 #include <atomic>
 #include <deque>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -304,6 +306,17 @@ class Identities final : public fdds::DomainParticipantListener {
     own_ = p;
     own_subject_ = std::move(subject);
   }
+  // The name participant `p` announced ("" while not discovered; our own: ours).
+  std::string name_of(const eprosima::fastrtps::rtps::GuidPrefix_t& p) const {
+    std::lock_guard<std::mutex> lk(m_);
+    if (p == own_) return own_name_;
+    const auto it = names_.find(key(p));
+    return it == names_.end() ? std::string() : it->second;
+  }
+  void set_own_name(std::string n) {
+    std::lock_guard<std::mutex> lk(m_);
+    own_name_ = std::move(n);
+  }
   SampleSender sender_of(const eprosima::fastrtps::rtps::GuidPrefix_t& p) const {
     SampleSender s;
     s.secure = secure_;
@@ -332,6 +345,7 @@ class Identities final : public fdds::DomainParticipantListener {
     if (info.status == St::REMOVED_PARTICIPANT || info.status == St::DROPPED_PARTICIPANT) {
       subjects_.erase(k);
       authenticated_.erase(k);
+      names_.erase(k);
       return;
     }
     for (const auto& p : info.info.identity_token_.properties())
@@ -365,6 +379,7 @@ class Identities final : public fdds::DomainParticipantListener {
   std::map<std::string, std::string> names_;
   eprosima::fastrtps::rtps::GuidPrefix_t own_;
   std::string own_subject_;
+  std::string own_name_;
   std::map<std::string, std::string> subjects_;
   std::set<std::string> authenticated_;
 };
@@ -420,7 +435,7 @@ struct Core {
 };
 
 template <class Msg, class Idl>
-class DdsWriter final : public Writer<Msg> {
+class DdsWriter final : public Writer<Msg>, private fdds::DataWriterListener {
  public:
   DdsWriter(std::shared_ptr<Core> core, fdds::Topic* topic, const std::string& profile)
       : core_(std::move(core)) {
@@ -428,12 +443,16 @@ class DdsWriter final : public Writer<Msg> {
     if (core_->publisher->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
       throw DdsSetupError("DDS: data_writer profile '" + profile + "' missing from the profiles file");
     set_xcdr1(qos.representation());
-    writer_ = core_->publisher->create_datawriter(topic, qos, nullptr, fdds::StatusMask::none());
+    // The matched readers' GUIDs (on_publication_matched): their participants' names give readiness by role.
+    writer_ = core_->publisher->create_datawriter(topic, qos, this, fdds::StatusMask::publication_matched());
     if (writer_ == nullptr)
       throw DdsSetupError("DDS: create_datawriter(" + topic->get_name() + ", profile " + profile +
                           ") failed (under DDS-Security: this identity may not publish on the topic)");
   }
-  ~DdsWriter() override { core_->publisher->delete_datawriter(writer_); }
+  ~DdsWriter() override {
+    writer_->set_listener(nullptr);  // no callback into a half-destroyed writer
+    core_->publisher->delete_datawriter(writer_);
+  }
 
   void write(const Msg& m) override {
     to_idl(m, sample_);
@@ -447,6 +466,17 @@ class DdsWriter final : public Writer<Msg> {
     if (writer_->get_publication_matched_status(st) != ReturnCode_t::RETCODE_OK) return 0;
     return st.current_count;
   }
+  std::vector<std::string> matched_reader_participants() const override {
+    std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> prefixes;
+    {
+      std::lock_guard<std::mutex> lk(matched_m_);
+      for (const auto& g : matched_) prefixes.push_back(g.guidPrefix);
+    }
+    std::vector<std::string> names;
+    for (const auto& p : prefixes) names.push_back(core_->identities.name_of(p));
+    std::sort(names.begin(), names.end());
+    return names;
+  }
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
     const auto ms = timeout.count();
     const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(ms / 1000),
@@ -455,9 +485,21 @@ class DdsWriter final : public Writer<Msg> {
   }
 
  private:
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(s.last_subscription_handle);
+    {
+      std::lock_guard<std::mutex> lk(matched_m_);
+      if (s.current_count_change > 0) matched_.insert(guid);
+      if (s.current_count_change < 0) matched_.erase(guid);
+    }
+    core_->notifier.notify();
+  }
+
   std::shared_ptr<Core> core_;
   fdds::DataWriter* writer_ = nullptr;
   Idl sample_;  // reused: no allocation per write once sized
+  mutable std::mutex matched_m_;
+  std::set<eprosima::fastrtps::rtps::GUID_t> matched_;  // the matched readers (Fast DDS listener thread)
 };
 
 template <class Msg, class Idl>
@@ -662,6 +704,7 @@ class FastDdsBus final : public BusFor<FastDdsBus> {
                                                       "unsigned governance/permissions document?)"
                                                 : std::string()));
     core_->identities.set_own(core_->participant->guid().guidPrefix, own_subject);
+    core_->identities.set_own_name(o.participant_name);
     core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     if (core_->publisher == nullptr) throw DdsSetupError("DDS: create_publisher failed");
     core_->subscriber = core_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

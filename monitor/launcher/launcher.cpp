@@ -271,7 +271,8 @@ ChildCommands child_commands(const LauncherOptions& o, int domain, const fs::pat
     c.designer.push_back(fs::absolute(o.design_config).string());
   }
   c.stage_sim = {o.stage_sim_exe, "serve", "--scenario", fs::absolute(o.scenario_file).string(), "--domain",
-                 std::to_string(domain), "--speed", o.speed, "--wait-readers", std::to_string(2 + o.extra_error_readers)};
+                 std::to_string(domain), "--speed", o.speed, "--wait-readers", std::to_string(2 + o.extra_error_readers),
+                 "--wait-reader-roles", "designer,monitor"};
   if (o.repeat_disturbance) c.stage_sim.push_back("--repeat-disturbance");
   add_supervision_args(c, report_dir.parent_path());
   return c;

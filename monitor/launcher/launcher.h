@@ -54,8 +54,9 @@ struct LauncherOptions {
   std::string speed = "max";
   bool repeat_disturbance = false;
   // Error-stream readers besides the designer and the monitor (an observer such as a Cyclone DDS or
-  // test subscriber): the twin waits for 2 + this many before scan 1, because it counts readers, not
-  // roles, and would otherwise start when the observer and the designer matched but the monitor had not.
+  // test subscriber) that must see scan 1 from its start: the twin waits for 2 + this many readers
+  // before scan 1, among them the designer's and the monitor's (by participant name), so an
+  // observer never stands in for either.
   int extra_error_readers = 0;
   std::string design_config;  // designer --config
   std::string stage_sim_exe, designer_exe, monitor_exe;

@@ -39,6 +39,9 @@ int run_stage_sim_serve(int argc, char** argv) {
                             "phase margin Phi_m a filter set must keep, deg (default: the scenario's operation.safety.pm_deg, 20)");
   app.add_option("--wait-readers", c.node.wait_for_readers,
                  "before the first scan, wait up to 60 s for this many error-stream readers (default 0)");
+  app.add_option("--wait-reader-roles", c.node.wait_for_roles,
+                 "... among them a reader of each of these participants, by name (e.g. designer,monitor)")
+      ->delimiter(',');
   app.add_option("--state", c.node.state_file,
                  "state file: the accepted filter set and scan counter are kept there, a restarted twin resumes from it");
   app.add_option("--chunk-samples", c.node.chunk_samples, "samples per error chunk (default 1000, max 1024)");

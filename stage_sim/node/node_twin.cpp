@@ -29,6 +29,8 @@ void TwinNodeOptions::validate() const {
   if (chunk_samples == 0 || chunk_samples > net::kMaxChunkSamples)
     throw std::invalid_argument("--chunk-samples must be in 1.." + std::to_string(net::kMaxChunkSamples));
   if (wait_for_readers < 0) throw std::invalid_argument("--wait-readers must be >= 0");
+  for (const auto& r : wait_for_roles)
+    if (r.empty()) throw std::invalid_argument("--wait-reader-roles: an empty name");
   if (ack_window == 0) throw std::invalid_argument("--ack-window must be > 0");
   if (!(ack_timeout_s > 0.0)) throw std::invalid_argument("--ack-timeout must be > 0 s");
   if (process_name.empty()) throw std::invalid_argument("process name must not be empty");
@@ -121,15 +123,33 @@ void TwinNode::identify() {
   status(net::StatusEvent::info, buf);
 }
 
+bool TwinNode::error_readers_ready() const {
+  const std::vector<std::string> names = errors_->matched_reader_participants();
+  if (static_cast<int>(names.size()) < o_.wait_for_readers) return false;
+  std::vector<std::string> left = names;  // each reader stands for one role
+  for (const auto& role : o_.wait_for_roles) {
+    const auto it = std::find(left.begin(), left.end(), role);
+    if (it == left.end()) return false;
+    left.erase(it);
+  }
+  return true;
+}
+
 void TwinNode::wait_for_error_readers() {
   const auto end = Clock::now() + std::chrono::seconds(60);
-  while (!stopping() && errors_->matched_readers() < o_.wait_for_readers && Clock::now() < end) {
+  while (!stopping() && !error_readers_ready() && Clock::now() < end) {
     bus_.wait(std::chrono::milliseconds(20));
     heartbeat_if_due();
   }
-  if (errors_->matched_readers() < o_.wait_for_readers)
-    status(net::StatusEvent::info, "only " + std::to_string(errors_->matched_readers()) + " of " +
-                                       std::to_string(o_.wait_for_readers) + " error readers after 60 s; scanning anyway");
+  if (!error_readers_ready()) {
+    std::string seen;
+    for (const auto& n : errors_->matched_reader_participants()) seen += (seen.empty() ? "" : ", ") + (n.empty() ? "?" : n);
+    std::string roles;
+    for (const auto& r : o_.wait_for_roles) roles += (roles.empty() ? "" : ", ") + r;
+    status(net::StatusEvent::info, "after 60 s the error stream has readers [" + seen + "], waited for " +
+                                       std::to_string(o_.wait_for_readers) + (roles.empty() ? "" : " including " + roles) +
+                                       "; scanning anyway");
+  }
 }
 
 void TwinNode::activate(const net::FilterSetMsg& set) {
@@ -298,7 +318,7 @@ int TwinNode::run() {
   if (stopping()) return 0;
   frf_writer_->write(net::to_message(plant_, controller_, 1, frf_measured_, scenario_.name));
   status(net::StatusEvent::info, "published FRF 1");
-  if (o_.wait_for_readers > 0) wait_for_error_readers();
+  if (o_.wait_for_readers > 0 || !o_.wait_for_roles.empty()) wait_for_error_readers();
   const std::uint32_t first_scan = resume_state();
   for (std::uint32_t scan_id = first_scan; (o_.scans == 0 || scan_id <= static_cast<std::uint32_t>(o_.scans)) && !stopping();
        ++scan_id) {

@@ -50,6 +50,9 @@ struct TwinNodeOptions {
   std::uint64_t ack_window = 64;     // chunks between acknowledgment waits (flow control)
   double ack_timeout_s = 3.0;        // a reader that does not acknowledge by then is left behind
   int wait_for_readers = 0;          // before scan 1, wait (<= 60 s) for this many error readers
+  // ... among them one from a participant of each of these names (e.g. designer, monitor): an
+  // observer that matched first does not stand in for the monitor (readiness by role)
+  std::vector<std::string> wait_for_roles;
   FilterSafetyOptions safety;        // stage_sim serve takes the margins from the scenario's
                                      // operation.safety
   std::string state_file;            // empty: nothing persisted, nothing resumed
@@ -103,7 +106,8 @@ class TwinNode {
   bool stopping() const { return stop_.load(); }
   // The parts of run(), in its order.
   void identify();                // the identification experiment, when no FRF was given
-  void wait_for_error_readers();  // up to 60 s for o_.wait_for_readers readers
+  void wait_for_error_readers();  // up to 60 s for o_.wait_for_readers readers and o_.wait_for_roles
+  bool error_readers_ready() const;
   void apply_pending_set(std::uint32_t scan_id);
   void activate(const net::FilterSetMsg& set);  // active_set_, active_id_, active_filters_
   twin::Scenario scenario_for_scan(std::uint32_t scan_id);  // its seed and scan velocity

@@ -90,3 +90,17 @@ TEST(MemoryBus, TopicsOfOneTypeAreSeparateChannels) {
   constexpr Topic<ErrorChunkMsg> clash{"test/proposals", "scantwin_errors", 0};
   EXPECT_THROW(b.reader(clash), std::invalid_argument);
 }
+
+TEST(MemoryBus, AWriterNamesTheParticipantsOfItsReadersSorted) {
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus twin(domain, "stage_sim"), monitor(domain, "monitor"), designer(domain, "designer"), anonymous(domain);
+  auto w = twin.writer(topics::errors);
+  EXPECT_TRUE(w->matched_reader_participants().empty());
+  auto r1 = monitor.reader(topics::errors);
+  auto r2 = designer.reader(topics::errors);
+  auto r3 = anonymous.reader(topics::errors);
+  auto other_topic = monitor.reader(topics::frf);  // not a reader of this writer
+  EXPECT_EQ(w->matched_reader_participants(), (std::vector<std::string>{"", "designer", "monitor"}));
+  r1.reset();
+  EXPECT_EQ(w->matched_reader_participants(), (std::vector<std::string>{"", "designer"}));
+}

@@ -24,11 +24,12 @@ std::string test_name() {
   return std::string(info->test_suite_name()) + "." + info->name();
 }
 
-std::unique_ptr<Bus> make_bus(int domain, const std::string& profile = "scantwin_participant") {
+std::unique_ptr<Bus> make_bus(int domain, const std::string& profile = "scantwin_participant",
+                              const std::string& name = "test_dds") {
   FastDdsBusOptions o;
   o.domain_id = domain;
   o.participant_profile = profile;
-  o.participant_name = "test_dds";
+  o.participant_name = name;
   return make_fastdds_bus(o);
 }
 
@@ -431,4 +432,26 @@ TEST(DdsHostilePeer, FilterSetsThatCannotBeDecodedOrAreOutOfRangeAreCountedAndDr
   }
   EXPECT_EQ(rejected, 6u) << last;
   EXPECT_NE(last.find("17 peak filters"), std::string::npos) << last;
+}
+
+// Readiness by role (stage_sim's --wait-reader-roles): a writer names the participants of its
+// matched readers, as they announced themselves, and forgets one that left.
+TEST(DdsDiscovery, AWriterNamesTheParticipantsOfItsMatchedReaders) {
+  const int domain = private_domain_id(test_name());
+  auto twin = make_bus(domain, "scantwin_participant", "stage_sim");
+  auto writer = twin->writer(topics::errors);
+  auto monitor = make_bus(domain, "scantwin_participant", "monitor");
+  auto designer = make_bus(domain, "scantwin_participant", "designer");
+  auto r1 = monitor->reader(topics::errors);
+  auto r2 = designer->reader(topics::errors);
+  const std::vector<std::string> both = {"designer", "monitor"};
+  auto wait_for = [&](const std::vector<std::string>& want) {
+    const auto end = std::chrono::steady_clock::now() + 20s;
+    while (writer->matched_reader_participants() != want && std::chrono::steady_clock::now() < end) twin->wait(50ms);
+    return writer->matched_reader_participants();
+  };
+  EXPECT_EQ(wait_for(both), both);
+  EXPECT_EQ(writer->matched_readers(), 2);
+  r1.reset();  // the monitor's reader goes away
+  EXPECT_EQ(wait_for({"designer"}), std::vector<std::string>{"designer"});
 }

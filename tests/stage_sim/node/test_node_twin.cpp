@@ -544,3 +544,39 @@ TEST(TwinNode, AppliesAndResumesACascadeWithItsLeadLag) {
   EXPECT_EQ(second.scans()[0].rms_count, direct);
   std::remove(state.c_str());
 }
+
+// Readiness by role: an observer and the designer matched first do not make the twin start; the
+// monitor, matched later, gets scan 1 from its first chunk. (Counting readers alone, the twin
+// started with the observer and the designer, and the monitor missed scan 1's start: lossy CI run.)
+TEST(TwinNode, WaitsForTheMonitorByNameNotForAnyTwoErrorReaders) {
+  twin::Scenario s = twin::default_scenario();
+  s.scan.region_duration_s = 0.5;
+  s.scan.regions = 1;
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus twin_bus(domain, "stage_sim"), observer(domain, "test_observer"), designer(domain, "designer"),
+      monitor(domain, "monitor");
+  stage_sim::TwinNodeOptions o;
+  o.scans = 1;
+  o.verbose = false;
+  o.wait_for_readers = 2;
+  o.wait_for_roles = {"designer", "monitor"};
+  stage_sim::TwinNode node(twin_bus, s, o);
+  node.set_frf(default_frf().plant, default_frf().controller, false);
+  auto seen_by_observer = observer.reader(topics::errors);
+  auto seen_by_designer = designer.reader(topics::errors);
+  std::thread run([&] { node.run(); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  ErrorChunkMsg c;
+  EXPECT_FALSE(seen_by_observer->take(c)) << "the twin scanned before the monitor's reader matched";
+  auto seen_by_monitor = monitor.reader(topics::errors);
+  run.join();
+  ASSERT_TRUE(seen_by_monitor->take(c));
+  EXPECT_EQ(c.sequence_number, 0u);  // scan 1 from its start
+  EXPECT_EQ(c.scan_id, 1u);
+}
+
+TEST(TwinNodeOptions, AnEmptyRoleNameIsACallersMistake) {
+  stage_sim::TwinNodeOptions o;
+  o.wait_for_roles = {"designer", ""};
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
