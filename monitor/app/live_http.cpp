@@ -101,7 +101,16 @@ struct LiveHttpServer::Impl {
   httplib::Server svr;
   std::mutex m;
   std::condition_variable cv;
-  std::map<int, std::uint64_t> streams;  // open event streams: id -> version last sent
+  // An open event stream. A write into a connection the page has closed still succeeds (the kernel
+  // takes it; the peer's reset comes back after it), so a version counts as delivered only when a
+  // later write on the same stream, at least kConfirmAfter after it, succeeded too.
+  struct Stream {
+    std::uint64_t sent = 0;       // the version last written
+    std::uint64_t confirmed = 0;  // the version known to have reached a live connection
+    std::chrono::steady_clock::time_point sent_at{};
+  };
+  static constexpr std::chrono::milliseconds kConfirmAfter{150};
+  std::map<int, Stream> streams;
   // Streams that ended while the run went on, oldest first: their page's EventSource comes back
   // after the "retry:" interval (2 s) and then takes one of these. drain() waits for such pages
   // too: the final state must reach a page that was between two connections when the run ended.
@@ -163,7 +172,7 @@ LiveHttpServer::LiveHttpServer(LiveView& view, HttpEndpoint endpoint)
     {
       std::lock_guard<std::mutex> lk(impl_->m);
       id = impl_->next_id++;
-      impl_->streams[id] = 0;
+      impl_->streams[id] = Impl::Stream{};
       if (!impl_->dropped.empty()) impl_->dropped.pop_front();  // a page came back
     }
     res.set_chunked_content_provider(
@@ -174,22 +183,31 @@ LiveHttpServer::LiveHttpServer(LiveView& view, HttpEndpoint endpoint)
             if (!sink.write(retry.data(), retry.size())) return false;
             first = false;
           }
-          std::uint64_t seen = 0;
+          Impl::Stream st;
           {
             std::lock_guard<std::mutex> lk(impl_->m);
-            seen = impl_->streams[id];
+            st = impl_->streams[id];
           }
-          const LiveView::Snapshot s = view_.wait_newer(seen, std::chrono::seconds(10));
+          // A version not yet confirmed: write again soon (a comment line if nothing is new).
+          const auto wait = st.confirmed < st.sent ? Impl::kConfirmAfter : std::chrono::milliseconds(10000);
+          const LiveView::Snapshot s = view_.wait_newer(st.sent, wait);
           if (view_.closed()) return false;
+          const auto now = std::chrono::steady_clock::now();
+          if (s.version == st.sent && now - st.sent_at < Impl::kConfirmAfter) return true;  // woken early
           std::string out;
-          if (s.version > seen)
+          if (s.version > st.sent)
             out = "id: " + std::to_string(s.version) + "\nevent: state\ndata: " + s.json + "\n\n";
           else
             out = ": alive\n\n";
           if (!sink.is_writable() || !sink.write(out.data(), out.size())) return false;
           {
             std::lock_guard<std::mutex> lk(impl_->m);
-            impl_->streams[id] = s.version;
+            auto& cur = impl_->streams[id];
+            if (now - cur.sent_at >= Impl::kConfirmAfter) cur.confirmed = cur.sent;
+            if (s.version > cur.sent) {
+              cur.sent = s.version;
+              cur.sent_at = now;
+            }
           }
           impl_->cv.notify_all();
           return true;
@@ -231,8 +249,8 @@ void LiveHttpServer::drain(std::chrono::milliseconds timeout) {
     const auto now = Clock::now();
     while (!impl_->dropped.empty() && now - impl_->dropped.front() > kComesBackWithin) impl_->dropped.pop_front();
     bool done = impl_->dropped.empty();
-    for (const auto& [id, v] : impl_->streams)
-      if (v < want) done = false;
+    for (const auto& [id, st] : impl_->streams)
+      if (st.confirmed < want) done = false;
     if (done || now >= end) return;
     // Woken by every stream that sends or ends; the 100 ms tick ages the dropped ones.
     impl_->cv.wait_for(lk, std::min<Clock::duration>(end - now, std::chrono::milliseconds(100)));

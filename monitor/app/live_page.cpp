@@ -308,8 +308,9 @@ const std::string& live_page_js() {
     var s = JSON.parse(ev.data);
     render(s);
     if (s.final) {
+      // Kept open: the monitor confirms the final state's delivery by a later write, then ends the
+      // stream itself (onerror below closes it for good).
       ended = true;
-      es.close();
       conn("ended", s.timed_out ? "run ended (monitor timed out): final numbers, as in report.json"
                                 : "run ended: final numbers, as in report.json");
     } else {
@@ -317,7 +318,8 @@ const std::string& live_page_js() {
     }
   });
   es.onerror = function () {
-    if (!ended) conn("lost", last ? "monitor not reachable (stopped?): last numbers shown, reconnecting\u2026"
+    if (ended) { es.close(); return; }
+    conn("lost", last ? "monitor not reachable (stopped?): last numbers shown, reconnecting\u2026"
                                   : "monitor not reachable, retrying\u2026");
   };
 })();

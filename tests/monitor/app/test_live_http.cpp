@@ -128,7 +128,9 @@ TEST(LiveHttp, StateAndEventStreamFollowTheView) {
   const std::string want = "retry: 2000\n\nid: 1\nevent: state\ndata: {\"scans\":[1]}\n\n"
                            "id: 2\nevent: state\ndata: {\"scans\":[1,2]}\n\n"
                            "id: 3\nevent: state\ndata: {\"scans\":[1,2,3],\"final\":true}\n\n";
-  EXPECT_EQ(received, want);
+  // Between the states: comment lines (": alive", the server's delivery confirmations), which an
+  // EventSource ignores; the states themselves exactly, in order.
+  EXPECT_EQ(std::regex_replace(received, std::regex(": alive\n\n"), ""), want);
   server.stop();
 }
 
