@@ -172,7 +172,7 @@ fi
 if [[ $mode != discovery-server ]]; then start mon monitor.log "${monitor_cmd[@]}"; fi
 start design designer.log "$build/designer/designer" serve "${dds[@]}"
 start stage stage_sim.log "$build/stage_sim/stage_sim" serve --scenario "$scenario" "${dds[@]}" --speed max \
-  --wait-readers 2 --repeat-disturbance
+  --wait-readers 2 --wait-reader-roles designer,monitor --repeat-disturbance
 if [[ $mode == discovery-server ]]; then
   # stage_sim and designer matched (the designer has the FRF), through the servers.
   wait_log "$work/designer.log" "received FRF" 60 || die "the designer never received the FRF"
