@@ -22,13 +22,18 @@
 # binds and the filter goes to rho = 1, is scenarios/robust_controller.yaml.
 #
 # Cross-axis paths of the paper's Fig. 18 discussion (twin/plant.h): the x error motion is read by
-# the y, tz and z measurements (sensor_crosstalk column x: -1.0 %, +1.0 %, -1.2 %: beam tilt /
-# mirror non-orthogonality, the gain mismatch of the two x beams over the tz baseline, the 45 deg z
-# mirror), and f_x acts 12 mm off the CoG in y and 20 mm in z (fx_point_m), while the coarse-stage
-# x force enters through the gravity canceller with its own lever arms (band_coupling tz, ty): the
-# harder x loop at 6.54 Hz shifts the x torque from the canceller's lever arm to the motor's and
-# pushes ty (and, through the rotation cross-talk, tx) up. At these magnitudes y and z barely move
-# (eq. 29: -0.1 % and 0.0 %): their own coarse-stage and ground forces dominate their errors.
+# the y, tz, z and tx measurements (sensor_crosstalk column x: -1.0 %, +1.0 %, -1.2 %, +1.0 %: the
+# y head's residual angle to the x mirror, the gain mismatch of the two x beams over the tz
+# baseline, the 45 deg z mirrors (mean -1.2 %) and their 1 % difference over the 1 m tx baseline),
+# and f_x acts 12 mm off the CoG in y and 20 mm in z (fx_point_m), while the coarse-stage force
+# enters through the gravity canceller with its own lever arms (band_coupling tz, tx, ty). On this
+# loop S_x(6.5 - 7.5 Hz) is 0.12 - 0.17 at about -140 deg: the filter removes the x motion there,
+# so tz falls (-5 %: the yaw of the net x force at 12 mm), and the terms that partly cancelled the
+# canceller's torques vanish, so ty (+8 %: the net x force at 20 mm) and tx (+1 %: the tx sensor's
+# x) rise. y and z move by only ~0.3 %: their errors (15.7 and 24.1 count RMS) are their own
+# coarse-stage and ground forces, and the x path alone puts 0.11 count RMS into y; a 2 % drop
+# would need 8-10 % cross-talk (y <- x, z <- x), 8-10x what beam alignment gives, or y and z own
+# errors of ~2-3 count. The twin does not fake that part of Fig. 18.
 #
 # Required keys: seed, control_rate_hz. Every other key may be omitted (then the value below is the
 # default). This file lists every value; `stage_sim export` writes the same form as
@@ -53,7 +58,7 @@ plant:  # 6-DOF plant (twin/plant.h); count = 1 nm / 1 nrad
     - [-0.01, 1.0, 0.007, 0.0, 0.0, 0.0]
     - [0.01, -0.012, 1.0, 0.0, 0.0, 0.0]
     - [-0.012, 0.0, 0.0, 1.0, 0.009, -0.011]
-    - [0.0, 0.005, 0.0, 0.015, 1.0, -0.005]
+    - [0.01, 0.005, 0.0, 0.015, 1.0, -0.005]
     - [-0.007, 0.0, 0.0, 0.006, 0.008, 1.0]
   delay_s: 0.00025  # actuator + computation delay tau, s
   sensor_count_per_m: 1000000000.0  # count per m
@@ -245,10 +250,12 @@ identification:  # closed-loop multisine FRF experiment (twin/identification.h)
 # error frequency and puts the filter there; the optimum touches the circle condition (eq. 20, the
 # paper's Figs. 13-14); x RMS drops by at least 60 % and agrees with the eq. 29 prediction within
 # 10 %; the loop with the filter keeps eqs. 20-21. The other axes, with the same disturbance
-# realization before and after (measured by `twin run`: y -0.3 %, tz -4.8 %, z -0.3 %, tx -0.1 %,
-# ty +8.0 %): tz, y and z lower (the x error they read is smaller), ty higher (the x control force
-# at 6.54 Hz is larger). tx is not checked: at the stage's magnitudes no path from the x loop
-# reaches it beyond its own disturbance (see twin/plant.h).
+# realization before and after (measured by `twin run --repeat-disturbance`: x -75.6 %, y -0.26 %,
+# tz -4.8 %, z -0.26 %, tx +1.0 %, ty +8.0 %): tz, y and z lower (the x motion they read is
+# smaller), tx and ty higher (the torques that partly cancelled their canceller torques vanish).
+# The paper's size of the y and z drop (the issue asked for >= 2 %) is not checked: at this stage's
+# magnitudes it is out of reach of the paths the twin models (see the Fig. 18 note above and
+# twin/plant.h for the numbers).
 expect:
   run: {scans: 3, after_filter: 1, timeout_s: 240, repeat_disturbance: true}
   feasible: true
@@ -259,9 +266,10 @@ expect:
   binding: circle
   rms:
     x: {max_ratio: 0.40, min_before: 40}
-    y: {max_ratio: 1.0}
+    y: {max_ratio: 0.999}
     tz: {max_ratio: 0.98}
-    z: {max_ratio: 1.0}
+    z: {max_ratio: 0.999}
+    tx: {min_ratio: 1.005}
     ty: {min_ratio: 1.03}
   prediction_tolerance: 0.10
   margins_held: true

@@ -67,10 +67,11 @@ struct GravityCancellerParams {
   double band_hi_hz = 10.0;
   double band_force_rms_N = 1.0;
   // Per axis input (added to u, so the x entry acts along f_x's line, fx_point_m). The tz, tx, ty
-  // entries are torques of the canceller's own contact (N m per N): its lever arm differs from the
-  // motor's, so the x torque depends on how the x force is shared between the canceller's push and
-  // the motor's reaction: a harder x loop (a peak filter) moves it toward the motor's lever arm and
-  // raises ty (the paper's Fig. 18: "the interaction of the control input from the x-axis").
+  // entries are torques of the canceller's own contact (N m per N) beyond that line. The torque
+  // about y is then c_ty d + a_z (u + d) = (c_ty + a_z S_x) d: on the default loop S_x(6.5 - 7.5 Hz)
+  // is ~0.15 at -140 deg, so the net x force's torque partly cancels the canceller's; a peak filter
+  // drives S_x to ~0 there and ty rises (the paper's Fig. 18: "the interaction of the control input
+  // from the x-axis is increased"; tx likewise through the tx sensor's +1 % of x, twin/plant.h).
   Vec6 band_coupling = (Vec6() << 1.0, 0.4, 0.02, 0.6, 0.05, 0.05).finished();
   // (b) 7.5 Hz beam mode, force amplitude (N) at the antinode
   double mode_freq_hz = 7.5;

@@ -40,8 +40,15 @@ Mat6 default_sensor_crosstalk() {
   //  - z <- x -1.2 %: z is measured through a 45 deg mirror on the stage's x side, whose optical
   //    path changes by x + z; z is the difference with the x beam, and a 1.2 % mismatch (mirror
   //    angle ~6 mrad off 45 deg, beam gain) leaves -1.2 % of x in z.
-  // Each is inside the loop of its axis: the y, tz, z loops see it as an output disturbance, so
-  // it shows in their errors scaled by S_ll at the x error's frequencies (~0.2 at 6.5 Hz).
+  //  - tx <- x +1.0 %: tx = (z_1 - z_2) / b from two such 45 deg z sensors at y = +0.5 m and
+  //    -0.5 m (baseline b = 1 m); their residuals differ (-0.7 % and -1.7 %: the mean is the
+  //    -1.2 % above, the difference 1 % over 1 m), so tx reads +1 % of x (nm -> nrad). This one works the other way
+  //    in the error: S_x at 6.5 - 7.5 Hz is ~0.12-0.17 at -140 deg (the tight loop's net x force is
+  //    nearly in anti-phase with the disturbance), so the x motion tx reads partly cancels tx's own
+  //    canceller torque (same coarse-stage source); the filter removes that x motion and tx rises
+  //    (~+1 %): the paper's "interaction ... from the x-axis is increased" on theta_x.
+  // Each is inside the loop of its axis: the y, tz, z, tx loops see it as an output disturbance, so
+  // it shows in their errors scaled by S_ll at the x error's frequencies (0.12 at 6.54 Hz).
   Mat6 S = Mat6::Identity();
   using A = Axis;
   auto set = [&S](A o, A i, double v) { S(static_cast<int>(o), static_cast<int>(i)) = v; };
@@ -59,6 +66,7 @@ Mat6 default_sensor_crosstalk() {
   set(A::tx, A::ty, -0.005);
   set(A::ty, A::tx, 0.008);
   set(A::tx, A::y, 0.005);
+  set(A::tx, A::x, 0.010);
   set(A::ty, A::x, -0.007);
   return S;
 }

@@ -73,13 +73,21 @@ struct PlantParams {
   Vec6 sensor_gain() const;      // K_s diagonal: count/m or count/rad per axis
 };
 
-// 0.5 - 1.5 % off-diagonals; column x (y -1.0 %, tz +1.0 %, z -1.2 %) is how the y, tz and z
-// sensors read the x error motion (plant.cpp names each origin). Together with f_x's offset from the
-// CoG (fx_point_m: T_z = -a_y f_x, T_y = a_z f_x) these are the cross-axis paths of the paper's
-// Fig. 18 discussion: a peak filter on x lowers the x error those sensors read, and raises the x
-// control force whose torque drives ty. At these magnitudes the paths are ~1 % of the y, z and tx
-// errors (each axis' own coarse-stage and ground forces dominate): tz (1.5 nrad RMS) and ty
-// (3.8 nrad) move by 5-8 %, y, z and tx by < 0.5 % (scenarios/paper_x_axis.yaml).
+// 0.5 - 1.5 % off-diagonals; column x (y -1.0 %, tz +1.0 %, z -1.2 %, tx +1.0 %) is how the y,
+// tz, z and tx sensors read the x error motion (plant.cpp names each origin). Together with f_x's
+// offset from the CoG (fx_point_m: T_z = -a_y f_x, T_y = a_z f_x) these are the cross-axis paths of
+// the paper's Fig. 18 discussion. On the default loop S_x(6.5 - 7.5 Hz) is 0.12 - 0.17 at about
+// -140 deg: the net x force (u + d, the x error motion) is nearly in anti-phase with the
+// disturbance. A peak filter drives it to ~0 near its frequency, so a path that reads the x motion
+// falls (tz -5 %: the yaw of the net x force at a_y), and a path whose term partly cancelled an
+// axis' own canceller torque (same coarse-stage source) rises: ty +8 % (a_z S_x d against the
+// canceller's c_ty d), tx +1 % (the tx sensor's +1 % of x against c_tx d).
+// Why y and z move by only ~0.3 % (scenarios/paper_x_axis.yaml, measured with one disturbance
+// realization): their errors (15.7 and 24.1 count RMS against x 45) are their own coarse-stage and
+// ground forces; the x path alone puts 0.11 count RMS into y. A 2 % drop would need y <- x -8 % and
+// z <- x -10 % (8-10x what interferometer/encoder alignment gives, and 2 orders above a calibrated
+// stage); with 1 % cross-talk it would need y and z own errors of ~2-3 count (y's and z's own
+// disturbances 5-8x lower). Neither is this stage, so the twin does not claim that part of Fig. 18.
 Mat6 default_sensor_crosstalk();
 std::vector<FlexibleMode> default_flexible_modes(const PlantParams& rigid);  // one per axis
 

@@ -7,7 +7,9 @@
 
 #include "twin/controller.h"
 #include "twin/margins.h"
+#include "twin/peak_filter.h"
 #include "twin/plant.h"
+#include "twin/scenario.h"
 
 using namespace scantwin;
 using namespace scantwin::twin;
@@ -259,4 +261,37 @@ TEST(Controller, ValidateNamesTheField) {
   b.sample_period_s = 0.0;
   expect_field(b, "sample_period_s");
   EXPECT_THROW(DiagonalController{b}, std::invalid_argument);
+}
+
+TEST(Controller, Fig18PathsOfTheDefaultStageInTheFrequencyDomain) {
+  // The explanation of paper_x_axis's Fig. 18 pattern (twin/plant.h) in closed form on the model:
+  // with the coarse-stage band force d b (b = band_coupling, per N along x), the measured error is
+  // e = -(I + P C F)^-1 P b d, F = diag(F_x, 1, ..): the designed x filter (eq. 1, 6.54 Hz,
+  // rho 0.72, eta 0.034). Premise: the default loop's S_x(6.5 - 7.5 Hz) is 0.08 - 0.25 at
+  // -170 .. -110 deg. Then at the filter frequency tz falls (it reads the net x force's yaw) and
+  // tx, ty rise (the terms that cancelled part of their own canceller torque vanish).
+  const StagePlant P(PlantParams::defaults());
+  const ControllerParams c = default_controller_for(P.params());
+  const Vec6 b = Scenario::default_disturbances().gravity_canceller.band_coupling;
+  const PeakFilter filt{2 * kPi * 6.54, 0.72, 0.034};
+  const int X = 0, TZ = 2, TX = 4, TY = 5;
+  for (double f : {6.54, 7.5}) {
+    const Mat6c Pf = P.frf(f);
+    Mat6c C = Mat6c::Zero();
+    for (int l = 0; l < kNumAxes; ++l) C(l, l) = axis_controller_frf(c.axis[l], f);
+    const cd Sx = 1.0 / (1.0 + Pf(X, X) * C(X, X));
+    EXPECT_GT(std::abs(Sx), 0.08) << f;
+    EXPECT_LT(std::abs(Sx), 0.25) << f;
+    EXPECT_GT(std::arg(Sx) * 180 / kPi, -170.0) << f;
+    EXPECT_LT(std::arg(Sx) * 180 / kPi, -110.0) << f;
+    Mat6c CF = C;
+    CF(X, X) *= peak_filter_frf(2 * kPi * f, filt);
+    const Vec6c Pb = Pf * b.cast<cd>();
+    const Vec6c e0 = (Mat6c::Identity() + Pf * C).partialPivLu().solve(Pb);
+    const Vec6c e1 = (Mat6c::Identity() + Pf * CF).partialPivLu().solve(Pb);
+    EXPECT_LT(std::abs(e1(X)), 0.35 * std::abs(e0(X))) << f;
+    EXPECT_LT(std::abs(e1(TZ)), std::abs(e0(TZ))) << f;
+    EXPECT_GT(std::abs(e1(TX)), std::abs(e0(TX))) << f;
+    EXPECT_GT(std::abs(e1(TY)), std::abs(e0(TY))) << f;
+  }
 }

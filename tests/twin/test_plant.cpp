@@ -219,6 +219,31 @@ TEST(Plant, XErrorReachesZByTheHandComputedPaths) {
   EXPECT_NEAR(p.sensor_crosstalk(Z, X), -0.012, 1e-15);  // the 45 deg z mirror's residual (plant.cpp)
 }
 
+TEST(Plant, XErrorReachesTxByTheHandComputedPaths) {
+  // tx is the difference of the two 45 deg z sensors over their 1 m baseline; their x residuals
+  // differ by 1 % (plant.cpp), so S_c(tx, x) = +0.01. Below the modes an x force f gives
+  // x = f / m_x, theta_y = a_z f / J_y, theta_z = -a_y f / J_z (fx_point a); at the sensor point r:
+  // x_s = x + ty r_z - tz r_y, y_s = tz r_x, z_s = -ty r_x. The tx reading adds
+  // S_c(tx, x) x_s + S_c(tx, y) y_s + S_c(tx, z) z_s + S_c(tx, ty) ty, the x reading
+  // x_s + S_c(x, y) y_s + S_c(x, tz) tz.
+  const PlantParams p = PlantParams::defaults();
+  const Mat6c H = StagePlant(p).frf(1.0);
+  const int X = 0, Y = 1, TZ = 2, Z = 3, TX = 4, TY = 5;
+  const Eigen::Vector3d& a = p.fx_point_m;
+  const Eigen::Vector3d& r = p.sensor_point_m;
+  const double ty = a.z() * p.mass_x_kg / p.inertia_ty_kgm2;  // per unit x (count/count)
+  const double tz = -a.y() * p.mass_x_kg / p.inertia_tz_kgm2;
+  const double xs = 1.0 + ty * r.z() - tz * r.y(), ys = tz * r.x(), zs = -ty * r.x();
+  const auto& S = p.sensor_crosstalk;
+  const double tx_read = S(TX, X) * xs + S(TX, Y) * ys + S(TX, Z) * zs + S(TX, TY) * ty;
+  const double x_read = xs + S(X, Y) * ys + S(X, TZ) * tz;
+  EXPECT_NEAR((H(TX, X) / H(X, X)).real(), tx_read / x_read, 2e-4);
+  EXPECT_NEAR(S(TX, X), 0.010, 1e-15);
+  // the two z sensors' residuals: mean S_c(z, x), difference S_c(tx, x) x 1 m: -0.7 % and -1.7 %
+  EXPECT_NEAR(S(Z, X) + 0.5 * S(TX, X), -0.007, 1e-12);
+  EXPECT_NEAR(S(Z, X) - 0.5 * S(TX, X), -0.017, 1e-12);
+}
+
 TEST(Plant, ValidateNamesTheField) {
   PlantParams p = PlantParams::defaults();
   p.mass_x_kg = 0.0;
