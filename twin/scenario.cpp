@@ -72,6 +72,7 @@ void Scenario::validate() const {
       fail(key + ".velocity_m_s", e.what());
     }
   }
+  validate_line_schedule(operation.line_schedule, "scenario.operation.line_schedule");
 }
 
 Scenario default_scenario() {

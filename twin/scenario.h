@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "twin/controller.h"
+#include "twin/disturbance_schedule.h"
 #include "twin/disturbances.h"
 #include "twin/identification.h"
 #include "twin/margins.h"
@@ -40,6 +41,8 @@ struct OperationParams {
     double velocity_m_s = 0.1;
   };
   std::vector<VelocityStep> velocity_schedule;
+  // Lines that appear or disappear during a run (twin/disturbance_schedule.h).
+  std::vector<LineStep> line_schedule;
   // Scan velocity of scan `scan_id` (1-based) given the scenario's base velocity.
   double velocity_for_scan(int scan_id, double base_velocity_m_s) const {
     double v = base_velocity_m_s;

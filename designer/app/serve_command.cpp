@@ -30,7 +30,7 @@ int run_designer_serve(int argc, char** argv) {
   CLI::App app{"designer serve: designs peak filters from the twin's FRF and scan errors over Fast DDS",
                "designer serve"};
   cli::add_dds_flags(app, c.dds, "no event lines on stderr");
-  app.add_option("--axis", c.axes, "axis to design (repeatable; default x)");
+  CLI::Option* axis_flag = app.add_option("--axis", c.axes, "axis to design (repeatable; default x, or design.yaml's axes)");
   app.add_option("--config", c.config, "design.yaml (data-formats.md; default: the paper's settings)");
   app.add_option("--redesign-threshold", c.node.redesign_threshold,
                  "redesign when the designed axis' RMS (with any running filter removed by eq. 29) changed by more "
@@ -54,6 +54,7 @@ int run_designer_serve(int argc, char** argv) {
   }
   const int rc = cli::guarded("designer serve", [&] {
     if (!c.config.empty()) c.node.design = load_design_yaml(c.config);
+    c.node.take_running_settings(axis_flag->count() > 0);  // design.yaml's axes, cascade_* keys
     c.node.validate();
     return 0;
   });

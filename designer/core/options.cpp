@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "twin/axes.h"
 #include "twin/format.h"
 
 namespace scantwin::designer {
@@ -71,6 +72,18 @@ void Options::validate() const {
               cascade.compensator_max_ratio <= 100.0,
           "compensator_max_ratio must be in (1, 100] (got " + num(cascade.compensator_max_ratio) + ")");
   require(cascade.max_sweeps >= 1 && cascade.max_sweeps <= 1000, "cascade_max_sweeps must be in [1, 1000]");
+  for (std::size_t i = 0; i < running.axes.size(); ++i) {
+    require(running.axes[i] >= 0 && running.axes[i] < kNumAxes, "axes: axis index out of range");
+    for (std::size_t j = 0; j < i; ++j) require(running.axes[j] != running.axes[i], "axes: an axis given twice");
+  }
+  if (running.cascade_gone_fraction)
+    require(std::isfinite(*running.cascade_gone_fraction) && *running.cascade_gone_fraction > 0.0 &&
+                *running.cascade_gone_fraction < 1.0,
+            "cascade_gone_fraction must be in (0, 1) (got " + num(*running.cascade_gone_fraction) + ")");
+  if (running.cascade_redesign_margin)
+    require(std::isfinite(*running.cascade_redesign_margin) && *running.cascade_redesign_margin >= 0.0 &&
+                *running.cascade_redesign_margin < 1.0,
+            "cascade_redesign_margin must be in [0, 1) (got " + num(*running.cascade_redesign_margin) + ")");
   solver.validate();
 }
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <optional>
+#include <vector>
 #include <string>
 
 #include "designer/socp/settings.h"
@@ -88,6 +89,14 @@ struct Options {
   double active_tol = 1e-3;
   socp::Settings solver;
   CascadeOptions cascade;
+  // Settings of the running designer only (`designer serve`, designer/node/node_designer.h; design.yaml
+  // keys axes, cascade_gone_fraction, cascade_redesign_margin): unset = its own defaults / flags.
+  struct Running {
+    std::vector<int> axes;                          // axes it designs (axis indices, x = 0), in order
+    std::optional<double> cascade_gone_fraction;    // (0, 1)
+    std::optional<double> cascade_redesign_margin;  // [0, 1)
+  };
+  Running running;
 
   // Throws std::invalid_argument naming the first bad field.
   void validate() const;

@@ -9,6 +9,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "twin/axes.h"
 #include "twin/io/data_files.h"
 #include "twin/io/input_file.h"
 #include "twin/io/yaml_text.h"
@@ -72,6 +73,18 @@ Options parse_design_yaml(const std::string& text, const std::string& path, cons
     return std::array<double, 2>{scalar(key, n[0]), scalar(key, n[1])};
   };
 
+  auto axis_list = [&](const std::string& key, const YAML::Node& n) {
+    if (!n.IsSequence() || n.size() == 0)
+      throw io::DataError(path, line_of(n), "key '" + key + "': expected a non-empty list of axes [x, y, ...]");
+    std::vector<int> out;
+    for (const auto& a : n) {
+      const auto i = a.IsScalar() ? axis_index(a.Scalar()) : std::nullopt;
+      if (!i) throw io::DataError(path, line_of(a), "key '" + key + "': expected axis names x y tz z tx ty");
+      out.push_back(*i);
+    }
+    return out;
+  };
+
   using Setter = std::function<void(const std::string&, const YAML::Node&)>;
   const std::map<std::string, Setter> setters = {
       {"gm_db", [&](auto& k, auto& n) { o.margins.gm_db = scalar(k, n); }},
@@ -96,6 +109,10 @@ Options parse_design_yaml(const std::string& text, const std::string& path, cons
       {"compensator_band", [&](auto& k, auto& n) { o.cascade.compensator_band = pair(k, n); }},
       {"compensator_max_ratio", [&](auto& k, auto& n) { o.cascade.compensator_max_ratio = scalar(k, n); }},
       {"cascade_max_sweeps", [&](auto& k, auto& n) { o.cascade.max_sweeps = integer(k, n); }},
+      // The running designer (`designer serve`, docs/designer-node.md): ignored by `designer design`.
+      {"axes", [&](auto& k, auto& n) { o.running.axes = axis_list(k, n); }},
+      {"cascade_gone_fraction", [&](auto& k, auto& n) { o.running.cascade_gone_fraction = scalar(k, n); }},
+      {"cascade_redesign_margin", [&](auto& k, auto& n) { o.running.cascade_redesign_margin = scalar(k, n); }},
   };
   std::map<std::string, std::size_t> key_lines;
   for (auto it = root.begin(); it != root.end(); ++it) {

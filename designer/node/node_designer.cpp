@@ -88,7 +88,18 @@ void DesignerNodeOptions::validate() const {
   if (!(redesign_peak_shift > 0.0)) throw std::invalid_argument("--redesign-peak-shift must be > 0");
   if (!(redesign_line_factor > 1.0)) throw std::invalid_argument("--redesign-line-factor must be > 1");
   if (max_designs < 0) throw std::invalid_argument("--max-designs must be >= 0");
+  if (!(cascade_gone_fraction > 0.0 && cascade_gone_fraction < 1.0))
+    throw std::invalid_argument("cascade_gone_fraction must be in (0, 1)");
+  if (!(cascade_redesign_margin >= 0.0 && cascade_redesign_margin < 1.0))
+    throw std::invalid_argument("cascade_redesign_margin must be in [0, 1)");
   design.validate();
+}
+
+void DesignerNodeOptions::take_running_settings(bool axes_from_flag) {
+  const Options::Running& r = design.running;
+  if (!axes_from_flag && !r.axes.empty()) axes = r.axes;
+  if (r.cascade_gone_fraction) cascade_gone_fraction = *r.cascade_gone_fraction;
+  if (r.cascade_redesign_margin) cascade_redesign_margin = *r.cascade_redesign_margin;
 }
 
 DesignerNode::DesignerNode(net::Bus& bus, DesignerNodeOptions options)
@@ -279,6 +290,7 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
   }
   if (o_.max_designs > 0 && automatic_designs_ >= o_.max_designs) return;
   if (last_published_ && scan.design_id == *last_published_) newest_ran_ = true;
+  if (scan.design_id != 0) ran_.insert(scan.design_id);
   if (last_published_ && scan.design_id != *last_published_) {
     if (!newest_ran_) return;  // the twin has not applied our newest set yet
     // The twin ran our newest set and now runs another one (not a revert: on_revert said that):
@@ -353,7 +365,7 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
     const std::optional<ScanRecord> e0 = unfiltered_equivalent(scan);
     if (!e0) return;
     std::string gone_why;
-    const bool gone = !gone_filters(*e0, sets_.at(scan.design_id), gone_why).empty();
+    const bool gone = !gone_filters(*e0, sets_.at(scan.design_id), amp, &ex, gone_why).empty();
     std::optional<double> line_hz;
     if (line < amp.size()) line_hz = detect_hz_[line];
     if (measured > (1.0 + o_.redesign_threshold) * ex.rms) {
@@ -394,7 +406,9 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
 }
 
 DesignerNode::Candidate DesignerNode::design_set(const net::CompletedScan& scan, const ScanRecord& unfiltered,
-                                                 const net::DesignRequestMsg* request) {
+                                                 const net::DesignRequestMsg* request, int filters) {
+  Options opt = o_.design;
+  if (filters > 0) opt.cascade.filters = filters;
   Candidate c;
   c.t0 = Clock::now();
   std::vector<int> axes = o_.axes;
@@ -415,7 +429,7 @@ DesignerNode::Candidate DesignerNode::design_set(const net::CompletedScan& scan,
     if (request != nullptr && request->omega_rad_s > 0.0) in.omega_rad_s = request->omega_rad_s;
     DesignResult res;
     try {
-      res = design_peak_filter(in, o_.design);
+      res = design_peak_filter(in, opt);
     } catch (const std::invalid_argument& e) {
       ok = false;
       summary << axis_name(axis) << ": input rejected: " << e.what();
@@ -532,12 +546,30 @@ void DesignerNode::publish(const net::CompletedScan& scan, const ScanRecord& unf
 
 // ---- cascades (issue 20) and sets that are not ours (issue 18) ------------------------------
 
+std::pair<double, double> DesignerNode::local_amplitudes(double f_hz, const std::vector<double>& measured,
+                                                        const Expected* expected) const {
+  if (expected == nullptr || expected->amp.size() != detect_hz_.size() || measured.size() != detect_hz_.size())
+    return {0.0, 0.0};
+  double now = 0.0, then = 0.0;
+  for (std::size_t k = 0; k < detect_hz_.size(); ++k)
+    if (std::abs(detect_hz_[k] - f_hz) <= kSameLine * f_hz) {
+      now = std::max(now, measured[k]);
+      then = std::max(then, expected->amp[k]);
+    }
+  return {now, then};
+}
+
 std::vector<std::size_t> DesignerNode::gone_filters(const ScanRecord& unfiltered, const net::FilterSetMsg& running,
+                                                    const std::vector<double>& measured_amp, const Expected* expected,
                                                     std::string& why) {
   // A running peak has lost its line when it no longer pays: without it, the eq. 29 RMS of the first
   // designed axis (from the unfiltered errors) rises by less than cascade_gone_fraction. (A spectral
   // test of the line itself cannot be made on these errors: inside a running filter's core the
   // removal is capped, Eq29Predictor::transform, and a suppressed line reads as a hole.)
+  // Or, measured on the filtered errors themselves (no gain cap there): the amplitude at the filter's
+  // frequency (max within +-kSameLine) fell below 1 / redesign_line_factor of what eq. 29 predicted
+  // with the set running (its line's residual): the mirror of the new-line test. A broad filter
+  // left without its line still takes some of the noise floor off and may pass the first test.
   const int a0 = o_.axes.front();
   std::vector<std::size_t> gone;
   const auto& fl = running.axes[a0].filters;
@@ -549,11 +581,16 @@ std::vector<std::size_t> DesignerNode::gone_filters(const ScanRecord& unfiltered
     net::FilterSetMsg without = running;
     without.axes[a0].filters.erase(without.axes[a0].filters.begin() + static_cast<std::ptrdiff_t>(i));
     const double rms = pooled_rms(eq29_->predict_cascades(unfiltered, bank_of(without)))[a0];
+    const double f_hz = fl[i].omega_rad_s / (2 * M_PI);
+    const auto [now, then] = local_amplitudes(f_hz, measured_amp, expected);
     if (rms <= (1.0 + o_.cascade_gone_fraction) * with_all) {
       gone.push_back(i);
-      w << (w.tellp() > 0 ? "; " : "") << "the line of the " << axis_name(a0) << " peak filter at "
-        << fl[i].omega_rad_s / (2 * M_PI) << " Hz is gone (eq. 29 RMS without it " << rms << ", with it " << with_all
-        << " count)";
+      w << (w.tellp() > 0 ? "; " : "") << "the line of the " << axis_name(a0) << " peak filter at " << f_hz
+        << " Hz is gone (eq. 29 RMS without it " << rms << ", with it " << with_all << " count)";
+    } else if (then > 0.0 && now * o_.redesign_line_factor < then) {
+      gone.push_back(i);
+      w << (w.tellp() > 0 ? "; " : "") << "the line of the " << axis_name(a0) << " peak filter at " << f_hz
+        << " Hz is gone (measured amplitude there " << now << " count, eq. 29 expected " << then << " with the set)";
     }
   }
   why = w.str();
@@ -573,7 +610,9 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
   grown.frf_id = frf_id_;
   grown.based_on_scan = scan.scan_id;
   std::string gone_why;
-  const std::vector<std::size_t> gone = gone_filters(unfiltered, running, gone_why);
+  const auto ex = expected_.find(scan.design_id);
+  const std::vector<std::size_t> gone = gone_filters(unfiltered, running, axis_amplitude(scan.record),
+                                                     ex == expected_.end() ? nullptr : &ex->second, gone_why);
   const DisturbanceSpectrum dist = estimate_disturbance(plant_, controller_, unfiltered);
   const double w_grid = line_hz ? 2 * M_PI * *line_hz
                                  : (running.axes[a0].filters.empty() ? 2 * M_PI * plant_.freq_hz[plant_.size() / 2]
@@ -587,6 +626,17 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
     if (chk.holds()) {
       for (std::size_t i : gone) what << "removed the peak at " << running.axes[a0].filters[i].omega_rad_s / (2 * M_PI) << " Hz; ";
       grown = shrunk;
+      // The peaks that remain may have been narrowed to make room for the one removed (grow_in_loop):
+      // an earlier set of ours with peaks on the same lines, which the twin ran and did not revert,
+      // gets them back as they were (checked again on this grid).
+      if (const std::optional<std::uint32_t> before = earlier_set_with_peaks_of(shrunk, scan.design_id)) {
+        net::FilterSetMsg back = shrunk;
+        back.axes[a0] = sets_.at(*before).axes[a0];
+        if (!net::same_filters(back, shrunk, 1e-12) && check_cascade(grid, sections_of(back.axes[a0]), 0.0).holds()) {
+          grown = back;
+          what << "the remaining peaks as in filter set " << *before << " before the growth; ";
+        }
+      }
     } else {
       what << "kept the filters whose line is gone: without them " << chk.violation_summary() << "; ";
     }
@@ -594,6 +644,8 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
   // 2. Grow: a new line gets a peak designed with the running sections in the loop, jointly with
   // them from where they run (designer/core/cascade.h grow_cascade: on a loop that sits on the
   // circle, a filter added with the others fixed finds no room), checked directly on eqs. 19-22.
+  const int peaks_kept = static_cast<int>(grown.axes[a0].filters.size());
+  std::optional<InLoopGrowth> grown_loop;  // the added peak was designed on the running loop (expected below)
   bool near_running = false;
   if (line_hz)
     for (const auto& p : grown.axes[a0].filters)
@@ -606,10 +658,16 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
       what << "added a peak at " << g2.sections.back().omega_rad_s / (2 * M_PI)
            << " Hz, designed with the running filters in the loop (alpha " << g2.alpha_single << " -> " << g2.alpha
            << "); ";
+    } else if (auto in_loop = grow_in_loop(scan, running, grown, grid, *line_hz)) {
+      put_sections(grown.axes[a0], in_loop->sections);
+      grown_loop = std::move(in_loop);
+      what << grown_loop->note << " (the peak added by block CCP with the running ones fixed: ";
+      for (const auto& n : g2.notes) what << n << "; ";
+      what << "); ";
     } else {
       what << "no peak added at " << *line_hz << " Hz with the running filters in the loop (";
       for (const auto& n : g2.notes) what << n << "; ";
-      what << "); ";
+      what << last_in_loop_failure_ << "); ";
     }
   }
   const double rms_running = predicted_rms(unfiltered, running);
@@ -623,12 +681,36 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
     }
   }
   // 3. The whole cascade designed again from the unfiltered errors: it wins only by the margin.
-  Candidate full = design_set(scan, unfiltered, nullptr);
+  // With a new line, the whole redesign has room for one peak more than what runs (at most
+  // kMaxCascadeFilters; the design.yaml `filters` is the initial design's K): the running lines plus
+  // the new one, all designed jointly, when the peak added with the others fixed found no room.
+  const int k_config = o_.design.cascade.filters;  // 0: auto (up to kMaxCascadeFilters)
+  const int k_full = k_config == 0 ? 0
+                                   : std::min(kMaxCascadeFilters,
+                                              std::max(k_config, peaks_kept + (line_hz && !near_running ? 1 : 0)));
+  Candidate full = design_set(scan, unfiltered, nullptr, k_full);
   const double rms_full = full.ok ? predicted_rms(unfiltered, full.set) : INFINITY;
   what << "eq. 29 RMS " << axis_name(a0) << ": running " << rms_running << ", grown/shrunk " << rms_grown
        << ", designed again " << (full.ok ? std::to_string(rms_full) : "(failed: " + full.summary + ")") << " count";
+  // A whole redesign may not move a filter off a line that is still there: e_0 undervalues the lines
+  // the running filters suppress (the gain cap of the removal), so its "better" would trade them away.
+  std::string moved;
+  if (full.ok)
+    for (const auto& p : grown.axes[a0].filters) {
+      bool kept = false;
+      for (const auto& q : full.set.axes[a0].filters)
+        kept = kept || std::abs(q.omega_rad_s - p.omega_rad_s) <= kSameLine * p.omega_rad_s;
+      if (!kept) {
+        std::ostringstream m;
+        m.precision(4);
+        m << (moved.empty() ? "" : ", ") << p.omega_rad_s / (2 * M_PI) << " Hz";
+        moved += m.str();
+      }
+    }
+  if (!moved.empty()) what << "; the whole redesign (" << describe_cascade(full.set.axes[a0])
+                           << ") is not taken: it has no peak at the running " << moved << " (lines still there)";
   const std::string why = reason + "; " + what.str();
-  if (full.ok && rms_full < (1.0 - o_.cascade_redesign_margin) * rms_grown) {
+  if (full.ok && moved.empty() && rms_full < (1.0 - o_.cascade_redesign_margin) * rms_grown) {
     full.summary = "whole cascade designed again (" + std::to_string(static_cast<int>(100 * o_.cascade_redesign_margin)) +
                    " % better than the grown one): " + full.summary;
     full.t0 = t0;
@@ -646,7 +728,110 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
   c.set = grown;
   c.summary = axis_name(a0) + ": cascade " + describe_cascade(grown.axes[a0]) + " (from set " +
               std::to_string(scan.design_id) + ": " + describe_cascade(running.axes[a0]) + ")";
+  const net::FilterSetMsg published = c.set;
   publish(scan, unfiltered, why, nullptr, std::move(c));
+  if (grown_loop && last_published_ && same_filters(sets_.at(*last_published_), published, 0.0)) {
+    // What the twin should show: eq. 29 on the running loop from the measured errors (the prediction
+    // from e_0 undervalues the lines the running filters suppress, and would read them as new lines).
+    const ControllerFrf in_loop = loop_controller(grown_loop->base);
+    Eq29Predictor p(plant_, in_loop);
+    const ScanRecord predicted = p.predict(grown_loop->errors, a0, published.axes[a0].filters.back());
+    expected_[*last_published_] = Expected{pooled_rms(predicted)[a0], axis_amplitude(predicted)};
+  }
+}
+
+std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::CompletedScan& scan,
+                                                                     const net::FilterSetMsg& running,
+                                                                     const net::FilterSetMsg& kept, const DesignGrid& grid,
+                                                                     double line_hz) {
+  // A running cascade that maximized alpha sits on its binding constraint (e.g. the circle near the
+  // crossover): with it as it runs, any added peak violates it. So the running peaks of the axis are
+  // narrowed by a factor s (rho and eta times s: the same frequency and the same depth rho / eta on
+  // the line, less phase lag away from it; eq. 22 still holds), the largest s of the list that makes
+  // room, and the new peak is designed on that loop (C F_kept(s)) from the measured errors mapped to
+  // it by eq. 29 (a small map: the same filters, narrower). Every candidate is checked directly on
+  // eqs. 20-22 of the whole cascade.
+  const int a0 = o_.axes.front();
+  last_in_loop_failure_.clear();
+  for (double s : {0.7, 0.5, 0.35, 0.25}) {  // s = 1 (as they run) is grow_cascade's attempt
+    InLoopGrowth g;
+    g.base = kept;
+    for (auto& p : g.base.axes[a0].filters) {
+      p.rho *= s;
+      p.eta *= s;
+    }
+    std::ostringstream why;
+    why.precision(4);
+    if (!check_cascade(grid, sections_of(g.base.axes[a0]), 0.0).holds()) continue;
+    try {
+      g.errors = eq29_->transform_cascades(scan.record, bank_of(running), bank_of(g.base), kRemovalMaxGain);
+    } catch (const std::invalid_argument& e) {
+      last_in_loop_failure_ = std::string("the running loop's errors: ") + e.what();
+      return std::nullopt;
+    }
+    DesignInput in;
+    in.plant = plant_;
+    in.controller = loop_controller(g.base);
+    in.errors = g.errors;  // the design condition of that loop
+    in.axis = a0;
+    in.omega_rad_s = 2 * M_PI * line_hz;
+    Options opt = o_.design;  // one peak (the paper's design) on the running loop
+    opt.cascade = CascadeOptions{};
+    DesignResult r;
+    try {
+      r = design_peak_filter(in, opt);
+    } catch (const std::invalid_argument& e) {
+      last_in_loop_failure_ = std::string("a peak on the running loop: input rejected: ") + e.what();
+      return std::nullopt;
+    }
+    if (!r.feasible()) {
+      why << "a peak at " << line_hz << " Hz on the running loop (its peaks narrowed to " << s
+          << "): " << to_string(r.status);
+      last_in_loop_failure_ = why.str();
+      continue;
+    }
+    g.sections = sections_of(g.base.axes[a0]);
+    g.sections.insert(g.sections.begin() + static_cast<std::ptrdiff_t>(g.base.axes[a0].filters.size()),
+                      FilterSection::peak(r.filter, r.filter.omega_rad_s));
+    const ConstraintCheck chk = check_cascade(grid, g.sections, 0.0);
+    if (!chk.holds()) {
+      why << "a peak at " << r.filter.omega_rad_s / (2 * M_PI) << " Hz on the running loop (narrowed to " << s
+          << ") fails the whole cascade's check: " << chk.violation_summary();
+      last_in_loop_failure_ = why.str();
+      continue;
+    }
+    why << "added a peak at " << r.filter.omega_rad_s / (2 * M_PI) << " Hz (rho " << r.filter.rho << ", eta "
+        << r.filter.eta << "), designed on the loop with the running filters in it from the measured errors";
+    why << ", the running peaks narrowed to " << s << " x (rho, eta): same frequencies and depths";
+    g.note = why.str();
+    return g;
+  }
+  return std::nullopt;
+}
+
+std::optional<std::uint32_t> DesignerNode::earlier_set_with_peaks_of(const net::FilterSetMsg& set,
+                                                                      std::uint32_t running_id) const {
+  const int a0 = o_.axes.front();
+  const auto& want = set.axes[a0].filters;
+  std::optional<std::uint32_t> best;
+  for (const std::uint32_t id : ours_) {
+    if (id == running_id || reverted_.count(id) != 0 || ran_.count(id) == 0) continue;
+    const auto& a = sets_.at(id).axes[a0];
+    if (a.filters.size() != want.size() || a.compensator.has_value() != set.axes[a0].compensator.has_value()) continue;
+    bool same = true;
+    for (std::size_t i = 0; i < want.size() && same; ++i)
+      same = std::abs(a.filters[i].omega_rad_s - want[i].omega_rad_s) <= kSameLine * want[i].omega_rad_s;
+    if (same && (!best || id > *best)) best = id;
+  }
+  return best;
+}
+
+ControllerFrf DesignerNode::loop_controller(const net::FilterSetMsg& running) const {
+  ControllerFrf c = controller_;
+  for (std::size_t k = 0; k < c.size(); ++k)
+    for (int l = 0; l < kNumAxes; ++l)
+      c.C[k](l) *= cascade_frf(sections_of(running.axes[l]), 2 * M_PI * c.freq_hz[k]);
+  return c;
 }
 
 void DesignerNode::adopt_or_supersede(const net::CompletedScan& scan) {

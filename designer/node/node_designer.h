@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,9 @@ struct DesignerNodeOptions {
   std::string process_name = "designer";
   bool verbose = true;
   void validate() const;
+  // Takes design.running (design.yaml's axes, cascade_gone_fraction, cascade_redesign_margin) where
+  // set; its axes only when no --axis flag was given (axes_from_flag).
+  void take_running_settings(bool axes_from_flag);
 };
 
 struct DesignRecord {
@@ -108,8 +112,9 @@ class DesignerNode {
     std::string summary;
     std::chrono::steady_clock::time_point t0;
   };
+  // filters > 0: that many peaks per axis instead of the design.yaml's (a grown cascade's redesign).
   Candidate design_set(const net::CompletedScan& scan, const ScanRecord& unfiltered,
-                       const net::DesignRequestMsg* request);
+                       const net::DesignRequestMsg* request, int filters = 0);
   void publish(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
                const net::DesignRequestMsg* request, Candidate c);
   bool cascade_mode() const { return o_.design.cascade.enabled(); }
@@ -120,8 +125,31 @@ class DesignerNode {
   void update_cascade(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
                       std::optional<double> line_hz);
   // Cascade mode: the running peak filters of the first designed axis whose line is gone (indices).
+  struct Expected;
   std::vector<std::size_t> gone_filters(const ScanRecord& unfiltered, const net::FilterSetMsg& running,
+                                        const std::vector<double>& measured_amp, const Expected* expected,
                                         std::string& why);
+  // Max of the measured and of the expected amplitude within +-5 % of f_hz on detect_hz_ ({0, 0}: none).
+  std::pair<double, double> local_amplitudes(double f_hz, const std::vector<double>& measured,
+                                             const Expected* expected) const;
+  // The controller FRF with every axis' running cascade in it (C_l F_l): the running loop.
+  ControllerFrf loop_controller(const net::FilterSetMsg& running) const;
+  // One peak for a new line at line_hz designed on the running loop (the set `kept`: the running one
+  // less its gone peaks, its peaks narrowed if that makes room) from the measured errors of `scan`
+  // (ran with `running`) mapped to that loop; nullopt if none (why: last_in_loop_failure_).
+  struct InLoopGrowth {
+    net::FilterSetMsg base;  // the loop the peak was designed on
+    ScanRecord errors;       // its design condition
+    Cascade sections;        // the axis' whole cascade with the new peak
+    std::string note;
+  };
+  std::optional<InLoopGrowth> grow_in_loop(const net::CompletedScan& scan, const net::FilterSetMsg& running,
+                                           const net::FilterSetMsg& kept, const DesignGrid& grid, double line_hz);
+  std::string last_in_loop_failure_;
+  // Our newest set (not `running_id`) that the twin ran and did not revert, with peaks of the first
+  // designed axis on the lines of `set`'s (each within 5 %), if any.
+  std::optional<std::uint32_t> earlier_set_with_peaks_of(const net::FilterSetMsg& set, std::uint32_t running_id) const;
+  std::set<std::uint32_t> ran_;  // sets the twin ran a scan with
   // A running set that is not ours: adopt it (watch it) or supersede it (publish ours).
   void adopt_or_supersede(const net::CompletedScan& scan);
   void on_twin_status(const net::StatusMsg& s);  // filter_applied / filter_rejected of the twin

@@ -130,6 +130,83 @@ Tolerance tolerance_map(Strict m, const char* value_key = "value") {
   return t;
 }
 
+// Per-axis lists of peak frequencies, {x: [6.54, 15.0], y: []}.
+void peaks_map(Strict m, std::array<std::optional<std::vector<double>>, kNumAxes>& out) {
+  for (auto it = m.node().begin(); it != m.node().end(); ++it) {
+    const std::string ax = it->first.Scalar();
+    const auto ai = axis_index(ax);
+    if (!ai) m.fail(it->first, m.key(ax), "unknown key (axes: x y tz z tx ty)");
+    if (!it->second.IsSequence()) m.fail(it->second, m.key(ax), "expected a list of frequencies in Hz ([] for none)");
+    std::vector<double> hz;
+    const YAML::Node list = it->second;
+    for (const auto& v : list) {
+      double x = 0.0;
+      if (!v.IsScalar() || !YAML::convert<double>::decode(v, x) || !std::isfinite(x) || x < 1e-3 || x > 1e4)
+        m.fail(v, m.key(ax), "expected frequencies in Hz in [0.001, 10000]");
+      hz.push_back(x);
+    }
+    out[*ai] = hz;
+    m.get(ax.c_str());
+  }
+  m.finish();
+}
+
+// expect.cascade (issue 20): phases of the run, the designer's cascade events, the sets applied.
+ScenarioExpectations::Cascade parse_cascade(Strict m, const std::string& file) {
+  ScenarioExpectations::Cascade c;
+  c.peak_tolerance = m.number("peak_tolerance", 0.0, 0.5).value_or(c.peak_tolerance);
+  if (const YAML::Node ph = m.get("phases")) {
+    if (!ph.IsSequence() || ph.size() == 0) m.fail(ph, m.key("phases"), "expected a non-empty list of phases");
+    int last_to = 0;
+    for (std::size_t i = 0; i < ph.size(); ++i) {
+      Strict p(ph[i], m.key("phases[" + std::to_string(i) + "]"), file);
+      ScenarioExpectations::Phase q;
+      q.line = ph[i].Mark().line + 1;
+      const auto sc = p.numbers("scans", 1, 1e6);
+      if (!sc) p.fail(p.node(), p.key("scans"), "required value missing ([from, to], scan ids)");
+      if (sc->size() != 2 || (*sc)[0] != std::floor((*sc)[0]) || (*sc)[1] != std::floor((*sc)[1]) || (*sc)[1] < (*sc)[0])
+        p.fail(p.node()["scans"], p.key("scans"), "expected [from, to]: two scan ids, from <= to");
+      q.from_scan = static_cast<int>((*sc)[0]);
+      q.to_scan = static_cast<int>((*sc)[1]);
+      if (q.from_scan <= last_to) p.fail(p.node()["scans"], p.key("scans"), "phases must not overlap and be in scan order");
+      last_to = q.to_scan;
+      if (auto pk = p.map("peaks_hz")) peaks_map(*pk, q.peaks_hz);
+      if (auto r = p.map("rms")) {
+        for (auto it = r->node().begin(); it != r->node().end(); ++it) {
+          const std::string ax = it->first.Scalar();
+          const auto ai = axis_index(ax);
+          if (!ai) r->fail(it->first, r->key(ax), "unknown key (axes: x y tz z tx ty)");
+          Strict b(it->second, r->key(ax), file);
+          q.max_rms[*ai] = b.number("max", 0.0, 1e9);
+          q.min_rms[*ai] = b.number("min", 0.0, 1e9);
+          b.finish();
+          r->get(ax.c_str());
+        }
+        r->finish();
+      }
+      p.finish();
+      c.phases.push_back(q);
+    }
+  }
+  if (auto ev = m.map("events")) {
+    auto bound = [&](const char* k, const char* which) -> std::optional<int> {
+      auto b = ev->map(k);
+      if (!b) return std::nullopt;
+      const auto v = b->integer(which, 0, 1000);
+      if (!v) b->fail(b->node(), b->key(which), "required value missing");
+      b->finish();
+      return static_cast<int>(*v);
+    };
+    c.added_min = bound("added", "min");
+    c.removed_min = bound("removed", "min");
+    c.redesigned_max = bound("redesigned", "max");
+    ev->finish();
+  }
+  if (auto a = m.integer("max_applied_sets", 1, 1000)) c.max_applied_sets = static_cast<int>(*a);
+  m.finish();
+  return c;
+}
+
 }  // namespace
 
 ScenarioSpec parse_scenario_spec(const std::string& text, const std::string& file) {
@@ -238,6 +315,7 @@ ScenarioSpec parse_scenario_spec(const std::string& text, const std::string& fil
     m->finish();
     x.redesign = r;
   }
+  if (auto m = e.map("cascade")) x.cascade = parse_cascade(*m, file);
   e.finish();
   return s;
 }
@@ -299,6 +377,22 @@ void facts_from_report(const json& r, RunFacts& f) {
     if (last != 0 && fs.value("design_id", 0u) == last && fs.contains("axes") && fs["axes"]["x"].contains("filters") &&
         !fs["axes"]["x"]["filters"].empty())
       f.last_filter_hz = fs["axes"]["x"]["filters"][0]["omega_rad_s"].get<double>() / (2 * M_PI);
+  // Issue 20: every axis per scan, the peaks of every set.
+  f.scan_rms.clear();
+  f.set_peaks_hz.clear();
+  for (const auto& s : r.value("scans", json::array())) {
+    std::array<double, kNumAxes> rms{};
+    for (int a = 0; a < kNumAxes; ++a) rms[a] = s.contains("rms") ? s["rms"].value(axis_name(a), 0.0) : 0.0;
+    f.scan_rms.push_back(rms);
+  }
+  for (const auto& fs : r.value("filters", json::array())) {
+    if (!fs.contains("axes")) continue;
+    auto& peaks = f.set_peaks_hz[fs.value("design_id", 0u)];
+    for (int a = 0; a < kNumAxes; ++a)
+      if (fs["axes"].contains(axis_name(a)))
+        for (const auto& p : fs["axes"][axis_name(a)].value("filters", json::array()))
+          peaks[a].push_back(p.value("omega_rad_s", 0.0) / (2 * M_PI));
+  }
   if (r.contains("stream")) {
     f.sequence_gaps = r["stream"].value("sequence_gaps", 0ll);
     f.lost_samples = r["stream"].value("reader_lost_samples", 0ll);
@@ -318,8 +412,16 @@ void facts_from_logs(const std::string& designer_log, const std::string& stage_s
   f.design_failures.clear();
   f.designer_frf_receptions = 0;
   f.designer_restarts = 0;
+  f.cascade_added = f.cascade_removed = f.cascade_redesigned = 0;
   while (std::getline(d, line)) {
     std::smatch m;
+    if (line.rfind("designer: published filter set ", 0) == 0) {  // issue 20's cascade events (designer/node)
+      // (a whole redesign that won says what the grown cascade would have been too: not counted)
+      const bool whole = line.find("whole cascade designed again") != std::string::npos;
+      f.cascade_redesigned += whole;
+      f.cascade_added += !whole && line.find("added a peak at") != std::string::npos;
+      f.cascade_removed += !whole && line.find("removed the peak at") != std::string::npos;
+    }
     if (std::regex_search(line, m, pub)) {
       ++f.designs_published;
       if (!f.filter_hz) f.filter_hz = std::stod(m[2]);
@@ -548,7 +650,118 @@ void check_redesign(const ScenarioExpectations& e, const RunFacts& f, const AddC
   }
 }
 
+// The scans of a phase that ran the set of its last scan (indices into the facts' scan lists).
+struct PhaseScans {
+  bool any = false;  // the run has scans in the phase
+  unsigned set = 0;  // design id of its last scan
+  std::vector<std::size_t> idx;
+};
+PhaseScans phase_scans(const ScenarioExpectations::Phase& p, const RunFacts& f) {
+  PhaseScans out;
+  const std::size_t n = std::min(f.scan_ids.size(), f.scan_designs.size());
+  auto in = [&](std::size_t i) { return f.scan_ids[i] >= static_cast<unsigned>(p.from_scan) && f.scan_ids[i] <= static_cast<unsigned>(p.to_scan); };
+  for (std::size_t i = 0; i < n; ++i)
+    if (in(i)) {
+      out.any = true;
+      out.set = f.scan_designs[i];
+    }
+  for (std::size_t i = 0; i < n; ++i)
+    if (in(i) && f.scan_designs[i] == out.set) out.idx.push_back(i);
+  return out;
+}
+// RMS of axis a pooled over the scans idx (weights: samples), count.
+double pooled_axis_rms(const RunFacts& f, const std::vector<std::size_t>& idx, int a) {
+  double ss = 0.0, n = 0.0;
+  for (std::size_t i : idx)
+    if (i < f.scan_rms.size() && i < f.scan_samples.size()) {
+      ss += f.scan_rms[i][a] * f.scan_rms[i][a] * f.scan_samples[i];
+      n += f.scan_samples[i];
+    }
+  return n > 0 ? std::sqrt(ss / n) : NAN;
+}
+bool phase_names_axis(const ScenarioExpectations::Phase& p, int a) {
+  return p.peaks_hz[a] || p.max_rms[a] || p.min_rms[a];
+}
+std::string hz_list(std::vector<double> v) {
+  std::string s;
+  for (double x : v) s += (s.empty() ? "" : ", ") + format_c("%.3f", x);
+  return "[" + s + "]";
+}
+
+// Issue 20: the cascade grew and shrank as the phases say, by the designer's own events.
+void check_cascade(const ScenarioExpectations& e, const RunFacts& f, const AddCheck& add) {
+  if (!e.cascade) return;
+  const auto& c = *e.cascade;
+  for (std::size_t i = 0; i < c.phases.size(); ++i) {
+    const auto& p = c.phases[i];
+    const std::string name = "phase " + std::to_string(i + 1) + " (scans " + std::to_string(p.from_scan) + ".." +
+                             std::to_string(p.to_scan) + ")";
+    const PhaseScans ps = phase_scans(p, f);
+    if (!ps.any) {
+      add(false, name + ": no scans");
+      continue;
+    }
+    const std::string on = "set " + std::to_string(ps.set) + " (" + std::to_string(ps.idx.size()) + " scan(s))";
+    for (int a = 0; a < kNumAxes; ++a) {
+      const std::string ax = axis_name(a);
+      if (p.peaks_hz[a]) {
+        std::vector<double> want = *p.peaks_hz[a], got;
+        if (ps.set != 0) {
+          const auto it = f.set_peaks_hz.find(ps.set);
+          if (it != f.set_peaks_hz.end()) got = it->second[a];
+        }
+        std::sort(want.begin(), want.end());
+        std::sort(got.begin(), got.end());
+        bool ok = got.size() == want.size();
+        for (std::size_t k = 0; ok && k < got.size(); ++k) ok = std::abs(got[k] - want[k]) <= c.peak_tolerance * want[k];
+        add(ok, name + ": " + ax + " peak filters of " + on + " at " + hz_list(got) + " Hz, expected " + hz_list(want) +
+                    " +- " + format_c("%.0f", 100 * c.peak_tolerance) + " %");
+      }
+      const double rms = pooled_axis_rms(f, ps.idx, a);
+      if (p.max_rms[a])
+        add(rms <= *p.max_rms[a], name + ": " + ax + " RMS with " + on + " " + format_c("%.3f", rms) + " <= " +
+                                      format_c("%.3f", *p.max_rms[a]) + " count");
+      if (p.min_rms[a])
+        add(rms >= *p.min_rms[a], name + ": " + ax + " RMS with " + on + " " + format_c("%.3f", rms) + " >= " +
+                                      format_c("%.3f", *p.min_rms[a]) + " count");
+    }
+  }
+  if (c.added_min)
+    add(f.cascade_added >= *c.added_min, "designer added a peak with the running filters in the loop " +
+                                             std::to_string(f.cascade_added) + " time(s) (>= " + std::to_string(*c.added_min) + ")");
+  if (c.removed_min)
+    add(f.cascade_removed >= *c.removed_min, "designer removed a peak whose line was gone " + std::to_string(f.cascade_removed) +
+                                                 " time(s) (>= " + std::to_string(*c.removed_min) + ")");
+  if (c.redesigned_max)
+    add(f.cascade_redesigned <= *c.redesigned_max, "designer replaced the running cascade by a whole redesign " +
+                                                       std::to_string(f.cascade_redesigned) + " time(s) (<= " +
+                                                       std::to_string(*c.redesigned_max) + ")");
+  if (c.max_applied_sets) {
+    std::set<unsigned> applied;
+    for (unsigned d : f.scan_designs)
+      if (d != 0) applied.insert(d);
+    add(static_cast<int>(applied.size()) <= *c.max_applied_sets,
+        std::to_string(applied.size()) + " filter set(s) applied during the run (<= " + std::to_string(*c.max_applied_sets) +
+            ": no swapping back and forth)");
+  }
+}
+
 }  // namespace
+
+void phase_facts(const ScenarioExpectations& e, RunFacts& f) {
+  f.phase_figures.clear();
+  f.x_after_golden = !(e.cascade && !e.cascade->phases.empty());
+  if (!e.cascade) return;
+  for (std::size_t i = 0; i < e.cascade->phases.size(); ++i) {
+    const auto& p = e.cascade->phases[i];
+    const PhaseScans ps = phase_scans(p, f);
+    if (ps.idx.empty()) continue;
+    for (int a = 0; a < kNumAxes; ++a)
+      if (phase_names_axis(p, a))
+        f.phase_figures.emplace_back("phase" + std::to_string(i + 1) + "_" + axis_name(a) + "_rms",
+                                     pooled_axis_rms(f, ps.idx, a));
+  }
+}
 
 std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts& f) {
   std::vector<CheckResult> out;
@@ -559,17 +772,21 @@ std::vector<CheckResult> evaluate(const ScenarioExpectations& e, const RunFacts&
   check_prediction_and_constraints(e, f, add);
   check_supervision(e, f, add);
   check_redesign(e, f, add);
+  check_cascade(e, f, add);
   return out;
 }
 
 namespace {
 std::optional<double> golden_value(const RunFacts& f, const std::string& key) {
   if (key == "x_before" && f.changed) return f.rms_before[0];
-  if (key == "x_after" && f.changed) return f.rms_after[0];
+  if (key == "x_after" && f.changed && f.x_after_golden) return f.rms_after[0];
   if (key == "filter_hz") return f.filter_hz;
   if (key == "predicted_x_with") return f.predicted_x_with;
+  for (const auto& [k, v] : f.phase_figures)  // expect.cascade's phases (phase_facts)
+    if (k == key) return v;
   return std::nullopt;
 }
+constexpr double kPhaseRmsTolerance = 0.02;  // relative, as x_before / x_after
 const std::vector<std::pair<std::string, double>>& golden_keys() {
   static const std::vector<std::pair<std::string, double>> k = {
       {"x_before", 0.02}, {"x_after", 0.02}, {"filter_hz", 0.005}, {"predicted_x_with", 0.01}};
@@ -583,14 +800,18 @@ json golden_from_facts(const RunFacts& f, const std::string& scenario) {
             {"written_by", "twin regress --update-golden"}};
   for (const auto& [key, tol] : golden_keys())
     if (const auto v = golden_value(f, key)) g[key] = {{"value", *v}, {"tolerance", tol}};
+  for (const auto& [key, v] : f.phase_figures) g[key] = {{"value", v}, {"tolerance", kPhaseRmsTolerance}};
   return g;
 }
 
 std::vector<CheckResult> compare_golden(const json& golden, const RunFacts& f, const std::string& golden_file) {
   std::vector<CheckResult> out;
   if (!golden.is_object()) return {{golden_file + ": golden figures: expected a JSON object", false}};
-  for (const auto& [key, tol] : golden_keys()) {
-    (void)tol;
+  std::vector<std::string> keys;
+  for (const auto& [key, tol] : golden_keys()) keys.push_back(key);
+  for (auto it = golden.begin(); it != golden.end(); ++it)  // per-phase figures (phase_facts)
+    if (it.key().rfind("phase", 0) == 0) keys.push_back(it.key());
+  for (const std::string& key : keys) {
     if (!golden.contains(key)) continue;
     const json& e = golden[key];
     if (!e.is_object() || !e.contains("value") || !e["value"].is_number() || !e.contains("tolerance") ||

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -68,6 +69,22 @@ struct ScenarioExpectations {
     double max_ratio_vs_scan = 0.0;
   };
   std::optional<Redesign> redesign;
+  // Issue 20: the running designer grows and shrinks a cascade (expect.cascade, docs/scenarios.md).
+  struct Phase {
+    int from_scan = 1, to_scan = 1;  // scan ids, inclusive
+    int line = 0;                    // of the phase in the scenario file (messages)
+    // The peak filters (Hz) of the set the phase's last scan ran, per axis (absent: not checked).
+    std::array<std::optional<std::vector<double>>, kNumAxes> peaks_hz;
+    // RMS (count) pooled over the phase's scans that ran that set.
+    std::array<std::optional<double>, kNumAxes> max_rms, min_rms;
+  };
+  struct Cascade {
+    std::vector<Phase> phases;
+    double peak_tolerance = 0.05;  // relative
+    std::optional<int> added_min, removed_min, redesigned_max;  // the designer's published cascade events
+    std::optional<int> max_applied_sets;                        // distinct sets the twin ran scans with
+  };
+  std::optional<Cascade> cascade;
 };
 
 // The parts of a scenario file `twin regress` reads: expectations and the design block as YAML
@@ -116,7 +133,20 @@ struct RunFacts {
   int designer_restarts = 0;
   int designer_frf_receptions = 0;  // "received FRF" lines of all designer instances
   double wall_s = 0.0;
+  // Issue 20 (expect.cascade): every axis' RMS per completed scan (as scan_ids), the peak filters (Hz)
+  // of every set in the report per axis, the designer's published cascade events.
+  std::vector<std::array<double, kNumAxes>> scan_rms;
+  std::map<unsigned, std::array<std::vector<double>, kNumAxes>> set_peaks_hz;
+  int cascade_added = 0, cascade_removed = 0, cascade_redesigned = 0;
+  // Per phase of expect.cascade, "phase<i>_<axis>_rms" (count), from phase_facts(): golden figures.
+  std::vector<std::pair<std::string, double>> phase_figures;
+  // With phases, x_after (pooled over every scan of the first set, whichever lines came and went
+  // meanwhile, so over a number of scans that depends on timing) is not a golden figure.
+  bool x_after_golden = true;
 };
+
+// Fills f.phase_figures from the facts and e.cascade (nothing without it).
+void phase_facts(const ScenarioExpectations& e, RunFacts& f);
 
 struct CheckResult {
   std::string text;

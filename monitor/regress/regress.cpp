@@ -389,6 +389,7 @@ ScenarioOutcome run_child(const std::string& file, int domain, const fs::path& r
   }
   if (!ob.error.empty()) out.error = ob.error;
   f.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  phase_facts(e, f);  // expect.cascade's per-phase figures (golden)
   out.checks = evaluate(e, f);
   if (!ob.rogue_note.empty()) out.checks.push_back({ob.rogue_note, ob.rogue_note.rfind("rogue filter set", 0) == 0});
   const fs::path gp = golden_path(file);

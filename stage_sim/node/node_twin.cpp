@@ -225,6 +225,8 @@ twin::Scenario TwinNode::scenario_for_scan(std::uint32_t scan_id) {
   twin::Scenario sc = scenario_;
   if (!o_.repeat_disturbance) sc.seed = scenario_.seed + scan_id - 1;
   sc.scan.velocity_m_s = scenario_.operation.velocity_for_scan(static_cast<int>(scan_id), scenario_.scan.velocity_m_s);
+  sc.disturbances = twin::disturbances_for_scan(scenario_.disturbances, scenario_.operation.line_schedule,
+                                               static_cast<int>(scan_id));  // operation.line_schedule
   if (sc.scan.velocity_m_s != velocity_m_s_) {
     if (velocity_m_s_ > 0.0) {
       char buf[200];

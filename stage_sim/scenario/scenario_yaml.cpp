@@ -231,6 +231,14 @@ void describe(Visitor& v, Scenario& s) {
              m.integer("from_scan", op.velocity_schedule[i].from_scan, 2, 1000000, "first scan id at this velocity");
              m.number("velocity_m_s", op.velocity_schedule[i].velocity_m_s, open_closed(0.0, 5.0), "m/s", true);
            });
+    std::size_t nl = op.line_schedule.size();  // twin/disturbance_schedule.h
+    c.list("line_schedule", "lines that appear or disappear during a run (scans >= from_scan)", nl,
+           [&](std::size_t k) { op.line_schedule.assign(k, twin::LineStep{}); },
+           [&](Visitor& m, std::size_t i) {
+             m.integer("from_scan", op.line_schedule[i].from_scan, 2, 1000000, "first scan id with this amplitude");
+             m.text("line", op.line_schedule[i].line);  // cogging | beam_mode
+             m.number("amplitude_N", op.line_schedule[i].amplitude_N, closed(0.0, 1e3), "force amplitude, N (0: gone)", true);
+           });
   });
 }
 

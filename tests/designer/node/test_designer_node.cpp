@@ -287,9 +287,9 @@ namespace {
 designer::DesignerNodeOptions cascade_options() {
   designer::DesignerNodeOptions o = quiet();
   o.design.cascade.filters = 2;  // design.yaml `filters: 2`
-  // A filter must lower the eq. 29 x RMS by 15 % to stay: a broad 15 Hz filter left without its line
-  // still takes ~12 % off the sensor noise and ground floor there (measured in this test's scans).
-  o.cascade_gone_fraction = 0.15;
+  // The default cascade_gone_fraction (3 %): a broad 15 Hz filter left without its line still takes
+  // ~12 % off the sensor noise and ground floor there (measured in this test's scans), so it is the
+  // spectral test (the measured amplitude at the filter fell below 1/3 of eq. 29's) that removes it.
   return o;
 }
 constexpr double kBeamHz = 15.0;  // the coarse-stage beam mode, moved away from the cogging line
@@ -369,7 +369,36 @@ TEST(DesignerNode, InCascadeModeANewLineGetsAFilterAndAFilterWhoseLineIsGoneIsRe
   EXPECT_NE(why2.find("Hz is gone"), std::string::npos) << why2;
   EXPECT_NE(why2.find("removed the peak at 15"), std::string::npos) << why2;
   EXPECT_LE(sets[0].axes[0].filters.size(), before) << why2;
-  // Not asserted (reported in issue 20's notes): here the whole cascade designed again from the
-  // errors with the running set removed (eq. 29 under its gain cap, where the suppressed cogging
-  // line reads as a hole) wins by the margin and moves the cogging filter off its line.
+  // The cogging filter stays on its line: the whole cascade designed again from the errors with the
+  // running set removed (eq. 29 under its gain cap, where the suppressed cogging line reads as a
+  // hole) would move it off and is not taken.
+  EXPECT_TRUE(has_filter_near(sets[0], cogging_hz)) << why2;
+  EXPECT_EQ(sets[0].axes[0].filters.size(), 1u) << why2;
+  EXPECT_EQ(why2.find("whole cascade designed again"), std::string::npos) << why2;
+
+  twin.scan(0.1, &sets[0], 0.0);  // the shrunk cascade runs as predicted: quiet (no swap back)
+  twin.scan(0.1, &sets[0], 0.0);
+  drain(node);
+  EXPECT_TRUE(twin.take_sets().empty()) << twin.status_text(StatusEvent::design_published);
+}
+
+// design.yaml's running-designer keys (Options::running) reach the node's options; --axis wins.
+TEST(DesignerNodeOptions, TakeTheDesignYamlRunningSettingsUnlessAFlagGaveTheAxes) {
+  designer::DesignerNodeOptions o = quiet();
+  o.design.running.axes = {0, 1};
+  o.design.running.cascade_gone_fraction = 0.2;
+  o.design.running.cascade_redesign_margin = 0.05;
+  designer::DesignerNodeOptions from_yaml = o;
+  from_yaml.take_running_settings(false);
+  EXPECT_EQ(from_yaml.axes, (std::vector<int>{0, 1}));
+  EXPECT_EQ(from_yaml.cascade_gone_fraction, 0.2);
+  EXPECT_EQ(from_yaml.cascade_redesign_margin, 0.05);
+  designer::DesignerNodeOptions flag = o;
+  flag.axes = {3};
+  flag.take_running_settings(true);
+  EXPECT_EQ(flag.axes, (std::vector<int>{3}));
+  EXPECT_EQ(flag.cascade_gone_fraction, 0.2);
+  designer::DesignerNodeOptions bad = quiet();
+  bad.cascade_gone_fraction = 1.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
