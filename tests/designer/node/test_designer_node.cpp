@@ -352,6 +352,12 @@ TEST(DesignerNode, InCascadeModeANewLineGetsAFilterAndAFilterWhoseLineIsGoneIsRe
   }
   ASSERT_TRUE(has_filter_near(grown, kBeamHz)) << why;
   ASSERT_TRUE(has_filter_near(grown, cogging_hz)) << why;
+  // Grown, not designed again: the running peaks keep their frequencies exactly (no swap), one more.
+  EXPECT_NE(why.find("added a peak at"), std::string::npos) << why;
+  EXPECT_EQ(why.find("whole cascade designed again"), std::string::npos) << why;
+  ASSERT_EQ(grown.axes[0].filters.size(), first.axes[0].filters.size() + 1) << why;
+  for (std::size_t i = 0; i < first.axes[0].filters.size(); ++i)
+    EXPECT_EQ(grown.axes[0].filters[i].omega_rad_s, first.axes[0].filters[i].omega_rad_s) << why;
 
   twin.scan(0.1, &grown, beam_N);
   twin.scan(0.1, &grown, beam_N);
@@ -367,13 +373,15 @@ TEST(DesignerNode, InCascadeModeANewLineGetsAFilterAndAFilterWhoseLineIsGoneIsRe
   const std::string why2 = twin.status_text(StatusEvent::design_published);
   EXPECT_FALSE(has_filter_near(sets[0], kBeamHz)) << why2;
   EXPECT_NE(why2.find("Hz is gone"), std::string::npos) << why2;
-  EXPECT_NE(why2.find("removed the peak at 15"), std::string::npos) << why2;
+  EXPECT_NE(why2.find("removed the peak at 14.9"), std::string::npos) << why2;
   EXPECT_LE(sets[0].axes[0].filters.size(), before) << why2;
   // The cogging filter stays on its line: the whole cascade designed again from the errors with the
   // running set removed (eq. 29 under its gain cap, where the suppressed cogging line reads as a
   // hole) would move it off and is not taken.
   EXPECT_TRUE(has_filter_near(sets[0], cogging_hz)) << why2;
-  EXPECT_EQ(sets[0].axes[0].filters.size(), 1u) << why2;
+  // ... and the running peaks, narrowed for the growth, are back as the first set had them.
+  EXPECT_TRUE(same_filters(sets[0], first, 1e-12)) << why2;
+  EXPECT_NE(why2.find("the remaining peaks as in filter set " + std::to_string(first.design_id)), std::string::npos) << why2;
   EXPECT_EQ(why2.find("whole cascade designed again"), std::string::npos) << why2;
 
   twin.scan(0.1, &sets[0], 0.0);  // the shrunk cascade runs as predicted: quiet (no swap back)

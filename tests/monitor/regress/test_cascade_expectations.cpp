@@ -94,7 +94,8 @@ TEST(CascadeExpectations, BadBlocksAreOneLineErrors) {
       {ph + "{scans: [1, 3], peaks_hz: {x: 6.5}}\n",
        "s.yaml:6: key 'expect.cascade.phases[0].peaks_hz.x': expected a list of frequencies in Hz ([] for none)"},
       {ph + "{scans: [1, 3], rms: {x: {most: 3}}}\n", "s.yaml:6: key 'expect.cascade.phases[0].rms.x.most': unknown key"},
-      {"    events: {added: {max: 1}}\n", "s.yaml:5: key 'expect.cascade.events.added.max': unknown key"},
+      {"    events: {added: {max: 1}}\n", "s.yaml:5: key 'expect.cascade.events.added.min': required value missing"},
+      {"    events: {added: {min: 1, max: 1}}\n", "s.yaml:5: key 'expect.cascade.events.added.max': unknown key"},
       {"    swaps: 0\n", "s.yaml:5: key 'expect.cascade.swaps': unknown key"},
   };
   for (const auto& [text, want] : cases) EXPECT_EQ(error_of(head + text), want) << text;

@@ -31,7 +31,7 @@ TEST(ScenarioLineSchedule, ReadAndWrittenBack) {
   EXPECT_EQ(back.operation.line_schedule[1].from_scan, 12);
   EXPECT_EQ(back.operation.line_schedule[1].line, "cogging");
   EXPECT_EQ(back.operation.line_schedule[1].amplitude_N, 0.0);
-  EXPECT_TRUE(parse_scenario_yaml("seed: 1\n", "s.yaml").operation.line_schedule.empty());
+  EXPECT_TRUE(parse_scenario_yaml("seed: 1\ncontrol_rate_hz: 10000\n", "s.yaml").operation.line_schedule.empty());
 }
 
 TEST(ScenarioLineSchedule, BadStepsAreOneLineErrors) {
