@@ -3,8 +3,11 @@
 # python3-cvxopt, conelp, 1e-8) on the CBLIB instances and the CBF test problems, one instance and one
 # solver at a time, each under `nice -n 10` and `timeout`.
 # Usage: bench/socp/run_cblib.sh [BUILD_DIR] [OUT.md]
-#   CBLIB_DIR (default /work/shared/socp-cases/cblib): *.cbf.gz and *.cbf; EXTRA_DIRS (default
-#   tests/data/socp tests/data/socp/general): *.cbf; TIMEOUT (default 300 s per solve); CVXOPT_TIMEOUT
+#   CBLIB_DIR (default /work/shared/socp-cases/cblib) and EXTRA_CBLIB_DIR (default bench/socp/cblib_extra:
+#   instances of the same families the solver was not tuned on, its README): *.cbf.gz and *.cbf;
+#   EXTRA_DIRS (default tests/data/socp tests/data/socp/general tests/data/socp/netlib
+#   tests/data/socp/cblib): *.cbf, a name already taken from an earlier directory skipped (tests/data/socp/cblib
+#   holds copies of CBLIB_DIR's); TIMEOUT (default 300 s per solve); CVXOPT_TIMEOUT
 #   (default 120 s: conelp's Python loop over the cones); TOL (1e-8); REPS (3): ours and ECOS each solve
 #   REPS times in one process and the least CPU time is kept (the machine is shared: the minimum is the
 #   least disturbed run).
@@ -27,7 +30,8 @@ ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=$(cd "${1:-$ROOT/build}" && pwd)
 OUT=${2:-$ROOT/bench/socp/RESULTS_cblib.md}
 CBLIB_DIR=${CBLIB_DIR:-/work/shared/socp-cases/cblib}
-EXTRA_DIRS=${EXTRA_DIRS:-"$ROOT/tests/data/socp $ROOT/tests/data/socp/general"}
+EXTRA_CBLIB_DIR=${EXTRA_CBLIB_DIR:-$ROOT/bench/socp/cblib_extra}
+EXTRA_DIRS=${EXTRA_DIRS:-"$ROOT/tests/data/socp $ROOT/tests/data/socp/general $ROOT/tests/data/socp/netlib $ROOT/tests/data/socp/cblib"}
 TIMEOUT=${TIMEOUT:-300}
 CVXOPT_TIMEOUT=${CVXOPT_TIMEOUT:-120}
 TOL=${TOL:-1e-8}
@@ -44,8 +48,13 @@ LOAD_BEFORE=$(cut -d" " -f1-3 /proc/loadavg)
 : > "$ROWS"
 
 files=()
-for f in "$CBLIB_DIR"/*.cbf.gz "$CBLIB_DIR"/*.cbf; do [ -f "$f" ] && files+=("$f"); done
-for d in $EXTRA_DIRS; do for f in "$d"/*.cbf; do [ -f "$f" ] && files+=("$f"); done; done
+declare -A seen
+add_file() {
+  local name; name=$(basename "$1"); name=${name%.gz}; name=${name%.cbf}
+  [ -f "$1" ] && [ -z "${seen[$name]:-}" ] && { seen[$name]=1; files+=("$1"); }
+}
+for d in "$CBLIB_DIR" "$EXTRA_CBLIB_DIR"; do for f in "$d"/*.cbf.gz "$d"/*.cbf; do add_file "$f"; done; done
+for d in $EXTRA_DIRS; do for f in "$d"/*.cbf; do add_file "$f"; done; done
 
 for f in "${files[@]}"; do
   name=$(basename "$f"); name=${name%.gz}; name=${name%.cbf}
@@ -133,7 +142,7 @@ done
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load average before: $LOAD_BEFORE, after: $(cut -d' ' -f1-3 /proc/loadavg)."
   echo "Each solve one at a time under \`nice -n 10\` and \`timeout $TIMEOUT\`; the machine is shared with other engineers' builds and runs, so times are noisy."
   echo
-  echo "ours cpu: least CPU time of socp::solve over $REPS solves (std::clock, \`bench_socp_cbf --case --reps $REPS\`); ours solve: solve_time_s of \`designer solve-cbf --json\` (wall of socp::solve). ECOS cpu: least user+sys of $REPS ECOS_csolve calls; ECOS solve: ECOS's timing runtime. CVXOPT cpu: process time of the conelp call (timeout ${CVXOPT_TIMEOUT} s). Objective error: |obj - ref| / max(1, |ref|) (for nql30, whose reference is an upper bound: max(0, obj - ref) / max(1, |ref|)). Reference: \`bench/socp/cblib_reference.tsv\`."
+  echo "ours cpu: least CPU time of socp::solve over $REPS solves (std::clock, \`bench_socp_cbf --case --reps $REPS\`); ours solve: solve_time_s of \`designer solve-cbf --json\` (wall of socp::solve). ECOS cpu: least user+sys of $REPS ECOS_csolve calls; ECOS solve: ECOS's timing runtime. CVXOPT cpu: process time of the conelp call (timeout ${CVXOPT_TIMEOUT} s). Objective error: |obj - ref| / max(1, |ref|) (for a reference that is an upper bound, kind ub: max(0, obj - ref) / max(1, |ref|)). Reference: \`bench/socp/cblib_reference.tsv\`."
   echo
   echo "| instance | reference | ours status | ours error | ours it | ours cpu s | ours solve s | ECOS status | ECOS error | ECOS it | ECOS cpu s | ECOS solve s | cpu ours/ECOS | CVXOPT status | CVXOPT error | CVXOPT it | CVXOPT cpu s |"
   echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
