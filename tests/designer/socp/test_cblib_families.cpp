@@ -21,13 +21,13 @@ struct Case {
   double ref;
 };
 
-// Solved at the default tolerances (1e-8), residuals within them, objective within 1e-8 relative.
-void expect_solved_to(const Case& c) {
+// Solved at the default tolerances (1e-8), residuals within them, objective within tol relative.
+void expect_solved_to(const Case& c, double tol = 1e-8) {
   const Result r = solve(read_cbf(data(c.file)));
   ASSERT_EQ(r.status, Status::Solved) << c.file << "\n" << r.full_report();
   EXPECT_LE(r.primal_residual, 1e-8) << c.file;
   EXPECT_LE(r.dual_residual, 1e-8) << c.file;
-  EXPECT_LE(std::abs(r.primal_objective - c.ref), 1e-8 * std::max(1.0, std::abs(c.ref)))
+  EXPECT_LE(std::abs(r.primal_objective - c.ref), tol * std::max(1.0, std::abs(c.ref)))
       << c.file << "\n" << r.full_report();
 }
 }  // namespace
@@ -45,4 +45,15 @@ TEST(SocpCblibFamilies, NetlibLpsReachTheirPublishedOptima) {
 TEST(SocpCblibFamilies, CblibInstancesNotTunedOnAreSolved) {
   for (const Case& c : {Case{"cblib/sambal.cbf", 3.9682203640239897}, Case{"cblib/sched_50_50_scaled.cbf", 7.852038439653469}})
     expect_solved_to(c);
+}
+
+// Two more of the case set's families. sched_100_50_orig (a 4,741-dim cone, the 3-dim cone that keeps
+// sched_50_50_orig at reduced accuracy, 35 iterations) had no answer in 400 s in issue 23's survey;
+// reference: CBLIB's dual objective (its primal point violates its constraints by 9.3e-6, the dual
+// certificate's error is 1.7e-9). chainsing_1000_2 (rotated cones, QR): CBLIB's primal and dual objectives
+// differ by 2.1e-8 relative (30.18015799426896, 30.18015736543826), so 1e-7 (the issue's bar) around the
+// primal one.
+TEST(SocpCblibFamilies, SchedAndChainsingSiblingsAreSolved) {
+  expect_solved_to(Case{"cblib/sched_100_50_orig.cbf", 181889.9391258411});
+  expect_solved_to(Case{"cblib/chainsing_1000_2.cbf", 30.18015799426896}, 1e-7);
 }
