@@ -6,6 +6,8 @@
 //   fig-error-time   error time series per scan region before/after                     (Fig. 16)
 //   fig-spectrum     amplitude spectra per region before/after, filter frequency marked (Fig. 17)
 //   fig-rms          RMS per axis before/after                                          (Fig. 18)
+//   fig-bode-<axis>  Bode plot (magnitude dB, phase deg) of every filtered axis' cascade and its sections
+//   fig-sensitivity-<axis>, fig-nyquist-<axis>  as above, for every other filtered axis (issue 20)
 // plus tables: filter, alpha, status, active constraints, margins reached, timings, provenance.
 //
 // "after" is either the eq. 29 prediction (offline designer) or a measured scan with the filter
@@ -62,6 +64,21 @@ struct MarginsData {
   double modulus_margin = 0.0;            // min_k |1 + L_k|
 };
 
+// One axis' whole filter cascade F_l = prod_k F_lk (issue 20, beyond the paper): peak filters of
+// eq. 1 and an optional lead/lag (1 + s/w_z)/(1 + s/w_p); a single filter is a cascade of one peak.
+struct AxisCascade {
+  int axis = 0;
+  designer::Cascade sections;  // in series (designer/core/filter_section.h)
+  double alpha = 0.0;          // the axis' alpha, 1/count (0: unknown)
+  double alpha_single = 0.0;   // the paper's single filter it was grown from, 1/count (0: unknown)
+  std::vector<designer::CascadeStage> stages;  // alpha after each added section (empty: not in the result)
+  // The axis' loop on the FRF grid: L0 = P_ll C_l, L = L0 F_l (the designed axis': ReportInput::frequency).
+  FrequencyData frequency;
+  double alpha_plain = 0.0;    // eq. 19's bound of the loop without filter on this axis
+  std::optional<double> f_c_hz;
+  double band_lo_hz = 0.0, band_hi_hz = 0.0;
+};
+
 struct ReportInput {
   std::string title = "Peak-filter design report";
   std::string generated_utc;  // free text, e.g. "2026-12-13 04:30 UTC" (empty: omitted)
@@ -93,6 +110,9 @@ struct ReportInput {
   std::vector<std::pair<std::string, std::string>> provenance;  // role, file / description
 
   FrequencyData frequency;
+  // Every filtered axis' cascade, the designed axis first (its loop_with = frequency.loop_with, with
+  // the whole cascade); empty without a filter. Sensitivity, Nyquist and Bode show all of them.
+  std::vector<AxisCascade> cascades;
   AfterKind after_kind = AfterKind::Predicted;
   std::vector<RegionData> regions;
   std::optional<std::array<double, 6>> rms_before, rms_after;  // pooled over regions, count, per axis
@@ -116,11 +136,19 @@ ReportInput make_report_input(const designer::DesignInput& input, const designer
                               const ScanRecord* measured_after = nullptr);
 
 // From a filter.json written earlier (designer design --out) and the same data files: margins,
-// active constraints and alpha_plain recomputed directly (check_constraints, loop_margins,
-// alpha_limit); timings/status/alpha_ng taken from the file's extra keys when present.
+// active constraints and alpha_plain recomputed directly (check_constraints / check_cascade,
+// loop_margins, alpha_limit) with the whole cascade of its "cascade" key when it has one
+// (designer/io/filter_cascade.h, read strictly: a bad cascade is std::invalid_argument naming it);
+// timings/status/alpha_ng and the stages taken from the file's extra keys when present.
 ReportInput make_report_input(const designer::DesignInput& input, const designer::Options& options,
                               const io::FilterResultFile& filter, const ReportSources& sources = {},
                               const ScanRecord* measured_after = nullptr);
+
+// From several axes' design (designer design --axis x,y or a cascade: design_axes): the first axis'
+// report (as above) with every feasible axis' cascade, the stages that raised alpha, and the eq. 29
+// prediction with all of them at once.
+ReportInput make_report_input(const designer::DesignInput& input, const designer::Options& options,
+                              const designer::MultiAxisResult& result, const ReportSources& sources = {});
 
 // The HTML page (UTF-8). Calls input.validate().
 std::string render_html_report(const ReportInput& input);

@@ -93,17 +93,72 @@ std::string percent_change(double before, double after) {
   return std::string(p < 0 ? "−" : "+") + fixed(std::abs(p), 1) + " %";
 }
 
+// One axis' loop as the sensitivity and Nyquist figures draw it: the designed axis (from ReportInput)
+// or another filtered axis (its AxisCascade).
+struct LoopView {
+  int axis = 0;
+  const FrequencyData* fd = nullptr;
+  double alpha = 0.0, alpha_plain = 0.0;
+  double band_lo_hz = 0.0, band_hi_hz = 0.0;
+  const designer::Cascade* sections = nullptr;  // null: no filter
+  std::string suffix;                           // "" for the designed axis, "-<axis>" otherwise
+};
+
+LoopView designed_view(const ReportInput& in) {
+  return {in.axis, &in.frequency, in.alpha, in.alpha_plain, in.band_lo_hz, in.band_hi_hz,
+          in.cascades.empty() ? nullptr : &in.cascades.front().sections, ""};
+}
+LoopView axis_view(const AxisCascade& c) {
+  return {c.axis, &c.frequency, c.alpha, c.alpha_plain, c.band_lo_hz, c.band_hi_hz, &c.sections, "-" + axis_name(c.axis)};
+}
+
+std::size_t peak_count(const designer::Cascade& c) {
+  return static_cast<std::size_t>(std::count_if(c.begin(), c.end(), [](const designer::FilterSection& s) {
+    return s.kind == designer::FilterSection::Kind::Peak;
+  }));
+}
+bool has_lead(const designer::Cascade& c) { return peak_count(c) < c.size(); }
+// "peak filter", "3 peak filters + lead/lag" (the words of the figure captions).
+std::string cascade_words(const designer::Cascade& c) {
+  const std::size_t n = peak_count(c);
+  std::string w = n == 1 ? "peak filter" : std::to_string(n) + " peak filters";
+  if (has_lead(c)) w += " + lead/lag";
+  return w;
+}
+// The lead/lag's name by its phase: a lead where w_z < w_p, a lag where w_z > w_p.
+std::string lead_or_lag(const designer::FilterSection& s) { return s.w_z_rad_s <= s.w_p_rad_s ? "lead" : "lag"; }
+// Largest phase change of (1 + s/w_z)/(1 + s/w_p), at sqrt(w_z w_p): asin((r - 1)/(r + 1)), r = w_p/w_z.
+double lead_max_phase_deg(const designer::FilterSection& s) {
+  const double r = s.w_p_rad_s / s.w_z_rad_s;
+  return std::asin((r - 1.0) / (r + 1.0)) * 180.0 / M_PI;
+}
+// The marks of a loop's filter frequencies: every peak's f = omega / 2 pi, one legend entry (or,
+// with `label`, the frequencies at the first mark: near lines, such as 6.5 and 7.5 Hz, would overlap).
+void mark_peaks(s::Plot& p, const designer::Cascade* c, bool label) {
+  if (c == nullptr) return;
+  std::string fs;
+  for (const auto& sec : *c)
+    if (sec.kind == designer::FilterSection::Kind::Peak) fs += (fs.empty() ? "" : ", ") + num(sec.omega_rad_s / (2.0 * M_PI), 3);
+  bool first = true;
+  for (const auto& sec : *c)
+    if (sec.kind == designer::FilterSection::Kind::Peak) {
+      const std::string text = first ? (peak_count(*c) == 1 ? "filter " : "filters ") + fs + " Hz" : "";
+      p.vline(sec.omega_rad_s / (2.0 * M_PI), {kMarker, 1.2, "4 3"}, label ? text : "", label ? "" : text);
+      first = false;
+    }
+}
+
 // ---------------------------------------------------------------- Fig. sensitivity (paper Figs. 10, 13)
-std::string fig_sensitivity(const ReportInput& in) {
-  const auto& fd = in.frequency;
+std::string fig_sensitivity(const ReportInput& in, const LoopView& v) {
+  const auto& fd = *v.fd;
   const std::size_t n = fd.freq_hz.size();
   std::vector<double> s0(n), s1, w(n), w0(n);
   double smin = 1e300, smax = -1e300;
   for (std::size_t k = 0; k < n; ++k) {
     s0[k] = db(1.0 / std::abs(1.0 + fd.loop_without[k]));
     smin = std::min(smin, s0[k]), smax = std::max(smax, s0[k]);
-    w[k] = in.alpha > 0 && fd.disturbance[k] > 0 ? db(1.0 / (in.alpha * fd.disturbance[k])) : NAN;
-    w0[k] = in.alpha_plain > 0 && fd.disturbance[k] > 0 ? db(1.0 / (in.alpha_plain * fd.disturbance[k])) : NAN;
+    w[k] = v.alpha > 0 && fd.disturbance[k] > 0 ? db(1.0 / (v.alpha * fd.disturbance[k])) : NAN;
+    w0[k] = v.alpha_plain > 0 && fd.disturbance[k] > 0 ? db(1.0 / (v.alpha_plain * fd.disturbance[k])) : NAN;
   }
   if (!fd.loop_with.empty()) {
     s1.resize(n);
@@ -119,32 +174,34 @@ std::string fig_sensitivity(const ReportInput& in) {
   auto [ylo, yhi] = round_out(std::min(smin, std::isfinite(wmin) && wmin < 1e299 ? wmin : smin) - 3.0, smax + 30.0, 10.0);
   ylo = std::max(ylo, smin - 40.0);
   const double flo = fd.freq_hz.front(), fhi = fd.freq_hz.back();
-  s::Plot p("p-sens", 900, 420, {"frequency f [Hz]", s::ScaleKind::Log10, floor_125(flo), ceil_125(fhi)},
+  const std::string what = v.sections ? cascade_words(*v.sections) : std::string("filter");
+  s::Plot p("p-sens" + v.suffix, 900, 420, {"frequency f [Hz]", s::ScaleKind::Log10, floor_125(flo), ceil_125(fhi)},
             {"magnitude [dB]", s::ScaleKind::Linear, ylo, yhi});
-  p.set_title("Sensitivity |S_ll| (axis " + axis_name(in.axis) + ") and bound 1/|W_S| = 1/(α |d|), eq. 13");
+  p.set_title("Sensitivity |S_ll| (axis " + axis_name(v.axis) + ") and bound 1/|W_S| = 1/(α |d|), eq. 13");
   p.set_legend(s::LegendPos::BottomRight);
   p.hline(0.0, {"#888888", 1.0, "2 3"});
-  p.line(fd.freq_hz, w0, {kWeight, 1.4, "6 4"}, "1/|W_S| at α_plain = " + num(in.alpha_plain) + " 1/" + in.error_unit + " (no filter)");
-  if (in.alpha > 0)
-    p.line(fd.freq_hz, w, {kWeight, 1.8}, "1/|W_S| at α = " + num(in.alpha) + " 1/" + in.error_unit + " (designed)");
+  p.line(fd.freq_hz, w0, {kWeight, 1.4, "6 4"}, "1/|W_S| at α_plain = " + num(v.alpha_plain) + " 1/" + in.error_unit + " (no filter)");
+  if (v.alpha > 0)
+    p.line(fd.freq_hz, w, {kWeight, 1.8}, "1/|W_S| at α = " + num(v.alpha) + " 1/" + in.error_unit + " (designed)");
   p.line(fd.freq_hz, s0, {kBefore, 1.8}, "|S| without filter");
-  if (!s1.empty()) p.line(fd.freq_hz, s1, {kAfter, 1.8}, "|S| with filter");
-  p.vline(filter_hz(in), {kMarker, 1.2, "4 3"}, "filter f = " + num(filter_hz(in), 3) + " Hz");
-  return figure("fig-sensitivity", p.svg("Sensitivity magnitude with and without the peak filter"),
-                "<b>Sensitivity</b> (paper Figs. 10, 13): |S<sub>ll</sub>| = 1/|1 + P<sub>ll</sub>C<sub>l</sub>F| "
-                "without (blue)" + std::string(s1.empty() ? "" : " and with (orange)") + " the peak filter, against the bound 1/|W<sub>S</sub>| = 1/(α|d<sub>l</sub>|) "
+  if (!s1.empty()) p.line(fd.freq_hz, s1, {kAfter, 1.8}, "|S| with the " + what);
+  if (v.sections) mark_peaks(p, v.sections, false);
+  else p.vline(filter_hz(in), {kMarker, 1.2, "4 3"}, "filter f = " + num(filter_hz(in), 3) + " Hz");
+  return figure("fig-sensitivity" + v.suffix, p.svg("Sensitivity magnitude of axis " + axis_name(v.axis) + " with and without the " + what),
+                "<b>Sensitivity of axis " + esc(axis_name(v.axis)) + "</b> (paper Figs. 10, 13): |S<sub>ll</sub>| = 1/|1 + P<sub>ll</sub>C<sub>l</sub>F<sub>l</sub>| "
+                "without (blue)" + std::string(s1.empty() ? "" : " and with (orange) the " + esc(what) + " (F<sub>l</sub> the whole cascade)") + ", against the bound 1/|W<sub>S</sub>| = 1/(α|d<sub>l</sub>|) "
                 "of eq. 13 (green). The design condition |S W<sub>S</sub>| ≤ 1 holds where |S| stays below the green curve; "
-                "a larger α pushes the bound down. Dashed grey: filter frequency.");
+                "a larger α pushes the bound down. Dashed grey: the peak filters' frequencies.");
 }
 
 // ---------------------------------------------------------------- Fig. Nyquist (paper Figs. 11, 12, 14)
-s::Plot nyquist_panel(const ReportInput& in, const std::string& id, const std::vector<std::complex<double>>& L,
+s::Plot nyquist_panel(const ReportInput& in, const LoopView& v, const std::string& id, const std::vector<std::complex<double>>& L,
                       const std::string& title, bool with) {
   s::Plot p(id, 470, 476, {"Re L", s::ScaleKind::Linear, -3.0, 1.0}, {"Im L", s::ScaleKind::Linear, -2.0, 2.0});
   p.set_margins(56, 14, 30, 46);
   p.set_title(title);
   p.set_legend(s::LegendPos::TopLeft);
-  const auto& fd = in.frequency;
+  const auto& fd = *v.fd;
   bool any_band = false;
   for (std::size_t k = 0; k < L.size(); ++k)
     if (fd.lambda[k] > 0.0) {
@@ -153,7 +210,7 @@ s::Plot nyquist_panel(const ReportInput& in, const std::string& id, const std::v
     }
   p.disc(-in.sigma, 0.0, in.r_m, {kCircle, 1.8}, kCircle, 0.10);  // eqs. 14-15
   if (any_band)
-    p.legend_patch("Gershgorin bands r_g = λ|L|, " + num(in.band_lo_hz, 3) + "–" + num(in.band_hi_hz, 3) + " Hz",
+    p.legend_patch("Gershgorin bands r_g = λ|L|, " + num(v.band_lo_hz, 3) + "–" + num(v.band_hi_hz, 3) + " Hz",
                    kBandFill, 1.0, kBandEdge);
   p.legend_patch("circle condition: g_m " + num(in.margins_required.gm_db, 3) + " dB, Φ_m " + num(in.margins_required.pm_deg, 3) + "°", kCircle, 0.10,
                  kCircle);
@@ -164,7 +221,9 @@ s::Plot nyquist_panel(const ReportInput& in, const std::string& id, const std::v
     p.curve(r0, i0, {kBefore, 1.2, "5 3", 0.8}, "L without filter");
   }
   for (std::size_t k = 0; k < L.size(); ++k) re[k] = L[k].real(), im[k] = L[k].imag();
-  p.curve(re, im, {with ? kAfter : kBefore, 2.0}, with ? "L = P_ll C_l F (with filter)" : "L = P_ll C_l (without filter)");
+  p.curve(re, im, {with ? kAfter : kBefore, 2.0},
+          with ? "L = P_ll C_l F (with the " + (v.sections ? cascade_words(*v.sections) : std::string("filter")) + ")"
+               : "L = P_ll C_l (without filter)");
   // Frequency dots along the curve (where inside the view).
   for (double f : {10.0, 20.0, 50.0, 100.0}) {
     auto it = std::lower_bound(fd.freq_hz.begin(), fd.freq_hz.end(), f);
@@ -180,22 +239,108 @@ s::Plot nyquist_panel(const ReportInput& in, const std::string& id, const std::v
   return p;
 }
 
-std::string fig_nyquist(const ReportInput& in) {
-  s::Plot a = nyquist_panel(in, "p-nyq-without", in.frequency.loop_without, "(a) without filter", false);
+std::string fig_nyquist(const ReportInput& in, const LoopView& v) {
+  const std::string x = v.suffix;
+  s::Plot a = nyquist_panel(in, v, "p-nyq-without" + x, v.fd->loop_without, "(a) without filter", false);
   std::string svg;
-  if (!in.frequency.loop_with.empty()) {
-    s::Plot b = nyquist_panel(in, "p-nyq-with", in.frequency.loop_with, "(b) with filter", true);
-    svg = s::compose("svg-nyquist", 960, 476, {&a, &b}, {{0, 0}, {480, 0}}, "Nyquist diagrams without and with the filter");
+  if (!v.fd->loop_with.empty()) {
+    s::Plot b = nyquist_panel(in, v, "p-nyq-with" + x, v.fd->loop_with,
+                              "(b) with the " + (v.sections ? cascade_words(*v.sections) : std::string("filter")), true);
+    svg = s::compose("svg-nyquist" + x, 960, 476, {&a, &b}, {{0, 0}, {480, 0}},
+                     "Nyquist diagrams of axis " + axis_name(v.axis) + " without and with the filter");
   } else {
-    svg = s::compose("svg-nyquist", 480, 476, {&a}, {{0, 0}}, "Nyquist diagram without filter (no feasible filter)");
+    svg = s::compose("svg-nyquist" + x, 480, 476, {&a}, {{0, 0}}, "Nyquist diagram without filter (no feasible filter)");
   }
-  return figure("fig-nyquist", svg,
-                "<b>Nyquist diagram</b> of the loop of axis " + esc(axis_name(in.axis)) +
+  return figure("fig-nyquist" + x, svg,
+                "<b>Nyquist diagram</b> of the loop of axis " + esc(axis_name(v.axis)) +
+                    (v.sections ? " with the whole cascade F<sub>l</sub> (" + esc(cascade_words(*v.sections)) + ")" : std::string()) +
                     " (paper Figs. 11, 12, 14), zoomed to the critical point: positive frequencies, dots mark 10, 20, 50 and "
                     "100 Hz. Purple: circle condition of eqs. 14-15 (centre −σ = " + num(-in.sigma) +
                     ", radius r<sub>m</sub> = " + num(in.r_m) + "); the loop must stay outside it. Orange: generalized "
-                    "Gershgorin bands (eq. 17), discs of radius λ|L| around L in the band " + num(in.band_lo_hz, 3) + "–" +
-                    num(in.band_hi_hz, 3) + " Hz; they must not cover −1.");
+                    "Gershgorin bands (eq. 17), discs of radius λ|L| around L in the band " + num(v.band_lo_hz, 3) + "–" +
+                    num(v.band_hi_hz, 3) + " Hz; they must not cover −1.");
+}
+
+// ---------------------------------------------------------------- Fig. Bode of a cascade (issue 20)
+// Colours of the sections (Okabe & Ito, after the three of the loop figures).
+constexpr const char* kSection[] = {"#E69F00", "#56B4E9", "#009E73", "#CC79A7", "#0072B2", "#F0E442"};
+
+std::string section_label(const designer::FilterSection& sec, std::size_t k) {
+  if (sec.kind == designer::FilterSection::Kind::Peak)
+    return "peak " + std::to_string(k + 1) + ": f = " + num(sec.omega_rad_s / (2.0 * M_PI), 4) + " Hz, ρ/η = " +
+           fixed(db(sec.rho / sec.eta), 1) + " dB";
+  return lead_or_lag(sec) + ": f_z = " + num(sec.w_z_rad_s / (2.0 * M_PI), 4) + " Hz, f_p = " +
+         num(sec.w_p_rad_s / (2.0 * M_PI), 4) + " Hz";
+}
+
+std::string fig_bode(const ReportInput& in, const AxisCascade& c) {
+  // Dense log grid (the FRF points are too coarse for a sharp peak) plus every peak's exact omega.
+  const double flo = floor_125(c.frequency.freq_hz.front()), fhi = ceil_125(c.frequency.freq_hz.back());
+  std::vector<double> f;
+  const int n = 1600;
+  for (int k = 0; k <= n; ++k) f.push_back(flo * std::pow(fhi / flo, static_cast<double>(k) / n));
+  for (const auto& sec : c.sections)
+    if (sec.kind == designer::FilterSection::Kind::Peak) f.push_back(sec.omega_rad_s / (2.0 * M_PI));
+  std::sort(f.begin(), f.end());
+  f.erase(std::unique(f.begin(), f.end()), f.end());
+  auto curves = [&](const designer::Cascade& cs, std::vector<double>& mag, std::vector<double>& ph) {
+    mag.resize(f.size());
+    ph.resize(f.size());
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      const std::complex<double> F = designer::cascade_frf(cs, 2.0 * M_PI * f[k]);
+      mag[k] = db(std::abs(F));
+      ph[k] = std::arg(F) * 180.0 / M_PI;  // each section's phase stays within (-90, 90) deg
+    }
+  };
+  std::vector<double> mag, ph;
+  curves(c.sections, mag, ph);
+  // The total phase as a continuous curve (the sum of the sections' phases, no wrap).
+  std::vector<std::vector<double>> smag(c.sections.size()), sph(c.sections.size());
+  std::vector<double> total_ph(f.size(), 0.0);
+  for (std::size_t i = 0; i < c.sections.size(); ++i) {
+    curves({c.sections[i]}, smag[i], sph[i]);
+    for (std::size_t k = 0; k < f.size(); ++k) total_ph[k] += sph[i][k];
+  }
+  double mlo = 0.0, mhi = 0.0, plo = 0.0, phi = 0.0;
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    mlo = std::min(mlo, mag[k]), mhi = std::max(mhi, mag[k]);
+    plo = std::min(plo, total_ph[k]), phi = std::max(phi, total_ph[k]);
+    for (std::size_t i = 0; i < c.sections.size(); ++i)
+      mlo = std::min(mlo, smag[i][k]), mhi = std::max(mhi, smag[i][k]), plo = std::min(plo, sph[i][k]),
+      phi = std::max(phi, sph[i][k]);
+  }
+  auto [mylo, myhi] = round_out(mlo - 2.0, mhi + 2.0, 10.0);
+  auto [pylo, pyhi] = round_out(plo - 5.0, phi + 5.0, 30.0);
+  const std::string ax = axis_name(c.axis);
+  s::Plot pm("p-bode-mag-" + ax, 960, 330, {"frequency f [Hz]", s::ScaleKind::Log10, flo, fhi},
+             {"magnitude |F| [dB]", s::ScaleKind::Linear, mylo, myhi});
+  s::Plot pp("p-bode-phase-" + ax, 960, 300, {"frequency f [Hz]", s::ScaleKind::Log10, flo, fhi},
+             {"phase ∠F [deg]", s::ScaleKind::Linear, pylo, pyhi});
+  pm.set_title("Filter cascade F_" + ax + " = Π F_" + ax + "k: " + cascade_words(c.sections) + " (magnitude)");
+  pp.set_title("Filter cascade F_" + ax + " (phase; negative = lag)");
+  pm.set_legend(s::LegendPos::TopRight);
+  pp.set_legend(s::LegendPos::None);
+  for (s::Plot* p : {&pm, &pp}) p->hline(0.0, {"#888888", 1.0, "2 3"});
+  for (std::size_t i = 0; i < c.sections.size(); ++i) {
+    const s::Style st{kSection[i % 6], 1.2, "5 3"};
+    pm.line(f, smag[i], st, section_label(c.sections[i], i));
+    pp.line(f, sph[i], st);
+  }
+  pm.line(f, mag, {"#1a1a1a", 2.0}, "whole cascade F_" + ax);
+  pp.line(f, total_ph, {"#1a1a1a", 2.0});
+  if (in.f_c_hz && c.axis == in.axis)
+    for (s::Plot* p : {&pm, &pp}) p->vline(*in.f_c_hz, {kCircle, 1.0, "2 2"}, p == &pm ? "f_c " + num(*in.f_c_hz, 3) + " Hz" : "");
+  else if (c.f_c_hz)
+    for (s::Plot* p : {&pm, &pp}) p->vline(*c.f_c_hz, {kCircle, 1.0, "2 2"}, p == &pm ? "f_c " + num(*c.f_c_hz, 3) + " Hz" : "");
+  const std::string svg = s::compose("svg-bode-" + ax, 960, 630, {&pm, &pp}, {{0, 0}, {0, 330}},
+                                     "Bode plot of the filter cascade of axis " + ax);
+  return figure("fig-bode-" + ax, svg,
+                "<b>Bode plot of the filter cascade of axis " + esc(ax) + "</b> (continuous model the design used): "
+                "|F| in dB and phase in degrees over f in Hz (log axis). Dashed colours: each section (peak filters of eq. 1, "
+                "(s² + 2ρωs + ω²)/(s² + 2ηωs + ω²), gain ρ/η at ω" +
+                    std::string(has_lead(c.sections) ? "; the lead/lag (1 + s/w_z)/(1 + s/w_p), gain w_p/w_z at high frequency" : "") +
+                    "); black: the whole cascade F<sub>l</sub> = Π<sub>k</sub> F<sub>lk</sub> in the loop. Dotted purple: the "
+                    "crossover f<sub>c</sub> without filter, where the phase the cascade costs (or buys) decides the margins.");
 }
 
 // ---------------------------------------------------------------- small multiples per region
@@ -289,7 +434,8 @@ std::string fig_spectrum(const ReportInput& in) {
     p.set_legend(s::LegendPos::None);  // one legend row for all panels
     p.line(r.spectrum_freq_hz, r.spectrum_before, {kBefore, 1.5});
     if (!r.spectrum_after.empty()) p.line(r.spectrum_freq_hz, r.spectrum_after, {kAfter, 1.5});
-    p.vline(ff, {kMarker, 1.2, "4 3"}, "filter " + num(ff, 3) + " Hz");
+    if (in.cascades.empty()) p.vline(ff, {kMarker, 1.2, "4 3"}, "filter " + num(ff, 3) + " Hz");
+    else mark_peaks(p, &in.cascades.front().sections, true);
   }
 
   const double df = in.regions.front().spectrum_freq_hz.size() > 1 ? in.regions.front().spectrum_freq_hz[1] : NAN;
@@ -335,6 +481,48 @@ std::string family_name(const std::string& f) {
   return esc(f);
 }
 
+// Every filtered axis' sections (tab-cascade) and, where the design result has them, the stages
+// that built each cascade with alpha after each (tab-stages).
+std::string cascade_tables(const ReportInput& in) {
+  if (in.cascades.empty()) return {};
+  std::ostringstream o;
+  o << "<table id=\"tab-cascade\"><caption>Filter cascades F<sub>l</sub> = Π<sub>k</sub> F<sub>lk</sub>, in series</caption>\n"
+    << "<tr><th>axis</th><th>#</th><th>section</th><th>f [Hz]</th><th>ω or w<sub>z</sub>, w<sub>p</sub> [rad/s]</th>"
+       "<th>ρ, η</th><th>gain</th><th>α of the axis [1/" << esc(in.error_unit) << "]</th></tr>\n";
+  for (const AxisCascade& c : in.cascades)
+    for (std::size_t k = 0; k < c.sections.size(); ++k) {
+      const designer::FilterSection& sec = c.sections[k];
+      o << "<tr data-axis=\"" << esc(axis_name(c.axis)) << "\"><td>" << esc(axis_name(c.axis)) << "</td><td>" << k + 1 << "</td>";
+      if (sec.kind == designer::FilterSection::Kind::Peak) {
+        o << "<td>peak (eq. 1)" << (sec.line_omega_rad_s > 0 ? ", line " + fixed(sec.line_omega_rad_s / (2.0 * M_PI), 3) + " Hz" : "")
+          << "</td><td>" << fixed(sec.omega_rad_s / (2.0 * M_PI), 4) << "</td><td>ω = " << fixed(sec.omega_rad_s, 3)
+          << "</td><td>" << num(sec.rho, 5) << ", " << num(sec.eta, 5) << "</td><td>ρ/η = "
+          << (sec.eta > 0 ? fixed(db(sec.rho / sec.eta), 2) + " dB" : std::string("∞")) << "</td>";
+      } else {
+        o << "<td>" << lead_or_lag(sec) << " (1 + s/w<sub>z</sub>)/(1 + s/w<sub>p</sub>)</td><td>f<sub>z</sub> "
+          << fixed(sec.w_z_rad_s / (2.0 * M_PI), 3) << ", f<sub>p</sub> " << fixed(sec.w_p_rad_s / (2.0 * M_PI), 3)
+          << "</td><td>w<sub>z</sub> = " << fixed(sec.w_z_rad_s, 3) << ", w<sub>p</sub> = " << fixed(sec.w_p_rad_s, 3)
+          << "</td><td>—</td><td>" << fixed(lead_max_phase_deg(sec), 1) << " deg at " << fixed(std::sqrt(sec.w_z_rad_s * sec.w_p_rad_s) / (2.0 * M_PI), 3)
+          << " Hz; high-f " << fixed(db(sec.w_p_rad_s / sec.w_z_rad_s), 2) << " dB</td>";
+      }
+      o << "<td>" << (k == 0 && c.alpha > 0 ? num(c.alpha, 5) : std::string(k == 0 ? "n/a" : "")) << "</td></tr>\n";
+    }
+  o << "</table>\n";
+  bool stages = false;
+  for (const AxisCascade& c : in.cascades) stages = stages || !c.stages.empty();
+  if (stages) {
+    o << "<table id=\"tab-stages\"><caption>α per added section (how each cascade was reached)</caption>\n"
+      << "<tr><th>axis</th><th>stage</th><th>sections</th><th>α [1/" << esc(in.error_unit) << "]</th><th>α / α of the paper's filter</th></tr>\n";
+    for (const AxisCascade& c : in.cascades)
+      for (const designer::CascadeStage& st : c.stages)
+        o << "<tr data-axis=\"" << esc(axis_name(c.axis)) << "\"><td>" << esc(axis_name(c.axis)) << "</td><td>" << esc(st.what)
+          << "</td><td>" << st.sections << "</td><td>" << num(st.alpha, 5) << "</td><td>"
+          << (c.alpha_single > 0 ? num(st.alpha / c.alpha_single, 4) : std::string("n/a")) << "</td></tr>\n";
+    o << "</table>\n";
+  }
+  return o.str();
+}
+
 std::string tables(const ReportInput& in) {
   std::ostringstream o;
   const double ff = filter_hz(in);
@@ -358,6 +546,7 @@ std::string tables(const ReportInput& in) {
   o << row("direct check eqs. 19-22", in.has_filter ? (in.constraints_hold ? "holds" : "<b>VIOLATED</b>") : "n/a");
   o << "</table>\n";
 
+  o << cascade_tables(in);
   o << "<table id=\"tab-settings\"><caption>Settings</caption>\n";
   o << row("g<sub>m</sub>, Φ<sub>m</sub>", num(in.margins_required.gm_db, 3) + " dB, " + num(in.margins_required.pm_deg, 3) + " deg");
   o << row("circle (eqs. 14-15)", "centre −σ = " + num(-in.sigma, 5) + ", r<sub>m</sub> = " + num(in.r_m, 5));
@@ -469,6 +658,24 @@ void ReportInput::validate() const {
       bad("region " + std::to_string(r.region) + ": spectrum sizes differ");
   }
   if (!rms_before) bad("rms_before missing");
+  if (has_filter && cascades.empty()) bad("has_filter but no cascade (a single filter is a cascade of one peak)");
+  for (std::size_t i = 0; i < cascades.size(); ++i) {
+    const AxisCascade& c = cascades[i];
+    const std::string where = "cascade of axis " + axis_name(c.axis);
+    if (c.axis < 0 || c.axis >= kNumAxes) bad("cascade axis index out of range");
+    if (i == 0 && c.axis != axis) bad("the first cascade is not the designed axis'");
+    if (c.sections.empty()) bad(where + ": no section");
+    for (const auto& sec : c.sections) {
+      if (sec.kind == designer::FilterSection::Kind::Peak
+              ? !(std::isfinite(sec.omega_rad_s) && sec.omega_rad_s > 0 && std::isfinite(sec.rho) && sec.eta > 0 && sec.rho >= sec.eta)
+              : !(std::isfinite(sec.w_z_rad_s) && sec.w_z_rad_s > 0 && std::isfinite(sec.w_p_rad_s) && sec.w_p_rad_s > 0))
+        bad(where + ": a section with a non-finite or non-positive coefficient (peak: 0 < eta <= rho; lead: w_z, w_p > 0)");
+    }
+    const std::size_t m = c.frequency.freq_hz.size();
+    if (m < 2 || c.frequency.loop_without.size() != m || c.frequency.loop_with.size() != m ||
+        c.frequency.disturbance.size() != m || c.frequency.lambda.size() != m)
+      bad(where + ": frequency data need one value per frequency point");
+  }
 }
 
 std::string render_html_report(const ReportInput& in) {
@@ -479,7 +686,11 @@ std::string render_html_report(const ReportInput& in) {
     << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>" << esc(in.title) << " — axis "
     << esc(axis_name(in.axis)) << "</title>\n<style>\n" << kCss << "</style>\n</head>\n<body>\n";
   o << "<h1>" << esc(in.title) << " — axis " << esc(axis_name(in.axis)) << "</h1>\n";
-  o << "<p class=\"sub\">Data-based peak filter F(s) = (s² + 2ρωs + ω²)/(s² + 2ηωs + ω²) (eq. 1); "
+  o << "<p class=\"sub\">Data-based peak filter F(s) = (s² + 2ρωs + ω²)/(s² + 2ηωs + ω²) (eq. 1)"
+    << (in.cascades.empty() || (in.cascades.size() == 1 && in.cascades.front().sections.size() == 1)
+            ? std::string()
+            : std::string(", in cascades F = Π F_k with an optional lead/lag (1 + s/w_z)/(1 + s/w_p) (beyond the paper)"))
+    << "; "
     << (has_after(in) ? "\"after\" = " + esc(after_label(in.after_kind)) : std::string("no \"after\" data (no filter)")) << (in.generated_utc.empty() ? "" : "; generated " + esc(in.generated_utc)) << "</p>\n";
   // headline figures
   o << "<div class=\"headline\">\n";
@@ -493,6 +704,9 @@ std::string render_html_report(const ReportInput& in) {
   if (in.has_filter)
     o << "<div class=\"kpi\">ρ, η, peak gain<b>" << num(in.filter.rho, 4) << ", " << num(in.filter.eta, 4) << ", " << fixed(db(in.filter.rho / in.filter.eta), 1)
       << " dB</b></div>\n";
+  for (const AxisCascade& c : in.cascades)
+    if (c.sections.size() > 1 || c.axis != in.axis)
+      o << "<div class=\"kpi\">cascade " << esc(axis_name(c.axis)) << "<b>" << esc(cascade_words(c.sections)) << "</b></div>\n";
   if (in.alpha_plain > 0 && in.alpha > 0)
     o << "<div class=\"kpi\">α / α_plain<b>" << num(in.alpha / in.alpha_plain, 3) << "</b></div>\n";
   else
@@ -502,9 +716,19 @@ std::string render_html_report(const ReportInput& in) {
     o << "<p class=\"kpi bad\"><b>No feasible peak filter.</b> " << esc(in.reason)
       << (in.reason.empty() || in.reason.back() == '.' ? "" : ".")
       << " The loop is left unchanged; the figures show the loop without filter.</p>\n";
-  o << "<nav><a href=\"#fig-sensitivity\">sensitivity</a><a href=\"#fig-nyquist\">Nyquist</a><a href=\"#fig-error-time\">error "
+  o << "<nav><a href=\"#fig-sensitivity\">sensitivity</a><a href=\"#fig-nyquist\">Nyquist</a>";
+  for (const AxisCascade& c : in.cascades) o << "<a href=\"#fig-bode-" << esc(axis_name(c.axis)) << "\">Bode " << esc(axis_name(c.axis)) << "</a>";
+  o << "<a href=\"#fig-error-time\">error "
        "time series</a><a href=\"#fig-spectrum\">spectra</a><a href=\"#fig-rms\">RMS</a><a href=\"#tables\">tables</a></nav>\n";
-  o << "<h2>Loop shape</h2>\n" << fig_sensitivity(in) << fig_nyquist(in);
+  o << "<h2>Loop shape</h2>\n" << fig_sensitivity(in, designed_view(in)) << fig_nyquist(in, designed_view(in));
+  if (!in.cascades.empty()) {
+    o << "<h2>Filter cascade" << (in.cascades.size() > 1 ? "s" : "") << "</h2>\n";
+    for (const AxisCascade& c : in.cascades) o << fig_bode(in, c);
+    for (std::size_t i = 1; i < in.cascades.size(); ++i) {
+      o << "<h2>Loop shape, axis " << esc(axis_name(in.cascades[i].axis)) << "</h2>\n";
+      o << fig_sensitivity(in, axis_view(in.cascades[i])) << fig_nyquist(in, axis_view(in.cascades[i]));
+    }
+  }
   o << "<h2>Scan error" << (has_after(in) ? ", before and " + esc(after_label(in.after_kind)) : std::string(" (no filter)"))
     << "</h2>\n"
     << fig_error_time(in) << fig_spectrum(in) << fig_rms(in);

@@ -1,6 +1,7 @@
 // Builds a ReportInput from the designer's inputs and results (see report.h). All math goes through the
 // designer's public free functions; this file only gathers and reshapes data.
 #include <chrono>
+#include <map>
 #include <cmath>
 #include <stdexcept>
 
@@ -9,6 +10,7 @@
 #include "designer/core/prediction.h"
 #include "designer/core/spectra.h"
 #include "designer/core/version.h"
+#include "designer/io/filter_cascade.h"
 #include "designer/report/report.h"
 #include "designer/report/svg_plot.h"
 #include "twin/peak_filter.h"
@@ -34,7 +36,23 @@ void add_source(ReportInput& r, const std::string& role, const std::string& file
 struct FilterValues {
   bool has_filter = false;
   PeakFilter filter;
+  // Per axis index: the cascade (sections, alpha, stages) where the result has one; the designed
+  // axis without an entry has the single filter above.
+  std::map<int, AxisCascade> cascades;
 };
+
+// The axis' loop data on its own design grid (L0, |d|, lambda, Gershgorin band, L with `sections`).
+void fill_axis_loop(AxisCascade& ac, const designer::DesignGrid& g) {
+  ac.frequency.freq_hz = g.freq_hz;
+  ac.frequency.loop_without = g.L0;
+  ac.frequency.disturbance = g.d;
+  ac.frequency.lambda = g.lambda;
+  ac.frequency.loop_with = designer::cascade_loop(g, ac.sections);
+  ac.alpha_plain = designer::alpha_limit(g, 1.0, 1.0);  // rho = eta: F = 1
+  ac.f_c_hz = g.f_c_hz;
+  ac.band_lo_hz = g.band_lo_hz;
+  ac.band_hi_hz = g.band_hi_hz;
+}
 
 // Everything common to both entry points: frequency data on the design grid, regions, spectra, RMS.
 void fill_common(ReportInput& r, const designer::DesignInput& in, const designer::Options& options,
@@ -63,9 +81,31 @@ void fill_common(ReportInput& r, const designer::DesignInput& in, const designer
   r.frequency.loop_without = g.L0;
   r.frequency.disturbance = g.d;
   r.frequency.lambda = g.lambda;
+  designer::Eq29Predictor::CascadeBank bank;  // every axis' cascade (issue 20), for eq. 29
   if (fv.has_filter) {
-    r.frequency.loop_with.resize(g.size());
-    for (std::size_t k = 0; k < g.size(); ++k) r.frequency.loop_with[k] = designer::loop_with_filter(g, k, fv.filter.rho, fv.filter.eta);
+    // The designed axis' whole cascade (a single filter: one peak), then every other filtered axis.
+    const auto own = fv.cascades.find(in.axis);
+    AxisCascade ac = own != fv.cascades.end() ? own->second : AxisCascade{};
+    ac.axis = in.axis;
+    if (ac.sections.empty()) ac.sections = {designer::FilterSection::peak(fv.filter, fv.filter.omega_rad_s)};
+    fill_axis_loop(ac, g);
+    r.frequency.loop_with = ac.frequency.loop_with;
+    bank[static_cast<std::size_t>(in.axis)] = ac.sections;
+    r.cascades.push_back(std::move(ac));
+    for (const auto& [a, other] : fv.cascades) {
+      if (a == in.axis || other.sections.empty()) continue;
+      AxisCascade oc = other;
+      oc.axis = a;
+      double omega = fv.filter.omega_rad_s;  // the grid's omega is only the single filter's; any peak's will do
+      for (const auto& sec : oc.sections)
+        if (sec.kind == designer::FilterSection::Kind::Peak) {
+          omega = sec.omega_rad_s;
+          break;
+        }
+      fill_axis_loop(oc, designer::make_design_grid(in.plant, in.controller, dist, a, omega, options));
+      bank[static_cast<std::size_t>(a)] = oc.sections;
+      r.cascades.push_back(std::move(oc));
+    }
   }
 
   // "after": measured record, or eq. 29 prediction with the filter, or nothing (no filter).
@@ -82,7 +122,10 @@ void fill_common(ReportInput& r, const designer::DesignInput& in, const designer
     r.after_kind = AfterKind::Measured;
   } else if (fv.has_filter) {
     designer::Eq29Predictor predictor(in.plant, in.controller);
-    after = predictor.predict(in.errors, in.axis, fv.filter);
+    // eq. 29 with every axis' whole cascade at once (a single filter: exactly the paper's).
+    after = r.cascades.size() == 1 && r.cascades.front().sections.size() == 1
+                ? predictor.predict(in.errors, in.axis, fv.filter)
+                : predictor.predict_cascades(in.errors, bank);
     r.after_kind = AfterKind::Predicted;
   }
 
@@ -144,13 +187,26 @@ void fill_common(ReportInput& r, const designer::DesignInput& in, const designer
 }  // namespace
 
 
-ReportInput make_report_input(const designer::DesignInput& input, const designer::Options& options,
-                              const designer::DesignResult& result, const ReportSources& sources,
-                              const ScanRecord* measured_after) {
+namespace {
+
+// One design result's cascade as the report shows it (empty: no cascade, the single filter).
+std::optional<AxisCascade> result_cascade(const designer::DesignResult& result) {
+  if (!result.feasible() || !result.cascade) return std::nullopt;
+  AxisCascade ac;
+  ac.axis = result.axis;
+  ac.sections = result.cascade->sections;
+  ac.alpha = result.alpha.value;
+  ac.alpha_single = result.cascade->alpha_single;
+  ac.stages = result.cascade->stages;
+  return ac;
+}
+
+ReportInput from_result(const designer::DesignInput& input, const designer::Options& options,
+                        const designer::DesignResult& result, const ReportSources& sources,
+                        const ScanRecord* measured_after, FilterValues fv) {
   options.validate();
   const auto t0 = std::chrono::steady_clock::now();
   ReportInput r;
-  FilterValues fv{result.feasible(), result.filter};
   designer::DesignGrid grid;
   fill_common(r, input, options, fv, sources, measured_after, &grid);
   r.feasible = result.feasible();
@@ -172,7 +228,37 @@ ReportInput make_report_input(const designer::DesignInput& input, const designer
                  {"of which SOCP solver", t.solver_s}, {"eq. 29 prediction (RMS)", t.prediction_s}};
   r.timings_s.emplace_back("report data",
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  if (!r.cascades.empty() && !(r.cascades.front().alpha > 0.0)) r.cascades.front().alpha = r.alpha;
   return r;
+}
+
+}  // namespace
+
+ReportInput make_report_input(const designer::DesignInput& input, const designer::Options& options,
+                              const designer::DesignResult& result, const ReportSources& sources,
+                              const ScanRecord* measured_after) {
+  FilterValues fv{result.feasible(), result.filter, {}};
+  if (auto ac = result_cascade(result)) fv.cascades[result.axis] = std::move(*ac);
+  return from_result(input, options, result, sources, measured_after, std::move(fv));
+}
+
+ReportInput make_report_input(const designer::DesignInput& input, const designer::Options& options,
+                              const designer::MultiAxisResult& multi, const ReportSources& sources) {
+  if (multi.axes.empty()) throw std::invalid_argument("report: the multi-axis result has no axis");
+  const designer::DesignResult& first = multi.axes.front();
+  if (first.axis != input.axis)
+    throw std::invalid_argument("report: the design input is for axis '" + axis_name(input.axis) +
+                                "', the result's first axis is '" + axis_name(first.axis) + "'");
+  FilterValues fv{first.feasible(), first.filter, {}};
+  for (const designer::DesignResult& r : multi.axes) {
+    if (!r.feasible()) continue;
+    AxisCascade ac = result_cascade(r).value_or(AxisCascade{});
+    ac.axis = r.axis;
+    ac.sections = multi.filters[static_cast<std::size_t>(r.axis)];  // what the MIMO check and eq. 29 used
+    ac.alpha = r.alpha.value;
+    if (!ac.sections.empty()) fv.cascades[r.axis] = std::move(ac);
+  }
+  return from_result(input, options, first, sources, nullptr, std::move(fv));
 }
 
 ReportInput make_report_input(const designer::DesignInput& input, const designer::Options& options,
@@ -187,11 +273,29 @@ ReportInput make_report_input(const designer::DesignInput& input, const designer
   const bool usable = filter.feasible && std::isfinite(pf.rho) && std::isfinite(pf.eta) &&
                       pf.eta >= 0.0 && pf.rho > pf.eta;
   ReportInput r;
-  FilterValues fv{usable, pf};
+  FilterValues fv{usable, pf, {}};
+  if (usable) {
+    std::map<int, designer::FilterFileCascade> file_cascades;
+    try {
+      file_cascades = designer::read_filter_cascades(filter, sources.filter.empty() ? "filter.json" : sources.filter);
+    } catch (const io::DataError& e) {
+      throw std::invalid_argument(e.what());
+    }
+    for (auto& [a, fc] : file_cascades) {
+      AxisCascade ac;
+      ac.axis = a;
+      ac.sections = std::move(fc.sections);
+      ac.alpha = fc.alpha;
+      ac.alpha_single = fc.alpha_single;
+      ac.stages = std::move(fc.stages);
+      fv.cascades[a] = std::move(ac);
+    }
+  }
   designer::DesignGrid grid;
   fill_common(r, input, options, fv, sources, measured_after, &grid);
   r.feasible = filter.feasible;
   r.alpha = filter.alpha;
+  if (!r.cascades.empty() && !(r.cascades.front().alpha > 0.0)) r.cascades.front().alpha = r.alpha;
   const nlohmann::json& x = filter.extra;
   auto num = [&](const char* key, double fallback) {
     return x.contains(key) && x[key].is_number() ? x[key].get<double>() : fallback;
@@ -212,9 +316,10 @@ ReportInput make_report_input(const designer::DesignInput& input, const designer
   r.alpha_plain = designer::alpha_limit(grid, 1.0, 1.0);  // rho = eta: F = 1
   r.margins_without = to_margins(designer::loop_margins(grid, 1.0, 1.0));
   if (usable) {
-    r.margins_with = to_margins(designer::loop_margins(grid, pf.rho, pf.eta));
-    const designer::ConstraintCheck c =
-        designer::check_constraints(grid, pf.rho, pf.eta, filter.alpha, 1e-9, options.active_tol);
+    // With the designed axis' whole cascade (a single filter: one peak, exactly eqs. 19-22 of the paper).
+    const designer::Cascade& own = r.cascades.front().sections;
+    r.margins_with = to_margins(designer::loop_margins_of(grid, designer::cascade_loop(grid, own)));
+    const designer::ConstraintCheck c = designer::check_cascade(grid, own, filter.alpha, 1e-9, options.active_tol);
     r.constraints_hold = c.holds();
     for (const designer::FamilyCheck* f : {&c.ws_19, &c.circle_20, &c.gershgorin_21})
       for (const auto& [f_hz, v] : f->active) r.active.push_back({f->name, f_hz, v});

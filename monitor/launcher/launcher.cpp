@@ -152,6 +152,14 @@ std::string format_summary(const json& report) {
           << ", peak gain " << format_c("%.3g", p["rho"].get<double>() / p["eta"].get<double>()) << ", alpha "
           << format_c("%.5g", (*fsj)["axes"][axis_name(a)]["alpha"].get<double>()) << "\n";
       }
+    for (int a = 0; a < kNumAxes; ++a)  // the lead/lag after an axis' peaks (report.json "compensator")
+      if (const json& c = (*fsj)["axes"][axis_name(a)].value("compensator", json(nullptr)); c.is_object()) {
+        const double wz = c["w_z_rad_s"].get<double>(), wp = c["w_p_rad_s"].get<double>();
+        o << "  " << axis_name(a) << ": " << c["kind"].get<std::string>() << " (1 + s/w_z)/(1 + s/w_p), w_z "
+          << format_c("%.4g", wz) << " rad/s (" << format_c("%.4g", wz / (2 * M_PI)) << " Hz), w_p " << format_c("%.4g", wp)
+          << " rad/s (" << format_c("%.4g", wp / (2 * M_PI)) << " Hz), high-frequency gain w_p/w_z "
+          << format_c("%.3g", wp / wz) << "\n";
+      }
   } else {
     o << " (not seen on the filter topic)\n";
   }

@@ -105,6 +105,16 @@ json scan_json(const ScanStats& s) {
   return js;
 }
 
+json cascade_json(const net::AxisFiltersMsg& af) {
+  json list = json::array();
+  for (const auto& p : af.filters)
+    list.push_back({{"kind", "peak"}, {"omega_rad_s", p.omega_rad_s}, {"rho", p.rho}, {"eta", p.eta}});
+  // filter.json names the lead/lag section "lead" whichever way its phase turns (w_z > w_p: a lag).
+  if (af.compensator)
+    list.push_back({{"kind", "lead"}, {"w_z_rad_s", af.compensator->w_z_rad_s}, {"w_p_rad_s", af.compensator->w_p_rad_s}});
+  return list;
+}
+
 json filter_json(const net::FilterSetMsg& f) {
   json jf = {{"design_id", f.design_id}, {"designer", f.designer}, {"frf_id", f.frf_id}, {"based_on_scan", f.based_on_scan}};
   json ax = json::object();
@@ -112,7 +122,13 @@ json filter_json(const net::FilterSetMsg& f) {
     const auto& af = f.axes[a];
     json list = json::array();
     for (const auto& p : af.filters) list.push_back({{"omega_rad_s", p.omega_rad_s}, {"rho", p.rho}, {"eta", p.eta}});
+    // The lead/lag after the peaks (issue 20), with the wire's kind; null without one.
+    const json comp = af.compensator ? json{{"kind", to_string(af.compensator->kind)},
+                                            {"w_z_rad_s", af.compensator->w_z_rad_s},
+                                            {"w_p_rad_s", af.compensator->w_p_rad_s}}
+                                     : json(nullptr);
     ax[axis_name(a)] = {{"filters", list},
+                        {"compensator", comp},
                         {"alpha", af.alpha},
                         {"predicted_rms", {{"without", af.predicted_rms_without}, {"with", af.predicted_rms_with}}}};
   }
@@ -246,15 +262,33 @@ void write_report_files(const MonitorData& d, const std::string& dir) {
 
   std::ostringstream f;
   f.precision(10);
-  f << "design_id,designer,based_on_scan,axis,index,omega_rad_s,rho,eta,alpha,predicted_without,predicted_with\n";
+  // One row per section of every axis' cascade, in series order: the peaks (kind "peak", omega, rho,
+  // eta), then the compensator (kind "lead" or "lag", w_z, w_p); a peak's w_z, w_p and a
+  // compensator's omega, rho, eta are empty (NaN in run.mat). The new columns are last: readers of
+  // the older eleven keep working.
+  f << "design_id,designer,based_on_scan,axis,index,omega_rad_s,rho,eta,alpha,predicted_without,predicted_with,kind,"
+       "w_z_rad_s,w_p_rad_s\n";
   for (const auto& [id, fs] : d.filters)
-    for (int a = 0; a < kNumAxes; ++a)
-      for (std::size_t i = 0; i < fs.axes[a].filters.size(); ++i) {
-        const auto& p = fs.axes[a].filters[i];
-        f << id << ',' << csv_text(fs.designer) << ',' << fs.based_on_scan << ',' << axis_name(a) << ',' << i << ','
-          << p.omega_rad_s << ',' << p.rho << ',' << p.eta << ',' << fs.axes[a].alpha << ','
-          << fs.axes[a].predicted_rms_without << ',' << fs.axes[a].predicted_rms_with << '\n';
+    for (int a = 0; a < kNumAxes; ++a) {
+      const net::AxisFiltersMsg& af = fs.axes[a];
+      auto row_start = [&](std::size_t i) {
+        f << id << ',' << csv_text(fs.designer) << ',' << fs.based_on_scan << ',' << axis_name(a) << ',' << i << ',';
+      };
+      auto row_figures = [&] { f << af.alpha << ',' << af.predicted_rms_without << ',' << af.predicted_rms_with << ','; };
+      for (std::size_t i = 0; i < af.filters.size(); ++i) {
+        const auto& p = af.filters[i];
+        row_start(i);
+        f << p.omega_rad_s << ',' << p.rho << ',' << p.eta << ',';
+        row_figures();
+        f << "peak,,\n";
       }
+      if (const auto& c = af.compensator) {
+        row_start(af.filters.size());
+        f << ",,,";
+        row_figures();
+        f << to_string(c->kind) << ',' << c->w_z_rad_s << ',' << c->w_p_rad_s << '\n';
+      }
+    }
   write_text(out_dir / "filters.csv", f.str());
 
   std::ostringstream e, r;
@@ -331,6 +365,17 @@ std::vector<std::string> write_design_data(const MonitorData& d, const std::stri
     out.extra["designer"] = fs.designer;
     out.extra["based_on_scan"] = fs.based_on_scan;
     out.extra["filters_on_axis"] = fs.axes[axis].filters.size();
+    // Every axis' whole cascade as the twin applied it (docs/data-formats.md filter.json "cascade"),
+    // and each filtered axis' alpha and eq. 29 figures.
+    json cascade = json::object(), axes = json::object();
+    for (int a = 0; a < kNumAxes; ++a) {
+      const net::AxisFiltersMsg& af = fs.axes[a];
+      if (af.filters.empty() && !af.compensator) continue;
+      cascade[axis_name(a)] = cascade_json(af);
+      axes[axis_name(a)] = {{"feasible", true}, {"alpha", af.alpha}};
+    }
+    out.extra["cascade"] = cascade;
+    out.extra["axes"] = axes;
   } else {
     // No applied filter: the loop stayed as it was. Say why (the report shows the loop without filter).
     out.feasible = false;
@@ -436,6 +481,13 @@ net::FilterSetMsg filter_from_json(const json& j) {
     const json& ax = j.at("axes").at(axis_name(a));
     for (const auto& p : ax.at("filters"))
       f.axes[a].filters.push_back(PeakFilter{p.at("omega_rad_s").get<double>(), p.at("rho").get<double>(), p.at("eta").get<double>()});
+    // Absent in records written before the compensator was recorded: no compensator.
+    if (const auto c = ax.find("compensator"); c != ax.end() && !c->is_null()) {
+      const std::string kind = c->at("kind").get<std::string>();
+      if (kind != "lead" && kind != "lag") throw std::invalid_argument("unknown compensator kind '" + kind + "'");
+      f.axes[a].compensator = LeadLag{kind == "lead" ? LeadLagKind::lead : LeadLagKind::lag,
+                                      c->at("w_z_rad_s").get<double>(), c->at("w_p_rad_s").get<double>()};
+    }
     f.axes[a].alpha = ax.at("alpha").get<double>();
     f.axes[a].predicted_rms_without = ax.at("predicted_rms").at("without").get<double>();
     f.axes[a].predicted_rms_with = ax.at("predicted_rms").at("with").get<double>();

@@ -93,6 +93,9 @@ std::vector<std::string> write_design_data(const MonitorData& d, const std::stri
 // JSON of the record lines (and of report.json's entries).
 nlohmann::json scan_json(const ScanStats& s);
 nlohmann::json filter_json(const net::FilterSetMsg& f);
+// One axis' cascade as filter.json's "cascade" entry (docs/data-formats.md): the peaks, then the
+// compensator as {"kind": "lead", "w_z_rad_s", "w_p_rad_s"}.
+nlohmann::json cascade_json(const net::AxisFiltersMsg& axis);
 nlohmann::json event_json(const EventRow& e);
 // Received samples each process dropped, per topic: {"monitor": its own readers' counts,
 // "<process>": {"<topic>": count}} from the other processes' samples_rejected events ("warning: N

@@ -84,7 +84,9 @@ TEST(ReportPage, FiveFiguresWithDrawnContentCaptionsAndAxisLabelsWithUnits) {
   const Case& c = public_case();
   ASSERT_TRUE(c.result.feasible()) << c.result.reason;
   const auto census = sr::figure_census(c.html);
-  const std::vector<std::string> ids = {"fig-sensitivity", "fig-nyquist", "fig-error-time", "fig-spectrum", "fig-rms"};
+  // The paper's five, plus the Bode plot of the axis' filter (a cascade of one peak; issue 20).
+  const std::vector<std::string> ids = {"fig-sensitivity", "fig-nyquist", "fig-bode-x", "fig-error-time", "fig-spectrum",
+                                        "fig-rms"};
   ASSERT_EQ(census.size(), ids.size());
   for (std::size_t i = 0; i < ids.size(); ++i) {
     EXPECT_EQ(census[i].id, ids[i]);
@@ -95,9 +97,9 @@ TEST(ReportPage, FiveFiguresWithDrawnContentCaptionsAndAxisLabelsWithUnits) {
   }
   EXPECT_GE(census[0].paths, 5);                 // |S| x2, 1/|W_S| x2, marker, grid...
   EXPECT_GT(census[1].ellipses, 20);             // Gershgorin discs (both panels) + 2 circles
-  EXPECT_EQ(census[4].bars, 12);                 // 6 axes x (before, after)
+  EXPECT_EQ(census[5].bars, 12);                 // 6 axes x (before, after)
   // Traces: each figure has <path class="trace"> with many points.
-  for (const auto& id : {"fig-sensitivity", "fig-nyquist", "fig-error-time", "fig-spectrum"}) {
+  for (const auto& id : {"fig-sensitivity", "fig-nyquist", "fig-bode-x", "fig-error-time", "fig-spectrum"}) {
     const std::string body = figure_body(c.html, id);
     static const std::regex trace(R"(<path class="trace" d="M[^"]{200,}")");
     EXPECT_TRUE(std::regex_search(body, trace)) << id;
@@ -115,6 +117,9 @@ TEST(ReportPage, FiveFiguresWithDrawnContentCaptionsAndAxisLabelsWithUnits) {
   has("fig-spectrum", "frequency f [Hz]");
   has("fig-spectrum", "amplitude |e_x| [count]");
   has("fig-rms", "RMS error [count]");
+  has("fig-bode-x", "magnitude |F| [dB]");
+  has("fig-bode-x", "phase ∠F [deg]");
+  has("fig-bode-x", "frequency f [Hz]");
   // One panel per region (4 regions in the case) in the small multiples.
   for (int r = 1; r <= 4; ++r) {
     EXPECT_NE(figure_body(c.html, "fig-error-time").find("id=\"p-err-" + std::to_string(r) + "\""), std::string::npos);
@@ -260,7 +265,7 @@ TEST(ReportInputData, FromFilterFileRecomputesMarginsAndAlphaPlain) {
   EXPECT_EQ(r.status, "feasible");
   EXPECT_GT(r.timings_s.size(), 3u);  // design timings from the file + report time
   // The same figures as from the result.
-  EXPECT_EQ(sr::figure_census(sr::render_html_report(r)).size(), 5u);
+  EXPECT_EQ(sr::figure_census(sr::render_html_report(r)).size(), 6u);
   // Axis mismatch is a caller error.
   in.axis = 1;
   EXPECT_THROW(sr::make_report_input(in, c.options, f), std::invalid_argument);
@@ -331,7 +336,7 @@ TEST(ReportCommand, WritesThePageAndRejectsBadInputWithOneLine) {
   std::ifstream in(out);
   std::stringstream page;
   page << in.rdbuf();
-  EXPECT_EQ(sr::figure_census(page.str()).size(), 5u);
+  EXPECT_EQ(sr::figure_census(page.str()).size(), 6u);
   EXPECT_NE(page.str().find("<code>" + filter + "</code>"), std::string::npos);
 
   // Bad plant file: exit 2, one line naming the file, no output.

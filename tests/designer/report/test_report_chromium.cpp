@@ -56,14 +56,14 @@ TEST(ReportChromium, EveryFigureIsRenderedAndNonEmpty) {
   write(out / "report_probe.html", sr::inject_layout_probe(html));
   const std::string log = (out / "chromium.log").string();
 
-  // 1. DOM as parsed by the browser: the same five figures with the same drawn content as the source.
+  // 1. DOM as parsed by the browser: the same six figures with the same drawn content as the source.
   const sr::CommandResult dom =
       sr::run_command(chromium_command(*exe, profile, "--dump-dom", "file://" + (out / "report.html").string()), 120, log);
   ASSERT_EQ(dom.exit_code, 0) << "chromium --dump-dom failed, see " << log;
   write(out / "dom.html", dom.output);
   const auto src = sr::figure_census(html);
   const auto rendered = sr::figure_census(dom.output);
-  ASSERT_EQ(rendered.size(), 5u) << "figures in the rendered DOM";
+  ASSERT_EQ(rendered.size(), 6u) << "figures in the rendered DOM (the paper's five and the filter's Bode plot)";
   ASSERT_EQ(src.size(), rendered.size());
   for (std::size_t i = 0; i < rendered.size(); ++i) {
     SCOPED_TRACE(rendered[i].id);
@@ -81,7 +81,7 @@ TEST(ReportChromium, EveryFigureIsRenderedAndNonEmpty) {
       chromium_command(*exe, profile, "--dump-dom", "file://" + (out / "report_probe.html").string()), 120, log);
   ASSERT_EQ(probe.exit_code, 0);
   const auto layout = sr::parse_layout_probe(probe.output);
-  ASSERT_EQ(layout.size(), 5u) << "layout probe output missing (script did not run?)";
+  ASSERT_EQ(layout.size(), 6u) << "layout probe output missing (script did not run?)";
   for (const auto& l : layout) {
     SCOPED_TRACE(l.id);
     EXPECT_GT(l.svg_width, 300.0);
