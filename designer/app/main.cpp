@@ -311,8 +311,10 @@ int run_design(const DesignArgs& a, CLI::App& cmd) {
     if (!a.html.empty()) {
       namespace rp = scantwin::report;
       writing = a.html;
-      files.stage(a.html, rp::render_html_report(rp::make_report_input(
-                              in, options, result, {a.plant, a.controller, a.errors, a.disturbance, a.out, a.config, ""})));
+      const rp::ReportSources src{a.plant, a.controller, a.errors, a.disturbance, a.out, a.config, ""};
+      // Several axes or a cascade: every axis' cascade, its stages and eq. 29 with all of them.
+      files.stage(a.html, rp::render_html_report(multi ? rp::make_report_input(in, options, *multi, src)
+                                                       : rp::make_report_input(in, options, result, src)));
     }
     files.commit();
   } catch (const std::exception& e) {

@@ -39,11 +39,15 @@ scans: <span id="scan-count" data-value="0">0</span> <span id="target" class="mu
 
 <h2>Filter sets</h2>
 <div id="filters"><p class="muted">none published yet</p></div>
+<h3 style="font-size:.95em">Bode plot of the latest set&rsquo;s cascades</h3>
+<div id="bode"><p class="muted">no filter set yet</p></div>
 <h3 style="font-size:.95em">Events of the filter sets</h3>
 <div id="events"><p class="muted">none yet</p></div>
 
 <h2>Processes</h2>
 <div id="processes"><p class="muted">no status yet</p></div>
+<h3 style="font-size:.95em">Received samples rejected, per process and topic</h3>
+<div id="rejected-samples"><p class="muted">none</p></div>
 
 <h2>RMS per axis, region and scan</h2>
 <div id="scans" class="scroll"></div>
@@ -210,22 +214,55 @@ const std::string& live_page_js() {
     replace("spectrum", div);
   }
 
+  // One axis' cascade as sections in series: the peaks (eq. 1), then the lead/lag (report.json "compensator").
+  function sections(ax) {
+    var out = ax.filters.map(function (pf) { return {kind: "peak", p: pf}; });
+    if (ax.compensator) out.push({kind: ax.compensator.kind, c: ax.compensator});
+    return out;
+  }
+  // F(j w) of one section: [re, im].
+  function sectionFrf(sec, w) {
+    var nr, ni, dr, di;
+    if (sec.kind === "peak") {
+      var o = sec.p.omega_rad_s;
+      nr = o * o - w * w; ni = 2 * sec.p.rho * o * w; dr = nr; di = 2 * sec.p.eta * o * w;
+    } else {
+      nr = 1; ni = w / sec.c.w_z_rad_s; dr = 1; di = w / sec.c.w_p_rad_s;
+    }
+    var d = dr * dr + di * di;
+    return [(nr * dr + ni * di) / d, (ni * dr - nr * di) / d];
+  }
+
   function renderFilters(s) {
     if (s.filters.length) {
       var t = el("table", {id: "filters-table"});
-      t.appendChild(head(["design", "designer", "based on scan", "axis", {t: "f, Hz", num: 1}, {t: "\u03c9, rad/s", num: 1},
-                          {t: "\u03c1", num: 1}, {t: "\u03b7", num: 1}, {t: "\u03b1, 1/count", num: 1},
+      t.appendChild(head(["design", "designer", "based on scan", "axis", "#", "section", {t: "f, Hz", num: 1},
+                          {t: "\u03c9 or w_z, rad/s", num: 1}, {t: "\u03c1 or w_p, rad/s", num: 1}, {t: "\u03b7", num: 1},
+                          {t: "gain, dB", num: 1}, {t: "\u03b1, 1/count", num: 1},
                           {t: "eq. 29 RMS without", num: 1}, {t: "eq. 29 RMS with", num: 1}]));
       s.filters.forEach(function (fs) {
         AX.forEach(function (a) {
           var ax = fs.axes[a];
-          ax.filters.forEach(function (pf) {
-            var tr = el("tr");
-            [String(fs.design_id), fs.designer, String(fs.based_on_scan), LABEL[a]].forEach(function (c) { tr.appendChild(el("td", {}, c)); });
-            tr.appendChild(num(pf.omega_rad_s / (2 * Math.PI), null, 3));
-            tr.appendChild(num(pf.omega_rad_s, null, 2));
-            tr.appendChild(num(pf.rho, null, 4));
-            tr.appendChild(num(pf.eta, null, 4));
+          sections(ax).forEach(function (sec, k) {
+            var tr = el("tr", {"data-axis": a, "data-kind": sec.kind});
+            [String(fs.design_id), fs.designer, String(fs.based_on_scan), LABEL[a], String(k + 1)].forEach(function (c) {
+              tr.appendChild(el("td", {}, c));
+            });
+            if (sec.kind === "peak") {
+              tr.appendChild(el("td", {}, "peak (eq. 1)"));
+              tr.appendChild(num(sec.p.omega_rad_s / (2 * Math.PI), null, 3));
+              tr.appendChild(num(sec.p.omega_rad_s, null, 2));
+              tr.appendChild(num(sec.p.rho, null, 4));
+              tr.appendChild(num(sec.p.eta, null, 4));
+              tr.appendChild(num(20 * Math.log10(sec.p.rho / sec.p.eta), null, 1));  // rho/eta at omega
+            } else {
+              tr.appendChild(el("td", {}, sec.kind + " (1 + s/w_z)/(1 + s/w_p)"));
+              tr.appendChild(num(Math.sqrt(sec.c.w_z_rad_s * sec.c.w_p_rad_s) / (2 * Math.PI), null, 3));  // centre
+              tr.appendChild(num(sec.c.w_z_rad_s, null, 2));
+              tr.appendChild(num(sec.c.w_p_rad_s, null, 2));
+              tr.appendChild(el("td", {"class": "num muted"}, "\u2013"));
+              tr.appendChild(num(20 * Math.log10(sec.c.w_p_rad_s / sec.c.w_z_rad_s), null, 1));  // high-frequency gain
+            }
             tr.appendChild(num(ax.alpha, null, 4));
             tr.appendChild(num(ax.predicted_rms.without, null, 3));
             tr.appendChild(num(ax.predicted_rms.with, null, 3));
@@ -233,7 +270,13 @@ const std::string& live_page_js() {
           });
         });
       });
-      replace("filters", t);
+      var div = el("div");
+      div.appendChild(t);
+      div.appendChild(el("p", {"class": "muted"}, "Each axis\u2019 filter is its sections in series: peak filters " +
+          "(s\u00b2 + 2\u03c1\u03c9s + \u03c9\u00b2)/(s\u00b2 + 2\u03b7\u03c9s + \u03c9\u00b2) (gain \u03c1/\u03b7 at \u03c9), then an optional " +
+          "lead/lag (1 + s/w_z)/(1 + s/w_p) (f: its centre \u221a(w_z w_p)/2\u03c0; gain: w_p/w_z at high frequency)."));
+      replace("filters", div);
+      renderBode(s.filters[s.filters.length - 1]);
     }
     if (s.events.length) {
       var te = el("table", {id: "events-table"});
@@ -248,6 +291,81 @@ const std::string& live_page_js() {
       });
       replace("events", te);
     }
+  }
+
+  // Magnitude (dB) and phase (deg) over f (Hz, log) of every filtered axis' whole cascade in the set.
+  function renderBode(fs) {
+    var axes = AX.filter(function (a) { return sections(fs.axes[a]).length > 0; });
+    if (!axes.length) { replace("bode", el("p", {"class": "muted"}, "set " + fs.design_id + " has no filter")); return; }
+    var W = 760, H = 200, L = 60, R = 110, T = 10, B = 34, f0 = 1, f1 = 500, n = 500;
+    var f = [], curves = {};
+    for (var k = 0; k <= n; ++k) f.push(f0 * Math.pow(f1 / f0, k / n));
+    axes.forEach(function (a) {
+      var ss = sections(fs.axes[a]);
+      ss.forEach(function (sec) { if (sec.kind === "peak") f.push(sec.p.omega_rad_s / (2 * Math.PI)); });
+    });
+    f.sort(function (u, v) { return u - v; });
+    var mlo = 0, mhi = 0, plo = 0, phi = 0;
+    axes.forEach(function (a) {
+      var ss = sections(fs.axes[a]), mag = [], ph = [];
+      f.forEach(function (fh) {
+        var m = 0, p = 0;
+        ss.forEach(function (sec) {
+          var z = sectionFrf(sec, 2 * Math.PI * fh);
+          m += 10 * Math.log10(z[0] * z[0] + z[1] * z[1]);
+          p += Math.atan2(z[1], z[0]) * 180 / Math.PI;  // each section within (-90, 90) deg: the sum does not wrap
+        });
+        mag.push(m); ph.push(p);
+        mlo = Math.min(mlo, m); mhi = Math.max(mhi, m); plo = Math.min(plo, p); phi = Math.max(phi, p);
+      });
+      curves[a] = {mag: mag, ph: ph};
+    });
+    var div = el("div");
+    div.appendChild(el("p", {}, "design " + fs.design_id + ": F = \u03a0 F_k per axis (continuous model)"));
+    [["mag", "magnitude |F|, dB", Math.floor(mlo / 10) * 10 - 5, Math.ceil(mhi / 10) * 10 + 5, "bode-mag-svg"],
+     ["ph", "phase \u2220F, deg", Math.floor(plo / 30) * 30, Math.ceil(phi / 30) * 30, "bode-phase-svg"]].forEach(function (spec) {
+      var g = svg("svg", {width: W, height: H, viewBox: "0 0 " + W + " " + H, id: spec[4]});
+      var X = axisScale(f0, f1, L, W - R, true), Y = axisScale(spec[2], spec[3], H - B, T, false);
+      g.appendChild(svg("line", {x1: L, y1: H - B, x2: W - R, y2: H - B, stroke: "#444"}));
+      g.appendChild(svg("line", {x1: L, y1: T, x2: L, y2: H - B, stroke: "#444"}));
+      [1, 2, 5, 10, 20, 50, 100, 200, 500].forEach(function (v) {
+        g.appendChild(svg("line", {x1: X(v), y1: T, x2: X(v), y2: H - B, stroke: "#eee"}));
+        g.appendChild(svg("text", {x: X(v), y: H - B + 13, "text-anchor": "middle"}, String(v)));
+      });
+      for (var k2 = 0; k2 <= 4; ++k2) {
+        var v = spec[2] + (spec[3] - spec[2]) * k2 / 4;
+        g.appendChild(svg("text", {x: L - 4, y: Y(v) + 4, "text-anchor": "end"}, fmt(v, 0)));
+      }
+      g.appendChild(svg("line", {x1: L, y1: Y(0), x2: W - R, y2: Y(0), stroke: "#999", "stroke-dasharray": "2 3"}));
+      g.appendChild(svg("text", {x: (L + W - R) / 2, y: H - 6, "text-anchor": "middle"}, "frequency, Hz"));
+      g.appendChild(svg("text", {x: 12, y: T + 140, transform: "rotate(-90 12 " + (T + 140) + ")"}, spec[1]));
+      axes.forEach(function (a, i) {
+        var d = "";
+        curves[a][spec[0]].forEach(function (y, k3) { d += (k3 ? "L" : "M") + X(f[k3]).toFixed(1) + " " + Y(y).toFixed(1); });
+        g.appendChild(svg("path", {d: d, fill: "none", stroke: COLOR[a], "stroke-width": 1.6, "data-axis": a}));
+        g.appendChild(svg("text", {x: W - R + 10, y: T + 14 + 16 * i, fill: COLOR[a]}, LABEL[a] + ": " + sections(fs.axes[a]).length + " section(s)"));
+      });
+      div.appendChild(g);
+    });
+    replace("bode", div);
+  }
+
+  function renderRejectedSamples(s) {
+    var by = s.rejected_samples_by_process || {}, rows = [];
+    Object.keys(by).sort().forEach(function (p) {
+      Object.keys(by[p]).sort().forEach(function (topic) { rows.push([p, topic, by[p][topic]]); });
+    });
+    if (!rows.length) { replace("rejected-samples", el("p", {"class": "muted"}, "none")); return; }
+    var t = el("table", {id: "rejected-samples-table"});
+    t.appendChild(head(["process", "topic", {t: "samples rejected", num: 1}]));
+    rows.forEach(function (r) {
+      var tr = el("tr", {"data-process": r[0], "data-topic": r[1]});
+      tr.appendChild(el("td", {}, r[0]));
+      tr.appendChild(el("td", {}, "scantwin/" + r[1]));
+      tr.appendChild(num(r[2], "rejected-" + r[0] + "-" + r[1], 0, "worse"));
+      t.appendChild(tr);
+    });
+    replace("rejected-samples", t);
   }
 
   function renderProcesses(s, ended) {
@@ -300,7 +418,7 @@ const std::string& live_page_js() {
     document.getElementById("target").textContent = s.target.scans ? "(run ends after " + s.target.scans + ", " +
         s.target.scans_with_filter + " of them with a filter)" : "";
     document.getElementById("clock").textContent = "monitor time " + fmt(s.t_s, 1) + " s";
-    renderChanges(s); renderRmsChart(s); renderSpectrum(s); renderFilters(s); renderProcesses(s, s.final); renderScans(s);
+    renderChanges(s); renderRmsChart(s); renderSpectrum(s); renderFilters(s); renderProcesses(s, s.final); renderRejectedSamples(s); renderScans(s);
   }
   function conn(cls, text) { var c = document.getElementById("conn"); c.className = cls; c.textContent = text; }
   var es = new EventSource("/api/events");

@@ -176,13 +176,17 @@ json MonitorNode::stream_total() const {
   return s;
 }
 
+json MonitorNode::own_rejected_samples() const {
+  if (!(errors_ && frf_ && filters_in_ && status_in_)) return json::object();
+  return {{"errors", errors_->rejected_samples()}, {"frf", frf_->rejected_samples()},
+          {"filters", filters_in_->rejected_samples()}, {"status", status_in_->rejected_samples()}};
+}
+
 MonitorData MonitorNode::with_stream() const {
   MonitorData d = d_;
   d.stream = stream_total();
   // Samples the monitor's own readers dropped (undecodable, out of range, of another run), this life.
-  if (errors_ && frf_ && filters_in_ && status_in_)
-    d.rejected_samples = {{"errors", errors_->rejected_samples()}, {"frf", frf_->rejected_samples()},
-                          {"filters", filters_in_->rejected_samples()}, {"status", status_in_->rejected_samples()}};
+  d.rejected_samples = own_rejected_samples();
   return d;
 }
 
@@ -455,6 +459,9 @@ json MonitorNode::live_state(bool final) const {
                               {"last_event_text", p.last_event_text}});
   j["status_writers"] = {{"matched", status_in_->matched_writers()}, {"alive", status_in_->alive_writers()}};
   j["stream"] = stream_total();
+  // Received samples each process dropped, per topic (as report.json's; the monitor's own readers
+  // this life): what a hostile or broken peer cost, on the page while the run goes.
+  j["rejected_samples_by_process"] = rejected_samples_by_process(own_rejected_samples(), d_.events);
   return j;
 }
 

@@ -98,6 +98,7 @@ class MonitorNode {
   net::ScanAssembler assembler_;
   void open_record();                  // out_dir/record.jsonl: new, or continued (resume)
   MonitorData with_stream() const;     // d_ with this life's stream counters added
+  nlohmann::json own_rejected_samples() const;  // this life's readers' rejected-sample counts per topic
   nlohmann::json stream_now() const;   // this life's assembler counters
   nlohmann::json stream_total() const; // ... plus those of earlier lives
   void record(const nlohmann::json& line);

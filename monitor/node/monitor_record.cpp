@@ -160,12 +160,14 @@ json changes_json(const std::vector<ScanStats>& scans) {
   return out;
 }
 
-json rejected_samples_by_process(const MonitorData& d) {
+json rejected_samples_by_process(const MonitorData& d) { return rejected_samples_by_process(d.rejected_samples, d.events); }
+
+json rejected_samples_by_process(const json& own, const std::vector<EventRow>& events) {
   json by = json::object();
-  for (const auto& [topic, n] : d.rejected_samples.items())
+  for (const auto& [topic, n] : own.items())
     if (n.get<std::uint64_t>() > 0) by["monitor"][topic] = n;
   const std::string head = "warning: ", mid = " received samples rejected; last: scantwin/";
-  for (const auto& e : d.events) {
+  for (const auto& e : events) {
     const std::string& t = e.status.text;
     if (e.status.event != net::StatusEvent::samples_rejected || t.rfind(head, 0) != 0) continue;
     const std::size_t m = t.find(mid), colon = m == std::string::npos ? m : t.find(':', m + mid.size());

@@ -101,6 +101,8 @@ nlohmann::json event_json(const EventRow& e);
 // "<process>": {"<topic>": count}} from the other processes' samples_rejected events ("warning: N
 // received samples rejected; last: scantwin/<topic>: ..."; a count is per reader, the largest seen).
 nlohmann::json rejected_samples_by_process(const MonitorData& d);
+// The same from the monitor's own counts (MonitorData::rejected_samples) and the events.
+nlohmann::json rejected_samples_by_process(const nlohmann::json& own, const std::vector<EventRow>& events);
 
 // Appends lines to a record file (see above). Throws std::runtime_error when it cannot write.
 class RecordWriter {

@@ -447,7 +447,8 @@ void check_rms(const ScenarioExpectations& e, const RunFacts& f, const AddCheck&
   }
 }
 
-// eq. 29's prediction, and eqs. 20 / 21 at the applied filter on the twin's FRF.
+// eq. 29's prediction, and eqs. 20 / 21 at the applied set on the twin's FRF (every filtered axis'
+// whole cascade as the twin realizes it, the worst over the axes: regress.cpp constraint_facts).
 void check_prediction_and_constraints(const ScenarioExpectations& e, const RunFacts& f, const AddCheck& add) {
   if (e.prediction_tolerance) {
     if (!f.changed || !f.predicted_x_with || *f.predicted_x_with <= 0)
@@ -461,11 +462,13 @@ void check_prediction_and_constraints(const ScenarioExpectations& e, const RunFa
   }
   if (e.binding || e.margins_held) {
     if (!f.circle_worst || !f.gershgorin_worst) {
-      add(false, "constraint check at the applied filter: no filter or no FRF observed");
+      add(false, "constraint check at the applied filter set: no filter or no FRF observed");
     } else {
       const double c = *f.circle_worst, g = *f.gershgorin_worst;
       const std::string fig = "eq. 20 circle g_max " + format_c("%.2e", c) + ", eq. 21 Gershgorin g_max " + format_c("%.2e", g);
-      if (e.margins_held) add(c <= 1e-3 && g <= 1e-3, "margins held at the applied filter (" + fig + ", <= 1e-3)");
+      if (e.margins_held)
+        add(c <= 1e-3 && g <= 1e-3, "margins held at the applied filter set, every axis' whole cascade as the twin realizes it (" +
+                                        fig + ", <= 1e-3)");
       if (e.binding) {
         // Binding: the larger of the two, and active within 1 % (normalized g >= -0.01).
         const std::string b = c >= g ? "circle" : "gershgorin";

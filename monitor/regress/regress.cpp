@@ -33,7 +33,9 @@
 #include "idl/app/node_app.h"
 #include "idl/scan_assembler.h"
 #include "monitor/node/monitor_node.h"
+#include "stage_sim/node/node_filter_check.h"
 #include "stage_sim/scenario/scenario_yaml.h"
+#include "twin/filter_chain.h"
 #include "twin/format.h"
 #include "twin/io/data_files.h"
 
@@ -307,20 +309,15 @@ fs::path write_supervisor(const fs::path& run, const std::string& designer_exe) 
   return p;
 }
 
-// Constraint values (normalized g of eqs. 20, 21; <= 0 holds) of the applied x filter on the
-// twin's FRF, with the scenario's design settings (g_m, Phi_m, Gershgorin band).
-void constraint_facts(const Observer& ob, const designer::Options& opt, unsigned design, RunFacts& f) {
+// Constraint values (normalized g of eqs. 20, 21; <= 0 holds) of the applied set on the twin's FRF,
+// with the scenario's design settings (g_m, Phi_m, Gershgorin band): set_constraint_worst.
+void constraint_facts(const Observer& ob, const designer::Options& opt, unsigned design, double Ts_s, RunFacts& f) {
   if (!ob.have_frf) return;
   auto it = ob.filters.find(design);
-  if (it == ob.filters.end() || it->second.axes[0].filters.empty()) return;
-  const PeakFilter& p = it->second.axes[0].filters.front();
-  DisturbanceSpectrum flat;  // eq. 19 is not evaluated (alpha = 0): any positive |d|
-  flat.freq_hz = ob.plant.freq_hz;
-  flat.amplitude.assign(ob.plant.size(), Vec6::Ones());
-  const designer::DesignGrid g = designer::make_design_grid(ob.plant, ob.controller, flat, 0, p.omega_rad_s, opt);
-  const designer::ConstraintCheck c = designer::check_constraints(g, p.rho, p.eta, 0.0);
-  f.circle_worst = c.circle_20.worst;
-  f.gershgorin_worst = c.gershgorin_21.applies ? c.gershgorin_21.worst : -INFINITY;
+  if (it == ob.filters.end()) return;
+  const SetConstraintWorst w = set_constraint_worst(ob.plant, ob.controller, it->second, opt, Ts_s);
+  f.circle_worst = w.circle;
+  f.gershgorin_worst = w.gershgorin;
 }
 
 fs::path golden_path(const std::string& scenario_file) {
@@ -382,7 +379,7 @@ ScenarioOutcome run_child(const std::string& file, int domain, const fs::path& r
   f.region_peaks_hz = ob.region_peaks_hz;
   if (f.changed) {
     try {
-      constraint_facts(ob, dopt, f.applied_design, f);
+      constraint_facts(ob, dopt, f.applied_design, stage_sim::load_scenario_file(file).control_period_s(), f);
     } catch (const std::exception& ex) {
       out.error = std::string("constraint check: ") + ex.what();
     }
@@ -650,6 +647,33 @@ int regress_main(int argc, char** argv, const LauncherOptions& exes) {
   signals.on_stop(nullptr);
   const int rc = write_suite_results(outcomes, std::chrono::duration<double>(Clock::now() - t0).count(), suite.root, junit);
   return stop.load() ? 1 : rc;
+}
+
+}  // namespace scantwin::monitor
+
+namespace scantwin::monitor {
+
+SetConstraintWorst set_constraint_worst(const PlantFrf& plant, const ControllerFrf& controller, const net::FilterSetMsg& set,
+                                        const designer::Options& opt, double Ts_s) {
+  DisturbanceSpectrum flat;  // eq. 19 is not evaluated (alpha = 0): any positive |d|
+  flat.freq_hz = plant.freq_hz;
+  flat.amplitude.assign(plant.size(), Vec6::Ones());
+  SetConstraintWorst out;
+  for (int a = 0; a < kNumAxes; ++a) {
+    const net::AxisFiltersMsg& axis = set.axes[static_cast<std::size_t>(a)];
+    if (axis.filters.empty() && !axis.compensator) continue;
+    const twin::FilterChain chain = stage_sim::axis_filter_chain(axis, Ts_s);
+    // The grid's omega is the single filter's only (check_loop does not use it): any in the band.
+    const double omega = axis.filters.empty() ? 2.0 * M_PI * plant.freq_hz.front() : axis.filters.front().omega_rad_s;
+    const designer::DesignGrid g = designer::make_design_grid(plant, controller, flat, a, omega, opt);
+    std::vector<cdouble> loop(g.size());
+    for (std::size_t k = 0; k < g.size(); ++k) loop[k] = g.L0[k] * twin::filter_chain_frf(chain, g.w_rad_s[k], Ts_s);
+    const designer::ConstraintCheck c = designer::check_loop(g, loop, 0.0);
+    const double gw = c.gershgorin_21.applies ? c.gershgorin_21.worst : -INFINITY;
+    out.circle = std::max(out.circle.value_or(-INFINITY), c.circle_20.worst);
+    out.gershgorin = std::max(out.gershgorin.value_or(-INFINITY), gw);
+  }
+  return out;
 }
 
 }  // namespace scantwin::monitor

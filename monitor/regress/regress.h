@@ -6,8 +6,8 @@
 // domain id, `--jobs` of them at a time. Each run is a child `twin regress --child ...` process
 // (its own stdout log, its own signal handling) that adds a regress observer participant on the
 // same domain (shipped XML profile) which
-//   - records the twin's FRF and the filter sets, for the constraint check at the applied filter
-//     (designer/core/constraints.h check_constraints on the twin's FRF: eqs. 20 and 21),
+//   - records the twin's FRF and the filter sets, for the constraint check at the applied set (whole cascades)
+//     (set_constraint_worst below on the twin's FRF: eqs. 20 and 21),
 //   - assembles the first unfiltered scan for the per-region x peak frequencies,
 //   - for `inject: rogue_filter`, publishes an unsafe filter set as another participant;
 // and, for `inject: designer_sigkill`, runs the designer under a supervisor that SIGKILLs it
@@ -16,9 +16,12 @@
 // exits 0 when every scenario passed, 1 when one failed, 2 on a bad flag or scenario file.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "designer/core/options.h"
+#include "idl/messages.h"
 #include "monitor/regress/expectations.h"
 #include "monitor/launcher/launcher.h"
 
@@ -48,6 +51,17 @@ std::string xml_escape(const std::string& s);
 // outcome <-> result.json of a child run
 nlohmann::json outcome_to_json(const ScenarioOutcome& o);
 ScenarioOutcome outcome_from_json(const nlohmann::json& j);
+
+// Eqs. 20 and 21 (normalized g, <= 0 holds) of a filter set on an FRF with the design settings `opt`
+// (g_m, Phi_m, Gershgorin band), the worst over its filtered axes, each axis with its WHOLE cascade
+// (peaks and lead/lag) as the twin realizes it at the servo period Ts_s (stage_sim's
+// axis_filter_chain, twin::filter_chain_frf). Both empty for a set without any section. What
+// `margins_held` and `binding` are evaluated on. Throws std::invalid_argument for a bad FRF or section.
+struct SetConstraintWorst {
+  std::optional<double> circle, gershgorin;  // gershgorin -inf where eq. 21 applies nowhere
+};
+SetConstraintWorst set_constraint_worst(const PlantFrf& plant, const ControllerFrf& controller, const net::FilterSetMsg& set,
+                                        const designer::Options& opt, double Ts_s);
 
 // `twin regress ...`: argv[0] is "regress". `exes` gives the default stage_sim/designer/monitor
 // executables (from the launcher's defaults). Returns the exit status above.

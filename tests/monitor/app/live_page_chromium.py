@@ -10,7 +10,9 @@ and checks:
     per-region RMS equal the monitor's report.json (RUN/report/report.json) exactly (the full value
     is in data-value) and to the digits shown;
   * the page loaded nothing from anywhere but the monitor (every request to 127.0.0.1:PORT);
-  * the spectrum of the designed axis is drawn (a non-empty SVG path).
+  * the spectrum of the designed axis is drawn (a non-empty SVG path);
+  * every section of every axis' cascade (peaks and lead/lag) is a row of the filter table, the latest
+    set's filtered axes have Bode curves, and the rejected-sample counts equal report.json's.
 Exit 0 when all hold; 1 with the reasons otherwise; 77 (ctest: skipped) without Chromium.
 """
 import json
@@ -115,6 +117,18 @@ PROBE = """(function () {
   var events = [];
   document.querySelectorAll('#events-table tr[data-event]').forEach(function (tr) { events.push(tr.getAttribute('data-event')); });
   var sp = document.querySelector('#spectrum-svg path');
+  var sections = [];
+  document.querySelectorAll('#filters-table tr[data-kind]').forEach(function (tr) {
+    sections.push(tr.getAttribute('data-axis') + ':' + tr.getAttribute('data-kind'));
+  });
+  var bode = [];
+  document.querySelectorAll('#bode-mag-svg path[data-axis], #bode-phase-svg path[data-axis]').forEach(function (p) {
+    bode.push([p.getAttribute('data-axis'), p.getAttribute('d').length]);
+  });
+  var rejected = {};
+  document.querySelectorAll('#rejected-samples-table td[data-key]').forEach(function (td) {
+    rejected[td.getAttribute('data-key')] = Number(td.getAttribute('data-value'));
+  });
   return JSON.stringify({
     updates: Number(document.body.getAttribute('data-updates') || 0),
     final: document.body.getAttribute('data-final') === '1',
@@ -122,6 +136,7 @@ PROBE = """(function () {
     conn: document.getElementById('conn').textContent,
     cells: cells, alive: alive, events: events,
     spectrum_path: sp ? sp.getAttribute('d').length : 0,
+    sections: sections, bode: bode, rejected: rejected,
     text: document.body.innerText.slice(0, 4000)
   });
 })()"""
@@ -268,6 +283,28 @@ def main():
                         problems.append(f"{k}: page {cells[k][0]} != report.json {r['rms'][a]!r}")
                     else:
                         compared += 1
+        # Every section of every axis' cascade (peaks, then the lead/lag) is a row of the filter table,
+        # and the latest set's filtered axes each have a magnitude and a phase curve.
+        want_sections = []
+        for fs in report["filters"]:
+            for a in AXES:
+                ax = fs["axes"][a]
+                want_sections += [f"{a}:peak"] * len(ax["filters"])
+                if ax.get("compensator"):
+                    want_sections.append(f"{a}:{ax['compensator']['kind']}")
+        if probe["sections"] != want_sections:
+            problems.append(f"filter table rows {probe['sections']} != report.json's sections {want_sections}")
+        if report["filters"]:
+            last = report["filters"][-1]["axes"]
+            want_axes = sorted(a for a in AXES if last[a]["filters"] or last[a].get("compensator"))
+            got = sorted(a for a, n in probe["bode"] if n > 200)
+            if got != sorted(want_axes * 2):
+                problems.append(f"Bode curves drawn for {got}, expected magnitude and phase of {want_axes}")
+        # The rejected-sample counts per process and topic, as report.json's.
+        want_rej = {f"rejected-{p}-{t}": n for p, topics in report.get("rejected_samples_by_process", {}).items()
+                    for t, n in topics.items()}
+        if probe["rejected"] != want_rej:
+            problems.append(f"rejected samples on the page {probe['rejected']} != report.json {want_rej}")
         if probe["scans"] != len(report["scans"]):
             problems.append(f"page shows {probe['scans']} scans, report.json has {len(report['scans'])}")
     print(f"live page {url}: {updates} updates, scan counts seen {seen_scans}, alive seen {sorted(seen_alive)}, "
