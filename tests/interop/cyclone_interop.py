@@ -116,7 +116,9 @@ def compare_run_mat(run, report):
             if isinstance(v, list):
                 ok = ok and v == [r[col] for r in rows]
             else:
-                ok = ok and np.array_equal(v.ravel(), [float(r[col]) for r in rows])
+                # an empty field (a peak's w_z in filters.csv) is NaN in run.mat
+                ok = ok and np.array_equal(v.ravel(), [float(r[col]) if r[col] != "" else np.nan for r in rows],
+                                           equal_nan=True)
         check(ok, "run.mat: %s equals %s (%d rows, every column)" % (var, name, len(rows)))
     fj = json.loads((report / "filter.json").read_text())
     check(m["filter"]["omega_rad_s"].item() == fj["omega_rad_s"] and m["filter"]["alpha"].item() == fj["alpha"],

@@ -151,10 +151,11 @@ def js_fixed(v, digits=3):
 
 
 def main():
-    if len(sys.argv) != 3:
-        print("usage: live_page_chromium.py TWIN SCENARIO", file=sys.stderr)
+    if len(sys.argv) < 3:
+        print("usage: live_page_chromium.py TWIN SCENARIO [TWIN RUN FLAGS, e.g. --design-config design.yaml]",
+              file=sys.stderr)
         return 2
-    twin, scenario = sys.argv[1], sys.argv[2]
+    twin, scenario, extra = sys.argv[1], sys.argv[2], sys.argv[3:]
     chromium = os.environ.get("CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
     if not chromium:
         print("chromium is not installed (apt-get install chromium): skipped")
@@ -164,7 +165,7 @@ def main():
     port = free_port()
     problems = []
     log = open(os.path.join(work, "twin.out"), "w")
-    twin_proc = subprocess.Popen([twin, "run", scenario, "--http", str(port), "--run-dir", run_dir],
+    twin_proc = subprocess.Popen([twin, "run", scenario, "--http", str(port), "--run-dir", run_dir] + extra,
                                  stdout=log, stderr=subprocess.STDOUT)
     url = f"http://127.0.0.1:{port}/"
     opener = urllib.request.build_opener(urllib.request.ProxyHandler({}))  # never through a proxy
