@@ -146,6 +146,11 @@ python_raw 's = s.replace("{", "{\n  \"rho\": 0.5,", 1)' >"$W/f_dup.json"
 jq_edit 'd["rho"] = -5' >"$W/f_rho_neg.json"
 jq_edit 'd["eta"] = 1e300' >"$W/f_eta_huge.json"
 jq_edit 'd["omega_rad_s"] = 0.0' >"$W/f_omega_zero.json"
+# filter.json's cascade (issue 20, designer/io/filter_cascade.h): a "lag" kind, a first section that
+# is not the single filter, a second lead/lag
+jq_edit 'd["cascade"] = {"x": [{"kind": "peak", "omega_rad_s": d["omega_rad_s"], "rho": d["rho"], "eta": d["eta"]}, {"kind": "lag", "w_z_rad_s": 300, "w_p_rad_s": 200}]}' >"$W/f_cascade_lag.json"
+jq_edit 'd["cascade"] = {"x": [{"kind": "peak", "omega_rad_s": d["omega_rad_s"] * 1.1, "rho": d["rho"], "eta": d["eta"]}]}' >"$W/f_cascade_first.json"
+jq_edit 'd["cascade"] = {"x": [{"kind": "peak", "omega_rad_s": d["omega_rad_s"], "rho": d["rho"], "eta": d["eta"]}, {"kind": "lead", "w_z_rad_s": 100, "w_p_rad_s": 200}, {"kind": "lead", "w_z_rad_s": 100, "w_p_rad_s": 200}]}' >"$W/f_cascade_two_leads.json"
 REP=("$DESIGNER" report --plant "$D/plant.csv" --controller "$D/controller.csv" --errors "$D/errors.csv")
 check report_good 0 '^$' "" -- "${REP[@]}" --filter "$W/good.json" --out "$W/good.html"
 check report_rho_1e400 2 'f_rho_1e400\.json:[1-9][0-9]*: .*1e400' "$W/r.html" -- "${REP[@]}" --filter "$W/f_rho_1e400.json" --out "$W/r.html"
@@ -154,6 +159,9 @@ check report_duplicate_key 2 'f_dup\.json:[0-9]+: .*duplicate key .rho.' "$W/r.h
 check report_rho_-5 2 'f_rho_neg\.json:[0-9]+: .*rho' "$W/r.html" -- "${REP[@]}" --filter "$W/f_rho_neg.json" --out "$W/r.html"
 check report_eta_1e300 2 'f_eta_huge\.json:[0-9]+: .*eta' "$W/r.html" -- "${REP[@]}" --filter "$W/f_eta_huge.json" --out "$W/r.html"
 check report_omega_0 2 'f_omega_zero\.json:[0-9]+: .*omega' "$W/r.html" -- "${REP[@]}" --filter "$W/f_omega_zero.json" --out "$W/r.html"
+check report_cascade_lag_kind 2 'f_cascade_lag\.json:0: cascade\.x\[1\]: kind .lag. is written "lead"' "$W/r.html" -- "${REP[@]}" --filter "$W/f_cascade_lag.json" --out "$W/r.html"
+check report_cascade_first_section 2 'f_cascade_first\.json:0: cascade\.x\[0\]: is not the file.s single filter' "$W/r.html" -- "${REP[@]}" --filter "$W/f_cascade_first.json" --out "$W/r.html"
+check report_cascade_two_leads 2 'f_cascade_two_leads\.json:0: cascade\.x: 2 lead/lag sections, at most 1' "$W/r.html" -- "${REP[@]}" --filter "$W/f_cascade_two_leads.json" --out "$W/r.html"
 check report_filter_dev_zero 2 '^/dev/zero:0: .*not a regular file' "$W/r.html" -- "${REP[@]}" --filter /dev/zero --out "$W/r.html"
 check report_out_dev_null 2 '/dev/null:0: --out: cannot write here: exists and is not a regular file' "" -- "${REP[@]}" --filter "$W/good.json" --out /dev/null
 check report_out_is_filter 2 'good\.json:0: --out: is the --filter input' "" -- "${REP[@]}" --filter "$W/good.json" --out "$W/good.json"
