@@ -93,11 +93,16 @@ std::vector<std::string> write_design_data(const MonitorData& d, const std::stri
 // JSON of the record lines (and of report.json's entries).
 nlohmann::json scan_json(const ScanStats& s);
 nlohmann::json filter_json(const net::FilterSetMsg& f);
+// One axis' cascade as filter.json's "cascade" entry (docs/data-formats.md): the peaks, then the
+// compensator as {"kind": "lead", "w_z_rad_s", "w_p_rad_s"}.
+nlohmann::json cascade_json(const net::AxisFiltersMsg& axis);
 nlohmann::json event_json(const EventRow& e);
 // Received samples each process dropped, per topic: {"monitor": its own readers' counts,
 // "<process>": {"<topic>": count}} from the other processes' samples_rejected events ("warning: N
 // received samples rejected; last: scantwin/<topic>: ..."; a count is per reader, the largest seen).
 nlohmann::json rejected_samples_by_process(const MonitorData& d);
+// The same from the monitor's own counts (MonitorData::rejected_samples) and the events.
+nlohmann::json rejected_samples_by_process(const nlohmann::json& own, const std::vector<EventRow>& events);
 
 // Appends lines to a record file (see above). Throws std::runtime_error when it cannot write.
 class RecordWriter {
