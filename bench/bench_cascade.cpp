@@ -53,10 +53,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> dirs;
   std::vector<int> axes = {0};
   int filters = 2, repeat = 3;
+  bool only_axes = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--filters" && i + 1 < argc) filters = std::atoi(argv[++i]);
     else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--only-axes") only_axes = true;
     else if (a == "--axis" && i + 1 < argc) {
       axes.clear();
       std::stringstream ss(argv[++i]);
@@ -85,6 +87,7 @@ int main(int argc, char** argv) {
       std::printf("case %s: %zu FRF points, %zu regions, K = %d\n", dir.c_str(), in.plant.size(),
                   in.errors.regions.size(), filters);
       for (int axis : axes) {
+        if (only_axes) break;
         in.axis = axis;
         struct Variant {
           const char* name;

@@ -39,7 +39,13 @@ ConstraintCheck check_cascade(const DesignGrid& g, const Cascade& c, double alph
 
 namespace {
 
+// |z| without hypot's care for overflow and underflow (the search's hot loops; every value here is an
+// FRF-scale number far from 1e+-150, and every accepted iterate is checked by check_cascade with std::abs).
+inline double mag2(double x, double y) { return std::sqrt(x * x + y * y); }
+inline double mag(cdouble z) { return mag2(z.real(), z.imag()); }
+
 using Clock = std::chrono::steady_clock;
+
 std::string g4(double v) { return format_g(v, 4); }
 
 constexpr int kMaxVars = 3;  // section coefficients per block (a peak's (a, b, c))
@@ -52,8 +58,18 @@ constexpr double kSeedMargin = 1e-6; // a scanned start point meets eqs. 20-21 w
 // Joint steps (Designer::joint_step): trust region on the scaled coefficients, per sweep.
 constexpr double kJointDelta0 = 0.05, kJointDeltaMin = 1e-4, kJointDeltaMax = 0.5;
 constexpr int kJointSteps = 8;
-constexpr double kEtaGridSpacings = 2.0;  // eta_floor
-constexpr double kMaxWindingStep = 170.0 * M_PI / 180.0;  // siso_winding_unchanged
+constexpr double kEtaGridSpacings = 0.5;  // eta_floor (data resolution)
+constexpr double kMaxWindingStep = 170.0 * M_PI / 180.0;  // siso_winding_unchanged, between FRF points
+// Between-point evaluation (refined_intervals): a peak narrower than kResolvedSpacings FRF intervals is
+// evaluated within kFeatureSpan widths of its omega at sub-points kSubSteps per width eta (relative),
+// where the loop without filter is smooth (arg L0, arg (1 + L0) step by at most kSmoothPhase, log |L0|
+// by kSmoothLog between the two FRF points); each step of arg r there at most kMaxRefinedStep.
+constexpr double kResolvedSpacings = 2.0;
+constexpr double kFeatureSpan = 30.0;
+constexpr double kSubSteps = 4.0;
+constexpr int kMaxSubIntervals = 4096;
+constexpr double kSmoothPhase = M_PI / 8.0, kSmoothLog = 0.2;
+constexpr double kMaxRefinedStep = M_PI / 4.0;
 
 // One section's coefficients as affine functions at every FRF point: N_k(x) = n0_k + sum_i x_i nx_k[i],
 // D_k(x) likewise; x is scaled to O(1) (peak: a / w_c^2, b / w_c, c / w_c with w_c the line; lead:
@@ -78,18 +94,20 @@ struct Block {
   double eta_guard = 0.0;       // peak: every iterate keeps eta >= this (see eta_floor)
 };
 
-// A peak's damping floor: its poles' half-power half-width eta omega spans at least kEtaGridSpacings
-// FRF intervals at omega, so that the data resolve the filter (eqs. 19-21 hold only on the FRF points;
-// a sharper filter's effect between them is unchecked, and the MIMO check's phase steps would exceed
-// its resolution). A section that starts below it (the paper's design may: rho = 1, eta ~ 1e-5 on
-// the twin's default scenario), or grows from the identity (rho = eta = 0: no floor, it would cost alpha
-// before the section could pay), is kept from going lower than it is. A cascade the FRF grid does not
-// resolve is refused by the MIMO check (mimo.h), never applied.
-double eta_resolved(const DesignGrid& g, double omega_rad_s) {  // kEtaGridSpacings FRF intervals at omega
+// A peak's damping floor (data resolution): its poles' half-power half-width eta omega spans at least
+// kEtaGridSpacings FRF intervals at omega, so that the filter's half-power band always holds an FRF
+// point where eq. 19 sees it (a sharper filter between two points is judged only where it is not).
+// Stability between the points is not what this floor is for: a peak narrower than kResolvedSpacings
+// intervals is evaluated between the FRF points (refined_intervals, siso_winding_unchanged), its
+// response exactly and the loop without filter interpolated where it is smooth, and refused where the
+// loop is not. A section that starts below the floor (the paper's design may: rho = 1, eta ~ 1e-5 on
+// the twin's default scenario), or grows from the identity (rho = eta = 0: no floor, it would cost
+// alpha before the section could pay), is kept from going lower than it is.
+double eta_resolved(const DesignGrid& g, double omega_rad_s, double spacings = kEtaGridSpacings) {
   const auto it = std::lower_bound(g.freq_hz.begin(), g.freq_hz.end(), omega_rad_s / (2.0 * M_PI));
   std::size_t k = static_cast<std::size_t>(it - g.freq_hz.begin());
   k = std::clamp<std::size_t>(k, 1, g.size() - 1);
-  return kEtaGridSpacings * (g.freq_hz[k] / g.freq_hz[k - 1] - 1.0);
+  return spacings * (g.freq_hz[k] / g.freq_hz[k - 1] - 1.0);
 }
 double eta_floor(const DesignGrid& g, const FilterSection& s) {
   const double eta_min = eta_resolved(g, s.line_omega_rad_s > 0.0 ? s.line_omega_rad_s : s.omega_rad_s);
@@ -212,7 +230,7 @@ struct Cone {
       s[r] = h[r];
       for (int i = 0; i < n; ++i) s[r] -= G[r][i] * z[i];
     }
-    return s[0] - std::hypot(s[1], s[2]);
+    return s[0] - mag2(s[1], s[2]);
   }
 };
 
@@ -257,10 +275,10 @@ BlockProblem build_block_problem(const DesignGrid& g, const Block& b, const std:
     }
     const cdouble v19_0 = Lo * b.n0[k] + b.d0[k], v20_0 = Lo * b.n0[k] + g.sigma * b.d0[k];
     const cdouble u19 = Lo * Np + Dp, u20 = Lo * Np + g.sigma * Dp;
-    if (!(std::abs(u19) > 0.0) || !(std::abs(u20) > 0.0) || !std::isfinite(std::abs(u19)) ||
-        !std::isfinite(std::abs(u20)))
+    if (!(mag(u19) > 0.0) || !(mag(u20) > 0.0) || !std::isfinite(mag(u19)) ||
+        !std::isfinite(mag(u20)))
       throw std::logic_error("cascade CCP: linearization point gives |v| = 0 (cannot linearize eqs. 26-28)");
-    const cdouble q19 = std::conj(u19) / std::abs(u19), q20 = std::conj(u20) / std::abs(u20);
+    const cdouble q19 = std::conj(u19) / mag(u19), q20 = std::conj(u20) / mag(u20);
     // A cone: weight * ||E(x)|| <= Re(q v(x)) - gcoef g, E = D (eqs. 26, 27) or N (eq. 28).
     auto add = [&](cdouble q, cdouble v0, const std::array<cdouble, kMaxVars>& vx, double weight, bool of_N,
                    double gcoef) {
@@ -291,9 +309,9 @@ BlockProblem build_block_problem(const DesignGrid& g, const Block& b, const std:
       p.cones.push_back(c);
     };
     const double W = alpha * g.d[k];  // eq. 12
-    if (W > 0.0) add(q19, v19_0, v19x, m1 * W, false, W * std::abs(Dp));  // eq. 26, tightened by g
+    if (W > 0.0) add(q19, v19_0, v19x, m1 * W, false, W * mag(Dp));  // eq. 26, tightened by g
     add(q20, v20_0, v20x, m1 * g.r_m, false, 0.0);                          // eq. 27
-    if (g.lambda[k] > 0.0) add(q19, v19_0, v19x, m1 * g.lambda[k] * std::abs(Lo), true, 0.0);  // eq. 28
+    if (g.lambda[k] > 0.0) add(q19, v19_0, v19x, m1 * g.lambda[k] * mag(Lo), true, 0.0);  // eq. 28
   }
   return p;
 }
@@ -403,10 +421,65 @@ struct State {
 bool stability_families_hold(const DesignGrid& g, const std::vector<cdouble>& L, double margin) {
   const double m1 = 1.0 + margin;
   for (std::size_t k = 0; k < g.size(); ++k) {
-    if (std::abs(L[k] + g.sigma) < m1 * g.r_m) return false;                                  // eq. 20
-    if (g.lambda[k] > 0.0 && m1 * g.lambda[k] * std::abs(L[k]) > std::abs(1.0 + L[k])) return false;  // eq. 21
+    if (mag(L[k] + g.sigma) < m1 * g.r_m) return false;                                  // eq. 20
+    if (g.lambda[k] > 0.0 && m1 * g.lambda[k] * mag(L[k]) > mag(1.0 + L[k])) return false;  // eq. 21
   }
   return true;
+}
+
+// The FRF intervals [k, k + 1] a cascade needs evaluated between its points, and into how many
+// sub-intervals (m): those within kFeatureSpan widths of a peak narrower than kResolvedSpacings FRF
+// intervals. False where that cannot be done: a peak with rho > 0 and eta = 0 (undamped poles), the loop
+// without filter not smooth on such an interval (the FRF is measured data: it is interpolated only
+// where neighbouring points say it is smooth, as the twin's own check does, twin/nyquist.h), or more
+// than kMaxSubIntervals sub-intervals.
+struct Refined {
+  std::size_t k;
+  int m;
+};
+bool refined_intervals(const DesignGrid& g, const Cascade& c, std::vector<Refined>& out) {
+  out.clear();
+  const std::size_t n = g.size();
+  for (const FilterSection& s : c) {
+    if (s.kind != FilterSection::Kind::Peak || (s.rho == 0.0 && s.eta == 0.0)) continue;
+    if (!(s.eta > 0.0)) return false;
+    if (s.eta >= eta_resolved(g, s.omega_rad_s, kResolvedSpacings)) continue;
+    const double f0 = s.omega_rad_s / (2.0 * M_PI);
+    const double f_lo = f0 * std::max(0.0, 1.0 - kFeatureSpan * s.eta), f_hi = f0 * (1.0 + kFeatureSpan * s.eta);
+    std::size_t k = static_cast<std::size_t>(std::upper_bound(g.freq_hz.begin(), g.freq_hz.end(), f_lo) - g.freq_hz.begin());
+    k = k > 0 ? k - 1 : 0;
+    for (; k + 1 < n && g.freq_hz[k] < f_hi; ++k) {
+      const double dlog = std::log(g.freq_hz[k + 1] / g.freq_hz[k]);
+      const int m = std::max(2, static_cast<int>(std::ceil(dlog * kSubSteps / s.eta)));
+      if (m > kMaxSubIntervals) return false;
+      const cdouble a = g.L0[k], b = g.L0[k + 1];
+      if (!(std::abs(std::arg(b / a)) <= kSmoothPhase) || !(std::abs(std::arg((1.0 + b) / (1.0 + a))) <= kSmoothPhase) ||
+          !(std::abs(std::log(std::abs(b) / std::abs(a))) <= kSmoothLog))
+        return false;
+      out.push_back({k, m});
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const Refined& a, const Refined& b) { return a.k < b.k || (a.k == b.k && a.m > b.m); });
+  out.erase(std::unique(out.begin(), out.end(), [](const Refined& a, const Refined& b) { return a.k == b.k; }), out.end());
+  return true;
+}
+
+// Between FRF points k and k + 1 at t in (0, 1): w, and L0 interpolated in log-magnitude and phase,
+// linearly in log f (exact for power laws; the identification's own interpolation), lambda linearly
+// (where eq. 21 applies at only one end, the larger value: the band never shrinks).
+struct BetweenPoint {
+  double w;
+  cdouble L0;
+  double lambda;
+};
+BetweenPoint between(const DesignGrid& g, std::size_t k, double t) {
+  BetweenPoint p;
+  p.w = g.w_rad_s[k] * std::pow(g.w_rad_s[k + 1] / g.w_rad_s[k], t);
+  const cdouble a = g.L0[k], b = g.L0[k + 1];
+  p.L0 = std::polar(std::abs(a) * std::pow(std::abs(b) / std::abs(a), t), std::arg(a) + t * std::arg(b / a));
+  const double la = g.lambda[k], lb = g.lambda[k + 1];
+  p.lambda = la > 0.0 && lb > 0.0 ? la + t * (lb - la) : std::max(la, lb);
+  return p;
 }
 
 // The axis' own Nyquist count is that of the loop without filter (eqs. 19-22 on the grid do not
@@ -415,12 +488,36 @@ bool stability_families_hold(const DesignGrid& g, const std::vector<cdouble>& L,
 // the filter's closed form (|L0| >> 1 there, r ~ F) and above it by the segment to 1 (as mimo.h);
 // every phase step below kMaxWindingStep (170 degrees: the principal value is unambiguous; the paper's
 // own design can be narrower than the grid, rho = 1 and eta ~ 1e-5 on the twin's default scenario).
+// Where a peak is narrower than the grid resolves (refined_intervals), r is evaluated between the FRF
+// points too (the filters exactly, L0 interpolated), every step there below kMaxRefinedStep, and eqs.
+// 20-21 must hold at those points as at the FRF points (with relative margin `margin`).
 // False where that cannot be shown.
-bool siso_winding_unchanged(const DesignGrid& g, const Cascade& c, const std::vector<cdouble>& L) {
+bool siso_winding_unchanged(const DesignGrid& g, const Cascade& c, const std::vector<cdouble>& L,
+                            double margin = 0.0) {
   const std::size_t n = g.size();
+  std::vector<Refined> refined;
+  if (!refined_intervals(g, c, refined)) return false;
+  const double m1 = 1.0 + margin;
+  std::size_t next_refined = 0;
   double phase = 0.0;
   cdouble prev;
   for (std::size_t k = 0; k < n; ++k) {
+    const bool refined_here = k > 0 && next_refined < refined.size() && refined[next_refined].k == k - 1;
+    if (refined_here) {
+      const int m = refined[next_refined++].m;
+      for (int i = 1; i < m; ++i) {
+        const BetweenPoint p = between(g, k - 1, static_cast<double>(i) / m);
+        const cdouble Lp = p.L0 * cascade_frf(c, p.w);
+        if (mag(Lp + g.sigma) < m1 * g.r_m) return false;                                  // eq. 20
+        if (p.lambda > 0.0 && m1 * p.lambda * mag(Lp) > mag(1.0 + Lp)) return false;       // eq. 21
+        const cdouble r = (1.0 + Lp) / (1.0 + p.L0);
+        if (!(std::abs(r) > 0.0) || !std::isfinite(r.real()) || !std::isfinite(r.imag())) return false;
+        const double step = std::arg(r / prev);
+        if (std::abs(step) >= kMaxRefinedStep) return false;
+        phase += step;
+        prev = r;
+      }
+    }
     const cdouble r = (1.0 + L[k]) / (1.0 + g.L0[k]);
     if (!(std::abs(r) > 0.0) || !std::isfinite(r.real()) || !std::isfinite(r.imag())) return false;
     if (k == 0) {
@@ -436,7 +533,7 @@ bool siso_winding_unchanged(const DesignGrid& g, const Cascade& c, const std::ve
       else return false;
     } else {
       const double step = std::arg(r / prev);
-      if (std::abs(step) >= kMaxWindingStep) return false;  // ambiguous: a turn could hide in it
+      if (std::abs(step) >= (refined_here ? kMaxRefinedStep : kMaxWindingStep)) return false;  // a turn could hide in it
       phase += step;
     }
     prev = r;
@@ -461,6 +558,10 @@ struct Designer {
     st.feastol_inacc = std::max(st.feastol_inacc, st.feastol);
     st.abstol_inacc = std::max(st.abstol_inacc, st.abstol);
     st.reltol_inacc = std::max(st.reltol_inacc, st.reltol);
+    // No iterative refinement of the Newton directions: it roughly doubles the cost of each of these
+    // small SOCPs (12 variables, ~200 rows), and the solver's stop still tests the residuals of the
+    // problem itself at 1e-6; on bench_cascade's cases the iterates are the same (bench/RESULTS.md).
+    st.refinement_steps = 0;
     return st;
   }();
 
@@ -623,16 +724,16 @@ struct Designer {
               L * (b.nx[k][static_cast<std::size_t>(i)] / Nv - b.dx[k][static_cast<std::size_t>(i)] / Dv);
       }
       const cdouble one_plus = 1.0 + L, plus_sigma = L + g.sigma;
-      const cdouble q19 = std::conj(one_plus) / std::abs(one_plus), q20 = std::conj(plus_sigma) / std::abs(plus_sigma);
+      const cdouble q19 = std::conj(one_plus) / mag(one_plus), q20 = std::conj(plus_sigma) / mag(plus_sigma);
       const double W = alpha_i * g.d[k];
       if (W > 0.0) {  // alpha_i |d| (1 + g) <= Re(q19 (1 + L + J dx)), scaled by 1 / (alpha_i |d|)
-        Row r{std::vector<double>(static_cast<std::size_t>(n), 0.0), std::abs(one_plus) / (m1 * W) - 1.0};
+        Row r{std::vector<double>(static_cast<std::size_t>(n), 0.0), mag(one_plus) / (m1 * W) - 1.0};
         for (int i = 0; i < nx; ++i) r.a[static_cast<std::size_t>(i)] = -(q19 * J[static_cast<std::size_t>(i)]).real() / (m1 * W);
         r.a[static_cast<std::size_t>(nx)] = 1.0;
         point_rows.push_back(r);
       }
       {  // m1 r_m <= Re(q20 (L + sigma + J dx)), scaled by 1 / r_m
-        Row r{std::vector<double>(static_cast<std::size_t>(n), 0.0), std::abs(plus_sigma) / g.r_m - m1};
+        Row r{std::vector<double>(static_cast<std::size_t>(n), 0.0), mag(plus_sigma) / g.r_m - m1};
         for (int i = 0; i < nx; ++i) r.a[static_cast<std::size_t>(i)] = -(q20 * J[static_cast<std::size_t>(i)]).real() / g.r_m;
         point_rows.push_back(r);
       }
@@ -640,14 +741,14 @@ struct Designer {
         JCone c;
         for (auto& r : c.G) r.assign(static_cast<std::size_t>(n), 0.0);
         const double lam = m1 * g.lambda[k];
-        c.h = {std::abs(one_plus), lam * L.real(), lam * L.imag()};
+        c.h = {mag(one_plus), lam * L.real(), lam * L.imag()};
         for (int i = 0; i < nx; ++i) {
           const cdouble Ji = J[static_cast<std::size_t>(i)];
           c.G[0][static_cast<std::size_t>(i)] = -(q19 * Ji).real();
           c.G[1][static_cast<std::size_t>(i)] = -lam * Ji.real();
           c.G[2][static_cast<std::size_t>(i)] = -lam * Ji.imag();
         }
-        const double sc = 1.0 / std::max(std::abs(one_plus), 1e-300);
+        const double sc = 1.0 / std::max(mag(one_plus), 1e-300);
         for (double& v : c.h) v *= sc;
         for (auto& r : c.G)
           for (double& v : r) v *= sc;
@@ -664,7 +765,7 @@ struct Designer {
       std::array<double, 3> v = c.h;
       for (int q = 0; q < 3; ++q)
         for (int i = 0; i < n; ++i) v[static_cast<std::size_t>(q)] -= c.G[static_cast<std::size_t>(q)][static_cast<std::size_t>(i)] * z[static_cast<std::size_t>(i)];
-      return v[0] - std::hypot(v[1], v[2]);
+      return v[0] - mag2(v[1], v[2]);
     };
     std::vector<char> in_r(point_rows.size(), 0), in_c(cones.size(), 0);
     {
@@ -786,13 +887,13 @@ struct Designer {
       bool ok = true;
       for (std::size_t k = 0; k < g.size() && ok; ++k) {
         L[k] = s.L[k] * section_frf(cand, g.w_rad_s[k]);
-        if (g.d[k] > 0.0) a = std::min(a, std::abs(1.0 + L[k]) / g.d[k]);
+        if (g.d[k] > 0.0) a = std::min(a, mag(1.0 + L[k]) / g.d[k]);
         ok = a > best.alpha;  // cannot beat the best any more: abandon the point
       }
       if (!ok || !stability_families_hold(g, L, kSeedMargin)) continue;
       Cascade cc = s.c;
       cc.push_back(cand);
-      if (cascade_params_22(cc, g.beta) > 0.0 || !siso_winding_unchanged(g, cc, L)) continue;
+      if (cascade_params_22(cc, g.beta) > 0.0 || !siso_winding_unchanged(g, cc, L, kSeedMargin)) continue;
       best.c = std::move(cc);
       best.L = std::move(L);
       best.alpha = a;
@@ -810,13 +911,14 @@ struct Designer {
     std::vector<double> omegas = {w_line};
     if (o.cascade.tune_omega) omegas = {w_line * (1.0 - B), w_line * (1.0 - B / 2), w_line, w_line * (1.0 + B / 2), w_line * (1.0 + B)};
     const double m1 = 1.0 + kSeedMargin;
-    const double eta_min = eta_resolved(g, w_line);
+    // Starts resolved by the FRF points themselves (the sweeps may go narrower, down to eta_floor).
+    const double eta_min = eta_resolved(g, w_line, kResolvedSpacings);
     for (double w : omegas)
       for (int i = 1; i <= 10; ++i)
         for (int j = 0; j < 10; ++j) {
           const double rho = i / 10.0, gain = g.beta * m1 * std::pow(1e3, j / 9.0);
           FilterSection f = FilterSection::peak(PeakFilter{w, rho, rho / gain}, w_line);
-          if (f.eta < eta_min) continue;  // not resolved by the FRF grid (eta_floor)
+          if (f.eta < eta_min) continue;
           v.push_back(f);
         }
     return v;
@@ -872,6 +974,18 @@ struct Designer {
     out.stages.push_back({what, s.alpha, static_cast<int>(s.c.size())});
   }
 };
+
+// Exactly the same sections (every coefficient bit-equal).
+bool same_sections(const Cascade& a, const Cascade& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const FilterSection &x = a[i], &y = b[i];
+    if (x.kind != y.kind || x.omega_rad_s != y.omega_rad_s || x.rho != y.rho || x.eta != y.eta ||
+        x.line_omega_rad_s != y.line_omega_rad_s || x.w_z_rad_s != y.w_z_rad_s || x.w_p_rad_s != y.w_p_rad_s)
+      return false;
+  }
+  return true;
+}
 
 // A section that is the identity on every FRF point (|F - 1| <= 1e-12) does nothing: dropped.
 bool is_identity(const DesignGrid& g, const FilterSection& s) {
@@ -929,7 +1043,7 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
   }
   // Growth from a start: the compensator (one lead/lag) and peaks on further lines.
   using Stages = std::vector<CascadeStage>;
-  auto add_compensator = [&](State& st, Stages& stages) {
+  auto add_compensator_once = [&](State& st, Stages& stages) {
     if (std::any_of(st.c.begin(), st.c.end(), [](const FilterSection& f) { return f.kind == FilterSection::Kind::Lead; }))
       return;
     State grown = st;
@@ -948,7 +1062,7 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
     return static_cast<int>(std::count_if(st.c.begin(), st.c.end(),
                                           [](const FilterSection& f) { return f.kind == FilterSection::Kind::Peak; }));
   };
-  auto add_peaks = [&](State& st, Stages& stages) {
+  auto add_peaks_once = [&](State& st, Stages& stages) {
     for (int tries = 0; peaks_of(st) < k_max && tries < k_max; ++tries) {
       const double f_line = d.next_line(st);
       if (!(f_line > 0.0)) {
@@ -960,13 +1074,14 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
       State grown = st;
       d.start_section(grown, d.peak_candidates(w_line), FilterSection::peak(PeakFilter{w_line, 0.0, 0.0}, w_line));
       d.sweep(grown);
-      // The new peak (appended last among the peaks) must be resolved by the FRF grid (eta_floor).
+      // The new peak (appended last among the peaks) must be resolved by the data (eta_floor).
       const auto added = std::find_if(grown.c.rbegin(), grown.c.rend(), [&](const FilterSection& f) {
         return f.kind == FilterSection::Kind::Peak && f.line_omega_rad_s == w_line;
       });
       if (added != grown.c.rend() && added->eta < eta_resolved(g, w_line)) {
         out.notes.push_back("peak " + std::to_string(peaks_of(st) + 1) + " at " + g4(f_line) + " Hz ends with eta " +
-                            g4(added->eta) + ", sharper than the FRF grid resolves: not added");
+                            g4(added->eta) + ", narrower than the FRF points resolve (eta >= " + g4(eta_resolved(g, w_line)) +
+                            ", half an FRF interval): not added");
         return;
       }
       if (!(grown.alpha > st.alpha * (auto_k ? options.alpha_stop_ratio : 1.0 + kSweepTol))) {
@@ -980,6 +1095,34 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
                         static_cast<int>(st.c.size())});
     }
   };
+  // Each growth step is a deterministic function of the cascade it starts from, and grow() can ask for
+  // the same step twice (the other order starts where the first did when its first step added
+  // nothing): every step's outcome is kept and reused (same sections in: same state and stages out;
+  // its notes are not repeated).
+  struct Step {
+    int op;
+    Cascade from;
+    State to;
+    Stages stages;
+  };
+  std::vector<Step> done;
+  auto memoized = [&](int op, auto&& step) {
+    return [&, op, step](State& st, Stages& stages) {
+      for (const Step& m : done)
+        if (m.op == op && same_sections(m.from, st.c)) {
+          st = m.to;
+          stages.insert(stages.end(), m.stages.begin(), m.stages.end());
+          return;
+        }
+      Step m{op, st.c, {}, {}};
+      step(st, m.stages);
+      m.to = st;
+      stages.insert(stages.end(), m.stages.begin(), m.stages.end());
+      done.push_back(std::move(m));
+    };
+  };
+  const auto add_compensator = memoized(0, add_compensator_once);
+  const auto add_peaks = memoized(1, add_peaks_once);
   // Peaks, the compensator, peaks again; where that leaves a section out, also the other order (the
   // compensator may be what gives a further peak room, or a peak what makes the compensator pay).
   auto grow = [&](const State& start, Stages& stages) {
@@ -1072,7 +1215,7 @@ CascadeSummary grow_cascade(const DesignGrid& g, const Cascade& running, const O
     if (added == grown.c.rend() || is_identity(g, *added)) {
       out.notes.push_back("a peak at " + g4(f_line) + " Hz does not raise alpha with the running sections");
     } else if (added->eta < eta_resolved(g, w_line)) {
-      out.notes.push_back("a peak at " + g4(f_line) + " Hz ends sharper than the FRF grid resolves: not added");
+      out.notes.push_back("a peak at " + g4(f_line) + " Hz ends narrower than the FRF points resolve (eta < half an FRF interval): not added");
     } else if (!(grown.alpha > s.alpha * (1.0 + kSweepTol))) {
       out.notes.push_back("a peak at " + g4(f_line) + " Hz raises alpha by less than 0.1 %: not added");
     } else {

@@ -36,8 +36,12 @@
 // resolution (alpha_stop_ratio) per sweep.
 //
 // Beyond eqs. 19-22 (they hold on the FRF points only): every accepted iterate keeps the axis' own
-// Nyquist count (winding of (1 + L) / (1 + L0), closed below the grid by the filters' closed form),
-// and a new peak must be resolved by the grid (eta >= 2 FRF intervals at its omega). Where the paper's
+// Nyquist count (winding of (1 + L) / (1 + L0), closed below the grid by the filters' closed form);
+// where a peak is narrower than 2 FRF intervals, the count and eqs. 20-21 are also evaluated between
+// the FRF points within 30 widths of it (the sections' own response exactly, L0 interpolated in
+// log-magnitude and phase only where neighbouring points show it smooth; refused where they do not),
+// and a new peak must be resolved by the data (eta >= half an FRF interval at its omega, so that its
+// half-power band holds an FRF point where eq. 19 sees it). Where the paper's
 // filter itself cannot be shown on the grid, the growth starts from the best resolvable filter on its
 // line and the paper's filter stays unless the cascade supports a larger alpha.
 #pragma once

@@ -512,10 +512,11 @@ void optimize_alpha(const DesignGrid& grid, const Options& options, DesignResult
   result.timings.optimization_s = seconds_since(t0);
 }
 
-DesignResult design_peak_filter(const DesignInput& in, const Options& options, const DesignHooks& hooks) {
+namespace {
+// The caller's mistakes design_peak_filter throws for (before any work).
+void check_design_input(const DesignInput& in, int axis, const Options& options) {
   options.validate();
-  const auto t0 = Clock::now();
-  if (in.axis < 0 || in.axis >= kNumAxes) throw std::invalid_argument("design: axis index out of range");
+  if (axis < 0 || axis >= kNumAxes) throw std::invalid_argument("design: axis index out of range");
   const std::size_t n = in.plant.size();
   if (n < 3 || in.plant.P.size() != n) throw std::invalid_argument("design: the plant FRF needs >= 3 points");
   if (in.controller.size() != n || in.controller.C.size() != n)
@@ -524,33 +525,52 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
     if (std::abs(in.controller.freq_hz[k] - in.plant.freq_hz[k]) > kGridRelativeTolerance * in.plant.freq_hz[k])
       throw std::invalid_argument("design: controller frequency point " + std::to_string(k + 1) + " differs from the plant's");
   if (in.errors.regions.empty()) throw std::invalid_argument("design: the error record has no regions");
+  if (in.disturbance && in.disturbance->size() != n)
+    throw std::invalid_argument("design: disturbance spectrum and plant have different grids");
+}
 
-  DesignResult result;
-  result.axis = in.axis;
-  auto t = Clock::now();
-  const RegionSpectra spectra = region_spectra_at(in.errors, in.plant.freq_hz);
-  const std::vector<Vec6> e_avg = average_amplitude(spectra);
+// What every axis' design shares: the error spectra at the FRF points (all six axes), their average
+// and the disturbance estimate (eq. 10, or the given one). design_axes computes it once.
+struct SharedSpectra {
+  RegionSpectra spectra;
+  std::vector<Vec6> e_avg;
   DisturbanceSpectrum dist;
-  if (in.disturbance) {
-    dist = *in.disturbance;
-    if (dist.size() != n) throw std::invalid_argument("design: disturbance spectrum and plant have different grids");
-  } else {
-    dist = estimate_disturbance(in.plant, in.controller, spectra);  // eq. 10
-  }
-  result.timings.spectra_s = seconds_since(t);
+  double seconds = 0.0;
+};
+SharedSpectra shared_spectra(const DesignInput& in) {
+  const auto t = Clock::now();
+  SharedSpectra s;
+  s.spectra = region_spectra_at(in.errors, in.plant.freq_hz);
+  s.e_avg = average_amplitude(s.spectra);
+  s.dist = in.disturbance ? *in.disturbance : estimate_disturbance(in.plant, in.controller, s.spectra);  // eq. 10
+  s.seconds = seconds_since(t);
+  return s;
+}
+
+// design_peak_filter for `axis` (omega_given: the peak frequency, else found) on shared spectra.
+DesignResult design_with_spectra(const DesignInput& in, int axis, const std::optional<double>& omega_given,
+                                 const Options& options, const DesignHooks& hooks, const SharedSpectra& shared) {
+  const auto t0 = Clock::now();
+  const std::size_t n = in.plant.size();
+  DesignResult result;
+  result.axis = axis;
+  auto t = Clock::now();
+  const std::vector<Vec6>& e_avg = shared.e_avg;
+  const DisturbanceSpectrum& dist = shared.dist;
+  result.timings.spectra_s = shared.seconds;
 
   double omega = 0.0;
-  if (in.omega_rad_s) {
-    omega = *in.omega_rad_s;
+  if (omega_given) {
+    omega = *omega_given;
     result.peak.given = true;
     result.peak.f_hz = omega / (2.0 * M_PI);
   } else {
-    const PeakEstimate peak = find_peak(in.plant.freq_hz, e_avg, in.axis, options.peak_band_hz);
+    const PeakEstimate peak = find_peak(in.plant.freq_hz, e_avg, axis, options.peak_band_hz);
     omega = peak.omega_rad_s;
     result.peak.f_hz = peak.f_hz;
     // A coarse FRF grid can step over the error spectrum's largest line: say so (the design itself, like
     // the paper's, works on the FRF points; eq. 19 is then not checked where that line is).
-    result.peak.between_points = check_between_points(in.errors, in.plant.freq_hz, e_avg, in.axis, options.peak_band_hz);
+    result.peak.between_points = check_between_points(in.errors, in.plant.freq_hz, e_avg, axis, options.peak_band_hz);
     const std::size_t k = peak.index;
     const double f_lo = in.plant.freq_hz[k > 0 ? k - 1 : k], f_hi = in.plant.freq_hz[k + 1 < n ? k + 1 : k];
     if (result.peak.between_points.amplitude > kBetweenPointsFactor * peak.amplitude &&
@@ -564,9 +584,9 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
   // FFT-bin cross-check, limited to the FRF grid (where the exact search looks).
   std::array<double, 2> band = {in.plant.freq_hz.front(), in.plant.freq_hz.back()};
   if (options.peak_band_hz) band = {std::max(band[0], (*options.peak_band_hz)[0]), std::min(band[1], (*options.peak_band_hz)[1])};
-  result.peak.bin_peaks_hz = region_bin_peaks_hz(in.errors, in.axis, band);
+  result.peak.bin_peaks_hz = region_bin_peaks_hz(in.errors, axis, band);
   t = Clock::now();
-  const DesignGrid grid = make_design_grid(in.plant, in.controller, dist, in.axis, omega, options);
+  const DesignGrid grid = make_design_grid(in.plant, in.controller, dist, axis, omega, options);
   result.timings.grid_s = seconds_since(t);
 
   optimize_alpha(grid, options, result, hooks);
@@ -580,17 +600,23 @@ DesignResult design_peak_filter(const DesignInput& in, const Options& options, c
       Eq29Predictor predictor(in.plant, in.controller);
       if (result.cascade) {
         Eq29Predictor::CascadeBank bank;
-        bank[static_cast<std::size_t>(in.axis)] = result.cascade->sections;
+        bank[static_cast<std::size_t>(axis)] = result.cascade->sections;
         result.rms_with = pooled_rms(predictor.predict_cascades(in.errors, bank));
       } else {
-        result.rms_with = pooled_rms(predictor.predict(in.errors, in.axis, result.filter));
+        result.rms_with = pooled_rms(predictor.predict(in.errors, axis, result.filter));
       }
     }
     result.timings.prediction_s = seconds_since(t);
   }
   require_worth_applying(options, result);
-  result.timings.total_s = seconds_since(t0);
+  result.timings.total_s = seconds_since(t0) + shared.seconds;
   return result;
+}
+}  // namespace
+
+DesignResult design_peak_filter(const DesignInput& in, const Options& options, const DesignHooks& hooks) {
+  check_design_input(in, in.axis, options);
+  return design_with_spectra(in, in.axis, in.omega_rad_s, options, hooks, shared_spectra(in));
 }
 
 Cascade result_sections(const DesignResult& r) {
@@ -609,11 +635,12 @@ MultiAxisResult design_axes(const DesignInput& input, const std::vector<int>& ax
   MultiAxisResult out;
   DesignHooks per_axis = hooks;
   per_axis.predict_rms = false;  // predicted once below with every axis' filters
+  for (int axis : axes) check_design_input(input, axis, options);
+  const SharedSpectra shared = shared_spectra(input);  // the same for every axis
   for (int axis : axes) {
-    DesignInput in = input;
-    in.axis = axis;
-    if (axes.size() > 1) in.omega_rad_s.reset();  // a given omega belongs to one axis
-    out.axes.push_back(design_peak_filter(in, options, per_axis));
+    // A given omega belongs to one axis.
+    const std::optional<double> omega = axes.size() > 1 ? std::nullopt : input.omega_rad_s;
+    out.axes.push_back(design_with_spectra(input, axis, omega, options, per_axis, shared));
     out.filters[static_cast<std::size_t>(axis)] = result_sections(out.axes.back());
   }
   out.mimo = check_mimo(input.plant, input.controller, out.filters);

@@ -1,12 +1,25 @@
 #include "designer/core/mimo.h"
 
 #include <Eigen/LU>
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 namespace scantwin::designer {
+
+namespace {
+// sigma_min(A) = 1 / sigma_max(A^-1) = 1 / sqrt(lambda_max(B^H B)), B = A^-1 from the LU the
+// determinant needs already: the largest eigenvalue of a Hermitian matrix is computed to relative
+// accuracy ~eps (the smallest singular value from A^H A directly would lose cond(A)^2), and one 6x6
+// Hermitian eigenvalue problem costs a fraction of a Jacobi SVD.
+double min_singular_value(const Eigen::PartialPivLU<Mat6c>& lu) {
+  const Mat6c B = lu.inverse();
+  const Mat6c H = B.adjoint() * B;
+  const double l_max = Eigen::SelfAdjointEigenSolver<Mat6c>(H, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+  return 1.0 / std::sqrt(l_max);
+}
+}  // namespace
 
 MimoCheck check_mimo(const PlantFrf& plant, const ControllerFrf& controller, const CascadeSet& filters) {
   const std::size_t n = plant.size();
@@ -34,7 +47,8 @@ MimoCheck check_mimo(const PlantFrf& plant, const ControllerFrf& controller, con
     const Mat6c PC = plant.P[k] * controller.C[k].asDiagonal();
     const Mat6c A_plain = Mat6c::Identity() + PC;
     const Mat6c A = Mat6c::Identity() + PC * F.asDiagonal();
-    const cdouble r = A.partialPivLu().determinant() / A_plain.partialPivLu().determinant();
+    const Eigen::PartialPivLU<Mat6c> lu(A), lu_plain(A_plain);
+    const cdouble r = lu.determinant() / lu_plain.determinant();
     if (!std::isfinite(r.real()) || !std::isfinite(r.imag()) || r == 0.0) {
       m.resolved = false;
       m.end_deviation = INFINITY;
@@ -63,8 +77,8 @@ MimoCheck check_mimo(const PlantFrf& plant, const ControllerFrf& controller, con
       phase += step;
     }
     r_prev = r;
-    const double sv = Eigen::JacobiSVD<Mat6c>(A).singularValues().minCoeff();
-    const double sv0 = Eigen::JacobiSVD<Mat6c>(A_plain).singularValues().minCoeff();
+    const double sv = min_singular_value(lu);
+    const double sv0 = min_singular_value(lu_plain);
     if (sv < m.min_sv) {
       m.min_sv = sv;
       m.min_sv_f_hz = plant.freq_hz[k];

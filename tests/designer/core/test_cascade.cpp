@@ -7,6 +7,8 @@
 #include <complex>
 #include <random>
 
+#include <Eigen/SVD>
+
 #include "designer/core/cascade.h"
 #include "designer/core/design.h"
 #include "designer/core/prediction.h"
@@ -351,4 +353,33 @@ TEST(CascadeMimo, ThreePeaksAndALeadOnXAndYKeepTheMimoLoopStable) {
   for (const DesignResult& r : m.axes) EXPECT_TRUE(r.feasible()) << r.reason;
   EXPECT_TRUE(m.mimo.stable()) << m.mimo.summary();
   EXPECT_GT(m.axes[0].alpha.value, designs().a.alpha.value);
+  // design_axes computes the error spectra once for all axes: each axis' design is exactly the one
+  // design_peak_filter makes for that axis alone.
+  for (const DesignResult& r : m.axes) {
+    DesignInput in = public_input();
+    in.axis = r.axis;
+    const DesignResult alone = design_peak_filter(in, o, no_pred);
+    EXPECT_EQ(alone.alpha.value, r.alpha.value) << axis_name(r.axis);
+    ASSERT_TRUE(alone.cascade && r.cascade);
+    ASSERT_EQ(alone.cascade->sections.size(), r.cascade->sections.size());
+    for (std::size_t i = 0; i < r.cascade->sections.size(); ++i) {
+      EXPECT_EQ(alone.cascade->sections[i].omega_rad_s, r.cascade->sections[i].omega_rad_s);
+      EXPECT_EQ(alone.cascade->sections[i].eta, r.cascade->sections[i].eta);
+      EXPECT_EQ(alone.cascade->sections[i].w_p_rad_s, r.cascade->sections[i].w_p_rad_s);
+    }
+  }
+  // The MIMO margin figure against Eigen's Jacobi SVD at every point (check_mimo takes it from the
+  // largest eigenvalue of (A^-1)^H A^-1).
+  const auto& pc = ts::public_case();
+  double sv_min = INFINITY, sv_plain = INFINITY;
+  for (std::size_t k = 0; k < pc.plant.size(); ++k) {
+    const double w = 2.0 * M_PI * pc.plant.freq_hz[k];
+    Vec6c F;
+    for (int a = 0; a < kNumAxes; ++a) F(a) = own_cascade(m.filters[static_cast<std::size_t>(a)], w);
+    const Mat6c PC = pc.plant.P[k] * pc.controller.C[k].asDiagonal();
+    sv_min = std::min(sv_min, Eigen::JacobiSVD<Mat6c>(Mat6c::Identity() + PC * F.asDiagonal()).singularValues().minCoeff());
+    sv_plain = std::min(sv_plain, Eigen::JacobiSVD<Mat6c>(Mat6c::Identity() + PC).singularValues().minCoeff());
+  }
+  EXPECT_NEAR(m.mimo.min_sv, sv_min, 1e-9 * sv_min);
+  EXPECT_NEAR(m.mimo.min_sv_plain, sv_plain, 1e-9 * sv_plain);
 }
