@@ -11,18 +11,25 @@
 // and prints alpha, the eq. 29 prediction of the axis' RMS (count), the ratio to (a), the sections, and
 // the design time (whole design_peak_filter without the eq. 29 prediction; min over N repeats).
 // The multi-axis timing (all axes given, (d) on each): min over N repeats of the sum over the axes.
+// Where the case directory holds the twin's scenario (scenario.resolved.yaml, as `stage_sim export`
+// writes it), each design is also put to the twin's own check of a received filter set
+// (stage_sim/node/node_filter_check.h: its realization of the sections, its FRF counts refined near
+// sharp filters, its model's closed loop, the circle and Gershgorin conditions): an independent verdict.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "designer/core/design.h"
 #include "designer/io/design_yaml.h"
+#include "stage_sim/node/node_filter_check.h"
+#include "stage_sim/scenario/scenario_yaml.h"
 #include "twin/io/data_files.h"
 
 using namespace scantwin;
@@ -46,6 +53,21 @@ std::string sections_text(const DesignResult& r) {
       s << "[lead w_z " << f.w_z_rad_s / (2 * M_PI) << " Hz w_p " << f.w_p_rad_s / (2 * M_PI) << " Hz] ";
   }
   return s.str();
+}
+
+// The design as the designer node puts it on the wire (one axis): peaks in series, then the lead/lag.
+net::FilterSetMsg filter_set_of(const DesignResult& r) {
+  net::FilterSetMsg set;
+  set.design_id = 1;
+  net::AxisFiltersMsg& ax = set.axes[static_cast<std::size_t>(r.axis)];
+  if (!r.cascade) {
+    ax.filters.push_back(r.filter);
+    return set;
+  }
+  for (const FilterSection& f : r.cascade->sections)
+    if (f.kind == FilterSection::Kind::Peak) ax.filters.push_back(f.as_peak());
+    else ax.compensator = LeadLag{LeadLag::kind_of(f.w_z_rad_s, f.w_p_rad_s), f.w_z_rad_s, f.w_p_rad_s};
+  return set;
 }
 }  // namespace
 
@@ -84,6 +106,9 @@ int main(int argc, char** argv) {
       in.errors = io::read_errors_csv(dir + "/errors.csv");
       Options base;
       if (std::filesystem::exists(dir + "/design.yaml")) base = load_design_yaml(dir + "/design.yaml");
+      std::optional<twin::Scenario> model;
+      if (std::filesystem::exists(dir + "/scenario.resolved.yaml"))
+        model = stage_sim::load_scenario_file(dir + "/scenario.resolved.yaml");
       std::printf("case %s: %zu FRF points, %zu regions, K = %d\n", dir.c_str(), in.plant.size(),
                   in.errors.regions.size(), filters);
       for (int axis : axes) {
@@ -126,15 +151,26 @@ int main(int argc, char** argv) {
           std::printf("  %-26s %12.6g %12.5g %8.1f%% %10.2f %9.2f  %s%s\n", v[i].name, r.alpha.value, rms,
                       100.0 * (rms / rms_a - 1.0), t_min * 1e3, cpu_min * 1e3, r.feasible() ? "" : "INFEASIBLE ",
                       sections_text(r).c_str());
+          if (model && r.feasible()) {
+            stage_sim::FilterSafetyOptions so;
+            so.margins = v[i].o.margins;
+            so.gershgorin_band = v[i].o.gershgorin_band;
+            const stage_sim::FilterCheckResult chk = stage_sim::check_filter_set(
+                filter_set_of(r), in.plant, in.controller, model->control_period_s(), so, *model);
+            std::printf("  %-26s   twin's check: %s; %s\n", "", chk.accepted ? "accepted" : ("REJECTED: " + chk.reason).c_str(),
+                        chk.figures().c_str());
+          }
           if (r.cascade)
             for (const CascadeStage& st : r.cascade->stages)
               std::printf("  %-26s   stage %-28s alpha %.6g (%d sections)\n", "", st.what.c_str(), st.alpha, st.sections);
           if (r.cascade)
             for (const std::string& n : r.cascade->notes) std::printf("  %-26s   note: %s\n", "", n.c_str());
           if (r.cascade)
-            std::printf("  %-26s   %d sweeps, %d SOCPs, %d accepted, %d seed points (%d used), cascade %.2f ms\n", "",
+            std::printf("  %-26s   %d sweeps, %d SOCPs, %d accepted, %d seed points (%d used), joint steps %d (%d taken, "
+                        "%d stationary), cascade %.2f ms\n", "",
                         r.cascade->sweeps, r.cascade->socps, r.cascade->accepted, r.cascade->seed_points,
-                        r.cascade->seeds_used, r.cascade->time_s * 1e3);
+                        r.cascade->seeds_used, r.cascade->joint_steps, r.cascade->joint_taken, r.cascade->joint_stationary,
+                        r.cascade->time_s * 1e3);
         }
       }
       if (axes.size() > 1) {
@@ -159,8 +195,13 @@ int main(int argc, char** argv) {
                     "%.2f ms (%d repeats)\n  %s\n",
                     axes.size(), filters, wall.front() * 1e3, wall[wall.size() / 2] * 1e3, cpu.front() * 1e3, repeat,
                     m.mimo.summary().c_str());
-        for (const DesignResult& r : m.axes)
+        for (const DesignResult& r : m.axes) {
           std::printf("  axis %s: %s\n", axis_name(r.axis).c_str(), r.brief_report().c_str());
+          if (r.cascade)
+            std::printf("    %d sweeps, %d SOCPs, joint steps %d (%d taken, %d stationary), cascade %.2f ms wall\n",
+                        r.cascade->sweeps, r.cascade->socps, r.cascade->joint_steps, r.cascade->joint_taken,
+                        r.cascade->joint_stationary, r.cascade->time_s * 1e3);
+        }
       }
     }
   } catch (const std::exception& e) {

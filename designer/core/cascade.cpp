@@ -31,6 +31,35 @@ double cascade_params_22(const Cascade& c, double beta) {
   return v;
 }
 
+bool narrow_peak_intervals(const std::vector<double>& freq_hz, const Cascade& c, std::vector<RefinedInterval>& out) {
+  out.clear();
+  const std::size_t n = freq_hz.size();
+  if (n < 2) return true;
+  for (const FilterSection& s : c) {
+    if (s.kind != FilterSection::Kind::Peak || (s.rho == 0.0 && s.eta == 0.0)) continue;
+    if (!(s.eta > 0.0)) return false;
+    const double f0 = s.omega_rad_s / (2.0 * M_PI);
+    std::size_t k0 = static_cast<std::size_t>(std::lower_bound(freq_hz.begin(), freq_hz.end(), f0) - freq_hz.begin());
+    k0 = std::clamp<std::size_t>(k0, 1, n - 1);
+    if (s.eta >= kNarrowPeakSpacings * (freq_hz[k0] / freq_hz[k0 - 1] - 1.0)) continue;  // the points resolve it
+    const double f_lo = f0 * std::max(0.0, 1.0 - kNarrowPeakSpan * s.eta), f_hi = f0 * (1.0 + kNarrowPeakSpan * s.eta);
+    std::size_t k = static_cast<std::size_t>(std::upper_bound(freq_hz.begin(), freq_hz.end(), f_lo) - freq_hz.begin());
+    k = k > 0 ? k - 1 : 0;
+    for (; k + 1 < n && freq_hz[k] < f_hi; ++k) {
+      const double dlog = std::log(freq_hz[k + 1] / freq_hz[k]);
+      const double m = std::max(2.0, std::ceil(dlog * kNarrowPeakSubSteps / s.eta));
+      if (m > kNarrowPeakMaxSub) return false;
+      out.push_back({k, static_cast<int>(m)});
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const RefinedInterval& a, const RefinedInterval& b) {
+    return a.k < b.k || (a.k == b.k && a.m > b.m);
+  });
+  out.erase(std::unique(out.begin(), out.end(), [](const RefinedInterval& a, const RefinedInterval& b) { return a.k == b.k; }),
+            out.end());
+  return true;
+}
+
 ConstraintCheck check_cascade(const DesignGrid& g, const Cascade& c, double alpha, double tol, double active_tol) {
   ConstraintCheck chk = check_loop(g, cascade_loop(g, c), alpha, tol, active_tol);
   chk.params_22 = cascade_params_22(c, g.beta);
@@ -43,6 +72,11 @@ namespace {
 // FRF-scale number far from 1e+-150, and every accepted iterate is checked by check_cascade with std::abs).
 inline double mag2(double x, double y) { return std::sqrt(x * x + y * y); }
 inline double mag(cdouble z) { return mag2(z.real(), z.imag()); }
+// 1 / z without the C99 complex division's handling of infinities (libgcc's __divdc3; z finite, nonzero).
+inline cdouble inv(cdouble z) {
+  const double n = z.real() * z.real() + z.imag() * z.imag();
+  return {z.real() / n, -z.imag() / n};
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -60,14 +94,10 @@ constexpr double kJointDelta0 = 0.05, kJointDeltaMin = 1e-4, kJointDeltaMax = 0.
 constexpr int kJointSteps = 8;
 constexpr double kEtaGridSpacings = 0.5;  // eta_floor (data resolution)
 constexpr double kMaxWindingStep = 170.0 * M_PI / 180.0;  // siso_winding_unchanged, between FRF points
-// Between-point evaluation (refined_intervals): a peak narrower than kResolvedSpacings FRF intervals is
-// evaluated within kFeatureSpan widths of its omega at sub-points kSubSteps per width eta (relative),
-// where the loop without filter is smooth (arg L0, arg (1 + L0) step by at most kSmoothPhase, log |L0|
-// by kSmoothLog between the two FRF points); each step of arg r there at most kMaxRefinedStep.
-constexpr double kResolvedSpacings = 2.0;
-constexpr double kFeatureSpan = 30.0;
-constexpr double kSubSteps = 4.0;
-constexpr int kMaxSubIntervals = 4096;
+// Between-point evaluation (narrow_peak_intervals, cascade.h) where the loop without filter is smooth
+// (arg L0, arg (1 + L0) step by at most kSmoothPhase, log |L0| by kSmoothLog between the two FRF
+// points); each step of arg r there at most kMaxRefinedStep.
+constexpr double kResolvedSpacings = kNarrowPeakSpacings;
 constexpr double kSmoothPhase = M_PI / 8.0, kSmoothLog = 0.2;
 constexpr double kMaxRefinedStep = M_PI / 4.0;
 
@@ -427,40 +457,18 @@ bool stability_families_hold(const DesignGrid& g, const std::vector<cdouble>& L,
   return true;
 }
 
-// The FRF intervals [k, k + 1] a cascade needs evaluated between its points, and into how many
-// sub-intervals (m): those within kFeatureSpan widths of a peak narrower than kResolvedSpacings FRF
-// intervals. False where that cannot be done: a peak with rho > 0 and eta = 0 (undamped poles), the loop
-// without filter not smooth on such an interval (the FRF is measured data: it is interpolated only
-// where neighbouring points say it is smooth, as the twin's own check does, twin/nyquist.h), or more
-// than kMaxSubIntervals sub-intervals.
-struct Refined {
-  std::size_t k;
-  int m;
-};
+// The intervals narrow_peak_intervals names, where the loop without filter is smooth (the FRF is
+// measured data: it is interpolated only where neighbouring points say it is smooth, as the twin's own
+// check does, twin/nyquist.h); false where a narrow peak needs an interval where it is not.
+using Refined = RefinedInterval;
 bool refined_intervals(const DesignGrid& g, const Cascade& c, std::vector<Refined>& out) {
-  out.clear();
-  const std::size_t n = g.size();
-  for (const FilterSection& s : c) {
-    if (s.kind != FilterSection::Kind::Peak || (s.rho == 0.0 && s.eta == 0.0)) continue;
-    if (!(s.eta > 0.0)) return false;
-    if (s.eta >= eta_resolved(g, s.omega_rad_s, kResolvedSpacings)) continue;
-    const double f0 = s.omega_rad_s / (2.0 * M_PI);
-    const double f_lo = f0 * std::max(0.0, 1.0 - kFeatureSpan * s.eta), f_hi = f0 * (1.0 + kFeatureSpan * s.eta);
-    std::size_t k = static_cast<std::size_t>(std::upper_bound(g.freq_hz.begin(), g.freq_hz.end(), f_lo) - g.freq_hz.begin());
-    k = k > 0 ? k - 1 : 0;
-    for (; k + 1 < n && g.freq_hz[k] < f_hi; ++k) {
-      const double dlog = std::log(g.freq_hz[k + 1] / g.freq_hz[k]);
-      const int m = std::max(2, static_cast<int>(std::ceil(dlog * kSubSteps / s.eta)));
-      if (m > kMaxSubIntervals) return false;
-      const cdouble a = g.L0[k], b = g.L0[k + 1];
-      if (!(std::abs(std::arg(b / a)) <= kSmoothPhase) || !(std::abs(std::arg((1.0 + b) / (1.0 + a))) <= kSmoothPhase) ||
-          !(std::abs(std::log(std::abs(b) / std::abs(a))) <= kSmoothLog))
-        return false;
-      out.push_back({k, m});
-    }
+  if (!narrow_peak_intervals(g.freq_hz, c, out)) return false;
+  for (const Refined& r : out) {
+    const cdouble a = g.L0[r.k], b = g.L0[r.k + 1];
+    if (!(std::abs(std::arg(b / a)) <= kSmoothPhase) || !(std::abs(std::arg((1.0 + b) / (1.0 + a))) <= kSmoothPhase) ||
+        !(std::abs(std::log(std::abs(b) / std::abs(a))) <= kSmoothLog))
+      return false;
   }
-  std::sort(out.begin(), out.end(), [](const Refined& a, const Refined& b) { return a.k < b.k || (a.k == b.k && a.m > b.m); });
-  out.erase(std::unique(out.begin(), out.end(), [](const Refined& a, const Refined& b) { return a.k == b.k; }), out.end());
   return true;
 }
 
@@ -576,7 +584,7 @@ struct Designer {
   // Loop of the cascade without section j.
   std::vector<cdouble> loop_without(const State& s, std::size_t j) const {
     std::vector<cdouble> L(g.size());
-    for (std::size_t k = 0; k < g.size(); ++k) L[k] = s.L[k] / section_frf(s.c[j], g.w_rad_s[k]);
+    for (std::size_t k = 0; k < g.size(); ++k) L[k] = s.L[k] * inv(section_frf(s.c[j], g.w_rad_s[k]));
     return L;
   }
 
@@ -645,7 +653,14 @@ struct Designer {
       ++out.sweeps;
       for (std::size_t j = 0; j < s.c.size(); ++j) improve_block(s, j);
       if (s.c.size() > 1)
-        for (int js = 0; js < kJointSteps && delta >= kJointDeltaMin; ++js) joint_step(s, delta);
+        for (int js = 0; js < kJointSteps && delta >= kJointDeltaMin; ++js)
+          if (++out.joint_steps, joint_step(s, delta) == JointStep::Stationary) {
+            ++out.joint_stationary;
+            // A smaller trust region is a subset of this one (same rows, tighter box): it cannot find
+            // g > 0 either. The remaining steps of the sweep would fail one by one; only their shrinking
+            // of delta is kept (the next sweep starts where it would have).
+            for (++js; js < kJointSteps && delta >= kJointDeltaMin; ++js) delta /= 4.0;
+          }
       // Stop at the bisection's resolution (alpha_stop_ratio): what the paper's design resolves alpha to.
       if (!(s.alpha > a0 * std::min(o.alpha_stop_ratio, 1.0 + kSweepTol * 10.0))) break;
     }
@@ -656,8 +671,9 @@ struct Designer {
   // as linear rows in the linearized loop (eq. 19 with the growth g), eq. 21 as a cone, the sections'
   // own rows and a box |dx_i| <= delta (trust region). The step is a proposal only: it is taken where
   // the true cascade (line search t = 1, 1/2, 1/4) raises alpha with eqs. 20-22 holding; delta
-  // doubles after a full step and shrinks 4x when none is taken. Returns true if alpha rose.
-  bool joint_step(State& s, double& delta) {
+  // doubles after a full step and shrinks 4x when none is taken.
+  enum class JointStep { Taken, Failed, Stationary };
+  JointStep joint_step(State& s, double& delta) {
     std::vector<Block> blocks;
     std::vector<int> offset;
     int nx = 0;
@@ -719,9 +735,10 @@ struct Designer {
           Nv += b.x[static_cast<std::size_t>(i)] * b.nx[k][static_cast<std::size_t>(i)];
           Dv += b.x[static_cast<std::size_t>(i)] * b.dx[k][static_cast<std::size_t>(i)];
         }
+        const cdouble LN = L * inv(Nv), LD = L * inv(Dv);  // dL / dx_i = L (dN/dx_i / N - dD/dx_i / D)
         for (int i = 0; i < b.nv; ++i)
           J[static_cast<std::size_t>(offset[bi] + i)] =
-              L * (b.nx[k][static_cast<std::size_t>(i)] / Nv - b.dx[k][static_cast<std::size_t>(i)] / Dv);
+              LN * b.nx[k][static_cast<std::size_t>(i)] - LD * b.dx[k][static_cast<std::size_t>(i)];
       }
       const cdouble one_plus = 1.0 + L, plus_sigma = L + g.sigma;
       const cdouble q19 = std::conj(one_plus) / mag(one_plus), q20 = std::conj(plus_sigma) / mag(plus_sigma);
@@ -831,7 +848,7 @@ struct Designer {
       if (res.status != socp::Status::Solved) {
         if (res.status != socp::Status::PrimalInfeasible) ++out.solver_failures;
         delta /= 4.0;
-        return false;
+        return JointStep::Failed;
       }
       for (int i = 0; i < n; ++i) z[static_cast<std::size_t>(i)] = res.x(i);
       std::size_t added = 0;
@@ -843,7 +860,8 @@ struct Designer {
     }
     if (!solved || !(z[static_cast<std::size_t>(nx)] > 0.0)) {
       delta /= 4.0;
-      return false;
+      // Solved on every row and cone with g <= 0: the linearized problem has no ascent in this box.
+      return solved ? JointStep::Stationary : JointStep::Failed;
     }
     State best = s;
     bool full = false;
@@ -866,11 +884,12 @@ struct Designer {
     }
     if (!(best.alpha > s.alpha * (1.0 + 1e-12))) {
       delta /= 4.0;
-      return false;
+      return JointStep::Failed;
     }
     accept(s, std::move(best));
     delta = full ? std::min(2.0 * delta, kJointDeltaMax) : delta / 2.0;
-    return true;
+    ++out.joint_taken;
+    return JointStep::Taken;
   }
 
   // The best start for a new section among `candidates` (each appended to s.c, the rest fixed): the

@@ -55,6 +55,21 @@
 
 namespace scantwin::designer {
 
+// Where a peak is narrower than the FRF points resolve (eta < kNarrowPeakSpacings FRF intervals at its
+// omega), the cascade is evaluated between the points too: the intervals [k, k + 1] within
+// kNarrowPeakSpan widths (eta omega) of it, each split into m sub-intervals, kNarrowPeakSubSteps per
+// width (relative spacing <= eta / 4). The sections' response is exact there; the loop without filter
+// is interpolated, and only where the caller finds it smooth (cascade.cpp, mimo.cpp).
+inline constexpr double kNarrowPeakSpacings = 2.0, kNarrowPeakSpan = 30.0, kNarrowPeakSubSteps = 4.0;
+inline constexpr int kNarrowPeakMaxSub = 4096;
+struct RefinedInterval {
+  std::size_t k;  // between freq_hz[k] and freq_hz[k + 1]
+  int m;          // sub-intervals
+};
+// Sorted by k, one entry per interval (the largest m). False for a peak that cannot be evaluated so: rho > 0
+// with eta = 0 (undamped poles) or more than kNarrowPeakMaxSub sub-intervals.
+bool narrow_peak_intervals(const std::vector<double>& freq_hz, const Cascade& c, std::vector<RefinedInterval>& out);
+
 // L_k = L0_k F(j w_k) of the cascade at every FRF point.
 std::vector<cdouble> cascade_loop(const DesignGrid& g, const Cascade& c);
 
@@ -78,6 +93,7 @@ struct CascadeSummary {
   double alpha_single = 0.0;  // the start: the paper's single filter
   std::vector<CascadeStage> stages;
   int sweeps = 0, socps = 0, accepted = 0, solver_failures = 0;
+  int joint_steps = 0, joint_taken = 0, joint_stationary = 0;  // joint steps tried, taken, ending a sweep's (no ascent)
   int seed_points = 0;        // points of the direct scans for new sections' starts
   int seeds_used = 0;         // new sections started from a scan point instead of the identity
   std::vector<std::string> notes;

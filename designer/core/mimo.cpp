@@ -1,5 +1,10 @@
 #include "designer/core/mimo.h"
 
+#include <algorithm>
+#include <vector>
+
+#include "designer/core/cascade.h"
+
 #include <Eigen/LU>
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -19,6 +24,36 @@ double min_singular_value(const Eigen::PartialPivLU<Mat6c>& lu) {
   const double l_max = Eigen::SelfAdjointEigenSolver<Mat6c>(H, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
   return 1.0 / std::sqrt(l_max);
 }
+
+// Between-point evaluation near narrow peaks (cascade.h narrow_peak_intervals).
+constexpr double kSmoothPhaseRad = M_PI / 8.0;     // arg det(I + P C), arg P_ll C_l between the two FRF points
+constexpr double kMaxRefinedStepRad = M_PI / 4.0;  // arg r between evaluated points there
+
+// An entry of P C between two FRF points at t in (0, 1): log-magnitude and phase linear in log f (the
+// identification's own interpolation, exact for power laws), linear where an end is 0.
+cdouble interpolate_entry(cdouble a, cdouble b, double t) {
+  if (!(std::abs(a) > 0.0) || !(std::abs(b) > 0.0)) return a + t * (b - a);
+  return std::polar(std::abs(a) * std::pow(std::abs(b) / std::abs(a), t), std::arg(a) + t * std::arg(b / a));
+}
+
+// The loop without filters is smooth between two FRF points (what the interpolation needs).
+bool smooth_between(const Mat6c& PC_a, const Mat6c& PC_b) {
+  const cdouble da = (Mat6c::Identity() + PC_a).partialPivLu().determinant();
+  const cdouble db = (Mat6c::Identity() + PC_b).partialPivLu().determinant();
+  if (!(std::abs(std::arg(db / da)) <= kSmoothPhaseRad)) return false;
+  for (int a = 0; a < kNumAxes; ++a)
+    if (std::abs(PC_a(a, a)) > 0.0 && !(std::abs(std::arg(PC_b(a, a) / PC_a(a, a))) <= kSmoothPhaseRad)) return false;
+  return true;
+}
+
+// The verdict where the count cannot be shown between the FRF points.
+MimoCheck unresolved_check(std::size_t n) {
+  MimoCheck m;
+  m.points = static_cast<int>(n);
+  m.resolved = false;
+  m.end_deviation = INFINITY;
+  return m;
+}
 }  // namespace
 
 MimoCheck check_mimo(const PlantFrf& plant, const ControllerFrf& controller, const CascadeSet& filters) {
@@ -34,6 +69,20 @@ MimoCheck check_mimo(const PlantFrf& plant, const ControllerFrf& controller, con
                                 s.w_p_rad_s > 0.0;
       if (!ok) throw std::invalid_argument("check_mimo: a filter section has non-finite or non-positive coefficients");
     }
+  // Narrow peaks (cascade.h): r is also evaluated between the FRF points there, P C interpolated
+  // entrywise (where det(I + P C) and every diagonal P_ll C_l are smooth between the two points).
+  std::vector<RefinedInterval> refined, one;
+  for (const Cascade& c : filters) {
+    if (!narrow_peak_intervals(plant.freq_hz, c, one)) return unresolved_check(n);
+    refined.insert(refined.end(), one.begin(), one.end());
+  }
+  std::sort(refined.begin(), refined.end(), [](const RefinedInterval& a, const RefinedInterval& b) {
+    return a.k < b.k || (a.k == b.k && a.m > b.m);
+  });
+  refined.erase(std::unique(refined.begin(), refined.end(),
+                            [](const RefinedInterval& a, const RefinedInterval& b) { return a.k == b.k; }),
+                refined.end());
+  std::size_t next_refined = 0;
   MimoCheck m;
   m.points = static_cast<int>(n);
   m.min_sv = m.min_sv_plain = INFINITY;
@@ -71,6 +120,30 @@ MimoCheck check_mimo(const PlantFrf& plant, const ControllerFrf& controller, con
       const cdouble det_f = prev_d;
       low_end_model = std::abs(r / det_f - 1.0) < 0.5;
       phase = low_end_model ? low + std::arg(r / det_f) : std::arg(r);
+    } else if (next_refined < refined.size() && refined[next_refined].k == k - 1) {
+      const int sub = refined[next_refined++].m;
+      const Mat6c PC_a = plant.P[k - 1] * controller.C[k - 1].asDiagonal();
+      if (!smooth_between(PC_a, PC)) return unresolved_check(n);
+      for (int i = 1; i <= sub; ++i) {
+        const double t = static_cast<double>(i) / sub;
+        cdouble ri = r;
+        if (i < sub) {
+          const double wi = 2.0 * M_PI * plant.freq_hz[k - 1] * std::pow(plant.freq_hz[k] / plant.freq_hz[k - 1], t);
+          Mat6c PCi;
+          for (int a = 0; a < kNumAxes; ++a)
+            for (int b = 0; b < kNumAxes; ++b) PCi(a, b) = interpolate_entry(PC_a(a, b), PC(a, b), t);
+          Vec6c Fi;
+          for (int a = 0; a < kNumAxes; ++a) Fi(a) = cascade_frf(filters[static_cast<std::size_t>(a)], wi);
+          ri = (Mat6c::Identity() + PCi * Fi.asDiagonal()).partialPivLu().determinant() /
+               (Mat6c::Identity() + PCi).partialPivLu().determinant();
+          if (!std::isfinite(ri.real()) || !std::isfinite(ri.imag()) || ri == 0.0) return unresolved_check(n);
+        }
+        const double step = std::arg(ri / r_prev);
+        if (std::abs(step) >= kMaxRefinedStepRad) return unresolved_check(n);
+        m.max_phase_step_deg = std::max(m.max_phase_step_deg, std::abs(step) * 180.0 / M_PI);
+        phase += step;
+        r_prev = ri;
+      }
     } else {
       const double step = std::arg(r / r_prev);
       m.max_phase_step_deg = std::max(m.max_phase_step_deg, std::abs(step) * 180.0 / M_PI);

@@ -15,7 +15,11 @@
 // 50 %); above it (and else below it) the contour is closed by the straight segment from r to 1 (an assumption about the loop outside the data: that r does not turn around
 // the origin there), and the negative half axis is the mirror image (real system): change = 2 x turns.
 // `resolved` says the grid resolves it: every phase step below 90 degrees and |r - 1| < 1 where a
-// straight closing segment is used (it then keeps a distance from the origin). MIMO margin figure: the smallest singular value of I + P C F over the grid (1 / the peak of
+// straight closing segment is used (it then keeps a distance from the origin). Near a peak narrower
+// than 2 FRF intervals (cascade.h narrow_peak_intervals) r is also evaluated between the FRF points:
+// the filters exactly, P C interpolated entrywise in log-magnitude and phase (linear in log f) only
+// where det(I + P C) and every diagonal P_ll C_l move by at most 22.5 degrees between the two points;
+// steps of r there below 45 degrees; otherwise not resolved. MIMO margin figure: the smallest singular value of I + P C F over the grid (1 / the peak of
 // the largest singular value of the sensitivity S = (I + P C F)^-1), beside that of I + P C.
 #pragma once
 

@@ -14,6 +14,8 @@
 #include "designer/core/prediction.h"
 #include "designer/io/design_yaml.h"
 #include "test_support.h"
+#include "twin/filter_chain.h"
+#include "twin/nyquist.h"
 
 using namespace scantwin;
 using namespace scantwin::designer;
@@ -49,6 +51,26 @@ cd own_cascade(const Cascade& c, double w) {
   cd f = 1.0;
   for (const FilterSection& s : c) f *= own_section(s, w);
   return f;
+}
+
+// Eq. 20 on x between the FRF points in [f_lo, f_hi) Hz, `steps` points per interval, P and C
+// interpolated as eq. 29 does: max of 1 - |L + sigma| / r_m (< 0 holds).
+double worst_circle_between(const Cascade& c, double f_lo, double f_hi, int steps) {
+  const auto& pc = ts::public_case();
+  const twin::CircleCondition circle = twin::circle_condition(public_options().margins);
+  double worst = -INFINITY;
+  for (std::size_t k = 0; k + 1 < pc.plant.size(); ++k) {
+    if (pc.plant.freq_hz[k] < f_lo || pc.plant.freq_hz[k] >= f_hi) continue;
+    for (int i = 0; i < steps; ++i) {
+      const double f = pc.plant.freq_hz[k] * std::pow(pc.plant.freq_hz[k + 1] / pc.plant.freq_hz[k], double(i) / steps);
+      Mat6c P;
+      Vec6c C;
+      if (!interpolate_loop(pc.plant, pc.controller, f, P, C)) return INFINITY;
+      const cd L = P(0, 0) * C(0) * own_cascade(c, 2.0 * M_PI * f);
+      worst = std::max(worst, 1.0 - std::abs(L + circle.sigma) / circle.radius);
+    }
+  }
+  return worst;
 }
 
 ts::IndependentEvaluator evaluator(const Options& o) {
@@ -150,22 +172,8 @@ TEST(Cascade, ConstraintsHoldWhenEvaluatedIndependently) {
 TEST(Cascade, BetweenTheFrfPointsTheStabilityConditionsStillHold) {
   // Eqs. 20-21 are imposed on the FRF points only; on a 10x denser grid (P and C interpolated as
   // eq. 29 does) the cascade's loop stays outside the circle (with 2 % of r_m) and |1 + L| > 0.
-  const auto& pc = ts::public_case();
-  const Options o = public_options();
-  const twin::CircleCondition circle = twin::circle_condition(o.margins);
   for (const DesignResult* r : {&designs().c, &designs().d}) {
-    const Cascade& c = r->cascade->sections;
-    double worst = -INFINITY;
-    for (std::size_t k = 0; k + 1 < pc.plant.size(); ++k)
-      for (int i = 0; i < 10; ++i) {
-        const double f = pc.plant.freq_hz[k] * std::pow(pc.plant.freq_hz[k + 1] / pc.plant.freq_hz[k], i / 10.0);
-        Mat6c P;
-        Vec6c C;
-        ASSERT_TRUE(interpolate_loop(pc.plant, pc.controller, f, P, C));
-        const cd L = P(0, 0) * C(0) * own_cascade(c, 2.0 * M_PI * f);
-        worst = std::max(worst, 1.0 - std::abs(L + circle.sigma) / circle.radius);
-      }
-    EXPECT_LE(worst, 0.02);
+    EXPECT_LE(worst_circle_between(r->cascade->sections, 0.0, INFINITY, 10), 0.02);
   }
 }
 
@@ -382,4 +390,72 @@ TEST(CascadeMimo, ThreePeaksAndALeadOnXAndYKeepTheMimoLoopStable) {
   }
   EXPECT_NEAR(m.mimo.min_sv, sv_min, 1e-9 * sv_min);
   EXPECT_NEAR(m.mimo.min_sv_plain, sv_plain, 1e-9 * sv_plain);
+}
+
+namespace {
+// A peak placed at the geometric middle of two FRF points near f_hz, of width eta.
+FilterSection peak_between_points(double f_hz, double rho, double eta) {
+  const auto& f = ts::public_case().plant.freq_hz;
+  const std::size_t k = static_cast<std::size_t>(std::lower_bound(f.begin(), f.end(), f_hz) - f.begin());
+  const double w = 2.0 * M_PI * std::sqrt(f[k] * f[k + 1]);
+  return FilterSection::peak(PeakFilter{w, rho, eta}, w);
+}
+// The twin's own count (twin/nyquist.h: another implementation, adaptive refinement, its Tustin
+// realization of the peak at 10 kHz) of x's filter in the full loop.
+bool twin_says_stable(const FilterSection& s) {
+  const auto& pc = ts::public_case();
+  std::vector<Mat6c> L0;
+  for (std::size_t k = 0; k < pc.plant.size(); ++k) L0.push_back(pc.plant.P[k] * pc.controller.C[k].asDiagonal());
+  std::array<twin::FilterChain, kNumAxes> chains;
+  chains[0] = {twin::peak_filter_section_model(s.as_peak(), 1e-4)};
+  return twin::mimo_winding_change(pc.plant.freq_hz, L0, chains, 1e-4).stable();
+}
+// x's cascade {s}: the MIMO check (resolved, and stable as said), the twin's count and the growth's
+// check of a running cascade ("not grown" where unstable) all give the same verdict.
+void expect_verdict(const FilterSection& s, bool stable) {
+  const auto& pc = ts::public_case();
+  CascadeSet set;
+  set[0] = {s};
+  const MimoCheck m = check_mimo(pc.plant, pc.controller, set);
+  EXPECT_TRUE(m.resolved) << m.summary();
+  EXPECT_EQ(m.stable(), stable) << m.summary();
+  EXPECT_EQ(twin_says_stable(s), stable);
+  const Options o = public_options();
+  const DesignGrid g = make_design_grid(pc.plant, pc.controller, pc.disturbance, 0, s.omega_rad_s, o);
+  const CascadeSummary grown = grow_cascade(g, {s}, o);
+  bool refused = false;
+  for (const std::string& n : grown.notes) refused = refused || n.find("not grown") != std::string::npos;
+  EXPECT_EQ(refused, !stable) << (grown.notes.empty() ? "" : grown.notes.front());
+}
+void expect_shown_stable(const FilterSection& s) { expect_verdict(s, true); }
+}  // namespace
+
+TEST(CascadeBetweenPoints, APeakTheFrfPointsDoNotSeeIsEvaluatedBetweenThem) {
+  // Gain 5000 at the x crossover (~30 Hz), half-width 0.006 Hz between two FRF points 0.19 Hz apart:
+  // the FRF points see at most a fifteenth of its gain, and the loop's large excursion between them
+  // circles -1. Evaluated between the points (the count is resolved there now, not just "unresolved"),
+  // the MIMO check and the growth's own check refuse it, as the twin's independent count does.
+  const FilterSection s = peak_between_points(30.0, 1.0, 2e-4);
+  const auto& pc = ts::public_case();
+  for (std::size_t i = 0; i < pc.plant.size(); ++i)
+    ASSERT_LT(std::abs(own_section(s, 2.0 * M_PI * pc.plant.freq_hz[i])), 0.07 * s.rho / s.eta) << pc.plant.freq_hz[i] << " Hz";
+  expect_verdict(s, false);
+}
+
+TEST(CascadeBetweenPoints, APeakSharperThanTheGridWhereTheLoopIsLargeIsShownStable) {
+  // Gain 1000, half-width 0.0004 Hz at 7.49 Hz, between two FRF points 0.047 Hz apart, where |L0| ~ 6:
+  // the filter's phase swings by ~180 degrees from one FRF point to the next, so the points alone cannot
+  // say how r turned (unresolved). Between the points (the peak exactly, L0 smooth there) the loop's
+  // circle L0 F stays at |L| >= 6, far from -1: stable, as the twin's count says.
+  expect_shown_stable(peak_between_points(7.49, 0.05, 5e-5));
+}
+
+TEST(CascadeBetweenPoints, ANarrowPeakWhereTheLoopIsSmoothAndLargeIsShownStable) {
+  // tight_margins' second peak (7.49 Hz, rho 0.016, eta 0.005: 0.8 FRF intervals) on this case's x axis,
+  // where |L0| ~ 6 and its phase moves 0.4 deg per FRF interval: the peak's circle L0 F stays far from
+  // -1, and the checks show it (the twin's count agrees). On a dense grid (P and C interpolated as eq.
+  // 29 does) the circle condition holds too.
+  const FilterSection s = peak_between_points(7.49, 0.016, 0.005);
+  expect_shown_stable(s);
+  EXPECT_LT(worst_circle_between({s}, 7.0, 8.0, 50), 0.0);
 }
