@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   run->add_option("--speed", o.speed, "twin speed: simulated s per wall s, or 'max' (default)");
   run->add_flag("--repeat-disturbance", o.repeat_disturbance, "every scan with the same disturbance realization");
   run->add_option("--extra-readers", o.extra_error_readers, "error-stream readers besides designer and monitor (e.g. your own subscriber): the twin waits for them too before scan 1 (default 0)");
-  run->add_option("--design-config", o.design_config, "design.yaml for the designer");
+  run->add_option("--design-config", o.design_config, "design.yaml for the designer (default: the scenario's own design: block, if it has one)");
   bool no_expect = false;
   run->add_flag("--no-expectations", no_expect, "report only; do not check the acceptance expectations");
   run->add_option("--expect-improvement", o.expect.min_x_improvement, "minimum relative x RMS reduction (default 0.15)");

@@ -26,6 +26,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <yaml-cpp/yaml.h>
+
 #include "designer/io/design_yaml.h"
 #include "stage_sim/scenario/scenario_yaml.h"
 #include "twin/axes.h"
@@ -38,6 +40,22 @@ namespace scantwin::monitor {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// The scenario's top-level `design:` block (design.yaml settings for the designer, as `twin regress`
+// uses it), as YAML text; empty when the scenario has none.
+std::string scenario_design_block(const std::string& scenario_file, int* line = nullptr) {
+  const YAML::Node root = YAML::LoadFile(scenario_file);  // read by load_scenario_file before: valid YAML
+  const YAML::Node d = root["design"];
+  if (!d) return {};
+  if (line != nullptr) *line = d.Mark().line + 1;
+  YAML::Emitter em;
+  em << d;
+  return std::string(em.c_str()) + "\n";
+}
+
+}  // namespace
 
 void LauncherOptions::validate() const {
   if (scenario_file.empty()) throw std::invalid_argument("twin run: a scenario file is required");
@@ -84,7 +102,16 @@ void LauncherOptions::validate() const {
   }
   // The children would find a bad file only after they were started: read them here (FILE:LINE lines).
   (void)stage_sim::load_scenario_file(scenario_file);
-  if (!design_config.empty()) (void)designer::load_design_yaml(design_config);
+  if (!design_config.empty()) {
+    (void)designer::load_design_yaml(design_config);
+  } else if (int line = 0; !scenario_design_block(scenario_file, &line).empty()) {
+    try {
+      (void)designer::parse_design_yaml_text(scenario_design_block(scenario_file),
+                                             scenario_file + " (design: block from line " + std::to_string(line) + ")");
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(e.what());
+    }
+  }
   for (const auto* p : {&stage_sim_exe, &designer_exe, &monitor_exe})
     if (p->empty() || access(p->c_str(), X_OK) != 0)
       throw std::invalid_argument("executable '" + *p + "' not found (see --stage-sim/--designer/--monitor)");
@@ -520,7 +547,17 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
   const int domain = domain_lock ? domain_lock->domain() : o.domain;
   fs::create_directories(run / "logs");
   const fs::path report_dir = run / "report";
-  ChildCommands cmd = child_commands(o, domain, report_dir);
+  // Without --design-config, the scenario's own design: block configures the designer (as in `twin
+  // regress`): a cascade scenario is designed as its file says, not with the paper's single filter.
+  LauncherOptions with_design = o;
+  if (o.design_config.empty()) {
+    const std::string block = scenario_design_block(o.scenario_file);
+    if (!block.empty()) {
+      std::ofstream(run / "design.yaml") << block;
+      with_design.design_config = (run / "design.yaml").string();
+    }
+  }
+  ChildCommands cmd = child_commands(with_design, domain, report_dir);
   // The restarted monitor's command (--resume) joins the same run with the same identity.
   for (auto* c : {&cmd.monitor, &cmd.monitor_restart, &cmd.designer, &cmd.stage_sim}) add_run_dds_flags(*c, security);
   {
@@ -558,7 +595,7 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
   int rc = run_status(w, kids[0], have_report ? &report : nullptr, clean_stop, o, sum);
   if (rc == 0 && o.expect.enabled) rc = check_expectations(report, o.expect, rc, sum);
   if (have_report) {
-    const RunReportResult html = write_run_report(report_dir.string(), o.design_config, (run / "report.html").string(),
+    const RunReportResult html = write_run_report(report_dir.string(), with_design.design_config, (run / "report.html").string(),
                                                   "ScanTwin run: " + fs::path(o.scenario_file).stem().string());
     sum << (html.written ? "HTML report: " : "") << html.message << "\n";
     if (!html.written && rc == 0) {

@@ -215,6 +215,9 @@ check_twin twin_scenario_directory 2 '^twin run: .*dir:0: is a directory' "$RUNS
 check_twin twin_scenario_dev_zero 2 '^twin run: /dev/zero:0: .*not a regular file' "$RUNS" -- "${RUN[@]}" /dev/zero
 TIMEOUT=20 check_twin twin_scenario_fifo_no_writer 2 '^twin run: .*fifo:0: .*FIFO' "$RUNS" -- "${RUN[@]}" "$W/fifo"
 check_twin twin_bad_design_config 2 'dc_bad\.yaml:1: .*gm_db' "$RUNS" -- "${RUN[@]}" "$SC" --design-config "$W/dc_bad.yaml"
+# Without --design-config the scenario's own design: block configures the designer: checked before any process starts.
+{ cat "$SC"; printf 'design:\n  gm_db: x\n'; } >"$W/sc_bad_design.yaml"
+check_twin twin_scenario_bad_design_block 2 "^twin run: .*sc_bad_design\.yaml \(design: block from line [0-9]+\):1: key 'gm_db'" "$RUNS" -- "${RUN[@]}" "$W/sc_bad_design.yaml"
 check_twin twin_design_config_missing 2 'nope\.yaml:0: cannot open' "$RUNS" -- "${RUN[@]}" "$SC" --design-config "$W/nope.yaml"
 check_twin twin_design_config_dev_zero 2 '^/dev/zero:0: .*not a regular file' "$RUNS" -- "${RUN[@]}" "$SC" --design-config /dev/zero
 check_twin twin_run_dir_is_a_file 2 '^twin run: --run-dir .*a_file: exists and is not a directory' "$RUNS" -- "${RUN[@]}" "$SC" --run-dir "$W/a_file"
