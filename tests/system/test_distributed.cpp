@@ -159,11 +159,17 @@ TEST(DistributedTwin, FullLoopEndToEndOnAShortScenario) {
   EXPECT_TRUE(applied.feasible);
   EXPECT_EQ(applied.axis, "x");
   EXPECT_DOUBLE_EQ(applied.filter.omega_rad_s, f["axes"]["x"]["filters"][0]["omega_rad_s"].get<double>());
-  // The run's HTML page: all five figures, each drawn, "after" measured.
+  // The run's HTML page: the paper's five figures plus the Bode plot of the x filter (issue 20), each
+  // drawn, "after" measured.
   const std::string html = read_file(run / "report.html");
   const auto census = scantwin::report::figure_census(html);
-  ASSERT_EQ(census.size(), 5u) << "figures in report.html";
-  for (const auto& c : census) EXPECT_GT(c.paths + c.bars, 0) << c.id;
+  const std::vector<std::string> ids = {"fig-sensitivity", "fig-nyquist", "fig-bode-x", "fig-error-time", "fig-spectrum",
+                                        "fig-rms"};
+  ASSERT_EQ(census.size(), ids.size()) << "figures in report.html";
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    EXPECT_EQ(census[i].id, ids[i]);
+    EXPECT_GT(census[i].paths + census[i].bars, 0) << census[i].id;
+  }
   EXPECT_NE(html.find("after, measured"), std::string::npos);
   // Every process stopped cleanly on SIGTERM.
   const std::string summary = read_file(run / "summary.txt");
