@@ -193,7 +193,6 @@ LiveHttpServer::LiveHttpServer(LiveView& view, HttpEndpoint endpoint)
           const LiveView::Snapshot s = view_.wait_newer(st.sent, wait);
           if (view_.closed()) return false;
           const auto now = std::chrono::steady_clock::now();
-          if (s.version == st.sent && now - st.sent_at < Impl::kConfirmAfter) return true;  // woken early
           std::string out;
           if (s.version > st.sent)
             out = "id: " + std::to_string(s.version) + "\nevent: state\ndata: " + s.json + "\n\n";

@@ -104,10 +104,12 @@ void LauncherOptions::validate() const {
   (void)stage_sim::load_scenario_file(scenario_file);
   if (!design_config.empty()) {
     (void)designer::load_design_yaml(design_config);
-  } else if (int line = 0; !scenario_design_block(scenario_file, &line).empty()) {
+  } else {
+    int line = 0;
+    const std::string block = scenario_design_block(scenario_file, &line);
     try {
-      (void)designer::parse_design_yaml_text(scenario_design_block(scenario_file),
-                                             scenario_file + " (design: block from line " + std::to_string(line) + ")");
+      if (!block.empty())
+        (void)designer::parse_design_yaml_text(block, scenario_file + " (design: block from line " + std::to_string(line) + ")");
     } catch (const std::exception& e) {
       throw std::invalid_argument(e.what());
     }
