@@ -30,6 +30,7 @@ PACKAGES=(
   help2man                                   # the man pages of cmake --install, made from each --help at build time
   dpkg-dev file                              # cpack -G DEB: dpkg-shlibdeps (the .deb's library dependencies) finds ELF files with file
   faketime                                   # tests only: the expired-certificate attacker's clock (libfaketime, tests/monitor/launcher)
+  gdb                                        # twin run: a child that does not stop on SIGTERM has its threads' stacks written to its log before the SIGKILL
 )
 
 log() { printf '[setup] %s\n' "$*"; }

@@ -322,21 +322,28 @@ struct WaitEnd {
 };
 
 // The twin and the designer first, then the monitor (it writes the report on SIGTERM).
-// Returns the process lines of the summary; clean_stop is false when one that was running did not
-// exit cleanly (the monitor's status 3, "timed out", counts as clean here: it is reported on its own).
-std::string stop_children(std::vector<Child>& kids, double grace_s, bool& clean_stop) {
+// Returns the process lines of the summary; `unclean` names each one that was running and did not
+// exit cleanly ("stage_sim killed by signal Killed (...)"; empty: all clean). The monitor's status 3,
+// "timed out", counts as clean here: it is reported on its own.
+std::string stop_children(std::vector<Child>& kids, double grace_s, std::string& unclean) {
   std::vector<bool> was_running;
   for (const auto& k : kids) was_running.push_back(k.running);
   for (std::size_t i = kids.size(); i-- > 1;) kids[i].terminate(grace_s);
   kids[0].terminate(grace_s);
   std::string stops;
-  clean_stop = true;
+  unclean.clear();
   for (std::size_t i = 0; i < kids.size(); ++i) {
     const Child& k = kids[i];
     const bool ok =
         WIFEXITED(k.status) && (WEXITSTATUS(k.status) == 0 || (i == 0 && WEXITSTATUS(k.status) == 3));
-    if (was_running[i]) clean_stop = clean_stop && ok;
-    stops += "  " + k.name + ": " + (was_running[i] || i == 0 ? k.describe() : "not running at the end (" + k.describe() + ")") +
+    std::string how = k.describe();
+    if (k.killed_after_grace)
+      how += " (no exit within " + format_c("%.0f", grace_s) + " s of SIGTERM; its threads' stacks are in " +
+             k.log.string() + ")";
+    else if (k.stop_s >= 0.0)
+      how += " " + format_c("%.1f", k.stop_s) + " s after SIGTERM";
+    if (was_running[i] && !ok) unclean += (unclean.empty() ? "" : "; ") + k.name + " " + how;
+    stops += "  " + k.name + ": " + (was_running[i] || i == 0 ? how : "not running at the end (" + how + ")") +
              (k.restarts > 0 ? ", restarted " + std::to_string(k.restarts) + " time(s)" : "") + "\n";
   }
   return stops;
@@ -348,8 +355,8 @@ std::size_t recorded_scans(const json* report) {
 }
 
 // The exit status (launcher.h) from how the run ended; writes the FAILED line.
-int run_status(const WaitEnd& w, const Child& monitor, const json* report, bool clean_stop, const LauncherOptions& o,
-               std::ostream& sum) {
+int run_status(const WaitEnd& w, const Child& monitor, const json* report, const std::string& unclean,
+               const LauncherOptions& o, std::ostream& sum) {
   int rc = 0;
   if (!w.died.empty()) {
     sum << "FAILED: " << w.died << "; the run was stopped with " << recorded_scans(report) << " of " << o.scans
@@ -365,8 +372,8 @@ int run_status(const WaitEnd& w, const Child& monitor, const json* report, bool 
   } else if (report == nullptr) {
     rc = 1;
   }
-  if (rc == 0 && !clean_stop) {
-    sum << "FAILED: a process did not stop cleanly\n";
+  if (rc == 0 && !unclean.empty()) {
+    sum << "FAILED: a process did not stop cleanly: " << unclean << "\n";
     rc = 5;
   }
   return rc;
@@ -581,8 +588,8 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
   }
   const auto t0 = Clock::now();
   const WaitEnd w = supervise_children(kids, o, run, stop, t0);
-  bool clean_stop = true;
-  const std::string stops = stop_children(kids, o.grace_s, clean_stop);
+  std::string unclean;
+  const std::string stops = stop_children(kids, o.grace_s, unclean);
 
   std::ostringstream sum;
   sum << "twin run: scenario " << o.scenario_file << ", DDS domain " << domain << ", "
@@ -594,7 +601,7 @@ int run_twin(const LauncherOptions& o, const std::atomic<bool>* stop) {
   if (have_report) summarize_rejected_samples(report, sum);
   sum << "Processes:\n" << stops;
   const int restarts = summarize_supervision(kids, sum);
-  int rc = run_status(w, kids[0], have_report ? &report : nullptr, clean_stop, o, sum);
+  int rc = run_status(w, kids[0], have_report ? &report : nullptr, unclean, o, sum);
   if (rc == 0 && o.expect.enabled) rc = check_expectations(report, o.expect, rc, sum);
   if (have_report) {
     const RunReportResult html = write_run_report(report_dir.string(), with_design.design_config, (run / "report.html").string(),

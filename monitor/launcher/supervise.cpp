@@ -9,7 +9,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -41,6 +45,8 @@ pid_t spawn_supervised(const std::vector<std::string>& args, const std::filesyst
     // died before it.
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(127);
+    // The launcher and its children (dump_stacks' gdb) may attach to it under Yama's ptrace_scope 1.
+    ::prctl(PR_SET_PTRACER, static_cast<unsigned long>(parent), 0, 0, 0);
     ::dup2(out, 1);
     ::dup2(out, 2);
     struct sigaction dfl;
@@ -99,17 +105,106 @@ bool SupervisedChild::poll() {
   return false;
 }
 
+namespace {
+
+// pid -> parent pid of every process in /proc.
+std::map<pid_t, pid_t> parent_pids() {
+  std::map<pid_t, pid_t> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream f(e.path() / "stat");
+    std::string line;
+    if (!std::getline(f, line)) continue;
+    const auto close = line.rfind(')');  // the command name may hold spaces and parentheses
+    if (close == std::string::npos) continue;
+    std::istringstream rest(line.substr(close + 1));
+    char state = 0;
+    long ppid = 0;
+    if (rest >> state >> ppid) out[static_cast<pid_t>(std::atol(n.c_str()))] = static_cast<pid_t>(ppid);
+  }
+  return out;
+}
+
+std::string find_in_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path != nullptr ? path : "/usr/bin:/bin");
+  std::string d;
+  while (std::getline(dirs, d, ':'))
+    if (!d.empty() && ::access((d + "/" + program).c_str(), X_OK) == 0) return d + "/" + program;
+  return "";
+}
+
+void append_line(const std::filesystem::path& log, const std::string& line) {
+  std::ofstream(log, std::ios::app) << line << "\n";
+}
+
+}  // namespace
+
+std::vector<pid_t> process_tree(pid_t pid) {
+  std::vector<pid_t> tree{pid};  // the process, then its descendants, breadth first
+  try {
+    const auto parents = parent_pids();
+    for (std::size_t i = 0; i < tree.size(); ++i)
+      for (const auto& [p, pp] : parents)
+        if (pp == tree[i] && p != pid) tree.push_back(p);
+  } catch (const std::exception&) {  // /proc unreadable: the process alone
+  }
+  return tree;
+}
+
+void dump_stacks(pid_t pid, const std::filesystem::path& log) {
+  try {
+    const std::vector<pid_t> tree = process_tree(pid);
+    const std::string gdb = find_in_path("gdb");
+    if (gdb.empty()) {
+      append_line(log, "twin run: no stacks of pid " + std::to_string(pid) + ": gdb is not installed");
+      return;
+    }
+    for (const pid_t p : tree) {
+      append_line(log, "twin run: stacks of pid " + std::to_string(p) + " (gdb):");
+      const pid_t g = spawn_supervised({gdb, "-batch", "-nx", "-p", std::to_string(p), "-ex", "thread apply all bt"}, log);
+      const auto end = SupervisedChild::Clock::now() + std::chrono::seconds(20);
+      int st = 0;
+      while (::waitpid(g, &st, WNOHANG) == 0) {
+        if (SupervisedChild::Clock::now() >= end) {
+          ::kill(g, SIGKILL);
+          ::waitpid(g, &st, 0);
+          append_line(log, "twin run: gdb on pid " + std::to_string(p) + " did not finish within 20 s");
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    }
+  } catch (const std::exception& e) {
+    append_line(log, std::string("twin run: no stacks of pid ") + std::to_string(pid) + ": " + e.what());
+  }
+}
+
 void SupervisedChild::terminate(double grace_s) {
   restart_pending = false;
   if (!running) return;
   ::kill(pid, SIGTERM);
-  const auto end = Clock::now() + std::chrono::duration<double>(grace_s);
+  const auto t0 = Clock::now();
+  const auto end = t0 + std::chrono::duration<double>(grace_s);
   while (Clock::now() < end) {
-    if (poll()) return;
+    if (poll()) {
+      stop_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      return;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  std::fprintf(stderr, "twin run: %s did not stop within %.0f s of SIGTERM; sending SIGKILL\n", name.c_str(), grace_s);
-  ::kill(pid, SIGKILL);
+  std::fprintf(stderr, "twin run: %s did not stop within %.3g s of SIGTERM; its stacks go to %s, then SIGKILL\n",
+               name.c_str(), grace_s, log.c_str());
+  char within[64];
+  std::snprintf(within, sizeof within, "%.3g", grace_s);
+  append_line(log, "twin run: " + name + " did not stop within " + within + " s of SIGTERM; stacks follow, then SIGKILL");
+  dump_stacks(pid, log);
+  killed_after_grace = true;
+  stop_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  // The whole tree: a supervisor script's child would otherwise live on, orphaned, on the run's domain.
+  for (const pid_t p : process_tree(pid)) ::kill(p, SIGKILL);
   int st = 0;
   ::waitpid(pid, &st, 0);
   running = false;

@@ -43,15 +43,26 @@ struct SupervisedChild {
   bool restart_pending = false;   // ended, waiting for its backoff
   Clock::time_point restart_at{};
   std::vector<std::string> history;  // one line per death / restart, for the summary
+  double stop_s = -1.0;           // seconds from terminate()'s SIGTERM to its exit (-1: not stopped by it)
+  bool killed_after_grace = false;  // terminate() had to send SIGKILL
 
   std::string describe() const;  // how the last exit happened, "killed by signal Killed"
   // Starts it (the first time, or again); throws std::runtime_error.
   void start();
   // Non-blocking: true when it has just exited (status set).
   bool poll();
-  // SIGTERM, SIGKILL after grace_s; cancels a pending restart.
+  // SIGTERM, SIGKILL after grace_s (to it and its descendants); cancels a pending restart. Before
+  // the SIGKILL, the stacks of every thread of it and of its descendants go to its log (gdb, when
+  // installed), so a stop that hangs says where.
   void terminate(double grace_s);
 };
+
+// `pid` and its descendants (from /proc), the process first.
+std::vector<pid_t> process_tree(pid_t pid);
+
+// Appends to `log` the user-space stacks of every thread of `pid` and of its descendants
+// (`gdb -batch`, at most ~20 s per process), or one line saying why they cannot be had. Never throws.
+void dump_stacks(pid_t pid, const std::filesystem::path& log);
 
 // How supervise() ended.
 struct SuperviseEnd {

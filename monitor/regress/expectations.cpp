@@ -464,7 +464,8 @@ struct AddCheck {
 void check_run(const ScenarioExpectations& e, const RunFacts& f, const AddCheck& add) {
   // Always: the run completed and the report exists.
   add(f.launcher_status == 0 && f.have_report,
-      "run completed (launcher status " + std::to_string(f.launcher_status) + (f.have_report ? "" : ", no report") + ")");
+      "run completed (launcher status " + std::to_string(f.launcher_status) + (f.have_report ? "" : ", no report") +
+          (f.launcher_failure.empty() ? "" : ": " + f.launcher_failure) + ")");
   if (f.scans < e.run.scans) add(false, std::to_string(f.scans) + " scans seen, " + std::to_string(e.run.scans) + " expected");
   const long long lost = f.sequence_gaps + f.lost_samples;
   const long long max_lost = e.samples_lost.value_or(0);

@@ -106,6 +106,7 @@ ScenarioSpec load_scenario_spec(const std::string& path);
 // regress observer (FRF-based constraint check, per-region peaks). Plain data: unit tests build it.
 struct RunFacts {
   int launcher_status = -1;  // run_twin() exit status (0 = scans complete, processes clean)
+  std::string launcher_failure;  // its summary's FAILED: line(s), without the prefix (empty: none)
   bool have_report = false;
   int scans = 0;
   std::vector<unsigned> scan_designs;  // design id per completed scan, in order

@@ -369,6 +369,11 @@ ScenarioOutcome run_child(const std::string& file, int domain, const fs::path& r
   }
   ob.stop.store(true);
   obs.join();
+  {  // why the launcher failed, in its own words, so the suite's line says which process and how
+    std::istringstream sum(read_text(run / "summary.txt"));
+    for (std::string line; std::getline(sum, line);)
+      if (line.rfind("FAILED: ", 0) == 0) f.launcher_failure += (f.launcher_failure.empty() ? "" : "; ") + line.substr(8);
+  }
   try {
     const fs::path rp = run / "report" / "report.json";
     if (fs::exists(rp)) facts_from_report(json::parse(read_text(rp)), f);

@@ -182,6 +182,13 @@ TEST(ExpectationEvaluation, EachDeviationFailsItsOwnCheck) {
     int failures;  // checks that must fail (the spoilt one and those that depend on it)
   } cases[] = {
       {"launcher failed", [](RunFacts& f) { f.launcher_status = 3; }, "run completed", 1},
+      // the launcher's own words are in the check, so the suite's line names the process
+      {"unclean stop",
+       [](RunFacts& f) {
+         f.launcher_status = 5;
+         f.launcher_failure = "a process did not stop cleanly: stage_sim killed by signal Segmentation fault";
+       },
+       "run completed (launcher status 5: a process did not stop cleanly: stage_sim killed by signal Segmentation fault)", 1},
       {"one gap", [](RunFacts& f) { f.sequence_gaps = 1; }, "error chunks lost", 1},
       {"design failed", [](RunFacts& f) { f.designs_failed = 1; }, "design feasible", 1},
       {"no change", [](RunFacts& f) { f.changed = false; }, "filter applied", 4},
