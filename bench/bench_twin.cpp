@@ -1,7 +1,8 @@
 // Benchmark of the closed-loop 6-DOF scan simulation (twin/closed_loop.h) at the control rate.
 //  1. end-to-end: simulate_scan() of the default scenario (trajectory, disturbances, sensor,
 //     structured plant, controller, record decimation): real-time factor = simulated s / wall s,
-//     without and with the control record (u per region, as stage_sim writes it).
+//     without and with the control record (u per region, as stage_sim writes it), with the
+//     full-rate records allocated per scan and reused (twin::ScanBuffers, as stage_sim does).
 //  2. per step, same run, interleaved: the structured loop step (ClosedLoop::step with sensor noise
 //     and quantization) vs the dense floor (the same linear closed loop as ONE dense discrete state
 //     space, x = A x + B w and e = Ce x + De w per step), identical exogenous input.
@@ -37,9 +38,10 @@ namespace {
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 template <bool RecordControl>
-BENCH_NOINLINE ScanResult run_scan(const Scenario& s) {
+BENCH_NOINLINE ScanResult run_scan(const Scenario& s, ScanBuffers* buffers) {
   ScanSimOptions o;
   o.record_control = RecordControl;
+  o.buffers = buffers;
   return simulate_scan(s, o);
 }
 
@@ -111,20 +113,28 @@ int main(int argc, char** argv) {
   const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
   const long N = argc > 3 ? std::atol(argv[3]) : 500000;
 
-  // 1. end-to-end scan
+  // 1. end-to-end scan: full-rate records allocated per scan, and reused scan after scan (ScanBuffers,
+  // as stage_sim does); the two interleaved, best of `repeats` each.
   for (const bool rec : {false, true}) {
-    double best_wall = 1e30, sim_s = 0.0;
+    double best_fresh = 1e30, best_reused = 1e30, sim_s = 0.0;
     long steps = 0;
+    ScanBuffers kept;
     for (int r = 0; r < repeats; ++r) {
-      const ScanResult res = rec ? run_scan<true>(s) : run_scan<false>(s);
-      best_wall = std::min(best_wall, res.wall_s);
-      sim_s = res.simulated_s;
-      steps = res.steps;
+      for (ScanBuffers* b : {static_cast<ScanBuffers*>(nullptr), &kept}) {
+        const ScanResult res = rec ? run_scan<true>(s, b) : run_scan<false>(s, b);
+        double& best = b == nullptr ? best_fresh : best_reused;
+        best = std::min(best, res.wall_s);
+        sim_s = res.simulated_s;
+        steps = res.steps;
+      }
     }
-    std::printf("end-to-end scan%s: %ld steps (%.1f s simulated at %.0f Hz) in %.4f s wall (%.1f ns/step): "
-                "real-time factor %.0f\n",
-                rec ? " + control record" : "", steps, sim_s, s.control_rate_hz, best_wall, 1e9 * best_wall / steps,
-                sim_s / best_wall);
+    for (const bool reused : {false, true}) {
+      const double w = reused ? best_reused : best_fresh;
+      std::printf("end-to-end scan%s, records %s: %ld steps (%.1f s simulated at %.0f Hz) in %.4f s wall "
+                  "(%.1f ns/step): real-time factor %.0f\n",
+                  rec ? " + control record" : "", reused ? "reused (stage_sim)" : "fresh per scan", steps, sim_s,
+                  s.control_rate_hz, w, 1e9 * w / steps, sim_s / w);
+    }
   }
 
   // 2. per-step cost, structured vs dense, same exogenous signals

@@ -262,7 +262,11 @@ ScanResult simulate_scan(const Scenario& s, const ScanSimOptions& opt) {
 
   ClosedLoop loop(s, opt.peak_filters, opt.compensators);
   DisturbanceInterpolator dist(s.disturbances, s.control_rate_hz, s.seed);
-  Eigen::Matrix<double, 6, Eigen::Dynamic> E(6, N), U;
+  ScanBuffers local;
+  ScanBuffers& buf = opt.buffers != nullptr ? *opt.buffers : local;
+  Eigen::Matrix<double, 6, Eigen::Dynamic>& E = buf.error;
+  Eigen::Matrix<double, 6, Eigen::Dynamic>& U = buf.control;
+  E.resize(6, N);  // a no-op when the size is unchanged: every column is written below
   if (opt.record_control) U.resize(6, N);
   std::vector<signed char> label(static_cast<std::size_t>(N));
 

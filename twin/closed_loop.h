@@ -153,12 +153,22 @@ class ClosedLoop {
   SensorModel sensor_;
 };
 
+// The full-rate records (6 x N each, 27.5 MB at 10 kHz for the default scan) that simulate_scan
+// filters down to the record rate. A caller that simulates scan after scan keeps one and passes it:
+// allocated afresh per scan, the two records are returned to the OS at the end of each one (glibc
+// trims the heap) and re-faulted page by page in the next, which cost this VM more than the
+// closed loop itself (~17,000 page faults per scan with the control record, bench/RESULTS.md).
+struct ScanBuffers {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> error, control;
+};
+
 struct ScanSimOptions {
   std::vector<PeakFilterSetting> peak_filters;  // empty: no peak filter (the paper's "without")
   std::vector<LeadLagSetting> compensators;     // at most one per axis, after its peak filters
   bool feedforward = true;                      // M a_ref on x and y
   bool record_control = true;                   // also keep u per region
   bool progress = false;                        // a progress line on stderr every ~10 % (long runs)
+  ScanBuffers* buffers = nullptr;               // reused across calls when given (results identical)
 };
 
 struct ScanResult {

@@ -334,6 +334,7 @@ int TwinNode::run() {
     so.peak_filters = active_filters_;
     so.compensators = active_compensators_;
     so.record_control = probation_left_ > 0 && scenario_.operation.probation.max_control_rms > 0.0;
+    so.buffers = &scan_buffers_;
     const twin::ScanResult res = twin::simulate_scan(sc, so);
     if (stopping()) break;
     const std::vector<net::ErrorChunkMsg> chunks =

@@ -146,6 +146,7 @@ class TwinNode {
   bool have_pending_ = false;
   net::FilterSetMsg pending_;
   std::map<std::uint32_t, std::chrono::steady_clock::time_point> scan_end_;  // per published scan
+  twin::ScanBuffers scan_buffers_;  // the full-rate records, reused scan after scan (twin/closed_loop.h)
   bool warned_ack_ = false;  // the acknowledgment timeout was reported once
   std::uint64_t rejected_ = 0, accepted_ = 0;
   std::vector<TwinScanSummary> scans_;

@@ -143,6 +143,36 @@ TEST(ScanSimulation, SameSeedSameRecordDifferentSeedDifferent) {
   EXPECT_NE(a.errors.regions[0].error, c.errors.regions[0].error);
 }
 
+// ScanBuffers (kept by stage_sim across scans) hold the full-rate records only: a reused buffer,
+// last filled by a longer scan with the control record, gives the records of a fresh one, bit for bit.
+TEST(ScanSimulation, ReusedFullRateBuffersGiveTheRecordsOfFreshOnes) {
+  Scenario longer = default_scenario();
+  longer.scan.region_duration_s = 1.5;
+  longer.scan.regions = 2;
+  Scenario s = longer;
+  s.scan.region_duration_s = 1.0;
+  s.seed += 3;
+  ScanBuffers kept;
+  ScanSimOptions with_control;
+  with_control.buffers = &kept;
+  (void)simulate_scan(longer, with_control);
+  for (const bool control : {false, true}) {
+    ScanSimOptions fresh, reused;
+    fresh.record_control = reused.record_control = control;
+    reused.buffers = &kept;
+    const ScanResult a = simulate_scan(s, fresh), b = simulate_scan(s, reused);
+    ASSERT_EQ(a.errors.regions.size(), b.errors.regions.size());
+    for (std::size_t r = 0; r < a.errors.regions.size(); ++r) {
+      EXPECT_EQ(a.errors.regions[r].t_s, b.errors.regions[r].t_s);
+      EXPECT_EQ(a.errors.regions[r].error, b.errors.regions[r].error) << "region " << r + 1;
+    }
+    ASSERT_EQ(a.control.size(), control ? 2u : 0u);
+    ASSERT_EQ(b.control.size(), a.control.size());
+    for (std::size_t r = 0; r < a.control.size(); ++r) EXPECT_EQ(a.control[r], b.control[r]) << "region " << r + 1;
+    EXPECT_EQ(kept.error.cols(), b.steps);  // resized to this scan, not left at the longer one
+  }
+}
+
 TEST(ScanSimulation, RegionsHaveTheRecordRateAndDuration) {
   Scenario s = default_scenario();
   s.scan.region_duration_s = 1.5;
