@@ -341,7 +341,7 @@ std::string stop_children(std::vector<Child>& kids, double grace_s, std::string&
       how += " (no exit within " + format_c("%.0f", grace_s) + " s of SIGTERM; its threads' stacks are in " +
              k.log.string() + ")";
     else if (k.stop_s >= 0.0)
-      how += " " + format_c("%.1f", k.stop_s) + " s after SIGTERM";
+      how += ", " + format_c("%.1f", k.stop_s) + " s after SIGTERM";
     if (was_running[i] && !ok) unclean += (unclean.empty() ? "" : "; ") + k.name + " " + how;
     stops += "  " + k.name + ": " + (was_running[i] || i == 0 ? how : "not running at the end (" + how + ")") +
              (k.restarts > 0 ? ", restarted " + std::to_string(k.restarts) + " time(s)" : "") + "\n";
