@@ -55,6 +55,44 @@ std::string sections_text(const DesignResult& r) {
   return s.str();
 }
 
+// Every section's coefficients to 17 digits (enough to tell two doubles apart).
+std::string exact_sections_text(const DesignResult& r) {
+  std::ostringstream s;
+  s.precision(17);
+  for (const FilterSection& f : result_sections(r))
+    if (f.kind == FilterSection::Kind::Peak)
+      s << "[peak omega " << f.omega_rad_s << " rho " << f.rho << " eta " << f.eta << "] ";
+    else
+      s << "[lead w_z " << f.w_z_rad_s << " w_p " << f.w_p_rad_s << "] ";
+  return s.str();
+}
+
+bool same_sections(const Cascade& a, const Cascade& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].kind != b[i].kind || a[i].omega_rad_s != b[i].omega_rad_s || a[i].rho != b[i].rho || a[i].eta != b[i].eta ||
+        a[i].line_omega_rad_s != b[i].line_omega_rad_s || a[i].w_z_rad_s != b[i].w_z_rad_s || a[i].w_p_rad_s != b[i].w_p_rad_s)
+      return false;
+  return true;
+}
+
+// Two design_axes results bit for bit equal: every axis' status, alpha, filter, sections, warnings,
+// cascade counters and notes, and the MIMO check's figures (not the timings).
+bool same_result(const MultiAxisResult& a, const MultiAxisResult& b) {
+  if (a.axes.size() != b.axes.size()) return false;
+  for (std::size_t i = 0; i < a.axes.size(); ++i) {
+    const DesignResult &x = a.axes[i], &y = b.axes[i];
+    if (x.axis != y.axis || x.status != y.status || x.alpha.value != y.alpha.value ||
+        !same_sections(result_sections(x), result_sections(y)) || x.warnings != y.warnings ||
+        x.filter.rho != y.filter.rho || x.filter.eta != y.filter.eta || x.filter.omega_rad_s != y.filter.omega_rad_s)
+      return false;
+    if (x.cascade && (x.cascade->socps != y.cascade->socps || x.cascade->accepted != y.cascade->accepted ||
+                      x.cascade->notes != y.cascade->notes))
+      return false;
+  }
+  return a.mimo.summary() == b.mimo.summary();
+}
+
 // The design as the designer node puts it on the wire (one axis): peaks in series, then the lead/lag.
 net::FilterSetMsg filter_set_of(const DesignResult& r) {
   net::FilterSetMsg set;
@@ -174,29 +212,40 @@ int main(int argc, char** argv) {
         }
       }
       if (axes.size() > 1) {
-        // design_axes: every axis (d), then the MIMO check (generalized Nyquist, min singular value).
+        // design_axes: every axis (d), then the MIMO check (generalized Nyquist, min singular value);
+        // with the axes in parallel threads (the default) and serially, interleaved, and the two
+        // results compared bit for bit.
         Options o = base;
         o.cascade.tune_omega = o.cascade.compensator = true;
         o.cascade.filters = filters;
+        Options serial = o;
+        serial.parallel_axes = false;
         DesignHooks no_pred;
         no_pred.predict_rms = false;
-        std::vector<double> wall, cpu;
-        MultiAxisResult m;
-        for (int rep = 0; rep < repeat; ++rep) {
-          const auto t0 = Clock::now();
-          const std::clock_t c0 = std::clock();
-          m = design_axes(in, axes, o, no_pred);
-          wall.push_back(secs(t0));
-          cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+        std::vector<double> wall[2], cpu[2];
+        MultiAxisResult m[2];
+        for (int rep = 0; rep < repeat; ++rep)
+          for (int par = 1; par >= 0; --par) {
+            const auto t0 = Clock::now();
+            const std::clock_t c0 = std::clock();
+            m[par] = design_axes(in, axes, par ? o : serial, no_pred);
+            wall[par].push_back(secs(t0));
+            cpu[par].push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+          }
+        for (int par = 1; par >= 0; --par) {
+          std::sort(wall[par].begin(), wall[par].end());
+          std::sort(cpu[par].begin(), cpu[par].end());
+          std::printf("  design_axes, %zu axes x (d) with K = %d + MIMO check, %s: wall min %.2f ms, median %.2f ms; cpu min "
+                      "%.2f ms, median %.2f ms (%d repeats)\n",
+                      axes.size(), filters, par ? "axes in parallel threads" : "serial", wall[par].front() * 1e3,
+                      wall[par][wall[par].size() / 2] * 1e3, cpu[par].front() * 1e3, cpu[par][cpu[par].size() / 2] * 1e3,
+                      repeat);
         }
-        std::sort(wall.begin(), wall.end());
-        std::sort(cpu.begin(), cpu.end());
-        std::printf("  design_axes, %zu axes x (d) with K = %d + MIMO check: wall min %.2f ms, median %.2f ms; cpu min "
-                    "%.2f ms (%d repeats)\n  %s\n",
-                    axes.size(), filters, wall.front() * 1e3, wall[wall.size() / 2] * 1e3, cpu.front() * 1e3, repeat,
-                    m.mimo.summary().c_str());
-        for (const DesignResult& r : m.axes) {
+        std::printf("  parallel and serial results bit for bit equal: %s\n  %s\n", same_result(m[0], m[1]) ? "yes" : "NO",
+                    m[1].mimo.summary().c_str());
+        for (const DesignResult& r : m[1].axes) {
           std::printf("  axis %s: %s\n", axis_name(r.axis).c_str(), r.brief_report().c_str());
+          std::printf("    alpha %.17g; %s\n", r.alpha.value, exact_sections_text(r).c_str());
           if (r.cascade)
             std::printf("    %d sweeps, %d SOCPs, joint steps %d (%d taken, %d stationary), cascade %.2f ms wall\n",
                         r.cascade->sweeps, r.cascade->socps, r.cascade->joint_steps, r.cascade->joint_taken,

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <future>
 #include <sstream>
+#include <system_error>
 #include <stdexcept>
 #include <vector>
 
@@ -637,12 +640,42 @@ MultiAxisResult design_axes(const DesignInput& input, const std::vector<int>& ax
   per_axis.predict_rms = false;  // predicted once below with every axis' filters
   for (int axis : axes) check_design_input(input, axis, options);
   const SharedSpectra shared = shared_spectra(input);  // the same for every axis
-  for (int axis : axes) {
-    // A given omega belongs to one axis.
-    const std::optional<double> omega = axes.size() > 1 ? std::nullopt : input.omega_rad_s;
-    out.axes.push_back(design_with_spectra(input, axis, omega, options, per_axis, shared));
-    out.filters[static_cast<std::size_t>(axis)] = result_sections(out.axes.back());
+  // A given omega belongs to one axis.
+  const std::optional<double> omega = axes.size() > 1 ? std::nullopt : input.omega_rad_s;
+  auto design_one = [&](int axis) { return design_with_spectra(input, axis, omega, options, per_axis, shared); };
+  if (options.parallel_axes && axes.size() > 1 && !hooks.on_subproblem) {
+    // Each axis' design reads only shared const data (input, options, the spectra) and writes only its
+    // own result: independent of scheduling. The results are taken in the order asked, so the first
+    // axis' exception is the one rethrown, as in the serial path (every thread is joined first).
+    std::vector<std::future<DesignResult>> running;
+    try {
+      for (std::size_t i = 1; i < axes.size(); ++i) running.push_back(std::async(std::launch::async, design_one, axes[i]));
+    } catch (const std::system_error&) {
+      // No thread to be had: the serial path (the futures started are joined and dropped first).
+      running.clear();
+      Options serial = options;
+      serial.parallel_axes = false;
+      return design_axes(input, axes, serial, hooks);
+    }
+    std::exception_ptr first_error;
+    try {
+      out.axes.push_back(design_one(axes[0]));
+    } catch (...) {
+      first_error = std::current_exception();
+    }
+    for (auto& f : running) {
+      try {
+        DesignResult r = f.get();
+        if (!first_error) out.axes.push_back(std::move(r));
+      } catch (...) {
+        if (!first_error) first_error = std::current_exception();
+      }
+    }
+    if (first_error) std::rethrow_exception(first_error);
+  } else {
+    for (int axis : axes) out.axes.push_back(design_one(axis));
   }
+  for (const DesignResult& r : out.axes) out.filters[static_cast<std::size_t>(r.axis)] = result_sections(r);
   out.mimo = check_mimo(input.plant, input.controller, out.filters);
   if (hooks.predict_rms) {
     Eq29Predictor predictor(input.plant, input.controller);

@@ -89,6 +89,11 @@ struct Options {
   double active_tol = 1e-3;
   socp::Settings solver;
   CascadeOptions cascade;
+  // design_axes: the axes' own designs (independent until the MIMO check) in parallel threads, one per
+  // axis (std::async); the result is bit for bit the serial one (tests/designer/core/test_cascade.cpp).
+  // false: one after the other in the calling thread (also whenever DesignHooks::on_subproblem is set,
+  // so that the caller's hook is never called concurrently).
+  bool parallel_axes = true;
   // Settings of the running designer only (`designer serve`, designer/node/node_designer.h; design.yaml
   // keys axes, cascade_gone_fraction, cascade_redesign_margin): unset = its own defaults / flags.
   struct Running {

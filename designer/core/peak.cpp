@@ -81,7 +81,7 @@ BetweenPointsCheck check_between_points(const ScanRecord& record, const std::vec
   if (f.empty()) return out;
   std::sort(f.begin(), f.end());
   f.erase(std::unique(f.begin(), f.end()), f.end());
-  const std::vector<Vec6> amp = average_amplitude(region_spectra_at(record, f));
+  const std::vector<Vec6> amp = average_amplitude_at(record, f, axis);  // only `axis` is read
   for (std::size_t i = 0; i < f.size(); ++i)
     if (amp[i](axis) > out.amplitude) {
       out.amplitude = amp[i](axis);
@@ -96,7 +96,7 @@ std::vector<double> region_bin_peaks_hz(const ScanRecord& record, int axis,
   FftSpectrumAnalyzer analyzer;
   std::vector<double> peaks;
   for (const auto& region : record.regions) {
-    const BinSpectrum s = analyzer.region_spectrum(region);
+    const BinSpectrum s = analyzer.region_spectrum(region, axis);  // only `axis` is read
     double best = -1.0, f_best = 0.0;
     for (std::size_t b = 1; b < s.freq_hz.size(); ++b) {  // skip DC (mean removed)
       if (band_hz && (s.freq_hz[b] < (*band_hz)[0] || s.freq_hz[b] > (*band_hz)[1])) continue;

@@ -40,6 +40,12 @@ RegionSpectra region_spectra_at(const ScanRecord& record, const std::vector<doub
 // Region-averaged amplitude, equal weight per region: mean_r |X_r(f_k)| per axis.
 std::vector<Vec6> average_amplitude(const RegionSpectra& spectra);
 
+// average_amplitude(region_spectra_at(record, freq_hz)) where only `axis` is read: only that axis is
+// evaluated (the other entries 0). The direct sum (fewer than 64 frequencies) gives bit for bit that
+// axis' value of the six-axis evaluation; the NUFFT one transform instead of six (equal to rounding,
+// its error bound is the same).
+std::vector<Vec6> average_amplitude_at(const ScanRecord& record, const std::vector<double>& freq_hz, int axis);
+
 // Amplitude spectrum of one region on its FFT bins (FFTW r2c).
 struct BinSpectrum {
   std::vector<double> freq_hz;     // k / (N T), k = 0..N/2
@@ -49,7 +55,8 @@ struct BinSpectrum {
 // Holds FFTW plans (one per signal length, created on first use with FFTW_ESTIMATE and reused).
 // FFTW buffers and plans by signal length n (FFTW_ESTIMATE), kept for reuse: `real` (n samples),
 // `spec` (its n / 2 + 1 bins), the r2c plan real -> spec and, where asked for, the c2r plan
-// spec -> real (it overwrites spec). Not thread-safe (FFTW planning is not).
+// spec -> real (it overwrites spec). One cache per thread; plans are made and destroyed under one
+// mutex shared with every FFTW plan of designer/core (FFTW's planner is not thread-safe).
 class FftwPlanCache {
  public:
   struct Plan {
@@ -69,10 +76,12 @@ class FftwPlanCache {
   std::map<std::size_t, Plan> plans_;
 };
 
-// Not thread-safe (FFTW planning is not); one analyzer per thread.
+// One analyzer per thread (its plans are its own; their creation is serialized with every other plan
+// made in designer/core).
 class FftSpectrumAnalyzer {
  public:
-  BinSpectrum region_spectrum(const RegionRecord& region);
+  // only_axis >= 0: only that axis' amplitude (the others 0), bit for bit the same as in the full call.
+  BinSpectrum region_spectrum(const RegionRecord& region, int only_axis = -1);
 
  private:
   FftwPlanCache plans_{false};

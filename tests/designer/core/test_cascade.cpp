@@ -347,13 +347,21 @@ TEST(CascadeMimo, TheDesignedCascadesKeepTheLoopStableAndAnUnstableOneIsSeen) {
   EXPECT_FALSE(mp.stable());
 }
 
+namespace {
+// K peaks, omega tuned, and a lead/lag per axis on the public case's settings.
+Options cascade_options(int k) {
+  Options o = public_options();
+  o.cascade.filters = k;
+  o.cascade.tune_omega = o.cascade.compensator = true;
+  return o;
+}
+}  // namespace
+
 TEST(CascadeMimo, ThreePeaksAndALeadOnXAndYKeepTheMimoLoopStable) {
   // Without the axis' own Nyquist count in the acceptance, a third peak near the x crossover (gain ~80 at
   // 24 Hz) met eqs. 19-22 on every FRF point and still circled -1: the MIMO check found det(I + P C F)
   // circling the origin twice more. Every accepted iterate now keeps the count.
-  Options o = public_options();
-  o.cascade.filters = 3;
-  o.cascade.tune_omega = o.cascade.compensator = true;
+  const Options o = cascade_options(3);
   DesignHooks no_pred;
   no_pred.predict_rms = false;
   const MultiAxisResult m = design_axes(public_input(), {0, 1}, o, no_pred);
@@ -390,6 +398,55 @@ TEST(CascadeMimo, ThreePeaksAndALeadOnXAndYKeepTheMimoLoopStable) {
   }
   EXPECT_NEAR(m.mimo.min_sv, sv_min, 1e-9 * sv_min);
   EXPECT_NEAR(m.mimo.min_sv_plain, sv_plain, 1e-9 * sv_plain);
+}
+
+// design_axes designs the axes in parallel threads (options.parallel_axes, the default): the result is
+// bit for bit the serial one (every axis' alpha, sections, notes, counters, peak checks; the MIMO
+// figures), three axes asked in the order y, x, z.
+TEST(CascadeMimo, AxesInParallelThreadsGiveTheSerialResultBitForBit) {
+  const Options o = cascade_options(2);
+  DesignHooks no_pred;
+  no_pred.predict_rms = false;
+  Options serial = o;
+  serial.parallel_axes = false;
+  const std::vector<int> axes = {1, 0, 2};
+  const MultiAxisResult p = design_axes(public_input(), axes, o, no_pred);
+  const MultiAxisResult s = design_axes(public_input(), axes, serial, no_pred);
+  ASSERT_EQ(p.axes.size(), 3u);
+  ASSERT_EQ(s.axes.size(), 3u);
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const DesignResult &a = p.axes[i], &b = s.axes[i];
+    EXPECT_EQ(a.axis, axes[i]);
+    EXPECT_EQ(b.axis, axes[i]);
+    EXPECT_EQ(a.status, b.status);
+    EXPECT_EQ(a.alpha.value, b.alpha.value);
+    EXPECT_EQ(a.filter.omega_rad_s, b.filter.omega_rad_s);
+    EXPECT_EQ(a.filter.rho, b.filter.rho);
+    EXPECT_EQ(a.filter.eta, b.filter.eta);
+    EXPECT_EQ(a.warnings, b.warnings);
+    EXPECT_EQ(a.peak.between_points.amplitude, b.peak.between_points.amplitude);
+    EXPECT_EQ(a.peak.bin_peaks_hz, b.peak.bin_peaks_hz);
+    const Cascade ca = result_sections(a), cb = result_sections(b);
+    ASSERT_EQ(ca.size(), cb.size());
+    for (std::size_t j = 0; j < ca.size(); ++j) {
+      EXPECT_EQ(ca[j].kind, cb[j].kind);
+      EXPECT_EQ(ca[j].omega_rad_s, cb[j].omega_rad_s);
+      EXPECT_EQ(ca[j].rho, cb[j].rho);
+      EXPECT_EQ(ca[j].eta, cb[j].eta);
+      EXPECT_EQ(ca[j].w_z_rad_s, cb[j].w_z_rad_s);
+      EXPECT_EQ(ca[j].w_p_rad_s, cb[j].w_p_rad_s);
+    }
+    ASSERT_EQ(a.cascade.has_value(), b.cascade.has_value());
+    if (a.cascade) {
+      EXPECT_EQ(a.cascade->socps, b.cascade->socps);
+      EXPECT_EQ(a.cascade->accepted, b.cascade->accepted);
+      EXPECT_EQ(a.cascade->notes, b.cascade->notes);
+    }
+  }
+  EXPECT_EQ(p.mimo.summary(), s.mimo.summary());
+  EXPECT_EQ(p.mimo.min_sv, s.mimo.min_sv);
+  // The first axis' caller mistake is the one thrown, as serially (an axis given twice is found first).
+  EXPECT_THROW(design_axes(public_input(), {0, 1, 0}, o, no_pred), std::invalid_argument);
 }
 
 namespace {

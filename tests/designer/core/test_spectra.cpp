@@ -257,3 +257,63 @@ TEST(Spectra, NeverReturnNaNSilently) {
   for (int i = 5; i < 8; ++i) rec.regions[0].error(1, i) = 1.7e308;  // their sum (the mean) overflows
   EXPECT_THROW(region_spectra_at(rec, {5.0, 10.0}), std::invalid_argument);
 }
+
+// The one-axis evaluations the peak checks use (only their axis is read): the FFT bins and the direct
+// sum bit for bit that axis of the six-axis evaluation, the other axes 0; the one-axis NUFFT against
+// the brute-force sum as the six-axis one is, and within rounding of it.
+TEST(Spectra, OneAxisEvaluationsAreThatAxisOfTheSixAxisOnes) {
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  ScanRecord rec;
+  for (int id = 1; id <= 2; ++id) {
+    RegionRecord r = sine_region(id, 3001 + 500 * static_cast<std::size_t>(id), 2000.0, 6.5, 2.0, 0.3 * id, 3, 0.0);
+    for (Eigen::Index i = 0; i < r.error.cols(); ++i)
+      for (int a = 0; a < kNumAxes; ++a) r.error(a, i) += noise(rng) + 0.02 * a;
+    rec.regions.push_back(r);
+  }
+  FftSpectrumAnalyzer fa;
+  for (int axis : {0, 3, 5}) {
+    const BinSpectrum all = fa.region_spectrum(rec.regions[0]);
+    const BinSpectrum one = fa.region_spectrum(rec.regions[0], axis);
+    ASSERT_EQ(all.freq_hz, one.freq_hz);
+    for (std::size_t k = 0; k < all.amplitude.size(); ++k)
+      for (int a = 0; a < kNumAxes; ++a) ASSERT_EQ(one.amplitude[k](a), a == axis ? all.amplitude[k](a) : 0.0);
+    const std::vector<double> few = {5.9, 6.47, 6.5, 6.53, 7.5, 40.0};  // < 64: the direct sum
+    const std::vector<Vec6> full = average_amplitude(region_spectra_at(rec, few));
+    const std::vector<Vec6> only = average_amplitude_at(rec, few, axis);
+    for (std::size_t k = 0; k < few.size(); ++k)
+      for (int a = 0; a < kNumAxes; ++a) ASSERT_EQ(only[k](a), a == axis ? full[k](a) : 0.0);
+    std::vector<double> many;  // >= 64: the NUFFT
+    for (int k = 0; k < 80; ++k) many.push_back(1.0 + 0.25 * k);
+    const std::vector<Vec6> full_m = average_amplitude(region_spectra_at(rec, many));
+    const std::vector<Vec6> only_m = average_amplitude_at(rec, many, axis);
+    double largest = 0.0;
+    for (const Vec6& v : full_m) largest = std::max(largest, v(axis));
+    for (std::size_t k = 0; k < many.size(); ++k) {
+      EXPECT_NEAR(only_m[k](axis), full_m[k](axis), 1e-12 * largest) << many[k] << " Hz";
+      for (int a = 0; a < kNumAxes; ++a)
+        if (a != axis) ASSERT_EQ(only_m[k](a), 0.0);
+    }
+    // The brute-force sum at a few of them (the defining formula, spectra.h).
+    for (std::size_t k : {std::size_t{0}, std::size_t{22}, std::size_t{79}}) {
+      double avg = 0.0;
+      for (const RegionRecord& r : rec.regions) {
+        const std::size_t n = static_cast<std::size_t>(r.error.cols());
+        const auto w = hann_window(n);
+        double wsum = 0.0, mean = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+          wsum += w[i];
+          mean += r.error(axis, static_cast<Eigen::Index>(i)) / static_cast<double>(n);
+        }
+        cdouble acc = 0.0;
+        for (std::size_t i = 0; i < n; ++i)
+          acc += std::polar(1.0, -2.0 * M_PI * many[k] * r.sample_period_s * static_cast<double>(i)) *
+                 (w[i] * (r.error(axis, static_cast<Eigen::Index>(i)) - mean));
+        avg += std::abs(2.0 / wsum * acc) / static_cast<double>(rec.regions.size());
+      }
+      EXPECT_NEAR(only_m[k](axis), avg, 1e-9 * largest) << many[k] << " Hz";
+    }
+  }
+  EXPECT_THROW(average_amplitude_at(rec, {1.0}, 6), std::invalid_argument);
+  EXPECT_THROW(fa.region_spectrum(rec.regions[0], 6), std::invalid_argument);
+}
