@@ -93,6 +93,45 @@ bool same_result(const MultiAxisResult& a, const MultiAxisResult& b) {
   return a.mimo.summary() == b.mimo.summary();
 }
 
+// --variants: the growth's search settings side by side in one run, interleaved per repeat: "old"
+// (options.h CascadeOptions::joint_min_gain 0, as before 2026-12-22) and "new" (the defaults). Per variant:
+// every axis' alpha and sections, eq. 29 x RMS with x's cascade alone, SOCPs, CPU and wall (min).
+void compare_growth_variants(const DesignInput& in, const std::vector<int>& axes, const Options& base, int repeat) {
+  struct Variant {
+    const char* name;
+    Options o;
+  };
+  std::vector<Variant> v(2, {"", base});
+  v[0].name = "old (joint_min_gain 0)";
+  v[0].o.cascade.joint_min_gain = 0.0;
+  v[1].name = "new (defaults)";
+  std::vector<double> cpu(v.size(), INFINITY), wall(v.size(), INFINITY);
+  std::vector<MultiAxisResult> res(v.size());
+  DesignHooks no_pred;
+  no_pred.predict_rms = false;
+  for (int rep = 0; rep < repeat; ++rep)
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const auto t0 = Clock::now();
+      const std::clock_t c0 = std::clock();
+      res[i] = design_axes(in, axes, v[i].o, no_pred);
+      wall[i] = std::min(wall[i], secs(t0));
+      cpu[i] = std::min(cpu[i], static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+    }
+  std::printf("  growth variants (design_axes, min over %d repeats; eq. 29 x RMS with x's cascade alone):\n", repeat);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const MultiAxisResult full = design_axes(in, axes, v[i].o);  // with the eq. 29 prediction
+    std::printf("  | %s | cpu %.1f ms | wall %.1f ms |", v[i].name, cpu[i] * 1e3, wall[i] * 1e3);
+    for (const DesignResult& r : full.axes) {
+      const double rms = r.rms_with ? (*r.rms_with)(0) : NAN;
+      std::printf(" %s: alpha %.6g, %zu sections, %d SOCPs%s%s |", axis_name(r.axis).c_str(), r.alpha.value,
+                  result_sections(r).size(), r.cascade ? r.cascade->socps : 0,
+                  r.axis == 0 ? (", eq29 x " + std::to_string(rms)).c_str() : "", "");
+    }
+    std::printf(" MIMO %s\n", full.mimo.stable() ? "stable" : "NOT STABLE");
+    for (const DesignResult& r : full.axes) std::printf("      %s: %s\n", axis_name(r.axis).c_str(), sections_text(r).c_str());
+  }
+}
+
 // The design as the designer node puts it on the wire (one axis): peaks in series, then the lead/lag.
 net::FilterSetMsg filter_set_of(const DesignResult& r) {
   net::FilterSetMsg set;
@@ -113,12 +152,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> dirs;
   std::vector<int> axes = {0};
   int filters = 2, repeat = 3;
-  bool only_axes = false;
+  bool only_axes = false, variants = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--filters" && i + 1 < argc) filters = std::atoi(argv[++i]);
     else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
     else if (a == "--only-axes") only_axes = true;
+    else if (a == "--variants") variants = true;
     else if (a == "--axis" && i + 1 < argc) {
       axes.clear();
       std::stringstream ss(argv[++i]);
@@ -131,7 +171,7 @@ int main(int argc, char** argv) {
         }
     } else if (!a.empty() && a[0] != '-') dirs.push_back(a);
     else {
-      std::fprintf(stderr, "usage: bench_cascade [CASE_DIR ...] [--filters K] [--axis x[,y...]] [--repeat N]\n");
+      std::fprintf(stderr, "usage: bench_cascade [CASE_DIR ...] [--filters K] [--axis x[,y...]] [--repeat N] [--only-axes] [--variants]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -241,6 +281,7 @@ int main(int argc, char** argv) {
                       wall[par][wall[par].size() / 2] * 1e3, cpu[par].front() * 1e3, cpu[par][cpu[par].size() / 2] * 1e3,
                       repeat);
         }
+        if (variants) compare_growth_variants(in, axes, o, repeat);
         std::printf("  parallel and serial results bit for bit equal: %s\n  %s\n", same_result(m[0], m[1]) ? "yes" : "NO",
                     m[1].mimo.summary().c_str());
         for (const DesignResult& r : m[1].axes) {

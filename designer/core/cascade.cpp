@@ -653,14 +653,24 @@ struct Designer {
       ++out.sweeps;
       for (std::size_t j = 0; j < s.c.size(); ++j) improve_block(s, j);
       if (s.c.size() > 1)
-        for (int js = 0; js < kJointSteps && delta >= kJointDeltaMin; ++js)
-          if (++out.joint_steps, joint_step(s, delta) == JointStep::Stationary) {
+        for (int js = 0; js < kJointSteps && delta >= kJointDeltaMin; ++js) {
+          const double before = s.alpha;
+          ++out.joint_steps;
+          const JointStep step = joint_step(s, delta);
+          if (step == JointStep::Stationary) {
             ++out.joint_stationary;
             // A smaller trust region is a subset of this one (same rows, tighter box): it cannot find
             // g > 0 either. The remaining steps of the sweep would fail one by one; only their shrinking
             // of delta is kept (the next sweep starts where it would have).
             for (++js; js < kJointSteps && delta >= kJointDeltaMin; ++js) delta /= 4.0;
+          } else if (step == JointStep::Taken && o.cascade.joint_min_gain > 0.0 &&
+                     s.alpha < before * (1.0 + o.cascade.joint_min_gain)) {
+            // The joint steps have stopped moving alpha (as a section's block steps do at kBlockTol):
+            // the next sweep's block steps, or its stop, take it from here (delta as it was left).
+            ++out.joint_small;
+            break;
           }
+        }
       // Stop at the bisection's resolution (alpha_stop_ratio): what the paper's design resolves alpha to.
       if (!(s.alpha > a0 * std::min(o.alpha_stop_ratio, 1.0 + kSweepTol * 10.0))) break;
     }
@@ -899,22 +909,41 @@ struct Designer {
     c.push_back(identity);
     State best = make_state(c);
     bool from_scan = false;
+    // The points in the order most likely to abandon a candidate first: the start's tightest points of
+    // eq. 19 first, and each point that abandoned a candidate moved to the front. The order only decides
+    // how soon a candidate that cannot beat the best is abandoned: a candidate survives iff its min over
+    // every point exceeds the best (the min is exact in any order), and a survivor's L and alpha are
+    // computed at every point as before, bit for bit.
+    std::vector<std::size_t> order(g.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    {
+      std::vector<double> room(g.size(), INFINITY);
+      for (std::size_t k = 0; k < g.size(); ++k)
+        if (g.d[k] > 0.0) room[k] = mag(1.0 + s.L[k]) / g.d[k];
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return room[a] < room[b]; });
+    }
+    std::vector<cdouble> L(g.size());
     for (const FilterSection& cand : candidates) {
       ++out.seed_points;
-      std::vector<cdouble> L(g.size());
       double a = INFINITY;
       bool ok = true;
-      for (std::size_t k = 0; k < g.size() && ok; ++k) {
+      std::size_t i = 0;
+      for (; i < order.size() && ok; ++i) {
+        const std::size_t k = order[i];
         L[k] = s.L[k] * section_frf(cand, g.w_rad_s[k]);
         if (g.d[k] > 0.0) a = std::min(a, mag(1.0 + L[k]) / g.d[k]);
         ok = a > best.alpha;  // cannot beat the best any more: abandon the point
       }
-      if (!ok || !stability_families_hold(g, L, kSeedMargin)) continue;
+      if (!ok) {
+        std::rotate(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(i - 1), order.begin() + static_cast<std::ptrdiff_t>(i));
+        continue;
+      }
+      if (!stability_families_hold(g, L, kSeedMargin)) continue;
       Cascade cc = s.c;
       cc.push_back(cand);
       if (cascade_params_22(cc, g.beta) > 0.0 || !siso_winding_unchanged(g, cc, L, kSeedMargin)) continue;
       best.c = std::move(cc);
-      best.L = std::move(L);
+      best.L = L;
       best.alpha = a;
       from_scan = true;
     }
@@ -1092,17 +1121,19 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
       const double w_line = 2.0 * M_PI * f_line;
       State grown = st;
       d.start_section(grown, d.peak_candidates(w_line), FilterSection::peak(PeakFilter{w_line, 0.0, 0.0}, w_line));
-      d.sweep(grown);
-      // The new peak (appended last among the peaks) must be resolved by the data (eta_floor).
-      const auto added = std::find_if(grown.c.rbegin(), grown.c.rend(), [&](const FilterSection& f) {
-        return f.kind == FilterSection::Kind::Peak && f.line_omega_rad_s == w_line;
-      });
-      if (added != grown.c.rend() && added->eta < eta_resolved(g, w_line)) {
+      // The new peak (appended last) must be resolved by the data (eta_floor).
+      auto unresolved = [&] {
+        const auto added = std::find_if(grown.c.rbegin(), grown.c.rend(), [&](const FilterSection& f) {
+          return f.kind == FilterSection::Kind::Peak && f.line_omega_rad_s == w_line;
+        });
+        if (added == grown.c.rend() || !(added->eta < eta_resolved(g, w_line))) return false;
         out.notes.push_back("peak " + std::to_string(peaks_of(st) + 1) + " at " + g4(f_line) + " Hz ends with eta " +
-                            g4(added->eta) + ", narrower than the FRF points resolve (eta >= " + g4(eta_resolved(g, w_line)) +
-                            ", half an FRF interval): not added");
-        return;
-      }
+                            g4(added->eta) + ", narrower than the FRF points resolve (eta >= " +
+                            g4(eta_resolved(g, w_line)) + ", half an FRF interval): not added");
+        return true;
+      };
+      d.sweep(grown);
+      if (unresolved()) return;
       if (!(grown.alpha > st.alpha * (auto_k ? options.alpha_stop_ratio : 1.0 + kSweepTol))) {
         out.notes.push_back("peak " + std::to_string(peaks_of(st) + 1) + " at " + g4(f_line) +
                             " Hz raises alpha by less than " + (auto_k ? "alpha_stop_ratio" : std::string("0.1 %")) +
@@ -1150,10 +1181,12 @@ CascadeSummary design_cascade(const DesignGrid& g, const PeakFilter& single, dou
     if (options.cascade.compensator) {
       add_compensator(st, stages);
       add_peaks(st, stages);
-      const bool complete = peaks_of(st) == k_max &&
-                            std::any_of(st.c.begin(), st.c.end(),
-                                        [](const FilterSection& f) { return f.kind == FilterSection::Kind::Lead; });
-      if (complete) return st;  // every section asked for is in: the other order is not tried
+      const bool has_compensator = std::any_of(st.c.begin(), st.c.end(), [](const FilterSection& f) {
+        return f.kind == FilterSection::Kind::Lead;
+      });
+      // Every section asked for is in: the other order is not tried. Where only peaks were left out
+      // (their lines refused) it still is: on the default scenario it finds 2.2 against 0.95 (K = 3).
+      if (has_compensator && peaks_of(st) == k_max) return st;
       Stages other;
       State alt = start;
       add_compensator(alt, other);

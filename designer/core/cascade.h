@@ -94,6 +94,7 @@ struct CascadeSummary {
   std::vector<CascadeStage> stages;
   int sweeps = 0, socps = 0, accepted = 0, solver_failures = 0;
   int joint_steps = 0, joint_taken = 0, joint_stationary = 0;  // joint steps tried, taken, ending a sweep's (no ascent)
+  int joint_small = 0;        // joint steps ending a sweep's by a gain below cascade.joint_min_gain
   int seed_points = 0;        // points of the direct scans for new sections' starts
   int seeds_used = 0;         // new sections started from a scan point instead of the identity
   std::vector<std::string> notes;

@@ -46,6 +46,10 @@ struct CascadeOptions {
   std::array<double, 2> compensator_band = {0.2, 5.0};
   double compensator_max_ratio = 3.0;
   int max_sweeps = 12;        // block-coordinate sweeps over the sections
+  // A joint step that raises alpha by less than this (relative) ends the sweep's joint steps, as a
+  // block step that does ends that section's steps; 0: every joint step that raises alpha at all
+  // (> 1e-12) continues them (before 2026-12-22).
+  double joint_min_gain = 1e-4;
   bool enabled() const { return filters != 1 || tune_omega || compensator; }
 };
 

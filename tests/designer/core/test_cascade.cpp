@@ -275,6 +275,12 @@ TEST(Cascade, OptionsAreValidated) {
   EXPECT_THROW(o.validate(), std::invalid_argument);
   o.cascade.compensator_max_ratio = 3.0;
   EXPECT_NO_THROW(o.validate());
+  for (double bad : {-1e-9, 1.0, static_cast<double>(NAN), static_cast<double>(INFINITY)}) {
+    o.cascade.joint_min_gain = bad;
+    EXPECT_THROW(o.validate(), std::invalid_argument) << bad;
+  }
+  o.cascade.joint_min_gain = 0.0;  // every joint step that raises alpha at all continues (before 2026-12-22)
+  EXPECT_NO_THROW(o.validate());
 }
 
 namespace {
