@@ -32,8 +32,9 @@
 // from the identity (w_z = w_p) or from the best point of a direct scan of (w_z, w_p / w_z).
 // After each new section, sweeps over all sections (block steps, then joint steps: the loop linearized
 // in every section's coefficients at once, eqs. 19-20 as rows and eq. 21 as cones, in a trust region,
-// taken only where the true cascade improves) until alpha rises by less than the bisection's
-// resolution (alpha_stop_ratio) per sweep.
+// taken only where the true cascade improves; a sweep's joint steps end where one raises alpha by less
+// than cascade.joint_min_gain, as a section's block steps do at 1e-4) until alpha rises by less than the
+// bisection's resolution (alpha_stop_ratio) per sweep.
 //
 // Beyond eqs. 19-22 (they hold on the FRF points only): every accepted iterate keeps the axis' own
 // Nyquist count (winding of (1 + L) / (1 + L0), closed below the grid by the filters' closed form);

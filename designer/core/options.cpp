@@ -73,7 +73,7 @@ void Options::validate() const {
           "compensator_max_ratio must be in (1, 100] (got " + num(cascade.compensator_max_ratio) + ")");
   require(cascade.max_sweeps >= 1 && cascade.max_sweeps <= 1000, "cascade_max_sweeps must be in [1, 1000]");
   require(std::isfinite(cascade.joint_min_gain) && cascade.joint_min_gain >= 0.0 && cascade.joint_min_gain < 1.0,
-          "cascade joint_min_gain must be in [0, 1) (got " + num(cascade.joint_min_gain) + ")");
+          "cascade_joint_min_gain must be in [0, 1) (got " + num(cascade.joint_min_gain) + ")");
   for (std::size_t i = 0; i < running.axes.size(); ++i) {
     require(running.axes[i] >= 0 && running.axes[i] < kNumAxes, "axes: axis index out of range");
     for (std::size_t j = 0; j < i; ++j) require(running.axes[j] != running.axes[i], "axes: an axis given twice");

@@ -109,6 +109,8 @@ Options parse_design_yaml(const std::string& text, const std::string& path, cons
       {"compensator_band", [&](auto& k, auto& n) { o.cascade.compensator_band = pair(k, n); }},
       {"compensator_max_ratio", [&](auto& k, auto& n) { o.cascade.compensator_max_ratio = scalar(k, n); }},
       {"cascade_max_sweeps", [&](auto& k, auto& n) { o.cascade.max_sweeps = integer(k, n); }},
+      {"cascade_joint_min_gain", [&](auto& k, auto& n) { o.cascade.joint_min_gain = scalar(k, n); }},
+      {"parallel_axes", [&](auto& k, auto& n) { o.parallel_axes = boolean(k, n); }},
       // The running designer (`designer serve`, docs/designer-node.md): ignored by `designer design`.
       {"axes", [&](auto& k, auto& n) { o.running.axes = axis_list(k, n); }},
       {"cascade_gone_fraction", [&](auto& k, auto& n) { o.running.cascade_gone_fraction = scalar(k, n); }},

@@ -33,7 +33,7 @@ std::string error_of(const std::string& text) {
 TEST(DesignYamlCascade, KeysReachTheOptions) {
   const Options o = load_design_yaml(write_yaml(
       "ok.yaml", "filters: 3\ntune_omega: true\nomega_band: 0.08\ncompensator: true\ncompensator_band: [0.1, 8]\n"
-                 "compensator_max_ratio: 4\ncascade_max_sweeps: 5\n"));
+                 "compensator_max_ratio: 4\ncascade_max_sweeps: 5\ncascade_joint_min_gain: 0\nparallel_axes: false\n"));
   EXPECT_EQ(o.cascade.filters, 3);
   EXPECT_TRUE(o.cascade.tune_omega);
   EXPECT_DOUBLE_EQ(o.cascade.omega_band, 0.08);
@@ -42,6 +42,9 @@ TEST(DesignYamlCascade, KeysReachTheOptions) {
   EXPECT_DOUBLE_EQ(o.cascade.compensator_band[1], 8.0);
   EXPECT_DOUBLE_EQ(o.cascade.compensator_max_ratio, 4.0);
   EXPECT_EQ(o.cascade.max_sweeps, 5);
+  EXPECT_EQ(o.cascade.joint_min_gain, 0.0);
+  EXPECT_FALSE(o.parallel_axes);
+  EXPECT_TRUE(load_design_yaml(write_yaml("par.yaml", "gm_db: 4\n")).parallel_axes);
   EXPECT_EQ(load_design_yaml(write_yaml("auto.yaml", "filters: auto\n")).cascade.filters, 0);
   EXPECT_FALSE(load_design_yaml(write_yaml("none.yaml", "gm_db: 4\n")).cascade.enabled());
 }
@@ -55,4 +58,6 @@ TEST(DesignYamlCascade, BadValuesNameKeyAndLine) {
   EXPECT_NE(error_of("compensator: true\ncompensator_max_ratio: 0.5\n").find(":2: key 'compensator_max_ratio'"),
             std::string::npos);
   EXPECT_NE(error_of("compensator_band: [5, 1]\n").find("key 'compensator_band'"), std::string::npos);
+  EXPECT_NE(error_of("gm_db: 4\ncascade_joint_min_gain: -1\n").find(":2: key 'cascade_joint_min_gain'"), std::string::npos);
+  EXPECT_NE(error_of("parallel_axes: 2\n").find("key 'parallel_axes'"), std::string::npos);
 }
