@@ -262,7 +262,7 @@ int main(int argc, char** argv) {
         serial.parallel_axes = false;
         DesignHooks no_pred;
         no_pred.predict_rms = false;
-        std::vector<double> wall[2], cpu[2];
+        std::vector<double> wall[2], cpu[2], crit;
         MultiAxisResult m[2];
         for (int rep = 0; rep < repeat; ++rep)
           for (int par = 1; par >= 0; --par) {
@@ -271,7 +271,20 @@ int main(int argc, char** argv) {
             m[par] = design_axes(in, axes, par ? o : serial, no_pred);
             wall[par].push_back(secs(t0));
             cpu[par].push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+            if (par) continue;
+            // On an idle machine with a core per axis the parallel wall time is the serial part (spectra,
+            // MIMO check) plus the slowest axis: the serial CPU less every axis' own thread CPU plus the
+            // largest of them (DesignResult timings.axis_cpu_s).
+            double sum = 0.0, most = 0.0;
+            for (const DesignResult& x : m[par].axes) {
+              sum += x.timings.axis_cpu_s;
+              most = std::max(most, x.timings.axis_cpu_s);
+            }
+            crit.push_back(cpu[par].back() - sum + most);
           }
+        std::sort(crit.begin(), crit.end());
+        std::printf("  critical path (serial CPU - axes' own CPU + slowest axis' CPU, the parallel wall on idle cores): "
+                    "min %.2f ms, median %.2f ms\n", crit.front() * 1e3, crit[crit.size() / 2] * 1e3);
         for (int par = 1; par >= 0; --par) {
           std::sort(wall[par].begin(), wall[par].end());
           std::sort(cpu[par].begin(), cpu[par].end());

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <exception>
 #include <future>
@@ -532,6 +533,13 @@ void check_design_input(const DesignInput& in, int axis, const Options& options)
     throw std::invalid_argument("design: disturbance spectrum and plant have different grids");
 }
 
+// CPU seconds of the calling thread (0 where the clock is not available).
+double thread_cpu_s() {
+  timespec t{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return 0.0;
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 // What every axis' design shares: the error spectra at the FRF points (all six axes), their average
 // and the disturbance estimate (eq. 10, or the given one). design_axes computes it once.
 struct SharedSpectra {
@@ -554,6 +562,7 @@ SharedSpectra shared_spectra(const DesignInput& in) {
 DesignResult design_with_spectra(const DesignInput& in, int axis, const std::optional<double>& omega_given,
                                  const Options& options, const DesignHooks& hooks, const SharedSpectra& shared) {
   const auto t0 = Clock::now();
+  const double cpu0 = thread_cpu_s();
   const std::size_t n = in.plant.size();
   DesignResult result;
   result.axis = axis;
@@ -613,6 +622,7 @@ DesignResult design_with_spectra(const DesignInput& in, int axis, const std::opt
   }
   require_worth_applying(options, result);
   result.timings.total_s = seconds_since(t0) + shared.seconds;
+  result.timings.axis_cpu_s = thread_cpu_s() - cpu0;
   return result;
 }
 }  // namespace

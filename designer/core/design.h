@@ -62,6 +62,9 @@ struct ActivePoint {
 
 struct Timings {
   double spectra_s = 0.0, grid_s = 0.0, optimization_s = 0.0, solver_s = 0.0, prediction_s = 0.0, total_s = 0.0;
+  // CPU time of the thread that designed this axis (CLOCK_THREAD_CPUTIME_ID), without the spectra shared
+  // with other axes: what the axis costs on a core of its own (design_axes runs axes in parallel).
+  double axis_cpu_s = 0.0;
 };
 
 // A between-points value above this factor times the FRF grid's peak, outside the peak's own intervals,
