@@ -55,6 +55,83 @@ std::string sections_text(const DesignResult& r) {
   return s.str();
 }
 
+// Every section's coefficients to 17 digits (enough to tell two doubles apart).
+std::string exact_sections_text(const DesignResult& r) {
+  std::ostringstream s;
+  s.precision(17);
+  for (const FilterSection& f : result_sections(r))
+    if (f.kind == FilterSection::Kind::Peak)
+      s << "[peak omega " << f.omega_rad_s << " rho " << f.rho << " eta " << f.eta << "] ";
+    else
+      s << "[lead w_z " << f.w_z_rad_s << " w_p " << f.w_p_rad_s << "] ";
+  return s.str();
+}
+
+bool same_sections(const Cascade& a, const Cascade& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].kind != b[i].kind || a[i].omega_rad_s != b[i].omega_rad_s || a[i].rho != b[i].rho || a[i].eta != b[i].eta ||
+        a[i].line_omega_rad_s != b[i].line_omega_rad_s || a[i].w_z_rad_s != b[i].w_z_rad_s || a[i].w_p_rad_s != b[i].w_p_rad_s)
+      return false;
+  return true;
+}
+
+// Two design_axes results bit for bit equal: every axis' status, alpha, filter, sections, warnings,
+// cascade counters and notes, and the MIMO check's figures (not the timings).
+bool same_result(const MultiAxisResult& a, const MultiAxisResult& b) {
+  if (a.axes.size() != b.axes.size()) return false;
+  for (std::size_t i = 0; i < a.axes.size(); ++i) {
+    const DesignResult &x = a.axes[i], &y = b.axes[i];
+    if (x.axis != y.axis || x.status != y.status || x.alpha.value != y.alpha.value ||
+        !same_sections(result_sections(x), result_sections(y)) || x.warnings != y.warnings ||
+        x.filter.rho != y.filter.rho || x.filter.eta != y.filter.eta || x.filter.omega_rad_s != y.filter.omega_rad_s)
+      return false;
+    if (x.cascade && (x.cascade->socps != y.cascade->socps || x.cascade->accepted != y.cascade->accepted ||
+                      x.cascade->notes != y.cascade->notes))
+      return false;
+  }
+  return a.mimo.summary() == b.mimo.summary();
+}
+
+// --variants: the growth's search settings side by side in one run, interleaved per repeat: "old"
+// (options.h CascadeOptions::joint_min_gain 0, as before 2026-12-22) and "new" (the defaults). Per variant:
+// every axis' alpha and sections, eq. 29 x RMS with x's cascade alone, SOCPs, CPU and wall (min).
+void compare_growth_variants(const DesignInput& in, const std::vector<int>& axes, const Options& base, int repeat) {
+  struct Variant {
+    const char* name;
+    Options o;
+  };
+  std::vector<Variant> v(2, {"", base});
+  v[0].name = "old (joint_min_gain 0)";
+  v[0].o.cascade.joint_min_gain = 0.0;
+  v[1].name = "new (defaults)";
+  std::vector<double> cpu(v.size(), INFINITY), wall(v.size(), INFINITY);
+  std::vector<MultiAxisResult> res(v.size());
+  DesignHooks no_pred;
+  no_pred.predict_rms = false;
+  for (int rep = 0; rep < repeat; ++rep)
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const auto t0 = Clock::now();
+      const std::clock_t c0 = std::clock();
+      res[i] = design_axes(in, axes, v[i].o, no_pred);
+      wall[i] = std::min(wall[i], secs(t0));
+      cpu[i] = std::min(cpu[i], static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+    }
+  std::printf("  growth variants (design_axes, min over %d repeats; eq. 29 x RMS with x's cascade alone):\n", repeat);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const MultiAxisResult full = design_axes(in, axes, v[i].o);  // with the eq. 29 prediction
+    std::printf("  | %s | cpu %.1f ms | wall %.1f ms |", v[i].name, cpu[i] * 1e3, wall[i] * 1e3);
+    for (const DesignResult& r : full.axes) {
+      const double rms = r.rms_with ? (*r.rms_with)(0) : NAN;
+      std::printf(" %s: alpha %.6g, %zu sections, %d SOCPs%s%s |", axis_name(r.axis).c_str(), r.alpha.value,
+                  result_sections(r).size(), r.cascade ? r.cascade->socps : 0,
+                  r.axis == 0 ? (", eq29 x " + std::to_string(rms)).c_str() : "", "");
+    }
+    std::printf(" MIMO %s\n", full.mimo.stable() ? "stable" : "NOT STABLE");
+    for (const DesignResult& r : full.axes) std::printf("      %s: %s\n", axis_name(r.axis).c_str(), sections_text(r).c_str());
+  }
+}
+
 // The design as the designer node puts it on the wire (one axis): peaks in series, then the lead/lag.
 net::FilterSetMsg filter_set_of(const DesignResult& r) {
   net::FilterSetMsg set;
@@ -75,12 +152,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> dirs;
   std::vector<int> axes = {0};
   int filters = 2, repeat = 3;
-  bool only_axes = false;
+  bool only_axes = false, variants = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--filters" && i + 1 < argc) filters = std::atoi(argv[++i]);
     else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
     else if (a == "--only-axes") only_axes = true;
+    else if (a == "--variants") variants = true;
     else if (a == "--axis" && i + 1 < argc) {
       axes.clear();
       std::stringstream ss(argv[++i]);
@@ -93,7 +171,7 @@ int main(int argc, char** argv) {
         }
     } else if (!a.empty() && a[0] != '-') dirs.push_back(a);
     else {
-      std::fprintf(stderr, "usage: bench_cascade [CASE_DIR ...] [--filters K] [--axis x[,y...]] [--repeat N]\n");
+      std::fprintf(stderr, "usage: bench_cascade [CASE_DIR ...] [--filters K] [--axis x[,y...]] [--repeat N] [--only-axes] [--variants]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -174,29 +252,54 @@ int main(int argc, char** argv) {
         }
       }
       if (axes.size() > 1) {
-        // design_axes: every axis (d), then the MIMO check (generalized Nyquist, min singular value).
+        // design_axes: every axis (d), then the MIMO check (generalized Nyquist, min singular value);
+        // with the axes in parallel threads (the default) and serially, interleaved, and the two
+        // results compared bit for bit.
         Options o = base;
         o.cascade.tune_omega = o.cascade.compensator = true;
         o.cascade.filters = filters;
+        Options serial = o;
+        serial.parallel_axes = false;
         DesignHooks no_pred;
         no_pred.predict_rms = false;
-        std::vector<double> wall, cpu;
-        MultiAxisResult m;
-        for (int rep = 0; rep < repeat; ++rep) {
-          const auto t0 = Clock::now();
-          const std::clock_t c0 = std::clock();
-          m = design_axes(in, axes, o, no_pred);
-          wall.push_back(secs(t0));
-          cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+        std::vector<double> wall[2], cpu[2], crit;
+        MultiAxisResult m[2];
+        for (int rep = 0; rep < repeat; ++rep)
+          for (int par = 1; par >= 0; --par) {
+            const auto t0 = Clock::now();
+            const std::clock_t c0 = std::clock();
+            m[par] = design_axes(in, axes, par ? o : serial, no_pred);
+            wall[par].push_back(secs(t0));
+            cpu[par].push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+            if (par) continue;
+            // On an idle machine with a core per axis the parallel wall time is the serial part (spectra,
+            // MIMO check) plus the slowest axis: the serial CPU less every axis' own thread CPU plus the
+            // largest of them (DesignResult timings.axis_cpu_s).
+            double sum = 0.0, most = 0.0;
+            for (const DesignResult& x : m[par].axes) {
+              sum += x.timings.axis_cpu_s;
+              most = std::max(most, x.timings.axis_cpu_s);
+            }
+            crit.push_back(cpu[par].back() - sum + most);
+          }
+        std::sort(crit.begin(), crit.end());
+        std::printf("  critical path (serial CPU - axes' own CPU + slowest axis' CPU, the parallel wall on idle cores): "
+                    "min %.2f ms, median %.2f ms\n", crit.front() * 1e3, crit[crit.size() / 2] * 1e3);
+        for (int par = 1; par >= 0; --par) {
+          std::sort(wall[par].begin(), wall[par].end());
+          std::sort(cpu[par].begin(), cpu[par].end());
+          std::printf("  design_axes, %zu axes x (d) with K = %d + MIMO check, %s: wall min %.2f ms, median %.2f ms; cpu min "
+                      "%.2f ms, median %.2f ms (%d repeats)\n",
+                      axes.size(), filters, par ? "axes in parallel threads" : "serial", wall[par].front() * 1e3,
+                      wall[par][wall[par].size() / 2] * 1e3, cpu[par].front() * 1e3, cpu[par][cpu[par].size() / 2] * 1e3,
+                      repeat);
         }
-        std::sort(wall.begin(), wall.end());
-        std::sort(cpu.begin(), cpu.end());
-        std::printf("  design_axes, %zu axes x (d) with K = %d + MIMO check: wall min %.2f ms, median %.2f ms; cpu min "
-                    "%.2f ms (%d repeats)\n  %s\n",
-                    axes.size(), filters, wall.front() * 1e3, wall[wall.size() / 2] * 1e3, cpu.front() * 1e3, repeat,
-                    m.mimo.summary().c_str());
-        for (const DesignResult& r : m.axes) {
+        if (variants) compare_growth_variants(in, axes, o, repeat);
+        std::printf("  parallel and serial results bit for bit equal: %s\n  %s\n", same_result(m[0], m[1]) ? "yes" : "NO",
+                    m[1].mimo.summary().c_str());
+        for (const DesignResult& r : m[1].axes) {
           std::printf("  axis %s: %s\n", axis_name(r.axis).c_str(), r.brief_report().c_str());
+          std::printf("    alpha %.17g; %s\n", r.alpha.value, exact_sections_text(r).c_str());
           if (r.cascade)
             std::printf("    %d sweeps, %d SOCPs, joint steps %d (%d taken, %d stationary), cascade %.2f ms wall\n",
                         r.cascade->sweeps, r.cascade->socps, r.cascade->joint_steps, r.cascade->joint_taken,

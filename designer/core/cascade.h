@@ -32,8 +32,9 @@
 // from the identity (w_z = w_p) or from the best point of a direct scan of (w_z, w_p / w_z).
 // After each new section, sweeps over all sections (block steps, then joint steps: the loop linearized
 // in every section's coefficients at once, eqs. 19-20 as rows and eq. 21 as cones, in a trust region,
-// taken only where the true cascade improves) until alpha rises by less than the bisection's
-// resolution (alpha_stop_ratio) per sweep.
+// taken only where the true cascade improves; a sweep's joint steps end where one raises alpha by less
+// than cascade.joint_min_gain, as a section's block steps do at 1e-4) until alpha rises by less than the
+// bisection's resolution (alpha_stop_ratio) per sweep.
 //
 // Beyond eqs. 19-22 (they hold on the FRF points only): every accepted iterate keeps the axis' own
 // Nyquist count (winding of (1 + L) / (1 + L0), closed below the grid by the filters' closed form);
@@ -94,6 +95,7 @@ struct CascadeSummary {
   std::vector<CascadeStage> stages;
   int sweeps = 0, socps = 0, accepted = 0, solver_failures = 0;
   int joint_steps = 0, joint_taken = 0, joint_stationary = 0;  // joint steps tried, taken, ending a sweep's (no ascent)
+  int joint_small = 0;        // joint steps ending a sweep's by a gain below cascade.joint_min_gain
   int seed_points = 0;        // points of the direct scans for new sections' starts
   int seeds_used = 0;         // new sections started from a scan point instead of the identity
   std::vector<std::string> notes;

@@ -46,6 +46,10 @@ struct CascadeOptions {
   std::array<double, 2> compensator_band = {0.2, 5.0};
   double compensator_max_ratio = 3.0;
   int max_sweeps = 12;        // block-coordinate sweeps over the sections
+  // A joint step that raises alpha by less than this (relative) ends the sweep's joint steps, as a
+  // block step that does ends that section's steps; 0: every joint step that raises alpha at all
+  // (> 1e-12) continues them (before 2026-12-22).
+  double joint_min_gain = 1e-4;
   bool enabled() const { return filters != 1 || tune_omega || compensator; }
 };
 
@@ -89,6 +93,11 @@ struct Options {
   double active_tol = 1e-3;
   socp::Settings solver;
   CascadeOptions cascade;
+  // design_axes: the axes' own designs (independent until the MIMO check) in parallel threads, one per
+  // axis (std::async); the result is bit for bit the serial one (tests/designer/core/test_cascade.cpp).
+  // false: one after the other in the calling thread (also whenever DesignHooks::on_subproblem is set,
+  // so that the caller's hook is never called concurrently).
+  bool parallel_axes = true;
   // Settings of the running designer only (`designer serve`, designer/node/node_designer.h; design.yaml
   // keys axes, cascade_gone_fraction, cascade_redesign_margin): unset = its own defaults / flags.
   struct Running {
