@@ -55,6 +55,20 @@ bool has_compensator(const net::FilterSetMsg& s) {
     if (a.compensator) return true;
   return false;
 }
+// Whether two axes carry the same cascade (same_filters on that axis alone).
+bool same_axis(const net::AxisFiltersMsg& a, const net::AxisFiltersMsg& b, double rel_tol) {
+  net::FilterSetMsg x, y;
+  x.axes[0] = a;
+  y.axes[0] = b;
+  return net::same_filters(x, y, rel_tol);
+}
+// "x 6.51, y 7.38" of a per-axis figure on the designed axes.
+std::string per_axis(const std::vector<int>& axes, const Vec6& v) {
+  std::ostringstream s;
+  s.precision(4);
+  for (std::size_t i = 0; i < axes.size(); ++i) s << (i ? ", " : "") << axis_name(axes[i]) << " " << v[axes[i]];
+  return s.str();
+}
 // "peaks 6.54, 7.5 Hz + lead 31.2 .. 52.1 Hz" (or "no filter").
 std::string describe_cascade(const net::AxisFiltersMsg& a) {
   std::ostringstream s;
@@ -209,23 +223,31 @@ std::optional<ScanRecord> DesignerNode::unfiltered_equivalent(const net::Complet
 }
 
 DesignerNode::Reference DesignerNode::reference_of(const ScanRecord& record) const {
-  const int axis = o_.axes.front();
   Reference r;
-  r.rms = pooled_rms(record)[axis];
+  const Vec6 rms = pooled_rms(record);
   const std::vector<Vec6> amp = average_amplitude(region_spectra_at(record, plant_.freq_hz));
-  const PeakEstimate p = find_peak(plant_.freq_hz, amp, axis, o_.design.peak_band_hz);
-  r.peak_hz = p.f_hz;
-  r.peak_index = p.index;
-  for (const auto& a : amp) r.amp.push_back(a(axis));
+  for (int axis : o_.axes) {
+    AxisReference& a = r[static_cast<std::size_t>(axis)];
+    a.rms = rms[axis];
+    const PeakEstimate p = find_peak(plant_.freq_hz, amp, axis, o_.design.peak_band_hz);
+    a.peak_hz = p.f_hz;
+    a.peak_index = p.index;
+    for (const auto& v : amp) a.amp.push_back(v(axis));
+  }
   return r;
 }
 
-std::vector<double> DesignerNode::axis_amplitude(const ScanRecord& record) const {
-  std::vector<double> out;
+Vec6 DesignerNode::pooled_rms_of(const ScanRecord& record) { return pooled_rms(record); }
+
+DesignerNode::Amplitudes DesignerNode::amplitudes(const ScanRecord& record) const {
+  Amplitudes out;
   if (detect_hz_.empty()) return out;
   const std::vector<Vec6> amp = average_amplitude(region_spectra_at(record, detect_hz_));
-  out.reserve(amp.size());
-  for (const auto& a : amp) out.push_back(a(o_.axes.front()));
+  for (int axis : o_.axes) {
+    auto& o = out[static_cast<std::size_t>(axis)];
+    o.reserve(amp.size());
+    for (const auto& a : amp) o.push_back(a(axis));
+  }
   return out;
 }
 
@@ -297,8 +319,7 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
     // someone else's set replaced ours. Judged below as a set that is not ours (issue 18).
     last_published_.reset();
   }
-  const int axis = o_.axes.front();
-  char why[320];
+  char buf[320];
   if (scan.design_id == 0) {
     Reference now;
     try {
@@ -307,26 +328,31 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
       status(net::StatusEvent::info, "scan " + std::to_string(scan.scan_id) + " not usable: " + e.what(), scan.scan_id);
       return;
     }
-    if (!reference_) {
-      std::snprintf(why, sizeof why, "first complete scan without a filter");
-    } else if (std::abs(now.rms - reference_->rms) > o_.redesign_threshold * reference_->rms) {
-      std::snprintf(why, sizeof why, "RMS %s changed %.4g -> %.4g count (> %.0f %%)", axis_name(axis).c_str(),
-                    reference_->rms, now.rms, 100.0 * o_.redesign_threshold);
-    } else if (std::abs(now.peak_hz - reference_->peak_hz) > o_.redesign_peak_shift * reference_->peak_hz &&
-               reference_->peak_index < now.amp.size() &&
-               now.amp[reference_->peak_index] < 0.5 * reference_->amp[reference_->peak_index]) {
-      std::snprintf(why, sizeof why, "error peak %s moved %.4g -> %.4g Hz (> %.0f %%; the old one fell %.4g -> %.4g count)",
-                    axis_name(axis).c_str(), reference_->peak_hz, now.peak_hz, 100.0 * o_.redesign_peak_shift,
-                    reference_->amp[reference_->peak_index], now.amp[reference_->peak_index]);
-    } else {
-      return;
+    std::string why;
+    if (!reference_) why = "first complete scan without a filter";
+    for (std::size_t i = 0; i < o_.axes.size() && why.empty(); ++i) {  // every designed axis is watched
+      const int axis = o_.axes[i];
+      const AxisReference &was = (*reference_)[static_cast<std::size_t>(axis)], &is = now[static_cast<std::size_t>(axis)];
+      if (std::abs(is.rms - was.rms) > o_.redesign_threshold * was.rms) {
+        std::snprintf(buf, sizeof buf, "RMS %s changed %.4g -> %.4g count (> %.0f %%)", axis_name(axis).c_str(), was.rms,
+                      is.rms, 100.0 * o_.redesign_threshold);
+        why = buf;
+      } else if (std::abs(is.peak_hz - was.peak_hz) > o_.redesign_peak_shift * was.peak_hz &&
+                 was.peak_index < is.amp.size() && was.peak_index < was.amp.size() &&
+                 is.amp[was.peak_index] < 0.5 * was.amp[was.peak_index]) {
+        std::snprintf(buf, sizeof buf, "error peak %s moved %.4g -> %.4g Hz (> %.0f %%; the old one fell %.4g -> %.4g count)",
+                      axis_name(axis).c_str(), was.peak_hz, is.peak_hz, 100.0 * o_.redesign_peak_shift,
+                      was.amp[was.peak_index], is.amp[was.peak_index]);
+        why = buf;
+      }
     }
+    if (why.empty()) return;
     ++automatic_designs_;
     design_from(scan, scan.record, why, nullptr);
     return;
   }
-  const double measured = pooled_rms(scan.record)[axis];
-  const std::vector<double> amp = axis_amplitude(scan.record);
+  const Vec6 measured = pooled_rms(scan.record);
+  const Amplitudes amp = amplitudes(scan.record);
   const auto it = expected_.find(scan.design_id);
   if (it == expected_.end() && ours_.count(scan.design_id) == 0) {  // not ours: adopt or supersede it
     adopt_or_supersede(scan);
@@ -334,70 +360,91 @@ void DesignerNode::on_scan(const net::CompletedScan& scan) {
   }
   if (it == expected_.end()) {  // ours without a prediction: keep it, watch from here
     expected_[scan.design_id] = Expected{measured, amp};
-    std::snprintf(why, sizeof why, "adopted the running filter set %u: expecting RMS %s %.4g count (scan %u)",
-                  scan.design_id, axis_name(axis).c_str(), measured, scan.scan_id);
-    status(net::StatusEvent::info, why, scan.scan_id, scan.design_id);
+    std::snprintf(buf, sizeof buf, "adopted the running filter set %u: expecting RMS %s count (scan %u)", scan.design_id,
+                  per_axis(o_.axes, measured).c_str(), scan.scan_id);
+    status(net::StatusEvent::info, buf, scan.scan_id, scan.design_id);
     return;
   }
   const Expected& ex = it->second;
-  // A line: measured amplitude well above the prediction's local envelope (max over +-5 % in
-  // frequency: the prediction comes from another scan, and a random spectrum fluctuates point by
-  // point), among the dominant ones, and significant: a sine of that amplitude carries at least
-  // 25 % of the measured RMS.
-  std::size_t line = amp.size();
-  double worst = 0.0, amax = 0.0;
-  for (double a : amp) amax = std::max(amax, a);
-  if (ex.amp.size() == amp.size())
-    for (std::size_t k = 0, lo = 0, hi = 0; k < amp.size(); ++k) {
-      while (detect_hz_[lo] < detect_hz_[k] / 1.05) ++lo;
-      while (hi + 1 < amp.size() && detect_hz_[hi + 1] <= detect_hz_[k] * 1.05) ++hi;
-      if (!(amp[k] >= 0.5 * amax) || !(amp[k] / std::sqrt(2.0) >= 0.25 * measured)) continue;
-      const double envelope = *std::max_element(ex.amp.begin() + static_cast<std::ptrdiff_t>(lo),
-                                                ex.amp.begin() + static_cast<std::ptrdiff_t>(hi) + 1);
-      if (!(envelope > 0.0)) continue;
-      const double ratio = amp[k] / envelope;
-      if (ratio > o_.redesign_line_factor && ratio > worst) {
-        worst = ratio;
-        line = k;
-      }
+  // Every designed axis is judged: its measured RMS against the set's eq. 29 expectation, and a new
+  // line on it (new_line).
+  std::string above;
+  for (int axis : o_.axes)
+    if (above.empty() && measured[axis] > (1.0 + o_.redesign_threshold) * ex.rms[axis]) {
+      std::snprintf(buf, sizeof buf, "RMS %s with filter set %u is %.4g count, expected %.4g: more than %.0f %% above",
+                    axis_name(axis).c_str(), scan.design_id, measured[axis], ex.rms[axis], 100.0 * o_.redesign_threshold);
+      above = buf;
     }
-  if (cascade_mode()) {  // issue 20: grow (new line), shrink (a line gone) or redesign the running cascade
+  std::map<int, Line> lines;
+  for (int axis : o_.axes)
+    if (auto l = new_line(amp[static_cast<std::size_t>(axis)], measured[axis], ex.amp[static_cast<std::size_t>(axis)]))
+      lines[axis] = *l;
+  if (cascade_mode()) {  // issue 20: grow (new line), shrink (a line gone) or redesign the running cascades
     const std::optional<ScanRecord> e0 = unfiltered_equivalent(scan);
     if (!e0) return;
     std::string gone_why;
-    const bool gone = !gone_filters(*e0, sets_.at(scan.design_id), amp, &ex, gone_why).empty();
-    std::optional<double> line_hz;
-    if (line < amp.size()) line_hz = detect_hz_[line];
-    if (measured > (1.0 + o_.redesign_threshold) * ex.rms) {
-      std::snprintf(why, sizeof why, "RMS %s with filter set %u is %.4g count, expected %.4g: more than %.0f %% above",
-                    axis_name(axis).c_str(), scan.design_id, measured, ex.rms, 100.0 * o_.redesign_threshold);
-    } else if (line_hz) {
-      std::snprintf(why, sizeof why, "a new line at %.4g Hz in %s with filter set %u: amplitude %.4g count, %.1f x the "
-                    "eq. 29 expected envelope", *line_hz, axis_name(axis).c_str(), scan.design_id, amp[line], worst);
-    } else if (gone) {
-      std::snprintf(why, sizeof why, "%s", gone_why.c_str());
-    } else {
-      return;
+    for (int axis : o_.axes) {
+      std::string w;
+      if (!gone_filters(*e0, sets_.at(scan.design_id), axis, amp[static_cast<std::size_t>(axis)],
+                        &ex.amp[static_cast<std::size_t>(axis)], w)
+               .empty())
+        gone_why += (gone_why.empty() ? "" : "; ") + w;
     }
+    std::map<int, double> line_hz;
+    std::string line_why;
+    for (const auto& [axis, l] : lines) {
+      line_hz[axis] = l.hz;
+      std::snprintf(buf, sizeof buf, "a new line at %.4g Hz in %s with filter set %u: amplitude %.4g count, %.1f x the "
+                    "eq. 29 expected envelope", l.hz, axis_name(axis).c_str(), scan.design_id, l.amp, l.ratio);
+      line_why += (line_why.empty() ? "" : "; ") + std::string(buf);
+    }
+    const std::string why = !above.empty() ? above : !line_why.empty() ? line_why : gone_why;
+    if (why.empty()) return;
     ++automatic_designs_;
     update_cascade(scan, *e0, why, line_hz);
     return;
   }
-  if (measured > (1.0 + o_.redesign_threshold) * ex.rms) {
-    std::snprintf(why, sizeof why, "RMS %s with filter set %u is %.4g count, expected %.4g: more than %.0f %% above",
-                  axis_name(axis).c_str(), scan.design_id, measured, ex.rms, 100.0 * o_.redesign_threshold);
-  } else if (line < amp.size()) {
-    std::snprintf(why, sizeof why,
+  std::string why = above;
+  if (why.empty() && !lines.empty()) {
+    const auto& [axis, l] = *lines.begin();
+    std::snprintf(buf, sizeof buf,
                   "a line at %.4g Hz in %s with filter set %u: amplitude %.4g count, %.1f x (%.1f dB) the eq. 29 "
                   "expected envelope",
-                  detect_hz_[line], axis_name(axis).c_str(), scan.design_id, amp[line], worst, 20.0 * std::log10(worst));
-  } else {
-    return;
+                  l.hz, axis_name(axis).c_str(), scan.design_id, l.amp, l.ratio, 20.0 * std::log10(l.ratio));
+    why = buf;
   }
+  if (why.empty()) return;
   const std::optional<ScanRecord> e0 = unfiltered_equivalent(scan);
   if (!e0) return;
   ++automatic_designs_;
   design_from(scan, *e0, why, nullptr);
+}
+
+std::optional<DesignerNode::Line> DesignerNode::new_line(const std::vector<double>& amp, double measured,
+                                                         const std::vector<double>& expected) const {
+  // A line: measured amplitude well above the prediction's local envelope (max over +-5 % in
+  // frequency: the prediction comes from another scan, and a random spectrum fluctuates point by
+  // point), among the dominant ones, and significant: a sine of that amplitude carries at least
+  // 25 % of the measured RMS.
+  if (expected.size() != amp.size() || amp.size() != detect_hz_.size()) return std::nullopt;
+  std::size_t line = amp.size();
+  double worst = 0.0, amax = 0.0;
+  for (double a : amp) amax = std::max(amax, a);
+  for (std::size_t k = 0, lo = 0, hi = 0; k < amp.size(); ++k) {
+    while (detect_hz_[lo] < detect_hz_[k] / 1.05) ++lo;
+    while (hi + 1 < amp.size() && detect_hz_[hi + 1] <= detect_hz_[k] * 1.05) ++hi;
+    if (!(amp[k] >= 0.5 * amax) || !(amp[k] / std::sqrt(2.0) >= 0.25 * measured)) continue;
+    const double envelope = *std::max_element(expected.begin() + static_cast<std::ptrdiff_t>(lo),
+                                              expected.begin() + static_cast<std::ptrdiff_t>(hi) + 1);
+    if (!(envelope > 0.0)) continue;
+    const double ratio = amp[k] / envelope;
+    if (ratio > o_.redesign_line_factor && ratio > worst) {
+      worst = ratio;
+      line = k;
+    }
+  }
+  if (line == amp.size()) return std::nullopt;
+  return Line{line, detect_hz_[line], amp[line], worst};
 }
 
 void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
@@ -406,9 +453,8 @@ void DesignerNode::design_from(const net::CompletedScan& scan, const ScanRecord&
 }
 
 DesignerNode::Candidate DesignerNode::design_set(const net::CompletedScan& scan, const ScanRecord& unfiltered,
-                                                 const net::DesignRequestMsg* request, int filters) {
-  Options opt = o_.design;
-  if (filters > 0) opt.cascade.filters = filters;
+                                                 const net::DesignRequestMsg* request,
+                                                 const std::array<int, kNumAxes>& filters) {
   Candidate c;
   c.t0 = Clock::now();
   std::vector<int> axes = o_.axes;
@@ -421,6 +467,8 @@ DesignerNode::Candidate DesignerNode::design_set(const net::CompletedScan& scan,
   summary.precision(5);
   bool& ok = c.ok;
   for (int axis : axes) {
+    Options opt = o_.design;
+    if (filters[static_cast<std::size_t>(axis)] > 0) opt.cascade.filters = filters[static_cast<std::size_t>(axis)];
     DesignInput in;
     in.plant = plant_;
     in.controller = controller_;
@@ -466,12 +514,20 @@ DesignerNode::Candidate DesignerNode::design_set(const net::CompletedScan& scan,
   return c;
 }
 
-double DesignerNode::predicted_rms(const ScanRecord& unfiltered, const net::FilterSetMsg& set) {
-  const int a0 = o_.axes.front();
-  const auto& fl = set.axes[a0].filters;
-  if (!cascade_mode() && !has_compensator(set) && fl.size() == 1)  // the paper's single filter, as before
-    return pooled_rms(eq29_->predict(unfiltered, a0, fl.front()))[a0];
-  return pooled_rms(eq29_->predict_cascades(unfiltered, bank_of(set)))[a0];
+ScanRecord DesignerNode::predicted_errors(const ScanRecord& unfiltered, const net::FilterSetMsg& set) {
+  int filtered = -1, axes_with_filters = 0;
+  for (int l = 0; l < kNumAxes; ++l)
+    if (!set.axes[l].filters.empty()) {
+      filtered = l;
+      ++axes_with_filters;
+    }
+  if (!cascade_mode() && !has_compensator(set) && axes_with_filters == 1 && set.axes[filtered].filters.size() == 1)
+    return eq29_->predict(unfiltered, filtered, set.axes[filtered].filters.front());  // the paper's single filter
+  return eq29_->predict_cascades(unfiltered, bank_of(set));
+}
+
+Vec6 DesignerNode::predicted_rms(const ScanRecord& unfiltered, const net::FilterSetMsg& set) {
+  return pooled_rms(predicted_errors(unfiltered, set));
 }
 
 void DesignerNode::publish(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
@@ -495,8 +551,7 @@ void DesignerNode::publish(const net::CompletedScan& scan, const ScanRecord& unf
     status(net::StatusEvent::info,
            "scan " + std::to_string(scan.scan_id) + " kept the previous redesign reference: " + e.what(), scan.scan_id);
   }
-  if (scan.design_id != 0) expected_[scan.design_id] = Expected{pooled_rms(scan.record)[o_.axes.front()],
-                                                                axis_amplitude(scan.record)};
+  if (scan.design_id != 0) expected_[scan.design_id] = expected_of(scan.record);
   const std::string why = "why: " + reason +
                           (scan.design_id != 0
                                ? "; errors measured with filter set " + std::to_string(scan.design_id) + ", removed by eq. 29"
@@ -522,14 +577,10 @@ void DesignerNode::publish(const net::CompletedScan& scan, const ScanRecord& unf
   ours_.insert(out.design_id);
   last_published_ = out.design_id;
   newest_ran_ = false;
-  if (axes.front() == o_.axes.front()) {  // what the twin should show with this set (eq. 29)
-    const int a0 = axes.front();
+  if (std::find(o_.axes.begin(), o_.axes.end(), axes.front()) != o_.axes.end()) {
+    // What the twin should show with this set on every designed axis (eq. 29).
     try {
-      const auto& fl = out.axes[a0].filters;
-      const ScanRecord predicted = !cascade_mode() && !has_compensator(out) && fl.size() == 1
-                                       ? eq29_->predict(unfiltered, a0, fl.front())
-                                       : eq29_->predict_cascades(unfiltered, bank_of(out));
-      expected_[out.design_id] = Expected{pooled_rms(predicted)[a0], axis_amplitude(predicted)};
+      expected_[out.design_id] = expected_of(predicted_errors(unfiltered, out));
     } catch (const std::invalid_argument&) {
       // adopted from its first scan instead
     }
@@ -547,49 +598,48 @@ void DesignerNode::publish(const net::CompletedScan& scan, const ScanRecord& unf
 // ---- cascades (issue 20) and sets that are not ours (issue 18) ------------------------------
 
 std::pair<double, double> DesignerNode::local_amplitudes(double f_hz, const std::vector<double>& measured,
-                                                        const Expected* expected) const {
-  if (expected == nullptr || expected->amp.size() != detect_hz_.size() || measured.size() != detect_hz_.size())
+                                                        const std::vector<double>* expected) const {
+  if (expected == nullptr || expected->size() != detect_hz_.size() || measured.size() != detect_hz_.size())
     return {0.0, 0.0};
   double now = 0.0, then = 0.0;
   for (std::size_t k = 0; k < detect_hz_.size(); ++k)
     if (std::abs(detect_hz_[k] - f_hz) <= kSameLine * f_hz) {
       now = std::max(now, measured[k]);
-      then = std::max(then, expected->amp[k]);
+      then = std::max(then, (*expected)[k]);
     }
   return {now, then};
 }
 
 std::vector<std::size_t> DesignerNode::gone_filters(const ScanRecord& unfiltered, const net::FilterSetMsg& running,
-                                                    const std::vector<double>& measured_amp, const Expected* expected,
-                                                    std::string& why) {
-  // A running peak has lost its line when it no longer pays: without it, the eq. 29 RMS of the first
-  // designed axis (from the unfiltered errors) rises by less than cascade_gone_fraction. (A spectral
-  // test of the line itself cannot be made on these errors: inside a running filter's core the
-  // removal is capped, Eq29Predictor::transform, and a suppressed line reads as a hole.)
+                                                    int axis, const std::vector<double>& measured_amp,
+                                                    const std::vector<double>* expected_amp, std::string& why) {
+  // A running peak has lost its line when it no longer pays: without it, the eq. 29 RMS of its axis
+  // (from the unfiltered errors) rises by less than cascade_gone_fraction. (A spectral test of the
+  // line itself cannot be made on these errors: inside a running filter's core the removal is
+  // capped, Eq29Predictor::transform, and a suppressed line reads as a hole.)
   // Or, measured on the filtered errors themselves (no gain cap there): the amplitude at the filter's
   // frequency (max within +-kSameLine) fell below 1 / redesign_line_factor of what eq. 29 predicted
   // with the set running (its line's residual): the mirror of the new-line test. A broad filter
   // left without its line still takes some of the noise floor off and may pass the first test.
-  const int a0 = o_.axes.front();
   std::vector<std::size_t> gone;
-  const auto& fl = running.axes[a0].filters;
+  const auto& fl = running.axes[axis].filters;
   if (fl.empty()) return gone;
-  const double with_all = predicted_rms(unfiltered, running);
+  const double with_all = predicted_rms(unfiltered, running)[axis];
   std::ostringstream w;
   w.precision(4);
   for (std::size_t i = 0; i < fl.size(); ++i) {
     net::FilterSetMsg without = running;
-    without.axes[a0].filters.erase(without.axes[a0].filters.begin() + static_cast<std::ptrdiff_t>(i));
-    const double rms = pooled_rms(eq29_->predict_cascades(unfiltered, bank_of(without)))[a0];
+    without.axes[axis].filters.erase(without.axes[axis].filters.begin() + static_cast<std::ptrdiff_t>(i));
+    const double rms = pooled_rms(eq29_->predict_cascades(unfiltered, bank_of(without)))[axis];
     const double f_hz = fl[i].omega_rad_s / (2 * M_PI);
-    const auto [now, then] = local_amplitudes(f_hz, measured_amp, expected);
+    const auto [now, then] = local_amplitudes(f_hz, measured_amp, expected_amp);
     if (rms <= (1.0 + o_.cascade_gone_fraction) * with_all) {
       gone.push_back(i);
-      w << (w.tellp() > 0 ? "; " : "") << "the line of the " << axis_name(a0) << " peak filter at " << f_hz
+      w << (w.tellp() > 0 ? "; " : "") << "the line of the " << axis_name(axis) << " peak filter at " << f_hz
         << " Hz is gone (eq. 29 RMS without it " << rms << ", with it " << with_all << " count)";
     } else if (then > 0.0 && now * o_.redesign_line_factor < then) {
       gone.push_back(i);
-      w << (w.tellp() > 0 ? "; " : "") << "the line of the " << axis_name(a0) << " peak filter at " << f_hz
+      w << (w.tellp() > 0 ? "; " : "") << "the line of the " << axis_name(axis) << " peak filter at " << f_hz
         << " Hz is gone (measured amplitude there " << now << " count, eq. 29 expected " << then << " with the set)";
     }
   }
@@ -598,107 +648,115 @@ std::vector<std::size_t> DesignerNode::gone_filters(const ScanRecord& unfiltered
 }
 
 void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanRecord& unfiltered,
-                                  const std::string& reason, std::optional<double> line_hz) {
+                                  const std::string& reason, const std::map<int, double>& lines) {
   const auto t0 = Clock::now();
-  const int a0 = o_.axes.front();
   const net::FilterSetMsg& running = sets_.at(scan.design_id);
   std::ostringstream what;
   what.precision(4);
-  // 1. Shrink: the filters whose line is gone, if what remains still meets eqs. 20-22 (checked directly).
   net::FilterSetMsg grown = running;
   grown.designer = o_.process_name;
   grown.frf_id = frf_id_;
   grown.based_on_scan = scan.scan_id;
-  std::string gone_why;
   const auto ex = expected_.find(scan.design_id);
-  const std::vector<std::size_t> gone = gone_filters(unfiltered, running, axis_amplitude(scan.record),
-                                                     ex == expected_.end() ? nullptr : &ex->second, gone_why);
+  const Amplitudes measured_amp = amplitudes(scan.record);
   const DisturbanceSpectrum dist = estimate_disturbance(plant_, controller_, unfiltered);
-  const double w_grid = line_hz ? 2 * M_PI * *line_hz
-                                 : (running.axes[a0].filters.empty() ? 2 * M_PI * plant_.freq_hz[plant_.size() / 2]
-                                                                     : running.axes[a0].filters.front().omega_rad_s);
-  const DesignGrid grid = make_design_grid(plant_, controller_, dist, a0, w_grid, o_.design);
-  if (!gone.empty()) {
-    net::FilterSetMsg shrunk = grown;
-    for (auto i = gone.rbegin(); i != gone.rend(); ++i)
-      shrunk.axes[a0].filters.erase(shrunk.axes[a0].filters.begin() + static_cast<std::ptrdiff_t>(*i));
-    const ConstraintCheck chk = check_cascade(grid, sections_of(shrunk.axes[a0]), 0.0);
-    if (chk.holds()) {
-      for (std::size_t i : gone) what << "removed the peak at " << running.axes[a0].filters[i].omega_rad_s / (2 * M_PI) << " Hz; ";
-      grown = shrunk;
-      // The peaks that remain may have been narrowed to make room for the one removed (grow_in_loop):
-      // an earlier set of ours with peaks on the same lines, which the twin ran and did not revert,
-      // gets them back as they were (checked again on this grid).
-      if (const std::optional<std::uint32_t> before = earlier_set_with_peaks_of(shrunk, scan.design_id)) {
-        net::FilterSetMsg back = shrunk;
-        back.axes[a0] = sets_.at(*before).axes[a0];
-        if (!net::same_filters(back, shrunk, 1e-12) && check_cascade(grid, sections_of(back.axes[a0]), 0.0).holds()) {
-          grown = back;
-          what << "the remaining peaks as in filter set " << *before << " before the growth; ";
-        }
-      }
-    } else {
-      what << "kept the filters whose line is gone: without them " << chk.violation_summary() << "; ";
-    }
-  }
-  // 2. Grow: a new line gets a peak designed with the running sections in the loop, jointly with
-  // them from where they run (designer/core/cascade.h grow_cascade: on a loop that sits on the
-  // circle, a filter added with the others fixed finds no room), checked directly on eqs. 19-22.
-  const int peaks_kept = static_cast<int>(grown.axes[a0].filters.size());
-  std::optional<InLoopGrowth> grown_loop;  // the added peak was designed on the running loop (expected below)
-  bool near_running = false;
-  if (line_hz)
-    for (const auto& p : grown.axes[a0].filters)
-      if (std::abs(p.omega_rad_s / (2 * M_PI) - *line_hz) <= kSameLine * *line_hz) near_running = true;
-  if (line_hz && !near_running) {
-    const CascadeSummary g2 = grow_cascade(grid, sections_of(grown.axes[a0]), o_.design, *line_hz);
-    if (g2.sections.size() > sections_of(grown.axes[a0]).size()) {
-      const auto before = grown.axes[a0].filters;
-      put_sections(grown.axes[a0], g2.sections);
-      what << "added a peak at " << g2.sections.back().omega_rad_s / (2 * M_PI)
-           << " Hz, designed with the running filters in the loop (alpha " << g2.alpha_single << " -> " << g2.alpha
-           << "); ";
-    } else if (auto in_loop = grow_in_loop(scan, running, grown, grid, *line_hz)) {
-      put_sections(grown.axes[a0], in_loop->sections);
-      grown_loop = std::move(in_loop);
-      what << grown_loop->note << " (the peak added by block CCP with the running ones fixed: ";
-      for (const auto& n : g2.notes) what << n << "; ";
-      what << "); ";
-    } else {
-      what << "no peak added at " << *line_hz << " Hz with the running filters in the loop (";
-      for (const auto& n : g2.notes) what << n << "; ";
-      what << last_in_loop_failure_ << "); ";
-    }
-  }
-  const double rms_running = predicted_rms(unfiltered, running);
-  const double rms_grown = predicted_rms(unfiltered, grown);
-  grown.axes[a0].alpha = alpha_limit_of(grid, cascade_loop(grid, sections_of(grown.axes[a0])));
-  {
-    const Vec6 without = pooled_rms(unfiltered), with = pooled_rms(eq29_->predict_cascades(unfiltered, bank_of(grown)));
-    for (int l = 0; l < kNumAxes; ++l) {
-      grown.axes[l].predicted_rms_without = without[l];
-      grown.axes[l].predicted_rms_with = with[l];
-    }
-  }
-  // 3. The whole cascade designed again from the unfiltered errors: it wins only by the margin.
-  // With a new line, the whole redesign has room for one peak more than what runs (at most
-  // kMaxCascadeFilters; the design.yaml `filters` is the initial design's K): the running lines plus
-  // the new one, all designed jointly, when the peak added with the others fixed found no room.
+  std::map<int, InLoopGrowth> grown_loops;  // axes whose added peak was designed on the running loop (expected below)
+  std::array<int, kNumAxes> k_full{};       // per axis: peaks of the whole redesign (0: design.yaml's)
   const int k_config = o_.design.cascade.filters;  // 0: auto (up to kMaxCascadeFilters)
-  const int k_full = k_config == 0 ? 0
-                                   : std::min(kMaxCascadeFilters,
-                                              std::max(k_config, peaks_kept + (line_hz && !near_running ? 1 : 0)));
+  // Every designed axis on its own (its grid, its lines), one after the other on the same set: an
+  // axis grown on the running loop sees the axes before it as they will run.
+  for (const int a : o_.axes) {
+    const auto la = lines.find(a);
+    std::optional<double> line_hz;
+    if (la != lines.end()) line_hz = la->second;
+    std::string gone_why;
+    const std::vector<std::size_t> gone =
+        gone_filters(unfiltered, running, a, measured_amp[static_cast<std::size_t>(a)],
+                     ex == expected_.end() ? nullptr : &ex->second.amp[static_cast<std::size_t>(a)], gone_why);
+    const double w_grid = line_hz ? 2 * M_PI * *line_hz
+                                  : (running.axes[a].filters.empty() ? 2 * M_PI * plant_.freq_hz[plant_.size() / 2]
+                                                                     : running.axes[a].filters.front().omega_rad_s);
+    const DesignGrid grid = make_design_grid(plant_, controller_, dist, a, w_grid, o_.design);
+    // 1. Shrink: the filters whose line is gone, if what remains still meets eqs. 20-22 (checked directly).
+    if (!gone.empty()) {
+      net::FilterSetMsg shrunk = grown;
+      for (auto i = gone.rbegin(); i != gone.rend(); ++i)
+        shrunk.axes[a].filters.erase(shrunk.axes[a].filters.begin() + static_cast<std::ptrdiff_t>(*i));
+      const ConstraintCheck chk = check_cascade(grid, sections_of(shrunk.axes[a]), 0.0);
+      if (chk.holds()) {
+        for (std::size_t i : gone)
+          what << "removed the peak at " << running.axes[a].filters[i].omega_rad_s / (2 * M_PI) << " Hz on "
+               << axis_name(a) << "; ";
+        grown = shrunk;
+        // The peaks that remain may have been narrowed to make room for the one removed (grow_in_loop):
+        // an earlier set of ours with peaks on the same lines, which the twin ran and did not revert,
+        // gets them back as they were (checked again on this grid).
+        if (const std::optional<std::uint32_t> before = earlier_set_with_peaks_of(shrunk, scan.design_id, a)) {
+          net::FilterSetMsg back = shrunk;
+          back.axes[a] = sets_.at(*before).axes[a];
+          if (!same_axis(back.axes[a], shrunk.axes[a], 1e-12) && check_cascade(grid, sections_of(back.axes[a]), 0.0).holds()) {
+            grown = back;
+            what << "the remaining peaks as in filter set " << *before << " before the growth (" << axis_name(a) << "); ";
+          }
+        }
+      } else {
+        what << "kept the " << axis_name(a) << " filters whose line is gone: without them " << chk.violation_summary()
+             << "; ";
+      }
+    }
+    // 2. Grow: a new line gets a peak designed with the running sections in the loop, jointly with
+    // them from where they run (designer/core/cascade.h grow_cascade: on a loop that sits on the
+    // circle, a filter added with the others fixed finds no room), checked directly on eqs. 19-22.
+    const int peaks_kept = static_cast<int>(grown.axes[a].filters.size());
+    bool near_running = false;
+    if (line_hz)
+      for (const auto& p : grown.axes[a].filters)
+        if (std::abs(p.omega_rad_s / (2 * M_PI) - *line_hz) <= kSameLine * *line_hz) near_running = true;
+    if (line_hz && !near_running) {
+      const CascadeSummary g2 = grow_cascade(grid, sections_of(grown.axes[a]), o_.design, *line_hz);
+      if (g2.sections.size() > sections_of(grown.axes[a]).size()) {
+        put_sections(grown.axes[a], g2.sections);
+        what << "added a peak at " << g2.sections.back().omega_rad_s / (2 * M_PI) << " Hz on " << axis_name(a)
+             << ", designed with the running filters in the loop (alpha " << g2.alpha_single << " -> " << g2.alpha
+             << "); ";
+      } else if (auto in_loop = grow_in_loop(scan, running, grown, grid, a, *line_hz)) {
+        put_sections(grown.axes[a], in_loop->sections);
+        what << in_loop->note << " (the peak added by block CCP with the running ones fixed: ";
+        for (const auto& n : g2.notes) what << n << "; ";
+        what << "); ";
+        grown_loops.emplace(a, std::move(*in_loop));
+      } else {
+        what << "no peak added at " << *line_hz << " Hz on " << axis_name(a) << " with the running filters in the loop (";
+        for (const auto& n : g2.notes) what << n << "; ";
+        what << last_in_loop_failure_ << "); ";
+      }
+    }
+    grown.axes[a].alpha = alpha_limit_of(grid, cascade_loop(grid, sections_of(grown.axes[a])));
+    // 3 (below). With a new line, the whole redesign has room for one peak more than what runs on the
+    // axis (at most kMaxCascadeFilters; the design.yaml `filters` is the initial design's K): the running
+    // lines plus the new one, all designed jointly, when the peak added with the others fixed found no room.
+    k_full[static_cast<std::size_t>(a)] =
+        k_config == 0 ? 0
+                      : std::min(kMaxCascadeFilters, std::max(k_config, peaks_kept + (line_hz && !near_running ? 1 : 0)));
+  }
+  const Vec6 without = pooled_rms(unfiltered);
+  const Vec6 rms_running = predicted_rms(unfiltered, running);
+  Vec6 rms_grown = predicted_rms(unfiltered, grown);
+  // 3. The whole cascade designed again from the unfiltered errors: it wins an axis only by the margin.
   Candidate full = design_set(scan, unfiltered, nullptr, k_full);
-  const double rms_full = full.ok ? predicted_rms(unfiltered, full.set) : INFINITY;
-  what << "eq. 29 RMS " << axis_name(a0) << ": running " << rms_running << ", grown/shrunk " << rms_grown
-       << ", designed again " << (full.ok ? std::to_string(rms_full) : "(failed: " + full.summary + ")") << " count";
-  // A whole redesign may not move a filter off a line that is still there: e_0 undervalues the lines
-  // the running filters suppress (the gain cap of the removal), so its "better" would trade them away.
-  std::string moved;
-  if (full.ok)
-    for (const auto& p : grown.axes[a0].filters) {
+  const Vec6 rms_full = full.ok ? predicted_rms(unfiltered, full.set) : Vec6::Constant(INFINITY);
+  std::vector<int> take;  // axes whose whole redesign replaces the grown/shrunk cascade
+  for (const int a : o_.axes) {
+    what << (a == o_.axes.front() ? "" : "; ") << "eq. 29 RMS " << axis_name(a) << ": running " << rms_running[a]
+         << ", grown/shrunk " << rms_grown[a] << ", designed again "
+         << (full.ok ? std::to_string(rms_full[a]) : "(failed: " + full.summary + ")") << " count";
+    if (!full.ok) continue;
+    // A whole redesign may not move a filter off a line that is still there: e_0 undervalues the lines
+    // the running filters suppress (the gain cap of the removal), so its "better" would trade them away.
+    std::string moved;
+    for (const auto& p : grown.axes[a].filters) {
       bool kept = false;
-      for (const auto& q : full.set.axes[a0].filters)
+      for (const auto& q : full.set.axes[a].filters)
         kept = kept || std::abs(q.omega_rad_s - p.omega_rad_s) <= kSameLine * p.omega_rad_s;
       if (!kept) {
         std::ostringstream m;
@@ -707,18 +765,35 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
         moved += m.str();
       }
     }
-  if (!moved.empty()) what << "; the whole redesign (" << describe_cascade(full.set.axes[a0])
-                           << ") is not taken: it has no peak at the running " << moved << " (lines still there)";
-  const std::string why = reason + "; " + what.str();
-  if (full.ok && moved.empty() && rms_full < (1.0 - o_.cascade_redesign_margin) * rms_grown) {
-    full.summary = "whole cascade designed again (" + std::to_string(static_cast<int>(100 * o_.cascade_redesign_margin)) +
-                   " % better than the grown one): " + full.summary;
+    if (!moved.empty())
+      what << "; the whole redesign (" << describe_cascade(full.set.axes[a]) << ") is not taken: it has no peak at the running "
+           << moved << " (lines still there)";
+    else if (rms_full[a] < (1.0 - o_.cascade_redesign_margin) * rms_grown[a])
+      take.push_back(a);
+  }
+  const std::string better =
+      " (" + std::to_string(static_cast<int>(100 * o_.cascade_redesign_margin)) + " % better than the grown one)";
+  if (full.ok && take.size() == o_.axes.size()) {  // every designed axis: the whole redesign as designed
+    const std::string why = reason + "; " + what.str();
+    full.summary = "whole cascade designed again" + better + ": " + full.summary;
     full.t0 = t0;
     publish(scan, unfiltered, why, nullptr, std::move(full));
     return;
   }
+  std::string replaced;  // some axes take their whole redesign, the others stay grown/shrunk
+  for (const int a : take) {
+    grown.axes[a] = full.set.axes[a];
+    grown_loops.erase(a);
+    replaced += axis_name(a) + ": whole cascade designed again" + better + "; ";
+  }
+  if (!take.empty()) rms_grown = predicted_rms(unfiltered, grown);
+  for (int l = 0; l < kNumAxes; ++l) {
+    grown.axes[l].predicted_rms_without = without[l];
+    grown.axes[l].predicted_rms_with = rms_grown[l];
+  }
+  const std::string why = reason + "; " + what.str();
   if (net::same_filters(grown, running, 1e-12)) {
-    expected_[scan.design_id] = Expected{pooled_rms(scan.record)[a0], axis_amplitude(scan.record)};
+    expected_[scan.design_id] = expected_of(scan.record);
     status(net::StatusEvent::info, "kept filter set " + std::to_string(scan.design_id) + " (" + why + ")", scan.scan_id,
            scan.design_id);
     return;
@@ -726,24 +801,32 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
   Candidate c;
   c.t0 = t0;
   c.set = grown;
-  c.summary = axis_name(a0) + ": cascade " + describe_cascade(grown.axes[a0]) + " (from set " +
-              std::to_string(scan.design_id) + ": " + describe_cascade(running.axes[a0]) + ")";
+  c.summary = replaced;
+  for (const int a : o_.axes)
+    if (!same_axis(grown.axes[a], running.axes[a], 1e-12))
+      c.summary += axis_name(a) + ": cascade " + describe_cascade(grown.axes[a]) + " (from set " +
+                   std::to_string(scan.design_id) + ": " + describe_cascade(running.axes[a]) + "); ";
+  if (c.summary.size() >= 2) c.summary.resize(c.summary.size() - 2);
   const net::FilterSetMsg published = c.set;
   publish(scan, unfiltered, why, nullptr, std::move(c));
-  if (grown_loop && last_published_ && same_filters(sets_.at(*last_published_), published, 0.0)) {
-    // What the twin should show: eq. 29 on the running loop from the measured errors (the prediction
-    // from e_0 undervalues the lines the running filters suppress, and would read them as new lines).
-    const ControllerFrf in_loop = loop_controller(grown_loop->base);
-    Eq29Predictor p(plant_, in_loop);
-    const ScanRecord predicted = p.predict(grown_loop->errors, a0, published.axes[a0].filters.back());
-    expected_[*last_published_] = Expected{pooled_rms(predicted)[a0], axis_amplitude(predicted)};
+  if (!grown_loops.empty() && last_published_ && same_filters(sets_.at(*last_published_), published, 0.0)) {
+    // What the twin should show on an axis grown on the running loop: eq. 29 on that loop from the
+    // measured errors (the prediction from e_0 undervalues the lines the running filters suppress, and
+    // would read them as new lines). The other axes keep publish()'s expectation.
+    Expected& e = expected_[*last_published_];
+    for (const auto& [a, g] : grown_loops) {
+      Eq29Predictor p(plant_, loop_controller(g.base));
+      const ScanRecord predicted = p.predict(g.errors, a, published.axes[a].filters.back());
+      e.rms[a] = pooled_rms(predicted)[a];
+      e.amp[static_cast<std::size_t>(a)] = amplitudes(predicted)[static_cast<std::size_t>(a)];
+    }
   }
 }
 
 std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::CompletedScan& scan,
                                                                      const net::FilterSetMsg& running,
                                                                      const net::FilterSetMsg& kept, const DesignGrid& grid,
-                                                                     double line_hz) {
+                                                                     int axis, double line_hz) {
   // A running cascade that maximized alpha sits on its binding constraint (e.g. the circle near the
   // crossover): with it as it runs, any added peak violates it. So the running peaks of the axis are
   // narrowed by a factor s (rho and eta times s: the same frequency and the same depth rho / eta on
@@ -751,18 +834,17 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
   // room, and the new peak is designed on that loop (C F_kept(s)) from the measured errors mapped to
   // it by eq. 29 (a small map: the same filters, narrower). Every candidate is checked directly on
   // eqs. 20-22 of the whole cascade.
-  const int a0 = o_.axes.front();
   last_in_loop_failure_.clear();
   for (double s : {0.7, 0.5, 0.35, 0.25}) {  // s = 1 (as they run) is grow_cascade's attempt
     InLoopGrowth g;
     g.base = kept;
-    for (auto& p : g.base.axes[a0].filters) {
+    for (auto& p : g.base.axes[axis].filters) {
       p.rho *= s;
       p.eta *= s;
     }
     std::ostringstream why;
     why.precision(4);
-    if (!check_cascade(grid, sections_of(g.base.axes[a0]), 0.0).holds()) continue;
+    if (!check_cascade(grid, sections_of(g.base.axes[axis]), 0.0).holds()) continue;
     try {
       g.errors = eq29_->transform_cascades(scan.record, bank_of(running), bank_of(g.base), kRemovalMaxGain);
     } catch (const std::invalid_argument& e) {
@@ -773,7 +855,7 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
     in.plant = plant_;
     in.controller = loop_controller(g.base);
     in.errors = g.errors;  // the design condition of that loop
-    in.axis = a0;
+    in.axis = axis;
     in.omega_rad_s = 2 * M_PI * line_hz;
     Options opt = o_.design;  // one peak (the paper's design) on the running loop
     opt.cascade = CascadeOptions{};
@@ -790,8 +872,8 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
       last_in_loop_failure_ = why.str();
       continue;
     }
-    g.sections = sections_of(g.base.axes[a0]);
-    g.sections.insert(g.sections.begin() + static_cast<std::ptrdiff_t>(g.base.axes[a0].filters.size()),
+    g.sections = sections_of(g.base.axes[axis]);
+    g.sections.insert(g.sections.begin() + static_cast<std::ptrdiff_t>(g.base.axes[axis].filters.size()),
                       FilterSection::peak(r.filter, r.filter.omega_rad_s));
     const ConstraintCheck chk = check_cascade(grid, g.sections, 0.0);
     if (!chk.holds()) {
@@ -810,14 +892,13 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
 }
 
 std::optional<std::uint32_t> DesignerNode::earlier_set_with_peaks_of(const net::FilterSetMsg& set,
-                                                                      std::uint32_t running_id) const {
-  const int a0 = o_.axes.front();
-  const auto& want = set.axes[a0].filters;
+                                                                      std::uint32_t running_id, int axis) const {
+  const auto& want = set.axes[axis].filters;
   std::optional<std::uint32_t> best;
   for (const std::uint32_t id : ours_) {
     if (id == running_id || reverted_.count(id) != 0 || ran_.count(id) == 0) continue;
-    const auto& a = sets_.at(id).axes[a0];
-    if (a.filters.size() != want.size() || a.compensator.has_value() != set.axes[a0].compensator.has_value()) continue;
+    const auto& a = sets_.at(id).axes[axis];
+    if (a.filters.size() != want.size() || a.compensator.has_value() != set.axes[axis].compensator.has_value()) continue;
     bool same = true;
     for (std::size_t i = 0; i < want.size() && same; ++i)
       same = std::abs(a.filters[i].omega_rad_s - want[i].omega_rad_s) <= kSameLine * want[i].omega_rad_s;
@@ -835,49 +916,52 @@ ControllerFrf DesignerNode::loop_controller(const net::FilterSetMsg& running) co
 }
 
 void DesignerNode::adopt_or_supersede(const net::CompletedScan& scan) {
-  const int a0 = o_.axes.front();
-  const double measured = pooled_rms(scan.record)[a0];
+  const Vec6 measured = pooled_rms(scan.record);
   const auto found = sets_.find(scan.design_id);
+  char buf[400];
   if (found == sets_.end()) {  // its filters are unknown here: nothing to compare with, kept as it runs
-    expected_[scan.design_id] = Expected{measured, axis_amplitude(scan.record)};
-    char buf[200];
+    expected_[scan.design_id] = expected_of(scan.record);
     std::snprintf(buf, sizeof buf,
-                  "adopted the running filter set %u (not received here: its filters unknown): expecting RMS %s %.4g "
+                  "adopted the running filter set %u (not received here: its filters unknown): expecting RMS %s "
                   "count (scan %u)",
-                  scan.design_id, axis_name(a0).c_str(), measured, scan.scan_id);
+                  scan.design_id, per_axis(o_.axes, measured).c_str(), scan.scan_id);
     status(net::StatusEvent::info, buf, scan.scan_id, scan.design_id);
     return;
   }
   const net::FilterSetMsg& running = found->second;
+  std::string on;
+  for (const int a : o_.axes) on += (on.empty() ? "" : ", ") + describe_cascade(running.axes[a]) + " on " + axis_name(a);
   const std::string who = "the running filter set " + std::to_string(scan.design_id) + " from '" + running.designer +
-                          "' (not ours; " + describe_cascade(running.axes[a0]) + " on " + axis_name(a0) + ")";
+                          "' (not ours; " + on + ")";
+  const std::string pct = std::to_string(static_cast<int>(100 * o_.redesign_threshold));
   std::string verdict;
   if (const std::optional<ScanRecord> e0 = unfiltered_equivalent(scan)) {
     Candidate c = design_set(scan, *e0, nullptr);
     if (c.ok) {
-      const double ours = predicted_rms(*e0, c.set);
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "measured RMS %s %.4g count with it, our design predicts %.4g (eq. 29)",
-                    axis_name(a0).c_str(), measured, ours);
-      if (ours < (1.0 - o_.redesign_threshold) * measured) {
+      const Vec6 ours = predicted_rms(*e0, c.set);
+      // Superseded when our design is lower by the threshold on some designed axis and not above the
+      // measured RMS on any.
+      bool lower = false, higher = false;
+      for (const int a : o_.axes) {
+        lower = lower || ours[a] < (1.0 - o_.redesign_threshold) * measured[a];
+        higher = higher || ours[a] > measured[a];
+      }
+      std::snprintf(buf, sizeof buf, "measured RMS %s count with it, our design predicts %s (eq. 29)",
+                    per_axis(o_.axes, measured).c_str(), per_axis(o_.axes, ours).c_str());
+      if (lower && !higher) {
         ++automatic_designs_;
-        publish(scan, *e0,
-                "superseded " + who + ": " + buf + ", more than " +
-                    std::to_string(static_cast<int>(100 * o_.redesign_threshold)) + " % lower",
-                nullptr, std::move(c));
+        publish(scan, *e0, "superseded " + who + ": " + buf + ", more than " + pct + " % lower", nullptr, std::move(c));
         return;
       }
-      verdict = std::string(": ") + buf + ", not " + std::to_string(static_cast<int>(100 * o_.redesign_threshold)) +
-                " % lower";
+      verdict = std::string(": ") + buf + ", not " + pct + " % lower" + (higher ? " on every axis" : "");
     } else {
       verdict = ": our design from this scan failed (" + c.summary + ")";
     }
   } else {
     verdict = ": its filters cannot be removed from the errors";
   }
-  expected_[scan.design_id] = Expected{measured, axis_amplitude(scan.record)};
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "; expecting RMS %s %.4g count (scan %u)", axis_name(a0).c_str(), measured, scan.scan_id);
+  expected_[scan.design_id] = expected_of(scan.record);
+  std::snprintf(buf, sizeof buf, "; expecting RMS %s count (scan %u)", per_axis(o_.axes, measured).c_str(), scan.scan_id);
   status(net::StatusEvent::info, "adopted " + who + verdict + buf, scan.scan_id, scan.design_id);
 }
 

@@ -7,6 +7,7 @@
 // A running set that is not its own (another designer's, a predecessor's) is adopted or superseded.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -40,10 +41,10 @@ struct DesignerNodeOptions {
   double redesign_line_factor = 3.0;  // measured / predicted amplitude of a line under a running set
   int max_designs = 0;                // automatic designs before going idle (0 = no limit; requests always)
   // Cascade mode (design.cascade.enabled()) only:
-  double cascade_redesign_margin = 0.10;  // a whole redesign replaces the grown cascade if its eq. 29 RMS
-                                          // of the first designed axis is lower by this (relative)
-  double cascade_gone_fraction = 0.03;    // a running peak filter whose removal raises that eq. 29 RMS
-                                          // by less (relative) has lost its line: it is removed
+  double cascade_redesign_margin = 0.10;  // a whole redesign replaces an axis' grown cascade if its eq. 29
+                                          // RMS of that axis is lower by this (relative)
+  double cascade_gone_fraction = 0.03;    // a running peak filter whose removal raises its axis' eq. 29
+                                          // RMS by less (relative) has lost its line: it is removed
 
   std::string process_name = "designer";
   bool verbose = true;
@@ -85,12 +86,13 @@ class DesignerNode {
  private:
   // The scan's errors without peak filters (eq. 29 inverse), or nullopt (status said why).
   std::optional<ScanRecord> unfiltered_equivalent(const net::CompletedScan& scan);
-  struct Reference {
-    double rms = 0.0;          // pooled RMS of e_0 on the first designed axis, count
+  struct AxisReference {
+    double rms = 0.0;          // pooled RMS of e_0 on the axis, count
     double peak_hz = 0.0;      // its spectral peak
     std::size_t peak_index = 0;
     std::vector<double> amp;   // region-averaged amplitude on the FRF points, count
   };
+  using Reference = std::array<AxisReference, kNumAxes>;  // every designed axis (the others empty)
   Reference reference_of(const ScanRecord& record) const;
   void status(net::StatusEvent event, const std::string& text, std::uint32_t scan_id = 0,
               std::uint32_t design_id = 0, net::ProcessState state = net::ProcessState::running) {
@@ -112,30 +114,41 @@ class DesignerNode {
     std::string summary;
     std::chrono::steady_clock::time_point t0;
   };
-  // filters > 0: that many peaks per axis instead of the design.yaml's (a grown cascade's redesign).
+  // filters[axis] > 0: that many peaks on the axis instead of the design.yaml's (a grown cascade's redesign).
   Candidate design_set(const net::CompletedScan& scan, const ScanRecord& unfiltered,
-                       const net::DesignRequestMsg* request, int filters = 0);
+                       const net::DesignRequestMsg* request, const std::array<int, kNumAxes>& filters = {});
   void publish(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
                const net::DesignRequestMsg* request, Candidate c);
   bool cascade_mode() const { return o_.design.cascade.enabled(); }
-  // Eq. 29 pooled RMS of the first designed axis with `set` running, from the unfiltered errors.
-  double predicted_rms(const ScanRecord& unfiltered, const net::FilterSetMsg& set);
-  // Cascade mode, a scan with our set running: remove filters whose line is gone, add one for a new
-  // line (line_hz), or design the whole cascade again; publishes what wins (or says it keeps the set).
+  // Eq. 29 errors with `set` running, from the unfiltered errors (the paper's single filter as before).
+  ScanRecord predicted_errors(const ScanRecord& unfiltered, const net::FilterSetMsg& set);
+  // Their pooled RMS per axis.
+  Vec6 predicted_rms(const ScanRecord& unfiltered, const net::FilterSetMsg& set);
+  // Cascade mode, a scan with our set running: on every designed axis remove filters whose line is
+  // gone, add one for a new line (lines: axis -> Hz), or design the axis' whole cascade again;
+  // publishes what wins (or says it keeps the set).
   void update_cascade(const net::CompletedScan& scan, const ScanRecord& unfiltered, const std::string& reason,
-                      std::optional<double> line_hz);
-  // Cascade mode: the running peak filters of the first designed axis whose line is gone (indices).
-  struct Expected;
-  std::vector<std::size_t> gone_filters(const ScanRecord& unfiltered, const net::FilterSetMsg& running,
-                                        const std::vector<double>& measured_amp, const Expected* expected,
-                                        std::string& why);
+                      const std::map<int, double>& lines);
+  // Cascade mode: the running peak filters of `axis` whose line is gone (indices); expected_amp: the
+  // axis' eq. 29 expected amplitude on detect_hz_ with the set (nullptr: none).
+  std::vector<std::size_t> gone_filters(const ScanRecord& unfiltered, const net::FilterSetMsg& running, int axis,
+                                        const std::vector<double>& measured_amp,
+                                        const std::vector<double>* expected_amp, std::string& why);
   // Max of the measured and of the expected amplitude within +-5 % of f_hz on detect_hz_ ({0, 0}: none).
   std::pair<double, double> local_amplitudes(double f_hz, const std::vector<double>& measured,
-                                             const Expected* expected) const;
+                                             const std::vector<double>* expected) const;
+  // A new line on one axis under a running set: the detection grid index where the measured amplitude
+  // stands highest above the eq. 29 expected envelope (docs/designer-node.md), if any.
+  struct Line {
+    std::size_t index = 0;
+    double hz = 0.0, amp = 0.0, ratio = 0.0;
+  };
+  std::optional<Line> new_line(const std::vector<double>& amp, double measured_rms,
+                               const std::vector<double>& expected_amp) const;
   // The controller FRF with every axis' running cascade in it (C_l F_l): the running loop.
   ControllerFrf loop_controller(const net::FilterSetMsg& running) const;
-  // One peak for a new line at line_hz designed on the running loop (the set `kept`: the running one
-  // less its gone peaks, its peaks narrowed if that makes room) from the measured errors of `scan`
+  // One peak for a new line at line_hz on `axis` designed on the running loop (the set `kept`: the running
+  // one less its gone peaks, the axis' peaks narrowed if that makes room) from the measured errors of `scan`
   // (ran with `running`) mapped to that loop; nullopt if none (why: last_in_loop_failure_).
   struct InLoopGrowth {
     net::FilterSetMsg base;  // the loop the peak was designed on
@@ -144,11 +157,13 @@ class DesignerNode {
     std::string note;
   };
   std::optional<InLoopGrowth> grow_in_loop(const net::CompletedScan& scan, const net::FilterSetMsg& running,
-                                           const net::FilterSetMsg& kept, const DesignGrid& grid, double line_hz);
+                                           const net::FilterSetMsg& kept, const DesignGrid& grid, int axis,
+                                           double line_hz);
   std::string last_in_loop_failure_;
-  // Our newest set (not `running_id`) that the twin ran and did not revert, with peaks of the first
-  // designed axis on the lines of `set`'s (each within 5 %), if any.
-  std::optional<std::uint32_t> earlier_set_with_peaks_of(const net::FilterSetMsg& set, std::uint32_t running_id) const;
+  // Our newest set (not `running_id`) that the twin ran and did not revert, with peaks of `axis` on the
+  // lines of `set`'s (each within 5 %), if any.
+  std::optional<std::uint32_t> earlier_set_with_peaks_of(const net::FilterSetMsg& set, std::uint32_t running_id,
+                                                         int axis) const;
   std::set<std::uint32_t> ran_;  // sets the twin ran a scan with
   // A running set that is not ours: adopt it (watch it) or supersede it (publish ours).
   void adopt_or_supersede(const net::CompletedScan& scan);
@@ -173,12 +188,15 @@ class DesignerNode {
   std::uint32_t last_design_id_ = 0;
   std::map<std::uint32_t, net::FilterSetMsg> sets_;  // every filter set seen (ours, predecessors', others')
   std::optional<Reference> reference_;               // of the unfiltered scan of the last design
+  using Amplitudes = std::array<std::vector<double>, kNumAxes>;  // per designed axis on detect_hz_ (others empty)
   struct Expected {
-    double rms = 0.0;          // eq. 29 RMS of the first designed axis with the set (or adopted), count
-    std::vector<double> amp;   // region-averaged amplitude on detect_hz_, count
+    Vec6 rms = Vec6::Zero();   // eq. 29 RMS per axis with the set (or measured, adopted), count
+    Amplitudes amp;            // region-averaged amplitude on detect_hz_ per designed axis, count
   };
   std::vector<double> detect_hz_;                    // line-detection grid (subset of the FRF points)
-  std::vector<double> axis_amplitude(const ScanRecord& record) const;  // first designed axis on detect_hz_
+  Amplitudes amplitudes(const ScanRecord& record) const;
+  Expected expected_of(const ScanRecord& record) const { return Expected{pooled_rms_of(record), amplitudes(record)}; }
+  static Vec6 pooled_rms_of(const ScanRecord& record);
   std::map<std::uint32_t, Expected> expected_;       // per running set
   std::optional<std::uint32_t> last_published_;      // our newest set (while the twin has not run it)
   std::set<std::uint32_t> ours_;                     // ids this designer published

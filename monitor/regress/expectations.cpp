@@ -400,9 +400,12 @@ void facts_from_report(const json& r, RunFacts& f) {
 }
 
 void facts_from_logs(const std::string& designer_log, const std::string& stage_sim_log, RunFacts& f) {
-  // designer: "designer: published filter set N from scan M (...): x: omega W rad/s (F Hz), ...,
-  //            predicted RMS A -> B count;"  /  "designer: design from scan M failed: REASON"
-  static const std::regex pub(R"(^designer: published filter set (\d+) from scan \d+.*?x: omega [0-9.eE+-]+ rad/s \(([0-9.eE+-]+) Hz\)(.*predicted RMS [0-9.eE+-]+ -> ([0-9.eE+-]+) count)?)");
+  // designer: "designer: published filter set N from scan M (...): SUMMARY"  /  "designer: design from
+  // scan M failed: REASON". Every published set counts, whatever its summary names: a design's
+  // "x: omega W rad/s (F Hz), ..., predicted RMS A -> B count;" (filter_hz and predicted_x_with come from
+  // the first one that names x), a grown or shrunk cascade's "x: cascade ..." or one that changes only y.
+  static const std::regex pub_x(R"((?:^|; )x: omega [0-9.eE+-]+ rad/s \(([0-9.eE+-]+) Hz\)([^;]*predicted RMS [0-9.eE+-]+ -> ([0-9.eE+-]+) count)?)");  // [^;]: x's own part
+  static const std::regex published(R"(^designer: published filter set \d+ from scan \d+ )");
   static const std::regex failed(R"(^designer: design from scan \d+ failed: (.*)$)");
   static const std::regex rej(R"(^stage_sim: rejected (.*)$)");
   std::istringstream d(designer_log);
@@ -422,10 +425,16 @@ void facts_from_logs(const std::string& designer_log, const std::string& stage_s
       f.cascade_added += !whole && line.find("added a peak at") != std::string::npos;
       f.cascade_removed += !whole && line.find("removed the peak at") != std::string::npos;
     }
-    if (std::regex_search(line, m, pub)) {
+    if (std::regex_search(line, m, published)) {
       ++f.designs_published;
-      if (!f.filter_hz) f.filter_hz = std::stod(m[2]);
-      if (!f.predicted_x_with && m[4].matched) f.predicted_x_with = std::stod(m[4]);
+      // The summary follows the status text's last "): " (the why-part in parentheses before it may
+      // quote another set's "(not ours; ...): "); its "x: omega" starts it or follows "; " (not "tx: omega").
+      const std::size_t head = line.rfind("): ");
+      const std::string summary = head == std::string::npos ? std::string() : line.substr(head + 3);
+      if (std::regex_search(summary, m, pub_x)) {
+        if (!f.filter_hz) f.filter_hz = std::stod(m[1]);
+        if (!f.predicted_x_with && m[3].matched) f.predicted_x_with = std::stod(m[3]);
+      }
     } else if (std::regex_search(line, m, failed)) {
       ++f.designs_failed;
       f.design_failures.push_back(m[1]);

@@ -201,6 +201,39 @@ TEST(CascadeExpectations, PhaseFiguresAreGoldenAndCompared) {
   EXPECT_TRUE(golden_from_facts(plain, "t").contains("x_after"));
 }
 
+// Every published set counts (issue 20): a design naming x and y, a grown cascade ("x: cascade ..."),
+// one that changes only y ("y: cascade ...", "y: omega ..."): four sets, four published. The x filter
+// frequency and eq. 29 figure come from the first set naming x, from x's own part of its summary
+// (not y's prediction after it, nor a quoted "(not ours; ...): " in the why, nor "tx: omega").
+TEST(CascadeExpectations, EveryPublishedSetIsCountedWhateverAxesItChanges) {
+  RunFacts f;
+  facts_from_logs(
+      "designer: published filter set 1 from scan 1 (designed in 0.9 s; why: first complete scan without a filter): "
+      "x: omega 41.09 rad/s (6.5396 Hz), rho 1, eta 0.01, alpha 0.2, cascade peaks 6.54, 11.68 Hz, predicted RMS "
+      "52.7 -> 7.21 count; y: omega 47.1 rad/s (7.5 Hz), rho 1, eta 0.02, alpha 0.3, predicted RMS 67.3 -> 7.75 count; \n"
+      "designer: published filter set 2 from scan 5 (designed in 2 s; why: a new line at 15 Hz in y with filter set 1; "
+      "added a peak at 15 Hz): y: cascade peaks 7.5, 15 Hz (from set 1: peak 7.5 Hz)\n"
+      "designer: published filter set 3 from scan 9 (designed in 1 s; why: the line of the y peak filter at 15 Hz is "
+      "gone; removed the peak at 15 Hz): y: cascade peak 7.5 Hz (from set 2: peaks 7.5, 15 Hz)\n"
+      "designer: published filter set 4 from scan 10 (designed in 1 s; why: superseded the running filter set 40 "
+      "from 'someone' (not ours; peak 9 Hz on x): measured RMS x 9 count): tx: omega 60 rad/s (9.55 Hz), rho 1, "
+      "eta 0.1, alpha 1, predicted RMS 3 -> 2 count; \n",
+      "", f);
+  EXPECT_EQ(f.designs_published, 4);
+  ASSERT_TRUE(f.filter_hz);
+  EXPECT_DOUBLE_EQ(*f.filter_hz, 6.5396);
+  ASSERT_TRUE(f.predicted_x_with);
+  EXPECT_DOUBLE_EQ(*f.predicted_x_with, 7.21);
+  EXPECT_EQ(f.cascade_added, 1);
+  EXPECT_EQ(f.cascade_removed, 1);
+  RunFacts tx_only;
+  facts_from_logs("designer: published filter set 4 from scan 10 (designed in 1 s; why: x): tx: omega 60 rad/s "
+                  "(9.55 Hz), rho 1, eta 0.1, alpha 1, predicted RMS 3 -> 2 count; \n",
+                  "", tx_only);
+  EXPECT_EQ(tx_only.designs_published, 1);
+  EXPECT_FALSE(tx_only.filter_hz) << "tx: omega is not x's filter";
+}
+
 TEST(CascadeExpectations, LogEventsAreCounted) {
   RunFacts f;
   facts_from_logs(
