@@ -410,3 +410,94 @@ TEST(DesignerNodeOptions, TakeTheDesignYamlRunningSettingsUnlessAFlagGaveTheAxes
   bad.cascade_gone_fraction = 1.0;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
+
+namespace {
+bool has_filter_near(const AxisFiltersMsg& a, double f_hz) {
+  for (const auto& p : a.filters)
+    if (std::abs(p.omega_rad_s / (2 * M_PI) - f_hz) < 0.05 * f_hz) return true;
+  return false;
+}
+// The same cascade on one axis, bit for bit.
+bool same_axis(const AxisFiltersMsg& a, const AxisFiltersMsg& b) {
+  FilterSetMsg x, y;
+  x.axes[0] = a;
+  y.axes[0] = b;
+  return same_filters(x, y, 0.0);
+}
+}  // namespace
+
+// Issue 20 on two designed axes (design.yaml `axes: [x, y]`, scenarios/cascade_x_and_y.yaml): every
+// designed axis is watched. A line that appears on y only (the cross beam's mode, moved to 15 Hz and
+// coupled to y alone) grows y's cascade by a peak designed with the running filters in the loop, and
+// when it is gone that peak is removed; x's cascade stays exactly as it runs throughout, and y's
+// running peaks keep their frequencies (no swap).
+TEST(DesignerNode, OnTwoAxesALineAppearingAndVanishingOnYGrowsAndShrinksYsCascadeWhileXsStays) {
+  auto domain = std::make_shared<MemoryDomain>();
+  MemoryBus dbus(domain);
+  designer::DesignerNodeOptions o = cascade_options();
+  o.axes = {0, 1};
+  designer::DesignerNode node(dbus, o);
+  twin::Scenario sc = well_damped();
+  sc.disturbances.gravity_canceller.mode_freq_hz = kBeamHz;
+  sc.disturbances.gravity_canceller.mode_coupling << 0.0, 1.0, 0.0, 0.0, 0.0, 0.0;  // y only
+  for (auto& m : sc.disturbances.ground.floor_modes) m.force_rms_N = 0.0;
+  FakeTwin twin(domain, sc);
+  const double cogging_hz = 0.1 / twin::default_scenario().disturbances.cogging.pitch_m;
+
+  twin.scan(0.1, nullptr, 0.0);
+  drain(node);
+  auto sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 1u) << twin.status_text(StatusEvent::design_failed);
+  const FilterSetMsg first = sets[0];
+  ASSERT_TRUE(has_filter_near(first.axes[0], cogging_hz)) << twin.status_text(StatusEvent::design_published);
+  ASSERT_FALSE(first.axes[1].filters.empty()) << "y is designed too";
+  EXPECT_FALSE(has_filter_near(first.axes[1], kBeamHz));
+  EXPECT_FALSE(has_filter_near(first.axes[0], kBeamHz));
+
+  twin.scan(0.1, &first, 0.0);  // runs as predicted on both axes: quiet
+  drain(node);
+  EXPECT_TRUE(twin.take_sets().empty()) << twin.status_text(StatusEvent::design_published);
+
+  FilterSetMsg grown = first;
+  std::string why;
+  for (int i = 0; i < 3 && !has_filter_near(grown.axes[1], kBeamHz); ++i) {
+    twin.scan(0.1, &grown, 1.0);  // the y line appears
+    drain(node);
+    for (const auto& set : twin.take_sets()) grown = set;
+    why += twin.status_text(StatusEvent::design_published);
+  }
+  ASSERT_TRUE(has_filter_near(grown.axes[1], kBeamHz)) << why;
+  EXPECT_NE(why.find(" y with filter set 1"), std::string::npos) << "y's RMS or line is the reason: " << why;
+  EXPECT_NE(why.find("Hz on y, designed with the running filters in the loop"), std::string::npos) << why;
+  EXPECT_NE(why.find("added a peak at"), std::string::npos) << why;
+  EXPECT_EQ(why.find("whole cascade designed again"), std::string::npos) << why;
+  EXPECT_TRUE(same_axis(grown.axes[0], first.axes[0]))
+      << "x's cascade stays as it runs: " << why;
+  EXPECT_FALSE(has_filter_near(grown.axes[0], kBeamHz)) << why;
+  ASSERT_EQ(grown.axes[1].filters.size(), first.axes[1].filters.size() + 1) << why;
+  for (std::size_t i = 0; i < first.axes[1].filters.size(); ++i)
+    EXPECT_EQ(grown.axes[1].filters[i].omega_rad_s, first.axes[1].filters[i].omega_rad_s) << "no swap on y: " << why;
+
+  twin.scan(0.1, &grown, 1.0);
+  twin.scan(0.1, &grown, 1.0);
+  drain(node);
+  EXPECT_TRUE(twin.take_sets().empty()) << "both y lines persist: no swap " << twin.status_text(StatusEvent::design_published);
+
+  twin.scan(0.1, &grown, 0.0);  // the y line is gone
+  drain(node);
+  sets = twin.take_sets();
+  ASSERT_EQ(sets.size(), 1u) << twin.status_text(StatusEvent::info);
+  const std::string why2 = twin.status_text(StatusEvent::design_published);
+  EXPECT_FALSE(has_filter_near(sets[0].axes[1], kBeamHz)) << why2;
+  EXPECT_NE(why2.find("the line of the y peak filter at"), std::string::npos) << why2;
+  EXPECT_NE(why2.find("Hz on y"), std::string::npos) << why2;
+  EXPECT_EQ(sets[0].axes[1].filters.size(), first.axes[1].filters.size()) << why2;
+  EXPECT_TRUE(same_axis(sets[0].axes[0], first.axes[0]))
+      << "x's cascade stays as it runs: " << why2;
+  EXPECT_TRUE(has_filter_near(sets[0].axes[0], cogging_hz)) << why2;
+
+  twin.scan(0.1, &sets[0], 0.0);  // the shrunk set runs as predicted: quiet
+  twin.scan(0.1, &sets[0], 0.0);
+  drain(node);
+  EXPECT_TRUE(twin.take_sets().empty()) << twin.status_text(StatusEvent::design_published);
+}
