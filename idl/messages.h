@@ -27,6 +27,9 @@ namespace scantwin::net {
 inline constexpr std::size_t kMaxChunkSamples = 1024;
 // Largest number of peak filters per axis in a filter set (bounded IDL sequence).
 inline constexpr std::size_t kMaxFiltersPerAxis = 16;
+// Largest number of cascade stages per axis (bounded IDL sequence) and of a stage's `what`, bytes.
+inline constexpr std::size_t kMaxCascadeStages = 32;
+inline constexpr std::size_t kMaxStageText = 256;
 // Largest scan a received error chunk may describe (what the scan assembler allocates for):
 // the scenario loader's regions limit, and 2^24 samples (6 axes x 8 bytes x 2^24 = 805 MB) per region.
 inline constexpr std::uint32_t kMaxRegionsInScan = 64;
@@ -55,11 +58,19 @@ struct FrequencyResponseMsg {
   std::vector<double> controller_re, controller_im;  // 6 * k + l
 };
 
+// One stage of how an axis' cascade was reached (issue 20; IDL CascadeStage): alpha after it.
+struct CascadeStageMsg {
+  std::string what;           // "single filter (paper)", "peak 2 at 11.68 Hz", "compensator", ...
+  std::uint32_t sections = 0;  // sections of the axis' cascade after the stage
+  double alpha = 0.0;          // eq. (12) alpha_l after the stage, 1 / count
+};
+
 // One axis' cascade (issue 20): F_l = prod_i F_i (peak filters, eq. 1) x the optional lead/lag.
 struct AxisFiltersMsg {
   std::vector<PeakFilter> filters;  // in series; empty = no peak filter on this axis
   std::optional<LeadLag> compensator;  // (1 + s/w_z) / (1 + s/w_p), after the peak filters
   double alpha = 0.0;                     // eq. (12) scaling, 1 / count
+  std::vector<CascadeStageMsg> alpha_stages;  // alpha after each stage, in order (empty: a single filter)
   double predicted_rms_without = 0.0;     // eq. (29), count
   double predicted_rms_with = 0.0;
 };
@@ -277,6 +288,18 @@ inline void validate(const FilterSetMsg& m) {
       throw std::invalid_argument("filter set: " + std::to_string(m.axes[l].filters.size()) +
                                   " peak filters on axis " + axis_name(l) + " (at most " +
                                   std::to_string(kMaxFiltersPerAxis) + ")");
+    const auto& st = m.axes[l].alpha_stages;
+    if (st.size() > kMaxCascadeStages)
+      throw std::invalid_argument("filter set: " + std::to_string(st.size()) + " cascade stages on axis " + axis_name(l) +
+                                  " (at most " + std::to_string(kMaxCascadeStages) + ")");
+    for (std::size_t k = 0; k < st.size(); ++k) {
+      if (st[k].what.size() > kMaxStageText)
+        throw std::invalid_argument("filter set: cascade stage " + std::to_string(k) + " on axis " + axis_name(l) +
+                                    ": 'what' longer than " + std::to_string(kMaxStageText) + " bytes");
+      if (!(std::isfinite(st[k].alpha) && st[k].alpha >= 0.0))
+        throw std::invalid_argument("filter set: cascade stage " + std::to_string(k) + " on axis " + axis_name(l) +
+                                    ": alpha must be finite and >= 0");
+    }
     if (const auto& c = m.axes[l].compensator;
         c && static_cast<std::uint32_t>(c->kind) > static_cast<std::uint32_t>(LeadLagKind::lag))
       throw std::invalid_argument("filter set: unknown compensator kind " +

@@ -55,6 +55,22 @@ bool has_compensator(const net::FilterSetMsg& s) {
     if (a.compensator) return true;
   return false;
 }
+// The design's "alpha per added section" (designer/core/cascade.h CascadeStage) as the wire carries it.
+std::vector<net::CascadeStageMsg> stages_on_wire(const std::vector<CascadeStage>& stages) {
+  std::vector<net::CascadeStageMsg> out;
+  for (const CascadeStage& st : stages)
+    out.push_back({st.what.substr(0, net::kMaxStageText), static_cast<std::uint32_t>(std::max(0, st.sections)), st.alpha});
+  return out;
+}
+// A stage the running designer adds to an axis' history (a peak added on the twin, one removed): the
+// axis' sections after it and its alpha. At most net::kMaxCascadeStages: the oldest after the first
+// (the design's start) make room.
+void add_stage(net::AxisFiltersMsg& a, const std::string& what, double alpha) {
+  auto& st = a.alpha_stages;
+  while (st.size() >= net::kMaxCascadeStages) st.erase(st.begin() + (st.size() > 1 ? 1 : 0));
+  st.push_back({what.substr(0, net::kMaxStageText),
+                static_cast<std::uint32_t>(a.filters.size() + (a.compensator ? 1 : 0)), alpha});
+}
 // Whether two axes carry the same cascade (same_filters on that axis alone).
 bool same_axis(const net::AxisFiltersMsg& a, const net::AxisFiltersMsg& b, double rel_tol) {
   net::FilterSetMsg x, y;
@@ -489,9 +505,10 @@ DesignerNode::Candidate DesignerNode::design_set(const net::CompletedScan& scan,
       break;
     }
     net::AxisFiltersMsg& a = out.axes[axis];
-    if (res.cascade)
+    if (res.cascade) {
       put_sections(a, res.cascade->sections);  // issue 20: every section of the axis' cascade
-    else
+      a.alpha_stages = stages_on_wire(res.cascade->stages);
+    } else
       a.filters.push_back(res.filter);
     a.alpha = res.alpha.value;
     if (res.rms_without && res.rms_with) {
@@ -684,9 +701,15 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
         shrunk.axes[a].filters.erase(shrunk.axes[a].filters.begin() + static_cast<std::ptrdiff_t>(*i));
       const ConstraintCheck chk = check_cascade(grid, sections_of(shrunk.axes[a]), 0.0);
       if (chk.holds()) {
-        for (std::size_t i : gone)
-          what << "removed the peak at " << running.axes[a].filters[i].omega_rad_s / (2 * M_PI) << " Hz on "
-               << axis_name(a) << "; ";
+        const double alpha_shrunk = alpha_limit_of(grid, cascade_loop(grid, sections_of(shrunk.axes[a])));
+        for (std::size_t i : gone) {
+          std::ostringstream f;
+          f.precision(4);
+          f << running.axes[a].filters[i].omega_rad_s / (2 * M_PI);
+          what << "removed the peak at " << f.str() << " Hz on " << axis_name(a) << "; ";
+          add_stage(shrunk.axes[a], "peak at " + f.str() + " Hz removed (its line is gone; scan " +
+                                        std::to_string(scan.scan_id) + ")", alpha_shrunk);
+        }
         grown = shrunk;
         // The peaks that remain may have been narrowed to make room for the one removed (grow_in_loop):
         // an earlier set of ours with peaks on the same lines, which the twin ran and did not revert,
@@ -712,15 +735,24 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
     if (line_hz)
       for (const auto& p : grown.axes[a].filters)
         if (std::abs(p.omega_rad_s / (2 * M_PI) - *line_hz) <= kSameLine * *line_hz) near_running = true;
+    std::string added;  // the stage of a peak added (for alpha_stages)
     if (line_hz && !near_running) {
       const CascadeSummary g2 = grow_cascade(grid, sections_of(grown.axes[a]), o_.design, *line_hz);
+      std::ostringstream f;
+      f.precision(4);
       if (g2.sections.size() > sections_of(grown.axes[a]).size()) {
         put_sections(grown.axes[a], g2.sections);
+        f << "peak at " << g2.sections.back().omega_rad_s / (2 * M_PI) << " Hz added for a new line (scan " << scan.scan_id
+          << "), the running filters in the loop";
+        added = f.str();
         what << "added a peak at " << g2.sections.back().omega_rad_s / (2 * M_PI) << " Hz on " << axis_name(a)
              << ", designed with the running filters in the loop (alpha " << g2.alpha_single << " -> " << g2.alpha
              << "); ";
       } else if (auto in_loop = grow_in_loop(scan, running, grown, grid, a, *line_hz)) {
         put_sections(grown.axes[a], in_loop->sections);
+        f << "peak at " << grown.axes[a].filters.back().omega_rad_s / (2 * M_PI) << " Hz added for a new line (scan "
+          << scan.scan_id << ") on the running loop, the running peaks narrowed";
+        added = f.str();
         what << in_loop->note << " (the peak added by block CCP with the running ones fixed: ";
         for (const auto& n : g2.notes) what << n << "; ";
         what << "); ";
@@ -732,6 +764,7 @@ void DesignerNode::update_cascade(const net::CompletedScan& scan, const ScanReco
       }
     }
     grown.axes[a].alpha = alpha_limit_of(grid, cascade_loop(grid, sections_of(grown.axes[a])));
+    if (!added.empty()) add_stage(grown.axes[a], added, grown.axes[a].alpha);
     // 3 (below). With a new line, the whole redesign has room for one peak more than what runs on the
     // axis (at most kMaxCascadeFilters; the design.yaml `filters` is the initial design's K): the running
     // lines plus the new one, all designed jointly, when the peak added with the others fixed found no room.

@@ -167,6 +167,15 @@ void to_idl(const FilterSetMsg& m, msg::FilterSet& d) {
       o.compensator().push_back(c);
     }
     o.alpha(a.alpha);
+    if (a.alpha_stages.size() > kMaxCascadeStages)
+      throw std::invalid_argument("filter set: more than " + std::to_string(kMaxCascadeStages) +
+                                  " cascade stages on axis " + axis_name(l));
+    o.alpha_stages().resize(a.alpha_stages.size());
+    for (std::size_t k = 0; k < a.alpha_stages.size(); ++k) {
+      o.alpha_stages()[k].what(a.alpha_stages[k].what);
+      o.alpha_stages()[k].sections(a.alpha_stages[k].sections);
+      o.alpha_stages()[k].alpha(a.alpha_stages[k].alpha);
+    }
     o.predicted_rms_without(a.predicted_rms_without);
     o.predicted_rms_with(a.predicted_rms_with);
   }
@@ -193,6 +202,10 @@ void from_idl(const msg::FilterSet& d, FilterSetMsg& m) {
       o.compensator = LeadLag{static_cast<LeadLagKind>(a.compensator()[0].kind()), a.compensator()[0].w_z_rad_s(),
                               a.compensator()[0].w_p_rad_s()};
     o.alpha = a.alpha();
+    o.alpha_stages.resize(a.alpha_stages().size());  // validate() checks the IDL bound (32) and each stage
+    for (std::size_t k = 0; k < a.alpha_stages().size(); ++k)
+      o.alpha_stages[k] = CascadeStageMsg{a.alpha_stages()[k].what(), a.alpha_stages()[k].sections(),
+                                          a.alpha_stages()[k].alpha()};
     o.predicted_rms_without = a.predicted_rms_without();
     o.predicted_rms_with = a.predicted_rms_with();
   }

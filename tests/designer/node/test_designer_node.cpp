@@ -300,6 +300,28 @@ bool has_filter_near(const FilterSetMsg& s, double f_hz) {
 }
 }  // namespace
 
+std::string stage_names(const AxisFiltersMsg& a) {
+  std::string s;
+  for (const auto& st : a.alpha_stages) s += st.what + " (" + std::to_string(st.sections) + "); ";
+  return s;
+}
+// `after` holds `before`'s stages and one more (its text containing `what`), with after's sections
+// and alpha; the design's first stage is the paper's filter.
+void expect_stages_extend(const AxisFiltersMsg& before, const AxisFiltersMsg& after, const std::string& what) {
+  ASSERT_FALSE(before.alpha_stages.empty());
+  EXPECT_EQ(before.alpha_stages.front().what, "single filter (paper)");
+  ASSERT_EQ(after.alpha_stages.size(), before.alpha_stages.size() + 1) << stage_names(after);
+  for (std::size_t k = 0; k < before.alpha_stages.size(); ++k) {
+    EXPECT_EQ(after.alpha_stages[k].what, before.alpha_stages[k].what);
+    EXPECT_EQ(after.alpha_stages[k].alpha, before.alpha_stages[k].alpha);
+  }
+  const auto& last = after.alpha_stages.back();
+  EXPECT_NE(last.what.find(what), std::string::npos) << last.what;
+  EXPECT_EQ(last.sections, after.filters.size() + (after.compensator ? 1 : 0));
+  EXPECT_EQ(last.alpha, after.alpha);
+  EXPECT_GT(last.alpha, 0.0);
+}
+
 // The well-damped loop of scenarios/robust_controller.yaml (DOB 6 Hz, lead 7.5 .. 120 Hz, PM 52 deg):
 // room for a second filter (on the default loop, tuned onto the 4 dB / 20 deg circle, the first
 // filter uses the phase margin up and a second one on top of it is sharper than the grid resolves).
@@ -358,6 +380,9 @@ TEST(DesignerNode, InCascadeModeANewLineGetsAFilterAndAFilterWhoseLineIsGoneIsRe
   ASSERT_EQ(grown.axes[0].filters.size(), first.axes[0].filters.size() + 1) << why;
   for (std::size_t i = 0; i < first.axes[0].filters.size(); ++i)
     EXPECT_EQ(grown.axes[0].filters[i].omega_rad_s, first.axes[0].filters[i].omega_rad_s) << why;
+  // alpha per stage on the wire: the design's stages, then the peak added on the twin with the grown
+  // cascade's sections and alpha.
+  expect_stages_extend(first.axes[0], grown.axes[0], "added for a new line");
 
   twin.scan(0.1, &grown, beam_N);
   twin.scan(0.1, &grown, beam_N);
@@ -382,6 +407,7 @@ TEST(DesignerNode, InCascadeModeANewLineGetsAFilterAndAFilterWhoseLineIsGoneIsRe
   // ... and the running peaks, narrowed for the growth, are back as the first set had them.
   EXPECT_TRUE(same_filters(sets[0], first, 1e-12)) << why2;
   EXPECT_NE(why2.find("the remaining peaks as in filter set " + std::to_string(first.design_id)), std::string::npos) << why2;
+  EXPECT_EQ(stage_names(sets[0].axes[0]), stage_names(first.axes[0])) << "the history as set 1 had it";
   EXPECT_EQ(why2.find("whole cascade designed again"), std::string::npos) << why2;
 
   twin.scan(0.1, &sets[0], 0.0);  // the shrunk cascade runs as predicted: quiet (no swap back)
@@ -477,6 +503,8 @@ TEST(DesignerNode, OnTwoAxesALineAppearingAndVanishingOnYGrowsAndShrinksYsCascad
   ASSERT_EQ(grown.axes[1].filters.size(), first.axes[1].filters.size() + 1) << why;
   for (std::size_t i = 0; i < first.axes[1].filters.size(); ++i)
     EXPECT_EQ(grown.axes[1].filters[i].omega_rad_s, first.axes[1].filters[i].omega_rad_s) << "no swap on y: " << why;
+  expect_stages_extend(first.axes[1], grown.axes[1], "added for a new line");
+  EXPECT_EQ(stage_names(grown.axes[0]), stage_names(first.axes[0]));
 
   twin.scan(0.1, &grown, 1.0);
   twin.scan(0.1, &grown, 1.0);
@@ -492,6 +520,7 @@ TEST(DesignerNode, OnTwoAxesALineAppearingAndVanishingOnYGrowsAndShrinksYsCascad
   EXPECT_NE(why2.find("the line of the y peak filter at"), std::string::npos) << why2;
   EXPECT_NE(why2.find("Hz on y"), std::string::npos) << why2;
   EXPECT_EQ(sets[0].axes[1].filters.size(), first.axes[1].filters.size()) << why2;
+  expect_stages_extend(grown.axes[1], sets[0].axes[1], "removed (its line is gone");
   EXPECT_TRUE(same_axis(sets[0].axes[0], first.axes[0]))
       << "x's cascade stays as it runs: " << why2;
   EXPECT_TRUE(has_filter_near(sets[0].axes[0], cogging_hz)) << why2;

@@ -90,6 +90,12 @@ inline FilterSetMsg make_test_filter_set(std::uint32_t design_id) {
   f.axes[2].filters.push_back(PeakFilter{100.0, 0.5, 0.1});
   f.axes[2].filters.push_back(PeakFilter{200.0, 0.4, 0.2});
   f.axes[2].compensator = LeadLag::of(600.0, 300.0);  // a lag (issue 20's cascade)
+  // alpha after each stage of the axis' cascade (issue 20): alphas that are not short decimals.
+  f.axes[2].alpha_stages = {{"single filter (paper)", 1, 0.1 / 3.0},
+                            {"peak 2 at 31.83 Hz", 2, 0.2 / 3.0 + 1e-17 * design_id},
+                            {"compensator", 3, 1.0 / 7.0}};
+  f.axes[2].predicted_rms_without = 41.5;
+  f.axes[2].predicted_rms_with = 7.25;
   return f;
 }
 

@@ -146,6 +146,18 @@ TEST(DdsLatched, LateJoinerGetsOnlyTheLastFrfAndFilterSet) {
   EXPECT_EQ(got_filters.axes[2].compensator->kind, scantwin::LeadLagKind::lag);
   EXPECT_DOUBLE_EQ(got_filters.axes[2].compensator->w_z_rad_s, 600.0);
   EXPECT_DOUBLE_EQ(got_filters.axes[2].compensator->w_p_rad_s, 300.0);
+  // alpha after each cascade stage (issue 20), bit for bit, on the axes that have them, in order.
+  const FilterSetMsg want_filters = make_test_filter_set(2);
+  for (int l = 0; l < scantwin::kNumAxes; ++l) {
+    ASSERT_EQ(got_filters.axes[l].alpha_stages.size(), want_filters.axes[l].alpha_stages.size()) << scantwin::axis_name(l);
+    for (std::size_t k = 0; k < want_filters.axes[l].alpha_stages.size(); ++k) {
+      EXPECT_EQ(got_filters.axes[l].alpha_stages[k].what, want_filters.axes[l].alpha_stages[k].what);
+      EXPECT_EQ(got_filters.axes[l].alpha_stages[k].sections, want_filters.axes[l].alpha_stages[k].sections);
+      EXPECT_EQ(got_filters.axes[l].alpha_stages[k].alpha, want_filters.axes[l].alpha_stages[k].alpha);
+    }
+  }
+  EXPECT_EQ(got_filters.axes[2].alpha_stages.size(), 3u);
+  EXPECT_DOUBLE_EQ(got_filters.axes[2].predicted_rms_without, 41.5);  // the fields after the stages decode too
 
   // Only the last sample per topic: nothing else queued after a while.
   std::this_thread::sleep_for(500ms);
@@ -417,8 +429,8 @@ TEST(DdsHostilePeer, ErrorChunksThatCannotBeDecodedOrAreOutOfRangeAreCountedAndD
 TEST(DdsHostilePeer, FilterSetsThatCannotBeDecodedOrAreOutOfRangeAreCountedAndDropped) {
   std::size_t rejected = 0;
   std::string last;
-  // 5 undecodable + 17 filters on one axis.
-  const auto got = take_after_hostile(topics::filters, "filters", 3, 6, rejected, last);
+  // 5 undecodable + 33 cascade stages + a stage's NaN alpha + 17 filters on one axis.
+  const auto got = take_after_hostile(topics::filters, "filters", 3, 8, rejected, last);
   ASSERT_EQ(got.size(), 3u);
   for (std::uint32_t id = 1; id <= 3; ++id) {
     const FilterSetMsg want = make_test_filter_set(id);
@@ -429,8 +441,9 @@ TEST(DdsHostilePeer, FilterSetsThatCannotBeDecodedOrAreOutOfRangeAreCountedAndDr
     ASSERT_EQ(f.axes[0].filters.size(), 1u);
     EXPECT_EQ(f.axes[0].filters[0].omega_rad_s, want.axes[0].filters[0].omega_rad_s);
     EXPECT_EQ(f.axes[2].filters.size(), 2u);
+    EXPECT_EQ(f.axes[0].alpha_stages.size(), want.axes[0].alpha_stages.size());
   }
-  EXPECT_EQ(rejected, 6u) << last;
+  EXPECT_EQ(rejected, 8u) << last;
   EXPECT_NE(last.find("17 peak filters"), std::string::npos) << last;
 }
 

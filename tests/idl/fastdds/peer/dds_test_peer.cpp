@@ -370,6 +370,15 @@ class Peer final : public Application {
     bool ok = true;
     to_idl(testing::make_test_filter_set(kMarker), d);
     for (const auto& mode : kHostileEncodings) ok = w.write(mode, d) && ok;
+    {
+      FilterSetMsg stages = testing::make_test_filter_set(7);
+      to_idl(stages, d);
+      d.axes()[0].alpha_stages().resize(kMaxCascadeStages + 1);  // 33 stages: past the IDL bound
+      ok = w.write("valid", d) && ok;
+      stages.axes[2].alpha_stages.back().alpha = std::nan("");   // a stage without a finite alpha
+      to_idl(stages, d);
+      ok = w.write("valid", d) && ok;
+    }
     FilterSetMsg bad = testing::make_test_filter_set(7);
     bad.axes[1].filters.assign(kMaxFiltersPerAxis, scantwin::PeakFilter{100.0, 0.5, 0.1});
     to_idl(bad, d);
