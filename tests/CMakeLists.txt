@@ -48,7 +48,7 @@ scantwin_test_folder(stage_sim/node LIBS scantwin_twin_node)
 scantwin_test_folder(stage_sim/app LIBS scantwin_stage_sim_app)
 scantwin_test_folder(idl LIBS scantwin_msgs)
 scantwin_test_folder(idl/app LIBS scantwin_cli)
-scantwin_test_folder(monitor/node LIBS scantwin_monitor_node)
+scantwin_test_folder(monitor/node LIBS scantwin_monitor_node scantwin_design_io)  # design_io: the strict filter.json reader
 
 if(SCANTWIN_WITH_DDS)
   add_subdirectory(idl/fastdds)     # test_idl_fastdds: real participants, real processes

@@ -39,6 +39,8 @@ scans: <span id="scan-count" data-value="0">0</span> <span id="target" class="mu
 
 <h2>Filter sets</h2>
 <div id="filters"><p class="muted">none published yet</p></div>
+<h3 style="font-size:.95em">&alpha; per cascade stage (how each cascade was reached)</h3>
+<div id="stages"><p class="muted">no cascade yet</p></div>
 <h3 style="font-size:.95em">Bode plot of the latest set&rsquo;s cascades</h3>
 <div id="bode"><p class="muted">no filter set yet</p></div>
 <h3 style="font-size:.95em">Events of the filter sets</h3>
@@ -276,6 +278,7 @@ const std::string& live_page_js() {
           "(s\u00b2 + 2\u03c1\u03c9s + \u03c9\u00b2)/(s\u00b2 + 2\u03b7\u03c9s + \u03c9\u00b2) (gain \u03c1/\u03b7 at \u03c9), then an optional " +
           "lead/lag (1 + s/w_z)/(1 + s/w_p) (f: its centre \u221a(w_z w_p)/2\u03c0; gain: w_p/w_z at high frequency)."));
       replace("filters", div);
+      renderStages(s);
       renderBode(s.filters[s.filters.length - 1]);
     }
     if (s.events.length) {
@@ -291,6 +294,30 @@ const std::string& live_page_js() {
       });
       replace("events", te);
     }
+  }
+
+  // alpha after each stage of every set's cascades (report.json "alpha_stages"): the design's added
+  // sections, then the peaks the running designer added or removed on the twin; alpha / alpha of the
+  // first stage (the paper's single filter) as the designer's report shows it.
+  function renderStages(s) {
+    var t = el("table", {id: "stages-table"}), rows = 0;
+    t.appendChild(head(["design", "axis", "#", "stage", {t: "sections", num: 1}, {t: "\u03b1, 1/count", num: 1},
+                        {t: "\u03b1 / \u03b1 of the first stage", num: 1}]));
+    s.filters.forEach(function (fs) {
+      AX.forEach(function (a) {
+        var st = fs.axes[a].alpha_stages || [];
+        st.forEach(function (g, k) {
+          var tr = el("tr", {"data-design": String(fs.design_id), "data-axis": a});
+          [String(fs.design_id), LABEL[a], String(k + 1), g.what].forEach(function (c) { tr.appendChild(el("td", {}, c)); });
+          tr.appendChild(num(g.sections, null, 0));
+          tr.appendChild(num(g.alpha, "stage-" + fs.design_id + "-" + a + "-" + k, 4));
+          tr.appendChild(st[0].alpha > 0 ? num(g.alpha / st[0].alpha, null, 3) : el("td", {"class": "num muted"}, "\u2013"));
+          t.appendChild(tr);
+          ++rows;
+        });
+      });
+    });
+    replace("stages", rows ? t : el("p", {"class": "muted"}, "no cascade stages in the sets (a single filter each)"));
   }
 
   // Magnitude (dB) and phase (deg) over f (Hz, log) of every filtered axis' whole cascade in the set.

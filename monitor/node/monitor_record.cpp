@@ -115,6 +115,14 @@ json cascade_json(const net::AxisFiltersMsg& af) {
   return list;
 }
 
+// alpha after each stage of an axis' cascade (issue 20; the wire's AxisFilters.alpha_stages), as
+// filter.json's cascade_design.<axis>.stages has them.
+json stages_json(const net::AxisFiltersMsg& af) {
+  json st = json::array();
+  for (const auto& s : af.alpha_stages) st.push_back({{"what", s.what}, {"alpha", s.alpha}, {"sections", s.sections}});
+  return st;
+}
+
 json filter_json(const net::FilterSetMsg& f) {
   json jf = {{"design_id", f.design_id}, {"designer", f.designer}, {"frf_id", f.frf_id}, {"based_on_scan", f.based_on_scan}};
   json ax = json::object();
@@ -130,6 +138,7 @@ json filter_json(const net::FilterSetMsg& f) {
     ax[axis_name(a)] = {{"filters", list},
                         {"compensator", comp},
                         {"alpha", af.alpha},
+                        {"alpha_stages", stages_json(af)},
                         {"predicted_rms", {{"without", af.predicted_rms_without}, {"with", af.predicted_rms_with}}}};
   }
   jf["axes"] = ax;
@@ -369,15 +378,20 @@ std::vector<std::string> write_design_data(const MonitorData& d, const std::stri
     out.extra["filters_on_axis"] = fs.axes[axis].filters.size();
     // Every axis' whole cascade as the twin applied it (docs/data-formats.md filter.json "cascade"),
     // and each filtered axis' alpha and eq. 29 figures.
-    json cascade = json::object(), axes = json::object();
+    // How each cascade was reached (alpha per stage, from the wire) as the designer's cascade_design:
+    // the run's report shows it as the designer's report does.
+    json cascade = json::object(), axes = json::object(), design = json::object();
     for (int a = 0; a < kNumAxes; ++a) {
       const net::AxisFiltersMsg& af = fs.axes[a];
       if (af.filters.empty() && !af.compensator) continue;
       cascade[axis_name(a)] = cascade_json(af);
       axes[axis_name(a)] = {{"feasible", true}, {"alpha", af.alpha}};
+      if (!af.alpha_stages.empty())
+        design[axis_name(a)] = {{"alpha_single", af.alpha_stages.front().alpha}, {"stages", stages_json(af)}};
     }
     out.extra["cascade"] = cascade;
     out.extra["axes"] = axes;
+    if (!design.empty()) out.extra["cascade_design"] = design;
   } else {
     // No applied filter: the loop stayed as it was. Say why (the report shows the loop without filter).
     out.feasible = false;
@@ -491,6 +505,11 @@ net::FilterSetMsg filter_from_json(const json& j) {
                                       c->at("w_z_rad_s").get<double>(), c->at("w_p_rad_s").get<double>()};
     }
     f.axes[a].alpha = ax.at("alpha").get<double>();
+    // Absent in records written before the stages were recorded: none.
+    if (const auto st = ax.find("alpha_stages"); st != ax.end())
+      for (const auto& s : *st)
+        f.axes[a].alpha_stages.push_back(
+            {s.at("what").get<std::string>(), s.at("sections").get<std::uint32_t>(), s.at("alpha").get<double>()});
     f.axes[a].predicted_rms_without = ax.at("predicted_rms").at("without").get<double>();
     f.axes[a].predicted_rms_with = ax.at("predicted_rms").at("with").get<double>();
   }

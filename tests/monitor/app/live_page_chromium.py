@@ -12,7 +12,9 @@ and checks:
   * the page loaded nothing from anywhere but the monitor (every request to 127.0.0.1:PORT);
   * the spectrum of the designed axis is drawn (a non-empty SVG path);
   * every section of every axis' cascade (peaks and lead/lag) is a row of the filter table, the latest
-    set's filtered axes have Bode curves, and the rejected-sample counts equal report.json's.
+    set's filtered axes have Bode curves, and the rejected-sample counts equal report.json's;
+  * alpha after every cascade stage of every set (report.json alpha_stages) is a cell of the stage
+    table, exactly (none for a single filter).
 Exit 0 when all hold; 1 with the reasons otherwise; 77 (ctest: skipped) without Chromium.
 """
 import json
@@ -301,6 +303,13 @@ def main():
             got = sorted(a for a, n in probe["bode"] if n > 200)
             if got != sorted(want_axes * 2):
                 problems.append(f"Bode curves drawn for {got}, expected magnitude and phase of {want_axes}")
+        # alpha per cascade stage: one cell per stage of every set and axis, the full value exact.
+        want_stages = {f"stage-{fs['design_id']}-{a}-{k}": st["alpha"] for fs in report["filters"] for a in AXES
+                       for k, st in enumerate(fs["axes"][a].get("alpha_stages", []))}
+        got_stages = {k: float(v[0]) for k, v in cells.items() if k.startswith("stage-")}
+        if got_stages != want_stages:
+            problems.append(f"stage alphas on the page {got_stages} != report.json's {want_stages}")
+        compared += len(want_stages)
         # The rejected-sample counts per process and topic, as report.json's.
         want_rej = {f"rejected-{p}-{t}": n for p, topics in report.get("rejected_samples_by_process", {}).items()
                     for t, n in topics.items()}

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "designer/io/filter_cascade.h"
 #include "idl/memory_bus.h"
 #include "monitor/node/monitor_node.h"
 #include "monitor/node/monitor_record.h"
@@ -54,6 +55,9 @@ FilterSetMsg cascade_set() {
   f.axes[0].filters = {PeakFilter{41.1, 0.2, 0.01}, PeakFilter{47.12, 0.3, 0.03}};
   f.axes[0].compensator = LeadLag{LeadLagKind::lag, 300.0, 200.0};
   f.axes[0].alpha = 0.09;
+  // alpha after each stage (issue 20): alphas without a short decimal form, to be carried bit for bit.
+  f.axes[0].alpha_stages = {{"single filter (paper)", 1, 0.1 / 3.0}, {"peak 2 at 7.5 Hz", 2, 0.2 / 3.0},
+                            {"compensator", 3, 0.09}};
   f.axes[0].predicted_rms_without = 98.5;
   f.axes[0].predicted_rms_with = 20.25;
   f.axes[1].filters = {PeakFilter{60.0, 0.2, 0.02}};
@@ -98,6 +102,11 @@ TEST(MonitorCascade, EverySectionAndTheCompensatorAreRecordedReportedAndReadBack
   EXPECT_EQ(ax["y"]["compensator"], json::parse(R"({"kind": "lead", "w_z_rad_s": 150.0, "w_p_rad_s": 450.0})"));
   EXPECT_TRUE(ax["z"]["compensator"].is_null());
   EXPECT_EQ(ax["x"]["filters"].size(), 2u);
+  // alpha per stage, as on the wire; an axis without stages has an empty list.
+  ASSERT_EQ(ax["x"]["alpha_stages"].size(), 3u);
+  EXPECT_EQ(ax["x"]["alpha_stages"][1], (json{{"what", "peak 2 at 7.5 Hz"}, {"sections", 2}, {"alpha", 0.2 / 3.0}}));
+  EXPECT_EQ(ax["x"]["alpha_stages"][0]["alpha"].get<double>(), 0.1 / 3.0);
+  EXPECT_EQ(ax["y"]["alpha_stages"], json::array());
 
   // filters.csv: one row per section in series order, the older eleven columns first.
   EXPECT_EQ(slurp(dir / "filters.csv"),
@@ -120,6 +129,20 @@ TEST(MonitorCascade, EverySectionAndTheCompensatorAreRecordedReportedAndReadBack
     "y": [{"kind": "peak", "omega_rad_s": 60.0, "rho": 0.2, "eta": 0.02},
           {"kind": "lead", "w_z_rad_s": 150.0, "w_p_rad_s": 450.0}]})"));
   EXPECT_EQ(fj["axes"], json::parse(R"({"x": {"feasible": true, "alpha": 0.09}, "y": {"feasible": true, "alpha": 0.02}})"));
+  // ... and "cascade_design" the stages of the axes that have them, which the designer's strict reader
+  // (designer/io/filter_cascade.h, what the run's report.html is made with) takes as the designer's own.
+  EXPECT_FALSE(fj["cascade_design"].contains("y"));
+  const auto read = designer::read_filter_cascades(io::read_filter_json((dir / "filter.json").string()), "filter.json");
+  ASSERT_EQ(read.count(0), 1u);
+  const auto& st = read.at(0).stages;
+  ASSERT_EQ(st.size(), 3u);
+  EXPECT_EQ(st[0].what, "single filter (paper)");
+  EXPECT_EQ(st[0].alpha, 0.1 / 3.0);
+  EXPECT_EQ(st[1].alpha, 0.2 / 3.0);
+  EXPECT_EQ(st[1].sections, 2);
+  EXPECT_EQ(st[2].what, "compensator");
+  EXPECT_EQ(read.at(0).alpha_single, 0.1 / 3.0);
+  EXPECT_TRUE(read.at(1).stages.empty());
 
   // The record gives the same set back (a resumed monitor, a rebuilt report).
   const monitor::RecordContents rc = monitor::read_record(dir.string());
@@ -131,6 +154,8 @@ TEST(MonitorCascade, EverySectionAndTheCompensatorAreRecordedReportedAndReadBack
   EXPECT_EQ(back.axes[0].compensator->w_p_rad_s, 200.0);
   EXPECT_EQ(back.axes[1].compensator->kind, LeadLagKind::lead);
   EXPECT_FALSE(back.axes[2].compensator);
+  ASSERT_EQ(back.axes[0].alpha_stages.size(), 3u);
+  EXPECT_EQ(back.axes[0].alpha_stages[1].alpha, 0.2 / 3.0);
   EXPECT_EQ(monitor::filter_json(back), monitor::filter_json(cascade_set()));
 }
 
@@ -139,7 +164,10 @@ TEST(MonitorCascade, ARecordLineWithoutACompensatorKeyIsASetWithoutOne) {
   const fs::path dir = fresh_dir("oldrecord");
   FilterSetMsg f = cascade_set();
   nlohmann::json line = monitor::filter_json(f);
-  for (auto& [name, a] : line["axes"].items()) a.erase("compensator");
+  for (auto& [name, a] : line["axes"].items()) {
+    a.erase("compensator");
+    a.erase("alpha_stages");  // recorded since issue 20's stages: absent in older lines
+  }
   line["type"] = "filter";
   { std::ofstream(dir / "record.jsonl") << R"({"type":"start","pid":1,"epoch_s":0,"resumed":false,"t_s":0})" << "\n"
                                         << line.dump() << "\n"; }
@@ -147,4 +175,5 @@ TEST(MonitorCascade, ARecordLineWithoutACompensatorKeyIsASetWithoutOne) {
   ASSERT_EQ(rc.data.filters.count(7), 1u);
   EXPECT_FALSE(rc.data.filters.at(7).axes[0].compensator);
   EXPECT_EQ(rc.data.filters.at(7).axes[0].filters.size(), 2u);
+  EXPECT_TRUE(rc.data.filters.at(7).axes[0].alpha_stages.empty());
 }
