@@ -863,12 +863,47 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
   // A running cascade that maximized alpha sits on its binding constraint (e.g. the circle near the
   // crossover): with it as it runs, any added peak violates it. So the running peaks of the axis are
   // narrowed by a factor s (rho and eta times s: the same frequency and the same depth rho / eta on
-  // the line, less phase lag away from it; eq. 22 still holds), the largest s of the list that makes
-  // room, and the new peak is designed on that loop (C F_kept(s)) from the measured errors mapped to
-  // it by eq. 29 (a small map: the same filters, narrower). Every candidate is checked directly on
-  // eqs. 20-22 of the whole cascade.
+  // the line, less phase lag away from it; eq. 22 still holds), and the new peak is designed on that
+  // loop (C F_kept(s)) from the measured errors mapped to it by eq. 29 (a small map: the same
+  // filters, narrower). Every candidate is checked directly on eqs. 20-22 of the whole cascade.
+  //
+  // s is the largest that makes room (the running filters changed as little as the new line needs),
+  // found by bisection on [s_min, 1) (s = 1, as they run, is grow_cascade's attempt), both ends and
+  // the resolution from the data: near omega a peak's gain is (delta^2 + rho^2) / (delta^2 + eta^2)
+  // in delta = (w - omega) / omega, half its peak gain in dB at delta = sqrt(rho eta): its relative
+  // half width, s sqrt(rho eta) once narrowed. The running lines were found on the FRF points, so a
+  // line may sit up to half an FRF interval (df / f, relative) off its peak's omega: s_min keeps every
+  // narrowed half width at least that (narrower, the line may fall outside its own filter's band).
+  // The bisection stops when two candidates' widest half widths differ by less than one FRF interval
+  // (the data cannot tell them apart).
   last_in_loop_failure_.clear();
-  for (double s : {0.7, 0.5, 0.35, 0.25}) {  // s = 1 (as they run) is grow_cascade's attempt
+  const auto& peaks = kept.axes[axis].filters;
+  if (peaks.empty()) {
+    last_in_loop_failure_ = "no running peak on " + axis_name(axis) + " to narrow";
+    return std::nullopt;
+  }
+  double s_min = 0.0, width_max = 0.0, step_min = INFINITY;
+  for (const auto& p : peaks) {
+    const double f = p.omega_rad_s / (2 * M_PI);
+    const auto& fk = plant_.freq_hz;
+    const std::size_t k = static_cast<std::size_t>(std::upper_bound(fk.begin(), fk.end(), f) - fk.begin());
+    const std::size_t hi = std::clamp<std::size_t>(k, 1, fk.size() - 1);
+    const double df = (fk[hi] - fk[hi - 1]) / f;  // the FRF interval at the peak, relative
+    const double w = std::sqrt(p.rho * p.eta);
+    s_min = std::max(s_min, 0.5 * df / w);
+    width_max = std::max(width_max, w);
+    step_min = std::min(step_min, df);
+  }
+  std::ostringstream range;
+  range.precision(3);
+  range << "s in [" << s_min << ", 1) to within " << step_min / width_max;
+  if (!(s_min < 1.0)) {
+    last_in_loop_failure_ = "the running " + axis_name(axis) +
+                            " peaks cannot be narrowed: their half widths are already within half an FRF interval";
+    return std::nullopt;
+  }
+  bool hard_failure = false;
+  auto attempt = [&](double s) -> std::optional<InLoopGrowth> {
     InLoopGrowth g;
     g.base = kept;
     for (auto& p : g.base.axes[axis].filters) {
@@ -877,11 +912,16 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
     }
     std::ostringstream why;
     why.precision(4);
-    if (!check_cascade(grid, sections_of(g.base.axes[axis]), 0.0).holds()) continue;
+    if (!check_cascade(grid, sections_of(g.base.axes[axis]), 0.0).holds()) {
+      why << "the running peaks narrowed to " << s << " x (rho, eta) fail eqs. 20-22";
+      last_in_loop_failure_ = why.str();
+      return std::nullopt;
+    }
     try {
       g.errors = eq29_->transform_cascades(scan.record, bank_of(running), bank_of(g.base), kRemovalMaxGain);
     } catch (const std::invalid_argument& e) {
       last_in_loop_failure_ = std::string("the running loop's errors: ") + e.what();
+      hard_failure = true;
       return std::nullopt;
     }
     DesignInput in;
@@ -897,13 +937,14 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
       r = design_peak_filter(in, opt);
     } catch (const std::invalid_argument& e) {
       last_in_loop_failure_ = std::string("a peak on the running loop: input rejected: ") + e.what();
+      hard_failure = true;
       return std::nullopt;
     }
     if (!r.feasible()) {
       why << "a peak at " << line_hz << " Hz on the running loop (its peaks narrowed to " << s
           << "): " << to_string(r.status);
       last_in_loop_failure_ = why.str();
-      continue;
+      return std::nullopt;
     }
     g.sections = sections_of(g.base.axes[axis]);
     g.sections.insert(g.sections.begin() + static_cast<std::ptrdiff_t>(g.base.axes[axis].filters.size()),
@@ -913,15 +954,33 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
       why << "a peak at " << r.filter.omega_rad_s / (2 * M_PI) << " Hz on the running loop (narrowed to " << s
           << ") fails the whole cascade's check: " << chk.violation_summary();
       last_in_loop_failure_ = why.str();
-      continue;
+      return std::nullopt;
     }
     why << "added a peak at " << r.filter.omega_rad_s / (2 * M_PI) << " Hz (rho " << r.filter.rho << ", eta "
         << r.filter.eta << "), designed on the loop with the running filters in it from the measured errors";
-    why << ", the running peaks narrowed to " << s << " x (rho, eta): same frequencies and depths";
+    why << ", the running peaks narrowed to " << s << " x (rho, eta): same frequencies and depths (the largest "
+        << range.str() << " that makes room)";
     g.note = why.str();
     return g;
+  };
+  std::optional<InLoopGrowth> best = attempt(s_min);  // the most room the data allow: none there, none at all
+  if (!best) {
+    if (!hard_failure) last_in_loop_failure_ += " (the narrowest, " + range.str() + ")";
+    return std::nullopt;
   }
-  return std::nullopt;
+  const std::string failure_at_min = last_in_loop_failure_;
+  for (double lo = s_min, hi = 1.0; (hi - lo) * width_max > step_min && !hard_failure;) {
+    const double mid = 0.5 * (lo + hi);
+    if (auto g = attempt(mid)) {
+      best = std::move(g);
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  if (hard_failure) return std::nullopt;
+  last_in_loop_failure_ = failure_at_min;
+  return best;
 }
 
 std::optional<std::uint32_t> DesignerNode::earlier_set_with_peaks_of(const net::FilterSetMsg& set,

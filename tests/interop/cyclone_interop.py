@@ -64,8 +64,11 @@ def read_filter_sets(path):
         for l in lines[i + 1:i + 7]:
             f = l.split()
             n = int(f[3])
+            m = int(f[4 + 3 * n])  # the cascade stages after the filters: alpha, sections
+            st = f[5 + 3 * n:]
             axes.append(dict(alpha=float.fromhex(f[0]), without=float.fromhex(f[1]), with_=float.fromhex(f[2]),
-                             filters=[tuple(float.fromhex(x) for x in f[4 + 3 * j:7 + 3 * j]) for j in range(n)]))
+                             filters=[tuple(float.fromhex(x) for x in f[4 + 3 * j:7 + 3 * j]) for j in range(n)],
+                             stages=[(float.fromhex(st[2 * j]), int(st[2 * j + 1])) for j in range(m)]))
         sets[int(design_id)] = axes
     return sets
 
@@ -208,6 +211,13 @@ def main():
         check(all(got[i]["without"] == fj["predicted_rms"][a]["without"] and
                   got[i]["with_"] == fj["predicted_rms"][a]["with"] for i, a in enumerate(scantwin.AXES)),
               "filter set: eq. 29 predictions of the six axes bit-exact with filter.json")
+    # alpha per cascade stage of every set and axis, bit-exact with the monitor's report.json (Fast DDS).
+    for fs in report_json["filters"]:
+        cy_set = sets.get(fs["design_id"])
+        if check(cy_set is not None, "filter set %d of report.json received over Cyclone" % fs["design_id"]):
+            want = [[(s["alpha"], s["sections"]) for s in fs["axes"][a].get("alpha_stages", [])] for a in scantwin.AXES]
+            check([ax["stages"] for ax in cy_set] == want,
+                  "filter set %d: alpha per cascade stage of the six axes bit-exact with report.json" % fs["design_id"])
 
     check((run / "run.mat").is_file(), "twin run wrote run.mat")
     if (run / "run.mat").is_file():

@@ -9,7 +9,8 @@
  *   errors.txt     per chunk: scan_id region regions_in_scan first_sample region_samples design_id
  *                  sample_period_s n, then the n*6 samples (sample-major, as on the wire)
  *   filters.txt    per filter set: design_id designer frf_id based_on_scan, then per axis: alpha
- *                  predicted_rms_without predicted_rms_with n and n x (omega_rad_s rho eta)
+ *                  predicted_rms_without predicted_rms_with n and n x (omega_rad_s rho eta), then m and
+ *                  m x (alpha sections) of the axis' cascade stages (alpha_stages)
  *   encodings.txt  per topic: samples seen and the first 2 bytes (encapsulation id) of each: 0x0001
  *                  CDR_LE = XCDR1 little endian (what ScanTwin promises), 0x0007 / 0x0009 = XCDR2
  *   ready          created once the readers exist (the test starts `twin run` after it)
@@ -158,6 +159,10 @@ int main(int argc, char** argv) {
           for (uint32_t j = 0; j < x->filters._length; ++j)
             fprintf(fl, " %a %a %a", x->filters._buffer[j].omega_rad_s, x->filters._buffer[j].rho,
                     x->filters._buffer[j].eta);
+          /* alpha per cascade stage (issue 20): count, then alpha and sections of each */
+          fprintf(fl, " %" PRIu32, x->alpha_stages._length);
+          for (uint32_t j = 0; j < x->alpha_stages._length; ++j)
+            fprintf(fl, " %a %" PRIu32, x->alpha_stages._buffer[j].alpha, x->alpha_stages._buffer[j].sections);
           fputc('\n', fl);
         }
       }
