@@ -7,12 +7,13 @@
 # peaks there (6.54 and 11.68 Hz: filters 2). From scan 5 the coarse stage's cross beam rings at
 # 15 Hz (operation.line_schedule: its beam mode, moved from 7.5 Hz to 15 Hz, gets 1 N): a new line.
 # The running cascade sits on the circle condition near crossover (alpha was maximized), so no peak
-# fits with it as it runs; the designer narrows the running peaks to 0.7 x (rho, eta) (same
-# frequencies, same depth on their lines) and designs the 15 Hz peak on that loop from the measured
-# errors. From scan 14 the beam is quiet again (0 N): the 15 Hz peak has lost its line and is removed,
-# and the two running peaks get back the widths of the set before the growth. Measured (golden):
-# x 51.9 count without filter; 6.47 with the two peaks; 20.5 when the line appears; 8.54 with three;
-# 6.47 again with two. Paced at 20x real time (2.9 s per scan): the growth takes ~6 s to design.
+# fits with it as it runs; the designer narrows the running peaks (same frequencies, same depth on
+# their lines; 0.945 x (rho, eta) here, the narrowing its eq. 29 prediction on the running loop
+# prefers, docs/designer-node.md) and designs the 15 Hz peak on that loop from the measured errors.
+# From scan 14 the beam is quiet again (0 N): the 15 Hz peak has lost its line and is removed, and
+# the two running peaks get back the widths of the set before the growth. Measured (golden): x 51.9
+# count without filter; 6.47 with the two peaks; 20.5 when the line appears; 7.38 with three (8.54
+# with the fixed 0.7 narrowing before); 6.47 again with two. Paced at 20x real time (2.9 s per scan): the growth takes ~6 s to design.
 name: "cascade_grow_shrink"
 seed: 20240613
 control_rate_hz: 10000.0

@@ -867,15 +867,19 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
   // loop (C F_kept(s)) from the measured errors mapped to it by eq. 29 (a small map: the same
   // filters, narrower). Every candidate is checked directly on eqs. 20-22 of the whole cascade.
   //
-  // s is the largest that makes room (the running filters changed as little as the new line needs),
-  // found by bisection on [s_min, 1) (s = 1, as they run, is grow_cascade's attempt), both ends and
-  // the resolution from the data: near omega a peak's gain is (delta^2 + rho^2) / (delta^2 + eta^2)
-  // in delta = (w - omega) / omega, half its peak gain in dB at delta = sqrt(rho eta): its relative
-  // half width, s sqrt(rho eta) once narrowed. The running lines were found on the FRF points, so a
-  // line may sit up to half an FRF interval (df / f, relative) off its peak's omega: s_min keeps every
-  // narrowed half width at least that (narrower, the line may fall outside its own filter's band).
-  // The bisection stops when two candidates' widest half widths differ by less than one FRF interval
-  // (the data cannot tell them apart).
+  // s follows from the data: the grown cascade's eq. 29 RMS of the axis (on the running loop, from
+  // the measured errors) over s in [s_min, 1) (s = 1, as they run, is grow_cascade's attempt). It is
+  // high at both ends: near 1 there is little room for the new peak, near s_min the running peaks
+  // are so narrow that their own lines lose suppression. The narrowest allowed: near omega a peak's
+  // gain is (delta^2 + rho^2) / (delta^2 + eta^2) in delta = (w - omega) / omega, half its peak gain
+  // in dB at delta = sqrt(rho eta): its relative half width, s sqrt(rho eta) once narrowed. The
+  // running lines were found on the FRF points, so a line may sit up to half an FRF interval (df / f,
+  // relative) off its peak's omega: s_min keeps every narrowed half width at least that (narrower,
+  // the line may fall outside its own filter's band). A golden-section search for the lowest RMS (an
+  // s that makes no room counts as infinite), stopped when the bracket's widest half widths differ by
+  // less than one FRF interval (the data cannot tell them apart); of the points tried, the largest s
+  // (the running filters changed least) whose RMS the lowest does not beat by cascade_redesign_margin
+  // (the margin by which the designer prefers one cascade to another) is taken.
   last_in_loop_failure_.clear();
   const auto& peaks = kept.axes[axis].filters;
   if (peaks.empty()) {
@@ -903,6 +907,7 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
     return std::nullopt;
   }
   bool hard_failure = false;
+  double rms = 0.0;  // of the last feasible attempt: eq. 29 RMS of the axis with the grown cascade
   auto attempt = [&](double s) -> std::optional<InLoopGrowth> {
     InLoopGrowth g;
     g.base = kept;
@@ -956,31 +961,62 @@ std::optional<DesignerNode::InLoopGrowth> DesignerNode::grow_in_loop(const net::
       last_in_loop_failure_ = why.str();
       return std::nullopt;
     }
+    Eq29Predictor on_loop(plant_, in.controller);
+    rms = pooled_rms(on_loop.predict(g.errors, axis, r.filter))[axis];
     why << "added a peak at " << r.filter.omega_rad_s / (2 * M_PI) << " Hz (rho " << r.filter.rho << ", eta "
         << r.filter.eta << "), designed on the loop with the running filters in it from the measured errors";
-    why << ", the running peaks narrowed to " << s << " x (rho, eta): same frequencies and depths (the largest "
-        << range.str() << " that makes room)";
+    why << ", the running peaks narrowed to " << s << " x (rho, eta): same frequencies and depths";
     g.note = why.str();
     return g;
   };
-  std::optional<InLoopGrowth> best = attempt(s_min);  // the most room the data allow: none there, none at all
-  if (!best) {
+  struct Tried {
+    double s, rms;
+    InLoopGrowth g;
+  };
+  std::vector<Tried> tried;  // the feasible points
+  auto f = [&](double s) -> double {
+    auto g = attempt(s);
+    if (!g) return INFINITY;
+    tried.push_back({s, rms, std::move(*g)});
+    return rms;
+  };
+  if (!std::isfinite(f(s_min))) {  // the most room the data allow: none there, none at all
     if (!hard_failure) last_in_loop_failure_ += " (the narrowest, " + range.str() + ")";
     return std::nullopt;
   }
   const std::string failure_at_min = last_in_loop_failure_;
-  for (double lo = s_min, hi = 1.0; (hi - lo) * width_max > step_min && !hard_failure;) {
-    const double mid = 0.5 * (lo + hi);
-    if (auto g = attempt(mid)) {
-      best = std::move(g);
-      lo = mid;
+  const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = s_min, b = 1.0, c = b - phi * (b - a), d = a + phi * (b - a);
+  double fc = f(c), fd = f(d);
+  while ((b - a) * width_max > step_min && !hard_failure) {
+    if (fc <= fd) {  // the lowest lies in [a, d]
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - phi * (b - a);
+      fc = f(c);
     } else {
-      hi = mid;
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + phi * (b - a);
+      fd = f(d);
     }
   }
   if (hard_failure) return std::nullopt;
+  double lowest = INFINITY;
+  for (const Tried& t : tried) lowest = std::min(lowest, t.rms);
+  const Tried* best = nullptr;
+  for (const Tried& t : tried)
+    if ((1.0 - o_.cascade_redesign_margin) * t.rms <= lowest && (best == nullptr || t.s > best->s)) best = &t;
+  std::ostringstream n;
+  n.precision(4);
+  n << " (s from " << range.str() << ", " << tried.size() << " points with room: eq. 29 RMS " << axis_name(axis) << " "
+    << best->rms << " count, the lowest " << lowest << ", the narrowest " << tried.front().rms << ")";
+  InLoopGrowth out = best->g;
+  out.note += n.str();
   last_in_loop_failure_ = failure_at_min;
-  return best;
+  return out;
 }
 
 std::optional<std::uint32_t> DesignerNode::earlier_set_with_peaks_of(const net::FilterSetMsg& set,

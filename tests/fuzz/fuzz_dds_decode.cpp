@@ -78,6 +78,7 @@ void write_seeds(const std::string& dir) {
   fs.axes[0].filters.push_back(PeakFilter{40.0, 0.3, 0.01});
   fs.axes[0].compensator = LeadLag::of(100.0, 200.0);  // issue 20: a cascade's lead/lag
   fs.axes[0].alpha = 0.1;
+  fs.axes[0].alpha_stages = {{"single filter (paper)", 1, 0.1}};  // issue 20: alpha per cascade stage
   write_seed(dir, "filter_set", 2, fs);
   RmsReportMsg r;
   r.scan_id = 1;
