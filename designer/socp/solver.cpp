@@ -27,6 +27,7 @@
 #include "designer/socp/equilibration.h"
 #include "designer/socp/huge_alloc.h"
 #include "designer/socp/kkt.h"
+#include "designer/socp/rebalance.h"
 #include "designer/socp/target.h"
 #include "designer/socp/termination.h"
 
@@ -68,6 +69,13 @@ struct Iterate {
   Eigen::Map<Eigen::VectorXd> z, s;  // in the work arena or the result's storage
   double tau = 1, kappa = 1;
   Iterate(double* zp, double* sp, Eigen::Index m) : z(zp, m), s(sp, m) {}
+};
+
+// An iterate of the homogeneous embedding in the user's units, not divided by tau (x = D x~, y = E_A y~,
+// s = s~ / E_G, z = E_G z~): what a rebalancing restart hands to the next solver (rebalance.h).
+struct WarmStart {
+  Eigen::VectorXd x, y, z, s;
+  double tau = 1, kappa = 1;
 };
 
 // One block for the m-sized vectors that every iteration touches (iterates, direction buffers, u), from
@@ -117,6 +125,22 @@ void shift_into_cone(const ConeLayout& K, VecOut u) {
   if (margin <= 1e-8 * std::max(1.0, u.norm())) add_identity(K, 1.0 - margin, u);
 }
 
+// f(i0, i1, eg) for every block of rows (an orthant row or a whole cone) with its scale E_G.
+template <class F>
+void for_each_block(const ScaledProblem& P, F&& f) {
+  const ConeLayout& K = P.cones;
+  for (int i = 0; i < K.num_nonneg; ++i) f(i, i + 1, P.EGb[i]);
+  for (int j = 0; j < K.num_soc(); ++j)
+    f(K.soc_offsets[j], K.soc_offsets[j] + K.soc_dims[j], P.EGb[K.num_nonneg + j]);
+}
+
+void set_residuals(Result& r, const IterateMetrics& m) {
+  r.primal_residual = m.pres;
+  r.dual_residual = m.dres;
+  r.gap = m.gap;
+  r.relative_gap = m.relgap;
+}
+
 // Fills r (whose s and z are sized m and may be its own storage: each entry is read before it is
 // written) and returns it.
 Result make_result(Result& r, Status status, const ScaledProblem& P, const Iterate& it, const IterateMetrics& m,
@@ -135,15 +159,12 @@ Result make_result(Result& r, Status status, const ScaledProblem& P, const Itera
   // s = fx s~ ./ E_G, z = fy E_G .* z~ with E_G per block (equilibration.h).
   const ConeLayout& K = P.cones;
   if (r.s.size() != K.num_rows || r.z.size() != K.num_rows) throw std::logic_error("make_result: s, z not sized m");
-  auto unscale = [&](int i0, int i1, double eg) {
+  for_each_block(P, [&](int i0, int i1, double eg) {
     for (int i = i0; i < i1; ++i) {
       r.s[i] = fx * (it.s[i] / eg);
       r.z[i] = fy * (eg * it.z[i]);
     }
-  };
-  for (int i = 0; i < K.num_nonneg; ++i) unscale(i, i + 1, P.EGb[i]);
-  for (int j = 0; j < K.num_soc(); ++j)
-    unscale(K.soc_offsets[j], K.soc_offsets[j] + K.soc_dims[j], P.EGb[K.num_nonneg + j]);
+  });
   r.y = fy * P.EA.cwiseProduct(it.y);
   if (status == Status::PrimalInfeasible) {
     r.primal_objective = kInf;
@@ -155,10 +176,7 @@ Result make_result(Result& r, Status status, const ScaledProblem& P, const Itera
     r.primal_objective = m.pcost;
     r.dual_objective = m.dcost;
   }
-  r.primal_residual = m.pres;
-  r.dual_residual = m.dres;
-  r.gap = m.gap;
-  r.relative_gap = m.relgap;
+  set_residuals(r, m);
   return std::move(r);
 }
 
@@ -212,12 +230,26 @@ Result result_with_cone_storage(int m) {
 // solve needs them; the arena scope comes first so that it outlives every array carved from it.
 class InteriorPointSolver {
  public:
-  InteriorPointSolver(const Problem& problem, const Settings& settings, Clock::time_point t0);
+  // warm (optional): start from that iterate instead of the initial point, counting iterations from
+  // first_iteration; may_rebalance: stop for a re-centering of cones (rebalance.h) on the full KKT path.
+  InteriorPointSolver(const Problem& problem, const Settings& settings, Clock::time_point t0,
+                      const WarmStart* warm = nullptr, bool may_rebalance = false, int first_iteration = 0,
+                      const std::vector<char>* boosted_cones = nullptr);
   InteriorPointSolver(const InteriorPointSolver&) = delete;
   InteriorPointSolver& operator=(const InteriorPointSolver&) = delete;
   Result run();
+  // After run(): whether it stopped for a re-centering, the cones to boost and the iterate to continue
+  // from (user's units), and what this solver's solves cost.
+  bool rebalance_requested() const { return !plan_.empty(); }
+  const std::vector<ConeBoost>& rebalance_plan() const { return plan_; }
+  const WarmStart& exported_iterate() const { return exported_; }
+  int iterations() const { return iter_; }
+  int linear_solves() const { return kkt_.total_solves(); }
+  int refinement_steps() const { return kkt_.total_refinements(); }
 
  private:
+  bool plan_rebalance();
+  WarmStart export_iterate() const;
   bool set_initial_point();
   Result initial_point_failed();
   void compute_residuals();
@@ -274,9 +306,16 @@ class InteriorPointSolver {
   // side (taken in the step's pass; scaling_ok_: whether the scaling exists).
   bool step_pass_done_ = false, scaling_ok_ = false;
   std::FILE* const log_;
+  const WarmStart* const warm_;
+  const bool may_rebalance_;
+  const std::vector<char>* const boosted_cones_;  // per cone: re-centered already (null: none)
+  std::vector<ConeBoost> plan_;
+  WarmStart exported_;
 };
 
-InteriorPointSolver::InteriorPointSolver(const Problem& problem, const Settings& settings, Clock::time_point t0)
+InteriorPointSolver::InteriorPointSolver(const Problem& problem, const Settings& settings, Clock::time_point t0,
+                                         const WarmStart* warm, bool may_rebalance, int first_iteration,
+                                         const std::vector<char>* boosted_cones)
     : t0_(t0),
       settings_(settings),
       arena_scope_(arena_reserve_bytes(problem)),
@@ -298,7 +337,15 @@ InteriorPointSolver::InteriorPointSolver(const Problem& problem, const Settings&
       qz_(arena_.map(kQz)),
       u_(arena_.map(kSBuffer)),
       db_{arena_.map(kZBuffer), arena_.map(kSBuffer), arena_.map(kZBuffer), arena_.map(kSBuffer)},
-      log_(settings.log_file ? settings.log_file : stdout) {}
+      iter_(first_iteration),
+      log_(settings.log_file ? settings.log_file : stdout),
+      warm_(warm),
+      // Only the full KKT path: the normal equations serve the CCP, whose cones never get there
+      // (and whose results stay bit-identical).
+      may_rebalance_(may_rebalance && !settings.dense_reference_backend &&
+                     (settings.kkt_path == KktPath::Auto ? choose_kkt_path(P_) : settings.kkt_path) ==
+                         KktPath::FullKkt),
+      boosted_cones_(boosted_cones) {}
 
 Result InteriorPointSolver::run() {
   if (!set_initial_point()) return initial_point_failed();
@@ -310,6 +357,10 @@ Result InteriorPointSolver::run() {
     if (verdict != Verdict::Continue) return finish(status_of(verdict), *cur_, met_);
     remember_if_best();
     if (iter_ >= settings_.max_iterations) break;
+    if (may_rebalance_ && plan_rebalance()) {
+      exported_ = export_iterate();  // before any result is made: make_result unscales into cur_'s storage
+      return Result{};
+    }
     if (!update_kkt() || !predictor() || !corrector() || !take_step()) {
       stop = Status::NumericalError;
       break;
@@ -323,6 +374,19 @@ Result InteriorPointSolver::run() {
 bool InteriorPointSolver::set_initial_point() {
   set_identity_scaling(K_, W_);
   Iterate& start = *cur_;
+  if (warm_) {  // into the scaled space: x~ = x / D, y~ = y / E_A, s~ = E_G s, z~ = z / E_G
+    start.x = warm_->x.cwiseQuotient(P_.D);
+    start.y = warm_->y.cwiseQuotient(P_.EA);
+    for_each_block(P_, [&](int i0, int i1, double eg) {
+      for (int i = i0; i < i1; ++i) {
+        start.s[i] = eg * warm_->s[i];
+        start.z[i] = warm_->z[i] / eg;
+      }
+    });
+    start.tau = warm_->tau;
+    start.kappa = warm_->kappa;
+    return true;
+  }
   const Eigen::VectorXd zero_n = Eigen::VectorXd::Zero(n_), zero_p = Eigen::VectorXd::Zero(p_);
   Eigen::VectorXd unused_x, unused_y;
   if (!kkt_.factor(W_) || !kkt_.solve(zero_n, P_.b, P_.h, start.x, unused_y, z1_)) return false;
@@ -457,6 +521,47 @@ bool InteriorPointSolver::take_step() {
          std::isfinite(cur_->kappa);
 }
 
+// The cones of dimension 2 .. kRebalanceMaxDim whose relative margin is below kRebalanceMargin, each
+// with its half-angle boost (rebalance.h); true if there is one. Relative margins and the NT point do
+// not depend on the per-cone equilibration scale, so the boosts computed here are the user-space ones.
+bool InteriorPointSolver::plan_rebalance() {
+  const double* s = cur_->s.data();
+  const double* z = cur_->z.data();
+  for (int j = 0; j < K_.num_soc(); ++j) {
+    const int q = K_.soc_dims[j], o = K_.soc_offsets[j];
+    if (q < 2 || q > kRebalanceMaxDim || (boosted_cones_ && (*boosted_cones_)[j]) ||
+        !(relative_margin(s + o, z + o, q) < kRebalanceMargin))
+      continue;
+    ConeBoost b;
+    if (!half_angle_boost(s + o, z + o, q, b)) continue;
+    b.cone = j;
+    b.offset = o;
+    plan_.push_back(std::move(b));
+  }
+  if (settings_.verbose)
+    for (const ConeBoost& b : plan_)
+      std::fprintf(log_, "rebalance: cone %d (dim %d) relative margin %.2e, boost e^theta = %.3g; restart\n", b.cone,
+                   b.dim, relative_margin(s + b.offset, z + b.offset, b.dim), std::exp(b.theta));
+  return !plan_.empty();
+}
+
+WarmStart InteriorPointSolver::export_iterate() const {
+  WarmStart w;
+  w.x = P_.D.cwiseProduct(cur_->x);
+  w.y = P_.EA.cwiseProduct(cur_->y);
+  w.s.resize(m_);
+  w.z.resize(m_);
+  for_each_block(P_, [&](int i0, int i1, double eg) {
+    for (int i = i0; i < i1; ++i) {
+      w.s[i] = cur_->s[i] / eg;
+      w.z[i] = eg * cur_->z[i];
+    }
+  });
+  w.tau = cur_->tau;
+  w.kappa = cur_->kappa;
+  return w;
+}
+
 // No full-accuracy verdict: the best iterate at reduced accuracy, else the reason (stop) with the best
 // iterate (numerical trouble) or the last one (iteration limit).
 Result InteriorPointSolver::best_iterate_result(Status stop) {
@@ -521,6 +626,64 @@ void set_certificate_residual(const Problem& P, Result& r) {
   }
   if (!std::isfinite(r.certificate_residual)) r.certificate_residual = kInf;
 }
+
+// The iteration with up to kMaxRebalances re-centerings (rebalance.h): each one a warm restart on the
+// problem with the flagged cones boosted, the iterate carried over. A result of a boosted problem is
+// mapped back into the user's coordinates and its status and residuals are those of the user's
+// problem: "solved" only if its own residuals and gap meet the tolerances (else "inaccurate" if they
+// meet the reduced ones, else numerical error).
+Result run_with_rebalancing(const Problem& problem, const Settings& settings, Clock::time_point t0) {
+  std::vector<std::vector<ConeBoost>> rounds;
+  std::vector<char> boosted_cones(problem.soc_dims.size(), 0);
+  Problem boosted;
+  WarmStart warm;
+  int first_iteration = 0, solves = 0, refinements = 0;
+  for (;;) {
+    const Problem& current = rounds.empty() ? problem : boosted;
+    InteriorPointSolver solver(current, settings, t0, rounds.empty() ? nullptr : &warm,
+                               static_cast<int>(rounds.size()) < kMaxRebalances, first_iteration, &boosted_cones);
+    Result r = solver.run();
+    if (solver.rebalance_requested()) {
+      const std::vector<ConeBoost>& plan = solver.rebalance_plan();
+      warm = solver.exported_iterate();
+      for (const ConeBoost& b : plan) {  // s' = B s, z' = B^{-T} z
+        boosted_cones[static_cast<size_t>(b.cone)] = 1;
+        apply_boost(b.axis, -b.theta, warm.s.data() + b.offset, b.dim);
+        apply_boost(b.axis, +b.theta, warm.z.data() + b.offset, b.dim);
+      }
+      boosted = boosted_problem(current, plan);
+      rounds.push_back(plan);
+      first_iteration = solver.iterations();
+      solves += solver.linear_solves();
+      refinements += solver.refinement_steps();
+      continue;
+    }
+    r.linear_solves += solves;
+    r.refinement_steps += refinements;
+    if (rounds.empty()) return r;
+    for (auto it = rounds.rbegin(); it != rounds.rend(); ++it) unboost_cone_vectors(*it, r.s, r.z);
+    if (r.status == Status::Solved || r.status == Status::Inaccurate || r.status == Status::NumericalError ||
+        r.status == Status::MaxIterations) {
+      const IterateMetrics m = user_space_metrics(problem, r.x, r.y, r.z, r.s);
+      r.primal_objective = m.pcost;
+      r.dual_objective = m.dcost;
+      set_residuals(r, m);
+      if (r.status == Status::Solved || r.status == Status::Inaccurate) {
+        if (meets_optimality(m, settings.feastol, settings.abstol, settings.reltol))
+          r.status = Status::Solved;
+        else if (meets_optimality(m, settings.feastol_inacc, settings.abstol_inacc, settings.reltol_inacc))
+          r.status = Status::Inaccurate;
+        else
+          r.status = Status::NumericalError;
+      }
+      if (settings.verbose)
+        std::fprintf(settings.log_file ? settings.log_file : stdout,
+                     "rebalanced result in the original coordinates: pres %.2e dres %.2e gap %.2e relgap %.2e\n",
+                     m.pres, m.dres, m.gap, m.relgap);
+    }
+    return r;
+  }
+}
 }  // namespace
 
 Result solve(const Problem& problem, const Settings& settings) {
@@ -564,11 +727,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     }
     reduced.A.resize(k, problem.num_variables());
     reduced.A.setFromTriplets(tr.begin(), tr.end());
-    Result r;
-    {
-      InteriorPointSolver solver(reduced, settings, t0);
-      r = solver.run();
-    }
+    Result r = run_with_rebalancing(reduced, settings, t0);
     // The dropped rows' multipliers are 0: A'y and b'y are those of the reduced problem.
     Eigen::VectorXd y = Eigen::VectorXd::Zero(problem.num_equalities());
     for (int i = 0; i < k; ++i) y[pre.kept[i]] = r.y[i];
@@ -577,11 +736,7 @@ Result solve(const Problem& problem, const Settings& settings) {
     r.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
     return r;
   }
-  Result r;
-  {
-    InteriorPointSolver solver(problem, settings, t0);
-    r = solver.run();
-  }
+  Result r = run_with_rebalancing(problem, settings, t0);
   set_certificate_residual(problem, r);
   return r;
 }

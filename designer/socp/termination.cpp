@@ -327,6 +327,15 @@ bool step_residuals_and_scaling(const ScaledProblem& P, const Eigen::VectorXd& x
                              qz.data(), &scaling_ok, groups);
 }
 
+namespace {
+// gap / -pcost (pcost < 0) or gap / dcost (dcost > 0), else +inf (ECOS's relative gap).
+double relative_gap(double gap, double pcost, double dcost) {
+  if (pcost < 0.0) return gap / (-pcost);
+  if (dcost > 0.0) return gap / dcost;
+  return kInf;
+}
+}  // namespace
+
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,
                                 const Eigen::VectorXd& x, const Eigen::VectorXd& y, double tau, double kappa) {
   IterateMetrics m;
@@ -338,12 +347,7 @@ IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, 
   m.pcost = m.cx / tau;
   m.dcost = -m.hzby / tau;
   m.gap = r.sz / (tau * tau);
-  if (m.pcost < 0.0)
-    m.relgap = m.gap / (-m.pcost);
-  else if (m.dcost > 0.0)
-    m.relgap = m.gap / m.dcost;
-  else
-    m.relgap = kInf;
+  m.relgap = relative_gap(m.gap, m.pcost, m.dcost);
   // Norms of the user-space iterate x^ = D x/tau, s^ = s/(E_G tau), y^ = E_A y/tau, z^ = E_G z/tau.
   const double nx = x.cwiseProduct(P.D).norm() / tau;
   const double ns = std::sqrt(r.s2) / tau;
@@ -387,6 +391,28 @@ Verdict check_termination(const IterateMetrics& m, double feastol, double abstol
     if (m.dinf_res <= feastol) return Verdict::DualInfeasible;
   }
   return Verdict::Continue;
+}
+
+IterateMetrics user_space_metrics(const Problem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                                  const Eigen::VectorXd& z, const Eigen::VectorXd& s) {
+  IterateMetrics m;
+  m.cx = P.c.dot(x);
+  m.hzby = P.h.dot(z) + (P.num_equalities() > 0 ? P.b.dot(y) : 0.0);
+  m.pcost = m.cx;
+  m.dcost = -m.hzby;
+  m.gap = s.dot(z);
+  m.relgap = relative_gap(m.gap, m.pcost, m.dcost);
+  const Eigen::VectorXd rp = P.num_equalities() > 0 ? Eigen::VectorXd(P.A * x - P.b) : Eigen::VectorXd();
+  Eigen::VectorXd rd = P.G.transpose() * z + P.c;
+  if (P.num_equalities() > 0) rd += P.A.transpose() * y;
+  const double nx = x.norm(), ny = y.norm(), nz = z.norm(), ns = s.norm();
+  const double py = rp.size() ? rp.norm() / std::max(1.0, P.b.norm() + nx) : 0.0;
+  const double pz = (P.G * x + s - P.h).norm() / std::max(1.0, P.h.norm() + nx + ns);
+  m.pres = std::max(py, pz);
+  m.dres = rd.norm() / std::max(1.0, P.c.norm() + ny + nz);
+  m.bound_slack = std::abs(x.dot(rd)) + (rp.size() ? std::abs(y.dot(rp)) : 0.0);
+  m.pinf_res = m.dinf_res = kInf;
+  return m;
 }
 
 }  // namespace scantwin::socp

@@ -66,6 +66,12 @@ bool step_residuals_and_scaling(const ScaledProblem& P, const Eigen::VectorXd& x
 IterateMetrics evaluate_iterate(const ScaledProblem& P, const DataNorms& norms, const HsdeResiduals& r,
                                 const Eigen::VectorXd& x, const Eigen::VectorXd& y, double tau, double kappa);
 
+// The metrics above of a point (x, y, z, s) in the user's units (tau = 1), from the user's problem:
+// what the solver checks a result against when it solved an equivalent problem in other coordinates
+// (rebalance.h). Certificate residuals are +inf (not computed).
+IterateMetrics user_space_metrics(const Problem& P, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                                  const Eigen::VectorXd& z, const Eigen::VectorXd& s);
+
 enum class Verdict { Continue, Optimal, PrimalInfeasible, DualInfeasible };
 
 // Verdict under tolerances (feastol, abstol, reltol); the same rules serve the reduced-accuracy check.

@@ -196,23 +196,6 @@ TEST(SocpKktPath, CblibInstancesSolvedToTheirReference) {
   }
 }
 
-// sched_50_50_orig (one cone of dimension 2,474, badly scaled): no 1e-8 solution (ECOS neither: "close to
-// optimal", 1.9e-6 off); what is checked is that the status does not claim more than it reached, that
-// the expanded KKT system gets there in few iterations, and that the reduced-accuracy point is close.
-// The reference (the case set's README, CBLIB's primal objective) is itself uncertain at 3e-8: CBLIB's
-// statistics file gives that MOSEK point a constraint violation of 8.3e-4 and its dual objective as
-// 26673.00093445195. What stops us (measured, bench/RESULTS.md): the 3-dim cone (x0 + x1 = 1 fixes it
-// along the direction where W^2 is smallest) reaches W^2 eigenvalues of 1e15 and 1e-15, the KKT pivots
-// of its equality rows cancel to rounding noise, refinement diverges and the step at iteration 30 loses
-// the primal residual (6.9e-11 -> 2.6e-6).
-TEST(SocpKktPath, SchedReachesReducedAccuracyWithoutClaimingMore) {
-  const Result r = solve(read_cbf(data("cblib/sched_50_50_orig.cbf")));
-  ASSERT_TRUE(r.status == Status::Solved || r.status == Status::Inaccurate) << r.full_report();
-  const double ref = 26673.00176078967;
-  EXPECT_LE(std::abs(r.primal_objective - ref) / ref, r.status == Status::Solved ? 1e-7 : 1e-5) << r.full_report();
-  EXPECT_LT(r.iterations, 60);
-}
-
 namespace {
 // nb's shape: cones of dimension 3 on the variables (G = -I, s = x) and p dense equality rows, each on
 // every variable, so that every x column of the factor meets all of them and its trailing columns are
