@@ -207,9 +207,15 @@ size_t arena_reserve_bytes(const Problem& problem) {
   return large ? 2 * (8 * 16 * rows + 28 * nnz + 128 * blocks) + (std::size_t{4} << 20) : 0;
 }
 
-std::unique_ptr<KktBackend> make_backend(const ScaledProblem& P, const Settings& settings) {
+// The Newton system's form (Settings::kkt_path, Auto: choose_kkt_path); the dense reference backend
+// (tests) is neither.
+KktPath kkt_path_of(const ScaledProblem& P, const Settings& settings) {
+  if (settings.dense_reference_backend) return KktPath::Auto;
+  return settings.kkt_path == KktPath::Auto ? choose_kkt_path(P) : settings.kkt_path;
+}
+
+std::unique_ptr<KktBackend> make_backend(const ScaledProblem& P, const Settings& settings, KktPath path) {
   if (settings.dense_reference_backend) return make_dense_backend(P, settings.static_regularization);
-  const KktPath path = settings.kkt_path == KktPath::Auto ? choose_kkt_path(P) : settings.kkt_path;
   return path == KktPath::FullKkt ? make_sparse_kkt_backend(P, settings.kkt_static_regularization)
                                   : make_cholmod_backend(P, settings.static_regularization);
 }
@@ -273,6 +279,7 @@ class InteriorPointSolver {
   const ConeLayout& K_;
   const int n_, p_, m_;
   const DataNorms norms_;
+  const KktPath path_;  // kkt_path_of
   const std::unique_ptr<KktBackend> backend_;
   KktSystem kkt_;
   const DenseGroups* const groups_;  // the residual pass's 4-cone groups (termination.h)
@@ -325,7 +332,8 @@ InteriorPointSolver::InteriorPointSolver(const Problem& problem, const Settings&
       p_(problem.num_equalities()),
       m_(problem.num_cone_rows()),
       norms_{problem.b.norm(), problem.h.norm(), problem.c.norm()},
-      backend_(make_backend(P_, settings)),
+      path_(kkt_path_of(P_, settings)),
+      backend_(make_backend(P_, settings, path_)),
       kkt_(P_, *backend_, settings.refinement_steps),
       groups_(backend_->dense_groups()),
       out_(result_with_cone_storage(m_)),
@@ -342,9 +350,7 @@ InteriorPointSolver::InteriorPointSolver(const Problem& problem, const Settings&
       warm_(warm),
       // Only the full KKT path: the normal equations serve the CCP, whose cones never get there
       // (and whose results stay bit-identical).
-      may_rebalance_(may_rebalance && !settings.dense_reference_backend &&
-                     (settings.kkt_path == KktPath::Auto ? choose_kkt_path(P_) : settings.kkt_path) ==
-                         KktPath::FullKkt),
+      may_rebalance_(may_rebalance && path_ == KktPath::FullKkt),
       boosted_cones_(boosted_cones) {}
 
 Result InteriorPointSolver::run() {
