@@ -152,10 +152,13 @@ def main():
             "--stage-sim", str(exes / "stage_sim" / "stage_sim"), "--designer", str(exes / "designer" / "designer"),
             "--monitor", str(exes / "monitor" / "monitor"), "--scans", "3", "--after-filter", "1",
             "--no-expectations", "--grace", "20",
-            # 4x real time, not as fast as it goes: the Cyclone participant may match the twin's error
-            # writer a few seconds after the Fast DDS readers the twin waits for (its discovery is
-            # its own), and the error stream is VOLATILE; at 4x the identification experiment (9 s)
-            # lies between the start and the first scan.
+            # The error stream is VOLATILE and the Cyclone participant's discovery is its own: the twin
+            # waits before scan 1 for this third reader too (--extra-readers 1), not only for the
+            # designer's and the monitor's. Relying on the identification experiment's duration did not
+            # hold: it runs unpaced (~2 s), and 1 run in ~10 lost the start of scan 1 over Cyclone.
+            "--extra-readers", "1",
+            # 4x real time, not as fast as it goes: the Cyclone reader matches the writer on its side
+            # a moment after the writer matched it.
             "--speed", "4"]
     help_text = subprocess.run([str(twin), "run", "--help"], capture_output=True, text=True).stdout
     if "--insecure" in help_text:  # once DDS-Security lands, the unsecured run is an explicit opt-out
