@@ -99,6 +99,7 @@ TEST(SocpCblibFamilies, SchedOrigInstancesWithAHiddenRotatedConeAreSolved) {
     const Problem P = read_cbf(data(c.file));
     const Result r = solve(P);
     ASSERT_EQ(r.status, Status::Solved) << c.file << "\n" << r.full_report();
+    EXPECT_LT(r.iterations, 60) << c.file;  // the bound of the test this one replaced (measured 32 and 41)
     EXPECT_LE(r.primal_residual, 1e-8) << c.file;
     EXPECT_LE(r.dual_residual, 1e-8) << c.file;
     EXPECT_LE(std::abs(r.primal_objective - c.ref), 1e-7 * std::abs(c.ref)) << c.file << "\n" << r.full_report();
